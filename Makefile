@@ -1,0 +1,33 @@
+# Two commands on a fresh machine (see README):
+#   make reproduce   set up .venv if missing, then reproduce the paper's Section 6
+#   make test        set up .venv if missing, then run ruff and the test suite
+PYTHON ?= python3
+VENV ?= .venv
+PY := $(VENV)/bin/python
+OUT ?= results
+
+.PHONY: setup reproduce test lint benchmark fmus clean
+
+setup: $(VENV)/.installed
+
+$(VENV)/.installed: pyproject.toml
+	@command -v cc >/dev/null 2>&1 || sh build_scripts/install_system_deps.sh
+	$(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install --quiet --upgrade pip
+	$(PY) -m pip install --quiet -e '.[test]'
+	@touch $@
+
+reproduce: setup
+	$(VENV)/bin/vsa-embody reproduce --out $(OUT)
+
+lint: setup
+	$(VENV)/bin/ruff check vsa_embody tests benchmarks fmu_src build_scripts
+
+test: lint
+	$(PY) -m pytest -q
+
+benchmark: setup
+	for b in benchmarks/*.py; do $(PY) $$b || exit 1; done
+
+clean:
+	rm -rf $(VENV) $(OUT) models/*.fmu build .pytest_cache

@@ -1,0 +1,100 @@
+"""Cost evaluation engines: J(x3°) for the optimizers.
+
+An optimizer only asks "what does the candidate x3° cost?".  A
+:class:`CostEvaluator` answers with one of the simulation engines, counts the
+simulations, caches repeated candidates and records the path, and turns an
+infeasible candidate into an infinite cost.
+
+Engines:
+    ``reference``: one :func:`vsa_embody.reference.simulate` per candidate.
+    ``batch``: :func:`vsa_embody.batch.batch_costs`, all candidates at once.
+    ``fmu``: a co-simulation of the FMUs per candidate (:mod:`vsa_embody.cosim`).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+
+import numpy as np
+
+from .errors import InfeasibleError, ProblemError
+from .problem import Problem
+
+ENGINES = ("reference", "batch", "fmu")
+
+
+class CostEvaluator:
+    """J as a function of the initial equilibrium x3° (x4° from the manifold)."""
+
+    def __init__(self, problem: Problem, engine: str = "reference", *,
+                 rtol: float | None = None, atol: float | None = None,
+                 progress: Callable[[float, float], None] | None = None,
+                 **engine_options) -> None:
+        if engine not in ENGINES:
+            raise ProblemError(f"unknown engine {engine!r}; choose one of {', '.join(ENGINES)}")
+        self.problem = problem
+        self.engine = engine
+        self.options = dict(engine_options)
+        if rtol is not None:
+            self.options["rtol"] = rtol
+        if atol is not None:
+            self.options["atol"] = atol
+        self.progress = progress
+        self.cache: dict[float, float] = {}
+        self.path: list[tuple[float, float]] = []
+        self._fmu_runner = None
+
+    @property
+    def evaluations(self) -> int:
+        """Number of distinct simulations run so far."""
+        return len(self.cache)
+
+    def __call__(self, x3_0: float) -> float:
+        """J at one candidate; +inf where infeasible."""
+        return float(self.many([x3_0])[0])
+
+    def many(self, x3_0) -> np.ndarray:
+        """J at several candidates (vectorised for the batch engine)."""
+        xs = [float(x) for x in np.atleast_1d(x3_0)]
+        todo = sorted({x for x in xs if x not in self.cache})
+        if todo:
+            for x, J in zip(todo, self._compute(todo)):
+                self.cache[x] = float(J)
+                self.path.append((x, float(J)))
+                if self.progress is not None:
+                    self.progress(x, float(J))
+        return np.array([self.cache[x] for x in xs])
+
+    def _compute(self, xs: list[float]) -> list[float]:
+        if self.engine == "batch":
+            from .batch import batch_costs
+            return list(batch_costs(self.problem, xs, **self.options).J)
+        return [self._single(x) for x in xs]
+
+    def _single(self, x3_0: float) -> float:
+        try:
+            if self.engine == "reference":
+                from .reference import simulate
+                return simulate(self.problem, x3_0, n_out=2, **self.options).J
+            return self._fmu(x3_0)
+        except InfeasibleError:
+            return math.inf
+
+    def _fmu(self, x3_0: float) -> float:
+        from .cosim import CosimRunner
+        if self._fmu_runner is None:
+            self._fmu_runner = CosimRunner(self.problem, **self.options)
+        return self._fmu_runner.cost(x3_0)
+
+    def close(self) -> None:
+        """Release engine resources (extracted FMUs)."""
+        if self._fmu_runner is not None:
+            self._fmu_runner.close()
+            self._fmu_runner = None
+
+    def __enter__(self) -> CostEvaluator:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()

@@ -1,0 +1,134 @@
+"""The equations of the method, written once (MATH.md fixes the signs).
+
+Everything here is plain arithmetic on scalars using only ``+ - * /``, so each
+function works unchanged on Python floats (inside the FMUs, which must not need
+numpy) and on numpy arrays (in the reference simulator and batched scans).
+No module in this project re-implements any of these formulas.
+
+Notation (paper, eq. 10): state x = (x1, x2, x3, x4) = (r, r', r̄, k), output
+inertia m > 0, inputs u = (u1, u2) = (dr̄/dt, dk/dt).  The desired motion is
+x1'' = phi(x1) with phi a polynomial ``phi(x1) = sum_i c[i] * x1**i``.
+The control metric W is symmetric positive definite, given by its entries
+(w11, w12, w22).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+Coefficients = Sequence[float]
+
+
+# --- desired motion ---------------------------------------------------------
+
+def harmonic_coefficients(omega: float = 1.0) -> tuple[float, ...]:
+    """phi(x1) = -omega**2 x1: harmonic oscillator of angular frequency omega."""
+    return (0.0, -omega * omega)
+
+
+def duffing_coefficients(alpha: float, beta: float, gamma: float) -> tuple[float, ...]:
+    """phi(x1) = gamma - beta x1 - alpha x1**3: the undamped Duffing oscillator, eq. 15."""
+    return (gamma, -beta, 0.0, -alpha)
+
+
+def phi(c: Coefficients, x1):
+    """Desired acceleration phi(x1) = sum c[i] x1**i (Horner's scheme)."""
+    acc = 0.0 * x1
+    for ci in reversed(c):
+        acc = acc * x1 + ci
+    return acc
+
+
+def dphi(c: Coefficients, x1):
+    """Derivative phi'(x1) = sum i c[i] x1**(i-1)."""
+    acc = 0.0 * x1
+    for i in range(len(c) - 1, 0, -1):
+        acc = acc * x1 + i * c[i]
+    return acc
+
+
+# --- actuator model, eq. 10 -------------------------------------------------
+
+def spring_force(x1, x3, x4):
+    """Force of the spring on the load, tau = x4 (x3 - x1)."""
+    return x4 * (x3 - x1)
+
+
+def actuator_rhs(m: float, x1, x2, x3, x4, u1, u2):
+    """Right-hand side of eq. 10: (x1', x2', x3', x4')."""
+    return x2, spring_force(x1, x3, x4) / m, u1, u2
+
+
+# --- manifold and nominal control, Section 4 --------------------------------
+
+def manifold_residual(m: float, c: Coefficients, x1, x3, x4):
+    """Force error h(x) = x4 (x3 - x1)/m - phi(x1); zero on the manifold (eq. 12)."""
+    return spring_force(x1, x3, x4) / m - phi(c, x1)
+
+
+def drift_derivative(m: float, c: Coefficients, x1, x2, x4):
+    """Lie derivative of h along the drift, L_f h = (-x4/m - phi'(x1)) x2."""
+    return (-x4 / m - dphi(c, x1)) * x2
+
+
+def input_map(m: float, x1, x3, x4):
+    """Row vector A(x) = [x4/m, (x3 - x1)/m] with dh/dt = L_f h + A u."""
+    return x4 / m, (x3 - x1) / m
+
+
+def nominal_control(m: float, c: Coefficients, w11: float, w12: float, w22: float,
+                    lam: float, x1, x2, x3, x4):
+    """Minimum-norm control in metric W keeping dh/dt = -lam h (eq. 14, v = 0).
+
+    u = -W^-1 A^T (A W^-1 A^T)^-1 (L_f h + lam h).  With lam = 0 this is the
+    paper's law.  Written out for a 2x2 W, the determinant cancels:
+    W^-1 A^T ∝ (w22 a1 - w12 a2, w11 a2 - w12 a1).
+    """
+    a1, a2 = input_map(m, x1, x3, x4)
+    drive = drift_derivative(m, c, x1, x2, x4) + lam * manifold_residual(m, c, x1, x3, x4)
+    p1 = w22 * a1 - w12 * a2
+    p2 = w11 * a2 - w12 * a1
+    gain = drive / (a1 * p1 + a2 * p2)
+    return -p1 * gain, -p2 * gain
+
+
+def fixed_stiffness_control(m: float, c: Coefficients, lam: float, x1, x2, x3, x4):
+    """The comparison law with u2 = 0: u1 = -m (L_f h + lam h) / x4."""
+    drive = drift_derivative(m, c, x1, x2, x4) + lam * manifold_residual(m, c, x1, x3, x4)
+    return -m * drive / x4, 0.0 * drive
+
+
+def control_norm2(w11: float, w12: float, w22: float, u1, u2):
+    """u^T W u, the squared control norm in metric W."""
+    return w11 * u1 * u1 + 2.0 * w12 * u1 * u2 + w22 * u2 * u2
+
+
+def manifold_stiffness(m: float, c: Coefficients, x1, x3):
+    """Stiffness that puts x on the manifold: x4° = m phi(x1°)/(x3° - x1°).
+
+    Division by zero for x3 = x1 is left to the caller, which must reject that
+    choice (see :func:`vsa_embody.problem.initial_state`).
+    """
+    return m * phi(c, x1) / (x3 - x1)
+
+
+def cost_terms(w11: float, w12: float, w22: float, x3_0, x4_0, x3, x4, u1, u2):
+    """The three unweighted terms of the integrand of eq. 13.
+
+    ((x3 - x3°)^2, (x4 - x4°)^2, u^T W u): deviation of the equilibrium, of the
+    stiffness, and the squared control norm.
+    """
+    d3 = x3 - x3_0
+    d4 = x4 - x4_0
+    return d3 * d3, d4 * d4, control_norm2(w11, w12, w22, u1, u2)
+
+
+def running_cost(weights: Sequence[float], w11: float, w12: float, w22: float,
+                 x3_0, x4_0, x3, x4, u1, u2):
+    """Integrand of eq. 13 with a weight per term.
+
+    weights = (w_eq, w_k, w_u) multiply the terms of :func:`cost_terms`;
+    eq. 13 as printed is (1/2, 1/2, 1/2), the paper's reported numbers (1, 1, 0).
+    """
+    t3, t4, tu = cost_terms(w11, w12, w22, x3_0, x4_0, x3, x4, u1, u2)
+    return weights[0] * t3 + weights[1] * t4 + weights[2] * tu

@@ -1,0 +1,233 @@
+"""The embodiment problem: desired motion, actuator, metric, horizon and cost.
+
+A :class:`Problem` gathers every number of Problem 1 of the paper and checks
+them once, so simulators and optimizers can trust their input.  The maths is in
+:mod:`vsa_embody.equations`; this module only validates and dispatches.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, field, replace
+
+from . import equations as eq
+from .errors import InfeasibleError, ProblemError
+
+#: Cost weights (equilibrium, stiffness, control) of the two named readings of eq. 13.
+COST_PRESETS: dict[str, tuple[float, float, float]] = {
+    "eq13": (0.5, 0.5, 0.5),
+    "reported": (1.0, 1.0, 0.0),
+}
+
+
+def check_finite(name: str, value: float, *, positive: bool = False,
+                 nonnegative: bool = False) -> float:
+    """Return ``value`` as float, or raise ProblemError naming it."""
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise ProblemError(f"{name} must be a number, got {value!r}") from None
+    if not math.isfinite(v):
+        raise ProblemError(f"{name} must be finite, got {v}")
+    if positive and v <= 0.0:
+        raise ProblemError(f"{name} must be > 0, got {v}")
+    if nonnegative and v < 0.0:
+        raise ProblemError(f"{name} must be >= 0, got {v}")
+    return v
+
+
+@dataclass(frozen=True)
+class Motion:
+    """Desired motion x1'' = phi(x1) with phi(x1) = sum coefficients[i] x1**i."""
+
+    name: str
+    coefficients: tuple[float, ...]
+    parameters: dict[str, float] = field(default_factory=dict, compare=False)
+
+    def __post_init__(self) -> None:
+        if not self.coefficients:
+            raise ProblemError("motion polynomial needs at least one coefficient")
+        coeffs = tuple(check_finite(f"coefficient c{i}", c)
+                       for i, c in enumerate(self.coefficients))
+        object.__setattr__(self, "coefficients", coeffs)
+
+    @classmethod
+    def harmonic(cls, omega: float = 1.0) -> Motion:
+        """Harmonic oscillator phi = -omega^2 x1 (Section 6.1)."""
+        omega = check_finite("omega", omega, positive=True)
+        return cls("harmonic", eq.harmonic_coefficients(omega), {"omega": omega})
+
+    @classmethod
+    def duffing(cls, alpha: float = 1.0, beta: float = -2.0, gamma: float = 3.0) -> Motion:
+        """Undamped Duffing oscillator x1'' + beta x1 + alpha x1^3 = gamma (eq. 15)."""
+        a = check_finite("alpha", alpha)
+        b = check_finite("beta", beta)
+        g = check_finite("gamma", gamma)
+        return cls("duffing", eq.duffing_coefficients(a, b, g),
+                   {"alpha": a, "beta": b, "gamma": g})
+
+    @classmethod
+    def polynomial(cls, coefficients: Sequence[float]) -> Motion:
+        """General polynomial phi(x1) = sum c_i x1^i, lowest power first."""
+        return cls("polynomial", tuple(coefficients))
+
+    @classmethod
+    def named(cls, name: str, **parameters: float) -> Motion:
+        """Build a motion by name ('harmonic', 'duffing'), for the CLI and TOML files."""
+        makers = {"harmonic": cls.harmonic, "duffing": cls.duffing}
+        if name not in makers:
+            raise ProblemError(f"unknown motion {name!r}; choose one of "
+                               f"{', '.join(sorted(makers))} or give polynomial coefficients")
+        return makers[name](**parameters)
+
+    def phi(self, x1):
+        """Desired acceleration at x1."""
+        return eq.phi(self.coefficients, x1)
+
+
+def cost_weights(cost: str | Sequence[float]) -> tuple[str, tuple[float, float, float]]:
+    """Resolve a preset name or three explicit weights to (label, weights)."""
+    if isinstance(cost, str):
+        if cost not in COST_PRESETS:
+            raise ProblemError(f"unknown cost preset {cost!r}; choose one of "
+                               f"{', '.join(COST_PRESETS)} or give three weights")
+        return cost, COST_PRESETS[cost]
+    weights = tuple(cost)
+    if len(weights) != 3:
+        raise ProblemError(f"cost weights need three values (equilibrium, stiffness, "
+                           f"control), got {len(weights)}")
+    names = ("equilibrium", "stiffness", "control")
+    w = tuple(check_finite(f"cost weight {n}", v, nonnegative=True)
+              for n, v in zip(names, weights))
+    for name, preset in COST_PRESETS.items():
+        if w == preset:
+            return name, preset
+    return "custom", w  # type: ignore[return-value]
+
+
+@dataclass(frozen=True)
+class Problem:
+    """One instance of Problem 1 (paper Section 3) with the choices of Section 6.
+
+    Attributes:
+        motion: the desired motion (phi).
+        mass: output inertia m [kg], > 0.
+        x1_0, x2_0: initial output position r° [m] and velocity [m/s].
+        metric: control metric W as (w11, w12, w22), symmetric positive definite
+            (the paper's pseudo mass matrix M~ of eq. 9; Table 1: diag(1, 4)).
+        horizon: cost horizon T [s] (the paper integrates over 100 s).
+        cost: preset name ('eq13', 'reported') or weights of the three terms.
+        fixed_stiffness: the comparison case u2 = 0.
+        stabilisation: gain lambda >= 0 [1/s] making dh/dt = -lambda h (0 = paper).
+    """
+
+    motion: Motion
+    mass: float = 1.0
+    x1_0: float = -2.0
+    x2_0: float = 0.0
+    metric: tuple[float, float, float] = (1.0, 0.0, 4.0)
+    horizon: float = 100.0
+    cost: str | tuple[float, float, float] = "reported"
+    fixed_stiffness: bool = False
+    stabilisation: float = 0.0
+
+    def __post_init__(self) -> None:
+        set_ = object.__setattr__
+        if not isinstance(self.motion, Motion):
+            raise ProblemError(f"motion must be a Motion, got {self.motion!r}")
+        set_(self, "mass", check_finite("mass m", self.mass, positive=True))
+        set_(self, "x1_0", check_finite("x1_0", self.x1_0))
+        set_(self, "x2_0", check_finite("x2_0", self.x2_0))
+        set_(self, "horizon", check_finite("horizon T", self.horizon, positive=True))
+        set_(self, "stabilisation",
+             check_finite("stabilisation lambda", self.stabilisation, nonnegative=True))
+        metric = tuple(self.metric)
+        if len(metric) == 2:  # diagonal given
+            metric = (metric[0], 0.0, metric[1])
+        if len(metric) != 3:
+            raise ProblemError(f"metric W needs (w11, w22) or (w11, w12, w22), got {metric!r}")
+        w11, w12, w22 = (check_finite(n, v) for n, v in zip(("W11", "W12", "W22"), metric))
+        if w11 <= 0 or w22 <= 0 or w11 * w22 - w12 * w12 <= 0:
+            raise ProblemError(f"metric W must be positive definite, got "
+                               f"[[{w11}, {w12}], [{w12}, {w22}]]")
+        set_(self, "metric", (w11, w12, w22))
+        label, weights = cost_weights(self.cost)
+        set_(self, "cost", label if label != "custom" else weights)
+        set_(self, "fixed_stiffness", bool(self.fixed_stiffness))
+
+    # -- derived quantities ---------------------------------------------------
+    @property
+    def weights(self) -> tuple[float, float, float]:
+        """Weights of the (equilibrium, stiffness, control) cost terms."""
+        return cost_weights(self.cost)[1]
+
+    @property
+    def cost_label(self) -> str:
+        """Name of the cost reading: a preset name or 'custom'."""
+        return cost_weights(self.cost)[0]
+
+    def with_(self, **changes) -> Problem:
+        """A copy with some fields changed (validated again)."""
+        return replace(self, **changes)
+
+    def control(self, x1, x2, x3, x4):
+        """Control (u1, u2) of this problem's law at state x."""
+        m, c, lam = self.mass, self.motion.coefficients, self.stabilisation
+        if self.fixed_stiffness:
+            return eq.fixed_stiffness_control(m, c, lam, x1, x2, x3, x4)
+        return eq.nominal_control(m, c, *self.metric, lam, x1, x2, x3, x4)
+
+    def stiffness_on_manifold(self, x3_0: float) -> float:
+        """x4° = m phi(x1°)/(x3° - x1°), raising on x3° = x1° or x4° <= 0."""
+        x3_0 = check_finite("x3_0", x3_0)
+        if x3_0 == self.x1_0:
+            raise InfeasibleError(
+                f"x3_0 = x1_0 = {x3_0}: the manifold stiffness m phi(x1)/(x3 - x1) "
+                f"is undefined there", 0.0, x3_0)
+        x4_0 = eq.manifold_stiffness(self.mass, self.motion.coefficients, self.x1_0, x3_0)
+        if not x4_0 > 0.0:
+            raise InfeasibleError(
+                f"x3_0 = {x3_0} gives stiffness x4_0 = {x4_0:.6g} <= 0 on the manifold; "
+                f"feasible x3_0 lie {self.feasible_side()}", 0.0, x4_0)
+        return x4_0
+
+    def feasible_side(self) -> str:
+        """Describe the half-line of x3° with positive manifold stiffness."""
+        p = self.motion.phi(self.x1_0)
+        if p > 0:
+            return f"above x1_0 = {self.x1_0}"
+        if p < 0:
+            return f"below x1_0 = {self.x1_0}"
+        return "nowhere: phi(x1_0) = 0, so only x3_0 = x1_0 with a free x4_0 is on the manifold"
+
+    def feasible_interval(self) -> tuple[float, float]:
+        """Open interval of x3° whose manifold stiffness is positive."""
+        p = self.motion.phi(self.x1_0)
+        if p > 0:
+            return self.x1_0, math.inf
+        if p < 0:
+            return -math.inf, self.x1_0
+        raise InfeasibleError(f"phi(x1_0) = 0 at x1_0 = {self.x1_0}: no x3_0 != x1_0 "
+                              "has a positive manifold stiffness", 0.0, self.x1_0)
+
+    def initial_state(self, x3_0: float, x4_0: float | None = None) -> tuple[float, ...]:
+        """Initial state (x1°, x2°, x3°, x4°) on the manifold.
+
+        With ``x4_0`` omitted it comes from the manifold; given, it must be
+        positive and the state must lie on the manifold (|h| small).
+        """
+        if x4_0 is None:
+            x4_0 = self.stiffness_on_manifold(x3_0)
+        else:
+            x3_0 = check_finite("x3_0", x3_0)
+            x4_0 = check_finite("x4_0", x4_0)
+            if x4_0 <= 0:
+                raise InfeasibleError(f"stiffness x4_0 = {x4_0} must be > 0", 0.0, x4_0)
+            h = eq.manifold_residual(self.mass, self.motion.coefficients, self.x1_0, x3_0, x4_0)
+            scale = max(1.0, abs(self.motion.phi(self.x1_0)))
+            if abs(h) > 1e-9 * scale:
+                raise ProblemError(
+                    f"(x3_0, x4_0) = ({x3_0}, {x4_0}) is off the manifold: h = {h:.3g}; "
+                    f"on it x4_0 = m phi(x1_0)/(x3_0 - x1_0)")
+        return self.x1_0, self.x2_0, x3_0, x4_0

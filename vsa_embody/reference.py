@@ -1,0 +1,162 @@
+"""Pure-scipy reference simulator of the closed loop (eq. 10 with eq. 14).
+
+The closed loop is integrated by :func:`scipy.integrate.solve_ivp` with the
+three cost terms of eq. 13 as extra states, so one run yields J for any
+weighting.  This is the yardstick every other engine (batched scans,
+co-simulated FMUs) is checked against.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+from . import equations as eq
+from .errors import InfeasibleError, ProblemError
+from .problem import Problem, check_finite
+
+#: Default tolerances of the reference engine.
+RTOL = 1e-10
+ATOL = 1e-12
+
+
+@dataclass
+class SimulationResult:
+    """Result of one closed-loop run, in the spirit of scipy's ``OdeResult``.
+
+    Attributes:
+        t: output times, shape (n,).
+        x: states (x1, x2, x3, x4) = (r, r', r̄, k), shape (4, n).
+        u: control (u1, u2) = (dr̄/dt, dk/dt), shape (2, n).
+        h: manifold residual h(x) (force error), shape (n,).
+        cost_terms: running integrals of the three unweighted terms of eq. 13,
+            shape (3, n): (x3 - x3°)^2, (x4 - x4°)^2, u^T W u.
+        J: total cost at the horizon for the problem's weights.
+        x3_0, x4_0: initial equilibrium and stiffness.
+        problem: the problem that was simulated.
+        nfev: right-hand-side evaluations; message: the integrator's message.
+    """
+
+    t: np.ndarray
+    x: np.ndarray
+    u: np.ndarray
+    h: np.ndarray
+    cost_terms: np.ndarray
+    J: float
+    x3_0: float
+    x4_0: float
+    problem: Problem
+    nfev: int
+    message: str
+
+    def cost(self, weights) -> float:
+        """J at the horizon for other weights (equilibrium, stiffness, control)."""
+        return float(np.dot(weights, self.cost_terms[:, -1]))
+
+    def columns(self) -> dict[str, np.ndarray]:
+        """Named columns for CSV output, time first."""
+        return {"time": self.t, "r": self.x[0], "v": self.x[1],
+                "equilibrium": self.x[2], "stiffness": self.x[3],
+                "u_equilibrium": self.u[0], "u_stiffness": self.u[1],
+                "force": eq.spring_force(self.x[0], self.x[2], self.x[3]),
+                "h": self.h, "J": self.cost_terms.T @ np.asarray(self.problem.weights)}
+
+
+def closed_loop_rhs(problem: Problem, x3_0: float, x4_0: float):
+    """Right-hand side of (x1, x2, x3, x4, I_eq, I_k, I_u) for solve_ivp.
+
+    Works on a state of shape (7,) or (7, n) (vectorised evaluation).
+    """
+    m = problem.mass
+
+    def rhs(_t, y):
+        x1, x2, x3, x4 = y[0], y[1], y[2], y[3]
+        u1, u2 = problem.control(x1, x2, x3, x4)
+        d = eq.actuator_rhs(m, x1, x2, x3, x4, u1, u2)
+        c = eq.cost_terms(*problem.metric, x3_0, x4_0, x3, x4, u1, u2)
+        return np.array([*d, *c])
+
+    return rhs
+
+
+def _stiffness_event(_t, y):
+    return y[3]
+
+
+_stiffness_event.terminal = True
+_stiffness_event.direction = -1
+
+
+def simulate(problem: Problem, x3_0: float, x4_0: float | None = None, *,
+             rtol: float = RTOL, atol: float = ATOL, method: str = "DOP853",
+             n_out: int = 2001, max_step: float = math.inf) -> SimulationResult:
+    """Simulate the closed loop from (x1°, x2°, x3°, x4°) over the horizon.
+
+    ``x4_0`` defaults to the manifold value m phi(x1°)/(x3° - x1°).  Raises
+    :class:`InfeasibleError` when x4° <= 0 or when the stiffness reaches zero
+    during the run (saying when), :class:`ProblemError` for bad tolerances.
+    """
+    rtol = check_finite("rtol", rtol, positive=True)
+    atol = check_finite("atol", atol, positive=True)
+    if int(n_out) < 2:
+        raise ProblemError(f"n_out must be >= 2, got {n_out}")
+    y0 = problem.initial_state(x3_0, x4_0)
+    x3_0, x4_0 = y0[2], y0[3]
+    T = problem.horizon
+    t_eval = np.linspace(0.0, T, int(n_out))
+    with np.errstate(divide="raise", invalid="raise", over="raise", under="ignore"):
+        try:
+            sol = solve_ivp(closed_loop_rhs(problem, x3_0, x4_0), (0.0, T),
+                            [*y0, 0.0, 0.0, 0.0], method=method, rtol=rtol, atol=atol,
+                            t_eval=t_eval, events=_stiffness_event, max_step=max_step)
+        except FloatingPointError as exc:
+            raise InfeasibleError(f"closed loop from x3_0 = {x3_0}, x4_0 = {x4_0:.6g} "
+                                  f"hit a singular control ({exc})") from None
+    if sol.status == 1:
+        te = float(sol.t_events[0][0])
+        raise InfeasibleError(
+            f"stiffness x4 reached zero at t = {te:.6g} s (x4 = {sol.y_events[0][0][3]:.3g}) "
+            f"from x3_0 = {x3_0}, x4_0 = {x4_0:.6g}", te, float(sol.y_events[0][0][3]))
+    if not sol.success:
+        raise InfeasibleError(f"integration failed from x3_0 = {x3_0}: {sol.message}")
+    x = sol.y[:4]
+    u = np.array(problem.control(*x))
+    h = eq.manifold_residual(problem.mass, problem.motion.coefficients, x[0], x[2], x[3])
+    terms = sol.y[4:7]
+    J = float(np.dot(problem.weights, terms[:, -1]))
+    return SimulationResult(t=sol.t, x=x, u=u, h=h, cost_terms=terms, J=J, x3_0=x3_0,
+                            x4_0=x4_0, problem=problem, nfev=sol.nfev, message=sol.message)
+
+
+def desired_motion(problem: Problem, *, rtol: float = RTOL, atol: float = ATOL,
+                   n_out: int = 2001):
+    """The desired motion alone, x1'' = phi(x1) from (x1°, x2°): (t, x1, x2)."""
+    c = problem.motion.coefficients
+
+    def rhs(_t, y):
+        return [y[1], eq.phi(c, y[0])]
+
+    t = np.linspace(0.0, problem.horizon, n_out)
+    sol = solve_ivp(rhs, (0.0, problem.horizon), [problem.x1_0, problem.x2_0],
+                    method="DOP853", rtol=rtol, atol=atol, t_eval=t)
+    return sol.t, sol.y[0], sol.y[1]
+
+
+def desired_mean(problem: Problem, *, rtol: float = RTOL, atol: float = ATOL) -> float:
+    """Time average of x1 over the horizon for the desired motion alone.
+
+    This is the paper's initial guess x3°,1 for the line search (Section 6.2).
+    """
+    c = problem.motion.coefficients
+
+    def rhs(_t, y):
+        return [y[1], eq.phi(c, y[0]), y[0]]
+
+    sol = solve_ivp(rhs, (0.0, problem.horizon), [problem.x1_0, problem.x2_0, 0.0],
+                    method="DOP853", rtol=rtol, atol=atol)
+    if not sol.success:
+        raise InfeasibleError(f"desired motion could not be integrated: {sol.message}")
+    return float(sol.y[2, -1] / problem.horizon)
