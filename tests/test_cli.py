@@ -1,0 +1,101 @@
+"""The command line end to end, in a subprocess, as a user runs it."""
+
+from __future__ import annotations
+
+import csv
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+
+def run(*args: str, cwd: Path | None = None) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-m", "vsa_embody", *args], capture_output=True,
+                          text=True, cwd=cwd, timeout=600)
+
+
+def test_optimize_json_keys():
+    p = run("optimize", "--method", "scan", "--points", "41", "--refine", "1", "--json")
+    assert p.returncode == 0, p.stderr
+    d = json.loads(p.stdout)
+    for key in ("x3_0", "x4_0", "J", "method", "cost", "fixed_stiffness", "evaluations"):
+        assert key in d
+    assert d["method"] == "scan" and d["cost"] == "reported" and d["fixed_stiffness"] is False
+    assert abs(d["J"] - 141.316) / 141.316 < 5e-3
+
+
+def test_optimize_from_toml_scenario_with_flag_override(tmp_path):
+    f = tmp_path / "harmonic.toml"
+    f.write_text('motion = "harmonic"\nomega = 2.0\nmass = 0.5\nx1_0 = 1.0\nhorizon = 10.0\n'
+                 'cost = "eq13"\nmethod = "minimize"\ngrid_points = 11\n')
+    p = run("optimize", "--scenario", str(f), "--engine", "batch", "--json", "--out",
+            str(tmp_path / "res.json"))
+    assert p.returncode == 0, p.stderr
+    d = json.loads(p.stdout)
+    assert d["method"] == "minimize" and d["cost"] == "eq13"
+    assert abs(d["x3_0"]) < 1e-4 and abs(d["x4_0"] - 0.5 * 4.0) < 1e-3
+    assert json.loads((tmp_path / "res.json").read_text())["x3_0"] == d["x3_0"]
+
+
+def test_simulate_writes_csv_and_plot(tmp_path):
+    out, png = tmp_path / "run.csv", tmp_path / "run.png"
+    p = run("simulate", "--x3-0", "-0.1", "--horizon", "5", "--n-out", "51", "--csv", str(out),
+            "--plot", str(png))
+    assert p.returncode == 0, p.stderr
+    rows = list(csv.reader(out.open()))
+    assert rows[0][0] == "time" and "stiffness" in rows[0] and len(rows) == 52
+    assert png.stat().st_size > 1000
+
+
+@pytest.mark.parametrize("args, status, text", [
+    (["simulate", "--x3-0", "-2"], 1, "x3_0 = x1_0 = -2.0"),
+    (["simulate", "--x3-0", "-3"], 1, "x4_0 = -7 <= 0"),
+    (["simulate", "--motion", "polynomial", "--coefficients", "1", "0", "-4", "--x1-0", "0",
+      "--metric", "1", "1", "--x3-0", "2", "--horizon", "5"], 1,
+     "stiffness x4 reached zero at t = 1.039"),
+    (["optimize", "--mass", "0"], 2, "mass m must be > 0, got 0.0"),
+    (["optimize", "--mass", "nan"], 2, "mass m must be finite"),
+    (["optimize", "--horizon", "-1"], 2, "horizon T must be > 0"),
+    (["optimize", "--metric", "1", "-4"], 2, "metric W must be positive definite"),
+    (["optimize", "--rtol", "0"], 2, "rtol must be > 0"),
+    (["optimize", "--motion", "vanderpol"], 2, "unknown motion 'vanderpol'"),
+    (["optimize", "--cost", "half"], 2, "unknown cost preset 'half'"),
+    (["optimize", "--scenario", "/nonexistent.toml"], 2, "not found"),
+])
+def test_bad_input_is_one_line_error(args, status, text):
+    p = run(*args)
+    assert p.returncode == status, p.stderr
+    assert text in p.stderr
+    assert "Traceback" not in p.stderr and len(p.stderr.strip().splitlines()) == 1
+
+
+def test_malformed_toml(tmp_path):
+    f = tmp_path / "bad.toml"
+    f.write_text("mass = = 1\n")
+    p = run("optimize", "--scenario", str(f))
+    assert p.returncode == 2 and "malformed TOML" in p.stderr and "Traceback" not in p.stderr
+    f.write_text("masss = 1.0\n")
+    p = run("optimize", "--scenario", str(f))
+    assert p.returncode == 2 and "unknown key 'masss'" in p.stderr
+    f.write_text('mass = "heavy"\n')
+    p = run("optimize", "--scenario", str(f))
+    assert p.returncode == 2 and "mass in scenario bad.toml must be a number" in p.stderr
+
+
+def test_reproduce_end_to_end(tmp_path):
+    p = run("reproduce", "--out", str(tmp_path))
+    assert p.returncode == 0, p.stderr
+    assert "| variable | reported | linesearch |" in p.stdout
+    assert "[12/12]" in p.stderr  # progress shown
+    d = json.loads((tmp_path / "reproduction.json").read_text())
+    rows = {(r["stiffness"], r["cost"], r["method"]): r for r in d["duffing"]}
+    for key in [("variable", "reported", "linesearch"), ("variable", "reported", "brute force"),
+                ("fixed", "reported", "linesearch"), ("fixed", "reported", "brute force")]:
+        assert abs(rows[key]["rel_diff"]) < 5e-3
+    assert max(h["max_abs_u"] for h in d["harmonic"]) < 1e-12
+    for name in ("fig1_phase_plane.png", "fig2_equilibrium_stiffness.png",
+                 "fig3_cost_curves.png"):
+        assert (tmp_path / name).stat().st_size > 10000
+    assert not list(tmp_path.glob(".*"))  # no temporary files left behind

@@ -1,0 +1,209 @@
+"""Command line ``vsa-embody``: a thin argparse layer over the library.
+
+Each sub-command parses its flags (and an optional TOML scenario), calls one
+library function and prints.  Errors are one line on stderr: exit status 2 for
+bad input, 1 for an infeasible problem.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from collections.abc import Sequence
+
+from .errors import InfeasibleError, ProblemError
+from .io import to_json, write_csv, write_json
+from .scenario import (
+    check_settings,
+    engine_options,
+    load_scenario,
+    merge_settings,
+    optimizer_options,
+    problem_from_settings,
+)
+
+PROG = "vsa-embody"
+
+
+def _problem_flags(p: argparse.ArgumentParser) -> None:
+    g = p.add_argument_group("problem (defaults: the paper's Duffing case, Table 1)")
+    g.add_argument("--scenario", metavar="FILE", help="TOML scenario file (flags override it)")
+    g.add_argument("--motion", help="desired motion: harmonic, duffing (default) or polynomial")
+    g.add_argument("--omega", type=float, help="harmonic angular frequency [rad/s] (1)")
+    g.add_argument("--alpha", type=float, help="Duffing alpha (1)")
+    g.add_argument("--beta", type=float, help="Duffing beta (-2)")
+    g.add_argument("--gamma", type=float, help="Duffing gamma (3)")
+    g.add_argument("--coefficients", type=float, nargs="+", metavar="C",
+                   help="polynomial phi(x1) = c0 + c1 x1 + c2 x1^2 + ... (lowest power first)")
+    g.add_argument("--mass", type=float, help="output inertia m [kg] (1)")
+    g.add_argument("--x1-0", dest="x1_0", type=float, help="initial position x1° [m] (-2)")
+    g.add_argument("--x2-0", dest="x2_0", type=float, help="initial velocity x2° [m/s] (0)")
+    g.add_argument("--metric", type=float, nargs="+", metavar="W",
+                   help="control metric W: W11 W22 or W11 W12 W22 (1 0 4)")
+    g.add_argument("--horizon", type=float, help="cost horizon T [s] (100)")
+    g.add_argument("--cost", help="cost reading: reported (default) or eq13")
+    g.add_argument("--weights", type=float, nargs=3, metavar=("W_EQ", "W_K", "W_U"),
+                   help="explicit cost weights of (x3-x3°)^2, (x4-x4°)^2, u'Wu")
+    g.add_argument("--fixed-stiffness", dest="fixed_stiffness", action="store_const",
+                   const=True, help="the comparison case u2 = 0")
+    g.add_argument("--stabilisation", type=float, metavar="LAMBDA",
+                   help="gain lambda >= 0 [1/s] with dh/dt = -lambda h (0 = paper's law)")
+    e = p.add_argument_group("engine")
+    e.add_argument("--engine", choices=("reference", "batch", "fmu"),
+                   help="simulation engine for cost evaluations")
+    e.add_argument("--rtol", type=float, help="relative tolerance of the integrator")
+    e.add_argument("--atol", type=float, help="absolute tolerance of the integrator")
+
+
+def _settings(args: argparse.Namespace, keys: Sequence[str]) -> dict:
+    file_layer = load_scenario(args.scenario) if getattr(args, "scenario", None) else {}
+    flag_layer = check_settings({k: getattr(args, k) for k in keys
+                                 if getattr(args, k, None) is not None}, where="flags")
+    if flag_layer.get("coefficients") is not None and flag_layer.get("motion") is None:
+        flag_layer["motion"] = "polynomial"
+    return merge_settings(file_layer, flag_layer)
+
+
+_PROBLEM_KEYS = ("motion", "omega", "alpha", "beta", "gamma", "coefficients", "mass", "x1_0",
+                 "x2_0", "metric", "horizon", "cost", "weights", "fixed_stiffness",
+                 "stabilisation", "engine", "rtol", "atol")
+
+
+def _progress(enabled: bool):
+    if not enabled:
+        return None
+    count = [0]
+
+    def report(x3: float, J: float) -> None:
+        count[0] += 1
+        print(f"  simulation {count[0]}: x3° = {x3:+.6f}  J = {J:.6g}", file=sys.stderr)
+
+    return report
+
+
+def cmd_reproduce(args: argparse.Namespace) -> int:
+    from .reproduce import format_table, reproduce
+    result = reproduce(args.out, figures=not args.no_figures,
+                       log=lambda s: print(s, file=sys.stderr, flush=True))
+    print(format_table(result))
+    print(f"\nwrote {args.out}/reproduction.json, {args.out}/reproduction.md"
+          + ("" if args.no_figures else " and figures fig1-3") + f" in {result['seconds']:.0f} s")
+    return 0
+
+
+def cmd_optimize(args: argparse.Namespace) -> int:
+    from .optimize import optimize
+    keys = _PROBLEM_KEYS + ("method", "x3_init", "eps1", "delta", "max_iter", "bounds",
+                            "points", "refine", "grid_points", "xatol")
+    s = _settings(args, keys)
+    problem = problem_from_settings(s)
+    opts = optimizer_options(s)
+    t0 = time.perf_counter()
+    res = optimize(problem, s["method"], progress=_progress(args.verbose), **opts)
+    d = res.to_dict()
+    d["seconds"] = time.perf_counter() - t0
+    if args.out:
+        write_json(args.out, d)
+    if args.json:
+        print(to_json(d, indent=None))
+    else:
+        print(f"method      {res.method} (engine {res.engine})\n"
+              f"cost        {res.cost} weights {list(res.weights)}\n"
+              f"stiffness   {'fixed (u2 = 0)' if res.fixed_stiffness else 'variable'}\n"
+              f"x3_0        {res.x3_0:.9g}\n"
+              f"x4_0        {res.x4_0:.9g}\n"
+              f"J           {res.J:.9g}\n"
+              f"simulations {res.evaluations}\n"
+              f"message     {res.message}")
+    return 0
+
+
+def cmd_simulate(args: argparse.Namespace) -> int:
+    from .reference import desired_mean, simulate
+    s = _settings(args, _PROBLEM_KEYS + ("x3_0", "x4_0", "n_out"))
+    problem = problem_from_settings(s)
+    x3_0 = s["x3_0"] if s["x3_0"] is not None else desired_mean(problem)
+    engine = s.get("engine") or "reference"
+    if engine == "fmu":
+        from .cosim import cosimulate
+        res = cosimulate(problem, x3_0, s["x4_0"], **engine_options(s))
+    else:
+        res = simulate(problem, x3_0, s["x4_0"], n_out=s["n_out"], **engine_options(s))
+    write_csv(args.csv, res.columns())
+    if args.plot:
+        from .plotting import simulation
+        simulation(res, args.plot)
+    print(f"x3_0 = {res.x3_0:.9g}, x4_0 = {res.x4_0:.9g}, J ({problem.cost_label}) = "
+          f"{res.J:.9g}; wrote {args.csv}" + (f" and {args.plot}" if args.plot else ""))
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog=PROG, description="Embody a desired periodic motion in a variable stiffness "
+        "actuator with the least control effort (Visser, Stramigioli, Bicchi).")
+    from . import __version__
+    parser.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+
+    p = sub.add_parser("reproduce", help="reproduce the paper's Section 6 (table, JSON, figures)")
+    p.add_argument("--out", default="results", help="output folder (results)")
+    p.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
+    p.set_defaults(func=cmd_reproduce)
+
+    p = sub.add_parser("optimize", help="find the optimal initial equilibrium and stiffness")
+    _problem_flags(p)
+    o = p.add_argument_group("optimizer")
+    o.add_argument("--method", choices=("linesearch", "scan", "minimize"),
+                   help="linesearch (paper, default), scan (brute force), minimize (Brent)")
+    o.add_argument("--x3-init", dest="x3_init", type=float,
+                   help="line search start (default: time average of the desired motion)")
+    o.add_argument("--eps1", type=float, help="line search initial step (0.2)")
+    o.add_argument("--delta", type=float, help="line search threshold (0.005)")
+    o.add_argument("--max-iter", dest="max_iter", type=int, help="line search steps (100)")
+    o.add_argument("--bounds", type=float, nargs=2, metavar=("LO", "HI"),
+                   help="x3° interval for scan/minimize (default: range of the motion)")
+    o.add_argument("--points", type=int, help="scan grid points per level (201)")
+    o.add_argument("--refine", type=int, help="scan refinement levels (2)")
+    o.add_argument("--grid-points", dest="grid_points", type=int,
+                   help="minimize bracketing grid (21)")
+    o.add_argument("--xatol", type=float, help="minimize tolerance on x3° (1e-6)")
+    o.add_argument("--json", action="store_true", help="print one JSON object")
+    o.add_argument("--out", metavar="FILE", help="also write the JSON result to FILE")
+    o.add_argument("-v", "--verbose", action="store_true", help="show every simulation")
+    p.set_defaults(func=cmd_optimize)
+
+    p = sub.add_parser("simulate", help="one closed-loop run; CSV and optional plot")
+    _problem_flags(p)
+    r = p.add_argument_group("run")
+    r.add_argument("--x3-0", dest="x3_0", type=float,
+                   help="initial equilibrium x3° (default: time average of the desired motion)")
+    r.add_argument("--x4-0", dest="x4_0", type=float,
+                   help="initial stiffness x4° (default: from the manifold)")
+    r.add_argument("--n-out", dest="n_out", type=int, help="output points (2001)")
+    r.add_argument("--csv", default="simulation.csv", help="CSV output (simulation.csv)")
+    r.add_argument("--plot", metavar="PNG", help="also plot the run to PNG")
+    p.set_defaults(func=cmd_simulate)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point; returns the exit status."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return args.func(args)
+    except ProblemError as exc:
+        print(f"{PROG}: error: {exc}", file=sys.stderr)
+        return 2
+    except InfeasibleError as exc:
+        print(f"{PROG}: infeasible: {exc}", file=sys.stderr)
+        return 1
+    except KeyboardInterrupt:
+        print(f"{PROG}: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

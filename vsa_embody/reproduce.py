@@ -1,0 +1,139 @@
+"""Reproduction of the paper's Section 6: the harmonic and the Duffing example.
+
+:func:`reproduce` runs everything and returns a plain dictionary (the JSON
+written by ``vsa-embody reproduce``); :func:`format_table` renders the table
+beside the paper's printed numbers.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from pathlib import Path
+
+import numpy as np
+
+from . import plotting
+from .batch import batch_costs
+from .io import write_json, write_text
+from .optimize import default_bounds, linesearch, minimize, scan
+from .problem import COST_PRESETS, Motion, Problem
+from .reference import simulate
+
+#: The costs the paper prints in Section 6.2 (Table 1 parameters, T = 100 s).
+PAPER_J = {
+    (False, "linesearch"): 141.374, (False, "brute force"): 141.316,
+    (True, "linesearch"): 158.397, (True, "brute force"): 155.998,
+}
+
+#: Harmonic starts (x1°, x2°) to check the a-priori optimum x3° = 0, x4° = m omega^2.
+HARMONIC_STARTS = ((1.0, 0.0), (0.5, 0.8), (-1.3, -0.4))
+
+
+def duffing_problem(cost: str = "reported", fixed_stiffness: bool = False) -> Problem:
+    """The paper's Duffing case of Table 1."""
+    return Problem(Motion.duffing(alpha=1.0, beta=-2.0, gamma=3.0), mass=1.0, x1_0=-2.0,
+                   x2_0=0.0, metric=(1.0, 0.0, 4.0), horizon=100.0, cost=cost,
+                   fixed_stiffness=fixed_stiffness)
+
+
+def harmonic_case() -> list[dict]:
+    """Section 6.1: x3° = 0, x4° = 1 gives u = 0 and J = 0 from any (x1°, x2°)."""
+    rows = []
+    for x1, x2 in HARMONIC_STARTS:
+        p = Problem(Motion.harmonic(1.0), mass=1.0, x1_0=x1, x2_0=x2, cost="eq13")
+        r = simulate(p, 0.0, 1.0 if x1 == 0 else None)
+        rows.append({"x1_0": x1, "x2_0": x2, "x3_0": r.x3_0, "x4_0": r.x4_0,
+                     "max_abs_u": float(np.abs(r.u).max()), "max_abs_h": float(np.abs(r.h).max()),
+                     "J_eq13": r.cost(COST_PRESETS["eq13"]),
+                     "J_reported": r.cost(COST_PRESETS["reported"])})
+    return rows
+
+
+def _row(stiffness: str, cost: str, label: str, res, paper: float | None, seconds: float) -> dict:
+    rel = None if paper is None else (res.J - paper) / paper
+    return {"stiffness": stiffness, "cost": cost, "method": label, "x3_0": res.x3_0,
+            "x4_0": res.x4_0, "J": res.J, "paper_J": paper, "rel_diff": rel,
+            "evaluations": res.evaluations, "seconds": seconds, "message": res.message,
+            "travel": res.extra.get("travel"), "travel_bound": res.extra.get("travel_bound")}
+
+
+def reproduce(out: str | Path = "results", *, figures: bool = True,
+              log: Callable[[str], None] = print) -> dict:
+    """Run Section 6 in full, write ``reproduction.json`` and figures into ``out``."""
+    out = Path(out)
+    t_start = time.perf_counter()
+    log("harmonic oscillator (Section 6.1): x3° = 0, x4° = 1")
+    harmonic = harmonic_case()
+    for h in harmonic:
+        log(f"  (x1°, x2°) = ({h['x1_0']}, {h['x2_0']}): max|u| = {h['max_abs_u']:.2e}, "
+            f"J = {h['J_eq13']:.2e}")
+    rows: list[dict] = []
+    ls_results: dict[tuple[str, bool], object] = {}
+    cases = [(cost, fixed) for cost in ("reported", "eq13") for fixed in (False, True)]
+    methods = (("linesearch", linesearch, "linesearch"), ("brute force", scan, "brute force"),
+               ("minimize", minimize, "brute force"))
+    total, done = len(cases) * len(methods), 0
+    for cost, fixed in cases:
+        p = duffing_problem(cost, fixed)
+        stiffness = "fixed" if fixed else "variable"
+        for label, fn, paper_key in methods:
+            done += 1
+            t0 = time.perf_counter()
+            res = fn(p)
+            dt = time.perf_counter() - t0
+            paper = PAPER_J[(fixed, paper_key)]
+            rows.append(_row(stiffness, cost, label, res, paper, dt))
+            if label == "linesearch":
+                ls_results[(cost, fixed)] = res
+            log(f"[{done:2d}/{total}] Duffing {stiffness:8s} {cost:8s} {label:11s} "
+                f"x3° = {res.x3_0:+.6f}  J = {res.J:10.4f}  ({res.evaluations} sims, {dt:.1f} s)")
+    result = {"harmonic": harmonic, "duffing": rows,
+              "paper_J": {f"{'fixed' if f else 'variable'} {m}": v
+                          for (f, m), v in PAPER_J.items()},
+              "cost_presets": {k: list(v) for k, v in COST_PRESETS.items()},
+              "seconds": None}
+    if figures:
+        log("figures: Fig. 1 (phase plane), Fig. 2 (x3, x4), cost curves")
+        best = {f"{r['cost']} ({r['stiffness']} stiffness)": r["x3_0"]
+                for r in rows if r["method"] == "brute force"}
+        result["figures"] = [str(f) for f in _figures(out, ls_results[("reported", False)],
+                                                      best)]
+    result["seconds"] = time.perf_counter() - t_start
+    write_json(out / "reproduction.json", result)
+    write_text(out / "reproduction.md", format_table(result) + "\n")
+    return result
+
+
+def _figures(out: Path, ls, best: dict[str, float]) -> list[Path]:
+    p = duffing_problem("reported", False)
+    first = simulate(p, ls.extra["x3_init"], n_out=5001)
+    optimum = simulate(p, ls.x3_0, n_out=5001)
+    files = [plotting.phase_plane(first, optimum, out / "fig1_phase_plane.png"),
+             plotting.equilibrium_and_stiffness(first, optimum,
+                                                out / "fig2_equilibrium_stiffness.png")]
+    lo, hi = default_bounds(p)
+    grid = np.linspace(lo, hi, 201)
+    curves = {f"{c} ({'fixed' if f else 'variable'} stiffness)":
+              (grid, batch_costs(duffing_problem(c, f), grid).J)
+              for c in ("reported", "eq13") for f in (False, True)}
+    files.append(plotting.cost_curves(curves, best, out / "fig3_cost_curves.png"))
+    return files
+
+
+def format_table(result: dict) -> str:
+    """Markdown table of the Duffing rows beside the paper's numbers."""
+    lines = ["| stiffness | cost | method | x3° | x4° | J | paper J | rel. diff | sims |",
+             "|---|---|---|---:|---:|---:|---:|---:|---:|"]
+    for r in result["duffing"]:
+        rel = "" if r["rel_diff"] is None else f"{100 * r['rel_diff']:+.3f}%"
+        lines.append(f"| {r['stiffness']} | {r['cost']} | {r['method']} | {r['x3_0']:.5f} | "
+                     f"{r['x4_0']:.5f} | {r['J']:.3f} | {r['paper_J']:.3f} | {rel} | "
+                     f"{r['evaluations']} |")
+    h = result["harmonic"]
+    worst_u = max(x["max_abs_u"] for x in h)
+    worst_J = max(abs(x["J_eq13"]) for x in h)
+    lines.append("")
+    lines.append(f"Harmonic (x3° = 0, x4° = 1) from {len(h)} starts: max |u| = {worst_u:.1e}, "
+                 f"max |J| = {worst_J:.1e}.")
+    return "\n".join(lines)

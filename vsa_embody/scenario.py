@@ -1,0 +1,167 @@
+"""Scenarios: the settings of a run from defaults, a TOML file and flags.
+
+A scenario file is flat TOML whose keys are the long CLI flags with ``_`` for
+``-``, e.g.::
+
+    motion = "duffing"
+    alpha = 1.0
+    beta = -2.0
+    gamma = 3.0
+    x1_0 = -2.0
+    metric = [1.0, 0.0, 4.0]
+    cost = "reported"
+    method = "linesearch"
+
+Precedence: built-in defaults < scenario file < command-line flags.
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+from .errors import ProblemError
+from .problem import Motion, Problem
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # pragma: no cover
+    import tomli as tomllib
+
+#: Every setting with its default (None: not set, the library default applies).
+DEFAULTS: dict[str, object] = {
+    # desired motion
+    "motion": "duffing", "omega": 1.0, "alpha": 1.0, "beta": -2.0, "gamma": 3.0,
+    "coefficients": None,
+    # actuator, initial output state, metric, horizon, cost
+    "mass": 1.0, "x1_0": -2.0, "x2_0": 0.0, "metric": [1.0, 0.0, 4.0], "horizon": 100.0,
+    "cost": "reported", "weights": None, "fixed_stiffness": False, "stabilisation": 0.0,
+    # engines
+    "engine": None, "rtol": None, "atol": None, "step": None, "plant": None, "map": None,
+    "fmus": None,
+    # optimizers
+    "method": "linesearch", "x3_init": None, "eps1": 0.2, "delta": 0.005, "max_iter": 100,
+    "bounds": None, "points": 201, "refine": 2, "grid_points": 21, "xatol": 1e-6,
+    # single simulation
+    "x3_0": None, "x4_0": None, "n_out": 2001,
+}
+
+_NUMBERS = {"omega", "alpha", "beta", "gamma", "mass", "x1_0", "x2_0", "horizon",
+            "stabilisation", "rtol", "atol", "step", "x3_init", "eps1", "delta", "xatol",
+            "x3_0", "x4_0"}
+_INTEGERS = {"points", "refine", "grid_points", "max_iter", "n_out"}
+_LISTS = {"coefficients": None, "metric": None, "weights": 3, "bounds": 2}
+
+
+def load_scenario(path: str | Path) -> dict[str, object]:
+    """Read a TOML scenario file, checking every key and type."""
+    p = Path(path)
+    try:
+        data = tomllib.loads(p.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise ProblemError(f"scenario file {str(p)!r} not found") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise ProblemError(f"malformed TOML in {str(p)!r}: {exc}") from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ProblemError(f"cannot read scenario file {str(p)!r}: {exc}") from None
+    return check_settings(data, where=f"scenario {p.name}")
+
+
+def check_settings(data: dict, where: str = "settings") -> dict[str, object]:
+    """Validate the types of a dictionary of settings (unknown keys are errors)."""
+    out: dict[str, object] = {}
+    for key, value in data.items():
+        if key not in DEFAULTS:
+            raise ProblemError(f"unknown key {key!r} in {where}; known keys: "
+                               f"{', '.join(sorted(DEFAULTS))}")
+        if key in _NUMBERS:
+            if isinstance(value, bool) or not isinstance(value, (int, float)):
+                raise ProblemError(f"{key} in {where} must be a number, got {value!r}")
+            value = float(value)
+        elif key in _INTEGERS:
+            if isinstance(value, bool) or not isinstance(value, int):
+                raise ProblemError(f"{key} in {where} must be an integer, got {value!r}")
+        elif key in _LISTS:
+            if not isinstance(value, list) or not all(
+                    isinstance(v, (int, float)) and not isinstance(v, bool) for v in value):
+                raise ProblemError(f"{key} in {where} must be a list of numbers, got {value!r}")
+            size = _LISTS[key]
+            if size is not None and len(value) != size:
+                raise ProblemError(f"{key} in {where} needs {size} numbers, got {len(value)}")
+            value = [float(v) for v in value]
+        elif key == "fixed_stiffness":
+            if not isinstance(value, bool):
+                raise ProblemError(f"fixed_stiffness in {where} must be true or false, "
+                                   f"got {value!r}")
+        elif key == "map":
+            if not isinstance(value, dict) or not all(
+                    isinstance(k, str) and isinstance(v, str) for k, v in value.items()):
+                raise ProblemError(f"map in {where} must be a table of names, got {value!r}")
+        elif not isinstance(value, str):
+            raise ProblemError(f"{key} in {where} must be a string, got {value!r}")
+        out[key] = value
+    return out
+
+
+def merge_settings(*layers: dict[str, object]) -> dict[str, object]:
+    """Defaults overlaid by each layer in turn (None values in a layer are skipped)."""
+    merged = dict(DEFAULTS)
+    for layer in layers:
+        merged.update({k: v for k, v in layer.items() if v is not None})
+    return merged
+
+
+def motion_from_settings(s: dict[str, object]) -> Motion:
+    """The desired motion a set of settings names."""
+    if s.get("coefficients") is not None:
+        return Motion.polynomial(s["coefficients"])  # type: ignore[arg-type]
+    name = s["motion"]
+    if name == "harmonic":
+        return Motion.harmonic(s["omega"])  # type: ignore[arg-type]
+    if name == "duffing":
+        return Motion.duffing(s["alpha"], s["beta"], s["gamma"])  # type: ignore[arg-type]
+    if name == "polynomial":
+        raise ProblemError("motion 'polynomial' needs coefficients (--coefficients c0 c1 ...)")
+    return Motion.named(str(name))  # raises with the list of known names
+
+
+def problem_from_settings(s: dict[str, object]) -> Problem:
+    """Build and validate the :class:`Problem` of a set of settings."""
+    cost = s["weights"] if s.get("weights") is not None else s["cost"]
+    return Problem(
+        motion=motion_from_settings(s), mass=s["mass"], x1_0=s["x1_0"], x2_0=s["x2_0"],
+        metric=tuple(s["metric"]), horizon=s["horizon"], cost=cost,  # type: ignore[arg-type]
+        fixed_stiffness=bool(s["fixed_stiffness"]), stabilisation=s["stabilisation"])
+
+
+def engine_options(s: dict[str, object]) -> dict[str, object]:
+    """Keyword options for the simulation engine (only those that were set)."""
+    opts: dict[str, object] = {}
+    for key in ("rtol", "atol"):
+        if s.get(key) is not None:
+            opts[key] = s[key]
+    if s.get("engine") == "fmu":
+        for key, name in (("step", "step"), ("plant", "plant"), ("map", "variable_map"),
+                          ("fmus", "fmus")):
+            if s.get(key) is not None:
+                opts[name] = s[key]
+    return opts
+
+
+def optimizer_options(s: dict[str, object]) -> dict[str, object]:
+    """Keyword arguments of the optimizer the settings name."""
+    method = s["method"]
+    opts: dict[str, object] = engine_options(s)
+    if s.get("engine") is not None:
+        opts["engine"] = s["engine"]
+    if method == "linesearch":
+        opts.update(x3_init=s["x3_init"], eps1=s["eps1"], delta=s["delta"],
+                    max_iter=s["max_iter"])
+    elif method == "scan":
+        opts.update(bounds=s["bounds"], points=s["points"], refine=s["refine"])
+    elif method == "minimize":
+        opts.update(bounds=s["bounds"], grid_points=s["grid_points"], xatol=s["xatol"])
+    else:
+        raise ProblemError(f"unknown method {method!r}; choose linesearch, scan or minimize")
+    return opts
+
