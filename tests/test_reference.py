@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from scipy.integrate import trapezoid
 
 from vsa_embody import equations as eq
 from vsa_embody.errors import InfeasibleError, ProblemError
@@ -67,7 +68,7 @@ def test_cost_terms_recombine(duffing):
 
 def test_desired_mean_is_paper_initial_guess(duffing):
     t, x1, _ = desired_motion(duffing, n_out=200001)
-    assert desired_mean(duffing) == pytest.approx(np.trapezoid(x1, t) / 100.0, rel=1e-6)
+    assert desired_mean(duffing) == pytest.approx(trapezoid(x1, t) / 100.0, rel=1e-6)
 
 
 def test_infeasible_start_names_value(duffing):
