@@ -18,8 +18,8 @@ README = Path(__file__).resolve().parent.parent / "README.md"
 
 def replace_block(text: str, name: str, content: str) -> str:
     """Return ``text`` with the marked block ``name`` replaced by ``content``."""
-    pattern = re.compile(rf"(<!-- {re.escape(name)}:start -->\n).*?(<!-- {re.escape(name)}:end -->)",
-                         re.S)
+    tag = re.escape(name)
+    pattern = re.compile(rf"(<!-- {tag}:start -->\n).*?(<!-- {tag}:end -->)", re.S)
     if not pattern.search(text):
         raise SystemExit(f"README.md has no block <!-- {name}:start --> ... <!-- {name}:end -->")
     return pattern.sub(lambda m: m.group(1) + content.rstrip("\n") + "\n" + m.group(2), text)
