@@ -1,0 +1,196 @@
+/*
+ * model.c - EmbodimentController: the nominal control of eq. 14 and the
+ * running cost of eq. 13 as an FMI 2.0 co-simulation model.
+ *
+ * The outputs u = (u1, u2) and h are functions of the current inputs x
+ * (direct feedthrough): the master sets x(t), reads u(t), hands it to the
+ * plant, then steps both.  fmi2DoStep(t, h) advances the cost integrals by
+ * the left rectangle rule, I += h term(x(t), u(t)), consistent with the
+ * zero-order hold of u.
+ */
+#include <math.h>
+
+#include "fmu.h"
+#include "vsa_equations.h"
+
+static const char *const COEFFICIENT_NAMES[N_COEFFICIENTS] = {"c0", "c1", "c2", "c3",
+                                                              "c4", "c5", "c6", "c7"};
+static const char *const INPUT_NAMES[4] = {"position", "velocity", "equilibrium", "stiffness"};
+
+void model_set_start_values(ModelData *d) {
+    int i;
+    d->mass = 1.0;
+    for (i = 0; i < N_COEFFICIENTS; i++) d->c[i] = 0.0;
+    /* the paper's Duffing case: phi = 3 + 2 x1 - x1^3 */
+    vsa_duffing_coefficients(1.0, -2.0, 3.0, d->c);
+    d->W11 = 1.0;
+    d->W12 = 0.0;
+    d->W22 = 4.0;
+    d->lambda = 0.0;
+    d->fixed_stiffness = 0;
+    d->weights[0] = 1.0;
+    d->weights[1] = 1.0;
+    d->weights[2] = 0.0;
+    d->equilibrium_start = -0.1;
+    d->stiffness_start = 3.684210526315789;
+    d->x[0] = -2.0;
+    d->x[1] = 0.0;
+    d->x[2] = -0.1;
+    d->x[3] = 3.684210526315789;
+    for (i = 0; i < 3; i++) d->integral[i] = 0.0;
+}
+
+/* u(x) of the configured law at the current inputs. */
+static void control(const ModelData *d, double u[2]) {
+    if (d->fixed_stiffness) {
+        vsa_fixed_stiffness_control(d->mass, d->c, N_COEFFICIENTS, d->lambda, d->x[0], d->x[1],
+                                    d->x[2], d->x[3], u);
+    } else {
+        vsa_nominal_control(d->mass, d->c, N_COEFFICIENTS, d->W11, d->W12, d->W22, d->lambda,
+                            d->x[0], d->x[1], d->x[2], d->x[3], u);
+    }
+}
+
+fmi2Status model_exit_initialization_mode(FmuInstance *inst) {
+    const ModelData *d = &inst->data;
+    if (!(d->mass > 0.0)) return fmu_model_error(inst, "mass = %g must be > 0", d->mass);
+    if (!(d->W11 > 0.0 && d->W22 > 0.0 && d->W11 * d->W22 - d->W12 * d->W12 > 0.0)) {
+        return fmu_model_error(inst, "W = [[%g, %g], [%g, %g]] must be positive definite",
+                               d->W11, d->W12, d->W12, d->W22);
+    }
+    if (!(d->x[3] > 0.0)) {
+        return fmu_model_error(inst, "stiffness input = %g at t = %.10g must be > 0",
+                               d->x[3], inst->time);
+    }
+    if (d->equilibrium_start == d->x[0]) {
+        return fmu_model_error(inst, "equilibrium_start = position = %g at t = %.10g: the "
+                               "manifold stiffness m phi(x1)/(x3 - x1) is undefined there",
+                               d->x[0], inst->time);
+    }
+    return fmi2OK;
+}
+
+fmi2Status model_do_step(FmuInstance *inst, double t, double h) {
+    ModelData *d = &inst->data;
+    double u[2], terms[3];
+    int i;
+    (void)t;
+    if (!(d->x[3] > 0.0)) {
+        return fmu_model_error(inst, "stiffness input = %g at t = %.10g must be > 0",
+                               d->x[3], inst->time);
+    }
+    control(d, u);
+    vsa_cost_terms(d->W11, d->W12, d->W22, d->equilibrium_start, d->stiffness_start, d->x[2],
+                   d->x[3], u[0], u[1], terms);
+    for (i = 0; i < 3; i++) d->integral[i] += h * terms[i];
+    return fmi2OK;
+}
+
+fmi2Status model_get_real(FmuInstance *inst, fmi2ValueReference vr, fmi2Real *value) {
+    const ModelData *d = &inst->data;
+    double u[2];
+    if (vr >= vr_c0 && vr <= vr_c7) {
+        *value = d->c[vr - vr_c0];
+        return fmi2OK;
+    }
+    switch ((ValueReference)vr) {
+        case vr_mass: *value = d->mass; return fmi2OK;
+        case vr_W11: *value = d->W11; return fmi2OK;
+        case vr_W12: *value = d->W12; return fmi2OK;
+        case vr_W22: *value = d->W22; return fmi2OK;
+        case vr_lambda: *value = d->lambda; return fmi2OK;
+        case vr_weight_equilibrium: *value = d->weights[0]; return fmi2OK;
+        case vr_weight_stiffness: *value = d->weights[1]; return fmi2OK;
+        case vr_weight_control: *value = d->weights[2]; return fmi2OK;
+        case vr_equilibrium_start: *value = d->equilibrium_start; return fmi2OK;
+        case vr_stiffness_start: *value = d->stiffness_start; return fmi2OK;
+        case vr_position: case vr_velocity: case vr_equilibrium: case vr_stiffness:
+            *value = d->x[vr - vr_position];
+            return fmi2OK;
+        case vr_equilibrium_rate: control(d, u); *value = u[0]; return fmi2OK;
+        case vr_stiffness_rate: control(d, u); *value = u[1]; return fmi2OK;
+        case vr_residual:
+            *value = vsa_manifold_residual(d->mass, d->c, N_COEFFICIENTS, d->x[0], d->x[2],
+                                           d->x[3]);
+            return fmi2OK;
+        case vr_cost:
+            *value = d->weights[0] * d->integral[0] + d->weights[1] * d->integral[1]
+                     + d->weights[2] * d->integral[2];
+            return fmi2OK;
+        case vr_cost_equilibrium: *value = d->integral[0]; return fmi2OK;
+        case vr_cost_stiffness: *value = d->integral[1]; return fmi2OK;
+        case vr_cost_control: *value = d->integral[2]; return fmi2OK;
+        default: break;
+    }
+    return fmu_usage_error(inst, "fmi2GetReal: no Real variable with value reference %u", vr);
+}
+
+/* Set a fixed parameter: finite, and only before the end of initialisation. */
+static fmi2Status set_parameter(FmuInstance *inst, const char *name, double *slot, double v) {
+    if (fmu_check_parameter_settable(inst, name) != fmi2OK) return fmi2Error;
+    if (fmu_check_finite(inst, name, v) != fmi2OK) return fmi2Error;
+    *slot = v;
+    return fmi2OK;
+}
+
+fmi2Status model_set_real(FmuInstance *inst, fmi2ValueReference vr, fmi2Real v) {
+    ModelData *d = &inst->data;
+    if (vr >= vr_c0 && vr <= vr_c7) {
+        return set_parameter(inst, COEFFICIENT_NAMES[vr - vr_c0], &d->c[vr - vr_c0], v);
+    }
+    switch ((ValueReference)vr) {
+        case vr_mass: return set_parameter(inst, "mass", &d->mass, v);
+        case vr_W11: return set_parameter(inst, "W11", &d->W11, v);
+        case vr_W12: return set_parameter(inst, "W12", &d->W12, v);
+        case vr_W22: return set_parameter(inst, "W22", &d->W22, v);
+        case vr_lambda: return set_parameter(inst, "lambda", &d->lambda, v);
+        case vr_weight_equilibrium:
+            return set_parameter(inst, "weight_equilibrium", &d->weights[0], v);
+        case vr_weight_stiffness:
+            return set_parameter(inst, "weight_stiffness", &d->weights[1], v);
+        case vr_weight_control:
+            return set_parameter(inst, "weight_control", &d->weights[2], v);
+        case vr_equilibrium_start:
+            return set_parameter(inst, "equilibrium_start", &d->equilibrium_start, v);
+        case vr_stiffness_start:
+            return set_parameter(inst, "stiffness_start", &d->stiffness_start, v);
+        case vr_position: case vr_velocity: case vr_equilibrium: case vr_stiffness: {
+            const char *name = INPUT_NAMES[vr - vr_position];
+            if (fmu_check_finite(inst, name, v) != fmi2OK) return fmi2Error;
+            if (vr == vr_stiffness && !(v > 0.0)) {
+                return fmu_model_error(inst, "stiffness input = %g at t = %.10g must be > 0 "
+                                       "(Remark 1)", v, inst->time);
+            }
+            d->x[vr - vr_position] = v;
+            return fmi2OK;
+        }
+        case vr_fixed_stiffness:
+            return fmu_usage_error(inst, "fmi2SetReal: fixed_stiffness (value reference %u) "
+                                   "is a Boolean", vr);
+        case vr_equilibrium_rate: case vr_stiffness_rate: case vr_residual: case vr_cost:
+        case vr_cost_equilibrium: case vr_cost_stiffness: case vr_cost_control:
+            return fmu_usage_error(inst, "fmi2SetReal: value reference %u is an output and "
+                                   "cannot be set", vr);
+        default: break;
+    }
+    return fmu_usage_error(inst, "fmi2SetReal: no Real variable with value reference %u", vr);
+}
+
+fmi2Status model_get_boolean(FmuInstance *inst, fmi2ValueReference vr, fmi2Boolean *value) {
+    if (vr == vr_fixed_stiffness) {
+        *value = inst->data.fixed_stiffness ? fmi2True : fmi2False;
+        return fmi2OK;
+    }
+    return fmu_usage_error(inst, "fmi2GetBoolean: no Boolean variable with value reference %u",
+                           vr);
+}
+
+fmi2Status model_set_boolean(FmuInstance *inst, fmi2ValueReference vr, fmi2Boolean value) {
+    if (vr != vr_fixed_stiffness) {
+        return fmu_usage_error(inst, "fmi2SetBoolean: no Boolean variable with value "
+                               "reference %u", vr);
+    }
+    if (fmu_check_parameter_settable(inst, "fixed_stiffness") != fmi2OK) return fmi2Error;
+    inst->data.fixed_stiffness = value ? 1 : 0;
+    return fmi2OK;
+}

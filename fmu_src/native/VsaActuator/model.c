@@ -1,0 +1,167 @@
+/*
+ * model.c - VsaActuator: the plant of eq. 10 as an FMI 2.0 co-simulation model.
+ *
+ * fmi2DoStep(t, h) integrates x' = f(x, u) over [t, t + h] with u held, by
+ * ceil(h / max_step) equal classical Runge-Kutta (RK4) sub-steps.  The state
+ * must keep a positive stiffness x4 (Remark 1 of the paper); reaching x4 <= 0
+ * is an error, logged with the value and the time.
+ */
+#include <math.h>
+
+#include "fmu.h"
+#include "vsa_equations.h"
+
+/* More sub-steps than this in one communication step is treated as a
+ * mistaken max_step rather than waited for. */
+#define MAX_SUBSTEPS 100000000.0
+
+void model_set_start_values(ModelData *d) {
+    d->mass = 1.0;
+    d->position_start = -2.0;
+    d->velocity_start = 0.0;
+    d->equilibrium_start = -0.1;
+    d->stiffness_start = 3.684210526315789;
+    d->max_step = 1e-3;
+    d->equilibrium_rate = 0.0;
+    d->stiffness_rate = 0.0;
+    d->x[0] = d->position_start;
+    d->x[1] = d->velocity_start;
+    d->x[2] = d->equilibrium_start;
+    d->x[3] = d->stiffness_start;
+}
+
+/* Before the end of initialisation the state follows the start parameters,
+ * so outputs read in initialization mode show the initial state. */
+static void sync_initial_state(FmuInstance *inst) {
+    ModelData *d = &inst->data;
+    if (!(inst->phase & (FmuInstantiated | FmuInitializationMode))) return;
+    d->x[0] = d->position_start;
+    d->x[1] = d->velocity_start;
+    d->x[2] = d->equilibrium_start;
+    d->x[3] = d->stiffness_start;
+}
+
+fmi2Status model_exit_initialization_mode(FmuInstance *inst) {
+    ModelData *d = &inst->data;
+    sync_initial_state(inst);
+    if (!(d->mass > 0.0)) return fmu_model_error(inst, "mass = %g must be > 0", d->mass);
+    if (!(d->max_step > 0.0))
+        return fmu_model_error(inst, "max_step = %g must be > 0", d->max_step);
+    if (!(d->stiffness_start > 0.0)) {
+        return fmu_model_error(inst, "stiffness_start = %g at t = %.10g must be > 0 (Remark 1)",
+                               d->stiffness_start, inst->time);
+    }
+    return fmi2OK;
+}
+
+/* One RK4 step of eq. 10 of length dt with the inputs held. */
+static void rk4_step(double m, double u1, double u2, double dt, double x[4]) {
+    double k1[4], k2[4], k3[4], k4[4], y[4];
+    int i;
+    vsa_actuator_rhs(m, x[0], x[1], x[2], x[3], u1, u2, k1);
+    for (i = 0; i < 4; i++) y[i] = x[i] + 0.5 * dt * k1[i];
+    vsa_actuator_rhs(m, y[0], y[1], y[2], y[3], u1, u2, k2);
+    for (i = 0; i < 4; i++) y[i] = x[i] + 0.5 * dt * k2[i];
+    vsa_actuator_rhs(m, y[0], y[1], y[2], y[3], u1, u2, k3);
+    for (i = 0; i < 4; i++) y[i] = x[i] + dt * k3[i];
+    vsa_actuator_rhs(m, y[0], y[1], y[2], y[3], u1, u2, k4);
+    for (i = 0; i < 4; i++) x[i] += dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+}
+
+fmi2Status model_do_step(FmuInstance *inst, double t, double h) {
+    ModelData *d = &inst->data;
+    double x[4], dt, substeps = ceil(h / d->max_step);
+    long k, n;
+    int i;
+    if (fmu_check_finite(inst, "equilibrium_rate", d->equilibrium_rate) != fmi2OK
+        || fmu_check_finite(inst, "stiffness_rate", d->stiffness_rate) != fmi2OK)
+        return fmi2Error;
+    if (substeps > MAX_SUBSTEPS) {
+        return fmu_model_error(inst, "step h = %g at t = %.10g needs %g RK4 sub-steps of "
+                               "max_step = %g: too many", h, t, substeps, d->max_step);
+    }
+    n = substeps < 1.0 ? 1 : (long)substeps;
+    dt = h / (double)n;
+    for (i = 0; i < 4; i++) x[i] = d->x[i];
+    for (k = 0; k < n; k++) {
+        rk4_step(d->mass, d->equilibrium_rate, d->stiffness_rate, dt, x);
+        if (!(x[3] > 0.0) || !isfinite(x[0]) || !isfinite(x[1]) || !isfinite(x[2])) {
+            /* the state of the step's start is kept, so outputs stay valid */
+            return fmu_model_error(inst, "stiffness x4 = %g (state x = %g, %g, %g) at "
+                                   "t = %.17g: the stiffness must stay > 0 (Remark 1)",
+                                   x[3], x[0], x[1], x[2], t + (double)(k + 1) * dt);
+        }
+    }
+    for (i = 0; i < 4; i++) d->x[i] = x[i];
+    return fmi2OK;
+}
+
+fmi2Status model_get_real(FmuInstance *inst, fmi2ValueReference vr, fmi2Real *value) {
+    const ModelData *d = &inst->data;
+    switch ((ValueReference)vr) {
+        case vr_mass: *value = d->mass; return fmi2OK;
+        case vr_position_start: *value = d->position_start; return fmi2OK;
+        case vr_velocity_start: *value = d->velocity_start; return fmi2OK;
+        case vr_equilibrium_start: *value = d->equilibrium_start; return fmi2OK;
+        case vr_stiffness_start: *value = d->stiffness_start; return fmi2OK;
+        case vr_max_step: *value = d->max_step; return fmi2OK;
+        case vr_equilibrium_rate: *value = d->equilibrium_rate; return fmi2OK;
+        case vr_stiffness_rate: *value = d->stiffness_rate; return fmi2OK;
+        case vr_position: *value = d->x[0]; return fmi2OK;
+        case vr_velocity: *value = d->x[1]; return fmi2OK;
+        case vr_equilibrium: *value = d->x[2]; return fmi2OK;
+        case vr_stiffness: *value = d->x[3]; return fmi2OK;
+        case vr_force: *value = vsa_spring_force(d->x[0], d->x[2], d->x[3]); return fmi2OK;
+    }
+    return fmu_usage_error(inst, "fmi2GetReal: no Real variable with value reference %u", vr);
+}
+
+/* Set a fixed parameter: finite, and only before the end of initialisation. */
+static fmi2Status set_parameter(FmuInstance *inst, const char *name, double *slot, double v) {
+    if (fmu_check_parameter_settable(inst, name) != fmi2OK) return fmi2Error;
+    if (fmu_check_finite(inst, name, v) != fmi2OK) return fmi2Error;
+    *slot = v;
+    sync_initial_state(inst);
+    return fmi2OK;
+}
+
+fmi2Status model_set_real(FmuInstance *inst, fmi2ValueReference vr, fmi2Real v) {
+    ModelData *d = &inst->data;
+    switch ((ValueReference)vr) {
+        case vr_mass: return set_parameter(inst, "mass", &d->mass, v);
+        case vr_position_start:
+            return set_parameter(inst, "position_start", &d->position_start, v);
+        case vr_velocity_start:
+            return set_parameter(inst, "velocity_start", &d->velocity_start, v);
+        case vr_equilibrium_start:
+            return set_parameter(inst, "equilibrium_start", &d->equilibrium_start, v);
+        case vr_stiffness_start:
+            return set_parameter(inst, "stiffness_start", &d->stiffness_start, v);
+        case vr_max_step: return set_parameter(inst, "max_step", &d->max_step, v);
+        case vr_equilibrium_rate:
+            if (fmu_check_finite(inst, "equilibrium_rate", v) != fmi2OK) return fmi2Error;
+            d->equilibrium_rate = v;
+            return fmi2OK;
+        case vr_stiffness_rate:
+            if (fmu_check_finite(inst, "stiffness_rate", v) != fmi2OK) return fmi2Error;
+            d->stiffness_rate = v;
+            return fmi2OK;
+        case vr_position: case vr_velocity: case vr_equilibrium: case vr_stiffness:
+        case vr_force:
+            return fmu_usage_error(inst, "fmi2SetReal: value reference %u is an output and "
+                                   "cannot be set", vr);
+    }
+    return fmu_usage_error(inst, "fmi2SetReal: no Real variable with value reference %u", vr);
+}
+
+fmi2Status model_get_boolean(FmuInstance *inst, fmi2ValueReference vr, fmi2Boolean *value) {
+    (void)value;
+    return fmu_usage_error(inst, "fmi2GetBoolean: no Boolean variable with value reference %u",
+                           vr);
+}
+
+fmi2Status model_set_boolean(FmuInstance *inst, fmi2ValueReference vr, fmi2Boolean value) {
+    (void)value;
+    return fmu_usage_error(inst, "fmi2SetBoolean: no Boolean variable with value reference %u",
+                           vr);
+}

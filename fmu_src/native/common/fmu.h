@@ -1,0 +1,121 @@
+/*
+ * fmu.h - the FMI 2.0 co-simulation layer shared by every native vsa-embody FMU.
+ *
+ * The FMI glue (fmi2_glue.c) is written once.  It owns the instance, the
+ * calling-sequence state machine, argument checks, logging and FMU-state
+ * handling.  A model (the folder with config.h and model.c) only supplies the
+ * few model_* functions declared at the end of this file: its start values,
+ * the checks at the end of initialisation, one communication step, and
+ * get/set of its variables by value reference.
+ *
+ * config.h of the model being compiled provides MODEL_IDENTIFIER_STRING,
+ * MODEL_GUID and the ModelData struct (plain doubles and ints only, so that an
+ * FMU state is a byte copy of it).
+ */
+#ifndef VSA_FMU_H
+#define VSA_FMU_H
+
+#include <stddef.h>
+
+#include "fmi2Functions.h"
+#include "config.h"
+
+/* Internal helpers are hidden so that two FMUs loaded into one process never
+ * resolve each other's symbols; only the fmi2* functions are exported. */
+#if defined(__GNUC__) && !defined(_WIN32)
+#define FMU_INTERNAL __attribute__((visibility("hidden")))
+#else
+#define FMU_INTERNAL
+#endif
+
+/* States of the FMI 2.0 co-simulation calling sequence, one bit each so that
+ * the set of states in which a function may be called is a mask. */
+typedef enum {
+    FmuStartAndEnd        = 1 << 0,
+    FmuInstantiated       = 1 << 1,
+    FmuInitializationMode = 1 << 2,
+    FmuStepComplete       = 1 << 3,
+    FmuStepFailed         = 1 << 4,
+    FmuStepCanceled       = 1 << 5,
+    FmuTerminated         = 1 << 6,
+    FmuError              = 1 << 7
+} FmuPhase;
+
+/* Log categories declared in every modelDescription.xml (same order). */
+typedef enum {
+    FmuLogStatusError   = 1 << 0,  /* "logStatusError": errors, always on    */
+    FmuLogStatusWarning = 1 << 1,  /* "logStatusWarning": warnings          */
+    FmuLogCalls         = 1 << 2   /* "logCalls": every FMI call (debugging) */
+} FmuLogCategory;
+
+/* One FMU instance.  Everything an FMU state must restore is in the
+ * (phase, start_time, time, data) part, see fmi2GetFMUstate. */
+typedef struct {
+    char *instance_name;
+    fmi2ComponentEnvironment environment;
+    fmi2CallbackLogger logger;
+    fmi2CallbackAllocateMemory allocate_memory;
+    fmi2CallbackFreeMemory free_memory;
+    unsigned log_categories;   /* FmuLogCategory bits enabled by the master */
+    FmuPhase phase;
+    double start_time;
+    double time;
+    ModelData data;
+} FmuInstance;
+
+/* --- services of the glue for model.c ------------------------------------ */
+
+/* Send a printf-formatted message through the master's logger.  Errors are
+ * always sent; other categories only when enabled by fmi2SetDebugLogging. */
+FMU_INTERNAL void fmu_log(const FmuInstance *inst, fmi2Status status, FmuLogCategory category,
+                          const char *format, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 4, 5)))
+#endif
+    ;
+
+/* A call that was refused and had no effect (wrong value reference, a fixed
+ * parameter set too late, ...): logs and returns fmi2Error, state unchanged. */
+FMU_INTERNAL fmi2Status fmu_usage_error(const FmuInstance *inst, const char *format, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 2, 3)))
+#endif
+    ;
+
+/* The model met an invalid value (non-finite input, stiffness <= 0, ...):
+ * logs, puts the instance into the error state (only get, reset, free and
+ * FMU-state calls remain allowed) and returns fmi2Error. */
+FMU_INTERNAL fmi2Status fmu_model_error(FmuInstance *inst, const char *format, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 2, 3)))
+#endif
+    ;
+
+/* fmi2OK if a fixed parameter may still be set (before the end of
+ * initialisation), else a logged usage error naming the variable. */
+FMU_INTERNAL fmi2Status fmu_check_parameter_settable(const FmuInstance *inst, const char *name);
+
+/* fmi2OK if value is finite, else a model error naming it with value and time. */
+FMU_INTERNAL fmi2Status fmu_check_finite(FmuInstance *inst, const char *name, double value);
+
+/* --- what every model.c implements --------------------------------------- */
+
+/* Fill the model data with the start values of modelDescription.xml. */
+FMU_INTERNAL void model_set_start_values(ModelData *data);
+
+/* Check the parameters and set up the initial state (fmi2ExitInitializationMode). */
+FMU_INTERNAL fmi2Status model_exit_initialization_mode(FmuInstance *inst);
+
+/* Advance the model from time t by h > 0 with the inputs held. */
+FMU_INTERNAL fmi2Status model_do_step(FmuInstance *inst, double t, double h);
+
+/* Get/set one variable by value reference.  Unknown references, variables
+ * of another type and non-settable variables are usage errors. */
+FMU_INTERNAL fmi2Status model_get_real(FmuInstance *inst, fmi2ValueReference vr, fmi2Real *value);
+FMU_INTERNAL fmi2Status model_set_real(FmuInstance *inst, fmi2ValueReference vr, fmi2Real value);
+FMU_INTERNAL fmi2Status model_get_boolean(FmuInstance *inst, fmi2ValueReference vr,
+                                          fmi2Boolean *value);
+FMU_INTERNAL fmi2Status model_set_boolean(FmuInstance *inst, fmi2ValueReference vr,
+                                          fmi2Boolean value);
+
+#endif /* VSA_FMU_H */

@@ -1,0 +1,79 @@
+/*
+ * vsa_equations.h - the equations of the method in C, once, shared by both
+ * native FMUs.  A one-file C twin of vsa_embody/equations.py: same functions
+ * (prefixed vsa_), same formulas, same order of floating-point operations, so
+ * the results agree with the Python ones to the last bit or so (tested by
+ * tests/native/test_equations_c.py).  MATH.md fixes the signs.
+ *
+ * Notation (paper, eq. 10): state x = (x1, x2, x3, x4) = (r, r', r-bar, k),
+ * output inertia m > 0, inputs u = (u1, u2) = (d r-bar/dt, dk/dt).  The desired
+ * motion is x1'' = phi(x1), phi(x1) = sum_{i<n} c[i] x1^i.  The control
+ * metric W is symmetric positive definite, given by (w11, w12, w22).
+ * Vector results are written to caller-provided arrays.
+ */
+#ifndef VSA_EQUATIONS_H
+#define VSA_EQUATIONS_H
+
+/* Hidden inside an FMU binary (see fmu.h); the equation tests build this file
+ * alone with -DVSA_API= to call it through ctypes. */
+#ifndef VSA_API
+#if defined(__GNUC__) && !defined(_WIN32)
+#define VSA_API __attribute__((visibility("hidden")))
+#else
+#define VSA_API
+#endif
+#endif
+
+/* --- desired motion --- */
+
+/* phi(x1) = -omega^2 x1: c = (0, -omega^2). */
+VSA_API void vsa_harmonic_coefficients(double omega, double c[2]);
+/* Undamped Duffing, eq. 15: phi = gamma - beta x1 - alpha x1^3, c = (gamma, -beta, 0, -alpha). */
+VSA_API void vsa_duffing_coefficients(double alpha, double beta, double gamma, double c[4]);
+/* Desired acceleration phi(x1) = sum c[i] x1^i (Horner's scheme). */
+VSA_API double vsa_phi(const double *c, int n, double x1);
+/* Derivative phi'(x1) = sum i c[i] x1^(i-1). */
+VSA_API double vsa_dphi(const double *c, int n, double x1);
+
+/* --- actuator model, eq. 10 --- */
+
+/* Force of the spring on the load, tau = x4 (x3 - x1). */
+VSA_API double vsa_spring_force(double x1, double x3, double x4);
+/* Right-hand side of eq. 10: dx = (x1', x2', x3', x4'). */
+VSA_API void vsa_actuator_rhs(double m, double x1, double x2, double x3, double x4,
+                              double u1, double u2, double dx[4]);
+
+/* --- manifold and nominal control, Section 4 --- */
+
+/* Force error h(x) = x4 (x3 - x1)/m - phi(x1); zero on the manifold (eq. 12). */
+VSA_API double vsa_manifold_residual(double m, const double *c, int n, double x1, double x3,
+                                     double x4);
+/* Lie derivative of h along the drift, L_f h = (-x4/m - phi'(x1)) x2. */
+VSA_API double vsa_drift_derivative(double m, const double *c, int n, double x1, double x2,
+                                    double x4);
+/* Row vector A(x) = [x4/m, (x3 - x1)/m] with dh/dt = L_f h + A u. */
+VSA_API void vsa_input_map(double m, double x1, double x3, double x4, double a[2]);
+/* Minimum-norm control in metric W keeping dh/dt = -lam h (eq. 14, v = 0):
+ * u = -W^-1 A^T (A W^-1 A^T)^-1 (L_f h + lam h). */
+VSA_API void vsa_nominal_control(double m, const double *c, int n, double w11, double w12,
+                                 double w22, double lam, double x1, double x2, double x3,
+                                 double x4, double u[2]);
+/* The comparison law with u2 = 0: u1 = -m (L_f h + lam h) / x4. */
+VSA_API void vsa_fixed_stiffness_control(double m, const double *c, int n, double lam, double x1,
+                                         double x2, double x3, double x4, double u[2]);
+/* u^T W u, the squared control norm in metric W. */
+VSA_API double vsa_control_norm2(double w11, double w12, double w22, double u1, double u2);
+/* Stiffness that puts x on the manifold: x4 = m phi(x1)/(x3 - x1) (caller rejects x3 = x1). */
+VSA_API double vsa_manifold_stiffness(double m, const double *c, int n, double x1, double x3);
+
+/* --- cost, eq. 13 --- */
+
+/* The three unweighted integrand terms ((x3 - x3o)^2, (x4 - x4o)^2, u^T W u). */
+VSA_API void vsa_cost_terms(double w11, double w12, double w22, double x3_0, double x4_0,
+                            double x3, double x4, double u1, double u2, double terms[3]);
+/* Integrand of eq. 13 with weights (w_eq, w_k, w_u) on the terms above. */
+VSA_API double vsa_running_cost(const double weights[3], double w11, double w12, double w22,
+                                double x3_0, double x4_0, double x3, double x4, double u1,
+                                double u2);
+
+#endif /* VSA_EQUATIONS_H */

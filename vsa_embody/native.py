@@ -1,0 +1,175 @@
+"""Build the native C FMUs (``VsaActuator``, ``EmbodimentController``).
+
+The C sources live in ``fmu_src/native/``: one shared FMI 2.0 layer
+(``common/``), the equations once (``vsa_equations.{h,c}``, the C twin of
+:mod:`vsa_embody.equations`) and a small folder per model (``config.h``,
+``model.c``, ``modelDescription.xml``, ``buildDescription.xml``).
+
+:func:`build_native_fmus` turns them into source-code FMUs: each ``.fmu``
+holds ``sources/`` (all C files, the FMI 2.0 headers and a
+``buildDescription.xml``, the C files also listed as ``<SourceFiles>`` in the
+model description, so ``fmpy compile`` can rebuild it) next to
+``binaries/<platform>/<modelIdentifier>.so`` compiled from exactly those
+sources with the system C compiler.  The resulting FMUs need no Python to run.
+
+The FMI headers are taken from the installed fmpy package at build time
+(``fmpy/c-code``); they are not part of this repository.
+"""
+
+from __future__ import annotations
+
+import os
+import shlex
+import shutil
+import subprocess
+import tempfile
+import zipfile
+from collections.abc import Sequence
+from pathlib import Path
+
+from .errors import VsaError
+
+#: Model identifiers of the native FMUs, in the order they are built.
+MODELS: tuple[str, ...] = ("VsaActuator", "EmbodimentController")
+
+#: FMI 2.0 headers copied from fmpy into every FMU's ``sources/``.
+FMI_HEADERS: tuple[str, ...] = ("fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.h")
+
+#: C sources of one model, relative to ``fmu_src/native`` (``{model}`` is replaced).
+C_SOURCES: tuple[str, ...] = ("common/fmi2_glue.c", "vsa_equations.c", "{model}/model.c")
+C_HEADERS: tuple[str, ...] = ("common/fmu.h", "vsa_equations.h", "{model}/config.h")
+
+#: Flags of the release build: warnings are errors, only fmi2* symbols exported.
+RELEASE_FLAGS: tuple[str, ...] = ("-std=c99", "-O2", "-Wall", "-Wextra", "-Werror",
+                                  "-fvisibility=hidden")
+
+#: Flags of a build instrumented with AddressSanitizer and UBSan (tests).
+SANITIZER_FLAGS: tuple[str, ...] = ("-std=c99", "-O1", "-g", "-Wall", "-Wextra", "-Werror",
+                                    "-fsanitize=address,undefined", "-fno-sanitize-recover=all",
+                                    "-fno-omit-frame-pointer")
+
+
+class NativeBuildError(VsaError, RuntimeError):
+    """The native FMUs could not be built (no compiler, compile error, ...)."""
+
+
+def source_dir() -> Path:
+    """The folder ``fmu_src/native`` of this checkout.
+
+    The C sources are not installed with the package; they are found next to
+    it, which works for a source checkout and an editable install.
+    """
+    path = Path(__file__).resolve().parent.parent / "fmu_src" / "native"
+    if not (path / "common" / "fmi2_glue.c").is_file():
+        raise NativeBuildError(f"native FMU sources not found at {path} (they are in the "
+                               "source tree, not in an installed wheel)")
+    return path
+
+
+def fmi_headers_dir() -> Path:
+    """Folder with the FMI 2.0 headers (``fmi2Functions.h`` ...) shipped by fmpy."""
+    import fmpy
+
+    path = Path(fmpy.__file__).resolve().parent / "c-code"
+    missing = [h for h in FMI_HEADERS if not (path / h).is_file()]
+    if missing:
+        raise NativeBuildError(f"fmpy at {path} lacks the FMI headers {', '.join(missing)}")
+    return path
+
+
+def platform_folder() -> tuple[str, str]:
+    """(FMI 2.0 binaries folder, shared library suffix) of this machine, e.g. ('linux64', '.so')."""
+    import fmpy
+
+    return fmpy.platform, fmpy.sharedLibraryExtension
+
+
+def _check_model(model: str) -> None:
+    if model not in MODELS:
+        raise NativeBuildError(f"unknown native model {model!r}; choose one of {', '.join(MODELS)}")
+
+
+def model_files(model: str) -> tuple[list[Path], list[Path]]:
+    """(C sources, headers) of one model in ``fmu_src/native``, FMI headers excluded."""
+    _check_model(model)
+    root = source_dir()
+    sources = [root / s.format(model=model) for s in C_SOURCES]
+    headers = [root / h.format(model=model) for h in C_HEADERS]
+    return sources, headers
+
+
+def stage_sources(model: str, dest: str | os.PathLike) -> Path:
+    """Copy everything needed to compile ``model`` into the flat folder ``dest``.
+
+    That is the ``sources/`` folder of the FMU: the C files, the model's
+    ``config.h`` and ``buildDescription.xml``, and fmpy's FMI 2.0 headers.
+    Returns ``dest``.
+    """
+    dest = Path(dest)
+    dest.mkdir(parents=True, exist_ok=True)
+    sources, headers = model_files(model)
+    for f in (*sources, *headers):
+        shutil.copy2(f, dest / f.name)
+    shutil.copy2(source_dir() / model / "buildDescription.xml", dest / "buildDescription.xml")
+    for h in FMI_HEADERS:
+        shutil.copy2(fmi_headers_dir() / h, dest / h)
+    return dest
+
+
+def compiler() -> str:
+    """The C compiler: ``$CC`` if set, else ``cc``; raises if it is not on PATH."""
+    cc = os.environ.get("CC", "cc")
+    if shutil.which(shlex.split(cc)[0]) is None:
+        raise NativeBuildError(f"C compiler {cc!r} not found; install one (e.g. "
+                               "build_scripts/install_system_deps.sh) or set CC")
+    return cc
+
+
+def compile_command(sources_dir: str | os.PathLike, model: str, output: str | os.PathLike, *,
+                    cc: str | None = None,
+                    flags: Sequence[str] = RELEASE_FLAGS) -> list[str]:
+    """The compiler command line building ``output`` from a staged ``sources_dir``."""
+    _check_model(model)
+    sources_dir = Path(sources_dir)
+    c_files = [str(sources_dir / Path(s.format(model=model)).name) for s in C_SOURCES]
+    return [*shlex.split(cc or compiler()), "-shared", "-fPIC", *flags,
+            f"-I{sources_dir}", *c_files, "-o", str(output), "-lm"]
+
+
+def compile_binary(sources_dir: str | os.PathLike, model: str, output: str | os.PathLike, *,
+                   cc: str | None = None, flags: Sequence[str] = RELEASE_FLAGS) -> Path:
+    """Compile the shared library of ``model`` from a staged ``sources_dir``."""
+    output = Path(output)
+    output.parent.mkdir(parents=True, exist_ok=True)
+    cmd = compile_command(sources_dir, model, output, cc=cc, flags=flags)
+    proc = subprocess.run(cmd, capture_output=True, text=True)
+    if proc.returncode != 0:
+        raise NativeBuildError(f"compiling {model} failed ({shlex.join(cmd)}):\n"
+                               f"{proc.stdout}{proc.stderr}")
+    return output
+
+
+def build_native_fmu(model: str, out_dir: str | os.PathLike, *, cc: str | None = None) -> Path:
+    """Build ``<out_dir>/<model>.fmu`` with sources and this platform's binary."""
+    _check_model(model)
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    folder, suffix = platform_folder()
+    with tempfile.TemporaryDirectory(prefix=f"{model}-") as tmp:
+        root = Path(tmp)
+        shutil.copy2(source_dir() / model / "modelDescription.xml", root / "modelDescription.xml")
+        sources = stage_sources(model, root / "sources")
+        compile_binary(sources, model, root / "binaries" / folder / f"{model}{suffix}", cc=cc)
+        fmu = out_dir / f"{model}.fmu"
+        partial = fmu.with_suffix(".fmu.partial")
+        with zipfile.ZipFile(partial, "w", zipfile.ZIP_DEFLATED) as zf:
+            for path in sorted(p for p in root.rglob("*") if p.is_file()):
+                zf.write(path, path.relative_to(root).as_posix())
+        partial.replace(fmu)  # never leave a half-written FMU under the final name
+    return fmu
+
+
+def build_native_fmus(out_dir: str | os.PathLike = "models/native", *,
+                      cc: str | None = None) -> list[Path]:
+    """Build both native FMUs into ``out_dir``; returns their paths (actuator first)."""
+    return [build_native_fmu(model, out_dir, cc=cc) for model in MODELS]
