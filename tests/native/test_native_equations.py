@@ -1,0 +1,158 @@
+"""The C equations (fmu_src/native/vsa_equations.c) agree with vsa_embody.equations.
+
+vsa_equations.c is compiled alone into a shared library with its functions
+visible and called through ctypes on random states, coefficients and metrics.
+"""
+
+from __future__ import annotations
+
+import ctypes
+from pathlib import Path
+
+import numpy as np
+import pytest
+from native_helpers import cc
+
+from vsa_embody import equations as eq
+from vsa_embody.native import source_dir
+
+RTOL = 1e-14
+N_SAMPLES = 300
+D = ctypes.c_double
+P = ctypes.POINTER(ctypes.c_double)
+
+
+@pytest.fixture(scope="module")
+def lib(tmp_path_factory: pytest.TempPathFactory) -> ctypes.CDLL:
+    out = tmp_path_factory.mktemp("equations") / "libvsa_equations.so"
+    src = source_dir()
+    cc(["-std=c99", "-O2", "-Wall", "-Wextra", "-Werror", "-shared", "-fPIC", "-DVSA_API=",
+        f"-I{src}", str(src / "vsa_equations.c"), "-o", str(out)])
+    lib = ctypes.CDLL(str(out))
+    signatures = {
+        "vsa_phi": (D, [P, ctypes.c_int, D]),
+        "vsa_dphi": (D, [P, ctypes.c_int, D]),
+        "vsa_spring_force": (D, [D] * 3),
+        "vsa_actuator_rhs": (None, [D] * 7 + [P]),
+        "vsa_manifold_residual": (D, [D, P, ctypes.c_int, D, D, D]),
+        "vsa_drift_derivative": (D, [D, P, ctypes.c_int, D, D, D]),
+        "vsa_input_map": (None, [D] * 4 + [P]),
+        "vsa_nominal_control": (None, [D, P, ctypes.c_int] + [D] * 8 + [P]),
+        "vsa_fixed_stiffness_control": (None, [D, P, ctypes.c_int] + [D] * 5 + [P]),
+        "vsa_control_norm2": (D, [D] * 5),
+        "vsa_manifold_stiffness": (D, [D, P, ctypes.c_int, D, D]),
+        "vsa_cost_terms": (None, [D] * 9 + [P]),
+        "vsa_running_cost": (D, [P] + [D] * 9),
+        "vsa_duffing_coefficients": (None, [D] * 3 + [P]),
+        "vsa_harmonic_coefficients": (None, [D, P]),
+    }
+    for name, (restype, argtypes) in signatures.items():
+        fn = getattr(lib, name)
+        fn.restype, fn.argtypes = restype, argtypes
+    return lib
+
+
+def arr(values) -> ctypes.Array:
+    values = list(values)
+    return (D * len(values))(*values)
+
+
+def out(n: int) -> ctypes.Array:
+    return (D * n)()
+
+
+def close(c_value, py_value) -> bool:
+    c_value, py_value = np.asarray(c_value, float), np.asarray(py_value, float)
+    return bool(np.all(np.abs(c_value - py_value) <= RTOL * np.maximum(np.abs(py_value), 1e-300)))
+
+
+def samples():
+    """Random states, polynomials (1 to 8 coefficients), SPD metrics and weights."""
+    rng = np.random.default_rng(20240604)
+    for _ in range(N_SAMPLES):
+        n = int(rng.integers(1, 9))
+        c = tuple(float(v) for v in rng.normal(0, 3, n))
+        x1, x2, x3 = (float(v) for v in rng.normal(0, 2, 3))
+        x4 = float(rng.uniform(0.05, 20))
+        m = float(rng.uniform(0.1, 5))
+        w11, w22 = (float(v) for v in rng.uniform(0.2, 5, 2))
+        w12 = float(rng.uniform(-0.9, 0.9) * np.sqrt(w11 * w22))
+        lam = float(rng.choice([0.0, rng.uniform(0, 10)]))
+        u1, u2 = (float(v) for v in rng.normal(0, 3, 2))
+        weights = tuple(float(v) for v in rng.uniform(0, 1, 3))
+        yield dict(n=n, c=c, x1=x1, x2=x2, x3=x3, x4=x4, m=m, w=(w11, w12, w22), lam=lam,
+                   u1=u1, u2=u2, weights=weights, x3_0=float(rng.normal()),
+                   x4_0=float(rng.uniform(0.1, 10)))
+
+
+def test_scalar_functions_agree(lib: ctypes.CDLL) -> None:
+    for s in samples():
+        c, n, m = arr(s["c"]), s["n"], s["m"]
+        x1, x2, x3, x4 = s["x1"], s["x2"], s["x3"], s["x4"]
+        assert close(lib.vsa_phi(c, n, x1), eq.phi(s["c"], x1))
+        assert close(lib.vsa_dphi(c, n, x1), eq.dphi(s["c"], x1))
+        assert close(lib.vsa_spring_force(x1, x3, x4), eq.spring_force(x1, x3, x4))
+        assert close(lib.vsa_manifold_residual(m, c, n, x1, x3, x4),
+                     eq.manifold_residual(m, s["c"], x1, x3, x4))
+        assert close(lib.vsa_drift_derivative(m, c, n, x1, x2, x4),
+                     eq.drift_derivative(m, s["c"], x1, x2, x4))
+        assert close(lib.vsa_control_norm2(*s["w"], s["u1"], s["u2"]),
+                     eq.control_norm2(*s["w"], s["u1"], s["u2"]))
+        assert close(lib.vsa_manifold_stiffness(m, c, n, x1, x3),
+                     eq.manifold_stiffness(m, s["c"], x1, x3))
+        args = (*s["w"], s["x3_0"], s["x4_0"], x3, x4, s["u1"], s["u2"])
+        assert close(lib.vsa_running_cost(arr(s["weights"]), *args),
+                     eq.running_cost(s["weights"], *args))
+
+
+def test_vector_functions_agree(lib: ctypes.CDLL) -> None:
+    for s in samples():
+        c, n, m = arr(s["c"]), s["n"], s["m"]
+        x = (s["x1"], s["x2"], s["x3"], s["x4"])
+        r = out(4)
+        lib.vsa_actuator_rhs(m, *x, s["u1"], s["u2"], r)
+        assert close(list(r), eq.actuator_rhs(m, *x, s["u1"], s["u2"]))
+        r = out(2)
+        lib.vsa_input_map(m, x[0], x[2], x[3], r)
+        assert close(list(r), eq.input_map(m, x[0], x[2], x[3]))
+        lib.vsa_nominal_control(m, c, n, *s["w"], s["lam"], *x, r)
+        assert close(list(r), eq.nominal_control(m, s["c"], *s["w"], s["lam"], *x))
+        lib.vsa_fixed_stiffness_control(m, c, n, s["lam"], *x, r)
+        assert close(list(r), eq.fixed_stiffness_control(m, s["c"], s["lam"], *x))
+        r = out(3)
+        args = (*s["w"], s["x3_0"], s["x4_0"], x[2], x[3], s["u1"], s["u2"])
+        lib.vsa_cost_terms(*args, r)
+        assert close(list(r), eq.cost_terms(*args))
+
+
+def test_coefficients_and_padding(lib: ctypes.CDLL) -> None:
+    """Coefficient helpers, and trailing zero coefficients (the FMU has 8) change nothing."""
+    r = out(4)
+    lib.vsa_duffing_coefficients(1.0, -2.0, 3.0, r)
+    assert list(r) == list(eq.duffing_coefficients(1.0, -2.0, 3.0))
+    r = out(2)
+    lib.vsa_harmonic_coefficients(1.7, r)
+    assert list(r) == list(eq.harmonic_coefficients(1.7))
+    duffing = eq.duffing_coefficients(1.0, -2.0, 3.0)
+    padded = arr(list(duffing) + [0.0] * 4)
+    for x1 in np.linspace(-3, 3, 61):
+        assert lib.vsa_phi(padded, 8, float(x1)) == eq.phi(duffing, float(x1))
+        assert lib.vsa_dphi(padded, 8, float(x1)) == eq.dphi(duffing, float(x1))
+
+
+def test_c_twin_has_every_python_function() -> None:
+    """Every public function of equations.py has its vsa_ twin in the C header."""
+    header = (source_dir() / "vsa_equations.h").read_text()
+    names = [n for n, v in vars(eq).items() if callable(v) and not n.startswith("_")
+             and getattr(v, "__module__", None) == eq.__name__]
+    missing = [n for n in names if f"vsa_{n}(" not in header]
+    assert names and not missing, f"C twins missing for {missing}"
+
+
+def test_equations_file_is_the_one_in_the_fmus(native_fmus: dict[str, Path]) -> None:
+    import zipfile
+
+    text = (source_dir() / "vsa_equations.c").read_bytes()
+    for fmu in native_fmus.values():
+        with zipfile.ZipFile(fmu) as zf:
+            assert zf.read("sources/vsa_equations.c") == text
