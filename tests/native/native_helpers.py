@@ -89,8 +89,8 @@ def run_pair(actuator: Slave, controller: Slave, t0: float, n: int,
     rows = []
     for k in range(n):
         t = t0 + k * step
-        controller.set(**dict(zip(STATES, actuator.get(*STATES))))
-        actuator.set(**dict(zip(RATES, controller.get(*RATES))))
+        controller.set(**dict(zip(STATES, actuator.get(*STATES), strict=True)))
+        actuator.set(**dict(zip(RATES, controller.get(*RATES), strict=True)))
         actuator.fmu.doStep(t, step)
         controller.fmu.doStep(t, step)
         rows.append(actuator.get(*STATES) + controller.get(*RATES, *COSTS))
@@ -113,16 +113,17 @@ def python_zoh(x3_0: float, stop_time: float, step: float,
     for _ in range(round(stop_time / step)):
         u = eq.nominal_control(m, c, *w, 0.0, *x)
         terms = eq.cost_terms(*w, x3_0, x4_0, x[2], x[3], *u)
-        integrals = [i + step * t for i, t in zip(integrals, terms)]
+        integrals = [i + step * t for i, t in zip(integrals, terms, strict=True)]
+        def f(y: Sequence[float], u: tuple[float, float] = u) -> tuple[float, ...]:
+            return eq.actuator_rhs(m, *y, *u)
+
         for _ in range(n_sub):
-            def f(y: Sequence[float]) -> tuple[float, ...]:
-                return eq.actuator_rhs(m, *y, *u)
             k1 = f(x)
-            k2 = f([a + 0.5 * h * b for a, b in zip(x, k1)])
-            k3 = f([a + 0.5 * h * b for a, b in zip(x, k2)])
-            k4 = f([a + h * b for a, b in zip(x, k3)])
+            k2 = f([a + 0.5 * h * b for a, b in zip(x, k1, strict=True)])
+            k3 = f([a + 0.5 * h * b for a, b in zip(x, k2, strict=True)])
+            k4 = f([a + h * b for a, b in zip(x, k3, strict=True)])
             x = [a + h / 6.0 * (p + 2.0 * q + 2.0 * r + s)
-                 for a, p, q, r, s in zip(x, k1, k2, k3, k4)]
+                 for a, p, q, r, s in zip(x, k1, k2, k3, k4, strict=True)]
     return integrals[0], integrals[1], integrals[2]
 
 
