@@ -94,3 +94,40 @@ def test_cost_terms_and_weights():
     assert t == pytest.approx((0.25, 1.0, 0.04 + 2 * 0.5 * 0.2 * -0.1 + 4 * 0.01))
     assert eq.running_cost((0.5, 0.5, 0.5), 1.0, 0.5, 4.0, 1.0, 2.0, 1.5, 1.0, 0.2, -0.1) == \
         pytest.approx(0.5 * sum(t))
+
+
+def _zoh_cost_error(hold: float, compensate: bool, T: float = 10.0) -> float:
+    """|J error| of a zero-order-hold loop (RK4 plant) against the reference."""
+    from vsa_embody.problem import Motion, Problem
+    from vsa_embody.reference import simulate
+    p = Problem(Motion.duffing(1.0, -2.0, 3.0), horizon=T)
+    ref = simulate(p, -0.1167, n_out=2).J
+    x = list(p.initial_state(-0.1167))
+    x30, x40 = x[2], x[3]
+    J = 0.0
+    for _ in range(int(round(T / hold))):
+        u = eq.held_control(1.0, DUFFING, 1.0, 0.0, 4.0, 0.0, False,
+                            hold if compensate else 0.0, *x)
+        J += hold * sum(eq.cost_terms(1.0, 0.0, 4.0, x30, x40, x[2], x[3], *u)[:2])
+
+        def f(s, u=u):
+            return eq.actuator_rhs(1.0, *s, *u)
+
+        k1 = f(x)
+        k2 = f([a + hold / 2 * b for a, b in zip(x, k1)])
+        k3 = f([a + hold / 2 * b for a, b in zip(x, k2)])
+        k4 = f([a + hold * b for a, b in zip(x, k3)])
+        x = [a + hold / 6 * (b + 2 * c + 2 * d + e) for a, b, c, d, e in zip(x, k1, k2, k3, k4)]
+    return abs(J - ref) / ref
+
+
+def test_held_control_zero_hold_is_the_law():
+    args = (1.0, DUFFING, 1.0, 0.0, 4.0, 0.3, False)
+    x = (-1.2, 0.4, 0.1, 3.0)
+    assert eq.held_control(*args, 0.0, *x) == eq.control_law(*args, *x)
+
+
+def test_held_control_beats_plain_zero_order_hold():
+    plain = _zoh_cost_error(4e-3, compensate=False)
+    held = _zoh_cost_error(4e-3, compensate=True)
+    assert held < plain / 10

@@ -173,10 +173,8 @@ class Problem:
 
     def control(self, x1, x2, x3, x4):
         """Control (u1, u2) of this problem's law at state x."""
-        m, c, lam = self.mass, self.motion.coefficients, self.stabilisation
-        if self.fixed_stiffness:
-            return eq.fixed_stiffness_control(m, c, lam, x1, x2, x3, x4)
-        return eq.nominal_control(m, c, *self.metric, lam, x1, x2, x3, x4)
+        return eq.control_law(self.mass, self.motion.coefficients, *self.metric,
+                              self.stabilisation, self.fixed_stiffness, x1, x2, x3, x4)
 
     def stiffness_on_manifold(self, x3_0: float) -> float:
         """x4° = m phi(x1°)/(x3° - x1°), raising on x3° = x1° or x4° <= 0."""
