@@ -96,29 +96,13 @@ def test_cost_terms_and_weights():
         pytest.approx(0.5 * sum(t))
 
 
-def _zoh_cost_error(hold: float, compensate: bool, T: float = 10.0) -> float:
-    """|J error| of a zero-order-hold loop (RK4 plant) against the reference."""
-    from vsa_embody.problem import Motion, Problem
-    from vsa_embody.reference import simulate
-    p = Problem(Motion.duffing(1.0, -2.0, 3.0), horizon=T)
-    ref = simulate(p, -0.1167, n_out=2).J
-    x = list(p.initial_state(-0.1167))
-    x30, x40 = x[2], x[3]
-    J = 0.0
-    for _ in range(int(round(T / hold))):
-        u = eq.held_control(1.0, DUFFING, 1.0, 0.0, 4.0, 0.0, False,
-                            hold if compensate else 0.0, *x)
-        J += hold * sum(eq.cost_terms(1.0, 0.0, 4.0, x30, x40, x[2], x[3], *u)[:2])
 
-        def f(s, u=u):
-            return eq.actuator_rhs(1.0, *s, *u)
-
-        k1 = f(x)
-        k2 = f([a + hold / 2 * b for a, b in zip(x, k1)])
-        k3 = f([a + hold / 2 * b for a, b in zip(x, k2)])
-        k4 = f([a + hold * b for a, b in zip(x, k3)])
-        x = [a + hold / 6 * (b + 2 * c + 2 * d + e) for a, b, c, d, e in zip(x, k1, k2, k3, k4)]
-    return abs(J - ref) / ref
+def test_actuator_step_is_fourth_order():
+    x = (-2.0, 0.3, 0.1, 3.5)
+    exact = eq.actuator_step(1.0, *x, 0.2, -0.1, 0.1, 1e-4)
+    e1 = max(abs(a - b) for a, b in zip(eq.actuator_step(1.0, *x, 0.2, -0.1, 0.1, 0.02), exact))
+    e2 = max(abs(a - b) for a, b in zip(eq.actuator_step(1.0, *x, 0.2, -0.1, 0.1, 0.01), exact))
+    assert 12 < e1 / e2 < 20  # 2^4 = 16
 
 
 def test_held_control_zero_hold_is_the_law():
@@ -127,7 +111,19 @@ def test_held_control_zero_hold_is_the_law():
     assert eq.held_control(*args, 0.0, *x) == eq.control_law(*args, *x)
 
 
-def test_held_control_beats_plain_zero_order_hold():
-    plain = _zoh_cost_error(4e-3, compensate=False)
-    held = _zoh_cost_error(4e-3, compensate=True)
+def test_held_control_makes_the_hold_second_order():
+    from vsa_embody.problem import Motion, Problem
+    from vsa_embody.reference import simulate
+    from vsa_embody.sampled import sampled_closed_loop
+    p = Problem(Motion.duffing(1.0, -2.0, 3.0), horizon=10.0)
+    ref = simulate(p, -0.1167, n_out=2).J
+
+    def err(step, comp):
+        return abs(sampled_closed_loop(p, -0.1167, step=step, hold_compensation=comp).J - ref)
+
+    plain, held = err(4e-3, False), err(4e-3, True)
     assert held < plain / 10
+    # first order with the plain hold, second order with compensation (until the
+    # first-order rectangle rule of the cost dominates)
+    assert 1.6 < plain / err(2e-3, False) < 2.5
+    assert held / err(2e-3, True) > 1.6

@@ -59,6 +59,31 @@ def actuator_rhs(m: float, x1, x2, x3, x4, u1, u2):
     return x2, spring_force(x1, x3, x4) / m, u1, u2
 
 
+def actuator_step(m: float, x1, x2, x3, x4, u1, u2, h: float, max_step: float):
+    """Advance eq. 10 by h with u held: ceil(h / max_step) equal classical RK4 sub-steps.
+
+    This is the integrator inside the ``VsaActuator`` FMUs' ``do_step``.
+    """
+    n = int(h / max_step)
+    if n * max_step < h:
+        n += 1
+    n = max(n, 1)
+    dt = h / n
+    for _ in range(n):
+        a1, a2, a3, a4 = actuator_rhs(m, x1, x2, x3, x4, u1, u2)
+        b1, b2, b3, b4 = actuator_rhs(m, x1 + 0.5 * dt * a1, x2 + 0.5 * dt * a2,
+                                      x3 + 0.5 * dt * a3, x4 + 0.5 * dt * a4, u1, u2)
+        c1, c2, c3, c4 = actuator_rhs(m, x1 + 0.5 * dt * b1, x2 + 0.5 * dt * b2,
+                                      x3 + 0.5 * dt * b3, x4 + 0.5 * dt * b4, u1, u2)
+        d1, d2, d3, d4 = actuator_rhs(m, x1 + dt * c1, x2 + dt * c2, x3 + dt * c3,
+                                      x4 + dt * c4, u1, u2)
+        x1 = x1 + dt / 6.0 * (a1 + 2.0 * b1 + 2.0 * c1 + d1)
+        x2 = x2 + dt / 6.0 * (a2 + 2.0 * b2 + 2.0 * c2 + d2)
+        x3 = x3 + dt / 6.0 * (a3 + 2.0 * b3 + 2.0 * c3 + d3)
+        x4 = x4 + dt / 6.0 * (a4 + 2.0 * b4 + 2.0 * c4 + d4)
+    return x1, x2, x3, x4
+
+
 # --- manifold and nominal control, Section 4 --------------------------------
 
 def manifold_residual(m: float, c: Coefficients, x1, x3, x4):

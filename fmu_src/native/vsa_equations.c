@@ -44,6 +44,27 @@ void vsa_actuator_rhs(double m, double x1, double x2, double x3, double x4, doub
     dx[3] = u2;
 }
 
+void vsa_actuator_step(double m, double u1, double u2, double h, double max_step,
+                       double x[4]) {
+    double k1[4], k2[4], k3[4], k4[4], y[4], dt;
+    long n = (long)(h / max_step), s;
+    int i;
+    if ((double)n * max_step < h) n += 1;
+    if (n < 1) n = 1;
+    dt = h / (double)n;
+    for (s = 0; s < n; s++) {
+        vsa_actuator_rhs(m, x[0], x[1], x[2], x[3], u1, u2, k1);
+        for (i = 0; i < 4; i++) y[i] = x[i] + 0.5 * dt * k1[i];
+        vsa_actuator_rhs(m, y[0], y[1], y[2], y[3], u1, u2, k2);
+        for (i = 0; i < 4; i++) y[i] = x[i] + 0.5 * dt * k2[i];
+        vsa_actuator_rhs(m, y[0], y[1], y[2], y[3], u1, u2, k3);
+        for (i = 0; i < 4; i++) y[i] = x[i] + dt * k3[i];
+        vsa_actuator_rhs(m, y[0], y[1], y[2], y[3], u1, u2, k4);
+        for (i = 0; i < 4; i++)
+            x[i] = x[i] + dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+    }
+}
+
 double vsa_manifold_residual(double m, const double *c, int n, double x1, double x3, double x4) {
     return vsa_spring_force(x1, x3, x4) / m - vsa_phi(c, n, x1);
 }
@@ -78,6 +99,28 @@ void vsa_fixed_stiffness_control(double m, const double *c, int n, double lam, d
                    + lam * vsa_manifold_residual(m, c, n, x1, x3, x4);
     u[0] = -m * drive / x4;
     u[1] = 0.0 * drive;
+}
+
+void vsa_control_law(double m, const double *c, int n, double w11, double w12, double w22,
+                     double lam, int fixed_stiffness, double x1, double x2, double x3, double x4,
+                     double u[2]) {
+    if (fixed_stiffness) {
+        vsa_fixed_stiffness_control(m, c, n, lam, x1, x2, x3, x4, u);
+    } else {
+        vsa_nominal_control(m, c, n, w11, w12, w22, lam, x1, x2, x3, x4, u);
+    }
+}
+
+void vsa_held_control(double m, const double *c, int n, double w11, double w12, double w22,
+                      double lam, int fixed_stiffness, double hold, double x1, double x2,
+                      double x3, double x4, double u[2]) {
+    double dx[4], half;
+    vsa_control_law(m, c, n, w11, w12, w22, lam, fixed_stiffness, x1, x2, x3, x4, u);
+    if (hold == 0.0) return;
+    vsa_actuator_rhs(m, x1, x2, x3, x4, u[0], u[1], dx);
+    half = 0.5 * hold;
+    vsa_control_law(m, c, n, w11, w12, w22, lam, fixed_stiffness, x1 + half * dx[0],
+                    x2 + half * dx[1], x3 + half * dx[2], x4 + half * dx[3], u);
 }
 
 double vsa_control_norm2(double w11, double w12, double w22, double u1, double u2) {

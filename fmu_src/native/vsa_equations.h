@@ -43,6 +43,10 @@ VSA_API double vsa_spring_force(double x1, double x3, double x4);
 VSA_API void vsa_actuator_rhs(double m, double x1, double x2, double x3, double x4,
                               double u1, double u2, double dx[4]);
 
+/* Advance eq. 10 by h with u held: ceil(h / max_step) equal RK4 sub-steps, x in place. */
+VSA_API void vsa_actuator_step(double m, double u1, double u2, double h, double max_step,
+                               double x[4]);
+
 /* --- manifold and nominal control, Section 4 --- */
 
 /* Force error h(x) = x4 (x3 - x1)/m - phi(x1); zero on the manifold (eq. 12). */
@@ -61,6 +65,16 @@ VSA_API void vsa_nominal_control(double m, const double *c, int n, double w11, d
 /* The comparison law with u2 = 0: u1 = -m (L_f h + lam h) / x4. */
 VSA_API void vsa_fixed_stiffness_control(double m, const double *c, int n, double lam, double x1,
                                          double x2, double x3, double x4, double u[2]);
+/* The embodiment control at x: nominal, or fixed-stiffness when fixed_stiffness != 0. */
+VSA_API void vsa_control_law(double m, const double *c, int n, double w11, double w12,
+                             double w22, double lam, int fixed_stiffness, double x1, double x2,
+                             double x3, double x4, double u[2]);
+/* Control to hold for `hold` seconds: the law at the state predicted hold/2 ahead,
+ * x + hold/2 f(x, u(x)), which makes a zero-order hold second-order accurate;
+ * hold = 0 gives the plain law. */
+VSA_API void vsa_held_control(double m, const double *c, int n, double w11, double w12,
+                              double w22, double lam, int fixed_stiffness, double hold,
+                              double x1, double x2, double x3, double x4, double u[2]);
 /* u^T W u, the squared control norm in metric W. */
 VSA_API double vsa_control_norm2(double w11, double w12, double w22, double u1, double u2);
 /* Stiffness that puts x on the manifold: x4 = m phi(x1)/(x3 - x1) (caller rejects x3 = x1). */

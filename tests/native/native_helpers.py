@@ -6,7 +6,6 @@ the fixed-step zero-order-hold loop the tests need, written out plainly.
 
 from __future__ import annotations
 
-import math
 import re
 import subprocess
 from collections.abc import Sequence
@@ -21,7 +20,7 @@ from fmpy.fmi2 import (
 )
 
 from vsa_embody import Motion, Problem
-from vsa_embody import equations as eq
+from vsa_embody.sampled import sampled_closed_loop
 
 #: The paper's Duffing case (m = 1, phi = 3 + 2 x1 - x1^3, x1° = -2, x2° = 0, W = diag(1, 4)).
 DUFFING = Problem(Motion.duffing(1.0, -2.0, 3.0))
@@ -99,32 +98,13 @@ def run_pair(actuator: Slave, controller: Slave, t0: float, n: int,
 
 def python_zoh(x3_0: float, stop_time: float, step: float,
                max_step: float = 1e-3) -> tuple[float, float, float]:
-    """The scheme of INTERFACE.md in plain Python on :mod:`vsa_embody.equations`.
+    """The scheme of INTERFACE.md in plain Python (:mod:`vsa_embody.sampled`).
 
-    RK4 sub-steps with u held, left-rectangle cost; returns (I_eq, I_k, I_u).
-    An independent twin of the native FMUs' arithmetic for the Duffing case.
+    RK4 sub-steps with a hold-compensated u held, left-rectangle cost; returns
+    (I_eq, I_k, I_u).  An independent twin of the native FMUs' arithmetic.
     """
-    m, c, w = DUFFING.mass, DUFFING.motion.coefficients, DUFFING.metric
-    x4_0 = DUFFING.stiffness_on_manifold(x3_0)
-    x = [DUFFING.x1_0, DUFFING.x2_0, x3_0, x4_0]
-    integrals = [0.0, 0.0, 0.0]
-    n_sub = math.ceil(step / max_step)
-    h = step / n_sub
-    for _ in range(round(stop_time / step)):
-        u = eq.nominal_control(m, c, *w, 0.0, *x)
-        terms = eq.cost_terms(*w, x3_0, x4_0, x[2], x[3], *u)
-        integrals = [i + step * t for i, t in zip(integrals, terms, strict=True)]
-        def f(y: Sequence[float], u: tuple[float, float] = u) -> tuple[float, ...]:
-            return eq.actuator_rhs(m, *y, *u)
-
-        for _ in range(n_sub):
-            k1 = f(x)
-            k2 = f([a + 0.5 * h * b for a, b in zip(x, k1, strict=True)])
-            k3 = f([a + 0.5 * h * b for a, b in zip(x, k2, strict=True)])
-            k4 = f([a + h * b for a, b in zip(x, k3, strict=True)])
-            x = [a + h / 6.0 * (p + 2.0 * q + 2.0 * r + s)
-                 for a, p, q, r, s in zip(x, k1, k2, k3, k4, strict=True)]
-    return integrals[0], integrals[1], integrals[2]
+    res = sampled_closed_loop(DUFFING, x3_0, step=step, stop_time=stop_time, max_step=max_step)
+    return res.cost_terms
 
 
 def cc(args: Sequence[str], cwd: Path | None = None) -> None:

@@ -45,6 +45,11 @@ def lib(tmp_path_factory: pytest.TempPathFactory) -> ctypes.CDLL:
         "vsa_running_cost": (D, [P] + [D] * 9),
         "vsa_duffing_coefficients": (None, [D] * 3 + [P]),
         "vsa_harmonic_coefficients": (None, [D, P]),
+        "vsa_actuator_step": (None, [D] * 5 + [P]),
+        "vsa_control_law": (None, [D, P, ctypes.c_int] + [D] * 4 + [ctypes.c_int] + [D] * 4
+                            + [P]),
+        "vsa_held_control": (None, [D, P, ctypes.c_int] + [D] * 4 + [ctypes.c_int] + [D] * 5
+                             + [P]),
     }
     for name, (restype, argtypes) in signatures.items():
         fn = getattr(lib, name)
@@ -119,6 +124,17 @@ def test_vector_functions_agree(lib: ctypes.CDLL) -> None:
         assert close(list(r), eq.nominal_control(m, s["c"], *s["w"], s["lam"], *x))
         lib.vsa_fixed_stiffness_control(m, c, n, s["lam"], *x, r)
         assert close(list(r), eq.fixed_stiffness_control(m, s["c"], s["lam"], *x))
+        for fixed in (0, 1):
+            lib.vsa_control_law(m, c, n, *s["w"], s["lam"], fixed, *x, r)
+            assert close(list(r), eq.control_law(m, s["c"], *s["w"], s["lam"], bool(fixed), *x))
+            lib.vsa_held_control(m, c, n, *s["w"], s["lam"], fixed, 1e-3, *x, r)
+            assert close(list(r), eq.held_control(m, s["c"], *s["w"], s["lam"], bool(fixed),
+                                                  1e-3, *x))
+        r = out(4)
+        for i, v in enumerate(x):
+            r[i] = v
+        lib.vsa_actuator_step(m, s["u1"], s["u2"], 0.0123, 1e-3, r)
+        assert close(list(r), eq.actuator_step(m, *x, s["u1"], s["u2"], 0.0123, 1e-3))
         r = out(3)
         args = (*s["w"], s["x3_0"], s["x4_0"], x[2], x[3], s["u1"], s["u2"])
         lib.vsa_cost_terms(*args, r)

@@ -1,10 +1,12 @@
 """The native FMUs in a C host with no Python in the process (tests/native/host.c).
 
 The host runs the paper's Duffing closed loop at a fixed communication step
-with a zero-order hold of u.  Its J differs from the scipy reference by the
-ZOH co-simulation error, which is O(step): with the paper's law (lambda = 0)
-the manifold residual h drifts and the nonlinear orbit accumulates a phase
-error over 100 s.  Measured: +1.47 % at step 1e-3, +0.08 % at 1e-4.
+with u held over each step.  Its J differs from the scipy reference by the
+co-simulation error.  With the controller's default hold compensation
+(``equations.held_control``) that error is second order in the step until the
+left-rectangle cost quadrature (first order) dominates; with the plain law
+held (hold_compensation = false) it is first order and reaches +1.47 % at
+1e-3 s over 100 s, because the nonlinear orbit accumulates a phase error.
 """
 
 from __future__ import annotations
@@ -51,18 +53,17 @@ def test_host_closed_loop_matches_reference(host: Path, unzipped: dict[str, Path
     rel = (out["J"] - reference_J) / reference_J
     print(f"native host J = {out['J']:.10g}, reference J = {reference_J:.10g}, "
           f"relative difference {rel:+.3%}")
-    # ZOH error at step 1e-3 (measured +1.47 %; see the module docstring)
-    assert abs(rel) < 0.02
+    assert abs(rel) < 0.01
 
 
 def test_host_converges_to_reference(host: Path, unzipped: dict[str, Path],
                                      reference_J: float) -> None:
-    """At a 10x smaller step the ZOH error drops well below 1 %."""
+    """At a 10x smaller step the error drops further."""
     proc = run_host(host, unzipped, str(X3_0), "100", "1e-4")
     assert proc.returncode == 0, proc.stdout + proc.stderr
     rel = (parse_host_output(proc.stdout)["J"] - reference_J) / reference_J
     print(f"step 1e-4: relative difference {rel:+.3%}")
-    assert abs(rel) < 0.003
+    assert abs(rel) < 0.001
 
 
 def test_host_matches_python_twin_of_the_scheme(host: Path, unzipped: dict[str, Path]) -> None:

@@ -39,7 +39,8 @@ typedef enum {
     vr_cost,
     vr_cost_equilibrium,
     vr_cost_stiffness,
-    vr_cost_control
+    vr_cost_control,
+    vr_hold_compensation  /* Boolean */
 } ValueReference;
 
 /* Everything the FMU remembers; an FMU state is a copy of it. */
@@ -57,6 +58,9 @@ typedef struct {
     double x[4];
     /* cost integrals I_eq, I_k, I_u */
     double integral[3];
+    /* hold compensation (fmi2Boolean) and the size of the latest communication step [s] */
+    int hold_compensation;
+    double last_step;
 } ModelData;
 
 #endif /* EMBODIMENT_CONTROLLER_CONFIG_H */

@@ -6,7 +6,9 @@
  * (direct feedthrough): the master sets x(t), reads u(t), hands it to the
  * plant, then steps both.  fmi2DoStep(t, h) advances the cost integrals by
  * the left rectangle rule, I += h term(x(t), u(t)), consistent with the
- * zero-order hold of u.
+ * zero-order hold of u.  With hold_compensation (default) u is the law at the
+ * state predicted half a communication step ahead (vsa_held_control), the
+ * step being the size of the latest fmi2DoStep (none before the first).
  */
 #include <math.h>
 
@@ -38,17 +40,15 @@ void model_set_start_values(ModelData *d) {
     d->x[2] = -0.1;
     d->x[3] = 3.684210526315789;
     for (i = 0; i < 3; i++) d->integral[i] = 0.0;
+    d->hold_compensation = 1;
+    d->last_step = 0.0;
 }
 
-/* u(x) of the configured law at the current inputs. */
+/* u of the configured law at the current inputs, for holding over the next step. */
 static void control(const ModelData *d, double u[2]) {
-    if (d->fixed_stiffness) {
-        vsa_fixed_stiffness_control(d->mass, d->c, N_COEFFICIENTS, d->lambda, d->x[0], d->x[1],
-                                    d->x[2], d->x[3], u);
-    } else {
-        vsa_nominal_control(d->mass, d->c, N_COEFFICIENTS, d->W11, d->W12, d->W22, d->lambda,
-                            d->x[0], d->x[1], d->x[2], d->x[3], u);
-    }
+    vsa_held_control(d->mass, d->c, N_COEFFICIENTS, d->W11, d->W12, d->W22, d->lambda,
+                     d->fixed_stiffness, d->hold_compensation ? d->last_step : 0.0, d->x[0],
+                     d->x[1], d->x[2], d->x[3], u);
 }
 
 fmi2Status model_exit_initialization_mode(FmuInstance *inst) {
@@ -83,6 +83,7 @@ fmi2Status model_do_step(FmuInstance *inst, double t, double h) {
     vsa_cost_terms(d->W11, d->W12, d->W22, d->equilibrium_start, d->stiffness_start, d->x[2],
                    d->x[3], u[0], u[1], terms);
     for (i = 0; i < 3; i++) d->integral[i] += h * terms[i];
+    d->last_step = h;
     return fmi2OK;
 }
 
@@ -164,9 +165,8 @@ fmi2Status model_set_real(FmuInstance *inst, fmi2ValueReference vr, fmi2Real v) 
             d->x[vr - vr_position] = v;
             return fmi2OK;
         }
-        case vr_fixed_stiffness:
-            return fmu_usage_error(inst, "fmi2SetReal: fixed_stiffness (value reference %u) "
-                                   "is a Boolean", vr);
+        case vr_fixed_stiffness: case vr_hold_compensation:
+            return fmu_usage_error(inst, "fmi2SetReal: value reference %u is a Boolean", vr);
         case vr_equilibrium_rate: case vr_stiffness_rate: case vr_residual: case vr_cost:
         case vr_cost_equilibrium: case vr_cost_stiffness: case vr_cost_control:
             return fmu_usage_error(inst, "fmi2SetReal: value reference %u is an output and "
@@ -181,16 +181,25 @@ fmi2Status model_get_boolean(FmuInstance *inst, fmi2ValueReference vr, fmi2Boole
         *value = inst->data.fixed_stiffness ? fmi2True : fmi2False;
         return fmi2OK;
     }
+    if (vr == vr_hold_compensation) {
+        *value = inst->data.hold_compensation ? fmi2True : fmi2False;
+        return fmi2OK;
+    }
     return fmu_usage_error(inst, "fmi2GetBoolean: no Boolean variable with value reference %u",
                            vr);
 }
 
 fmi2Status model_set_boolean(FmuInstance *inst, fmi2ValueReference vr, fmi2Boolean value) {
-    if (vr != vr_fixed_stiffness) {
-        return fmu_usage_error(inst, "fmi2SetBoolean: no Boolean variable with value "
-                               "reference %u", vr);
+    if (vr == vr_fixed_stiffness) {
+        if (fmu_check_parameter_settable(inst, "fixed_stiffness") != fmi2OK) return fmi2Error;
+        inst->data.fixed_stiffness = value ? 1 : 0;
+        return fmi2OK;
     }
-    if (fmu_check_parameter_settable(inst, "fixed_stiffness") != fmi2OK) return fmi2Error;
-    inst->data.fixed_stiffness = value ? 1 : 0;
-    return fmi2OK;
+    if (vr == vr_hold_compensation) {
+        if (fmu_check_parameter_settable(inst, "hold_compensation") != fmi2OK) return fmi2Error;
+        inst->data.hold_compensation = value ? 1 : 0;
+        return fmi2OK;
+    }
+    return fmu_usage_error(inst, "fmi2SetBoolean: no Boolean variable with value "
+                           "reference %u", vr);
 }

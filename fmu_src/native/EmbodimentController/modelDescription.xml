@@ -121,6 +121,8 @@
       <Real unit="N2.s/m2"/></ScalarVariable>
     <!-- 30 --><ScalarVariable name="cost_control" valueReference="29" causality="output" variability="continuous" initial="calculated" description="I_u = ∫ u^T W u dt">
       <Real/></ScalarVariable>
+    <!-- 31 --><ScalarVariable name="hold_compensation" valueReference="30" causality="parameter" variability="fixed" initial="exact" description="hold u from the law at the state predicted half a communication step ahead (second-order zero-order hold); false: u(x(t))">
+      <Boolean start="true"/></ScalarVariable>
   </ModelVariables>
 
   <ModelStructure>

@@ -54,24 +54,9 @@ fmi2Status model_exit_initialization_mode(FmuInstance *inst) {
     return fmi2OK;
 }
 
-/* One RK4 step of eq. 10 of length dt with the inputs held. */
-static void rk4_step(double m, double u1, double u2, double dt, double x[4]) {
-    double k1[4], k2[4], k3[4], k4[4], y[4];
-    int i;
-    vsa_actuator_rhs(m, x[0], x[1], x[2], x[3], u1, u2, k1);
-    for (i = 0; i < 4; i++) y[i] = x[i] + 0.5 * dt * k1[i];
-    vsa_actuator_rhs(m, y[0], y[1], y[2], y[3], u1, u2, k2);
-    for (i = 0; i < 4; i++) y[i] = x[i] + 0.5 * dt * k2[i];
-    vsa_actuator_rhs(m, y[0], y[1], y[2], y[3], u1, u2, k3);
-    for (i = 0; i < 4; i++) y[i] = x[i] + dt * k3[i];
-    vsa_actuator_rhs(m, y[0], y[1], y[2], y[3], u1, u2, k4);
-    for (i = 0; i < 4; i++) x[i] += dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
-}
-
 fmi2Status model_do_step(FmuInstance *inst, double t, double h) {
     ModelData *d = &inst->data;
-    double x[4], dt, substeps = ceil(h / d->max_step);
-    long k, n;
+    double x[4], substeps = ceil(h / d->max_step);
     int i;
     if (fmu_check_finite(inst, "equilibrium_rate", d->equilibrium_rate) != fmi2OK
         || fmu_check_finite(inst, "stiffness_rate", d->stiffness_rate) != fmi2OK)
@@ -80,17 +65,13 @@ fmi2Status model_do_step(FmuInstance *inst, double t, double h) {
         return fmu_model_error(inst, "step h = %g at t = %.10g needs %g RK4 sub-steps of "
                                "max_step = %g: too many", h, t, substeps, d->max_step);
     }
-    n = substeps < 1.0 ? 1 : (long)substeps;
-    dt = h / (double)n;
     for (i = 0; i < 4; i++) x[i] = d->x[i];
-    for (k = 0; k < n; k++) {
-        rk4_step(d->mass, d->equilibrium_rate, d->stiffness_rate, dt, x);
-        if (!(x[3] > 0.0) || !isfinite(x[0]) || !isfinite(x[1]) || !isfinite(x[2])) {
-            /* the state of the step's start is kept, so outputs stay valid */
-            return fmu_model_error(inst, "stiffness x4 = %g (state x = %g, %g, %g) at "
-                                   "t = %.17g: the stiffness must stay > 0 (Remark 1)",
-                                   x[3], x[0], x[1], x[2], t + (double)(k + 1) * dt);
-        }
+    vsa_actuator_step(d->mass, d->equilibrium_rate, d->stiffness_rate, h, d->max_step, x);
+    if (!(x[3] > 0.0) || !isfinite(x[0]) || !isfinite(x[1]) || !isfinite(x[2])) {
+        /* the state of the step's start is kept, so outputs stay valid */
+        return fmu_model_error(inst, "stiffness x4 = %g (state x = %g, %g, %g) at "
+                               "t = %.17g: the stiffness must stay > 0 (Remark 1)",
+                               x[3], x[0], x[1], x[2], t + h);
     }
     for (i = 0; i < 4; i++) d->x[i] = x[i];
     return fmi2OK;

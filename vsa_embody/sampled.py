@@ -1,0 +1,58 @@
+"""Sampled-data closed loop in plain Python: the FMUs' scheme without FMUs.
+
+A fixed communication step, the control held over it (optionally hold
+compensated, :func:`vsa_embody.equations.held_control`), the plant advanced by
+:func:`vsa_embody.equations.actuator_step`, the cost by the left rectangle
+rule: exactly what a fixed-step master does with the ``VsaActuator`` and
+``EmbodimentController`` FMUs (fmu_src/INTERFACE.md).  It is the yardstick
+for the FMUs' arithmetic and shows the co-simulation error apart from any
+FMU machinery.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from . import equations as eq
+from .errors import InfeasibleError, ProblemError
+from .problem import Problem, check_finite
+
+
+@dataclass
+class SampledResult:
+    """End state and cost integrals of a sampled run."""
+
+    x: tuple[float, float, float, float]
+    cost_terms: tuple[float, float, float]
+    J: float
+    steps: int
+
+
+def sampled_closed_loop(problem: Problem, x3_0: float, *, step: float = 1e-3,
+                        stop_time: float | None = None, max_step: float = 1e-3,
+                        hold_compensation: bool = True) -> SampledResult:
+    """Run the closed loop as a fixed-step co-simulation would, in pure Python."""
+    step = check_finite("step", step, positive=True)
+    max_step = check_finite("max_step", max_step, positive=True)
+    T = problem.horizon if stop_time is None else check_finite("stop_time", stop_time,
+                                                                positive=True)
+    n = round(T / step)
+    if n < 1:
+        raise ProblemError(f"stop_time = {T} is shorter than the step {step}")
+    m, c, w = problem.mass, problem.motion.coefficients, problem.metric
+    x = problem.initial_state(x3_0)
+    x3o, x4o = x[2], x[3]
+    integrals = [0.0, 0.0, 0.0]
+    last = 0.0
+    for k in range(n):
+        hold = last if hold_compensation else 0.0
+        u = eq.held_control(m, c, *w, problem.stabilisation, problem.fixed_stiffness, hold, *x)
+        terms = eq.cost_terms(*w, x3o, x4o, x[2], x[3], *u)
+        integrals = [i + step * t for i, t in zip(integrals, terms)]
+        x = eq.actuator_step(m, *x, *u, step, max_step)
+        last = step
+        if not x[3] > 0.0:
+            raise InfeasibleError(f"stiffness x4 reached zero at t = {(k + 1) * step:.6g} s "
+                                  f"(x4 = {x[3]:.3g})", (k + 1) * step, x[3])
+    J = sum(wt * i for wt, i in zip(problem.weights, integrals))
+    return SampledResult(x=tuple(x), cost_terms=tuple(integrals), J=J, steps=n)
