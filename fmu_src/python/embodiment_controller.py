@@ -1,0 +1,224 @@
+"""EmbodimentController: the nominal control of eq. 14 as an FMI 2.0 co-simulation FMU.
+
+Inputs are the actuator's state x = (x1, x2, x3, x4); outputs the control
+u = (dr̄/dt, dk/dt) of ``equations.nominal_control`` (or ``fixed_stiffness_control``), the
+manifold residual h and the running cost J of eq. 13 with its three terms.  u and h are
+functions of the current inputs (direct feedthrough); ``do_step(t, h)`` advances the cost
+integrals by the left rectangle rule I += h term(x(t), u(t)), consistent with the
+zero-order hold of u.  Variables, units and errors follow ``fmu_src/INTERFACE.md``.
+
+Errors are logged through the FMI logger with value and time; ``do_step`` then returns
+False (fmi2Discard in pythonfmu).  While the inputs are invalid the outputs read NaN.
+"""
+
+import math
+import os
+
+import vsa_fmu_common as common
+from pythonfmu import DefaultExperiment, Fmi2Slave
+
+_HERE = os.path.dirname(os.path.abspath(__file__))
+_NAN = float("nan")
+N_COEFFICIENTS = 8
+
+#: (name, start, unit, description) of the Real parameters, INTERFACE.md order.
+PARAMETERS = (
+    ("mass", 1.0, "kg", "output inertia m"),
+    *((f"c{i}", start, common.coefficient_unit(i),
+       f"coefficient c{i} of the desired motion x1'' = phi(x1) = sum c_i x1^i")
+      for i, start in enumerate((3.0, 2.0, 0.0, -1.0, 0.0, 0.0, 0.0, 0.0))),
+    ("W11", 1.0, None, "control metric W (pseudo mass matrix M~, eq. 9), entry (1,1)"),
+    ("W12", 0.0, None, "control metric W, entry (1,2) = (2,1)"),
+    ("W22", 4.0, None, "control metric W, entry (2,2); W must be positive definite"),
+    ("lambda", 0.0, "1/s", "stabilisation gain: dh/dt = -lambda h (0 = the paper's law)"),
+    ("weight_equilibrium", 1.0, None, "weight of (x3 - x3°)^2 in J (reported preset)"),
+    ("weight_stiffness", 1.0, None, "weight of (x4 - x4°)^2 in J"),
+    ("weight_control", 0.0, None, "weight of u^T W u in J"),
+    ("equilibrium_start", -0.1, "m", "x3° for the cost's deviation term"),
+    ("stiffness_start", 3.684210526315789, "N/m", "x4° for the cost's deviation term"),
+)
+INPUTS = (
+    ("position", -2.0, "m", "plant output x1"),
+    ("velocity", 0.0, "m/s", "plant output x2"),
+    ("equilibrium", -0.1, "m", "plant output x3"),
+    ("stiffness", 3.684210526315789, "N/m", "plant output x4"),
+)
+
+
+class EmbodimentController(Fmi2Slave):
+    """u = -W^-1 A^T (A W^-1 A^T)^-1 (L_f h + lambda h) (eq. 14, v = 0) and the cost J."""
+
+    author = "vsa-embody developers"
+    description = ("Nominal control of eq. 14 keeping a variable stiffness actuator on the "
+                   "manifold of a desired motion x1'' = phi(x1), with the running cost of "
+                   "eq. 13 (Visser, Stramigioli, Bicchi)")
+    version = "0.1.0"
+    license = "MIT"
+    default_experiment = DefaultExperiment(start_time=0.0, stop_time=100.0, step_size=1e-3)
+
+    def __init__(self, **kwargs):
+        super().__init__(**kwargs)
+        self._eq = common.load_resource_module("equations", self.resources, _HERE)
+        self._values = {}
+        for name, start, unit, text in PARAMETERS:
+            self._values[name] = start
+            self.register_variable(common.parameter(
+                name, text, unit, getter=self._getter(name), setter=self._setter(name)))
+        self._values["fixed_stiffness"] = False
+        self.register_variable(common.boolean_parameter(
+            "fixed_stiffness", "comparison case u2 = 0 (fixed stiffness)",
+            getter=self._getter("fixed_stiffness"), setter=self._setter("fixed_stiffness")))
+        for name, start, unit, text in INPUTS:
+            setattr(self, name, start)
+            self.register_variable(common.input_(name, text, unit))
+        outputs = (
+            ("equilibrium_rate", "m/s", "u1 = dr̄/dt", lambda: self._control()[0]),
+            ("stiffness_rate", "N/(m.s)", "u2 = dk/dt", lambda: self._control()[1]),
+            ("residual", "m/s2", "manifold residual h = x4 (x3 - x1)/m - phi(x1)",
+             self._residual),
+            ("cost", None, "running cost J = w_eq I_eq + w_k I_k + w_u I_u", self._cost),
+            ("cost_equilibrium", "m2.s", "I_eq = ∫ (x3 - x3°)^2 dt",
+             lambda: self._integrals[0]),
+            ("cost_stiffness", "N2.s/m2", "I_k = ∫ (x4 - x4°)^2 dt",
+             lambda: self._integrals[1]),
+            ("cost_control", None, "I_u = ∫ u^T W u dt", lambda: self._integrals[2]),
+        )
+        for name, unit, text, getter in outputs:
+            self.register_variable(common.output(name, text, getter, unit))
+        self._integrals = [0.0, 0.0, 0.0]
+        self._error = ""
+        self._start_time = 0.0
+        self._cache_key = None
+        self._cache_u = (_NAN, _NAN)
+        self._coefficient_cache = None
+        common.fast_real_access(self)
+
+    def _getter(self, name):
+        return lambda: self._values[name]
+
+    def _setter(self, name):
+        def set_(value):
+            self._values[name] = value
+            self._cache_key = None
+            self._coefficient_cache = None
+        return set_
+
+    # -- the law ---------------------------------------------------------------------
+    def _inputs(self):
+        return self.position, self.velocity, self.equilibrium, self.stiffness
+
+    def _invalid_inputs(self):
+        """Why the current inputs admit no control (None if they do)."""
+        x = self._inputs()
+        if x[3] > 0.0 and math.isfinite(x[0] + x[1] + x[2] + x[3]):
+            return None
+        bad = common.first_non_finite(dict(zip(("position", "velocity", "equilibrium",
+                                                "stiffness"), x, strict=True)))
+        if bad is not None:
+            return f"input {bad[0]} = {bad[1]} is not finite"
+        if not x[3] > 0.0:
+            return (f"input stiffness x4 = {x[3]:.6g} <= 0: the actuator model is valid "
+                    f"only while x4 > 0")
+        return None
+
+    @property
+    def _c(self):
+        """Coefficients of phi, trailing zeros dropped (Horner is exact either way)."""
+        if self._coefficient_cache is None:
+            c = [self._values[f"c{i}"] for i in range(N_COEFFICIENTS)]
+            while len(c) > 1 and c[-1] == 0.0:
+                c.pop()
+            self._coefficient_cache = tuple(c)
+        return self._coefficient_cache
+
+    def _control(self):
+        """u = (u1, u2) at the current inputs (NaN while they are invalid)."""
+        key = self._inputs()
+        if key == self._cache_key:
+            return self._cache_u
+        if self._invalid_inputs() is not None:
+            u = (_NAN, _NAN)
+        else:
+            v, eq = self._values, self._eq
+            if v["fixed_stiffness"]:
+                u = eq.fixed_stiffness_control(v["mass"], self._c, v["lambda"], *key)
+            else:
+                u = eq.nominal_control(v["mass"], self._c, v["W11"], v["W12"], v["W22"],
+                                       v["lambda"], *key)
+        self._cache_key, self._cache_u = key, u
+        return u
+
+    def _residual(self):
+        x1, _, x3, x4 = self._inputs()
+        return self._eq.manifold_residual(self._values["mass"], self._c, x1, x3, x4)
+
+    def _cost(self):
+        v, i = self._values, self._integrals
+        return (v["weight_equilibrium"] * i[0] + v["weight_stiffness"] * i[1]
+                + v["weight_control"] * i[2])
+
+    # -- FMI -------------------------------------------------------------------------
+    def to_xml(self, model_options=dict()):  # noqa: B006 (pythonfmu's signature)
+        """Model description with units and full ModelStructure (u, h feed through)."""
+        root = super().to_xml(model_options)
+        state = ["position", "velocity", "equilibrium", "stiffness"]
+        feedthrough = {"equilibrium_rate": state, "stiffness_rate": state,
+                       "residual": ["position", "equilibrium", "stiffness"]}
+        return common.complete_model_description(root, self.vars.values(), feedthrough)
+
+    def setup_experiment(self, start_time, stop_time=None, tolerance=None):
+        self._start_time = float(start_time)
+
+    def exit_initialization_mode(self):
+        t, v = self._start_time, self._values
+        bad = common.first_non_finite(v)
+        if bad is not None:
+            common.fail(self, f"parameter {bad[0]} = {bad[1]} is not finite "
+                              f"(initialisation at t = {t} s)")
+        elif v["mass"] <= 0.0:
+            common.fail(self, f"parameter mass = {v['mass']} must be > 0 "
+                              f"(initialisation at t = {t} s)")
+        elif (v["W11"] <= 0.0 or v["W22"] <= 0.0
+              or v["W11"] * v["W22"] - v["W12"] * v["W12"] <= 0.0):
+            common.fail(self, f"metric W = [[{v['W11']}, {v['W12']}], [{v['W12']}, "
+                              f"{v['W22']}]] is not positive definite "
+                              f"(initialisation at t = {t} s)")
+        elif v["equilibrium_start"] == self.position:
+            common.fail(self, f"equilibrium_start x3° = {v['equilibrium_start']} equals the "
+                              f"position input x1° = {self.position}: the manifold stiffness "
+                              f"m phi(x1)/(x3 - x1) is undefined (initialisation at t = {t} s)")
+        self._cache_key = None
+        self._integrals = [0.0, 0.0, 0.0]
+
+    def do_step(self, current_time, step_size):
+        if self._error:
+            return common.fail(self, f"{self._error}; cannot step at t = {current_time} s "
+                                     f"before a reset")
+        why = self._invalid_inputs()
+        if why is not None:
+            return common.fail(self, f"{why} at t = {current_time} s")
+        if not (math.isfinite(step_size) and step_size >= 0.0):
+            return common.fail(self, f"communication step {step_size} is not a finite "
+                                     f"number >= 0 at t = {current_time} s")
+        v = self._values
+        x1, x2, x3, x4 = self._inputs()
+        u1, u2 = self._control()
+        terms = self._eq.cost_terms(v["W11"], v["W12"], v["W22"], v["equilibrium_start"],
+                                    v["stiffness_start"], x3, x4, u1, u2)
+        self._integrals = [i + step_size * term
+                           for i, term in zip(self._integrals, terms, strict=True)]
+        return True
+
+    # -- FMU state -------------------------------------------------------------------
+    def _get_fmu_state(self):
+        state = super()._get_fmu_state()
+        state["_integrals"] = list(self._integrals)
+        state["_error"] = self._error
+        state["_start_time"] = self._start_time
+        return state
+
+    def _set_fmu_state(self, state):
+        super()._set_fmu_state(state)
+        self._integrals = list(self._integrals)
+        self._cache_key = None
+        self._coefficient_cache = None

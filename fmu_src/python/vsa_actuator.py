@@ -1,0 +1,163 @@
+"""VsaActuator: the variable stiffness actuator of eq. 10 as an FMI 2.0 co-simulation FMU.
+
+State x = (x1, x2, x3, x4) = (r, r', r̄, k); inputs u = (dr̄/dt, dk/dt) held over each
+communication step, which ``do_step`` integrates by ceil(h / max_step) equal RK4 sub-steps.
+Variables, units and errors follow ``fmu_src/INTERFACE.md``.  The right-hand side is
+``equations.actuator_rhs`` (``vsa_embody/equations.py``, packed into the FMU's resources).
+
+Errors are logged through the FMI logger with value and time; ``do_step`` then returns
+False (fmi2Discard in pythonfmu) and keeps failing until the FMU is reset or an earlier
+FMU state is restored.
+"""
+
+import math
+import os
+
+import vsa_fmu_common as common
+from pythonfmu import DefaultExperiment, Fmi2Slave
+
+_HERE = os.path.dirname(os.path.abspath(__file__))
+
+#: (name, start, unit, description) of the parameters, INTERFACE.md order.
+PARAMETERS = (
+    ("mass", 1.0, "kg", "output inertia m"),
+    ("position_start", -2.0, "m", "initial output position x1° (r)"),
+    ("velocity_start", 0.0, "m/s", "initial output velocity x2°"),
+    ("equilibrium_start", -0.1, "m", "initial spring equilibrium x3° (r̄)"),
+    ("stiffness_start", 3.684210526315789, "N/m", "initial stiffness x4° (k), must be > 0"),
+    ("max_step", 1e-3, "s", "largest internal RK4 sub-step inside one communication step"),
+)
+INPUTS = (
+    ("equilibrium_rate", 0.0, "m/s", "u1 = dr̄/dt, held over the communication step"),
+    ("stiffness_rate", 0.0, "N/(m.s)", "u2 = dk/dt, held over the communication step"),
+)
+
+
+class VsaActuator(Fmi2Slave):
+    """Plant of eq. 10: x1' = x2, x2' = x4 (x3 - x1)/m, x3' = u1, x4' = u2."""
+
+    author = "vsa-embody developers"
+    description = ("Variable stiffness actuator (Visser, Stramigioli, Bicchi, eq. 10): "
+                   "output position and velocity, spring equilibrium and stiffness driven "
+                   "by their rates")
+    version = "0.1.0"
+    license = "MIT"
+    default_experiment = DefaultExperiment(start_time=0.0, stop_time=100.0, step_size=1e-3)
+
+    def __init__(self, **kwargs):
+        super().__init__(**kwargs)
+        self._eq = common.load_resource_module("equations", self.resources, _HERE)
+        for name, start, unit, text in PARAMETERS:
+            setattr(self, name, start)
+            self.register_variable(common.parameter(name, text, unit))
+        for name, start, unit, text in INPUTS:
+            setattr(self, name, start)
+            self.register_variable(common.input_(name, text, unit))
+        outputs = (
+            ("position", "m", "output position x1 = r", 0),
+            ("velocity", "m/s", "output velocity x2 = ṙ", 1),
+            ("equilibrium", "m", "spring equilibrium x3 = r̄", 2),
+            ("stiffness", "N/m", "apparent stiffness x4 = k", 3),
+        )
+        for name, unit, text, i in outputs:
+            self.register_variable(common.output(name, text, self._state_getter(i), unit))
+        self.register_variable(common.output(
+            "force", "spring force on the load tau = x4 (x3 - x1)", self._force, "N"))
+        self._x = None          # state after initialisation; None before
+        self._error = ""        # message of the failure that stops stepping
+        self._start_time = 0.0
+        common.fast_real_access(self)
+
+    # -- outputs ---------------------------------------------------------------------
+    def _state(self):
+        if self._x is None:  # before exitInitializationMode: the start values
+            return [self.position_start, self.velocity_start, self.equilibrium_start,
+                    self.stiffness_start]
+        return self._x
+
+    def _state_getter(self, i):
+        return lambda: self._state()[i]
+
+    def _force(self):
+        x1, _, x3, x4 = self._state()
+        return self._eq.spring_force(x1, x3, x4)
+
+    # -- FMI -------------------------------------------------------------------------
+    def to_xml(self, model_options=dict()):  # noqa: B006 (pythonfmu's signature)
+        """Model description with units and full ModelStructure (no direct feedthrough)."""
+        root = super().to_xml(model_options)
+        return common.complete_model_description(root, self.vars.values(), {})
+
+    def setup_experiment(self, start_time, stop_time=None, tolerance=None):
+        self._start_time = float(start_time)
+
+    def exit_initialization_mode(self):
+        values = {name: getattr(self, name) for name, *_ in PARAMETERS}
+        t = self._start_time
+        bad = common.first_non_finite(values)
+        if bad is not None:
+            common.fail(self, f"parameter {bad[0]} = {bad[1]} is not finite "
+                              f"(initialisation at t = {t} s)")
+        elif self.mass <= 0.0:
+            common.fail(self, f"parameter mass = {self.mass} must be > 0 "
+                              f"(initialisation at t = {t} s)")
+        elif self.max_step <= 0.0:
+            common.fail(self, f"parameter max_step = {self.max_step} must be > 0 "
+                              f"(initialisation at t = {t} s)")
+        elif self.stiffness_start <= 0.0:
+            common.fail(self, f"parameter stiffness_start = {self.stiffness_start} must be "
+                              f"> 0: the model is valid only while x4 > 0 "
+                              f"(initialisation at t = {t} s)")
+        self._x = [float(self.position_start), float(self.velocity_start),
+                   float(self.equilibrium_start), float(self.stiffness_start)]
+
+    def do_step(self, current_time, step_size):
+        if self._error:
+            return common.fail(self, f"{self._error}; cannot step at t = {current_time} s "
+                                     f"before a reset")
+        u1, u2 = self.equilibrium_rate, self.stiffness_rate
+        bad = common.first_non_finite({"equilibrium_rate": u1, "stiffness_rate": u2})
+        if bad is not None:
+            return common.fail(self, f"input {bad[0]} = {bad[1]} is not finite "
+                                     f"at t = {current_time} s")
+        if not (math.isfinite(step_size) and step_size >= 0.0):
+            return common.fail(self, f"communication step {step_size} is not a finite "
+                                     f"number >= 0 at t = {current_time} s")
+        if step_size == 0.0:
+            return True
+        n = max(1, math.ceil(step_size / self.max_step - 1e-9))
+        dt = step_size / n
+        m, rhs = self.mass, self._eq.actuator_rhs
+
+        def f(x1, x2, x3, x4):
+            return rhs(m, x1, x2, x3, x4, u1, u2)
+
+        x = self._x
+        for k in range(n):
+            x = common.rk4_step4(f, x[0], x[1], x[2], x[3], dt)
+            if not (x[3] > 0.0 and math.isfinite(x[0] + x[1] + x[2] + x[3])):
+                self._x = list(x)
+                t = current_time + (k + 1) * dt
+                bad = common.first_non_finite(dict(zip(("x1", "x2", "x3", "x4"), x,
+                                                       strict=True)))
+                if bad is not None:
+                    return common.fail(self, f"state {bad[0]} = {bad[1]} is not finite at "
+                                             f"t = {t:.9g} s")
+                return common.fail(
+                    self, f"stiffness x4 = {x[3]:.6g} <= 0 at t = {t:.9g} s: the actuator "
+                          f"model (eq. 10) is valid only while x4 > 0")
+        self._x = list(x)
+        return True
+
+    # -- FMU state -------------------------------------------------------------------
+    def _get_fmu_state(self):
+        state = super()._get_fmu_state()
+        state["_x"] = None if self._x is None else list(self._x)
+        state["_error"] = self._error
+        state["_start_time"] = self._start_time
+        return state
+
+    def _set_fmu_state(self, state):
+        super()._set_fmu_state(state)
+        if self._x is not None:
+            self._x = list(self._x)

@@ -1,0 +1,166 @@
+"""The FMUs: where they live, how the pythonfmu ones are built, what variables they have.
+
+Layout (one folder per implementation, same file names, so either replaces the other)::
+
+    models/python/VsaActuator.fmu          pythonfmu build of fmu_src/python/
+    models/python/EmbodimentController.fmu
+    models/native/VsaActuator.fmu          C build of fmu_src/native/ (same interface)
+    models/native/EmbodimentController.fmu
+
+The models folder is ``$VSA_EMBODY_MODELS`` if set, else ``./models``.  The variables of
+both kinds are fixed by ``fmu_src/INTERFACE.md``.
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+from pathlib import Path
+
+from .errors import ProblemError
+
+#: Model names (= modelIdentifier = file stem) of our two FMUs.
+PLANT = "VsaActuator"
+CONTROLLER = "EmbodimentController"
+MODELS = (PLANT, CONTROLLER)
+#: Implementations of the FMUs, each in its own subfolder of the models folder.
+KINDS = ("python", "native")
+#: Environment variable naming the models folder.
+MODELS_ENV = "VSA_EMBODY_MODELS"
+
+_ROOT = Path(__file__).resolve().parents[1]
+#: pythonfmu sources: model name -> script in fmu_src/python/.
+PYTHON_SOURCES = {PLANT: "vsa_actuator.py", CONTROLLER: "embodiment_controller.py"}
+#: Files packed into every pythonfmu FMU next to its script (imported from the resources).
+PYTHON_RESOURCES = ("vsa_fmu_common.py",)
+
+
+def models_dir(path: str | os.PathLike | None = None) -> Path:
+    """The models folder: ``path``, else ``$VSA_EMBODY_MODELS``, else ``./models``."""
+    if path is not None:
+        return Path(path)
+    return Path(os.environ.get(MODELS_ENV) or "models")
+
+
+def fmu_path(model: str, fmus: str = "python",
+             models: str | os.PathLike | None = None) -> Path:
+    """Path of one of our FMUs, ``<models>/<fmus>/<model>.fmu``, which must exist.
+
+    Raises ProblemError naming the missing file and how to build it.
+    """
+    if model not in MODELS:
+        raise ProblemError(f"unknown FMU {model!r}; ours are {', '.join(MODELS)}")
+    if fmus not in KINDS:
+        raise ProblemError(f"unknown FMU kind {fmus!r}; choose one of {', '.join(KINDS)}")
+    path = models_dir(models) / fmus / f"{model}.fmu"
+    if not path.is_file():
+        how = ("run `vsa-embody build-fmus`" if fmus == "python"
+               else "build the native FMUs (fmu_src/native)")
+        raise ProblemError(f"FMU {path} not found: {how}, or point ${MODELS_ENV} / "
+                           f"models_dir at the folder that holds {fmus}/{model}.fmu")
+    return path
+
+
+def python_sources() -> Path:
+    """Folder of the pythonfmu FMU sources (``fmu_src/python`` of a source checkout)."""
+    folder = _ROOT / "fmu_src" / "python"
+    if not folder.is_dir():
+        raise ProblemError(f"FMU sources {folder} not found: building the FMUs needs a "
+                           "source checkout of vsa-embody")
+    return folder
+
+
+def build_python_fmus(out_dir: str | os.PathLike | None = None) -> list[Path]:
+    """Build the pythonfmu FMUs into ``<out_dir>/python/`` and return their paths.
+
+    ``out_dir`` is the models folder (default :func:`models_dir`).  Each FMU packs its
+    script, ``vsa_fmu_common.py`` and ``vsa_embody/equations.py`` (as ``equations.py``),
+    so it runs without vsa_embody installed; it needs a host Python with pythonfmu's
+    runtime ABI (see docs/fmus.md).  Capabilities: get/set and serialize FMU state, reset.
+    """
+    from pythonfmu import FmuBuilder
+
+    src = python_sources()
+    dest = models_dir(out_dir) / "python"
+    dest.mkdir(parents=True, exist_ok=True)
+    equations = Path(__file__).resolve().with_name("equations.py")
+    project_files = [equations, *(src / name for name in PYTHON_RESOURCES)]
+    saved_path = list(sys.path)
+    stems = {Path(s).stem for s in PYTHON_SOURCES.values()} | {
+        Path(s).stem for s in PYTHON_RESOURCES}
+    built = []
+    try:
+        for model, script in PYTHON_SOURCES.items():
+            path = FmuBuilder.build_FMU(src / script, dest=dest / f"{model}.fmu",
+                                        project_files=project_files,
+                                        canGetAndSetFMUstate=True,
+                                        canSerializeFMUstate=True)
+            built.append(Path(path))
+    finally:
+        # the builder imports the sources from fmu_src/python: forget them, so an FMU
+        # loaded later in this process runs the copy packed in its own resources
+        sys.path[:] = saved_path
+        for name in list(sys.modules):
+            if name in stems or name.startswith("_vsa_fmu_"):
+                del sys.modules[name]
+    return built
+
+
+# --- documentation ---------------------------------------------------------------------
+
+def _cell(text) -> str:
+    return "" if text is None else str(text).replace("|", "\\|")
+
+
+def variables_table(fmu: str | os.PathLike) -> str:
+    """Markdown table of an FMU's variables, read from its modelDescription.xml."""
+    from fmpy import read_model_description
+
+    md = read_model_description(str(fmu))
+    lines = ["| name | causality | variability | type | unit | start | description |",
+             "|---|---|---|---|---|---|---|"]
+    for v in md.modelVariables:
+        start = v.start
+        lines.append("| " + " | ".join([
+            f"`{v.name}`", v.causality or "", v.variability or "", v.type,
+            _cell(v.unit), _cell(start), _cell(v.description)]) + " |")
+    return "\n".join(lines)
+
+
+def model_summary(fmu: str | os.PathLike) -> str:
+    """One paragraph on an FMU: identity, capabilities and DefaultExperiment."""
+    from fmpy import read_model_description
+
+    md = read_model_description(str(fmu))
+    cs = md.coSimulation
+    ex = md.defaultExperiment
+    caps = [name for name in ("canGetAndSetFMUstate", "canSerializeFMUstate")
+            if getattr(cs, name, False)]
+    experiment = (f"startTime {ex.startTime}, stopTime {ex.stopTime}, stepSize {ex.stepSize}"
+                  if ex is not None else "none")
+    return (f"FMI {md.fmiVersion} co-simulation, modelIdentifier `{cs.modelIdentifier}`, "
+            f"generated by {md.generationTool}. Capabilities: {', '.join(caps) or 'none'}, "
+            f"reset. DefaultExperiment: {experiment}.")
+
+
+def update_docs(doc: str | os.PathLike, fmus: list[str | os.PathLike]) -> bool:
+    """Regenerate the generated blocks of ``doc`` from built FMUs; True if it changed.
+
+    A block sits between ``<!-- BEGIN generated: <Model> -->`` and
+    ``<!-- END generated: <Model> -->`` and holds the FMU's summary and variables table.
+    """
+    doc = Path(doc)
+    text = doc.read_text(encoding="utf-8")
+    new = text
+    for fmu in fmus:
+        model = Path(fmu).stem
+        begin, end = f"<!-- BEGIN generated: {model} -->", f"<!-- END generated: {model} -->"
+        if begin not in new or end not in new:
+            raise ProblemError(f"{doc} has no generated block for {model} ({begin} ... {end})")
+        head, rest = new.split(begin, 1)
+        _, tail = rest.split(end, 1)
+        block = f"{model_summary(fmu)}\n\n{variables_table(fmu)}\n"
+        new = f"{head}{begin}\n{block}{end}{tail}"
+    if new != text:
+        doc.write_text(new, encoding="utf-8")
+    return new != text
