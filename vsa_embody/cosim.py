@@ -148,8 +148,13 @@ def controller_start_values(problem: Problem, x0: tuple[float, ...]) -> dict[str
 
 # --- one FMU instance ----------------------------------------------------------------------
 
-class _Slave:
-    """One extracted, instantiated FMI 2.0 co-simulation FMU that records its log."""
+class FmuInstance:
+    """One extracted, instantiated FMI 2.0 co-simulation FMU that records its log.
+
+    ``fmu`` is the :class:`fmpy.fmi2.FMU2Slave`; ``messages`` the (status, text) pairs the
+    FMU logged; ``variables`` its model variables by name.  ``close()`` frees the instance
+    and deletes the extracted files.
+    """
 
     def __init__(self, path: str | os.PathLike, label: str) -> None:
         from fmpy import calloc, extract, free, read_model_description
@@ -374,11 +379,11 @@ class CosimRunner:
                      else fmu_path(CONTROLLER, fmus, models_dir))
         self.max_step = None if max_step is None else check_finite("max_step", max_step,
                                                                    positive=True)
-        self._slaves: list[_Slave] = []
+        self._slaves: list[FmuInstance] = []
         try:
-            self.plant = _Slave(plant_path, "plant")
+            self.plant = FmuInstance(plant_path, "plant")
             self._slaves.append(self.plant)
-            self.controller = _Slave(ctrl_path, "controller")
+            self.controller = FmuInstance(ctrl_path, "controller")
             self._slaves.append(self.controller)
             self.variable_map = resolve_plant_map(self.plant.variables, variable_map,
                                                   plant_path)
@@ -404,7 +409,7 @@ class CosimRunner:
         self._force = self.plant.vrs([vm["force"]]) if "force" in vm else None
 
     @staticmethod
-    def _extra(slave: _Slave, values: Mapping[str, float] | None) -> dict[str, float]:
+    def _extra(slave: FmuInstance, values: Mapping[str, float] | None) -> dict[str, float]:
         values = dict(values or {})
         slave.require(values)
         return values

@@ -70,40 +70,47 @@ def python_sources() -> Path:
     return folder
 
 
-def build_python_fmus(out_dir: str | os.PathLike | None = None) -> list[Path]:
-    """Build the pythonfmu FMUs into ``<out_dir>/python/`` and return their paths.
+def build_python_fmu(script: str | os.PathLike, fmu: str | os.PathLike) -> Path:
+    """Build one pythonfmu FMU from ``script`` into the file ``fmu``.
 
-    ``out_dir`` is the models folder (default :func:`models_dir`).  Each FMU packs its
-    script, ``vsa_fmu_common.py`` and ``vsa_embody/equations.py`` (as ``equations.py``),
-    so it runs without vsa_embody installed; it needs a host Python with pythonfmu's
-    runtime ABI (see docs/fmus.md).  Capabilities: get/set and serialize FMU state, reset.
+    The FMU packs the script, ``vsa_fmu_common.py`` (our FMI glue) and
+    ``vsa_embody/equations.py`` as ``equations.py``, so it runs without vsa_embody
+    installed; it needs a host Python with pythonfmu's runtime ABI (see docs/fmus.md).
+    Capabilities: get/set and serialize FMU state, reset.  A script of your own (a plant
+    with other variable names, say) can use the same two resources.
     """
     from pythonfmu import FmuBuilder
 
+    script, fmu = Path(script), Path(fmu)
     src = python_sources()
-    dest = models_dir(out_dir) / "python"
-    dest.mkdir(parents=True, exist_ok=True)
     equations = Path(__file__).resolve().with_name("equations.py")
     project_files = [equations, *(src / name for name in PYTHON_RESOURCES)]
+    fmu.parent.mkdir(parents=True, exist_ok=True)
     saved_path = list(sys.path)
-    stems = {Path(s).stem for s in PYTHON_SOURCES.values()} | {
-        Path(s).stem for s in PYTHON_RESOURCES}
-    built = []
+    stems = {script.stem} | {Path(s).stem for s in PYTHON_RESOURCES}
     try:
-        for model, script in PYTHON_SOURCES.items():
-            path = FmuBuilder.build_FMU(src / script, dest=dest / f"{model}.fmu",
-                                        project_files=project_files,
-                                        canGetAndSetFMUstate=True,
-                                        canSerializeFMUstate=True)
-            built.append(Path(path))
+        path = FmuBuilder.build_FMU(script, dest=fmu, project_files=project_files,
+                                    canGetAndSetFMUstate=True, canSerializeFMUstate=True)
     finally:
-        # the builder imports the sources from fmu_src/python: forget them, so an FMU
-        # loaded later in this process runs the copy packed in its own resources
+        # the builder imports the script from its folder: forget it, so an FMU loaded
+        # later in this process runs the copy packed in its own resources
         sys.path[:] = saved_path
         for name in list(sys.modules):
             if name in stems or name.startswith("_vsa_fmu_"):
                 del sys.modules[name]
-    return built
+    return Path(path)
+
+
+def build_python_fmus(out_dir: str | os.PathLike | None = None) -> list[Path]:
+    """Build our pythonfmu FMUs into ``<out_dir>/python/`` and return their paths.
+
+    ``out_dir`` is the models folder (default :func:`models_dir`); see
+    :func:`build_python_fmu` for what each FMU contains.
+    """
+    src = python_sources()
+    dest = models_dir(out_dir) / "python"
+    return [build_python_fmu(src / script, dest / f"{model}.fmu")
+            for model, script in PYTHON_SOURCES.items()]
 
 
 # --- documentation ---------------------------------------------------------------------

@@ -21,7 +21,8 @@ _HERE = os.path.dirname(os.path.abspath(__file__))
 _NAN = float("nan")
 N_COEFFICIENTS = 8
 
-#: (name, start, unit, description) of the Real parameters, INTERFACE.md order.
+#: (name, start, unit, description) of the parameters, INTERFACE.md order (a bool start
+#: makes a Boolean parameter).
 PARAMETERS = (
     ("mass", 1.0, "kg", "output inertia m"),
     *((f"c{i}", start, common.coefficient_unit(i),
@@ -31,6 +32,7 @@ PARAMETERS = (
     ("W12", 0.0, None, "control metric W, entry (1,2) = (2,1)"),
     ("W22", 4.0, None, "control metric W, entry (2,2); W must be positive definite"),
     ("lambda", 0.0, "1/s", "stabilisation gain: dh/dt = -lambda h (0 = the paper's law)"),
+    ("fixed_stiffness", False, None, "comparison case u2 = 0 (fixed stiffness)"),
     ("weight_equilibrium", 1.0, None, "weight of (x3 - x3°)^2 in J (reported preset)"),
     ("weight_stiffness", 1.0, None, "weight of (x4 - x4°)^2 in J"),
     ("weight_control", 0.0, None, "weight of u^T W u in J"),
@@ -62,12 +64,11 @@ class EmbodimentController(Fmi2Slave):
         self._values = {}
         for name, start, unit, text in PARAMETERS:
             self._values[name] = start
-            self.register_variable(common.parameter(
-                name, text, unit, getter=self._getter(name), setter=self._setter(name)))
-        self._values["fixed_stiffness"] = False
-        self.register_variable(common.boolean_parameter(
-            "fixed_stiffness", "comparison case u2 = 0 (fixed stiffness)",
-            getter=self._getter("fixed_stiffness"), setter=self._setter("fixed_stiffness")))
+            access = {"getter": self._getter(name), "setter": self._setter(name)}
+            if isinstance(start, bool):
+                self.register_variable(common.boolean_parameter(name, text, **access))
+            else:
+                self.register_variable(common.parameter(name, text, unit, **access))
         for name, start, unit, text in INPUTS:
             setattr(self, name, start)
             self.register_variable(common.input_(name, text, unit))
