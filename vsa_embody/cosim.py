@@ -559,12 +559,6 @@ class CosimRunner:
     def __exit__(self, *exc) -> None:
         self.close()
 
-    def __del__(self) -> None:  # last resort; close() is the way
-        try:
-            self.close()
-        except Exception:
-            pass
-
 
 def cosimulate(problem: Problem, x3_0: float, x4_0: float | None = None, *,
                step: float = 1e-3, plant: str | os.PathLike | None = None,

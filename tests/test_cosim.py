@@ -1,0 +1,270 @@
+"""The co-simulation master: FMUs against the reference, variable maps, errors, engines."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from vsa_embody import (
+    InfeasibleError,
+    Motion,
+    Problem,
+    ProblemError,
+    linesearch,
+    scan,
+    simulate,
+)
+from vsa_embody import equations as eq
+from vsa_embody.cosim import (
+    COLUMNS,
+    CosimRunner,
+    cosimulate,
+    parse_variable_map,
+)
+from vsa_embody.engines import CostEvaluator
+from vsa_embody.fmus import MODELS_ENV
+
+DUFFING = Problem(Motion.duffing(1.0, -2.0, 3.0))
+X3_OPT = -0.1167  # near the paper's optimum
+
+
+def zero_order_hold(problem: Problem, x3_0: float, step: float, horizon: float):
+    """The co-simulation scheme in plain Python: u(t_k) held over [t_k, t_k+1], one RK4
+    step per communication step, left rectangle rule for the cost.  Returns (J, x(T))."""
+    x = list(problem.initial_state(x3_0))
+    x3, x4 = x[2], x[3]
+    integrals = [0.0, 0.0, 0.0]
+    for _ in range(round(horizon / step)):
+        u = problem.control(*x)
+        terms = eq.cost_terms(*problem.metric, x3, x4, x[2], x[3], *u)
+        integrals = [i + step * t for i, t in zip(integrals, terms, strict=True)]
+
+        def f(y, u=u):
+            return eq.actuator_rhs(problem.mass, *y, *u)
+
+        k1 = f(x)
+        k2 = f([a + step / 2 * b for a, b in zip(x, k1, strict=True)])
+        k3 = f([a + step / 2 * b for a, b in zip(x, k2, strict=True)])
+        k4 = f([a + step * b for a, b in zip(x, k3, strict=True)])
+        x = [a + step / 6 * (b + 2 * c + 2 * d + e)
+             for a, b, c, d, e in zip(x, k1, k2, k3, k4, strict=True)]
+    return float(np.dot(problem.weights, integrals)), x
+
+
+# --- against the reference ------------------------------------------------------------
+
+def test_harmonic_needs_no_control(models):
+    """Section 6.1: x3° = 0, x4° = 1 keep u = 0 and J = 0 through the FMUs."""
+    problem = Problem(Motion.harmonic(), x1_0=-2.0, x2_0=0.7, cost="eq13")
+    res = cosimulate(problem, 0.0, step=1e-3, models_dir=models, output_interval=0.05)
+    assert res.x4_0 == 1.0
+    assert np.abs(res.result["equilibrium_rate"]).max() < 1e-12
+    assert np.abs(res.result["stiffness_rate"]).max() < 1e-12
+    assert abs(res.J) < 1e-12 and max(map(abs, res.cost_terms)) < 1e-12
+    # and the output is the unit-frequency oscillation through (x1°, x2°)
+    t = res.result["time"]
+    exact = -2.0 * np.cos(t) + 0.7 * np.sin(t)
+    assert np.abs(res.result["position"] - exact).max() < 1e-9
+
+
+def test_cosimulation_is_exactly_the_zero_order_hold_scheme(models):
+    """The FMUs and master compute the sampled loop exactly: a plain-Python zero-order
+    hold of the same law agrees to rounding, so any gap to the reference is the scheme's."""
+    problem = DUFFING.with_(horizon=10.0)
+    with CosimRunner(problem, step=1e-3, models_dir=models) as runner:
+        res = runner.run(X3_OPT, output_interval=10.0)
+    J, x = zero_order_hold(problem, X3_OPT, 1e-3, 10.0)
+    assert res.J == pytest.approx(J, rel=1e-11)
+    last = res.result[-1]
+    assert [last[n] for n in ("position", "velocity", "equilibrium", "stiffness")] == \
+        pytest.approx(x, rel=1e-10, abs=1e-12)
+
+
+def test_duffing_cost_converges_to_the_reference(models):
+    """The paper's 100 s Duffing case: the error of J falls as the step shrinks.
+
+    The sampled (zero-order-hold) loop lets h drift, so J converges at first order with a
+    sign that depends on the step; measured: +9.3 % at 2e-3 s, +1.5 % at 1e-3 s, -0.20 % at
+    5e-4 s (the gap to the plain-Python scheme is below 1e-10, see the test above).
+    """
+    ref = simulate(DUFFING, X3_OPT).J
+    errors = {}
+    for step in (2e-3, 1e-3, 5e-4):
+        with CosimRunner(DUFFING, step=step, models_dir=models) as runner:
+            errors[step] = abs(runner.cost(X3_OPT) - ref) / ref
+    assert errors[2e-3] > errors[1e-3] > errors[5e-4]
+    assert errors[1e-3] < 0.02
+    assert errors[5e-4] < 0.01
+
+
+def test_stabilisation_keeps_the_residual_bounded(models):
+    """With lambda > 0 the residual h stays bounded over 100 s; with lambda = 0 it drifts."""
+    peak = {}
+    for lam in (0.0, 1.0):
+        res = cosimulate(DUFFING.with_(stabilisation=lam), X3_OPT, step=1e-3,
+                         models_dir=models, output_interval=0.01)
+        h = np.abs(res.result["residual"])
+        half = h.size // 2
+        peak[lam] = (h[:half].max(), h[half:].max())
+    first, second = peak[1.0]
+    assert second < 1.5 * first and second < 0.1  # bounded, not growing
+    assert peak[0.0][1] > 2.0 * peak[0.0][0] > 0  # the paper's law drifts...
+    assert peak[0.0][1] > 5.0 * second            # ...well beyond the stabilised one
+
+
+# --- results ------------------------------------------------------------------------
+
+def test_result_is_a_structured_array_like_fmpy(models, tmp_path):
+    problem = DUFFING.with_(horizon=1.0)
+    out = tmp_path / "run.csv"
+    res = cosimulate(problem, X3_OPT, step=1e-3, models_dir=models, output_interval=0.1,
+                     output_file=out)
+    assert res.result.dtype.names == COLUMNS and COLUMNS[0] == "time"
+    assert res.result["time"] == pytest.approx(np.linspace(0.0, 1.0, 11))
+    assert res.J == res.result["cost"][-1] and res.steps == 1000
+    assert res.result["position"][0] == -2.0 and res.result["stiffness"][0] == res.x4_0
+    force = eq.spring_force(res.result["position"], res.result["equilibrium"],
+                            res.result["stiffness"])
+    assert res.result["force"] == pytest.approx(force, rel=1e-13)
+    header = out.read_text().splitlines()[0]
+    assert header == ",".join(f'"{c}"' for c in COLUMNS)
+    back = np.genfromtxt(out, delimiter=",", names=True)
+    assert back["cost"] == pytest.approx(res.result["cost"], rel=1e-12)
+    assert res.cost((1.0, 1.0, 0.0)) == pytest.approx(res.J, rel=1e-14)
+
+
+def test_runner_reuses_its_fmus(models):
+    """Repeated and failed runs reset the instances: the same x3° gives the same J."""
+    problem = DUFFING.with_(horizon=5.0)
+    with CosimRunner(problem, step=1e-3, models_dir=models) as runner:
+        first = runner.cost(X3_OPT)
+        other = runner.cost(0.2)
+        with pytest.raises(InfeasibleError):
+            runner.cost(-2.5)  # below x1° = -2: negative manifold stiffness
+        assert runner.cost(X3_OPT) == first and other != first
+        dirs = [Path(s.unzipdir) for s in (runner.plant, runner.controller)]
+        assert all(d.is_dir() for d in dirs)
+    assert not any(d.exists() for d in dirs)  # close() deleted the extracted FMUs
+
+
+# --- a plant named differently ---------------------------------------------------------
+
+RENAMED = {"m": "mass", "q0": "position_start", "dq0": "velocity_start",
+           "rbar0": "equilibrium_start", "k0": "stiffness_start",
+           "rbar_dot": "equilibrium_rate", "k_dot": "stiffness_rate", "q": "position",
+           "dq": "velocity", "rbar": "equilibrium", "k": "stiffness"}
+
+
+def test_renamed_plant_runs_through_the_map(models, renamed_plant_fmu):
+    problem = DUFFING.with_(horizon=5.0)
+    ours = cosimulate(problem, X3_OPT, step=1e-3, models_dir=models, output_interval=1.0)
+    theirs = cosimulate(problem, X3_OPT, step=1e-3, models_dir=models,
+                        plant=renamed_plant_fmu, variable_map=RENAMED, output_interval=1.0)
+    assert theirs.variable_map["position"] == "q" and "max_step" not in theirs.variable_map
+    assert theirs.J == pytest.approx(ours.J, rel=1e-12)
+    for name in ("position", "stiffness", "force", "residual"):
+        assert theirs.result[name] == pytest.approx(ours.result[name], rel=1e-11, abs=1e-12)
+
+
+def test_map_from_the_cli_form(models, renamed_plant_fmu):
+    items = [f"{k}={v}" for k, v in RENAMED.items()]
+    assert parse_variable_map(items) == RENAMED
+    with pytest.raises(ProblemError, match="plant_variable=our_name"):
+        parse_variable_map(["q"])
+
+
+def test_map_naming_a_missing_variable_fails_clearly(models, renamed_plant_fmu):
+    bad = {**RENAMED, "x1": "position"}
+    del bad["q"]
+    with pytest.raises(ProblemError) as info:
+        CosimRunner(DUFFING, models_dir=models, plant=renamed_plant_fmu, variable_map=bad)
+    text = str(info.value)
+    assert "no variable 'x1'" in text and "q (output)" in text and "rbar_dot (input)" in text
+
+
+def test_unmapped_plant_variables_fail_clearly(models, renamed_plant_fmu):
+    with pytest.raises(ProblemError) as info:
+        CosimRunner(DUFFING, models_dir=models, plant=renamed_plant_fmu)
+    assert "no variable for 'mass'" in str(info.value) and "--map" in str(info.value)
+    with pytest.raises(ProblemError, match="not one of our plant variables"):
+        CosimRunner(DUFFING, models_dir=models, plant=renamed_plant_fmu,
+                    variable_map={**RENAMED, "q": "x1"})
+    swapped = {**RENAMED, "q": "equilibrium_rate", "rbar_dot": "position"}
+    with pytest.raises(ProblemError, match="causality"):
+        CosimRunner(DUFFING, models_dir=models, plant=renamed_plant_fmu, variable_map=swapped)
+
+
+# --- FMU errors become clear exceptions ------------------------------------------------
+
+def test_stiffness_reaching_zero_is_infeasible(models):
+    """At 1e-2 s the sampled paper law loses the manifold and the stiffness crosses zero."""
+    with pytest.raises(InfeasibleError) as info:
+        cosimulate(DUFFING, X3_OPT, step=1e-2, models_dir=models)
+    err = info.value
+    assert "plant FMU" in str(err) and "stiffness x4 =" in str(err) and "<= 0" in str(err)
+    assert 0.0 < err.time < DUFFING.horizon and err.value <= 0.0
+    assert f"{err.time:.6g}" in str(err)
+
+
+@pytest.mark.parametrize("where, values, words", [
+    ("plant", {"max_step": 0.0}, ["plant FMU", "max_step = 0.0"]),
+    ("plant", {"mass": float("nan")}, ["plant FMU", "mass = nan", "not finite"]),
+    ("plant", {"stiffness_start": -1.0}, ["plant FMU", "stiffness_start = -1.0"]),
+    ("controller", {"W22": -1.0}, ["controller FMU", "not positive definite"]),
+    ("controller", {"equilibrium_start": -2.0}, ["controller FMU", "x3° = -2.0"]),
+])
+def test_rejected_start_values_are_problem_errors(models, where, values, words):
+    options = {f"{where}_parameters": values}
+    with pytest.raises(ProblemError) as info:
+        cosimulate(DUFFING.with_(horizon=1.0), X3_OPT, models_dir=models, **options)
+    assert all(w in str(info.value) for w in words), str(info.value)
+
+
+def test_bad_master_arguments(models, tmp_path, monkeypatch):
+    with pytest.raises(ProblemError, match="step must be > 0"):
+        CosimRunner(DUFFING, step=0.0, models_dir=models)
+    with pytest.raises(ProblemError, match="exceeds the horizon"):
+        CosimRunner(DUFFING.with_(horizon=1.0), step=2.0, models_dir=models)
+    with pytest.raises(ProblemError, match="has no variable 'nope'"):
+        CosimRunner(DUFFING, models_dir=models, plant_parameters={"nope": 1.0})
+    with pytest.raises(InfeasibleError, match="x3_0 = x1_0 = -2.0"):
+        cosimulate(DUFFING, -2.0, models_dir=models)  # x3° = x1°: caught before the FMUs
+    monkeypatch.setenv(MODELS_ENV, str(tmp_path))
+    with pytest.raises(ProblemError) as info:
+        CosimRunner(DUFFING)
+    assert "vsa-embody build-fmus" in str(info.value) and str(tmp_path) in str(info.value)
+    with pytest.raises(ProblemError, match="unknown FMU kind"):
+        CosimRunner(DUFFING, fmus="java")
+
+
+def test_models_folder_from_the_environment(models, monkeypatch):
+    monkeypatch.setenv(MODELS_ENV, str(models))
+    res = cosimulate(DUFFING.with_(horizon=0.5), X3_OPT)
+    assert res.plant == models / "python" / "VsaActuator.fmu"
+
+
+# --- the fmu engine in the optimizers --------------------------------------------------
+
+def test_cost_evaluator_fmu_engine(models):
+    problem = DUFFING.with_(horizon=5.0)
+    with CostEvaluator(problem, "fmu", step=1e-3, models_dir=models) as ev:
+        J = ev.many([X3_OPT, -2.5])
+    assert J[0] == pytest.approx(zero_order_hold(problem, X3_OPT, 1e-3, 5.0)[0], rel=1e-11)
+    assert math.isinf(J[1])
+
+
+def test_optimizers_run_on_the_fmus(models, renamed_plant_fmu):
+    problem = DUFFING.with_(horizon=10.0)
+    ref = linesearch(problem)
+    fmu = linesearch(problem, engine="fmu", step=1e-3, models_dir=models)
+    assert fmu.engine == "fmu" and fmu.evaluations >= 3
+    assert fmu.x3_0 == pytest.approx(ref.x3_0, abs=0.05)
+    assert fmu.J == pytest.approx(simulate(problem, fmu.x3_0).J, rel=0.02)
+    grid = scan(problem, bounds=(-0.5, 0.3), points=5, refine=0, engine="fmu", step=1e-3,
+                models_dir=models, plant=renamed_plant_fmu, variable_map=RENAMED)
+    grid_ref = scan(problem, bounds=(-0.5, 0.3), points=5, refine=0, engine="reference")
+    assert grid.x3_0 == grid_ref.x3_0
+    assert grid.J == pytest.approx(grid_ref.J, rel=0.02)
