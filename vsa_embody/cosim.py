@@ -456,7 +456,7 @@ class CosimRunner:
         def sample(t: float) -> int:
             status = c_get(cc, c_rest, 5, rest)
             if f_vr is not None:
-                status |= p_get(pc, f_vr, 1, force)
+                status = max(status, p_get(pc, f_vr, 1, force))
                 tau = force[0]
             else:
                 tau = eq.spring_force(state[0], state[2], state[3])
@@ -466,8 +466,8 @@ class CosimRunner:
         marks = [len(s.messages) for s in self._slaves]
         t, failed = 0.0, ""
         started = _time.perf_counter()
-        # fmi2OK = 0, fmi2Warning = 1: anything above fails (statuses are checked per call;
-        # OR-ing them would mix a warning with a discard)
+        # every call's status is checked: fmi2OK = 0 and fmi2Warning = 1 go on, fmi2Discard,
+        # fmi2Error and fmi2Fatal end the run (the FMU has logged why)
         for k in range(n):
             t = k * h
             dt = min(h, T - t)

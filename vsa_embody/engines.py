@@ -59,7 +59,7 @@ class CostEvaluator:
         xs = [float(x) for x in np.atleast_1d(x3_0)]
         todo = sorted({x for x in xs if x not in self.cache})
         if todo:
-            for x, J in zip(todo, self._compute(todo)):
+            for x, J in zip(todo, self._compute(todo), strict=True):
                 self.cache[x] = float(J)
                 self.path.append((x, float(J)))
                 if self.progress is not None:

@@ -99,7 +99,7 @@ def cost_weights(cost: str | Sequence[float]) -> tuple[str, tuple[float, float, 
                            f"control), got {len(weights)}")
     names = ("equilibrium", "stiffness", "control")
     w = tuple(check_finite(f"cost weight {n}", v, nonnegative=True)
-              for n, v in zip(names, weights))
+              for n, v in zip(names, weights, strict=True))
     for name, preset in COST_PRESETS.items():
         if w == preset:
             return name, preset
@@ -147,7 +147,8 @@ class Problem:
             metric = (metric[0], 0.0, metric[1])
         if len(metric) != 3:
             raise ProblemError(f"metric W needs (w11, w22) or (w11, w12, w22), got {metric!r}")
-        w11, w12, w22 = (check_finite(n, v) for n, v in zip(("W11", "W12", "W22"), metric))
+        w11, w12, w22 = (check_finite(n, v)
+                         for n, v in zip(("W11", "W12", "W22"), metric, strict=True))
         if w11 <= 0 or w22 <= 0 or w11 * w22 - w12 * w12 <= 0:
             raise ProblemError(f"metric W must be positive definite, got "
                                f"[[{w11}, {w12}], [{w12}, {w22}]]")
