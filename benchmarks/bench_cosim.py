@@ -24,12 +24,14 @@ X3_0 = -0.1167
 
 
 def best_of(repeat: int, run) -> tuple[float, object]:
-    """Smallest wall time of ``repeat`` calls of ``run`` and the last result."""
+    """Smallest wall time of ``repeat`` calls of ``run`` and that call's result."""
     best, out = float("inf"), None
-    for _ in range(repeat):
+    for _ in range(max(1, repeat)):
         start = time.perf_counter()
-        out = run()
-        best = min(best, time.perf_counter() - start)
+        result = run()
+        elapsed = time.perf_counter() - start
+        if elapsed < best:
+            best, out = elapsed, result
     return best, out
 
 
@@ -59,8 +61,8 @@ def main(argv: list[str] | None = None) -> None:
     print(f"reference (scipy DOP853, rtol 1e-10): {t_ref:8.3f} s   J = {ref.J:.6f}")
     print(f"co-simulation ({args.fmus} FMUs, step {args.step:g} s, {res.steps} steps): "
           f"{t_fmu:8.3f} s   J = {res.J:.6f} ({(res.J - ref.J) / ref.J:+.3%})")
-    print(f"  per communication step: {t_fmu / res.steps * 1e6:.1f} us "
-          f"(stepping loop alone: {res.wall_time / res.steps * 1e6:.1f} us)")
+    print(f"  per communication step: {t_fmu / res.steps * 1e6:.1f} us, of which the "
+          f"stepping loop {res.wall_time / t_fmu:.0%} (the rest: reset and initialisation)")
     print(f"ratio co-simulation / reference: {t_fmu / t_ref:.2f}")
     print(f"real-time factor of the co-simulation: {T / t_fmu:.1f} (simulated s per wall s)")
 
