@@ -70,10 +70,15 @@ def test_harmonic_needs_no_control(models):
     assert np.abs(res.result["position"] - exact).max() < 1e-9
 
 
-def test_cosimulation_is_exactly_the_zero_order_hold_scheme(models):
+@pytest.mark.parametrize("changes", [
+    {}, {"fixed_stiffness": True}, {"stabilisation": 2.0, "cost": "eq13"},
+    {"mass": 2.5, "metric": (1.5, 0.4, 3.0), "x2_0": 0.3, "cost": (0.2, 0.7, 0.1)},
+])
+def test_cosimulation_is_exactly_the_zero_order_hold_scheme(models, changes):
     """The FMUs and master compute the sampled loop exactly: a plain-Python zero-order
-    hold of the same law agrees to rounding, so any gap to the reference is the scheme's."""
-    problem = DUFFING.with_(horizon=10.0)
+    hold of the same law agrees to rounding, so any gap to the reference is the scheme's.
+    Every problem setting reaches the FMUs (law, gain, weights, mass, metric, start)."""
+    problem = DUFFING.with_(horizon=10.0, **changes)
     with CosimRunner(problem, step=1e-3, models_dir=models) as runner:
         res = runner.run(X3_OPT, output_interval=10.0)
     J, x = zero_order_hold(problem, X3_OPT, 1e-3, 10.0)
@@ -228,6 +233,8 @@ def test_bad_master_arguments(models, tmp_path, monkeypatch):
         CosimRunner(DUFFING, step=0.0, models_dir=models)
     with pytest.raises(ProblemError, match="exceeds the horizon"):
         CosimRunner(DUFFING.with_(horizon=1.0), step=2.0, models_dir=models)
+    with pytest.raises(ProblemError, match="unknown co-simulation option.*rtol"):
+        CosimRunner(DUFFING, models_dir=models, rtol=1e-8)
     with pytest.raises(ProblemError, match="has no variable 'nope'"):
         CosimRunner(DUFFING, models_dir=models, plant_parameters={"nope": 1.0})
     with pytest.raises(InfeasibleError, match="x3_0 = x1_0 = -2.0"):

@@ -53,7 +53,9 @@ N_COEFFICIENTS = 8
 #: Columns of a recorded co-simulation, time first.
 COLUMNS = ("time",) + PLANT_OUTPUTS + ("force",) + CONTROLLER_OUTPUTS
 
-_STATUS = ("ok", "warning", "discard", "error", "fatal", "pending")
+#: Options of :class:`CosimRunner` (what ``engine="fmu"`` accepts as engine options).
+OPTIONS = ("step", "plant", "controller", "variable_map", "fmus", "models_dir", "max_step",
+           "plant_parameters", "controller_parameters")
 
 
 # --- variable maps -------------------------------------------------------------------------
@@ -369,7 +371,11 @@ class CosimRunner:
                  variable_map: Mapping[str, str] | None = None, fmus: str = "python",
                  models_dir: str | os.PathLike | None = None, max_step: float | None = None,
                  plant_parameters: Mapping[str, float] | None = None,
-                 controller_parameters: Mapping[str, float] | None = None) -> None:
+                 controller_parameters: Mapping[str, float] | None = None,
+                 **unknown) -> None:
+        if unknown:
+            raise ProblemError(f"unknown co-simulation option(s) {', '.join(sorted(unknown))}; "
+                               f"the fmu engine takes {', '.join(OPTIONS)}")
         if not isinstance(problem, Problem):
             raise ProblemError(f"problem must be a Problem, got {problem!r}")
         self.problem = problem
