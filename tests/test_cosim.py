@@ -26,32 +26,16 @@ from vsa_embody.cosim import (
 )
 from vsa_embody.engines import CostEvaluator
 from vsa_embody.fmus import MODELS_ENV
+from vsa_embody.sampled import sampled_closed_loop
 
 DUFFING = Problem(Motion.duffing(1.0, -2.0, 3.0))
 X3_OPT = -0.1167  # near the paper's optimum
 
 
 def zero_order_hold(problem: Problem, x3_0: float, step: float, horizon: float):
-    """The co-simulation scheme in plain Python: u(t_k) held over [t_k, t_k+1], one RK4
-    step per communication step, left rectangle rule for the cost.  Returns (J, x(T))."""
-    x = list(problem.initial_state(x3_0))
-    x3, x4 = x[2], x[3]
-    integrals = [0.0, 0.0, 0.0]
-    for _ in range(round(horizon / step)):
-        u = problem.control(*x)
-        terms = eq.cost_terms(*problem.metric, x3, x4, x[2], x[3], *u)
-        integrals = [i + step * t for i, t in zip(integrals, terms, strict=True)]
-
-        def f(y, u=u):
-            return eq.actuator_rhs(problem.mass, *y, *u)
-
-        k1 = f(x)
-        k2 = f([a + step / 2 * b for a, b in zip(x, k1, strict=True)])
-        k3 = f([a + step / 2 * b for a, b in zip(x, k2, strict=True)])
-        k4 = f([a + step * b for a, b in zip(x, k3, strict=True)])
-        x = [a + step / 6 * (b + 2 * c + 2 * d + e)
-             for a, b, c, d, e in zip(x, k1, k2, k3, k4, strict=True)]
-    return float(np.dot(problem.weights, integrals)), x
+    """The co-simulation scheme in plain Python (:mod:`vsa_embody.sampled`): (J, x(T))."""
+    res = sampled_closed_loop(problem, x3_0, step=step, stop_time=horizon)
+    return res.J, list(res.x)
 
 
 # --- against the reference ------------------------------------------------------------
@@ -91,33 +75,40 @@ def test_cosimulation_is_exactly_the_zero_order_hold_scheme(models, changes):
 def test_duffing_cost_converges_to_the_reference(models):
     """The paper's 100 s Duffing case: the error of J falls as the step shrinks.
 
-    The sampled (zero-order-hold) loop lets h drift, so J converges at first order with a
-    sign that depends on the step; measured: +9.3 % at 2e-3 s, +1.5 % at 1e-3 s, -0.20 % at
-    5e-4 s (the gap to the plain-Python scheme is below 1e-10, see the test above).
+    With the controller's hold compensation the sampled loop is second order until
+    the left-rectangle cost quadrature dominates (measured, sampled.py: +1.2e-4 at
+    4e-3 s, +1.5e-5 at 2e-3 s, -3.7e-6 at 1e-3 s).  Holding the plain law instead
+    is first order and 1.5 % off at 1e-3 s.
     """
     ref = simulate(DUFFING, X3_OPT).J
     errors = {}
-    for step in (2e-3, 1e-3, 5e-4):
+    for step in (4e-3, 2e-3, 1e-3):
         with CosimRunner(DUFFING, step=step, models_dir=models) as runner:
             errors[step] = abs(runner.cost(X3_OPT) - ref) / ref
-    assert errors[2e-3] > errors[1e-3] > errors[5e-4]
-    assert errors[1e-3] < 0.02
-    assert errors[5e-4] < 0.01
+    assert errors[4e-3] > errors[2e-3] > errors[1e-3]
+    assert errors[1e-3] < 0.01
+    plain = cosimulate(DUFFING, X3_OPT, step=1e-3, models_dir=models,
+                       controller_parameters={"hold_compensation": False})
+    assert abs(plain.J - ref) / ref > 100 * errors[1e-3]
 
 
 def test_stabilisation_keeps_the_residual_bounded(models):
-    """With lambda > 0 the residual h stays bounded over 100 s; with lambda = 0 it drifts."""
+    """With lambda > 0 the residual h stays bounded over 100 s; holding the plain
+    law with lambda = 0 lets it drift."""
     peak = {}
-    for lam in (0.0, 1.0):
+    for lam, comp in ((0.0, False), (1.0, False), (1.0, True)):
         res = cosimulate(DUFFING.with_(stabilisation=lam), X3_OPT, step=1e-3,
-                         models_dir=models, output_interval=0.01)
+                         models_dir=models, output_interval=0.01,
+                         controller_parameters={"hold_compensation": comp})
         h = np.abs(res.result["residual"])
         half = h.size // 2
-        peak[lam] = (h[:half].max(), h[half:].max())
-    first, second = peak[1.0]
-    assert second < 1.5 * first and second < 0.1  # bounded, not growing
-    assert peak[0.0][1] > 2.0 * peak[0.0][0] > 0  # the paper's law drifts...
-    assert peak[0.0][1] > 5.0 * second            # ...well beyond the stabilised one
+        peak[(lam, comp)] = (h[:half].max(), h[half:].max())
+    for key in ((1.0, False), (1.0, True)):
+        first, second = peak[key]
+        assert second < 1.5 * first and second < 0.1  # bounded, not growing
+    drift = peak[(0.0, False)]
+    assert drift[1] > 2.0 * drift[0] > 0  # the plain paper law drifts...
+    assert drift[1] > 5.0 * peak[(1.0, False)][1]  # ...well beyond the stabilised one
 
 
 # --- results ------------------------------------------------------------------------
@@ -205,12 +196,15 @@ def test_unmapped_plant_variables_fail_clearly(models, renamed_plant_fmu):
 # --- FMU errors become clear exceptions ------------------------------------------------
 
 def test_stiffness_reaching_zero_is_infeasible(models):
-    """At 1e-2 s the sampled paper law loses the manifold and the stiffness crosses zero."""
+    """x1'' = 1 - 4 x1^2 from rest at 0 with the equilibrium far above the motion: the
+    manifold stiffness phi/(x3 - x1) must cross zero where x1 passes 0.5 (t = 1.039 s)."""
+    problem = Problem(Motion.polynomial([1.0, 0.0, -4.0]), x1_0=0.0, x2_0=0.0, horizon=5.0,
+                      metric=(1.0, 0.0, 1.0))
     with pytest.raises(InfeasibleError) as info:
-        cosimulate(DUFFING, X3_OPT, step=1e-2, models_dir=models)
+        cosimulate(problem, 2.0, step=1e-3, models_dir=models)
     err = info.value
     assert "plant FMU" in str(err) and "stiffness x4 =" in str(err) and "<= 0" in str(err)
-    assert 0.0 < err.time < DUFFING.horizon and err.value <= 0.0
+    assert err.time == pytest.approx(1.039, abs=5e-3) and err.value <= 0.0
     assert f"{err.time:.6g}" in str(err)
 
 

@@ -99,10 +99,16 @@ def test_cost_terms_and_weights():
 
 def test_actuator_step_is_fourth_order():
     x = (-2.0, 0.3, 0.1, 3.5)
-    exact = eq.actuator_step(1.0, *x, 0.2, -0.1, 0.1, 1e-4)
+    *exact, elapsed = eq.actuator_step(1.0, *x, 0.2, -0.1, 0.1, 1e-4)
+    assert elapsed == 0.1
     e1 = max(abs(a - b) for a, b in zip(eq.actuator_step(1.0, *x, 0.2, -0.1, 0.1, 0.02), exact))
     e2 = max(abs(a - b) for a, b in zip(eq.actuator_step(1.0, *x, 0.2, -0.1, 0.1, 0.01), exact))
     assert 12 < e1 / e2 < 20  # 2^4 = 16
+
+
+def test_actuator_step_stops_where_stiffness_leaves_the_valid_set():
+    *x, elapsed = eq.actuator_step(1.0, 0.0, 0.0, 0.0, 1.0, 0.0, -4.0, 1.0, 1e-3)
+    assert x[3] <= 0.0 and elapsed == pytest.approx(0.25, abs=1.1e-3)
 
 
 def test_held_control_zero_hold_is_the_law():

@@ -183,8 +183,9 @@ def test_fmus_run_without_vsa_embody(models, tmp_path):
     assert out.returncode == 0, out.stderr
     lines = out.stdout.split()
     assert math.isfinite(float(lines[0])) and float(lines[0]) > -2.0
-    u1 = eq.nominal_control(1.0, DUFFING, 1.0, 0.0, 4.0, 0.0, -2.0, 0.5, -0.1,
-                            3.684210526315789)[0]
+    # after steps of the DefaultExperiment's 1e-3 s, u is the hold-compensated law
+    u1 = eq.held_control(1.0, DUFFING, 1.0, 0.0, 4.0, 0.0, False, 1e-3, -2.0, 0.5, -0.1,
+                         3.684210526315789)[0]
     assert float(lines[1]) == pytest.approx(u1, rel=1e-12)
     assert float(lines[2]) > 0.0
 
@@ -196,7 +197,8 @@ def test_controller_outputs_are_the_equations(controller, fixed):
     c = (0.5, -1.5, 0.25, -0.75, 0.1, 0.0, 0.0, 0.02)
     params = {"mass": 1.7, **{f"c{i}": ci for i, ci in enumerate(c)}, "W11": 2.0,
               "W12": 0.3, "W22": 5.0, "lambda": 0.7, "fixed_stiffness": fixed,
-              "equilibrium_start": 0.4, "stiffness_start": 2.5, "position": -0.3}
+              "equilibrium_start": 0.4, "stiffness_start": 2.5, "position": -0.3,
+              "hold_compensation": False}
     start(controller, params)
     x = (-0.3, 0.8, 0.45, 2.2)
     set_reals(controller, position=x[0], velocity=x[1], equilibrium=x[2], stiffness=x[3])
@@ -214,6 +216,20 @@ def test_controller_outputs_are_the_equations(controller, fixed):
     got = reals(controller, "cost_equilibrium", "cost_stiffness", "cost_control", "cost")
     assert got[:3] == pytest.approx([0.75 * t for t in terms], rel=1e-14)
     assert got[3] == pytest.approx(got[0] + got[1], rel=1e-14)  # default weights (1, 1, 0)
+
+
+@pytest.mark.parametrize("fixed", [False, True])
+def test_controller_holds_the_midpoint_law_by_default(controller, fixed):
+    start(controller, {"fixed_stiffness": fixed})
+    x = (-1.1, 0.8, 0.05, 3.2)
+    set_reals(controller, position=x[0], velocity=x[1], equilibrium=x[2], stiffness=x[3])
+    args = (1.0, DUFFING, 1.0, 0.0, 4.0, 0.0, fixed)
+    # before the first step the hold is unknown: the plain law
+    assert reals(controller, "equilibrium_rate", "stiffness_rate") == pytest.approx(
+        list(eq.control_law(*args, *x)), rel=1e-14, abs=1e-15)
+    controller.fmu.doStep(0.0, 0.01)
+    assert reals(controller, "equilibrium_rate", "stiffness_rate") == pytest.approx(
+        list(eq.held_control(*args, 0.01, *x)), rel=1e-14, abs=1e-15)
 
 
 # --- FMU state and reset --------------------------------------------------------------
@@ -252,9 +268,13 @@ def test_controller_state_round_trip_restores_the_cost(controller):
     cost_5 = reals(controller, "cost_control")[0]
     for k in range(5, 10):
         controller.fmu.doStep(k * 0.1, 0.1)
-    assert reals(controller, "cost_control")[0] == pytest.approx(2 * cost_5, rel=1e-12)
+    cost_10 = reals(controller, "cost_control")[0]
+    assert cost_10 > cost_5 > 0.0
     controller.fmu.setFMUstate(saved)
     assert reals(controller, "cost_control")[0] == cost_5
+    for k in range(5, 10):  # the hold (last step size) is part of the state
+        controller.fmu.doStep(k * 0.1, 0.1)
+    assert reals(controller, "cost_control")[0] == cost_10
     controller.fmu.freeFMUstate(saved)
 
 

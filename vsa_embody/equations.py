@@ -62,14 +62,17 @@ def actuator_rhs(m: float, x1, x2, x3, x4, u1, u2):
 def actuator_step(m: float, x1, x2, x3, x4, u1, u2, h: float, max_step: float):
     """Advance eq. 10 by h with u held: ceil(h / max_step) equal classical RK4 sub-steps.
 
-    This is the integrator inside the ``VsaActuator`` FMUs' ``do_step``.
+    Returns (x1, x2, x3, x4, elapsed).  The integration stops early after the
+    first sub-step that leaves the valid set x4 > 0 (Remark 1), so ``elapsed``
+    is h on success and otherwise the time at which the stiffness was found
+    <= 0.  This is the integrator inside the ``VsaActuator`` FMUs' ``do_step``.
     """
     n = int(h / max_step)
     if n * max_step < h:
         n += 1
     n = max(n, 1)
     dt = h / n
-    for _ in range(n):
+    for k in range(n):
         a1, a2, a3, a4 = actuator_rhs(m, x1, x2, x3, x4, u1, u2)
         b1, b2, b3, b4 = actuator_rhs(m, x1 + 0.5 * dt * a1, x2 + 0.5 * dt * a2,
                                       x3 + 0.5 * dt * a3, x4 + 0.5 * dt * a4, u1, u2)
@@ -81,7 +84,9 @@ def actuator_step(m: float, x1, x2, x3, x4, u1, u2, h: float, max_step: float):
         x2 = x2 + dt / 6.0 * (a2 + 2.0 * b2 + 2.0 * c2 + d2)
         x3 = x3 + dt / 6.0 * (a3 + 2.0 * b3 + 2.0 * c3 + d3)
         x4 = x4 + dt / 6.0 * (a4 + 2.0 * b4 + 2.0 * c4 + d4)
-    return x1, x2, x3, x4
+        if not x4 > 0.0:
+            return x1, x2, x3, x4, (k + 1) * dt
+    return x1, x2, x3, x4, h
 
 
 # --- manifold and nominal control, Section 4 --------------------------------

@@ -49,10 +49,11 @@ def sampled_closed_loop(problem: Problem, x3_0: float, *, step: float = 1e-3,
         u = eq.held_control(m, c, *w, problem.stabilisation, problem.fixed_stiffness, hold, *x)
         terms = eq.cost_terms(*w, x3o, x4o, x[2], x[3], *u)
         integrals = [i + step * t for i, t in zip(integrals, terms)]
-        x = eq.actuator_step(m, *x, *u, step, max_step)
+        *x, elapsed = eq.actuator_step(m, *x, *u, step, max_step)
         last = step
         if not x[3] > 0.0:
-            raise InfeasibleError(f"stiffness x4 reached zero at t = {(k + 1) * step:.6g} s "
-                                  f"(x4 = {x[3]:.3g})", (k + 1) * step, x[3])
+            t = k * step + elapsed
+            raise InfeasibleError(f"stiffness x4 reached zero at t = {t:.6g} s "
+                                  f"(x4 = {x[3]:.3g})", t, x[3])
     J = sum(wt * i for wt, i in zip(problem.weights, integrals))
     return SampledResult(x=tuple(x), cost_terms=tuple(integrals), J=J, steps=n)

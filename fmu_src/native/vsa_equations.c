@@ -44,8 +44,8 @@ void vsa_actuator_rhs(double m, double x1, double x2, double x3, double x4, doub
     dx[3] = u2;
 }
 
-void vsa_actuator_step(double m, double u1, double u2, double h, double max_step,
-                       double x[4]) {
+double vsa_actuator_step(double m, double u1, double u2, double h, double max_step,
+                         double x[4]) {
     double k1[4], k2[4], k3[4], k4[4], y[4], dt;
     long n = (long)(h / max_step), s;
     int i;
@@ -62,7 +62,9 @@ void vsa_actuator_step(double m, double u1, double u2, double h, double max_step
         vsa_actuator_rhs(m, y[0], y[1], y[2], y[3], u1, u2, k4);
         for (i = 0; i < 4; i++)
             x[i] = x[i] + dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+        if (!(x[3] > 0.0)) return (double)(s + 1) * dt;
     }
+    return h;
 }
 
 double vsa_manifold_residual(double m, const double *c, int n, double x1, double x3, double x4) {

@@ -43,9 +43,11 @@ VSA_API double vsa_spring_force(double x1, double x3, double x4);
 VSA_API void vsa_actuator_rhs(double m, double x1, double x2, double x3, double x4,
                               double u1, double u2, double dx[4]);
 
-/* Advance eq. 10 by h with u held: ceil(h / max_step) equal RK4 sub-steps, x in place. */
-VSA_API void vsa_actuator_step(double m, double u1, double u2, double h, double max_step,
-                               double x[4]);
+/* Advance eq. 10 by h with u held: ceil(h / max_step) equal RK4 sub-steps, x in place.
+ * Stops after the first sub-step with x4 <= 0 (Remark 1); returns the time advanced
+ * (h on success). */
+VSA_API double vsa_actuator_step(double m, double u1, double u2, double h, double max_step,
+                                 double x[4]);
 
 /* --- manifold and nominal control, Section 4 --- */
 

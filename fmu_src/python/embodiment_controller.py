@@ -1,8 +1,10 @@
 """EmbodimentController: the nominal control of eq. 14 as an FMI 2.0 co-simulation FMU.
 
 Inputs are the actuator's state x = (x1, x2, x3, x4); outputs the control
-u = (dr̄/dt, dk/dt) of ``equations.nominal_control`` (or ``fixed_stiffness_control``), the
-manifold residual h and the running cost J of eq. 13 with its three terms.  u and h are
+u = (dr̄/dt, dk/dt) of ``equations.control_law`` (nominal or fixed stiffness), the
+manifold residual h and the running cost J of eq. 13 with its three terms.  With
+``hold_compensation`` (default) u is ``equations.held_control``: the law at the state
+predicted half a communication step ahead (the size of the latest ``do_step``).  u and h are
 functions of the current inputs (direct feedthrough); ``do_step(t, h)`` advances the cost
 integrals by the left rectangle rule I += h term(x(t), u(t)), consistent with the
 zero-order hold of u.  Variables, units and errors follow ``fmu_src/INTERFACE.md``.
@@ -86,6 +88,12 @@ class EmbodimentController(Fmi2Slave):
         )
         for name, unit, text, getter in outputs:
             self.register_variable(common.output(name, text, getter, unit))
+        self._values["hold_compensation"] = True
+        self.register_variable(common.boolean_parameter(
+            "hold_compensation", "hold the law's value at the state predicted half a "
+            "communication step ahead (second-order hold); false: u(x(t))",
+            getter=self._getter("hold_compensation"), setter=self._setter("hold_compensation")))
+        self._last_step = 0.0
         self._integrals = [0.0, 0.0, 0.0]
         self._error = ""
         self._start_time = 0.0
@@ -134,18 +142,17 @@ class EmbodimentController(Fmi2Slave):
 
     def _control(self):
         """u = (u1, u2) at the current inputs (NaN while they are invalid)."""
-        key = self._inputs()
+        x = self._inputs()
+        key = (*x, self._last_step)
         if key == self._cache_key:
             return self._cache_u
         if self._invalid_inputs() is not None:
             u = (_NAN, _NAN)
         else:
-            v, eq = self._values, self._eq
-            if v["fixed_stiffness"]:
-                u = eq.fixed_stiffness_control(v["mass"], self._c, v["lambda"], *key)
-            else:
-                u = eq.nominal_control(v["mass"], self._c, v["W11"], v["W12"], v["W22"],
-                                       v["lambda"], *key)
+            v = self._values
+            hold = self._last_step if v["hold_compensation"] else 0.0
+            u = self._eq.held_control(v["mass"], self._c, v["W11"], v["W12"], v["W22"],
+                                      v["lambda"], bool(v["fixed_stiffness"]), hold, *x)
         self._cache_key, self._cache_u = key, u
         return u
 
@@ -190,6 +197,7 @@ class EmbodimentController(Fmi2Slave):
                               f"m phi(x1)/(x3 - x1) is undefined (initialisation at t = {t} s)")
         self._cache_key = None
         self._integrals = [0.0, 0.0, 0.0]
+        self._last_step = 0.0
 
     def do_step(self, current_time, step_size):
         if self._error:
@@ -208,12 +216,14 @@ class EmbodimentController(Fmi2Slave):
                                     v["stiffness_start"], x3, x4, u1, u2)
         self._integrals = [i + step_size * term
                            for i, term in zip(self._integrals, terms, strict=True)]
+        self._last_step = float(step_size)
         return True
 
     # -- FMU state -------------------------------------------------------------------
     def _get_fmu_state(self):
         state = super()._get_fmu_state()
         state["_integrals"] = list(self._integrals)
+        state["_last_step"] = self._last_step
         state["_error"] = self._error
         state["_start_time"] = self._start_time
         return state

@@ -125,27 +125,18 @@ class VsaActuator(Fmi2Slave):
                                      f"number >= 0 at t = {current_time} s")
         if step_size == 0.0:
             return True
-        n = max(1, math.ceil(step_size / self.max_step - 1e-9))
-        dt = step_size / n
-        m, rhs = self.mass, self._eq.actuator_rhs
-
-        def f(x1, x2, x3, x4):
-            return rhs(m, x1, x2, x3, x4, u1, u2)
-
-        x = self._x
-        for k in range(n):
-            x = common.rk4_step4(f, x[0], x[1], x[2], x[3], dt)
-            if not (x[3] > 0.0 and math.isfinite(x[0] + x[1] + x[2] + x[3])):
-                self._x = list(x)
-                t = current_time + (k + 1) * dt
-                bad = common.first_non_finite(dict(zip(("x1", "x2", "x3", "x4"), x,
-                                                       strict=True)))
-                if bad is not None:
-                    return common.fail(self, f"state {bad[0]} = {bad[1]} is not finite at "
-                                             f"t = {t:.9g} s")
-                return common.fail(
-                    self, f"stiffness x4 = {x[3]:.6g} <= 0 at t = {t:.9g} s: the actuator "
-                          f"model (eq. 10) is valid only while x4 > 0")
+        *x, elapsed = self._eq.actuator_step(self.mass, *self._x, u1, u2, step_size,
+                                             self.max_step)
+        if not (x[3] > 0.0 and math.isfinite(x[0] + x[1] + x[2] + x[3])):
+            self._x = list(x)
+            t = current_time + elapsed
+            bad = common.first_non_finite(dict(zip(("x1", "x2", "x3", "x4"), x, strict=True)))
+            if bad is not None:
+                return common.fail(self, f"state {bad[0]} = {bad[1]} is not finite at "
+                                         f"t = {t:.9g} s")
+            return common.fail(
+                self, f"stiffness x4 = {x[3]:.6g} <= 0 at t = {t:.9g} s: the actuator "
+                      f"model (eq. 10) is valid only while x4 > 0")
         self._x = list(x)
         return True
 

@@ -180,21 +180,6 @@ def fail(slave, message: str) -> bool:
     return False
 
 
-def rk4_step4(rhs, x1: float, x2: float, x3: float, x4: float, dt: float):
-    """One classical Runge-Kutta step of a 4-state x' = rhs(x1, x2, x3, x4).
-
-    Written out for four scalars: this runs once per sub-step inside ``do_step``.
-    """
-    h2 = 0.5 * dt
-    a1, a2, a3, a4 = rhs(x1, x2, x3, x4)
-    b1, b2, b3, b4 = rhs(x1 + h2 * a1, x2 + h2 * a2, x3 + h2 * a3, x4 + h2 * a4)
-    c1, c2, c3, c4 = rhs(x1 + h2 * b1, x2 + h2 * b2, x3 + h2 * b3, x4 + h2 * b4)
-    d1, d2, d3, d4 = rhs(x1 + dt * c1, x2 + dt * c2, x3 + dt * c3, x4 + dt * c4)
-    h6 = dt / 6.0
-    return (x1 + h6 * (a1 + 2.0 * (b1 + c1) + d1), x2 + h6 * (a2 + 2.0 * (b2 + c2) + d2),
-            x3 + h6 * (a3 + 2.0 * (b3 + c3) + d3), x4 + h6 * (a4 + 2.0 * (b4 + c4) + d4))
-
-
 def fast_real_access(slave) -> None:
     """Replace pythonfmu's get_real/set_real on ``slave`` by table look-ups.
 

@@ -49,12 +49,8 @@ class RenamedActuator(Fmi2Slave):
         self._x = [self.q0, self.dq0, self.rbar0, self.k0]
 
     def do_step(self, current_time, step_size):
-        u1, u2 = self.rbar_dot, self.k_dot
-
-        def f(x1, x2, x3, x4):
-            return self._eq.actuator_rhs(self.m, x1, x2, x3, x4, u1, u2)
-
-        self._x = list(common.rk4_step4(f, *self._x, step_size))
+        self._x = list(self._eq.actuator_step(self.m, *self._x, self.rbar_dot, self.k_dot,
+                                              step_size, step_size)[:4])
         if not self._x[3] > 0.0 or not math.isfinite(sum(self._x)):
             self.log(f"k = {self._x[3]} <= 0 at t = {current_time + step_size}",
                      common.Fmi2Status.error)

@@ -45,7 +45,7 @@ def lib(tmp_path_factory: pytest.TempPathFactory) -> ctypes.CDLL:
         "vsa_running_cost": (D, [P] + [D] * 9),
         "vsa_duffing_coefficients": (None, [D] * 3 + [P]),
         "vsa_harmonic_coefficients": (None, [D, P]),
-        "vsa_actuator_step": (None, [D] * 5 + [P]),
+        "vsa_actuator_step": (D, [D] * 5 + [P]),
         "vsa_control_law": (None, [D, P, ctypes.c_int] + [D] * 4 + [ctypes.c_int] + [D] * 4
                             + [P]),
         "vsa_held_control": (None, [D, P, ctypes.c_int] + [D] * 4 + [ctypes.c_int] + [D] * 5
@@ -133,8 +133,8 @@ def test_vector_functions_agree(lib: ctypes.CDLL) -> None:
         r = out(4)
         for i, v in enumerate(x):
             r[i] = v
-        lib.vsa_actuator_step(m, s["u1"], s["u2"], 0.0123, 1e-3, r)
-        assert close(list(r), eq.actuator_step(m, *x, s["u1"], s["u2"], 0.0123, 1e-3))
+        elapsed = lib.vsa_actuator_step(m, s["u1"], s["u2"], 0.0123, 1e-3, r)
+        assert close([*r, elapsed], eq.actuator_step(m, *x, s["u1"], s["u2"], 0.0123, 1e-3))
         r = out(3)
         args = (*s["w"], s["x3_0"], s["x4_0"], x[2], x[3], s["u1"], s["u2"])
         lib.vsa_cost_terms(*args, r)

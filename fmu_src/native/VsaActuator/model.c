@@ -56,7 +56,7 @@ fmi2Status model_exit_initialization_mode(FmuInstance *inst) {
 
 fmi2Status model_do_step(FmuInstance *inst, double t, double h) {
     ModelData *d = &inst->data;
-    double x[4], substeps = ceil(h / d->max_step);
+    double x[4], elapsed, substeps = ceil(h / d->max_step);
     int i;
     if (fmu_check_finite(inst, "equilibrium_rate", d->equilibrium_rate) != fmi2OK
         || fmu_check_finite(inst, "stiffness_rate", d->stiffness_rate) != fmi2OK)
@@ -66,12 +66,13 @@ fmi2Status model_do_step(FmuInstance *inst, double t, double h) {
                                "max_step = %g: too many", h, t, substeps, d->max_step);
     }
     for (i = 0; i < 4; i++) x[i] = d->x[i];
-    vsa_actuator_step(d->mass, d->equilibrium_rate, d->stiffness_rate, h, d->max_step, x);
+    elapsed = vsa_actuator_step(d->mass, d->equilibrium_rate, d->stiffness_rate, h,
+                                d->max_step, x);
     if (!(x[3] > 0.0) || !isfinite(x[0]) || !isfinite(x[1]) || !isfinite(x[2])) {
         /* the state of the step's start is kept, so outputs stay valid */
         return fmu_model_error(inst, "stiffness x4 = %g (state x = %g, %g, %g) at "
                                "t = %.17g: the stiffness must stay > 0 (Remark 1)",
-                               x[3], x[0], x[1], x[2], t + h);
+                               x[3], x[0], x[1], x[2], t + elapsed);
     }
     for (i = 0; i < 4; i++) d->x[i] = x[i];
     return fmi2OK;
