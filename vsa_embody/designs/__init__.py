@@ -4,6 +4,9 @@
 - :mod:`.coordinates`: the change of coordinates S: q -> (r̄, k) (eq. 4-8) for any
   design, its Jacobian and inverse, Assumption 1, the pseudo mass matrix M~ (eq. 9).
 - :mod:`.antagonistic`: the design library (quadratic and cubic force laws).
+- :mod:`.physical`: the physical plant (output mass, motors, servo) equations.
+- :mod:`.simulation`: scipy closed loop of the plant under the embodiment controller,
+  servo-gain sweeps and the motor-work comparison.
 """
 
 from .antagonistic import (
@@ -23,10 +26,23 @@ from .coordinates import (
     metric_entries,
     pseudo_mass_matrix,
 )
+from .physical import PhysicalPlant, Servo
+from .simulation import (
+    PhysicalResult,
+    format_gain_table,
+    format_work_table,
+    gain_sweep,
+    motor_work_comparison,
+    problem_for_design,
+    simulate_physical,
+)
 
 __all__ = [
-    "DEFAULT_POINT", "AntagonisticCubic", "AntagonisticPowerLaw", "AntagonisticQuadratic",
-    "Assumption1Report", "Design", "NumericCoordinates", "QuadraticCoordinates",
-    "assumption1_measure", "coordinates_for", "metric_at", "metric_entries",
-    "pseudo_mass_matrix",
+    "DEFAULT_POINT", "AntagonisticCubic", "AntagonisticPowerLaw",
+    "AntagonisticQuadratic", "Assumption1Report", "Design", "NumericCoordinates",
+    "PhysicalPlant", "PhysicalResult", "QuadraticCoordinates", "Servo",
+    "assumption1_measure", "coordinates_for", "format_gain_table", "format_work_table",
+    "gain_sweep", "metric_at", "metric_entries", "motor_work_comparison",
+    "problem_for_design", "pseudo_mass_matrix",
+    "simulate_physical",
 ]

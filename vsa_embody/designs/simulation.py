@@ -1,0 +1,258 @@
+"""Closed-loop reference simulation of the physical plant (scipy).
+
+The embodiment controller (eq. 14, :meth:`vsa_embody.problem.Problem.control`,
+i.e. :func:`vsa_embody.equations.nominal_control` with the problem's metric W)
+sees what an FMU master would hand it: the plant's actual output r, r' and the
+equilibrium r̄(q) and stiffness k(q) of the actual motor positions.  Its rates
+u drive the plant's demand integrators; the servo tracks S^-1 of the demand.
+
+Besides the motion, a run integrates the motor work
+
+    E_abs = ∫ |tau . q'| dt        (the mechanical power of both motors together)
+    E_sum = ∫ sum_i |tau_i q'_i| dt (each motor on its own, no exchange between them)
+
+in joules, and the three cost terms of eq. 13 evaluated on the actual
+(r̄(q), k(q)).  :func:`gain_sweep` and :func:`motor_work_comparison` build on it.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+from .. import equations as eq
+from ..errors import InfeasibleError, ProblemError
+from ..optimize import minimize
+from ..problem import Problem, check_finite
+from ..reference import desired_mean, desired_motion, simulate
+from .antagonistic import DEFAULT_POINT
+from .base import Design
+from .coordinates import metric_at
+from .physical import PhysicalPlant, Servo
+
+RTOL = 1e-9
+ATOL = 1e-10
+
+
+@dataclass
+class PhysicalResult:
+    """One closed-loop run of the physical plant.
+
+    Attributes:
+        t: output times, shape (n,).
+        outputs: the plant's outputs by name (see :mod:`.physical`), arrays of shape (n,).
+        u: controller rates (u1, u2), shape (2, n).
+        h: manifold residual on the actual (r, r̄(q), k(q)), shape (n,).
+        spring_state: s = lambda(q, r), shape (n_s, n) (elongations for antagonistic designs).
+        motor_work: E_abs = ∫ |tau . q'| dt [J].
+        motor_work_per_motor: E_sum = ∫ sum |tau_i q'_i| dt [J].
+        cost_terms: the three integrals of eq. 13 on the actual coordinates at the horizon.
+        J: their weighted sum for the problem's cost weights.
+        x3_0, x4_0: initial equilibrium and stiffness.
+        problem, design, servo: what was simulated.
+        nfev, message: the integrator's counters.
+    """
+
+    t: np.ndarray
+    outputs: dict[str, np.ndarray]
+    u: np.ndarray
+    h: np.ndarray
+    spring_state: np.ndarray
+    motor_work: float
+    motor_work_per_motor: float
+    cost_terms: np.ndarray
+    J: float
+    x3_0: float
+    x4_0: float
+    problem: Problem
+    design: Design
+    servo: Servo
+    nfev: int
+    message: str
+
+    def columns(self) -> dict[str, np.ndarray]:
+        """Named columns for CSV output, time first."""
+        return {"time": self.t, **self.outputs, "u_equilibrium": self.u[0],
+                "u_stiffness": self.u[1], "h": self.h}
+
+    def deviation(self, t, x1, x2=None) -> dict[str, float]:
+        """Largest |r - x1| (and |r' - x2|) against another motion sampled at t."""
+        r = np.interp(t, self.t, self.outputs["position"])
+        d = {"position": float(np.max(np.abs(r - x1)))}
+        if x2 is not None:
+            v = np.interp(t, self.t, self.outputs["velocity"])
+            d["velocity"] = float(np.max(np.abs(v - x2)))
+        return d
+
+
+def problem_for_design(problem: Problem, design: Design,
+                       point: tuple[float, float] | None = None, coordinates=None) -> Problem:
+    """``problem`` with its metric W set to the design's M~ at ``point`` (r̄, k).
+
+    For an exact design M~ is the same everywhere; otherwise it is taken at
+    ``point`` (default :data:`DEFAULT_POINT`).
+    """
+    point = DEFAULT_POINT if point is None else point
+    return problem.with_(metric=metric_at(design, *point, coordinates))
+
+
+def simulate_physical(problem: Problem, design: Design, x3_0: float,
+                      x4_0: float | None = None, *, servo: Servo | None = None,
+                      bandwidth: float = 100.0, damping: float = 1.0,
+                      coordinates="auto", rtol: float = RTOL, atol: float = ATOL,
+                      method: str = "DOP853", n_out: int = 2001,
+                      max_step: float = math.inf) -> PhysicalResult:
+    """Simulate the physical plant of ``design`` under the embodiment controller.
+
+    The plant starts at (x1°, x2°) with the motors at S^-1(x3°, x4°) (x4° from
+    the manifold by default).  ``servo`` defaults to
+    :meth:`Servo.from_bandwidth(design, bandwidth, damping) <Servo.from_bandwidth>`.
+    The controller uses ``problem``'s metric: build it with
+    :func:`problem_for_design` to use the design's M~.
+    """
+    rtol = check_finite("rtol", rtol, positive=True)
+    atol = check_finite("atol", atol, positive=True)
+    if int(n_out) < 2:
+        raise ProblemError(f"n_out must be >= 2, got {n_out}")
+    servo = Servo.from_bandwidth(design, bandwidth, damping) if servo is None else servo
+    plant = PhysicalPlant(design, servo, problem.mass, coordinates)
+    x1, x2, x3_0, x4_0 = problem.initial_state(x3_0, x4_0)
+    u0 = problem.control(x1, x2, x3_0, x4_0)
+    y0 = plant.initial_state(x1, x2, x3_0, x4_0, *u0)
+    metric = problem.metric
+
+    def rhs(_t, y):
+        rb, k = plant.actual_coordinates(y)
+        u1, u2 = problem.control(y[0], y[1], rb, k)
+        tau = plant.torques(y, u1, u2)
+        d = plant.derivatives(y, u1, u2, tau)
+        p1, p2 = tau[0] * y[4], tau[1] * y[5]
+        c = eq.cost_terms(*metric, x3_0, x4_0, rb, k, u1, u2)
+        return [*d, abs(p1 + p2), abs(p1) + abs(p2), *c]
+
+    T = problem.horizon
+    t_eval = np.linspace(0.0, T, int(n_out))
+    try:
+        sol = solve_ivp(rhs, (0.0, T), [*y0, 0.0, 0.0, 0.0, 0.0, 0.0], method=method,
+                        rtol=rtol, atol=atol, t_eval=t_eval, max_step=max_step)
+    except (InfeasibleError, ZeroDivisionError, OverflowError) as exc:
+        raise InfeasibleError(f"physical plant of {design.name!r} from x3_0 = {x3_0}, "
+                              f"x4_0 = {x4_0:.6g} left its valid range: {exc}") from None
+    if not sol.success:
+        raise InfeasibleError(f"physical plant integration failed from x3_0 = {x3_0}: "
+                              f"{sol.message}")
+    rows, us, ss = [], [], []
+    for j in range(sol.t.size):
+        y = sol.y[:8, j]
+        rb, k = plant.actual_coordinates(y)
+        u = problem.control(y[0], y[1], rb, k)
+        rows.append(plant.outputs(y, *u))
+        us.append(u)
+        ss.append(design.kinematics((y[2], y[3]), y[0]))
+    outputs = {name: np.array([row[name] for row in rows]) for name in rows[0]}
+    u = np.array(us, dtype=float).T
+    h = eq.manifold_residual(problem.mass, problem.motion.coefficients, outputs["position"],
+                             outputs["equilibrium"], outputs["stiffness"])
+    terms = sol.y[10:13, -1]
+    return PhysicalResult(
+        t=sol.t, outputs=outputs, u=u, h=h, spring_state=np.array(ss, dtype=float).T,
+        motor_work=float(sol.y[8, -1]), motor_work_per_motor=float(sol.y[9, -1]),
+        cost_terms=terms, J=float(np.dot(problem.weights, terms)), x3_0=x3_0, x4_0=x4_0,
+        problem=problem, design=design, servo=servo, nfev=sol.nfev, message=sol.message)
+
+
+def gain_sweep(problem: Problem, design: Design, x3_0: float,
+               bandwidths: Sequence[float] = (10.0, 30.0, 100.0, 300.0), *,
+               damping: float = 1.0, coordinates="auto", **options) -> list[dict]:
+    """Departure of the physical motion from the ideal model as the servo stiffens.
+
+    For each servo bandwidth: the largest |r - x1| against the ideal closed loop
+    (:func:`vsa_embody.reference.simulate`, same problem and x3°) and against the
+    desired motion alone, the largest servo errors in r̄ and k, and the motor work.
+    """
+    n_out = int(options.pop("n_out", 2001))
+    ideal = simulate(problem, x3_0, n_out=n_out)
+    td, x1d, x2d = desired_motion(problem, n_out=n_out)
+    rows = []
+    for w in bandwidths:
+        res = simulate_physical(problem, design, x3_0, bandwidth=w, damping=damping,
+                                coordinates=coordinates, n_out=n_out, **options)
+        o = res.outputs
+        rows.append({
+            "bandwidth": float(w), "kp": res.servo.kp[0], "kd": res.servo.kd[0],
+            "deviation_ideal": res.deviation(ideal.t, ideal.x[0], ideal.x[1])["position"],
+            "deviation_desired": res.deviation(td, x1d, x2d)["position"],
+            "equilibrium_error": float(np.max(np.abs(o["equilibrium"]
+                                                     - o["equilibrium_demand"]))),
+            "stiffness_error": float(np.max(np.abs(o["stiffness"] - o["stiffness_demand"]))),
+            "max_residual": float(np.max(np.abs(res.h))),
+            "motor_work": res.motor_work, "nfev": res.nfev})
+    return rows
+
+
+def motor_work_comparison(problem: Problem, design: Design, *, bandwidth: float = 100.0,
+                          damping: float = 1.0, coordinates="auto", point=None,
+                          optimizer_options: dict | None = None, **options) -> list[dict]:
+    """Motor work of three embodiments on the physical plant of ``design``.
+
+    The controller's W is the design's M~ (:func:`problem_for_design`).  Cases:
+
+    - ``optimal``: x3° from :func:`vsa_embody.optimize.minimize` with that W;
+    - ``first guess``: x3° = :func:`vsa_embody.reference.desired_mean`, the line
+      search's starting point;
+    - ``fixed stiffness``: u2 = 0, x3° from ``minimize`` of that problem.
+
+    Each row gives x3°, x4°, the ideal-model cost J (the problem's cost preset),
+    the physical run's motor work E_abs and E_sum [J] and its largest departure
+    from the desired motion.
+    """
+    opts = dict(optimizer_options or {})
+    base = problem_for_design(problem.with_(fixed_stiffness=False), design, point, coordinates)
+    fixed = base.with_(fixed_stiffness=True)
+    cases = [("optimal", base, minimize(base, **opts).x3_0),
+             ("first guess", base, desired_mean(base)),
+             ("fixed stiffness", fixed, minimize(fixed, **opts).x3_0)]
+    n_out = int(options.pop("n_out", 2001))
+    td, x1d, _ = desired_motion(base, n_out=n_out)
+    rows = []
+    for label, prob, x3 in cases:
+        ideal = simulate(prob, x3, n_out=2)
+        res = simulate_physical(prob, design, x3, bandwidth=bandwidth, damping=damping,
+                                coordinates=coordinates, n_out=n_out, **options)
+        rows.append({"case": label, "x3_0": float(x3), "x4_0": res.x4_0, "J_ideal": ideal.J,
+                     "cost": prob.cost_label, "motor_work": res.motor_work,
+                     "motor_work_per_motor": res.motor_work_per_motor,
+                     "deviation_desired": res.deviation(td, x1d)["position"]})
+    return rows
+
+
+def format_work_table(rows: list[dict]) -> str:
+    """Text table of :func:`motor_work_comparison` rows."""
+    head = (f"{'case':<16} {'x3_0':>9} {'x4_0':>8} {'J ideal':>10} "
+            f"{'E_abs [J]':>10} {'E_sum [J]':>10} {'max|r-x1d|':>11}")
+    lines = [head, "-" * len(head)]
+    for r in rows:
+        lines.append(f"{r['case']:<16} {r['x3_0']:9.4f} {r['x4_0']:8.4f} {r['J_ideal']:10.3f} "
+                     f"{r['motor_work']:10.3f} {r['motor_work_per_motor']:10.3f} "
+                     f"{r['deviation_desired']:11.3g}")
+    return "\n".join(lines)
+
+
+def format_gain_table(rows: list[dict]) -> str:
+    """Text table of :func:`gain_sweep` rows."""
+    head = (f"{'bandwidth':>9} {'Kp':>9} {'max|r-x1 ideal|':>16} {'max|r-x1 desired|':>18} "
+            f"{'max|dr̄|':>9} {'max|dk|':>9} {'E_abs [J]':>10}")
+    lines = [head, "-" * len(head)]
+    for r in rows:
+        lines.append(f"{r['bandwidth']:9.0f} {r['kp']:9.4g} {r['deviation_ideal']:16.3e} "
+                     f"{r['deviation_desired']:18.3e} {r['equilibrium_error']:9.2e} "
+                     f"{r['stiffness_error']:9.2e} {r['motor_work']:10.3f}")
+    return "\n".join(lines)
+
+
+__all__ = ["PhysicalResult", "format_gain_table", "format_work_table",
+           "gain_sweep", "motor_work_comparison", "problem_for_design", "simulate_physical"]
