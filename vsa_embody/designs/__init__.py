@@ -7,6 +7,7 @@
 - :mod:`.physical`: the physical plant (output mass, motors, servo) equations.
 - :mod:`.simulation`: scipy closed loop of the plant under the embodiment controller,
   servo-gain sweeps and the motor-work comparison.
+- :mod:`.registry`: designs by name and the summaries a CLI prints.
 """
 
 from .antagonistic import (
@@ -27,6 +28,15 @@ from .coordinates import (
     pseudo_mass_matrix,
 )
 from .physical import PhysicalPlant, Servo
+from .registry import (
+    DESIGNS,
+    describe_design,
+    design_parameters,
+    force_nonlinearity,
+    format_design,
+    get_design,
+    metric_from_design,
+)
 from .simulation import (
     PhysicalResult,
     format_gain_table,
@@ -38,11 +48,12 @@ from .simulation import (
 )
 
 __all__ = [
-    "DEFAULT_POINT", "AntagonisticCubic", "AntagonisticPowerLaw",
+    "DEFAULT_POINT", "DESIGNS", "AntagonisticCubic", "AntagonisticPowerLaw",
     "AntagonisticQuadratic", "Assumption1Report", "Design", "NumericCoordinates",
     "PhysicalPlant", "PhysicalResult", "QuadraticCoordinates", "Servo",
-    "assumption1_measure", "coordinates_for", "format_gain_table", "format_work_table",
-    "gain_sweep", "metric_at", "metric_entries", "motor_work_comparison",
-    "problem_for_design", "pseudo_mass_matrix",
+    "assumption1_measure", "coordinates_for", "describe_design", "design_parameters",
+    "force_nonlinearity", "format_design", "format_gain_table", "format_work_table",
+    "gain_sweep", "get_design", "metric_at", "metric_entries", "metric_from_design",
+    "motor_work_comparison", "problem_for_design", "pseudo_mass_matrix",
     "simulate_physical",
 ]
