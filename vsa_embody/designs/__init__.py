@@ -43,6 +43,7 @@ from .simulation import (
     format_work_table,
     gain_sweep,
     motor_work_comparison,
+    operating_box,
     problem_for_design,
     simulate_physical,
 )
@@ -54,6 +55,6 @@ __all__ = [
     "assumption1_measure", "coordinates_for", "describe_design", "design_parameters",
     "force_nonlinearity", "format_design", "format_gain_table", "format_work_table",
     "gain_sweep", "get_design", "metric_at", "metric_entries", "metric_from_design",
-    "motor_work_comparison", "problem_for_design", "pseudo_mass_matrix",
+    "motor_work_comparison", "operating_box", "problem_for_design", "pseudo_mass_matrix",
     "simulate_physical",
 ]

@@ -100,6 +100,20 @@ def problem_for_design(problem: Problem, design: Design,
     return problem.with_(metric=metric_at(design, *point, coordinates))
 
 
+def operating_box(result) -> tuple[tuple[float, float], tuple[float, float]]:
+    """The (r̄, k) box a run traverses: ((min r̄, max r̄), (min k, max k)).
+
+    ``result`` is a :class:`vsa_embody.reference.SimulationResult` (x3, x4) or a
+    :class:`PhysicalResult` (actual equilibrium and stiffness).  Feed it to
+    :func:`vsa_embody.designs.coordinates.assumption1_measure`.
+    """
+    if isinstance(result, PhysicalResult):
+        rb, k = result.outputs["equilibrium"], result.outputs["stiffness"]
+    else:
+        rb, k = result.x[2], result.x[3]
+    return (float(np.min(rb)), float(np.max(rb))), (float(np.min(k)), float(np.max(k)))
+
+
 def simulate_physical(problem: Problem, design: Design, x3_0: float,
                       x4_0: float | None = None, *, servo: Servo | None = None,
                       bandwidth: float = 100.0, damping: float = 1.0,
@@ -196,7 +210,9 @@ def gain_sweep(problem: Problem, design: Design, x3_0: float,
 
 def motor_work_comparison(problem: Problem, design: Design, *, bandwidth: float = 100.0,
                           damping: float = 1.0, coordinates="auto", point=None,
-                          optimizer_options: dict | None = None, **options) -> list[dict]:
+                          optimizer_options: dict | None = None,
+                          x3_optimal: float | None = None, x3_fixed: float | None = None,
+                          **options) -> list[dict]:
     """Motor work of three embodiments on the physical plant of ``design``.
 
     The controller's W is the design's M~ (:func:`problem_for_design`).  Cases:
@@ -208,14 +224,18 @@ def motor_work_comparison(problem: Problem, design: Design, *, bandwidth: float 
 
     Each row gives x3°, x4°, the ideal-model cost J (the problem's cost preset),
     the physical run's motor work E_abs and E_sum [J] and its largest departure
-    from the desired motion.
+    from the desired motion.  ``x3_optimal`` / ``x3_fixed`` skip the respective
+    optimisation when already known (they must come from the same problem and W).
     """
     opts = dict(optimizer_options or {})
     base = problem_for_design(problem.with_(fixed_stiffness=False), design, point, coordinates)
     fixed = base.with_(fixed_stiffness=True)
-    cases = [("optimal", base, minimize(base, **opts).x3_0),
-             ("first guess", base, desired_mean(base)),
-             ("fixed stiffness", fixed, minimize(fixed, **opts).x3_0)]
+    if x3_optimal is None:
+        x3_optimal = minimize(base, **opts).x3_0
+    if x3_fixed is None:
+        x3_fixed = minimize(fixed, **opts).x3_0
+    cases = [("optimal", base, x3_optimal), ("first guess", base, desired_mean(base)),
+             ("fixed stiffness", fixed, x3_fixed)]
     n_out = int(options.pop("n_out", 2001))
     td, x1d, _ = desired_motion(base, n_out=n_out)
     rows = []
@@ -255,4 +275,5 @@ def format_gain_table(rows: list[dict]) -> str:
 
 
 __all__ = ["PhysicalResult", "format_gain_table", "format_work_table",
-           "gain_sweep", "motor_work_comparison", "problem_for_design", "simulate_physical"]
+           "gain_sweep", "motor_work_comparison", "operating_box", "problem_for_design",
+           "simulate_physical"]
