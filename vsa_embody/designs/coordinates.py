@@ -89,7 +89,13 @@ class NumericCoordinates:
         return float(res.x) if r_polished is None else r_polished
 
     def S(self, q: Sequence[float], guess: float | None = None) -> tuple[float, float]:
-        """(r̄, k) at q, with k = +d2V/dr2 at r̄ > 0, else InfeasibleError."""
+        """(r̄, k) at q: r̄ = argmin_r V(q, r) and k = +d2V/dr2 at r̄.
+
+        The sign is the opposite of the paper's eq. 7 (whose minus sign would
+        give k < 0 at an energy minimum); k > 0 is a stable spring, as eq. 10
+        needs.  A configuration without a stable equilibrium (k <= 0) raises
+        InfeasibleError.
+        """
         r = self.equilibrium(q, guess)
         k = self.design.output_stiffness(q, r)
         if not k > 0.0:
