@@ -113,7 +113,7 @@ def main() -> None:
     with tempfile.TemporaryDirectory() as tmp:
         work = Path(tmp)
         t0 = time.perf_counter()
-        actuator, controller = build_native_fmus(work / "native")
+        actuator, controller = build_native_fmus(work)
         build_time = time.perf_counter() - t0
         rows = []  # (label, J, wall)
         t0 = time.perf_counter()

@@ -7,6 +7,7 @@ from pathlib import Path
 import pytest
 
 from vsa_embody.fmus import build_python_fmu, build_python_fmus
+from vsa_embody.native import build_native_fmus
 from vsa_embody.problem import Motion, Problem
 
 HERE = Path(__file__).parent
@@ -14,10 +15,11 @@ HERE = Path(__file__).parent
 
 @pytest.fixture(scope="session")
 def models(tmp_path_factory) -> Path:
-    """A models folder holding freshly built python/VsaActuator.fmu and
-    python/EmbodimentController.fmu."""
+    """A models folder holding freshly built FMUs of both kinds:
+    python/VsaActuator.fmu, python/EmbodimentController.fmu and the same in native/."""
     root = tmp_path_factory.mktemp("models")
     build_python_fmus(root)
+    build_native_fmus(root)
     return root
 
 

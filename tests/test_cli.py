@@ -99,3 +99,70 @@ def test_reproduce_end_to_end(tmp_path):
                  "fig3_cost_curves.png"):
         assert (tmp_path / name).stat().st_size > 10000
     assert not list(tmp_path.glob(".*"))  # no temporary files left behind
+
+
+# --- FMUs, the fmu engine and designs --------------------------------------------------
+
+@pytest.fixture(scope="module")
+def built_models(tmp_path_factory):
+    out = tmp_path_factory.mktemp("cli_models")
+    p = run("build-fmus", "--out", str(out))
+    assert p.returncode == 0, p.stderr
+    for kind in ("native", "python"):
+        for model in ("VsaActuator", "EmbodimentController"):
+            assert (out / kind / f"{model}.fmu").is_file()
+    return out
+
+
+@pytest.mark.parametrize("kind", ["native", "python"])
+def test_optimize_on_the_fmus_matches_reference(built_models, kind):
+    args = ("optimize", "--horizon", "20", "--json")
+    ref = json.loads(run(*args).stdout)
+    p = run(*args, "--engine", "fmu", "--fmus", kind, "--models-dir", str(built_models))
+    assert p.returncode == 0, p.stderr
+    fmu = json.loads(p.stdout)
+    assert fmu["engine"] == "fmu" and fmu["x3_0"] == pytest.approx(ref["x3_0"], abs=1e-6)
+    assert fmu["J"] == pytest.approx(ref["J"], rel=1e-4)
+
+
+def test_simulate_through_fmus_with_a_user_map(built_models, tmp_path):
+    # our own plant, its variables mapped explicitly onto themselves: the map is applied
+    out = tmp_path / "run.csv"
+    p = run("simulate", "--engine", "fmu", "--models-dir", str(built_models), "--horizon", "2",
+            "--x3-0", "-0.1", "--csv", str(out), "--map", "position=position",
+            "velocity=velocity")
+    assert p.returncode == 0, p.stderr
+    header = out.read_text().splitlines()[0].split(",")
+    assert header[0] == "time" and "cost" in header
+    p = run("simulate", "--engine", "fmu", "--models-dir", str(built_models), "--horizon", "2",
+            "--x3-0", "-0.1", "--csv", str(out), "--map", "q=position")
+    assert p.returncode == 2 and "q" in p.stderr and "Traceback" not in p.stderr
+
+
+@pytest.mark.parametrize("args, text", [
+    (["optimize", "--step", "1e-3"], "--step needs --engine fmu"),
+    (["optimize", "--engine", "fmu", "--rtol", "1e-8"], "--rtol set the integrating"),
+    (["optimize", "--engine", "fmu", "--models-dir", "/nonexistent"], "vsa-embody build-fmus"),
+    (["optimize", "--metric", "1", "4", "--design", "antagonistic-quadratic"],
+     "either --metric or --design"),
+    (["design", "nosuch"], "unknown design 'nosuch'"),
+    (["optimize", "--map", "q"], "expected PLANT_VAR=OUR_NAME"),
+])
+def test_fmu_and_design_usage_errors(args, text):
+    p = run(*args)
+    assert p.returncode == 2, p.stderr
+    assert text in p.stderr and "Traceback" not in p.stderr
+
+
+def test_design_gives_the_paper_metric():
+    p = run("design", "antagonistic-quadratic", "--param", "motor_inertia=0.5",
+            "spring_constant=0.125", "--json")
+    assert p.returncode == 0, p.stderr
+    info = json.loads(p.stdout)
+    assert info["metric"] == pytest.approx([1.0, 0.0, 4.0], abs=1e-8)
+    assert info["assumption1"]["measure"] < 1e-8
+    p = run("optimize", "--design", "antagonistic-quadratic", "--design-param",
+            "motor_inertia=0.5", "spring_constant=0.125", "--method", "scan", "--points", "41",
+            "--refine", "1", "--json")
+    assert p.returncode == 0, p.stderr
+    assert json.loads(p.stdout)["J"] == pytest.approx(141.237, rel=1e-3)

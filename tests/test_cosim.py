@@ -72,7 +72,8 @@ def test_cosimulation_is_exactly_the_zero_order_hold_scheme(models, changes):
         pytest.approx(x, rel=1e-10, abs=1e-12)
 
 
-def test_duffing_cost_converges_to_the_reference(models):
+@pytest.mark.parametrize("fmus", ["native", "python"])
+def test_duffing_cost_converges_to_the_reference(models, fmus):
     """The paper's 100 s Duffing case: the error of J falls as the step shrinks.
 
     With the controller's hold compensation the sampled loop is second order until
@@ -83,11 +84,11 @@ def test_duffing_cost_converges_to_the_reference(models):
     ref = simulate(DUFFING, X3_OPT).J
     errors = {}
     for step in (4e-3, 2e-3, 1e-3):
-        with CosimRunner(DUFFING, step=step, models_dir=models) as runner:
+        with CosimRunner(DUFFING, step=step, models_dir=models, fmus=fmus) as runner:
             errors[step] = abs(runner.cost(X3_OPT) - ref) / ref
     assert errors[4e-3] > errors[2e-3] > errors[1e-3]
     assert errors[1e-3] < 0.01
-    plain = cosimulate(DUFFING, X3_OPT, step=1e-3, models_dir=models,
+    plain = cosimulate(DUFFING, X3_OPT, step=1e-3, models_dir=models, fmus=fmus,
                        controller_parameters={"hold_compensation": False})
     assert abs(plain.J - ref) / ref > 100 * errors[1e-3]
 
@@ -208,17 +209,19 @@ def test_stiffness_reaching_zero_is_infeasible(models):
     assert f"{err.time:.6g}" in str(err)
 
 
+@pytest.mark.parametrize("fmus", ["native", "python"])
 @pytest.mark.parametrize("where, values, words", [
-    ("plant", {"max_step": 0.0}, ["plant FMU", "max_step = 0.0"]),
+    ("plant", {"max_step": 0.0}, ["plant FMU", "max_step = 0", "must be > 0"]),
     ("plant", {"mass": float("nan")}, ["plant FMU", "mass = nan", "not finite"]),
-    ("plant", {"stiffness_start": -1.0}, ["plant FMU", "stiffness_start = -1.0"]),
-    ("controller", {"W22": -1.0}, ["controller FMU", "not positive definite"]),
-    ("controller", {"equilibrium_start": -2.0}, ["controller FMU", "x3° = -2.0"]),
+    ("plant", {"stiffness_start": -1.0}, ["plant FMU", "stiffness_start = -1", "must be > 0"]),
+    ("controller", {"W22": -1.0}, ["controller FMU", "positive definite"]),
+    ("controller", {"equilibrium_start": -2.0}, ["controller FMU", "equilibrium_start",
+                                                 "undefined"]),
 ])
-def test_rejected_start_values_are_problem_errors(models, where, values, words):
+def test_rejected_start_values_are_problem_errors(models, fmus, where, values, words):
     options = {f"{where}_parameters": values}
     with pytest.raises(ProblemError) as info:
-        cosimulate(DUFFING.with_(horizon=1.0), X3_OPT, models_dir=models, **options)
+        cosimulate(DUFFING.with_(horizon=1.0), X3_OPT, models_dir=models, fmus=fmus, **options)
     assert all(w in str(info.value) for w in words), str(info.value)
 
 
@@ -244,7 +247,7 @@ def test_bad_master_arguments(models, tmp_path, monkeypatch):
 def test_models_folder_from_the_environment(models, monkeypatch):
     monkeypatch.setenv(MODELS_ENV, str(models))
     res = cosimulate(DUFFING.with_(horizon=0.5), X3_OPT)
-    assert res.plant == models / "python" / "VsaActuator.fmu"
+    assert res.plant == models / "native" / "VsaActuator.fmu"  # native is the default
 
 
 # --- the fmu engine in the optimizers --------------------------------------------------

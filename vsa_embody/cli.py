@@ -12,7 +12,7 @@ import sys
 import time
 from collections.abc import Sequence
 
-from .errors import InfeasibleError, ProblemError
+from .errors import InfeasibleError, ProblemError, VsaError
 from .io import to_json, write_csv, write_json
 from .scenario import (
     check_settings,
@@ -41,6 +41,11 @@ def _problem_flags(p: argparse.ArgumentParser) -> None:
     g.add_argument("--x2-0", dest="x2_0", type=float, help="initial velocity x2° [m/s] (0)")
     g.add_argument("--metric", type=float, nargs="+", metavar="W",
                    help="control metric W: W11 W22 or W11 W12 W22 (1 0 4)")
+    g.add_argument("--design", help="take W from a concrete design's pseudo mass matrix "
+                   "(eq. 9), e.g. antagonistic-quadratic; see `vsa-embody design`")
+    g.add_argument("--design-param", dest="design_params", nargs="+", metavar="KEY=VALUE",
+                   type=_key_value, help="design parameters, e.g. motor_inertia=0.5 "
+                   "spring_constant=0.125")
     g.add_argument("--horizon", type=float, help="cost horizon T [s] (100)")
     g.add_argument("--cost", help="cost reading: reported (default) or eq13")
     g.add_argument("--weights", type=float, nargs=3, metavar=("W_EQ", "W_K", "W_U"),
@@ -54,20 +59,54 @@ def _problem_flags(p: argparse.ArgumentParser) -> None:
                    help="simulation engine for cost evaluations")
     e.add_argument("--rtol", type=float, help="relative tolerance of the integrator")
     e.add_argument("--atol", type=float, help="absolute tolerance of the integrator")
+    e.add_argument("--step", type=float, help="fmu engine: communication step [s] (1e-3)")
+    e.add_argument("--fmus", choices=("native", "python"),
+                   help="fmu engine: our C FMUs (default) or the pythonfmu ones")
+    e.add_argument("--plant", metavar="FMU", help="fmu engine: plant FMU to drive instead of "
+                   "our VsaActuator; 'physical' for our PhysicalActuator")
+    e.add_argument("--controller", metavar="FMU", help="fmu engine: controller FMU")
+    e.add_argument("--map", nargs="+", metavar="PLANT_VAR=OURS", type=_key_name,
+                   help="fmu engine: connect plant variables named differently, e.g. q=position")
+    e.add_argument("--models-dir", dest="models_dir", metavar="DIR",
+                   help="fmu engine: folder with native/ and python/ FMUs "
+                   "(default $VSA_EMBODY_MODELS or the project's models/)")
+    e.add_argument("--max-step", dest="max_step", type=float,
+                   help="fmu engine: the plant's largest internal RK4 sub-step [s]")
+
+
+def _key_value(text: str) -> tuple[str, float]:
+    key, sep, value = text.partition("=")
+    try:
+        if not sep or not key:
+            raise ValueError
+        return key, float(value)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected KEY=NUMBER, got {text!r}") from None
+
+
+def _key_name(text: str) -> tuple[str, str]:
+    key, sep, value = text.partition("=")
+    if not sep or not key or not value:
+        raise argparse.ArgumentTypeError(f"expected PLANT_VAR=OUR_NAME, got {text!r}")
+    return key, value
 
 
 def _settings(args: argparse.Namespace, keys: Sequence[str]) -> dict:
     file_layer = load_scenario(args.scenario) if getattr(args, "scenario", None) else {}
-    flag_layer = check_settings({k: getattr(args, k) for k in keys
-                                 if getattr(args, k, None) is not None}, where="flags")
+    given = {k: getattr(args, k) for k in keys if getattr(args, k, None) is not None}
+    for key in ("design_params", "map"):  # lists of pairs from argparse -> tables
+        if key in given:
+            given[key] = dict(given[key])
+    flag_layer = check_settings(given, where="flags")
     if flag_layer.get("coefficients") is not None and flag_layer.get("motion") is None:
         flag_layer["motion"] = "polynomial"
     return merge_settings(file_layer, flag_layer)
 
 
 _PROBLEM_KEYS = ("motion", "omega", "alpha", "beta", "gamma", "coefficients", "mass", "x1_0",
-                 "x2_0", "metric", "horizon", "cost", "weights", "fixed_stiffness",
-                 "stabilisation", "engine", "rtol", "atol")
+                 "x2_0", "metric", "design", "design_params", "horizon", "cost", "weights",
+                 "fixed_stiffness", "stabilisation", "engine", "rtol", "atol", "step", "fmus",
+                 "plant", "controller", "map", "models_dir", "max_step")
 
 
 def _progress(enabled: bool):
@@ -124,18 +163,51 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     s = _settings(args, _PROBLEM_KEYS + ("x3_0", "x4_0", "n_out"))
     problem = problem_from_settings(s)
     x3_0 = s["x3_0"] if s["x3_0"] is not None else desired_mean(problem)
-    engine = s.get("engine") or "reference"
-    if engine == "fmu":
+    opts = engine_options(s)
+    if s.get("engine") == "fmu":
         from .cosim import cosimulate
-        res = cosimulate(problem, x3_0, s["x4_0"], **engine_options(s))
+        res = cosimulate(problem, x3_0, s["x4_0"], output_interval=problem.horizon
+                         / (s["n_out"] - 1), **opts)
+        columns = {name: res.result[name] for name in res.result.dtype.names}
+        where = f" (co-simulation of {res.plant.name} and {res.controller.name}, " \
+                f"step {res.step:g} s)"
+    elif s.get("engine") == "batch":
+        raise ProblemError("simulate runs the reference or the fmu engine, not batch")
     else:
-        res = simulate(problem, x3_0, s["x4_0"], n_out=s["n_out"], **engine_options(s))
-    write_csv(args.csv, res.columns())
+        res = simulate(problem, x3_0, s["x4_0"], n_out=s["n_out"], **opts)
+        columns, where = res.columns(), ""
+    write_csv(args.csv, columns)
     if args.plot:
+        if s.get("engine") == "fmu":
+            raise ProblemError("--plot draws reference runs; plot the CSV of an fmu run instead")
         from .plotting import simulation
         simulation(res, args.plot)
     print(f"x3_0 = {res.x3_0:.9g}, x4_0 = {res.x4_0:.9g}, J ({problem.cost_label}) = "
-          f"{res.J:.9g}; wrote {args.csv}" + (f" and {args.plot}" if args.plot else ""))
+          f"{res.J:.9g}{where}; wrote {args.csv}" + (f" and {args.plot}" if args.plot else ""))
+    return 0
+
+
+def cmd_build_fmus(args: argparse.Namespace) -> int:
+    from .fmus import build_fmus, models_dir, update_docs
+    built = build_fmus(args.out, kinds=args.kind,
+                       log=lambda line: print(line, file=sys.stderr, flush=True))
+    if args.docs:
+        paths = [p for kind in ("python", "native") for p in built.get(kind, [])]
+        if update_docs(args.docs, paths):
+            print(f"updated {args.docs}", file=sys.stderr)
+    for paths in built.values():
+        for path in paths:
+            print(path)
+    if args.out is None:
+        print(f"(models folder {models_dir()})", file=sys.stderr)
+    return 0
+
+
+def cmd_design(args: argparse.Namespace) -> int:
+    from .designs import describe_design, format_design
+    info = describe_design(args.name, equilibrium=args.equilibrium, stiffness=args.stiffness,
+                           **dict(args.param or []))
+    print(to_json(info, indent=None) if args.json else format_design(info))
     return 0
 
 
@@ -185,6 +257,23 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--csv", default="simulation.csv", help="CSV output (simulation.csv)")
     r.add_argument("--plot", metavar="PNG", help="also plot the run to PNG")
     p.set_defaults(func=cmd_simulate)
+    p = sub.add_parser("build-fmus", help="build our FMUs (native C and pythonfmu)")
+    p.add_argument("--out", metavar="DIR", help="models folder (default $VSA_EMBODY_MODELS "
+                   "or the project's models/); FMUs go to DIR/native/ and DIR/python/")
+    p.add_argument("--kind", nargs="+", choices=("native", "python"),
+                   default=["native", "python"], help="which kinds to build (both)")
+    p.add_argument("--docs", metavar="FILE",
+                   help="also regenerate the variable tables of FILE (docs/fmus.md)")
+    p.set_defaults(func=cmd_build_fmus)
+
+    p = sub.add_parser("design", help="a concrete actuator design: S, dS/dq, M~ and the W to use")
+    p.add_argument("name", help="design name, e.g. antagonistic-quadratic, antagonistic-cubic")
+    p.add_argument("--param", nargs="+", metavar="KEY=VALUE", type=_key_value,
+                   help="design parameters, e.g. motor_inertia=0.5 spring_constant=0.125")
+    p.add_argument("--equilibrium", type=float, help="operating point r̄ [m]")
+    p.add_argument("--stiffness", type=float, help="operating point k [N/m]")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.set_defaults(func=cmd_design)
     return parser
 
 
@@ -199,6 +288,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 2
     except InfeasibleError as exc:
         print(f"{PROG}: infeasible: {exc}", file=sys.stderr)
+        return 1
+    except VsaError as exc:  # e.g. a native build that failed
+        print(f"{PROG}: error: {exc}", file=sys.stderr)
         return 1
     except KeyboardInterrupt:
         print(f"{PROG}: interrupted", file=sys.stderr)

@@ -355,7 +355,8 @@ class CosimRunner:
         plant: plant FMU path (default: our VsaActuator of kind ``fmus``).
         controller: controller FMU path (default: our EmbodimentController).
         variable_map: {plant variable: our name} for a plant named differently.
-        fmus: which of our FMU implementations, ``"python"`` or ``"native"``.
+        fmus: which of our FMU implementations, ``"native"`` (C, the default) or
+            ``"python"`` (pythonfmu).
         models_dir: models folder (default ``$VSA_EMBODY_MODELS`` or ``./models``).
         max_step: the plant's largest internal RK4 sub-step (default: the FMU's).
         plant_parameters, controller_parameters: extra start values by the FMU's own
@@ -368,7 +369,7 @@ class CosimRunner:
     def __init__(self, problem: Problem, *, step: float = 1e-3,
                  plant: str | os.PathLike | None = None,
                  controller: str | os.PathLike | None = None,
-                 variable_map: Mapping[str, str] | None = None, fmus: str = "python",
+                 variable_map: Mapping[str, str] | None = None, fmus: str = "native",
                  models_dir: str | os.PathLike | None = None, max_step: float | None = None,
                  plant_parameters: Mapping[str, float] | None = None,
                  controller_parameters: Mapping[str, float] | None = None,
@@ -569,7 +570,7 @@ class CosimRunner:
 def cosimulate(problem: Problem, x3_0: float, x4_0: float | None = None, *,
                step: float = 1e-3, plant: str | os.PathLike | None = None,
                controller: str | os.PathLike | None = None,
-               variable_map: Mapping[str, str] | None = None, fmus: str = "python",
+               variable_map: Mapping[str, str] | None = None, fmus: str = "native",
                models_dir: str | os.PathLike | None = None, max_step: float | None = None,
                output_interval: float | None = None,
                plant_parameters: Mapping[str, float] | None = None,

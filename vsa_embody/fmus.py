@@ -7,8 +7,8 @@ Layout (one folder per implementation, same file names, so either replaces the o
     models/native/VsaActuator.fmu          C build of fmu_src/native/ (same interface)
     models/native/EmbodimentController.fmu
 
-The models folder is ``$VSA_EMBODY_MODELS`` if set, else ``./models``.  The variables of
-both kinds are fixed by ``fmu_src/INTERFACE.md``.
+The models folder is ``$VSA_EMBODY_MODELS`` if set, else the project's ``models/``.  The
+variables of both kinds are fixed by ``fmu_src/INTERFACE.md``.
 """
 
 from __future__ import annotations
@@ -24,7 +24,7 @@ PLANT = "VsaActuator"
 CONTROLLER = "EmbodimentController"
 MODELS = (PLANT, CONTROLLER)
 #: Implementations of the FMUs, each in its own subfolder of the models folder.
-KINDS = ("python", "native")
+KINDS = ("native", "python")
 #: Environment variable naming the models folder.
 MODELS_ENV = "VSA_EMBODY_MODELS"
 
@@ -36,13 +36,18 @@ PYTHON_RESOURCES = ("vsa_fmu_common.py",)
 
 
 def models_dir(path: str | os.PathLike | None = None) -> Path:
-    """The models folder: ``path``, else ``$VSA_EMBODY_MODELS``, else ``./models``."""
+    """The models folder: ``path``, else ``$VSA_EMBODY_MODELS``, else the project's ``models/``.
+
+    The default does not depend on the working directory, so ``vsa-embody build-fmus``
+    and a later ``--engine fmu`` run from anywhere find the same FMUs.
+    """
     if path is not None:
         return Path(path)
-    return Path(os.environ.get(MODELS_ENV) or "models")
+    env = os.environ.get(MODELS_ENV)
+    return Path(env) if env else _ROOT / "models"
 
 
-def fmu_path(model: str, fmus: str = "python",
+def fmu_path(model: str, fmus: str = "native",
              models: str | os.PathLike | None = None) -> Path:
     """Path of one of our FMUs, ``<models>/<fmus>/<model>.fmu``, which must exist.
 
@@ -54,9 +59,8 @@ def fmu_path(model: str, fmus: str = "python",
         raise ProblemError(f"unknown FMU kind {fmus!r}; choose one of {', '.join(KINDS)}")
     path = models_dir(models) / fmus / f"{model}.fmu"
     if not path.is_file():
-        how = ("run `vsa-embody build-fmus`" if fmus == "python"
-               else "build the native FMUs (fmu_src/native)")
-        raise ProblemError(f"FMU {path} not found: {how}, or point ${MODELS_ENV} / "
+        raise ProblemError(f"FMU {path} not found: run `vsa-embody build-fmus`, or point "
+                           f"--models-dir / ${MODELS_ENV} / "
                            f"models_dir at the folder that holds {fmus}/{model}.fmu")
     return path
 
@@ -88,6 +92,8 @@ def build_python_fmu(script: str | os.PathLike, fmu: str | os.PathLike) -> Path:
     fmu.parent.mkdir(parents=True, exist_ok=True)
     saved_path = list(sys.path)
     stems = {script.stem} | {Path(s).stem for s in PYTHON_RESOURCES}
+    # the builder imports the script, which imports its resources: let it find ours
+    sys.path.insert(0, str(src))
     try:
         path = FmuBuilder.build_FMU(script, dest=fmu, project_files=project_files,
                                     canGetAndSetFMUstate=True, canSerializeFMUstate=True)
@@ -171,3 +177,22 @@ def update_docs(doc: str | os.PathLike, fmus: list[str | os.PathLike]) -> bool:
     if new != text:
         doc.write_text(new, encoding="utf-8")
     return new != text
+
+
+def build_fmus(out_dir: str | os.PathLike | None = None, kinds=KINDS,
+               log=None) -> dict[str, list[Path]]:
+    """Build our FMUs of each kind in ``kinds`` into ``<out_dir>/<kind>/``.
+
+    Returns {kind: [paths]}.  ``log``, if given, is called with a line per FMU.
+    """
+    from .native import build_native_fmus
+    builders = {"python": build_python_fmus, "native": build_native_fmus}
+    built: dict[str, list[Path]] = {}
+    for kind in kinds:
+        if kind not in builders:
+            raise ProblemError(f"unknown FMU kind {kind!r}; choose one of {', '.join(KINDS)}")
+        built[kind] = builders[kind](out_dir)
+        if log is not None:
+            for path in built[kind]:
+                log(f"built {kind:6s} {path}")
+    return built

@@ -169,7 +169,13 @@ def build_native_fmu(model: str, out_dir: str | os.PathLike, *, cc: str | None =
     return fmu
 
 
-def build_native_fmus(out_dir: str | os.PathLike = "models/native", *,
+def build_native_fmus(out_dir: str | os.PathLike | None = None, *,
                       cc: str | None = None) -> list[Path]:
-    """Build both native FMUs into ``out_dir``; returns their paths (actuator first)."""
-    return [build_native_fmu(model, out_dir, cc=cc) for model in MODELS]
+    """Build our native FMUs into ``<out_dir>/native/``; returns their paths (actuator first).
+
+    ``out_dir`` is the models folder (default :func:`vsa_embody.fmus.models_dir`),
+    as for :func:`vsa_embody.fmus.build_python_fmus`.
+    """
+    from .fmus import models_dir
+    dest = models_dir(out_dir) / "native"
+    return [build_native_fmu(model, dest, cc=cc) for model in MODELS]

@@ -38,7 +38,9 @@ DEFAULTS: dict[str, object] = {
     "cost": "reported", "weights": None, "fixed_stiffness": False, "stabilisation": 0.0,
     # engines
     "engine": None, "rtol": None, "atol": None, "step": None, "plant": None, "map": None,
-    "fmus": None,
+    "fmus": None, "controller": None, "models_dir": None, "max_step": None,
+    # a concrete design giving the metric W (eq. 9)
+    "design": None, "design_params": None,
     # optimizers
     "method": "linesearch", "x3_init": None, "eps1": 0.2, "delta": 0.005, "max_iter": 100,
     "bounds": None, "points": 201, "refine": 2, "grid_points": 21, "xatol": 1e-6,
@@ -48,7 +50,8 @@ DEFAULTS: dict[str, object] = {
 
 _NUMBERS = {"omega", "alpha", "beta", "gamma", "mass", "x1_0", "x2_0", "horizon",
             "stabilisation", "rtol", "atol", "step", "x3_init", "eps1", "delta", "xatol",
-            "x3_0", "x4_0"}
+            "x3_0", "x4_0", "max_step"}
+_TABLES = {"map": str, "design_params": (int, float)}
 _INTEGERS = {"points", "refine", "grid_points", "max_iter", "n_out"}
 _LISTS = {"coefficients": None, "metric": None, "weights": 3, "bounds": 2}
 
@@ -93,10 +96,13 @@ def check_settings(data: dict, where: str = "settings") -> dict[str, object]:
             if not isinstance(value, bool):
                 raise ProblemError(f"fixed_stiffness in {where} must be true or false, "
                                    f"got {value!r}")
-        elif key == "map":
+        elif key in _TABLES:
+            kind = _TABLES[key]
             if not isinstance(value, dict) or not all(
-                    isinstance(k, str) and isinstance(v, str) for k, v in value.items()):
-                raise ProblemError(f"map in {where} must be a table of names, got {value!r}")
+                    isinstance(k, str) and isinstance(v, kind) and not isinstance(v, bool)
+                    for k, v in value.items()):
+                what = "names" if kind is str else "numbers"
+                raise ProblemError(f"{key} in {where} must be a table of {what}, got {value!r}")
         elif not isinstance(value, str):
             raise ProblemError(f"{key} in {where} must be a string, got {value!r}")
         out[key] = value
@@ -108,6 +114,7 @@ def merge_settings(*layers: dict[str, object]) -> dict[str, object]:
     merged = dict(DEFAULTS)
     for layer in layers:
         merged.update({k: v for k, v in layer.items() if v is not None})
+    merged["metric_given"] = any(layer.get("metric") is not None for layer in layers)
     return merged
 
 
@@ -125,27 +132,61 @@ def motion_from_settings(s: dict[str, object]) -> Motion:
     return Motion.named(str(name))  # raises with the list of known names
 
 
+def metric_from_settings(s: dict[str, object]) -> tuple[float, ...]:
+    """W: the design's pseudo mass matrix (eq. 9) when a design is named, else ``metric``."""
+    if s.get("design") is None:
+        if s.get("design_params"):
+            raise ProblemError("design parameters given without a design (--design NAME)")
+        return tuple(s["metric"])  # type: ignore[arg-type]
+    if s.get("metric_given"):
+        raise ProblemError("give either --metric or --design, not both: the design's "
+                           "pseudo mass matrix is the metric")
+    from .designs import metric_from_design
+    return metric_from_design(str(s["design"]), **dict(s.get("design_params") or {}))
+
+
 def problem_from_settings(s: dict[str, object]) -> Problem:
     """Build and validate the :class:`Problem` of a set of settings."""
     cost = s["weights"] if s.get("weights") is not None else s["cost"]
     return Problem(
         motion=motion_from_settings(s), mass=s["mass"], x1_0=s["x1_0"], x2_0=s["x2_0"],
-        metric=tuple(s["metric"]), horizon=s["horizon"], cost=cost,  # type: ignore[arg-type]
+        metric=metric_from_settings(s), horizon=s["horizon"], cost=cost,  # type: ignore[arg-type]
         fixed_stiffness=bool(s["fixed_stiffness"]), stabilisation=s["stabilisation"])
 
 
+#: Settings that only the fmu engine takes, and the CosimRunner option each becomes.
+FMU_OPTIONS = {"step": "step", "plant": "plant", "controller": "controller",
+               "map": "variable_map", "fmus": "fmus", "models_dir": "models_dir",
+               "max_step": "max_step"}
+
+
+def _flags(keys: list[str]) -> str:
+    return ", ".join("--" + k.replace("_", "-") for k in keys)
+
+
 def engine_options(s: dict[str, object]) -> dict[str, object]:
-    """Keyword options for the simulation engine (only those that were set)."""
-    opts: dict[str, object] = {}
-    for key in ("rtol", "atol"):
-        if s.get(key) is not None:
-            opts[key] = s[key]
-    if s.get("engine") == "fmu":
-        for key, name in (("step", "step"), ("plant", "plant"), ("map", "variable_map"),
-                          ("fmus", "fmus")):
-            if s.get(key) is not None:
-                opts[name] = s[key]
-    return opts
+    """Keyword options for the simulation engine (only those that were set).
+
+    The fmu engine takes :data:`FMU_OPTIONS`; the integrating engines take rtol and
+    atol.  An option of the other kind is an error, not silently dropped.
+    """
+    fmu = s.get("engine") == "fmu"
+    given_fmu = [k for k in FMU_OPTIONS if s.get(k) is not None]
+    given_tol = [k for k in ("rtol", "atol") if s.get(k) is not None]
+    if fmu and given_tol:
+        raise ProblemError(f"{_flags(given_tol)} set the integrating engines' tolerances, not "
+                           f"--engine fmu's (its accuracy is set by --step)")
+    if not fmu and given_fmu:
+        raise ProblemError(f"{_flags(given_fmu)} {'needs' if len(given_fmu) == 1 else 'need'} "
+                           f"--engine fmu")
+    if fmu:
+        opts = {FMU_OPTIONS[k]: s[k] for k in given_fmu}
+        if opts.get("plant") == "physical":
+            from .fmus import fmu_path
+            opts["plant"] = fmu_path("PhysicalActuator", str(s.get("fmus") or "native"),
+                                     s.get("models_dir"))  # type: ignore[arg-type]
+        return opts
+    return {k: s[k] for k in given_tol}
 
 
 def optimizer_options(s: dict[str, object]) -> dict[str, object]:
@@ -164,4 +205,3 @@ def optimizer_options(s: dict[str, object]) -> dict[str, object]:
     else:
         raise ProblemError(f"unknown method {method!r}; choose linesearch, scan or minimize")
     return opts
-

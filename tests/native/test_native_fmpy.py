@@ -303,8 +303,8 @@ def test_stiffness_reaching_zero_is_an_error(pair) -> None:
         a.fmu.doStep(k * 1e-3, 1e-3)
     expect_fmi_error(a, lambda: a.fmu.doStep(0.049, 1e-2),
                      r"stiffness x4 = -?[\d.e+-]+ .*at t = 0\.05")
-    # the state of the failed step's start is kept
-    assert a.get("stiffness")[0] == pytest.approx(0.01, rel=1e-9)
+    # the outputs show the offending state (x4 = 0.01 - 10 t <= 0 at the sub-step end)
+    assert a.get("stiffness")[0] <= 0.0
     c.initialize()
     expect_fmi_error(c, lambda: c.set(stiffness=0.0), r"stiffness input = 0 at t = 0")
 

@@ -1,34 +1,28 @@
 """Native C FMUs and pythonfmu FMUs agree (to 1e-9 at the same step).
 
-The pythonfmu FMUs are built by ``vsa_embody.fmus.build_python_fmus(out_dir)``
-(issue: pythonfmu FMUs).  Until that function exists in this branch the test
-is skipped, saying so.
+Both kinds are built from their sources for the test and co-simulated with the
+same fixed-step loop (native_helpers.run_pair).
 """
 
 from __future__ import annotations
 
-import importlib
-import importlib.util
 import zipfile
 from pathlib import Path
 
 import pytest
 from native_helpers import Slave, initialize_pair, run_pair
 
+from vsa_embody.fmus import build_python_fmus
+
 
 def python_fmus(out: Path) -> dict[str, Path]:
-    """Build the pythonfmu FMUs, or skip if this branch cannot build them yet."""
-    if importlib.util.find_spec("vsa_embody.fmus") is None:
-        pytest.skip("pythonfmu FMUs not in this branch yet (no module vsa_embody.fmus)")
-    build = getattr(importlib.import_module("vsa_embody.fmus"), "build_python_fmus", None)
-    if build is None:
-        pytest.skip("vsa_embody.fmus has no build_python_fmus(out_dir) yet")
-    return {Path(p).stem: Path(p) for p in build(out)}
+    """Build the pythonfmu FMUs into ``out``: {model identifier: path}."""
+    return {p.stem: p for p in build_python_fmus(out)}
 
 
 def test_native_and_python_fmus_agree(native_fmus: dict[str, Path],
                                       unzipped: dict[str, Path], tmp_path: Path) -> None:
-    py = python_fmus(tmp_path / "python")
+    py = python_fmus(tmp_path)
     assert set(py) >= {"VsaActuator", "EmbodimentController"}
     dirs = {}
     for model, fmu in py.items():

@@ -69,10 +69,11 @@ fmi2Status model_do_step(FmuInstance *inst, double t, double h) {
     elapsed = vsa_actuator_step(d->mass, d->equilibrium_rate, d->stiffness_rate, h,
                                 d->max_step, x);
     if (!(x[3] > 0.0) || !isfinite(x[0]) || !isfinite(x[1]) || !isfinite(x[2])) {
-        /* the state of the step's start is kept, so outputs stay valid */
-        return fmu_model_error(inst, "stiffness x4 = %g (state x = %g, %g, %g) at "
-                               "t = %.17g: the stiffness must stay > 0 (Remark 1)",
-                               x[3], x[0], x[1], x[2], t + elapsed);
+        /* the outputs show the offending state, as the pythonfmu actuator does */
+        for (i = 0; i < 4; i++) d->x[i] = x[i];
+        return fmu_model_error(inst, "stiffness x4 = %g <= 0 at t = %.9g s (x1, x2, x3 = "
+                               "%g, %g, %g): the actuator model (eq. 10) is valid only while "
+                               "x4 > 0", x[3], t + elapsed, x[0], x[1], x[2]);
     }
     for (i = 0; i < 4; i++) d->x[i] = x[i];
     return fmi2OK;
