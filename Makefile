@@ -1,5 +1,5 @@
 # Two commands on a fresh machine (see README):
-#   make reproduce   set up .venv if missing, then reproduce the paper's Section 6
+#   make reproduce   set up .venv if missing, build the FMUs, reproduce the paper's Section 6
 #   make test        set up .venv if missing, then run ruff and the test suite
 PYTHON ?= python3
 VENV ?= .venv
@@ -17,11 +17,14 @@ $(VENV)/.installed: pyproject.toml
 	$(PY) -m pip install --quiet -e '.[test]'
 	@touch $@
 
-reproduce: setup
+reproduce: fmus
 	$(VENV)/bin/vsa-embody reproduce --out $(OUT)
 
+fmus: setup
+	$(VENV)/bin/vsa-embody build-fmus
+
 lint: setup
-	$(VENV)/bin/ruff check vsa_embody tests benchmarks fmu_src build_scripts
+	$(VENV)/bin/ruff check vsa_embody tests benchmarks fmu_src build_scripts examples
 
 test: lint
 	$(PY) -m pytest -q
@@ -30,4 +33,4 @@ benchmark: setup
 	for b in benchmarks/*.py; do $(PY) $$b || exit 1; done
 
 clean:
-	rm -rf $(VENV) $(OUT) models/*.fmu build .pytest_cache
+	rm -rf $(VENV) $(OUT) models/native models/python build .pytest_cache

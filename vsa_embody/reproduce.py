@@ -93,6 +93,7 @@ def reproduce(out: str | Path = "results", *, figures: bool = True,
                           for (f, m), v in PAPER_J.items()},
               "cost_presets": {k: list(v) for k, v in COST_PRESETS.items()},
               "seconds": None}
+    result["fmu_check"] = fmu_check(ls_results[("reported", False)], log)
     if figures:
         log("figures: Fig. 1 (phase plane), Fig. 2 (x3, x4), cost curves")
         best = {f"{r['cost']} ({r['stiffness']} stiffness)": r["x3_0"]
@@ -103,6 +104,36 @@ def reproduce(out: str | Path = "results", *, figures: bool = True,
     write_json(out / "reproduction.json", result)
     write_text(out / "reproduction.md", format_table(result) + "\n")
     return result
+
+
+def fmu_check(ls, log: Callable[[str], None], step: float = 1e-3) -> dict:
+    """The Duffing optimum through the FMUs: co-simulated J of each kind against the
+    reference at the line-search optimum, and the line search run on the native FMUs."""
+    from .cosim import cosimulate
+    from .errors import ProblemError
+    p = duffing_problem("reported", False)
+    ref = simulate(p, ls.x3_0, n_out=2).J
+    check: dict = {"step": step, "x3_0": ls.x3_0, "reference_J": ref, "kinds": {}}
+    for kind in ("native", "python"):
+        try:
+            res = cosimulate(p, ls.x3_0, step=step, fmus=kind)
+        except ProblemError as exc:  # not built
+            log(f"FMU check ({kind}): skipped: {exc}")
+            check["kinds"][kind] = {"skipped": str(exc)}
+            continue
+        check["kinds"][kind] = {"J": res.J, "rel_diff": (res.J - ref) / ref,
+                                "wall_time": res.wall_time}
+        log(f"FMU check ({kind}, step {step:g} s): J = {res.J:.6f} against the reference "
+            f"{ref:.6f} ({(res.J - ref) / ref:+.1e}), {res.wall_time:.2f} s")
+    if "J" in check["kinds"].get("native", {}):
+        t0 = time.perf_counter()
+        fmu_ls = linesearch(p, engine="fmu", step=step)
+        check["linesearch_native"] = {"x3_0": fmu_ls.x3_0, "J": fmu_ls.J,
+                                      "evaluations": fmu_ls.evaluations,
+                                      "seconds": time.perf_counter() - t0}
+        log(f"line search on the native FMUs: x3° = {fmu_ls.x3_0:+.6f}, J = {fmu_ls.J:.4f} "
+            f"({fmu_ls.evaluations} co-simulations)")
+    return check
 
 
 def _figures(out: Path, ls, best: dict[str, float]) -> list[Path]:
@@ -136,4 +167,18 @@ def format_table(result: dict) -> str:
     lines.append("")
     lines.append(f"Harmonic (x3° = 0, x4° = 1) from {len(h)} starts: max |u| = {worst_u:.1e}, "
                  f"max |J| = {worst_J:.1e}.")
+    check = result.get("fmu_check")
+    if check:
+        lines.append("")
+        lines.append(f"FMU co-simulation at the line-search optimum x3° = {check['x3_0']:.5f} "
+                     f"(reported cost, step {check['step']:g} s; reference J = "
+                     f"{check['reference_J']:.4f}):")
+        for kind, c in check["kinds"].items():
+            text = (f"J = {c['J']:.4f} ({c['rel_diff']:+.1e})" if "J" in c
+                    else "not built (run `vsa-embody build-fmus`)")
+            lines.append(f"- {kind} FMUs: {text}")
+        if "linesearch_native" in check:
+            ls = check["linesearch_native"]
+            lines.append(f"- line search on the native FMUs: x3° = {ls['x3_0']:.5f}, "
+                         f"J = {ls['J']:.3f} ({ls['evaluations']} co-simulations)")
     return "\n".join(lines)
