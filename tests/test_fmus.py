@@ -149,6 +149,15 @@ def test_docs_tables_are_generated_from_the_fmus(plant_fmu, controller_fmu, tmp_
     assert variables_table(plant_fmu) in doc.read_text(encoding="utf-8")
 
 
+def test_readme_tables_are_generated_from_the_native_fmus(models, tmp_path):
+    doc = tmp_path / "README.md"
+    doc.write_text((ROOT / "README.md").read_text(encoding="utf-8"), encoding="utf-8")
+    native = sorted((models / "native").glob("*.fmu"))
+    assert native
+    changed = update_docs(doc, native)
+    assert not changed, "README.md is stale: run build_scripts/update_readme.py --fmus models"
+
+
 # --- standalone use -------------------------------------------------------------------
 
 def test_plant_matches_the_analytic_oscillation(plant_fmu):
