@@ -411,3 +411,48 @@ def test_describe_design(name):
     assert "Assumption 1" in text and "M~" in text and name in text
     with pytest.raises(ProblemError, match="rbar_lo"):
         describe_design(name, box=(("a", 1), (1, 2)))
+
+
+# --- 7. one source: the stdlib plant equations the FMUs pack --------------------------------
+
+@pytest.mark.parametrize("design", [AntagonisticQuadratic(), AntagonisticCubic(),
+                                    AntagonisticQuadratic(0.3, (0.7, 0.2))],
+                         ids=["quadratic", "cubic", "quadratic-asym"])
+@pytest.mark.parametrize("feedforward", [True, False])
+def test_plant_equations_are_the_plant_bit_for_bit(design, feedforward):
+    """plant_equations.power_law_rhs (what the PhysicalActuator FMUs integrate) is
+    PhysicalPlant with the closed-form S, to the last bit."""
+    from vsa_embody.designs import plant_equations as pe
+
+    servo = Servo.from_bandwidth(design, 70.0, 0.8, spring_feedforward=feedforward)
+    plant = PhysicalPlant(design, servo, mass=1.3, coordinates=design.closed_form_coordinates())
+    params = pe.power_law_parameters(1.3, design.spring_constant, design.exponent,
+                                     design.inertia, 70.0, 0.8, feedforward)
+    assert params[4] == servo.kp and params[5] == servo.kd
+    rng = np.random.default_rng(7)
+    for _ in range(50):
+        rb, k = rng.normal(0.0, 1.0), rng.uniform(0.5, 6.0)
+        u = tuple(rng.normal(0.0, 0.5, 2))
+        y = list(plant.initial_state(rng.normal(0.0, 1.0), rng.normal(), rb, k, *u))
+        y[2:6] = [v + e for v, e in zip(y[2:6], rng.normal(0.0, 0.05, 4))]  # servo errors
+        assert pe.power_law_initial_state(params, y[0], y[1], rb, k, *u)[4:] == \
+            plant.initial_state(y[0], y[1], rb, k, *u)[4:]
+        d, tau = pe.power_law_rhs(params, y, *u)
+        assert d == plant.derivatives(y, *u) and tau == plant.torques(y, *u)
+        out = plant.outputs(y, *u)
+        assert pe.power_law_outputs(params, y, *u) == (
+            out["equilibrium"], out["stiffness"], out["force"], out["motor_torque_1"],
+            out["motor_torque_2"], out["motor_power"])
+
+
+def test_closed_form_S_of_the_cubic_matches_its_numeric_S():
+    d = AntagonisticCubic()
+    cf, num = d.closed_form_coordinates(), NumericCoordinates(d)
+    for rb, k in [(-2.0, 3.2), (0.3, 3.9), (2.3, 4.4)]:
+        q = cf.inverse(rb, k)
+        assert num.inverse(rb, k) == pytest.approx(q, rel=1e-11, abs=1e-11)
+        assert np.allclose(num.jacobian(q), cf.jacobian(q), rtol=1e-7, atol=1e-9)
+    with pytest.raises(InfeasibleError, match="stiffness k = 0.0 must be > 0"):
+        cf.inverse(0.0, 0.0)
+    with pytest.raises(InfeasibleError, match="q2 <= q1"):
+        cf.S((1.0, 1.0))

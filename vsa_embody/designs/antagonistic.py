@@ -33,6 +33,10 @@ Equal inertias m_mot give M~ = diag(2 m_mot, m_mot/(2 c^2)); the paper's
 W = diag(1, 4) needs m_mot = 1/2 kg and c = 1/4 N/m^2, i.e. a = 1/8 N/m^2 for
 the quadratic law (:meth:`AntagonisticQuadratic.from_metric` inverts the
 formula for any SPD W; the tests check it against the numeric M~).
+
+The formulas themselves (tensions, dV/dr, d2V/dr2, dV/dq, the closed-form S, dS/dq and
+S^-1) are written once in :mod:`vsa_embody.designs.plant_equations`, which the
+``PhysicalActuator`` FMUs pack; the classes here call them.
 """
 
 from __future__ import annotations
@@ -42,6 +46,7 @@ from collections.abc import Sequence
 
 from ..errors import InfeasibleError, ProblemError
 from ..problem import check_finite
+from . import plant_equations as pe
 from .base import Design, Matrix, Vector
 
 #: The operating point (r̄, k) of the FMU defaults: the paper's Duffing case near its optimum.
@@ -67,8 +72,6 @@ class AntagonisticPowerLaw(Design):
                                f"got {self.exponent}")
         self.spring_constant = check_finite("spring_constant a", spring_constant,
                                             positive=True)
-        # integer powers are exact and fast in float arithmetic
-        self._p = int(self.exponent) if self.exponent.is_integer() else self.exponent
         inertia = tuple(inertia)
         if len(inertia) != 2:
             raise ProblemError(f"an antagonistic design has 2 motor inertias, got {inertia!r}")
@@ -101,8 +104,7 @@ class AntagonisticPowerLaw(Design):
 
     def energy_gradient(self, s: Sequence[float]) -> Vector:
         """Spring forces a max(s_i, 0)^p."""
-        p, a = self.exponent, self.spring_constant
-        return tuple(a * si ** p if si > 0.0 else 0.0 for si in s)
+        return tuple(pe.tension(self.spring_constant, self.exponent, si) for si in s)
 
     def energy_hessian(self, s: Sequence[float]) -> Matrix:
         """diag(a p max(s_i, 0)^(p-1)): the springs are independent."""
@@ -113,22 +115,19 @@ class AntagonisticPowerLaw(Design):
     # --- the chain-rule quantities in closed form (faster; tested against base) --
     def output_reaction(self, q: Sequence[float], r: float) -> float:
         """dV/dr = a (s1^p - s2^p) over elongated springs."""
-        p, a = self._p, self.spring_constant
-        s1, s2 = r - q[0], q[1] - r
-        return a * ((s1 ** p if s1 > 0.0 else 0.0) - (s2 ** p if s2 > 0.0 else 0.0))
+        return pe.output_reaction(self.spring_constant, self.exponent, q[0], q[1], r)
+
+    def output_force(self, q: Sequence[float], r: float) -> float:
+        """-dV/dr = a (s2^p - s1^p) over elongated springs [N]."""
+        return pe.output_force(self.spring_constant, self.exponent, q[0], q[1], r)
 
     def output_stiffness(self, q: Sequence[float], r: float) -> float:
         """d2V/dr2 = a p (s1^(p-1) + s2^(p-1)) over elongated springs."""
-        p, a = self._p, self.spring_constant
-        s1, s2 = r - q[0], q[1] - r
-        return a * p * ((s1 ** (p - 1) if s1 > 0.0 else 0.0)
-                        + (s2 ** (p - 1) if s2 > 0.0 else 0.0))
+        return pe.output_stiffness(self.spring_constant, self.exponent, q[0], q[1], r)
 
     def motor_load(self, q: Sequence[float], r: float) -> Vector:
         """dV/dq = (-a s1^p, a s2^p): each spring pulls its motor towards the output."""
-        p, a = self._p, self.spring_constant
-        s1, s2 = r - q[0], q[1] - r
-        return (-a * s1 ** p if s1 > 0.0 else 0.0, a * s2 ** p if s2 > 0.0 else 0.0)
+        return pe.motor_load(self.spring_constant, self.exponent, q[0], q[1], r)
 
     # --- guesses for the numeric change of coordinates ------------------------
     def equilibrium_guess(self, q: Sequence[float]) -> float:
@@ -142,11 +141,19 @@ class AntagonisticPowerLaw(Design):
 
     def half_span(self, stiffness: float) -> float:
         """d = (q2 - q1)/2 giving stiffness k = 2 p a d^(p-1)."""
-        if not stiffness > 0.0:
-            raise InfeasibleError(f"stiffness k = {stiffness} must be > 0 for design "
-                                  f"{self.name!r}", None, stiffness)
-        p, a = self.exponent, self.spring_constant
-        return (stiffness / (2.0 * p * a)) ** (1.0 / (p - 1.0))
+        try:
+            return pe.half_span(self.spring_constant, self.exponent, stiffness)
+        except pe.DomainError as exc:
+            raise InfeasibleError(f"{exc} for design {self.name!r}", None, exc.value) from None
+
+    def closed_form_coordinates(self) -> PowerLawCoordinates:
+        """The closed-form S of the symmetric power law (what the PhysicalActuator FMUs use).
+
+        Exact for every p: the equilibrium is the midpoint, k = 2 p a d^(p-1).  Only the
+        quadratic design offers it as its ``analytic_coordinates``; the cubic one keeps
+        the generic numeric S by default, which agrees with this to about 1e-12.
+        """
+        return PowerLawCoordinates(self)
 
 
 class AntagonisticQuadratic(AntagonisticPowerLaw):
@@ -242,36 +249,47 @@ class AntagonisticCubic(AntagonisticPowerLaw):
         return cls(a, ((w11 - 2.0 * c * w12) / 2.0, (w11 + 2.0 * c * w12) / 2.0))
 
 
-class QuadraticCoordinates:
-    """Closed-form change of coordinates S of :class:`AntagonisticQuadratic`.
+class PowerLawCoordinates:
+    """Closed-form change of coordinates S of an :class:`AntagonisticPowerLaw` design.
 
-    S(q) = ((q1 + q2)/2, 2a (q2 - q1)), valid for q2 > q1 (both springs
-    elongated at the equilibrium); dS/dq = [[1/2, 1/2], [-2a, 2a]];
-    S^-1(r̄, k) = (r̄ - k/(4a), r̄ + k/(4a)).  Plain arithmetic, FMU-ready.
+    S(q) = ((q1 + q2)/2, 2 p a d^(p-1)) with d = (q2 - q1)/2, valid for q2 > q1 (both
+    springs elongated at the equilibrium); dS/dq = [[1/2, 1/2], [-c, c]] with
+    c = p (p-1) a d^(p-2); S^-1(r̄, k) = (r̄ - d, r̄ + d), d = (k / (2 p a))^(1/(p-1)).
+    The formulas are :mod:`vsa_embody.designs.plant_equations`.  ``exact``: the
+    coordinates are closed form (no iteration).
     """
 
     exact = True
 
-    def __init__(self, design: AntagonisticQuadratic) -> None:
+    def __init__(self, design: AntagonisticPowerLaw) -> None:
         self.design = design
-        self.c = 2.0 * design.spring_constant
+        self._a, self._p = design.spring_constant, design.exponent
 
     def S(self, q: Sequence[float]) -> tuple[float, float]:
         """(r̄, k) at configuration q."""
-        if not q[1] > q[0]:
-            raise InfeasibleError(f"configuration q = ({q[0]:.6g}, {q[1]:.6g}) has q2 <= q1: "
-                                  "no spring is elongated at the output, no stable "
-                                  "equilibrium", None, q[1] - q[0])
-        return 0.5 * (q[0] + q[1]), self.c * (q[1] - q[0])
+        try:
+            return pe.S(self._a, self._p, q[0], q[1])
+        except pe.DomainError as exc:
+            raise InfeasibleError(str(exc), None, exc.value) from None
 
     def jacobian(self, q: Sequence[float]) -> Matrix:
-        """dS/dq, constant."""
-        return ((0.5, 0.5), (-self.c, self.c))
+        """dS/dq at q (constant for p = 2)."""
+        return pe.S_jacobian(self._a, self._p, q[0], q[1])
 
     def inverse(self, equilibrium: float, stiffness: float,
                 guess: Sequence[float] | None = None) -> Vector:
         """q = S^-1(r̄, k); the guess is ignored (closed form)."""
-        if not stiffness > 0.0:
-            raise InfeasibleError(f"stiffness k = {stiffness} must be > 0", None, stiffness)
-        d = stiffness / (2.0 * self.c)
-        return (equilibrium - d, equilibrium + d)
+        try:
+            return pe.S_inverse(self._a, self._p, equilibrium, stiffness)
+        except pe.DomainError as exc:
+            raise InfeasibleError(str(exc), None, exc.value) from None
+
+
+class QuadraticCoordinates(PowerLawCoordinates):
+    """Closed-form S of :class:`AntagonisticQuadratic` (p = 2): S(q) = ((q1 + q2)/2,
+    2a (q2 - q1)); dS/dq = [[1/2, 1/2], [-2a, 2a]] is constant (Assumption 1 holds);
+    S^-1(r̄, k) = (r̄ - k/(4a), r̄ + k/(4a)).  ``c`` = 2a."""
+
+    def __init__(self, design: AntagonisticQuadratic) -> None:
+        super().__init__(design)
+        self.c = 2.0 * design.spring_constant

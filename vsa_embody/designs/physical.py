@@ -26,15 +26,15 @@ load; then motor positions, velocities, torques and the mechanical motor power
 tau . q'.  The torques (and power) depend on the inputs u through q'_d: direct
 feed-through.
 
-**FMU-readiness.**  Everything here is plain scalar arithmetic on tuples; the
-design (:mod:`vsa_embody.designs.antagonistic`) is ``math``-only, and for a
-design with a closed-form S (``AntagonisticQuadratic``) so is the whole plant.
-Wrapping it as a pythonfmu ``Fmi2Slave`` needs: parameters for the design
-(registry name + its parameters), the servo gains, ``mass`` and the start
-values; ``do_step`` = ceil(h / max_step) RK4 sub-steps of :meth:`derivatives`
-with the inputs held (as ``VsaActuator``); outputs from :meth:`outputs`.  A
-design with a numeric S additionally needs scipy inside the FMU (pythonfmu
-FMUs run in the importing Python, so that is available but not stdlib-only).
+**One source.**  The servo law, the right-hand side, the motor power and the
+servo gains are the functions of :mod:`vsa_embody.designs.plant_equations`
+(standard library only); this class only routes a :class:`Design` and its
+change of coordinates through them.  The ``PhysicalActuator`` FMUs run the same
+functions for the antagonistic power-law designs with their closed-form S
+(``plant_equations.power_law_rhs``; for those designs it is bit-identical to
+:meth:`PhysicalPlant.derivatives` with :meth:`closed_form_coordinates
+<vsa_embody.designs.antagonistic.AntagonisticPowerLaw.closed_form_coordinates>`,
+which the tests check).
 """
 
 from __future__ import annotations
@@ -44,7 +44,8 @@ from dataclasses import dataclass
 
 from ..errors import ProblemError
 from ..problem import check_finite
-from .base import Design, Matrix, Vector
+from . import plant_equations as pe
+from .base import Design, Vector
 from .coordinates import coordinates_for
 
 #: Names of the plant's outputs, in the order of :meth:`PhysicalPlant.outputs`.
@@ -83,15 +84,8 @@ class Servo:
         """
         w = check_finite("servo bandwidth", bandwidth, positive=True)
         z = check_finite("servo damping", damping, positive=True)
-        return cls(tuple(m * w * w for m in design.inertia),
-                   tuple(2.0 * z * m * w for m in design.inertia), spring_feedforward)
-
-
-def _solve(J: Matrix, b: Sequence[float]) -> Vector:
-    """x with J x = b for a 2x2 J (Cramer's rule)."""
-    det = J[0][0] * J[1][1] - J[0][1] * J[1][0]
-    return ((J[1][1] * b[0] - J[0][1] * b[1]) / det,
-            (J[0][0] * b[1] - J[1][0] * b[0]) / det)
+        kp, kd = pe.servo_gains(design.inertia, w, z)
+        return cls(kp, kd, spring_feedforward)
 
 
 class PhysicalPlant:
@@ -141,7 +135,7 @@ class PhysicalPlant:
         q = self.coordinates.inverse(equilibrium, stiffness, self._q_demand)
         if not self.coordinates.exact:
             self._q_demand = q
-        return q, _solve(self.coordinates.jacobian(q), (u1, u2))
+        return q, pe.solve2(self.coordinates.jacobian(q), u1, u2)
 
     def torques(self, y: Sequence[float], u1: float, u2: float) -> Vector:
         """Motor torques tau of the servo at state y and inputs u."""
@@ -149,8 +143,7 @@ class PhysicalPlant:
         q_d, qdot_d = self.demand(rb_d, k_d, u1, u2)
         s = self.servo
         ff = self.design.motor_load(q_d, r) if s.spring_feedforward else (0.0, 0.0)
-        return tuple(ff[i] + s.kp[i] * (q_d[i] - q[i]) + s.kd[i] * (qdot_d[i] - qdot[i])
-                     for i in range(2))
+        return pe.servo_torques(s.kp, s.kd, ff, q_d, qdot_d, q, qdot)
 
     def derivatives(self, y: Sequence[float], u1: float, u2: float,
                     tau: Sequence[float] | None = None) -> Vector:
@@ -158,10 +151,9 @@ class PhysicalPlant:
         r, v, q, qdot, _rb_d, _k_d = self.unpack(y)
         if tau is None:
             tau = self.torques(y, u1, u2)
-        load = self.design.motor_load(q, r)
-        m = self.design.inertia
-        return (v, self.design.output_force(q, r) / self.mass, qdot[0], qdot[1],
-                (tau[0] - load[0]) / m[0], (tau[1] - load[1]) / m[1], u1, u2)
+        return pe.plant_derivatives(self.mass, self.design.inertia, v, qdot,
+                                    self.design.output_force(q, r),
+                                    self.design.motor_load(q, r), tau, u1, u2)
 
     def actual_coordinates(self, y: Sequence[float]) -> tuple[float, float]:
         """(r̄(q), k(q)) of the actual motor positions: what the controller sees."""
@@ -179,6 +171,6 @@ class PhysicalPlant:
             out[f"motor_position_{i + 1}"] = q[i]
             out[f"motor_velocity_{i + 1}"] = qdot[i]
             out[f"motor_torque_{i + 1}"] = tau[i]
-        out["motor_power"] = tau[0] * qdot[0] + tau[1] * qdot[1]
+        out["motor_power"] = pe.motor_power(tau, qdot)
         return out
 

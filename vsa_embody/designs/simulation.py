@@ -29,6 +29,7 @@ from ..errors import InfeasibleError, ProblemError
 from ..optimize import minimize
 from ..problem import Problem, check_finite
 from ..reference import desired_mean, desired_motion, simulate
+from . import plant_equations as pe
 from .antagonistic import DEFAULT_POINT
 from .base import Design
 from .coordinates import metric_at
@@ -144,9 +145,8 @@ def simulate_physical(problem: Problem, design: Design, x3_0: float,
         u1, u2 = problem.control(y[0], y[1], rb, k)
         tau = plant.torques(y, u1, u2)
         d = plant.derivatives(y, u1, u2, tau)
-        p1, p2 = tau[0] * y[4], tau[1] * y[5]
         c = eq.cost_terms(*metric, x3_0, x4_0, rb, k, u1, u2)
-        return [*d, abs(p1 + p2), abs(p1) + abs(p2), *c]
+        return [*d, *pe.motor_work_rates(tau, (y[4], y[5])), *c]
 
     T = problem.horizon
     t_eval = np.linspace(0.0, T, int(n_out))
