@@ -7,6 +7,10 @@ over [t_k, t_k+1] with u held (zero-order hold).  The controller integrates J in
 
 The plant can be any FMI 2.0 co-simulation FMU with the actuator's variables; a plant whose
 variables are named differently is connected by a map ``{plant variable: our name}``.
+Before the plant leaves initialisation mode it receives the controller's first output u(0)
+as its inputs (so a plant with internal dynamics, such as ``PhysicalActuator``, can start
+consistently with it); further plant outputs (motor work, say) are recorded on request
+(``plant_outputs``).
 Our names are those of ``fmu_src/INTERFACE.md``.  Results are numpy structured arrays with
 ``time`` first, like :func:`fmpy.simulate_fmu`.
 
@@ -23,6 +27,7 @@ import os
 import shutil
 import time as _time
 from collections.abc import Iterable, Mapping
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -55,7 +60,7 @@ COLUMNS = ("time",) + PLANT_OUTPUTS + ("force",) + CONTROLLER_OUTPUTS
 
 #: Options of :class:`CosimRunner` (what ``engine="fmu"`` accepts as engine options).
 OPTIONS = ("step", "plant", "controller", "variable_map", "fmus", "models_dir", "max_step",
-           "plant_parameters", "controller_parameters")
+           "plant_parameters", "controller_parameters", "plant_outputs")
 
 
 # --- variable maps -------------------------------------------------------------------------
@@ -303,7 +308,8 @@ class CosimResult:
 
     Attributes:
         result: numpy structured array with the columns :data:`COLUMNS` (``time`` first),
-            one row per recorded communication point (empty when not recorded).
+            then the requested ``plant_outputs``, one row per recorded communication point
+            (empty when not recorded).
         J: the controller's ``cost`` at the horizon (the problem's weights).
         cost_terms: (I_eq, I_k, I_u) at the horizon, the unweighted integrals of eq. 13.
         x3_0, x4_0: initial equilibrium and stiffness.
@@ -312,6 +318,7 @@ class CosimResult:
         plant, controller: paths of the FMUs.
         variable_map: {our name: plant variable} used to connect the plant.
         wall_time: seconds spent in the stepping loop.
+        plant_final: the requested ``plant_outputs`` at the horizon, by the plant's names.
     """
 
     result: np.ndarray
@@ -326,6 +333,7 @@ class CosimResult:
     controller: Path
     variable_map: dict[str, str] = field(default_factory=dict)
     wall_time: float = 0.0
+    plant_final: dict[str, float] = field(default_factory=dict)
 
     def cost(self, weights) -> float:
         """J at the horizon for other weights (equilibrium, stiffness, control)."""
@@ -360,6 +368,9 @@ class CosimRunner:
         max_step: the plant's largest internal RK4 sub-step (default: the FMU's).
         plant_parameters, controller_parameters: extra start values by the FMU's own
             variable names, applied after those derived from the problem.
+        plant_outputs: further plant outputs (the plant's own names, e.g. ``motor_work``
+            of ``PhysicalActuator``) to record as extra columns and to report at the
+            horizon in :attr:`CosimResult.plant_final`.
 
     ``cost(x3_0)`` is the engine of ``CostEvaluator(engine="fmu")``.  Use it as a context
     manager, or call ``close()``, to free the FMUs and delete their extracted files.
@@ -372,7 +383,7 @@ class CosimRunner:
                  models_dir: str | os.PathLike | None = None, max_step: float | None = None,
                  plant_parameters: Mapping[str, float] | None = None,
                  controller_parameters: Mapping[str, float] | None = None,
-                 **unknown) -> None:
+                 plant_outputs: Iterable[str] = (), **unknown) -> None:
         if unknown:
             raise ProblemError(f"unknown co-simulation option(s) {', '.join(sorted(unknown))}; "
                                f"the fmu engine takes {', '.join(OPTIONS)}")
@@ -403,6 +414,17 @@ class CosimRunner:
             self.controller.require(ours)
             self.plant_parameters = self._extra(self.plant, plant_parameters)
             self.controller_parameters = self._extra(self.controller, controller_parameters)
+            if isinstance(plant_outputs, str):
+                plant_outputs = [plant_outputs]
+            self.plant_outputs = tuple(dict.fromkeys(plant_outputs))
+            self.plant.require(self.plant_outputs)
+            taken = set(COLUMNS)
+            for name in self.plant_outputs:
+                v = self.plant.variables[name]
+                if v.type != "Real" or name in taken:
+                    raise ProblemError(f"plant output {name!r} cannot be recorded: "
+                                       + ("it is not Real" if v.type != "Real" else
+                                          "a column of that name exists already"))
         except BaseException:
             self.close()
             raise
@@ -413,6 +435,7 @@ class CosimRunner:
         self._ctrl_u = self.controller.vrs(CONTROLLER_OUTPUTS[:2])
         self._ctrl_rest = self.controller.vrs(CONTROLLER_OUTPUTS[2:])
         self._force = self.plant.vrs([vm["force"]]) if "force" in vm else None
+        self._extra_out = self.plant.vrs(self.plant_outputs)
 
     @staticmethod
     def _extra(slave: FmuInstance, values: Mapping[str, float] | None) -> dict[str, float]:
@@ -449,6 +472,8 @@ class CosimRunner:
         u = (fmi2Real * 2)()                # controller outputs = plant inputs
         rest = (fmi2Real * 5)()
         force = (fmi2Real * 1)()
+        n_extra = len(self.plant_outputs)
+        extra = (fmi2Real * max(n_extra, 1))()
         pc, cc = plant.fmu.component, ctrl.fmu.component
         p_get, p_set, p_step = (plant.raw(f) for f in ("fmi2GetReal", "fmi2SetReal",
                                                         "fmi2DoStep"))
@@ -456,7 +481,7 @@ class CosimRunner:
                                                        "fmi2DoStep"))
         p_out, p_in, c_in, c_u, c_rest = (self._plant_out, self._plant_in, self._ctrl_in,
                                           self._ctrl_u, self._ctrl_rest)
-        f_vr = self._force
+        f_vr, x_vr = self._force, self._extra_out
         rows: list[tuple[float, ...]] = []
 
         def sample(t: float) -> int:
@@ -466,7 +491,9 @@ class CosimRunner:
                 tau = force[0]
             else:
                 tau = eq.spring_force(state[0], state[2], state[3])
-            rows.append((t, *state, tau, *u, *rest))
+            if n_extra:
+                status = max(status, p_get(pc, x_vr, n_extra, extra))
+            rows.append((t, *state, tau, *u, *rest, *extra[:n_extra]))
             return status
 
         marks = [len(s.messages) for s in self._slaves]
@@ -496,7 +523,8 @@ class CosimRunner:
         t = T
         if (p_get(pc, p_out, 4, state) > 1 or c_set(cc, c_in, 4, state) > 1
                 or c_get(cc, c_u, 2, u) > 1 or c_get(cc, c_rest, 5, rest) > 1
-                or (record and sample(T) > 1)):
+                or (record and sample(T) > 1)
+                or (n_extra and p_get(pc, x_vr, n_extra, extra) > 1)):
             raise self._stepping_failure("fmi2GetReal at the horizon", T, T, marks)
         wall = _time.perf_counter() - started
         for s in self._slaves:
@@ -506,16 +534,21 @@ class CosimRunner:
         if not math.isfinite(J):
             raise InfeasibleError(f"co-simulation from x3_0 = {x0[2]} gave a non-finite "
                                   f"cost J = {J}", T, J)
-        dtype = [(name, np.float64) for name in COLUMNS]
+        dtype = [(name, np.float64) for name in COLUMNS + self.plant_outputs]
         result = np.array(rows, dtype=dtype) if rows else np.zeros(0, dtype=dtype)
+        final = {name: float(extra[i]) for i, name in enumerate(self.plant_outputs)}
         return CosimResult(result=result, J=J, cost_terms=terms, x3_0=x0[2], x4_0=x0[3],
                            problem=problem, step=h, steps=n, plant=plant.path,
                            controller=ctrl.path, variable_map=dict(self.variable_map),
-                           wall_time=wall)
+                           wall_time=wall, plant_final=final)
 
     def _initialise(self, x0: tuple[float, ...]) -> None:
-        """Reset, set the start values, leave initialisation; ProblemError if rejected."""
-        from fmpy.fmi1 import FMICallException
+        """Reset, set the start values, leave initialisation; ProblemError if rejected.
+
+        The plant enters initialisation mode and gets its start values, then the
+        controller is initialised, and its first output u(0) is set as the plant's inputs
+        before the plant leaves initialisation mode.
+        """
 
         vm = self.variable_map
         plant_values = {vm[k]: v for k, v in plant_start_values(self.problem, x0).items()}
@@ -524,19 +557,37 @@ class CosimRunner:
         plant_values.update(self.plant_parameters)
         ctrl_values = controller_start_values(self.problem, x0)
         ctrl_values.update(self.controller_parameters)
-        for slave, values in ((self.plant, plant_values), (self.controller, ctrl_values)):
-            mark = len(slave.messages)
-            try:
-                slave.start(self.problem.horizon)
-                slave.set_values(values)
-                slave.fmu.exitInitializationMode()
-            except FMICallException as exc:
-                raise ProblemError(f"the {slave.label} FMU {slave.path} rejected its start "
-                                   f"values ({exc}){slave._last_message(mark)}") from None
-            errors = slave.errors_since(mark)
-            if errors:
-                raise ProblemError(f"the {slave.label} FMU {slave.path} rejected its start "
-                                   f"values: {errors[-1]}")
+        plant, ctrl = self.plant, self.controller
+        mark = len(plant.messages)
+        with self._rejection(plant, mark):
+            plant.start(self.problem.horizon)
+            plant.set_values(plant_values)
+        with self._rejection(ctrl, len(ctrl.messages)):
+            ctrl.start(self.problem.horizon)
+            ctrl.set_values(ctrl_values)
+            ctrl.fmu.exitInitializationMode()
+            u0 = list(ctrl.fmu.getReal(list(self._ctrl_u)))
+        with self._rejection(plant, mark):
+            if all(math.isfinite(v) for v in u0):
+                plant.fmu.setReal(list(self._plant_in), u0)
+            plant.fmu.exitInitializationMode()
+
+    @staticmethod
+    @contextmanager
+    def _rejection(slave: FmuInstance, mark: int):
+        """Turn a failing FMI call, or an error the FMU logged since ``mark``, into the
+        ProblemError saying that ``slave`` rejected its start values."""
+        from fmpy.fmi1 import FMICallException
+
+        try:
+            yield
+        except FMICallException as exc:
+            raise ProblemError(f"the {slave.label} FMU {slave.path} rejected its start "
+                               f"values ({exc}){slave._last_message(mark)}") from None
+        errors = slave.errors_since(mark)
+        if errors:
+            raise ProblemError(f"the {slave.label} FMU {slave.path} rejected its start "
+                               f"values: {errors[-1]}")
 
     def _stepping_failure(self, call: str, t: float, t_end: float,
                           marks: list[int]) -> InfeasibleError:
@@ -574,6 +625,7 @@ def cosimulate(problem: Problem, x3_0: float, x4_0: float | None = None, *,
                output_interval: float | None = None,
                plant_parameters: Mapping[str, float] | None = None,
                controller_parameters: Mapping[str, float] | None = None,
+               plant_outputs: Iterable[str] = (),
                output_file: str | os.PathLike | None = None) -> CosimResult:
     """Co-simulate the plant and controller FMUs once from (x1°, x2°, x3°, x4°).
 
@@ -583,7 +635,8 @@ def cosimulate(problem: Problem, x3_0: float, x4_0: float | None = None, *,
     with CosimRunner(problem, step=step, plant=plant, controller=controller,
                      variable_map=variable_map, fmus=fmus, models_dir=models_dir,
                      max_step=max_step, plant_parameters=plant_parameters,
-                     controller_parameters=controller_parameters) as runner:
+                     controller_parameters=controller_parameters,
+                     plant_outputs=plant_outputs) as runner:
         result = runner.run(x3_0, x4_0, output_interval=output_interval)
     if output_file is not None:
         result.write_csv(output_file)

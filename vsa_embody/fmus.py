@@ -4,8 +4,10 @@ Layout (one folder per implementation, same file names, so either replaces the o
 
     models/python/VsaActuator.fmu          pythonfmu build of fmu_src/python/
     models/python/EmbodimentController.fmu
+    models/python/PhysicalActuator.fmu     the physical plant (motors, servo, springs)
     models/native/VsaActuator.fmu          C build of fmu_src/native/ (same interface)
     models/native/EmbodimentController.fmu
+    models/native/PhysicalActuator.fmu
 
 The models folder is ``$VSA_EMBODY_MODELS`` if set, else ``./models``.  The variables of
 both kinds are fixed by ``fmu_src/INTERFACE.md``.
@@ -19,10 +21,12 @@ from pathlib import Path
 
 from .errors import ProblemError
 
-#: Model names (= modelIdentifier = file stem) of our two FMUs.
+#: Model names (= modelIdentifier = file stem) of our FMUs.
 PLANT = "VsaActuator"
 CONTROLLER = "EmbodimentController"
-MODELS = (PLANT, CONTROLLER)
+#: The physical plant: same inputs and outputs as PLANT plus the motors' (INTERFACE.md).
+PHYSICAL_PLANT = "PhysicalActuator"
+MODELS = (PLANT, CONTROLLER, PHYSICAL_PLANT)
 #: Implementations of the FMUs, each in its own subfolder of the models folder.
 KINDS = ("python", "native")
 #: Environment variable naming the models folder.
@@ -30,9 +34,13 @@ MODELS_ENV = "VSA_EMBODY_MODELS"
 
 _ROOT = Path(__file__).resolve().parents[1]
 #: pythonfmu sources: model name -> script in fmu_src/python/.
-PYTHON_SOURCES = {PLANT: "vsa_actuator.py", CONTROLLER: "embodiment_controller.py"}
+PYTHON_SOURCES = {PLANT: "vsa_actuator.py", CONTROLLER: "embodiment_controller.py",
+                  PHYSICAL_PLANT: "physical_actuator.py"}
 #: Files packed into every pythonfmu FMU next to its script (imported from the resources).
 PYTHON_RESOURCES = ("vsa_fmu_common.py",)
+#: The package's stdlib-only equation modules, packed into every pythonfmu FMU too.
+EQUATION_MODULES = (Path(__file__).resolve().with_name("equations.py"),
+                    Path(__file__).resolve().parent / "designs" / "plant_equations.py")
 
 
 def models_dir(path: str | os.PathLike | None = None) -> Path:
@@ -73,18 +81,18 @@ def python_sources() -> Path:
 def build_python_fmu(script: str | os.PathLike, fmu: str | os.PathLike) -> Path:
     """Build one pythonfmu FMU from ``script`` into the file ``fmu``.
 
-    The FMU packs the script, ``vsa_fmu_common.py`` (our FMI glue) and
-    ``vsa_embody/equations.py`` as ``equations.py``, so it runs without vsa_embody
-    installed; it needs a host Python with pythonfmu's runtime ABI (see docs/fmus.md).
-    Capabilities: get/set and serialize FMU state, reset.  A script of your own (a plant
-    with other variable names, say) can use the same two resources.
+    The FMU packs the script, ``vsa_fmu_common.py`` (our FMI glue),
+    ``vsa_embody/equations.py`` as ``equations.py`` and
+    ``vsa_embody/designs/plant_equations.py`` as ``plant_equations.py``, so it runs
+    without vsa_embody installed; it needs a host Python with pythonfmu's runtime ABI (see
+    docs/fmus.md).  Capabilities: get/set and serialize FMU state, reset.  A script of your
+    own (a plant with other variable names, say) can use the same resources.
     """
     from pythonfmu import FmuBuilder
 
     script, fmu = Path(script), Path(fmu)
     src = python_sources()
-    equations = Path(__file__).resolve().with_name("equations.py")
-    project_files = [equations, *(src / name for name in PYTHON_RESOURCES)]
+    project_files = [*EQUATION_MODULES, *(src / name for name in PYTHON_RESOURCES)]
     fmu.parent.mkdir(parents=True, exist_ok=True)
     saved_path = list(sys.path)
     stems = {script.stem} | {Path(s).stem for s in PYTHON_RESOURCES}

@@ -1,9 +1,10 @@
-"""Build the native C FMUs (``VsaActuator``, ``EmbodimentController``).
+"""Build the native C FMUs (``VsaActuator``, ``EmbodimentController``, ``PhysicalActuator``).
 
 The C sources live in ``fmu_src/native/``: one shared FMI 2.0 layer
 (``common/``), the equations once (``vsa_equations.{h,c}``, the C twin of
-:mod:`vsa_embody.equations`) and a small folder per model (``config.h``,
-``model.c``, ``modelDescription.xml``, ``buildDescription.xml``).
+:mod:`vsa_embody.equations`; ``vsa_physical.{h,c}``, the C twin of
+:mod:`vsa_embody.designs.plant_equations`) and a small folder per model
+(``config.h``, ``model.c``, ``modelDescription.xml``, ``buildDescription.xml``).
 
 :func:`build_native_fmus` turns them into source-code FMUs: each ``.fmu``
 holds ``sources/`` (all C files, the FMI 2.0 headers and a
@@ -30,18 +31,23 @@ from pathlib import Path
 from .errors import VsaError
 
 #: Model identifiers of the native FMUs, in the order they are built.
-MODELS: tuple[str, ...] = ("VsaActuator", "EmbodimentController")
+MODELS: tuple[str, ...] = ("VsaActuator", "EmbodimentController", "PhysicalActuator")
 
 #: FMI 2.0 headers copied from fmpy into every FMU's ``sources/``.
 FMI_HEADERS: tuple[str, ...] = ("fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.h")
 
-#: C sources of one model, relative to ``fmu_src/native`` (``{model}`` is replaced).
-C_SOURCES: tuple[str, ...] = ("common/fmi2_glue.c", "vsa_equations.c", "{model}/model.c")
-C_HEADERS: tuple[str, ...] = ("common/fmu.h", "vsa_equations.h", "{model}/config.h")
+#: C sources of one model, relative to ``fmu_src/native`` (``{model}`` is replaced);
+#: ``{equations}`` is the model's equations file (:data:`EQUATIONS`).
+C_SOURCES: tuple[str, ...] = ("common/fmi2_glue.c", "{equations}.c", "{model}/model.c")
+C_HEADERS: tuple[str, ...] = ("common/fmu.h", "{equations}.h", "{model}/config.h")
+#: The equations file (stem in ``fmu_src/native``) each model is built on.
+EQUATIONS: dict[str, str] = {"VsaActuator": "vsa_equations",
+                             "EmbodimentController": "vsa_equations",
+                             "PhysicalActuator": "vsa_physical"}
 
 #: Flags of the release build: warnings are errors, only fmi2* symbols exported.
-RELEASE_FLAGS: tuple[str, ...] = ("-std=c99", "-O2", "-Wall", "-Wextra", "-Werror",
-                                  "-fvisibility=hidden")
+RELEASE_FLAGS: tuple[str, ...] = ("-std=c99", "-O2", "-Wall", "-Wextra", "-Wpedantic",
+                                  "-Werror", "-fvisibility=hidden")
 
 #: Flags of a build instrumented with AddressSanitizer and UBSan (tests).
 SANITIZER_FLAGS: tuple[str, ...] = ("-std=c99", "-O1", "-g", "-Wall", "-Wextra", "-Werror",
@@ -93,8 +99,9 @@ def model_files(model: str) -> tuple[list[Path], list[Path]]:
     """(C sources, headers) of one model in ``fmu_src/native``, FMI headers excluded."""
     _check_model(model)
     root = source_dir()
-    sources = [root / s.format(model=model) for s in C_SOURCES]
-    headers = [root / h.format(model=model) for h in C_HEADERS]
+    names = {"model": model, "equations": EQUATIONS[model]}
+    sources = [root / s.format(**names) for s in C_SOURCES]
+    headers = [root / h.format(**names) for h in C_HEADERS]
     return sources, headers
 
 
@@ -131,7 +138,7 @@ def compile_command(sources_dir: str | os.PathLike, model: str, output: str | os
     """The compiler command line building ``output`` from a staged ``sources_dir``."""
     _check_model(model)
     sources_dir = Path(sources_dir)
-    c_files = [str(sources_dir / Path(s.format(model=model)).name) for s in C_SOURCES]
+    c_files = [str(sources_dir / p.name) for p in model_files(model)[0]]
     return [*shlex.split(cc or compiler()), "-shared", "-fPIC", *flags,
             f"-I{sources_dir}", *c_files, "-o", str(output), "-lm"]
 
@@ -171,5 +178,6 @@ def build_native_fmu(model: str, out_dir: str | os.PathLike, *, cc: str | None =
 
 def build_native_fmus(out_dir: str | os.PathLike = "models/native", *,
                       cc: str | None = None) -> list[Path]:
-    """Build both native FMUs into ``out_dir``; returns their paths (actuator first)."""
+    """Build the native FMUs of :data:`MODELS` into ``out_dir``; returns their paths
+    (in that order: actuator, controller, physical actuator)."""
     return [build_native_fmu(model, out_dir, cc=cc) for model in MODELS]

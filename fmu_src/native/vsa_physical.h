@@ -1,0 +1,104 @@
+/*
+ * vsa_physical.h - the physical plant's equations in C, once: the C twin of
+ * vsa_embody/designs/plant_equations.py.  Same functions (prefixed vsa_),
+ * same formulas, same order of floating-point operations, so the results
+ * agree with the Python ones to the last bit or so (tested by
+ * tests/native/test_native_physical.py through ctypes).
+ *
+ * Antagonistic power-law springs: motors q = (q1, q2) pull the output r
+ * through springs of elongation s1 = r - q1, s2 = q2 - r and tension
+ * f_i = a max(s_i, 0)^p (p > 1, a > 0).  Closed-form change of coordinates
+ * (valid for q2 > q1): r-bar = (q1 + q2)/2, k = 2 p a d^(p-1), d = (q2 - q1)/2.
+ * Plant state y = (r, v, q1, q2, q1', q2', r-bar_d, k_d); inputs
+ * u = (u1, u2) = (d r-bar/dt, dk/dt).  Vectors are caller-provided arrays,
+ * 2x2 matrices row-major arrays of 4.
+ */
+#ifndef VSA_PHYSICAL_H
+#define VSA_PHYSICAL_H
+
+/* Hidden inside an FMU binary (see fmu.h); the tests build this file alone
+ * with -DVSA_API= to call it through ctypes. */
+#ifndef VSA_API
+#if defined(__GNUC__) && !defined(_WIN32)
+#define VSA_API __attribute__((visibility("hidden")))
+#else
+#define VSA_API
+#endif
+#endif
+
+/* Status codes (plant_equations.OK, DEMAND_STIFFNESS, CONFIGURATION, NOT_FINITE). */
+#define VSA_PLANT_OK 0
+#define VSA_PLANT_DEMAND_STIFFNESS 1 /* k_d <= 0: S^-1 undefined */
+#define VSA_PLANT_CONFIGURATION 2    /* q2 <= q1: S undefined */
+#define VSA_PLANT_NOT_FINITE 3       /* the state is not finite */
+
+#define VSA_PLANT_N_STATES 8
+#define VSA_PLANT_N_WORK 2
+
+/* Parameters of the power-law plant (plant_equations.power_law_parameters). */
+typedef struct {
+    double mass;       /* output inertia m [kg] */
+    double a;          /* spring constant [N/m^p] */
+    double p;          /* spring exponent, > 1 */
+    double inertia[2]; /* motor inertias m1, m2 [kg] */
+    double kp[2];      /* servo proportional gains [N/m] */
+    double kd[2];      /* servo derivative gains [N s/m] */
+    int feedforward;   /* add the spring load at q_d to the servo torque */
+} VsaPlantParams;
+
+/* --- springs --- */
+VSA_API double vsa_tension(double a, double p, double s);
+VSA_API void vsa_spring_tensions(double a, double p, double q1, double q2, double r, double f[2]);
+VSA_API double vsa_output_reaction(double a, double p, double q1, double q2, double r);
+VSA_API double vsa_output_force(double a, double p, double q1, double q2, double r);
+VSA_API double vsa_output_stiffness(double a, double p, double q1, double q2, double r);
+VSA_API void vsa_motor_load(double a, double p, double q1, double q2, double r, double load[2]);
+
+/* --- change of coordinates; the int functions return a status (0 = defined) --- */
+VSA_API int vsa_half_span(double a, double p, double k, double *d);
+VSA_API int vsa_S(double a, double p, double q1, double q2, double s[2]);
+VSA_API int vsa_S_inverse(double a, double p, double equilibrium, double stiffness, double q[2]);
+VSA_API void vsa_S_jacobian(double a, double p, double q1, double q2, double J[4]);
+VSA_API void vsa_solve2(const double J[4], double b1, double b2, double x[2]);
+
+/* --- servo, plant, power --- */
+VSA_API void vsa_servo_gains(const double inertia[2], double bandwidth, double damping,
+                             double kp[2], double kd[2]);
+VSA_API void vsa_servo_torques(const double kp[2], const double kd[2], const double ff[2],
+                               const double q_d[2], const double qdot_d[2], const double q[2],
+                               const double qdot[2], double tau[2]);
+VSA_API void vsa_plant_derivatives(double mass, const double inertia[2], double v,
+                                   const double qdot[2], double force, const double load[2],
+                                   const double tau[2], double u1, double u2, double dy[8]);
+VSA_API double vsa_motor_power(const double tau[2], const double qdot[2]);
+/* (|tau . q'|, |tau1 q1'| + |tau2 q2'|): the integrands of E_abs and E_sum. */
+VSA_API void vsa_motor_work_rates(const double tau[2], const double qdot[2], double rates[2]);
+
+/* --- the power-law plant as the PhysicalActuator FMUs integrate it --- */
+VSA_API void vsa_power_law_parameters(double mass, double a, double p, double m1, double m2,
+                                      double bandwidth, double damping, int feedforward,
+                                      VsaPlantParams *params);
+VSA_API int vsa_power_law_demand(const VsaPlantParams *params, double equilibrium,
+                                 double stiffness, double u1, double u2, double q_d[2],
+                                 double qdot_d[2]);
+VSA_API int vsa_power_law_torques(const VsaPlantParams *params, const double y[8], double u1,
+                                  double u2, double tau[2]);
+VSA_API int vsa_power_law_rhs(const VsaPlantParams *params, const double y[8], double u1,
+                              double u2, double dy[8], double tau[2]);
+VSA_API int vsa_power_law_initial_state(const VsaPlantParams *params, double position,
+                                        double velocity, double equilibrium, double stiffness,
+                                        double u1, double u2, double y[8]);
+/* (r-bar(q), k(q), F(q, r), tau1, tau2, tau . q') at state y with inputs u. */
+VSA_API int vsa_power_law_outputs(const VsaPlantParams *params, const double y[8], double u1,
+                                  double u2, double out[6]);
+/* Status of the n values z: NOT_FINITE, else DEMAND_STIFFNESS if z[7] <= 0, else
+ * CONFIGURATION if z[3] <= z[2], else OK. */
+VSA_API int vsa_check_state(const double *z, int n);
+/* Advance by h with u held: ceil(h / max_step) equal RK4 sub-steps of y (8) and the
+ * motor-work integrals work (2), in place.  Returns the status; on failure y and work
+ * hold the values at the start of the failing sub-step and *elapsed its time. */
+VSA_API int vsa_power_law_step(const VsaPlantParams *params, double y[8], double work[2],
+                               double u1, double u2, double h, double max_step,
+                               double *elapsed);
+
+#endif /* VSA_PHYSICAL_H */

@@ -1,0 +1,257 @@
+"""PhysicalActuator: the antagonistic VSA as a multibody plant, an FMI 2.0 co-simulation FMU.
+
+The output mass m hangs between two springs of force law f = a s^p pulled by two motors of
+inertias m1, m2.  A PD servo with spring-load feed-forward (gains from ``bandwidth`` and
+``damping``: K_p,i = m_i omega^2, K_d,i = 2 zeta m_i omega) drives each motor to
+q_d = S^-1(r̄_d, k_d), where the demand (r̄_d, k_d) integrates the same two rate inputs as
+``VsaActuator``.  Outputs are ``VsaActuator``'s (the equilibrium and stiffness are those of
+the actual motor positions, S(q)) plus the motors' positions, velocities, torques, their
+mechanical power and work, so this FMU replaces ``VsaActuator`` in any co-simulation.
+
+Plant state y = (r, v, q1, q2, q1', q2', r̄_d, k_d) and the two motor-work integrals.
+``do_step`` integrates them with the inputs held by ceil(h / max_step) equal RK4 sub-steps.
+The equations are ``plant_equations`` (``vsa_embody/designs/plant_equations.py``, packed into
+the FMU's resources); variables, units and errors follow ``fmu_src/INTERFACE.md``.
+
+The motors start at S^-1(x3°, x4°) moving at the reference velocity of the inputs held at
+the end of initialisation (no servo error), so a master that sets the first control in
+initialisation mode starts the plant exactly as the scipy reference
+(``vsa_embody.designs.simulate_physical``) does.
+
+Errors are logged through the FMI logger with value and time; ``do_step`` then returns
+False (fmi2Discard in pythonfmu) and keeps failing until the FMU is reset or an earlier
+FMU state is restored.
+"""
+
+import math
+import os
+
+import vsa_fmu_common as common
+from pythonfmu import DefaultExperiment, Fmi2Slave
+
+_HERE = os.path.dirname(os.path.abspath(__file__))
+_NAN = float("nan")
+
+#: (name, start, unit, description) of the Real parameters, INTERFACE.md order.
+PARAMETERS = (
+    ("mass", 1.0, "kg", "output inertia m"),
+    ("position_start", -2.0, "m", "initial output position x1° (r)"),
+    ("velocity_start", 0.0, "m/s", "initial output velocity x2°"),
+    ("equilibrium_start", -0.1, "m", "initial spring equilibrium x3° (r̄); the motors start "
+                                     "at S^-1(x3°, x4°)"),
+    ("stiffness_start", 3.684210526315789, "N/m", "initial stiffness x4° (k), must be > 0"),
+    ("max_step", 1e-3, "s", "largest internal RK4 sub-step inside one communication step"),
+    ("spring_exponent", 2.0, None, "exponent p > 1 of the spring force law f = a s^p: "
+                                   "2 = antagonistic-quadratic (exact), 3 = antagonistic-cubic"),
+    ("spring_constant", 0.125, None, "spring constant a > 0 of f = a s^p [N/m^p]"),
+    ("motor1_inertia", 0.5, "kg", "inertia m1 of motor 1 (pulls the output towards -r)"),
+    ("motor2_inertia", 0.5, "kg", "inertia m2 of motor 2 (pulls the output towards +r)"),
+    ("bandwidth", 100.0, "1/s", "servo bandwidth omega [rad/s]: K_p,i = m_i omega^2"),
+    ("damping", 1.0, None, "servo damping ratio zeta > 0: K_d,i = 2 zeta m_i omega"),
+)
+BOOLEAN_PARAMETERS = (
+    ("spring_feedforward", True, "servo adds the spring load dV/dq at the demanded "
+                                 "configuration to its PD torque"),
+)
+INPUTS = (
+    ("equilibrium_rate", 0.0, "m/s", "u1 = dr̄/dt, held over the communication step"),
+    ("stiffness_rate", 0.0, "N/(m.s)", "u2 = dk/dt, held over the communication step"),
+)
+#: (name, unit, description, depends on the inputs) of the outputs, INTERFACE.md order.
+OUTPUTS = (
+    ("position", "m", "output position x1 = r", False),
+    ("velocity", "m/s", "output velocity x2 = ṙ", False),
+    ("equilibrium", "m", "spring equilibrium x3 = r̄(q) of the actual motor positions", False),
+    ("stiffness", "N/m", "apparent stiffness x4 = k(q) of the actual motor positions", False),
+    ("force", "N", "spring force on the load F(q, r) = -dV/dr (= x4 (x3 - x1) for p = 2)",
+     False),
+    ("motor1_position", "m", "motor 1 position q1", False),
+    ("motor2_position", "m", "motor 2 position q2", False),
+    ("motor1_velocity", "m/s", "motor 1 velocity q1'", False),
+    ("motor2_velocity", "m/s", "motor 2 velocity q2'", False),
+    ("motor1_torque", "N", "servo torque tau1 on motor 1", True),
+    ("motor2_torque", "N", "servo torque tau2 on motor 2", True),
+    ("motor_power", "W", "mechanical motor power tau1 q1' + tau2 q2'", True),
+    ("motor_work", "J", "E_abs = ∫ |tau1 q1' + tau2 q2'| dt (motor_work of "
+                        "designs.simulate_physical)", False),
+    ("motor_work_per_motor", "J", "E_sum = ∫ |tau1 q1'| + |tau2 q2'| dt "
+                                  "(motor_work_per_motor of designs.simulate_physical)", False),
+    ("equilibrium_demand", "m", "servo demand r̄_d = ∫ u1 dt", False),
+    ("stiffness_demand", "N/m", "servo demand k_d = ∫ u2 dt", False),
+)
+
+
+class PhysicalActuator(Fmi2Slave):
+    """Output mass, antagonistic power-law springs, two servo-driven motors (see module)."""
+
+    author = "vsa-embody developers"
+    description = ("Physical variable stiffness actuator: output mass on two antagonistic "
+                   "springs f = a s^p pulled by two motors whose PD servo tracks "
+                   "S^-1 of the integrated equilibrium and stiffness demands (Visser, "
+                   "Stramigioli, Bicchi, Section 2)")
+    version = "0.1.0"
+    license = "MIT"
+    default_experiment = DefaultExperiment(start_time=0.0, stop_time=100.0, step_size=1e-3)
+
+    def __init__(self, **kwargs):
+        super().__init__(**kwargs)
+        self._pe = common.load_resource_module("plant_equations", self.resources, _HERE)
+        for name, start, unit, text in PARAMETERS:
+            setattr(self, name, start)
+            self.register_variable(common.parameter(name, text, unit))
+        for name, start, text in BOOLEAN_PARAMETERS:
+            setattr(self, name, start)
+            self.register_variable(common.boolean_parameter(name, text))
+        for name, start, unit, text in INPUTS:
+            setattr(self, name, start)
+            self.register_variable(common.input_(name, text, unit))
+        for i, (name, unit, text, _) in enumerate(OUTPUTS):
+            self.register_variable(common.output(name, text, self._output_getter(i), unit))
+        self._y = None          # plant state after initialisation; None before
+        self._work = (0.0, 0.0)
+        self._error = ""        # message of the failure that stops stepping
+        self._start_time = 0.0
+        self._cache_key = None
+        self._cache = ()
+        common.fast_real_access(self)
+
+    # -- parameters and state ----------------------------------------------------------
+    def _params(self):
+        return self._pe.power_law_parameters(
+            self.mass, self.spring_constant, self.spring_exponent,
+            (self.motor1_inertia, self.motor2_inertia), self.bandwidth, self.damping,
+            bool(self.spring_feedforward))
+
+    def _invalid_parameters(self):
+        """Why the parameters define no plant (None if they do)."""
+        values = {name: getattr(self, name) for name, *_ in PARAMETERS}
+        bad = common.first_non_finite(values)
+        if bad is not None:
+            return f"parameter {bad[0]} = {bad[1]} is not finite"
+        for name in ("mass", "max_step", "spring_constant", "motor1_inertia",
+                     "motor2_inertia", "bandwidth", "damping"):
+            if not values[name] > 0.0:
+                return f"parameter {name} = {values[name]} must be > 0"
+        if not self.spring_exponent > 1.0:
+            return (f"parameter spring_exponent = {self.spring_exponent} must be > 1 "
+                    f"(p = 1 has a constant stiffness)")
+        if not self.stiffness_start > 0.0:
+            return (f"parameter stiffness_start = {self.stiffness_start} must be > 0: the "
+                    f"actuator is valid only while x4 > 0")
+        return None
+
+    def _initial_state(self):
+        """y0 from the start values and the current inputs (None if they define none)."""
+        if self._invalid_parameters() is not None:
+            return None
+        u1, u2 = self.equilibrium_rate, self.stiffness_rate
+        if common.first_non_finite({"u1": u1, "u2": u2}) is not None:
+            return None
+        return self._pe.power_law_initial_state(
+            self._params(), self.position_start, self.velocity_start, self.equilibrium_start,
+            self.stiffness_start, u1, u2)
+
+    # -- outputs ---------------------------------------------------------------------
+    def _outputs(self):
+        """All output values in OUTPUTS order (NaN where the state defines none)."""
+        y = self._y if self._y is not None else self._initial_state()
+        u1, u2 = self.equilibrium_rate, self.stiffness_rate
+        key = (None if y is None else tuple(y), self._work, u1, u2, self._y is None)
+        if key == self._cache_key:
+            return self._cache
+        if y is None:
+            values = (_NAN,) * len(OUTPUTS)
+        else:
+            try:
+                rb, k, force, tau1, tau2, power = self._pe.power_law_outputs(
+                    self._params(), y, u1, u2)
+            except (self._pe.DomainError, ZeroDivisionError, OverflowError, ValueError):
+                rb = k = force = tau1 = tau2 = power = _NAN
+            values = (y[0], y[1], rb, k, force, y[2], y[3], y[4], y[5], tau1, tau2, power,
+                      self._work[0], self._work[1], y[6], y[7])
+        self._cache_key, self._cache = key, values
+        return values
+
+    def _output_getter(self, i):
+        return lambda: self._outputs()[i]
+
+    # -- FMI -------------------------------------------------------------------------
+    def to_xml(self, model_options=dict()):  # noqa: B006 (pythonfmu's signature)
+        """Model description with units and full ModelStructure (torques, power feed
+        through the inputs)."""
+        root = super().to_xml(model_options)
+        inputs = [name for name, *_ in INPUTS]
+        feedthrough = {name: inputs for name, _, _, direct in OUTPUTS if direct}
+        return common.complete_model_description(root, self.vars.values(), feedthrough)
+
+    def setup_experiment(self, start_time, stop_time=None, tolerance=None):
+        self._start_time = float(start_time)
+
+    def exit_initialization_mode(self):
+        t = self._start_time
+        why = self._invalid_parameters()
+        self._work = (0.0, 0.0)
+        self._cache_key = None
+        if why is not None:
+            common.fail(self, f"{why} (initialisation at t = {t} s)")
+            self._y = (_NAN,) * 8
+            return
+        y = self._initial_state()
+        if y is None:
+            common.fail(self, f"inputs equilibrium_rate = {self.equilibrium_rate}, "
+                              f"stiffness_rate = {self.stiffness_rate} are not finite "
+                              f"(initialisation at t = {t} s)")
+            self._y = (_NAN,) * 8
+            return
+        self._y = tuple(float(v) for v in y)
+
+    def do_step(self, current_time, step_size):
+        if self._error:
+            return common.fail(self, f"{self._error}; cannot step at t = {current_time} s "
+                                     f"before a reset")
+        u1, u2 = self.equilibrium_rate, self.stiffness_rate
+        bad = common.first_non_finite({"equilibrium_rate": u1, "stiffness_rate": u2})
+        if bad is not None:
+            return common.fail(self, f"input {bad[0]} = {bad[1]} is not finite "
+                                     f"at t = {current_time} s")
+        if not (math.isfinite(step_size) and step_size >= 0.0):
+            return common.fail(self, f"communication step {step_size} is not a finite "
+                                     f"number >= 0 at t = {current_time} s")
+        if step_size == 0.0:
+            return True
+        pe = self._pe
+        y, work, elapsed, status = pe.power_law_step(self._params(), self._y, self._work,
+                                                     u1, u2, step_size, self.max_step)
+        self._y, self._work = tuple(y), tuple(work)
+        if status == pe.OK:
+            return True
+        t = current_time + elapsed
+        if status == pe.DEMAND_STIFFNESS:
+            return common.fail(
+                self, f"stiffness demand k_d = {y[7]:.6g} at t = {t:.9g} s reaches <= 0 "
+                      f"within the next RK4 sub-step (stiffness_rate = {u2:.6g}): "
+                      f"S^-1(r̄_d, k_d) is undefined, the stiffness must stay > 0 (Remark 1)")
+        if status == pe.CONFIGURATION:
+            return common.fail(
+                self, f"motor positions q1 = {y[2]:.6g}, q2 = {y[3]:.6g} at t = {t:.9g} s "
+                      f"reach q2 <= q1 within the next RK4 sub-step: no spring is elongated "
+                      f"at the output, the stiffness k(q) falls to <= 0 (Remark 1)")
+        return common.fail(self, f"the plant state becomes non-finite in the RK4 sub-step "
+                                 f"after t = {t:.9g} s (last state y = "
+                                 f"{', '.join(f'{v:.6g}' for v in y)})")
+
+    # -- FMU state -------------------------------------------------------------------
+    def _get_fmu_state(self):
+        state = super()._get_fmu_state()
+        state["_y"] = None if self._y is None else list(self._y)
+        state["_work"] = list(self._work)
+        state["_error"] = self._error
+        state["_start_time"] = self._start_time
+        return state
+
+    def _set_fmu_state(self, state):
+        super()._set_fmu_state(state)
+        if self._y is not None:
+            self._y = tuple(self._y)
+        self._work = tuple(self._work)
+        self._cache_key = None
