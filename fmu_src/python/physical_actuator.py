@@ -72,9 +72,9 @@ OUTPUTS = (
     ("motor1_torque", "N", "servo torque tau1 on motor 1", True),
     ("motor2_torque", "N", "servo torque tau2 on motor 2", True),
     ("motor_power", "W", "mechanical motor power tau1 q1' + tau2 q2'", True),
-    ("motor_work", "J", "E_abs = ∫ |tau1 q1' + tau2 q2'| dt (motor_work of "
+    ("motor_work", "J", "E_abs = ∫ abs(tau1 q1' + tau2 q2') dt (motor_work of "
                         "designs.simulate_physical)", False),
-    ("motor_work_per_motor", "J", "E_sum = ∫ |tau1 q1'| + |tau2 q2'| dt "
+    ("motor_work_per_motor", "J", "E_sum = ∫ abs(tau1 q1') + abs(tau2 q2') dt "
                                   "(motor_work_per_motor of designs.simulate_physical)", False),
     ("equilibrium_demand", "m", "servo demand r̄_d = ∫ u1 dt", False),
     ("stiffness_demand", "N/m", "servo demand k_d = ∫ u2 dt", False),

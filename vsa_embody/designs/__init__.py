@@ -8,6 +8,9 @@
 - :mod:`.simulation`: scipy closed loop of the plant under the embodiment controller,
   servo-gain sweeps and the motor-work comparison.
 - :mod:`.registry`: designs by name and the summaries a CLI prints.
+- :mod:`.plant_equations`: the plant's equations once, standard library only (the
+  ``PhysicalActuator`` FMUs pack it).
+- :mod:`.workflow`: design -> W -> optimal embodiment -> physical plant FMU -> motor work.
 """
 
 from .antagonistic import (
@@ -15,6 +18,7 @@ from .antagonistic import (
     AntagonisticCubic,
     AntagonisticPowerLaw,
     AntagonisticQuadratic,
+    PowerLawCoordinates,
     QuadraticCoordinates,
 )
 from .base import Design
@@ -47,11 +51,20 @@ from .simulation import (
     problem_for_design,
     simulate_physical,
 )
+from .workflow import (
+    WorkflowResult,
+    cosimulate_physical,
+    format_workflow_table,
+    physical_fmu_parameters,
+    physical_workflow,
+)
 
 __all__ = [
     "DEFAULT_POINT", "DESIGNS", "AntagonisticCubic", "AntagonisticPowerLaw",
     "AntagonisticQuadratic", "Assumption1Report", "Design", "NumericCoordinates",
-    "PhysicalPlant", "PhysicalResult", "QuadraticCoordinates", "Servo",
+    "PhysicalPlant", "PhysicalResult", "PowerLawCoordinates", "QuadraticCoordinates", "Servo",
+    "WorkflowResult", "cosimulate_physical", "format_workflow_table", "physical_fmu_parameters",
+    "physical_workflow",
     "assumption1_measure", "coordinates_for", "describe_design", "design_parameters",
     "force_nonlinearity", "format_design", "format_gain_table", "format_work_table",
     "gain_sweep", "get_design", "metric_at", "metric_entries", "metric_from_design",

@@ -110,9 +110,9 @@
       <Real unit="N"/></ScalarVariable>
     <!-- 27 --><ScalarVariable name="motor_power" valueReference="26" causality="output" variability="continuous" initial="calculated" description="mechanical motor power tau1 q1' + tau2 q2'">
       <Real unit="W"/></ScalarVariable>
-    <!-- 28 --><ScalarVariable name="motor_work" valueReference="27" causality="output" variability="continuous" initial="calculated" description="E_abs = ∫ |tau1 q1' + tau2 q2'| dt (motor_work of designs.simulate_physical)">
+    <!-- 28 --><ScalarVariable name="motor_work" valueReference="27" causality="output" variability="continuous" initial="calculated" description="E_abs = ∫ abs(tau1 q1' + tau2 q2') dt (motor_work of designs.simulate_physical)">
       <Real unit="J"/></ScalarVariable>
-    <!-- 29 --><ScalarVariable name="motor_work_per_motor" valueReference="28" causality="output" variability="continuous" initial="calculated" description="E_sum = ∫ |tau1 q1'| + |tau2 q2'| dt (motor_work_per_motor of designs.simulate_physical)">
+    <!-- 29 --><ScalarVariable name="motor_work_per_motor" valueReference="28" causality="output" variability="continuous" initial="calculated" description="E_sum = ∫ abs(tau1 q1') + abs(tau2 q2') dt (motor_work_per_motor of designs.simulate_physical)">
       <Real unit="J"/></ScalarVariable>
     <!-- 30 --><ScalarVariable name="equilibrium_demand" valueReference="29" causality="output" variability="continuous" initial="calculated" description="servo demand r̄_d = ∫ u1 dt">
       <Real unit="m"/></ScalarVariable>

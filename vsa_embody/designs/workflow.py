@@ -1,0 +1,223 @@
+"""From an actuator description to the embodiment running on the physical plant FMU.
+
+The workflow of issue 5: a user describes an antagonistic actuator by its motor inertias
+and spring constant (a design of :mod:`vsa_embody.designs.registry`), gets the
+controller's metric W = M~ (eq. 9) from it, finds the optimal embodiment x3° with that W,
+and runs it on the ``PhysicalActuator`` FMU (motors, servo, springs) under the unchanged
+``EmbodimentController`` FMU, reading the motor work in joules:
+
+    >>> rows = physical_workflow("antagonistic-quadratic",
+    ...                          {"motor_inertia": 0.5, "spring_constant": 0.125},
+    ...                          Problem(Motion.duffing(), horizon=20.0))  # doctest: +SKIP
+    >>> print(format_workflow_table(rows))                                 # doctest: +SKIP
+
+:func:`physical_fmu_parameters` gives the FMU start values of a design;
+:func:`cosimulate_physical` is one co-simulation on the physical plant FMU.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..cosim import CosimResult, cosimulate
+from ..errors import ProblemError
+from ..fmus import PHYSICAL_PLANT, fmu_path
+from ..optimize import minimize
+from ..problem import Motion, Problem, check_finite
+from ..reference import desired_mean, desired_motion, simulate
+from .antagonistic import AntagonisticPowerLaw
+from .base import Design
+from .registry import get_design
+from .simulation import problem_for_design
+
+#: PhysicalActuator outputs every workflow co-simulation reports at the horizon.
+MOTOR_OUTPUTS = ("motor_work", "motor_work_per_motor")
+#: Optimisation engines of the workflow (the physical FMU is only used to evaluate).
+ENGINES = ("reference", "batch")
+
+
+def physical_fmu_parameters(design: Design, *, bandwidth: float = 100.0,
+                            damping: float = 1.0,
+                            spring_feedforward: bool = True) -> dict[str, float]:
+    """Start values of the ``PhysicalActuator`` FMU for ``design`` and a servo.
+
+    The FMU models the antagonistic power-law designs (``spring_exponent`` p,
+    ``spring_constant`` a, the two motor inertias); the servo gains are
+    K_p,i = m_i omega^2, K_d,i = 2 zeta m_i omega (``bandwidth`` omega [rad/s],
+    ``damping`` zeta), as :meth:`vsa_embody.designs.Servo.from_bandwidth`.
+    """
+    if not isinstance(design, AntagonisticPowerLaw):
+        raise ProblemError(f"the PhysicalActuator FMU models antagonistic power-law designs; "
+                           f"{design!r} is not one")
+    return {"spring_exponent": design.exponent, "spring_constant": design.spring_constant,
+            "motor1_inertia": design.inertia[0], "motor2_inertia": design.inertia[1],
+            "bandwidth": check_finite("servo bandwidth", bandwidth, positive=True),
+            "damping": check_finite("servo damping", damping, positive=True),
+            "spring_feedforward": bool(spring_feedforward)}
+
+
+def cosimulate_physical(problem: Problem, design: Design, x3_0: float,
+                        x4_0: float | None = None, *, bandwidth: float = 100.0,
+                        damping: float = 1.0, spring_feedforward: bool = True,
+                        fmus: str = "python", models_dir: str | os.PathLike | None = None,
+                        plant: str | os.PathLike | None = None, step: float = 1e-3,
+                        **options) -> CosimResult:
+    """Co-simulate ``design``'s physical plant FMU with the embodiment controller FMU.
+
+    The plant is ``plant`` or our ``PhysicalActuator`` of kind ``fmus``; the controller
+    uses ``problem``'s metric (build it with :func:`problem_for_design` for the design's
+    M~).  The motor work E_abs and E_sum [J] are in ``result.plant_final``.  Further
+    ``options`` go to :func:`vsa_embody.cosim.cosimulate`.
+    """
+    path = plant if plant is not None else fmu_path(PHYSICAL_PLANT, fmus, models_dir)
+    parameters = physical_fmu_parameters(design, bandwidth=bandwidth, damping=damping,
+                                         spring_feedforward=spring_feedforward)
+    parameters.update(options.pop("plant_parameters", None) or {})
+    outputs = tuple(dict.fromkeys((*MOTOR_OUTPUTS, *options.pop("plant_outputs", ()))))
+    return cosimulate(problem, x3_0, x4_0, step=step, plant=path, fmus=fmus,
+                      models_dir=models_dir, plant_parameters=parameters,
+                      plant_outputs=outputs, **options)
+
+
+@dataclass
+class WorkflowResult:
+    """What :func:`physical_workflow` found and measured.
+
+    Attributes:
+        design: the design; metric: W = M~ (w11, w12, w22) the controller used.
+        problem: the problem with that metric (its ``fixed_stiffness`` is False).
+        rows: one dict per case (``optimal``, ``first guess``, ``fixed stiffness``) with
+            ``x3_0``, ``x4_0``, ``J_ideal`` (the reference cost of the ideal model),
+            ``J_fmu`` (the controller FMU's cost on the physical plant), ``motor_work``
+            (E_abs [J]), ``motor_work_per_motor`` (E_sum [J]) and ``deviation_desired``
+            (max |r - x1_desired| on the physical plant).
+        bandwidth, damping, fmus, step, engine: how it was run.
+        optimizations: the optimizer results of the optimal and fixed-stiffness cases.
+    """
+
+    design: Design
+    metric: tuple[float, float, float]
+    problem: Problem
+    rows: list[dict]
+    bandwidth: float
+    damping: float
+    fmus: str
+    step: float
+    engine: str
+    optimizations: dict = field(default_factory=dict)
+
+    def row(self, case: str) -> dict:
+        """The row of one case."""
+        for r in self.rows:
+            if r["case"] == case:
+                return r
+        raise KeyError(case)
+
+    def savings(self, against: str, key: str = "motor_work") -> tuple[float, float]:
+        """(joules, fraction) the optimal embodiment saves against case ``against``."""
+        base, best = self.row(against)[key], self.row("optimal")[key]
+        return base - best, (base - best) / base
+
+
+def physical_workflow(design: str | Design = "antagonistic-quadratic",
+                      params: Mapping[str, float] | None = None,
+                      problem: Problem | None = None, *, bandwidth: float = 100.0,
+                      damping: float = 1.0, fmus: str = "python",
+                      models_dir: str | os.PathLike | None = None, step: float = 1e-3,
+                      engine: str = "reference", point: tuple[float, float] | None = None,
+                      optimizer_options: Mapping | None = None,
+                      x3_optimal: float | None = None,
+                      x3_fixed: float | None = None) -> WorkflowResult:
+    """Design -> W -> optimal x3° -> physical plant FMU -> motor work, for three cases.
+
+    1. ``design`` (a registry name with ``params``, e.g. ``motor_inertia`` and
+       ``spring_constant``, or a built design) gives W = M~ at ``point`` (exact designs:
+       anywhere);
+    2. x3° minimises the problem's cost with that W (:func:`vsa_embody.optimize.minimize`
+       on the ``engine``, ``reference`` or ``batch``), and again with fixed stiffness;
+    3. each case — ``optimal``, ``first guess`` (:func:`vsa_embody.reference.desired_mean`,
+       the line search's start) and ``fixed stiffness`` (u2 = 0, its own optimum) — is
+       co-simulated on the ``PhysicalActuator`` FMU of kind ``fmus`` (servo ``bandwidth``,
+       ``damping``) at communication step ``step`` with the ``EmbodimentController``.
+
+    ``problem`` defaults to the paper's Duffing case over 20 s (reported cost).
+    ``x3_optimal`` / ``x3_fixed`` skip an optimisation when already known (they must
+    come from the same problem and W).
+    """
+    if engine not in ENGINES:
+        raise ProblemError(f"unknown optimisation engine {engine!r} for the workflow; choose "
+                           f"one of {', '.join(ENGINES)}")
+    d = get_design(design, **dict(params or {}))
+    problem = Problem(Motion.duffing(), horizon=20.0) if problem is None else problem
+    if not isinstance(problem, Problem):
+        raise ProblemError(f"problem must be a Problem, got {problem!r}")
+    base = problem_for_design(problem.with_(fixed_stiffness=False), d, point)
+    fixed = base.with_(fixed_stiffness=True)
+    opts = {"engine": engine, **dict(optimizer_options or {})}
+    optimizations = {}
+    if x3_optimal is None:
+        optimizations["optimal"] = minimize(base, **opts)
+        x3_optimal = optimizations["optimal"].x3_0
+    if x3_fixed is None:
+        optimizations["fixed stiffness"] = minimize(fixed, **opts)
+        x3_fixed = optimizations["fixed stiffness"].x3_0
+    cases = [("optimal", base, float(x3_optimal)),
+             ("first guess", base, float(desired_mean(base))),
+             ("fixed stiffness", fixed, float(x3_fixed))]
+    td, x1d, _ = desired_motion(base, n_out=2001)
+    rows = []
+    for label, prob, x3 in cases:
+        ideal = simulate(prob, x3, n_out=2)
+        res = cosimulate_physical(prob, d, x3, bandwidth=bandwidth, damping=damping,
+                                  fmus=fmus, models_dir=models_dir, step=step)
+        r = res.result
+        deviation = float(np.max(np.abs(np.interp(td, r["time"], r["position"]) - x1d)))
+        rows.append({"case": label, "x3_0": x3, "x4_0": res.x4_0, "J_ideal": ideal.J,
+                     "J_fmu": res.J, "cost": prob.cost_label,
+                     "motor_work": res.plant_final["motor_work"],
+                     "motor_work_per_motor": res.plant_final["motor_work_per_motor"],
+                     "deviation_desired": deviation})
+    return WorkflowResult(design=d, metric=tuple(base.metric), problem=base, rows=rows,
+                          bandwidth=float(bandwidth), damping=float(damping), fmus=fmus,
+                          step=float(step), engine=engine, optimizations=optimizations)
+
+
+def format_workflow_table(result: WorkflowResult) -> str:
+    """Text report of :func:`physical_workflow`: the design, W, and the three cases."""
+    d, (w11, w12, w22) = result.design, result.metric
+    params = ", ".join(f"{k} = {v:.6g}" for k, v in d.parameters().items())
+    p = result.problem
+    lines = [
+        f"design {d.name}: {params}",
+        f"metric W = M~ (eq. 9): w11 = {w11:.6g}, w12 = {w12:.3g}, w22 = {w22:.6g}",
+        f"physical plant: {result.fmus} PhysicalActuator FMU, servo {result.bandwidth:g} rad/s "
+        f"(damping {result.damping:g}), communication step {result.step:g} s, "
+        f"T = {p.horizon:g} s; x3° optimised by minimize ({result.engine} engine)",
+    ]
+    head = (f"{'case':<16} {'x3_0':>9} {'x4_0':>8} {'J ideal':>10} {'J FMU':>10} "
+            f"{'E_abs [J]':>11} {'E_sum [J]':>11} {'max|r-x1d|':>11}")
+    lines += [head, "-" * len(head)]
+    for r in result.rows:
+        lines.append(f"{r['case']:<16} {r['x3_0']:9.4f} {r['x4_0']:8.4f} {r['J_ideal']:10.4f} "
+                     f"{r['J_fmu']:10.4f} {r['motor_work']:11.3f} "
+                     f"{r['motor_work_per_motor']:11.3f} {r['deviation_desired']:11.3g}")
+    lines.append(f"(J: the '{result.rows[0]['cost']}' cost; E_abs = ∫ |tau . q'| dt, "
+                 f"E_sum = ∫ sum |tau_i q_i'| dt)")
+    for against in ("first guess", "fixed stiffness"):
+        parts = []
+        for key, name in (("motor_work", "E_abs"), ("motor_work_per_motor", "E_sum")):
+            joules, frac = result.savings(against, key)
+            verb = "saves" if joules >= 0 else "costs"
+            parts.append(f"{name}: {verb} {abs(joules):.3f} J ({abs(frac):.1%})"
+                         if math.isfinite(frac) else f"{name}: n/a")
+        lines.append(f"optimal vs {against}: " + "; ".join(parts))
+    return "\n".join(lines)
+
+
+__all__ = ["ENGINES", "MOTOR_OUTPUTS", "WorkflowResult", "cosimulate_physical",
+           "format_workflow_table", "physical_fmu_parameters", "physical_workflow"]
