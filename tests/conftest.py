@@ -14,8 +14,8 @@ HERE = Path(__file__).parent
 
 @pytest.fixture(scope="session")
 def models(tmp_path_factory) -> Path:
-    """A models folder holding freshly built python/VsaActuator.fmu and
-    python/EmbodimentController.fmu."""
+    """A models folder holding freshly built python/VsaActuator.fmu,
+    python/EmbodimentController.fmu and python/PhysicalActuator.fmu."""
     root = tmp_path_factory.mktemp("models")
     build_python_fmus(root)
     return root
@@ -31,6 +31,12 @@ def plant_fmu(models) -> Path:
 def controller_fmu(models) -> Path:
     """The freshly built EmbodimentController FMU."""
     return models / "python" / "EmbodimentController.fmu"
+
+
+@pytest.fixture(scope="session")
+def physical_fmu(models) -> Path:
+    """The freshly built pythonfmu PhysicalActuator FMU."""
+    return models / "python" / "PhysicalActuator.fmu"
 
 
 @pytest.fixture(scope="session")

@@ -168,7 +168,12 @@ def test_c_twin_has_every_python_function() -> None:
 def test_equations_file_is_the_one_in_the_fmus(native_fmus: dict[str, Path]) -> None:
     import zipfile
 
-    text = (source_dir() / "vsa_equations.c").read_bytes()
-    for fmu in native_fmus.values():
-        with zipfile.ZipFile(fmu) as zf:
-            assert zf.read("sources/vsa_equations.c") == text
+    from vsa_embody.native import EQUATIONS
+
+    assert {m for m, e in EQUATIONS.items() if e == "vsa_equations"} == \
+        {"VsaActuator", "EmbodimentController"}
+    for model, fmu in native_fmus.items():
+        for ext in (".c", ".h"):
+            name = EQUATIONS[model] + ext
+            with zipfile.ZipFile(fmu) as zf:
+                assert zf.read(f"sources/{name}") == (source_dir() / name).read_bytes(), name

@@ -23,7 +23,7 @@ from native_helpers import (
     run_pair,
 )
 
-from vsa_embody.native import MODELS
+from vsa_embody.native import EQUATIONS, MODELS
 
 INTERFACE = Path(__file__).resolve().parents[2] / "fmu_src" / "INTERFACE.md"
 
@@ -69,7 +69,8 @@ def interface_rows(section: str) -> dict[str, list[str]]:
 
 
 @pytest.mark.parametrize("model, section", [
-    ("VsaActuator", "VsaActuator"), ("EmbodimentController", "EmbodimentController")])
+    ("VsaActuator", "VsaActuator"), ("EmbodimentController", "EmbodimentController"),
+    ("PhysicalActuator", "PhysicalActuator")])
 def test_variables_follow_interface(native_fmus: dict[str, Path], model: str,
                                     section: str) -> None:
     rows = interface_rows(section)
@@ -110,8 +111,9 @@ def test_fmu_is_a_source_code_fmu(native_fmus: dict[str, Path], model: str) -> N
         names = set(zf.namelist())
         build = zf.read("sources/buildDescription.xml")
     assert f"binaries/linux64/{model}.so" in names
-    for f in ("fmi2_glue.c", "vsa_equations.c", "model.c", "config.h", "fmu.h",
-              "vsa_equations.h", "fmi2Functions.h", "fmi2FunctionTypes.h",
+    equations = EQUATIONS[model]
+    for f in ("fmi2_glue.c", f"{equations}.c", "model.c", "config.h", "fmu.h",
+              f"{equations}.h", "fmi2Functions.h", "fmi2FunctionTypes.h",
               "fmi2TypesPlatform.h"):
         assert f"sources/{f}" in names, f
     md = read_model_description(native_fmus[model])

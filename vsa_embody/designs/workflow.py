@@ -21,6 +21,7 @@ import math
 import os
 from collections.abc import Mapping
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
 
@@ -96,7 +97,8 @@ class WorkflowResult:
             ``J_fmu`` (the controller FMU's cost on the physical plant), ``motor_work``
             (E_abs [J]), ``motor_work_per_motor`` (E_sum [J]) and ``deviation_desired``
             (max |r - x1_desired| on the physical plant).
-        bandwidth, damping, fmus, step, engine: how it was run.
+        plant: the PhysicalActuator FMU that ran; bandwidth, damping, fmus (the controller's
+            kind), step, engine: how it was run.
         optimizations: the optimizer results of the optimal and fixed-stiffness cases.
     """
 
@@ -104,6 +106,7 @@ class WorkflowResult:
     metric: tuple[float, float, float]
     problem: Problem
     rows: list[dict]
+    plant: Path
     bandwidth: float
     damping: float
     fmus: str
@@ -128,7 +131,8 @@ def physical_workflow(design: str | Design = "antagonistic-quadratic",
                       params: Mapping[str, float] | None = None,
                       problem: Problem | None = None, *, bandwidth: float = 100.0,
                       damping: float = 1.0, fmus: str = "python",
-                      models_dir: str | os.PathLike | None = None, step: float = 1e-3,
+                      models_dir: str | os.PathLike | None = None,
+                      plant: str | os.PathLike | None = None, step: float = 1e-3,
                       engine: str = "reference", point: tuple[float, float] | None = None,
                       optimizer_options: Mapping | None = None,
                       x3_optimal: float | None = None,
@@ -142,8 +146,9 @@ def physical_workflow(design: str | Design = "antagonistic-quadratic",
        on the ``engine``, ``reference`` or ``batch``), and again with fixed stiffness;
     3. each case — ``optimal``, ``first guess`` (:func:`vsa_embody.reference.desired_mean`,
        the line search's start) and ``fixed stiffness`` (u2 = 0, its own optimum) — is
-       co-simulated on the ``PhysicalActuator`` FMU of kind ``fmus`` (servo ``bandwidth``,
-       ``damping``) at communication step ``step`` with the ``EmbodimentController``.
+       co-simulated on the ``PhysicalActuator`` FMU (``plant``, default ours of kind
+       ``fmus`` in ``models_dir``; servo ``bandwidth``, ``damping``) at communication step
+       ``step`` with the ``EmbodimentController`` FMU of kind ``fmus``.
 
     ``problem`` defaults to the paper's Duffing case over 20 s (reported cost).
     ``x3_optimal`` / ``x3_fixed`` skip an optimisation when already known (they must
@@ -169,12 +174,13 @@ def physical_workflow(design: str | Design = "antagonistic-quadratic",
     cases = [("optimal", base, float(x3_optimal)),
              ("first guess", base, float(desired_mean(base))),
              ("fixed stiffness", fixed, float(x3_fixed))]
+    plant = Path(plant) if plant is not None else fmu_path(PHYSICAL_PLANT, fmus, models_dir)
     td, x1d, _ = desired_motion(base, n_out=2001)
     rows = []
     for label, prob, x3 in cases:
         ideal = simulate(prob, x3, n_out=2)
         res = cosimulate_physical(prob, d, x3, bandwidth=bandwidth, damping=damping,
-                                  fmus=fmus, models_dir=models_dir, step=step)
+                                  fmus=fmus, models_dir=models_dir, plant=plant, step=step)
         r = res.result
         deviation = float(np.max(np.abs(np.interp(td, r["time"], r["position"]) - x1d)))
         rows.append({"case": label, "x3_0": x3, "x4_0": res.x4_0, "J_ideal": ideal.J,
@@ -183,6 +189,7 @@ def physical_workflow(design: str | Design = "antagonistic-quadratic",
                      "motor_work_per_motor": res.plant_final["motor_work_per_motor"],
                      "deviation_desired": deviation})
     return WorkflowResult(design=d, metric=tuple(base.metric), problem=base, rows=rows,
+                          plant=plant,
                           bandwidth=float(bandwidth), damping=float(damping), fmus=fmus,
                           step=float(step), engine=engine, optimizations=optimizations)
 
@@ -195,9 +202,10 @@ def format_workflow_table(result: WorkflowResult) -> str:
     lines = [
         f"design {d.name}: {params}",
         f"metric W = M~ (eq. 9): w11 = {w11:.6g}, w12 = {w12:.3g}, w22 = {w22:.6g}",
-        f"physical plant: {result.fmus} PhysicalActuator FMU, servo {result.bandwidth:g} rad/s "
-        f"(damping {result.damping:g}), communication step {result.step:g} s, "
-        f"T = {p.horizon:g} s; x3° optimised by minimize ({result.engine} engine)",
+        f"physical plant FMU {result.plant}, servo {result.bandwidth:g} rad/s "
+        f"(damping {result.damping:g}); {result.fmus} EmbodimentController; communication "
+        f"step {result.step:g} s, T = {p.horizon:g} s; x3° optimised by minimize "
+        f"({result.engine} engine, ideal model, W = M~)",
     ]
     head = (f"{'case':<16} {'x3_0':>9} {'x4_0':>8} {'J ideal':>10} {'J FMU':>10} "
             f"{'E_abs [J]':>11} {'E_sum [J]':>11} {'max|r-x1d|':>11}")
