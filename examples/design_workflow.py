@@ -8,17 +8,26 @@ For each design of the library (paper Section 2):
 2. close the loop on its physical plant (motors + servo) and show the departure
    from the ideal model falling as the servo stiffens;
 3. compare the motor work (J) of the optimal embodiment with the line search's
-   first guess and with fixed stiffness.
+   first guess and with fixed stiffness (scipy reference of the plant);
+4. the same three embodiments co-simulated on the PhysicalActuator FMU with the
+   unchanged EmbodimentController FMU (:func:`vsa_embody.designs.physical_workflow`):
+   the user's actuator description (motor inertias, spring constant) -> W -> optimal
+   x3° -> physical plant FMU -> motor work saved.
 
 Run:  .venv/bin/python examples/design_workflow.py [--horizon T] [--bandwidth W] [--quick]
+                                                  [--fmus native|python] [--models DIR]
 Defaults: T = 100 s for the exact (quadratic) design and 20 s for the inexact (cubic)
-one, whose numeric change of coordinates makes its plant about 5x slower.
+one, whose numeric change of coordinates makes its plant about 5x slower.  The FMUs are
+taken from DIR (default $VSA_EMBODY_MODELS or ./models) and built into a temporary
+folder when missing there.
 """
 
 from __future__ import annotations
 
 import argparse
+import tempfile
 import time
+from pathlib import Path
 
 from vsa_embody import Motion, Problem, minimize, simulate
 from vsa_embody.designs import (
@@ -27,14 +36,34 @@ from vsa_embody.designs import (
     format_design,
     format_gain_table,
     format_work_table,
+    format_workflow_table,
     gain_sweep,
     get_design,
     motor_work_comparison,
     operating_box,
+    physical_workflow,
     problem_for_design,
 )
+from vsa_embody.fmus import CONTROLLER, PHYSICAL_PLANT, build_python_fmus, models_dir
+from vsa_embody.native import build_native_fmus
 
 CASES = [("antagonistic-quadratic", "auto", 100.0), ("antagonistic-cubic", "numeric", 20.0)]
+#: The actuator a user describes in step 4: motor inertias [kg], spring constant [N/m^2].
+USER_ACTUATOR = {"inertia_1": 0.5, "inertia_2": 0.5, "spring_constant": 0.125}
+
+
+def fmu_folder(kind: str, folder: str | None, tmp: str) -> Path:
+    """A models folder holding the PhysicalActuator and controller FMUs of ``kind``."""
+    root = models_dir(folder)
+    if all((root / kind / f"{m}.fmu").is_file() for m in (PHYSICAL_PLANT, CONTROLLER)):
+        return root
+    root = Path(tmp)
+    print(f"(building the {kind} FMUs into {root})")
+    if kind == "native":
+        build_native_fmus(root / "native")
+    else:
+        build_python_fmus(root)
+    return root
 
 
 def main() -> None:
@@ -43,6 +72,9 @@ def main() -> None:
     ap.add_argument("--bandwidth", type=float, default=300.0,
                     help="servo bandwidth [rad/s] of the motor-work comparison (300)")
     ap.add_argument("--quick", action="store_true", help="T = 10 s, fewer gain levels")
+    ap.add_argument("--fmus", choices=("native", "python"), default="native",
+                    help="which PhysicalActuator/EmbodimentController FMUs step 4 runs")
+    ap.add_argument("--models", default=None, help="models folder with <kind>/<model>.fmu")
     args = ap.parse_args()
     for name, coords, T in CASES:
         T = 10.0 if args.quick else (args.horizon or T)
@@ -69,6 +101,18 @@ def main() -> None:
                                      coordinates=coords, x3_optimal=opt.x3_0)
         print(format_work_table(rows))
         print(f"({time.perf_counter() - t0:.0f} s)\n")
+    T = 10.0 if args.quick else (args.horizon or 100.0)
+    t0 = time.perf_counter()
+    print(f"=== the user's actuator {USER_ACTUATOR} on the PhysicalActuator FMU, T = {T:g} s "
+          + "=" * 10)
+    with tempfile.TemporaryDirectory(prefix="vsa-models-") as tmp:
+        result = physical_workflow("antagonistic-quadratic", USER_ACTUATOR,
+                                   Problem(Motion.duffing(), horizon=T),
+                                   bandwidth=args.bandwidth, fmus=args.fmus,
+                                   models_dir=fmu_folder(args.fmus, args.models, tmp),
+                                   engine="batch")
+        print(format_workflow_table(result))
+    print(f"({time.perf_counter() - t0:.0f} s)")
 
 
 if __name__ == "__main__":
