@@ -15,8 +15,8 @@ HERE = Path(__file__).parent
 
 @pytest.fixture(scope="session")
 def models(tmp_path_factory) -> Path:
-    """A models folder holding freshly built FMUs of both kinds:
-    python/VsaActuator.fmu, python/EmbodimentController.fmu and the same in native/."""
+    """A models folder holding freshly built FMUs of both kinds: VsaActuator,
+    EmbodimentController and PhysicalActuator in python/ and in native/."""
     root = tmp_path_factory.mktemp("models")
     build_python_fmus(root)
     build_native_fmus(root)
@@ -33,6 +33,12 @@ def plant_fmu(models) -> Path:
 def controller_fmu(models) -> Path:
     """The freshly built EmbodimentController FMU."""
     return models / "python" / "EmbodimentController.fmu"
+
+
+@pytest.fixture(scope="session")
+def physical_fmu(models) -> Path:
+    """The freshly built pythonfmu PhysicalActuator FMU."""
+    return models / "python" / "PhysicalActuator.fmu"
 
 
 @pytest.fixture(scope="session")
