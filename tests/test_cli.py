@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import csv
 import json
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -166,3 +167,34 @@ def test_design_gives_the_paper_metric():
             "--refine", "1", "--json")
     assert p.returncode == 0, p.stderr
     assert json.loads(p.stdout)["J"] == pytest.approx(141.237, rel=1e-3)
+
+
+def test_simulate_on_the_physical_plant_fmu(built_models, tmp_path):
+    out = tmp_path / "phys.csv"
+    p = run("simulate", "--engine", "fmu", "--plant", "physical", "--models-dir",
+            str(built_models), "--horizon", "5", "--x3-0", "-0.1167", "--bandwidth", "300",
+            "--csv", str(out))
+    assert p.returncode == 0, p.stderr
+    assert "PhysicalActuator.fmu" in p.stdout and "motor work E_abs" in p.stdout
+    assert "motor_work" in out.read_text().splitlines()[0]
+    ideal = run("simulate", "--horizon", "5", "--x3-0", "-0.1167", "--csv", str(out))
+    J = float(re.search(r"J \(reported\) = ([0-9.e+-]+)", p.stdout).group(1))
+    J_ideal = float(re.search(r"J \(reported\) = ([0-9.e+-]+)", ideal.stdout).group(1))
+    assert J == pytest.approx(J_ideal, rel=0.05)  # stiff servo: close to the ideal plant
+
+
+def test_design_workflow_reports_motor_work(built_models):
+    p = run("design", "antagonistic-quadratic", "--param", "motor_inertia=0.5",
+            "spring_constant=0.125", "--workflow", "--horizon", "5", "--models-dir",
+            str(built_models), "--json")
+    assert p.returncode == 0, p.stderr
+    d = json.loads(p.stdout)
+    assert d["metric"] == pytest.approx([1.0, 0.0, 4.0], abs=1e-8)
+    cases = {r["case"]: r for r in d["rows"]}
+    assert set(cases) == {"optimal", "first guess", "fixed stiffness"}
+    assert all(r["motor_work_per_motor"] >= r["motor_work"] > 0 for r in cases.values())
+
+
+def test_bandwidth_needs_the_physical_plant():
+    p = run("optimize", "--engine", "fmu", "--bandwidth", "100")
+    assert p.returncode == 2 and "--plant physical" in p.stderr

@@ -72,6 +72,9 @@ def _problem_flags(p: argparse.ArgumentParser) -> None:
                    "(default $VSA_EMBODY_MODELS or the project's models/)")
     e.add_argument("--max-step", dest="max_step", type=float,
                    help="fmu engine: the plant's largest internal RK4 sub-step [s]")
+    e.add_argument("--bandwidth", type=float,
+                   help="--plant physical: motor servo bandwidth [rad/s] (100)")
+    e.add_argument("--damping", type=float, help="--plant physical: servo damping ratio (1)")
 
 
 def _key_value(text: str) -> tuple[str, float]:
@@ -106,7 +109,8 @@ def _settings(args: argparse.Namespace, keys: Sequence[str]) -> dict:
 _PROBLEM_KEYS = ("motion", "omega", "alpha", "beta", "gamma", "coefficients", "mass", "x1_0",
                  "x2_0", "metric", "design", "design_params", "horizon", "cost", "weights",
                  "fixed_stiffness", "stabilisation", "engine", "rtol", "atol", "step", "fmus",
-                 "plant", "controller", "map", "models_dir", "max_step")
+                 "plant", "controller", "map", "models_dir", "max_step", "bandwidth",
+                 "damping")
 
 
 def _progress(enabled: bool):
@@ -184,6 +188,10 @@ def cmd_simulate(args: argparse.Namespace) -> int:
         simulation(res, args.plot)
     print(f"x3_0 = {res.x3_0:.9g}, x4_0 = {res.x4_0:.9g}, J ({problem.cost_label}) = "
           f"{res.J:.9g}{where}; wrote {args.csv}" + (f" and {args.plot}" if args.plot else ""))
+    work = getattr(res, "plant_final", None) or {}
+    if "motor_work" in work:
+        print(f"motor work E_abs = ∫|tau.q'| dt = {work['motor_work']:.6g} J, "
+              f"E_sum = ∫ sum |tau_i q_i'| dt = {work['motor_work_per_motor']:.6g} J")
     return 0
 
 
@@ -205,9 +213,31 @@ def cmd_build_fmus(args: argparse.Namespace) -> int:
 
 def cmd_design(args: argparse.Namespace) -> int:
     from .designs import describe_design, format_design
+    params = dict(args.param or [])
+    if args.workflow:
+        return _design_workflow(args, params)
     info = describe_design(args.name, equilibrium=args.equilibrium, stiffness=args.stiffness,
-                           **dict(args.param or []))
+                           **params)
     print(to_json(info, indent=None) if args.json else format_design(info))
+    return 0
+
+
+def _design_workflow(args: argparse.Namespace, params: dict) -> int:
+    from .designs.workflow import format_workflow_table, physical_workflow
+    from .problem import Motion, Problem
+    problem = Problem(Motion.duffing(), horizon=args.horizon)
+    print(f"design {args.name}: W from the design, optimal x3° on the ideal model, then the "
+          f"PhysicalActuator FMU for three cases ...", file=sys.stderr, flush=True)
+    result = physical_workflow(args.name, params, problem, bandwidth=args.bandwidth,
+                               damping=args.damping, fmus=args.fmus, step=args.step,
+                               models_dir=args.models_dir)
+    if args.json:
+        print(to_json({"design": result.design.name, "parameters": result.design.parameters(),
+                       "metric": list(result.metric), "rows": result.rows,
+                       "bandwidth": result.bandwidth, "step": result.step,
+                       "horizon": problem.horizon}, indent=None))
+    else:
+        print(format_workflow_table(result))
     return 0
 
 
@@ -273,6 +303,15 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--equilibrium", type=float, help="operating point r̄ [m]")
     p.add_argument("--stiffness", type=float, help="operating point k [N/m]")
     p.add_argument("--json", action="store_true", help="print one JSON object")
+    w = p.add_argument_group("workflow: W -> optimal embodiment -> physical plant FMU -> motor "
+                             "work (paper's Duffing case)")
+    w.add_argument("--workflow", action="store_true", help="run it")
+    w.add_argument("--horizon", type=float, default=100.0, help="T [s] (100)")
+    w.add_argument("--bandwidth", type=float, default=300.0, help="servo bandwidth [rad/s] (300)")
+    w.add_argument("--damping", type=float, default=1.0, help="servo damping ratio (1)")
+    w.add_argument("--step", type=float, default=1e-3, help="communication step [s] (1e-3)")
+    w.add_argument("--fmus", choices=("native", "python"), default="native")
+    w.add_argument("--models-dir", dest="models_dir", metavar="DIR")
     p.set_defaults(func=cmd_design)
     return parser
 

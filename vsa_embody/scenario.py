@@ -39,6 +39,7 @@ DEFAULTS: dict[str, object] = {
     # engines
     "engine": None, "rtol": None, "atol": None, "step": None, "plant": None, "map": None,
     "fmus": None, "controller": None, "models_dir": None, "max_step": None,
+    "bandwidth": None, "damping": None,
     # a concrete design giving the metric W (eq. 9)
     "design": None, "design_params": None,
     # optimizers
@@ -50,7 +51,7 @@ DEFAULTS: dict[str, object] = {
 
 _NUMBERS = {"omega", "alpha", "beta", "gamma", "mass", "x1_0", "x2_0", "horizon",
             "stabilisation", "rtol", "atol", "step", "x3_init", "eps1", "delta", "xatol",
-            "x3_0", "x4_0", "max_step"}
+            "x3_0", "x4_0", "max_step", "bandwidth", "damping"}
 _TABLES = {"map": str, "design_params": (int, float)}
 _INTEGERS = {"points", "refine", "grid_points", "max_iter", "n_out"}
 _LISTS = {"coefficients": None, "metric": None, "weights": 3, "bounds": 2}
@@ -132,8 +133,15 @@ def motion_from_settings(s: dict[str, object]) -> Motion:
     return Motion.named(str(name))  # raises with the list of known names
 
 
+def physical_plant(s: dict[str, object]) -> bool:
+    """Whether the settings drive our PhysicalActuator FMU (``--plant physical``)."""
+    return s.get("plant") == "physical"
+
+
 def metric_from_settings(s: dict[str, object]) -> tuple[float, ...]:
     """W: the design's pseudo mass matrix (eq. 9) when a design is named, else ``metric``."""
+    if s.get("design") is None and physical_plant(s) and not s.get("metric_given"):
+        s = {**s, "design": "antagonistic-quadratic"}  # the physical plant's default design
     if s.get("design") is None:
         if s.get("design_params"):
             raise ProblemError("design parameters given without a design (--design NAME)")
@@ -171,7 +179,7 @@ def engine_options(s: dict[str, object]) -> dict[str, object]:
     atol.  An option of the other kind is an error, not silently dropped.
     """
     fmu = s.get("engine") == "fmu"
-    given_fmu = [k for k in FMU_OPTIONS if s.get(k) is not None]
+    given_fmu = [k for k in (*FMU_OPTIONS, "bandwidth", "damping") if s.get(k) is not None]
     given_tol = [k for k in ("rtol", "atol") if s.get(k) is not None]
     if fmu and given_tol:
         raise ProblemError(f"{_flags(given_tol)} set the integrating engines' tolerances, not "
@@ -180,13 +188,32 @@ def engine_options(s: dict[str, object]) -> dict[str, object]:
         raise ProblemError(f"{_flags(given_fmu)} {'needs' if len(given_fmu) == 1 else 'need'} "
                            f"--engine fmu")
     if fmu:
-        opts = {FMU_OPTIONS[k]: s[k] for k in given_fmu}
-        if opts.get("plant") == "physical":
-            from .fmus import fmu_path
-            opts["plant"] = fmu_path("PhysicalActuator", str(s.get("fmus") or "native"),
-                                     s.get("models_dir"))  # type: ignore[arg-type]
+        opts = {FMU_OPTIONS[k]: s[k] for k in given_fmu if k in FMU_OPTIONS}
+        if physical_plant(s):
+            opts.update(physical_plant_options(s))
+        elif s.get("bandwidth") is not None or s.get("damping") is not None:
+            raise ProblemError("--bandwidth and --damping set the servo of --plant physical")
         return opts
     return {k: s[k] for k in given_tol}
+
+
+def physical_plant_options(s: dict[str, object]) -> dict[str, object]:
+    """fmu-engine options that drive our PhysicalActuator FMU for the settings' design.
+
+    The design (default ``antagonistic-quadratic`` with its defaults, W = diag(1, 4))
+    sets the FMU's springs and motor inertias; ``bandwidth`` [rad/s] and ``damping``
+    its servo; the motor work is recorded.
+    """
+    from .designs import get_design
+    from .designs.workflow import MOTOR_OUTPUTS, physical_fmu_parameters
+    from .fmus import PHYSICAL_PLANT, fmu_path
+    name = str(s.get("design") or "antagonistic-quadratic")
+    design = get_design(name, **dict(s.get("design_params") or {}))  # type: ignore[arg-type]
+    servo = {k: s[k] for k in ("bandwidth", "damping") if s.get(k) is not None}
+    return {"plant": fmu_path(PHYSICAL_PLANT, str(s.get("fmus") or "native"),
+                              s.get("models_dir")),  # type: ignore[arg-type]
+            "plant_parameters": physical_fmu_parameters(design, **servo),  # type: ignore[arg-type]
+            "plant_outputs": MOTOR_OUTPUTS}
 
 
 def optimizer_options(s: dict[str, object]) -> dict[str, object]:

@@ -65,7 +65,7 @@ def physical_fmu_parameters(design: Design, *, bandwidth: float = 100.0,
 def cosimulate_physical(problem: Problem, design: Design, x3_0: float,
                         x4_0: float | None = None, *, bandwidth: float = 100.0,
                         damping: float = 1.0, spring_feedforward: bool = True,
-                        fmus: str = "python", models_dir: str | os.PathLike | None = None,
+                        fmus: str = "native", models_dir: str | os.PathLike | None = None,
                         plant: str | os.PathLike | None = None, step: float = 1e-3,
                         **options) -> CosimResult:
     """Co-simulate ``design``'s physical plant FMU with the embodiment controller FMU.
@@ -130,7 +130,7 @@ class WorkflowResult:
 def physical_workflow(design: str | Design = "antagonistic-quadratic",
                       params: Mapping[str, float] | None = None,
                       problem: Problem | None = None, *, bandwidth: float = 100.0,
-                      damping: float = 1.0, fmus: str = "python",
+                      damping: float = 1.0, fmus: str = "native",
                       models_dir: str | os.PathLike | None = None,
                       plant: str | os.PathLike | None = None, step: float = 1e-3,
                       engine: str = "reference", point: tuple[float, float] | None = None,
