@@ -112,17 +112,11 @@ class VsaActuator(Fmi2Slave):
                    float(self.equilibrium_start), float(self.stiffness_start)]
 
     def do_step(self, current_time, step_size):
-        if self._error:
-            return common.fail(self, f"{self._error}; cannot step at t = {current_time} s "
-                                     f"before a reset")
         u1, u2 = self.equilibrium_rate, self.stiffness_rate
-        bad = common.first_non_finite({"equilibrium_rate": u1, "stiffness_rate": u2})
-        if bad is not None:
-            return common.fail(self, f"input {bad[0]} = {bad[1]} is not finite "
-                                     f"at t = {current_time} s")
-        if not (math.isfinite(step_size) and step_size >= 0.0):
-            return common.fail(self, f"communication step {step_size} is not a finite "
-                                     f"number >= 0 at t = {current_time} s")
+        why = common.step_refusal(self, current_time, step_size,
+                                  {"equilibrium_rate": u1, "stiffness_rate": u2})
+        if why is not None:
+            return common.fail(self, why)
         if step_size == 0.0:
             return True
         *x, elapsed = self._eq.actuator_step(self.mass, *self._x, u1, u2, step_size,

@@ -182,6 +182,20 @@ def fail(slave, message: str) -> bool:
     return False
 
 
+def step_refusal(slave, current_time: float, step_size: float,
+                 inputs: dict[str, float]) -> str | None:
+    """Why ``do_step`` must refuse (an earlier error, a non-finite input, a bad step), or None."""
+    if slave._error:
+        return f"{slave._error}; cannot step at t = {current_time} s before a reset"
+    bad = first_non_finite(inputs)
+    if bad is not None:
+        return f"input {bad[0]} = {bad[1]} is not finite at t = {current_time} s"
+    if not (math.isfinite(step_size) and step_size >= 0.0):
+        return (f"communication step {step_size} is not a finite number >= 0 at "
+                f"t = {current_time} s")
+    return None
+
+
 def fast_real_access(slave) -> None:
     """Replace pythonfmu's get_real/set_real on ``slave`` by table look-ups.
 

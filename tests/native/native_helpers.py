@@ -6,11 +6,13 @@ the fixed-step zero-order-hold loop the tests need, written out plainly.
 
 from __future__ import annotations
 
+import ctypes
 import re
 import subprocess
 from collections.abc import Sequence
 from pathlib import Path
 
+import numpy as np
 from fmpy import read_model_description
 from fmpy.fmi2 import (
     FMU2Slave,
@@ -116,3 +118,42 @@ def cc(args: Sequence[str], cwd: Path | None = None) -> None:
 def parse_host_output(text: str) -> dict[str, float]:
     """The 'name = value' lines the C host prints."""
     return {m[1]: float(m[2]) for m in re.finditer(r"^(\w+) = (\S+)$", text, re.M)}
+
+
+# --- the C equation twins through ctypes ---------------------------------------------
+
+D = ctypes.c_double
+P = ctypes.POINTER(ctypes.c_double)
+
+
+def load_c_twin(source: str, out_dir: Path, signatures: dict) -> ctypes.CDLL:
+    """Compile ``fmu_src/native/<source>`` alone into a shared library with its functions
+    visible (-DVSA_API=), load it and declare ``signatures`` {name: (restype, argtypes)}."""
+    from vsa_embody.native import source_dir
+
+    src = source_dir()
+    lib_path = out_dir / f"lib{Path(source).stem}.so"
+    cc(["-std=c99", "-O2", "-Wall", "-Wextra", "-Wpedantic", "-Werror", "-shared", "-fPIC",
+        "-DVSA_API=", f"-I{src}", str(src / source), "-o", str(lib_path), "-lm"])
+    lib = ctypes.CDLL(str(lib_path))
+    for name, (restype, argtypes) in signatures.items():
+        fn = getattr(lib, name)
+        fn.restype, fn.argtypes = restype, argtypes
+    return lib
+
+
+def arr(values) -> ctypes.Array:
+    """A C double array holding ``values``."""
+    values = list(values)
+    return (D * len(values))(*values)
+
+
+def out(n: int) -> ctypes.Array:
+    """A C double array of ``n`` zeros for a function to write into."""
+    return (D * n)()
+
+
+def agree(c_value, py_value, rtol: float) -> bool:
+    """C and Python results equal to ``rtol`` relative (exactly where Python gives 0)."""
+    c_value, py_value = np.asarray(c_value, float), np.asarray(py_value, float)
+    return bool(np.all(np.abs(c_value - py_value) <= rtol * np.abs(py_value)))

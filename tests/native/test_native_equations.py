@@ -11,24 +11,17 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from native_helpers import cc
+from native_helpers import D, P, agree, arr, load_c_twin, out
 
 from vsa_embody import equations as eq
 from vsa_embody.native import source_dir
 
 RTOL = 1e-14
 N_SAMPLES = 300
-D = ctypes.c_double
-P = ctypes.POINTER(ctypes.c_double)
 
 
 @pytest.fixture(scope="module")
 def lib(tmp_path_factory: pytest.TempPathFactory) -> ctypes.CDLL:
-    out = tmp_path_factory.mktemp("equations") / "libvsa_equations.so"
-    src = source_dir()
-    cc(["-std=c99", "-O2", "-Wall", "-Wextra", "-Werror", "-shared", "-fPIC", "-DVSA_API=",
-        f"-I{src}", str(src / "vsa_equations.c"), "-o", str(out)])
-    lib = ctypes.CDLL(str(out))
     signatures = {
         "vsa_phi": (D, [P, ctypes.c_int, D]),
         "vsa_dphi": (D, [P, ctypes.c_int, D]),
@@ -51,24 +44,11 @@ def lib(tmp_path_factory: pytest.TempPathFactory) -> ctypes.CDLL:
         "vsa_held_control": (None, [D, P, ctypes.c_int] + [D] * 4 + [ctypes.c_int] + [D] * 5
                              + [P]),
     }
-    for name, (restype, argtypes) in signatures.items():
-        fn = getattr(lib, name)
-        fn.restype, fn.argtypes = restype, argtypes
-    return lib
-
-
-def arr(values) -> ctypes.Array:
-    values = list(values)
-    return (D * len(values))(*values)
-
-
-def out(n: int) -> ctypes.Array:
-    return (D * n)()
+    return load_c_twin("vsa_equations.c", tmp_path_factory.mktemp("twin"), signatures)
 
 
 def close(c_value, py_value) -> bool:
-    c_value, py_value = np.asarray(c_value, float), np.asarray(py_value, float)
-    return bool(np.all(np.abs(c_value - py_value) <= RTOL * np.maximum(np.abs(py_value), 1e-300)))
+    return agree(c_value, py_value, RTOL)
 
 
 def samples():

@@ -14,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from native_helpers import cc
+from native_helpers import D, P, agree, arr, load_c_twin, out
 
 from vsa_embody import Motion, Problem
 from vsa_embody.cosim import COLUMNS
@@ -23,8 +23,6 @@ from vsa_embody.designs import plant_equations as pe
 from vsa_embody.native import source_dir
 
 RTOL = 1e-14
-D = ctypes.c_double
-P = ctypes.POINTER(ctypes.c_double)
 INT = ctypes.c_int
 
 
@@ -40,11 +38,6 @@ PP = ctypes.POINTER(Params)
 
 @pytest.fixture(scope="module")
 def lib(tmp_path_factory: pytest.TempPathFactory) -> ctypes.CDLL:
-    out = tmp_path_factory.mktemp("physical") / "libvsa_physical.so"
-    src = source_dir()
-    cc(["-std=c99", "-O2", "-Wall", "-Wextra", "-Wpedantic", "-Werror", "-shared", "-fPIC",
-        "-DVSA_API=", f"-I{src}", str(src / "vsa_physical.c"), "-o", str(out), "-lm"])
-    lib = ctypes.CDLL(str(out))
     signatures = {
         "vsa_tension": (D, [D] * 3),
         "vsa_spring_tensions": (None, [D] * 5 + [P]),
@@ -71,24 +64,11 @@ def lib(tmp_path_factory: pytest.TempPathFactory) -> ctypes.CDLL:
         "vsa_check_state": (INT, [P, INT]),
         "vsa_power_law_step": (INT, [PP, P, P, D, D, D, D, P]),
     }
-    for name, (restype, argtypes) in signatures.items():
-        fn = getattr(lib, name)
-        fn.restype, fn.argtypes = restype, argtypes
-    return lib
-
-
-def arr(values) -> ctypes.Array:
-    values = list(values)
-    return (D * len(values))(*values)
-
-
-def out(n: int) -> ctypes.Array:
-    return (D * n)()
+    return load_c_twin("vsa_physical.c", tmp_path_factory.mktemp("twin"), signatures)
 
 
 def same(c_value, py_value) -> bool:
-    c_value, py_value = np.asarray(c_value, float), np.asarray(py_value, float)
-    return bool(np.all(np.abs(c_value - py_value) <= RTOL * np.abs(py_value)))
+    return agree(c_value, py_value, RTOL)
 
 
 def c_params(lib, py_params: tuple) -> Params:
