@@ -147,7 +147,8 @@ def test_simulate_through_fmus_with_a_user_map(built_models, tmp_path):
     (["optimize", "--metric", "1", "4", "--design", "antagonistic-quadratic"],
      "either --metric or --design"),
     (["design", "nosuch"], "unknown design 'nosuch'"),
-    (["optimize", "--map", "q"], "expected PLANT_VAR=OUR_NAME"),
+    (["optimize", "--map", "q"], "variable map entry 'q' must read plant_variable=our_name"),
+    (["optimize", "--map", "q=position", "q=velocity"], "names plant variable 'q' twice"),
 ])
 def test_fmu_and_design_usage_errors(args, text):
     p = run(*args)

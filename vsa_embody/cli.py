@@ -65,7 +65,7 @@ def _problem_flags(p: argparse.ArgumentParser) -> None:
     e.add_argument("--plant", metavar="FMU", help="fmu engine: plant FMU to drive instead of "
                    "our VsaActuator; 'physical' for our PhysicalActuator")
     e.add_argument("--controller", metavar="FMU", help="fmu engine: controller FMU")
-    e.add_argument("--map", nargs="+", metavar="PLANT_VAR=OURS", type=_key_name,
+    e.add_argument("--map", nargs="+", metavar="PLANT_VAR=OURS",
                    help="fmu engine: connect plant variables named differently, e.g. q=position")
     e.add_argument("--models-dir", dest="models_dir", metavar="DIR",
                    help="fmu engine: folder with native/ and python/ FMUs "
@@ -87,19 +87,14 @@ def _key_value(text: str) -> tuple[str, float]:
         raise argparse.ArgumentTypeError(f"expected KEY=NUMBER, got {text!r}") from None
 
 
-def _key_name(text: str) -> tuple[str, str]:
-    key, sep, value = text.partition("=")
-    if not sep or not key or not value:
-        raise argparse.ArgumentTypeError(f"expected PLANT_VAR=OUR_NAME, got {text!r}")
-    return key, value
-
-
 def _settings(args: argparse.Namespace, keys: Sequence[str]) -> dict:
     file_layer = load_scenario(args.scenario) if getattr(args, "scenario", None) else {}
     given = {k: getattr(args, k) for k in keys if getattr(args, k, None) is not None}
-    for key in ("design_params", "map"):  # lists of pairs from argparse -> tables
-        if key in given:
-            given[key] = dict(given[key])
+    if "design_params" in given:  # KEY=VALUE pairs from argparse -> a table
+        given["design_params"] = dict(given["design_params"])
+    if "map" in given:  # PLANT_VAR=OURS strings -> {plant_var: ours}, checked
+        from .cosim import parse_variable_map
+        given["map"] = parse_variable_map(given["map"])
     flag_layer = check_settings(given, where="flags")
     if flag_layer.get("coefficients") is not None and flag_layer.get("motion") is None:
         flag_layer["motion"] = "polynomial"
