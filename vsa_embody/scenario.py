@@ -205,15 +205,12 @@ def physical_plant_options(s: dict[str, object]) -> dict[str, object]:
     its servo; the motor work is recorded.
     """
     from .designs import get_design
-    from .designs.workflow import MOTOR_OUTPUTS, physical_fmu_parameters
-    from .fmus import PHYSICAL_PLANT, fmu_path
+    from .designs.workflow import physical_plant_options as options_for
     name = str(s.get("design") or "antagonistic-quadratic")
     design = get_design(name, **dict(s.get("design_params") or {}))  # type: ignore[arg-type]
     servo = {k: s[k] for k in ("bandwidth", "damping") if s.get(k) is not None}
-    return {"plant": fmu_path(PHYSICAL_PLANT, str(s.get("fmus") or "native"),
-                              s.get("models_dir")),  # type: ignore[arg-type]
-            "plant_parameters": physical_fmu_parameters(design, **servo),  # type: ignore[arg-type]
-            "plant_outputs": MOTOR_OUTPUTS}
+    return options_for(design, fmus=str(s.get("fmus") or "native"),
+                       models_dir=s.get("models_dir"), **servo)  # type: ignore[arg-type]
 
 
 def optimizer_options(s: dict[str, object]) -> dict[str, object]:

@@ -62,6 +62,19 @@ def physical_fmu_parameters(design: Design, *, bandwidth: float = 100.0,
             "spring_feedforward": bool(spring_feedforward)}
 
 
+def physical_plant_options(design: Design, *, bandwidth: float = 100.0, damping: float = 1.0,
+                           spring_feedforward: bool = True, fmus: str = "native",
+                           models_dir: str | os.PathLike | None = None,
+                           plant: str | os.PathLike | None = None) -> dict:
+    """Options of :func:`vsa_embody.cosim.cosimulate` (and of ``engine="fmu"``) that drive
+    ``design``'s physical plant FMU: ``plant`` (default our ``PhysicalActuator`` of kind
+    ``fmus``), its ``plant_parameters`` and the recorded :data:`MOTOR_OUTPUTS`."""
+    path = plant if plant is not None else fmu_path(PHYSICAL_PLANT, fmus, models_dir)
+    parameters = physical_fmu_parameters(design, bandwidth=bandwidth, damping=damping,
+                                         spring_feedforward=spring_feedforward)
+    return {"plant": path, "plant_parameters": parameters, "plant_outputs": MOTOR_OUTPUTS}
+
+
 def cosimulate_physical(problem: Problem, design: Design, x3_0: float,
                         x4_0: float | None = None, *, bandwidth: float = 100.0,
                         damping: float = 1.0, spring_feedforward: bool = True,
@@ -75,14 +88,14 @@ def cosimulate_physical(problem: Problem, design: Design, x3_0: float,
     M~).  The motor work E_abs and E_sum [J] are in ``result.plant_final``.  Further
     ``options`` go to :func:`vsa_embody.cosim.cosimulate`.
     """
-    path = plant if plant is not None else fmu_path(PHYSICAL_PLANT, fmus, models_dir)
-    parameters = physical_fmu_parameters(design, bandwidth=bandwidth, damping=damping,
-                                         spring_feedforward=spring_feedforward)
-    parameters.update(options.pop("plant_parameters", None) or {})
-    outputs = tuple(dict.fromkeys((*MOTOR_OUTPUTS, *options.pop("plant_outputs", ()))))
-    return cosimulate(problem, x3_0, x4_0, step=step, plant=path, fmus=fmus,
-                      models_dir=models_dir, plant_parameters=parameters,
-                      plant_outputs=outputs, **options)
+    physical = physical_plant_options(design, bandwidth=bandwidth, damping=damping,
+                                      spring_feedforward=spring_feedforward, fmus=fmus,
+                                      models_dir=models_dir, plant=plant)
+    physical["plant_parameters"].update(options.pop("plant_parameters", None) or {})
+    physical["plant_outputs"] = tuple(dict.fromkeys(
+        (*MOTOR_OUTPUTS, *options.pop("plant_outputs", ()))))
+    return cosimulate(problem, x3_0, x4_0, step=step, fmus=fmus, models_dir=models_dir,
+                      **physical, **options)
 
 
 @dataclass
@@ -228,4 +241,5 @@ def format_workflow_table(result: WorkflowResult) -> str:
 
 
 __all__ = ["ENGINES", "MOTOR_OUTPUTS", "WorkflowResult", "cosimulate_physical",
-           "format_workflow_table", "physical_fmu_parameters", "physical_workflow"]
+           "format_workflow_table", "physical_fmu_parameters", "physical_plant_options",
+           "physical_workflow"]
