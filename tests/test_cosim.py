@@ -272,3 +272,9 @@ def test_optimizers_run_on_the_fmus(models, renamed_plant_fmu):
     grid_ref = scan(problem, bounds=(-0.5, 0.3), points=5, refine=0, engine="reference")
     assert grid.x3_0 == grid_ref.x3_0
     assert grid.J == pytest.approx(grid_ref.J, rel=0.02)
+
+
+def test_controller_start_values_cover_its_parameters():
+    from vsa_embody.cosim import CONTROLLER_PARAMETERS, PLANT_OUTPUTS, controller_start_values
+    values = controller_start_values(DUFFING, DUFFING.initial_state(X3_OPT))
+    assert list(values) == [*CONTROLLER_PARAMETERS, *PLANT_OUTPUTS]

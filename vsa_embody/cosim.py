@@ -55,6 +55,11 @@ CONTROLLER_OUTPUTS = ("equilibrium_rate", "stiffness_rate", "residual", "cost",
                       "cost_equilibrium", "cost_stiffness", "cost_control")
 #: Number of polynomial coefficients c0..c7 the controller takes.
 N_COEFFICIENTS = 8
+#: The controller's parameters the master sets from a problem (INTERFACE.md).
+CONTROLLER_PARAMETERS = ("mass", *(f"c{i}" for i in range(N_COEFFICIENTS)), "W11", "W12",
+                         "W22", "lambda", "fixed_stiffness", "weight_equilibrium",
+                         "weight_stiffness", "weight_control", "equilibrium_start",
+                         "stiffness_start")
 #: Columns of a recorded co-simulation, time first.
 COLUMNS = ("time",) + PLANT_OUTPUTS + ("force",) + CONTROLLER_OUTPUTS
 
@@ -408,11 +413,8 @@ class CosimRunner:
             if self.max_step is not None and "max_step" not in self.variable_map:
                 raise ProblemError(f"max_step given but the plant FMU {plant_path} has no "
                                    f"max_step parameter (map one with <plant var>=max_step)")
-            ours = ["mass", *(f"c{i}" for i in range(N_COEFFICIENTS)), "W11", "W12", "W22",
-                    "lambda", "fixed_stiffness", "weight_equilibrium", "weight_stiffness",
-                    "weight_control", "equilibrium_start", "stiffness_start",
-                    *PLANT_OUTPUTS, *CONTROLLER_OUTPUTS]
-            self.controller.require(ours)
+            self.controller.require([*CONTROLLER_PARAMETERS, *PLANT_OUTPUTS,
+                                     *CONTROLLER_OUTPUTS])
             self.plant_parameters = self._extra(self.plant, plant_parameters)
             self.controller_parameters = self._extra(self.controller, controller_parameters)
             if isinstance(plant_outputs, str):

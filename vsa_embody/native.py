@@ -39,7 +39,7 @@ FMI_HEADERS: tuple[str, ...] = ("fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2T
 #: C sources of one model, relative to ``fmu_src/native`` (``{model}`` is replaced);
 #: ``{equations}`` is the model's equations file (:data:`EQUATIONS`).
 C_SOURCES: tuple[str, ...] = ("common/fmi2_glue.c", "{equations}.c", "{model}/model.c")
-C_HEADERS: tuple[str, ...] = ("common/fmu.h", "{equations}.h", "{model}/config.h")
+C_HEADERS: tuple[str, ...] = ("common/fmu.h", "vsa_api.h", "{equations}.h", "{model}/config.h")
 #: The equations file (stem in ``fmu_src/native``) each model is built on.
 EQUATIONS: dict[str, str] = {"VsaActuator": "vsa_equations",
                              "EmbodimentController": "vsa_equations",

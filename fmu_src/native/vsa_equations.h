@@ -14,15 +14,7 @@
 #ifndef VSA_EQUATIONS_H
 #define VSA_EQUATIONS_H
 
-/* Hidden inside an FMU binary (see fmu.h); the equation tests build this file
- * alone with -DVSA_API= to call it through ctypes. */
-#ifndef VSA_API
-#if defined(__GNUC__) && !defined(_WIN32)
-#define VSA_API __attribute__((visibility("hidden")))
-#else
-#define VSA_API
-#endif
-#endif
+#include "vsa_api.h"
 
 /* --- desired motion --- */
 

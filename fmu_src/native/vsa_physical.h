@@ -16,15 +16,7 @@
 #ifndef VSA_PHYSICAL_H
 #define VSA_PHYSICAL_H
 
-/* Hidden inside an FMU binary (see fmu.h); the tests build this file alone
- * with -DVSA_API= to call it through ctypes. */
-#ifndef VSA_API
-#if defined(__GNUC__) && !defined(_WIN32)
-#define VSA_API __attribute__((visibility("hidden")))
-#else
-#define VSA_API
-#endif
-#endif
+#include "vsa_api.h"
 
 /* Status codes (plant_equations.OK, DEMAND_STIFFNESS, CONFIGURATION, NOT_FINITE). */
 #define VSA_PLANT_OK 0
