@@ -3,7 +3,7 @@
 
 The paper's Duffing closed loop (x3° = -0.1167, x4° on the manifold) at a 1e-3 s
 communication step, in one run:
-- the scipy reference (``vsa_embody.reference.simulate``, DOP853, rtol 1e-10),
+- the scipy reference (``vsa_embody.simulate.reference.simulate``, DOP853, rtol 1e-10),
 - our master (``vsa_embody.cosim``, fmpy underneath) with the native C FMUs,
 - the same master with the pythonfmu FMUs,
 - the C host of tests/native/host.c driving the native FMUs (dlopen, no Python).
@@ -24,10 +24,10 @@ import zipfile
 from pathlib import Path
 
 from vsa_embody import Motion, Problem
-from vsa_embody.cosim import cosimulate
-from vsa_embody.fmus import build_fmus
-from vsa_embody.native import fmi_headers_dir
-from vsa_embody.reference import simulate
+from vsa_embody.build import build_fmus
+from vsa_embody.build.native import fmi_headers_dir
+from vsa_embody.cosim.master import cosimulate
+from vsa_embody.simulate.reference import simulate
 
 ROOT = Path(__file__).resolve().parents[1]
 PROBLEM = Problem(Motion.duffing(1.0, -2.0, 3.0))

@@ -15,10 +15,10 @@ import time
 
 import numpy as np
 
-from vsa_embody.batch import batch_costs
-from vsa_embody.optimize import default_bounds
-from vsa_embody.problem import Motion, Problem
-from vsa_embody.reference import simulate
+from vsa_embody.model.problem import Motion, Problem
+from vsa_embody.optimize.search import default_bounds
+from vsa_embody.simulate.batch import batch_costs
+from vsa_embody.simulate.reference import simulate
 
 
 def main() -> None:

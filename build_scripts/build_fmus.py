@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import sys
 
-from vsa_embody.cli import main
+from vsa_embody.app.cli import main
 
 if __name__ == "__main__":
     sys.exit(main(["build-fmus", *sys.argv[1:]]))

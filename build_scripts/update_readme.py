@@ -39,7 +39,7 @@ def main(argv: list[str]) -> None:
         text = replace_block(text, name, Path(path).read_text(encoding="utf-8"))
     README.write_text(text, encoding="utf-8")
     if fmus is not None:
-        from vsa_embody.fmus import update_docs
+        from vsa_embody.build.docs import update_docs
         update_docs(README, sorted((fmus / "native").glob("*.fmu")))
 
 

@@ -30,22 +30,19 @@ import time
 from pathlib import Path
 
 from vsa_embody import Motion, Problem, minimize, simulate
-from vsa_embody.designs import (
-    assumption1_measure,
-    describe_design,
-    format_design,
+from vsa_embody.app.workflow import (
     format_gain_table,
     format_work_table,
     format_workflow_table,
     gain_sweep,
-    get_design,
     motor_work_comparison,
-    operating_box,
     physical_workflow,
-    problem_for_design,
 )
-from vsa_embody.fmus import CONTROLLER, PHYSICAL_PLANT, build_python_fmus, models_dir
-from vsa_embody.native import build_native_fmus
+from vsa_embody.build.native import build_native_fmus
+from vsa_embody.build.python_fmus import build_python_fmus
+from vsa_embody.cosim.fmus import CONTROLLER, PHYSICAL_PLANT, models_dir
+from vsa_embody.designs import assumption1_measure, describe_design, format_design, get_design
+from vsa_embody.simulate.physical import operating_box, problem_for_design
 
 CASES = [("antagonistic-quadratic", "auto", 100.0), ("antagonistic-cubic", "numeric", 20.0)]
 #: The actuator a user describes in step 4: motor inertias [kg], spring constant [N/m^2].

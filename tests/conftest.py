@@ -6,9 +6,9 @@ from pathlib import Path
 
 import pytest
 
-from vsa_embody.fmus import build_python_fmu, build_python_fmus
-from vsa_embody.native import build_native_fmus
-from vsa_embody.problem import Motion, Problem
+from vsa_embody.build.native import build_native_fmus
+from vsa_embody.build.python_fmus import build_python_fmu, build_python_fmus
+from vsa_embody.model.problem import Motion, Problem
 
 HERE = Path(__file__).parent
 

@@ -5,9 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from vsa_embody.batch import batch_costs
-from vsa_embody.problem import COST_PRESETS, Motion, Problem
-from vsa_embody.reference import simulate
+from vsa_embody.model.problem import COST_PRESETS, Motion, Problem
+from vsa_embody.simulate.batch import batch_costs
+from vsa_embody.simulate.reference import simulate
 
 
 @pytest.mark.parametrize("fixed", [False, True])

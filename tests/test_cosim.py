@@ -17,23 +17,18 @@ from vsa_embody import (
     scan,
     simulate,
 )
-from vsa_embody import equations as eq
-from vsa_embody.cosim import (
-    COLUMNS,
-    CosimRunner,
-    cosimulate,
-    parse_variable_map,
-)
-from vsa_embody.engines import CostEvaluator
-from vsa_embody.fmus import MODELS_ENV
-from vsa_embody.sampled import sampled_closed_loop
+from vsa_embody.cosim.fmus import MODELS_ENV
+from vsa_embody.cosim.master import COLUMNS, CosimRunner, cosimulate, parse_variable_map
+from vsa_embody.model import equations as eq
+from vsa_embody.optimize.engines import CostEvaluator
+from vsa_embody.simulate.sampled import sampled_closed_loop
 
 DUFFING = Problem(Motion.duffing(1.0, -2.0, 3.0))
 X3_OPT = -0.1167  # near the paper's optimum
 
 
 def zero_order_hold(problem: Problem, x3_0: float, step: float, horizon: float):
-    """The co-simulation scheme in plain Python (:mod:`vsa_embody.sampled`): (J, x(T))."""
+    """The co-simulation scheme in plain Python (:mod:`vsa_embody.simulate.sampled`): (J, x(T))."""
     res = sampled_closed_loop(problem, x3_0, step=step, stop_time=horizon)
     return res.J, list(res.x)
 
@@ -275,6 +270,10 @@ def test_optimizers_run_on_the_fmus(models, renamed_plant_fmu):
 
 
 def test_controller_start_values_cover_its_parameters():
-    from vsa_embody.cosim import CONTROLLER_PARAMETERS, PLANT_OUTPUTS, controller_start_values
+    from vsa_embody.cosim.master import (
+        CONTROLLER_PARAMETERS,
+        PLANT_OUTPUTS,
+        controller_start_values,
+    )
     values = controller_start_values(DUFFING, DUFFING.initial_state(X3_OPT))
     assert list(values) == [*CONTROLLER_PARAMETERS, *PLANT_OUTPUTS]

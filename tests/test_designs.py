@@ -9,6 +9,12 @@ import numpy as np
 import pytest
 
 from vsa_embody import Motion, Problem, simulate
+from vsa_embody.app.workflow import (
+    format_gain_table,
+    format_work_table,
+    gain_sweep,
+    motor_work_comparison,
+)
 from vsa_embody.designs import (
     DEFAULT_POINT,
     AntagonisticCubic,
@@ -22,18 +28,13 @@ from vsa_embody.designs import (
     describe_design,
     force_nonlinearity,
     format_design,
-    format_gain_table,
-    format_work_table,
-    gain_sweep,
     get_design,
     metric_from_design,
-    motor_work_comparison,
-    problem_for_design,
     pseudo_mass_matrix,
-    simulate_physical,
 )
 from vsa_embody.designs.physical import ACTUATOR_OUTPUTS
 from vsa_embody.errors import InfeasibleError, ProblemError
+from vsa_embody.simulate.physical import problem_for_design, simulate_physical
 
 DESIGNS = [AntagonisticQuadratic(), AntagonisticCubic(),
            AntagonisticQuadratic(0.3, (0.7, 0.2)), AntagonisticCubic(0.01, (0.4, 0.9))]

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from vsa_embody import equations as eq
+from vsa_embody.model import equations as eq
 
 RNG = np.random.default_rng(1234)
 DUFFING = eq.duffing_coefficients(1.0, -2.0, 3.0)
@@ -118,9 +118,9 @@ def test_held_control_zero_hold_is_the_law():
 
 
 def test_held_control_makes_the_hold_second_order():
-    from vsa_embody.problem import Motion, Problem
-    from vsa_embody.reference import simulate
-    from vsa_embody.sampled import sampled_closed_loop
+    from vsa_embody.model.problem import Motion, Problem
+    from vsa_embody.simulate.reference import simulate
+    from vsa_embody.simulate.sampled import sampled_closed_loop
     p = Problem(Motion.duffing(1.0, -2.0, 3.0), horizon=10.0)
     ref = simulate(p, -0.1167, n_out=2).J
 

@@ -15,9 +15,9 @@ from fmpy import read_model_description, simulate_fmu
 from fmpy.fmi1 import FMICallException
 from fmpy.validation import validate_fmu
 
-from vsa_embody import equations as eq
-from vsa_embody.cosim import FmuInstance
-from vsa_embody.fmus import update_docs, variables_table
+from vsa_embody.build.docs import update_docs, variables_table
+from vsa_embody.cosim.master import FmuInstance
+from vsa_embody.model import equations as eq
 
 ROOT = Path(__file__).resolve().parents[1]
 INTERFACE = ROOT / "fmu_src" / "INTERFACE.md"

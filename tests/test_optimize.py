@@ -8,9 +8,9 @@ import numpy as np
 import pytest
 
 from vsa_embody.errors import InfeasibleError, ProblemError
-from vsa_embody.optimize import default_bounds, linesearch, minimize, optimize, scan
-from vsa_embody.problem import Motion, Problem
-from vsa_embody.reference import desired_mean
+from vsa_embody.model.problem import Motion, Problem
+from vsa_embody.optimize.search import default_bounds, linesearch, minimize, optimize, scan
+from vsa_embody.simulate.reference import desired_mean
 
 PAPER = {(False, "ls"): 141.374, (False, "bf"): 141.316,
          (True, "ls"): 158.397, (True, "bf"): 155.998}

@@ -25,19 +25,17 @@ from fmpy.fmi1 import FMICallException
 from fmpy.validation import validate_fmu
 
 from vsa_embody import InfeasibleError, Motion, Problem, ProblemError
-from vsa_embody.cosim import FmuInstance, cosimulate
-from vsa_embody.designs import (
-    AntagonisticCubic,
-    AntagonisticQuadratic,
+from vsa_embody.app.workflow import (
     cosimulate_physical,
     format_workflow_table,
     physical_fmu_parameters,
     physical_workflow,
-    problem_for_design,
-    simulate_physical,
 )
+from vsa_embody.build.docs import update_docs
+from vsa_embody.cosim.master import FmuInstance, cosimulate
+from vsa_embody.designs import AntagonisticCubic, AntagonisticQuadratic
 from vsa_embody.designs import plant_equations as pe
-from vsa_embody.fmus import update_docs
+from vsa_embody.simulate.physical import problem_for_design, simulate_physical
 
 ROOT = Path(__file__).resolve().parents[1]
 INTERFACE = ROOT / "fmu_src" / "INTERFACE.md"
@@ -56,7 +54,7 @@ def physical_fmus(physical_fmu, tmp_path_factory) -> dict[str, Path]:
     """{kind: PhysicalActuator.fmu}; the native one only where a C compiler exists."""
     fmus = {"python": physical_fmu}
     if shutil.which("cc") is not None:
-        from vsa_embody.native import build_native_fmu
+        from vsa_embody.build.native import build_native_fmu
 
         fmus["native"] = build_native_fmu("PhysicalActuator",
                                           tmp_path_factory.mktemp("native_physical"))

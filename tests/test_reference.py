@@ -6,10 +6,10 @@ import numpy as np
 import pytest
 from scipy.integrate import trapezoid
 
-from vsa_embody import equations as eq
 from vsa_embody.errors import InfeasibleError, ProblemError
-from vsa_embody.problem import COST_PRESETS, Motion, Problem
-from vsa_embody.reference import desired_mean, desired_motion, simulate
+from vsa_embody.model import equations as eq
+from vsa_embody.model.problem import COST_PRESETS, Motion, Problem
+from vsa_embody.simulate.reference import desired_mean, desired_motion, simulate
 
 
 @pytest.mark.parametrize("m, omega, x1, x2", [(1.0, 1.0, 1.0, 0.0), (2.5, 1.7, -0.6, 1.3),

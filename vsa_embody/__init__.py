@@ -8,9 +8,9 @@ cost (eq. 13).
 """
 
 from .errors import InfeasibleError, ProblemError, VsaError
-from .optimize import EmbodimentResult, linesearch, minimize, optimize, scan
-from .problem import COST_PRESETS, Motion, Problem
-from .reference import SimulationResult, desired_mean, simulate
+from .model.problem import COST_PRESETS, Motion, Problem
+from .optimize.search import EmbodimentResult, linesearch, minimize, optimize, scan
+from .simulate.reference import SimulationResult, desired_mean, simulate
 
 __version__ = "0.1.0"
 

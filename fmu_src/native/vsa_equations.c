@@ -2,7 +2,7 @@
  * vsa_equations.c - the equations of the method (see vsa_equations.h).
  *
  * Each function mirrors the Python function of the same name in
- * vsa_embody/equations.py statement by statement; keep them in step.
+ * vsa_embody/model/equations.py statement by statement; keep them in step.
  */
 #include "vsa_equations.h"
 

@@ -1,6 +1,6 @@
 /*
  * vsa_equations.h - the equations of the method in C, once, shared by both
- * native FMUs.  A one-file C twin of vsa_embody/equations.py: same functions
+ * native FMUs.  A one-file C twin of vsa_embody/model/equations.py: same functions
  * (prefixed vsa_), same formulas, same order of floating-point operations, so
  * the results agree with the Python ones to the last bit or so (tested by
  * tests/native/test_equations_c.py).  MATH.md fixes the signs.

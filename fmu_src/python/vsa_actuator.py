@@ -3,7 +3,7 @@
 State x = (x1, x2, x3, x4) = (r, r', r̄, k); inputs u = (dr̄/dt, dk/dt) held over each
 communication step, which ``do_step`` integrates by ceil(h / max_step) equal RK4 sub-steps.
 Variables, units and errors follow ``fmu_src/INTERFACE.md``.  The right-hand side is
-``equations.actuator_rhs`` (``vsa_embody/equations.py``, packed into the FMU's resources).
+``equations.actuator_rhs`` (``vsa_embody/model/equations.py``, packed into the FMU's resources).
 
 Errors are logged through the FMI logger with value and time; ``do_step`` then returns
 False (fmi2Discard in pythonfmu) and keeps failing until the FMU is reset or an earlier

@@ -3,7 +3,7 @@
 Standard library and pythonfmu only.  What pythonfmu 0.7 cannot write itself is added here:
 variable units with their ``UnitDefinitions`` and a complete ``ModelStructure`` (output
 dependencies and ``InitialUnknowns``), so the model descriptions validate with fmpy.  The
-equations are not here: they are :mod:`equations` (``vsa_embody/equations.py``), loaded from
+equations are not here: they are :mod:`equations` (``vsa_embody/model/equations.py``), loaded from
 the FMU's resources by :func:`load_resource_module`.
 
 pythonfmu turns a Python exception inside an FMI call into fmi2Fatal and discards the

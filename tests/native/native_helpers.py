@@ -22,7 +22,7 @@ from fmpy.fmi2 import (
 )
 
 from vsa_embody import Motion, Problem
-from vsa_embody.sampled import sampled_closed_loop
+from vsa_embody.simulate.sampled import sampled_closed_loop
 
 #: The paper's Duffing case (m = 1, phi = 3 + 2 x1 - x1^3, x1° = -2, x2° = 0, W = diag(1, 4)).
 DUFFING = Problem(Motion.duffing(1.0, -2.0, 3.0))
@@ -100,7 +100,7 @@ def run_pair(actuator: Slave, controller: Slave, t0: float, n: int,
 
 def python_zoh(x3_0: float, stop_time: float, step: float,
                max_step: float = 1e-3) -> tuple[float, float, float]:
-    """The scheme of INTERFACE.md in plain Python (:mod:`vsa_embody.sampled`).
+    """The scheme of INTERFACE.md in plain Python (:mod:`vsa_embody.simulate.sampled`).
 
     RK4 sub-steps with a hold-compensated u held, left-rectangle cost; returns
     (I_eq, I_k, I_u).  An independent twin of the native FMUs' arithmetic.
@@ -129,7 +129,7 @@ P = ctypes.POINTER(ctypes.c_double)
 def load_c_twin(source: str, out_dir: Path, signatures: dict) -> ctypes.CDLL:
     """Compile ``fmu_src/native/<source>`` alone into a shared library with its functions
     visible (-DVSA_API=), load it and declare ``signatures`` {name: (restype, argtypes)}."""
-    from vsa_embody.native import source_dir
+    from vsa_embody.build.native import source_dir
 
     src = source_dir()
     lib_path = out_dir / f"lib{Path(source).stem}.so"

@@ -1,4 +1,4 @@
-"""The C equations (fmu_src/native/vsa_equations.c) agree with vsa_embody.equations.
+"""The C equations (fmu_src/native/vsa_equations.c) agree with vsa_embody.model.equations.
 
 vsa_equations.c is compiled alone into a shared library with its functions
 visible and called through ctypes on random states, coefficients and metrics.
@@ -13,8 +13,8 @@ import numpy as np
 import pytest
 from native_helpers import D, P, agree, arr, load_c_twin, out
 
-from vsa_embody import equations as eq
-from vsa_embody.native import source_dir
+from vsa_embody.build.native import source_dir
+from vsa_embody.model import equations as eq
 
 RTOL = 1e-14
 N_SAMPLES = 300
@@ -148,7 +148,7 @@ def test_c_twin_has_every_python_function() -> None:
 def test_equations_file_is_the_one_in_the_fmus(native_fmus: dict[str, Path]) -> None:
     import zipfile
 
-    from vsa_embody.native import EQUATIONS
+    from vsa_embody.build.native import EQUATIONS
 
     assert {m for m, e in EQUATIONS.items() if e == "vsa_equations"} == \
         {"VsaActuator", "EmbodimentController"}

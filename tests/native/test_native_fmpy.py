@@ -23,7 +23,7 @@ from native_helpers import (
     run_pair,
 )
 
-from vsa_embody.native import EQUATIONS, MODELS
+from vsa_embody.build.native import EQUATIONS, MODELS
 
 INTERFACE = Path(__file__).resolve().parents[2] / "fmu_src" / "INTERFACE.md"
 
@@ -347,7 +347,7 @@ def test_fixed_stiffness_case(pair) -> None:
     c.set(position=-1.5, velocity=0.7, equilibrium=0.2, stiffness=3.0)
     c.fmu.exitInitializationMode()
     u1, u2 = c.get("equilibrium_rate", "stiffness_rate")
-    from vsa_embody import equations as eq
+    from vsa_embody.model import equations as eq
 
     assert (u1, u2) == pytest.approx(eq.fixed_stiffness_control(
         1.0, DUFFING.motion.coefficients, 0.0, -1.5, 0.7, 0.2, 3.0), rel=1e-15)

@@ -12,7 +12,7 @@ from pathlib import Path
 import pytest
 from native_helpers import Slave, initialize_pair, run_pair
 
-from vsa_embody.fmus import build_python_fmus
+from vsa_embody.build.python_fmus import build_python_fmus
 
 
 def python_fmus(out: Path) -> dict[str, Path]:

@@ -45,7 +45,7 @@ import math
 from collections.abc import Sequence
 
 from ..errors import InfeasibleError, ProblemError
-from ..problem import check_finite
+from ..model.problem import check_finite
 from . import plant_equations as pe
 from .base import Design, Matrix, Vector
 

@@ -16,7 +16,7 @@ V(q, r) = (H_s o lambda)(q, r):
 
 - ``output_reaction``  dV/dr = B^T dH_s/ds, so the force of the springs on the
   load is ``output_force`` = -dV/dr (for the abstract model this is
-  x4 (x3 - x1), :func:`vsa_embody.equations.spring_force`);
+  x4 (x3 - x1), :func:`vsa_embody.model.equations.spring_force`);
 - ``output_stiffness`` d2V/dr2 = B^T (d2H_s/ds2) B + dH_s/ds . d2lambda/dr2;
 - ``motor_load``       dV/dq = A^T dH_s/ds, the torques the springs load the
   motors with (eq. 3, second row: rho' = -A^T dH/ds + tau).

@@ -41,7 +41,7 @@ import numpy as np
 from scipy.optimize import minimize_scalar, root
 
 from ..errors import InfeasibleError, ProblemError
-from ..problem import check_finite
+from ..model.problem import check_finite
 from .base import Design, Matrix, Vector
 
 

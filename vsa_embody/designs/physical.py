@@ -43,7 +43,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 from ..errors import ProblemError
-from ..problem import check_finite
+from ..model.problem import check_finite
 from . import plant_equations as pe
 from .base import Design, Vector
 from .coordinates import coordinates_for

@@ -16,7 +16,7 @@ from collections.abc import Mapping
 import numpy as np
 
 from ..errors import ProblemError
-from ..problem import check_finite
+from ..model.problem import check_finite
 from .antagonistic import DEFAULT_POINT, AntagonisticCubic, AntagonisticQuadratic
 from .base import Design
 from .coordinates import (

@@ -13,12 +13,12 @@ from pathlib import Path
 
 import numpy as np
 
+from ..model.problem import COST_PRESETS, Motion, Problem
+from ..optimize.search import default_bounds, linesearch, minimize, scan
+from ..simulate.batch import batch_costs
+from ..simulate.reference import simulate
 from . import plotting
-from .batch import batch_costs
 from .io import write_json, write_text
-from .optimize import default_bounds, linesearch, minimize, scan
-from .problem import COST_PRESETS, Motion, Problem
-from .reference import simulate
 
 #: The costs the paper prints in Section 6.2 (Table 1 parameters, T = 100 s).
 PAPER_J = {
@@ -109,8 +109,8 @@ def reproduce(out: str | Path = "results", *, figures: bool = True,
 def fmu_check(ls, log: Callable[[str], None], step: float = 1e-3) -> dict:
     """The Duffing optimum through the FMUs: co-simulated J of each kind against the
     reference at the line-search optimum, and the line search run on the native FMUs."""
-    from .cosim import cosimulate
-    from .errors import ProblemError
+    from ..cosim.master import cosimulate
+    from ..errors import ProblemError
     p = duffing_problem("reported", False)
     ref = simulate(p, ls.x3_0, n_out=2).J
     check: dict = {"step": step, "x3_0": ls.x3_0, "reference_J": ref, "kinds": {}}

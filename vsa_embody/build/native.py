@@ -2,7 +2,7 @@
 
 The C sources live in ``fmu_src/native/``: one shared FMI 2.0 layer
 (``common/``), the equations once (``vsa_equations.{h,c}``, the C twin of
-:mod:`vsa_embody.equations`; ``vsa_physical.{h,c}``, the C twin of
+:mod:`vsa_embody.model.equations`; ``vsa_physical.{h,c}``, the C twin of
 :mod:`vsa_embody.designs.plant_equations`) and a small folder per model
 (``config.h``, ``model.c``, ``modelDescription.xml``, ``buildDescription.xml``).
 
@@ -28,7 +28,7 @@ import zipfile
 from collections.abc import Sequence
 from pathlib import Path
 
-from .errors import VsaError
+from ..errors import VsaError
 
 #: Model identifiers of the native FMUs, in the order they are built.
 MODELS: tuple[str, ...] = ("VsaActuator", "EmbodimentController", "PhysicalActuator")
@@ -181,9 +181,9 @@ def build_native_fmus(out_dir: str | os.PathLike | None = None, *,
     """Build our native FMUs into ``<out_dir>/native/``; returns their paths
     (in the order of :data:`MODELS`: actuator, controller, physical actuator).
 
-    ``out_dir`` is the models folder (default :func:`vsa_embody.fmus.models_dir`),
-    as for :func:`vsa_embody.fmus.build_python_fmus`.
+    ``out_dir`` is the models folder (default :func:`vsa_embody.cosim.fmus.models_dir`),
+    as for :func:`vsa_embody.build.python_fmus.build_python_fmus`.
     """
-    from .fmus import models_dir
+    from ..cosim.fmus import models_dir
     dest = models_dir(out_dir) / "native"
     return [build_native_fmu(model, dest, cc=cc) for model in MODELS]

@@ -1,7 +1,7 @@
 """Closed-loop reference simulation of the physical plant (scipy).
 
-The embodiment controller (eq. 14, :meth:`vsa_embody.problem.Problem.control`,
-i.e. :func:`vsa_embody.equations.nominal_control` with the problem's metric W)
+The embodiment controller (eq. 14, :meth:`vsa_embody.model.problem.Problem.control`,
+i.e. :func:`vsa_embody.model.equations.nominal_control` with the problem's metric W)
 sees what an FMU master would hand it: the plant's actual output r, r' and the
 equilibrium r̄(q) and stiffness k(q) of the actual motor positions.  Its rates
 u drive the plant's demand integrators; the servo tracks S^-1 of the demand.
@@ -12,28 +12,26 @@ Besides the motion, a run integrates the motor work
     E_sum = ∫ sum_i |tau_i q'_i| dt (each motor on its own, no exchange between them)
 
 in joules, and the three cost terms of eq. 13 evaluated on the actual
-(r̄(q), k(q)).  :func:`gain_sweep` and :func:`motor_work_comparison` build on it.
+(r̄(q), k(q)).  The studies built on it (servo-gain sweeps, the motor-work comparison)
+are in :mod:`vsa_embody.app.workflow`.
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from .. import equations as eq
+from ..designs import plant_equations as pe
+from ..designs.antagonistic import DEFAULT_POINT
+from ..designs.base import Design
+from ..designs.coordinates import metric_at
+from ..designs.physical import PhysicalPlant, Servo
 from ..errors import InfeasibleError, ProblemError
-from ..optimize import minimize
-from ..problem import Problem, check_finite
-from ..reference import desired_mean, desired_motion, simulate
-from . import plant_equations as pe
-from .antagonistic import DEFAULT_POINT
-from .base import Design
-from .coordinates import metric_at
-from .physical import PhysicalPlant, Servo
+from ..model import equations as eq
+from ..model.problem import Problem, check_finite
 
 RTOL = 1e-9
 ATOL = 1e-10
@@ -104,7 +102,7 @@ def problem_for_design(problem: Problem, design: Design,
 def operating_box(result) -> tuple[tuple[float, float], tuple[float, float]]:
     """The (r̄, k) box a run traverses: ((min r̄, max r̄), (min k, max k)).
 
-    ``result`` is a :class:`vsa_embody.reference.SimulationResult` (x3, x4) or a
+    ``result`` is a :class:`vsa_embody.simulate.reference.SimulationResult` (x3, x4) or a
     :class:`PhysicalResult` (actual equilibrium and stiffness).  Feed it to
     :func:`vsa_embody.designs.coordinates.assumption1_measure`.
     """
@@ -179,101 +177,5 @@ def simulate_physical(problem: Problem, design: Design, x3_0: float,
         problem=problem, design=design, servo=servo, nfev=sol.nfev, message=sol.message)
 
 
-def gain_sweep(problem: Problem, design: Design, x3_0: float,
-               bandwidths: Sequence[float] = (10.0, 30.0, 100.0, 300.0), *,
-               damping: float = 1.0, coordinates="auto", **options) -> list[dict]:
-    """Departure of the physical motion from the ideal model as the servo stiffens.
-
-    For each servo bandwidth: the largest |r - x1| against the ideal closed loop
-    (:func:`vsa_embody.reference.simulate`, same problem and x3°) and against the
-    desired motion alone, the largest servo errors in r̄ and k, and the motor work.
-    """
-    n_out = int(options.pop("n_out", 2001))
-    ideal = simulate(problem, x3_0, n_out=n_out)
-    td, x1d, x2d = desired_motion(problem, n_out=n_out)
-    rows = []
-    for w in bandwidths:
-        res = simulate_physical(problem, design, x3_0, bandwidth=w, damping=damping,
-                                coordinates=coordinates, n_out=n_out, **options)
-        o = res.outputs
-        rows.append({
-            "bandwidth": float(w), "kp": res.servo.kp[0], "kd": res.servo.kd[0],
-            "deviation_ideal": res.deviation(ideal.t, ideal.x[0], ideal.x[1])["position"],
-            "deviation_desired": res.deviation(td, x1d, x2d)["position"],
-            "equilibrium_error": float(np.max(np.abs(o["equilibrium"]
-                                                     - o["equilibrium_demand"]))),
-            "stiffness_error": float(np.max(np.abs(o["stiffness"] - o["stiffness_demand"]))),
-            "max_residual": float(np.max(np.abs(res.h))),
-            "motor_work": res.motor_work, "nfev": res.nfev})
-    return rows
-
-
-def motor_work_comparison(problem: Problem, design: Design, *, bandwidth: float = 100.0,
-                          damping: float = 1.0, coordinates="auto", point=None,
-                          optimizer_options: dict | None = None,
-                          x3_optimal: float | None = None, x3_fixed: float | None = None,
-                          **options) -> list[dict]:
-    """Motor work of three embodiments on the physical plant of ``design``.
-
-    The controller's W is the design's M~ (:func:`problem_for_design`).  Cases:
-
-    - ``optimal``: x3° from :func:`vsa_embody.optimize.minimize` with that W;
-    - ``first guess``: x3° = :func:`vsa_embody.reference.desired_mean`, the line
-      search's starting point;
-    - ``fixed stiffness``: u2 = 0, x3° from ``minimize`` of that problem.
-
-    Each row gives x3°, x4°, the ideal-model cost J (the problem's cost preset),
-    the physical run's motor work E_abs and E_sum [J] and its largest departure
-    from the desired motion.  ``x3_optimal`` / ``x3_fixed`` skip the respective
-    optimisation when already known (they must come from the same problem and W).
-    """
-    opts = dict(optimizer_options or {})
-    base = problem_for_design(problem.with_(fixed_stiffness=False), design, point, coordinates)
-    fixed = base.with_(fixed_stiffness=True)
-    if x3_optimal is None:
-        x3_optimal = minimize(base, **opts).x3_0
-    if x3_fixed is None:
-        x3_fixed = minimize(fixed, **opts).x3_0
-    cases = [("optimal", base, x3_optimal), ("first guess", base, desired_mean(base)),
-             ("fixed stiffness", fixed, x3_fixed)]
-    n_out = int(options.pop("n_out", 2001))
-    td, x1d, _ = desired_motion(base, n_out=n_out)
-    rows = []
-    for label, prob, x3 in cases:
-        ideal = simulate(prob, x3, n_out=2)
-        res = simulate_physical(prob, design, x3, bandwidth=bandwidth, damping=damping,
-                                coordinates=coordinates, n_out=n_out, **options)
-        rows.append({"case": label, "x3_0": float(x3), "x4_0": res.x4_0, "J_ideal": ideal.J,
-                     "cost": prob.cost_label, "motor_work": res.motor_work,
-                     "motor_work_per_motor": res.motor_work_per_motor,
-                     "deviation_desired": res.deviation(td, x1d)["position"]})
-    return rows
-
-
-def format_work_table(rows: list[dict]) -> str:
-    """Text table of :func:`motor_work_comparison` rows."""
-    head = (f"{'case':<16} {'x3_0':>9} {'x4_0':>8} {'J ideal':>10} "
-            f"{'E_abs [J]':>10} {'E_sum [J]':>10} {'max|r-x1d|':>11}")
-    lines = [head, "-" * len(head)]
-    for r in rows:
-        lines.append(f"{r['case']:<16} {r['x3_0']:9.4f} {r['x4_0']:8.4f} {r['J_ideal']:10.3f} "
-                     f"{r['motor_work']:10.3f} {r['motor_work_per_motor']:10.3f} "
-                     f"{r['deviation_desired']:11.3g}")
-    return "\n".join(lines)
-
-
-def format_gain_table(rows: list[dict]) -> str:
-    """Text table of :func:`gain_sweep` rows."""
-    head = (f"{'bandwidth':>9} {'Kp':>9} {'max|r-x1 ideal|':>16} {'max|r-x1 desired|':>18} "
-            f"{'max|dr̄|':>9} {'max|dk|':>9} {'E_abs [J]':>10}")
-    lines = [head, "-" * len(head)]
-    for r in rows:
-        lines.append(f"{r['bandwidth']:9.0f} {r['kp']:9.4g} {r['deviation_ideal']:16.3e} "
-                     f"{r['deviation_desired']:18.3e} {r['equilibrium_error']:9.2e} "
-                     f"{r['stiffness_error']:9.2e} {r['motor_work']:10.3f}")
-    return "\n".join(lines)
-
-
-__all__ = ["PhysicalResult", "format_gain_table", "format_work_table",
-           "gain_sweep", "motor_work_comparison", "operating_box", "problem_for_design",
+__all__ = ["ATOL", "RTOL", "PhysicalResult", "operating_box", "problem_for_design",
            "simulate_physical"]

@@ -166,7 +166,7 @@ def manifold_stiffness(m: float, c: Coefficients, x1, x3):
     """Stiffness that puts x on the manifold: x4° = m phi(x1°)/(x3° - x1°).
 
     Division by zero for x3 = x1 is left to the caller, which must reject that
-    choice (see :func:`vsa_embody.problem.initial_state`).
+    choice (see :func:`vsa_embody.model.problem.initial_state`).
     """
     return m * phi(c, x1) / (x3 - x1)
 

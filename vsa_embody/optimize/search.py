@@ -18,10 +18,10 @@ from dataclasses import asdict, dataclass, field
 import numpy as np
 from scipy.optimize import minimize_scalar
 
+from ..errors import InfeasibleError, ProblemError
+from ..model.problem import Problem, check_finite
+from ..simulate.reference import desired_mean, desired_motion
 from .engines import CostEvaluator
-from .errors import InfeasibleError, ProblemError
-from .problem import Problem, check_finite
-from .reference import desired_mean, desired_motion
 
 METHODS = ("linesearch", "scan", "minimize")
 

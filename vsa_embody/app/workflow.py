@@ -19,22 +19,22 @@ from __future__ import annotations
 
 import math
 import os
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
-from ..cosim import CosimResult, cosimulate
+from ..cosim.fmus import PHYSICAL_PLANT, fmu_path
+from ..cosim.master import CosimResult, cosimulate
+from ..designs.antagonistic import AntagonisticPowerLaw
+from ..designs.base import Design
+from ..designs.registry import get_design
 from ..errors import ProblemError
-from ..fmus import PHYSICAL_PLANT, fmu_path
-from ..optimize import minimize
-from ..problem import Motion, Problem, check_finite
-from ..reference import desired_mean, desired_motion, simulate
-from .antagonistic import AntagonisticPowerLaw
-from .base import Design
-from .registry import get_design
-from .simulation import problem_for_design
+from ..model.problem import Motion, Problem, check_finite
+from ..optimize.search import minimize
+from ..simulate.physical import problem_for_design, simulate_physical
+from ..simulate.reference import desired_mean, desired_motion, simulate
 
 #: PhysicalActuator outputs every workflow co-simulation reports at the horizon.
 MOTOR_OUTPUTS = ("motor_work", "motor_work_per_motor")
@@ -155,9 +155,9 @@ def physical_workflow(design: str | Design = "antagonistic-quadratic",
     1. ``design`` (a registry name with ``params``, e.g. ``motor_inertia`` and
        ``spring_constant``, or a built design) gives W = M~ at ``point`` (exact designs:
        anywhere);
-    2. x3° minimises the problem's cost with that W (:func:`vsa_embody.optimize.minimize`
+    2. x3° minimises the problem's cost with that W (:func:`vsa_embody.optimize.search.minimize`
        on the ``engine``, ``reference`` or ``batch``), and again with fixed stiffness;
-    3. each case — ``optimal``, ``first guess`` (:func:`vsa_embody.reference.desired_mean`,
+    3. each case — ``optimal``, ``first guess`` (:func:`vsa_embody.simulate.reference.desired_mean`,
        the line search's start) and ``fixed stiffness`` (u2 = 0, its own optimum) — is
        co-simulated on the ``PhysicalActuator`` FMU (``plant``, default ours of kind
        ``fmus`` in ``models_dir``; servo ``bandwidth``, ``damping``) at communication step
@@ -240,6 +240,104 @@ def format_workflow_table(result: WorkflowResult) -> str:
     return "\n".join(lines)
 
 
+# --- studies on the scipy physical plant ---------------------------------------------
+
+def gain_sweep(problem: Problem, design: Design, x3_0: float,
+               bandwidths: Sequence[float] = (10.0, 30.0, 100.0, 300.0), *,
+               damping: float = 1.0, coordinates="auto", **options) -> list[dict]:
+    """Departure of the physical motion from the ideal model as the servo stiffens.
+
+    For each servo bandwidth: the largest |r - x1| against the ideal closed loop
+    (:func:`vsa_embody.simulate.reference.simulate`, same problem and x3°) and against the
+    desired motion alone, the largest servo errors in r̄ and k, and the motor work.
+    """
+    n_out = int(options.pop("n_out", 2001))
+    ideal = simulate(problem, x3_0, n_out=n_out)
+    td, x1d, x2d = desired_motion(problem, n_out=n_out)
+    rows = []
+    for w in bandwidths:
+        res = simulate_physical(problem, design, x3_0, bandwidth=w, damping=damping,
+                                coordinates=coordinates, n_out=n_out, **options)
+        o = res.outputs
+        rows.append({
+            "bandwidth": float(w), "kp": res.servo.kp[0], "kd": res.servo.kd[0],
+            "deviation_ideal": res.deviation(ideal.t, ideal.x[0], ideal.x[1])["position"],
+            "deviation_desired": res.deviation(td, x1d, x2d)["position"],
+            "equilibrium_error": float(np.max(np.abs(o["equilibrium"]
+                                                     - o["equilibrium_demand"]))),
+            "stiffness_error": float(np.max(np.abs(o["stiffness"] - o["stiffness_demand"]))),
+            "max_residual": float(np.max(np.abs(res.h))),
+            "motor_work": res.motor_work, "nfev": res.nfev})
+    return rows
+
+
+def motor_work_comparison(problem: Problem, design: Design, *, bandwidth: float = 100.0,
+                          damping: float = 1.0, coordinates="auto", point=None,
+                          optimizer_options: dict | None = None,
+                          x3_optimal: float | None = None, x3_fixed: float | None = None,
+                          **options) -> list[dict]:
+    """Motor work of three embodiments on the physical plant of ``design``.
+
+    The controller's W is the design's M~ (:func:`problem_for_design`).  Cases:
+
+    - ``optimal``: x3° from :func:`vsa_embody.optimize.search.minimize` with that W;
+    - ``first guess``: x3° = :func:`vsa_embody.simulate.reference.desired_mean`, the line
+      search's starting point;
+    - ``fixed stiffness``: u2 = 0, x3° from ``minimize`` of that problem.
+
+    Each row gives x3°, x4°, the ideal-model cost J (the problem's cost preset),
+    the physical run's motor work E_abs and E_sum [J] and its largest departure
+    from the desired motion.  ``x3_optimal`` / ``x3_fixed`` skip the respective
+    optimisation when already known (they must come from the same problem and W).
+    """
+    opts = dict(optimizer_options or {})
+    base = problem_for_design(problem.with_(fixed_stiffness=False), design, point, coordinates)
+    fixed = base.with_(fixed_stiffness=True)
+    if x3_optimal is None:
+        x3_optimal = minimize(base, **opts).x3_0
+    if x3_fixed is None:
+        x3_fixed = minimize(fixed, **opts).x3_0
+    cases = [("optimal", base, x3_optimal), ("first guess", base, desired_mean(base)),
+             ("fixed stiffness", fixed, x3_fixed)]
+    n_out = int(options.pop("n_out", 2001))
+    td, x1d, _ = desired_motion(base, n_out=n_out)
+    rows = []
+    for label, prob, x3 in cases:
+        ideal = simulate(prob, x3, n_out=2)
+        res = simulate_physical(prob, design, x3, bandwidth=bandwidth, damping=damping,
+                                coordinates=coordinates, n_out=n_out, **options)
+        rows.append({"case": label, "x3_0": float(x3), "x4_0": res.x4_0, "J_ideal": ideal.J,
+                     "cost": prob.cost_label, "motor_work": res.motor_work,
+                     "motor_work_per_motor": res.motor_work_per_motor,
+                     "deviation_desired": res.deviation(td, x1d)["position"]})
+    return rows
+
+
+def format_work_table(rows: list[dict]) -> str:
+    """Text table of :func:`motor_work_comparison` rows."""
+    head = (f"{'case':<16} {'x3_0':>9} {'x4_0':>8} {'J ideal':>10} "
+            f"{'E_abs [J]':>10} {'E_sum [J]':>10} {'max|r-x1d|':>11}")
+    lines = [head, "-" * len(head)]
+    for r in rows:
+        lines.append(f"{r['case']:<16} {r['x3_0']:9.4f} {r['x4_0']:8.4f} {r['J_ideal']:10.3f} "
+                     f"{r['motor_work']:10.3f} {r['motor_work_per_motor']:10.3f} "
+                     f"{r['deviation_desired']:11.3g}")
+    return "\n".join(lines)
+
+
+def format_gain_table(rows: list[dict]) -> str:
+    """Text table of :func:`gain_sweep` rows."""
+    head = (f"{'bandwidth':>9} {'Kp':>9} {'max|r-x1 ideal|':>16} {'max|r-x1 desired|':>18} "
+            f"{'max|dr̄|':>9} {'max|dk|':>9} {'E_abs [J]':>10}")
+    lines = [head, "-" * len(head)]
+    for r in rows:
+        lines.append(f"{r['bandwidth']:9.0f} {r['kp']:9.4g} {r['deviation_ideal']:16.3e} "
+                     f"{r['deviation_desired']:18.3e} {r['equilibrium_error']:9.2e} "
+                     f"{r['stiffness_error']:9.2e} {r['motor_work']:10.3f}")
+    return "\n".join(lines)
+
+
 __all__ = ["ENGINES", "MOTOR_OUTPUTS", "WorkflowResult", "cosimulate_physical",
-           "format_workflow_table", "physical_fmu_parameters", "physical_plant_options",
+           "format_gain_table", "format_work_table", "format_workflow_table", "gain_sweep",
+           "motor_work_comparison", "physical_fmu_parameters", "physical_plant_options",
            "physical_workflow"]

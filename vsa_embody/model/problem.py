@@ -2,7 +2,7 @@
 
 A :class:`Problem` gathers every number of Problem 1 of the paper and checks
 them once, so simulators and optimizers can trust their input.  The maths is in
-:mod:`vsa_embody.equations`; this module only validates and dispatches.
+:mod:`vsa_embody.model.equations`; this module only validates and dispatches.
 """
 
 from __future__ import annotations
@@ -11,8 +11,8 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
 
+from ..errors import InfeasibleError, ProblemError
 from . import equations as eq
-from .errors import InfeasibleError, ProblemError
 
 #: Cost weights (equilibrium, stiffness, control) of the two named readings of eq. 13.
 COST_PRESETS: dict[str, tuple[float, float, float]] = {

@@ -1,7 +1,7 @@
 """Figures of the paper's Section 6 (Fig. 1, Fig. 2) and a cost curve.
 
 matplotlib with the non-interactive Agg backend; every figure is saved
-atomically through :func:`vsa_embody.io.save_figure`.
+atomically through :func:`vsa_embody.app.io.save_figure`.
 """
 
 from __future__ import annotations
@@ -13,8 +13,8 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
+from ..simulate.reference import SimulationResult  # noqa: E402
 from .io import save_figure  # noqa: E402
-from .reference import SimulationResult  # noqa: E402
 
 
 def phase_plane(first: SimulationResult, optimum: SimulationResult, path: str | Path) -> Path:

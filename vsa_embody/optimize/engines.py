@@ -6,9 +6,9 @@ simulations, caches repeated candidates and records the path, and turns an
 infeasible candidate into an infinite cost.
 
 Engines:
-    ``reference``: one :func:`vsa_embody.reference.simulate` per candidate.
-    ``batch``: :func:`vsa_embody.batch.batch_costs`, all candidates at once.
-    ``fmu``: a co-simulation of the FMUs per candidate (:mod:`vsa_embody.cosim`).
+    ``reference``: one :func:`vsa_embody.simulate.reference.simulate` per candidate.
+    ``batch``: :func:`vsa_embody.simulate.batch.batch_costs`, all candidates at once.
+    ``fmu``: a co-simulation of the FMUs per candidate (:mod:`vsa_embody.cosim.master`).
 """
 
 from __future__ import annotations
@@ -18,8 +18,8 @@ from collections.abc import Callable
 
 import numpy as np
 
-from .errors import InfeasibleError, ProblemError
-from .problem import Problem
+from ..errors import InfeasibleError, ProblemError
+from ..model.problem import Problem
 
 ENGINES = ("reference", "batch", "fmu")
 
@@ -68,21 +68,21 @@ class CostEvaluator:
 
     def _compute(self, xs: list[float]) -> list[float]:
         if self.engine == "batch":
-            from .batch import batch_costs
+            from ..simulate.batch import batch_costs
             return list(batch_costs(self.problem, xs, **self.options).J)
         return [self._single(x) for x in xs]
 
     def _single(self, x3_0: float) -> float:
         try:
             if self.engine == "reference":
-                from .reference import simulate
+                from ..simulate.reference import simulate
                 return simulate(self.problem, x3_0, n_out=2, **self.options).J
             return self._fmu(x3_0)
         except InfeasibleError:
             return math.inf
 
     def _fmu(self, x3_0: float) -> float:
-        from .cosim import CosimRunner
+        from ..cosim.master import CosimRunner
         if self._fmu_runner is None:
             self._fmu_runner = CosimRunner(self.problem, **self.options)
         return self._fmu_runner.cost(x3_0)

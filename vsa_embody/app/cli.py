@@ -12,7 +12,7 @@ import sys
 import time
 from collections.abc import Sequence
 
-from .errors import InfeasibleError, ProblemError, VsaError
+from ..errors import InfeasibleError, ProblemError, VsaError
 from .io import to_json, write_csv, write_json
 from .scenario import (
     check_settings,
@@ -93,7 +93,7 @@ def _settings(args: argparse.Namespace, keys: Sequence[str]) -> dict:
     if "design_params" in given:  # KEY=VALUE pairs from argparse -> a table
         given["design_params"] = dict(given["design_params"])
     if "map" in given:  # PLANT_VAR=OURS strings -> {plant_var: ours}, checked
-        from .cosim import parse_variable_map
+        from ..cosim.master import parse_variable_map
         given["map"] = parse_variable_map(given["map"])
     flag_layer = check_settings(given, where="flags")
     if flag_layer.get("coefficients") is not None and flag_layer.get("motion") is None:
@@ -131,7 +131,7 @@ def cmd_reproduce(args: argparse.Namespace) -> int:
 
 
 def cmd_optimize(args: argparse.Namespace) -> int:
-    from .optimize import optimize
+    from ..optimize.search import optimize
     keys = _PROBLEM_KEYS + ("method", "x3_init", "eps1", "delta", "max_iter", "bounds",
                             "points", "refine", "grid_points", "xatol")
     s = _settings(args, keys)
@@ -158,13 +158,13 @@ def cmd_optimize(args: argparse.Namespace) -> int:
 
 
 def cmd_simulate(args: argparse.Namespace) -> int:
-    from .reference import desired_mean, simulate
+    from ..simulate.reference import desired_mean, simulate
     s = _settings(args, _PROBLEM_KEYS + ("x3_0", "x4_0", "n_out"))
     problem = problem_from_settings(s)
     x3_0 = s["x3_0"] if s["x3_0"] is not None else desired_mean(problem)
     opts = engine_options(s)
     if s.get("engine") == "fmu":
-        from .cosim import cosimulate
+        from ..cosim.master import cosimulate
         res = cosimulate(problem, x3_0, s["x4_0"], output_interval=problem.horizon
                          / (s["n_out"] - 1), **opts)
         columns = {name: res.result[name] for name in res.result.dtype.names}
@@ -191,7 +191,9 @@ def cmd_simulate(args: argparse.Namespace) -> int:
 
 
 def cmd_build_fmus(args: argparse.Namespace) -> int:
-    from .fmus import build_fmus, models_dir, update_docs
+    from ..build import build_fmus
+    from ..build.docs import update_docs
+    from ..cosim.fmus import models_dir
     built = build_fmus(args.out, kinds=args.kind,
                        log=lambda line: print(line, file=sys.stderr, flush=True))
     if args.docs:
@@ -207,7 +209,7 @@ def cmd_build_fmus(args: argparse.Namespace) -> int:
 
 
 def cmd_design(args: argparse.Namespace) -> int:
-    from .designs import describe_design, format_design
+    from ..designs import describe_design, format_design
     params = dict(args.param or [])
     if args.workflow:
         return _design_workflow(args, params)
@@ -218,8 +220,8 @@ def cmd_design(args: argparse.Namespace) -> int:
 
 
 def _design_workflow(args: argparse.Namespace, params: dict) -> int:
-    from .designs.workflow import format_workflow_table, physical_workflow
-    from .problem import Motion, Problem
+    from ..model.problem import Motion, Problem
+    from .workflow import format_workflow_table, physical_workflow
     problem = Problem(Motion.duffing(), horizon=args.horizon)
     print(f"design {args.name}: W from the design, optimal x3° on the ideal model, then the "
           f"PhysicalActuator FMU for three cases ...", file=sys.stderr, flush=True)

@@ -4,7 +4,7 @@ A brute-force scan over x3° needs the cost of hundreds of candidates.  Rather
 than one :func:`solve_ivp` per candidate, all candidates are stacked into one
 state vector of shape (7, n) and advanced by a single error-controlled
 integrator; the right-hand side is the same vectorised numpy expression as the
-reference (:func:`vsa_embody.reference.closed_loop_rhs`).  Candidates whose
+reference (:func:`vsa_embody.simulate.reference.closed_loop_rhs`).  Candidates whose
 stiffness reaches zero are found by one event (the smallest x4 of the batch),
 recorded as infeasible with the time it happened, and dropped before the
 integration resumes.
@@ -17,9 +17,9 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from . import equations as eq
-from .errors import InfeasibleError
-from .problem import Problem, check_finite
+from ..errors import InfeasibleError
+from ..model import equations as eq
+from ..model.problem import Problem, check_finite
 from .reference import closed_loop_rhs
 
 #: Default tolerances of the batched engine (checked against the reference in tests).

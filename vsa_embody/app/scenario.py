@@ -20,8 +20,8 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-from .errors import ProblemError
-from .problem import Motion, Problem
+from ..errors import ProblemError
+from ..model.problem import Motion, Problem
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -149,7 +149,7 @@ def metric_from_settings(s: dict[str, object]) -> tuple[float, ...]:
     if s.get("metric_given"):
         raise ProblemError("give either --metric or --design, not both: the design's "
                            "pseudo mass matrix is the metric")
-    from .designs import metric_from_design
+    from ..designs import metric_from_design
     return metric_from_design(str(s["design"]), **dict(s.get("design_params") or {}))
 
 
@@ -204,8 +204,8 @@ def physical_plant_options(s: dict[str, object]) -> dict[str, object]:
     sets the FMU's springs and motor inertias; ``bandwidth`` [rad/s] and ``damping``
     its servo; the motor work is recorded.
     """
-    from .designs import get_design
-    from .designs.workflow import physical_plant_options as options_for
+    from ..designs import get_design
+    from .workflow import physical_plant_options as options_for
     name = str(s.get("design") or "antagonistic-quadratic")
     design = get_design(name, **dict(s.get("design_params") or {}))  # type: ignore[arg-type]
     servo = {k: s[k] for k in ("bandwidth", "damping") if s.get(k) is not None}

@@ -1,8 +1,8 @@
 """Sampled-data closed loop in plain Python: the FMUs' scheme without FMUs.
 
 A fixed communication step, the control held over it (optionally hold
-compensated, :func:`vsa_embody.equations.held_control`), the plant advanced by
-:func:`vsa_embody.equations.actuator_step`, the cost by the left rectangle
+compensated, :func:`vsa_embody.model.equations.held_control`), the plant advanced by
+:func:`vsa_embody.model.equations.actuator_step`, the cost by the left rectangle
 rule: exactly what a fixed-step master does with the ``VsaActuator`` and
 ``EmbodimentController`` FMUs (fmu_src/INTERFACE.md).  It is the yardstick
 for the FMUs' arithmetic and shows the co-simulation error apart from any
@@ -13,9 +13,9 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from . import equations as eq
-from .errors import InfeasibleError, ProblemError
-from .problem import Problem, check_finite
+from ..errors import InfeasibleError, ProblemError
+from ..model import equations as eq
+from ..model.problem import Problem, check_finite
 
 
 @dataclass

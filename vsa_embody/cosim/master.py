@@ -33,10 +33,10 @@ from pathlib import Path
 
 import numpy as np
 
-from . import equations as eq
-from .errors import InfeasibleError, ProblemError
+from ..errors import InfeasibleError, ProblemError
+from ..model import equations as eq
+from ..model.problem import Problem, check_finite
 from .fmus import CONTROLLER, PLANT, fmu_path
-from .problem import Problem, check_finite
 
 #: Our names of the plant's variables (INTERFACE.md, VsaActuator).
 PLANT_PARAMETERS = ("mass", "position_start", "velocity_start", "equilibrium_start",

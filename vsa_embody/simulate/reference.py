@@ -14,9 +14,9 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from . import equations as eq
-from .errors import InfeasibleError, ProblemError
-from .problem import Problem, check_finite
+from ..errors import InfeasibleError, ProblemError
+from ..model import equations as eq
+from ..model.problem import Problem, check_finite
 
 #: Default tolerances of the reference engine.
 RTOL = 1e-10

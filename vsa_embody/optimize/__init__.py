@@ -1,0 +1,9 @@
+"""Optimisers over the initial equilibrium x3° (eq. 13): line search, scan, Brent.
+
+- :mod:`.search`: the methods and :class:`EmbodimentResult`.
+- :mod:`.engines`: how one candidate's cost is evaluated (reference, batch, fmu).
+"""
+
+from .search import EmbodimentResult, default_bounds, linesearch, minimize, optimize, scan
+
+__all__ = ["EmbodimentResult", "default_bounds", "linesearch", "minimize", "optimize", "scan"]
