@@ -28,6 +28,7 @@ import zipfile
 from collections.abc import Sequence
 from pathlib import Path
 
+from .._paths import PROJECT_ROOT
 from ..errors import VsaError
 
 #: Model identifiers of the native FMUs, in the order they are built.
@@ -65,7 +66,7 @@ def source_dir() -> Path:
     The C sources are not installed with the package; they are found next to
     it, which works for a source checkout and an editable install.
     """
-    path = Path(__file__).resolve().parent.parent / "fmu_src" / "native"
+    path = PROJECT_ROOT / "fmu_src" / "native"
     if not (path / "common" / "fmi2_glue.c").is_file():
         raise NativeBuildError(f"native FMU sources not found at {path} (they are in the "
                                "source tree, not in an installed wheel)")

@@ -18,6 +18,7 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
+from .._paths import PROJECT_ROOT
 from ..errors import ProblemError
 
 #: Model names (= modelIdentifier = file stem) of our FMUs.
@@ -31,7 +32,6 @@ KINDS = ("native", "python")
 #: Environment variable naming the models folder.
 MODELS_ENV = "VSA_EMBODY_MODELS"
 
-_ROOT = Path(__file__).resolve().parents[2]
 def models_dir(path: str | os.PathLike | None = None) -> Path:
     """The models folder: ``path``, else ``$VSA_EMBODY_MODELS``, else the project's ``models/``.
 
@@ -41,7 +41,7 @@ def models_dir(path: str | os.PathLike | None = None) -> Path:
     if path is not None:
         return Path(path)
     env = os.environ.get(MODELS_ENV)
-    return Path(env) if env else _ROOT / "models"
+    return Path(env) if env else PROJECT_ROOT / "models"
 
 
 def fmu_path(model: str, fmus: str = "native",

@@ -1,0 +1,11 @@
+"""Where the package and its source checkout are on disk (one place for every module)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+#: The ``vsa_embody`` package folder.
+PACKAGE_DIR = Path(__file__).resolve().parent
+#: The source checkout holding the package (``fmu_src/``, ``models/``, ``docs/`` ...); for an
+#: installed wheel this is site-packages, where those folders do not exist.
+PROJECT_ROOT = PACKAGE_DIR.parent
