@@ -2,10 +2,12 @@
 
 Replaces the text between ``<!-- NAME:start -->`` and ``<!-- NAME:end -->``
 with the content of a file, e.g. the reproduction table that
-``vsa-embody reproduce`` wrote, and with ``--fmus DIR`` the FMU variable tables
-(``<!-- BEGIN generated: Model -->`` blocks) from the built native FMUs::
+``vsa-embody reproduce`` wrote::
 
-    python build_scripts/update_readme.py reproduction=results/reproduction.md --fmus models
+    python build_scripts/update_readme.py reproduction=results/reproduction.md
+
+(The FMU variable tables, ``<!-- BEGIN generated: Model -->`` blocks, are written from the
+contract by ``vsa-embody build-fmus``.)
 """
 
 from __future__ import annotations
@@ -29,18 +31,11 @@ def replace_block(text: str, name: str, content: str) -> str:
 def main(argv: list[str]) -> None:
     if not argv:
         raise SystemExit(__doc__)
-    fmus = None
-    if "--fmus" in argv:
-        i = argv.index("--fmus")
-        fmus, argv = Path(argv[i + 1]), argv[:i] + argv[i + 2:]
     text = README.read_text(encoding="utf-8")
     for arg in argv:
         name, _, path = arg.partition("=")
         text = replace_block(text, name, Path(path).read_text(encoding="utf-8"))
     README.write_text(text, encoding="utf-8")
-    if fmus is not None:
-        from vsa_embody.build.docs import update_docs
-        update_docs(README, sorted((fmus / "native").glob("*.fmu")))
 
 
 if __name__ == "__main__":

@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import os
+import shlex
+import shutil
 from pathlib import Path
 
 import pytest
@@ -13,10 +16,18 @@ from vsa_embody.model.problem import Motion, Problem
 HERE = Path(__file__).parent
 
 
+#: Why native FMUs cannot be built here (None: they can).
+NO_COMPILER = (None if shutil.which(shlex.split(os.environ.get("CC", "cc"))[0])
+               else "no C compiler ($CC or cc on PATH): the native FMUs cannot be built")
+
+
 @pytest.fixture(scope="session")
 def models(tmp_path_factory) -> Path:
     """A models folder holding freshly built FMUs of both kinds: VsaActuator,
-    EmbodimentController and PhysicalActuator in python/ and in native/."""
+    EmbodimentController and PhysicalActuator in python/ and in native/, built once per
+    test session (every test that needs an FMU takes it from here)."""
+    if NO_COMPILER:
+        pytest.skip(NO_COMPILER)
     root = tmp_path_factory.mktemp("models")
     build_python_fmus(root)
     build_native_fmus(root)

@@ -1,4 +1,5 @@
-"""The pythonfmu FMUs on their own: contract, validation, accuracy, state, errors."""
+"""The pythonfmu FMUs on their own: feedthrough, accuracy, state, errors (the contract is
+tests/test_contract.py)."""
 
 from __future__ import annotations
 
@@ -13,43 +14,15 @@ from pathlib import Path
 import pytest
 from fmpy import read_model_description, simulate_fmu
 from fmpy.fmi1 import FMICallException
-from fmpy.validation import validate_fmu
 
-from vsa_embody.build.docs import update_docs, variables_table
 from vsa_embody.cosim.master import FmuInstance
 from vsa_embody.model import equations as eq
 
 ROOT = Path(__file__).resolve().parents[1]
-INTERFACE = ROOT / "fmu_src" / "INTERFACE.md"
 DUFFING = eq.duffing_coefficients(1.0, -2.0, 3.0)
 
 
 # --- helpers --------------------------------------------------------------------------
-
-def interface_tables() -> dict[str, dict[str, dict[str, str]]]:
-    """The variable tables of INTERFACE.md: model -> name -> column -> cell."""
-    tables: dict[str, dict[str, dict[str, str]]] = {}
-    model = None
-    for line in INTERFACE.read_text(encoding="utf-8").splitlines():
-        heading = re.match(r"## (\w+)", line)
-        if heading:
-            model = heading.group(1)
-            continue
-        cells = [c.strip() for c in line.strip().strip("|").split("|")]
-        if model is None or len(cells) != 7 or cells[0] in ("name", "---"):
-            continue
-        names = re.findall(r"`([^`]+)`", cells[0])
-        if "…" in cells[0]:  # `c0` … `c7`
-            names = [f"c{i}" for i in range(8)]
-        starts = [s.strip() for s in cells[5].split(",")]
-        for i, name in enumerate(names):
-            row = dict(zip(("causality", "variability", "type", "unit", "start",
-                            "description"), cells[1:], strict=True))
-            if len(starts) == len(names) > 1:  # `W11`, `W12`, `W22` | ... | 1, 0, 4
-                row["start"] = starts[i]
-            tables.setdefault(model, {})[name] = row
-    return tables
-
 
 def start(inst: FmuInstance, values: dict | None = None, stop: float = 10.0) -> None:
     """Set up, set start values, leave initialisation."""
@@ -82,49 +55,6 @@ def controller(controller_fmu):
 
 # --- the contract ---------------------------------------------------------------------
 
-@pytest.mark.parametrize("model", ["VsaActuator", "EmbodimentController"])
-def test_fmpy_validation_passes(models, model):
-    assert validate_fmu(str(models / "python" / f"{model}.fmu")) == []
-
-
-@pytest.mark.parametrize("model", ["VsaActuator", "EmbodimentController"])
-def test_variables_match_interface(models, model):
-    md = read_model_description(str(models / "python" / f"{model}.fmu"))
-    contract = interface_tables()[model]
-    variables = {v.name: v for v in md.modelVariables}
-    assert list(variables) == list(contract)  # same names, same order
-    for name, row in contract.items():
-        v = variables[name]
-        assert (v.causality, v.variability, v.type) == (
-            row["causality"], row["variability"], row["type"]), name
-        assert v.description, f"{name} has no description"
-        unit = row["unit"]
-        if name.startswith("c") and name[1:].isdigit():
-            i = int(name[1:])
-            base = md.unitDefinitions[[u.name for u in md.unitDefinitions].index(v.unit)]
-            assert (base.baseUnit.m, base.baseUnit.s) == (1 - i, -2), name
-        else:
-            assert (v.unit or "") == unit, name
-        if row["start"] and name not in ("c0", "c1", "c2", "c3", "c4", "c5", "c6", "c7"):
-            expected = {"false": False, "true": True}.get(row["start"], None)
-            if expected is None:
-                assert float(v.start) == float(row["start"]), name
-            else:
-                assert v.start in (expected, str(expected).lower()), name
-    if model == "EmbodimentController":
-        coefficients = tuple(float(variables[f"c{i}"].start) for i in range(8))
-        assert coefficients[:4] == DUFFING and not any(coefficients[4:])
-
-
-@pytest.mark.parametrize("model", ["VsaActuator", "EmbodimentController"])
-def test_capabilities_and_default_experiment(models, model):
-    md = read_model_description(str(models / "python" / f"{model}.fmu"))
-    assert md.fmiVersion == "2.0"
-    assert md.coSimulation.canGetAndSetFMUstate and md.coSimulation.canSerializeFMUstate
-    ex = md.defaultExperiment
-    assert (float(ex.startTime), float(ex.stopTime), float(ex.stepSize)) == (0.0, 100.0, 1e-3)
-
-
 def test_controller_declares_its_direct_feedthrough(controller_fmu):
     md = read_model_description(str(controller_fmu))
     deps = {u.variable.name: sorted(d.name for d in u.dependencies) for u in md.outputs}
@@ -138,24 +68,7 @@ def test_packed_equations_are_the_package_equations(models):
     for model in ("VsaActuator", "EmbodimentController"):
         with zipfile.ZipFile(models / "python" / f"{model}.fmu") as z:
             packed = z.read("resources/equations.py").decode()
-        assert packed == (ROOT / "vsa_embody" / "equations.py").read_text()
-
-
-def test_docs_tables_are_generated_from_the_fmus(plant_fmu, controller_fmu, tmp_path):
-    doc = tmp_path / "fmus.md"
-    doc.write_text((ROOT / "docs" / "fmus.md").read_text(encoding="utf-8"), encoding="utf-8")
-    changed = update_docs(doc, [plant_fmu, controller_fmu])
-    assert not changed, "docs/fmus.md is stale: run build_scripts/build_fmus.py --docs"
-    assert variables_table(plant_fmu) in doc.read_text(encoding="utf-8")
-
-
-def test_readme_tables_are_generated_from_the_native_fmus(models, tmp_path):
-    doc = tmp_path / "README.md"
-    doc.write_text((ROOT / "README.md").read_text(encoding="utf-8"), encoding="utf-8")
-    native = sorted((models / "native").glob("*.fmu"))
-    assert native
-    changed = update_docs(doc, native)
-    assert not changed, "README.md is stale: run build_scripts/update_readme.py --fmus models"
+        assert packed == (ROOT / "vsa_embody" / "model" / "equations.py").read_text()
 
 
 # --- standalone use -------------------------------------------------------------------

@@ -14,15 +14,12 @@ from __future__ import annotations
 
 import math
 import re
-import shutil
 import zipfile
 from pathlib import Path
 
 import numpy as np
 import pytest
-from fmpy import read_model_description
 from fmpy.fmi1 import FMICallException
-from fmpy.validation import validate_fmu
 
 from vsa_embody import InfeasibleError, Motion, Problem, ProblemError
 from vsa_embody.app.workflow import (
@@ -31,14 +28,12 @@ from vsa_embody.app.workflow import (
     physical_fmu_parameters,
     physical_workflow,
 )
-from vsa_embody.build.docs import update_docs
 from vsa_embody.cosim.master import FmuInstance, cosimulate
 from vsa_embody.designs import AntagonisticCubic, AntagonisticQuadratic
 from vsa_embody.designs import plant_equations as pe
 from vsa_embody.simulate.physical import problem_for_design, simulate_physical
 
 ROOT = Path(__file__).resolve().parents[1]
-INTERFACE = ROOT / "fmu_src" / "INTERFACE.md"
 X3 = -0.1167  # near the paper's optimum
 T = 10.0
 QUADRATIC = AntagonisticQuadratic()
@@ -50,15 +45,9 @@ STATE_OUTPUTS = ("position", "velocity", "equilibrium", "stiffness", "force", "m
 
 
 @pytest.fixture(scope="session")
-def physical_fmus(physical_fmu, tmp_path_factory) -> dict[str, Path]:
-    """{kind: PhysicalActuator.fmu}; the native one only where a C compiler exists."""
-    fmus = {"python": physical_fmu}
-    if shutil.which("cc") is not None:
-        from vsa_embody.build.native import build_native_fmu
-
-        fmus["native"] = build_native_fmu("PhysicalActuator",
-                                          tmp_path_factory.mktemp("native_physical"))
-    return fmus
+def physical_fmus(models) -> dict[str, Path]:
+    """{kind: PhysicalActuator.fmu} of the session's build."""
+    return {kind: models / kind / "PhysicalActuator.fmu" for kind in KINDS}
 
 
 @pytest.fixture(params=KINDS)
@@ -106,67 +95,10 @@ def max_deviation(res, ref) -> float:
 
 # --- the contract ------------------------------------------------------------------------
 
-def interface_rows() -> dict[str, list[str]]:
-    """The PhysicalActuator table of INTERFACE.md: name -> its other six cells."""
-    body = INTERFACE.read_text(encoding="utf-8").split("## PhysicalActuator", 1)[1]
-    body = body.split("\n## ", 1)[0]
-    rows = {}
-    for line in body.splitlines():
-        cells = [c.strip() for c in line.strip().strip("|").split("|")]
-        names = re.findall(r"`([^`]+)`", cells[0]) if line.startswith("|") else []
-        if names:
-            assert len(cells) == 7, line
-            rows[names[0]] = cells[1:]
-    return rows
-
-
-def test_fmpy_validation_passes(kind, physical_fmus):
-    assert validate_fmu(str(physical_fmus[kind])) == []
-
-
-def test_variables_follow_interface(kind, physical_fmus):
-    rows = interface_rows()
-    md = read_model_description(str(physical_fmus[kind]))
-    variables = {v.name: v for v in md.modelVariables}
-    assert list(variables) == list(rows)  # same names, same order
-    for name, (causality, variability, type_, unit, start_, _desc) in rows.items():
-        v = variables[name]
-        assert (v.causality, v.variability, v.type) == (causality, variability, type_), name
-        assert (v.unit or "") == unit, name
-        assert v.description, name
-        if start_ == "":
-            assert v.start is None, name
-        elif type_ == "Boolean":
-            assert v.start in (True, "true"), name
-        else:
-            assert float(v.start) == float(start_), name
-    # the VsaActuator variables come first, with its units
-    vsa = {v.name: v for v in read_model_description(
-        str(physical_fmus["python"].with_name("VsaActuator.fmu"))).modelVariables}
-    for name in ("equilibrium_rate", "stiffness_rate", "position", "velocity", "equilibrium",
-                 "stiffness", "force", "mass", "max_step"):
-        assert (variables[name].causality, variables[name].unit) == \
-            (vsa[name].causality, vsa[name].unit), name
-    de, cs = md.defaultExperiment, md.coSimulation
-    assert (float(de.startTime), float(de.stopTime), float(de.stepSize)) == (0.0, 100.0, 1e-3)
-    assert cs.canGetAndSetFMUstate and cs.canSerializeFMUstate
-    deps = {u.variable.name: sorted(d.name for d in u.dependencies) for u in md.outputs}
-    direct = {"motor1_torque", "motor2_torque", "motor_power"}
-    for name, d in deps.items():
-        assert d == (["equilibrium_rate", "stiffness_rate"] if name in direct else []), name
-
-
 def test_packed_plant_equations_are_the_package_module(physical_fmu):
     with zipfile.ZipFile(physical_fmu) as z:
         packed = z.read("resources/plant_equations.py").decode()
     assert packed == (ROOT / "vsa_embody" / "designs" / "plant_equations.py").read_text()
-
-
-def test_docs_table_is_generated_from_the_fmu(physical_fmu, tmp_path):
-    doc = tmp_path / "fmus.md"
-    doc.write_text((ROOT / "docs" / "fmus.md").read_text(encoding="utf-8"), encoding="utf-8")
-    assert not update_docs(doc, [physical_fmu]), \
-        "docs/fmus.md is stale: run build_scripts/build_fmus.py --docs docs/fmus.md"
 
 
 # --- the equations inside ------------------------------------------------------------------

@@ -9,3 +9,15 @@ PACKAGE_DIR = Path(__file__).resolve().parent
 #: The source checkout holding the package (``fmu_src/``, ``models/``, ``docs/`` ...); for an
 #: installed wheel this is site-packages, where those folders do not exist.
 PROJECT_ROOT = PACKAGE_DIR.parent
+
+#: Environment variable naming another source checkout to build from (tests build a copy).
+SOURCE_ENV = "VSA_EMBODY_SOURCE"
+
+
+def source_root() -> Path:
+    """The source checkout the builders read: ``$VSA_EMBODY_SOURCE`` if set, else
+    :data:`PROJECT_ROOT`."""
+    import os
+
+    env = os.environ.get(SOURCE_ENV)
+    return Path(env) if env else PROJECT_ROOT

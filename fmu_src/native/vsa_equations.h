@@ -3,7 +3,8 @@
  * native FMUs.  A one-file C twin of vsa_embody/model/equations.py: same functions
  * (prefixed vsa_), same formulas, same order of floating-point operations, so
  * the results agree with the Python ones to the last bit or so (tested by
- * tests/native/test_equations_c.py).  MATH.md fixes the signs.
+ * tests/native/test_native_equations.py).  docs/math.md states the
+ * equations and their signs.
  *
  * Notation (paper, eq. 10): state x = (x1, x2, x3, x4) = (r, r', r-bar, k),
  * output inertia m > 0, inputs u = (u1, u2) = (d r-bar/dt, dk/dt).  The desired

@@ -17,82 +17,34 @@ import math
 import os
 
 import vsa_fmu_common as common
-from pythonfmu import DefaultExperiment, Fmi2Slave
+from pythonfmu import Fmi2Slave
 
 _HERE = os.path.dirname(os.path.abspath(__file__))
 _NAN = float("nan")
 N_COEFFICIENTS = 8
 
-#: (name, start, unit, description) of the parameters, INTERFACE.md order (a bool start
-#: makes a Boolean parameter).
-PARAMETERS = (
-    ("mass", 1.0, "kg", "output inertia m"),
-    *((f"c{i}", start, common.coefficient_unit(i),
-       f"coefficient c{i} of the desired motion x1'' = phi(x1) = sum c_i x1^i")
-      for i, start in enumerate((3.0, 2.0, 0.0, -1.0, 0.0, 0.0, 0.0, 0.0))),
-    ("W11", 1.0, None, "control metric W (pseudo mass matrix M~, eq. 9), entry (1,1)"),
-    ("W12", 0.0, None, "control metric W, entry (1,2) = (2,1)"),
-    ("W22", 4.0, None, "control metric W, entry (2,2); W must be positive definite"),
-    ("lambda", 0.0, "1/s", "stabilisation gain: dh/dt = -lambda h (0 = the paper's law)"),
-    ("fixed_stiffness", False, None, "comparison case u2 = 0 (fixed stiffness)"),
-    ("weight_equilibrium", 1.0, None, "weight of (x3 - x3°)^2 in J (reported preset)"),
-    ("weight_stiffness", 1.0, None, "weight of (x4 - x4°)^2 in J"),
-    ("weight_control", 0.0, None, "weight of u^T W u in J"),
-    ("equilibrium_start", -0.1, "m", "x3° for the cost's deviation term"),
-    ("stiffness_start", 3.684210526315789, "N/m", "x4° for the cost's deviation term"),
-)
-INPUTS = (
-    ("position", -2.0, "m", "plant output x1"),
-    ("velocity", 0.0, "m/s", "plant output x2"),
-    ("equilibrium", -0.1, "m", "plant output x3"),
-    ("stiffness", 3.684210526315789, "N/m", "plant output x4"),
-)
-
-
 class EmbodimentController(Fmi2Slave):
     """u = -W^-1 A^T (A W^-1 A^T)^-1 (L_f h + lambda h) (eq. 14, v = 0) and the cost J."""
-
-    author = "vsa-embody developers"
-    description = ("Nominal control of eq. 14 keeping a variable stiffness actuator on the "
-                   "manifold of a desired motion x1'' = phi(x1), with the running cost of "
-                   "eq. 13 (Visser, Stramigioli, Bicchi)")
-    version = "0.1.0"
-    license = "MIT"
-    default_experiment = DefaultExperiment(start_time=0.0, stop_time=100.0, step_size=1e-3)
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
         self._eq = common.load_resource_module("equations", self.resources, _HERE)
-        self._values = {}
-        for name, start, unit, text in PARAMETERS:
-            self._values[name] = start
-            access = {"getter": self._getter(name), "setter": self._setter(name)}
-            if isinstance(start, bool):
-                self.register_variable(common.boolean_parameter(name, text, **access))
-            else:
-                self.register_variable(common.parameter(name, text, unit, **access))
-        for name, start, unit, text in INPUTS:
-            setattr(self, name, start)
-            self.register_variable(common.input_(name, text, unit))
-        outputs = (
-            ("equilibrium_rate", "m/s", "u1 = dr̄/dt", lambda: self._control()[0]),
-            ("stiffness_rate", "N/(m.s)", "u2 = dk/dt", lambda: self._control()[1]),
-            ("residual", "m/s2", "manifold residual h = x4 (x3 - x1)/m - phi(x1)",
-             self._residual),
-            ("cost", None, "running cost J = w_eq I_eq + w_k I_k + w_u I_u", self._cost),
-            ("cost_equilibrium", "m2.s", "I_eq = ∫ (x3 - x3°)^2 dt",
-             lambda: self._integrals[0]),
-            ("cost_stiffness", "N2.s/m2", "I_k = ∫ (x4 - x4°)^2 dt",
-             lambda: self._integrals[1]),
-            ("cost_control", None, "I_u = ∫ u^T W u dt", lambda: self._integrals[2]),
-        )
-        for name, unit, text, getter in outputs:
-            self.register_variable(common.output(name, text, getter, unit))
-        self._values["hold_compensation"] = True
-        self.register_variable(common.boolean_parameter(
-            "hold_compensation", "hold the law's value at the state predicted half a "
-            "communication step ahead (second-order hold); false: u(x(t))",
-            getter=self._getter("hold_compensation"), setter=self._setter("hold_compensation")))
+        self._contract = common.load_contract(self.resources, _HERE)
+        variables = self._contract["variables"]
+        parameters = [v for v in variables if v["causality"] == "parameter"]
+        self._values = {v["name"]: v["start"] for v in parameters}
+        accessors = {v["name"]: (self._getter(v["name"]), self._setter(v["name"]))
+                     for v in parameters}
+        accessors.update({
+            "equilibrium_rate": (lambda: self._control()[0], None),
+            "stiffness_rate": (lambda: self._control()[1], None),
+            "residual": (self._residual, None),
+            "cost": (self._cost, None),
+            "cost_equilibrium": (lambda: self._integrals[0], None),
+            "cost_stiffness": (lambda: self._integrals[1], None),
+            "cost_control": (lambda: self._integrals[2], None),
+        })
+        common.declare_variables(self, self._contract, accessors)
         self._last_step = 0.0
         self._integrals = [0.0, 0.0, 0.0]
         self._error = ""
@@ -166,14 +118,6 @@ class EmbodimentController(Fmi2Slave):
                 + v["weight_control"] * i[2])
 
     # -- FMI -------------------------------------------------------------------------
-    def to_xml(self, model_options=dict()):  # noqa: B006 (pythonfmu's signature)
-        """Model description with units and full ModelStructure (u, h feed through)."""
-        root = super().to_xml(model_options)
-        state = ["position", "velocity", "equilibrium", "stiffness"]
-        feedthrough = {"equilibrium_rate": state, "stiffness_rate": state,
-                       "residual": ["position", "equilibrium", "stiffness"]}
-        return common.complete_model_description(root, self.vars.values(), feedthrough)
-
     def setup_experiment(self, start_time, stop_time=None, tolerance=None):
         self._start_time = float(start_time)
 

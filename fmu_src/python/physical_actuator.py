@@ -26,86 +26,25 @@ FMU state is restored.
 import os
 
 import vsa_fmu_common as common
-from pythonfmu import DefaultExperiment, Fmi2Slave
+from pythonfmu import Fmi2Slave
 
 _HERE = os.path.dirname(os.path.abspath(__file__))
 _NAN = float("nan")
 
-#: (name, start, unit, description) of the Real parameters, INTERFACE.md order.
-PARAMETERS = (
-    ("mass", 1.0, "kg", "output inertia m"),
-    ("position_start", -2.0, "m", "initial output position x1° (r)"),
-    ("velocity_start", 0.0, "m/s", "initial output velocity x2°"),
-    ("equilibrium_start", -0.1, "m", "initial spring equilibrium x3° (r̄); the motors start "
-                                     "at S^-1(x3°, x4°)"),
-    ("stiffness_start", 3.684210526315789, "N/m", "initial stiffness x4° (k), must be > 0"),
-    ("max_step", 1e-3, "s", "largest internal RK4 sub-step inside one communication step"),
-    ("spring_exponent", 2.0, None, "exponent p > 1 of the spring force law f = a s^p: "
-                                   "2 = antagonistic-quadratic (exact), 3 = antagonistic-cubic"),
-    ("spring_constant", 0.125, None, "spring constant a > 0 of f = a s^p [N/m^p]"),
-    ("motor1_inertia", 0.5, "kg", "inertia m1 of motor 1 (pulls the output towards -r)"),
-    ("motor2_inertia", 0.5, "kg", "inertia m2 of motor 2 (pulls the output towards +r)"),
-    ("bandwidth", 100.0, "1/s", "servo bandwidth omega [rad/s]: K_p,i = m_i omega^2"),
-    ("damping", 1.0, None, "servo damping ratio zeta > 0: K_d,i = 2 zeta m_i omega"),
-)
-BOOLEAN_PARAMETERS = (
-    ("spring_feedforward", True, "servo adds the spring load dV/dq at the demanded "
-                                 "configuration to its PD torque"),
-)
-INPUTS = (
-    ("equilibrium_rate", 0.0, "m/s", "u1 = dr̄/dt, held over the communication step"),
-    ("stiffness_rate", 0.0, "N/(m.s)", "u2 = dk/dt, held over the communication step"),
-)
-#: (name, unit, description, depends on the inputs) of the outputs, INTERFACE.md order.
-OUTPUTS = (
-    ("position", "m", "output position x1 = r", False),
-    ("velocity", "m/s", "output velocity x2 = ṙ", False),
-    ("equilibrium", "m", "spring equilibrium x3 = r̄(q) of the actual motor positions", False),
-    ("stiffness", "N/m", "apparent stiffness x4 = k(q) of the actual motor positions", False),
-    ("force", "N", "spring force on the load F(q, r) = -dV/dr (= x4 (x3 - x1) for p = 2)",
-     False),
-    ("motor1_position", "m", "motor 1 position q1", False),
-    ("motor2_position", "m", "motor 2 position q2", False),
-    ("motor1_velocity", "m/s", "motor 1 velocity q1'", False),
-    ("motor2_velocity", "m/s", "motor 2 velocity q2'", False),
-    ("motor1_torque", "N", "servo torque tau1 on motor 1", True),
-    ("motor2_torque", "N", "servo torque tau2 on motor 2", True),
-    ("motor_power", "W", "mechanical motor power tau1 q1' + tau2 q2'", True),
-    ("motor_work", "J", "E_abs = ∫ abs(tau1 q1' + tau2 q2') dt (motor_work of "
-                        "designs.simulate_physical)", False),
-    ("motor_work_per_motor", "J", "E_sum = ∫ abs(tau1 q1') + abs(tau2 q2') dt "
-                                  "(motor_work_per_motor of designs.simulate_physical)", False),
-    ("equilibrium_demand", "m", "servo demand r̄_d = ∫ u1 dt", False),
-    ("stiffness_demand", "N/m", "servo demand k_d = ∫ u2 dt", False),
-)
-
-
 class PhysicalActuator(Fmi2Slave):
     """Output mass, antagonistic power-law springs, two servo-driven motors (see module)."""
-
-    author = "vsa-embody developers"
-    description = ("Physical variable stiffness actuator: output mass on two antagonistic "
-                   "springs f = a s^p pulled by two motors whose PD servo tracks "
-                   "S^-1 of the integrated equilibrium and stiffness demands (Visser, "
-                   "Stramigioli, Bicchi, Section 2)")
-    version = "0.1.0"
-    license = "MIT"
-    default_experiment = DefaultExperiment(start_time=0.0, stop_time=100.0, step_size=1e-3)
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
         self._pe = common.load_resource_module("plant_equations", self.resources, _HERE)
-        for name, start, unit, text in PARAMETERS:
-            setattr(self, name, start)
-            self.register_variable(common.parameter(name, text, unit))
-        for name, start, text in BOOLEAN_PARAMETERS:
-            setattr(self, name, start)
-            self.register_variable(common.boolean_parameter(name, text))
-        for name, start, unit, text in INPUTS:
-            setattr(self, name, start)
-            self.register_variable(common.input_(name, text, unit))
-        for i, (name, unit, text, _) in enumerate(OUTPUTS):
-            self.register_variable(common.output(name, text, self._output_getter(i), unit))
+        self._contract = common.load_contract(self.resources, _HERE)
+        variables = self._contract["variables"]
+        self._parameters = [v["name"] for v in variables
+                            if v["causality"] == "parameter" and v["type"] == "Real"]
+        outputs = [v["name"] for v in variables if v["causality"] == "output"]
+        self._n_outputs = len(outputs)
+        common.declare_variables(self, self._contract, {
+            name: (self._output_getter(i), None) for i, name in enumerate(outputs)})
         self._y = None          # plant state after initialisation; None before
         self._work = (0.0, 0.0)
         self._error = ""        # message of the failure that stops stepping
@@ -123,7 +62,7 @@ class PhysicalActuator(Fmi2Slave):
 
     def _invalid_parameters(self):
         """Why the parameters define no plant (None if they do)."""
-        values = {name: getattr(self, name) for name, *_ in PARAMETERS}
+        values = {name: getattr(self, name) for name in self._parameters}
         bad = common.first_non_finite(values)
         if bad is not None:
             return f"parameter {bad[0]} = {bad[1]} is not finite"
@@ -152,14 +91,14 @@ class PhysicalActuator(Fmi2Slave):
 
     # -- outputs ---------------------------------------------------------------------
     def _outputs(self):
-        """All output values in OUTPUTS order (NaN where the state defines none)."""
+        """All output values in value-reference order (NaN where the state defines none)."""
         y = self._y if self._y is not None else self._initial_state()
         u1, u2 = self.equilibrium_rate, self.stiffness_rate
         key = (None if y is None else tuple(y), self._work, u1, u2, self._y is None)
         if key == self._cache_key:
             return self._cache
         if y is None:
-            values = (_NAN,) * len(OUTPUTS)
+            values = (_NAN,) * self._n_outputs
         else:
             try:
                 rb, k, force, tau1, tau2, power = self._pe.power_law_outputs(
@@ -175,14 +114,6 @@ class PhysicalActuator(Fmi2Slave):
         return lambda: self._outputs()[i]
 
     # -- FMI -------------------------------------------------------------------------
-    def to_xml(self, model_options=dict()):  # noqa: B006 (pythonfmu's signature)
-        """Model description with units and full ModelStructure (torques, power feed
-        through the inputs)."""
-        root = super().to_xml(model_options)
-        inputs = [name for name, *_ in INPUTS]
-        feedthrough = {name: inputs for name, _, _, direct in OUTPUTS if direct}
-        return common.complete_model_description(root, self.vars.values(), feedthrough)
-
     def setup_experiment(self, start_time, stop_time=None, tolerance=None):
         self._start_time = float(start_time)
 

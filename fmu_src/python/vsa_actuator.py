@@ -2,7 +2,8 @@
 
 State x = (x1, x2, x3, x4) = (r, r', r̄, k); inputs u = (dr̄/dt, dk/dt) held over each
 communication step, which ``do_step`` integrates by ceil(h / max_step) equal RK4 sub-steps.
-Variables, units and errors follow ``fmu_src/INTERFACE.md``.  The right-hand side is
+Variables (declared from the packed contract) and errors follow ``fmu_src/INTERFACE.md``.
+The right-hand side is
 ``equations.actuator_rhs`` (``vsa_embody/model/equations.py``, packed into the FMU's resources).
 
 Errors are logged through the FMI logger with value and time; ``do_step`` then returns
@@ -14,55 +15,23 @@ import math
 import os
 
 import vsa_fmu_common as common
-from pythonfmu import DefaultExperiment, Fmi2Slave
+from pythonfmu import Fmi2Slave
 
 _HERE = os.path.dirname(os.path.abspath(__file__))
-
-#: (name, start, unit, description) of the parameters, INTERFACE.md order.
-PARAMETERS = (
-    ("mass", 1.0, "kg", "output inertia m"),
-    ("position_start", -2.0, "m", "initial output position x1° (r)"),
-    ("velocity_start", 0.0, "m/s", "initial output velocity x2°"),
-    ("equilibrium_start", -0.1, "m", "initial spring equilibrium x3° (r̄)"),
-    ("stiffness_start", 3.684210526315789, "N/m", "initial stiffness x4° (k), must be > 0"),
-    ("max_step", 1e-3, "s", "largest internal RK4 sub-step inside one communication step"),
-)
-INPUTS = (
-    ("equilibrium_rate", 0.0, "m/s", "u1 = dr̄/dt, held over the communication step"),
-    ("stiffness_rate", 0.0, "N/(m.s)", "u2 = dk/dt, held over the communication step"),
-)
-
 
 class VsaActuator(Fmi2Slave):
     """Plant of eq. 10: x1' = x2, x2' = x4 (x3 - x1)/m, x3' = u1, x4' = u2."""
 
-    author = "vsa-embody developers"
-    description = ("Variable stiffness actuator (Visser, Stramigioli, Bicchi, eq. 10): "
-                   "output position and velocity, spring equilibrium and stiffness driven "
-                   "by their rates")
-    version = "0.1.0"
-    license = "MIT"
-    default_experiment = DefaultExperiment(start_time=0.0, stop_time=100.0, step_size=1e-3)
-
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
         self._eq = common.load_resource_module("equations", self.resources, _HERE)
-        for name, start, unit, text in PARAMETERS:
-            setattr(self, name, start)
-            self.register_variable(common.parameter(name, text, unit))
-        for name, start, unit, text in INPUTS:
-            setattr(self, name, start)
-            self.register_variable(common.input_(name, text, unit))
-        outputs = (
-            ("position", "m", "output position x1 = r", 0),
-            ("velocity", "m/s", "output velocity x2 = ṙ", 1),
-            ("equilibrium", "m", "spring equilibrium x3 = r̄", 2),
-            ("stiffness", "N/m", "apparent stiffness x4 = k", 3),
-        )
-        for name, unit, text, i in outputs:
-            self.register_variable(common.output(name, text, self._state_getter(i), unit))
-        self.register_variable(common.output(
-            "force", "spring force on the load tau = x4 (x3 - x1)", self._force, "N"))
+        self._contract = common.load_contract(self.resources, _HERE)
+        outputs = {name: (self._state_getter(i), None) for i, name in
+                   enumerate(("position", "velocity", "equilibrium", "stiffness"))}
+        outputs["force"] = (self._force, None)
+        common.declare_variables(self, self._contract, outputs)
+        self._parameters = [v["name"] for v in self._contract["variables"]
+                            if v["causality"] == "parameter"]
         self._x = None          # state after initialisation; None before
         self._error = ""        # message of the failure that stops stepping
         self._start_time = 0.0
@@ -83,16 +52,11 @@ class VsaActuator(Fmi2Slave):
         return self._eq.spring_force(x1, x3, x4)
 
     # -- FMI -------------------------------------------------------------------------
-    def to_xml(self, model_options=dict()):  # noqa: B006 (pythonfmu's signature)
-        """Model description with units and full ModelStructure (no direct feedthrough)."""
-        root = super().to_xml(model_options)
-        return common.complete_model_description(root, self.vars.values(), {})
-
     def setup_experiment(self, start_time, stop_time=None, tolerance=None):
         self._start_time = float(start_time)
 
     def exit_initialization_mode(self):
-        values = {name: getattr(self, name) for name, *_ in PARAMETERS}
+        values = {name: getattr(self, name) for name in self._parameters}
         t = self._start_time
         bad = common.first_non_finite(values)
         if bad is not None:

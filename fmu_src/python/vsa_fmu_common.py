@@ -1,10 +1,15 @@
 """FMI glue shared by the pythonfmu FMUs of vsa-embody (packed into each FMU as a resource).
 
-Standard library and pythonfmu only.  What pythonfmu 0.7 cannot write itself is added here:
-variable units with their ``UnitDefinitions`` and a complete ``ModelStructure`` (output
-dependencies and ``InitialUnknowns``), so the model descriptions validate with fmpy.  The
-equations are not here: they are :mod:`equations` (``vsa_embody/model/equations.py``), loaded from
-the FMU's resources by :func:`load_resource_module`.
+Standard library and pythonfmu only.  Our FMUs declare their variables from the contract
+(:func:`declare_variables` reads ``contract.json``, generated from
+``fmu_src/contract/<Model>.toml`` and packed into the FMU's resources by the build) and
+report the model description generated from the same contract, so both kinds of FMU have
+the same variables, value references, units and ModelStructure.  For a plant script of your
+own without a contract, :func:`parameter`, :func:`input_`, :func:`output` and
+:func:`complete_model_description` (a full ModelStructure) help declare its variables.
+The equations are not
+here: they are :mod:`equations` (``vsa_embody/model/equations.py``), loaded from the FMU's
+resources by :func:`load_resource_module`.
 
 pythonfmu turns a Python exception inside an FMI call into fmi2Fatal and discards the
 instance, so the FMUs never raise: they log an error through the FMI logger and make
@@ -15,45 +20,14 @@ from __future__ import annotations
 
 import hashlib
 import importlib.util
+import json
 import math
 import os
 import sys
-from xml.etree.ElementTree import Element, SubElement
+from xml.etree.ElementTree import Element, SubElement, fromstring
 
 from pythonfmu.enums import Fmi2Causality, Fmi2Status, Fmi2Variability
 from pythonfmu.variables import Boolean, Real
-
-#: SI units used by the FMUs as exponents of (kg, m, s).
-UNITS: dict[str, tuple[int, int, int]] = {
-    "kg": (1, 0, 0),
-    "m": (0, 1, 0),
-    "s": (0, 0, 1),
-    "m/s": (0, 1, -1),
-    "m/s2": (0, 1, -2),
-    "N": (1, 1, -2),
-    "N/m": (1, 0, -2),
-    "N/(m.s)": (1, 0, -3),
-    "1/s": (0, 0, -1),
-    "m2.s": (0, 2, 1),
-    "N2.s/m2": (2, 0, -3),
-    "W": (1, 2, -3),
-    "J": (1, 2, -2),
-}
-
-
-def coefficient_unit(i: int) -> str:
-    """Unit of the coefficient c_i of phi(x1) = sum c_i x1^i: m^(1-i)/s2."""
-    if i == 0:
-        return "m/s2"
-    if i == 1:
-        return "1/s2"
-    if i == 2:
-        return "1/(m.s2)"
-    return f"1/(m{i - 1}.s2)"
-
-
-for _i in range(1, 8):
-    UNITS[coefficient_unit(_i)] = (0, 1 - _i, -2)
 
 
 def load_resource_module(name: str, *folders: str | None):
@@ -79,27 +53,51 @@ def load_resource_module(name: str, *folders: str | None):
     raise ImportError(f"{name}.py not found in {[f for f in folders if f]}")
 
 
-# --- variables with units --------------------------------------------------------------
+# --- variables from the contract -------------------------------------------------------
 
-class UnitReal(Real):
-    """A pythonfmu Real that also writes ``unit`` into its ``<Real>`` element."""
-
-    def __init__(self, name: str, unit: str | None = None, **kwargs):
-        super().__init__(name, **kwargs)
-        if unit is not None and unit not in UNITS:
-            raise ValueError(f"unit {unit!r} of {name} has no definition in UNITS")
-        self.unit = unit
-
-    def to_xml(self) -> Element:
-        node = super().to_xml()
-        if self.unit is not None:
-            node.find("Real").set("unit", self.unit)
-        return node
+#: Name of the generated declarations file in the FMU's resources.
+CONTRACT_FILE = "contract.json"
+_CAUSALITY = {c.name: c for c in Fmi2Causality}
+_VARIABILITY = {v.name: v for v in Fmi2Variability}
 
 
-def parameter(name: str, description: str, unit: str | None = None, **kwargs) -> UnitReal:
+def load_contract(*folders: str | None) -> dict:
+    """The packed contract (``contract.json``) from the first of ``folders`` that has it."""
+    for folder in folders:
+        if folder and os.path.isfile(os.path.join(folder, CONTRACT_FILE)):
+            with open(os.path.join(folder, CONTRACT_FILE), encoding="utf-8") as f:
+                return json.load(f)
+    raise ImportError(f"{CONTRACT_FILE} not found in {[f for f in folders if f]}")
+
+
+def declare_variables(slave, contract: dict, accessors: dict) -> None:
+    """Register every contract variable on ``slave`` in value-reference order.
+
+    ``accessors`` maps a name to ``(getter, setter)`` (setter None for outputs); a variable
+    not in it is stored as an attribute of ``slave`` holding its start value.  Every output
+    needs a getter.  The slave then reports the generated model description.
+    """
+    for v in contract["variables"]:
+        name = v["name"]
+        getter, setter = accessors.get(name, (None, None))
+        if getter is None:
+            if v["causality"] == "output":
+                raise ValueError(f"output {name} of {contract['name']} has no getter")
+            setattr(slave, name, v["start"])
+        kind = Boolean if v["type"] == "Boolean" else Real
+        slave.register_variable(kind(name, causality=_CAUSALITY[v["causality"]],
+                                     variability=_VARIABILITY[v["variability"]],
+                                     description=v["description"], getter=getter,
+                                     setter=setter))
+    description = contract["model_description"]
+    slave.to_xml = lambda model_options=None: fromstring(description.encode("utf-8"))
+
+
+# --- variables of plant scripts without a contract -------------------------------------
+
+def parameter(name: str, description: str, **kwargs) -> Real:
     """A fixed Real parameter."""
-    return UnitReal(name, unit=unit, causality=Fmi2Causality.parameter,
+    return Real(name, causality=Fmi2Causality.parameter,
                     variability=Fmi2Variability.fixed, description=description, **kwargs)
 
 
@@ -109,24 +107,24 @@ def boolean_parameter(name: str, description: str, **kwargs) -> Boolean:
                    variability=Fmi2Variability.fixed, description=description, **kwargs)
 
 
-def input_(name: str, description: str, unit: str | None = None, **kwargs) -> UnitReal:
+def input_(name: str, description: str, **kwargs) -> Real:
     """A continuous Real input."""
-    return UnitReal(name, unit=unit, causality=Fmi2Causality.input,
+    return Real(name, causality=Fmi2Causality.input,
                     variability=Fmi2Variability.continuous, description=description, **kwargs)
 
 
-def output(name: str, description: str, getter, unit: str | None = None) -> UnitReal:
+def output(name: str, description: str, getter) -> Real:
     """A continuous Real output read through ``getter`` (no setter: it is computed)."""
-    return UnitReal(name, unit=unit, causality=Fmi2Causality.output,
+    return Real(name, causality=Fmi2Causality.output,
                     variability=Fmi2Variability.continuous, description=description,
                     getter=getter)
 
 
 # --- model description -----------------------------------------------------------------
 
-def complete_model_description(root: Element, variables, dependencies: dict[str, list[str]]
-                               ) -> Element:
-    """Add UnitDefinitions and a full ModelStructure to pythonfmu's model description.
+def complete_model_description(root: Element, variables,
+                               dependencies: dict[str, list[str]]) -> Element:
+    """Replace pythonfmu's ModelStructure by a full one (outputs and InitialUnknowns).
 
     ``variables`` are the registered variables in value-reference order (their 1-based
     position is their index in the XML); ``dependencies`` maps an output to the inputs it
@@ -134,16 +132,6 @@ def complete_model_description(root: Element, variables, dependencies: dict[str,
     """
     variables = list(variables)
     index = {v.name: str(i + 1) for i, v in enumerate(variables)}
-    used = sorted({v.unit for v in variables if getattr(v, "unit", None)})
-    if used:
-        units = Element("UnitDefinitions")
-        for name in used:
-            unit = SubElement(units, "Unit", {"name": name})
-            base = {k: str(e) for k, e in zip(("kg", "m", "s"), UNITS[name], strict=True) if e}
-            SubElement(unit, "BaseUnit", base)
-        children = list(root)
-        position = 1 + max(i for i, c in enumerate(children) if c.tag == "CoSimulation")
-        root.insert(position, units)
     old = root.find("ModelStructure")
     if old is not None:
         root.remove(old)

@@ -8,20 +8,19 @@ from pathlib import Path
 
 import pytest
 
-from vsa_embody.build.native import MODELS, build_native_fmus, fmi_headers_dir
+from vsa_embody.build.native import MODELS, fmi_headers_dir
 
 HOST_SOURCE = Path(__file__).with_name("host.c")
 
 if shutil.which("cc") is None:  # pragma: no cover - depends on the machine
-    pytest.skip("no C compiler (cc) on PATH: native FMUs cannot be built",
-                allow_module_level=True)
+    pytest.skip("no C compiler (cc) on PATH: the native FMUs, the C twins and the C host "
+                "cannot be built", allow_module_level=True)
 
 
 @pytest.fixture(scope="session")
-def native_fmus(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
-    """{model identifier: path of the built .fmu}."""
-    out = tmp_path_factory.mktemp("native_fmus")
-    return {p.stem: p for p in build_native_fmus(out)}
+def native_fmus(models: Path) -> dict[str, Path]:
+    """{model identifier: path of the built .fmu} (the session's build, tests/conftest.py)."""
+    return {model: models / "native" / f"{model}.fmu" for model in MODELS}
 
 
 @pytest.fixture(scope="session")

@@ -12,7 +12,6 @@ import pytest
 from fmpy import read_model_description
 from fmpy.fmi1 import FMICallException
 from fmpy.model_description import read_build_description
-from fmpy.validation import validate_fmu
 from native_helpers import (
     DUFFING,
     STATES,
@@ -24,8 +23,6 @@ from native_helpers import (
 )
 
 from vsa_embody.build.native import EQUATIONS, MODELS
-
-INTERFACE = Path(__file__).resolve().parents[2] / "fmu_src" / "INTERFACE.md"
 
 
 @pytest.fixture
@@ -46,64 +43,6 @@ def pair(native_fmus: dict[str, Path], unzipped: dict[str, Path]):
 
 
 # --- the contract -------------------------------------------------------------
-
-def interface_rows(section: str) -> dict[str, list[str]]:
-    """Rows of one variable table of INTERFACE.md: {name: [causality, ..., description]}."""
-    text = INTERFACE.read_text()
-    body = text.split(f"## {section}", 1)[1].split("\n## ", 1)[0]
-    rows = {}
-    for line in body.splitlines():
-        cells = [c.strip() for c in line.strip().strip("|").split("|")]
-        names = re.findall(r"`([^`]+)`", cells[0]) if line.startswith("|") else []
-        if not names:
-            continue
-        if "…" in cells[0]:  # `c0` … `c7`
-            lo, hi = int(names[0][1:]), int(names[1][1:])
-            names = [f"c{i}" for i in range(lo, hi + 1)]
-        starts = [v.strip() for v in cells[5].split(",")]
-        for k, name in enumerate(names):
-            rows[name] = cells[1:]
-            if len(names) > 1 and len(starts) == len(names):  # `W11`, `W12`, `W22` | 1, 0, 4
-                rows[name][4] = starts[k]
-    return rows
-
-
-@pytest.mark.parametrize("model, section", [
-    ("VsaActuator", "VsaActuator"), ("EmbodimentController", "EmbodimentController"),
-    ("PhysicalActuator", "PhysicalActuator")])
-def test_variables_follow_interface(native_fmus: dict[str, Path], model: str,
-                                    section: str) -> None:
-    rows = interface_rows(section)
-    md = read_model_description(native_fmus[model])
-    variables = {v.name: v for v in md.modelVariables}
-    assert list(variables) == list(rows), "names or order differ from INTERFACE.md"
-    duffing = {f"c{i}": v for i, v in enumerate((3.0, 2.0, 0.0, -1.0, 0, 0, 0, 0))}
-    for name, (causality, variability, type_, unit, start, _desc) in rows.items():
-        v = variables[name]
-        assert (v.causality, v.variability, v.type) == (causality, variability, type_), name
-        if name in duffing:
-            assert float(v.start) == duffing[name]
-            i = int(name[1:])  # unit of c_i is m^(1-i)/s2
-            assert v.unit == {0: "m/s2", 1: "1/s2", 2: "1/(m.s2)"}.get(i, f"1/(m{i - 1}.s2)")
-            continue
-        assert (v.unit or "") == unit, name
-        if start == "":
-            assert v.start is None, name
-        elif type_ == "Boolean":
-            assert v.start in (start, start == "true"), name
-        else:
-            assert float(v.start) == float(start), name
-    de = md.defaultExperiment
-    assert (float(de.startTime), float(de.stopTime), float(de.stepSize)) == (0.0, 100.0, 1e-3)
-    cs = md.coSimulation
-    assert cs.canGetAndSetFMUstate and cs.canSerializeFMUstate
-    assert cs.canHandleVariableCommunicationStepSize
-
-
-@pytest.mark.parametrize("model", MODELS)
-def test_fmpy_validation_passes(native_fmus: dict[str, Path], model: str) -> None:
-    assert validate_fmu(str(native_fmus[model])) == []
-
 
 @pytest.mark.parametrize("model", MODELS)
 def test_fmu_is_a_source_code_fmu(native_fmus: dict[str, Path], model: str) -> None:

@@ -12,17 +12,10 @@ from pathlib import Path
 import pytest
 from native_helpers import Slave, initialize_pair, run_pair
 
-from vsa_embody.build.python_fmus import build_python_fmus
 
-
-def python_fmus(out: Path) -> dict[str, Path]:
-    """Build the pythonfmu FMUs into ``out``: {model identifier: path}."""
-    return {p.stem: p for p in build_python_fmus(out)}
-
-
-def test_native_and_python_fmus_agree(native_fmus: dict[str, Path],
+def test_native_and_python_fmus_agree(models: Path, native_fmus: dict[str, Path],
                                       unzipped: dict[str, Path], tmp_path: Path) -> None:
-    py = python_fmus(tmp_path)
+    py = {p.stem: p for p in (models / "python").glob("*.fmu")}
     assert set(py) >= {"VsaActuator", "EmbodimentController"}
     dirs = {}
     for model, fmu in py.items():

@@ -12,6 +12,7 @@ import sys
 import time
 from collections.abc import Sequence
 
+from .. import defaults as D
 from ..errors import InfeasibleError, ProblemError, VsaError
 from .io import to_json, write_csv, write_json
 from .scenario import (
@@ -46,7 +47,7 @@ def _problem_flags(p: argparse.ArgumentParser) -> None:
     g.add_argument("--design-param", dest="design_params", nargs="+", metavar="KEY=VALUE",
                    type=_key_value, help="design parameters, e.g. motor_inertia=0.5 "
                    "spring_constant=0.125")
-    g.add_argument("--horizon", type=float, help="cost horizon T [s] (100)")
+    g.add_argument("--horizon", type=float, help=f"cost horizon T [s] ({D.HORIZON:g})")
     g.add_argument("--cost", help="cost reading: reported (default) or eq13")
     g.add_argument("--weights", type=float, nargs=3, metavar=("W_EQ", "W_K", "W_U"),
                    help="explicit cost weights of (x3-x3°)^2, (x4-x4°)^2, u'Wu")
@@ -73,8 +74,9 @@ def _problem_flags(p: argparse.ArgumentParser) -> None:
     e.add_argument("--max-step", dest="max_step", type=float,
                    help="fmu engine: the plant's largest internal RK4 sub-step [s]")
     e.add_argument("--bandwidth", type=float,
-                   help="--plant physical: motor servo bandwidth [rad/s] (100)")
-    e.add_argument("--damping", type=float, help="--plant physical: servo damping ratio (1)")
+                   help=f"--plant physical: motor servo bandwidth [rad/s] ({D.SERVO_BANDWIDTH:g})")
+    e.add_argument("--damping", type=float,
+                   help=f"--plant physical: servo damping ratio ({D.SERVO_DAMPING:g})")
 
 
 def _key_value(text: str) -> tuple[str, float]:
@@ -192,19 +194,21 @@ def cmd_simulate(args: argparse.Namespace) -> int:
 
 def cmd_build_fmus(args: argparse.Namespace) -> int:
     from ..build import build_fmus
-    from ..build.docs import update_docs
+    from ..build.generate import write_generated
     from ..cosim.fmus import models_dir
-    built = build_fmus(args.out, kinds=args.kind,
-                       log=lambda line: print(line, file=sys.stderr, flush=True))
-    if args.docs:
-        paths = [p for kind in ("python", "native") for p in built.get(kind, [])]
-        if update_docs(args.docs, paths):
-            print(f"updated {args.docs}", file=sys.stderr)
+
+    def log(line: str) -> None:
+        print(line, file=sys.stderr, flush=True)
+
+    if args.generate:
+        for path in write_generated():
+            log(f"regenerated {path}")
+    built = build_fmus(args.out, kinds=args.kind, log=log)
     for paths in built.values():
         for path in paths:
             print(path)
     if args.out is None:
-        print(f"(models folder {models_dir()})", file=sys.stderr)
+        log(f"(models folder {models_dir()})")
     return 0
 
 
@@ -242,7 +246,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog=PROG, description="Embody a desired periodic motion in a variable stiffness "
         "actuator with the least control effort (Visser, Stramigioli, Bicchi).")
-    from . import __version__
+    from .. import __version__
     parser.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
@@ -289,8 +293,9 @@ def build_parser() -> argparse.ArgumentParser:
                    "or the project's models/); FMUs go to DIR/native/ and DIR/python/")
     p.add_argument("--kind", nargs="+", choices=("native", "python"),
                    default=["native", "python"], help="which kinds to build (both)")
-    p.add_argument("--docs", metavar="FILE",
-                   help="also regenerate the variable tables of FILE (docs/fmus.md)")
+    p.add_argument("--no-generate", dest="generate", action="store_false",
+                   help="do not rewrite the files generated from the contract (C headers, "
+                        "variable tables of INTERFACE.md, docs/fmus.md, README.md)")
     p.set_defaults(func=cmd_build_fmus)
 
     p = sub.add_parser("design", help="a concrete actuator design: S, dS/dq, M~ and the W to use")
@@ -303,10 +308,13 @@ def build_parser() -> argparse.ArgumentParser:
     w = p.add_argument_group("workflow: W -> optimal embodiment -> physical plant FMU -> motor "
                              "work (paper's Duffing case)")
     w.add_argument("--workflow", action="store_true", help="run it")
-    w.add_argument("--horizon", type=float, default=100.0, help="T [s] (100)")
-    w.add_argument("--bandwidth", type=float, default=300.0, help="servo bandwidth [rad/s] (300)")
-    w.add_argument("--damping", type=float, default=1.0, help="servo damping ratio (1)")
-    w.add_argument("--step", type=float, default=1e-3, help="communication step [s] (1e-3)")
+    w.add_argument("--horizon", type=float, default=D.HORIZON, help="T [s] (%(default)g)")
+    w.add_argument("--bandwidth", type=float, default=D.SERVO_BANDWIDTH,
+                   help="servo bandwidth [rad/s] (%(default)g)")
+    w.add_argument("--damping", type=float, default=D.SERVO_DAMPING,
+                   help="servo damping ratio (%(default)g)")
+    w.add_argument("--step", type=float, default=D.STEP,
+                   help="communication step [s] (%(default)g)")
     w.add_argument("--fmus", choices=("native", "python"), default="native")
     w.add_argument("--models-dir", dest="models_dir", metavar="DIR")
     p.set_defaults(func=cmd_design)

@@ -20,6 +20,7 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
+from .. import defaults as D
 from ..errors import ProblemError
 from ..model.problem import Motion, Problem
 
@@ -31,11 +32,12 @@ else:  # pragma: no cover
 #: Every setting with its default (None: not set, the library default applies).
 DEFAULTS: dict[str, object] = {
     # desired motion
-    "motion": "duffing", "omega": 1.0, "alpha": 1.0, "beta": -2.0, "gamma": 3.0,
+    "motion": "duffing", "omega": D.OMEGA, "alpha": D.ALPHA, "beta": D.BETA, "gamma": D.GAMMA,
     "coefficients": None,
     # actuator, initial output state, metric, horizon, cost
-    "mass": 1.0, "x1_0": -2.0, "x2_0": 0.0, "metric": [1.0, 0.0, 4.0], "horizon": 100.0,
-    "cost": "reported", "weights": None, "fixed_stiffness": False, "stabilisation": 0.0,
+    "mass": D.MASS, "x1_0": D.X1_0, "x2_0": D.X2_0, "metric": list(D.METRIC),
+    "horizon": D.HORIZON, "cost": D.COST, "weights": None, "fixed_stiffness": False,
+    "stabilisation": D.STABILISATION,
     # engines
     "engine": None, "rtol": None, "atol": None, "step": None, "plant": None, "map": None,
     "fmus": None, "controller": None, "models_dir": None, "max_step": None,

@@ -6,10 +6,10 @@ controller's metric W = M~ (eq. 9) from it, finds the optimal embodiment x3° wi
 and runs it on the ``PhysicalActuator`` FMU (motors, servo, springs) under the unchanged
 ``EmbodimentController`` FMU, reading the motor work in joules:
 
-    >>> rows = physical_workflow("antagonistic-quadratic",
+    >>> result = physical_workflow("antagonistic-quadratic",
     ...                          {"motor_inertia": 0.5, "spring_constant": 0.125},
     ...                          Problem(Motion.duffing(), horizon=20.0))  # doctest: +SKIP
-    >>> print(format_workflow_table(rows))                                 # doctest: +SKIP
+    >>> print(format_workflow_table(result))                               # doctest: +SKIP
 
 :func:`physical_fmu_parameters` gives the FMU start values of a design;
 :func:`cosimulate_physical` is one co-simulation on the physical plant FMU.
@@ -27,6 +27,7 @@ import numpy as np
 
 from ..cosim.fmus import PHYSICAL_PLANT, fmu_path
 from ..cosim.master import CosimResult, cosimulate
+from ..defaults import SERVO_BANDWIDTH, SERVO_DAMPING
 from ..designs.antagonistic import AntagonisticPowerLaw
 from ..designs.base import Design
 from ..designs.registry import get_design
@@ -42,8 +43,8 @@ MOTOR_OUTPUTS = ("motor_work", "motor_work_per_motor")
 ENGINES = ("reference", "batch")
 
 
-def physical_fmu_parameters(design: Design, *, bandwidth: float = 100.0,
-                            damping: float = 1.0,
+def physical_fmu_parameters(design: Design, *, bandwidth: float = SERVO_BANDWIDTH,
+                            damping: float = SERVO_DAMPING,
                             spring_feedforward: bool = True) -> dict[str, float]:
     """Start values of the ``PhysicalActuator`` FMU for ``design`` and a servo.
 
@@ -62,7 +63,8 @@ def physical_fmu_parameters(design: Design, *, bandwidth: float = 100.0,
             "spring_feedforward": bool(spring_feedforward)}
 
 
-def physical_plant_options(design: Design, *, bandwidth: float = 100.0, damping: float = 1.0,
+def physical_plant_options(design: Design, *, bandwidth: float = SERVO_BANDWIDTH,
+                           damping: float = SERVO_DAMPING,
                            spring_feedforward: bool = True, fmus: str = "native",
                            models_dir: str | os.PathLike | None = None,
                            plant: str | os.PathLike | None = None) -> dict:
@@ -76,8 +78,8 @@ def physical_plant_options(design: Design, *, bandwidth: float = 100.0, damping:
 
 
 def cosimulate_physical(problem: Problem, design: Design, x3_0: float,
-                        x4_0: float | None = None, *, bandwidth: float = 100.0,
-                        damping: float = 1.0, spring_feedforward: bool = True,
+                        x4_0: float | None = None, *, bandwidth: float = SERVO_BANDWIDTH,
+                        damping: float = SERVO_DAMPING, spring_feedforward: bool = True,
                         fmus: str = "native", models_dir: str | os.PathLike | None = None,
                         plant: str | os.PathLike | None = None, step: float = 1e-3,
                         **options) -> CosimResult:
@@ -142,8 +144,8 @@ class WorkflowResult:
 
 def physical_workflow(design: str | Design = "antagonistic-quadratic",
                       params: Mapping[str, float] | None = None,
-                      problem: Problem | None = None, *, bandwidth: float = 100.0,
-                      damping: float = 1.0, fmus: str = "native",
+                      problem: Problem | None = None, *, bandwidth: float = SERVO_BANDWIDTH,
+                      damping: float = SERVO_DAMPING, fmus: str = "native",
                       models_dir: str | os.PathLike | None = None,
                       plant: str | os.PathLike | None = None, step: float = 1e-3,
                       engine: str = "reference", point: tuple[float, float] | None = None,
@@ -171,7 +173,7 @@ def physical_workflow(design: str | Design = "antagonistic-quadratic",
         raise ProblemError(f"unknown optimisation engine {engine!r} for the workflow; choose "
                            f"one of {', '.join(ENGINES)}")
     d = get_design(design, **dict(params or {}))
-    problem = Problem(Motion.duffing(), horizon=20.0) if problem is None else problem
+    problem = Problem(Motion.duffing()) if problem is None else problem
     if not isinstance(problem, Problem):
         raise ProblemError(f"problem must be a Problem, got {problem!r}")
     base = problem_for_design(problem.with_(fixed_stiffness=False), d, point)
@@ -207,6 +209,16 @@ def physical_workflow(design: str | Design = "antagonistic-quadratic",
                           step=float(step), engine=engine, optimizations=optimizations)
 
 
+def _shown(path: str | os.PathLike) -> str:
+    """``path`` relative to the working directory when it lies below it (no machine paths
+    in a printed table), else as it is."""
+    path = Path(path)
+    try:
+        return path.resolve().relative_to(Path.cwd().resolve()).as_posix()
+    except ValueError:
+        return str(path)
+
+
 def format_workflow_table(result: WorkflowResult) -> str:
     """Text report of :func:`physical_workflow`: the design, W, and the three cases."""
     d, (w11, w12, w22) = result.design, result.metric
@@ -215,7 +227,7 @@ def format_workflow_table(result: WorkflowResult) -> str:
     lines = [
         f"design {d.name}: {params}",
         f"metric W = M~ (eq. 9): w11 = {w11:.6g}, w12 = {w12:.3g}, w22 = {w22:.6g}",
-        f"physical plant FMU {result.plant}, servo {result.bandwidth:g} rad/s "
+        f"physical plant FMU {_shown(result.plant)}, servo {result.bandwidth:g} rad/s "
         f"(damping {result.damping:g}); {result.fmus} EmbodimentController; communication "
         f"step {result.step:g} s, T = {p.horizon:g} s; x3° optimised by minimize "
         f"({result.engine} engine, ideal model, W = M~)",
@@ -244,7 +256,7 @@ def format_workflow_table(result: WorkflowResult) -> str:
 
 def gain_sweep(problem: Problem, design: Design, x3_0: float,
                bandwidths: Sequence[float] = (10.0, 30.0, 100.0, 300.0), *,
-               damping: float = 1.0, coordinates="auto", **options) -> list[dict]:
+               damping: float = SERVO_DAMPING, coordinates="auto", **options) -> list[dict]:
     """Departure of the physical motion from the ideal model as the servo stiffens.
 
     For each servo bandwidth: the largest |r - x1| against the ideal closed loop
@@ -271,8 +283,8 @@ def gain_sweep(problem: Problem, design: Design, x3_0: float,
     return rows
 
 
-def motor_work_comparison(problem: Problem, design: Design, *, bandwidth: float = 100.0,
-                          damping: float = 1.0, coordinates="auto", point=None,
+def motor_work_comparison(problem: Problem, design: Design, *, bandwidth: float = SERVO_BANDWIDTH,
+                          damping: float = SERVO_DAMPING, coordinates="auto", point=None,
                           optimizer_options: dict | None = None,
                           x3_optimal: float | None = None, x3_fixed: float | None = None,
                           **options) -> list[dict]:

@@ -24,15 +24,15 @@ import shlex
 import shutil
 import subprocess
 import tempfile
+import uuid
 import zipfile
 from collections.abc import Sequence
 from pathlib import Path
 
-from .._paths import PROJECT_ROOT
+from .._paths import source_root
+from ..cosim.contract import MODELS, contract
 from ..errors import VsaError
-
-#: Model identifiers of the native FMUs, in the order they are built.
-MODELS: tuple[str, ...] = ("VsaActuator", "EmbodimentController", "PhysicalActuator")
+from .generate import c_header, model_description
 
 #: FMI 2.0 headers copied from fmpy into every FMU's ``sources/``.
 FMI_HEADERS: tuple[str, ...] = ("fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.h")
@@ -41,6 +41,8 @@ FMI_HEADERS: tuple[str, ...] = ("fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2T
 #: ``{equations}`` is the model's equations file (:data:`EQUATIONS`).
 C_SOURCES: tuple[str, ...] = ("common/fmi2_glue.c", "{equations}.c", "{model}/model.c")
 C_HEADERS: tuple[str, ...] = ("common/fmu.h", "vsa_api.h", "{equations}.h", "{model}/config.h")
+#: The generated header of each model (written from its contract into every build).
+CONTRACT_HEADER = "contract.h"
 #: The equations file (stem in ``fmu_src/native``) each model is built on.
 EQUATIONS: dict[str, str] = {"VsaActuator": "vsa_equations",
                              "EmbodimentController": "vsa_equations",
@@ -66,7 +68,7 @@ def source_dir() -> Path:
     The C sources are not installed with the package; they are found next to
     it, which works for a source checkout and an editable install.
     """
-    path = PROJECT_ROOT / "fmu_src" / "native"
+    path = source_root() / "fmu_src" / "native"
     if not (path / "common" / "fmi2_glue.c").is_file():
         raise NativeBuildError(f"native FMU sources not found at {path} (they are in the "
                                "source tree, not in an installed wheel)")
@@ -118,6 +120,8 @@ def stage_sources(model: str, dest: str | os.PathLike) -> Path:
     sources, headers = model_files(model)
     for f in (*sources, *headers):
         shutil.copy2(f, dest / f.name)
+    # generated from the contract at every build, so an FMU is never stale
+    (dest / CONTRACT_HEADER).write_text(c_header(contract(model)), encoding="utf-8")
     shutil.copy2(source_dir() / model / "buildDescription.xml", dest / "buildDescription.xml")
     for h in FMI_HEADERS:
         shutil.copy2(fmi_headers_dir() / h, dest / h)
@@ -165,11 +169,14 @@ def build_native_fmu(model: str, out_dir: str | os.PathLike, *, cc: str | None =
     folder, suffix = platform_folder()
     with tempfile.TemporaryDirectory(prefix=f"{model}-") as tmp:
         root = Path(tmp)
-        shutil.copy2(source_dir() / model / "modelDescription.xml", root / "modelDescription.xml")
         sources = stage_sources(model, root / "sources")
+        c_files = tuple(p.name for p in model_files(model)[0])
+        (root / "modelDescription.xml").write_text(
+            model_description(contract(model), "native", source_files=c_files),
+            encoding="utf-8")
         compile_binary(sources, model, root / "binaries" / folder / f"{model}{suffix}", cc=cc)
         fmu = out_dir / f"{model}.fmu"
-        partial = fmu.with_suffix(".fmu.partial")
+        partial = fmu.with_name(f".{fmu.name}.{os.getpid()}.{uuid.uuid4().hex[:8]}.partial")
         with zipfile.ZipFile(partial, "w", zipfile.ZIP_DEFLATED) as zf:
             for path in sorted(p for p in root.rglob("*") if p.is_file()):
                 zf.write(path, path.relative_to(root).as_posix())

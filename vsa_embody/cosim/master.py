@@ -36,30 +36,32 @@ import numpy as np
 from ..errors import InfeasibleError, ProblemError
 from ..model import equations as eq
 from ..model.problem import Problem, check_finite
+from .contract import contract
 from .fmus import CONTROLLER, PLANT, fmu_path
 
-#: Our names of the plant's variables (INTERFACE.md, VsaActuator).
-PLANT_PARAMETERS = ("mass", "position_start", "velocity_start", "equilibrium_start",
-                    "stiffness_start")
-PLANT_INPUTS = ("equilibrium_rate", "stiffness_rate")
-PLANT_OUTPUTS = ("position", "velocity", "equilibrium", "stiffness")
+# The master's name lists, from the contract (fmu_src/contract/*.toml).
+_PLANT_CONTRACT = contract(PLANT)
+_CONTROLLER_CONTRACT = contract(CONTROLLER)
 #: Plant variables used when present: the RK4 sub-step and the spring force.
 PLANT_OPTIONAL = ("max_step", "force")
+#: Our names of the plant's variables (VsaActuator), required ones in value-reference order.
+PLANT_PARAMETERS = tuple(n for n in _PLANT_CONTRACT.names("parameter")
+                         if n not in PLANT_OPTIONAL)
+PLANT_INPUTS = _PLANT_CONTRACT.names("input")
+PLANT_OUTPUTS = tuple(n for n in _PLANT_CONTRACT.names("output") if n not in PLANT_OPTIONAL)
 PLANT_VARIABLES = PLANT_PARAMETERS + PLANT_INPUTS + PLANT_OUTPUTS + PLANT_OPTIONAL
-_PLANT_CAUSALITY = {**dict.fromkeys(PLANT_PARAMETERS + ("max_step",), "parameter"),
-                    **dict.fromkeys(PLANT_INPUTS, "input"),
-                    **dict.fromkeys(PLANT_OUTPUTS + ("force",), "output")}
+_PLANT_CAUSALITY = {n: _PLANT_CONTRACT.variable(n).causality for n in PLANT_VARIABLES}
 
-#: The controller's outputs (INTERFACE.md, EmbodimentController).
-CONTROLLER_OUTPUTS = ("equilibrium_rate", "stiffness_rate", "residual", "cost",
-                      "cost_equilibrium", "cost_stiffness", "cost_control")
-#: Number of polynomial coefficients c0..c7 the controller takes.
-N_COEFFICIENTS = 8
-#: The controller's parameters the master sets from a problem (INTERFACE.md).
-CONTROLLER_PARAMETERS = ("mass", *(f"c{i}" for i in range(N_COEFFICIENTS)), "W11", "W12",
-                         "W22", "lambda", "fixed_stiffness", "weight_equilibrium",
-                         "weight_stiffness", "weight_control", "equilibrium_start",
-                         "stiffness_start")
+#: The controller's outputs (EmbodimentController).
+CONTROLLER_OUTPUTS = _CONTROLLER_CONTRACT.names("output")
+#: Number of polynomial coefficients c0, c1, ... the controller takes.
+N_COEFFICIENTS = sum(1 for n in _CONTROLLER_CONTRACT.names("parameter")
+                     if n[0] == "c" and n[1:].isdigit())
+#: Controller parameters the master leaves at their start (not part of a Problem).
+CONTROLLER_OWN = ("hold_compensation",)
+#: The controller's parameters the master sets from a problem.
+CONTROLLER_PARAMETERS = tuple(n for n in _CONTROLLER_CONTRACT.names("parameter")
+                              if n not in CONTROLLER_OWN)
 #: Columns of a recorded co-simulation, time first.
 COLUMNS = ("time",) + PLANT_OUTPUTS + ("force",) + CONTROLLER_OUTPUTS
 

@@ -44,13 +44,14 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 
+from .. import defaults as D
 from ..errors import InfeasibleError, ProblemError
 from ..model.problem import check_finite
 from . import plant_equations as pe
 from .base import Design, Matrix, Vector
 
 #: The operating point (r̄, k) of the FMU defaults: the paper's Duffing case near its optimum.
-DEFAULT_POINT: tuple[float, float] = (-0.1, 3.684210526315789)
+DEFAULT_POINT: tuple[float, float] = (D.FMU_EQUILIBRIUM_START, float(D.fmu_starts()["x4_0"]))
 
 
 class AntagonisticPowerLaw(Design):
@@ -65,7 +66,7 @@ class AntagonisticPowerLaw(Design):
     name = "antagonistic-power"
 
     def __init__(self, exponent: float, spring_constant: float,
-                 inertia: Sequence[float] = (0.5, 0.5)) -> None:
+                 inertia: Sequence[float] = (D.MOTOR_INERTIA, D.MOTOR_INERTIA)) -> None:
         self.exponent = check_finite("exponent p", exponent)
         if not self.exponent > 1.0:
             raise ProblemError(f"exponent p must be > 1 (p = 1 has a constant stiffness), "
@@ -166,8 +167,8 @@ class AntagonisticQuadratic(AntagonisticPowerLaw):
 
     name = "antagonistic-quadratic"
 
-    def __init__(self, spring_constant: float = 0.125,
-                 inertia: Sequence[float] = (0.5, 0.5)) -> None:
+    def __init__(self, spring_constant: float = D.SPRING_CONSTANT,
+                 inertia: Sequence[float] = (D.MOTOR_INERTIA, D.MOTOR_INERTIA)) -> None:
         super().__init__(2.0, spring_constant, inertia)
 
     def parameters(self) -> dict[str, float]:
@@ -217,7 +218,7 @@ class AntagonisticCubic(AntagonisticPowerLaw):
     name = "antagonistic-cubic"
 
     def __init__(self, spring_constant: float | None = None,
-                 inertia: Sequence[float] = (0.5, 0.5)) -> None:
+                 inertia: Sequence[float] = (D.MOTOR_INERTIA, D.MOTOR_INERTIA)) -> None:
         if spring_constant is None:
             spring_constant = 1.0 / (24.0 * 4.0 * DEFAULT_POINT[1])
         super().__init__(3.0, spring_constant, inertia)

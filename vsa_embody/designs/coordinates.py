@@ -11,7 +11,7 @@
 - k(q) = +d2V/dr2 at r̄ (eq. 6-7).  **Sign:** the paper's eq. 7 writes
   k = -d2(H_s o lambda)/dr2, which would make the stiffness negative at a
   minimum of the energy.  A stable spring has k > 0 and the abstract model
-  (MATH.md, eq. 10) uses the force x4 (x3 - x1), i.e. k = +d2V/dr2; that is
+  (docs/math.md, eq. 10) uses the force x4 (x3 - x1), i.e. k = +d2V/dr2; that is
   what is computed here;
 - dS/dq (eq. 8) by **central differences** of S with step
   h_j = ``step`` * max(1, |q_j|) (default 1e-5).  The truncation error is

@@ -15,6 +15,7 @@ from collections.abc import Mapping
 
 import numpy as np
 
+from .. import defaults as D
 from ..errors import ProblemError
 from ..model.problem import check_finite
 from .antagonistic import DEFAULT_POINT, AntagonisticCubic, AntagonisticQuadratic
@@ -87,7 +88,7 @@ def get_design(name: str | Design, **params) -> Design:
         return cls.from_metric(**values)
     if "motor_inertia" in values and ("inertia_1" in values or "inertia_2" in values):
         raise ProblemError("give motor_inertia (both motors) or inertia_1/inertia_2, not both")
-    m = values.pop("motor_inertia", 0.5)
+    m = values.pop("motor_inertia", D.MOTOR_INERTIA)
     inertia = (values.pop("inertia_1", m), values.pop("inertia_2", m))
     return cls(inertia=inertia, **values)
 

@@ -1,4 +1,4 @@
-"""The equations of the method, written once (MATH.md fixes the signs).
+"""The equations of the method, written once (docs/math.md states them and their signs).
 
 Everything here is plain arithmetic on scalars using only ``+ - * /``, so each
 function works unchanged on Python floats (inside the FMUs, which must not need
@@ -146,7 +146,7 @@ def held_control(m: float, c: Coefficients, w11: float, w12: float, w22: float, 
     the law's value at the interval's midpoint makes the hold second-order
     accurate, where holding u(x(t)) is first-order: over the paper's 100 s
     Duffing run at a 1e-3 s hold it brings the cost error from about 1.5 % to
-    about 2e-5.  ``hold = 0`` gives the plain law u(x).
+    about 4e-6 (docs/math.md).  ``hold = 0`` gives the plain law u(x).
     """
     u1, u2 = control_law(m, c, w11, w12, w22, lam, fixed_stiffness, x1, x2, x3, x4)
     if hold == 0:

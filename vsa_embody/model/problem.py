@@ -11,6 +11,7 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
 
+from .. import defaults as D
 from ..errors import InfeasibleError, ProblemError
 from . import equations as eq
 
@@ -53,13 +54,14 @@ class Motion:
         object.__setattr__(self, "coefficients", coeffs)
 
     @classmethod
-    def harmonic(cls, omega: float = 1.0) -> Motion:
+    def harmonic(cls, omega: float = D.OMEGA) -> Motion:
         """Harmonic oscillator phi = -omega^2 x1 (Section 6.1)."""
         omega = check_finite("omega", omega, positive=True)
         return cls("harmonic", eq.harmonic_coefficients(omega), {"omega": omega})
 
     @classmethod
-    def duffing(cls, alpha: float = 1.0, beta: float = -2.0, gamma: float = 3.0) -> Motion:
+    def duffing(cls, alpha: float = D.ALPHA, beta: float = D.BETA,
+                gamma: float = D.GAMMA) -> Motion:
         """Undamped Duffing oscillator x1'' + beta x1 + alpha x1^3 = gamma (eq. 15)."""
         a = check_finite("alpha", alpha)
         b = check_finite("beta", beta)
@@ -123,14 +125,14 @@ class Problem:
     """
 
     motion: Motion
-    mass: float = 1.0
-    x1_0: float = -2.0
-    x2_0: float = 0.0
-    metric: tuple[float, float, float] = (1.0, 0.0, 4.0)
-    horizon: float = 100.0
-    cost: str | tuple[float, float, float] = "reported"
+    mass: float = D.MASS
+    x1_0: float = D.X1_0
+    x2_0: float = D.X2_0
+    metric: tuple[float, float, float] = D.METRIC
+    horizon: float = D.HORIZON
+    cost: str | tuple[float, float, float] = D.COST
     fixed_stiffness: bool = False
-    stabilisation: float = 0.0
+    stabilisation: float = D.STABILISATION
 
     def __post_init__(self) -> None:
         set_ = object.__setattr__

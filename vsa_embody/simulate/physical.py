@@ -24,6 +24,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.integrate import solve_ivp
 
+from ..defaults import SERVO_BANDWIDTH, SERVO_DAMPING
 from ..designs import plant_equations as pe
 from ..designs.antagonistic import DEFAULT_POINT
 from ..designs.base import Design
@@ -115,7 +116,7 @@ def operating_box(result) -> tuple[tuple[float, float], tuple[float, float]]:
 
 def simulate_physical(problem: Problem, design: Design, x3_0: float,
                       x4_0: float | None = None, *, servo: Servo | None = None,
-                      bandwidth: float = 100.0, damping: float = 1.0,
+                      bandwidth: float = SERVO_BANDWIDTH, damping: float = SERVO_DAMPING,
                       coordinates="auto", rtol: float = RTOL, atol: float = ATOL,
                       method: str = "DOP853", n_out: int = 2001,
                       max_step: float = math.inf) -> PhysicalResult:

@@ -6,42 +6,12 @@
 #ifndef EMBODIMENT_CONTROLLER_CONFIG_H
 #define EMBODIMENT_CONTROLLER_CONFIG_H
 
-#define MODEL_IDENTIFIER_STRING "EmbodimentController"
-#define MODEL_GUID "{cee21ea4-6482-40e1-aa7f-ae830d670df1}"
+/* Identity, GUID, DefaultExperiment, value references (vr_<name>), start values
+ * (START_<name>) and names: generated from fmu_src/contract/EmbodimentController.toml. */
+#include "contract.h"
 
-/* DefaultExperiment of modelDescription.xml. */
-#define DEFAULT_STOP_TIME 100.0
-#define DEFAULT_STEP_SIZE 1e-3
-
-/* Number of coefficients c0 ... c7 of phi(x1) = sum c_i x1^i. */
+/* Number of coefficients c0 ... c7 of phi(x1) = sum c_i x1^i (vr_c0 ... vr_c7). */
 #define N_COEFFICIENTS 8
-
-/* Value references, in the order of the INTERFACE.md table (one numbering
- * across Real and Boolean variables). */
-typedef enum {
-    vr_mass = 0,
-    vr_c0, vr_c1, vr_c2, vr_c3, vr_c4, vr_c5, vr_c6, vr_c7,
-    vr_W11, vr_W12, vr_W22,
-    vr_lambda,
-    vr_fixed_stiffness,   /* Boolean */
-    vr_weight_equilibrium,
-    vr_weight_stiffness,
-    vr_weight_control,
-    vr_equilibrium_start,
-    vr_stiffness_start,
-    vr_position,
-    vr_velocity,
-    vr_equilibrium,
-    vr_stiffness,
-    vr_equilibrium_rate,
-    vr_stiffness_rate,
-    vr_residual,
-    vr_cost,
-    vr_cost_equilibrium,
-    vr_cost_stiffness,
-    vr_cost_control,
-    vr_hold_compensation  /* Boolean */
-} ValueReference;
 
 /* Everything the FMU remembers; an FMU state is a copy of it. */
 typedef struct {

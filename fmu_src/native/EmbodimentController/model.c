@@ -15,32 +15,30 @@
 #include "fmu.h"
 #include "vsa_equations.h"
 
-static const char *const COEFFICIENT_NAMES[N_COEFFICIENTS] = {"c0", "c1", "c2", "c3",
-                                                              "c4", "c5", "c6", "c7"};
-static const char *const INPUT_NAMES[4] = {"position", "velocity", "equilibrium", "stiffness"};
+static const char *const NAMES[N_VARIABLES] = VARIABLE_NAMES_INIT;
 
 void model_set_start_values(ModelData *d) {
+    static const double c_start[N_COEFFICIENTS] = {START_c0, START_c1, START_c2, START_c3,
+                                                   START_c4, START_c5, START_c6, START_c7};
     int i;
-    d->mass = 1.0;
-    for (i = 0; i < N_COEFFICIENTS; i++) d->c[i] = 0.0;
-    /* the paper's Duffing case: phi = 3 + 2 x1 - x1^3 */
-    vsa_duffing_coefficients(1.0, -2.0, 3.0, d->c);
-    d->W11 = 1.0;
-    d->W12 = 0.0;
-    d->W22 = 4.0;
-    d->lambda = 0.0;
-    d->fixed_stiffness = 0;
-    d->weights[0] = 1.0;
-    d->weights[1] = 1.0;
-    d->weights[2] = 0.0;
-    d->equilibrium_start = -0.1;
-    d->stiffness_start = 3.684210526315789;
-    d->x[0] = -2.0;
-    d->x[1] = 0.0;
-    d->x[2] = -0.1;
-    d->x[3] = 3.684210526315789;
+    d->mass = START_mass;
+    for (i = 0; i < N_COEFFICIENTS; i++) d->c[i] = c_start[i];
+    d->W11 = START_W11;
+    d->W12 = START_W12;
+    d->W22 = START_W22;
+    d->lambda = START_lambda;
+    d->fixed_stiffness = START_fixed_stiffness;
+    d->weights[0] = START_weight_equilibrium;
+    d->weights[1] = START_weight_stiffness;
+    d->weights[2] = START_weight_control;
+    d->equilibrium_start = START_equilibrium_start;
+    d->stiffness_start = START_stiffness_start;
+    d->x[0] = START_position;
+    d->x[1] = START_velocity;
+    d->x[2] = START_equilibrium;
+    d->x[3] = START_stiffness;
     for (i = 0; i < 3; i++) d->integral[i] = 0.0;
-    d->hold_compensation = 1;
+    d->hold_compensation = START_hold_compensation;
     d->last_step = 0.0;
 }
 
@@ -137,7 +135,7 @@ static fmi2Status set_parameter(FmuInstance *inst, const char *name, double *slo
 fmi2Status model_set_real(FmuInstance *inst, fmi2ValueReference vr, fmi2Real v) {
     ModelData *d = &inst->data;
     if (vr >= vr_c0 && vr <= vr_c7) {
-        return set_parameter(inst, COEFFICIENT_NAMES[vr - vr_c0], &d->c[vr - vr_c0], v);
+        return set_parameter(inst, NAMES[vr], &d->c[vr - vr_c0], v);
     }
     switch ((ValueReference)vr) {
         case vr_mass: return set_parameter(inst, "mass", &d->mass, v);
@@ -156,7 +154,7 @@ fmi2Status model_set_real(FmuInstance *inst, fmi2ValueReference vr, fmi2Real v) 
         case vr_stiffness_start:
             return set_parameter(inst, "stiffness_start", &d->stiffness_start, v);
         case vr_position: case vr_velocity: case vr_equilibrium: case vr_stiffness: {
-            const char *name = INPUT_NAMES[vr - vr_position];
+            const char *name = NAMES[vr];
             if (fmu_check_finite(inst, name, v) != fmi2OK) return fmi2Error;
             if (vr == vr_stiffness && !(v > 0.0)) {
                 return fmu_model_error(inst, "stiffness input = %g at t = %.10g must be > 0 "

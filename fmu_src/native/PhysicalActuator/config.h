@@ -1,53 +1,14 @@
 /*
  * config.h - identity, value references and data of the PhysicalActuator FMU:
  * output mass, antagonistic power-law springs and two servo-driven motors
- * (see fmu_src/INTERFACE.md).
+ * (variables: fmu_src/contract/PhysicalActuator.toml).
  */
 #ifndef PHYSICAL_ACTUATOR_CONFIG_H
 #define PHYSICAL_ACTUATOR_CONFIG_H
 
-#define MODEL_IDENTIFIER_STRING "PhysicalActuator"
-#define MODEL_GUID "{92478ef5-55e4-4fea-a34a-7744681ef58d}"
-
-/* DefaultExperiment of modelDescription.xml. */
-#define DEFAULT_STOP_TIME 100.0
-#define DEFAULT_STEP_SIZE 1e-3
-
-/* Value references, in the order of the INTERFACE.md table (one numbering
- * across Real and Boolean variables). */
-typedef enum {
-    vr_mass = 0,
-    vr_position_start,
-    vr_velocity_start,
-    vr_equilibrium_start,
-    vr_stiffness_start,
-    vr_max_step,
-    vr_spring_exponent,
-    vr_spring_constant,
-    vr_motor1_inertia,
-    vr_motor2_inertia,
-    vr_bandwidth,
-    vr_damping,
-    vr_spring_feedforward, /* Boolean */
-    vr_equilibrium_rate,
-    vr_stiffness_rate,
-    vr_position,
-    vr_velocity,
-    vr_equilibrium,
-    vr_stiffness,
-    vr_force,
-    vr_motor1_position,
-    vr_motor2_position,
-    vr_motor1_velocity,
-    vr_motor2_velocity,
-    vr_motor1_torque,
-    vr_motor2_torque,
-    vr_motor_power,
-    vr_motor_work,
-    vr_motor_work_per_motor,
-    vr_equilibrium_demand,
-    vr_stiffness_demand
-} ValueReference;
+/* Identity, GUID, DefaultExperiment, value references (vr_<name>), start values
+ * (START_<name>) and names: generated from fmu_src/contract/PhysicalActuator.toml. */
+#include "contract.h"
 
 /* Number of Real parameters (value references 0 .. N_REAL_PARAMETERS - 1). */
 #define N_REAL_PARAMETERS 12

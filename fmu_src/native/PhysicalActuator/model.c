@@ -19,13 +19,12 @@
  * mistaken max_step rather than waited for. */
 #define MAX_SUBSTEPS 100000000.0
 
-static const char *const PARAMETER_NAMES[N_REAL_PARAMETERS] = {
-    "mass", "position_start", "velocity_start", "equilibrium_start", "stiffness_start",
-    "max_step", "spring_exponent", "spring_constant", "motor1_inertia", "motor2_inertia",
-    "bandwidth", "damping"};
+static const char *const PARAMETER_NAMES[N_VARIABLES] = VARIABLE_NAMES_INIT;
 
 static const double PARAMETER_STARTS[N_REAL_PARAMETERS] = {
-    1.0, -2.0, 0.0, -0.1, 3.684210526315789, 1e-3, 2.0, 0.125, 0.5, 0.5, 100.0, 1.0};
+    START_mass, START_position_start, START_velocity_start, START_equilibrium_start,
+    START_stiffness_start, START_max_step, START_spring_exponent, START_spring_constant,
+    START_motor1_inertia, START_motor2_inertia, START_bandwidth, START_damping};
 
 #define P(d, name) ((d)->parameter[vr_##name])
 
@@ -75,9 +74,9 @@ void model_set_start_values(ModelData *d) {
     VsaPlantParams params;
     int i;
     for (i = 0; i < N_REAL_PARAMETERS; i++) d->parameter[i] = PARAMETER_STARTS[i];
-    d->spring_feedforward = 1;
-    d->equilibrium_rate = 0.0;
-    d->stiffness_rate = 0.0;
+    d->spring_feedforward = START_spring_feedforward;
+    d->equilibrium_rate = START_equilibrium_rate;
+    d->stiffness_rate = START_stiffness_rate;
     d->work[0] = d->work[1] = 0.0;
     plant_parameters(d, &params);
     if (vsa_power_law_initial_state(&params, P(d, position_start), P(d, velocity_start),

@@ -1,33 +1,13 @@
 /*
  * config.h - identity, value references and data of the VsaActuator FMU:
- * the variable stiffness actuator of eq. 10 (see fmu_src/INTERFACE.md).
+ * the variable stiffness actuator of eq. 10 (variables: fmu_src/contract/VsaActuator.toml).
  */
 #ifndef VSA_ACTUATOR_CONFIG_H
 #define VSA_ACTUATOR_CONFIG_H
 
-#define MODEL_IDENTIFIER_STRING "VsaActuator"
-#define MODEL_GUID "{cc9f0ba2-251a-4102-af44-3c55042e6767}"
-
-/* DefaultExperiment of modelDescription.xml. */
-#define DEFAULT_STOP_TIME 100.0
-#define DEFAULT_STEP_SIZE 1e-3
-
-/* Value references, in the order of the INTERFACE.md table. */
-typedef enum {
-    vr_mass = 0,
-    vr_position_start,
-    vr_velocity_start,
-    vr_equilibrium_start,
-    vr_stiffness_start,
-    vr_max_step,
-    vr_equilibrium_rate,
-    vr_stiffness_rate,
-    vr_position,
-    vr_velocity,
-    vr_equilibrium,
-    vr_stiffness,
-    vr_force
-} ValueReference;
+/* Identity, GUID, DefaultExperiment, value references (vr_<name>), start values
+ * (START_<name>) and names: generated from fmu_src/contract/VsaActuator.toml. */
+#include "contract.h"
 
 /* Everything the FMU remembers; an FMU state is a copy of it. */
 typedef struct {

@@ -16,14 +16,14 @@
 #define MAX_SUBSTEPS 100000000.0
 
 void model_set_start_values(ModelData *d) {
-    d->mass = 1.0;
-    d->position_start = -2.0;
-    d->velocity_start = 0.0;
-    d->equilibrium_start = -0.1;
-    d->stiffness_start = 3.684210526315789;
-    d->max_step = 1e-3;
-    d->equilibrium_rate = 0.0;
-    d->stiffness_rate = 0.0;
+    d->mass = START_mass;
+    d->position_start = START_position_start;
+    d->velocity_start = START_velocity_start;
+    d->equilibrium_start = START_equilibrium_start;
+    d->stiffness_start = START_stiffness_start;
+    d->max_step = START_max_step;
+    d->equilibrium_rate = START_equilibrium_rate;
+    d->stiffness_rate = START_stiffness_rate;
     d->x[0] = d->position_start;
     d->x[1] = d->velocity_start;
     d->x[2] = d->equilibrium_start;

@@ -1,0 +1,227 @@
+"""The FMU contract (fmu_src/contract/*.toml) and everything generated from it.
+
+Every built FMU of both kinds states exactly the contract's variables; the generated files in
+the source tree are current; one edit of the contract reaches every XML, header, pythonfmu
+declaration and doc table through the one build command.
+"""
+
+from __future__ import annotations
+
+import json
+import shutil
+import zipfile
+from pathlib import Path
+
+import pytest
+from fmpy import read_model_description
+from fmpy.validation import validate_fmu
+
+from vsa_embody import defaults
+from vsa_embody.build.generate import (
+    REGENERATE,
+    base_units,
+    c_header,
+    model_description,
+    stale_files,
+    write_generated,
+)
+from vsa_embody.cosim import master
+from vsa_embody.cosim.contract import MODELS, contract, parse_contract
+from vsa_embody.errors import ProblemError
+from vsa_embody.model import equations as eq
+
+ROOT = Path(__file__).resolve().parents[1]
+KINDS = ("native", "python")
+
+
+@pytest.mark.parametrize("kind", KINDS)
+@pytest.mark.parametrize("model", MODELS)
+def test_built_fmus_state_the_contract(models, kind, model):
+    path = models / kind / f"{model}.fmu"
+    assert validate_fmu(str(path)) == []
+    md = read_model_description(str(path))
+    c = contract(model)
+    assert [v.name for v in md.modelVariables] == [v.name for v in c.variables]
+    for v, spec in zip(md.modelVariables, c.variables, strict=True):
+        assert (v.valueReference, v.causality, v.variability, v.type, v.unit, v.description) \
+            == (spec.value_reference, spec.causality, spec.variability, spec.type, spec.unit,
+                spec.description), spec.name
+        if spec.start is None or spec.causality == "output":
+            assert v.start is None, spec.name
+        elif spec.type == "Boolean":
+            assert v.start in (spec.start, str(spec.start).lower()), spec.name
+        else:
+            assert float(v.start) == spec.start, spec.name
+    ex = md.defaultExperiment
+    assert (float(ex.startTime), float(ex.stopTime), float(ex.stepSize)) == (
+        c.start_time, c.stop_time, c.step_size)
+    assert md.coSimulation.canGetAndSetFMUstate and md.coSimulation.canSerializeFMUstate
+    deps = {u.variable.name: sorted(d.name for d in u.dependencies) for u in md.outputs}
+    assert deps == {v.name: sorted(v.depends or ()) for v in c.variables
+                    if v.causality == "output"}
+
+
+@pytest.mark.parametrize("model", MODELS)
+def test_both_kinds_have_one_model_description(models, model):
+    """Apart from the generation tool, GUID and capabilities the kinds are the same XML."""
+    texts = {}
+    for kind in KINDS:
+        with zipfile.ZipFile(models / kind / f"{model}.fmu") as z:
+            md = read_model_description(str(models / kind / f"{model}.fmu"))
+            texts[kind] = [(v.name, v.valueReference, v.unit, v.start, v.description)
+                           for v in md.modelVariables]
+            assert md.guid == z.read("modelDescription.xml").decode().split('guid="')[1][:38]
+    assert texts["native"] == texts["python"]
+
+
+def test_python_fmus_pack_their_declarations(models):
+    for model in MODELS:
+        with zipfile.ZipFile(models / "python" / f"{model}.fmu") as z:
+            packed = json.loads(z.read("resources/contract.json"))
+        assert [v["name"] for v in packed["variables"]] == list(contract(model).names())
+
+
+def test_start_values_come_from_the_defaults():
+    """The stiffness start is the manifold stiffness of the default case, computed."""
+    starts = defaults.fmu_starts()
+    c = [starts[f"c{i}"] for i in range(defaults.N_COEFFICIENTS)]
+    x4 = eq.manifold_stiffness(defaults.MASS, c, defaults.X1_0, defaults.FMU_EQUILIBRIUM_START)
+    for model in MODELS:
+        assert contract(model).variable("stiffness_start").start == x4
+    assert contract("EmbodimentController").variable("stiffness").start == x4
+    assert contract("PhysicalActuator").variable("bandwidth").start == defaults.SERVO_BANDWIDTH
+
+
+def test_master_name_lists_are_the_contracts():
+    plant = contract("VsaActuator")
+    assert master.PLANT_INPUTS == plant.names("input")
+    assert set(master.PLANT_OUTPUTS) | {"force"} == set(plant.names("output"))
+    assert master.CONTROLLER_OUTPUTS == contract("EmbodimentController").names("output")
+    assert master.N_COEFFICIENTS == defaults.N_COEFFICIENTS
+
+
+def test_generated_files_are_current():
+    stale = stale_files()
+    assert not stale, (f"generated files are stale: {', '.join(map(str, stale))}; "
+                       f"run `{REGENERATE}`")
+
+
+def test_one_edit_reaches_every_generated_file(tmp_path, monkeypatch):
+    """Edit one description in a copy of the source tree and run the one build command."""
+    from vsa_embody.app.cli import main
+
+    src = tmp_path / "src"
+    for folder in ("fmu_src", "docs"):
+        shutil.copytree(ROOT / folder, src / folder)
+    shutil.copy2(ROOT / "README.md", src / "README.md")
+    toml = src / "fmu_src" / "contract" / "VsaActuator.toml"
+    old = 'description = "output inertia m"'
+    new = 'description = "moving mass m of the load"'
+    text = toml.read_text(encoding="utf-8")
+    assert text.count(old) == 1
+    toml.write_text(text.replace(old, new), encoding="utf-8")
+    monkeypatch.setenv("VSA_EMBODY_SOURCE", str(src))
+    out = tmp_path / "models"
+    assert main(["build-fmus", "--out", str(out)]) == 0
+    assert "moving mass m of the load" in (src / "fmu_src" / "native" / "VsaActuator"
+                                           / "contract.h").read_text()
+    for doc in ("fmu_src/INTERFACE.md", "docs/fmus.md", "README.md"):
+        assert "| moving mass m of the load |" in (src / doc).read_text(), doc
+    for kind in KINDS:
+        md = read_model_description(str(out / kind / "VsaActuator.fmu"))
+        assert md.modelVariables[0].description == "moving mass m of the load", kind
+    with zipfile.ZipFile(out / "python" / "VsaActuator.fmu") as z:
+        packed = json.loads(z.read("resources/contract.json"))
+    assert packed["variables"][0]["description"] == "moving mass m of the load"
+    with zipfile.ZipFile(out / "native" / "VsaActuator.fmu") as z:
+        assert "moving mass m of the load" in z.read("sources/contract.h").decode()
+    assert stale_files(src) == [] and write_generated(src) == []
+
+
+def test_contract_errors_name_the_fault(tmp_path):
+    path = tmp_path / "Bad.toml"
+    good = (ROOT / "fmu_src" / "contract" / "VsaActuator.toml").read_text(encoding="utf-8")
+    path.write_text(good.replace("value_reference = 1\n", "value_reference = 7\n", 1))
+    with pytest.raises(ProblemError, match="value_reference 7 must be 1"):
+        parse_contract(path)
+    path.write_text(good.replace('start = "=mass"', 'start = "=no_such_default"'))
+    with pytest.raises(ProblemError, match="no_such_default"):
+        parse_contract(path)
+    path.write_text(good + '\n[[variable]]\nname = "x"\n')
+    with pytest.raises(ProblemError, match="variable 13"):
+        parse_contract(path)
+
+
+def test_units_are_parsed_to_base_units():
+    assert base_units("N/(m.s)") == {"kg": 1, "s": -3}
+    assert base_units("1/(m3.s2)") == {"m": -3, "s": -2}
+    assert base_units("N2.s/m2") == {"kg": 2, "s": -3}
+    assert base_units("1") == {}
+    with pytest.raises(ProblemError, match="furlong"):
+        base_units("furlong/s")
+
+
+def test_generated_xml_and_header_agree():
+    for model in MODELS:
+        c = contract(model)
+        header = c_header(c)
+        for v in c.variables:
+            assert f"vr_{v.name} = {v.value_reference}" in header
+        assert model_description(c, "native").count("<ScalarVariable") == len(c.variables)
+
+
+def test_cli_help_defaults_are_the_scenario_defaults():
+    """A default quoted at the end of a flag's help, "(X)", is the one the run uses."""
+    import argparse
+    import re
+
+    from vsa_embody.app.cli import build_parser
+    from vsa_embody.app.scenario import DEFAULTS
+
+    checked = 0
+    parser = build_parser()
+    subparsers = [a for a in parser._actions if isinstance(a, argparse._SubParsersAction)]
+    for sub in subparsers[0].choices.values():
+        for action in sub._actions:
+            m = re.search(r"\(([-+0-9.e]+)\)$", action.help or "")
+            if not m or action.dest not in DEFAULTS or DEFAULTS[action.dest] is None:
+                continue
+            assert float(m.group(1)) == float(DEFAULTS[action.dest]), action.option_strings
+            checked += 1
+    assert checked >= 10
+
+
+def test_the_package_import_graph_has_no_cycle():
+    """Module-level imports between vsa_embody modules form a DAG (layers by concern)."""
+    import ast
+
+    package = ROOT / "vsa_embody"
+    graph: dict[str, set[str]] = {}
+    for path in package.rglob("*.py"):
+        parts = path.relative_to(ROOT).with_suffix("").parts
+        name = ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
+        base = name if parts[-1] == "__init__" else name.rsplit(".", 1)[0]
+        deps = graph.setdefault(name, set())
+        for node in ast.parse(path.read_text(encoding="utf-8")).body:  # module level only
+            if isinstance(node, ast.ImportFrom) and node.level:
+                anchor = base.split(".")[: len(base.split(".")) - node.level + 1]
+                target = ".".join(anchor + ([node.module] if node.module else []))
+                for alias in node.names:
+                    full = f"{target}.{alias.name}"
+                    deps.add(full if (package.parent / (full.replace(".", "/") + ".py")).is_file()
+                             else target)
+    graph = {k: {d for d in v if d in graph and d != k} for k, v in graph.items()}
+    state: dict[str, int] = {}
+
+    def visit(node: str, trail: list[str]) -> None:
+        state[node] = 1
+        for dep in graph[node]:
+            if state.get(dep) == 1:
+                raise AssertionError("import cycle: " + " -> ".join(trail + [node, dep]))
+            if dep not in state:
+                visit(dep, trail + [node])
+        state[node] = 2
+
+    for node in graph:
+        if node not in state:
+            visit(node, [])

@@ -1,0 +1,330 @@
+"""Everything generated from the FMU contract (:mod:`vsa_embody.cosim.contract`).
+
+From each ``fmu_src/contract/<Model>.toml``:
+
+- the FMI 2.0 ``modelDescription.xml`` of each kind (:func:`model_description`), written into
+  every FMU at build time and never kept in the source tree;
+- the C header ``fmu_src/native/<Model>/contract.h`` (:func:`c_header`): identity, GUID,
+  DefaultExperiment, the value references and the start values of the native model;
+- the pythonfmu declarations (:func:`python_declarations`), packed into the FMU as
+  ``contract.json``;
+- the variable tables of ``fmu_src/INTERFACE.md``, ``docs/fmus.md`` and ``README.md``
+  (:func:`variables_table`, :func:`model_summary`).
+
+:func:`generated_files` is the set of files kept in the source tree; ``vsa-embody build-fmus``
+writes them (:func:`write_generated`) and a test fails when one is stale
+(:func:`stale_files`).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import re
+import uuid
+from pathlib import Path
+from xml.sax.saxutils import escape, quoteattr
+
+from .._paths import source_root
+from ..cosim.contract import MODELS, ModelContract, Variable, parse_contract
+from ..errors import ProblemError
+
+#: The one command that regenerates every generated file (named by the stale-file test).
+REGENERATE = "vsa-embody build-fmus"
+#: Implementations; each gets its own generationTool, capabilities and GUID.
+KINDS = ("native", "python")
+
+_BASE = ("kg", "m", "s")
+#: SI units the contract may use, as exponents of (kg, m, s); products and quotients of
+#: these with integer powers (``N/(m.s)``, ``1/(m3.s2)``, ``m2.s``) are parsed.
+_ATOMS: dict[str, tuple[int, int, int]] = {
+    "kg": (1, 0, 0), "m": (0, 1, 0), "s": (0, 0, 1), "N": (1, 1, -2), "J": (1, 2, -2),
+    "W": (1, 2, -3), "1": (0, 0, 0),
+}
+
+
+# --- units -----------------------------------------------------------------------------
+
+def _product(text: str, unit: str) -> list[int]:
+    total = [0, 0, 0]
+    for factor in text.strip("()").split("."):
+        m = re.fullmatch(r"([A-Za-z]+|1)(-?\d+)?", factor)
+        if not m or m.group(1) not in _ATOMS:
+            raise ProblemError(f"unit {unit!r}: factor {factor!r} is not one of "
+                               f"{', '.join(_ATOMS)} with an integer power")
+        power = int(m.group(2) or 1)
+        for i, e in enumerate(_ATOMS[m.group(1)]):
+            total[i] += power * e
+    return total
+
+
+def base_units(unit: str) -> dict[str, int]:
+    """Exponents of kg, m, s of a unit string such as ``N/(m.s)``; ProblemError if unknown."""
+    num, _, den = unit.partition("/")
+    exps = _product(num, unit)
+    if den:
+        for i, e in enumerate(_product(den, unit)):
+            exps[i] -= e
+    return {b: e for b, e in zip(_BASE, exps, strict=True) if e}
+
+
+# --- identity --------------------------------------------------------------------------
+
+def contract_digest(c: ModelContract) -> str:
+    """SHA-256 of everything the contract states (resolved starts included)."""
+    payload = json.dumps({"model": [c.name, c.description, c.author, c.version, c.license],
+                          "experiment": [c.start_time, c.stop_time, c.step_size],
+                          "variables": [v.__dict__ for v in c.variables]}, sort_keys=True)
+    return hashlib.sha256(payload.encode("utf-8")).hexdigest()
+
+
+def guid(c: ModelContract, kind: str) -> str:
+    """A GUID that changes whenever the contract changes (and differs between the kinds)."""
+    return "{" + str(uuid.uuid5(uuid.NAMESPACE_URL,
+                                f"vsa-embody/{kind}/{c.name}/{contract_digest(c)}")) + "}"
+
+
+def _number(value: float | bool) -> str:
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    return repr(float(value))
+
+
+# --- modelDescription.xml --------------------------------------------------------------
+
+_KIND_ATTRIBUTES = {
+    "native": ('generationTool="vsa-embody native C FMU"',
+               {"needsExecutionTool": "false", "canHandleVariableCommunicationStepSize": "true",
+                "canInterpolateInputs": "false", "maxOutputDerivativeOrder": "0",
+                "canRunAsynchronuously": "false", "canBeInstantiatedOnlyOncePerProcess": "false",
+                "canNotUseMemoryManagementFunctions": "false", "canGetAndSetFMUstate": "true",
+                "canSerializeFMUstate": "true", "providesDirectionalDerivative": "false"},
+               (("logStatusError", "Errors: refused calls and invalid values (always on)"),
+                ("logStatusWarning", "Warnings"), ("logCalls", "Every FMI function call"))),
+    "python": ('generationTool="vsa-embody pythonfmu FMU"',
+               {"needsExecutionTool": "true", "canHandleVariableCommunicationStepSize": "true",
+                "canInterpolateInputs": "false", "canBeInstantiatedOnlyOncePerProcess": "false",
+                "canNotUseMemoryManagementFunctions": "true", "canGetAndSetFMUstate": "true",
+                "canSerializeFMUstate": "true"},
+               (("logStatusWarning", "Log messages with fmi2Warning status."),
+                ("logStatusDiscard", "Log messages with fmi2Discard status."),
+                ("logStatusError", "Log messages with fmi2Error status."),
+                ("logStatusFatal", "Log messages with fmi2Fatal status."),
+                ("logAll", "Log all messages."))),
+}
+
+
+def _variable_xml(v: Variable, index: int) -> str:
+    initial = {"parameter": ' initial="exact"', "output": ' initial="calculated"'}.get(
+        v.causality, "")
+    attrs = ""
+    if v.unit:
+        attrs += f" unit={quoteattr(v.unit)}"
+    if v.start is not None and v.causality != "output":
+        attrs += f' start="{_number(v.start)}"'
+    return (f"    <!-- {index} --><ScalarVariable name={quoteattr(v.name)} "
+            f'valueReference="{v.value_reference}" causality="{v.causality}" '
+            f'variability="{v.variability}"{initial} description={quoteattr(v.description)}>\n'
+            f"      <{v.type}{attrs}/></ScalarVariable>")
+
+
+def model_description(c: ModelContract, kind: str,
+                      source_files: tuple[str, ...] = ()) -> str:
+    """The FMI 2.0 co-simulation modelDescription.xml of ``c`` for ``kind``."""
+    if kind not in _KIND_ATTRIBUTES:
+        raise ProblemError(f"unknown FMU kind {kind!r}; choose one of {', '.join(KINDS)}")
+    tool, cosim, categories = _KIND_ATTRIBUTES[kind]
+    index = {v.name: i + 1 for i, v in enumerate(c.variables)}
+    units = sorted({v.unit for v in c.variables if v.unit})
+    lines = ['<?xml version="1.0" encoding="UTF-8"?>',
+             f"<!-- {c.name}, {kind}: generated from fmu_src/contract/{c.name}.toml by "
+             f"`{REGENERATE}`; do not edit. -->",
+             "<fmiModelDescription",
+             '  fmiVersion="2.0"',
+             f"  modelName={quoteattr(c.name)}",
+             f'  guid="{guid(c, kind)}"',
+             f"  description={quoteattr(c.description)}",
+             f"  author={quoteattr(c.author)}",
+             f"  version={quoteattr(c.version)}",
+             f"  license={quoteattr(c.license)}",
+             f"  {tool}",
+             '  variableNamingConvention="flat"',
+             '  numberOfEventIndicators="0">', "",
+             f'  <CoSimulation modelIdentifier="{c.name}"'
+             + "".join(f'\n    {k}="{val}"' for k, val in cosim.items())
+             + (">" if source_files else "/>")]
+    if source_files:
+        lines.append("    <SourceFiles>")
+        lines += [f'      <File name="{escape(f)}"/>' for f in source_files]
+        lines += ["    </SourceFiles>", "  </CoSimulation>"]
+    if units:
+        lines += ["", "  <UnitDefinitions>"]
+        for u in units:
+            base = " ".join(f'{b}="{e}"' for b, e in base_units(u).items())
+            lines.append(f"    <Unit name={quoteattr(u)}><BaseUnit {base}/></Unit>")
+        lines.append("  </UnitDefinitions>")
+    lines += ["", "  <LogCategories>"]
+    lines += [f'    <Category name="{n}" description={quoteattr(d)}/>' for n, d in categories]
+    lines += ["  </LogCategories>", "",
+              f'  <DefaultExperiment startTime="{c.start_time:g}" stopTime="{c.stop_time:g}" '
+              f'stepSize="{c.step_size:g}"/>', "", "  <ModelVariables>"]
+    lines += [_variable_xml(v, i + 1) for i, v in enumerate(c.variables)]
+    lines += ["  </ModelVariables>", "", "  <ModelStructure>"]
+    outputs = [v for v in c.variables if v.causality == "output"]
+    if outputs:
+        lines.append("    <Outputs>")
+        for v in outputs:
+            deps = " ".join(str(index[d]) for d in (v.depends or ()))
+            lines.append(f'      <Unknown index="{index[v.name]}" dependencies="{deps}"/>')
+        lines += ["    </Outputs>", "    <InitialUnknowns>"]
+        for v in outputs:
+            deps = ("" if v.initial_depends is None else ' dependencies="'
+                    + " ".join(str(index[d]) for d in v.initial_depends) + '"')
+            lines.append(f'      <Unknown index="{index[v.name]}"{deps}/>')
+        lines.append("    </InitialUnknowns>")
+    lines += ["  </ModelStructure>", "", "</fmiModelDescription>", ""]
+    return "\n".join(lines)
+
+
+# --- C header --------------------------------------------------------------------------
+
+def _c_string(text: str) -> str:
+    return '"' + text.replace("\\", "\\\\").replace('"', '\\"') + '"'
+
+
+def c_header(c: ModelContract) -> str:
+    """``contract.h`` of the native model: identity, GUID, experiment, value references,
+    start values (``START_<name>``) and the names by value reference."""
+    guard = re.sub(r"(?<!^)(?=[A-Z])", "_", c.name).upper() + "_CONTRACT_H"
+    lines = ["/*", f" * contract.h - the {c.name} contract for the native C FMU.",
+             f" * Generated from fmu_src/contract/{c.name}.toml by `{REGENERATE}`;",
+             " * do not edit.", " */", f"#ifndef {guard}", f"#define {guard}", "",
+             f"#define MODEL_IDENTIFIER_STRING {_c_string(c.name)}",
+             f'#define MODEL_GUID "{guid(c, "native")}"', "",
+             "/* DefaultExperiment of modelDescription.xml. */",
+             f"#define DEFAULT_START_TIME {c.start_time!r}",
+             f"#define DEFAULT_STOP_TIME {c.stop_time!r}",
+             f"#define DEFAULT_STEP_SIZE {c.step_size!r}", "",
+             "/* Value references (one numbering across all types). */",
+             "typedef enum {"]
+    for i, v in enumerate(c.variables):
+        sep = "," if i < len(c.variables) - 1 else ""
+        unit = f" [{v.unit}]" if v.unit else ""
+        text = v.description.replace("*/", "* /")
+        lines.append(f"    vr_{v.name} = {v.value_reference}{sep} /* {v.causality} {v.type}{unit}: "
+                     f"{text} */")
+    lines += ["} ValueReference;", "", f"#define N_VARIABLES {len(c.variables)}", "",
+              "/* Start values. */"]
+    for v in c.variables:
+        if v.start is not None:
+            value = ("1" if v.start else "0") if isinstance(v.start, bool) else repr(
+                float(v.start))
+            lines.append(f"#define START_{v.name} {value}")
+    names = ", ".join(_c_string(v.name) for v in c.variables)
+    lines += ["", "/* Variable names by value reference, as an array initialiser. */",
+              f"#define VARIABLE_NAMES_INIT {{{names}}}", "", f"#endif /* {guard} */", ""]
+    return "\n".join(lines)
+
+
+# --- pythonfmu declarations ------------------------------------------------------------
+
+def python_declarations(c: ModelContract) -> str:
+    """``contract.json`` of the pythonfmu FMU: the variables to register, in value-reference
+    order, and the model description the FMU reports (the same generator as native)."""
+    return json.dumps({"name": c.name, "description": c.description, "author": c.author,
+                       "version": c.version, "license": c.license,
+                       "experiment": [c.start_time, c.stop_time, c.step_size],
+                       "variables": [{"name": v.name, "causality": v.causality,
+                                      "variability": v.variability, "type": v.type,
+                                      "start": v.start, "description": v.description}
+                                     for v in c.variables],
+                       "model_description": model_description(c, "python")},
+                      indent=1, ensure_ascii=False)
+
+
+# --- documentation ---------------------------------------------------------------------
+
+def _cell(text) -> str:
+    if isinstance(text, bool):
+        return "true" if text else "false"
+    return "" if text is None else str(text).replace("|", "\\|")
+
+
+def variables_table(c: ModelContract) -> str:
+    """Markdown table of the model's variables."""
+    lines = ["| name | causality | variability | type | unit | start | description |",
+             "|---|---|---|---|---|---|---|"]
+    for v in c.variables:
+        start = None if v.causality == "output" else v.start
+        lines.append("| " + " | ".join([
+            f"`{v.name}`", v.causality, v.variability, v.type, _cell(v.unit),
+            _cell(None if start is None else (start if isinstance(start, bool)
+                                               else f"{start:.10g}")),
+            _cell(v.description)]) + " |")
+    return "\n".join(lines)
+
+
+def model_summary(c: ModelContract) -> str:
+    """One paragraph on a model: identity, capabilities and DefaultExperiment."""
+    return (f"FMI 2.0 co-simulation, modelIdentifier `{c.name}`, native C and pythonfmu. "
+            "Capabilities: canGetAndSetFMUstate, canSerializeFMUstate, reset. "
+            f"DefaultExperiment: startTime {c.start_time:g}, stopTime {c.stop_time:g}, "
+            f"stepSize {c.step_size:g}.")
+
+
+def replace_blocks(text: str, blocks: dict[str, str], where: str) -> str:
+    """``text`` with each ``<!-- BEGIN generated: NAME -->`` ... ``END`` block replaced."""
+    for name, body in blocks.items():
+        begin, end = f"<!-- BEGIN generated: {name} -->", f"<!-- END generated: {name} -->"
+        if begin not in text or end not in text:
+            continue
+        head, rest = text.split(begin, 1)
+        _, tail = rest.split(end, 1)
+        text = f"{head}{begin}\n{body}\n{end}{tail}"
+    if not any(f"<!-- BEGIN generated: {n} -->" in text for n in blocks):
+        raise ProblemError(f"{where} has no generated block")
+    return text
+
+
+#: Files of the source tree that hold generated variable tables.
+DOC_FILES = ("fmu_src/INTERFACE.md", "docs/fmus.md", "README.md")
+
+
+def generated_files(root: str | Path | None = None) -> dict[Path, str]:
+    """{path: content} of every generated file kept in the source tree under ``root``."""
+    root = Path(root) if root is not None else source_root()
+    contracts = [parse_contract(root / "fmu_src" / "contract" / f"{m}.toml") for m in MODELS]
+    files: dict[Path, str] = {}
+    for c in contracts:
+        files[root / "fmu_src" / "native" / c.name / "contract.h"] = c_header(c)
+    blocks = {c.name: f"{model_summary(c)}\n\n{variables_table(c)}" for c in contracts}
+    for doc in DOC_FILES:
+        path = root / doc
+        files[path] = replace_blocks(path.read_text(encoding="utf-8"), blocks, str(path))
+    return files
+
+
+def stale_files(root: str | Path | None = None) -> list[Path]:
+    """Generated files whose content differs from what the contract gives."""
+    return [p for p, text in generated_files(root).items()
+            if not p.is_file() or p.read_text(encoding="utf-8") != text]
+
+
+def write_generated(root: str | Path | None = None) -> list[Path]:
+    """Write the stale generated files (atomically); return those written.
+
+    Nothing is written (and ``[]`` returned) outside a source checkout, where the documents
+    do not exist.
+    """
+    root = Path(root) if root is not None else source_root()
+    if not all((root / doc).is_file() for doc in DOC_FILES):
+        return []
+    written = []
+    for path, text in generated_files(root).items():
+        if path.is_file() and path.read_text(encoding="utf-8") == text:
+            continue
+        tmp = path.with_name(f".{path.name}.{uuid.uuid4().hex}.tmp")
+        tmp.write_text(text, encoding="utf-8")
+        tmp.replace(path)
+        written.append(path)
+    return written

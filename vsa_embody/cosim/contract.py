@@ -1,0 +1,173 @@
+"""The FMU contract: every variable of every model once, read from ``fmu_src/contract/``.
+
+One TOML file per model (``fmu_src/contract/<Model>.toml``) lists the model's identity, its
+DefaultExperiment and its variables in value-reference order: name, value reference,
+causality, variability, type, unit, start, description and, for outputs, the inputs they
+depend on directly (``depends``) and the variables their initial value depends on
+(``initial_depends``).  A start written ``"=name"`` is :func:`vsa_embody.defaults.fmu_starts`
+``[name]``: the paper's case, the manifold stiffness computed.
+
+Everything else is generated from these files by ``vsa-embody build-fmus``
+(:mod:`vsa_embody.build.generate`): the modelDescription.xml of every build, the C header
+``fmu_src/native/<Model>/contract.h``, the pythonfmu declarations, and the variable tables of
+``fmu_src/INTERFACE.md``, ``docs/fmus.md`` and the README.  The co-simulation master takes its
+name lists from here (:func:`names`).
+"""
+
+from __future__ import annotations
+
+import sys
+from dataclasses import dataclass
+from functools import cache
+from pathlib import Path
+
+from .._paths import source_root
+from ..errors import ProblemError
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # pragma: no cover
+    import tomli as tomllib
+
+#: Models with a contract, in build order.
+MODELS: tuple[str, ...] = ("VsaActuator", "EmbodimentController", "PhysicalActuator")
+
+_CAUSALITIES = ("parameter", "calculatedParameter", "input", "output", "local", "independent")
+_VARIABILITIES = ("constant", "fixed", "tunable", "discrete", "continuous")
+_TYPES = ("Real", "Integer", "Boolean", "String")
+
+
+@dataclass(frozen=True)
+class Variable:
+    """One model variable as the contract states it (``start`` resolved)."""
+
+    name: str
+    value_reference: int
+    causality: str
+    variability: str
+    type: str
+    description: str
+    unit: str | None = None
+    start: float | bool | None = None
+    depends: tuple[str, ...] | None = None
+    initial_depends: tuple[str, ...] | None = None
+
+
+@dataclass(frozen=True)
+class ModelContract:
+    """A model's identity, DefaultExperiment and variables in value-reference order."""
+
+    name: str
+    description: str
+    author: str
+    version: str
+    license: str
+    start_time: float
+    stop_time: float
+    step_size: float
+    variables: tuple[Variable, ...]
+    source: Path
+
+    def variable(self, name: str) -> Variable:
+        """The variable called ``name``; ProblemError if the model has none."""
+        for v in self.variables:
+            if v.name == name:
+                return v
+        raise ProblemError(f"{self.name} has no variable {name!r}")
+
+    def names(self, causality: str | None = None) -> tuple[str, ...]:
+        """Names of the variables (of one causality), in value-reference order."""
+        return tuple(v.name for v in self.variables
+                     if causality is None or v.causality == causality)
+
+    def starts(self) -> dict[str, float | bool]:
+        """{name: start} of every variable that has a start value."""
+        return {v.name: v.start for v in self.variables if v.start is not None}
+
+
+def _resolve(value, where: str, starts: dict[str, float | bool]):
+    if isinstance(value, str) and value.startswith("="):
+        key = value[1:]
+        if key not in starts:
+            raise ProblemError(f"{where}: start {value!r} names no entry of "
+                               f"vsa_embody.defaults.fmu_starts() ({', '.join(sorted(starts))})")
+        return starts[key]
+    return value
+
+
+def parse_contract(path: str | Path) -> ModelContract:
+    """Read and check one contract file; ProblemError names the file and the fault."""
+    from ..defaults import fmu_starts
+
+    path = Path(path)
+    try:
+        data = tomllib.loads(path.read_text(encoding="utf-8"))
+    except (OSError, tomllib.TOMLDecodeError) as exc:
+        raise ProblemError(f"contract {path}: {exc}") from None
+    starts = fmu_starts()
+    model = data.get("model", {})
+    experiment = data.get("experiment", {})
+    variables: list[Variable] = []
+    seen: set[str] = set()
+    for i, raw in enumerate(data.get("variable", [])):
+        where = f"contract {path}, variable {i} ({raw.get('name', '?')})"
+        unknown = set(raw) - {f for f in Variable.__dataclass_fields__}
+        if unknown:
+            raise ProblemError(f"{where}: unknown keys {', '.join(sorted(unknown))}")
+        try:
+            v = Variable(**{**raw, "start": _resolve(raw.get("start"), where, starts),
+                            "depends": None if raw.get("depends") is None
+                            else tuple(raw["depends"]),
+                            "initial_depends": None if raw.get("initial_depends") is None
+                            else tuple(raw["initial_depends"])})
+        except TypeError as exc:
+            raise ProblemError(f"{where}: {exc}") from None
+        if v.value_reference != i:
+            raise ProblemError(f"{where}: value_reference {v.value_reference} must be {i} "
+                               "(variables are listed in value-reference order from 0)")
+        if v.name in seen:
+            raise ProblemError(f"{where}: name {v.name!r} given twice")
+        if (v.causality not in _CAUSALITIES or v.variability not in _VARIABILITIES
+                or v.type not in _TYPES):
+            raise ProblemError(f"{where}: causality {v.causality!r}, variability "
+                               f"{v.variability!r} or type {v.type!r} is not FMI's")
+        seen.add(v.name)
+        variables.append(v)
+    for v in variables:
+        for dep in (v.depends or ()) + (v.initial_depends or ()):
+            if dep not in seen:
+                raise ProblemError(f"contract {path}: {v.name} depends on unknown {dep!r}")
+    try:
+        return ModelContract(
+            name=model["name"], description=model["description"], author=model["author"],
+            version=model["version"], license=model["license"],
+            start_time=float(_resolve(experiment["start_time"], str(path), starts)),
+            stop_time=float(_resolve(experiment["stop_time"], str(path), starts)),
+            step_size=float(_resolve(experiment["step_size"], str(path), starts)),
+            variables=tuple(variables), source=path)
+    except KeyError as exc:
+        raise ProblemError(f"contract {path}: missing {exc}") from None
+
+
+def contract_dir() -> Path:
+    """Folder of the contract files: ``fmu_src/contract`` of the source checkout."""
+    return source_root() / "fmu_src" / "contract"
+
+
+def contract(model: str) -> ModelContract:
+    """The contract of ``model`` (read once per file)."""
+    return _contract_at(str(contract_dir() / f"{model}.toml"), model)
+
+
+@cache
+def _contract_at(path_text: str, model: str) -> ModelContract:
+    path = Path(path_text)
+    if not path.is_file():
+        raise ProblemError(f"no contract for {model!r} at {path}; the models with one are "
+                           f"{', '.join(MODELS)}")
+    return parse_contract(path)
+
+
+def names(model: str, causality: str | None = None) -> tuple[str, ...]:
+    """Variable names of ``model`` (of one causality), in value-reference order."""
+    return contract(model).names(causality)
