@@ -86,15 +86,15 @@ def test_malformed_toml(tmp_path):
 
 
 def test_reproduce_end_to_end(tmp_path):
-    p = run("reproduce", "--out", str(tmp_path))
+    """The whole pipeline on a short horizon (the 100 s paper numbers are asserted by
+    tests/test_optimize.py; the full run is `make reproduce`)."""
+    p = run("reproduce", "--out", str(tmp_path), "--horizon", "2")
     assert p.returncode == 0, p.stderr
     assert "| variable | reported | linesearch |" in p.stdout
     assert "[12/12]" in p.stderr  # progress shown
     d = json.loads((tmp_path / "reproduction.json").read_text())
-    rows = {(r["stiffness"], r["cost"], r["method"]): r for r in d["duffing"]}
-    for key in [("variable", "reported", "linesearch"), ("variable", "reported", "brute force"),
-                ("fixed", "reported", "linesearch"), ("fixed", "reported", "brute force")]:
-        assert abs(rows[key]["rel_diff"]) < 5e-3
+    assert d["horizon"] == 2.0 and len(d["duffing"]) == 12
+    assert all(r["paper_J"] is None and r["J"] > 0 for r in d["duffing"])
     assert max(h["max_abs_u"] for h in d["harmonic"]) < 1e-12
     for name in ("fig1_phase_plane.png", "fig2_equilibrium_stiffness.png",
                  "fig3_cost_curves.png"):

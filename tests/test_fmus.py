@@ -16,7 +16,11 @@ from fmpy import read_model_description, simulate_fmu
 from fmpy.fmi1 import FMICallException
 
 from vsa_embody.cosim.master import FmuInstance
+from vsa_embody.defaults import fmu_starts
 from vsa_embody.model import equations as eq
+
+#: The FMUs' start stiffness: the manifold stiffness of the default case.
+X4_START = fmu_starts()["x4_0"]
 
 ROOT = Path(__file__).resolve().parents[1]
 DUFFING = eq.duffing_coefficients(1.0, -2.0, 3.0)
@@ -79,7 +83,7 @@ def test_plant_matches_the_analytic_oscillation(plant_fmu):
     for max_step in (1e-2, 1e-3):
         res = simulate_fmu(str(plant_fmu), stop_time=10.0, step_size=1e-2,
                            output_interval=1e-2, start_values={"max_step": max_step})
-        k, x3, x1_0 = 3.684210526315789, -0.1, -2.0
+        k, x3, x1_0 = X4_START, -0.1, -2.0
         exact = x3 + (x1_0 - x3) * [math.cos(math.sqrt(k) * t) for t in res["time"]][-1]
         errors[max_step] = abs(res["position"][-1] - exact)
         force = eq.spring_force(res["position"], res["equilibrium"], res["stiffness"])
@@ -107,7 +111,7 @@ def test_fmus_run_without_vsa_embody(models, tmp_path):
     assert math.isfinite(float(lines[0])) and float(lines[0]) > -2.0
     # after steps of the DefaultExperiment's 1e-3 s, u is the hold-compensated law
     u1 = eq.held_control(1.0, DUFFING, 1.0, 0.0, 4.0, 0.0, False, 1e-3, -2.0, 0.5, -0.1,
-                         3.684210526315789)[0]
+                         X4_START)[0]
     assert float(lines[1]) == pytest.approx(u1, rel=1e-12)
     assert float(lines[2]) > 0.0
 
@@ -205,7 +209,7 @@ def test_reset_returns_to_the_start(plant):
     plant.fmu.doStep(0.0, 0.5)
     assert reals(plant, "position")[0] != 1.0
     start(plant)  # resets: the parameters are back at their start values too
-    assert reals(plant, "position", "stiffness") == [-2.0, 3.684210526315789]
+    assert reals(plant, "position", "stiffness") == [-2.0, X4_START]
 
 
 # --- errors are FMI errors, not crashes ------------------------------------------------

@@ -29,9 +29,13 @@ from vsa_embody.app.workflow import (
     physical_workflow,
 )
 from vsa_embody.cosim.master import FmuInstance, cosimulate
+from vsa_embody.defaults import fmu_starts
 from vsa_embody.designs import AntagonisticCubic, AntagonisticQuadratic
 from vsa_embody.designs import plant_equations as pe
 from vsa_embody.simulate.physical import problem_for_design, simulate_physical
+
+#: The FMUs' start stiffness: the manifold stiffness of the default case.
+X4_START = fmu_starts()["x4_0"]
 
 ROOT = Path(__file__).resolve().parents[1]
 X3 = -0.1167  # near the paper's optimum
@@ -229,7 +233,7 @@ def test_state_round_trip_and_reset(plant):
     plant.fmu.freeFMUstate(saved)
     plant.fmu.freeFMUstate(restored)
     start(plant)  # resets: start values and motor work are back
-    assert reals(plant, "stiffness", "motor_work") == [3.684210526315789, 0.0]
+    assert reals(plant, "stiffness", "motor_work") == [X4_START, 0.0]
 
 
 # --- errors ----------------------------------------------------------------------------------

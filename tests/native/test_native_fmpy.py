@@ -23,6 +23,10 @@ from native_helpers import (
 )
 
 from vsa_embody.build.native import EQUATIONS, MODELS
+from vsa_embody.defaults import fmu_starts
+
+#: The FMUs' start stiffness: the manifold stiffness of the default case.
+X4_START = fmu_starts()["x4_0"]
 
 
 @pytest.fixture
@@ -120,7 +124,7 @@ def test_outputs_in_initialization_mode_show_start_values(pair) -> None:
     c.fmu.setupExperiment(startTime=0.0)
     c.fmu.enterInitializationMode()
     h, = c.get("residual")
-    x1, x3, x4 = -2.0, -0.1, 3.684210526315789
+    x1, x3, x4 = -2.0, -0.1, X4_START
     assert h == pytest.approx(x4 * (x3 - x1) - (3 + 2 * x1 - x1 ** 3), abs=1e-12)
 
 
@@ -159,7 +163,7 @@ def test_reset_restarts_from_start_values(pair) -> None:
     # after reset the start values are the modelDescription ones again
     a.fmu.setupExperiment(startTime=0.0)
     a.fmu.enterInitializationMode()
-    assert a.get("equilibrium_start", "stiffness_start") == [-0.1, 3.684210526315789]
+    assert a.get("equilibrium_start", "stiffness_start") == [-0.1, X4_START]
     a.fmu.exitInitializationMode()
     for s in (a, c):
         s.fmu.reset()

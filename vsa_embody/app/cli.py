@@ -124,7 +124,7 @@ def _progress(enabled: bool):
 
 def cmd_reproduce(args: argparse.Namespace) -> int:
     from .reproduce import format_table, reproduce
-    result = reproduce(args.out, figures=not args.no_figures,
+    result = reproduce(args.out, figures=not args.no_figures, horizon=args.horizon,
                        log=lambda s: print(s, file=sys.stderr, flush=True))
     print(format_table(result))
     print(f"\nwrote {args.out}/reproduction.json, {args.out}/reproduction.md"
@@ -253,6 +253,9 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("reproduce", help="reproduce the paper's Section 6 (table, JSON, figures)")
     p.add_argument("--out", default="results", help="output folder (results)")
     p.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
+    p.add_argument("--horizon", type=float, default=D.HORIZON,
+                   help="Duffing horizon T [s]; the paper's numbers are compared only at its "
+                        "own T (%(default)g)")
     p.set_defaults(func=cmd_reproduce)
 
     p = sub.add_parser("optimize", help="find the optimal initial equilibrium and stiffness")

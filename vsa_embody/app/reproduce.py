@@ -13,6 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .. import defaults as D
 from ..model.problem import COST_PRESETS, Motion, Problem
 from ..optimize.search import default_bounds, linesearch, minimize, scan
 from ..simulate.batch import batch_costs
@@ -30,10 +31,10 @@ PAPER_J = {
 HARMONIC_STARTS = ((1.0, 0.0), (0.5, 0.8), (-1.3, -0.4))
 
 
-def duffing_problem(cost: str = "reported", fixed_stiffness: bool = False) -> Problem:
-    """The paper's Duffing case of Table 1."""
-    return Problem(Motion.duffing(alpha=1.0, beta=-2.0, gamma=3.0), mass=1.0, x1_0=-2.0,
-                   x2_0=0.0, metric=(1.0, 0.0, 4.0), horizon=100.0, cost=cost,
+def duffing_problem(cost: str = "reported", fixed_stiffness: bool = False,
+                    horizon: float = D.HORIZON) -> Problem:
+    """The paper's Duffing case of Table 1 (the library's defaults), over ``horizon``."""
+    return Problem(Motion.duffing(), horizon=horizon, cost=cost,
                    fixed_stiffness=fixed_stiffness)
 
 
@@ -59,8 +60,12 @@ def _row(stiffness: str, cost: str, label: str, res, paper: float | None, second
 
 
 def reproduce(out: str | Path = "results", *, figures: bool = True,
-              log: Callable[[str], None] = print) -> dict:
-    """Run Section 6 in full, write ``reproduction.json`` and figures into ``out``."""
+              log: Callable[[str], None] = print, horizon: float = D.HORIZON) -> dict:
+    """Run Section 6 in full, write ``reproduction.json`` and figures into ``out``.
+
+    ``horizon`` shortens the Duffing runs (a quick check of the pipeline); the paper's
+    numbers are compared only at its own horizon, T = 100 s.
+    """
     out = Path(out)
     t_start = time.perf_counter()
     log("harmonic oscillator (Section 6.1): x3° = 0, x4° = 1")
@@ -75,14 +80,14 @@ def reproduce(out: str | Path = "results", *, figures: bool = True,
                ("minimize", minimize, "brute force"))
     total, done = len(cases) * len(methods), 0
     for cost, fixed in cases:
-        p = duffing_problem(cost, fixed)
+        p = duffing_problem(cost, fixed, horizon)
         stiffness = "fixed" if fixed else "variable"
         for label, fn, paper_key in methods:
             done += 1
             t0 = time.perf_counter()
             res = fn(p)
             dt = time.perf_counter() - t0
-            paper = PAPER_J[(fixed, paper_key)]
+            paper = PAPER_J[(fixed, paper_key)] if horizon == D.HORIZON else None
             rows.append(_row(stiffness, cost, label, res, paper, dt))
             if label == "linesearch":
                 ls_results[(cost, fixed)] = res
@@ -93,25 +98,27 @@ def reproduce(out: str | Path = "results", *, figures: bool = True,
                           for (f, m), v in PAPER_J.items()},
               "cost_presets": {k: list(v) for k, v in COST_PRESETS.items()},
               "seconds": None}
-    result["fmu_check"] = fmu_check(ls_results[("reported", False)], log)
+    result["horizon"] = horizon
+    result["fmu_check"] = fmu_check(ls_results[("reported", False)], log, horizon=horizon)
     if figures:
         log("figures: Fig. 1 (phase plane), Fig. 2 (x3, x4), cost curves")
         best = {f"{r['cost']} ({r['stiffness']} stiffness)": r["x3_0"]
                 for r in rows if r["method"] == "brute force"}
         result["figures"] = [str(f) for f in _figures(out, ls_results[("reported", False)],
-                                                      best)]
+                                                      best, horizon)]
     result["seconds"] = time.perf_counter() - t_start
     write_json(out / "reproduction.json", result)
     write_text(out / "reproduction.md", format_table(result) + "\n")
     return result
 
 
-def fmu_check(ls, log: Callable[[str], None], step: float = 1e-3) -> dict:
+def fmu_check(ls, log: Callable[[str], None], step: float = D.STEP,
+              horizon: float = D.HORIZON) -> dict:
     """The Duffing optimum through the FMUs: co-simulated J of each kind against the
     reference at the line-search optimum, and the line search run on the native FMUs."""
     from ..cosim.master import cosimulate
     from ..errors import ProblemError
-    p = duffing_problem("reported", False)
+    p = duffing_problem("reported", False, horizon)
     ref = simulate(p, ls.x3_0, n_out=2).J
     check: dict = {"step": step, "x3_0": ls.x3_0, "reference_J": ref, "kinds": {}}
     for kind in ("native", "python"):
@@ -136,8 +143,8 @@ def fmu_check(ls, log: Callable[[str], None], step: float = 1e-3) -> dict:
     return check
 
 
-def _figures(out: Path, ls, best: dict[str, float]) -> list[Path]:
-    p = duffing_problem("reported", False)
+def _figures(out: Path, ls, best: dict[str, float], horizon: float) -> list[Path]:
+    p = duffing_problem("reported", False, horizon)
     first = simulate(p, ls.extra["x3_init"], n_out=5001)
     optimum = simulate(p, ls.x3_0, n_out=5001)
     files = [plotting.phase_plane(first, optimum, out / "fig1_phase_plane.png"),
@@ -159,7 +166,8 @@ def format_table(result: dict) -> str:
     for r in result["duffing"]:
         rel = "" if r["rel_diff"] is None else f"{100 * r['rel_diff']:+.3f}%"
         lines.append(f"| {r['stiffness']} | {r['cost']} | {r['method']} | {r['x3_0']:.5f} | "
-                     f"{r['x4_0']:.5f} | {r['J']:.3f} | {r['paper_J']:.3f} | {rel} | "
+                     f"{r['x4_0']:.5f} | {r['J']:.3f} | "
+                     f"{'' if r['paper_J'] is None else format(r['paper_J'], '.3f')} | {rel} | "
                      f"{r['evaluations']} |")
     h = result["harmonic"]
     worst_u = max(x["max_abs_u"] for x in h)
