@@ -162,8 +162,10 @@ def test_cubic_design_reproduces_its_reference(kind, physical_fmus, models):
     S the design library uses by default, which agrees to ~1e-10)."""
     d = AntagonisticCubic()
     prob = problem_for_design(Problem(Motion.duffing(), horizon=T), d)
-    ref = simulate_physical(prob, d, X3, coordinates=d.closed_form_coordinates(), n_out=2001)
-    res = cosimulate_physical(prob, d, X3, plant=physical_fmus[kind], models_dir=models)
+    ref = simulate_physical(prob, d, X3, coordinates=d.closed_form_coordinates(), n_out=2001,
+                            bandwidth=100.0)
+    res = cosimulate_physical(prob, d, X3, plant=physical_fmus[kind], models_dir=models,
+                              bandwidth=100.0)
     assert max_deviation(res, ref) < 3e-2
     assert res.plant_final["motor_work"] == pytest.approx(ref.motor_work, rel=2e-3)
     assert res.J == pytest.approx(ref.J, rel=2e-3)
