@@ -1,0 +1,80 @@
+/*
+ * closed_loop.h - the closed loop of the method integrated in C: the engine
+ * behind engine="native" (vsa_embody/simulate/native.py, through ctypes).
+ *
+ * The state is (x1, x2, x3, x4, I_eq, I_k, I_u): eq. 10 driven by the
+ * embodiment law (eq. 14 in the metric W, with lambda and the fixed-stiffness
+ * case) and the running integrals of the three unweighted terms of eq. 13,
+ * exactly the system of vsa_embody/simulate/reference.py.  Every formula comes
+ * from vsa_equations.c (the C twin of vsa_embody/model/equations.py); this file
+ * only integrates.
+ *
+ * The integrator is Dormand-Prince 8(5,3) with the step-size control of
+ * scipy.integrate.solve_ivp(method="DOP853"): the same tableau (written at
+ * build time from scipy as C99 hex floats into dop853_tableau.h), the same
+ * initial step, error norm, safety factor and step limits, so rtol and atol
+ * mean what they mean there and both take (nearly) the same steps.  The run
+ * stops when the stiffness x4 reaches 0 (Remark 1), located on the method's
+ * dense output, as the reference's terminal event does.
+ */
+#ifndef VSA_CLOSED_LOOP_H
+#define VSA_CLOSED_LOOP_H
+
+#include "vsa_api.h"
+
+/* Version of the two structs below; the Python side checks it and their sizes. */
+#define VSA_LOOP_ABI_VERSION 1
+/* Largest number of polynomial coefficients c[0..n-1] of phi. */
+#define VSA_LOOP_MAX_COEFFICIENTS 16
+
+/* How a run ended (vsa_loop_result.status). */
+enum vsa_loop_status {
+    VSA_LOOP_OK = 0,              /* reached the horizon */
+    VSA_LOOP_STIFFNESS_ZERO = 1,  /* x4 reached 0 at t_end (Remark 1) */
+    VSA_LOOP_STEP_CAP = 2,        /* max_steps accepted steps taken before the horizon */
+    VSA_LOOP_NONFINITE = 3,       /* the control or the state became inf/NaN (singular law) */
+    VSA_LOOP_STEP_TOO_SMALL = 4,  /* step size fell below 10 ulp of t, as in solve_ivp */
+    VSA_LOOP_BAD_INPUT = 5        /* a parameter out of range (checked before integrating) */
+};
+
+/* The problem: everything but the candidate (x3°, x4°). */
+typedef struct {
+    double mass;                                   /* output inertia m [kg], > 0 */
+    double coefficients[VSA_LOOP_MAX_COEFFICIENTS];/* phi(x1) = sum c[i] x1^i */
+    int n_coefficients;                            /* 1 .. VSA_LOOP_MAX_COEFFICIENTS */
+    int fixed_stiffness;                           /* 1: the comparison law u2 = 0 */
+    double w11, w12, w22;                          /* control metric W, SPD */
+    double lambda;                                 /* stabilisation gain [1/s], >= 0 */
+    double weights[3];                             /* cost weights (eq, k, u), >= 0 */
+    double x1_0, x2_0;                             /* initial position [m], velocity [m/s] */
+    double horizon;                                /* T [s], > 0 */
+    double rtol, atol;                             /* as in solve_ivp, > 0 */
+    long max_steps;                                /* cap on accepted steps, > 0 */
+} vsa_loop_problem;
+
+/* The outcome of one run. */
+typedef struct {
+    double J;               /* weights . cost_terms at t_end */
+    double cost_terms[3];   /* integrals of (x3-x3°)^2, (x4-x4°)^2, u^T W u up to t_end */
+    double x[4];            /* state (x1, x2, x3, x4) at t_end */
+    double t_end;           /* horizon, or when the run stopped [s] */
+    long nfev;              /* right-hand-side evaluations */
+    long nsteps;            /* accepted steps */
+    long nrejected;         /* rejected steps */
+    int status;             /* enum vsa_loop_status */
+    int pad_;               /* keeps the layout explicit (sizeof a multiple of 8) */
+} vsa_loop_result;
+
+/* VSA_LOOP_ABI_VERSION, and sizeof of the two structs (for the ctypes mirror). */
+VSA_API int vsa_loop_abi(long *problem_size, long *result_size);
+
+/* One run from (x1°, x2°, x3_0, x4_0).  Returns out->status. */
+VSA_API int vsa_closed_loop(const vsa_loop_problem *p, double x3_0, double x4_0,
+                            vsa_loop_result *out);
+
+/* n independent runs, candidate i from (x3_0[i], x4_0[i]) into out[i].
+ * Returns the number of runs that reached the horizon. */
+VSA_API long vsa_closed_loop_batch(const vsa_loop_problem *p, long n, const double *x3_0,
+                                   const double *x4_0, vsa_loop_result *out);
+
+#endif /* VSA_CLOSED_LOOP_H */

@@ -1,0 +1,303 @@
+"""The compiled closed loop (``engine="native"``): single and batched runs through ctypes.
+
+The C engine (``fmu_src/native/closed_loop.c``, built by ``vsa-embody build-fmus``
+into ``<models>/engine/``) integrates the same 7-state system as the reference
+(:func:`vsa_embody.simulate.reference.closed_loop_rhs`): eq. 10 under the
+embodiment law and the three cost integrals of eq. 13, by DOP853 with
+solve_ivp's step-size control, so ``rtol``/``atol`` mean the same.  It returns
+only what an optimiser needs: J, the three cost terms, the final state, how the
+run ended (status, and the time the stiffness reached zero) and the number of
+right-hand-side evaluations.  For trajectories use the reference.
+
+The library is found in the models folder (:func:`vsa_embody.cosim.fmus.models_dir`:
+``$VSA_EMBODY_MODELS`` or the project's ``models/``).  When it is not built,
+:func:`availability` says why and :func:`load` raises :class:`NativeEngineUnavailable`.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import math
+import os
+import sys
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import InfeasibleError, ProblemError
+from ..model import equations as eq
+from ..model.problem import Problem, check_finite
+
+#: Subfolder of the models folder that holds the engine.
+ENGINE_FOLDER = "engine"
+#: File stem of the engine library.
+LIBRARY_STEM = "libvsa_closed_loop"
+#: Default tolerances: those of the reference, so results agree with it.
+RTOL = 1e-10
+ATOL = 1e-12
+#: Default cap on accepted integrator steps per run.
+MAX_STEPS = 10_000_000
+#: Must equal VSA_LOOP_ABI_VERSION and VSA_LOOP_MAX_COEFFICIENTS of closed_loop.h.
+ABI_VERSION = 1
+MAX_COEFFICIENTS = 16
+
+#: How a run ended (enum vsa_loop_status of closed_loop.h).
+STATUS = {0: "ok", 1: "stiffness reached zero", 2: "step cap reached",
+          3: "non-finite control or state", 4: "step size too small", 5: "bad input",
+          -1: "infeasible start"}
+OK, STIFFNESS_ZERO, STEP_CAP, NONFINITE, STEP_TOO_SMALL, BAD_INPUT = range(6)
+INFEASIBLE_START = -1
+
+
+class NativeEngineUnavailable(ProblemError):
+    """The native engine was asked for but its library is not built or not loadable."""
+
+
+class _LoopProblem(ctypes.Structure):
+    _fields_ = [("mass", ctypes.c_double),
+                ("coefficients", ctypes.c_double * MAX_COEFFICIENTS),
+                ("n_coefficients", ctypes.c_int), ("fixed_stiffness", ctypes.c_int),
+                ("w11", ctypes.c_double), ("w12", ctypes.c_double), ("w22", ctypes.c_double),
+                ("lam", ctypes.c_double), ("weights", ctypes.c_double * 3),
+                ("x1_0", ctypes.c_double), ("x2_0", ctypes.c_double),
+                ("horizon", ctypes.c_double), ("rtol", ctypes.c_double),
+                ("atol", ctypes.c_double), ("max_steps", ctypes.c_long)]
+
+
+#: numpy mirror of ``vsa_loop_result`` (aligned like the C struct; size checked at load).
+RESULT_DTYPE = np.dtype([("J", "f8"), ("cost_terms", "f8", (3,)), ("x", "f8", (4,)),
+                         ("t_end", "f8"), ("nfev", np.dtype(ctypes.c_long)),
+                         ("nsteps", np.dtype(ctypes.c_long)),
+                         ("nrejected", np.dtype(ctypes.c_long)), ("status", "i4"),
+                         ("pad_", "i4")], align=True)
+
+
+def library_name() -> str:
+    """File name of the engine library on this platform."""
+    suffix = {"darwin": ".dylib", "win32": ".dll"}.get(sys.platform, ".so")
+    return LIBRARY_STEM + suffix
+
+
+def library_path(models: str | os.PathLike | None = None) -> Path:
+    """``<models>/engine/<library>``, where ``vsa-embody build-fmus`` puts the engine."""
+    from ..cosim.fmus import models_dir
+    return models_dir(models) / ENGINE_FOLDER / library_name()
+
+
+_LOADED: dict[Path, ctypes.CDLL] = {}
+
+
+def load(models: str | os.PathLike | None = None) -> ctypes.CDLL:
+    """The engine library (loaded once per path); raises :class:`NativeEngineUnavailable`."""
+    path = library_path(models).resolve()
+    if path in _LOADED:
+        return _LOADED[path]
+    if not path.is_file():
+        raise NativeEngineUnavailable(
+            f"native engine not built: {path} not found; run `vsa-embody build-fmus` "
+            f"(needs a C compiler) or point $VSA_EMBODY_MODELS / models_dir at its models folder")
+    try:
+        lib = ctypes.CDLL(str(path))
+    except OSError as exc:
+        raise NativeEngineUnavailable(f"native engine {path} cannot be loaded: {exc}") from None
+    psize, rsize = ctypes.c_long(), ctypes.c_long()
+    lib.vsa_loop_abi.argtypes = [ctypes.POINTER(ctypes.c_long)] * 2
+    lib.vsa_loop_abi.restype = ctypes.c_int
+    version = lib.vsa_loop_abi(ctypes.byref(psize), ctypes.byref(rsize))
+    if (version, psize.value, rsize.value) != (ABI_VERSION, ctypes.sizeof(_LoopProblem),
+                                               RESULT_DTYPE.itemsize):
+        raise NativeEngineUnavailable(
+            f"native engine {path} does not match this vsa_embody (ABI {version}, struct "
+            f"sizes {psize.value}/{rsize.value}; expected {ABI_VERSION}, "
+            f"{ctypes.sizeof(_LoopProblem)}/{RESULT_DTYPE.itemsize}): rebuild it with "
+            f"`vsa-embody build-fmus`")
+    lib.vsa_closed_loop_batch.argtypes = [ctypes.POINTER(_LoopProblem), ctypes.c_long,
+                                          ctypes.c_void_p, ctypes.c_void_p, ctypes.c_void_p]
+    lib.vsa_closed_loop_batch.restype = ctypes.c_long
+    _LOADED[path] = lib
+    return lib
+
+
+def availability(models: str | os.PathLike | None = None) -> tuple[bool, str]:
+    """(True, path) if the engine loads, else (False, the reason)."""
+    try:
+        load(models)
+    except NativeEngineUnavailable as exc:
+        return False, str(exc)
+    return True, str(library_path(models))
+
+
+def is_available(models: str | os.PathLike | None = None) -> bool:
+    """Whether the native engine is built and loadable."""
+    return availability(models)[0]
+
+
+def _loop_problem(problem: Problem, rtol: float, atol: float, max_steps: int) -> _LoopProblem:
+    c = problem.motion.coefficients
+    if len(c) > MAX_COEFFICIENTS:
+        raise ProblemError(f"the native engine takes at most {MAX_COEFFICIENTS} polynomial "
+                           f"coefficients, got {len(c)}; use engine='reference'")
+    p = _LoopProblem()
+    p.mass = problem.mass
+    p.coefficients[:len(c)] = c
+    p.n_coefficients = len(c)
+    p.fixed_stiffness = int(problem.fixed_stiffness)
+    p.w11, p.w12, p.w22 = problem.metric
+    p.lam = problem.stabilisation
+    p.weights[:] = problem.weights
+    p.x1_0, p.x2_0 = problem.x1_0, problem.x2_0
+    p.horizon = problem.horizon
+    p.rtol, p.atol = rtol, atol
+    p.max_steps = max_steps
+    return p
+
+
+@dataclass
+class NativeBatch:
+    """Outcome of a batch of candidates x3° (arrays over candidates), like
+    :class:`vsa_embody.simulate.batch.BatchResult` plus the engine's counters.
+
+    Attributes:
+        x3_0, x4_0: candidates and their initial stiffness (NaN where undefined).
+        J: cost at the horizon for the problem's weights, +inf unless status is ok.
+        cost_terms: shape (3, n), the unweighted integrals of eq. 13 up to ``t_end``.
+        final_state: shape (4, n), (x1, x2, x3, x4) at ``t_end``.
+        status: codes of :data:`STATUS` (0 ok).
+        t_end: horizon, or when the run stopped (the stiffness zero time) [s].
+        nfev, nsteps: right-hand-side evaluations and accepted steps per candidate.
+        feasible: status == ok; failure_time: t_end where not ok, else NaN.
+    """
+
+    x3_0: np.ndarray
+    x4_0: np.ndarray
+    J: np.ndarray
+    cost_terms: np.ndarray
+    final_state: np.ndarray
+    status: np.ndarray
+    t_end: np.ndarray
+    nfev: np.ndarray
+    nsteps: np.ndarray
+
+    @property
+    def feasible(self) -> np.ndarray:
+        return self.status == OK
+
+    @property
+    def failure_time(self) -> np.ndarray:
+        return np.where(self.feasible, np.nan, self.t_end)
+
+    def cost(self, weights) -> np.ndarray:
+        """J for other weights, +inf where not ok."""
+        return np.where(self.feasible, np.asarray(weights, dtype=float) @ self.cost_terms,
+                        np.inf)
+
+    def messages(self) -> list[str]:
+        """One line per candidate saying how its run ended."""
+        return [_message(s, t, x3, x4) for s, t, x3, x4
+                in zip(self.status, self.t_end, self.x3_0, self.x4_0)]
+
+
+@dataclass
+class NativeRun:
+    """Outcome of one native run (see :class:`NativeBatch` for the fields)."""
+
+    x3_0: float
+    x4_0: float
+    J: float
+    cost_terms: np.ndarray
+    final_state: np.ndarray
+    status: int
+    t_end: float
+    nfev: int
+    nsteps: int
+    message: str
+
+    @property
+    def ok(self) -> bool:
+        return self.status == OK
+
+    def cost(self, weights) -> float:
+        """J at t_end for other weights."""
+        return float(np.dot(weights, self.cost_terms))
+
+    def raise_for_status(self) -> NativeRun:
+        """Return self if the run reached the horizon, else raise :class:`InfeasibleError`."""
+        if not self.ok:
+            raise InfeasibleError(self.message, self.t_end, float(self.final_state[3]))
+        return self
+
+
+def _message(status: int, t_end: float, x3_0: float, x4_0: float) -> str:
+    start = f"from x3_0 = {x3_0}, x4_0 = {x4_0:.6g}"
+    if status == OK:
+        return f"reached the horizon T = {t_end:g} s"
+    if status == STIFFNESS_ZERO:
+        return f"stiffness x4 reached zero at t = {t_end:.6g} s {start}"
+    if status == INFEASIBLE_START:
+        return f"x3_0 = {x3_0} gives stiffness x4_0 = {x4_0:.6g}, not > 0, on the manifold"
+    return f"{STATUS.get(int(status), f'status {status}')} at t = {t_end:.6g} s {start}"
+
+
+def _tolerances(rtol, atol, max_steps) -> tuple[float, float, int]:
+    rtol = check_finite("rtol", rtol, positive=True)
+    atol = check_finite("atol", atol, positive=True)
+    if int(max_steps) < 1 or int(max_steps) != max_steps:
+        raise ProblemError(f"max_steps must be a positive integer, got {max_steps}")
+    return rtol, atol, int(max_steps)
+
+
+def native_batch(problem: Problem, x3_0, x4_0=None, *, rtol: float = RTOL,
+                 atol: float = ATOL, max_steps: int = MAX_STEPS,
+                 models: str | os.PathLike | None = None) -> NativeBatch:
+    """Run every candidate of ``x3_0`` (x4° from the manifold, or ``x4_0``) in one C call.
+
+    Candidates with x4° <= 0 or undefined get status -1 (infeasible start) and are
+    not integrated.  Raises :class:`NativeEngineUnavailable` when the engine is not built.
+    """
+    rtol, atol, max_steps = _tolerances(rtol, atol, max_steps)
+    lib = load(models)
+    x3 = np.ascontiguousarray(np.atleast_1d(np.asarray(x3_0, dtype=float)))
+    if x3.ndim != 1 or x3.size == 0 or not np.all(np.isfinite(x3)):
+        raise ProblemError(f"candidates x3_0 must be finite and non-empty, got {x3_0!r}")
+    if x4_0 is None:
+        m, c = problem.mass, problem.motion.coefficients
+        with np.errstate(divide="ignore", invalid="ignore"):
+            x4 = np.where(x3 != problem.x1_0,
+                          eq.manifold_stiffness(m, c, problem.x1_0, x3), np.nan)
+    else:
+        x4 = np.broadcast_to(np.asarray(x4_0, dtype=float), x3.shape).copy()
+    x4 = np.ascontiguousarray(x4, dtype=float)
+    start_ok = np.isfinite(x4) & (x4 > 0)
+    out = np.zeros(x3.size, dtype=RESULT_DTYPE)
+    idx = np.flatnonzero(start_ok)
+    if idx.size:
+        sub = np.zeros(idx.size, dtype=RESULT_DTYPE)
+        a3, a4 = np.ascontiguousarray(x3[idx]), np.ascontiguousarray(x4[idx])
+        lib.vsa_closed_loop_batch(ctypes.byref(_loop_problem(problem, rtol, atol, max_steps)),
+                                  idx.size, a3.ctypes.data, a4.ctypes.data, sub.ctypes.data)
+        out[idx] = sub
+    out["status"][~start_ok] = INFEASIBLE_START
+    status = out["status"].astype(int)
+    J = np.where(status == OK, out["J"], math.inf)
+    return NativeBatch(x3_0=x3, x4_0=x4, J=J, cost_terms=out["cost_terms"].T.copy(),
+                       final_state=out["x"].T.copy(), status=status, t_end=out["t_end"].copy(),
+                       nfev=out["nfev"].astype(int), nsteps=out["nsteps"].astype(int))
+
+
+def native_run(problem: Problem, x3_0: float, x4_0: float | None = None, *,
+               rtol: float = RTOL, atol: float = ATOL, max_steps: int = MAX_STEPS,
+               models: str | os.PathLike | None = None) -> NativeRun:
+    """One native run from (x1°, x2°, x3°, x4°); x4° defaults to the manifold value.
+
+    The start is checked like the reference's (:meth:`Problem.initial_state`:
+    an infeasible or off-manifold start raises); how the run ended is in
+    ``status``/``message`` (:meth:`NativeRun.raise_for_status` turns it into an error).
+    """
+    y0 = problem.initial_state(x3_0, x4_0)
+    b = native_batch(problem, [y0[2]], [y0[3]], rtol=rtol, atol=atol, max_steps=max_steps,
+                     models=models)
+    return NativeRun(x3_0=float(b.x3_0[0]), x4_0=float(b.x4_0[0]), J=float(b.J[0]),
+                     cost_terms=b.cost_terms[:, 0], final_state=b.final_state[:, 0],
+                     status=int(b.status[0]), t_end=float(b.t_end[0]), nfev=int(b.nfev[0]),
+                     nsteps=int(b.nsteps[0]), message=b.messages()[0])
