@@ -75,42 +75,44 @@ static double initial_step(loop_ctx *ctx, const double y0[NY], const double f0[N
     return fmin(fmin(100.0 * h0, h1), interval);
 }
 
+/* out[i] = sum_{j<n} K[j][i] coef[j], in the order of j; the tableau's many zero
+ * coefficients are skipped (they add exact zeros). */
+static void combine(double K[N_STAGES_EXTENDED][NY], const double *coef, int n, double out[NY]) {
+    int i, j;
+    for (i = 0; i < NY; i++) out[i] = 0.0;
+    for (j = 0; j < n; j++) {
+        double a = coef[j];
+        if (a == 0.0) continue;
+        for (i = 0; i < NY; i++) out[i] += K[j][i] * a;
+    }
+}
+
 /* One DOP853 step of size h from (t, y) with K[0] = f(y): K[1..11] the stages,
  * y_new, and K[12] = f(y_new). */
 static void rk_step(loop_ctx *ctx, const double y[NY], double h,
                     double K[N_STAGES_EXTENDED][NY], double y_new[NY]) {
-    double ys[NY];
-    int s, j, i;
+    double ys[NY], dy[NY];
+    int s, i;
     for (s = 1; s < N_STAGES; s++) {
-        for (i = 0; i < NY; i++) {
-            double dy = 0.0;
-            for (j = 0; j < s; j++) dy += K[j][i] * DOP853_A[s][j];
-            ys[i] = y[i] + dy * h;
-        }
+        combine(K, DOP853_A[s], s, dy);
+        for (i = 0; i < NY; i++) ys[i] = y[i] + dy[i] * h;
         loop_rhs(ctx, ys, K[s]);
     }
-    for (i = 0; i < NY; i++) {
-        double b = 0.0;
-        for (j = 0; j < N_STAGES; j++) b += K[j][i] * DOP853_B[j];
-        y_new[i] = y[i] + h * b;
-    }
+    combine(K, DOP853_B, N_STAGES, dy);
+    for (i = 0; i < NY; i++) y_new[i] = y[i] + h * dy[i];
     loop_rhs(ctx, y_new, K[N_STAGES]);
 }
 
 /* DOP853._estimate_error_norm: the 5th-order estimate damped by the 3rd-order one. */
 static double error_norm(double K[N_STAGES_EXTENDED][NY], double h, const double scale[NY]) {
-    double e5n = 0.0, e3n = 0.0;
-    int i, j;
+    double e5[NY], e3[NY], e5n = 0.0, e3n = 0.0;
+    int i;
+    combine(K, DOP853_E5, N_STAGES + 1, e5);
+    combine(K, DOP853_E3, N_STAGES + 1, e3);
     for (i = 0; i < NY; i++) {
-        double e5 = 0.0, e3 = 0.0;
-        for (j = 0; j <= N_STAGES; j++) {
-            e5 += K[j][i] * DOP853_E5[j];
-            e3 += K[j][i] * DOP853_E3[j];
-        }
-        e5 /= scale[i];
-        e3 /= scale[i];
-        e5n += e5 * e5;
-        e3n += e3 * e3;
+        double a = e5[i] / scale[i], b = e3[i] / scale[i];
+        e5n += a * a;
+        e3n += b * b;
     }
     if (e5n == 0.0 && e3n == 0.0) return 0.0;
     return fabs(h) * e5n / sqrt((e5n + 0.01 * e3n) * (double)NY);
@@ -121,14 +123,11 @@ static double error_norm(double K[N_STAGES_EXTENDED][NY], double h, const double
 static void dense_coefficients(loop_ctx *ctx, const double y_old[NY], const double y[NY],
                                double h, double K[N_STAGES_EXTENDED][NY],
                                double F[DOP853_INTERPOLATOR_POWER][NY]) {
-    double ys[NY];
-    int s, j, i, r;
+    double ys[NY], dy[NY];
+    int s, i, r;
     for (s = N_STAGES + 1; s < N_STAGES_EXTENDED; s++) {
-        for (i = 0; i < NY; i++) {
-            double dy = 0.0;
-            for (j = 0; j < s; j++) dy += K[j][i] * DOP853_A[s][j];
-            ys[i] = y_old[i] + dy * h;
-        }
+        combine(K, DOP853_A[s], s, dy);
+        for (i = 0; i < NY; i++) ys[i] = y_old[i] + dy[i] * h;
         loop_rhs(ctx, ys, K[s]);
     }
     for (i = 0; i < NY; i++) {
@@ -136,11 +135,10 @@ static void dense_coefficients(loop_ctx *ctx, const double y_old[NY], const doub
         F[0][i] = delta;
         F[1][i] = h * K[0][i] - delta;
         F[2][i] = 2.0 * delta - h * (K[N_STAGES][i] + K[0][i]);
-        for (r = 0; r < 4; r++) {
-            double d = 0.0;
-            for (j = 0; j < N_STAGES_EXTENDED; j++) d += DOP853_D[r][j] * K[j][i];
-            F[3 + r][i] = h * d;
-        }
+    }
+    for (r = 0; r < 4; r++) {
+        combine(K, DOP853_D[r], N_STAGES_EXTENDED, dy);
+        for (i = 0; i < NY; i++) F[3 + r][i] = h * dy[i];
     }
 }
 

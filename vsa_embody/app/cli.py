@@ -55,8 +55,9 @@ def _problem_flags(p: argparse.ArgumentParser) -> None:
     g.add_argument("--stabilisation", type=float, metavar="LAMBDA",
                    help="gain lambda >= 0 [1/s] with dh/dt = -lambda h (0 = paper's law)")
     e = p.add_argument_group("engine")
-    e.add_argument("--engine", choices=("reference", "batch", "fmu"),
-                   help="simulation engine for cost evaluations")
+    e.add_argument("--engine", choices=("reference", "batch", "native", "fmu"),
+                   help="simulation engine for cost evaluations (default: native where "
+                   "`vsa-embody build-fmus` built it, else reference; scan: batch)")
     e.add_argument("--rtol", type=float, help="relative tolerance of the integrator")
     e.add_argument("--atol", type=float, help="absolute tolerance of the integrator")
     e.add_argument("--step", type=float, help="fmu engine: communication step [s] (1e-3)")
@@ -170,8 +171,9 @@ def cmd_simulate(args: argparse.Namespace) -> int:
         columns = {name: res.result[name] for name in res.result.dtype.names}
         where = f" (co-simulation of {res.plant.name} and {res.controller.name}, " \
                 f"step {res.step:g} s)"
-    elif s.get("engine") == "batch":
-        raise ProblemError("simulate runs the reference or the fmu engine, not batch")
+    elif s.get("engine") in ("batch", "native"):
+        raise ProblemError(f"simulate runs the reference or the fmu engine, not "
+                           f"{s['engine']} (it returns costs, not trajectories)")
     else:
         res = simulate(problem, x3_0, s["x4_0"], n_out=s["n_out"], **opts)
         columns, where = res.columns(), ""

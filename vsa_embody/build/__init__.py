@@ -19,6 +19,8 @@ def build_fmus(out_dir: str | os.PathLike | None = None, kinds=KINDS,
     """Build our FMUs of each kind in ``kinds`` into ``<out_dir>/<kind>/``.
 
     Returns {kind: [paths]}.  ``log``, if given, is called with a line per FMU.
+    Building the native kind also builds the compiled closed-loop engine into
+    ``<out_dir>/engine/`` (key ``"engine"``), since it needs the same C compiler.
     """
     builders = {"python": build_python_fmus, "native": build_native_fmus}
     built: dict[str, list[Path]] = {}
@@ -29,4 +31,9 @@ def build_fmus(out_dir: str | os.PathLike | None = None, kinds=KINDS,
         if log is not None:
             for path in built[kind]:
                 log(f"built {kind:6s} {path}")
+    if "native" in kinds:
+        from .engine import build_engine
+        built["engine"] = [build_engine(out_dir)]
+        if log is not None:
+            log(f"built engine {built['engine'][0]}")
     return built

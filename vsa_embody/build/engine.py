@@ -35,7 +35,7 @@ TABLEAU_HEADER = "dop853_tableau.h"
 
 #: Release flags: strict warnings, no fast-math (the step control needs IEEE arithmetic);
 #: ``-DVSA_API=`` exports the engine's (and the equations') functions.
-ENGINE_FLAGS: tuple[str, ...] = ("-std=c99", "-O2", "-Wall", "-Wextra", "-Wpedantic",
+ENGINE_FLAGS: tuple[str, ...] = ("-std=c99", "-O3", "-Wall", "-Wextra", "-Wpedantic",
                                  "-Werror", "-DVSA_API=")
 
 

@@ -8,11 +8,18 @@ infeasible candidate into an infinite cost.
 Engines:
     ``reference``: one :func:`vsa_embody.simulate.reference.simulate` per candidate.
     ``batch``: :func:`vsa_embody.simulate.batch.batch_costs`, all candidates at once.
+    ``native``: the compiled closed loop (:mod:`vsa_embody.simulate.native`), all
+        candidates in one C call; same integrator and tolerances as ``reference``.
     ``fmu``: a co-simulation of the FMUs per candidate (:mod:`vsa_embody.cosim.master`).
+
+:func:`default_engine` picks ``native`` where it is built, else the pure-Python
+engine of each optimiser (``reference``, or ``batch`` for scans), and says once
+why it fell back.
 """
 
 from __future__ import annotations
 
+import logging
 import math
 from collections.abc import Callable
 
@@ -21,7 +28,34 @@ import numpy as np
 from ..errors import InfeasibleError, ProblemError
 from ..model.problem import Problem
 
-ENGINES = ("reference", "batch", "fmu")
+ENGINES = ("reference", "batch", "native", "fmu")
+#: Options of the native engine (:func:`vsa_embody.simulate.native.native_batch`).
+NATIVE_OPTIONS = ("rtol", "atol", "max_steps", "models")
+
+_log = logging.getLogger("vsa_embody")
+_fallback_reported: set[str] = set()
+
+
+def default_engine(fallback: str = "reference", models=None) -> str:
+    """The engine an optimiser uses when none is named: ``native`` where it is built
+    (:func:`vsa_embody.simulate.native.availability`), else ``fallback``.
+
+    The first fallback of a process logs a warning saying why (the engine is not
+    built, e.g. no C compiler), so a slow run is never a silent surprise.
+    """
+    from ..simulate.native import availability
+    ok, reason = availability(models)
+    if ok:
+        return "native"
+    if reason not in _fallback_reported:
+        _fallback_reported.add(reason)
+        _log.warning("%s; using the %s engine", reason, fallback)
+    return fallback
+
+
+def resolve_engine(engine: str | None, fallback: str, options: dict) -> str:
+    """``engine`` if named, else :func:`default_engine` for the models folder in ``options``."""
+    return default_engine(fallback, options.get("models")) if engine is None else engine
 
 
 class CostEvaluator:
@@ -41,6 +75,13 @@ class CostEvaluator:
         if atol is not None:
             self.options["atol"] = atol
         self.progress = progress
+        if engine == "native":
+            from ..simulate.native import load
+            unknown = sorted(set(self.options) - set(NATIVE_OPTIONS))
+            if unknown:
+                raise ProblemError(f"the native engine takes {', '.join(NATIVE_OPTIONS)}, not "
+                                   f"{', '.join(unknown)}")
+            load(self.options.get("models"))  # explicitly asked for: unavailable is an error
         self.cache: dict[float, float] = {}
         self.path: list[tuple[float, float]] = []
         self._fmu_runner = None
@@ -70,6 +111,9 @@ class CostEvaluator:
         if self.engine == "batch":
             from ..simulate.batch import batch_costs
             return list(batch_costs(self.problem, xs, **self.options).J)
+        if self.engine == "native":
+            from ..simulate.native import native_batch
+            return list(native_batch(self.problem, xs, **self.options).J)
         return [self._single(x) for x in xs]
 
     def _single(self, x3_0: float) -> float:

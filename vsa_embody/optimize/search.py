@@ -7,6 +7,10 @@ Three methods, one result type (like scipy.optimize's ``OptimizeResult``):
 - :func:`minimize`: a coarse grid to bracket the global minimum, then bounded
   Brent iterations, so it stays inside the feasible interval and reaches the
   true minimum where the line search's bounded travel cannot.
+
+Each takes ``engine`` (see :mod:`vsa_embody.optimize.engines`); left at None it is
+``native`` where the compiled engine is built, else ``reference`` (``batch`` for
+:func:`scan`), with a one-time warning saying why.
 """
 
 from __future__ import annotations
@@ -21,7 +25,7 @@ from scipy.optimize import minimize_scalar
 from ..errors import InfeasibleError, ProblemError
 from ..model.problem import Problem, check_finite
 from ..simulate.reference import desired_mean, desired_motion
-from .engines import CostEvaluator
+from .engines import CostEvaluator, resolve_engine
 
 METHODS = ("linesearch", "scan", "minimize")
 
@@ -111,7 +115,7 @@ def _check_bounds(problem: Problem, bounds) -> tuple[float, float]:
 
 
 def linesearch(problem: Problem, x3_init: float | None = None, *, eps1: float = 0.2,
-               delta: float = 0.005, max_iter: int = 100, engine: str = "reference",
+               delta: float = 0.005, max_iter: int = 100, engine: str | None = None,
                progress: Callable[[float, float], None] | None = None,
                **engine_options) -> EmbodimentResult:
     """The line search of Section 5, exactly as the paper states it.
@@ -126,6 +130,7 @@ def linesearch(problem: Problem, x3_init: float | None = None, *, eps1: float = 
     delta = check_finite("delta", delta, positive=True)
     if int(max_iter) < 1:
         raise ProblemError(f"max_iter must be >= 1, got {max_iter}")
+    engine = resolve_engine(engine, "reference", engine_options)
     x = desired_mean(problem) if x3_init is None else check_finite("x3_init", x3_init)
     problem.stiffness_on_manifold(x)  # an infeasible start is an error, not a cost
     with CostEvaluator(problem, engine, progress=progress, **engine_options) as ev:
@@ -152,7 +157,7 @@ def linesearch(problem: Problem, x3_init: float | None = None, *, eps1: float = 
 
 
 def scan(problem: Problem, bounds: tuple[float, float] | None = None, *, points: int = 201,
-         refine: int = 2, engine: str = "batch",
+         refine: int = 2, engine: str | None = None,
          progress: Callable[[float, float], None] | None = None,
          **engine_options) -> EmbodimentResult:
     """Brute force: J on ``points`` equally spaced x3° in ``bounds``, then
@@ -160,6 +165,7 @@ def scan(problem: Problem, bounds: tuple[float, float] | None = None, *, points:
 
     Infeasible candidates cost +inf.  ``extra`` holds the first grid and its costs.
     """
+    engine = resolve_engine(engine, "batch", engine_options)
     lo, hi = _check_bounds(problem, bounds)
     if int(points) < 3:
         raise ProblemError(f"points must be >= 3, got {points}")
@@ -186,7 +192,7 @@ def scan(problem: Problem, bounds: tuple[float, float] | None = None, *, points:
 
 
 def minimize(problem: Problem, bounds: tuple[float, float] | None = None, *,
-             grid_points: int = 21, xatol: float = 1e-6, engine: str = "reference",
+             grid_points: int = 21, xatol: float = 1e-6, engine: str | None = None,
              progress: Callable[[float, float], None] | None = None,
              **engine_options) -> EmbodimentResult:
     """Bounded scalar minimisation of J(x3°).
@@ -196,6 +202,7 @@ def minimize(problem: Problem, bounds: tuple[float, float] | None = None, *,
     (``scipy.optimize.minimize_scalar(method='bounded')``) refines within the
     two neighbouring grid cells to ``xatol``.
     """
+    engine = resolve_engine(engine, "reference", engine_options)
     lo, hi = _check_bounds(problem, bounds)
     xatol = check_finite("xatol", xatol, positive=True)
     if int(grid_points) < 3:
