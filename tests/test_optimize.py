@@ -91,7 +91,7 @@ def test_minimize_and_scan_agree(paper_runs, fixed):
 
 
 def test_minimize_with_reference_engine(duffing):
-    r = minimize(duffing, grid_points=11, xatol=1e-5)
+    r = minimize(duffing, engine="reference", grid_points=11, xatol=1e-5)
     assert r.engine == "reference" and r.J == pytest.approx(141.2373, rel=1e-4)
 
 

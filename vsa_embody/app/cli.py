@@ -127,7 +127,8 @@ def cmd_reproduce(args: argparse.Namespace) -> int:
                        log=lambda s: print(s, file=sys.stderr, flush=True))
     print(format_table(result))
     print(f"\nwrote {args.out}/reproduction.json, {args.out}/reproduction.md"
-          + ("" if args.no_figures else " and figures fig1-3") + f" in {result['seconds']:.0f} s")
+          + ("" if args.no_figures else " and figures fig1-3") + f" in {result['seconds']:.0f} s"
+          f" (optimisations {result['optimisation_seconds']:.1f} s)")
     return 0
 
 

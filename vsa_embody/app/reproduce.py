@@ -14,8 +14,8 @@ from pathlib import Path
 import numpy as np
 
 from ..model.problem import COST_PRESETS, Motion, Problem
+from ..optimize.engines import CostEvaluator, default_engine
 from ..optimize.search import default_bounds, linesearch, minimize, scan
-from ..simulate.batch import batch_costs
 from ..simulate.reference import simulate
 from . import plotting
 from .io import write_json, write_text
@@ -52,7 +52,8 @@ def harmonic_case() -> list[dict]:
 
 def _row(stiffness: str, cost: str, label: str, res, paper: float | None, seconds: float) -> dict:
     rel = None if paper is None else (res.J - paper) / paper
-    return {"stiffness": stiffness, "cost": cost, "method": label, "x3_0": res.x3_0,
+    return {"stiffness": stiffness, "cost": cost, "method": label, "engine": res.engine,
+            "x3_0": res.x3_0,
             "x4_0": res.x4_0, "J": res.J, "paper_J": paper, "rel_diff": rel,
             "evaluations": res.evaluations, "seconds": seconds, "message": res.message,
             "travel": res.extra.get("travel"), "travel_bound": res.extra.get("travel_bound")}
@@ -74,6 +75,8 @@ def reproduce(out: str | Path = "results", *, figures: bool = True,
     methods = (("linesearch", linesearch, "linesearch"), ("brute force", scan, "brute force"),
                ("minimize", minimize, "brute force"))
     total, done = len(cases) * len(methods), 0
+    log(f"optimisations on the {default_engine('reference')} engine (scans: "
+        f"{default_engine('batch')})")
     for cost, fixed in cases:
         p = duffing_problem(cost, fixed)
         stiffness = "fixed" if fixed else "variable"
@@ -87,12 +90,15 @@ def reproduce(out: str | Path = "results", *, figures: bool = True,
             if label == "linesearch":
                 ls_results[(cost, fixed)] = res
             log(f"[{done:2d}/{total}] Duffing {stiffness:8s} {cost:8s} {label:11s} "
-                f"x3° = {res.x3_0:+.6f}  J = {res.J:10.4f}  ({res.evaluations} sims, {dt:.1f} s)")
+                f"x3° = {res.x3_0:+.6f}  J = {res.J:10.4f}  ({res.evaluations} sims, {dt:.2f} s)")
+    optimisation_seconds = sum(r["seconds"] for r in rows)
+    log(f"{total} optimisations, {sum(r['evaluations'] for r in rows)} simulations: "
+        f"{optimisation_seconds:.2f} s")
     result = {"harmonic": harmonic, "duffing": rows,
               "paper_J": {f"{'fixed' if f else 'variable'} {m}": v
                           for (f, m), v in PAPER_J.items()},
               "cost_presets": {k: list(v) for k, v in COST_PRESETS.items()},
-              "seconds": None}
+              "optimisation_seconds": optimisation_seconds, "seconds": None}
     result["fmu_check"] = fmu_check(ls_results[("reported", False)], log)
     if figures:
         log("figures: Fig. 1 (phase plane), Fig. 2 (x3, x4), cost curves")
@@ -145,9 +151,12 @@ def _figures(out: Path, ls, best: dict[str, float]) -> list[Path]:
                                                 out / "fig2_equilibrium_stiffness.png")]
     lo, hi = default_bounds(p)
     grid = np.linspace(lo, hi, 201)
-    curves = {f"{c} ({'fixed' if f else 'variable'} stiffness)":
-              (grid, batch_costs(duffing_problem(c, f), grid).J)
-              for c in ("reported", "eq13") for f in (False, True)}
+    engine = default_engine("batch")
+    curves = {}
+    for c in ("reported", "eq13"):
+        for f in (False, True):
+            with CostEvaluator(duffing_problem(c, f), engine) as ev:
+                curves[f"{c} ({'fixed' if f else 'variable'} stiffness)"] = (grid, ev.many(grid))
     files.append(plotting.cost_curves(curves, best, out / "fig3_cost_curves.png"))
     return files
 
