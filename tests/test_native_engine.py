@@ -100,6 +100,9 @@ def test_batch_equals_single_runs(engine_models):
         assert b.J[i] == r.J and b.status[i] == r.status and b.nfev[i] == r.nfev
         np.testing.assert_array_equal(b.final_state[:, i], r.final_state)
     np.testing.assert_allclose(b.cost(p.weights), b.J, rtol=1e-14)
+    threaded = native.native_batch(p, xs, threads=3, models=engine_models)
+    np.testing.assert_array_equal(threaded.J, b.J)
+    np.testing.assert_array_equal(threaded.nfev, b.nfev)
 
 
 def test_stiffness_reaching_zero_is_reported_with_its_time(engine_models, duffing):
@@ -133,7 +136,9 @@ def test_infeasible_start_and_step_cap(engine_models, duffing):
 
 @pytest.mark.parametrize("kwargs,match", [
     ({"rtol": 0.0}, "rtol must be > 0"), ({"atol": float("nan")}, "atol must be finite"),
-    ({"max_steps": 0}, "max_steps must be a positive integer"),
+    ({"max_steps": 0}, "max_steps must be an integer in 1..inf, got 0"),
+    ({"threads": 0}, "threads must be an integer in 1..64, got 0"),
+    ({"threads": 2.5}, "threads must be an integer"),
 ])
 def test_bad_options_are_clear_errors(engine_models, duffing, kwargs, match):
     with pytest.raises(ProblemError, match=match):

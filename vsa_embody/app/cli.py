@@ -128,7 +128,8 @@ def cmd_reproduce(args: argparse.Namespace) -> int:
     print(format_table(result))
     print(f"\nwrote {args.out}/reproduction.json, {args.out}/reproduction.md"
           + ("" if args.no_figures else " and figures fig1-3") + f" in {result['seconds']:.0f} s"
-          f" (optimisations {result['optimisation_seconds']:.1f} s)")
+          f" (optimisations {result['optimisation_seconds']:.1f} s wall, "
+          f"{result['optimisation_cpu_seconds']:.1f} s CPU, {'/'.join(result['engines'])} engine)")
     return 0
 
 

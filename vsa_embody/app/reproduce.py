@@ -7,6 +7,7 @@ beside the paper's printed numbers.
 
 from __future__ import annotations
 
+import os
 import time
 from collections.abc import Callable
 from pathlib import Path
@@ -59,6 +60,14 @@ def _row(stiffness: str, cost: str, label: str, res, paper: float | None, second
             "travel": res.extra.get("travel"), "travel_bound": res.extra.get("travel_bound")}
 
 
+def native_options() -> dict:
+    """Engine options of the optimisations: the native engine's batches on every core
+    where it is the default, else none (the pure-Python engines take no such option)."""
+    if default_engine("reference") != "native":
+        return {}
+    return {"threads": max(1, min(os.cpu_count() or 1, 8))}
+
+
 def reproduce(out: str | Path = "results", *, figures: bool = True,
               log: Callable[[str], None] = print) -> dict:
     """Run Section 6 in full, write ``reproduction.json`` and figures into ``out``."""
@@ -75,16 +84,19 @@ def reproduce(out: str | Path = "results", *, figures: bool = True,
     methods = (("linesearch", linesearch, "linesearch"), ("brute force", scan, "brute force"),
                ("minimize", minimize, "brute force"))
     total, done = len(cases) * len(methods), 0
+    opts = native_options()
+    cpu = 0.0  # CPU seconds of the optimisations (all threads): the machine may be shared
     log(f"optimisations on the {default_engine('reference')} engine (scans: "
-        f"{default_engine('batch')})")
+        f"{default_engine('batch')})" + (f", batches on {opts['threads']} threads" if opts else ""))
     for cost, fixed in cases:
         p = duffing_problem(cost, fixed)
         stiffness = "fixed" if fixed else "variable"
         for label, fn, paper_key in methods:
             done += 1
-            t0 = time.perf_counter()
-            res = fn(p)
+            t0, c0 = time.perf_counter(), time.process_time()
+            res = fn(p, **opts)
             dt = time.perf_counter() - t0
+            cpu += time.process_time() - c0
             paper = PAPER_J[(fixed, paper_key)]
             rows.append(_row(stiffness, cost, label, res, paper, dt))
             if label == "linesearch":
@@ -93,12 +105,13 @@ def reproduce(out: str | Path = "results", *, figures: bool = True,
                 f"x3° = {res.x3_0:+.6f}  J = {res.J:10.4f}  ({res.evaluations} sims, {dt:.2f} s)")
     optimisation_seconds = sum(r["seconds"] for r in rows)
     log(f"{total} optimisations, {sum(r['evaluations'] for r in rows)} simulations: "
-        f"{optimisation_seconds:.2f} s")
+        f"{optimisation_seconds:.2f} s wall, {cpu:.2f} s CPU")
     result = {"harmonic": harmonic, "duffing": rows,
               "paper_J": {f"{'fixed' if f else 'variable'} {m}": v
                           for (f, m), v in PAPER_J.items()},
               "cost_presets": {k: list(v) for k, v in COST_PRESETS.items()},
-              "optimisation_seconds": optimisation_seconds, "seconds": None}
+              "optimisation_seconds": optimisation_seconds, "optimisation_cpu_seconds": cpu,
+              "engines": sorted({r["engine"] for r in rows}), "seconds": None}
     result["fmu_check"] = fmu_check(ls_results[("reported", False)], log)
     if figures:
         log("figures: Fig. 1 (phase plane), Fig. 2 (x3, x4), cost curves")
@@ -155,7 +168,7 @@ def _figures(out: Path, ls, best: dict[str, float]) -> list[Path]:
     curves = {}
     for c in ("reported", "eq13"):
         for f in (False, True):
-            with CostEvaluator(duffing_problem(c, f), engine) as ev:
+            with CostEvaluator(duffing_problem(c, f), engine, **native_options()) as ev:
                 curves[f"{c} ({'fixed' if f else 'variable'} stiffness)"] = (grid, ev.many(grid))
     files.append(plotting.cost_curves(curves, best, out / "fig3_cost_curves.png"))
     return files

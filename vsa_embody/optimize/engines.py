@@ -30,7 +30,7 @@ from ..model.problem import Problem
 
 ENGINES = ("reference", "batch", "native", "fmu")
 #: Options of the native engine (:func:`vsa_embody.simulate.native.native_batch`).
-NATIVE_OPTIONS = ("rtol", "atol", "max_steps", "models")
+NATIVE_OPTIONS = ("rtol", "atol", "max_steps", "threads", "models")
 
 _log = logging.getLogger("vsa_embody")
 _fallback_reported: set[str] = set()

@@ -38,6 +38,8 @@ RTOL = 1e-10
 ATOL = 1e-12
 #: Default cap on accepted integrator steps per run.
 MAX_STEPS = 10_000_000
+#: Largest number of threads a batch may use.
+MAX_THREADS = 64
 #: Must equal VSA_LOOP_ABI_VERSION and VSA_LOOP_MAX_COEFFICIENTS of closed_loop.h.
 ABI_VERSION = 1
 MAX_COEFFICIENTS = 16
@@ -239,23 +241,47 @@ def _message(status: int, t_end: float, x3_0: float, x4_0: float) -> str:
     return f"{STATUS.get(int(status), f'status {status}')} at t = {t_end:.6g} s {start}"
 
 
-def _tolerances(rtol, atol, max_steps) -> tuple[float, float, int]:
+def _tolerances(rtol, atol, max_steps, threads) -> tuple[float, float, int, int]:
     rtol = check_finite("rtol", rtol, positive=True)
     atol = check_finite("atol", atol, positive=True)
-    if int(max_steps) < 1 or int(max_steps) != max_steps:
-        raise ProblemError(f"max_steps must be a positive integer, got {max_steps}")
-    return rtol, atol, int(max_steps)
+    for name, v, top in (("max_steps", max_steps, None), ("threads", threads, MAX_THREADS)):
+        if (isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < 1
+                or (top is not None and v > top)):
+            raise ProblemError(f"{name} must be an integer in 1..{top or 'inf'}, got {v!r}")
+    return rtol, atol, int(max_steps), int(threads)
+
+
+def _run_c(lib, p: _LoopProblem, x3: np.ndarray, x4: np.ndarray, threads: int) -> np.ndarray:
+    """vsa_closed_loop_batch over (x3, x4), split into ``threads`` contiguous chunks run
+    in parallel (ctypes releases the GIL during the call; the C engine has no shared state)."""
+    out = np.zeros(x3.size, dtype=RESULT_DTYPE)
+    bounds = np.linspace(0, x3.size, min(threads, x3.size) + 1).astype(int)
+
+    def chunk(a: int, b: int) -> None:
+        lib.vsa_closed_loop_batch(ctypes.byref(p), b - a, x3[a:].ctypes.data,
+                                  x4[a:].ctypes.data, out[a:].ctypes.data)
+
+    if len(bounds) == 2:
+        chunk(0, x3.size)
+        return out
+    from concurrent.futures import ThreadPoolExecutor
+    with ThreadPoolExecutor(max_workers=len(bounds) - 1) as pool:
+        for f in [pool.submit(chunk, a, b) for a, b in zip(bounds[:-1], bounds[1:])]:
+            f.result()
+    return out
 
 
 def native_batch(problem: Problem, x3_0, x4_0=None, *, rtol: float = RTOL,
-                 atol: float = ATOL, max_steps: int = MAX_STEPS,
+                 atol: float = ATOL, max_steps: int = MAX_STEPS, threads: int = 1,
                  models: str | os.PathLike | None = None) -> NativeBatch:
-    """Run every candidate of ``x3_0`` (x4° from the manifold, or ``x4_0``) in one C call.
+    """Run every candidate of ``x3_0`` (x4° from the manifold, or ``x4_0``) in one C call
+    (``threads`` > 1: that many calls on contiguous chunks, in parallel threads).
 
     Candidates with x4° <= 0 or undefined get status -1 (infeasible start) and are
-    not integrated.  Raises :class:`NativeEngineUnavailable` when the engine is not built.
+    not integrated.  Results do not depend on ``threads``.  Raises
+    :class:`NativeEngineUnavailable` when the engine is not built.
     """
-    rtol, atol, max_steps = _tolerances(rtol, atol, max_steps)
+    rtol, atol, max_steps, threads = _tolerances(rtol, atol, max_steps, threads)
     lib = load(models)
     x3 = np.ascontiguousarray(np.atleast_1d(np.asarray(x3_0, dtype=float)))
     if x3.ndim != 1 or x3.size == 0 or not np.all(np.isfinite(x3)):
@@ -272,11 +298,8 @@ def native_batch(problem: Problem, x3_0, x4_0=None, *, rtol: float = RTOL,
     out = np.zeros(x3.size, dtype=RESULT_DTYPE)
     idx = np.flatnonzero(start_ok)
     if idx.size:
-        sub = np.zeros(idx.size, dtype=RESULT_DTYPE)
-        a3, a4 = np.ascontiguousarray(x3[idx]), np.ascontiguousarray(x4[idx])
-        lib.vsa_closed_loop_batch(ctypes.byref(_loop_problem(problem, rtol, atol, max_steps)),
-                                  idx.size, a3.ctypes.data, a4.ctypes.data, sub.ctypes.data)
-        out[idx] = sub
+        out[idx] = _run_c(lib, _loop_problem(problem, rtol, atol, max_steps),
+                          np.ascontiguousarray(x3[idx]), np.ascontiguousarray(x4[idx]), threads)
     out["status"][~start_ok] = INFEASIBLE_START
     status = out["status"].astype(int)
     J = np.where(status == OK, out["J"], math.inf)
