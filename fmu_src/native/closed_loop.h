@@ -22,6 +22,18 @@
 
 #include "vsa_api.h"
 
+/* The engine's own functions are the library's only exports; the equations it is built
+ * on stay hidden (VSA_API), so their calls bind inside the library, with no PLT. */
+#ifndef VSA_LOOP_API
+#if defined(_WIN32)
+#define VSA_LOOP_API __declspec(dllexport)
+#elif defined(__GNUC__)
+#define VSA_LOOP_API __attribute__((visibility("default")))
+#else
+#define VSA_LOOP_API
+#endif
+#endif
+
 /* Version of the two structs below; the Python side checks it and their sizes. */
 #define VSA_LOOP_ABI_VERSION 1
 /* Largest number of polynomial coefficients c[0..n-1] of phi. */
@@ -66,15 +78,15 @@ typedef struct {
 } vsa_loop_result;
 
 /* VSA_LOOP_ABI_VERSION, and sizeof of the two structs (for the ctypes mirror). */
-VSA_API int vsa_loop_abi(long *problem_size, long *result_size);
+VSA_LOOP_API int vsa_loop_abi(long *problem_size, long *result_size);
 
 /* One run from (x1°, x2°, x3_0, x4_0).  Returns out->status. */
-VSA_API int vsa_closed_loop(const vsa_loop_problem *p, double x3_0, double x4_0,
+VSA_LOOP_API int vsa_closed_loop(const vsa_loop_problem *p, double x3_0, double x4_0,
                             vsa_loop_result *out);
 
 /* n independent runs, candidate i from (x3_0[i], x4_0[i]) into out[i].
  * Returns the number of runs that reached the horizon. */
-VSA_API long vsa_closed_loop_batch(const vsa_loop_problem *p, long n, const double *x3_0,
+VSA_LOOP_API long vsa_closed_loop_batch(const vsa_loop_problem *p, long n, const double *x3_0,
                                    const double *x4_0, vsa_loop_result *out);
 
 #endif /* VSA_CLOSED_LOOP_H */

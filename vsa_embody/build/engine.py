@@ -33,10 +33,11 @@ ENGINE_HEADERS: tuple[str, ...] = ("closed_loop.h", "vsa_equations.h", "vsa_api.
 #: The generated tableau header.
 TABLEAU_HEADER = "dop853_tableau.h"
 
-#: Release flags: strict warnings, no fast-math (the step control needs IEEE arithmetic);
-#: ``-DVSA_API=`` exports the engine's (and the equations') functions.
+#: Release flags: strict warnings, no fast-math (the step control needs IEEE arithmetic),
+#: only the engine's functions exported (VSA_LOOP_API); hiding the equations lets their
+#: calls bind locally, which saves about a quarter of the run time.
 ENGINE_FLAGS: tuple[str, ...] = ("-std=c99", "-O3", "-Wall", "-Wextra", "-Wpedantic",
-                                 "-Werror", "-DVSA_API=")
+                                 "-Werror", "-fvisibility=hidden")
 
 
 def _c_array(values) -> str:
