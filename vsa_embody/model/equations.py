@@ -191,3 +191,51 @@ def running_cost(weights: Sequence[float], w11: float, w12: float, w22: float,
     """
     t3, t4, tu = cost_terms(w11, w12, w22, x3_0, x4_0, x3, x4, u1, u2)
     return weights[0] * t3 + weights[1] * t4 + weights[2] * tu
+
+
+# --- the manifold parametrised by the stiffness (reduced Problem 1) ---------
+
+def manifold_equilibrium(m: float, c: Coefficients, x1, x4):
+    """Equilibrium on the manifold for a given stiffness: x3 = x1 + m phi(x1)/x4.
+
+    Solving h = 0 for x3 instead of x4 holds also where phi(x1) = 0, so any
+    stiffness history x4(t) > 0 defines a trajectory on the manifold.
+    """
+    return x1 + m * phi(c, x1) / x4
+
+
+def manifold_rates(m: float, c: Coefficients, x1, x2, x4, x4_dot):
+    """Inputs (u1, u2) = (x3', x4') that keep x on the manifold for a stiffness rate x4'.
+
+    u1 = d/dt [x1 + m phi(x1)/x4] = x2 (1 + m phi'(x1)/x4) - m phi(x1) x4'/x4^2, u2 = x4'.
+    They satisfy A u + L_f h = 0 identically.
+    """
+    u1 = x2 * (1.0 + m * dphi(c, x1) / x4) - m * phi(c, x1) * x4_dot / (x4 * x4)
+    return u1, x4_dot
+
+
+def metric_inner(w11: float, w12: float, w22: float, a1, a2, b1, b2):
+    """Inner product a^T W b in the control metric."""
+    return w11 * a1 * b1 + w12 * (a1 * b2 + a2 * b1) + w22 * a2 * b2
+
+
+def null_direction(w11: float, w12: float, w22: float, x1, x3, x4):
+    """Unit vector A⊥ spanning the null space of A(x), normalised in W (n^T W n = 1).
+
+    n ∝ (x1 - x3, x4) since A n = [x4 (x1 - x3) + (x3 - x1) x4]/m = 0.  The
+    minimum-norm control is W-orthogonal to it, so with u = u_nominal + n v
+    the control norm splits as u^T W u = u_nominal^T W u_nominal + v^2.
+    """
+    n1 = x1 - x3
+    n2 = x4 + 0.0 * x1
+    scale = metric_inner(w11, w12, w22, n1, n2, n1, n2) ** 0.5
+    return n1 / scale, n2 / scale
+
+
+def null_input(w11: float, w12: float, w22: float, x1, x3, x4, u1, u2):
+    """The null-space input v of eq. 14 contained in u: v = n^T W u (n from :func:`null_direction`).
+
+    Valid for any u with A u = -L_f h, because the nominal part is W-orthogonal to n.
+    """
+    n1, n2 = null_direction(w11, w12, w22, x1, x3, x4)
+    return metric_inner(w11, w12, w22, n1, n2, u1, u2)

@@ -9,6 +9,7 @@ co-simulated FMUs) is checked against.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -65,16 +66,33 @@ class SimulationResult:
                 "h": self.h, "J": self.cost_terms.T @ np.asarray(self.problem.weights)}
 
 
-def closed_loop_rhs(problem: Problem, x3_0: float, x4_0: float):
+def loop_control(problem: Problem, t, x1, x2, x3, x4,
+                 null_input: Callable | None = None):
+    """Control of the loop at (t, x): the problem's law plus A⊥(x) v(t) (eq. 14).
+
+    ``null_input`` is v(t) (None: v = 0, the paper's choice); A⊥ is the
+    W-unit null direction of :func:`vsa_embody.model.equations.null_direction`.
+    """
+    u1, u2 = problem.control(x1, x2, x3, x4)
+    if null_input is None:
+        return u1, u2
+    n1, n2 = eq.null_direction(*problem.metric, x1, x3, x4)
+    v = null_input(t)
+    return u1 + n1 * v, u2 + n2 * v
+
+
+def closed_loop_rhs(problem: Problem, x3_0: float, x4_0: float,
+                    null_input: Callable | None = None):
     """Right-hand side of (x1, x2, x3, x4, I_eq, I_k, I_u) for solve_ivp.
 
     Works on a state of shape (7,) or (7, n) (vectorised evaluation).
+    ``null_input`` is an optional null-space input v(t) (see :func:`loop_control`).
     """
     m = problem.mass
 
-    def rhs(_t, y):
+    def rhs(t, y):
         x1, x2, x3, x4 = y[0], y[1], y[2], y[3]
-        u1, u2 = problem.control(x1, x2, x3, x4)
+        u1, u2 = loop_control(problem, t, x1, x2, x3, x4, null_input)
         d = eq.actuator_rhs(m, x1, x2, x3, x4, u1, u2)
         c = eq.cost_terms(*problem.metric, x3_0, x4_0, x3, x4, u1, u2)
         return np.array([*d, *c])
@@ -92,10 +110,13 @@ _stiffness_event.direction = -1
 
 def simulate(problem: Problem, x3_0: float, x4_0: float | None = None, *,
              rtol: float = RTOL, atol: float = ATOL, method: str = "DOP853",
-             n_out: int = 2001, max_step: float = math.inf) -> SimulationResult:
+             n_out: int = 2001, max_step: float = math.inf,
+             null_input: Callable | None = None) -> SimulationResult:
     """Simulate the closed loop from (x1°, x2°, x3°, x4°) over the horizon.
 
-    ``x4_0`` defaults to the manifold value m phi(x1°)/(x3° - x1°).  Raises
+    ``x4_0`` defaults to the manifold value m phi(x1°)/(x3° - x1°).
+    ``null_input``, a function v(t) accepting arrays, adds A⊥(x) v(t) to the
+    law (eq. 14 with v ≠ 0); h stays zero for any v.  Raises
     :class:`InfeasibleError` when x4° <= 0 or when the stiffness reaches zero
     during the run (saying when), :class:`ProblemError` for bad tolerances.
     """
@@ -109,7 +130,7 @@ def simulate(problem: Problem, x3_0: float, x4_0: float | None = None, *,
     t_eval = np.linspace(0.0, T, int(n_out))
     with np.errstate(divide="raise", invalid="raise", over="raise", under="ignore"):
         try:
-            sol = solve_ivp(closed_loop_rhs(problem, x3_0, x4_0), (0.0, T),
+            sol = solve_ivp(closed_loop_rhs(problem, x3_0, x4_0, null_input), (0.0, T),
                             [*y0, 0.0, 0.0, 0.0], method=method, rtol=rtol, atol=atol,
                             t_eval=t_eval, events=_stiffness_event, max_step=max_step)
         except FloatingPointError as exc:
@@ -123,7 +144,7 @@ def simulate(problem: Problem, x3_0: float, x4_0: float | None = None, *,
     if not sol.success:
         raise InfeasibleError(f"integration failed from x3_0 = {x3_0}: {sol.message}")
     x = sol.y[:4]
-    u = np.array(problem.control(*x))
+    u = np.array(loop_control(problem, sol.t, *x, null_input))
     h = eq.manifold_residual(problem.mass, problem.motion.coefficients, x[0], x[2], x[3])
     terms = sol.y[4:7]
     J = float(np.dot(problem.weights, terms[:, -1]))

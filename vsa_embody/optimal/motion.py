@@ -1,0 +1,70 @@
+"""The desired motion x1'' = phi(x1) as a dense, accurate function of time.
+
+The reduced Problem 1 is posed on the known x1(t); every transcription point
+needs x1 and x2 = x1' there.  One DOP853 run at tight tolerance with dense
+output (7th order) provides them anywhere on [0, T].
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.integrate import solve_ivp
+from scipy.optimize import minimize_scalar
+
+from ..errors import InfeasibleError
+from ..model import equations as eq
+from ..model.problem import Problem
+
+
+@dataclass
+class DesiredMotion:
+    """x1(t), x2(t) of the desired motion on [0, horizon]; ``period`` [s] when periodic."""
+
+    problem: Problem
+    solution: object
+    period: float | None
+
+    def __call__(self, t) -> tuple[np.ndarray, np.ndarray]:
+        """(x1, x2) at times t [s] (array)."""
+        y = self.solution.sol(np.asarray(t, dtype=float))
+        return y[0], y[1]
+
+
+def _period(sol, problem: Problem) -> float | None:
+    """Time between the first two returns to (x1°, x2°), from the x2 sign changes."""
+    t = np.linspace(0.0, problem.horizon, 200001)
+    x1, x2 = sol.sol(t)[:2]
+    d = np.hypot(x1 - problem.x1_0, x2 - problem.x2_0)
+    scale = max(float(np.ptp(x1)), 1e-12)
+    # local minima of the distance to the start, near zero
+    i = np.where((d[1:-1] <= d[:-2]) & (d[1:-1] <= d[2:]) & (d[1:-1] < 1e-2 * scale))[0] + 1
+    i = i[t[i] > 1e-6 * problem.horizon]
+    if not i.size:
+        return None
+    step = t[1] - t[0]
+
+    def dist2(tau: float) -> float:
+        y1, y2 = sol.sol(tau)[:2]
+        return (y1 - problem.x1_0) ** 2 + (y2 - problem.x2_0) ** 2
+
+    lo, hi = float(t[i[0]] - step), float(min(t[i[0]] + step, problem.horizon))
+    res = minimize_scalar(dist2, bounds=(lo, hi), method="bounded",
+                          options={"xatol": 1e-12})
+    return float(res.x)
+
+
+def desired_motion_dense(problem: Problem, *, rtol: float = 1e-12,
+                         atol: float = 1e-12) -> DesiredMotion:
+    """Integrate the desired motion once with dense output (and find its period)."""
+    c = problem.motion.coefficients
+
+    def rhs(_t, y):
+        return [y[1], eq.phi(c, y[0])]
+
+    sol = solve_ivp(rhs, (0.0, problem.horizon), [problem.x1_0, problem.x2_0],
+                    method="DOP853", rtol=rtol, atol=atol, dense_output=True)
+    if not sol.success:
+        raise InfeasibleError(f"desired motion could not be integrated: {sol.message}")
+    return DesiredMotion(problem, sol, _period(sol, problem))
