@@ -55,6 +55,24 @@ class Mesh:
         t = (k + self.tau[None, 1:]) * self.h
         return np.append(0.0, t.ravel())
 
+    def lagrange(self) -> tuple[np.ndarray, np.ndarray]:
+        """Coefficients (ascending powers of s in [0, 1]) of the Lagrange basis on
+        :attr:`tau` and of its derivative, both shape (d + 1, d + 1): row r, power p."""
+        if getattr(self, "_lagrange", None) is None:
+            tau = self.tau
+            d = self.degree
+            C = np.zeros((d + 1, d + 1))
+            dC = np.zeros((d + 1, d + 1))
+            for r in range(d + 1):
+                poly = np.poly1d([1.0])
+                for q in range(d + 1):
+                    if q != r:
+                        poly *= np.poly1d([1.0, -tau[q]]) / (tau[r] - tau[q])
+                C[r] = poly.coeffs[::-1]
+                dC[r, :d] = np.polyder(poly).coeffs[::-1] if d > 0 else 0.0
+            self._lagrange = (C, dC)
+        return self._lagrange
+
     def basis(self) -> tuple[np.ndarray, np.ndarray]:
         """(D, B): D[j, r] = derivative at Radau point j+1 of the Lagrange basis r
         (on [0, 1]); B[j] the Radau quadrature weights."""
@@ -136,16 +154,9 @@ def evaluate(mesh: Mesh, x4_nodes: np.ndarray, t) -> tuple[np.ndarray, np.ndarra
     t = np.atleast_1d(np.asarray(t, dtype=float))
     k = np.clip((t / mesh.h).astype(int), 0, mesh.intervals - 1)
     s = t / mesh.h - k
-    tau = mesh.tau
-    d = mesh.degree
-    nodes = x4_nodes[mesh.node_index()]  # (d + 1, N)
-    val = np.zeros_like(t)
-    der = np.zeros_like(t)
-    for r in range(d + 1):
-        coeff = np.poly1d([1.0])
-        for q in range(d + 1):
-            if q != r:
-                coeff *= np.poly1d([1.0, -tau[q]]) / (tau[r] - tau[q])
-        val += nodes[r, k] * coeff(s)
-        der += nodes[r, k] * np.polyder(coeff)(s) / mesh.h
+    coeffs, dcoeffs = mesh.lagrange()
+    nodes = x4_nodes[mesh.node_index()][:, k]  # (d + 1, n)
+    powers = s[None, :] ** np.arange(mesh.degree + 1)[:, None]  # (d + 1, n), s^p
+    val = np.einsum("rn,rp,pn->n", nodes, coeffs, powers)
+    der = np.einsum("rn,rp,pn->n", nodes, dcoeffs, powers) / mesh.h
     return val, der

@@ -119,14 +119,15 @@ def _default_x3_bounds(problem: Problem) -> tuple[float, float]:
     return default_bounds(problem)
 
 
-def pointwise_bound(problem: Problem, *, x4_min: float = X4_MIN, points: int = 10001,
+def pointwise_bound(problem: Problem, *, x4_min: float = X4_MIN, points: int | None = None,
                     grid_points: int = 21, xatol: float = 1e-8,
                     bounds: tuple[float, float] | None = None,
                     motion: DesiredMotion | None = None, verbose: bool = False
                     ) -> PointwiseBound:
     """The exact infimum of J over (x4°, x4(t) >= x4_min) for a cost without control term.
 
-    Raises ProblemError if the problem's control weight is not zero, its
+    ``points`` is the size of the time grid (odd; default 100 per second, at
+    least 2001).  Raises ProblemError if the problem's control weight is not zero, its
     stiffness weight is zero, or it has fixed stiffness.
     """
     w_eq, w_k, w_u = problem.weights
@@ -138,6 +139,8 @@ def pointwise_bound(problem: Problem, *, x4_min: float = X4_MIN, points: int = 1
     if problem.fixed_stiffness:
         raise ProblemError("Problem 1 with fixed stiffness has no null-space freedom")
     x4_min = check_finite("x4_min", x4_min, positive=True)
+    if points is None:
+        points = max(2001, 2 * math.ceil(50 * problem.horizon) + 1)
     if int(points) < 5 or int(points) % 2 == 0:
         raise ProblemError(f"points must be odd and >= 5, got {points}")
     motion = motion or desired_motion_dense(problem)

@@ -86,6 +86,7 @@ def _guess_from_simulation(problem: Problem, x3_0: float, mesh: Mesh) -> np.ndar
 
 def solve_problem1(problem: Problem, *, x4_min: float = X4_MIN, degree: int = 3,
                    intervals: int | None = None, mesh_rtol: float = 1e-6,
+                   mesh_atol: float = 1e-12,
                    max_refinements: int = 6, start: float | None = None,
                    guess: Callable | None = None, n_out: int = 4001,
                    motion: DesiredMotion | None = None,
@@ -95,7 +96,8 @@ def solve_problem1(problem: Problem, *, x4_min: float = X4_MIN, degree: int = 3,
 
     The first mesh has ``intervals`` intervals (default 16 per period of the
     desired motion, or 16 per second if it has none); each refinement doubles
-    it.  The initial guess is ``guess(t)`` (a stiffness history) if given, else
+    it, until J changes by less than ``mesh_rtol`` relative (or ``mesh_atol``
+    absolute, for J* = 0).  The initial guess is ``guess(t)`` (a stiffness history) if given, else
     the v = 0 loop from x3° = ``start`` (default the paper's initial guess, the
     mean of x1).  Raises ProblemError on bad settings, InfeasibleError when no
     history is found.
@@ -135,7 +137,7 @@ def solve_problem1(problem: Problem, *, x4_min: float = X4_MIN, degree: int = 3,
             progress(mesh.intervals, sol.J)
         if level > 0:
             prev = history[-2][1]
-            if abs(sol.J - prev) <= mesh_rtol * max(abs(sol.J), 1e-300) or sol.J == prev:
+            if abs(sol.J - prev) <= max(mesh_rtol * abs(sol.J), mesh_atol):
                 converged = True
                 break
         finer = Mesh(2 * mesh.intervals, mesh.degree, mesh.horizon)
