@@ -174,3 +174,29 @@ def test_fixed_stiffness_and_control_weight_are_rejected_where_meaningless():
         solve_problem1(Problem(DUFFING, horizon=1.0, fixed_stiffness=True))
     with pytest.raises(ProblemError, match="control weight 0"):
         pointwise_bound(duffing(1.0, "eq13"))
+
+
+# --- the `bound` command ----------------------------------------------------
+
+def test_bound_command_prints_both_presets(tmp_path, capsys):
+    from vsa_embody.app.cli import main
+    assert main(["bound", "--horizon", "2", "--out", str(tmp_path), "--no-figures",
+                 "-q"]) == 0
+    out = capsys.readouterr().out
+    for text in ("| reported | Problem 1", "| eq13 | Problem 1", "pointwise bound",
+                 "best v = 0", "line search"):
+        assert text in out
+    assert (tmp_path / "bound.json").exists() and (tmp_path / "bound.md").exists()
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["--cost", "eq13"], "with --presets"),
+    (["--presets", "median"], "unknown cost preset 'median'"),
+    (["--x4-min", "-1"], "x4_min must be > 0"),
+    (["--engine", "fmu"], "reference engine only"),
+])
+def test_bound_command_bad_input_exits_2(argv, message, capsys, tmp_path):
+    from vsa_embody.app.cli import main
+    assert main(["bound", "--horizon", "1", "--out", str(tmp_path), "-q", *argv]) == 2
+    err = capsys.readouterr().err
+    assert message in err and err.count("\n") == 1

@@ -190,6 +190,43 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_bound(args: argparse.Namespace) -> int:
+    """Table and figures: paper's line search, best v = 0 and Problem 1 per cost preset."""
+    from pathlib import Path
+
+    from ..model.problem import COST_PRESETS, check_finite
+    from ..optimal.reduced import X4_MIN
+    from .bound import bound_figure, bound_study, format_bound_table, study_dict
+    from .io import write_text
+    if args.cost is not None or args.weights is not None:
+        raise ProblemError("bound compares cost presets; choose them with --presets, "
+                           "not --cost/--weights")
+    for name in args.presets:
+        if name not in COST_PRESETS:
+            raise ProblemError(f"unknown cost preset {name!r} in --presets; choose from "
+                               f"{', '.join(COST_PRESETS)}")
+    s = _settings(args, _PROBLEM_KEYS + ("x4_min",))
+    if s.get("engine") not in (None, "reference"):
+        raise ProblemError(f"bound runs the reference engine only, got --engine {s['engine']}")
+    problem = problem_from_settings(s)
+    x4_min = check_finite("x4_min", s["x4_min"] if s["x4_min"] is not None else X4_MIN,
+                          positive=True)
+    log = (lambda line: print(line, file=sys.stderr, flush=True)) if not args.quiet else None
+    studies = bound_study(problem, args.presets, x4_min=x4_min, log=log)
+    table = format_bound_table(studies)
+    out = Path(args.out)
+    data = study_dict(studies)
+    written = [write_json(out / "bound.json", data), write_text(out / "bound.md", table + "\n")]
+    if not args.no_figures:
+        written += [bound_figure(st, out / f"bound_{st.cost}.png") for st in studies]
+    if args.json:
+        print(to_json(data, indent=None))
+    else:
+        print(table)
+        print("\nwrote " + ", ".join(str(w) for w in written))
+    return 0
+
+
 def cmd_build_fmus(args: argparse.Namespace) -> int:
     from ..build import build_fmus
     from ..build.docs import update_docs
@@ -284,6 +321,21 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--csv", default="simulation.csv", help="CSV output (simulation.csv)")
     r.add_argument("--plot", metavar="PNG", help="also plot the run to PNG")
     p.set_defaults(func=cmd_simulate)
+    p = sub.add_parser("bound", help="Problem 1 in full: the optimal v(t) against the "
+                       "paper's v = 0, table and figures per cost preset")
+    _problem_flags(p)
+    b = p.add_argument_group("bound")
+    b.add_argument("--presets", nargs="+", default=["reported", "eq13"], metavar="COST",
+                   help="cost presets to compare (reported eq13)")
+    b.add_argument("--x4-min", dest="x4_min", type=float,
+                   help="lower bound on the stiffness x4 in Problem 1 [N/m] (0.01)")
+    b.add_argument("--out", default="results", help="folder for bound.json, bound.md and "
+                   "bound_<preset>.png (results)")
+    b.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
+    b.add_argument("--json", action="store_true", help="print one JSON object")
+    b.add_argument("-q", "--quiet", action="store_true", help="no progress on stderr")
+    p.set_defaults(func=cmd_bound)
+
     p = sub.add_parser("build-fmus", help="build our FMUs (native C and pythonfmu)")
     p.add_argument("--out", metavar="DIR", help="models folder (default $VSA_EMBODY_MODELS "
                    "or the project's models/); FMUs go to DIR/native/ and DIR/python/")

@@ -47,11 +47,13 @@ DEFAULTS: dict[str, object] = {
     "bounds": None, "points": 201, "refine": 2, "grid_points": 21, "xatol": 1e-6,
     # single simulation
     "x3_0": None, "x4_0": None, "n_out": 2001,
+    # Problem 1 in full (`bound`); None: vsa_embody.optimal's default
+    "x4_min": None,
 }
 
 _NUMBERS = {"omega", "alpha", "beta", "gamma", "mass", "x1_0", "x2_0", "horizon",
             "stabilisation", "rtol", "atol", "step", "x3_init", "eps1", "delta", "xatol",
-            "x3_0", "x4_0", "max_step", "bandwidth", "damping"}
+            "x3_0", "x4_0", "max_step", "bandwidth", "damping", "x4_min"}
 _TABLES = {"map": str, "design_params": (int, float)}
 _INTEGERS = {"points", "refine", "grid_points", "max_iter", "n_out"}
 _LISTS = {"coefficients": None, "metric": None, "weights": 3, "bounds": 2}
