@@ -94,6 +94,7 @@ def reproduce(out: str | Path = "results", *, figures: bool = True,
               "cost_presets": {k: list(v) for k, v in COST_PRESETS.items()},
               "seconds": None}
     result["fmu_check"] = fmu_check(ls_results[("reported", False)], log)
+    result["problem1"] = problem1_step(out, figures=figures, log=log)
     if figures:
         log("figures: Fig. 1 (phase plane), Fig. 2 (x3, x4), cost curves")
         best = {f"{r['cost']} ({r['stiffness']} stiffness)": r["x3_0"]
@@ -104,6 +105,34 @@ def reproduce(out: str | Path = "results", *, figures: bool = True,
     write_json(out / "reproduction.json", result)
     write_text(out / "reproduction.md", format_table(result) + "\n")
     return result
+
+
+def problem1_step(out: Path, *, figures: bool = True,
+                  log: Callable[[str], None] = print) -> dict:
+    """Problem 1 in full on the Duffing case (issue 12): the `bound` table for both
+    presets, its figures, and a periodic v(phase) run in the loop."""
+    from ..optimal.periodic import periodic_study
+    from .bound import bound_figure, bound_study, format_bound_table, study_dict
+    log("Problem 1 in full (optimal v) on the Duffing case, both presets")
+    studies = bound_study(duffing_problem(), ("reported", "eq13"), log=log)
+    data = study_dict(studies)
+    data["table"] = format_bound_table(studies)
+    data["periodic"] = {}
+    for st in studies:
+        best = st.rows[1]
+        log(f"[{st.cost}] periodic v(phase), 20 harmonics, reference and sampled loops ...")
+        ps = periodic_study(st.optimum, best.J, best.x3_0, harmonics=20, step=1e-3)
+        data["periodic"][st.cost] = {**ps.__dict__, "kept_reference": ps.kept_reference,
+                                     "kept_sampled": ps.kept_sampled}
+        log(f"[{st.cost}]   J = {ps.J_reference:.4f} (reference), {ps.J_sampled:.4f} "
+            f"(sampled, step 1e-3 s): keeps {100 * ps.kept_reference:.1f} % / "
+            f"{100 * ps.kept_sampled:.1f} % of the gap")
+    if figures:
+        data["figures"] = [str(bound_figure(st, out / f"bound_{st.cost}.png"))
+                           for st in studies]
+    write_json(out / "bound.json", data)
+    write_text(out / "bound.md", data["table"] + "\n")
+    return data
 
 
 def fmu_check(ls, log: Callable[[str], None], step: float = 1e-3) -> dict:
@@ -181,4 +210,14 @@ def format_table(result: dict) -> str:
             ls = check["linesearch_native"]
             lines.append(f"- line search on the native FMUs: x3° = {ls['x3_0']:.5f}, "
                          f"J = {ls['J']:.3f} ({ls['evaluations']} co-simulations)")
+    p1 = result.get("problem1")
+    if p1:
+        lines += ["", "Problem 1 in full (optimal null-space input v(t); gap = (J - J*)/J):",
+                  "", p1["table"], ""]
+        for cost, ps in p1["periodic"].items():
+            lines.append(f"- {cost}: periodic v(phase) with {ps['harmonics']} harmonics in the "
+                         f"loop: J = {ps['J_reference']:.4f} (reference), "
+                         f"{ps['J_sampled']:.4f} (sampled, step {ps['step']:g} s), keeping "
+                         f"{100 * ps['kept_reference']:.1f} % / {100 * ps['kept_sampled']:.1f} %"
+                         f" of the gap")
     return "\n".join(lines)
