@@ -200,3 +200,28 @@ def test_bound_command_bad_input_exits_2(argv, message, capsys, tmp_path):
     assert main(["bound", "--horizon", "1", "--out", str(tmp_path), "-q", *argv]) == 2
     err = capsys.readouterr().err
     assert message in err and err.count("\n") == 1
+
+
+# --- item 4: a periodic v(phase) in the loop --------------------------------
+
+def test_periodic_fit_recovers_a_periodic_input(eq13_short):
+    from vsa_embody.optimal.periodic import PeriodicInput
+    _, res = eq13_short
+    P = res.motion.period
+    vp = PeriodicInput(P, 0.3, np.array([1.0, 0.0, -0.5]), np.array([0.0, 2.0, 0.0]), 0, 0)
+    t = np.linspace(0, 5, 11)
+    assert vp(t) == pytest.approx(0.3 + np.cos(2 * np.pi * t / P) + 2 * np.sin(4 * np.pi * t / P)
+                                  - 0.5 * np.cos(6 * np.pi * t / P))
+    assert vp(1.0) == pytest.approx(vp(np.array([1.0]))[0])
+
+
+def test_periodic_v_keeps_most_of_the_gap_in_both_loops():
+    from vsa_embody.optimal.periodic import periodic_study
+    p = duffing(12.0, "reported")
+    best = minimize(p)
+    res = solve_problem1(p, start=best.x3_0)
+    study = periodic_study(res, best.J, best.x3_0, harmonics=20, step=2e-3)
+    assert study.J_star < best.J
+    assert study.kept_reference > 0.9
+    assert study.kept_sampled > 0.9
+    assert study.max_h_reference < 1e-6
