@@ -1,0 +1,214 @@
+"""Running a sweep on Dask (``dask.distributed``), resumably, with a progress bar.
+
+:func:`run_sweep` skips the points already in the store, submits the rest as tasks
+(chunks of ``spec.chunk`` points, :func:`.evaluate.evaluate_chunk`) to a Dask
+cluster — by default a ``LocalCluster`` with one single-threaded worker process per
+core of this machine, or the existing cluster at ``scheduler`` — and stores every
+task's rows the moment it completes.  The client is the only writer, so workers
+need no shared file system; a remote cluster needs ``vsa_embody`` installed on its
+workers.  A worker that dies mid-task has its task rerun by Dask on another
+worker; on SIGINT the client stops, keeps what is stored and merges it, and a rerun
+continues where it stopped.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+import os
+import sys
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+from ...errors import ProblemError, VsaError
+from .evaluate import evaluate_chunk
+from .spec import SweepSpec
+from .store import SweepStore
+
+
+@dataclass
+class SweepSummary:
+    """What :func:`run_sweep` did.
+
+    Attributes:
+        total: grid points; skipped: already stored before this run; computed: finished
+            in this run; failed: tasks that raised (not stored; a rerun retries them).
+        counts: grid points by status after the run (ok, infeasible, invalid, pending).
+        interrupted: whether SIGINT stopped the run.
+        workers: Dask workers used; scheduler: its address.
+        startup_seconds: time to start or connect to the cluster; compute_seconds: from
+            the first submission to the last stored result; worker_seconds: the sum of
+            the points' own wall times (the per-point cost times the points).
+        tables: the Parquet and CSV written; errors: messages of failed tasks.
+    """
+
+    total: int
+    skipped: int
+    computed: int = 0
+    failed: int = 0
+    counts: dict[str, int] = field(default_factory=dict)
+    interrupted: bool = False
+    workers: int = 0
+    scheduler: str = ""
+    startup_seconds: float = 0.0
+    compute_seconds: float = 0.0
+    worker_seconds: float = 0.0
+    tables: tuple = ()
+    errors: list[str] = field(default_factory=list)
+
+    @property
+    def throughput(self) -> float:
+        """Points per second of wall time over this run's computation."""
+        return self.computed / self.compute_seconds if self.compute_seconds > 0 else math.nan
+
+
+class Progress:
+    """A one-line progress bar with ETA on stderr (a line per 10 % when not a terminal)."""
+
+    def __init__(self, total: int, stream=None, width: int = 30) -> None:
+        self.total, self.done, self.infeasible = total, 0, 0
+        self.stream = sys.stderr if stream is None else stream
+        self.width = width
+        self.t0 = time.perf_counter()
+        self.tty = hasattr(self.stream, "isatty") and self.stream.isatty()
+        self._last_decile = -1
+
+    def update(self, rows: list[dict]) -> None:
+        """Count the rows of a finished task and redraw."""
+        self.done += len(rows)
+        self.infeasible += sum(r.get("status") != "ok" for r in rows)
+        self.draw()
+
+    def draw(self, final: bool = False) -> None:
+        elapsed = time.perf_counter() - self.t0
+        frac = self.done / self.total if self.total else 1.0
+        eta = elapsed / frac * (1 - frac) if frac > 0 else math.nan
+        bar = "#" * int(round(frac * self.width))
+        line = (f"[{bar:<{self.width}}] {self.done}/{self.total} points "
+                f"({self.infeasible} not ok) {frac:4.0%}  elapsed {_clock(elapsed)}  "
+                f"ETA {_clock(eta)}")
+        if self.tty:
+            print("\r" + line, end="\n" if final else "", file=self.stream, flush=True)
+        elif final or int(frac * 10) > self._last_decile:
+            self._last_decile = int(frac * 10)
+            print(line, file=self.stream, flush=True)
+
+
+def _clock(seconds: float) -> str:
+    if not math.isfinite(seconds):
+        return "--:--"
+    m, s = divmod(int(round(seconds)), 60)
+    h, m = divmod(m, 60)
+    return f"{h}:{m:02d}:{s:02d}" if h else f"{m:02d}:{s:02d}"
+
+
+def _log(message: str) -> None:
+    print(message, file=sys.stderr, flush=True)
+
+
+def start_client(scheduler: str | None = None, workers: int | None = None):
+    """A Dask client: on the cluster at ``scheduler``, or on a new ``LocalCluster`` of
+    ``workers`` single-threaded worker processes (default: this machine's cores)."""
+    from dask.distributed import Client, LocalCluster
+    if scheduler:
+        try:
+            return Client(scheduler, timeout="20s")
+        except (OSError, TimeoutError, ValueError) as exc:
+            raise VsaError(f"cannot connect to the Dask scheduler {scheduler!r}: {exc}") from None
+    n = workers or os.cpu_count() or 1
+    cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
+                           dashboard_address=None, silence_logs=logging.ERROR)
+    return Client(cluster)
+
+
+def run_sweep(spec: SweepSpec, *, scheduler: str | None = None, workers: int | None = None,
+              out=None, progress: bool = True,
+              log: Callable[[str], None] | None = _log) -> SweepSummary:
+    """Run (or continue) ``spec``'s sweep; store, merge and return a summary.
+
+    ``scheduler``, ``workers`` and ``out`` override the spec's.  Every grid point is
+    computed once: stored points are skipped, each remaining point is in exactly one
+    task, and a task's rows are stored once, when it completes.
+    """
+    log = log or (lambda _m: None)
+    store = SweepStore(out or spec.out)
+    scheduler = scheduler or spec.scheduler
+    workers = workers or spec.workers
+    if workers is not None and workers < 1:
+        raise ProblemError(f"workers must be >= 1, got {workers}")
+    points = spec.points()
+    done = store.finished()
+    todo = [p for p in points if p.key not in done]
+    summary = SweepSummary(total=len(points), skipped=len(points) - len(todo))
+    log(f"sweep: {len(points)} points ({' x '.join(map(str, spec.shape))} over "
+        f"{', '.join(a.name for a in spec.axes)}), {summary.skipped} already finished in "
+        f"{store.points_dir}, {len(todo)} to compute")
+    if todo:
+        _compute(spec, todo, store, summary, scheduler, workers, progress, log)
+    rows = store.finished()
+    parquet, csv, table = store.write_tables(spec, rows)
+    summary.tables = (parquet, csv)
+    statuses = table.column("status").to_pylist()
+    summary.counts = {s: statuses.count(s) for s in dict.fromkeys(statuses)}
+    return summary
+
+
+def _compute(spec: SweepSpec, todo, store: SweepStore, summary: SweepSummary,
+             scheduler, workers, progress: bool, log) -> None:
+    from dask.distributed import as_completed
+    chunks = [todo[i:i + spec.chunk] for i in range(0, len(todo), spec.chunk)]
+    payloads = [[{"index": p.index, "key": p.key, "values": p.values, "settings": p.settings,
+                  "motor_work": spec.motor_work} for p in chunk] for chunk in chunks]
+    t0 = time.perf_counter()
+    client = start_client(scheduler, workers)
+    try:
+        client.run(_warm_up)  # imports on every worker, so timing starts with work
+        summary.startup_seconds = time.perf_counter() - t0
+        summary.workers = len(client.scheduler_info().get("workers", {}))
+        summary.scheduler = str(client.scheduler.address)
+        log(f"sweep: {len(chunks)} tasks on {summary.workers} Dask workers at "
+            f"{summary.scheduler} (started in {summary.startup_seconds:.1f} s)")
+        bar = Progress(len(todo)) if progress else None
+        t1 = time.perf_counter()
+        futures = [client.submit(evaluate_chunk, payload, pure=False) for payload in payloads]
+        try:
+            for future in as_completed(futures):
+                try:
+                    rows = future.result()
+                except Exception as exc:  # a bug or a worker killed too often: not stored
+                    summary.failed += 1
+                    summary.errors.append(f"{type(exc).__name__}: {exc}")
+                    continue
+                store.save(rows)
+                summary.computed += len(rows)
+                summary.worker_seconds += sum(r["seconds"] for r in rows)
+                summary.compute_seconds = time.perf_counter() - t1
+                if bar:
+                    bar.update(rows)
+        except KeyboardInterrupt:
+            summary.interrupted = True
+            client.cancel(futures)
+        if bar and (bar.tty or bar.done < bar.total):
+            bar.draw(final=True)
+    finally:
+        _close(client)
+
+
+def _warm_up() -> None:
+    """Import the optimisers and the physical plant on a worker."""
+    from ...optimize import search  # noqa: F401
+    from .. import workflow  # noqa: F401
+
+
+def _close(client) -> None:
+    cluster = getattr(client, "cluster", None)
+    try:
+        client.close(timeout=10)
+        if cluster is not None:
+            cluster.close(timeout=10)
+    except Exception:  # shutting down: everything finished is stored already
+        pass
+
+
+__all__ = ["Progress", "SweepSummary", "run_sweep", "start_client"]

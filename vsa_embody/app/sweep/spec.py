@@ -1,0 +1,335 @@
+"""Sweep specifications: base scenario settings, axes, and the grid of points they span.
+
+A spec is a TOML file::
+
+    out = "results/sweep-spring-inertia"   # output folder (default: results/sweep-<stem>)
+    motor_work = true                      # also run the physical plant (E_abs, E_sum)
+    workers = 2                            # local cluster size (default: this machine's cores)
+    # scheduler = "tcp://host:8786"        # an existing Dask cluster instead
+    chunk = 1                              # grid points per Dask task
+
+    [base]                                 # scenario settings (keys of a scenario file)
+    motion = "duffing"
+    horizon = 20.0
+    design = "antagonistic-quadratic"
+    bandwidth = 100.0                      # the physical plant's servo [rad/s]
+
+    [axes]                                 # one grid dimension each, in this order
+    spring_constant = { geomspace = [0.0625, 0.25, 5] }
+    motor_inertia = [0.25, 0.5, 1.0]
+
+An axis is a list of numbers or a table ``{ linspace = [start, stop, num] }``,
+``{ geomspace = [start, stop, num] }`` (values) or ``{ logspace = [a, b, num] }``
+(exponents of 10, as ``numpy.logspace``).  Its name is a numeric problem setting
+(:data:`PROBLEM_AXES`), a parameter of the base design, a physical-plant setting
+(``bandwidth``, ``damping``) or an entry of a list setting, ``coefficients.2`` or
+``metric.1``.  The grid is their Cartesian product, the first axis slowest.
+
+Each point has a key: a hash of every setting that determines its result, so a
+rerun recognises finished points even when axes were extended.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import itertools
+import json
+import os
+import sys
+from collections.abc import Iterator
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from ...errors import ProblemError
+from ..scenario import (
+    DEFAULTS,
+    check_settings,
+    merge_settings,
+    optimizer_options,
+    problem_from_settings,
+)
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # pragma: no cover
+    import tomli as tomllib
+
+#: Scalar problem settings an axis may vary.
+PROBLEM_AXES = ("omega", "alpha", "beta", "gamma", "mass", "x1_0", "x2_0", "horizon",
+                "stabilisation")
+#: Physical-plant settings an axis may vary (need ``motor_work = true``).
+PLANT_AXES = ("bandwidth", "damping")
+#: List settings whose entries an axis may vary as ``NAME.INDEX``.
+LIST_AXES = ("coefficients", "metric")
+#: Top-level keys of a spec and what they are.
+SPEC_KEYS = {"out": "output folder", "motor_work": "run the physical plant too",
+             "workers": "local cluster size", "scheduler": "address of an existing cluster",
+             "chunk": "grid points per task", "base": "base settings", "axes": "grid axes"}
+#: The design the physical plant uses when the spec names none.
+DEFAULT_PLANT_DESIGN = "antagonistic-quadratic"
+
+
+@dataclass(frozen=True)
+class Axis:
+    """One grid dimension: a setting ``name`` and its ``values``; ``log``: spaced in ratio."""
+
+    name: str
+    values: tuple[float, ...]
+    log: bool = False
+
+
+@dataclass
+class Point:
+    """One grid point: its position ``index`` in the grid, its axis ``values``, the full
+    merged ``settings`` and the ``key`` (hash) that identifies its result."""
+
+    index: int
+    values: dict[str, float]
+    settings: dict[str, object]
+    key: str
+
+
+@dataclass
+class SweepSpec:
+    """A parsed spec (see the module docstring).
+
+    Attributes:
+        base: the base settings (validated scenario keys, the sweep's defaults applied).
+        axes: the grid axes in order.
+        motor_work: whether every point also runs the physical plant.
+        out: output folder; workers / scheduler: where to run; chunk: points per task.
+        source: the spec file (None for a spec built in code).
+    """
+
+    base: dict[str, object]
+    axes: list[Axis]
+    motor_work: bool = False
+    out: Path = Path("results/sweep")
+    workers: int | None = None
+    scheduler: str | None = None
+    chunk: int = 1
+    source: Path | None = None
+    _points: list[Point] | None = field(default=None, repr=False, compare=False)
+
+    @property
+    def shape(self) -> tuple[int, ...]:
+        """Number of values of each axis."""
+        return tuple(len(a.values) for a in self.axes)
+
+    @property
+    def size(self) -> int:
+        """Number of grid points."""
+        return int(np.prod(self.shape)) if self.axes else 1
+
+    def points(self) -> list[Point]:
+        """Every grid point, first axis slowest."""
+        if self._points is None:
+            self._points = list(_grid(self))
+        return self._points
+
+
+def load_spec(path: str | os.PathLike) -> SweepSpec:
+    """Read and validate a sweep spec file; errors name the offending key or value."""
+    p = Path(path)
+    try:
+        data = tomllib.loads(p.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise ProblemError(f"sweep spec {str(p)!r} not found") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise ProblemError(f"malformed TOML in {str(p)!r}: {exc}") from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ProblemError(f"cannot read sweep spec {str(p)!r}: {exc}") from None
+    spec = spec_from_dict(data, where=f"sweep spec {p.name}",
+                          default_out=Path("results") / f"sweep-{p.stem}")
+    spec.source = p
+    return spec
+
+
+def spec_from_dict(data: dict, where: str = "sweep spec",
+                   default_out: str | os.PathLike = "results/sweep") -> SweepSpec:
+    """Validate a spec given as a dictionary (the parsed TOML)."""
+    unknown = sorted(set(data) - set(SPEC_KEYS))
+    if unknown:
+        raise ProblemError(f"unknown key {unknown[0]!r} in {where}; known keys: "
+                           f"{', '.join(SPEC_KEYS)}")
+    base_raw = data.get("base", {})
+    axes_raw = data.get("axes", {})
+    for name, table in (("base", base_raw), ("axes", axes_raw)):
+        if not isinstance(table, dict):
+            raise ProblemError(f"[{name}] in {where} must be a table, got {table!r}")
+    if not axes_raw:
+        raise ProblemError(f"{where} has no [axes]: give at least one axis to sweep")
+    motor_work = data.get("motor_work", False)
+    if not isinstance(motor_work, bool):
+        raise ProblemError(f"motor_work in {where} must be true or false, got {motor_work!r}")
+    base = check_settings(base_raw, where=f"[base] of {where}")
+    if base.get("fixed_stiffness"):
+        raise ProblemError(f"fixed_stiffness in [base] of {where}: every point is optimised "
+                           f"with variable and with fixed stiffness; leave it out")
+    base.setdefault("method", "minimize")
+    if motor_work and base.get("design") is None:
+        if base.get("metric") is not None:
+            raise ProblemError(f"motor_work in {where} needs a design (the physical plant's "
+                               f"springs and motors), not a metric")
+        base["design"] = DEFAULT_PLANT_DESIGN
+    axes = [_axis(name, value, base, motor_work, where) for name, value in axes_raw.items()]
+    spec = SweepSpec(base=base, axes=axes, motor_work=motor_work,
+                     out=Path(_string(data, "out", where) or default_out),
+                     workers=_positive_int(data, "workers", where),
+                     scheduler=_string(data, "scheduler", where),
+                     chunk=_positive_int(data, "chunk", where) or 1)
+    if not motor_work:
+        plant = [k for k in PLANT_AXES if base.get(k) is not None]
+        if plant:
+            raise ProblemError(f"{plant[0]} in [base] of {where} sets the physical plant's "
+                               f"servo; set motor_work = true to run it")
+    _check_axis_values(spec, where)
+    return spec
+
+
+def _string(data: dict, key: str, where: str) -> str | None:
+    value = data.get(key)
+    if value is not None and not isinstance(value, str):
+        raise ProblemError(f"{key} in {where} must be a string, got {value!r}")
+    return value
+
+
+def _positive_int(data: dict, key: str, where: str) -> int | None:
+    value = data.get(key)
+    if value is None:
+        return None
+    if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+        raise ProblemError(f"{key} in {where} must be a positive integer, got {value!r}")
+    return value
+
+
+def axis_names(base: dict[str, object], motor_work: bool) -> list[str]:
+    """Names an axis may take for these base settings."""
+    names = list(PROBLEM_AXES) + (list(PLANT_AXES) if motor_work else [])
+    if base.get("design") is not None:
+        from ...designs.registry import design_parameters
+        names += list(design_parameters(str(base["design"])))
+    return names + [f"{n}.INDEX" for n in LIST_AXES]
+
+
+def _axis(name: str, raw, base: dict, motor_work: bool, where: str) -> Axis:
+    list_name, _, index = name.partition(".")
+    if list_name in LIST_AXES and index:
+        if not index.isdigit():
+            raise ProblemError(f"axis {name!r} in {where}: the index after '.' must be a "
+                               f"non-negative integer")
+        if list_name == "metric" and base.get("design") is not None:
+            raise ProblemError(f"axis {name!r} in {where}: the design sets the metric; vary "
+                               f"its parameters instead")
+    elif name not in axis_names(base, motor_work):
+        hint = "" if motor_work or name not in PLANT_AXES else " (set motor_work = true)"
+        raise ProblemError(f"unknown axis {name!r} in {where}{hint}; axes: "
+                           f"{', '.join(axis_names(base, motor_work))}")
+    values, log = _axis_values(name, raw, where)
+    if len(set(values)) != len(values):
+        raise ProblemError(f"axis {name!r} in {where} repeats a value: {list(values)}")
+    return Axis(name, values, log)
+
+
+def _axis_values(name: str, raw, where: str) -> tuple[tuple[float, ...], bool]:
+    def number(v) -> bool:
+        return isinstance(v, (int, float)) and not isinstance(v, bool) and np.isfinite(v)
+
+    if isinstance(raw, list):
+        if not raw or not all(number(v) for v in raw):
+            raise ProblemError(f"axis {name!r} in {where} must be a non-empty list of finite "
+                               f"numbers, got {raw!r}")
+        return tuple(float(v) for v in raw), False
+    kinds = ("linspace", "geomspace", "logspace")
+    if not isinstance(raw, dict) or len(raw) != 1 or next(iter(raw)) not in kinds:
+        raise ProblemError(f"axis {name!r} in {where} must be a list of numbers or one of "
+                           f"{{ linspace | geomspace | logspace = [start, stop, num] }}, "
+                           f"got {raw!r}")
+    kind, args = next(iter(raw.items()))
+    if (not isinstance(args, list) or len(args) != 3 or not all(number(v) for v in args)
+            or isinstance(args[2], float) or args[2] < 1):
+        raise ProblemError(f"axis {name!r} in {where}: {kind} takes [start, stop, num] with "
+                           f"an integer num >= 1, got {args!r}")
+    start, stop, num = float(args[0]), float(args[1]), int(args[2])
+    if kind == "geomspace" and (start <= 0 or stop <= 0):
+        raise ProblemError(f"axis {name!r} in {where}: geomspace needs positive start and "
+                           f"stop, got {args!r}")
+    fn = {"linspace": np.linspace, "geomspace": np.geomspace, "logspace": np.logspace}[kind]
+    return tuple(float(v) for v in fn(start, stop, num)), kind != "linspace"
+
+
+def point_settings(base: dict[str, object], values: dict[str, float]) -> dict[str, object]:
+    """The merged settings of one point: defaults < base < the axis values."""
+    layer: dict[str, object] = {}
+    lists: dict[str, list[float]] = {}
+    for name, v in values.items():
+        list_name, _, index = name.partition(".")
+        if list_name in LIST_AXES and index:
+            current = lists.setdefault(list_name, list(base.get(list_name) or DEFAULTS[list_name]
+                                                       or []))
+            i = int(index)
+            if i >= len(current):
+                current.extend([0.0] * (i + 1 - len(current)))
+            current[i] = v
+        elif name in DEFAULTS:
+            layer[name] = v
+        else:  # a design parameter
+            layer.setdefault("design_params", dict(base.get("design_params") or {}))
+            layer["design_params"][name] = v  # type: ignore[index]
+    layer.update(lists)
+    if "coefficients" in lists:
+        layer["motion"] = "polynomial"
+    return merge_settings(base, layer)
+
+
+def point_key(settings: dict[str, object], motor_work: bool) -> str:
+    """A hash of everything that determines a point's result."""
+    blob = json.dumps({"settings": settings, "motor_work": motor_work}, sort_keys=True,
+                      default=str)
+    return hashlib.sha256(blob.encode()).hexdigest()[:20]
+
+
+def _grid(spec: SweepSpec) -> Iterator[Point]:
+    names = [a.name for a in spec.axes]
+    for index, combo in enumerate(itertools.product(*(a.values for a in spec.axes))):
+        values = dict(zip(names, combo))
+        s = point_settings(spec.base, values)
+        yield Point(index, values, s, point_key(s, spec.motor_work))
+
+
+def _check_axis_values(spec: SweepSpec, where: str) -> None:
+    """Build the problem at every value of every axis (others at their first value), so
+    a bad value (a mass of 0, a negative spring constant) is a spec error, not a grid
+    full of failures."""
+    first = {a.name: a.values[0] for a in spec.axes}
+    for axis in spec.axes:
+        for v in axis.values:
+            s = point_settings(spec.base, {**first, axis.name: v})
+            try:
+                problem_from_settings(s)
+                optimizer_options(worker_settings(s))
+                if spec.motor_work:
+                    plant_servo(s)
+            except ProblemError as exc:
+                raise ProblemError(f"axis {axis.name!r} = {v:g} in {where}: {exc}") from None
+
+
+def worker_settings(s: dict[str, object]) -> dict[str, object]:
+    """Settings without the physical plant's servo (which the optimizers do not take)."""
+    return {k: v for k, v in s.items() if k not in PLANT_AXES}
+
+
+def plant_servo(s: dict[str, object]) -> dict[str, float]:
+    """The physical plant's servo (``bandwidth`` [rad/s], ``damping``), checked."""
+    from ...model.problem import check_finite
+    bandwidth = 100.0 if s.get("bandwidth") is None else s["bandwidth"]
+    damping = 1.0 if s.get("damping") is None else s["damping"]
+    return {"bandwidth": check_finite("servo bandwidth", bandwidth, positive=True),  # type: ignore[arg-type]
+            "damping": check_finite("servo damping", damping, positive=True)}  # type: ignore[arg-type]
+
+
+__all__ = ["Axis", "DEFAULT_PLANT_DESIGN", "LIST_AXES", "PLANT_AXES", "PROBLEM_AXES", "Point",
+           "SweepSpec", "axis_names", "load_spec", "plant_servo", "point_key", "point_settings",
+           "spec_from_dict", "worker_settings"]
