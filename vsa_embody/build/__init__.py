@@ -1,0 +1,32 @@
+"""Builders of our FMUs (pythonfmu and native C) and of their generated documentation.
+
+Build-time only: nothing in the runtime packages imports from here.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+from ..cosim.fmus import KINDS
+from ..errors import ProblemError
+from .native import build_native_fmus
+from .python_fmus import build_python_fmus
+
+
+def build_fmus(out_dir: str | os.PathLike | None = None, kinds=KINDS,
+               log=None) -> dict[str, list[Path]]:
+    """Build our FMUs of each kind in ``kinds`` into ``<out_dir>/<kind>/``.
+
+    Returns {kind: [paths]}.  ``log``, if given, is called with a line per FMU.
+    """
+    builders = {"python": build_python_fmus, "native": build_native_fmus}
+    built: dict[str, list[Path]] = {}
+    for kind in kinds:
+        if kind not in builders:
+            raise ProblemError(f"unknown FMU kind {kind!r}; choose one of {', '.join(KINDS)}")
+        built[kind] = builders[kind](out_dir)
+        if log is not None:
+            for path in built[kind]:
+                log(f"built {kind:6s} {path}")
+    return built
