@@ -242,7 +242,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog=PROG, description="Embody a desired periodic motion in a variable stiffness "
         "actuator with the least control effort (Visser, Stramigioli, Bicchi).")
-    from . import __version__
+    from .. import __version__
     parser.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
