@@ -238,6 +238,53 @@ def _design_workflow(args: argparse.Namespace, params: dict) -> int:
     return 0
 
 
+def cmd_sweep(args: argparse.Namespace) -> int:
+    """A design study on Dask: every grid point of SPEC optimised, stored, plotted."""
+    from .sweep import load_spec, run_sweep
+    from .sweep.plots import plot_sweep
+    from .sweep.store import SweepStore
+    spec = load_spec(args.spec)
+    if args.workers is not None and args.workers < 1:
+        raise ProblemError(f"--workers must be >= 1, got {args.workers}")
+    res = run_sweep(spec, scheduler=args.scheduler, workers=args.workers, out=args.out,
+                    progress=not args.quiet)
+    out = args.out or spec.out
+    plots = []
+    if not args.no_plots and res.computed + res.skipped > 0:
+        plots = plot_sweep(spec, SweepStore(out).table(spec), f"{out}/plots")
+    counts = ", ".join(f"{n} {s}" for s, n in res.counts.items())
+    per_point = res.worker_seconds / res.computed if res.computed else float("nan")
+    ran = (f", {res.computed} computed in {res.compute_seconds:.1f} s on {res.workers} "
+           f"workers ({per_point:.3g} s per point on a worker)" if res.computed else "")
+    print(f"{res.total} points: {counts}; {res.skipped} were already finished{ran}\n"
+          f"wrote {res.tables[0]}, {res.tables[1]}"
+          + (f" and {len(plots)} plot(s) in {out}/plots" if plots else ""))
+    for message in res.errors[:5]:
+        print(f"{PROG}: task failed (rerun to retry): {message}", file=sys.stderr)
+    if res.interrupted:
+        print(f"{PROG}: interrupted; {res.computed + res.skipped} of {res.total} points are "
+              f"stored, rerun the same command to continue", file=sys.stderr)
+        return 130
+    return 1 if res.failed else 0
+
+
+def _sweep_parser(sub) -> None:
+    p = sub.add_parser("sweep", help="a design study: optimise every point of a grid on Dask "
+                       "(resumable; Parquet, CSV, plots)")
+    p.add_argument("spec", metavar="SPEC.toml", help="sweep spec: [base] settings, [axes] "
+                   "(see docs/sweeps.md)")
+    p.add_argument("--scheduler", metavar="tcp://HOST:PORT",
+                   help="run on this existing Dask cluster (default: the spec's, else a "
+                   "local cluster)")
+    p.add_argument("--workers", type=int, help="local cluster: worker processes (default: the "
+                   "spec's, else this machine's cores)")
+    p.add_argument("--out", metavar="DIR", help="output folder (default: the spec's out, else "
+                   "results/sweep-<spec name>)")
+    p.add_argument("--no-plots", action="store_true", help="skip the plots")
+    p.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(func=cmd_sweep)
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog=PROG, description="Embody a desired periodic motion in a variable stiffness "
@@ -310,6 +357,8 @@ def build_parser() -> argparse.ArgumentParser:
     w.add_argument("--fmus", choices=("native", "python"), default="native")
     w.add_argument("--models-dir", dest="models_dir", metavar="DIR")
     p.set_defaults(func=cmd_design)
+
+    _sweep_parser(sub)
     return parser
 
 

@@ -118,7 +118,7 @@ def start_client(scheduler: str | None = None, workers: int | None = None):
             raise VsaError(f"cannot connect to the Dask scheduler {scheduler!r}: {exc}") from None
     n = workers or os.cpu_count() or 1
     cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
-                           dashboard_address=None, silence_logs=logging.ERROR)
+                           dashboard_address=":0", silence_logs=logging.ERROR)
     return Client(cluster)
 
 
