@@ -37,6 +37,16 @@ def _label(name: str) -> str:
     return name + units.get(name, "")
 
 
+def _value_ticks(ax, axis, which: str) -> None:
+    """Ticks at the axis values, plainly labelled (log axes get no 10^k clutter)."""
+    set_scale, set_ticks = ((ax.set_xscale, ax.set_xticks) if which == "x"
+                            else (ax.set_yscale, ax.set_yticks))
+    set_scale("log" if axis.log else "linear")
+    if len(axis.values) <= 12:
+        set_ticks(axis.values, [f"{v:.3g}" for v in axis.values])
+        set_ticks([], minor=True)
+
+
 def _edges(values: np.ndarray, log: bool) -> np.ndarray:
     """Cell edges around centres (geometric means on a log axis)."""
     v = np.log(values) if log else values
@@ -87,7 +97,7 @@ def _lines(spec, grids, panels, folder: Path) -> Path:
     fig, axes = plt.subplots(1, len(panels), figsize=(4.2 * len(panels), 3.6))
     for ax, (col, label, scale) in zip(np.atleast_1d(axes), panels):
         ax.plot(a.values, grids[col] * scale, "o-", color="k", ms=4)
-        ax.set_xscale("log" if a.log else "linear")
+        _value_ticks(ax, a, "x")
         ax.set_xlabel(_label(a.name))
         ax.set_title(label, fontsize=9)
         ax.grid(alpha=0.3)
@@ -124,8 +134,8 @@ def _heat_maps(spec, grids, panels, pair: tuple[int, int], folder: Path) -> Path
             if np.isfinite(v) and z.size <= 64:
                 ax.text(ax_j.values[c], ax_i.values[r], f"{v:.3g}", ha="center",
                         va="center", fontsize=7, color="k" if diverging else "w")
-        ax.set_xscale("log" if ax_j.log else "linear")
-        ax.set_yscale("log" if ax_i.log else "linear")
+        _value_ticks(ax, ax_j, "x")
+        _value_ticks(ax, ax_i, "y")
         ax.set_xlabel(_label(ax_j.name))
         ax.set_ylabel(_label(ax_i.name))
         ax.set_title(label, fontsize=9)
