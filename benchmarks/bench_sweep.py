@@ -16,6 +16,7 @@ docs/sweeps.md scales to a 10^6-point study.
 from __future__ import annotations
 
 import argparse
+import os
 import shutil
 import tempfile
 import time
@@ -45,6 +46,7 @@ def main() -> None:
     try:
         for workers in (1, 2):
             out = tmp / f"w{workers}"
+            load = os.getloadavg()[0]
             res = run_sweep(_spec(args.points, args.horizon, args.engine, out, workers),
                             progress=False, log=None)
             if res.counts.get("ok") != args.points:
@@ -54,27 +56,33 @@ def main() -> None:
             print(f"{workers} worker(s): {res.computed} points in {res.compute_seconds:.2f} s "
                   f"(cluster start {res.startup_seconds:.1f} s, not counted): "
                   f"{res.throughput:.3f} points/s, per point on a worker "
-                  f"{res.worker_seconds / res.computed:.3f} s", flush=True)
+                  f"{res.worker_seconds / res.computed:.3f} s (CPU "
+                  f"{res.cpu_seconds / res.computed:.3f} s); load average before "
+                  f"{load:.1f}, after {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores",
+                  flush=True)
         ratio = results[2].throughput / results[1].throughput
         per_point = results[1].worker_seconds / results[1].computed
+        cpu_point = results[1].cpu_seconds / results[1].computed
         print(f"scaling 2 workers / 1 worker: {ratio:.2f}x (target >= 1.7x) "
               f"{'MET' if ratio >= 1.7 else 'NOT MET'}")
         overhead = results[1].compute_seconds / results[1].worker_seconds - 1
         print(f"per-point cost ({args.horizon:g} s horizon, {args.engine} engine, variable + "
-              f"fixed stiffness): {per_point:.3f} s; Dask overhead on 1 worker {overhead:+.1%}")
+              f"fixed stiffness): {per_point:.3f} s wall, {cpu_point:.3f} s CPU; Dask overhead on "
+              f"1 worker {overhead:+.1%}")
         if not args.no_paper_point:
             spec = spec_from_dict({"out": str(tmp / "paper"), "motor_work": True,
                                    "base": {"engine": args.engine,
                                             "design": "antagonistic-quadratic"},
                                    "axes": {"spring_constant": [0.125]}})
             p = spec.points()[0]
-            t0 = time.perf_counter()
+            t0, c0 = time.perf_counter(), time.process_time()
             row = evaluate_point({"index": 0, "key": p.key, "values": p.values,
                                   "settings": p.settings, "motor_work": True})
-            total = time.perf_counter() - t0
+            total, cpu = time.perf_counter() - t0, time.process_time() - c0
             print(f"paper point (100 s, {args.engine} engine, motor work at 100 rad/s): "
-                  f"{total:.1f} s, status {row['status']}, J = {row['J']:.4f}, J_fixed = "
-                  f"{row['J_fixed']:.4f}, E_abs = {row['E_abs_optimal']:.1f} J")
+                  f"{total:.1f} s wall, {cpu:.1f} s CPU, status {row['status']}, "
+                  f"J = {row['J']:.4f}, J_fixed = {row['J_fixed']:.4f}, "
+                  f"E_abs = {row['E_abs_optimal']:.1f} J")
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
 

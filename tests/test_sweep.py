@@ -184,3 +184,36 @@ def test_cli_sweep_writes_tables_and_plots(tmp_path):
     assert "2 points: 2 ok" in p.stdout and "2 computed" in p.stdout
     assert (out / "plots" / "gamma.png").stat().st_size > 1000
     assert Path(out / "results.csv").exists()
+
+
+def test_a_killed_worker_loses_no_point(tmp_path):
+    """SIGKILL one worker process of an existing cluster mid-sweep: Dask reruns its task
+    elsewhere, and every point ends up stored once."""
+    import threading
+
+    from dask.distributed import Client, LocalCluster
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                      dashboard_address=":0") as cluster:
+        spec = spec_from_dict({"base": {**FAST, "horizon": 3.0},
+                               "axes": {"x1_0": {"linspace": [-2.0, -1.0, 6]}},
+                               "out": str(tmp_path / "out")})
+        killed = []
+
+        def kill_one_worker() -> None:
+            points = tmp_path / "out" / "points"
+            deadline = time.monotonic() + 60
+            while time.monotonic() < deadline and not list(points.glob("*.json")):
+                time.sleep(0.02)
+            with Client(cluster.scheduler_address) as c:
+                pid = next(iter(c.run(os.getpid).values()))
+                os.kill(pid, signal.SIGKILL)
+                killed.append(pid)
+
+        t = threading.Thread(target=kill_one_worker)
+        t.start()
+        res = run_sweep(spec, scheduler=cluster.scheduler_address, progress=False, log=None)
+        t.join()
+    assert killed and res.failed == 0 and res.counts == {"ok": 6}
+    keys = [row["key"] for f in (tmp_path / "out" / "points").glob("*.json")
+            for row in json.loads(f.read_text())]
+    assert sorted(keys) == sorted(p.key for p in spec.points())

@@ -50,6 +50,8 @@ COLUMNS: dict[str, tuple[str, str]] = {
     "E_abs_saving_fixed": ("1", "1 - E_abs_optimal / E_abs_fixed"),
     "E_abs_saving_first_guess": ("1", "1 - E_abs_optimal / E_abs_first_guess"),
     "seconds": ("s", "wall time the worker spent on the point"),
+    "cpu_seconds": ("s", "CPU time the worker process spent on it (below seconds: a shared "
+                         "machine)"),
     "worker": ("", "host:pid of the worker process"),
 }
 _TEXT = ("status", "reason", "worker")
@@ -70,7 +72,7 @@ def evaluate_point(point: dict) -> dict:
     """The result row of one point (a dict with ``index``, ``key``, ``values``,
     ``settings``, ``motor_work``).  Never raises for infeasible or invalid input."""
     from ...optimize.search import optimize
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     row = empty_row(point)
     row["worker"] = f"{socket.gethostname()}:{os.getpid()}"
     s = point["settings"]
@@ -95,6 +97,7 @@ def evaluate_point(point: dict) -> dict:
     except ProblemError as exc:
         row.update(status="invalid", reason=f"{stage}: {exc}")
     row["seconds"] = time.perf_counter() - t0
+    row["cpu_seconds"] = time.process_time() - c0
     return row
 
 

@@ -39,7 +39,9 @@ class SweepSummary:
         workers: Dask workers used; scheduler: its address.
         startup_seconds: time to start or connect to the cluster; compute_seconds: from
             the first submission to the last stored result; worker_seconds: the sum of
-            the points' own wall times (the per-point cost times the points).
+            the points' own wall times (the per-point cost times the points);
+            cpu_seconds: the sum of their CPU times (less than worker_seconds when the
+            workers share their cores with other work).
         tables: the Parquet and CSV written; errors: messages of failed tasks.
     """
 
@@ -54,6 +56,7 @@ class SweepSummary:
     startup_seconds: float = 0.0
     compute_seconds: float = 0.0
     worker_seconds: float = 0.0
+    cpu_seconds: float = 0.0
     tables: tuple = ()
     errors: list[str] = field(default_factory=list)
 
@@ -183,6 +186,7 @@ def _compute(spec: SweepSpec, todo, store: SweepStore, summary: SweepSummary,
                 store.save(rows)
                 summary.computed += len(rows)
                 summary.worker_seconds += sum(r["seconds"] for r in rows)
+                summary.cpu_seconds += sum(r.get("cpu_seconds", 0.0) for r in rows)
                 summary.compute_seconds = time.perf_counter() - t1
                 if bar:
                     bar.update(rows)
