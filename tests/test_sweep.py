@@ -82,6 +82,7 @@ def test_polynomial_coefficient_axis():
     ({"axes": {"mass": [1.0]}, "colour": 1}, "unknown key 'colour'"),
     ({"axes": {"mass": [1.0]}, "base": {"fixed_stiffness": True}}, "fixed_stiffness"),
     ({"axes": {"mass": [1.0]}, "base": {"mas": 1.0}}, "unknown key 'mas'"),
+    ({"axes": {"mass": [1.0]}, "base": {"engine": "warp"}}, "unknown engine 'warp'"),
     ({"axes": {"mass": [1.0]}, "base": {"metric": [1, 0, 4]}, "motor_work": True},
      "needs a design"),
 ])
