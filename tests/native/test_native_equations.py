@@ -140,7 +140,8 @@ def test_c_twin_has_every_python_function() -> None:
     """Every public function of equations.py has its vsa_ twin in the C header."""
     header = (source_dir() / "vsa_equations.h").read_text()
     names = [n for n, v in vars(eq).items() if callable(v) and not n.startswith("_")
-             and getattr(v, "__module__", None) == eq.__name__]
+             and getattr(v, "__module__", None) == eq.__name__ and n not in eq.PYTHON_ONLY]
+    assert set(eq.PYTHON_ONLY) <= set(vars(eq))
     missing = [n for n in names if f"vsa_{n}(" not in header]
     assert names and not missing, f"C twins missing for {missing}"
 

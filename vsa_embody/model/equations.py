@@ -239,3 +239,10 @@ def null_input(w11: float, w12: float, w22: float, x1, x3, x4, u1, u2):
     """
     n1, n2 = null_direction(w11, w12, w22, x1, x3, x4)
     return metric_inner(w11, w12, w22, n1, n2, u1, u2)
+
+
+#: Functions used only by the Problem 1 solver and the null-space input of the reference
+#: simulator (vsa_embody.optimal, simulate.reference); no FMU uses them, so they have no C
+#: twin in fmu_src/native/vsa_equations.c (every other function here has one, tested).
+PYTHON_ONLY = ("manifold_equilibrium", "manifold_rates", "metric_inner", "null_direction",
+               "null_input")
