@@ -69,7 +69,10 @@ def test_bad_input_is_one_line_error(args, status, text):
     p = run(*args)
     assert p.returncode == status, p.stderr
     assert text in p.stderr
-    assert "Traceback" not in p.stderr and len(p.stderr.strip().splitlines()) == 1
+    # the one notice allowed besides the error: which engine runs where native is not built
+    lines = [line for line in p.stderr.strip().splitlines()
+             if not line.startswith("native engine not built")]
+    assert "Traceback" not in p.stderr and len(lines) == 1
 
 
 def test_malformed_toml(tmp_path):
