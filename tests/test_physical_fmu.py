@@ -142,7 +142,7 @@ def test_cosimulation_reproduces_the_scipy_reference(kind, physical_fmus, models
     devs = {}
     for step in (2e-3, 1e-3):
         res = cosimulate_physical(duffing, QUADRATIC, X3, plant=physical_fmus[kind],
-                                  models_dir=models, step=step)
+                                  models_dir=models, step=step, bandwidth=100.0)
         devs[step] = max_deviation(res, ref)
         e_abs = res.plant_final["motor_work"] / ref.motor_work - 1.0
         e_sum = res.plant_final["motor_work_per_motor"] / ref.motor_work_per_motor - 1.0
