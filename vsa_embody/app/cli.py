@@ -125,8 +125,10 @@ def cmd_reproduce(args: argparse.Namespace) -> int:
     result = reproduce(args.out, figures=not args.no_figures,
                        log=lambda s: print(s, file=sys.stderr, flush=True))
     print(format_table(result))
-    print(f"\nwrote {args.out}/reproduction.json, {args.out}/reproduction.md"
-          + ("" if args.no_figures else " and figures fig1-3") + f" in {result['seconds']:.0f} s")
+    print(f"\nwrote {args.out}/reproduction.json, {args.out}/reproduction.md, "
+          f"{args.out}/bound.json, {args.out}/bound.md"
+          + ("" if args.no_figures else " and figures fig1-3, bound_*.png")
+          + f" in {result['seconds']:.0f} s")
     return 0
 
 
