@@ -225,3 +225,9 @@ def test_periodic_v_keeps_most_of_the_gap_in_both_loops():
     assert study.kept_reference > 0.9
     assert study.kept_sampled > 0.9
     assert study.max_h_reference < 1e-6
+
+
+def test_gap_is_zero_where_both_costs_vanish():
+    from vsa_embody.app.bound import gap_percent
+    assert gap_percent(1e-13, 1e-18) == 0.0
+    assert gap_percent(141.2373, 131.7912) == pytest.approx(6.688, abs=1e-3)

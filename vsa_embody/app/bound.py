@@ -47,6 +47,13 @@ class PresetStudy:
     seconds: float = 0.0
 
 
+def gap_percent(J: float, J_star: float, atol: float = 1e-9) -> float:
+    """100 (J - J*)/J, or 0 where the two agree to ``atol`` (e.g. both 0, the harmonic case)."""
+    if abs(J - J_star) <= atol * max(1.0, abs(J)):
+        return 0.0
+    return 100.0 * (J - J_star) / J
+
+
 def study_preset(problem: Problem, cost: str, *, x4_min: float = X4_MIN,
                  log: Callable[[str], None] | None = None) -> PresetStudy:
     """Line search, best v = 0 and Problem 1 for ``problem`` under ``cost``."""
@@ -64,8 +71,7 @@ def study_preset(problem: Problem, cost: str, *, x4_min: float = X4_MIN,
     opt = solve_problem1(p, x4_min=x4_min, start=best.x3_0, motion=motion,
                          progress=lambda n, J: say(f"[{p.cost_label}]   {n} intervals: "
                                                    f"J = {J:.10g}"))
-    gap = 100.0 * (best.J - opt.J) / best.J if best.J else 0.0
-    gap_ls = 100.0 * (ls.J - opt.J) / ls.J if ls.J else 0.0
+    gap, gap_ls = gap_percent(best.J, opt.J), gap_percent(ls.J, opt.J)
     rows = [BoundRow(p.cost_label, "line search, v = 0 (paper)", ls.x3_0, ls.x4_0, ls.J,
                      gap_ls, f"{ls.evaluations} runs"),
             BoundRow(p.cost_label, "best v = 0 (Brent over x3°)", best.x3_0, best.x4_0,
@@ -146,4 +152,4 @@ def study_dict(studies: Sequence[PresetStudy]) -> dict:
 
 
 __all__ = ["BoundRow", "PresetStudy", "bound_figure", "bound_study", "format_bound_table",
-           "study_dict", "study_preset"]
+           "gap_percent", "study_dict", "study_preset"]
