@@ -73,9 +73,10 @@ def test_desired_motion_period_of_the_duffing_case():
 
 # --- validation of the OCP --------------------------------------------------
 
-def test_replayed_optimum_stays_on_the_manifold_and_reproduces_J(eq13_short):
+@pytest.mark.parametrize("interpolation", ["spline", "exact"])
+def test_replayed_optimum_stays_on_the_manifold_and_reproduces_J(eq13_short, interpolation):
     p, res = eq13_short
-    run = replay(res)
+    run = replay(res, interpolation=interpolation)
     assert np.max(np.abs(run.h)) < 1e-7
     assert run.J == pytest.approx(res.J, rel=1e-3)
     assert np.max(np.abs(run.x[3] - np.interp(run.t, res.t, res.x4))) < 1e-4
