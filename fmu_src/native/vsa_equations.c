@@ -6,6 +6,8 @@
  */
 #include "vsa_equations.h"
 
+#include <math.h>
+
 void vsa_harmonic_coefficients(double omega, double c[2]) {
     c[0] = 0.0;
     c[1] = -omega * omega;
@@ -147,4 +149,35 @@ double vsa_running_cost(const double weights[3], double w11, double w12, double 
     double t[3];
     vsa_cost_terms(w11, w12, w22, x3_0, x4_0, x3, x4, u1, u2, t);
     return weights[0] * t[0] + weights[1] * t[1] + weights[2] * t[2];
+}
+
+double vsa_manifold_equilibrium(double m, const double *c, int n, double x1, double x4) {
+    return x1 + m * vsa_phi(c, n, x1) / x4;
+}
+
+void vsa_manifold_rates(double m, const double *c, int n, double x1, double x2, double x4,
+                        double x4_dot, double u[2]) {
+    u[0] = x2 * (1.0 + m * vsa_dphi(c, n, x1) / x4) - m * vsa_phi(c, n, x1) * x4_dot / (x4 * x4);
+    u[1] = x4_dot;
+}
+
+double vsa_metric_inner(double w11, double w12, double w22, double a1, double a2, double b1,
+                        double b2) {
+    return w11 * a1 * b1 + w12 * (a1 * b2 + a2 * b1) + w22 * a2 * b2;
+}
+
+void vsa_null_direction(double w11, double w12, double w22, double x1, double x3, double x4,
+                        double nvec[2]) {
+    double n1 = x1 - x3;
+    double n2 = x4;
+    double scale = sqrt(vsa_metric_inner(w11, w12, w22, n1, n2, n1, n2));
+    nvec[0] = n1 / scale;
+    nvec[1] = n2 / scale;
+}
+
+double vsa_null_input(double w11, double w12, double w22, double x1, double x3, double x4,
+                      double u1, double u2) {
+    double nvec[2];
+    vsa_null_direction(w11, w12, w22, x1, x3, x4, nvec);
+    return vsa_metric_inner(w11, w12, w22, nvec[0], nvec[1], u1, u2);
 }

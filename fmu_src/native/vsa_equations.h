@@ -84,4 +84,21 @@ VSA_API double vsa_running_cost(const double weights[3], double w11, double w12,
                                 double x3_0, double x4_0, double x3, double x4, double u1,
                                 double u2);
 
+/* --- the manifold parametrised by the stiffness (reduced Problem 1) --- */
+
+/* Equilibrium on the manifold for a given stiffness: x3 = x1 + m phi(x1)/x4. */
+VSA_API double vsa_manifold_equilibrium(double m, const double *c, int n, double x1, double x4);
+/* Inputs u = (x3', x4') keeping the manifold for a stiffness rate x4'. */
+VSA_API void vsa_manifold_rates(double m, const double *c, int n, double x1, double x2,
+                                double x4, double x4_dot, double u[2]);
+/* Inner product a^T W b in the control metric. */
+VSA_API double vsa_metric_inner(double w11, double w12, double w22, double a1, double a2,
+                                double b1, double b2);
+/* W-unit null direction of A(x): n proportional to (x1 - x3, x4), n^T W n = 1. */
+VSA_API void vsa_null_direction(double w11, double w12, double w22, double x1, double x3,
+                                double x4, double nvec[2]);
+/* The null-space input v = n^T W u contained in u (eq. 14). */
+VSA_API double vsa_null_input(double w11, double w12, double w22, double x1, double x3,
+                              double x4, double u1, double u2);
+
 #endif /* VSA_EQUATIONS_H */

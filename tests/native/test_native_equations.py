@@ -43,6 +43,11 @@ def lib(tmp_path_factory: pytest.TempPathFactory) -> ctypes.CDLL:
                             + [P]),
         "vsa_held_control": (None, [D, P, ctypes.c_int] + [D] * 4 + [ctypes.c_int] + [D] * 5
                              + [P]),
+        "vsa_manifold_equilibrium": (D, [D, P, ctypes.c_int, D, D]),
+        "vsa_manifold_rates": (None, [D, P, ctypes.c_int] + [D] * 4 + [P]),
+        "vsa_metric_inner": (D, [D] * 7),
+        "vsa_null_direction": (None, [D] * 6 + [P]),
+        "vsa_null_input": (D, [D] * 8),
     }
     return load_c_twin("vsa_equations.c", tmp_path_factory.mktemp("twin"), signatures)
 
@@ -119,6 +124,18 @@ def test_vector_functions_agree(lib: ctypes.CDLL) -> None:
         args = (*s["w"], s["x3_0"], s["x4_0"], x[2], x[3], s["u1"], s["u2"])
         lib.vsa_cost_terms(*args, r)
         assert close(list(r), eq.cost_terms(*args))
+        # the manifold parametrised by the stiffness, the null direction (reduced Problem 1)
+        assert close(lib.vsa_manifold_equilibrium(m, c, n, x[0], x[3]),
+                     eq.manifold_equilibrium(m, s["c"], x[0], x[3]))
+        r = out(2)
+        lib.vsa_manifold_rates(m, c, n, x[0], x[1], x[3], s["u1"], r)
+        assert close(list(r), eq.manifold_rates(m, s["c"], x[0], x[1], x[3], s["u1"]))
+        assert close(lib.vsa_metric_inner(*s["w"], x[0], x[1], s["u1"], s["u2"]),
+                     eq.metric_inner(*s["w"], x[0], x[1], s["u1"], s["u2"]))
+        lib.vsa_null_direction(*s["w"], x[0], x[2], x[3], r)
+        assert close(list(r), eq.null_direction(*s["w"], x[0], x[2], x[3]))
+        assert close(lib.vsa_null_input(*s["w"], x[0], x[2], x[3], s["u1"], s["u2"]),
+                     eq.null_input(*s["w"], x[0], x[2], x[3], s["u1"], s["u2"]))
 
 
 def test_coefficients_and_padding(lib: ctypes.CDLL) -> None:
