@@ -86,7 +86,8 @@ def test_malformed_toml(tmp_path):
 
 
 def test_reproduce_end_to_end(tmp_path):
-    p = run("reproduce", "--out", str(tmp_path))
+    # the Problem 1 step is covered by tests/test_optimal.py (`bound` on a short horizon)
+    p = run("reproduce", "--out", str(tmp_path), "--no-problem1")
     assert p.returncode == 0, p.stderr
     assert "| variable | reported | linesearch |" in p.stdout
     assert "[12/12]" in p.stderr  # progress shown

@@ -122,13 +122,13 @@ def _progress(enabled: bool):
 
 def cmd_reproduce(args: argparse.Namespace) -> int:
     from .reproduce import format_table, reproduce
-    result = reproduce(args.out, figures=not args.no_figures,
+    result = reproduce(args.out, figures=not args.no_figures, problem1=not args.no_problem1,
                        log=lambda s: print(s, file=sys.stderr, flush=True))
     print(format_table(result))
-    print(f"\nwrote {args.out}/reproduction.json, {args.out}/reproduction.md, "
-          f"{args.out}/bound.json, {args.out}/bound.md"
-          + ("" if args.no_figures else " and figures fig1-3, bound_*.png")
-          + f" in {result['seconds']:.0f} s")
+    bound = "" if args.no_problem1 else f", {args.out}/bound.json, {args.out}/bound.md"
+    figs = " and figures fig1-3" + ("" if args.no_problem1 else ", bound_*.png")
+    print(f"\nwrote {args.out}/reproduction.json, {args.out}/reproduction.md{bound}"
+          + ("" if args.no_figures else figs) + f" in {result['seconds']:.0f} s")
     return 0
 
 
@@ -288,6 +288,8 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("reproduce", help="reproduce the paper's Section 6 (table, JSON, figures)")
     p.add_argument("--out", default="results", help="output folder (results)")
     p.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
+    p.add_argument("--no-problem1", action="store_true",
+                   help="skip Problem 1 in full (the `bound` step, a few minutes)")
     p.set_defaults(func=cmd_reproduce)
 
     p = sub.add_parser("optimize", help="find the optimal initial equilibrium and stiffness")

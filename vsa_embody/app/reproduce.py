@@ -58,9 +58,12 @@ def _row(stiffness: str, cost: str, label: str, res, paper: float | None, second
             "travel": res.extra.get("travel"), "travel_bound": res.extra.get("travel_bound")}
 
 
-def reproduce(out: str | Path = "results", *, figures: bool = True,
+def reproduce(out: str | Path = "results", *, figures: bool = True, problem1: bool = True,
               log: Callable[[str], None] = print) -> dict:
-    """Run Section 6 in full, write ``reproduction.json`` and figures into ``out``."""
+    """Run Section 6 in full, write ``reproduction.json`` and figures into ``out``.
+
+    ``problem1`` adds the step of issue 12 (:func:`problem1_step`, a few minutes).
+    """
     out = Path(out)
     t_start = time.perf_counter()
     log("harmonic oscillator (Section 6.1): x3° = 0, x4° = 1")
@@ -94,7 +97,8 @@ def reproduce(out: str | Path = "results", *, figures: bool = True,
               "cost_presets": {k: list(v) for k, v in COST_PRESETS.items()},
               "seconds": None}
     result["fmu_check"] = fmu_check(ls_results[("reported", False)], log)
-    result["problem1"] = problem1_step(out, figures=figures, log=log)
+    if problem1:
+        result["problem1"] = problem1_step(out, figures=figures, log=log)
     if figures:
         log("figures: Fig. 1 (phase plane), Fig. 2 (x3, x4), cost curves")
         best = {f"{r['cost']} ({r['stiffness']} stiffness)": r["x3_0"]
