@@ -73,9 +73,10 @@ def test_desired_motion_period_of_the_duffing_case():
 
 # --- validation of the OCP --------------------------------------------------
 
-def test_replayed_optimum_stays_on_the_manifold_and_reproduces_J(eq13_short):
+@pytest.mark.parametrize("interpolation", ["spline", "exact"])
+def test_replayed_optimum_stays_on_the_manifold_and_reproduces_J(eq13_short, interpolation):
     p, res = eq13_short
-    run = replay(res)
+    run = replay(res, interpolation=interpolation)
     assert np.max(np.abs(run.h)) < 1e-7
     assert run.J == pytest.approx(res.J, rel=1e-3)
     assert np.max(np.abs(run.x[3] - np.interp(run.t, res.t, res.x4))) < 1e-4
@@ -225,3 +226,9 @@ def test_periodic_v_keeps_most_of_the_gap_in_both_loops():
     assert study.kept_reference > 0.9
     assert study.kept_sampled > 0.9
     assert study.max_h_reference < 1e-6
+
+
+def test_gap_is_zero_where_both_costs_vanish():
+    from vsa_embody.app.bound import gap_percent
+    assert gap_percent(1e-13, 1e-18) == 0.0
+    assert gap_percent(141.2373, 131.7912) == pytest.approx(6.688, abs=1e-3)

@@ -126,10 +126,13 @@ def _progress(enabled: bool):
 def cmd_reproduce(args: argparse.Namespace) -> int:
     from .reproduce import format_table, reproduce
     result = reproduce(args.out, figures=not args.no_figures, horizon=args.horizon,
+                       problem1=not args.no_problem1,
                        log=lambda s: print(s, file=sys.stderr, flush=True))
     print(format_table(result))
-    print(f"\nwrote {args.out}/reproduction.json, {args.out}/reproduction.md"
-          + ("" if args.no_figures else " and figures fig1-3") + f" in {result['seconds']:.0f} s"
+    bound = "" if args.no_problem1 else f", {args.out}/bound.json, {args.out}/bound.md"
+    figs = " and figures fig1-3" + ("" if args.no_problem1 else ", bound_*.png")
+    print(f"\nwrote {args.out}/reproduction.json, {args.out}/reproduction.md{bound}"
+          + ("" if args.no_figures else figs) + f" in {result['seconds']:.0f} s"
           f" (optimisations {result['optimisation_seconds']:.1f} s wall, "
           f"{result['optimisation_cpu_seconds']:.1f} s CPU, {'/'.join(result['engines'])} engine)")
     return 0
@@ -344,6 +347,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--horizon", type=float, default=D.HORIZON,
                    help="Duffing horizon T [s]; the paper's numbers are compared only at its "
                         "own T (%(default)g)")
+    p.add_argument("--no-problem1", action="store_true",
+                   help="skip Problem 1 in full (the `bound` step, a few minutes)")
     p.set_defaults(func=cmd_reproduce)
 
     p = sub.add_parser("optimize", help="find the optimal initial equilibrium and stiffness")

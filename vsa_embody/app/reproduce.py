@@ -70,11 +70,13 @@ def native_options() -> dict:
 
 
 def reproduce(out: str | Path = "results", *, figures: bool = True,
-              log: Callable[[str], None] = print, horizon: float = D.HORIZON) -> dict:
+              problem1: bool = True, log: Callable[[str], None] = print,
+              horizon: float = D.HORIZON) -> dict:
     """Run Section 6 in full, write ``reproduction.json`` and figures into ``out``.
 
     ``horizon`` shortens the Duffing runs (a quick check of the pipeline); the paper's
-    numbers are compared only at its own horizon, T = 100 s.
+    numbers are compared only at its own horizon, T = 100 s.  ``problem1`` adds the step of
+    issue 12 (:func:`problem1_step`, a few minutes).
     """
     out = Path(out)
     t_start = time.perf_counter()
@@ -119,7 +121,8 @@ def reproduce(out: str | Path = "results", *, figures: bool = True,
               "engines": sorted({r["engine"] for r in rows}), "seconds": None}
     result["horizon"] = horizon
     result["fmu_check"] = fmu_check(ls_results[("reported", False)], log, horizon=horizon)
-    result["problem1"] = problem1_step(out, figures=figures, log=log, horizon=horizon)
+    if problem1:
+        result["problem1"] = problem1_step(out, figures=figures, log=log, horizon=horizon)
     if figures:
         log("figures: Fig. 1 (phase plane), Fig. 2 (x3, x4), cost curves")
         best = {f"{r['cost']} ({r['stiffness']} stiffness)": r["x3_0"]
