@@ -62,6 +62,16 @@ def test_axes_expand_to_the_grid_first_axis_slowest():
     assert w == pytest.approx((1.0, 0.0, 0.5 / (8 * 0.1 ** 2)))
 
 
+def test_extending_an_axis_keeps_the_keys_of_the_points_it_had():
+    small = spec_from_dict({"base": FAST, "axes": {"gamma": [2.0, 3.0], "mass": [1.0]}})
+    large = spec_from_dict({"base": FAST, "axes": {"gamma": [2.0, 3.0, 4.0], "mass": [1.0]}})
+    other = spec_from_dict({"base": {**FAST, "horizon": 3.0},
+                            "axes": {"gamma": [2.0, 3.0], "mass": [1.0]}})
+    keys = {p.key for p in small.points()}
+    assert keys < {p.key for p in large.points()}
+    assert not keys & {p.key for p in other.points()}  # a changed base setting: new points
+
+
 def test_polynomial_coefficient_axis():
     spec = spec_from_dict({"base": {"coefficients": [0.0, -1.0, 0.0, -0.2], "x1_0": 1.0},
                            "axes": {"coefficients.3": [-0.2, -0.1]}})
