@@ -89,8 +89,8 @@ def test_malformed_toml(tmp_path):
 
 
 def test_reproduce_end_to_end(tmp_path):
-    """The whole pipeline on a short horizon (the 100 s paper numbers are asserted by
-    tests/test_optimize.py; the full run is `make reproduce`; Problem 1 is tests/test_optimal.py)."""
+    """The whole pipeline on a short horizon (the 100 s paper numbers: tests/test_optimize.py;
+    the full run is `make reproduce`; Problem 1: tests/test_optimal.py)."""
     p = run("reproduce", "--out", str(tmp_path), "--horizon", "2",
             "--no-problem1")
     assert p.returncode == 0, p.stderr
