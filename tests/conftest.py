@@ -9,6 +9,7 @@ from pathlib import Path
 
 import pytest
 
+from vsa_embody.build.engine import build_engine
 from vsa_embody.build.native import build_native_fmus
 from vsa_embody.build.python_fmus import build_python_fmu, build_python_fmus
 from vsa_embody.model.problem import Motion, Problem
@@ -21,17 +22,36 @@ NO_COMPILER = (None if shutil.which(shlex.split(os.environ.get("CC", "cc"))[0])
                else "no C compiler ($CC or cc on PATH): the native FMUs cannot be built")
 
 
-@pytest.fixture(scope="session")
-def models(tmp_path_factory) -> Path:
-    """A models folder holding freshly built FMUs of both kinds: VsaActuator,
-    EmbodimentController and PhysicalActuator in python/ and in native/, built once per
-    test session (every test that needs an FMU takes it from here)."""
+@pytest.fixture(scope="session", autouse=True)
+def session_models_folder(tmp_path_factory):
+    """Point ``$VSA_EMBODY_MODELS`` at the session's build (where a compiler exists), so the
+    optimisers default to the compiled engine as they do after ``vsa-embody build-fmus``, in
+    this process and in the CLI subprocesses.  The engine's agreement with the scipy
+    reference is tests/test_native_engine.py; tests of the reference engine name it."""
     if NO_COMPILER:
-        pytest.skip(NO_COMPILER)
+        yield None
+        return
     root = tmp_path_factory.mktemp("models")
     build_python_fmus(root)
     build_native_fmus(root)
-    return root
+    build_engine(root)
+    saved = os.environ.get("VSA_EMBODY_MODELS")
+    os.environ["VSA_EMBODY_MODELS"] = str(root)
+    yield root
+    if saved is None:
+        os.environ.pop("VSA_EMBODY_MODELS", None)
+    else:
+        os.environ["VSA_EMBODY_MODELS"] = saved
+
+
+@pytest.fixture(scope="session")
+def models(session_models_folder) -> Path:
+    """A models folder holding freshly built FMUs of both kinds (VsaActuator,
+    EmbodimentController and PhysicalActuator in python/ and in native/) and the compiled
+    engine, built once per test session; every test that needs an FMU takes it from here."""
+    if NO_COMPILER:
+        pytest.skip(NO_COMPILER)
+    return session_models_folder
 
 
 @pytest.fixture(scope="session")
