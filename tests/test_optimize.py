@@ -91,8 +91,13 @@ def test_minimize_and_scan_agree(paper_runs, fixed):
 
 
 def test_minimize_with_reference_engine(duffing):
-    r = minimize(duffing, engine="reference", grid_points=11, xatol=1e-5)
-    assert r.engine == "reference" and r.J == pytest.approx(141.2373, rel=1e-4)
+    """Brent on the scipy reference finds the optimum the default engine finds (20 s: the
+    100 s paper values are asserted above, the engines' agreement per run elsewhere)."""
+    p = duffing.with_(horizon=20.0)
+    r = minimize(p, engine="reference", grid_points=11, xatol=1e-7)
+    d = minimize(p, grid_points=11, xatol=1e-7)
+    assert r.engine == "reference"
+    assert r.x3_0 == pytest.approx(d.x3_0, abs=1e-5) and r.J == pytest.approx(d.J, rel=1e-8)
 
 
 def test_harmonic_optimum_is_a_priori_value():
