@@ -2,15 +2,21 @@
 
 Inputs are the actuator's state x = (x1, x2, x3, x4); outputs the control
 u = (dr̄/dt, dk/dt) of ``equations.control_law`` (nominal or fixed stiffness), the
-manifold residual h and the running cost J of eq. 13 with its three terms.  With
-``hold_compensation`` (default) u is ``equations.held_control``: the law at the state
-predicted half a communication step ahead (the size of the latest ``do_step``).  u and h are
-functions of the current inputs (direct feedthrough); ``do_step(t, h)`` advances the cost
-integrals by the left rectangle rule I += h term(x(t), u(t)), consistent with the
-zero-order hold of u.  Variables, units and errors follow ``fmu_src/INTERFACE.md``.
+manifold residual h and the running cost J of eq. 13 with its three terms.
 
-Errors are logged through the FMI logger with value and time; ``do_step`` then returns
-False (fmi2Discard in pythonfmu).  While the inputs are invalid the outputs read NaN.
+Right under any master ordering (docs/math.md, "Any master ordering"): u is computed from
+the controller's estimate of the plant state at its own time, the inputs when they were
+set since the latest ``do_step`` (Gauss-Seidel), else the prediction from the state of the
+latest step with the control held over it, one RK4 step of eq. 10 (Jacobi: the outputs
+are read before the inputs of the same communication point are set).  With
+``hold_compensation`` (default) u is ``equations.held_control`` at that estimate.
+``do_step(t, h)`` advances the cost integrals by the left rectangle rule at the estimate.
+
+Tolerant inputs: any value may be set at any time; a degenerate state (non-finite,
+stiffness <= 0, x3 = x1, singular A W^-1 A^T) makes ``do_step`` return False (fmi2Discard)
+with a message naming the value and the time, and the outputs stay finite (u = 0).  A
+degenerate state before the first step (a master that zeroes every connector) is replaced
+by the start values, with a warning.  The C twin is fmu_src/native/EmbodimentController.
 """
 
 import math
@@ -18,10 +24,12 @@ import os
 
 import vsa_fmu_common as common
 from pythonfmu import Fmi2Slave
+from pythonfmu.enums import Fmi2Status
 
 _HERE = os.path.dirname(os.path.abspath(__file__))
-_NAN = float("nan")
 N_COEFFICIENTS = 8
+_STATE_NAMES = ("position", "velocity", "equilibrium", "stiffness")
+
 
 class EmbodimentController(Fmi2Slave):
     """u = -W^-1 A^T (A W^-1 A^T)^-1 (L_f h + lambda h) (eq. 14, v = 0) and the cost J."""
@@ -33,8 +41,12 @@ class EmbodimentController(Fmi2Slave):
         variables = self._contract["variables"]
         parameters = [v for v in variables if v["causality"] == "parameter"]
         self._values = {v["name"]: v["start"] for v in parameters}
+        self._x = [v["start"] for name in _STATE_NAMES for v in variables
+                   if v["name"] == name]
         accessors = {v["name"]: (self._getter(v["name"]), self._setter(v["name"]))
                      for v in parameters}
+        accessors.update({name: (self._input_getter(i), self._input_setter(i))
+                          for i, name in enumerate(_STATE_NAMES)})
         accessors.update({
             "equilibrium_rate": (lambda: self._control()[0], None),
             "stiffness_rate": (lambda: self._control()[1], None),
@@ -47,10 +59,15 @@ class EmbodimentController(Fmi2Slave):
         common.declare_variables(self, self._contract, accessors)
         self._last_step = 0.0
         self._integrals = [0.0, 0.0, 0.0]
+        self._estimate = list(self._x)
+        self._fresh = True
+        self._started = False
+        self._warned = False
         self._error = ""
         self._start_time = 0.0
+        self._time = 0.0
         self._cache_key = None
-        self._cache_u = (_NAN, _NAN)
+        self._cache_u = (0.0, 0.0)
         self._coefficient_cache = None
         common.fast_real_access(self)
 
@@ -64,23 +81,55 @@ class EmbodimentController(Fmi2Slave):
             self._coefficient_cache = None
         return set_
 
-    # -- the law ---------------------------------------------------------------------
-    def _inputs(self):
-        return self.position, self.velocity, self.equilibrium, self.stiffness
+    def _input_getter(self, i):
+        return lambda: self._x[i]
 
-    def _invalid_inputs(self):
-        """Why the current inputs admit no control (None if they do)."""
-        x = self._inputs()
-        if x[3] > 0.0 and math.isfinite(x[0] + x[1] + x[2] + x[3]):
-            return None
-        bad = common.first_non_finite(dict(zip(("position", "velocity", "equilibrium",
-                                                "stiffness"), x, strict=True)))
-        if bad is not None:
-            return f"input {bad[0]} = {bad[1]} is not finite"
+    def _input_setter(self, i):
+        def set_(value):
+            self._x[i] = float(value)
+            self._fresh = True
+        return set_
+
+    # -- the law ---------------------------------------------------------------------
+    def _held(self, x):
+        v = self._values
+        hold = self._last_step if v["hold_compensation"] else 0.0
+        return self._eq.held_control(v["mass"], self._c, v["W11"], v["W12"], v["W22"],
+                                     v["lambda"], bool(v["fixed_stiffness"]), hold, *x)
+
+    def _degenerate(self, x):
+        """Why the state x admits no control (None if it does)."""
+        for name, value in zip(_STATE_NAMES, x, strict=True):
+            if not math.isfinite(value):
+                return f"{name} = {value} is not finite"
         if not x[3] > 0.0:
-            return (f"input stiffness x4 = {x[3]:.6g} <= 0: the actuator model is valid "
-                    f"only while x4 > 0")
+            return (f"stiffness x4 = {x[3]:.6g} <= 0: the actuator model is valid only "
+                    f"while x4 > 0 (Remark 1)")
+        if x[2] == x[0]:
+            return (f"equilibrium x3 = position x1 = {x[0]:.6g}: the spring exerts no force "
+                    f"whatever its stiffness")
+        u = self._held(x)
+        if not (math.isfinite(u[0]) and math.isfinite(u[1])):
+            return "A W^-1 A^T is singular at x = ({:.6g}, {:.6g}, {:.6g}, {:.6g})".format(*x)
         return None
+
+    def _state(self):
+        """The estimate of the plant state at the controller's own time."""
+        if not self._fresh:
+            return self._estimate
+        x = list(self._x)
+        if not self._started:
+            why = self._degenerate(x)
+            if why is not None:
+                v = self._values
+                x = [v["position_start"], v["velocity_start"], v["equilibrium_start"],
+                     v["stiffness_start"]]
+                if not self._warned:
+                    self._warned = True
+                    self.log(f"inputs at the start time t = {self._time} s: {why}; starting "
+                             f"from the start values ({x[0]}, {x[1]}, {x[2]}, {x[3]}) "
+                             f"instead", Fmi2Status.warning)
+        return x
 
     @property
     def _c(self):
@@ -93,24 +142,19 @@ class EmbodimentController(Fmi2Slave):
         return self._coefficient_cache
 
     def _control(self):
-        """u = (u1, u2) at the current inputs (NaN while they are invalid)."""
-        x = self._inputs()
+        """u = (u1, u2) at the current state estimate (0 where it is degenerate)."""
+        x = self._state()
         key = (*x, self._last_step)
         if key == self._cache_key:
             return self._cache_u
-        if self._invalid_inputs() is not None:
-            u = (_NAN, _NAN)
-        else:
-            v = self._values
-            hold = self._last_step if v["hold_compensation"] else 0.0
-            u = self._eq.held_control(v["mass"], self._c, v["W11"], v["W12"], v["W22"],
-                                      v["lambda"], bool(v["fixed_stiffness"]), hold, *x)
+        u = (0.0, 0.0) if self._degenerate(x) is not None else self._held(x)
         self._cache_key, self._cache_u = key, u
         return u
 
     def _residual(self):
-        x1, _, x3, x4 = self._inputs()
-        return self._eq.manifold_residual(self._values["mass"], self._c, x1, x3, x4)
+        x1, _, x3, x4 = self._state()
+        value = self._eq.manifold_residual(self._values["mass"], self._c, x1, x3, x4)
+        return value if math.isfinite(value) else 0.0
 
     def _cost(self):
         v, i = self._values, self._integrals
@@ -120,6 +164,7 @@ class EmbodimentController(Fmi2Slave):
     # -- FMI -------------------------------------------------------------------------
     def setup_experiment(self, start_time, stop_time=None, tolerance=None):
         self._start_time = float(start_time)
+        self._time = self._start_time
 
     def exit_initialization_mode(self):
         t, v = self._start_time, self._values
@@ -135,38 +180,54 @@ class EmbodimentController(Fmi2Slave):
             common.fail(self, f"metric W = [[{v['W11']}, {v['W12']}], [{v['W12']}, "
                               f"{v['W22']}]] is not positive definite "
                               f"(initialisation at t = {t} s)")
-        elif v["equilibrium_start"] == self.position:
-            common.fail(self, f"equilibrium_start x3° = {v['equilibrium_start']} equals the "
-                              f"position input x1° = {self.position}: the manifold stiffness "
-                              f"m phi(x1)/(x3 - x1) is undefined (initialisation at t = {t} s)")
+        elif not v["stiffness_start"] > 0.0:
+            common.fail(self, f"parameter stiffness_start = {v['stiffness_start']} must be "
+                              f"> 0 (initialisation at t = {t} s)")
+        elif v["equilibrium_start"] == v["position_start"]:
+            common.fail(self, f"equilibrium_start x3° = {v['equilibrium_start']} equals "
+                              f"position_start x1° = {v['position_start']}: the manifold "
+                              f"stiffness m phi(x1)/(x3 - x1) is undefined (initialisation "
+                              f"at t = {t} s)")
         self._cache_key = None
         self._integrals = [0.0, 0.0, 0.0]
         self._last_step = 0.0
+        self._fresh, self._started, self._warned = True, False, False
 
     def do_step(self, current_time, step_size):
         if self._error:
             return common.fail(self, f"{self._error}; cannot step at t = {current_time} s "
                                      f"before a reset")
-        why = self._invalid_inputs()
-        if why is not None:
-            return common.fail(self, f"{why} at t = {current_time} s")
         if not (math.isfinite(step_size) and step_size >= 0.0):
-            return common.fail(self, f"communication step {step_size} is not a finite "
-                                     f"number >= 0 at t = {current_time} s")
+            self.log(f"communication step {step_size} is not a finite number >= 0 at "
+                     f"t = {current_time} s", Fmi2Status.error)
+            return False
+        x = self._state()
+        why = self._degenerate(x)
+        if why is not None:
+            kind = "input" if self._fresh else "predicted"
+            self.log(f"{kind} state at t = {current_time:.10g}: {why}", Fmi2Status.error)
+            return False
         v = self._values
-        x1, x2, x3, x4 = self._inputs()
         u1, u2 = self._control()
         terms = self._eq.cost_terms(v["W11"], v["W12"], v["W22"], v["equilibrium_start"],
-                                    v["stiffness_start"], x3, x4, u1, u2)
+                                    v["stiffness_start"], x[2], x[3], u1, u2)
         self._integrals = [i + step_size * term
                            for i, term in zip(self._integrals, terms, strict=True)]
+        # the prediction to t + h: one RK4 step of eq. 10 with u held
+        self._estimate = list(self._eq.actuator_step(v["mass"], *x, u1, u2, step_size,
+                                                     step_size)[:4])
+        self._fresh, self._started = False, True
         self._last_step = float(step_size)
+        self._time = float(current_time) + float(step_size)
         return True
 
     # -- FMU state -------------------------------------------------------------------
     def _get_fmu_state(self):
         state = super()._get_fmu_state()
         state["_integrals"] = list(self._integrals)
+        state["_x"] = list(self._x)
+        state["_estimate"] = list(self._estimate)
+        state["_flags"] = (self._fresh, self._started, self._warned, self._time)
         state["_last_step"] = self._last_step
         state["_error"] = self._error
         state["_start_time"] = self._start_time
@@ -175,5 +236,8 @@ class EmbodimentController(Fmi2Slave):
     def _set_fmu_state(self, state):
         super()._set_fmu_state(state)
         self._integrals = list(self._integrals)
+        self._x = list(self._x)
+        self._estimate = list(self._estimate)
+        self._fresh, self._started, self._warned, self._time = self._flags
         self._cache_key = None
         self._coefficient_cache = None

@@ -67,7 +67,11 @@ COLUMNS = ("time",) + PLANT_OUTPUTS + ("force",) + CONTROLLER_OUTPUTS
 
 #: Options of :class:`CosimRunner` (what ``engine="fmu"`` accepts as engine options).
 OPTIONS = ("step", "plant", "controller", "variable_map", "fmus", "models_dir", "max_step",
-           "plant_parameters", "controller_parameters", "plant_outputs")
+           "plant_parameters", "controller_parameters", "plant_outputs", "ordering")
+#: Orderings of a communication point: Gauss-Seidel (set the controller's inputs, read its
+#: outputs, then step) or Jacobi (read every output, then set every input, then step: the
+#: scheme of ecos's fixed-step algorithm, fmpy's simulate_ssp and libcosim).
+ORDERINGS = ("gauss-seidel", "jacobi")
 
 
 # --- variable maps -------------------------------------------------------------------------
@@ -155,7 +159,8 @@ def controller_start_values(problem: Problem, x0: tuple[float, ...]) -> dict[str
     values["lambda"] = problem.stabilisation
     values["fixed_stiffness"] = problem.fixed_stiffness
     values.update(weight_equilibrium=w[0], weight_stiffness=w[1], weight_control=w[2],
-                  equilibrium_start=x0[2], stiffness_start=x0[3])
+                  equilibrium_start=x0[2], stiffness_start=x0[3], position_start=x0[0],
+                  velocity_start=x0[1])
     values.update(zip(PLANT_OUTPUTS, x0, strict=True))
     return values
 
@@ -376,6 +381,7 @@ class CosimRunner:
         max_step: the plant's largest internal RK4 sub-step (default: the FMU's).
         plant_parameters, controller_parameters: extra start values by the FMU's own
             variable names, applied after those derived from the problem.
+        ordering: ``"gauss-seidel"`` (default) or ``"jacobi"`` (:data:`ORDERINGS`).
         plant_outputs: further plant outputs (the plant's own names, e.g. ``motor_work``
             of ``PhysicalActuator``) to record as extra columns and to report at the
             horizon in :attr:`CosimResult.plant_final`.
@@ -391,12 +397,17 @@ class CosimRunner:
                  models_dir: str | os.PathLike | None = None, max_step: float | None = None,
                  plant_parameters: Mapping[str, float] | None = None,
                  controller_parameters: Mapping[str, float] | None = None,
-                 plant_outputs: Iterable[str] = (), **unknown) -> None:
+                 plant_outputs: Iterable[str] = (), ordering: str = "gauss-seidel",
+                 **unknown) -> None:
         if unknown:
             raise ProblemError(f"unknown co-simulation option(s) {', '.join(sorted(unknown))}; "
                                f"the fmu engine takes {', '.join(OPTIONS)}")
         if not isinstance(problem, Problem):
             raise ProblemError(f"problem must be a Problem, got {problem!r}")
+        if ordering not in ORDERINGS:
+            raise ProblemError(f"unknown ordering {ordering!r}; choose one of "
+                               f"{', '.join(ORDERINGS)}")
+        self.ordering = ordering
         self.problem = problem
         self.step = _check_step(step, problem.horizon)
         plant_path = Path(plant) if plant is not None else fmu_path(PLANT, fmus, models_dir)
@@ -506,10 +517,28 @@ class CosimRunner:
         started = _time.perf_counter()
         # every call's status is checked: fmi2OK = 0 and fmi2Warning = 1 go on, fmi2Discard,
         # fmi2Error and fmi2Fatal end the run (the FMU has logged why)
+        jacobi = self.ordering == "jacobi"
         for k in range(n):
             t = k * h
             dt = min(h, T - t)
-            if p_get(pc, p_out, 4, state) > 1:
+            if jacobi:
+                # every output read before any input is set: the controller's inputs
+                # are one step old when its outputs are read
+                if p_get(pc, p_out, 4, state) > 1:
+                    failed = "plant fmi2GetReal"
+                elif c_get(cc, c_u, 2, u) > 1:
+                    failed = "controller fmi2GetReal"
+                elif c_set(cc, c_in, 4, state) > 1:
+                    failed = "controller fmi2SetReal"
+                elif p_set(pc, p_in, 2, u) > 1:
+                    failed = "plant fmi2SetReal"
+                elif record and k % every == 0 and sample(t) > 1:
+                    failed = "fmi2GetReal (recording)"
+                elif c_step(cc, t, dt, 1) > 1:
+                    failed = "controller fmi2DoStep"
+                elif p_step(pc, t, dt, 1) > 1:
+                    failed = "plant fmi2DoStep"
+            elif p_get(pc, p_out, 4, state) > 1:
                 failed = "plant fmi2GetReal"
             elif c_set(cc, c_in, 4, state) > 1:
                 failed = "controller fmi2SetReal"
@@ -631,7 +660,8 @@ def cosimulate(problem: Problem, x3_0: float, x4_0: float | None = None, *,
                plant_parameters: Mapping[str, float] | None = None,
                controller_parameters: Mapping[str, float] | None = None,
                plant_outputs: Iterable[str] = (),
-               output_file: str | os.PathLike | None = None) -> CosimResult:
+               output_file: str | os.PathLike | None = None,
+               ordering: str = "gauss-seidel") -> CosimResult:
     """Co-simulate the plant and controller FMUs once from (x1°, x2°, x3°, x4°).
 
     ``x4_0`` defaults to the manifold stiffness.  See :class:`CosimRunner` for the options;
@@ -641,7 +671,7 @@ def cosimulate(problem: Problem, x3_0: float, x4_0: float | None = None, *,
                      variable_map=variable_map, fmus=fmus, models_dir=models_dir,
                      max_step=max_step, plant_parameters=plant_parameters,
                      controller_parameters=controller_parameters,
-                     plant_outputs=plant_outputs) as runner:
+                     plant_outputs=plant_outputs, ordering=ordering) as runner:
         result = runner.run(x3_0, x4_0, output_interval=output_interval)
     if output_file is not None:
         result.write_csv(output_file)

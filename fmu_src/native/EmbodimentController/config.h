@@ -24,8 +24,17 @@ typedef struct {
     double weights[3];           /* w_eq, w_k, w_u of the cost */
     double equilibrium_start;    /* x3 at t0 for the cost [m] */
     double stiffness_start;      /* x4 at t0 for the cost [N/m] */
-    /* inputs: the plant state x = (x1, x2, x3, x4) */
+    double position_start;       /* x1 at t0, the fallback for a degenerate start [m] */
+    double velocity_start;       /* x2 at t0, the fallback for a degenerate start [m/s] */
+    /* inputs: the plant state x = (x1, x2, x3, x4), as last set (any finite or not) */
     double x[4];
+    /* the controller's estimate of the plant state at its own time: the inputs when
+     * they were set since the latest step (fresh), else the model's prediction from
+     * the state of the latest step with the control held over it */
+    double estimate[4];
+    int fresh;                   /* inputs set since the latest fmi2DoStep (or none yet) */
+    int started;                 /* an fmi2DoStep was done since initialisation */
+    int warned;                  /* the degenerate-start warning was logged */
     /* cost integrals I_eq, I_k, I_u */
     double integral[3];
     /* hold compensation (fmi2Boolean) and the size of the latest communication step [s] */

@@ -7,7 +7,7 @@
 #define EMBODIMENT_CONTROLLER_CONTRACT_H
 
 #define MODEL_IDENTIFIER_STRING "EmbodimentController"
-#define MODEL_GUID "{d7679838-a74d-52b7-a1ab-f9d5e1ed44da}"
+#define MODEL_GUID "{d396a3c8-4a39-5ede-a682-a5e33a33502b}"
 
 /* DefaultExperiment of modelDescription.xml. */
 #define DEFAULT_START_TIME 0.0
@@ -46,10 +46,12 @@ typedef enum {
     vr_cost_equilibrium = 27, /* output Real [m2.s]: I_eq = ∫ (x3 - x3°)^2 dt */
     vr_cost_stiffness = 28, /* output Real [N2.s/m2]: I_k = ∫ (x4 - x4°)^2 dt */
     vr_cost_control = 29, /* output Real: I_u = ∫ u^T W u dt */
-    vr_hold_compensation = 30 /* parameter Boolean: hold u from the law at the state predicted half a communication step ahead (second-order zero-order hold); false: u(x(t)) */
+    vr_hold_compensation = 30, /* parameter Boolean: hold u from the law at the state predicted half a communication step ahead (second-order zero-order hold); false: u(x(t)) */
+    vr_position_start = 31, /* parameter Real [m]: x1° the controller starts from when a master gives it a degenerate state (e.g. zeros) at the start time */
+    vr_velocity_start = 32 /* parameter Real [m/s]: x2° the controller starts from when a master gives it a degenerate state at the start time */
 } ValueReference;
 
-#define N_VARIABLES 31
+#define N_VARIABLES 33
 
 /* Start values. */
 #define START_mass 1.0
@@ -76,8 +78,10 @@ typedef enum {
 #define START_equilibrium -0.1
 #define START_stiffness 3.68421052631579
 #define START_hold_compensation 1
+#define START_position_start -2.0
+#define START_velocity_start 0.0
 
 /* Variable names by value reference, as an array initialiser. */
-#define VARIABLE_NAMES_INIT {"mass", "c0", "c1", "c2", "c3", "c4", "c5", "c6", "c7", "W11", "W12", "W22", "lambda", "fixed_stiffness", "weight_equilibrium", "weight_stiffness", "weight_control", "equilibrium_start", "stiffness_start", "position", "velocity", "equilibrium", "stiffness", "equilibrium_rate", "stiffness_rate", "residual", "cost", "cost_equilibrium", "cost_stiffness", "cost_control", "hold_compensation"}
+#define VARIABLE_NAMES_INIT {"mass", "c0", "c1", "c2", "c3", "c4", "c5", "c6", "c7", "W11", "W12", "W22", "lambda", "fixed_stiffness", "weight_equilibrium", "weight_stiffness", "weight_control", "equilibrium_start", "stiffness_start", "position", "velocity", "equilibrium", "stiffness", "equilibrium_rate", "stiffness_rate", "residual", "cost", "cost_equilibrium", "cost_stiffness", "cost_control", "hold_compensation", "position_start", "velocity_start"}
 
 #endif /* EMBODIMENT_CONTROLLER_CONTRACT_H */
