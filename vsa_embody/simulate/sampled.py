@@ -7,6 +7,13 @@ rule: exactly what a fixed-step master does with the ``VsaActuator`` and
 ``EmbodimentController`` FMUs (fmu_src/INTERFACE.md).  It is the yardstick
 for the FMUs' arithmetic and shows the co-simulation error apart from any
 FMU machinery.
+
+``ordering="jacobi"`` is the scheme of a master that reads every output before it sets
+any input (ecos, fmpy's simulate_ssp): the controller's inputs are then one step old when
+its output is read, and the controller uses its prediction of the plant state, one RK4
+step of eq. 10 from the stale inputs with the control it held (docs/math.md).
+``predict=False`` drops that prediction, which is what a controller unaware of the
+ordering computes.
 """
 
 from __future__ import annotations
@@ -30,8 +37,11 @@ class SampledResult:
 
 def sampled_closed_loop(problem: Problem, x3_0: float, *, step: float = 1e-3,
                         stop_time: float | None = None, max_step: float = 1e-3,
-                        hold_compensation: bool = True) -> SampledResult:
+                        hold_compensation: bool = True, ordering: str = "gauss-seidel",
+                        predict: bool = True) -> SampledResult:
     """Run the closed loop as a fixed-step co-simulation would, in pure Python."""
+    if ordering not in ("gauss-seidel", "jacobi"):
+        raise ProblemError(f"unknown ordering {ordering!r}; choose gauss-seidel or jacobi")
     step = check_finite("step", step, positive=True)
     max_step = check_finite("max_step", max_step, positive=True)
     T = problem.horizon if stop_time is None else check_finite("stop_time", stop_time,
@@ -44,10 +54,20 @@ def sampled_closed_loop(problem: Problem, x3_0: float, *, step: float = 1e-3,
     x3o, x4o = x[2], x[3]
     integrals = [0.0, 0.0, 0.0]
     last = 0.0
+    lam, fixed = problem.stabilisation, problem.fixed_stiffness
+    seen = list(x)          # Jacobi: the controller's estimate when its output is read
     for k in range(n):
         hold = last if hold_compensation else 0.0
-        u = eq.held_control(m, c, *w, problem.stabilisation, problem.fixed_stiffness, hold, *x)
+        u = eq.held_control(m, c, *w, lam, fixed, hold, *(x if ordering == "gauss-seidel"
+                                                          else seen))
         terms = eq.cost_terms(*w, x3o, x4o, x[2], x[3], *u)
+        if ordering == "jacobi":
+            # the controller steps with fresh inputs x(t_k) and predicts x(t_k+1) with the
+            # control it computes from them (the FMUs' do_step)
+            u_own = eq.held_control(m, c, *w, lam, fixed, hold, *x)
+            terms = eq.cost_terms(*w, x3o, x4o, x[2], x[3], *u_own)
+            seen = (list(eq.actuator_step(m, *x, *u_own, step, step)[:4]) if predict
+                    else list(x))
         integrals = [i + step * t for i, t in zip(integrals, terms)]
         *x, elapsed = eq.actuator_step(m, *x, *u, step, max_step)
         last = step
