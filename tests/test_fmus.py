@@ -109,10 +109,14 @@ def test_fmus_run_without_vsa_embody(models, tmp_path):
     assert out.returncode == 0, out.stderr
     lines = out.stdout.split()
     assert math.isfinite(float(lines[0])) and float(lines[0]) > -2.0
-    # after steps of the DefaultExperiment's 1e-3 s, u is the hold-compensated law
-    u1 = eq.held_control(1.0, DUFFING, 1.0, 0.0, 4.0, 0.0, False, 1e-3, -2.0, 0.5, -0.1,
-                         X4_START)[0]
-    assert float(lines[1]) == pytest.approx(u1, rel=1e-12)
+    # inputs never set after the start: the controller predicts the plant from them, one
+    # RK4 step per 1e-3 s step with the hold-compensated law held (docs/math.md)
+    x, hold = [-2.0, 0.5, -0.1, X4_START], 0.0
+    for _ in range(1000):
+        u = eq.held_control(1.0, DUFFING, 1.0, 0.0, 4.0, 0.0, False, hold, *x)
+        x, hold = list(eq.actuator_step(1.0, *x, *u, 1e-3, 1e-3)[:4]), 1e-3
+    u1 = eq.held_control(1.0, DUFFING, 1.0, 0.0, 4.0, 0.0, False, hold, *x)[0]
+    assert float(lines[1]) == pytest.approx(u1, rel=1e-9)
     assert float(lines[2]) > 0.0
 
 
@@ -136,8 +140,9 @@ def test_controller_outputs_are_the_equations(controller, fixed):
     assert u == pytest.approx(list(expected), rel=1e-14, abs=1e-15)
     h = reals(controller, "residual")[0]
     assert h == pytest.approx(eq.manifold_residual(1.7, c, x[0], x[2], x[3]), rel=1e-14)
-    for _ in range(3):  # left rectangle rule with the held inputs
-        controller.fmu.doStep(0.0, 0.25)
+    for k in range(3):  # left rectangle rule, the inputs set before every step
+        set_reals(controller, position=x[0], velocity=x[1], equilibrium=x[2], stiffness=x[3])
+        controller.fmu.doStep(0.25 * k, 0.25)
     terms = eq.cost_terms(2.0, 0.3, 5.0, 0.4, 2.5, x[2], x[3], *expected)
     got = reals(controller, "cost_equilibrium", "cost_stiffness", "cost_control", "cost")
     assert got[:3] == pytest.approx([0.75 * t for t in terms], rel=1e-14)
@@ -154,8 +159,16 @@ def test_controller_holds_the_midpoint_law_by_default(controller, fixed):
     assert reals(controller, "equilibrium_rate", "stiffness_rate") == pytest.approx(
         list(eq.control_law(*args, *x)), rel=1e-14, abs=1e-15)
     controller.fmu.doStep(0.0, 0.01)
+    set_reals(controller, position=x[0], velocity=x[1], equilibrium=x[2], stiffness=x[3])
     assert reals(controller, "equilibrium_rate", "stiffness_rate") == pytest.approx(
         list(eq.held_control(*args, 0.01, *x)), rel=1e-14, abs=1e-15)
+    # inputs not set since the step (a Jacobi master): the law at the state predicted one
+    # RK4 step ahead with the control held over the step (docs/math.md)
+    controller.fmu.doStep(0.01, 0.01)
+    u = eq.held_control(*args, 0.01, *x)
+    predicted = eq.actuator_step(1.0, *x, *u, 0.01, 0.01)[:4]
+    assert reals(controller, "equilibrium_rate", "stiffness_rate") == pytest.approx(
+        list(eq.held_control(*args, 0.01, *predicted)), rel=1e-14, abs=1e-15)
 
 
 # --- FMU state and reset --------------------------------------------------------------
@@ -282,8 +295,10 @@ def test_controller_rejects_bad_parameters(controller, values, words):
 ])
 def test_controller_rejects_bad_inputs(controller, inputs, words):
     start(controller)
+    for k in range(3):
+        controller.fmu.doStep(0.1 * k, 0.1)
     set_reals(controller, **inputs)
     u = reals(controller, "equilibrium_rate", "stiffness_rate")
-    assert all(math.isnan(v) for v in u)  # no control for an invalid state
-    message = _step_fails(controller, 0.3)
+    assert u == [0.0, 0.0]  # no control for an invalid state, and never NaN
+    message = _step_fails(controller, 0.30000000000000004)
     assert all(w in message for w in words), message

@@ -162,7 +162,7 @@ fmi2Status model_do_step(FmuInstance *inst, double t, double h) {
     int i;
     current_state(inst, xe);
     if (degenerate(d, xe, why, sizeof why)) {
-        fmu_log(inst, fmi2Discard, FmuLogStatusError, "%s state at t = %.10g: %s",
+        fmu_log(inst, fmi2Error, FmuLogStatusError, "%s state at t = %.10g: %s",
                 d->fresh ? "input" : "predicted", t, why);
         return fmi2Discard;
     }
