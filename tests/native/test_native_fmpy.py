@@ -234,8 +234,12 @@ def test_non_finite_input_is_an_error(pair) -> None:
     a, c = pair()
     initialize_pair(a, c)
     expect_fmi_error(a, lambda: a.set(stiffness_rate=math.inf), r"stiffness_rate = inf at t = 0")
-    expect_fmi_error(c, lambda: c.set(velocity=math.nan), r"velocity = nan at t = 0")
-    # the instance is now in the error state: only get/reset/free/state calls
+    # the controller accepts any input (tests/test_hostile_inputs.py) and discards the step
+    c.set(velocity=math.nan)
+    c.fmu.doStep(0.0, 1e-3)       # before the first step: the start values, with a warning
+    c.set(velocity=math.nan)
+    expect_fmi_error(c, lambda: c.fmu.doStep(1e-3, 1e-3), r"velocity = nan is not finite")
+    # the plant is now in the error state: only get/reset/free/state calls
     expect_fmi_error(a, lambda: a.fmu.doStep(0.0, 1e-3), "state 'error'")
     a.fmu.reset()
 
@@ -251,11 +255,14 @@ def test_stiffness_reaching_zero_is_an_error(pair) -> None:
     # the outputs show the offending state (x4 = 0.01 - 10 t <= 0 at the sub-step end)
     assert a.get("stiffness")[0] <= 0.0
     c.initialize()
-    expect_fmi_error(c, lambda: c.set(stiffness=0.0), r"stiffness input = 0 at t = 0")
+    c.fmu.doStep(0.0, 1e-3)
+    c.set(stiffness=0.0)          # accepted; the step is discarded naming value and time
+    expect_fmi_error(c, lambda: c.fmu.doStep(1e-3, 1e-3), r"stiffness x4 = 0 <= 0.*")
 
 
 @pytest.mark.parametrize("values, pattern", [
-    (dict(equilibrium_start=-2.0, position=-2.0), r"equilibrium_start = position = -2"),
+    (dict(equilibrium_start=-2.0, position_start=-2.0),
+     r"equilibrium_start = position_start = -2"),
     (dict(W12=2.5), r"W = \[\[1, 2.5\], \[2.5, 4\]\] must be positive definite"),
     (dict(W11=0.0), r"must be positive definite"),
     (dict(mass=-1.0), r"mass = -1 must be > 0"),

@@ -20,7 +20,8 @@ def build_fmus(out_dir: str | os.PathLike | None = None, kinds=KINDS,
 
     Returns {kind: [paths]}.  ``log``, if given, is called with a line per FMU.
     Building the native kind also builds the compiled closed-loop engine into
-    ``<out_dir>/engine/`` (key ``"engine"``), since it needs the same C compiler.
+    ``<out_dir>/engine/`` (key ``"engine"``), since it needs the same C compiler, and the
+    SSP 1.0 packages of the closed loop into ``<out_dir>/ssp/`` (key ``"ssp"``).
     """
     builders = {"python": build_python_fmus, "native": build_native_fmus}
     built: dict[str, list[Path]] = {}
@@ -36,4 +37,9 @@ def build_fmus(out_dir: str | os.PathLike | None = None, kinds=KINDS,
         built["engine"] = [build_engine(out_dir)]
         if log is not None:
             log(f"built engine {built['engine'][0]}")
+        from .ssp import build_ssps
+        built["ssp"] = build_ssps(built["native"][0].parent.parent, "native")
+        if log is not None:
+            for path in built["ssp"]:
+                log(f"built ssp    {path}")
     return built

@@ -1,0 +1,154 @@
+"""SSP 1.0 packages of the closed loop, so any SSP tool runs our system as one unit.
+
+An ``.ssp`` is a zip holding ``SystemStructure.ssd`` (the two components, their connectors
+and the six connections plant -> controller -> plant), the two FMUs under ``resources/`` and
+a parameter set ``resources/paper.ssv`` for the paper's case (x3° = -0.14110, x4° on the
+manifold).  SSP 1.0 because fmpy 0.3.32 reads only that version; the parameters are a
+parameter set (bound by the SSD and shipped as a file) because fmpy's ``simulate_ssp``
+ignores inline bindings and takes a ``parameter_set`` argument instead::
+
+    from fmpy.ssp.simulation import simulate_ssp
+    from fmpy.ssp.ssd import read_ssv
+    ssv = read_ssv("VsaClosedLoop.ssp", resource="resources/paper.ssv")
+    r = simulate_ssp("VsaClosedLoop.ssp", stop_time=100, step_size=1e-3, parameter_set=ssv)
+    r["controller.cost"][-1]
+"""
+
+from __future__ import annotations
+
+import os
+import tempfile
+import zipfile
+from pathlib import Path
+from xml.etree.ElementTree import Element, SubElement, indent, tostring
+
+from ..cosim.contract import contract as load_contract
+from ..cosim.master import controller_start_values, plant_start_values
+from ..model.problem import Motion, Problem
+
+NS = {
+    "ssd": "http://ssp-standard.org/SSP1/SystemStructureDescription",
+    "ssc": "http://ssp-standard.org/SSP1/SystemStructureCommon",
+    "ssv": "http://ssp-standard.org/SSP1/SystemStructureParameterValues",
+}
+#: The paper's line-search optimum (reported cost, variable stiffness).
+PAPER_X3_0 = -0.14110
+#: Plant outputs wired to the controller inputs of the same name, and back.
+STATE = ("position", "velocity", "equilibrium", "stiffness")
+RATES = ("equilibrium_rate", "stiffness_rate")
+#: What the SSP files are called, by plant model.
+SSP_NAMES = {"VsaActuator": "VsaClosedLoop.ssp", "PhysicalActuator": "PhysicalClosedLoop.ssp"}
+PARAMETER_SET = "resources/paper.ssv"
+FMU_TYPE = "application/x-fmu-sharedlibrary"
+
+
+def paper_problem() -> Problem:
+    """The paper's Duffing case of Table 1 (variable stiffness, reported cost)."""
+    return Problem(Motion.duffing(1.0, -2.0, 3.0))
+
+
+def _q(prefix: str, tag: str) -> str:
+    return f"{{{NS[prefix]}}}{tag}"
+
+
+def parameter_values(problem: Problem, x3_0: float) -> dict[str, float | bool]:
+    """``component.variable`` -> value: the start values our master would set."""
+    x0 = problem.initial_state(x3_0)
+    values: dict[str, float | bool] = {f"plant.{k}": v
+                                       for k, v in plant_start_values(problem, x0).items()}
+    ctrl = controller_start_values(problem, x0)
+    starts = {v.name: v.start for v in load_contract("EmbodimentController").variables}
+    # a Boolean equal to the FMU's start is left out: fmpy's simulate_ssp sets a Boolean
+    # parameter to (text != 0.0), so it would turn "false" into true
+    values.update({f"controller.{k}": v for k, v in ctrl.items()
+                   if k not in STATE and not (isinstance(v, bool) and v == starts[k])})
+    return values
+
+
+def ssv_xml(values: dict[str, float | bool], name: str = "paper") -> bytes:
+    """An SSP 1.0 parameter set (.ssv) of the values."""
+    root = Element(_q("ssv", "ParameterSet"), {"version": "1.0", "name": name})
+    params = SubElement(root, _q("ssv", "Parameters"))
+    for key, value in values.items():
+        p = SubElement(params, _q("ssv", "Parameter"), {"name": key})
+        if isinstance(value, bool):
+            SubElement(p, _q("ssv", "Boolean"), {"value": "true" if value else "false"})
+        else:
+            SubElement(p, _q("ssv", "Real"), {"value": repr(float(value))})
+    indent(root)
+    return tostring(root, encoding="utf-8", xml_declaration=True)
+
+
+def _connectors(parent: Element, contract, names_kinds) -> None:
+    conns = SubElement(parent, _q("ssd", "Connectors"))
+    units = {v.name: v.unit for v in contract.variables}
+    for name, kind in names_kinds:
+        c = SubElement(conns, _q("ssd", "Connector"), {"name": name, "kind": kind})
+        SubElement(c, _q("ssc", "Real"), {"unit": units[name]} if units.get(name) else {})
+
+
+def ssd_xml(plant: str, stop_time: float) -> bytes:
+    """SystemStructure.ssd of the closed loop with the plant model ``plant``."""
+    root = Element(_q("ssd", "SystemStructureDescription"),
+                   {"version": "1.0", "name": f"{plant}ClosedLoop"})
+    system = SubElement(root, _q("ssd", "System"), {"name": "closed_loop"})
+    bindings = SubElement(system, _q("ssd", "ParameterBindings"))    # before Elements
+    SubElement(bindings, _q("ssd", "ParameterBinding"),
+               {"type": "application/x-ssp-parameter-set", "source": PARAMETER_SET})
+    elements = SubElement(system, _q("ssd", "Elements"))
+    plant_contract, ctrl_contract = load_contract(plant), load_contract("EmbodimentController")
+    for name, model, contract, kinds in (
+            ("plant", plant, plant_contract,
+             [(n, "input") for n in RATES] + [(n, "output") for n in STATE]),
+            ("controller", "EmbodimentController", ctrl_contract,
+             [(n, "input") for n in STATE] + [(n, "output") for n in RATES]
+             + [("cost", "output"), ("residual", "output")])):
+        comp = SubElement(elements, _q("ssd", "Component"),
+                          {"name": name, "type": FMU_TYPE,
+                           "source": f"resources/{model}.fmu"})
+        _connectors(comp, contract, kinds)
+    connections = SubElement(system, _q("ssd", "Connections"))
+    for n in STATE:
+        SubElement(connections, _q("ssd", "Connection"),
+                   {"startElement": "plant", "startConnector": n,
+                    "endElement": "controller", "endConnector": n})
+    for n in RATES:
+        SubElement(connections, _q("ssd", "Connection"),
+                   {"startElement": "controller", "startConnector": n,
+                    "endElement": "plant", "endConnector": n})
+    SubElement(root, _q("ssd", "DefaultExperiment"),
+               {"startTime": "0.0", "stopTime": repr(float(stop_time))})
+    indent(root)
+    return tostring(root, encoding="utf-8", xml_declaration=True)
+
+
+def write_ssp(target: str | os.PathLike, plant_fmu: Path, controller_fmu: Path, plant: str,
+              problem: Problem | None = None, x3_0: float = PAPER_X3_0) -> Path:
+    """Write one .ssp (atomically: a temporary file renamed into place)."""
+    problem = paper_problem() if problem is None else problem
+    target = Path(target)
+    target.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=target.parent, suffix=".ssp.tmp")
+    os.close(fd)
+    try:
+        with zipfile.ZipFile(tmp, "w", zipfile.ZIP_DEFLATED) as z:
+            z.writestr("SystemStructure.ssd", ssd_xml(plant, problem.horizon))
+            z.write(plant_fmu, f"resources/{plant}.fmu")
+            z.write(controller_fmu, "resources/EmbodimentController.fmu")
+            z.writestr(PARAMETER_SET, ssv_xml(parameter_values(problem, x3_0)))
+        os.replace(tmp, target)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+    return target
+
+
+def build_ssps(models_dir: str | os.PathLike, kind: str = "native") -> list[Path]:
+    """The two closed-loop SSPs from the built FMUs of ``kind``, into ``models/ssp/``."""
+    models = Path(models_dir)
+    ctrl = models / kind / "EmbodimentController.fmu"
+    out = []
+    for plant, name in SSP_NAMES.items():
+        out.append(write_ssp(models / "ssp" / name, models / kind / f"{plant}.fmu", ctrl,
+                             plant))
+    return out
