@@ -20,7 +20,7 @@ import os
 import tempfile
 import zipfile
 from pathlib import Path
-from xml.etree.ElementTree import Element, SubElement, indent, tostring
+from xml.etree.ElementTree import Element, SubElement, indent, register_namespace, tostring
 
 from ..cosim.contract import contract as load_contract
 from ..cosim.master import controller_start_values, plant_start_values
@@ -31,6 +31,9 @@ NS = {
     "ssc": "http://ssp-standard.org/SSP1/SystemStructureCommon",
     "ssv": "http://ssp-standard.org/SSP1/SystemStructureParameterValues",
 }
+# the standard's prefixes (ssd:, ssc:, ssv:): ecos reads elements by their prefixed names
+for _prefix, _uri in NS.items():
+    register_namespace(_prefix, _uri)
 #: The paper's line-search optimum (reported cost, variable stiffness).
 PAPER_X3_0 = -0.14110
 #: Plant outputs wired to the controller inputs of the same name, and back.
@@ -65,9 +68,11 @@ def parameter_values(problem: Problem, x3_0: float) -> dict[str, float | bool]:
     return values
 
 
-def ssv_xml(values: dict[str, float | bool], name: str = "paper") -> bytes:
-    """An SSP 1.0 parameter set (.ssv) of the values."""
-    root = Element(_q("ssv", "ParameterSet"), {"version": "1.0", "name": name})
+def _parameter_set(parent: Element | None, values: dict[str, float | bool],
+                   name: str) -> Element:
+    attrs = {"version": "1.0", "name": name}
+    root = (Element(_q("ssv", "ParameterSet"), attrs) if parent is None
+            else SubElement(parent, _q("ssv", "ParameterSet"), attrs))
     params = SubElement(root, _q("ssv", "Parameters"))
     for key, value in values.items():
         p = SubElement(params, _q("ssv", "Parameter"), {"name": key})
@@ -75,6 +80,12 @@ def ssv_xml(values: dict[str, float | bool], name: str = "paper") -> bytes:
             SubElement(p, _q("ssv", "Boolean"), {"value": "true" if value else "false"})
         else:
             SubElement(p, _q("ssv", "Real"), {"value": repr(float(value))})
+    return root
+
+
+def ssv_xml(values: dict[str, float | bool], name: str = "paper") -> bytes:
+    """An SSP 1.0 parameter set (.ssv) of the values."""
+    root = _parameter_set(None, values, name)
     indent(root)
     return tostring(root, encoding="utf-8", xml_declaration=True)
 
@@ -87,8 +98,15 @@ def _connectors(parent: Element, contract, names_kinds) -> None:
         SubElement(c, _q("ssc", "Real"), {"unit": units[name]} if units.get(name) else {})
 
 
-def ssd_xml(plant: str, stop_time: float) -> bytes:
-    """SystemStructure.ssd of the closed loop with the plant model ``plant``."""
+def ssd_xml(plant: str, stop_time: float,
+            values: dict[str, float | bool] | None = None) -> bytes:
+    """SystemStructure.ssd of the closed loop with the plant model ``plant``.
+
+    The parameter set is bound twice: by file (``resources/paper.ssv``, the system's
+    binding, names ``component.variable``) and inline per component as a set named
+    ``paper`` (what ecos reads: ``EcosSimulation.init(parameter_set="paper")``).
+    """
+    values = {} if values is None else values
     root = Element(_q("ssd", "SystemStructureDescription"),
                    {"version": "1.0", "name": f"{plant}ClosedLoop"})
     system = SubElement(root, _q("ssd", "System"), {"name": "closed_loop"})
@@ -107,6 +125,11 @@ def ssd_xml(plant: str, stop_time: float) -> bytes:
                           {"name": name, "type": FMU_TYPE,
                            "source": f"resources/{model}.fmu"})
         _connectors(comp, contract, kinds)
+        own = {k.split(".", 1)[1]: v for k, v in values.items() if k.startswith(name + ".")}
+        if own:
+            binding = SubElement(SubElement(comp, _q("ssd", "ParameterBindings")),
+                                 _q("ssd", "ParameterBinding"))
+            _parameter_set(SubElement(binding, _q("ssd", "ParameterValues")), own, "paper")
     connections = SubElement(system, _q("ssd", "Connections"))
     for n in STATE:
         SubElement(connections, _q("ssd", "Connection"),
@@ -132,10 +155,11 @@ def write_ssp(target: str | os.PathLike, plant_fmu: Path, controller_fmu: Path, 
     os.close(fd)
     try:
         with zipfile.ZipFile(tmp, "w", zipfile.ZIP_DEFLATED) as z:
-            z.writestr("SystemStructure.ssd", ssd_xml(plant, problem.horizon))
+            values = parameter_values(problem, x3_0)
+            z.writestr("SystemStructure.ssd", ssd_xml(plant, problem.horizon, values))
             z.write(plant_fmu, f"resources/{plant}.fmu")
             z.write(controller_fmu, "resources/EmbodimentController.fmu")
-            z.writestr(PARAMETER_SET, ssv_xml(parameter_values(problem, x3_0)))
+            z.writestr(PARAMETER_SET, ssv_xml(values))
         os.replace(tmp, target)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
