@@ -123,3 +123,24 @@ def test_physical_plant_ssp_in_ecos_is_our_jacobi_master(models, ssps):
                      ordering="jacobi") as runner:
         ours = runner.cost(PAPER_X3_0)
     assert J == pytest.approx(ours, rel=1e-12)
+
+
+def test_simulate_ssp_through_our_master(ssps, reference, tmp_path, capsys):
+    from vsa_embody.app.cli import main
+
+    csv = tmp_path / "run.csv"
+    assert main(["simulate", "--ssp", str(ssps["VsaActuator"]), "--step", "1e-2",
+                 "--ordering", "jacobi", "--csv", str(csv)]) == 0
+    out = capsys.readouterr().out
+    J = float(out.split("J = ")[1].split()[0])
+    assert abs(J - reference) / reference < BOUND[1e-2]
+    assert csv.read_text().startswith("time,")
+
+
+def test_simulate_ssp_rejects_a_file_that_is_not_ours(tmp_path, capsys):
+    from vsa_embody.app.cli import main
+
+    bad = tmp_path / "x.ssp"
+    bad.write_text("not a zip")
+    assert main(["simulate", "--ssp", str(bad)]) == 2
+    assert "is not a closed loop of vsa-embody" in capsys.readouterr().err

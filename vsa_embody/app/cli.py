@@ -165,7 +165,25 @@ def cmd_optimize(args: argparse.Namespace) -> int:
     return 0
 
 
+def _simulate_ssp(args: argparse.Namespace) -> int:
+    """``simulate --ssp FILE``: one of our SSP packages through our master."""
+    from ..build.ssp import load_ssp
+    from ..cosim.master import cosimulate
+    step = 1e-3 if args.step is None else args.step
+    case = load_ssp(args.ssp)
+    with case.folder:
+        res = cosimulate(case.problem, case.x3_0, case.x4_0, step=step, plant=case.plant,
+                         controller=case.controller, ordering=args.ordering,
+                         output_interval=case.problem.horizon / ((args.n_out or 2001) - 1))
+    write_csv(args.csv, {name: res.result[name] for name in res.result.dtype.names})
+    print(f"x3_0 = {res.x3_0:.9g}, x4_0 = {res.x4_0:.9g}, J = {res.J:.9g} (co-simulation "
+          f"of {args.ssp}, step {res.step:g} s, {args.ordering}); wrote {args.csv}")
+    return 0
+
+
 def cmd_simulate(args: argparse.Namespace) -> int:
+    if args.ssp is not None:
+        return _simulate_ssp(args)
     from ..simulate.reference import desired_mean, simulate
     s = _settings(args, _PROBLEM_KEYS + ("x3_0", "x4_0", "n_out"))
     problem = problem_from_settings(s)
@@ -383,6 +401,10 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--n-out", dest="n_out", type=int, help="output points (2001)")
     r.add_argument("--csv", default="simulation.csv", help="CSV output (simulation.csv)")
     r.add_argument("--plot", metavar="PNG", help="also plot the run to PNG")
+    r.add_argument("--ssp", metavar="FILE", help="run one of our SSP packages (build-fmus "
+                   "writes them to models/ssp/) through our master; takes --step, --ordering")
+    r.add_argument("--ordering", choices=("gauss-seidel", "jacobi"), default="gauss-seidel",
+                   help="--ssp: the master's ordering (gauss-seidel)")
     p.set_defaults(func=cmd_simulate)
     p = sub.add_parser("bound", help="Problem 1 in full: the optimal v(t) against the "
                        "paper's v = 0, table and figures per cost preset")

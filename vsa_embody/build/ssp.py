@@ -18,12 +18,15 @@ from __future__ import annotations
 
 import os
 import tempfile
+import xml.etree.ElementTree as ET
 import zipfile
+from dataclasses import dataclass
 from pathlib import Path
 from xml.etree.ElementTree import Element, SubElement, indent, register_namespace, tostring
 
 from ..cosim.contract import contract as load_contract
 from ..cosim.master import controller_start_values, plant_start_values
+from ..errors import ProblemError
 from ..model.problem import Motion, Problem
 
 NS = {
@@ -176,3 +179,65 @@ def build_ssps(models_dir: str | os.PathLike, kind: str = "native") -> list[Path
         out.append(write_ssp(models / "ssp" / name, models / kind / f"{plant}.fmu", ctrl,
                              plant))
     return out
+
+
+# --- reading one back (``vsa-embody simulate --ssp``) ----------------------------------
+
+@dataclass
+class SspCase:
+    """What an SSP of ours holds: the problem, the start, the two FMUs (extracted)."""
+
+    problem: Problem
+    x3_0: float
+    x4_0: float
+    plant: Path
+    controller: Path
+    folder: tempfile.TemporaryDirectory
+
+
+def load_ssp(path: str | os.PathLike) -> SspCase:
+    """Read an SSP written by :func:`write_ssp` (validated against the SSP 1.0 schema).
+
+    The problem comes from its parameter set and DefaultExperiment; ProblemError for a
+    file that is not one of ours.
+    """
+    from fmpy.ssp.ssd import read_ssd, read_ssv
+
+    path = Path(path)
+    if not path.is_file():
+        raise ProblemError(f"SSP file {path} not found")
+    try:
+        ssd = read_ssd(str(path))
+        ssv = read_ssv(str(path), resource=PARAMETER_SET)
+        stop = float(ET.fromstring(zipfile.ZipFile(path).read("SystemStructure.ssd"))
+                     .find(_q("ssd", "DefaultExperiment")).get("stopTime"))
+    except Exception as exc:  # fmpy and zipfile raise plain exceptions on bad files
+        raise ProblemError(f"SSP file {path} is not a closed loop of vsa-embody: "
+                           f"{str(exc).splitlines()[0]}") from None
+    sources = {c.name: c.source for c in ssd.system.elements}
+    if set(sources) != {"plant", "controller"}:
+        raise ProblemError(f"SSP file {path} must have components plant and controller, "
+                           f"has {', '.join(sorted(sources))}")
+    v: dict[str, float | bool] = {}
+    for p in ssv.parameters:
+        v[p.name] = (p.value == "true") if p.type == "Boolean" else float(p.value)
+    c = [v.get(f"controller.c{i}", 0.0) for i in range(8)]
+    try:
+        problem = Problem(Motion.polynomial(c), mass=v["plant.mass"],
+                          x1_0=v["plant.position_start"], x2_0=v["plant.velocity_start"],
+                          metric=(v["controller.W11"], v["controller.W12"],
+                                  v["controller.W22"]),
+                          horizon=stop, cost=(v["controller.weight_equilibrium"],
+                                              v["controller.weight_stiffness"],
+                                              v["controller.weight_control"]),
+                          fixed_stiffness=bool(v.get("controller.fixed_stiffness", False)),
+                          stabilisation=v["controller.lambda"])
+    except KeyError as exc:
+        raise ProblemError(f"SSP file {path}: parameter set {PARAMETER_SET} lacks {exc}") \
+            from None
+    folder = tempfile.TemporaryDirectory(prefix="vsa_ssp_")
+    with zipfile.ZipFile(path) as z:
+        z.extractall(folder.name)
+    return SspCase(problem, float(v["plant.equilibrium_start"]),
+                   float(v["plant.stiffness_start"]), Path(folder.name) / sources["plant"],
+                   Path(folder.name) / sources["controller"], folder)
