@@ -217,6 +217,37 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_verify(args: argparse.Namespace) -> int:
+    """Co-simulate under both orderings at each step; compare with the reference; exit 1
+    when a case is beyond the tolerances."""
+    from ..model.problem import check_finite
+    from ..simulate.reference import desired_mean
+    from .io import write_text
+    from .verify import format_table, junit_xml, verify
+    s = _settings(args, _PROBLEM_KEYS + ("x3_0",))
+    if s.get("engine") not in (None, "fmu"):
+        raise ProblemError(f"verify co-simulates FMUs; --engine {s['engine']} does not apply")
+    if s.get("step") is not None:
+        raise ProblemError("verify takes its communication steps from --steps, not --step")
+    s["engine"] = "fmu"
+    opts = engine_options(s)
+    problem = problem_from_settings(s)
+    steps = [check_finite("--steps", v, positive=True) for v in args.steps]
+    tol = check_finite("--tolerance", args.tolerance, positive=True)
+    traj = check_finite("--trajectory-tolerance", args.trajectory_tolerance, positive=True)
+    x3_0 = s["x3_0"] if s.get("x3_0") is not None else desired_mean(problem)
+    J_ref, cases = verify(problem, x3_0, steps, orderings=args.orderings, tolerance=tol,
+                          trajectory_tolerance=traj, cosim_options=opts)
+    print(format_table(J_ref, cases))
+    if args.junit:
+        write_text(args.junit, junit_xml(J_ref, cases))
+        print(f"wrote {args.junit}")
+    failed = sum(not c.passed for c in cases)
+    print(f"{len(cases) - failed} of {len(cases)} cases within the tolerances "
+          f"(J {tol:g}, trajectory {traj:g})")
+    return 1 if failed else 0
+
+
 def cmd_bound(args: argparse.Namespace) -> int:
     """Table and figures: paper's line search, best v = 0 and Problem 1 per cost preset."""
     from pathlib import Path
@@ -406,6 +437,23 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--ordering", choices=("gauss-seidel", "jacobi"), default="gauss-seidel",
                    help="--ssp: the master's ordering (gauss-seidel)")
     p.set_defaults(func=cmd_simulate)
+    p = sub.add_parser("verify", help="CI check: co-simulate the FMUs (or --plant) under "
+                       "Gauss-Seidel and Jacobi ordering, compare with the reference")
+    _problem_flags(p)
+    v = p.add_argument_group("verify")
+    v.add_argument("--x3-0", dest="x3_0", type=float,
+                   help="initial equilibrium x3° (default: time average of the desired motion)")
+    v.add_argument("--steps", type=float, nargs="+", default=[1e-3], metavar="H",
+                   help="communication steps [s] (1e-3)")
+    v.add_argument("--orderings", nargs="+", choices=("gauss-seidel", "jacobi"),
+                   default=["gauss-seidel", "jacobi"], help="master orderings (both)")
+    v.add_argument("--tolerance", type=float, default=2e-3,
+                   help="largest |J - J_ref| / J_ref (2e-3)")
+    v.add_argument("--trajectory-tolerance", dest="trajectory_tolerance", type=float,
+                   default=1e-2, help="largest trajectory deviation, per state relative to "
+                   "its largest magnitude (1e-2)")
+    v.add_argument("--junit", metavar="XML", help="also write the cases as JUnit XML")
+    p.set_defaults(func=cmd_verify)
     p = sub.add_parser("bound", help="Problem 1 in full: the optimal v(t) against the "
                        "paper's v = 0, table and figures per cost preset")
     _problem_flags(p)
