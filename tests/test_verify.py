@@ -25,8 +25,11 @@ def broken_plant(tmp_path_factory) -> Path:
     good = "self.rbar_dot, self.k_dot"
     assert good in source
     folder = tmp_path_factory.mktemp("broken")
-    script = folder / "renamed_actuator.py"
-    script.write_text(source.replace(good, "1.05 * self.rbar_dot, self.k_dot"))
+    # its own module and class name: pythonfmu imports the script by name into this
+    # process, so a second "renamed_actuator" would shadow (or be shadowed by) the good one
+    script = folder / "broken_actuator.py"
+    script.write_text(source.replace(good, "1.05 * self.rbar_dot, self.k_dot")
+                      .replace("class RenamedActuator(", "class BrokenActuator("))
     return build_python_fmu(script, folder / "BrokenActuator.fmu")
 
 
