@@ -26,7 +26,7 @@ from pathlib import Path
 from xml.sax.saxutils import escape, quoteattr
 
 from .._paths import source_root
-from ..cosim.contract import MODELS, ModelContract, Variable, parse_contract
+from ..cosim.contract import ALL_MODELS, ModelContract, Variable, parse_contract
 from ..errors import ProblemError
 
 #: The one command that regenerates every generated file (named by the stale-file test).
@@ -293,7 +293,8 @@ DOC_FILES = ("fmu_src/INTERFACE.md", "docs/fmus.md", "README.md")
 def generated_files(root: str | Path | None = None) -> dict[Path, str]:
     """{path: content} of every generated file kept in the source tree under ``root``."""
     root = Path(root) if root is not None else source_root()
-    contracts = [parse_contract(root / "fmu_src" / "contract" / f"{m}.toml") for m in MODELS]
+    contracts = [parse_contract(root / "fmu_src" / "contract" / f"{m}.toml")
+                 for m in ALL_MODELS]
     files: dict[Path, str] = {}
     for c in contracts:
         files[root / "fmu_src" / "native" / c.name / "contract.h"] = c_header(c)

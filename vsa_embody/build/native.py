@@ -30,7 +30,7 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from .._paths import source_root
-from ..cosim.contract import MODELS, contract
+from ..cosim.contract import ALL_MODELS, contract
 from ..errors import VsaError
 from .generate import c_header, model_description
 
@@ -46,7 +46,8 @@ CONTRACT_HEADER = "contract.h"
 #: The equations file (stem in ``fmu_src/native``) each model is built on.
 EQUATIONS: dict[str, str] = {"VsaActuator": "vsa_equations",
                              "EmbodimentController": "vsa_equations",
-                             "PhysicalActuator": "vsa_physical"}
+                             "PhysicalActuator": "vsa_physical",
+                             "EmbodiedActuator": "vsa_equations"}
 
 #: Flags of the release build: warnings are errors, only fmi2* symbols exported.
 RELEASE_FLAGS: tuple[str, ...] = ("-std=c99", "-O2", "-Wall", "-Wextra", "-Wpedantic",
@@ -94,8 +95,9 @@ def platform_folder() -> tuple[str, str]:
 
 
 def _check_model(model: str) -> None:
-    if model not in MODELS:
-        raise NativeBuildError(f"unknown native model {model!r}; choose one of {', '.join(MODELS)}")
+    if model not in ALL_MODELS:
+        raise NativeBuildError(f"unknown native model {model!r}; choose one of "
+                               f"{', '.join(ALL_MODELS)}")
 
 
 def model_files(model: str) -> tuple[list[Path], list[Path]]:
@@ -187,11 +189,12 @@ def build_native_fmu(model: str, out_dir: str | os.PathLike, *, cc: str | None =
 def build_native_fmus(out_dir: str | os.PathLike | None = None, *,
                       cc: str | None = None) -> list[Path]:
     """Build our native FMUs into ``<out_dir>/native/``; returns their paths
-    (in the order of :data:`MODELS`: actuator, controller, physical actuator).
+    (in the order of :data:`~vsa_embody.cosim.contract.ALL_MODELS`: actuator, controller,
+    physical actuator, embodied actuator).
 
     ``out_dir`` is the models folder (default :func:`vsa_embody.cosim.fmus.models_dir`),
     as for :func:`vsa_embody.build.python_fmus.build_python_fmus`.
     """
     from ..cosim.fmus import models_dir
     dest = models_dir(out_dir) / "native"
-    return [build_native_fmu(model, dest, cc=cc) for model in MODELS]
+    return [build_native_fmu(model, dest, cc=cc) for model in ALL_MODELS]

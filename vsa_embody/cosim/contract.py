@@ -31,6 +31,10 @@ else:  # pragma: no cover
 
 #: Models with a contract, in build order.
 MODELS: tuple[str, ...] = ("VsaActuator", "EmbodimentController", "PhysicalActuator")
+#: Models built natively only (no pythonfmu twin): the one-block closed loop.
+NATIVE_ONLY_MODELS: tuple[str, ...] = ("EmbodiedActuator",)
+#: Every model with a contract.
+ALL_MODELS: tuple[str, ...] = MODELS + NATIVE_ONLY_MODELS
 
 _CAUSALITIES = ("parameter", "calculatedParameter", "input", "output", "local", "independent")
 _VARIABILITIES = ("constant", "fixed", "tunable", "discrete", "continuous")
@@ -164,7 +168,7 @@ def _contract_at(path_text: str, model: str) -> ModelContract:
     path = Path(path_text)
     if not path.is_file():
         raise ProblemError(f"no contract for {model!r} at {path}; the models with one are "
-                           f"{', '.join(MODELS)}")
+                           f"{', '.join(ALL_MODELS)}")
     return parse_contract(path)
 
 

@@ -1,0 +1,272 @@
+/*
+ * model.c - EmbodiedActuator: the actuator of eq. 10 closed by the embodiment
+ * law of eq. 14 in one FMU, with an external force on the load.
+ *
+ * The law is evaluated inside the integrator, at every Runge-Kutta stage, not
+ * held over the communication step, so the result does not depend on the
+ * communication step.  The integrator is the classical RK4 with a fixed
+ * sub-step: do_step(t, h) takes ceil(h / max_step) equal sub-steps of the
+ * seven states (x1, x2, x3, x4, I_eq, I_k, I_u).  The cost integrals are
+ * states of the same integrator (as in vsa_embody/simulate/reference.py).
+ * The inputs disturbance_force and stabilisation are held over the step.
+ *
+ *   m x1'' = x4 (x3 - x1) + disturbance_force,  u = law(x; lambda)
+ *
+ * Every formula comes from vsa_equations.c; this file only composes them.
+ */
+#include <math.h>
+
+#include "fmu.h"
+#include "vsa_equations.h"
+
+/* More sub-steps than this in one communication step is treated as a
+ * mistaken max_step rather than waited for. */
+#define MAX_SUBSTEPS 100000000.0
+/* Relative tolerance of a given stiffness_start against the manifold value. */
+#define MANIFOLD_RTOL 1e-9
+
+static const char *const NAMES[N_VARIABLES] = VARIABLE_NAMES_INIT;
+
+void model_set_start_values(ModelData *d) {
+    static const double c_start[N_COEFFICIENTS] = {START_c0, START_c1, START_c2, START_c3,
+                                                   START_c4, START_c5, START_c6, START_c7};
+    int i;
+    d->mass = START_mass;
+    for (i = 0; i < N_COEFFICIENTS; i++) d->c[i] = c_start[i];
+    d->W11 = START_W11;
+    d->W12 = START_W12;
+    d->W22 = START_W22;
+    d->weights[0] = START_weight_equilibrium;
+    d->weights[1] = START_weight_stiffness;
+    d->weights[2] = START_weight_control;
+    d->position_start = START_position_start;
+    d->velocity_start = START_velocity_start;
+    d->equilibrium_start = START_equilibrium_start;
+    d->stiffness_start = START_stiffness_start;
+    d->max_step = START_max_step;
+    d->disturbance_force = START_disturbance_force;
+    d->stabilisation = START_stabilisation;
+    for (i = 0; i < 7; i++) d->y[i] = 0.0;
+    d->x4_0 = 0.0;
+}
+
+/* The initial stiffness: given, or on the manifold when stiffness_start = 0. */
+static double initial_stiffness(const ModelData *d) {
+    if (d->stiffness_start != 0.0) return d->stiffness_start;
+    if (d->equilibrium_start == d->position_start) return NAN;
+    return vsa_manifold_stiffness(d->mass, d->c, N_COEFFICIENTS, d->position_start,
+                                  d->equilibrium_start);
+}
+
+/* Before the end of initialisation the state follows the start parameters. */
+static void sync_initial_state(FmuInstance *inst) {
+    ModelData *d = &inst->data;
+    if (!(inst->phase & (FmuInstantiated | FmuInitializationMode))) return;
+    d->x4_0 = initial_stiffness(d);
+    d->y[0] = d->position_start;
+    d->y[1] = d->velocity_start;
+    d->y[2] = d->equilibrium_start;
+    d->y[3] = d->x4_0;
+    d->y[4] = d->y[5] = d->y[6] = 0.0;
+}
+
+static void law(const ModelData *d, const double *y, double u[2]) {
+    vsa_control_law(d->mass, d->c, N_COEFFICIENTS, d->W11, d->W12, d->W22, d->stabilisation, 0,
+                    y[0], y[1], y[2], y[3], u);
+}
+
+/* Right-hand side of the seven states, the law evaluated at y. */
+static void rhs(const ModelData *d, const double *y, double dy[7]) {
+    double u[2];
+    law(d, y, u);
+    vsa_actuator_rhs(d->mass, y[0], y[1], y[2], y[3], u[0], u[1], dy);
+    dy[1] += d->disturbance_force / d->mass;
+    vsa_cost_terms(d->W11, d->W12, d->W22, d->equilibrium_start, d->x4_0, y[2], y[3], u[0],
+                   u[1], dy + 4);
+}
+
+/* One classical RK4 step of size dt, y in place. */
+static void rk4(const ModelData *d, double *y, double dt) {
+    double k1[7], k2[7], k3[7], k4[7], tmp[7];
+    int i;
+    rhs(d, y, k1);
+    for (i = 0; i < 7; i++) tmp[i] = y[i] + 0.5 * dt * k1[i];
+    rhs(d, tmp, k2);
+    for (i = 0; i < 7; i++) tmp[i] = y[i] + 0.5 * dt * k2[i];
+    rhs(d, tmp, k3);
+    for (i = 0; i < 7; i++) tmp[i] = y[i] + dt * k3[i];
+    rhs(d, tmp, k4);
+    for (i = 0; i < 7; i++) y[i] += dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+}
+
+fmi2Status model_exit_initialization_mode(FmuInstance *inst) {
+    ModelData *d = &inst->data;
+    double manifold;
+    sync_initial_state(inst);
+    if (!(d->mass > 0.0)) return fmu_model_error(inst, "mass = %g must be > 0", d->mass);
+    if (!(d->max_step > 0.0))
+        return fmu_model_error(inst, "max_step = %g must be > 0", d->max_step);
+    if (!(d->W11 > 0.0 && d->W22 > 0.0 && d->W11 * d->W22 - d->W12 * d->W12 > 0.0)) {
+        return fmu_model_error(inst, "W = [[%g, %g], [%g, %g]] must be positive definite",
+                               d->W11, d->W12, d->W12, d->W22);
+    }
+    if (d->equilibrium_start == d->position_start) {
+        return fmu_model_error(inst, "equilibrium_start = position_start = %g: the manifold "
+                               "stiffness m phi(x1)/(x3 - x1) is undefined there",
+                               d->position_start);
+    }
+    manifold = vsa_manifold_stiffness(d->mass, d->c, N_COEFFICIENTS, d->position_start,
+                                      d->equilibrium_start);
+    if (d->stiffness_start != 0.0
+        && !(fabs(d->stiffness_start - manifold) <= MANIFOLD_RTOL * fabs(manifold))) {
+        return fmu_model_error(inst, "stiffness_start = %.10g is off the manifold value "
+                               "m phi(x1°)/(x3° - x1°) = %.10g (set 0 to use it)",
+                               d->stiffness_start, manifold);
+    }
+    if (!(d->x4_0 > 0.0)) {
+        return fmu_model_error(inst, "initial stiffness x4° = %g must be > 0 (Remark 1): "
+                               "choose equilibrium_start on the other side", d->x4_0);
+    }
+    return fmi2OK;
+}
+
+fmi2Status model_do_step(FmuInstance *inst, double t, double h) {
+    ModelData *d = &inst->data;
+    double y[7], substeps = ceil(h / d->max_step), dt;
+    long i, n;
+    int j;
+    if (fmu_check_finite(inst, "disturbance_force", d->disturbance_force) != fmi2OK
+        || fmu_check_finite(inst, "stabilisation", d->stabilisation) != fmi2OK)
+        return fmi2Error;
+    if (!(d->stabilisation >= 0.0)) {
+        return fmu_model_error(inst, "stabilisation = %g at t = %.10g must be >= 0",
+                               d->stabilisation, t);
+    }
+    if (substeps > MAX_SUBSTEPS) {
+        return fmu_model_error(inst, "step h = %g at t = %.10g needs %g RK4 sub-steps of "
+                               "max_step = %g: too many", h, t, substeps, d->max_step);
+    }
+    n = (long)substeps;
+    dt = h / (double)n;
+    for (j = 0; j < 7; j++) y[j] = d->y[j];
+    for (i = 0; i < n; i++) {
+        rk4(d, y, dt);
+        if (!(y[3] > 0.0) || !isfinite(y[0]) || !isfinite(y[1]) || !isfinite(y[2])
+            || !isfinite(y[6])) {
+            for (j = 0; j < 7; j++) d->y[j] = y[j];
+            return fmu_model_error(inst, "stiffness x4 = %g at t = %.9g s (x1, x2, x3 = %g, "
+                                   "%g, %g): the closed loop is valid only while x4 > 0",
+                                   y[3], t + (double)(i + 1) * dt, y[0], y[1], y[2]);
+        }
+    }
+    for (j = 0; j < 7; j++) d->y[j] = y[j];
+    return fmi2OK;
+}
+
+static double output(const ModelData *d, ValueReference vr) {
+    double u[2];
+    const double *y = d->y;
+    switch (vr) {
+        case vr_force: return vsa_spring_force(y[0], y[2], y[3]);
+        case vr_equilibrium_rate: law(d, y, u); return u[0];
+        case vr_stiffness_rate: law(d, y, u); return u[1];
+        case vr_control_power:
+            law(d, y, u);
+            return vsa_control_norm2(d->W11, d->W12, d->W22, u[0], u[1]);
+        case vr_residual:
+            return vsa_manifold_residual(d->mass, d->c, N_COEFFICIENTS, y[0], y[2], y[3]);
+        case vr_cost:
+            return d->weights[0] * y[4] + d->weights[1] * y[5] + d->weights[2] * y[6];
+        default: return y[vr - vr_position];  /* the states and integrals, in order */
+    }
+}
+
+fmi2Status model_get_real(FmuInstance *inst, fmi2ValueReference vr, fmi2Real *value) {
+    const ModelData *d = &inst->data;
+    if (vr >= vr_c0 && vr <= vr_c7) {
+        *value = d->c[vr - vr_c0];
+        return fmi2OK;
+    }
+    switch ((ValueReference)vr) {
+        case vr_mass: *value = d->mass; return fmi2OK;
+        case vr_W11: *value = d->W11; return fmi2OK;
+        case vr_W12: *value = d->W12; return fmi2OK;
+        case vr_W22: *value = d->W22; return fmi2OK;
+        case vr_weight_equilibrium: *value = d->weights[0]; return fmi2OK;
+        case vr_weight_stiffness: *value = d->weights[1]; return fmi2OK;
+        case vr_weight_control: *value = d->weights[2]; return fmi2OK;
+        case vr_position_start: *value = d->position_start; return fmi2OK;
+        case vr_velocity_start: *value = d->velocity_start; return fmi2OK;
+        case vr_equilibrium_start: *value = d->equilibrium_start; return fmi2OK;
+        case vr_stiffness_start: *value = d->stiffness_start; return fmi2OK;
+        case vr_max_step: *value = d->max_step; return fmi2OK;
+        case vr_disturbance_force: *value = d->disturbance_force; return fmi2OK;
+        case vr_stabilisation: *value = d->stabilisation; return fmi2OK;
+        case vr_position: case vr_velocity: case vr_equilibrium: case vr_stiffness:
+        case vr_force: case vr_equilibrium_rate: case vr_stiffness_rate: case vr_control_power:
+        case vr_residual: case vr_cost:
+            *value = output(d, (ValueReference)vr);
+            return fmi2OK;
+        case vr_cost_equilibrium: *value = d->y[4]; return fmi2OK;
+        case vr_cost_stiffness: *value = d->y[5]; return fmi2OK;
+        case vr_cost_control: *value = d->y[6]; return fmi2OK;
+        default: break;
+    }
+    return fmu_usage_error(inst, "fmi2GetReal: no Real variable with value reference %u", vr);
+}
+
+/* Set a fixed parameter: finite, and only before the end of initialisation. */
+static fmi2Status set_parameter(FmuInstance *inst, double *slot, fmi2ValueReference vr,
+                                double v) {
+    if (fmu_check_parameter_settable(inst, NAMES[vr]) != fmi2OK) return fmi2Error;
+    if (fmu_check_finite(inst, NAMES[vr], v) != fmi2OK) return fmi2Error;
+    *slot = v;
+    sync_initial_state(inst);
+    return fmi2OK;
+}
+
+/* Set a held input: any finite value. */
+static fmi2Status set_input(FmuInstance *inst, double *slot, fmi2ValueReference vr, double v) {
+    if (fmu_check_finite(inst, NAMES[vr], v) != fmi2OK) return fmi2Error;
+    *slot = v;
+    return fmi2OK;
+}
+
+fmi2Status model_set_real(FmuInstance *inst, fmi2ValueReference vr, fmi2Real v) {
+    ModelData *d = &inst->data;
+    if (vr >= vr_c0 && vr <= vr_c7) return set_parameter(inst, &d->c[vr - vr_c0], vr, v);
+    switch ((ValueReference)vr) {
+        case vr_mass: return set_parameter(inst, &d->mass, vr, v);
+        case vr_W11: return set_parameter(inst, &d->W11, vr, v);
+        case vr_W12: return set_parameter(inst, &d->W12, vr, v);
+        case vr_W22: return set_parameter(inst, &d->W22, vr, v);
+        case vr_weight_equilibrium: return set_parameter(inst, &d->weights[0], vr, v);
+        case vr_weight_stiffness: return set_parameter(inst, &d->weights[1], vr, v);
+        case vr_weight_control: return set_parameter(inst, &d->weights[2], vr, v);
+        case vr_position_start: return set_parameter(inst, &d->position_start, vr, v);
+        case vr_velocity_start: return set_parameter(inst, &d->velocity_start, vr, v);
+        case vr_equilibrium_start: return set_parameter(inst, &d->equilibrium_start, vr, v);
+        case vr_stiffness_start: return set_parameter(inst, &d->stiffness_start, vr, v);
+        case vr_max_step: return set_parameter(inst, &d->max_step, vr, v);
+        case vr_disturbance_force: return set_input(inst, &d->disturbance_force, vr, v);
+        case vr_stabilisation: return set_input(inst, &d->stabilisation, vr, v);
+        default: break;
+    }
+    if (vr < N_VARIABLES) {
+        return fmu_usage_error(inst, "fmi2SetReal: value reference %u (%s) is an output and "
+                               "cannot be set", vr, NAMES[vr]);
+    }
+    return fmu_usage_error(inst, "fmi2SetReal: no Real variable with value reference %u", vr);
+}
+
+fmi2Status model_get_boolean(FmuInstance *inst, fmi2ValueReference vr, fmi2Boolean *value) {
+    (void)value;
+    return fmu_usage_error(inst, "fmi2GetBoolean: no Boolean variable with value reference %u",
+                           vr);
+}
+
+fmi2Status model_set_boolean(FmuInstance *inst, fmi2ValueReference vr, fmi2Boolean value) {
+    (void)value;
+    return fmu_usage_error(inst, "fmi2SetBoolean: no Boolean variable with value reference %u",
+                           vr);
+}
