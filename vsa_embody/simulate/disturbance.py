@@ -1,0 +1,211 @@
+"""The closed loop under an external force on the load: reference and EmbodiedActuator FMU.
+
+The paper leaves open what the embodied behaviour is under a disturbance.  Here a force
+F_d(t) acts on the load, m x1'' = x4 (x3 - x1) + F_d, and the embodiment law (eq. 14) keeps
+running without knowing F_d.  Two engines integrate the same system:
+
+- :func:`simulate_disturbed`: scipy's ``solve_ivp`` (DOP853), one segment per piece of
+  F_d so that the integrator never steps over its jumps;
+- :func:`fmu_disturbed`: the native ``EmbodiedActuator`` FMU (law inside its RK4
+  integrator), stepped by fmpy with F_d set at the start of every communication step.
+
+Both report the state, the manifold residual h, the energy of the desired dynamics
+E = x2²/2 - Φ(x1) (Φ' = φ; E is constant along x1'' = φ(x1), so a change of E is a move to
+another level set), the control power uᵀWu and J.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+from ..errors import InfeasibleError, ProblemError
+from ..model import equations as eq
+from ..model.problem import Problem, check_finite
+
+#: Disturbance shapes: a rectangular pulse, or a step that stays on.
+KINDS = ("pulse", "step")
+
+
+@dataclass(frozen=True)
+class Disturbance:
+    """An external force on the load: ``amplitude`` [N] from ``start`` [s], for
+    ``duration`` [s] (pulse) or for ever (step; ``duration`` is not used)."""
+
+    kind: str
+    amplitude: float
+    start: float
+    duration: float = 0.0
+
+    def __post_init__(self) -> None:
+        if self.kind not in KINDS:
+            raise ProblemError(f"disturbance kind {self.kind!r} is not one of {', '.join(KINDS)}")
+        check_finite("disturbance amplitude", self.amplitude)
+        check_finite("disturbance start", self.start, nonnegative=True)
+        check_finite("disturbance duration", self.duration, nonnegative=True)
+        if self.kind == "pulse" and not self.duration > 0.0:
+            raise ProblemError(f"a pulse needs a duration > 0, got {self.duration}")
+
+    @classmethod
+    def parse(cls, text: str) -> Disturbance:
+        """From ``KIND:AMPLITUDE:START[:DURATION]``, e.g. ``pulse:1:20:0.5``."""
+        parts = text.split(":")
+        if len(parts) not in (3, 4) or parts[0] not in KINDS:
+            raise ProblemError(f"--disturbance {text!r}: expected KIND:AMPLITUDE:START[:DURATION]"
+                               f" with KIND one of {', '.join(KINDS)}")
+        try:
+            numbers = [float(p) for p in parts[1:]]
+        except ValueError:
+            raise ProblemError(f"--disturbance {text!r}: amplitude, start and duration must "
+                               "be numbers") from None
+        return cls(parts[0], *numbers)
+
+    @property
+    def end(self) -> float:
+        """When the force switches off (inf for a step)."""
+        return self.start + self.duration if self.kind == "pulse" else math.inf
+
+    def force(self, t):
+        """F_d(t), right-continuous (on at ``start``, off at ``end``)."""
+        t = np.asarray(t, dtype=float)
+        return np.where((t >= self.start) & (t < self.end), self.amplitude, 0.0)
+
+    def breakpoints(self, horizon: float) -> list[float]:
+        """0, the switching times inside (0, horizon), horizon."""
+        inside = [b for b in (self.start, self.end) if 0.0 < b < horizon]
+        return [0.0, *inside, horizon]
+
+
+@dataclass
+class DisturbedRun:
+    """A disturbed closed-loop run on a time grid: columns plus J."""
+
+    t: np.ndarray
+    x: np.ndarray            # (4, n)
+    force: np.ndarray        # F_d(t)
+    h: np.ndarray            # manifold residual
+    energy: np.ndarray       # E = x2^2/2 - Phi(x1)
+    power: np.ndarray        # u^T W u
+    J: float
+    engine: str
+
+    def columns(self) -> dict[str, np.ndarray]:
+        """Named columns for CSV output, time first."""
+        return {"time": self.t, "r": self.x[0], "v": self.x[1], "equilibrium": self.x[2],
+                "stiffness": self.x[3], "disturbance_force": self.force, "h": self.h,
+                "energy": self.energy, "control_power": self.power}
+
+
+def potential(c, x1):
+    """Φ(x1) = Σ c_i x1^(i+1)/(i+1), the antiderivative of φ with Φ(0) = 0."""
+    x1 = np.asarray(x1, dtype=float)
+    return sum(ci * x1 ** (i + 1) / (i + 1) for i, ci in enumerate(c))
+
+
+def desired_energy(problem: Problem, x1, x2):
+    """E = x2²/2 - Φ(x1), constant along the desired motion x1'' = φ(x1)."""
+    return 0.5 * np.asarray(x2) ** 2 - potential(problem.motion.coefficients, x1)
+
+
+def _finish(problem: Problem, t, x, u, force, J: float, engine: str) -> DisturbedRun:
+    c = problem.motion.coefficients
+    return DisturbedRun(t=t, x=x, force=force,
+                        h=eq.manifold_residual(problem.mass, c, x[0], x[2], x[3]),
+                        energy=desired_energy(problem, x[0], x[1]),
+                        power=eq.control_norm2(*problem.metric, u[0], u[1]), J=J, engine=engine)
+
+
+def simulate_disturbed(problem: Problem, x3_0: float, disturbance: Disturbance, *,
+                       n_out: int = 2001, rtol: float = 1e-11, atol: float = 1e-13
+                       ) -> DisturbedRun:
+    """The reference: solve_ivp of (x, I_eq, I_k, I_u), one segment per piece of F_d."""
+    y = np.array([*problem.initial_state(x3_0, None), 0.0, 0.0, 0.0])
+    x4_0 = float(y[3])
+    T, m = problem.horizon, problem.mass
+    t_out = np.linspace(0.0, T, int(n_out))
+    pieces = []
+    cuts = disturbance.breakpoints(T)
+    for a, b in zip(cuts[:-1], cuts[1:], strict=True):
+        f = float(disturbance.force(a))
+
+        def rhs(_t, s, f=f):
+            u1, u2 = problem.control(s[0], s[1], s[2], s[3])
+            d = list(eq.actuator_rhs(m, s[0], s[1], s[2], s[3], u1, u2))
+            d[1] = d[1] + f / m
+            return [*d, *eq.cost_terms(*problem.metric, x3_0, x4_0, s[2], s[3], u1, u2)]
+
+        last = b == T
+        mask = (t_out >= a) & ((t_out <= b) if last else (t_out < b))
+        sol = solve_ivp(rhs, (a, b), y, method="DOP853", rtol=rtol, atol=atol,
+                        dense_output=True)
+        if not sol.success or not np.isfinite(sol.y[:, -1]).all() or not sol.y[3, -1] > 0:
+            raise InfeasibleError(f"disturbed closed loop failed on [{a:g}, {b:g}] s: "
+                                  f"{sol.message}, x4 = {sol.y[3, -1]:.3g}")
+        pieces.append((t_out[mask], sol.sol(t_out[mask])))
+        y = sol.y[:, -1]
+    t = np.concatenate([p[0] for p in pieces])
+    s = np.concatenate([p[1] for p in pieces], axis=1)
+    u = np.array(problem.control(*s[:4]))
+    J = float(np.dot(problem.weights, y[4:7]))
+    return _finish(problem, t, s[:4], u, disturbance.force(t), J, "reference")
+
+
+def fmu_disturbed(problem: Problem, x3_0: float, disturbance: Disturbance, fmu: str | Path, *,
+                  step: float = 0.01, n_out: int = 2001) -> DisturbedRun:
+    """The EmbodiedActuator FMU stepped by fmpy with F_d set at the start of each step.
+
+    ``step`` is the communication step; F_d's switching times should be multiples of it
+    (else the FMU sees the switch up to one step late).
+    """
+    from fmpy import extract, read_model_description
+    from fmpy.fmi2 import FMU2Slave
+
+    step = check_finite("step", step, positive=True)
+    md = read_model_description(str(fmu))
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    c = list(problem.motion.coefficients) + [0.0] * 8
+    if len(problem.motion.coefficients) > 8:
+        raise ProblemError("the EmbodiedActuator FMU takes phi up to degree 7")
+    if problem.fixed_stiffness:
+        raise ProblemError("the EmbodiedActuator FMU runs the nominal law, not fixed_stiffness")
+    params = {"mass": problem.mass, "position_start": problem.x1_0,
+              "velocity_start": problem.x2_0, "equilibrium_start": x3_0,
+              **{f"c{i}": c[i] for i in range(8)},
+              **dict(zip(("W11", "W12", "W22"), problem.metric, strict=True)),
+              **dict(zip(("weight_equilibrium", "weight_stiffness", "weight_control"),
+                         problem.weights, strict=True))}
+    n = int(round(problem.horizon / step))
+    every = max(1, n // (int(n_out) - 1))
+    out = ("position", "velocity", "equilibrium", "stiffness", "equilibrium_rate",
+           "stiffness_rate", "cost")
+    unzipped = extract(str(fmu))
+    slave = FMU2Slave(guid=md.guid, unzipDirectory=unzipped,
+                      modelIdentifier=md.coSimulation.modelIdentifier, instanceName="disturbed")
+    rows, t = [], 0.0
+    try:
+        slave.instantiate()
+        slave.setupExperiment(startTime=0.0)
+        slave.enterInitializationMode()
+        slave.setReal([vr[k] for k in params], list(params.values()))
+        slave.setReal([vr["stabilisation"]], [problem.stabilisation])
+        slave.exitInitializationMode()
+        for i in range(n + 1):
+            t = i * step
+            if i % every == 0 or i == n:
+                rows.append([t, float(disturbance.force(t)),
+                             *slave.getReal([vr[k] for k in out])])
+            if i == n:
+                break
+            slave.setReal([vr["disturbance_force"]], [float(disturbance.force(t))])
+            slave.doStep(currentCommunicationPoint=t, communicationStepSize=step)
+        slave.terminate()
+    finally:
+        slave.freeInstance()
+        import shutil
+        shutil.rmtree(unzipped, ignore_errors=True)
+    a = np.array(rows).T
+    return _finish(problem, a[0], a[2:6], a[6:8], a[1], float(a[8][-1]), "EmbodiedActuator FMU")
