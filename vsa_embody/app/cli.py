@@ -170,6 +170,8 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     s = _settings(args, _PROBLEM_KEYS + ("x3_0", "x4_0", "n_out"))
     problem = problem_from_settings(s)
     x3_0 = s["x3_0"] if s["x3_0"] is not None else desired_mean(problem)
+    if getattr(args, "disturbance", None):
+        return _simulate_disturbed(args, s, problem, x3_0)
     opts = engine_options(s)
     if s.get("engine") == "fmu":
         from ..cosim.master import cosimulate
@@ -196,6 +198,34 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     if "motor_work" in work:
         print(f"motor work E_abs = ∫|tau.q'| dt = {work['motor_work']:.6g} J, "
               f"E_sum = ∫ sum |tau_i q_i'| dt = {work['motor_work_per_motor']:.6g} J")
+    return 0
+
+
+def _simulate_disturbed(args: argparse.Namespace, s: dict, problem, x3_0: float) -> int:
+    """simulate --disturbance: the reference and the EmbodiedActuator FMU, which must agree."""
+    from ..simulate.disturbance import Disturbance
+    from .disturbed import AGREEMENT, compare, figure, run_both, summary
+    if s.get("x4_0") is not None or s.get("engine") not in (None, "reference", "fmu"):
+        raise ProblemError("--disturbance runs the reference and the EmbodiedActuator FMU "
+                           "from the manifold stiffness; drop --x4-0 / --engine")
+    d = Disturbance.parse(args.disturbance)
+    ref, fmu = run_both(problem, x3_0, d, s.get("models_dir"), n_out=s["n_out"])
+    diff = compare(ref, fmu)
+    write_csv(args.csv, {**ref.columns(), **{f"fmu_{k}": v for k, v in fmu.columns().items()
+                                             if k not in ("time", "disturbance_force")}})
+    if args.plot:
+        figure({"reference": ref, "EmbodiedActuator FMU": fmu}, d, args.plot)
+    o = summary(ref, d)
+    print(f"{d.kind} {d.amplitude:g} N at {d.start:g} s, lambda = {problem.stabilisation:g}: "
+          f"E {o['energy_before']:.9g} -> {o['energy_after']:.9g}, max|h| = "
+          f"{o['max_abs_h']:.3g}, mean u^T W u = {o['mean_control_power']:.6g} J, J = "
+          f"{ref.J:.9g}; FMU: J off by {diff['J_difference']:.2g}, state by "
+          f"{diff['max_state_difference']:.2g}; wrote {args.csv}"
+          + (f" and {args.plot}" if args.plot else ""))
+    if diff["max_state_difference"] > AGREEMENT:
+        print(f"error: the engines disagree by {diff['max_state_difference']:.3g} > "
+              f"{AGREEMENT:g}", file=sys.stderr)
+        return 1
     return 0
 
 
@@ -383,6 +413,9 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--n-out", dest="n_out", type=int, help="output points (2001)")
     r.add_argument("--csv", default="simulation.csv", help="CSV output (simulation.csv)")
     r.add_argument("--plot", metavar="PNG", help="also plot the run to PNG")
+    r.add_argument("--disturbance", metavar="KIND:AMP:START[:DUR]",
+                   help="force on the load, pulse or step [N, s]: run the reference and the "
+                   "EmbodiedActuator FMU, which must agree (e.g. pulse:1:20:0.5)")
     p.set_defaults(func=cmd_simulate)
     p = sub.add_parser("bound", help="Problem 1 in full: the optimal v(t) against the "
                        "paper's v = 0, table and figures per cost preset")
