@@ -16,8 +16,7 @@ import numpy as np
 
 from ..errors import InfeasibleError
 from ..model.problem import Problem
-from ..simulate.disturbance import (Disturbance, DisturbedRun, fmu_disturbed,
-                                    simulate_disturbed)
+from ..simulate.disturbance import Disturbance, DisturbedRun, fmu_disturbed, simulate_disturbed
 
 #: Largest state difference between the two engines accepted as agreement.
 AGREEMENT = 1e-6

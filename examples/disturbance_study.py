@@ -1,0 +1,44 @@
+"""Disturbance study: a force pulse on the load under the embodiment law, lambda = 0 and 1.
+
+Runs the paper's Duffing case (x3° = -0.1, the FMU default) through the reference and the
+EmbodiedActuator FMU for each lambda, prints what happened to the energy level E of the
+desired dynamics, to h and to the control power, and draws docs/images/disturbance.png.
+Needs the FMUs (`vsa-embody build-fmus`).  Usage: python examples/disturbance_study.py
+"""
+
+from __future__ import annotations
+
+import sys
+
+from vsa_embody import defaults as D
+from vsa_embody.app.disturbed import compare, figure, run_both, summary
+from vsa_embody.model.problem import Motion, Problem
+from vsa_embody.simulate.disturbance import Disturbance
+
+
+def main(out: str = "docs/images/disturbance.png") -> int:
+    """Run both lambdas, print the findings, write the figure."""
+    d = Disturbance("pulse", 1.0, 20.0, 0.5)
+    runs = {}
+    for lam in (0.0, 1.0):
+        problem = Problem(Motion.duffing(), cost="reported", stabilisation=lam, horizon=60.0)
+        ref, fmu = run_both(problem, D.FMU_EQUILIBRIUM_START, d, n_out=3001)
+        s, diff = summary(ref, d), compare(ref, fmu)
+        print(f"lambda = {lam:g}: E {s['energy_before']:.9g} -> {s['energy_after']:.9g}, "
+              f"max|h| = {s['max_abs_h']:.3g}, h(T) = {s['h_end']:.3g}, mean u^T W u = "
+              f"{s['mean_control_power']:.6g} J, J = {s['J']:.9g}; FMU vs reference: "
+              f"state {diff['max_state_difference']:.2g}, J {diff['J_difference']:.2g}")
+        runs[f"λ = {lam:g} (reference)"] = ref
+        runs[f"λ = {lam:g} (FMU)"] = fmu
+    undisturbed = Problem(Motion.duffing(), cost="reported", horizon=60.0)
+    base, _ = run_both(undisturbed, D.FMU_EQUILIBRIUM_START, Disturbance("step", 0.0, 0.0),
+                       n_out=3001)
+    print(f"undisturbed: mean u^T W u = {base.power.mean():.6g} J, J = {base.J:.9g}")
+    runs["undisturbed"] = base
+    figure(runs, d, out)
+    print(f"wrote {out}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(*sys.argv[1:]))
