@@ -32,6 +32,11 @@ def build_fmus(out_dir: str | os.PathLike | None = None, kinds=KINDS,
             for path in built[kind]:
                 log(f"built {kind:6s} {path}")
     if "native" in kinds:
+        from .native3 import build_native3_fmus
+        built["native3"] = build_native3_fmus(out_dir)
+        if log is not None:
+            for path in built["native3"]:
+                log(f"built native3 {path}")
         from .engine import build_engine
         built["engine"] = [build_engine(out_dir)]
         if log is not None:

@@ -329,3 +329,96 @@ def write_generated(root: str | Path | None = None) -> list[Path]:
         tmp.replace(path)
         written.append(path)
     return written
+
+
+# --- FMI 3.0 modelDescription.xml ------------------------------------------------------
+
+#: FMI 3 type element of each contract type.
+_FMI3_TYPES = {"Real": "Float64", "Boolean": "Boolean", "Integer": "Int32", "String": "String"}
+
+_FMI3_COSIM = {"needsExecutionTool": "false", "canHandleVariableCommunicationStepSize": "true",
+               "canBeInstantiatedOnlyOncePerProcess": "false", "canGetAndSetFMUState": "true",
+               "canSerializeFMUState": "true", "providesDirectionalDerivative": "false",
+               "providesAdjointDerivatives": "false", "hasEventMode": "false",
+               "maxOutputDerivativeOrder": "0", "providesIntermediateUpdate": "false",
+               "canReturnEarlyAfterIntermediateUpdate": "false"}
+
+
+def _variable_xml3(v: Variable) -> str:
+    initial = {"parameter": ' initial="exact"', "output": ' initial="calculated"'}.get(
+        v.causality, "")
+    attrs = f" unit={quoteattr(v.unit)}" if v.unit and v.type == "Real" else ""
+    if v.start is not None and v.causality != "output":
+        attrs += f' start="{_number(v.start)}"'
+    return (f"    <{_FMI3_TYPES[v.type]} name={quoteattr(v.name)} "
+            f'valueReference="{v.value_reference}" causality="{v.causality}" '
+            f'variability="{v.variability}"{initial}{attrs} '
+            f"description={quoteattr(v.description)}/>")
+
+
+def model_description_fmi3(c: ModelContract) -> str:
+    """The FMI 3.0 co-simulation modelDescription.xml of the native build of ``c``.
+
+    Same variables, units, starts, descriptions and DefaultExperiment as the FMI 2.0 one
+    (:func:`model_description`); the instantiationToken is the native GUID, which the
+    model's ``contract.h`` states.  Dependencies are value references, as FMI 3 wants.
+    FMI 3 requires an independent variable: ``time``, value reference ``N_VARIABLES``
+    (after the contract's), read by the FMI 3 glue.
+    """
+    units = sorted({v.unit for v in c.variables if v.unit} | {"s"})  # "s": of time
+    vr = {v.name: v.value_reference for v in c.variables}
+    _, _, categories = _KIND_ATTRIBUTES["native"]
+    lines = ['<?xml version="1.0" encoding="UTF-8"?>',
+             f"<!-- {c.name}, native FMI 3.0: generated from fmu_src/contract/{c.name}.toml "
+             f"by `{REGENERATE}`; do not edit. -->",
+             "<fmiModelDescription",
+             '  fmiVersion="3.0"',
+             f"  modelName={quoteattr(c.name)}",
+             f'  instantiationToken="{guid(c, "native")}"',
+             f"  description={quoteattr(c.description)}",
+             f"  author={quoteattr(c.author)}",
+             f"  version={quoteattr(c.version)}",
+             f"  license={quoteattr(c.license)}",
+             '  generationTool="vsa-embody native C FMU (FMI 3.0)"',
+             '  variableNamingConvention="flat">', "",
+             f'  <CoSimulation modelIdentifier="{c.name}"'
+             + "".join(f'\n    {k}="{val}"' for k, val in _FMI3_COSIM.items()) + "/>"]
+    if units:
+        lines += ["", "  <UnitDefinitions>"]
+        for u in units:
+            base = " ".join(f'{b}="{e}"' for b, e in base_units(u).items())
+            lines.append(f"    <Unit name={quoteattr(u)}><BaseUnit {base}/></Unit>")
+        lines.append("  </UnitDefinitions>")
+    lines += ["", "  <LogCategories>"]
+    lines += [f'    <Category name="{n}" description={quoteattr(d)}/>' for n, d in categories]
+    lines += ["  </LogCategories>", "",
+              f'  <DefaultExperiment startTime="{c.start_time:g}" stopTime="{c.stop_time:g}" '
+              f'stepSize="{c.step_size:g}"/>', "", "  <ModelVariables>"]
+    lines += [_variable_xml3(v) for v in c.variables]
+    lines += [f'    <Float64 name="time" valueReference="{len(c.variables)}" '
+              'causality="independent" variability="continuous" unit="s" '
+              'description="simulation time (FMI 3 independent variable)"/>']
+    lines += ["  </ModelVariables>", "", "  <ModelStructure>"]
+    outputs = [v for v in c.variables if v.causality == "output"]
+    for v in outputs:
+        deps = " ".join(str(vr[d]) for d in (v.depends or ()))
+        lines.append(f'    <Output valueReference="{vr[v.name]}" dependencies="{deps}"/>')
+    for v in outputs:
+        deps = ("" if v.initial_depends is None else ' dependencies="'
+                + " ".join(str(vr[d]) for d in v.initial_depends) + '"')
+        lines.append(f'    <InitialUnknown valueReference="{vr[v.name]}"{deps}/>')
+    lines += ["  </ModelStructure>", "", "</fmiModelDescription>", ""]
+    return "\n".join(lines)
+
+
+def build_description_fmi3(c: ModelContract, source_files: tuple[str, ...]) -> str:
+    """``sources/buildDescription.xml`` of the FMI 3.0 build: the C files to compile."""
+    files = "\n".join(f'      <SourceFile name="{escape(f)}"/>' for f in source_files)
+    return (f'<?xml version="1.0" encoding="UTF-8"?>\n'
+            f"<!-- generated by `{REGENERATE}`; do not edit. -->\n"
+            f'<fmiBuildDescription fmiVersion="3.0">\n'
+            f'  <BuildConfiguration modelIdentifier="{c.name}" description="{c.name} as a '
+            f'shared library (FMI 3.0)">\n'
+            f'    <SourceFileSet language="C99">\n{files}\n    </SourceFileSet>\n'
+            f'    <Library name="m" description="C maths library"/>\n'
+            f"  </BuildConfiguration>\n</fmiBuildDescription>\n")

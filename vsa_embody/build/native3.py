@@ -1,0 +1,107 @@
+"""Build the FMI 3.0 co-simulation FMUs of every native model, from the same ``model.c``.
+
+Each model is compiled against ``fmu_src/native/common/fmi3_glue.c`` instead of
+``fmi2_glue.c`` (the model API of ``fmu.h`` is the same; see the glue's header comment),
+with the FMI 3.0 headers of the installed fmpy next to the FMI 2.0 ones that ``fmu.h``
+includes for the model's scalar types.  The FMU holds ``sources/`` (with a generated
+``buildDescription.xml``), ``binaries/<arch-os>/<id>.so`` and the FMI 3.0 model description
+of :func:`vsa_embody.build.generate.model_description_fmi3`.  They go to
+``<models>/native3/``.
+"""
+
+from __future__ import annotations
+
+import os
+import shlex
+import shutil
+import subprocess
+import tempfile
+import uuid
+import zipfile
+from pathlib import Path
+
+from ..cosim.contract import ALL_MODELS, contract
+from .generate import build_description_fmi3, model_description_fmi3
+from .native import (
+    RELEASE_FLAGS,
+    NativeBuildError,
+    _check_model,
+    compiler,
+    fmi_headers_dir,
+    model_files,
+    source_dir,
+    stage_sources,
+)
+
+#: FMI 3.0 headers copied from fmpy into every FMI 3 FMU's ``sources/``.
+FMI3_HEADERS: tuple[str, ...] = ("fmi3Functions.h", "fmi3FunctionTypes.h",
+                                 "fmi3PlatformTypes.h")
+#: The FMI 3 layer, replacing ``fmi2_glue.c``.
+GLUE3 = "fmi3_glue.c"
+#: Folder of the FMI 3 FMUs inside the models folder.
+FOLDER = "native3"
+
+
+def platform_tuple() -> tuple[str, str]:
+    """(FMI 3.0 binaries folder, shared library suffix), e.g. ('x86_64-linux', '.so')."""
+    import fmpy
+
+    return fmpy.platform_tuple, fmpy.sharedLibraryExtension
+
+
+def c_files3(model: str) -> tuple[str, ...]:
+    """Names of the C files of the FMI 3 build of ``model`` (flat, in ``sources/``)."""
+    return tuple(GLUE3 if p.name == "fmi2_glue.c" else p.name for p in model_files(model)[0])
+
+
+def stage_sources3(model: str, dest: str | os.PathLike) -> Path:
+    """The FMI 2 staging of :func:`stage_sources` with the FMI 3 glue and headers added
+    and the FMI 2 glue removed; ``buildDescription.xml`` lists the FMI 3 files."""
+    dest = stage_sources(model, dest)
+    (dest / "fmi2_glue.c").unlink()
+    shutil.copy2(source_dir() / "common" / GLUE3, dest / GLUE3)
+    headers = fmi_headers_dir()
+    for h in FMI3_HEADERS:
+        if not (headers / h).is_file():
+            raise NativeBuildError(f"fmpy at {headers} lacks the FMI 3.0 header {h}")
+        shutil.copy2(headers / h, dest / h)
+    (dest / "buildDescription.xml").write_text(
+        build_description_fmi3(contract(model), c_files3(model)), encoding="utf-8")
+    return dest
+
+
+def build_native3_fmu(model: str, out_dir: str | os.PathLike, *, cc: str | None = None) -> Path:
+    """Build ``<out_dir>/<model>.fmu`` (FMI 3.0) with sources and this platform's binary."""
+    _check_model(model)
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    folder, suffix = platform_tuple()
+    with tempfile.TemporaryDirectory(prefix=f"{model}-fmi3-") as tmp:
+        root = Path(tmp)
+        sources = stage_sources3(model, root / "sources")
+        (root / "modelDescription.xml").write_text(model_description_fmi3(contract(model)),
+                                                   encoding="utf-8")
+        output = root / "binaries" / folder / f"{model}{suffix}"
+        output.parent.mkdir(parents=True)
+        cmd = [*shlex.split(cc or compiler()), "-shared", "-fPIC", *RELEASE_FLAGS,
+               f"-I{sources}", *(str(sources / f) for f in c_files3(model)), "-o",
+               str(output), "-lm"]
+        proc = subprocess.run(cmd, capture_output=True, text=True)
+        if proc.returncode != 0:
+            raise NativeBuildError(f"compiling {model} (FMI 3.0) failed ({shlex.join(cmd)}):\n"
+                                   f"{proc.stdout}{proc.stderr}")
+        fmu = out_dir / f"{model}.fmu"
+        partial = fmu.with_name(f".{fmu.name}.{os.getpid()}.{uuid.uuid4().hex[:8]}.partial")
+        with zipfile.ZipFile(partial, "w", zipfile.ZIP_DEFLATED) as zf:
+            for path in sorted(p for p in root.rglob("*") if p.is_file()):
+                zf.write(path, path.relative_to(root).as_posix())
+        partial.replace(fmu)
+    return fmu
+
+
+def build_native3_fmus(out_dir: str | os.PathLike | None = None, *,
+                       cc: str | None = None) -> list[Path]:
+    """Build the FMI 3.0 FMUs of every native model into ``<out_dir>/native3/``."""
+    from ..cosim.fmus import models_dir
+    dest = models_dir(out_dir) / FOLDER
+    return [build_native3_fmu(model, dest, cc=cc) for model in ALL_MODELS]
