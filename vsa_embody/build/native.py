@@ -31,6 +31,7 @@ from pathlib import Path
 
 from .._paths import source_root
 from ..cosim.contract import ALL_MODELS, contract
+from ..cosim.contract import MODELS as MODELS  # re-exported (tests import it from here)
 from ..errors import VsaError
 from .generate import c_header, model_description
 
