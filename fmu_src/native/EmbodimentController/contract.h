@@ -7,7 +7,7 @@
 #define EMBODIMENT_CONTROLLER_CONTRACT_H
 
 #define MODEL_IDENTIFIER_STRING "EmbodimentController"
-#define MODEL_GUID "{d7679838-a74d-52b7-a1ab-f9d5e1ed44da}"
+#define MODEL_GUID "{99c941d8-b167-5a02-a244-f58bf7c4edc7}"
 
 /* DefaultExperiment of modelDescription.xml. */
 #define DEFAULT_START_TIME 0.0
@@ -25,14 +25,14 @@ typedef enum {
     vr_c5 = 6, /* parameter Real [1/(m4.s2)]: coefficient of x1^5 in phi(x1) = sum c_i x1^i */
     vr_c6 = 7, /* parameter Real [1/(m5.s2)]: coefficient of x1^6 in phi(x1) = sum c_i x1^i */
     vr_c7 = 8, /* parameter Real [1/(m6.s2)]: coefficient of x1^7 in phi(x1) = sum c_i x1^i */
-    vr_W11 = 9, /* parameter Real: control metric W (pseudo mass matrix M~, eq. 9), entry (1,1); W must be symmetric positive definite */
-    vr_W12 = 10, /* parameter Real: control metric W, entry (1,2) = (2,1) */
-    vr_W22 = 11, /* parameter Real: control metric W, entry (2,2) */
+    vr_W11 = 9, /* parameter Real [kg]: control metric W (pseudo mass matrix M~, eq. 9), entry (1,1); W must be symmetric positive definite */
+    vr_W12 = 10, /* parameter Real [m.s2]: control metric W, entry (1,2) = (2,1) */
+    vr_W22 = 11, /* parameter Real [m2.s4/kg]: control metric W, entry (2,2) */
     vr_lambda = 12, /* parameter Real [1/s]: stabilisation gain: dh/dt = -lambda h (0 = the paper's law) */
     vr_fixed_stiffness = 13, /* parameter Boolean: comparison case u2 = 0 */
-    vr_weight_equilibrium = 14, /* parameter Real: weight of (x3 - x3°)^2 in J (reported preset) */
-    vr_weight_stiffness = 15, /* parameter Real: weight of (x4 - x4°)^2 in J */
-    vr_weight_control = 16, /* parameter Real: weight of u^T W u in J */
+    vr_weight_equilibrium = 14, /* parameter Real [1/(m2.s)]: weight of (x3 - x3°)^2 in J (reported preset) */
+    vr_weight_stiffness = 15, /* parameter Real [m2/(N2.s)]: weight of (x4 - x4°)^2 in J */
+    vr_weight_control = 16, /* parameter Real [1/(J.s)]: weight of u^T W u in J */
     vr_equilibrium_start = 17, /* parameter Real [m]: x3° for the cost's deviation term */
     vr_stiffness_start = 18, /* parameter Real [N/m]: x4° for the cost's deviation term */
     vr_position = 19, /* input Real [m]: plant output x1 */
@@ -42,10 +42,10 @@ typedef enum {
     vr_equilibrium_rate = 23, /* output Real [m/s]: u1 = dr̄/dt */
     vr_stiffness_rate = 24, /* output Real [N/(m.s)]: u2 = dk/dt */
     vr_residual = 25, /* output Real [m/s2]: manifold residual h = x4 (x3 - x1)/m - phi(x1) */
-    vr_cost = 26, /* output Real: running cost J = w_eq I_eq + w_k I_k + w_u I_u */
+    vr_cost = 26, /* output Real [1]: running cost J = w_eq I_eq + w_k I_k + w_u I_u */
     vr_cost_equilibrium = 27, /* output Real [m2.s]: I_eq = ∫ (x3 - x3°)^2 dt */
     vr_cost_stiffness = 28, /* output Real [N2.s/m2]: I_k = ∫ (x4 - x4°)^2 dt */
-    vr_cost_control = 29, /* output Real: I_u = ∫ u^T W u dt */
+    vr_cost_control = 29, /* output Real [J.s]: I_u = ∫ u^T W u dt */
     vr_hold_compensation = 30 /* parameter Boolean: hold u from the law at the state predicted half a communication step ahead (second-order zero-order hold); false: u(x(t)) */
 } ValueReference;
 

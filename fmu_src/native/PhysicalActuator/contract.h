@@ -7,7 +7,7 @@
 #define PHYSICAL_ACTUATOR_CONTRACT_H
 
 #define MODEL_IDENTIFIER_STRING "PhysicalActuator"
-#define MODEL_GUID "{0cbf1036-e72e-560d-904a-638d9d09a53c}"
+#define MODEL_GUID "{2a975f56-057b-50cc-a02f-bcda83c0ab3b}"
 
 /* DefaultExperiment of modelDescription.xml. */
 #define DEFAULT_START_TIME 0.0
@@ -22,12 +22,12 @@ typedef enum {
     vr_equilibrium_start = 3, /* parameter Real [m]: initial spring equilibrium x3° (r̄); the motors start at S^-1(x3°, x4°) */
     vr_stiffness_start = 4, /* parameter Real [N/m]: initial stiffness x4° (k), must be > 0 */
     vr_max_step = 5, /* parameter Real [s]: largest internal RK4 sub-step inside one communication step */
-    vr_spring_exponent = 6, /* parameter Real: exponent p > 1 of the spring force law f = a s^p: 2 = antagonistic-quadratic (exact), 3 = antagonistic-cubic */
-    vr_spring_constant = 7, /* parameter Real: spring constant a > 0 of f = a s^p [N/m^p] */
+    vr_spring_exponent = 6, /* parameter Real [1]: exponent p > 1 of the spring force law f = a s^p: 2 = antagonistic-quadratic (exact), 3 = antagonistic-cubic */
+    vr_spring_constant = 7, /* parameter Real [N/m2]: spring constant a > 0 of f = a s^p [N/m^p] */
     vr_motor1_inertia = 8, /* parameter Real [kg]: inertia m1 of motor 1 (pulls the output towards -r) */
     vr_motor2_inertia = 9, /* parameter Real [kg]: inertia m2 of motor 2 (pulls the output towards +r) */
     vr_bandwidth = 10, /* parameter Real [1/s]: servo bandwidth omega [rad/s]: K_p,i = m_i omega^2 */
-    vr_damping = 11, /* parameter Real: servo damping ratio zeta > 0: K_d,i = 2 zeta m_i omega */
+    vr_damping = 11, /* parameter Real [1]: servo damping ratio zeta > 0: K_d,i = 2 zeta m_i omega */
     vr_spring_feedforward = 12, /* parameter Boolean: servo adds the spring load dV/dq at the demanded configuration to its PD torque */
     vr_equilibrium_rate = 13, /* input Real [m/s]: u1 = dr̄/dt, held over the communication step */
     vr_stiffness_rate = 14, /* input Real [N/(m.s)]: u2 = dk/dt, held over the communication step */
