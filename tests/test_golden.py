@@ -1,0 +1,74 @@
+"""Golden results: every built FMU reproduces its ``<Model>_ref.csv``, and the files are current."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from conftest import NO_COMPILER
+from fmpy import read_model_description, simulate_fmu
+
+from vsa_embody.build.golden import (
+    golden_digest,
+    golden_result,
+    read_golden,
+    stale_golden,
+)
+from vsa_embody.build.native3 import build_native3_fmus
+from vsa_embody.cosim.contract import ALL_MODELS, MODELS, contract
+
+#: Relative agreement (|a - b| / (1 + |b|)) of an FMU with its golden file: the sampled
+#: models repeat the scheme of the golden run; EmbodiedActuator is checked against scipy.
+TOLERANCE = {"EmbodiedActuator": 1e-8}
+SAMPLED_TOLERANCE = 1e-9
+#: How much of the DefaultExperiment each kind replays (seconds; keeps the tests fast).
+REPLAY = {"native": 10.0, "native3": 10.0, "python": 2.0}
+
+
+def test_golden_files_are_current():
+    assert stale_golden() == [], "golden files are stale: run `vsa-embody build-fmus`"
+
+
+def test_golden_digest_follows_the_contract(monkeypatch):
+    before = golden_digest("VsaActuator")
+    import vsa_embody.build.golden as golden
+    monkeypatch.setattr(golden, "GENERATOR_VERSION", golden.GENERATOR_VERSION + 1)
+    assert golden_digest("VsaActuator") != before
+
+
+@pytest.mark.parametrize("model", ALL_MODELS)
+def test_generator_reproduces_the_stored_rows(model):
+    names, stored = read_golden(model)
+    fresh_names, fresh = golden_result(model, until=1.0)
+    assert names == fresh_names == ["time", *contract(model).names("output")]
+    ex = contract(model)
+    assert stored[-1, 0] == pytest.approx(ex.stop_time)
+    np.testing.assert_allclose(fresh, stored[:len(fresh)], rtol=1e-9, atol=1e-12)
+
+
+@pytest.fixture(scope="module")
+def native3(models):
+    build_native3_fmus(models)
+    return models
+
+
+def _replay(path, names, seconds):
+    md = read_model_description(str(path))
+    step = float(md.defaultExperiment.stepSize)
+    res = simulate_fmu(str(path), stop_time=seconds, output_interval=step, output=names[1:])
+    every = int(round(0.1 / step))
+    return np.array([list(r) for r in res[::every]])
+
+
+@pytest.mark.skipif(NO_COMPILER is not None, reason=str(NO_COMPILER))
+@pytest.mark.parametrize("kind", ["native", "native3", "python"])
+@pytest.mark.parametrize("model", ALL_MODELS)
+def test_fmu_matches_its_golden_file(native3, kind, model):
+    if kind == "python" and model not in MODELS:
+        pytest.skip(f"{model} is built natively only")
+    names, golden = read_golden(model)
+    got = _replay(native3 / kind / f"{model}.fmu", names, REPLAY[kind])
+    want = golden[:len(got)]
+    assert got.shape == want.shape and got.shape[0] > 10
+    np.testing.assert_array_equal(got[:, 0].round(9), want[:, 0].round(9))
+    err = np.abs(got - want) / (1 + np.abs(want))
+    assert err.max() <= TOLERANCE.get(model, SAMPLED_TOLERANCE), names[int(err.max(0).argmax())]

@@ -1,0 +1,204 @@
+"""Golden results: ``fmu_src/golden/<Model>_ref.csv``, each FMU's DefaultExperiment.
+
+As the Modelica Reference-FMUs do, every model ships the result of its DefaultExperiment
+(start values, inputs held at their starts, the experiment's step), computed without any
+FMU: by the sampled scheme the FMUs implement, in Python (:mod:`vsa_embody.model.equations`,
+:mod:`vsa_embody.designs.plant_equations`), for the three co-simulation blocks; by the
+scipy reference (:func:`vsa_embody.simulate.reference.simulate`) for EmbodiedActuator,
+whose law lives inside its integrator.  Rows every :data:`OUTPUT_INTERVAL` seconds, every
+output of the contract.
+
+``fmu_src/golden/digests.json`` records what each file was made from (the contract and
+the Python sources of its equations); :func:`stale_golden` lists the files whose inputs
+changed and ``vsa-embody build-fmus`` rewrites them (:func:`write_golden`).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+
+from .._paths import source_root
+from ..cosim.contract import ALL_MODELS, ModelContract, contract
+from .generate import contract_digest
+
+#: Time between two rows of a golden file [s].
+OUTPUT_INTERVAL = 0.1
+#: Version of the generator; bump it when the way a file is computed changes.
+GENERATOR_VERSION = 1
+#: Python sources each model's golden result is computed from (relative to the package).
+SOURCES = {"VsaActuator": ("model/equations.py",),
+           "EmbodimentController": ("model/equations.py",),
+           "PhysicalActuator": ("designs/plant_equations.py",),
+           "EmbodiedActuator": ("model/equations.py", "simulate/reference.py")}
+
+
+def golden_dir(root: str | Path | None = None) -> Path:
+    """``fmu_src/golden`` of the source checkout."""
+    return Path(root or source_root()) / "fmu_src" / "golden"
+
+
+def _grid(c: ModelContract, until: float | None) -> tuple[float, int, int]:
+    """(step, number of steps, steps per row) of the DefaultExperiment up to ``until``."""
+    stop = c.stop_time if until is None else min(until, c.stop_time)
+    n = int(round((stop - c.start_time) / c.step_size))
+    every = max(1, int(round(OUTPUT_INTERVAL / c.step_size)))
+    return c.step_size, n, every
+
+
+def _actuator(c: ModelContract, until: float | None) -> np.ndarray:
+    from ..model import equations as eq
+    s = c.starts()
+    h, n, every = _grid(c, until)
+    x = [s["position_start"], s["velocity_start"], s["equilibrium_start"], s["stiffness_start"]]
+    u1, u2 = s["equilibrium_rate"], s["stiffness_rate"]
+    rows = []
+    for i in range(n + 1):
+        if i % every == 0:
+            rows.append([c.start_time + i * h, *x, eq.spring_force(x[0], x[2], x[3])])
+        if i < n:
+            x = list(eq.actuator_step(s["mass"], *x, u1, u2, h, s["max_step"])[:4])
+    return np.array(rows)
+
+
+def _controller(c: ModelContract, until: float | None) -> np.ndarray:
+    from ..model import equations as eq
+    s = c.starts()
+    h, n, every = _grid(c, until)
+    coeffs = [s[f"c{i}"] for i in range(8)]
+    w = (s["W11"], s["W12"], s["W22"])
+    weights = (s["weight_equilibrium"], s["weight_stiffness"], s["weight_control"])
+    x = (s["position"], s["velocity"], s["equilibrium"], s["stiffness"])
+    integrals, last = [0.0, 0.0, 0.0], 0.0
+    rows = []
+    for i in range(n + 1):
+        hold = last if s["hold_compensation"] else 0.0
+        u = eq.held_control(s["mass"], coeffs, *w, s["lambda"], bool(s["fixed_stiffness"]),
+                            hold, *x)
+        if i % every == 0:
+            rows.append([c.start_time + i * h, *u,
+                         eq.manifold_residual(s["mass"], coeffs, x[0], x[2], x[3]),
+                         sum(a * b for a, b in zip(weights, integrals, strict=True)),
+                         *integrals])
+        if i < n:
+            terms = eq.cost_terms(*w, s["equilibrium_start"], s["stiffness_start"], x[2], x[3],
+                                  *u)
+            integrals = [a + h * t for a, t in zip(integrals, terms, strict=True)]
+            last = h
+    return np.array(rows)
+
+
+def _physical(c: ModelContract, until: float | None) -> np.ndarray:
+    from ..designs import plant_equations as pe
+    s = c.starts()
+    h, n, every = _grid(c, until)
+    params = pe.power_law_parameters(s["mass"], s["spring_constant"], s["spring_exponent"],
+                                     (s["motor1_inertia"], s["motor2_inertia"]),
+                                     s["bandwidth"], s["damping"],
+                                     bool(s["spring_feedforward"]))
+    u1, u2 = s["equilibrium_rate"], s["stiffness_rate"]
+    y = pe.power_law_initial_state(params, s["position_start"], s["velocity_start"],
+                                   s["equilibrium_start"], s["stiffness_start"], u1, u2)
+    work = (0.0, 0.0)
+    rows = []
+    for i in range(n + 1):
+        if i % every == 0:
+            rb, k, force, tau1, tau2, power = pe.power_law_outputs(params, y, u1, u2)
+            rows.append([c.start_time + i * h, y[0], y[1], rb, k, force, y[2], y[3], y[4],
+                         y[5], tau1, tau2, power, work[0], work[1], y[6], y[7]])
+        if i < n:
+            y, work, _, status = pe.power_law_step(params, y, work, u1, u2, h, s["max_step"])
+            if status != pe.OK:
+                raise RuntimeError(f"PhysicalActuator golden run left the domain at step {i}")
+    return np.array(rows)
+
+
+def _embodied(c: ModelContract, until: float | None) -> np.ndarray:
+    from ..model import equations as eq
+    from ..model.problem import Motion, Problem
+    from ..simulate.reference import simulate
+    s = c.starts()
+    coeffs = [s[f"c{i}"] for i in range(8)]
+    stop = c.stop_time if until is None else min(until, c.stop_time)
+    w = (s["W11"], s["W12"], s["W22"])
+    problem = Problem(Motion.polynomial(coeffs), mass=s["mass"], x1_0=s["position_start"],
+                      x2_0=s["velocity_start"], metric=w, horizon=stop,
+                      cost=(s["weight_equilibrium"], s["weight_stiffness"],
+                            s["weight_control"]),
+                      stabilisation=s["stabilisation"])
+    rows_n = int(round(stop / OUTPUT_INTERVAL)) + 1
+    r = simulate(problem, s["equilibrium_start"], s["stiffness_start"] or None,
+                 n_out=rows_n, rtol=1e-12, atol=1e-14)
+    x, u, terms = r.x, r.u, r.cost_terms
+    return np.column_stack([r.t, *x, eq.spring_force(x[0], x[2], x[3]), *u,
+                            eq.control_norm2(*w, u[0], u[1]), r.h,
+                            terms.T @ np.asarray(problem.weights), *terms])
+
+
+_MAKERS = {"VsaActuator": _actuator, "EmbodimentController": _controller,
+           "PhysicalActuator": _physical, "EmbodiedActuator": _embodied}
+
+
+def golden_result(model: str, until: float | None = None) -> tuple[list[str], np.ndarray]:
+    """(column names, rows) of ``model``'s DefaultExperiment (up to ``until`` seconds)."""
+    c = contract(model)
+    return ["time", *c.names("output")], _MAKERS[model](c, until)
+
+
+def golden_digest(model: str) -> str:
+    """What a golden file is made from: generator version, contract, equation sources."""
+    h = hashlib.sha256(f"{GENERATOR_VERSION}/{contract_digest(contract(model))}".encode())
+    package = Path(__file__).resolve().parents[1]
+    for rel in SOURCES[model]:
+        h.update((package / rel).read_bytes())
+    return h.hexdigest()
+
+
+def to_csv(names: list[str], rows: np.ndarray) -> str:
+    """The Reference-FMUs' layout: quoted header, then one row per line, full precision."""
+    lines = [",".join(f'"{n}"' for n in names)]
+    lines += [",".join(repr(float(v)) if math.isfinite(v) else "nan" for v in row)
+              for row in rows]
+    return "\n".join(lines) + "\n"
+
+
+def read_golden(model: str, root: str | Path | None = None) -> tuple[list[str], np.ndarray]:
+    """(column names, rows) of the stored ``<Model>_ref.csv``."""
+    text = (golden_dir(root) / f"{model}_ref.csv").read_text(encoding="utf-8").splitlines()
+    names = [n.strip('"') for n in text[0].split(",")]
+    return names, np.array([[float(v) for v in line.split(",")] for line in text[1:]])
+
+
+def _digests(root: str | Path | None) -> dict[str, str]:
+    path = golden_dir(root) / "digests.json"
+    return json.loads(path.read_text(encoding="utf-8")) if path.is_file() else {}
+
+
+def stale_golden(root: str | Path | None = None) -> list[str]:
+    """Models whose golden file is missing or was made from other inputs."""
+    known = _digests(root)
+    return [m for m in ALL_MODELS
+            if not (golden_dir(root) / f"{m}_ref.csv").is_file()
+            or known.get(m) != golden_digest(m)]
+
+
+def write_golden(root: str | Path | None = None, force: bool = False) -> list[Path]:
+    """Regenerate the stale golden files (all with ``force``), atomically; return them."""
+    from ..app.io import write_text
+    root = Path(root or source_root())
+    if not (root / "fmu_src" / "contract").is_dir():
+        return []
+    digests = _digests(root)
+    written = []
+    for model in (ALL_MODELS if force else stale_golden(root)):
+        names, rows = golden_result(model)
+        written.append(write_text(golden_dir(root) / f"{model}_ref.csv", to_csv(names, rows)))
+        digests[model] = golden_digest(model)
+    if written:
+        write_text(golden_dir(root) / "digests.json",
+                   json.dumps(dict(sorted(digests.items())), indent=1) + "\n")
+    return written
