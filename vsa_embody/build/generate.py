@@ -266,7 +266,10 @@ def variables_table(c: ModelContract) -> str:
 
 def model_summary(c: ModelContract) -> str:
     """One paragraph on a model: identity, capabilities and DefaultExperiment."""
-    return (f"FMI 2.0 co-simulation, modelIdentifier `{c.name}`, native C and pythonfmu. "
+    from ..cosim.contract import NATIVE_ONLY_MODELS
+    kinds = "native C only" if c.name in NATIVE_ONLY_MODELS else "native C and pythonfmu"
+    return (f"FMI 2.0 co-simulation, modelIdentifier `{c.name}`, {kinds}; also FMI 3.0 "
+            "co-simulation, native C (`models/native3/`). "
             "Capabilities: canGetAndSetFMUstate, canSerializeFMUstate, reset. "
             f"DefaultExperiment: startTime {c.start_time:g}, stopTime {c.stop_time:g}, "
             f"stepSize {c.step_size:g}.")
