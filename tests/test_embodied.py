@@ -99,3 +99,22 @@ def test_disturbance_parsing():
     for bad in ("pulse:1:2", "kick:1:2:3", "pulse:a:1:1", "step:1:-1", "pulse:nan:1:1"):
         with pytest.raises(ProblemError):
             Disturbance.parse(bad)
+
+
+def test_cli_simulate_disturbance(fmu, tmp_path, monkeypatch, capsys):
+    from vsa_embody.app.cli import main
+    models = tmp_path / "models"
+    (models / "native").mkdir(parents=True)
+    (models / "native" / fmu.name).write_bytes(fmu.read_bytes())
+    monkeypatch.setenv("VSA_EMBODY_MODELS", str(models))
+    csv = tmp_path / "d.csv"
+    assert main(["simulate", "--horizon", "8", "--n-out", "81", "--x3-0", "-0.1",
+                 "--disturbance", "pulse:1:2:0.5", "--csv", str(csv)]) == 0
+    out = capsys.readouterr().out
+    assert "E 6 -> " in out and "FMU: J off by" in out
+    header = csv.read_text().splitlines()[0]
+    assert "energy" in header and "fmu_h" in header
+    assert main(["simulate", "--disturbance", "pulse:1:2", "--csv", str(csv)]) == 2
+    assert "a pulse needs a duration > 0, got 0.0" in capsys.readouterr().err
+    assert main(["simulate", "--disturbance", "kick:1:2:3", "--csv", str(csv)]) == 2
+    assert "expected KIND:AMPLITUDE:START[:DURATION]" in capsys.readouterr().err

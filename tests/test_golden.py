@@ -72,3 +72,9 @@ def test_fmu_matches_its_golden_file(native3, kind, model):
     np.testing.assert_array_equal(got[:, 0].round(9), want[:, 0].round(9))
     err = np.abs(got - want) / (1 + np.abs(want))
     assert err.max() <= TOLERANCE.get(model, SAMPLED_TOLERANCE), names[int(err.max(0).argmax())]
+
+
+@pytest.mark.parametrize("model", ALL_MODELS)
+def test_every_real_has_a_unit(model):
+    missing = [v.name for v in contract(model).variables if v.type == "Real" and not v.unit]
+    assert missing == []
