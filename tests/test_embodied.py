@@ -4,10 +4,12 @@ scipy reference, its parameter checks, and the disturbed runs against the refere
 from __future__ import annotations
 
 import math
+import os
+import shlex
+import shutil
 
 import numpy as np
 import pytest
-from conftest import NO_COMPILER
 from fmpy import simulate_fmu
 from fmpy.fmi1 import FMICallException
 
@@ -18,6 +20,10 @@ from vsa_embody.model import equations as eq
 from vsa_embody.model.problem import Motion, Problem
 from vsa_embody.simulate import reference
 from vsa_embody.simulate.disturbance import Disturbance, fmu_disturbed, simulate_disturbed
+
+#: Why the native FMUs cannot be built here (None: they can).
+NO_COMPILER = (None if shutil.which(shlex.split(os.environ.get("CC", "cc"))[0])
+               else "no C compiler ($CC or cc on PATH)")
 
 pytestmark = pytest.mark.skipif(NO_COMPILER is not None, reason=str(NO_COMPILER))
 STARTS = D.fmu_starts()

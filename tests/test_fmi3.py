@@ -4,9 +4,11 @@ the calling sequence and the FMU state."""
 from __future__ import annotations
 
 import math
+import os
+import shlex
+import shutil
 
 import pytest
-from conftest import NO_COMPILER
 from fmpy import extract, read_model_description, simulate_fmu
 from fmpy.fmi1 import FMICallException
 from fmpy.fmi3 import FMU3Slave
@@ -15,6 +17,10 @@ from fmpy.validation import validate_fmu
 from vsa_embody.build.native import build_native_fmu
 from vsa_embody.build.native3 import build_native3_fmu
 from vsa_embody.cosim.contract import ALL_MODELS, contract
+
+#: Why the native FMUs cannot be built here (None: they can).
+NO_COMPILER = (None if shutil.which(shlex.split(os.environ.get("CC", "cc"))[0])
+               else "no C compiler ($CC or cc on PATH)")
 
 pytestmark = pytest.mark.skipif(NO_COMPILER is not None, reason=str(NO_COMPILER))
 STATES = ("position", "velocity", "equilibrium", "stiffness")

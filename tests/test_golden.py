@@ -2,9 +2,12 @@
 
 from __future__ import annotations
 
+import os
+import shlex
+import shutil
+
 import numpy as np
 import pytest
-from conftest import NO_COMPILER
 from fmpy import read_model_description, simulate_fmu
 
 from vsa_embody.build.golden import (
@@ -15,6 +18,10 @@ from vsa_embody.build.golden import (
 )
 from vsa_embody.build.native3 import build_native3_fmus
 from vsa_embody.cosim.contract import ALL_MODELS, MODELS, contract
+
+#: Why the native FMUs cannot be built here (None: they can).
+NO_COMPILER = (None if shutil.which(shlex.split(os.environ.get("CC", "cc"))[0])
+               else "no C compiler ($CC or cc on PATH)")
 
 #: Relative agreement (|a - b| / (1 + |b|)) of an FMU with its golden file: the sampled
 #: models repeat the scheme of the golden run; EmbodiedActuator is checked against scipy.
