@@ -168,7 +168,7 @@ def test_equations_file_is_the_one_in_the_fmus(native_fmus: dict[str, Path]) -> 
     from vsa_embody.build.native import EQUATIONS
 
     assert {m for m, e in EQUATIONS.items() if e == "vsa_equations"} == \
-        {"VsaActuator", "EmbodimentController"}
+        {"VsaActuator", "EmbodimentController", "EmbodiedActuator"}
     for model, fmu in native_fmus.items():
         for ext in (".c", ".h"):
             name = EQUATIONS[model] + ext
