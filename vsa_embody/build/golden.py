@@ -29,7 +29,7 @@ from .generate import contract_digest
 #: Time between two rows of a golden file [s].
 OUTPUT_INTERVAL = 0.1
 #: Version of the generator; bump it when the way a file is computed changes.
-GENERATOR_VERSION = 1
+GENERATOR_VERSION = 2
 #: Python sources each model's golden result is computed from (relative to the package).
 SOURCES = {"VsaActuator": ("model/equations.py",),
            "EmbodimentController": ("model/equations.py",),
@@ -89,6 +89,9 @@ def _controller(c: ModelContract, until: float | None) -> np.ndarray:
                                   *u)
             integrals = [a + h * t for a, t in zip(integrals, terms, strict=True)]
             last = h
+            # run alone, nobody sets its inputs: the controller advances its own estimate
+            # of the plant by one RK4 step of eq. 10 with u held (its Jacobi prediction)
+            x = tuple(eq.actuator_step(s["mass"], *x, *u, h, h)[:4])
     return np.array(rows)
 
 
