@@ -37,6 +37,25 @@ SERVO_DAMPING = 1.0
 #: Number of coefficients c0 ... c7 of phi the controller FMU takes.
 N_COEFFICIENTS = 8
 
+#: Limits of accepted input (issue 11): larger values are rejected up front, since
+#: they make the integrators crawl or overflow instead of answering.
+#: Longest horizon T [s], largest stabilisation gain lambda [1/s], largest
+#: condition number of W, most communication steps of one co-simulation.
+MAX_HORIZON = 1e5
+MAX_STABILISATION = 1e4
+MAX_METRIC_CONDITION = 1e8
+MAX_COSIM_STEPS = 100_000_000
+#: Fewest communication steps per horizon (a step >= T would measure nothing).
+MIN_COSIM_STEPS = 10
+#: The reference integrator's caps per simulation: right-hand-side evaluations and
+#: wall seconds.  Reaching one is an error naming it, not a silent crawl.
+REFERENCE_MAX_RHS = 20_000_000
+REFERENCE_MAX_SECONDS = 600.0
+#: Largest scenario file read [bytes] and the largest output-point / grid counts.
+MAX_SCENARIO_BYTES = 1 << 20
+MAX_N_OUT = 10_000_000
+MAX_GRID_POINTS = 1_000_000
+
 
 def fmu_starts() -> dict[str, float | bool]:
     """The values the contract's ``start = "=name"`` entries name.

@@ -38,6 +38,17 @@ def check_finite(name: str, value: float, *, positive: bool = False,
     return v
 
 
+def metric_condition(w11: float, w12: float, w22: float) -> float:
+    """Condition number of the symmetric 2x2 metric W (ratio of its eigenvalues)."""
+    mean = 0.5 * (w11 + w22)
+    radius = math.hypot(0.5 * (w11 - w22), w12)
+    low = mean - radius
+    if not low > 0.0:  # also catches a cancellation to 0 in a nearly singular W
+        det = w11 * w22 - w12 * w12
+        low = det / (mean + radius) if det > 0.0 else 0.0
+    return (mean + radius) / low if low > 0.0 else math.inf
+
+
 @dataclass(frozen=True)
 class Motion:
     """Desired motion x1'' = phi(x1) with phi(x1) = sum coefficients[i] x1**i."""
@@ -142,8 +153,14 @@ class Problem:
         set_(self, "x1_0", check_finite("x1_0", self.x1_0))
         set_(self, "x2_0", check_finite("x2_0", self.x2_0))
         set_(self, "horizon", check_finite("horizon T", self.horizon, positive=True))
+        if self.horizon > D.MAX_HORIZON:
+            raise ProblemError(f"horizon T = {self.horizon:g} s is above the limit "
+                               f"{D.MAX_HORIZON:g} s")
         set_(self, "stabilisation",
              check_finite("stabilisation lambda", self.stabilisation, nonnegative=True))
+        if self.stabilisation > D.MAX_STABILISATION:
+            raise ProblemError(f"stabilisation lambda = {self.stabilisation:g} 1/s is above "
+                               f"the limit {D.MAX_STABILISATION:g} 1/s (a stiff loop)")
         metric = tuple(self.metric)
         if len(metric) == 2:  # diagonal given
             metric = (metric[0], 0.0, metric[1])
@@ -154,6 +171,10 @@ class Problem:
         if w11 <= 0 or w22 <= 0 or w11 * w22 - w12 * w12 <= 0:
             raise ProblemError(f"metric W must be positive definite, got "
                                f"[[{w11}, {w12}], [{w12}, {w22}]]")
+        cond = metric_condition(w11, w12, w22)
+        if not cond <= D.MAX_METRIC_CONDITION:
+            raise ProblemError(f"metric W = [[{w11}, {w12}], [{w12}, {w22}]] is ill-conditioned "
+                               f"(condition number {cond:.3g} > {D.MAX_METRIC_CONDITION:g})")
         set_(self, "metric", (w11, w12, w22))
         label, weights = cost_weights(self.cost)
         set_(self, "cost", label if label != "custom" else weights)
@@ -187,6 +208,10 @@ class Problem:
                 f"x3_0 = x1_0 = {x3_0}: the manifold stiffness m phi(x1)/(x3 - x1) "
                 f"is undefined there", 0.0, x3_0)
         x4_0 = eq.manifold_stiffness(self.mass, self.motion.coefficients, self.x1_0, x3_0)
+        if math.isinf(x4_0) or not math.isfinite(self.mass * self.motion.phi(self.x1_0)):
+            raise ProblemError(f"x3_0 = {x3_0} gives a stiffness x4_0 that overflows "
+                               f"(m phi(x1_0) = {self.mass * self.motion.phi(self.x1_0):g} "
+                               f"with mass m = {self.mass:g}, x1_0 = {self.x1_0:g})")
         if not x4_0 > 0.0:
             raise InfeasibleError(
                 f"x3_0 = {x3_0} gives stiffness x4_0 = {x4_0:.6g} <= 0 on the manifold; "

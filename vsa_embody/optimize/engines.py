@@ -85,6 +85,8 @@ class CostEvaluator:
         self.cache: dict[float, float] = {}
         self.path: list[tuple[float, float]] = []
         self._fmu_runner = None
+        #: the message of the last infeasible candidate (reference and fmu engines)
+        self.last_error: str | None = None
 
     @property
     def evaluations(self) -> int:
@@ -122,7 +124,8 @@ class CostEvaluator:
                 from ..simulate.reference import simulate
                 return simulate(self.problem, x3_0, n_out=2, **self.options).J
             return self._fmu(x3_0)
-        except InfeasibleError:
+        except InfeasibleError as exc:
+            self.last_error = str(exc)
             return math.inf
 
     def _fmu(self, x3_0: float) -> float:

@@ -136,8 +136,9 @@ def linesearch(problem: Problem, x3_init: float | None = None, *, eps1: float = 
     with CostEvaluator(problem, engine, progress=progress, **engine_options) as ev:
         Jk = ev(x)
         if not math.isfinite(Jk):
-            raise InfeasibleError(f"the initial guess x3_0 = {x} is infeasible "
-                                  f"(its stiffness reaches zero)", 0.0, x)
+            why = ev.last_error or f"the {engine} engine gave J = {Jk}"
+            raise InfeasibleError(f"the initial guess x3_0 = {x} has no finite cost: {why}",
+                                  0.0, x)
         x_start, steps = x, []
         for k in range(1, int(max_iter) + 1):
             Jp, Jm = ev.many([x + eps, x - eps])

@@ -10,12 +10,14 @@ from __future__ import annotations
 
 import functools
 import math
+import time
 from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
 from scipy.integrate import solve_ivp
 
+from .. import defaults as D
 from ..errors import InfeasibleError, ProblemError
 from ..model import equations as eq
 from ..model.problem import Problem, check_finite
@@ -101,6 +103,26 @@ def closed_loop_rhs(problem: Problem, x3_0: float, x4_0: float,
     return rhs
 
 
+def _bounded(rhs: Callable, max_rhs: int, max_seconds: float) -> Callable:
+    """``rhs`` that raises ProblemError past ``max_rhs`` calls or ``max_seconds``."""
+    deadline = time.monotonic() + max_seconds
+    calls = [0]
+
+    def bounded(t, y):
+        calls[0] += 1
+        if calls[0] > max_rhs:
+            raise ProblemError(f"the reference integrator reached max_rhs = {max_rhs} "
+                               f"evaluations at t = {t:.6g} s: the loop is too stiff for "
+                               f"these settings (check rtol/atol, lambda, W, horizon)")
+        if calls[0] % 256 == 0 and time.monotonic() > deadline:
+            raise ProblemError(f"the reference integrator reached max_seconds = "
+                               f"{max_seconds:g} s of wall time at t = {t:.6g} s (check "
+                               f"rtol/atol, lambda, W, horizon)")
+        return rhs(t, y)
+
+    return bounded
+
+
 def _stiffness_event(_t, y):
     return y[3]
 
@@ -112,7 +134,8 @@ _stiffness_event.direction = -1
 def simulate(problem: Problem, x3_0: float, x4_0: float | None = None, *,
              rtol: float = RTOL, atol: float = ATOL, method: str = "DOP853",
              n_out: int = 2001, max_step: float = math.inf,
-             null_input: Callable | None = None) -> SimulationResult:
+             null_input: Callable | None = None, max_rhs: int = D.REFERENCE_MAX_RHS,
+             max_seconds: float = D.REFERENCE_MAX_SECONDS) -> SimulationResult:
     """Simulate the closed loop from (x1°, x2°, x3°, x4°) over the horizon.
 
     ``x4_0`` defaults to the manifold value m phi(x1°)/(x3° - x1°).
@@ -120,18 +143,25 @@ def simulate(problem: Problem, x3_0: float, x4_0: float | None = None, *,
     law (eq. 14 with v ≠ 0); h stays zero for any v.  Raises
     :class:`InfeasibleError` when x4° <= 0 or when the stiffness reaches zero
     during the run (saying when), :class:`ProblemError` for bad tolerances.
+    The run is bounded: more than ``max_rhs`` right-hand-side evaluations or
+    ``max_seconds`` of wall time raise :class:`ProblemError` naming the cap (an
+    ill-conditioned setting, e.g. tight tolerances, a stiff loop).
     """
     rtol = check_finite("rtol", rtol, positive=True)
     atol = check_finite("atol", atol, positive=True)
     if int(n_out) < 2:
         raise ProblemError(f"n_out must be >= 2, got {n_out}")
+    if int(n_out) > D.MAX_N_OUT:
+        raise ProblemError(f"n_out = {n_out} is above the limit {D.MAX_N_OUT}")
     y0 = problem.initial_state(x3_0, x4_0)
     x3_0, x4_0 = y0[2], y0[3]
     T = problem.horizon
     t_eval = np.linspace(0.0, T, int(n_out))
     with np.errstate(divide="raise", invalid="raise", over="raise", under="ignore"):
         try:
-            sol = solve_ivp(closed_loop_rhs(problem, x3_0, x4_0, null_input), (0.0, T),
+            rhs = _bounded(closed_loop_rhs(problem, x3_0, x4_0, null_input), int(max_rhs),
+                           float(max_seconds))
+            sol = solve_ivp(rhs, (0.0, T),
                             [*y0, 0.0, 0.0, 0.0], method=method, rtol=rtol, atol=atol,
                             t_eval=t_eval, events=_stiffness_event, max_step=max_step)
         except FloatingPointError as exc:
