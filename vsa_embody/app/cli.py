@@ -8,14 +8,26 @@ bad input, 1 for an infeasible problem.
 from __future__ import annotations
 
 import argparse
+import os
+import re
 import sys
 import time
+import warnings
 from collections.abc import Sequence
 
 from .. import defaults as D
 from ..errors import InfeasibleError, ProblemError, VsaError
-from .io import to_json, write_csv, write_json
+from .io import (
+    check_distinct,
+    check_figure_format,
+    check_output,
+    check_output_dir,
+    to_json,
+    write_csv,
+    write_json,
+)
 from .scenario import (
+    check_consistent,
     check_settings,
     engine_options,
     load_scenario,
@@ -25,6 +37,17 @@ from .scenario import (
 )
 
 PROG = "vsa-embody"
+
+#: A negative number as argparse should take it: also ``-1e-1``, ``-1.5E+3``, ``-.5``.
+_NEGATIVE_NUMBER = re.compile(r"^-(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?$")
+
+
+class _Parser(argparse.ArgumentParser):
+    """ArgumentParser that reads ``-1e-1`` as a negative number, not as an option."""
+
+    def __init__(self, *args, **kwargs) -> None:
+        super().__init__(*args, **kwargs)
+        self._negative_number_matcher = _NEGATIVE_NUMBER
 
 
 def _problem_flags(p: argparse.ArgumentParser) -> None:
@@ -92,6 +115,12 @@ def _key_value(text: str) -> tuple[str, float]:
 
 def _settings(args: argparse.Namespace, keys: Sequence[str]) -> dict:
     file_layer = load_scenario(args.scenario) if getattr(args, "scenario", None) else {}
+    unused = sorted(k for k in file_layer if k not in keys)
+    if unused:
+        print(f"{PROG}: warning: scenario {args.scenario}: {', '.join(unused)} "
+              f"{'is' if len(unused) == 1 else 'are'} not used by {args.command}; ignored",
+              file=sys.stderr)
+        file_layer = {k: v for k, v in file_layer.items() if k in keys}
     given = {k: getattr(args, k) for k in keys if getattr(args, k, None) is not None}
     if "design_params" in given:  # KEY=VALUE pairs from argparse -> a table
         given["design_params"] = dict(given["design_params"])
@@ -99,6 +128,12 @@ def _settings(args: argparse.Namespace, keys: Sequence[str]) -> dict:
         from ..cosim.master import parse_variable_map
         given["map"] = parse_variable_map(given["map"])
     flag_layer = check_settings(given, where="flags")
+    if flag_layer.get("motion") is not None or flag_layer.get("coefficients") is not None:
+        # a motion chosen by flag replaces the scenario's motion and its parameters
+        motion_keys = ("motion", "coefficients", "omega", "alpha", "beta", "gamma")
+        file_layer = {k: v for k, v in file_layer.items()
+                      if k not in motion_keys or k in flag_layer}
+    check_consistent({**file_layer, **flag_layer})
     if flag_layer.get("coefficients") is not None and flag_layer.get("motion") is None:
         flag_layer["motion"] = "polynomial"
     return merge_settings(file_layer, flag_layer)
@@ -125,6 +160,7 @@ def _progress(enabled: bool):
 
 def cmd_reproduce(args: argparse.Namespace) -> int:
     from .reproduce import format_table, reproduce
+    check_output_dir(args.out, "--out")
     result = reproduce(args.out, figures=not args.no_figures, horizon=args.horizon,
                        problem1=not args.no_problem1,
                        log=lambda s: print(s, file=sys.stderr, flush=True))
@@ -142,7 +178,9 @@ def cmd_optimize(args: argparse.Namespace) -> int:
     from ..optimize.search import optimize
     keys = _PROBLEM_KEYS + ("method", "x3_init", "eps1", "delta", "max_iter", "bounds",
                             "points", "refine", "grid_points", "xatol")
+    check_output(args.out, "--out")
     s = _settings(args, keys)
+    _check_method_options(args, s["method"])
     problem = problem_from_settings(s)
     opts = optimizer_options(s)
     t0 = time.perf_counter()
@@ -165,9 +203,29 @@ def cmd_optimize(args: argparse.Namespace) -> int:
     return 0
 
 
+#: The optimiser options each method takes.
+_METHOD_OPTIONS = {"linesearch": ("x3_init", "eps1", "delta", "max_iter"),
+                   "scan": ("bounds", "points", "refine"),
+                   "minimize": ("bounds", "grid_points", "xatol")}
+
+
+def _check_method_options(args: argparse.Namespace, method: object) -> None:
+    """A flag of another optimiser method than the one that runs is an error."""
+    takes = _METHOD_OPTIONS.get(str(method), ())
+    for key in sorted({k for opts in _METHOD_OPTIONS.values() for k in opts} - set(takes)):
+        if getattr(args, key, None) is not None:
+            raise ProblemError(f"--{key.replace('_', '-')} is not used by --method {method}")
+
+
 def cmd_simulate(args: argparse.Namespace) -> int:
     from ..simulate.reference import desired_mean, simulate
+    check_output(args.csv, "--csv")
+    check_output(args.plot, "--plot")
+    check_figure_format(args.plot)
+    check_distinct({"--csv": args.csv, "--plot": args.plot})
     s = _settings(args, _PROBLEM_KEYS + ("x3_0", "x4_0", "n_out"))
+    if args.plot and s.get("engine") == "fmu":
+        raise ProblemError("--plot draws reference runs; plot the CSV of an fmu run instead")
     problem = problem_from_settings(s)
     x3_0 = s["x3_0"] if s["x3_0"] is not None else desired_mean(problem)
     opts = engine_options(s)
@@ -184,10 +242,9 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     else:
         res = simulate(problem, x3_0, s["x4_0"], n_out=s["n_out"], **opts)
         columns, where = res.columns(), ""
+    _check_finite_columns(columns, where)
     write_csv(args.csv, columns)
     if args.plot:
-        if s.get("engine") == "fmu":
-            raise ProblemError("--plot draws reference runs; plot the CSV of an fmu run instead")
         from .plotting import simulation
         simulation(res, args.plot)
     print(f"x3_0 = {res.x3_0:.9g}, x4_0 = {res.x4_0:.9g}, J ({problem.cost_label}) = "
@@ -197,6 +254,30 @@ def cmd_simulate(args: argparse.Namespace) -> int:
         print(f"motor work E_abs = ∫|tau.q'| dt = {work['motor_work']:.6g} J, "
               f"E_sum = ∫ sum |tau_i q_i'| dt = {work['motor_work_per_motor']:.6g} J")
     return 0
+
+
+def _check_finite_columns(columns: dict, where: str) -> None:
+    """Every number of a run's output must be finite; else an error naming the column."""
+    import numpy as np
+    for name, values in columns.items():
+        arr = np.asarray(values, dtype=float)
+        bad = ~np.isfinite(arr)
+        if bad.any():
+            raise InfeasibleError(f"the run{where} gave a non-finite {name} = "
+                                  f"{arr[bad][0]} (first at row {int(np.argmax(bad))})")
+
+
+def _check_finite_tree(obj, path: str = "") -> None:
+    """Raise InfeasibleError naming the first non-finite number in a nested result."""
+    import math
+    if isinstance(obj, dict):
+        for k, v in obj.items():
+            _check_finite_tree(v, f"{path}.{k}" if path else str(k))
+    elif isinstance(obj, (list, tuple)):
+        for i, v in enumerate(obj):
+            _check_finite_tree(v, f"{path}[{i}]")
+    elif isinstance(obj, float) and not math.isfinite(obj):
+        raise InfeasibleError(f"{path} = {obj}: not finite for these parameters")
 
 
 def cmd_bound(args: argparse.Namespace) -> int:
@@ -214,6 +295,7 @@ def cmd_bound(args: argparse.Namespace) -> int:
         if name not in COST_PRESETS:
             raise ProblemError(f"unknown cost preset {name!r} in --presets; choose from "
                                f"{', '.join(COST_PRESETS)}")
+    check_output_dir(args.out, "--out")
     s = _settings(args, _PROBLEM_KEYS + ("x4_min",))
     if s.get("engine") not in (None, "reference"):
         raise ProblemError(f"bound runs the reference engine only, got --engine {s['engine']}")
@@ -244,6 +326,8 @@ def cmd_build_fmus(args: argparse.Namespace) -> int:
     def log(line: str) -> None:
         print(line, file=sys.stderr, flush=True)
 
+    if args.out is not None:
+        check_output_dir(args.out, "--out")
     if args.generate:
         for path in write_generated():
             log(f"regenerated {path}")
@@ -263,6 +347,7 @@ def cmd_design(args: argparse.Namespace) -> int:
         return _design_workflow(args, params)
     info = describe_design(args.name, equilibrium=args.equilibrium, stiffness=args.stiffness,
                            **params)
+    _check_finite_tree(info)
     print(to_json(info, indent=None) if args.json else format_design(info))
     return 0
 
@@ -292,6 +377,8 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     from .sweep.plots import plot_sweep
     from .sweep.store import SweepStore
     spec = load_spec(args.spec)
+    if args.out is not None:
+        check_output_dir(args.out, "--out")
     if args.workers is not None and args.workers < 1:
         raise ProblemError(f"--workers must be >= 1, got {args.workers}")
     res = run_sweep(spec, scheduler=args.scheduler, workers=args.workers, out=args.out,
@@ -334,7 +421,7 @@ def _sweep_parser(sub) -> None:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
+    parser = _Parser(
         prog=PROG, description="Embody a desired periodic motion in a variable stiffness "
         "actuator with the least control effort (Visser, Stramigioli, Bicchi).")
     from .. import __version__
@@ -435,11 +522,22 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Entry point; returns the exit status."""
+    """Entry point; returns the exit status.
+
+    Every failure is one line on stderr, never a traceback: 2 for bad input, 1 for an
+    infeasible problem or a failure of the system (an OS error, an internal error;
+    ``VSA_EMBODY_TRACEBACK=1`` shows the traceback of the latter), 130 on SIGINT.
+    Numerical warnings are not printed: the results are checked for finiteness.
+    """
     parser = build_parser()
-    args = parser.parse_args(argv)
     try:
-        return args.func(args)
+        args = parser.parse_args(argv)
+    except KeyboardInterrupt:
+        return 130
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", RuntimeWarning)
+            return args.func(args)
     except ProblemError as exc:
         print(f"{PROG}: error: {exc}", file=sys.stderr)
         return 2
@@ -452,6 +550,22 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt:
         print(f"{PROG}: interrupted", file=sys.stderr)
         return 130
+    except RecursionError:
+        print(f"{PROG}: error: input nested too deeply", file=sys.stderr)
+        return 2
+    except OSError as exc:
+        where = f" {exc.filename!r}" if exc.filename else ""
+        print(f"{PROG}: error:{where} {exc.strerror or exc}", file=sys.stderr)
+        return 1
+    except (ArithmeticError, MemoryError) as exc:
+        print(f"{PROG}: error: numbers out of range ({type(exc).__name__}: {exc})",
+              file=sys.stderr)
+        return 1
+    except Exception as exc:  # last line of defence: one line, never a traceback
+        if os.environ.get("VSA_EMBODY_TRACEBACK"):
+            raise
+        print(f"{PROG}: internal error: {type(exc).__name__}: {exc}", file=sys.stderr)
+        return 1
 
 
 if __name__ == "__main__":

@@ -75,7 +75,11 @@ def resolve_output(path: str | os.PathLike, what: str = "output") -> tuple[Path,
     if not name or "\0" in str(name):
         raise ProblemError(f"{what} path {name!r} is empty or contains NUL")
     target = Path(name)
-    if target.is_symlink():
+    try:
+        link = target.is_symlink()
+    except OSError as exc:
+        raise ProblemError(f"{what} {name!r}: {_describe(exc)}") from None
+    if link:
         real = Path(os.path.realpath(target))
         if not os.path.lexists(real):
             raise ProblemError(f"{what} {name!r} is a dangling symlink (to {str(real)!r})")

@@ -17,6 +17,9 @@ Precedence: built-in defaults < scenario file < command-line flags.
 
 from __future__ import annotations
 
+import math
+import os
+import stat
 import sys
 from pathlib import Path
 
@@ -58,20 +61,55 @@ _NUMBERS = {"omega", "alpha", "beta", "gamma", "mass", "x1_0", "x2_0", "horizon"
             "x3_0", "x4_0", "max_step", "bandwidth", "damping", "x4_min"}
 _TABLES = {"map": str, "design_params": (int, float)}
 _INTEGERS = {"points", "refine", "grid_points", "max_iter", "n_out"}
+#: Accepted range of each integer setting (inclusive).
+_INTEGER_RANGES = {"points": (3, D.MAX_GRID_POINTS), "refine": (0, 50),
+                   "grid_points": (3, D.MAX_GRID_POINTS), "max_iter": (1, 1_000_000),
+                   "n_out": (2, D.MAX_N_OUT)}
 _LISTS = {"coefficients": None, "metric": None, "weights": 3, "bounds": 2}
+
+
+def read_bounded(path: str | Path, what: str = "scenario file",
+                 limit: int = D.MAX_SCENARIO_BYTES) -> str:
+    """The UTF-8 text of a regular file of at most ``limit`` bytes.
+
+    Devices, FIFOs and folders are refused and the read is capped, so input that
+    never ends (``/dev/zero``, a stalled pipe) cannot hang the run.
+    """
+    p = Path(path)
+    try:
+        fd = os.open(p, os.O_RDONLY | os.O_NONBLOCK)
+    except FileNotFoundError:
+        raise ProblemError(f"{what} {str(p)!r} not found") from None
+    except OSError as exc:
+        raise ProblemError(f"cannot read {what} {str(p)!r}: {exc.strerror}") from None
+    try:
+        if not stat.S_ISREG(os.fstat(fd).st_mode):
+            raise ProblemError(f"{what} {str(p)!r} is not a regular file")
+        with os.fdopen(fd, "rb", closefd=False) as fh:
+            data = fh.read(limit + 1)
+    except OSError as exc:
+        raise ProblemError(f"cannot read {what} {str(p)!r}: {exc.strerror}") from None
+    finally:
+        os.close(fd)
+    if len(data) > limit:
+        raise ProblemError(f"{what} {str(p)!r} is larger than {limit} bytes")
+    try:
+        return data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise ProblemError(f"{what} {str(p)!r} is not UTF-8 text ({exc.reason} at byte "
+                           f"{exc.start})") from None
 
 
 def load_scenario(path: str | Path) -> dict[str, object]:
     """Read a TOML scenario file, checking every key and type."""
     p = Path(path)
+    text = read_bounded(p)
     try:
-        data = tomllib.loads(p.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise ProblemError(f"scenario file {str(p)!r} not found") from None
+        data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise ProblemError(f"malformed TOML in {str(p)!r}: {exc}") from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise ProblemError(f"cannot read scenario file {str(p)!r}: {exc}") from None
+    except RecursionError:
+        raise ProblemError(f"TOML in {str(p)!r} is nested too deeply") from None
     return check_settings(data, where=f"scenario {p.name}")
 
 
@@ -85,10 +123,18 @@ def check_settings(data: dict, where: str = "settings") -> dict[str, object]:
         if key in _NUMBERS:
             if isinstance(value, bool) or not isinstance(value, (int, float)):
                 raise ProblemError(f"{key} in {where} must be a number, got {value!r}")
-            value = float(value)
+            try:
+                value = float(value)
+            except OverflowError:
+                raise ProblemError(f"{key} in {where} overflows a float: {value!r}") from None
+            if not math.isfinite(value):
+                raise ProblemError(f"{key} in {where} must be finite, got {value!r}")
         elif key in _INTEGERS:
             if isinstance(value, bool) or not isinstance(value, int):
                 raise ProblemError(f"{key} in {where} must be an integer, got {value!r}")
+            lo, hi = _INTEGER_RANGES[key]
+            if not lo <= value <= hi:
+                raise ProblemError(f"{key} in {where} must be in [{lo}, {hi}], got {value}")
         elif key in _LISTS:
             if not isinstance(value, list) or not all(
                     isinstance(v, (int, float)) and not isinstance(v, bool) for v in value):
@@ -96,7 +142,13 @@ def check_settings(data: dict, where: str = "settings") -> dict[str, object]:
             size = _LISTS[key]
             if size is not None and len(value) != size:
                 raise ProblemError(f"{key} in {where} needs {size} numbers, got {len(value)}")
-            value = [float(v) for v in value]
+            try:
+                value = [float(v) for v in value]
+            except OverflowError:
+                raise ProblemError(f"{key} in {where} has a number that overflows a "
+                                   f"float") from None
+            if not all(math.isfinite(v) for v in value):
+                raise ProblemError(f"{key} in {where} must be finite numbers, got {value!r}")
         elif key == "fixed_stiffness":
             if not isinstance(value, bool):
                 raise ProblemError(f"fixed_stiffness in {where} must be true or false, "
@@ -112,6 +164,28 @@ def check_settings(data: dict, where: str = "settings") -> dict[str, object]:
             raise ProblemError(f"{key} in {where} must be a string, got {value!r}")
         out[key] = value
     return out
+
+
+#: Motion parameters and the motion that uses each.
+_MOTION_PARAMETERS = {"omega": "harmonic", "alpha": "duffing", "beta": "duffing",
+                      "gamma": "duffing"}
+
+
+def check_consistent(given: dict[str, object]) -> None:
+    """Settings that contradict each other, or that the motion ignores, are errors.
+
+    ``given`` holds only the settings a user set (scenario and flags together).
+    """
+    motion = given.get("motion")
+    if given.get("coefficients") is not None and motion not in (None, "polynomial"):
+        raise ProblemError(f"coefficients define a polynomial motion; they contradict "
+                           f"motion {motion!r}")
+    effective = "polynomial" if given.get("coefficients") is not None else (motion or
+                                                                             DEFAULTS["motion"])
+    for key, owner in _MOTION_PARAMETERS.items():
+        if given.get(key) is not None and effective != owner:
+            raise ProblemError(f"{key} is a parameter of motion {owner!r}, not of the "
+                               f"{effective!r} motion of this run")
 
 
 def merge_settings(*layers: dict[str, object]) -> dict[str, object]:
@@ -183,6 +257,7 @@ def engine_options(s: dict[str, object]) -> dict[str, object]:
     atol.  An option of the other kind is an error, not silently dropped.
     """
     fmu = s.get("engine") == "fmu"
+    _check_steps(s)
     given_fmu = [k for k in (*FMU_OPTIONS, "bandwidth", "damping") if s.get(k) is not None]
     given_tol = [k for k in ("rtol", "atol") if s.get(k) is not None]
     if fmu and given_tol:
@@ -199,6 +274,26 @@ def engine_options(s: dict[str, object]) -> dict[str, object]:
             raise ProblemError("--bandwidth and --damping set the servo of --plant physical")
         return opts
     return {k: s[k] for k in given_tol}
+
+
+def _check_steps(s: dict[str, object]) -> None:
+    """The fmu engine's step must fit the horizon; max_step must be a positive number."""
+    horizon = s.get("horizon")
+    for key in ("step", "max_step"):
+        value = s.get(key)
+        if value is None:
+            continue
+        if not (isinstance(value, float) and math.isfinite(value) and value > 0):
+            raise ProblemError(f"{key} must be a finite number > 0, got {value!r}")
+        if isinstance(horizon, float) and horizon > 0:
+            steps = horizon / value
+            if steps < D.MIN_COSIM_STEPS:
+                raise ProblemError(f"{key} = {value:g} s leaves {steps:.3g} steps in the "
+                                   f"horizon T = {horizon:g} s; at least "
+                                   f"{D.MIN_COSIM_STEPS} are needed")
+            if steps > D.MAX_COSIM_STEPS:
+                raise ProblemError(f"{key} = {value:g} s needs {steps:.3g} steps over T = "
+                                   f"{horizon:g} s, above the limit {D.MAX_COSIM_STEPS:g}")
 
 
 def physical_plant_options(s: dict[str, object]) -> dict[str, object]:
