@@ -127,8 +127,6 @@ def check_settings(data: dict, where: str = "settings") -> dict[str, object]:
                 value = float(value)
             except OverflowError:
                 raise ProblemError(f"{key} in {where} overflows a float: {value!r}") from None
-            if not math.isfinite(value):
-                raise ProblemError(f"{key} in {where} must be finite, got {value!r}")
         elif key in _INTEGERS:
             if isinstance(value, bool) or not isinstance(value, int):
                 raise ProblemError(f"{key} in {where} must be an integer, got {value!r}")
@@ -147,8 +145,6 @@ def check_settings(data: dict, where: str = "settings") -> dict[str, object]:
             except OverflowError:
                 raise ProblemError(f"{key} in {where} has a number that overflows a "
                                    f"float") from None
-            if not all(math.isfinite(v) for v in value):
-                raise ProblemError(f"{key} in {where} must be finite numbers, got {value!r}")
         elif key == "fixed_stiffness":
             if not isinstance(value, bool):
                 raise ProblemError(f"fixed_stiffness in {where} must be true or false, "
