@@ -49,8 +49,12 @@ void vsa_actuator_rhs(double m, double x1, double x2, double x3, double x4, doub
 double vsa_actuator_step(double m, double u1, double u2, double h, double max_step,
                          double x[4]) {
     double k1[4], k2[4], k3[4], k4[4], y[4], dt;
-    long n = (long)(h / max_step), s;
+    long n, s;
     int i;
+    /* a NaN, negative or tiny max_step (e.g. from a restored state) would make the
+     * cast below undefined or the loop endless: refuse, x untouched */
+    if (!(max_step > 0.0) || !(h >= 0.0) || !(h / max_step <= VSA_MAX_SUBSTEPS)) return -1.0;
+    n = (long)(h / max_step);
     if ((double)n * max_step < h) n += 1;
     if (n < 1) n = 1;
     dt = h / (double)n;

@@ -39,6 +39,10 @@ VSA_API void vsa_actuator_rhs(double m, double x1, double x2, double x3, double 
 /* Advance eq. 10 by h with u held: ceil(h / max_step) equal RK4 sub-steps, x in place.
  * Stops after the first sub-step with x4 <= 0 (Remark 1); returns the time advanced
  * (h on success). */
+/* Most RK4 sub-steps one call of vsa_actuator_step takes; more, or a max_step that is
+ * not a number > 0, makes it return -1 with x untouched. */
+#define VSA_MAX_SUBSTEPS 1.0e8
+
 VSA_API double vsa_actuator_step(double m, double u1, double u2, double h, double max_step,
                                  double x[4]);
 

@@ -23,6 +23,8 @@
 #define VSA_PLANT_DEMAND_STIFFNESS 1 /* k_d <= 0: S^-1 undefined */
 #define VSA_PLANT_CONFIGURATION 2    /* q2 <= q1: S undefined */
 #define VSA_PLANT_NOT_FINITE 3       /* the state is not finite */
+#define VSA_PLANT_BAD_STEP 4         /* max_step not > 0, or too many sub-steps */
+#define VSA_PLANT_MAX_SUBSTEPS 1.0e8 /* most RK4 sub-steps of one vsa_power_law_step */
 
 #define VSA_PLANT_N_STATES 8
 #define VSA_PLANT_N_WORK 2

@@ -54,7 +54,8 @@ RELEASE_FLAGS: tuple[str, ...] = ("-std=c99", "-O2", "-Wall", "-Wextra", "-Wpeda
 
 #: Flags of a build instrumented with AddressSanitizer and UBSan (tests).
 SANITIZER_FLAGS: tuple[str, ...] = ("-std=c99", "-O1", "-g", "-Wall", "-Wextra", "-Werror",
-                                    "-fsanitize=address,undefined", "-fno-sanitize-recover=all",
+                                    "-fsanitize=address,undefined,float-cast-overflow",
+                                    "-fno-sanitize-recover=all",
                                     "-fno-omit-frame-pointer")
 
 

@@ -114,7 +114,7 @@ fmi2Status model_do_step(FmuInstance *inst, double t, double h) {
     if (fmu_check_finite(inst, "equilibrium_rate", u1) != fmi2OK
         || fmu_check_finite(inst, "stiffness_rate", u2) != fmi2OK)
         return fmi2Error;
-    if (substeps > MAX_SUBSTEPS) {
+    if (!(substeps <= MAX_SUBSTEPS) || !(substeps >= 0.0) || !(h >= 0.0)) {
         return fmu_model_error(inst, "step h = %g at t = %.10g needs %g RK4 sub-steps of "
                                "max_step = %g: too many", h, t, substeps, P(d, max_step));
     }

@@ -61,7 +61,7 @@ fmi2Status model_do_step(FmuInstance *inst, double t, double h) {
     if (fmu_check_finite(inst, "equilibrium_rate", d->equilibrium_rate) != fmi2OK
         || fmu_check_finite(inst, "stiffness_rate", d->stiffness_rate) != fmi2OK)
         return fmi2Error;
-    if (substeps > MAX_SUBSTEPS) {
+    if (!(substeps <= MAX_SUBSTEPS) || !(substeps >= 0.0) || !(h >= 0.0)) {
         return fmu_model_error(inst, "step h = %g at t = %.10g needs %g RK4 sub-steps of "
                                "max_step = %g: too many", h, t, substeps, d->max_step);
     }

@@ -415,7 +415,10 @@ static fmi2Status check_snapshot(const FmuInstance *inst, const FmuSnapshot *sna
         return fmu_usage_error(inst, "%s: not a state of this %s FMU", function,
                                MODEL_IDENTIFIER_STRING);
     }
-    if (!(snap->phase & ANY_INSTANTIATED)) {
+    /* exactly one phase bit, and one of an instantiated FMU */
+    if (!(snap->phase & ANY_INSTANTIATED) || (snap->phase & (snap->phase - 1)) != 0
+        || !isfinite(snap->time) || !isfinite(snap->start_time)
+        || snap->time < snap->start_time) {
         return fmu_usage_error(inst, "%s: corrupt state (phase %d)", function, (int)snap->phase);
     }
     return fmi2OK;
