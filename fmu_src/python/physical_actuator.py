@@ -138,7 +138,8 @@ class PhysicalActuator(Fmi2Slave):
     def do_step(self, current_time, step_size):
         u1, u2 = self.equilibrium_rate, self.stiffness_rate
         why = common.step_refusal(self, current_time, step_size,
-                                  {"equilibrium_rate": u1, "stiffness_rate": u2})
+                                  {"equilibrium_rate": u1, "stiffness_rate": u2},
+                                  max_step=self.max_step)
         if why is not None:
             return common.fail(self, why)
         if step_size == 0.0:

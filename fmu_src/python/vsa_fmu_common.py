@@ -170,9 +170,14 @@ def fail(slave, message: str) -> bool:
     return False
 
 
+#: Most RK4 sub-steps one ``do_step`` of a plant takes (as VSA_MAX_SUBSTEPS in C).
+MAX_SUBSTEPS = 1e8
+
+
 def step_refusal(slave, current_time: float, step_size: float,
-                 inputs: dict[str, float]) -> str | None:
-    """Why ``do_step`` must refuse (an earlier error, a non-finite input, a bad step), or None."""
+                 inputs: dict[str, float], max_step: float | None = None) -> str | None:
+    """Why ``do_step`` must refuse (an earlier error, a non-finite input, a bad step, a
+    ``max_step`` that is not > 0 or needs more than :data:`MAX_SUBSTEPS`), or None."""
     if slave._error:
         return f"{slave._error}; cannot step at t = {current_time} s before a reset"
     bad = first_non_finite(inputs)
@@ -181,6 +186,11 @@ def step_refusal(slave, current_time: float, step_size: float,
     if not (math.isfinite(step_size) and step_size >= 0.0):
         return (f"communication step {step_size} is not a finite number >= 0 at "
                 f"t = {current_time} s")
+    if max_step is not None and not (max_step > 0.0 and step_size / max_step <= MAX_SUBSTEPS):
+        return (f"step h = {step_size} at t = {current_time} needs {step_size / max_step:g} "
+                f"RK4 sub-steps of max_step = {max_step}: not a number in (0, "
+                f"{MAX_SUBSTEPS:g}]") if max_step > 0.0 else (
+                f"max_step = {max_step} must be > 0 at t = {current_time} s")
     return None
 
 

@@ -59,6 +59,10 @@ def actuator_rhs(m: float, x1, x2, x3, x4, u1, u2):
     return x2, spring_force(x1, x3, x4) / m, u1, u2
 
 
+#: Most RK4 sub-steps one :func:`actuator_step` takes (VSA_MAX_SUBSTEPS in C).
+MAX_SUBSTEPS = 1e8
+
+
 def actuator_step(m: float, x1, x2, x3, x4, u1, u2, h: float, max_step: float):
     """Advance eq. 10 by h with u held: ceil(h / max_step) equal classical RK4 sub-steps.
 
@@ -66,7 +70,11 @@ def actuator_step(m: float, x1, x2, x3, x4, u1, u2, h: float, max_step: float):
     first sub-step that leaves the valid set x4 > 0 (Remark 1), so ``elapsed``
     is h on success and otherwise the time at which the stiffness was found
     <= 0.  This is the integrator inside the ``VsaActuator`` FMUs' ``do_step``.
+    A ``max_step`` that is not > 0, or more than :data:`MAX_SUBSTEPS` sub-steps,
+    returns the state untouched with ``elapsed = -1``.
     """
+    if not (max_step > 0.0 and h >= 0.0 and h / max_step <= MAX_SUBSTEPS):
+        return x1, x2, x3, x4, -1.0  # as the C twin: refused, state untouched
     n = int(h / max_step)
     if n * max_step < h:
         n += 1

@@ -1,0 +1,66 @@
+"""The plants' RK4 sub-step count under hostile max_step / h (issue 11), in C and Python.
+
+A NaN, negative, zero or tiny max_step (a deserialised state, a careless master) made
+``(long)(h / max_step)`` undefined in C and the Python loop endless; both twins now
+refuse with elapsed = -1 and the state untouched.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import math
+import shlex
+import shutil
+import subprocess
+from pathlib import Path
+
+import pytest
+
+from vsa_embody.build.native import source_dir
+from vsa_embody.model import equations as eq
+
+CC = shlex.split(__import__("os").environ.get("CC", "cc"))
+BAD = [(1e-3, math.nan), (1e-3, -1e-3), (1e-3, 0.0), (1.0, 1e-300), (1e12, 1e-3),
+       (math.nan, 1e-3), (-1e-3, 1e-3)]
+
+
+@pytest.fixture(scope="module")
+def twin(tmp_path_factory) -> ctypes.CDLL:
+    if not shutil.which(CC[0]):
+        pytest.skip("no C compiler")
+    out = tmp_path_factory.mktemp("twin") / "libeq.so"
+    src = source_dir()
+    subprocess.run([*CC, "-std=c99", "-O1", "-shared", "-fPIC", "-DVSA_API=", f"-I{src}",
+                    "-fsanitize=float-cast-overflow", "-fno-sanitize-recover=all",
+                    str(src / "vsa_equations.c"), "-o", str(out), "-lm"], check=True)
+    lib = ctypes.CDLL(str(out))
+    lib.vsa_actuator_step.restype = ctypes.c_double
+    lib.vsa_actuator_step.argtypes = [ctypes.c_double] * 5 + [ctypes.POINTER(ctypes.c_double)]
+    return lib
+
+
+@pytest.mark.parametrize(("h", "max_step"), BAD)
+def test_bad_sub_steps_refused_in_c(twin, h, max_step):
+    x = (ctypes.c_double * 4)(-2.0, 0.0, -0.1, 5.0)
+    assert twin.vsa_actuator_step(1.0, 0.1, 0.1, h, max_step, x) == -1.0
+    assert list(x) == [-2.0, 0.0, -0.1, 5.0]
+
+
+@pytest.mark.parametrize(("h", "max_step"), BAD)
+def test_bad_sub_steps_refused_in_python(h, max_step):
+    assert eq.actuator_step(1.0, -2.0, 0.0, -0.1, 5.0, 0.1, 0.1, h, max_step) == (
+        -2.0, 0.0, -0.1, 5.0, -1.0)
+
+
+def test_good_step_still_agrees(twin):
+    x = (ctypes.c_double * 4)(-2.0, 0.0, -0.1, 5.0)
+    elapsed = twin.vsa_actuator_step(1.0, 0.1, 0.1, 1e-2, 1e-3, x)
+    py = eq.actuator_step(1.0, -2.0, 0.0, -0.1, 5.0, 0.1, 0.1, 1e-2, 1e-3)
+    assert elapsed == py[4] == 1e-2
+    assert list(x) == pytest.approx(py[:4], rel=1e-14)
+
+
+def test_sanitizer_flags_include_float_cast_overflow():
+    from vsa_embody.build.native import SANITIZER_FLAGS
+    assert any("float-cast-overflow" in f for f in SANITIZER_FLAGS)
+    assert Path(source_dir() / "vsa_physical.c").read_text().count("VSA_PLANT_BAD_STEP") == 1
