@@ -219,3 +219,173 @@ def fast_real_access(slave) -> None:
 
     slave.get_real = get_real
     slave.set_real = set_real
+    guard(slave)  # every FMU calls this last in __init__: the state machine comes with it
+
+
+# --- FMI state machine and no-raise guard ----------------------------------------------
+#
+# pythonfmu 0.7 turns any exception raised in our code into fmi2Fatal and then crashes
+# the host on its next call, and only ``do_step`` can report failure (False, which it
+# returns as fmi2Discard).  :func:`guard` therefore wraps every FMI entry point of an
+# instance: it tracks the FMI 2.0 phase, refuses calls out of order, unknown value
+# references, a fixed parameter set after initialisation, a foreign or corrupt FMU state,
+# and turns every exception into a logged error that latches the instance (``_error``),
+# so the next ``do_step`` returns False.  What pythonfmu leaves impossible: the refused
+# non-step call itself still returns fmi2OK (with the error logged; getters answer NaN),
+# and the GUID never reaches Python, so a wrong GUID is not detected.
+
+#: Phases of an instance, as in the FMI 2.0 co-simulation state machine.
+INSTANTIATED, INITIALISATION, STEP_COMPLETE, TERMINATED = ("instantiated", "initialisation",
+                                                           "stepComplete", "terminated")
+#: Key of the model identity in a saved FMU state (a foreign state lacks or differs in it).
+STATE_TAG = "_vsa_fmu"
+
+
+def _latch(slave, message: str) -> None:
+    """Log ``message`` as an error and stop the instance from stepping until a reset."""
+    if not getattr(slave, "_error", ""):
+        slave._error = message
+    slave.log(message, Fmi2Status.error)
+
+
+def _fixed_parameters(slave) -> set[int]:
+    return {vr for vr, v in slave.vars.items()
+            if v.causality == Fmi2Causality.parameter
+            and v.variability in (Fmi2Variability.fixed, Fmi2Variability.constant)}
+
+
+def guard(slave) -> None:
+    """Wrap ``slave``'s FMI entry points in the state machine and no-raise guard above."""
+    tag = f"{type(slave).__name__}:{sorted((vr, v.name) for vr, v in slave.vars.items())}"
+    fixed = _fixed_parameters(slave)
+    slave._phase = INSTANTIATED
+    allowed = {  # method -> phases it may be called in
+        "setup_experiment": {INSTANTIATED},
+        "enter_initialization_mode": {INSTANTIATED},
+        "exit_initialization_mode": {INITIALISATION},
+        "do_step": {STEP_COMPLETE},
+        "terminate": {STEP_COMPLETE, INITIALISATION},
+    }
+    after = {"enter_initialization_mode": INITIALISATION,
+             "exit_initialization_mode": STEP_COMPLETE, "terminate": TERMINATED}
+
+    def phase_call(name: str):
+        inner = getattr(slave, name)
+
+        def call(*args):
+            if slave._phase not in allowed[name]:
+                message = f"{name} not allowed in phase {slave._phase}"
+                if name == "do_step":
+                    return fail(slave, message)
+                _latch(slave, message)
+                return None if name != "do_step" else False
+            try:
+                result = inner(*args)
+            except BaseException as exc:  # noqa: BLE001 - pythonfmu must never see it
+                _latch(slave, f"{name} failed: {type(exc).__name__}: {exc}")
+                return False if name == "do_step" else None
+            if name in after:
+                slave._phase = after[name]
+            return result
+
+        setattr(slave, name, call)
+
+    for name in allowed:
+        phase_call(name)
+
+    get_real, set_real = slave.get_real, slave.set_real
+
+    def safe_get_real(vrs):
+        try:
+            return get_real(vrs)
+        except BaseException as exc:  # noqa: BLE001
+            _latch(slave, f"fmi2GetReal: {exc}")
+            return [math.nan] * len(vrs)
+
+    def safe_set_real(vrs, values):
+        if slave._phase not in (INSTANTIATED, INITIALISATION):
+            late = [vr for vr in vrs if vr in fixed]
+            if late:
+                return _latch(slave, f"fmi2SetReal: {slave.vars[late[0]].name} is a fixed "
+                                     f"parameter; it cannot change in phase {slave._phase}")
+        if slave._phase == TERMINATED:
+            return _latch(slave, "fmi2SetReal not allowed in phase terminated")
+        try:
+            set_real(vrs, values)
+        except BaseException as exc:  # noqa: BLE001
+            _latch(slave, f"fmi2SetReal: {exc}")
+        return None
+
+    slave.get_real, slave.set_real = safe_get_real, safe_set_real
+    for kind in ("integer", "boolean", "string"):
+        _guard_accessors(slave, kind, fixed)
+
+    get_state, set_state = slave._get_fmu_state, slave._set_fmu_state
+
+    def safe_get_state():
+        try:
+            state = dict(get_state())
+        except BaseException as exc:  # noqa: BLE001
+            _latch(slave, f"fmi2GetFMUstate: {exc}")
+            state = {}
+        state[STATE_TAG] = tag
+        state["_phase"] = slave._phase
+        return state
+
+    def safe_set_state(state):
+        if not isinstance(state, dict) or state.get(STATE_TAG) != tag:
+            why = state.get("_invalid") if isinstance(state, dict) else None
+            return _latch(slave, f"fmi2SetFMUstate: {why or 'not a state of this FMU'}")
+        state = dict(state)
+        del state[STATE_TAG]
+        phase = state.pop("_phase", None)
+        if phase not in (INSTANTIATED, INITIALISATION, STEP_COMPLETE, TERMINATED):
+            return _latch(slave, f"fmi2SetFMUstate: corrupt phase {phase!r}")
+        try:
+            set_state(state)
+        except BaseException as exc:  # noqa: BLE001
+            return _latch(slave, f"fmi2SetFMUstate: corrupt state ({exc})")
+        slave._phase = phase
+        return None
+
+    slave._get_fmu_state, slave._set_fmu_state = safe_get_state, safe_set_state
+    cls = type(slave)
+    if not getattr(cls, "_vsa_guarded", False):  # pythonfmu calls this one on the class
+        cls._fmu_state_from_bytes = staticmethod(_safe_from_bytes(cls._fmu_state_from_bytes))
+        cls._vsa_guarded = True
+
+
+def _safe_from_bytes(inner):
+    def from_bytes(data):
+        try:
+            state = inner(data)
+        except BaseException as exc:  # noqa: BLE001
+            return {"_invalid": f"corrupt serialised state ({type(exc).__name__})"}
+        return state if isinstance(state, dict) else {"_invalid": "corrupt serialised state"}
+    return from_bytes
+
+
+def _guard_accessors(slave, kind: str, fixed: set[int]) -> None:
+    """Non-Real getters and setters: unknown references are logged errors, not raises."""
+    getter, setter = getattr(slave, f"get_{kind}"), getattr(slave, f"set_{kind}")
+    blank = {"integer": 0, "boolean": False, "string": ""}[kind]
+
+    def safe_get(vrs):
+        try:
+            return getter(vrs)
+        except BaseException as exc:  # noqa: BLE001
+            _latch(slave, f"fmi2Get{kind.title()}: {exc}")
+            return [blank] * len(vrs)
+
+    def safe_set(vrs, values):
+        if slave._phase not in (INSTANTIATED, INITIALISATION) and any(vr in fixed for vr in vrs):
+            return _latch(slave, f"fmi2Set{kind.title()}: a fixed parameter cannot change in "
+                                 f"phase {slave._phase}")
+        try:
+            setter(vrs, values)
+        except BaseException as exc:  # noqa: BLE001
+            _latch(slave, f"fmi2Set{kind.title()}: {exc}")
+        return None
+
+    setattr(slave, f"get_{kind}", safe_get)
+    setattr(slave, f"set_{kind}", safe_set)
