@@ -77,7 +77,7 @@ static void vlog(const FmuInstance *inst, fmi2Status status, FmuLogCategory cate
                  const char *format, va_list args) {
     char message[1024];
     unsigned index = 0;
-    if (!inst || !inst->logger) return;
+    if (!inst || !inst->logger || inst->quiet) return;
     if (category != FmuLogStatusError && !(inst->log_categories & category)) return;
     while ((1u << index) != (unsigned)category && index + 1 < N_LOG_CATEGORIES) index++;
     vsnprintf(message, sizeof message, format, args);
@@ -391,6 +391,29 @@ fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference vr[], size_t 
                            "reference %u)", MODEL_IDENTIFIER_STRING, vr[0]);
 }
 
+/* 1 if some Real variable is not finite, with its value reference and value in
+ * *bad_vr, *bad_value: every value reference is probed quietly (one that is not a
+ * Real is no error here), so the check needs no list of the model's variables. */
+static int non_finite_real(FmuInstance *inst, fmi2ValueReference *bad_vr, double *bad_value) {
+    const FmuPhase phase = inst->phase;
+    fmi2ValueReference vr;
+    double value;
+    int found = 0;
+    inst->quiet = 1;
+    for (vr = 0; vr < (fmi2ValueReference)N_VARIABLES && !found; vr++) {
+        if (model_get_real(inst, vr, &value) == fmi2OK && !isfinite(value)) {
+            *bad_vr = vr;
+            *bad_value = value;
+            found = 1;
+        }
+    }
+    inst->quiet = 0;
+    inst->phase = phase;
+    return found;
+}
+
+static const char *const GLUE_VARIABLE_NAMES[N_VARIABLES] = VARIABLE_NAMES_INIT;
+
 /* --- FMU state ----------------------------------------------------------- */
 
 static void take_snapshot(const FmuInstance *inst, FmuSnapshot *snap) {
@@ -444,11 +467,30 @@ fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate FMUstate) {
     const FmuSnapshot *snap = (const FmuSnapshot *)FMUstate;
     BEGIN("fmi2SetFMUstate", MASK_FMUstate);
     REQUIRE(snap, "fmi2SetFMUstate", "FMUstate must not be NULL");
+    FmuPhase old_phase;
+    double old_start, old_time;
+    ModelData old_data;
+    fmi2ValueReference bad_vr;
+    double bad_value;
     if (check_snapshot(inst, snap, "fmi2SetFMUstate") != fmi2OK) return fmi2Error;
+    old_phase = inst->phase;
+    old_start = inst->start_time;
+    old_time = inst->time;
+    old_data = inst->data;
     inst->phase = snap->phase;
     inst->start_time = snap->start_time;
     inst->time = snap->time;
     inst->data = snap->data;
+    /* a stepping state must have every Real finite (e.g. max_step, the state): a
+     * corrupt one is refused and the instance keeps its own state */
+    if (inst->phase == FmuStepComplete && non_finite_real(inst, &bad_vr, &bad_value)) {
+        inst->phase = old_phase;
+        inst->start_time = old_start;
+        inst->time = old_time;
+        inst->data = old_data;
+        return fmu_usage_error(inst, "fmi2SetFMUstate: corrupt state (%s = %g)",
+                               GLUE_VARIABLE_NAMES[bad_vr], bad_value);
+    }
     return fmi2OK;
 }
 
@@ -574,6 +616,15 @@ fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint,
     if (status == fmi2Error || status == fmi2Fatal) {
         inst->phase = FmuError;
         return status;
+    }
+    {   /* every quantity that comes out after fmi2OK is finite, or the step is an error */
+        fmi2ValueReference bad_vr;
+        double bad_value;
+        if (non_finite_real(inst, &bad_vr, &bad_value)) {
+            return fmu_model_error(inst, "fmi2DoStep: %s = %g is not finite after the step "
+                                   "from t = %.10g by h = %g (inputs or parameters too "
+                                   "extreme)", GLUE_VARIABLE_NAMES[bad_vr], bad_value, t, h);
+        }
     }
     inst->time = t + h;
     return status;

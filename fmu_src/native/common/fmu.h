@@ -57,6 +57,7 @@ typedef struct {
     fmi2CallbackAllocateMemory allocate_memory;
     fmi2CallbackFreeMemory free_memory;
     unsigned log_categories;   /* FmuLogCategory bits enabled by the master */
+    int quiet;                 /* nonzero: the glue probes variables, log nothing */
     FmuPhase phase;
     double start_time;
     double time;
