@@ -123,9 +123,10 @@ def test_step_not_below_horizon_is_error(capsys):
 
 
 def test_design_with_non_finite_output_is_error(capsys):
-    rc, err = cli(capsys, "design", "antagonistic-quadratic", "--param", "motor_inertia=1e308",
-                  "spring_constant=1e308")
-    assert rc in (1, 2) and ("not finite" in err or "error" in err), err
+    for args in (["antagonistic-quadratic", "--param", "motor_inertia=1e308",
+                  "spring_constant=1e308"], ["antagonistic-cubic", "--stiffness", "1e308"]):
+        rc, err = cli(capsys, "design", *args)
+        assert rc == 1 and err.count("\n") == 1 and "internal error" not in err, err
 
 
 def test_overflowing_stiffness_names_the_cause():

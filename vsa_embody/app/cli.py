@@ -345,8 +345,13 @@ def cmd_design(args: argparse.Namespace) -> int:
     params = dict(args.param or [])
     if args.workflow:
         return _design_workflow(args, params)
-    info = describe_design(args.name, equilibrium=args.equilibrium, stiffness=args.stiffness,
-                           **params)
+    import numpy as np
+    try:
+        info = describe_design(args.name, equilibrium=args.equilibrium,
+                               stiffness=args.stiffness, **params)
+    except (np.linalg.LinAlgError, ArithmeticError) as exc:
+        raise InfeasibleError(f"design {args.name!r} with {params or 'its defaults'} has no "
+                              f"finite description: {exc}") from None
     _check_finite_tree(info)
     print(to_json(info, indent=None) if args.json else format_design(info))
     return 0
@@ -521,6 +526,11 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _one_line(exc: BaseException) -> str:
+    """An exception's message on one line (library messages may wrap)."""
+    return " ".join(str(exc).split())
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point; returns the exit status.
 
@@ -539,13 +549,13 @@ def main(argv: Sequence[str] | None = None) -> int:
             warnings.simplefilter("ignore", RuntimeWarning)
             return args.func(args)
     except ProblemError as exc:
-        print(f"{PROG}: error: {exc}", file=sys.stderr)
+        print(f"{PROG}: error: {_one_line(exc)}", file=sys.stderr)
         return 2
     except InfeasibleError as exc:
-        print(f"{PROG}: infeasible: {exc}", file=sys.stderr)
+        print(f"{PROG}: infeasible: {_one_line(exc)}", file=sys.stderr)
         return 1
     except VsaError as exc:  # e.g. a native build that failed
-        print(f"{PROG}: error: {exc}", file=sys.stderr)
+        print(f"{PROG}: error: {_one_line(exc)}", file=sys.stderr)
         return 1
     except KeyboardInterrupt:
         print(f"{PROG}: interrupted", file=sys.stderr)
@@ -564,7 +574,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     except Exception as exc:  # last line of defence: one line, never a traceback
         if os.environ.get("VSA_EMBODY_TRACEBACK"):
             raise
-        print(f"{PROG}: internal error: {type(exc).__name__}: {exc}", file=sys.stderr)
+        print(f"{PROG}: internal error: {type(exc).__name__}: {_one_line(exc)}",
+              file=sys.stderr)
         return 1
 
 
