@@ -241,6 +241,22 @@ INSTANTIATED, INITIALISATION, STEP_COMPLETE, TERMINATED = ("instantiated", "init
 STATE_TAG = "_vsa_fmu"
 
 
+def _absorb(slave, where: str, exc: BaseException) -> None:
+    """Latch an exception that must not reach pythonfmu.
+
+    A KeyboardInterrupt (SIGINT in a host that shares our interpreter) is not swallowed:
+    it is delivered again to the main thread just after this FMI call has returned, so
+    the host's own code, not pythonfmu's C layer, sees it.
+    """
+    if isinstance(exc, KeyboardInterrupt):
+        _latch(slave, f"{where} interrupted (SIGINT)")
+        import _thread
+        import threading
+        threading.Timer(0.001, _thread.interrupt_main).start()
+        return
+    _latch(slave, f"{where} failed: {type(exc).__name__}: {exc}")
+
+
 def _latch(slave, message: str) -> None:
     """Log ``message`` as an error and stop the instance from stepping until a reset."""
     if not getattr(slave, "_error", ""):
@@ -282,7 +298,7 @@ def guard(slave) -> None:
             try:
                 result = inner(*args)
             except BaseException as exc:  # noqa: BLE001 - pythonfmu must never see it
-                _latch(slave, f"{name} failed: {type(exc).__name__}: {exc}")
+                _absorb(slave, name, exc)
                 return False if name == "do_step" else None
             if name in after:
                 slave._phase = after[name]
@@ -299,7 +315,7 @@ def guard(slave) -> None:
         try:
             return get_real(vrs)
         except BaseException as exc:  # noqa: BLE001
-            _latch(slave, f"fmi2GetReal: {exc}")
+            _absorb(slave, "fmi2GetReal", exc)
             return [math.nan] * len(vrs)
 
     def safe_set_real(vrs, values):
@@ -313,7 +329,7 @@ def guard(slave) -> None:
         try:
             set_real(vrs, values)
         except BaseException as exc:  # noqa: BLE001
-            _latch(slave, f"fmi2SetReal: {exc}")
+            _absorb(slave, "fmi2SetReal", exc)
         return None
 
     slave.get_real, slave.set_real = safe_get_real, safe_set_real
@@ -326,7 +342,7 @@ def guard(slave) -> None:
         try:
             state = dict(get_state())
         except BaseException as exc:  # noqa: BLE001
-            _latch(slave, f"fmi2GetFMUstate: {exc}")
+            _absorb(slave, "fmi2GetFMUstate", exc)
             state = {}
         state[STATE_TAG] = tag
         state["_phase"] = slave._phase
@@ -344,6 +360,8 @@ def guard(slave) -> None:
         try:
             set_state(state)
         except BaseException as exc:  # noqa: BLE001
+            if isinstance(exc, KeyboardInterrupt):
+                return _absorb(slave, "fmi2SetFMUstate", exc)
             return _latch(slave, f"fmi2SetFMUstate: corrupt state ({exc})")
         slave._phase = phase
         return None
@@ -374,7 +392,7 @@ def _guard_accessors(slave, kind: str, fixed: set[int]) -> None:
         try:
             return getter(vrs)
         except BaseException as exc:  # noqa: BLE001
-            _latch(slave, f"fmi2Get{kind.title()}: {exc}")
+            _absorb(slave, f"fmi2Get{kind.title()}", exc)
             return [blank] * len(vrs)
 
     def safe_set(vrs, values):
@@ -384,7 +402,7 @@ def _guard_accessors(slave, kind: str, fixed: set[int]) -> None:
         try:
             setter(vrs, values)
         except BaseException as exc:  # noqa: BLE001
-            _latch(slave, f"fmi2Set{kind.title()}: {exc}")
+            _absorb(slave, f"fmi2Set{kind.title()}", exc)
         return None
 
     setattr(slave, f"get_{kind}", safe_get)

@@ -1,0 +1,94 @@
+"""The pythonfmu glue's state machine and no-raise guard, without pythonfmu's C layer
+(issue 11): what a hostile call does to an instance, and SIGINT is not swallowed."""
+
+from __future__ import annotations
+
+import math
+import sys
+import time
+from pathlib import Path
+
+import pytest
+from pythonfmu import Fmi2Causality, Fmi2Slave, Fmi2Variability, Real
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "fmu_src" / "python"))
+import vsa_fmu_common as common  # noqa: E402
+
+
+class Toy(Fmi2Slave):
+    """One fixed parameter, one input, one output; do_step raises on demand."""
+
+    def __init__(self, **kwargs):
+        super().__init__(**kwargs)
+        self.k, self.u, self._error, self.raise_ = 1.0, 0.0, "", None
+        self.register_variable(Real("k", causality=Fmi2Causality.parameter,
+                                    variability=Fmi2Variability.fixed))
+        self.register_variable(Real("u", causality=Fmi2Causality.input))
+        self.register_variable(Real("y", causality=Fmi2Causality.output,
+                                    getter=lambda: self.k * self.u))
+        common.fast_real_access(self)
+
+    def do_step(self, current_time, step_size):
+        if self.raise_ is not None:
+            raise self.raise_
+        why = common.step_refusal(self, current_time, step_size, {"u": self.u})
+        return common.fail(self, why) if why else True
+
+
+@pytest.fixture()
+def toy():
+    return Toy(instance_name="toy")
+
+
+def ready(slave):
+    slave.setup_experiment(0.0, None, None)
+    slave.enter_initialization_mode()
+    slave.exit_initialization_mode()
+
+
+def test_step_needs_initialisation_and_stops_after_terminate(toy):
+    assert toy.do_step(0.0, 0.1) is False
+    toy = Toy(instance_name="t2")
+    ready(toy)
+    assert toy.do_step(0.0, 0.1) is True
+    toy.terminate()
+    assert toy.do_step(0.1, 0.1) is False
+
+
+def test_unknown_reference_and_late_fixed_parameter_latch(toy):
+    ready(toy)
+    assert math.isnan(toy.get_real([99])[0])
+    assert toy.do_step(0.0, 0.1) is False
+    toy = Toy(instance_name="t2")
+    ready(toy)
+    toy.set_real([0], [5.0])  # k is fixed: refused after initialisation
+    assert toy.k == 1.0 and toy.do_step(0.0, 0.1) is False
+
+
+def test_foreign_and_corrupt_states_are_refused(toy):
+    ready(toy)
+    toy.set_real([1], [2.0])
+    state = toy._get_fmu_state()
+    other = Toy(instance_name="other")
+    ready(other)
+    other._set_fmu_state({"u": 7.0})  # not a state of this FMU (no tag)
+    assert other.u == 0.0 and other.do_step(0.0, 0.1) is False
+    assert Toy._fmu_state_from_bytes(b"\xff garbage")["_invalid"]
+    fresh = Toy(instance_name="fresh")
+    fresh._set_fmu_state(state)
+    assert fresh.u == 2.0 and fresh._phase == common.STEP_COMPLETE
+
+
+def test_exceptions_never_escape(toy):
+    ready(toy)
+    toy.raise_ = ZeroDivisionError("boom")
+    assert toy.do_step(0.0, 0.1) is False
+    assert "boom" in toy._error
+
+
+def test_sigint_is_delivered_again_after_the_call(toy):
+    ready(toy)
+    toy.raise_ = KeyboardInterrupt()
+    assert toy.do_step(0.0, 0.1) is False  # the FMI call itself returns normally
+    with pytest.raises(KeyboardInterrupt):
+        time.sleep(2.0)
