@@ -26,3 +26,18 @@ def test_hostile_sequences_are_refused_by_both_kinds(models, kind, model):
     assert proc.returncode == 0, proc.stderr[-2000:]
     outcome = json.loads(proc.stdout.strip().splitlines()[-1])
     assert outcome and all(v == "refused" for v in outcome.values()), outcome
+
+
+def test_sigint_during_a_pythonfmu_optimisation_exits_130(models):
+    """SIGINT while pythonfmu FMUs step: rc 130 and one line, no crash, no wrong cause."""
+    import signal
+    proc = subprocess.Popen([sys.executable, "-m", "vsa_embody", "optimize", "-v", "--engine",
+                             "fmu", "--fmus", "python", "--models-dir", str(models),
+                             "--horizon", "5"], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True)
+    first = proc.stderr.readline()  # the first simulation is done: the FMUs are stepping
+    assert "simulation 1" in first, first
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 130, (proc.returncode, err)
+    assert err.strip() == "vsa-embody: interrupted", err

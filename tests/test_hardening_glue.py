@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import math
 import sys
-import time
 from pathlib import Path
 
 import pytest
@@ -86,9 +85,13 @@ def test_exceptions_never_escape(toy):
     assert "boom" in toy._error
 
 
-def test_sigint_is_delivered_again_after_the_call(toy):
+def test_sigint_is_logged_for_the_master_not_swallowed(toy):
+    from vsa_embody.cosim.master import SIGINT_MESSAGE
+    logged = []
+    toy.log = lambda msg, status=None, **_: logged.append(msg)
     ready(toy)
     toy.raise_ = KeyboardInterrupt()
     assert toy.do_step(0.0, 0.1) is False  # the FMI call itself returns normally
-    with pytest.raises(KeyboardInterrupt):
-        time.sleep(2.0)
+    assert logged[-1].endswith(SIGINT_MESSAGE)
+    toy.raise_ = None
+    assert toy.do_step(0.1, 0.1) is False  # latched until a reset

@@ -244,15 +244,12 @@ STATE_TAG = "_vsa_fmu"
 def _absorb(slave, where: str, exc: BaseException) -> None:
     """Latch an exception that must not reach pythonfmu.
 
-    A KeyboardInterrupt (SIGINT in a host that shares our interpreter) is not swallowed:
-    it is delivered again to the main thread just after this FMI call has returned, so
-    the host's own code, not pythonfmu's C layer, sees it.
+    A KeyboardInterrupt (SIGINT in a host that shares our interpreter) cannot be raised
+    through pythonfmu either: it is logged as "<call> interrupted (SIGINT)" and latches
+    the instance, and our co-simulation master raises KeyboardInterrupt on that message.
     """
     if isinstance(exc, KeyboardInterrupt):
         _latch(slave, f"{where} interrupted (SIGINT)")
-        import _thread
-        import threading
-        threading.Timer(0.001, _thread.interrupt_main).start()
         return
     _latch(slave, f"{where} failed: {type(exc).__name__}: {exc}")
 

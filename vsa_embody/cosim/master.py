@@ -162,6 +162,44 @@ def controller_start_values(problem: Problem, x0: tuple[float, ...]) -> dict[str
 
 # --- one FMU instance ----------------------------------------------------------------------
 
+#: How our pythonfmu glue logs a SIGINT it caught inside an FMI call.
+SIGINT_MESSAGE = "interrupted (SIGINT)"
+
+
+@contextmanager
+def _deferred_sigint():
+    """Yield a flag that SIGINT sets while the block runs; then raise KeyboardInterrupt.
+
+    pythonfmu FMUs run Python in our interpreter: a KeyboardInterrupt raised inside one
+    of their calls becomes fmi2Fatal (and a crash later).  So during a co-simulation
+    SIGINT only sets the flag; the stepping loop and the end of the block raise it
+    from our own code.  Outside the main thread, or under a custom SIGINT handler,
+    nothing changes.
+    """
+    import signal
+    import threading
+    flag = [False]
+    if (threading.current_thread() is not threading.main_thread()
+            or signal.getsignal(signal.SIGINT) is not signal.default_int_handler):
+        yield flag
+        return
+
+    def handler(_signum, _frame) -> None:
+        flag[0] = True
+
+    previous = signal.signal(signal.SIGINT, handler)
+    try:
+        yield flag
+    except BaseException:
+        signal.signal(signal.SIGINT, previous)
+        if flag[0]:
+            raise KeyboardInterrupt from None
+        raise
+    signal.signal(signal.SIGINT, previous)
+    if flag[0]:
+        raise KeyboardInterrupt
+
+
 class FmuInstance:
     """One extracted, instantiated FMI 2.0 co-simulation FMU that records its log.
 
@@ -458,8 +496,15 @@ class CosimRunner:
         """Co-simulate over the problem's horizon from (x1°, x2°, x3°, x4°).
 
         ``record`` keeps a row every ``output_interval`` seconds (default: every step,
-        rounded to a whole number of steps), plus the horizon.
+        rounded to a whole number of steps), plus the horizon.  A SIGINT during the run
+        is raised as KeyboardInterrupt from here, never inside an FMU (see
+        :func:`_deferred_sigint`).
         """
+        with _deferred_sigint() as self._sigint:
+            return self._run(x3_0, x4_0, record=record, output_interval=output_interval)
+
+    def _run(self, x3_0: float, x4_0: float | None, *, record: bool,
+             output_interval: float | None) -> CosimResult:
         problem = self.problem
         x0 = problem.initial_state(x3_0, x4_0)
         T, h = problem.horizon, self.step
@@ -506,9 +551,12 @@ class CosimRunner:
         started = _time.perf_counter()
         # every call's status is checked: fmi2OK = 0 and fmi2Warning = 1 go on, fmi2Discard,
         # fmi2Error and fmi2Fatal end the run (the FMU has logged why)
+        sigint = self._sigint
         for k in range(n):
             t = k * h
             dt = min(h, T - t)
+            if sigint[0]:
+                raise KeyboardInterrupt
             if p_get(pc, p_out, 4, state) > 1:
                 failed = "plant fmi2GetReal"
             elif c_set(cc, c_in, 4, state) > 1:
@@ -536,6 +584,7 @@ class CosimRunner:
             s.terminate()
         J = float(rest[1])
         terms = (float(rest[2]), float(rest[3]), float(rest[4]))
+        self._raise_if_interrupted()
         if not math.isfinite(J):
             raise InfeasibleError(f"co-simulation from x3_0 = {x0[2]} gave a non-finite "
                                   f"cost J = {J}", T, J)
@@ -594,9 +643,16 @@ class CosimRunner:
             raise ProblemError(f"the {slave.label} FMU {slave.path} rejected its start "
                                f"values: {errors[-1]}")
 
+    def _raise_if_interrupted(self) -> None:
+        """A pythonfmu FMU that caught our SIGINT logs it (it may not raise): raise it here."""
+        for slave in self._slaves:
+            if any(m.endswith(SIGINT_MESSAGE) for _s, m in slave.messages):
+                raise KeyboardInterrupt
+
     def _stepping_failure(self, call: str, t: float, t_end: float,
                           marks: list[int]) -> InfeasibleError:
         """The InfeasibleError for the FMU ``call`` that failed in [t, t_end]."""
+        self._raise_if_interrupted()
         stiffness = self.plant.get_real(self.variable_map["stiffness"])
         for slave, mark in zip(self._slaves, marks, strict=True):
             errors = slave.errors_since(mark) or [
