@@ -64,3 +64,37 @@ def test_sanitizer_flags_include_float_cast_overflow():
     from vsa_embody.build.native import SANITIZER_FLAGS
     assert any("float-cast-overflow" in f for f in SANITIZER_FLAGS)
     assert Path(source_dir() / "vsa_physical.c").read_text().count("VSA_PLANT_BAD_STEP") == 1
+
+
+def test_physical_actuator_under_sanitizers(models, tmp_path):
+    """PhysicalActuator rebuilt with ASan + UBSan (float-cast-overflow included) survives
+    the hostile sequences and a short fuzz in a Python host, with no sanitizer report."""
+    import os
+    import re
+    import sys
+    import zipfile
+
+    from vsa_embody.build.native import SANITIZER_FLAGS, compile_binary
+    asan = subprocess.run([*CC, "-print-file-name=libasan.so"], capture_output=True,
+                          text=True).stdout.strip()
+    if not os.path.isabs(asan):
+        pytest.skip("no libasan.so to preload")
+    folder = tmp_path / "PhysicalActuator"
+    with zipfile.ZipFile(models / "native" / "PhysicalActuator.fmu") as zf:
+        zf.extractall(folder)
+    binary = next((folder / "binaries").rglob("PhysicalActuator.so"))
+    binary.unlink()
+    compile_binary(folder / "sources", "PhysicalActuator", binary, flags=SANITIZER_FLAGS)
+    fmu = tmp_path / "PhysicalActuator.fmu"
+    with zipfile.ZipFile(fmu, "w") as zf:
+        for path in folder.rglob("*"):
+            zf.write(path, path.relative_to(folder))
+    env = dict(os.environ, LD_PRELOAD=asan, ASAN_OPTIONS="detect_leaks=0:exitcode=23",
+               UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1")
+    here = Path(__file__).parent
+    report = re.compile(r"AddressSanitizer|UndefinedBehaviorSanitizer|runtime error")
+    for script, extra in (("fmu_hostile.py", []), ("fmu_fuzz_child.py", ["30"])):
+        proc = subprocess.run([sys.executable, str(here / script), str(fmu), *extra],
+                              capture_output=True, text=True, timeout=300, env=env)
+        assert not report.search(proc.stderr), proc.stderr[-4000:]
+        assert proc.returncode == 0, proc.stdout[-1000:] + proc.stderr[-3000:]
