@@ -80,9 +80,17 @@ def run(path: str, max_examples: int) -> None:
                         fmu.reset()
                         t = 0.0
                     elif name == "state":
-                        fmu.setFMUstate(fmu.getFMUstate())
+                        state = fmu.getFMUstate()
+                        try:
+                            fmu.setFMUstate(state)
+                        finally:  # pythonfmu: a state leaked until exit can crash there
+                            fmu.freeFMUstate(state)
                     elif name == "bytes":
-                        fmu.setFMUstate(fmu.deSerializeFMUstate(call[1]))
+                        state = fmu.deSerializeFMUstate(call[1])
+                        try:
+                            fmu.setFMUstate(state)
+                        finally:
+                            fmu.freeFMUstate(state)
                 except FMICallException as exc:
                     assert exc.status < FATAL, f"{call} returned fmi2Fatal"
         finally:

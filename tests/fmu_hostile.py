@@ -72,9 +72,14 @@ def main(path: str) -> dict[str, str]:
 
     def corrupt_state(f):
         ready(f)
-        size = len(f.serializeFMUstate(f.getFMUstate()))
+        own = f.getFMUstate()
+        size = len(f.serializeFMUstate(own))
+        f.freeFMUstate(own)
         state = f.deSerializeFMUstate(bytes(b ^ 0x5A for b in b"\x00" * size))
-        f.setFMUstate(state)
+        try:
+            f.setFMUstate(state)
+        finally:
+            f.freeFMUstate(state)
     attempt("corrupt serialised state", corrupt_state)
 
     def tiny_max_step(f):

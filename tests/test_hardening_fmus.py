@@ -41,3 +41,39 @@ def test_sigint_during_a_pythonfmu_optimisation_exits_130(models):
     _, err = proc.communicate(timeout=60)
     assert proc.returncode == 130, (proc.returncode, err)
     assert err.strip() == "vsa-embody: interrupted", err
+
+
+@pytest.mark.parametrize("kind", ["native", "python"])
+@pytest.mark.parametrize("case", [{"position": 1e308}, {"mass": 5e-324}])
+def test_controller_never_steps_ok_into_non_finite_outputs(models, kind, case):
+    """Finite but extreme inputs or parameters: the step is refused, not fmi2OK with NaN."""
+    import math
+
+    from fmpy import extract, read_model_description
+    from fmpy.fmi1 import FMICallException
+    from fmpy.fmi2 import FMU2Slave
+    path = models / kind / "EmbodimentController.fmu"
+    md = read_model_description(path)
+    var = {v.name: v for v in md.modelVariables}
+    outputs = [v.valueReference for v in md.modelVariables if v.causality == "output"]
+    fmu = FMU2Slave(guid=md.guid, unzipDirectory=extract(path), instanceName="c",
+                    modelIdentifier=md.coSimulation.modelIdentifier)
+    fmu.instantiate()
+    try:
+        fmu.setupExperiment(startTime=0.0)
+        fmu.enterInitializationMode()
+        for when in ("parameter", "input"):
+            if when == "input":
+                fmu.exitInitializationMode()
+            for name, value in case.items():
+                if var[name].causality == when:
+                    fmu.setReal([var[name].valueReference], [value])
+        try:
+            fmu.doStep(0.0, 1e-3)
+        except FMICallException as exc:
+            assert exc.status in (2, 3)  # fmi2Discard (pythonfmu) or fmi2Error (native)
+        else:
+            values = fmu.getReal(outputs)
+            assert all(math.isfinite(v) for v in values), values
+    finally:
+        fmu.freeInstance()

@@ -271,6 +271,8 @@ def guard(slave) -> None:
     """Wrap ``slave``'s FMI entry points in the state machine and no-raise guard above."""
     tag = f"{type(slave).__name__}:{sorted((vr, v.name) for vr, v in slave.vars.items())}"
     fixed = _fixed_parameters(slave)
+    outputs = [(v.name, v.getter) for v in slave.vars.values()
+               if v.causality == Fmi2Causality.output and isinstance(v, Real)]
     slave._phase = INSTANTIATED
     allowed = {  # method -> phases it may be called in
         "setup_experiment": {INSTANTIATED},
@@ -297,6 +299,16 @@ def guard(slave) -> None:
             except BaseException as exc:  # noqa: BLE001 - pythonfmu must never see it
                 _absorb(slave, name, exc)
                 return False if name == "do_step" else None
+            if name == "do_step" and result:
+                try:  # as the native glue: nothing non-finite comes out after fmi2OK
+                    bad = first_non_finite({n: g() for n, g in outputs})
+                except BaseException as exc:  # noqa: BLE001
+                    _absorb(slave, "do_step", exc)
+                    return False
+                if bad is not None:
+                    return fail(slave, f"do_step: {bad[0]} = {bad[1]} is not finite after the "
+                                       f"step from t = {args[0]} by h = {args[1]} (inputs or "
+                                       f"parameters too extreme)")
             if name in after:
                 slave._phase = after[name]
             return result
