@@ -1,0 +1,79 @@
+"""Both kinds of plant FMU under the same hostile call sequences (issue 11).
+
+Each kind runs tests/fmu_hostile.py in a child process, so a host crash shows as a
+failed test instead of killing the suite.  Invariants: the host survives, nothing is
+fmi2Fatal, no hostile sequence is followed by a successful step.
+"""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+HERE = Path(__file__).parent
+
+
+@pytest.mark.parametrize("kind", ["native", "python"])
+@pytest.mark.parametrize("model", ["VsaActuator", "PhysicalActuator"])
+def test_hostile_sequences_are_refused_by_both_kinds(models, kind, model):
+    proc = subprocess.run([sys.executable, str(HERE / "fmu_hostile.py"),
+                           str(models / kind / f"{model}.fmu")], capture_output=True,
+                          text=True, timeout=120)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    outcome = json.loads(proc.stdout.strip().splitlines()[-1])
+    assert outcome and all(v == "refused" for v in outcome.values()), outcome
+
+
+def test_sigint_during_a_pythonfmu_optimisation_exits_130(models):
+    """SIGINT while pythonfmu FMUs step: rc 130 and one line, no crash, no wrong cause."""
+    import signal
+    proc = subprocess.Popen([sys.executable, "-m", "vsa_embody", "optimize", "-v", "--engine",
+                             "fmu", "--fmus", "python", "--models-dir", str(models),
+                             "--horizon", "5"], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True)
+    first = proc.stderr.readline()  # the first simulation is done: the FMUs are stepping
+    assert "simulation 1" in first, first
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 130, (proc.returncode, err)
+    assert err.strip() == "vsa-embody: interrupted", err
+
+
+@pytest.mark.parametrize("kind", ["native", "python"])
+@pytest.mark.parametrize("case", [{"position": 1e308}, {"mass": 5e-324}])
+def test_controller_never_steps_ok_into_non_finite_outputs(models, kind, case):
+    """Finite but extreme inputs or parameters: the step is refused, not fmi2OK with NaN."""
+    import math
+
+    from fmpy import extract, read_model_description
+    from fmpy.fmi1 import FMICallException
+    from fmpy.fmi2 import FMU2Slave
+    path = models / kind / "EmbodimentController.fmu"
+    md = read_model_description(path)
+    var = {v.name: v for v in md.modelVariables}
+    outputs = [v.valueReference for v in md.modelVariables if v.causality == "output"]
+    fmu = FMU2Slave(guid=md.guid, unzipDirectory=extract(path), instanceName="c",
+                    modelIdentifier=md.coSimulation.modelIdentifier)
+    fmu.instantiate()
+    try:
+        fmu.setupExperiment(startTime=0.0)
+        fmu.enterInitializationMode()
+        for when in ("parameter", "input"):
+            if when == "input":
+                fmu.exitInitializationMode()
+            for name, value in case.items():
+                if var[name].causality == when:
+                    fmu.setReal([var[name].valueReference], [value])
+        try:
+            fmu.doStep(0.0, 1e-3)
+        except FMICallException as exc:
+            assert exc.status in (2, 3)  # fmi2Discard (pythonfmu) or fmi2Error (native)
+        else:
+            values = fmu.getReal(outputs)
+            assert all(math.isfinite(v) for v in values), values
+    finally:
+        fmu.freeInstance()
