@@ -391,9 +391,12 @@ fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference vr[], size_t 
                            "reference %u)", MODEL_IDENTIFIER_STRING, vr[0]);
 }
 
-/* 1 if some Real variable is not finite, with its value reference and value in
- * *bad_vr, *bad_value: every value reference is probed quietly (one that is not a
- * Real is no error here), so the check needs no list of the model's variables. */
+static const int GLUE_IS_INPUT[N_VARIABLES] = VARIABLE_IS_INPUT_INIT;
+
+/* 1 if some Real variable other than an input (an input holds what the master set; the
+ * model refuses a step on a bad one itself) is not finite, with its value reference and
+ * value in *bad_vr, *bad_value: every value reference is probed quietly (one that is not
+ * a Real is no error here). */
 static int non_finite_real(FmuInstance *inst, fmi2ValueReference *bad_vr, double *bad_value) {
     const FmuPhase phase = inst->phase;
     fmi2ValueReference vr;
@@ -401,6 +404,7 @@ static int non_finite_real(FmuInstance *inst, fmi2ValueReference *bad_vr, double
     int found = 0;
     inst->quiet = 1;
     for (vr = 0; vr < (fmi2ValueReference)N_VARIABLES && !found; vr++) {
+        if (GLUE_IS_INPUT[vr]) continue;
         if (model_get_real(inst, vr, &value) == fmi2OK && !isfinite(value)) {
             *bad_vr = vr;
             *bad_value = value;
