@@ -11,7 +11,7 @@ OUT ?= results
 setup: $(VENV)/.installed
 
 $(VENV)/.installed: pyproject.toml
-	@command -v cc >/dev/null 2>&1 || sh build_scripts/install_system_deps.sh
+	@sh build_scripts/install_system_deps.sh
 	$(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
 	$(PY) -m pip install --quiet -e '.[test]'
