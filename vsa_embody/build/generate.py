@@ -128,6 +128,25 @@ def _variable_xml(v: Variable, index: int) -> str:
             f"      <{v.type}{attrs}/></ScalarVariable>")
 
 
+def _units_categories_experiment(c: ModelContract, units: list[str],
+                                 categories: tuple[tuple[str, str], ...]) -> list[str]:
+    """The UnitDefinitions, LogCategories and DefaultExperiment elements and the opening
+    ``<ModelVariables>``: the same in FMI 2.0 and FMI 3.0 model descriptions."""
+    lines: list[str] = []
+    if units:
+        lines += ["", "  <UnitDefinitions>"]
+        for u in units:
+            base = " ".join(f'{b}="{e}"' for b, e in base_units(u).items())
+            lines.append(f"    <Unit name={quoteattr(u)}><BaseUnit {base}/></Unit>")
+        lines.append("  </UnitDefinitions>")
+    lines += ["", "  <LogCategories>"]
+    lines += [f'    <Category name="{n}" description={quoteattr(d)}/>' for n, d in categories]
+    lines += ["  </LogCategories>", "",
+              f'  <DefaultExperiment startTime="{c.start_time:g}" stopTime="{c.stop_time:g}" '
+              f'stepSize="{c.step_size:g}"/>', "", "  <ModelVariables>"]
+    return lines
+
+
 def model_description(c: ModelContract, kind: str,
                       source_files: tuple[str, ...] = ()) -> str:
     """The FMI 2.0 co-simulation modelDescription.xml of ``c`` for ``kind``."""
@@ -157,17 +176,7 @@ def model_description(c: ModelContract, kind: str,
         lines.append("    <SourceFiles>")
         lines += [f'      <File name="{escape(f)}"/>' for f in source_files]
         lines += ["    </SourceFiles>", "  </CoSimulation>"]
-    if units:
-        lines += ["", "  <UnitDefinitions>"]
-        for u in units:
-            base = " ".join(f'{b}="{e}"' for b, e in base_units(u).items())
-            lines.append(f"    <Unit name={quoteattr(u)}><BaseUnit {base}/></Unit>")
-        lines.append("  </UnitDefinitions>")
-    lines += ["", "  <LogCategories>"]
-    lines += [f'    <Category name="{n}" description={quoteattr(d)}/>' for n, d in categories]
-    lines += ["  </LogCategories>", "",
-              f'  <DefaultExperiment startTime="{c.start_time:g}" stopTime="{c.stop_time:g}" '
-              f'stepSize="{c.step_size:g}"/>', "", "  <ModelVariables>"]
+    lines += _units_categories_experiment(c, units, categories)
     lines += [_variable_xml(v, i + 1) for i, v in enumerate(c.variables)]
     lines += ["  </ModelVariables>", "", "  <ModelStructure>"]
     outputs = [v for v in c.variables if v.causality == "output"]
@@ -389,17 +398,7 @@ def model_description_fmi3(c: ModelContract) -> str:
              '  variableNamingConvention="flat">', "",
              f'  <CoSimulation modelIdentifier="{c.name}"'
              + "".join(f'\n    {k}="{val}"' for k, val in _FMI3_COSIM.items()) + "/>"]
-    if units:
-        lines += ["", "  <UnitDefinitions>"]
-        for u in units:
-            base = " ".join(f'{b}="{e}"' for b, e in base_units(u).items())
-            lines.append(f"    <Unit name={quoteattr(u)}><BaseUnit {base}/></Unit>")
-        lines.append("  </UnitDefinitions>")
-    lines += ["", "  <LogCategories>"]
-    lines += [f'    <Category name="{n}" description={quoteattr(d)}/>' for n, d in categories]
-    lines += ["  </LogCategories>", "",
-              f'  <DefaultExperiment startTime="{c.start_time:g}" stopTime="{c.stop_time:g}" '
-              f'stepSize="{c.step_size:g}"/>', "", "  <ModelVariables>"]
+    lines += _units_categories_experiment(c, units, categories)
     lines += [_variable_xml3(v) for v in c.variables]
     lines += [f'    <Float64 name="time" valueReference="{len(c.variables)}" '
               'causality="independent" variability="continuous" unit="s" '
