@@ -3,23 +3,29 @@
 from __future__ import annotations
 
 import os
-import shlex
-import shutil
 from pathlib import Path
 
 import pytest
 
 from vsa_embody.build.engine import build_engine
-from vsa_embody.build.native import build_native_fmus
+from vsa_embody.build.native import NativeBuildError, build_native_fmus, compiler
 from vsa_embody.build.python_fmus import build_python_fmu, build_python_fmus
 from vsa_embody.model.problem import Motion, Problem
 
 HERE = Path(__file__).parent
 
 
+def _no_compiler() -> str | None:
+    """Why native FMUs cannot be built here (None: they can), as the builder itself says."""
+    try:
+        compiler()
+    except NativeBuildError as exc:
+        return f"native FMUs cannot be built: {exc}"
+    return None
+
+
 #: Why native FMUs cannot be built here (None: they can).
-NO_COMPILER = (None if shutil.which(shlex.split(os.environ.get("CC", "cc"))[0])
-               else "no C compiler ($CC or cc on PATH): the native FMUs cannot be built")
+NO_COMPILER = _no_compiler()
 
 
 @pytest.fixture(scope="session", autouse=True)
