@@ -26,7 +26,13 @@ from pathlib import Path
 from xml.sax.saxutils import escape, quoteattr
 
 from .._paths import source_root
-from ..cosim.contract import ALL_MODELS, ModelContract, Variable, parse_contract
+from ..cosim.contract import (
+    ALL_MODELS,
+    NATIVE_ONLY_MODELS,
+    ModelContract,
+    Variable,
+    parse_contract,
+)
 from ..errors import ProblemError
 
 #: The one command that regenerates every generated file (named by the stale-file test).
@@ -278,7 +284,6 @@ def variables_table(c: ModelContract) -> str:
 
 def model_summary(c: ModelContract) -> str:
     """One paragraph on a model: identity, capabilities and DefaultExperiment."""
-    from ..cosim.contract import NATIVE_ONLY_MODELS
     kinds = "native C only" if c.name in NATIVE_ONLY_MODELS else "native C and pythonfmu"
     return (f"FMI 2.0 co-simulation, modelIdentifier `{c.name}`, {kinds}; also FMI 3.0 "
             "co-simulation, native C (`models/native3/`). "

@@ -23,14 +23,15 @@ from pathlib import Path
 
 from .._paths import source_root
 from ..errors import ProblemError
+from .fmus import MODELS as FMU_MODELS
 
 if sys.version_info >= (3, 11):
     import tomllib
 else:  # pragma: no cover
     import tomli as tomllib
 
-#: Models with a contract, in build order.
-MODELS: tuple[str, ...] = ("VsaActuator", "EmbodimentController", "PhysicalActuator")
+#: Models with a contract and both kinds of FMU, in build order (:data:`.fmus.MODELS`).
+MODELS: tuple[str, ...] = FMU_MODELS
 #: Models built natively only (no pythonfmu twin): the one-block closed loop.
 NATIVE_ONLY_MODELS: tuple[str, ...] = ("EmbodiedActuator",)
 #: Every model with a contract.
