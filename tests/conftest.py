@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import fcntl
 import os
+import shutil
 from pathlib import Path
 
 import pytest
@@ -28,6 +30,36 @@ def _no_compiler() -> str | None:
 NO_COMPILER = _no_compiler()
 
 
+def _build_models(root: Path) -> None:
+    """Build every FMU of both kinds and the compiled engine into ``root``."""
+    build_python_fmus(root)
+    build_native_fmus(root)
+    build_engine(root)
+
+
+def _shared_models(tmp_path_factory, worker: str | None) -> Path:
+    """This session's models folder, built once even when pytest-xdist runs several workers.
+
+    Without xdist the build goes into the session's own temporary folder.  With xdist, every
+    worker's temporary folder has the same parent, unique to this run: the first worker to
+    take the lock there builds, the others wait and reuse its build (a marker file says the
+    build finished, so a failed build is never mistaken for a finished one)."""
+    if worker is None:
+        root = tmp_path_factory.mktemp("models")
+        _build_models(root)
+        return root
+    shared = tmp_path_factory.getbasetemp().parent
+    root, done = shared / "models", shared / "models.done"
+    with open(shared / "models.lock", "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        if not done.exists():
+            shutil.rmtree(root, ignore_errors=True)
+            root.mkdir()
+            _build_models(root)
+            done.touch()
+    return root
+
+
 @pytest.fixture(scope="session", autouse=True)
 def session_models_folder(tmp_path_factory):
     """Point ``$VSA_EMBODY_MODELS`` at the session's build (where a compiler exists), so the
@@ -37,10 +69,7 @@ def session_models_folder(tmp_path_factory):
     if NO_COMPILER:
         yield None
         return
-    root = tmp_path_factory.mktemp("models")
-    build_python_fmus(root)
-    build_native_fmus(root)
-    build_engine(root)
+    root = _shared_models(tmp_path_factory, os.environ.get("PYTEST_XDIST_WORKER"))
     saved = os.environ.get("VSA_EMBODY_MODELS")
     os.environ["VSA_EMBODY_MODELS"] = str(root)
     yield root

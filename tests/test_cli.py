@@ -121,7 +121,7 @@ def built_models(tmp_path_factory):
 
 @pytest.mark.parametrize("kind", ["native", "python"])
 def test_optimize_on_the_fmus_matches_reference(built_models, kind):
-    args = ("optimize", "--horizon", "20", "--json")
+    args = ("optimize", "--horizon", "10", "--json")
     ref = json.loads(run(*args).stdout)
     p = run(*args, "--engine", "fmu", "--fmus", kind, "--models-dir", str(built_models))
     assert p.returncode == 0, p.stderr

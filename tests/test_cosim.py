@@ -67,25 +67,42 @@ def test_cosimulation_is_exactly_the_zero_order_hold_scheme(models, changes):
         pytest.approx(x, rel=1e-10, abs=1e-12)
 
 
-@pytest.mark.parametrize("fmus", ["native", "python"])
-def test_duffing_cost_converges_to_the_reference(models, fmus):
+def test_duffing_cost_converges_to_the_reference(models):
     """The paper's 100 s Duffing case: the error of J falls as the step shrinks.
 
     With the controller's hold compensation the sampled loop is second order until
     the left-rectangle cost quadrature dominates (measured, sampled.py: +1.2e-4 at
     4e-3 s, +1.5e-5 at 2e-3 s, -3.7e-6 at 1e-3 s).  Holding the plain law instead
-    is first order and 1.5 % off at 1e-3 s.
+    is first order and 1.5 % off at 1e-3 s.  Run on the native FMUs; the pythonfmu
+    FMUs compute the same 100 s loop (next test).
     """
     ref = simulate(DUFFING, X3_OPT).J
     errors = {}
     for step in (4e-3, 2e-3, 1e-3):
-        with CosimRunner(DUFFING, step=step, models_dir=models, fmus=fmus) as runner:
+        with CosimRunner(DUFFING, step=step, models_dir=models, fmus="native") as runner:
             errors[step] = abs(runner.cost(X3_OPT) - ref) / ref
     assert errors[4e-3] > errors[2e-3] > errors[1e-3]
     assert errors[1e-3] < 0.01
-    plain = cosimulate(DUFFING, X3_OPT, step=1e-3, models_dir=models, fmus=fmus,
+    plain = cosimulate(DUFFING, X3_OPT, step=1e-3, models_dir=models, fmus="native",
                        controller_parameters={"hold_compensation": False})
     assert abs(plain.J - ref) / ref > 100 * errors[1e-3]
+
+
+@pytest.mark.parametrize("compensation", [True, False])
+def test_python_fmus_compute_the_native_100_s_loop(models, compensation):
+    """Over the whole 100 s Duffing case the pythonfmu pair gives the native pair's J and
+    final state to rounding, with and without hold compensation, so the convergence
+    shown above for the native FMUs holds for them.  At the coarsest step of that test
+    (4e-3 s) to keep the pure-Python run short; tests/test_ordering.py checks the
+    pythonfmu pair against the sampled scheme at 1e-3 s."""
+    runs = {kind: cosimulate(DUFFING, X3_OPT, step=4e-3, models_dir=models, fmus=kind,
+                             output_interval=100.0,
+                             controller_parameters={"hold_compensation": compensation})
+            for kind in ("native", "python")}
+    assert runs["python"].J == pytest.approx(runs["native"].J, rel=1e-10)
+    names = ("position", "velocity", "equilibrium", "stiffness")
+    last = {kind: [r.result[-1][n] for n in names] for kind, r in runs.items()}
+    assert last["python"] == pytest.approx(last["native"], rel=1e-9, abs=1e-12)
 
 
 def test_stabilisation_keeps_the_residual_bounded(models):

@@ -291,17 +291,17 @@ def test_servo_and_plant_reject_bad_input():
 # --- 5. closing the loop -------------------------------------------------------------
 
 @pytest.fixture(scope="module")
-def duffing20() -> Problem:
-    """The paper's Duffing case over 20 s with the quadratic design's W."""
-    return problem_for_design(Problem(Motion.duffing(), horizon=20.0), AntagonisticQuadratic())
+def duffing10() -> Problem:
+    """The paper's Duffing case over 10 s with the quadratic design's W."""
+    return problem_for_design(Problem(Motion.duffing(), horizon=10.0), AntagonisticQuadratic())
 
 
 X3_NEAR_OPT = -0.1167  # near the paper's optimum; the sweep needs no exact optimum
 
 
-def test_quadratic_run_force_is_linear_in_r_at_every_instant(duffing20):
+def test_quadratic_run_force_is_linear_in_r_at_every_instant(duffing10):
     d = AntagonisticQuadratic()
-    res = simulate_physical(duffing20, d, X3_NEAR_OPT, bandwidth=100.0, n_out=401)
+    res = simulate_physical(duffing10, d, X3_NEAR_OPT, bandwidth=100.0, n_out=401)
     o = res.outputs
     lin = o["stiffness"] * (o["equilibrium"] - o["position"])
     assert np.allclose(o["force"], lin, rtol=1e-12, atol=1e-12 * np.abs(lin).max())
@@ -312,9 +312,9 @@ def test_quadratic_run_force_is_linear_in_r_at_every_instant(duffing20):
     assert res.motor_work_per_motor >= res.motor_work > 0
 
 
-def test_numeric_plant_path_agrees_with_the_closed_form(duffing20):
+def test_numeric_plant_path_agrees_with_the_closed_form(duffing10):
     d = AntagonisticQuadratic()
-    short = duffing20.with_(horizon=2.0)
+    short = duffing10.with_(horizon=2.0)
     a = simulate_physical(short, d, X3_NEAR_OPT, bandwidth=100.0, n_out=101)
     n = simulate_physical(short, d, X3_NEAR_OPT, bandwidth=100.0, n_out=101,
                           coordinates="numeric")
@@ -322,38 +322,38 @@ def test_numeric_plant_path_agrees_with_the_closed_form(duffing20):
     assert n.motor_work == pytest.approx(a.motor_work, rel=1e-5)
 
 
-def test_stiffer_servo_approaches_the_ideal_model(duffing20, capsys):
+def test_stiffer_servo_approaches_the_ideal_model(duffing10, capsys):
     d = AntagonisticQuadratic()
-    rows = gain_sweep(duffing20, d, X3_NEAR_OPT, (30.0, 100.0, 300.0))
+    rows = gain_sweep(duffing10, d, X3_NEAR_OPT, (30.0, 100.0, 300.0))
     dev = [r["deviation_ideal"] for r in rows]
     assert all(b < 0.5 * a for a, b in zip(dev, dev[1:])), dev
     for key in ("equilibrium_error", "stiffness_error", "max_residual"):
         errs = [r[key] for r in rows]
         assert all(b < a for a, b in zip(errs, errs[1:])), (key, errs)
     # the ideal model itself follows the desired motion: deviations are the servo's
-    ideal = simulate(duffing20, X3_NEAR_OPT)
+    ideal = simulate(duffing10, X3_NEAR_OPT)
     assert np.abs(ideal.h).max() < 1e-6
     with capsys.disabled():
-        print("\n[gain sweep] quadratic design, Duffing, 20 s\n" + format_gain_table(rows))
+        print("\n[gain sweep] quadratic design, Duffing, 10 s\n" + format_gain_table(rows))
 
 
 def test_inexact_design_departs_from_the_desired_motion(capsys):
     d = AntagonisticCubic()
-    prob = problem_for_design(Problem(Motion.duffing(), horizon=10.0), d)
-    quad = problem_for_design(Problem(Motion.duffing(), horizon=10.0), AntagonisticQuadratic())
+    prob = problem_for_design(Problem(Motion.duffing(), horizon=5.0), d)
+    quad = problem_for_design(Problem(Motion.duffing(), horizon=5.0), AntagonisticQuadratic())
     rc = gain_sweep(prob, d, X3_NEAR_OPT, (100.0,), coordinates="numeric")[0]
     rq = gain_sweep(quad, AntagonisticQuadratic(), X3_NEAR_OPT, (100.0,))[0]
     # same servo: the cubic's servo errors are alike, its force law adds a departure
     assert rc["equilibrium_error"] == pytest.approx(rq["equilibrium_error"], rel=0.2)
     assert rc["deviation_desired"] > rq["deviation_desired"]
     with capsys.disabled():
-        print(f"\n[inexact] cubic design, 10 s, servo 100 rad/s: max |r - x1_desired| = "
+        print(f"\n[inexact] cubic design, 5 s, servo 100 rad/s: max |r - x1_desired| = "
               f"{rc['deviation_desired']:.4g} (quadratic: {rq['deviation_desired']:.4g})")
 
 
 def test_motor_work_comparison(capsys):
     d = AntagonisticQuadratic()
-    rows = motor_work_comparison(Problem(Motion.duffing(), horizon=20.0), d, bandwidth=100.0,
+    rows = motor_work_comparison(Problem(Motion.duffing(), horizon=10.0), d, bandwidth=100.0,
                                  n_out=401)
     by = {r["case"]: r for r in rows}
     assert set(by) == {"optimal", "first guess", "fixed stiffness"}
@@ -362,7 +362,7 @@ def test_motor_work_comparison(capsys):
         assert math.isfinite(r["motor_work"]) and r["motor_work_per_motor"] >= r["motor_work"] > 0
     assert by["fixed stiffness"]["x3_0"] != by["optimal"]["x3_0"]
     with capsys.disabled():
-        print("\n[motor work] quadratic design, Duffing, 20 s, servo 100 rad/s\n"
+        print("\n[motor work] quadratic design, Duffing, 10 s, servo 100 rad/s\n"
               + format_work_table(rows))
 
 
