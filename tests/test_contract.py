@@ -10,6 +10,7 @@ from __future__ import annotations
 import json
 import shutil
 import zipfile
+from dataclasses import replace
 from pathlib import Path
 
 import pytest
@@ -150,6 +151,68 @@ def test_contract_errors_name_the_fault(tmp_path):
     path.write_text(good + '\n[[variable]]\nname = "x"\n')
     with pytest.raises(ProblemError, match="variable 13"):
         parse_contract(path)
+
+
+def _like_copy(tmp_path, **edits: tuple[str, str]) -> Path:
+    """A copy of the contract folder with ``{model: (old, new)}`` replaced once each."""
+    folder = tmp_path / "contract"
+    shutil.copytree(ROOT / "fmu_src" / "contract", folder)
+    for model, (old, new) in edits.items():
+        path = folder / f"{model}.toml"
+        text = path.read_text(encoding="utf-8")
+        assert text.count(old) == 1, (model, old)
+        path.write_text(text.replace(old, new), encoding="utf-8")
+    return folder
+
+
+def test_like_takes_the_target_fields_and_states_the_rest():
+    """A ``like`` variable is its target's, except what it states; outputs take no start."""
+    embodied, controller = contract("EmbodiedActuator"), contract("EmbodimentController")
+    plant = contract("VsaActuator")
+    assert embodied.variable("W11") == replace(controller.variable("W11"), value_reference=9)
+    assert embodied.variable("mass") == plant.variable("mass")
+    rate = controller.variable("equilibrium_rate")  # like the plant's input, as an output
+    assert (rate.causality, rate.start, rate.unit) == ("output", None,
+                                                       plant.variable("equilibrium_rate").unit)
+    assert controller.variable("position").start == defaults.X1_0
+
+
+def test_like_follows_an_edit_of_the_target(tmp_path):
+    folder = _like_copy(tmp_path, EmbodimentController=(
+        '"control metric W, entry (1,2) = (2,1)"', '"W12, edited once"'))
+    assert parse_contract(folder / "EmbodiedActuator.toml").variable("W12").description \
+        == "W12, edited once"
+
+
+@pytest.mark.parametrize(("edits", "message"), [
+    ({"EmbodiedActuator": ('like = "EmbodimentController.W11"', 'like = "Nowhere.W11"')},
+     r"EmbodiedActuator.toml, variable 9 \(Nowhere.W11\): like 'Nowhere.W11' names no "
+     "contract"),
+    ({"EmbodiedActuator": ('like = "EmbodimentController.W11"',
+                           'like = "EmbodimentController.W99"')},
+     r"variable 9 .*: like 'EmbodimentController.W99': .*EmbodimentController.toml has no "
+     "variable 'W99'"),
+    ({"EmbodiedActuator": ('like = "EmbodimentController.W11"', 'like = "W11"')},
+     "must be"),
+    ({"EmbodiedActuator": ('like = "EmbodimentController.W11"\n',
+                           'like = "EmbodimentController.W11"\nunit = "m"\n')},
+     r"variable 9 \(EmbodimentController.W11\): unit 'm' conflicts with 'kg'"),
+    ({"EmbodiedActuator": ('like = "EmbodimentController.W11"\n',
+                           'like = "EmbodimentController.W11"\ntype = "Integer"\n')},
+     "type 'Integer' conflicts with 'Real'"),
+    ({"EmbodiedActuator": ('like = "VsaActuator.mass"', 'like = "EmbodiedActuator.mass"')},
+     "like cycle EmbodiedActuator.mass -> EmbodiedActuator.mass"),
+    ({"EmbodimentController": ('like = "VsaActuator.mass"', 'like = "PhysicalActuator.mass"'),
+      "PhysicalActuator": ('like = "VsaActuator.mass"', 'like = "EmbodimentController.mass"')},
+     "like cycle EmbodimentController.mass -> PhysicalActuator.mass -> "
+     "EmbodimentController.mass"),
+])
+def test_like_errors_name_the_file_and_variable(tmp_path, edits, message):
+    folder = _like_copy(tmp_path, **edits)
+    model = next(iter(edits))
+    with pytest.raises(ProblemError, match=message) as info:
+        parse_contract(folder / f"{model}.toml")
+    assert "\n" not in str(info.value) and "contract " in str(info.value)
 
 
 def test_units_are_parsed_to_base_units():

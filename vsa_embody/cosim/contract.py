@@ -7,6 +7,14 @@ depend on directly (``depends``) and the variables their initial value depends o
 (``initial_depends``).  A start written ``"=name"`` is :func:`vsa_embody.defaults.fmu_starts`
 ``[name]``: the paper's case, the manifold stiffness computed.
 
+A variable that another model already declares is written once there and used here with
+``like = "<Model>.<name>"``: it takes that variable's name, causality, variability, type,
+unit, start and description, and states only what differs in this model (always its
+value_reference, and its own ``depends``/``initial_depends``, which name this model's
+variables).  Type and unit are the quantity itself and may not be restated otherwise; an
+output takes no start (FMI 2: outputs are calculated).  Unknown targets, cycles and
+conflicting fields are a one-line :class:`ProblemError` naming the file and the variable.
+
 Everything else is generated from these files by ``vsa-embody build-fmus``
 (:mod:`vsa_embody.build.generate`): the modelDescription.xml of every build, the C header
 ``fmu_src/native/<Model>/contract.h``, the pythonfmu declarations, and the variable tables of
@@ -40,6 +48,10 @@ ALL_MODELS: tuple[str, ...] = MODELS + NATIVE_ONLY_MODELS
 _CAUSALITIES = ("parameter", "calculatedParameter", "input", "output", "local", "independent")
 _VARIABILITIES = ("constant", "fixed", "tunable", "discrete", "continuous")
 _TYPES = ("Real", "Integer", "Boolean", "String")
+#: Fields a ``like`` variable takes from its target (and may restate, except :data:`_SAME`).
+_INHERITED = ("name", "causality", "variability", "type", "unit", "start", "description")
+#: Fields that are the quantity itself: a ``like`` variable may not state them otherwise.
+_SAME = ("type", "unit")
 
 
 @dataclass(frozen=True)
@@ -100,25 +112,72 @@ def _resolve(value, where: str, starts: dict[str, float | bool]):
     return value
 
 
+def _read(path: Path, files: dict[Path, dict]) -> dict:
+    """The TOML of ``path`` (read once per :func:`parse_contract` call, into ``files``)."""
+    if path not in files:
+        try:
+            files[path] = tomllib.loads(path.read_text(encoding="utf-8"))
+        except (OSError, tomllib.TOMLDecodeError) as exc:
+            raise ProblemError(f"contract {path}: {exc}") from None
+    return files[path]
+
+
+def _like(raw: dict, where: str, path: Path, files: dict[Path, dict],
+          trail: tuple[str, ...] = ()) -> dict:
+    """``raw`` with the fields of its ``like`` target filled in (targets resolved in turn).
+
+    ``trail`` holds the ``Model.name`` of the variables on the way, to name a cycle.
+    """
+    target = raw.get("like")
+    if target is None:
+        return raw
+    if not isinstance(target, str) or target.count(".") != 1 or "" in target.split("."):
+        raise ProblemError(f"{where}: like {target!r} must be \"<Model>.<variable>\"")
+    model, name = target.split(".")
+    trail = trail + (f"{path.stem}.{raw.get('name', name)}",)
+    if target in trail:
+        raise ProblemError(f"{where}: like cycle {' -> '.join(trail + (target,))}")
+    file = path.parent / f"{model}.toml"
+    if not file.is_file():
+        raise ProblemError(f"{where}: like {target!r} names no contract ({file} does not exist)")
+    found = [(i, v) for i, v in enumerate(_read(file, files).get("variable", []))
+             if v.get("name", str(v.get("like", "")).partition(".")[2]) == name]
+    if not found:
+        raise ProblemError(f"{where}: like {target!r}: {file} has no variable {name!r}")
+    i, base = found[0]
+    base = _like(base, f"contract {file}, variable {i} ({name})", file, files, trail)
+    for key in _SAME:
+        if key in raw and raw[key] != base.get(key):
+            raise ProblemError(f"{where}: {key} {raw[key]!r} conflicts with {base.get(key)!r} "
+                               f"of like {target!r}")
+    merged = {k: base[k] for k in _INHERITED if k in base}
+    merged.update((k, v) for k, v in raw.items() if k != "like")
+    if merged.get("causality") == "output" and "start" not in raw:
+        merged.pop("start", None)
+    return merged
+
+
 def parse_contract(path: str | Path) -> ModelContract:
-    """Read and check one contract file; ProblemError names the file and the fault."""
+    """Read and check one contract file; ProblemError names the file and the fault.
+
+    ``like`` entries are resolved against the contract files next to ``path``.
+    """
     from ..defaults import fmu_starts
 
     path = Path(path)
-    try:
-        data = tomllib.loads(path.read_text(encoding="utf-8"))
-    except (OSError, tomllib.TOMLDecodeError) as exc:
-        raise ProblemError(f"contract {path}: {exc}") from None
+    files: dict[Path, dict] = {}
+    data = _read(path, files)
     starts = fmu_starts()
     model = data.get("model", {})
     experiment = data.get("experiment", {})
     variables: list[Variable] = []
     seen: set[str] = set()
     for i, raw in enumerate(data.get("variable", [])):
-        where = f"contract {path}, variable {i} ({raw.get('name', '?')})"
-        unknown = set(raw) - {f for f in Variable.__dataclass_fields__}
+        where = f"contract {path}, variable {i} ({raw.get('name', raw.get('like', '?'))})"
+        unknown = set(raw) - {f for f in Variable.__dataclass_fields__} - {"like"}
         if unknown:
             raise ProblemError(f"{where}: unknown keys {', '.join(sorted(unknown))}")
+        raw = _like(raw, where, path, files)
         try:
             v = Variable(**{**raw, "start": _resolve(raw.get("start"), where, starts),
                             "depends": None if raw.get("depends") is None
