@@ -562,36 +562,26 @@ class CosimRunner:
         started = _time.perf_counter()
         # every call's status is checked: fmi2OK = 0 and fmi2Warning = 1 go on, fmi2Discard,
         # fmi2Error and fmi2Fatal end the run (the FMU has logged why)
-        jacobi = self.ordering == "jacobi"
+        # the ordering decides only whether the controller's outputs are read before its
+        # inputs are set (Jacobi: every output read before any input is set, so the
+        # controller's inputs are one step old when its outputs are read) or after
+        # (Gauss-Seidel); the two exchanges are bound once, so the loop is one for both
+        read_u = (c_get, c_u, 2, u, "controller fmi2GetReal")
+        set_x = (c_set, c_in, 4, state, "controller fmi2SetReal")
+        (f1, vr1, n1, b1, what1), (f2, vr2, n2, b2, what2) = (
+            (read_u, set_x) if self.ordering == "jacobi" else (set_x, read_u))
         sigint = self._sigint
         for k in range(n):
             t = k * h
             dt = min(h, T - t)
             if sigint[0]:
                 raise KeyboardInterrupt
-            if jacobi:
-                # every output read before any input is set: the controller's inputs
-                # are one step old when its outputs are read
-                if p_get(pc, p_out, 4, state) > 1:
-                    failed = "plant fmi2GetReal"
-                elif c_get(cc, c_u, 2, u) > 1:
-                    failed = "controller fmi2GetReal"
-                elif c_set(cc, c_in, 4, state) > 1:
-                    failed = "controller fmi2SetReal"
-                elif p_set(pc, p_in, 2, u) > 1:
-                    failed = "plant fmi2SetReal"
-                elif record and k % every == 0 and sample(t) > 1:
-                    failed = "fmi2GetReal (recording)"
-                elif c_step(cc, t, dt, 1) > 1:
-                    failed = "controller fmi2DoStep"
-                elif p_step(pc, t, dt, 1) > 1:
-                    failed = "plant fmi2DoStep"
-            elif p_get(pc, p_out, 4, state) > 1:
+            if p_get(pc, p_out, 4, state) > 1:
                 failed = "plant fmi2GetReal"
-            elif c_set(cc, c_in, 4, state) > 1:
-                failed = "controller fmi2SetReal"
-            elif c_get(cc, c_u, 2, u) > 1:
-                failed = "controller fmi2GetReal"
+            elif f1(cc, vr1, n1, b1) > 1:
+                failed = what1
+            elif f2(cc, vr2, n2, b2) > 1:
+                failed = what2
             elif p_set(pc, p_in, 2, u) > 1:
                 failed = "plant fmi2SetReal"
             elif record and k % every == 0 and sample(t) > 1:
