@@ -120,18 +120,23 @@ _KIND_ATTRIBUTES = {
 }
 
 
-def _variable_xml(v: Variable, index: int) -> str:
+def _attributes(v: Variable, with_unit: bool) -> tuple[str, str]:
+    """The attributes of ``v`` as FMI 2.0 and 3.0 both write them: (name, valueReference,
+    causality, variability, initial; unit if ``with_unit`` and start)."""
     initial = {"parameter": ' initial="exact"', "output": ' initial="calculated"'}.get(
         v.causality, "")
-    attrs = ""
-    if v.unit:
-        attrs += f" unit={quoteattr(v.unit)}"
+    head = (f'name={quoteattr(v.name)} valueReference="{v.value_reference}" '
+            f'causality="{v.causality}" variability="{v.variability}"{initial}')
+    value = f" unit={quoteattr(v.unit)}" if v.unit and with_unit else ""
     if v.start is not None and v.causality != "output":
-        attrs += f' start="{_number(v.start)}"'
-    return (f"    <!-- {index} --><ScalarVariable name={quoteattr(v.name)} "
-            f'valueReference="{v.value_reference}" causality="{v.causality}" '
-            f'variability="{v.variability}"{initial} description={quoteattr(v.description)}>\n'
-            f"      <{v.type}{attrs}/></ScalarVariable>")
+        value += f' start="{_number(v.start)}"'
+    return head, value
+
+
+def _variable_xml(v: Variable, index: int) -> str:
+    head, value = _attributes(v, with_unit=True)
+    return (f"    <!-- {index} --><ScalarVariable {head} "
+            f"description={quoteattr(v.description)}>\n      <{v.type}{value}/></ScalarVariable>")
 
 
 def _units_categories_experiment(c: ModelContract, units: list[str],
@@ -365,15 +370,8 @@ _FMI3_COSIM = {"needsExecutionTool": "false", "canHandleVariableCommunicationSte
 
 
 def _variable_xml3(v: Variable) -> str:
-    initial = {"parameter": ' initial="exact"', "output": ' initial="calculated"'}.get(
-        v.causality, "")
-    attrs = f" unit={quoteattr(v.unit)}" if v.unit and v.type == "Real" else ""
-    if v.start is not None and v.causality != "output":
-        attrs += f' start="{_number(v.start)}"'
-    return (f"    <{_FMI3_TYPES[v.type]} name={quoteattr(v.name)} "
-            f'valueReference="{v.value_reference}" causality="{v.causality}" '
-            f'variability="{v.variability}"{initial}{attrs} '
-            f"description={quoteattr(v.description)}/>")
+    head, value = _attributes(v, with_unit=v.type == "Real")
+    return f"    <{_FMI3_TYPES[v.type]} {head}{value} description={quoteattr(v.description)}/>"
 
 
 def model_description_fmi3(c: ModelContract) -> str:
