@@ -232,13 +232,11 @@ def format_workflow_table(result: WorkflowResult) -> str:
         f"step {result.step:g} s, T = {p.horizon:g} s; x3° optimised by minimize "
         f"({result.engine} engine, ideal model, W = M~)",
     ]
-    head = (f"{'case':<16} {'x3_0':>9} {'x4_0':>8} {'J ideal':>10} {'J FMU':>10} "
-            f"{'E_abs [J]':>11} {'E_sum [J]':>11} {'max|r-x1d|':>11}")
-    lines += [head, "-" * len(head)]
-    for r in result.rows:
-        lines.append(f"{r['case']:<16} {r['x3_0']:9.4f} {r['x4_0']:8.4f} {r['J_ideal']:10.4f} "
-                     f"{r['J_fmu']:10.4f} {r['motor_work']:11.3f} "
-                     f"{r['motor_work_per_motor']:11.3f} {r['deviation_desired']:11.3g}")
+    lines.append(_text_table(result.rows, (
+        ("case", "case", "<16"), ("x3_0", "x3_0", "9.4f"), ("x4_0", "x4_0", "8.4f"),
+        ("J ideal", "J_ideal", "10.4f"), ("J FMU", "J_fmu", "10.4f"),
+        ("E_abs [J]", "motor_work", "11.3f"), ("E_sum [J]", "motor_work_per_motor", "11.3f"),
+        ("max|r-x1d|", "deviation_desired", "11.3g"))))
     lines.append(f"(J: the '{result.rows[0]['cost']}' cost; E_abs = ∫ |tau . q'| dt, "
                  f"E_sum = ∫ sum |tau_i q_i'| dt)")
     for against in ("first guess", "fixed stiffness"):
@@ -325,28 +323,40 @@ def motor_work_comparison(problem: Problem, design: Design, *, bandwidth: float 
     return rows
 
 
+def _text_table(rows: Sequence[Mapping], columns: Sequence[tuple[str, str, str]]) -> str:
+    """A text table: heading line, rule, one line per row.
+
+    ``columns`` are (heading, row key, format spec); a spec starting with ``<`` is a
+    left-aligned text column, any other a right-aligned number column of the spec's width
+    (``"9.4f"``), and the heading is aligned and padded the same way.
+    """
+    heads = []
+    for heading, _key, spec in columns:
+        align = "<" if spec.startswith("<") else ">"
+        heads.append(f"{heading:{align}{int(spec.lstrip('<').split('.')[0])}}")
+    head = " ".join(heads)
+    lines = [head, "-" * len(head)]
+    lines += [" ".join(f"{r[key]:{spec}}" for _h, key, spec in columns) for r in rows]
+    return "\n".join(lines)
+
+
 def format_work_table(rows: list[dict]) -> str:
     """Text table of :func:`motor_work_comparison` rows."""
-    head = (f"{'case':<16} {'x3_0':>9} {'x4_0':>8} {'J ideal':>10} "
-            f"{'E_abs [J]':>10} {'E_sum [J]':>10} {'max|r-x1d|':>11}")
-    lines = [head, "-" * len(head)]
-    for r in rows:
-        lines.append(f"{r['case']:<16} {r['x3_0']:9.4f} {r['x4_0']:8.4f} {r['J_ideal']:10.3f} "
-                     f"{r['motor_work']:10.3f} {r['motor_work_per_motor']:10.3f} "
-                     f"{r['deviation_desired']:11.3g}")
-    return "\n".join(lines)
+    return _text_table(rows, (
+        ("case", "case", "<16"), ("x3_0", "x3_0", "9.4f"), ("x4_0", "x4_0", "8.4f"),
+        ("J ideal", "J_ideal", "10.3f"), ("E_abs [J]", "motor_work", "10.3f"),
+        ("E_sum [J]", "motor_work_per_motor", "10.3f"),
+        ("max|r-x1d|", "deviation_desired", "11.3g")))
 
 
 def format_gain_table(rows: list[dict]) -> str:
     """Text table of :func:`gain_sweep` rows."""
-    head = (f"{'bandwidth':>9} {'Kp':>9} {'max|r-x1 ideal|':>16} {'max|r-x1 desired|':>18} "
-            f"{'max|dr̄|':>9} {'max|dk|':>9} {'E_abs [J]':>10}")
-    lines = [head, "-" * len(head)]
-    for r in rows:
-        lines.append(f"{r['bandwidth']:9.0f} {r['kp']:9.4g} {r['deviation_ideal']:16.3e} "
-                     f"{r['deviation_desired']:18.3e} {r['equilibrium_error']:9.2e} "
-                     f"{r['stiffness_error']:9.2e} {r['motor_work']:10.3f}")
-    return "\n".join(lines)
+    return _text_table(rows, (
+        ("bandwidth", "bandwidth", "9.0f"), ("Kp", "kp", "9.4g"),
+        ("max|r-x1 ideal|", "deviation_ideal", "16.3e"),
+        ("max|r-x1 desired|", "deviation_desired", "18.3e"),
+        ("max|dr̄|", "equilibrium_error", "9.2e"), ("max|dk|", "stiffness_error", "9.2e"),
+        ("E_abs [J]", "motor_work", "10.3f")))
 
 
 __all__ = ["ENGINES", "MOTOR_OUTPUTS", "WorkflowResult", "cosimulate_physical",
