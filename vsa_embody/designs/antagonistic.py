@@ -157,7 +157,33 @@ class AntagonisticPowerLaw(Design):
         return PowerLawCoordinates(self)
 
 
-class AntagonisticQuadratic(AntagonisticPowerLaw):
+def _checked_metric(w11: float, w22: float, w12: float) -> tuple[float, float, float]:
+    """(w11, w22, w12) checked: finite, w11, w22 > 0 and W positive definite."""
+    w11 = check_finite("w11", w11, positive=True)
+    w22 = check_finite("w22", w22, positive=True)
+    w12 = check_finite("w12", w12)
+    if w11 * w22 - w12 * w12 <= 0.0:
+        raise ProblemError(f"metric W = [[{w11}, {w12}], [{w12}, {w22}]] is not "
+                           "positive definite")
+    return w11, w22, w12
+
+
+def _motor_inertias(w11: float, w12: float, c: float) -> tuple[float, float]:
+    """(m1, m2) with M~_11 = m1 + m2 = w11 and M~_12 = (m2 - m1)/(2c) = w12 (eq. 9)."""
+    return ((w11 - 2.0 * c * w12) / 2.0, (w11 + 2.0 * c * w12) / 2.0)
+
+
+class _FixedExponentLaw(AntagonisticPowerLaw):
+    """A power law whose class fixes the exponent p: its parameters leave p out."""
+
+    def parameters(self) -> dict[str, float]:
+        """spring_constant, inertia_1, inertia_2."""
+        d = super().parameters()
+        del d["exponent"]
+        return d
+
+
+class AntagonisticQuadratic(_FixedExponentLaw):
     """Quadratic force law (energy ∝ s^3): Assumption 1 holds exactly.
 
     Args:
@@ -171,12 +197,6 @@ class AntagonisticQuadratic(AntagonisticPowerLaw):
                  inertia: Sequence[float] = (D.MOTOR_INERTIA, D.MOTOR_INERTIA)) -> None:
         super().__init__(2.0, spring_constant, inertia)
 
-    def parameters(self) -> dict[str, float]:
-        """spring_constant, inertia_1, inertia_2."""
-        d = super().parameters()
-        del d["exponent"]
-        return d
-
     @classmethod
     def from_metric(cls, w11: float = 1.0, w22: float = 4.0,
                     w12: float = 0.0) -> AntagonisticQuadratic:
@@ -187,21 +207,16 @@ class AntagonisticQuadratic(AntagonisticPowerLaw):
         positive exactly when W is positive definite.  W = diag(1, 4) gives
         a = 1/8 N/m^2, m1 = m2 = 1/2 kg.
         """
-        w11 = check_finite("w11", w11, positive=True)
-        w22 = check_finite("w22", w22, positive=True)
-        w12 = check_finite("w12", w12)
-        if w11 * w22 - w12 * w12 <= 0.0:
-            raise ProblemError(f"metric W = [[{w11}, {w12}], [{w12}, {w22}]] is not "
-                               "positive definite")
+        w11, w22, w12 = _checked_metric(w11, w22, w12)
         c = math.sqrt(w11 / (4.0 * w22))
-        return cls(c / 2.0, ((w11 - 2.0 * c * w12) / 2.0, (w11 + 2.0 * c * w12) / 2.0))
+        return cls(c / 2.0, _motor_inertias(w11, w12, c))
 
     def analytic_coordinates(self) -> QuadraticCoordinates:
         """The closed-form S, dS/dq and S^-1 of this design."""
         return QuadraticCoordinates(self)
 
 
-class AntagonisticCubic(AntagonisticPowerLaw):
+class AntagonisticCubic(_FixedExponentLaw):
     """Cubic force law (energy ∝ s^4): Assumption 1 fails; k = 3/2 a (q2 - q1)^2.
 
     Its change of coordinates is computed numerically
@@ -223,12 +238,6 @@ class AntagonisticCubic(AntagonisticPowerLaw):
             spring_constant = 1.0 / (24.0 * 4.0 * DEFAULT_POINT[1])
         super().__init__(3.0, spring_constant, inertia)
 
-    def parameters(self) -> dict[str, float]:
-        """spring_constant, inertia_1, inertia_2."""
-        d = super().parameters()
-        del d["exponent"]
-        return d
-
     @classmethod
     def from_metric(cls, w11: float = 1.0, w22: float = 4.0, w12: float = 0.0,
                     stiffness: float = DEFAULT_POINT[1]) -> AntagonisticCubic:
@@ -238,16 +247,11 @@ class AntagonisticCubic(AntagonisticPowerLaw):
         a = w11/(24 w22 k), and m1, m2 as for the quadratic law.  Away from k° the
         metric differs (M~_22 ∝ 1/k): that is Assumption 1 failing.
         """
-        w11 = check_finite("w11", w11, positive=True)
-        w22 = check_finite("w22", w22, positive=True)
-        w12 = check_finite("w12", w12)
+        w11, w22, w12 = _checked_metric(w11, w22, w12)
         k = check_finite("stiffness", stiffness, positive=True)
-        if w11 * w22 - w12 * w12 <= 0.0:
-            raise ProblemError(f"metric W = [[{w11}, {w12}], [{w12}, {w22}]] is not "
-                               "positive definite")
         a = w11 / (24.0 * w22 * k)
         c = math.sqrt(6.0 * a * k)
-        return cls(a, ((w11 - 2.0 * c * w12) / 2.0, (w11 + 2.0 * c * w12) / 2.0))
+        return cls(a, _motor_inertias(w11, w12, c))
 
 
 class PowerLawCoordinates:
