@@ -215,6 +215,28 @@ def test_like_errors_name_the_file_and_variable(tmp_path, edits, message):
     assert "\n" not in str(info.value) and "contract " in str(info.value)
 
 
+def test_packaged_contracts_are_the_toml_files():
+    """The copy an installed wheel reads (no fmu_src/ there) states what the TOML files do."""
+    from vsa_embody._paths import PACKAGED_CONTRACTS
+    from vsa_embody.cosim.contract import ALL_MODELS, _packaged
+
+    packaged = _packaged(str(PACKAGED_CONTRACTS))
+    assert sorted(packaged) == sorted(ALL_MODELS)
+    for model in ALL_MODELS:
+        assert replace(packaged[model], source=None) == replace(contract(model), source=None)
+
+
+def test_a_checkout_without_fmu_src_reads_the_packaged_contracts(tmp_path, monkeypatch):
+    from vsa_embody.cosim import contract as module
+
+    monkeypatch.setenv("VSA_EMBODY_SOURCE", str(tmp_path))
+    c = module.contract("EmbodiedActuator")
+    assert c.source == module.PACKAGED_CONTRACTS and c.variable("W11").unit == "kg"
+    monkeypatch.setattr(module, "PACKAGED_CONTRACTS", tmp_path / "none.json")
+    with pytest.raises(ProblemError, match="no contract for 'EmbodiedActuator' at"):
+        module.contract("EmbodiedActuator")
+
+
 def test_units_are_parsed_to_base_units():
     assert base_units("N/(m.s)") == {"kg": 1, "s": -3}
     assert base_units("1/(m3.s2)") == {"m": -3, "s": -2}

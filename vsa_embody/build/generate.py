@@ -9,7 +9,9 @@ From each ``fmu_src/contract/<Model>.toml``:
 - the pythonfmu declarations (:func:`python_declarations`), packed into the FMU as
   ``contract.json``;
 - the variable tables of ``fmu_src/INTERFACE.md``, ``docs/fmus.md`` and ``README.md``
-  (:func:`variables_table`, :func:`model_summary`).
+  (:func:`variables_table`, :func:`model_summary`);
+- the resolved contracts packed with the package for installed wheels
+  (``vsa_embody/cosim/contracts.json``, :func:`vsa_embody.cosim.contract.contracts_json`).
 
 :func:`generated_files` is the set of files kept in the source tree; ``vsa-embody build-fmus``
 writes them (:func:`write_generated`) and a test fails when one is stale
@@ -25,12 +27,13 @@ import uuid
 from pathlib import Path
 from xml.sax.saxutils import escape, quoteattr
 
-from .._paths import source_root
+from .._paths import PACKAGED_CONTRACTS, PROJECT_ROOT, source_root
 from ..cosim.contract import (
     ALL_MODELS,
     NATIVE_ONLY_MODELS,
     ModelContract,
     Variable,
+    contracts_json,
     parse_contract,
 )
 from ..errors import ProblemError
@@ -327,6 +330,9 @@ def generated_files(root: str | Path | None = None) -> dict[Path, str]:
     for doc in DOC_FILES:
         path = root / doc
         files[path] = replace_blocks(path.read_text(encoding="utf-8"), blocks, str(path))
+    packaged = root / PACKAGED_CONTRACTS.relative_to(PROJECT_ROOT)
+    if packaged.parent.is_dir():  # a copy of the tree without the package has none
+        files[packaged] = contracts_json(tuple(contracts))
     return files
 
 

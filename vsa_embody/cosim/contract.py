@@ -20,16 +20,21 @@ Everything else is generated from these files by ``vsa-embody build-fmus``
 ``fmu_src/native/<Model>/contract.h``, the pythonfmu declarations, and the variable tables of
 ``fmu_src/INTERFACE.md``, ``docs/fmus.md`` and the README.  The co-simulation master takes its
 name lists from here (:func:`names`).
+
+An installed wheel has no ``fmu_src/``: there :func:`contract` reads the resolved contracts the
+build packs with the package (:data:`vsa_embody._paths.PACKAGED_CONTRACTS`, written by
+:func:`contracts_json`), which the stale-file test keeps equal to the TOML files.
 """
 
 from __future__ import annotations
 
+import json
 import sys
 from dataclasses import dataclass
 from functools import cache
 from pathlib import Path
 
-from .._paths import source_root
+from .._paths import PACKAGED_CONTRACTS, source_root
 from ..errors import ProblemError
 from .fmus import MODELS as FMU_MODELS
 
@@ -219,8 +224,14 @@ def contract_dir() -> Path:
 
 
 def contract(model: str) -> ModelContract:
-    """The contract of ``model`` (read once per file)."""
-    return _contract_at(str(contract_dir() / f"{model}.toml"), model)
+    """The contract of ``model`` (read once per file): from ``fmu_src/contract/`` of the
+    source checkout, or, where that has none (an installed wheel), from the packaged copy."""
+    path = contract_dir() / f"{model}.toml"
+    if not path.is_file() and PACKAGED_CONTRACTS.is_file():
+        packaged = _packaged(str(PACKAGED_CONTRACTS))
+        if model in packaged:
+            return packaged[model]
+    return _contract_at(str(path), model)
 
 
 @cache
@@ -230,6 +241,33 @@ def _contract_at(path_text: str, model: str) -> ModelContract:
         raise ProblemError(f"no contract for {model!r} at {path}; the models with one are "
                            f"{', '.join(ALL_MODELS)}")
     return parse_contract(path)
+
+
+def contracts_json(contracts: tuple[ModelContract, ...]) -> str:
+    """The packaged form of ``contracts``: JSON of the resolved fields, by model name."""
+    models = {}
+    for c in contracts:
+        fields = {k: v for k, v in c.__dict__.items() if k not in ("variables", "source")}
+        models[c.name] = {**fields, "variables": [v.__dict__ for v in c.variables]}
+    return json.dumps({"generated": "from fmu_src/contract/*.toml by `vsa-embody build-fmus`; "
+                                    "do not edit", "models": models},
+                      indent=1, ensure_ascii=False) + "\n"
+
+
+@cache
+def _packaged(path_text: str) -> dict[str, ModelContract]:
+    """{model: contract} of the packaged file (:func:`contracts_json`)."""
+    path = Path(path_text)
+    try:
+        models = json.loads(path.read_text(encoding="utf-8"))["models"]
+        return {name: ModelContract(**{
+            **m, "source": path,
+            "variables": tuple(Variable(**{
+                **v, **{k: None if v[k] is None else tuple(v[k])
+                        for k in ("depends", "initial_depends")}}) for v in m["variables"])})
+            for name, m in models.items()}
+    except (OSError, ValueError, KeyError, TypeError) as exc:
+        raise ProblemError(f"packaged contracts {path}: {exc}") from None
 
 
 def names(model: str, causality: str | None = None) -> tuple[str, ...]:
