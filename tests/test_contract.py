@@ -126,6 +126,8 @@ def test_one_edit_reaches_every_generated_file(tmp_path, monkeypatch):
     assert main(["build-fmus", "--out", str(out)]) == 0
     assert "moving mass m of the load" in (src / "fmu_src" / "native" / "VsaActuator"
                                            / "contract.h").read_text()
+    assert "moving mass m of the load" in (src / "fmu_src" / "native" / "EmbodiedActuator"
+                                           / "contract.h").read_text()  # like VsaActuator.mass
     for doc in ("fmu_src/INTERFACE.md", "docs/fmus.md", "README.md"):
         assert "| moving mass m of the load |" in (src / doc).read_text(), doc
     for kind in KINDS:
