@@ -10,6 +10,7 @@ from __future__ import annotations
 import json
 import shutil
 import zipfile
+from dataclasses import replace
 from pathlib import Path
 
 import pytest
@@ -125,6 +126,8 @@ def test_one_edit_reaches_every_generated_file(tmp_path, monkeypatch):
     assert main(["build-fmus", "--out", str(out)]) == 0
     assert "moving mass m of the load" in (src / "fmu_src" / "native" / "VsaActuator"
                                            / "contract.h").read_text()
+    assert "moving mass m of the load" in (src / "fmu_src" / "native" / "EmbodiedActuator"
+                                           / "contract.h").read_text()  # like VsaActuator.mass
     for doc in ("fmu_src/INTERFACE.md", "docs/fmus.md", "README.md"):
         assert "| moving mass m of the load |" in (src / doc).read_text(), doc
     for kind in KINDS:
@@ -150,6 +153,90 @@ def test_contract_errors_name_the_fault(tmp_path):
     path.write_text(good + '\n[[variable]]\nname = "x"\n')
     with pytest.raises(ProblemError, match="variable 13"):
         parse_contract(path)
+
+
+def _like_copy(tmp_path, **edits: tuple[str, str]) -> Path:
+    """A copy of the contract folder with ``{model: (old, new)}`` replaced once each."""
+    folder = tmp_path / "contract"
+    shutil.copytree(ROOT / "fmu_src" / "contract", folder)
+    for model, (old, new) in edits.items():
+        path = folder / f"{model}.toml"
+        text = path.read_text(encoding="utf-8")
+        assert text.count(old) == 1, (model, old)
+        path.write_text(text.replace(old, new), encoding="utf-8")
+    return folder
+
+
+def test_like_takes_the_target_fields_and_states_the_rest():
+    """A ``like`` variable is its target's, except what it states; outputs take no start."""
+    embodied, controller = contract("EmbodiedActuator"), contract("EmbodimentController")
+    plant = contract("VsaActuator")
+    assert embodied.variable("W11") == replace(controller.variable("W11"), value_reference=9)
+    assert embodied.variable("mass") == plant.variable("mass")
+    rate = controller.variable("equilibrium_rate")  # like the plant's input, as an output
+    assert (rate.causality, rate.start, rate.unit) == ("output", None,
+                                                       plant.variable("equilibrium_rate").unit)
+    assert controller.variable("position").start == defaults.X1_0
+
+
+def test_like_follows_an_edit_of_the_target(tmp_path):
+    folder = _like_copy(tmp_path, EmbodimentController=(
+        '"control metric W, entry (1,2) = (2,1)"', '"W12, edited once"'))
+    assert parse_contract(folder / "EmbodiedActuator.toml").variable("W12").description \
+        == "W12, edited once"
+
+
+@pytest.mark.parametrize(("edits", "message"), [
+    ({"EmbodiedActuator": ('like = "EmbodimentController.W11"', 'like = "Nowhere.W11"')},
+     r"EmbodiedActuator.toml, variable 9 \(Nowhere.W11\): like 'Nowhere.W11' names no "
+     "contract"),
+    ({"EmbodiedActuator": ('like = "EmbodimentController.W11"',
+                           'like = "EmbodimentController.W99"')},
+     r"variable 9 .*: like 'EmbodimentController.W99': .*EmbodimentController.toml has no "
+     "variable 'W99'"),
+    ({"EmbodiedActuator": ('like = "EmbodimentController.W11"', 'like = "W11"')},
+     "must be"),
+    ({"EmbodiedActuator": ('like = "EmbodimentController.W11"\n',
+                           'like = "EmbodimentController.W11"\nunit = "m"\n')},
+     r"variable 9 \(EmbodimentController.W11\): unit 'm' conflicts with 'kg'"),
+    ({"EmbodiedActuator": ('like = "EmbodimentController.W11"\n',
+                           'like = "EmbodimentController.W11"\ntype = "Integer"\n')},
+     "type 'Integer' conflicts with 'Real'"),
+    ({"EmbodiedActuator": ('like = "VsaActuator.mass"', 'like = "EmbodiedActuator.mass"')},
+     "like cycle EmbodiedActuator.mass -> EmbodiedActuator.mass"),
+    ({"EmbodimentController": ('like = "VsaActuator.mass"', 'like = "PhysicalActuator.mass"'),
+      "PhysicalActuator": ('like = "VsaActuator.mass"', 'like = "EmbodimentController.mass"')},
+     "like cycle EmbodimentController.mass -> PhysicalActuator.mass -> "
+     "EmbodimentController.mass"),
+])
+def test_like_errors_name_the_file_and_variable(tmp_path, edits, message):
+    folder = _like_copy(tmp_path, **edits)
+    model = next(iter(edits))
+    with pytest.raises(ProblemError, match=message) as info:
+        parse_contract(folder / f"{model}.toml")
+    assert "\n" not in str(info.value) and "contract " in str(info.value)
+
+
+def test_packaged_contracts_are_the_toml_files():
+    """The copy an installed wheel reads (no fmu_src/ there) states what the TOML files do."""
+    from vsa_embody._paths import PACKAGED_CONTRACTS
+    from vsa_embody.cosim.contract import ALL_MODELS, _packaged
+
+    packaged = _packaged(str(PACKAGED_CONTRACTS))
+    assert sorted(packaged) == sorted(ALL_MODELS)
+    for model in ALL_MODELS:
+        assert replace(packaged[model], source=None) == replace(contract(model), source=None)
+
+
+def test_a_checkout_without_fmu_src_reads_the_packaged_contracts(tmp_path, monkeypatch):
+    from vsa_embody.cosim import contract as module
+
+    monkeypatch.setenv("VSA_EMBODY_SOURCE", str(tmp_path))
+    c = module.contract("EmbodiedActuator")
+    assert c.source == module.PACKAGED_CONTRACTS and c.variable("W11").unit == "kg"
+    monkeypatch.setattr(module, "PACKAGED_CONTRACTS", tmp_path / "none.json")
+    with pytest.raises(ProblemError, match="no contract for 'EmbodiedActuator' at"):
+        module.contract("EmbodiedActuator")
 
 
 def test_units_are_parsed_to_base_units():

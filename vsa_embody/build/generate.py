@@ -9,7 +9,9 @@ From each ``fmu_src/contract/<Model>.toml``:
 - the pythonfmu declarations (:func:`python_declarations`), packed into the FMU as
   ``contract.json``;
 - the variable tables of ``fmu_src/INTERFACE.md``, ``docs/fmus.md`` and ``README.md``
-  (:func:`variables_table`, :func:`model_summary`).
+  (:func:`variables_table`, :func:`model_summary`);
+- the resolved contracts packed with the package for installed wheels
+  (``vsa_embody/cosim/contracts.json``, :func:`vsa_embody.cosim.contract.contracts_json`).
 
 :func:`generated_files` is the set of files kept in the source tree; ``vsa-embody build-fmus``
 writes them (:func:`write_generated`) and a test fails when one is stale
@@ -25,12 +27,13 @@ import uuid
 from pathlib import Path
 from xml.sax.saxutils import escape, quoteattr
 
-from .._paths import source_root
+from .._paths import PACKAGED_CONTRACTS, PROJECT_ROOT, source_root
 from ..cosim.contract import (
     ALL_MODELS,
     NATIVE_ONLY_MODELS,
     ModelContract,
     Variable,
+    contracts_json,
     parse_contract,
 )
 from ..errors import ProblemError
@@ -120,18 +123,23 @@ _KIND_ATTRIBUTES = {
 }
 
 
-def _variable_xml(v: Variable, index: int) -> str:
+def _attributes(v: Variable, with_unit: bool) -> tuple[str, str]:
+    """The attributes of ``v`` as FMI 2.0 and 3.0 both write them: (name, valueReference,
+    causality, variability, initial; unit if ``with_unit`` and start)."""
     initial = {"parameter": ' initial="exact"', "output": ' initial="calculated"'}.get(
         v.causality, "")
-    attrs = ""
-    if v.unit:
-        attrs += f" unit={quoteattr(v.unit)}"
+    head = (f'name={quoteattr(v.name)} valueReference="{v.value_reference}" '
+            f'causality="{v.causality}" variability="{v.variability}"{initial}')
+    value = f" unit={quoteattr(v.unit)}" if v.unit and with_unit else ""
     if v.start is not None and v.causality != "output":
-        attrs += f' start="{_number(v.start)}"'
-    return (f"    <!-- {index} --><ScalarVariable name={quoteattr(v.name)} "
-            f'valueReference="{v.value_reference}" causality="{v.causality}" '
-            f'variability="{v.variability}"{initial} description={quoteattr(v.description)}>\n'
-            f"      <{v.type}{attrs}/></ScalarVariable>")
+        value += f' start="{_number(v.start)}"'
+    return head, value
+
+
+def _variable_xml(v: Variable, index: int) -> str:
+    head, value = _attributes(v, with_unit=True)
+    return (f"    <!-- {index} --><ScalarVariable {head} "
+            f"description={quoteattr(v.description)}>\n      <{v.type}{value}/></ScalarVariable>")
 
 
 def _units_categories_experiment(c: ModelContract, units: list[str],
@@ -322,6 +330,9 @@ def generated_files(root: str | Path | None = None) -> dict[Path, str]:
     for doc in DOC_FILES:
         path = root / doc
         files[path] = replace_blocks(path.read_text(encoding="utf-8"), blocks, str(path))
+    packaged = root / PACKAGED_CONTRACTS.relative_to(PROJECT_ROOT)
+    if packaged.parent.is_dir():  # a copy of the tree without the package has none
+        files[packaged] = contracts_json(tuple(contracts))
     return files
 
 
@@ -365,15 +376,8 @@ _FMI3_COSIM = {"needsExecutionTool": "false", "canHandleVariableCommunicationSte
 
 
 def _variable_xml3(v: Variable) -> str:
-    initial = {"parameter": ' initial="exact"', "output": ' initial="calculated"'}.get(
-        v.causality, "")
-    attrs = f" unit={quoteattr(v.unit)}" if v.unit and v.type == "Real" else ""
-    if v.start is not None and v.causality != "output":
-        attrs += f' start="{_number(v.start)}"'
-    return (f"    <{_FMI3_TYPES[v.type]} name={quoteattr(v.name)} "
-            f'valueReference="{v.value_reference}" causality="{v.causality}" '
-            f'variability="{v.variability}"{initial}{attrs} '
-            f"description={quoteattr(v.description)}/>")
+    head, value = _attributes(v, with_unit=v.type == "Real")
+    return f"    <{_FMI3_TYPES[v.type]} {head}{value} description={quoteattr(v.description)}/>"
 
 
 def model_description_fmi3(c: ModelContract) -> str:
