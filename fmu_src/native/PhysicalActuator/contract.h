@@ -7,7 +7,7 @@
 #define PHYSICAL_ACTUATOR_CONTRACT_H
 
 #define MODEL_IDENTIFIER_STRING "PhysicalActuator"
-#define MODEL_GUID "{2a975f56-057b-50cc-a02f-bcda83c0ab3b}"
+#define MODEL_GUID "{cd382d55-16d7-51b1-b575-0a90b5825ecf}"
 
 /* DefaultExperiment of modelDescription.xml. */
 #define DEFAULT_START_TIME 0.0
@@ -23,7 +23,7 @@ typedef enum {
     vr_stiffness_start = 4, /* parameter Real [N/m]: initial stiffness x4° (k), must be > 0 */
     vr_max_step = 5, /* parameter Real [s]: largest internal RK4 sub-step inside one communication step */
     vr_spring_exponent = 6, /* parameter Real [1]: exponent p > 1 of the spring force law f = a s^p: 2 = antagonistic-quadratic (exact), 3 = antagonistic-cubic */
-    vr_spring_constant = 7, /* parameter Real [N/m2]: spring constant a > 0 of f = a s^p [N/m^p] */
+    vr_spring_constant = 7, /* parameter Real [N/m2]: spring constant a > 0 of f = a s^p; its unit is N/m^p, so the declared N/m2 holds for the default p = 2 only (p = 3: N/m3) */
     vr_motor1_inertia = 8, /* parameter Real [kg]: inertia m1 of motor 1 (pulls the output towards -r) */
     vr_motor2_inertia = 9, /* parameter Real [kg]: inertia m2 of motor 2 (pulls the output towards +r) */
     vr_bandwidth = 10, /* parameter Real [1/s]: servo bandwidth omega [rad/s]: K_p,i = m_i omega^2 */
