@@ -31,7 +31,7 @@ _GREY = "0.85"
 
 def _label(name: str) -> str:
     units = {"mass": " [kg]", "x1_0": " [m]", "x2_0": " [m/s]", "horizon": " [s]",
-             "omega": " [rad/s]", "spring_constant": " [N/m^2]", "motor_inertia": " [kg]",
+             "omega": " [rad/s]", "spring_constant": " [N/m^p]", "motor_inertia": " [kg]",
              "inertia_1": " [kg]", "inertia_2": " [kg]", "bandwidth": " [rad/s]",
              "stabilisation": " [1/s]"}
     return name + units.get(name, "")
