@@ -19,7 +19,7 @@
 set -euo pipefail
 
 if [ $# -lt 3 ]; then
-    sed -n '2,19p' "$0" | sed 's/^# \{0,1\}//' >&2
+    awk 'NR > 1 && /^#/ { sub(/^# ?/, ""); print; next } NR > 1 { exit }' "$0" >&2
     exit 2
 fi
 checker_src=$(realpath "$1"); fmil_src=$(realpath "$2"); build=$(realpath -m "$3"); shift 3
