@@ -29,6 +29,8 @@ from pythonfmu.enums import Fmi2Status
 _HERE = os.path.dirname(os.path.abspath(__file__))
 N_COEFFICIENTS = 8
 _STATE_NAMES = ("position", "velocity", "equilibrium", "stiffness")
+#: Parameters that must be finite and >= 0 (the native twin applies the same rule).
+NON_NEGATIVE = ("lambda", "weight_equilibrium", "weight_stiffness", "weight_control")
 
 
 class EmbodimentController(Fmi2Slave):
@@ -76,6 +78,11 @@ class EmbodimentController(Fmi2Slave):
 
     def _setter(self, name):
         def set_(value):
+            if name in NON_NEGATIVE and not (math.isfinite(value) and value >= 0.0):
+                # pythonfmu 0.7 cannot answer fmi2Error here: refused, logged, latched
+                return common.refuse_set(self, f"fmi2SetReal: parameter {name} = {value} "
+                                               f"must be a finite number >= 0; it stays "
+                                               f"{self._values[name]}")
             self._values[name] = value
             self._cache_key = None
             self._coefficient_cache = None
@@ -171,6 +178,10 @@ class EmbodimentController(Fmi2Slave):
         bad = common.first_non_finite(v)
         if bad is not None:
             common.fail(self, f"parameter {bad[0]} = {bad[1]} is not finite "
+                              f"(initialisation at t = {t} s)")
+        elif any(v[name] < 0.0 for name in NON_NEGATIVE):
+            name = next(name for name in NON_NEGATIVE if v[name] < 0.0)
+            common.fail(self, f"parameter {name} = {v[name]} must be >= 0 "
                               f"(initialisation at t = {t} s)")
         elif v["mass"] <= 0.0:
             common.fail(self, f"parameter mass = {v['mass']} must be > 0 "

@@ -261,6 +261,16 @@ def _latch(slave, message: str) -> None:
     slave.log(message, Fmi2Status.error)
 
 
+def refuse_set(slave, message: str) -> None:
+    """Refuse a setter's value: log ``message`` once as an error, keep the stored value,
+    and latch the instance (the next ``do_step`` returns False).
+
+    The native FMUs answer such a set with fmi2Error; pythonfmu 0.7 makes a setter
+    return fmi2OK (or fmi2Fatal if it raised), so the latch is the closest it allows.
+    """
+    _latch(slave, message)
+
+
 def _fixed_parameters(slave) -> set[int]:
     return {vr for vr, v in slave.vars.items()
             if v.causality == Fmi2Causality.parameter

@@ -641,11 +641,13 @@ def main(argv: Sequence[str] | None = None) -> int:
     infeasible problem or a failure of the system (an OS error, an internal error;
     ``VSA_EMBODY_TRACEBACK=1`` shows the traceback of the latter), 130 on SIGINT.
     Numerical warnings are not printed: the results are checked for finiteness.
+    numpy and scipy are first imported here, inside that handling (``vsa_embody`` and
+    this module import them lazily), so a SIGINT while they load is also exit 130.
     """
-    parser = build_parser()
     try:
-        args = parser.parse_args(argv)
+        args = build_parser().parse_args(argv)
     except KeyboardInterrupt:
+        print(f"{PROG}: interrupted", file=sys.stderr)
         return 130
     try:
         with warnings.catch_warnings():

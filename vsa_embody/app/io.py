@@ -22,11 +22,14 @@ import json
 import math
 import os
 import stat
+import sys
 import tempfile
 from collections.abc import Iterator, Mapping
 from pathlib import Path
+from typing import TYPE_CHECKING
 
-import numpy as np
+if TYPE_CHECKING:  # imported where used: the CLI starts without numpy (SIGINT, speed)
+    import numpy as np
 
 from ..errors import ProblemError
 
@@ -210,9 +213,10 @@ def _jsonable(obj):
         return {str(k): _jsonable(v) for k, v in obj.items()}
     if isinstance(obj, (list, tuple)):
         return [_jsonable(v) for v in obj]
-    if isinstance(obj, np.ndarray):
+    np = sys.modules.get("numpy")  # not imported: no value can be a numpy one
+    if np is not None and isinstance(obj, np.ndarray):
         return _jsonable(obj.tolist())
-    if isinstance(obj, np.generic):
+    if np is not None and isinstance(obj, np.generic):
         return _jsonable(obj.item())
     if isinstance(obj, float) and not math.isfinite(obj):
         return None
@@ -231,6 +235,7 @@ def write_json(path: str | os.PathLike, obj) -> Path:
 
 def write_csv(path: str | os.PathLike, columns: Mapping[str, np.ndarray]) -> Path:
     """Write named columns (``time`` first, as fmpy does) to CSV atomically."""
+    import numpy as np
     names = list(columns)
     data = np.column_stack([np.asarray(columns[n], dtype=float) for n in names])
     buf = io.StringIO()

@@ -22,10 +22,13 @@ import os
 import stat
 import sys
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from .. import defaults as D
 from ..errors import ProblemError
-from ..model.problem import Motion, Problem
+
+if TYPE_CHECKING:  # imported where used: the CLI starts without numpy (SIGINT, speed)
+    from ..model.problem import Motion, Problem
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -195,6 +198,7 @@ def merge_settings(*layers: dict[str, object]) -> dict[str, object]:
 
 def motion_from_settings(s: dict[str, object]) -> Motion:
     """The desired motion a set of settings names."""
+    from ..model.problem import Motion
     if s.get("coefficients") is not None:
         return Motion.polynomial(s["coefficients"])  # type: ignore[arg-type]
     name = s["motion"]
@@ -229,6 +233,7 @@ def metric_from_settings(s: dict[str, object]) -> tuple[float, ...]:
 
 def problem_from_settings(s: dict[str, object]) -> Problem:
     """Build and validate the :class:`Problem` of a set of settings."""
+    from ..model.problem import Problem
     cost = s["weights"] if s.get("weights") is not None else s["cost"]
     return Problem(
         motion=motion_from_settings(s), mass=s["mass"], x1_0=s["x1_0"], x2_0=s["x2_0"],
