@@ -503,19 +503,21 @@ class CosimRunner:
         return self.run(x3_0, record=False).J
 
     def run(self, x3_0: float, x4_0: float | None = None, *, record: bool = True,
-            output_interval: float | None = None) -> CosimResult:
+            output_interval: float | None = None, progress=None) -> CosimResult:
         """Co-simulate over the problem's horizon from (x1°, x2°, x3°, x4°).
 
         ``record`` keeps a row every ``output_interval`` seconds (default: every step,
         rounded to a whole number of steps), plus the horizon.  A SIGINT during the run
         is raised as KeyboardInterrupt from here, never inside an FMU (see
-        :func:`_deferred_sigint`).
+        :func:`_deferred_sigint`).  ``progress(t, steps, wall_seconds)``, if given, is
+        called every 4096 communication steps.
         """
         with _deferred_sigint() as self._sigint:
-            return self._run(x3_0, x4_0, record=record, output_interval=output_interval)
+            return self._run(x3_0, x4_0, record=record, output_interval=output_interval,
+                             progress=progress)
 
     def _run(self, x3_0: float, x4_0: float | None, *, record: bool,
-             output_interval: float | None) -> CosimResult:
+             output_interval: float | None, progress=None) -> CosimResult:
         problem = self.problem
         x0 = problem.initial_state(x3_0, x4_0)
         T, h = problem.horizon, self.step
@@ -569,6 +571,8 @@ class CosimRunner:
             dt = min(h, T - t)
             if sigint[0]:
                 raise KeyboardInterrupt
+            if progress is not None and k & 4095 == 0:
+                progress(t, k, _time.perf_counter() - started)
             if jacobi:
                 # every output read before any input is set: the controller's inputs
                 # are one step old when its outputs are read
@@ -717,18 +721,19 @@ def cosimulate(problem: Problem, x3_0: float, x4_0: float | None = None, *,
                controller_parameters: Mapping[str, float] | None = None,
                plant_outputs: Iterable[str] = (),
                output_file: str | os.PathLike | None = None,
-               ordering: str = "gauss-seidel") -> CosimResult:
+               ordering: str = "gauss-seidel", progress=None) -> CosimResult:
     """Co-simulate the plant and controller FMUs once from (x1°, x2°, x3°, x4°).
 
     ``x4_0`` defaults to the manifold stiffness.  See :class:`CosimRunner` for the options;
-    ``output_file`` also writes the result as CSV (time first, like ``fmpy simulate``).
+    ``output_file`` also writes the result as CSV (time first, like ``fmpy simulate``);
+    ``progress`` is :meth:`CosimRunner.run`'s.
     """
     with CosimRunner(problem, step=step, plant=plant, controller=controller,
                      variable_map=variable_map, fmus=fmus, models_dir=models_dir,
                      max_step=max_step, plant_parameters=plant_parameters,
                      controller_parameters=controller_parameters,
                      plant_outputs=plant_outputs, ordering=ordering) as runner:
-        result = runner.run(x3_0, x4_0, output_interval=output_interval)
+        result = runner.run(x3_0, x4_0, output_interval=output_interval, progress=progress)
     if output_file is not None:
         result.write_csv(output_file)
     return result
