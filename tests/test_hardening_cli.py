@@ -66,3 +66,48 @@ def test_lazy_package_names_are_the_functions():
     assert vsa_embody.simulate is sys.modules["vsa_embody.simulate.reference"].simulate
     assert vsa_embody.optimize is sys.modules["vsa_embody.optimize.search"].optimize
     assert set(vsa_embody.__all__) <= set(dir(vsa_embody))
+
+
+# -- progress of a long simulate ---------------------------------------------------------
+def _progress_lines(err: str) -> list[str]:
+    return [line for line in err.splitlines() if line.startswith("  simulate: t = ")]
+
+
+@pytest.mark.parametrize("engine", ["reference", "fmu"])
+def test_simulate_progress_is_a_few_increasing_lines(capsys, monkeypatch, tmp_path, models,
+                                                     engine):
+    from vsa_embody import defaults as D
+    from vsa_embody.app.cli import main
+    monkeypatch.setattr(D, "PROGRESS_SECONDS", 0.0)  # no throttle in time: one per tenth
+    extra = ["--step", "1e-3", "--models-dir", str(models)] if engine == "fmu" else []
+    rc = main(["simulate", "--engine", engine, "--horizon", "40", "--n-out", "5",
+               "--csv", str(tmp_path / "run.csv"), "--progress", *extra])
+    err = capsys.readouterr().err
+    assert rc == 0, err
+    lines = _progress_lines(err)
+    assert 1 <= len(lines) <= 9, err
+    times = [float(line.split("t = ")[1].split()[0]) for line in lines]
+    assert times == sorted(times) and all(0.0 <= t <= 40.0 for t in times), lines
+    assert all("caps " in line for line in lines)
+
+
+def test_simulate_progress_is_off_when_not_a_terminal_or_quiet(capsys, tmp_path):
+    from vsa_embody.app.cli import main
+    base = ["simulate", "--engine", "reference", "--horizon", "5", "--n-out", "5",
+            "--csv", str(tmp_path / "run.csv")]
+    assert main(base) == 0
+    assert not _progress_lines(capsys.readouterr().err)
+    assert main([*base, "--progress", "--quiet"]) == 2
+    assert "contradict" in capsys.readouterr().err
+
+
+def test_a_stalled_run_still_reports(monkeypatch, capsys):
+    """t standing still (a crawling integrator): a line every PROGRESS_STALL_SECONDS."""
+    from vsa_embody import defaults as D
+    from vsa_embody.app.cli import _RunProgress
+    monkeypatch.setattr(D, "PROGRESS_STALL_SECONDS", 0.0)
+    report = _RunProgress(100.0, "rhs evaluations", "max_rhs = 2e+07 evaluations")
+    report(0.5, 256, 1.0)
+    report(0.5, 512, 2.0)
+    lines = _progress_lines(capsys.readouterr().err)
+    assert lines and lines[-1].endswith("max_rhs = 2e+07 evaluations") and "stalled" in lines[-1]

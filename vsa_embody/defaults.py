@@ -55,6 +55,11 @@ REFERENCE_MAX_SECONDS = 600.0
 MAX_SCENARIO_BYTES = 1 << 20
 MAX_N_OUT = 10_000_000
 MAX_GRID_POINTS = 1_000_000
+#: Progress of one long `simulate` on stderr: a line at each tenth of the horizon once
+#: this many wall seconds passed since the previous line, and one every
+#: PROGRESS_STALL_SECONDS while the simulated time stands still.
+PROGRESS_SECONDS = 2.0
+PROGRESS_STALL_SECONDS = 30.0
 
 
 def fmu_starts() -> dict[str, float | bool]:

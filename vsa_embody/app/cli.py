@@ -234,6 +234,8 @@ def _check_method_options(args: argparse.Namespace, method: object) -> None:
 
 
 def cmd_simulate(args: argparse.Namespace) -> int:
+    if args.progress and args.quiet:
+        raise ProblemError("--progress and --quiet contradict each other; give one")
     if args.ssp is not None:
         return _simulate_ssp(args)
     from ..simulate.reference import desired_mean, simulate
@@ -247,12 +249,16 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     problem = problem_from_settings(s)
     x3_0 = s["x3_0"] if s["x3_0"] is not None else desired_mean(problem)
     if getattr(args, "disturbance", None):
+        if args.progress:
+            raise ProblemError("--progress shows the reference or fmu engine's run, not "
+                               "--disturbance's pair of runs")
         return _simulate_disturbed(args, s, problem, x3_0)
     opts = engine_options(s)
     if s.get("engine") == "fmu":
         from ..cosim.master import cosimulate
         res = cosimulate(problem, x3_0, s["x4_0"], output_interval=problem.horizon
-                         / (s["n_out"] - 1), **opts)
+                         / (s["n_out"] - 1),
+                         progress=_run_progress(args, problem.horizon, "fmu"), **opts)
         columns = {name: res.result[name] for name in res.result.dtype.names}
         where = f" (co-simulation of {res.plant.name} and {res.controller.name}, " \
                 f"step {res.step:g} s)"
@@ -260,7 +266,8 @@ def cmd_simulate(args: argparse.Namespace) -> int:
         raise ProblemError(f"simulate runs the reference or the fmu engine, not "
                            f"{s['engine']} (it returns costs, not trajectories)")
     else:
-        res = simulate(problem, x3_0, s["x4_0"], n_out=s["n_out"], **opts)
+        res = simulate(problem, x3_0, s["x4_0"], n_out=s["n_out"],
+                       progress=_run_progress(args, problem.horizon, "reference"), **opts)
         columns, where = res.columns(), ""
     _check_finite_columns(columns, where)
     write_csv(args.csv, columns)
@@ -274,6 +281,50 @@ def cmd_simulate(args: argparse.Namespace) -> int:
         print(f"motor work E_abs = ∫|tau.q'| dt = {work['motor_work']:.6g} J, "
               f"E_sum = ∫ sum |tau_i q_i'| dt = {work['motor_work_per_motor']:.6g} J")
     return 0
+
+
+class _RunProgress:
+    """Throttled progress of one long simulation on stderr (``simulate``).
+
+    A line at each tenth of the horizon T once :data:`defaults.PROGRESS_SECONDS` passed
+    since the previous line (so a short run prints nothing and a long one at most nine
+    lines), and one every :data:`defaults.PROGRESS_STALL_SECONDS` while t stands still.
+    Each line names the run's caps, so a crawling run says how far it is from its error.
+    """
+
+    def __init__(self, horizon: float, unit: str, caps: str) -> None:
+        self.horizon, self.unit, self.caps = horizon, unit, caps
+        self.started = self.last = time.monotonic()
+        self.t = 0.0
+        self.next_tenth = 1
+
+    def __call__(self, t: float, count: int, seconds: float) -> None:
+        now = time.monotonic()
+        tenth = int(10.0 * t / self.horizon) if self.horizon > 0 else 0
+        advanced = tenth >= self.next_tenth and now - self.last >= D.PROGRESS_SECONDS
+        stalled = t <= self.t and now - self.last >= D.PROGRESS_STALL_SECONDS
+        self.t = max(self.t, t)
+        if not (advanced or stalled):
+            return
+        self.last = now
+        self.next_tenth = max(self.next_tenth, tenth + 1)
+        print(f"  simulate: t = {self.t:.6g} of {self.horizon:g} s "
+              f"({100.0 * self.t / self.horizon:.0f} %), {seconds:.0f} s wall, "
+              f"{count} {self.unit}{' (stalled)' if stalled and not advanced else ''}; "
+              f"caps {self.caps}", file=sys.stderr, flush=True)
+
+
+def _run_progress(args: argparse.Namespace, horizon: float, engine: str | None):
+    """The progress reporter of ``simulate`` (None when it is off): on when stderr is a
+    terminal or with ``--progress``, off with ``-q``; the engine's caps in each line."""
+    if args.quiet or not (args.progress or sys.stderr.isatty()):
+        return None
+    if engine == "fmu":
+        return _RunProgress(horizon, "communication steps",
+                            f"{D.MAX_COSIM_STEPS:g} steps per horizon")
+    return _RunProgress(horizon, "rhs evaluations",
+                        f"max_rhs = {D.REFERENCE_MAX_RHS:g} evaluations, max_seconds = "
+                        f"{D.REFERENCE_MAX_SECONDS:g} s")
 
 
 def cmd_verify(args: argparse.Namespace) -> int:
@@ -561,6 +612,9 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--disturbance", metavar="KIND:AMP:START[:DUR]",
                    help="force on the load, pulse or step [N, s]: run the reference and the "
                    "EmbodiedActuator FMU, which must agree (e.g. pulse:1:20:0.5)")
+    r.add_argument("--progress", action="store_true", help="show the run's progress on "
+                   "stderr also when it is not a terminal (a few lines at most)")
+    r.add_argument("-q", "--quiet", action="store_true", help="no progress on stderr")
     p.set_defaults(func=cmd_simulate)
     p = sub.add_parser("verify", help="CI check: co-simulate the FMUs (or --plant) under "
                        "Gauss-Seidel and Jacobi ordering, compare with the reference")

@@ -103,9 +103,16 @@ def closed_loop_rhs(problem: Problem, x3_0: float, x4_0: float,
     return rhs
 
 
-def _bounded(rhs: Callable, max_rhs: int, max_seconds: float) -> Callable:
-    """``rhs`` that raises ProblemError past ``max_rhs`` calls or ``max_seconds``."""
-    deadline = time.monotonic() + max_seconds
+#: A progress callback: (simulated time t [s], evaluations so far, wall seconds so far).
+Progress = Callable[[float, int, float], None]
+
+
+def _bounded(rhs: Callable, max_rhs: int, max_seconds: float,
+             progress: Progress | None = None) -> Callable:
+    """``rhs`` that raises ProblemError past ``max_rhs`` calls or ``max_seconds``, and
+    calls ``progress`` every 256 evaluations (where the wall clock is read anyway)."""
+    start = time.monotonic()
+    deadline = start + max_seconds
     calls = [0]
 
     def bounded(t, y):
@@ -114,10 +121,14 @@ def _bounded(rhs: Callable, max_rhs: int, max_seconds: float) -> Callable:
             raise ProblemError(f"the reference integrator reached max_rhs = {max_rhs} "
                                f"evaluations at t = {t:.6g} s: the loop is too stiff for "
                                f"these settings (check rtol/atol, lambda, W, horizon)")
-        if calls[0] % 256 == 0 and time.monotonic() > deadline:
-            raise ProblemError(f"the reference integrator reached max_seconds = "
-                               f"{max_seconds:g} s of wall time at t = {t:.6g} s (check "
-                               f"rtol/atol, lambda, W, horizon)")
+        if calls[0] % 256 == 0:
+            now = time.monotonic()
+            if now > deadline:
+                raise ProblemError(f"the reference integrator reached max_seconds = "
+                                   f"{max_seconds:g} s of wall time at t = {t:.6g} s (check "
+                                   f"rtol/atol, lambda, W, horizon)")
+            if progress is not None:
+                progress(float(t), calls[0], now - start)
         return rhs(t, y)
 
     return bounded
@@ -135,7 +146,8 @@ def simulate(problem: Problem, x3_0: float, x4_0: float | None = None, *,
              rtol: float = RTOL, atol: float = ATOL, method: str = "DOP853",
              n_out: int = 2001, max_step: float = math.inf,
              null_input: Callable | None = None, max_rhs: int = D.REFERENCE_MAX_RHS,
-             max_seconds: float = D.REFERENCE_MAX_SECONDS) -> SimulationResult:
+             max_seconds: float = D.REFERENCE_MAX_SECONDS,
+             progress: Progress | None = None) -> SimulationResult:
     """Simulate the closed loop from (x1°, x2°, x3°, x4°) over the horizon.
 
     ``x4_0`` defaults to the manifold value m phi(x1°)/(x3° - x1°).
@@ -145,7 +157,9 @@ def simulate(problem: Problem, x3_0: float, x4_0: float | None = None, *,
     during the run (saying when), :class:`ProblemError` for bad tolerances.
     The run is bounded: more than ``max_rhs`` right-hand-side evaluations or
     ``max_seconds`` of wall time raise :class:`ProblemError` naming the cap (an
-    ill-conditioned setting, e.g. tight tolerances, a stiff loop).
+    ill-conditioned setting, e.g. tight tolerances, a stiff loop).  ``progress``, if
+    given, is called as ``progress(t, evaluations, wall_seconds)`` every 256
+    right-hand-side evaluations (the caller throttles what it shows).
     """
     rtol = check_finite("rtol", rtol, positive=True)
     atol = check_finite("atol", atol, positive=True)
@@ -160,7 +174,7 @@ def simulate(problem: Problem, x3_0: float, x4_0: float | None = None, *,
     with np.errstate(divide="raise", invalid="raise", over="raise", under="ignore"):
         try:
             rhs = _bounded(closed_loop_rhs(problem, x3_0, x4_0, null_input), int(max_rhs),
-                           float(max_seconds))
+                           float(max_seconds), progress)
             sol = solve_ivp(rhs, (0.0, T),
                             [*y0, 0.0, 0.0, 0.0], method=method, rtol=rtol, atol=atol,
                             t_eval=t_eval, events=_stiffness_event, max_step=max_step)
