@@ -38,8 +38,7 @@ class EmbodimentController(Fmi2Slave):
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
-        self._eq = common.load_resource_module("equations", self.resources, _HERE)
-        self._contract = common.load_contract(self.resources, _HERE)
+        self._eq, self._contract = common.load_model(self, "equations", _HERE)
         variables = self._contract["variables"]
         parameters = [v for v in variables if v["causality"] == "parameter"]
         self._values = {v["name"]: v["start"] for v in parameters}
@@ -234,14 +233,9 @@ class EmbodimentController(Fmi2Slave):
 
     # -- FMU state -------------------------------------------------------------------
     def _get_fmu_state(self):
-        state = super()._get_fmu_state()
-        state["_integrals"] = list(self._integrals)
-        state["_x"] = list(self._x)
-        state["_estimate"] = list(self._estimate)
-        state["_flags"] = (self._fresh, self._started, self._warned, self._time)
-        state["_last_step"] = self._last_step
-        state["_error"] = self._error
-        state["_start_time"] = self._start_time
+        state = common.save_fields(super()._get_fmu_state(), self, (
+            "_integrals", "_x", "_estimate", "_last_step", "_error", "_start_time"))
+        state["_flags"] = [self._fresh, self._started, self._warned, self._time]
         return state
 
     def _set_fmu_state(self, state):

@@ -36,12 +36,9 @@ class PhysicalActuator(Fmi2Slave):
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
-        self._pe = common.load_resource_module("plant_equations", self.resources, _HERE)
-        self._contract = common.load_contract(self.resources, _HERE)
-        variables = self._contract["variables"]
-        self._parameters = [v["name"] for v in variables
-                            if v["causality"] == "parameter" and v["type"] == "Real"]
-        outputs = [v["name"] for v in variables if v["causality"] == "output"]
+        self._pe, self._contract = common.load_model(self, "plant_equations", _HERE)
+        self._parameters = common.variable_names(self._contract, "parameter", "Real")
+        outputs = common.variable_names(self._contract, "output")
         self._n_outputs = len(outputs)
         common.declare_variables(self, self._contract, {
             name: (self._output_getter(i), None) for i, name in enumerate(outputs)})
@@ -136,14 +133,11 @@ class PhysicalActuator(Fmi2Slave):
         self._y = tuple(float(v) for v in y)
 
     def do_step(self, current_time, step_size):
-        u1, u2 = self.equilibrium_rate, self.stiffness_rate
-        why = common.step_refusal(self, current_time, step_size,
-                                  {"equilibrium_rate": u1, "stiffness_rate": u2},
-                                  max_step=self.max_step)
-        if why is not None:
-            return common.fail(self, why)
-        if step_size == 0.0:
-            return True
+        return common.plant_step(self, current_time, step_size,
+                                 lambda u1, u2: self._advance(current_time, step_size, u1, u2))
+
+    def _advance(self, current_time, step_size, u1, u2):
+        """The plant over [t, t + h] with u held; False (logged) where it leaves its domain."""
         pe = self._pe
         y, work, elapsed, status = pe.power_law_step(self._params(), self._y, self._work,
                                                      u1, u2, step_size, self.max_step)
@@ -167,12 +161,8 @@ class PhysicalActuator(Fmi2Slave):
 
     # -- FMU state -------------------------------------------------------------------
     def _get_fmu_state(self):
-        state = super()._get_fmu_state()
-        state["_y"] = None if self._y is None else list(self._y)
-        state["_work"] = list(self._work)
-        state["_error"] = self._error
-        state["_start_time"] = self._start_time
-        return state
+        return common.save_fields(super()._get_fmu_state(), self,
+                                  ("_y", "_work", "_error", "_start_time"))
 
     def _set_fmu_state(self, state):
         super()._set_fmu_state(state)

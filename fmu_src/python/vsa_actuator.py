@@ -24,14 +24,12 @@ class VsaActuator(Fmi2Slave):
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
-        self._eq = common.load_resource_module("equations", self.resources, _HERE)
-        self._contract = common.load_contract(self.resources, _HERE)
+        self._eq, self._contract = common.load_model(self, "equations", _HERE)
         outputs = {name: (self._state_getter(i), None) for i, name in
                    enumerate(("position", "velocity", "equilibrium", "stiffness"))}
         outputs["force"] = (self._force, None)
         common.declare_variables(self, self._contract, outputs)
-        self._parameters = [v["name"] for v in self._contract["variables"]
-                            if v["causality"] == "parameter"]
+        self._parameters = common.variable_names(self._contract, "parameter")
         self._x = None          # state after initialisation; None before
         self._error = ""        # message of the failure that stops stepping
         self._start_time = 0.0
@@ -76,14 +74,11 @@ class VsaActuator(Fmi2Slave):
                    float(self.equilibrium_start), float(self.stiffness_start)]
 
     def do_step(self, current_time, step_size):
-        u1, u2 = self.equilibrium_rate, self.stiffness_rate
-        why = common.step_refusal(self, current_time, step_size,
-                                  {"equilibrium_rate": u1, "stiffness_rate": u2},
-                                  max_step=self.max_step)
-        if why is not None:
-            return common.fail(self, why)
-        if step_size == 0.0:
-            return True
+        return common.plant_step(self, current_time, step_size,
+                                 lambda u1, u2: self._advance(current_time, step_size, u1, u2))
+
+    def _advance(self, current_time, step_size, u1, u2):
+        """Eq. 10 over [t, t + h] with u held; False (logged) where x4 <= 0 or non-finite."""
         *x, elapsed = self._eq.actuator_step(self.mass, *self._x, u1, u2, step_size,
                                              self.max_step)
         if not (x[3] > 0.0 and math.isfinite(x[0] + x[1] + x[2] + x[3])):
@@ -101,11 +96,8 @@ class VsaActuator(Fmi2Slave):
 
     # -- FMU state -------------------------------------------------------------------
     def _get_fmu_state(self):
-        state = super()._get_fmu_state()
-        state["_x"] = None if self._x is None else list(self._x)
-        state["_error"] = self._error
-        state["_start_time"] = self._start_time
-        return state
+        return common.save_fields(super()._get_fmu_state(), self,
+                                  ("_x", "_error", "_start_time"))
 
     def _set_fmu_state(self, state):
         super()._set_fmu_state(state)

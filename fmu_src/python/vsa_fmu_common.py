@@ -70,6 +70,20 @@ def load_contract(*folders: str | None) -> dict:
     raise ImportError(f"{CONTRACT_FILE} not found in {[f for f in folders if f]}")
 
 
+def load_model(slave, equations: str, here: str) -> tuple[object, dict]:
+    """The equations module named ``equations`` and the model's contract, both from the
+    FMU's resources (or from ``here``, the script's folder, when it runs unpacked)."""
+    return (load_resource_module(equations, slave.resources, here),
+            load_contract(slave.resources, here))
+
+
+def variable_names(contract: dict, causality: str, type_: str | None = None) -> list[str]:
+    """Names of the contract's variables of ``causality`` (and ``type_``), in
+    value-reference order."""
+    return [v["name"] for v in contract["variables"]
+            if v["causality"] == causality and type_ in (None, v["type"])]
+
+
 def declare_variables(slave, contract: dict, accessors: dict) -> None:
     """Register every contract variable on ``slave`` in value-reference order.
 
@@ -192,6 +206,30 @@ def step_refusal(slave, current_time: float, step_size: float,
                 f"{MAX_SUBSTEPS:g}]") if max_step > 0.0 else (
                 f"max_step = {max_step} must be > 0 at t = {current_time} s")
     return None
+
+
+def plant_step(slave, current_time: float, step_size: float, advance) -> bool:
+    """``do_step`` of a plant driven by the rates (u1, u2) = (equilibrium_rate,
+    stiffness_rate) held over the step: refuse as :func:`step_refusal` says (logged,
+    latched), take h = 0 as done, else return ``advance(u1, u2)``, the model's own step."""
+    u1, u2 = slave.equilibrium_rate, slave.stiffness_rate
+    why = step_refusal(slave, current_time, step_size,
+                       {"equilibrium_rate": u1, "stiffness_rate": u2},
+                       max_step=slave.max_step)
+    if why is not None:
+        return fail(slave, why)
+    if step_size == 0.0:
+        return True
+    return advance(u1, u2)
+
+
+def save_fields(state: dict, slave, names: tuple[str, ...]) -> dict:
+    """``state`` (pythonfmu's saved variables) with the instance fields ``names`` added;
+    sequences are copied as lists, since pythonfmu serialises a state as JSON."""
+    for name in names:
+        value = getattr(slave, name)
+        state[name] = list(value) if isinstance(value, (list, tuple)) else value
+    return state
 
 
 def fast_real_access(slave) -> None:
