@@ -18,13 +18,16 @@ from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import FMU2Slave
 
 FATAL = 4  # fmi2Fatal (fmi2OK 0, Warning 1, Discard 2, Error 3)
+#: The controller's rule, the same for both kinds: lambda and the weights finite, >= 0.
+RULE_CASES = (("lambda", -1.0), ("lambda", math.inf), ("weight_equilibrium", -1.0),
+              ("weight_stiffness", math.nan), ("weight_control", -1e-300))
 
 
 def main(path: str) -> dict[str, str]:
     md = read_model_description(path)
     unzip = extract(path)
     vr = {v.name: v.valueReference for v in md.modelVariables}
-    n_vars = len(md.modelVariables)
+    reals = [v.valueReference for v in md.modelVariables if v.type == "Real"]
     out: dict[str, str] = {}
 
     def new():
@@ -45,11 +48,13 @@ def main(path: str) -> dict[str, str]:
                 hostile(fmu)
                 if step:
                     fmu.doStep(0.0, 1e-3)
-                    values = fmu.getReal(list(range(n_vars)))
-                    if not all(math.isfinite(v) for v in values):
-                        out[name] = "non-finite after fmi2OK"
-                        return
-                out[name] = "accepted"
+            except FMICallException as exc:
+                out[name] = "FATAL" if exc.status >= FATAL else "refused"
+                return
+            try:  # accepted: every Real must then be finite
+                values = fmu.getReal(reals)
+                finite = all(math.isfinite(v) for v in values)
+                out[name] = "accepted" if finite else "non-finite after fmi2OK"
             except FMICallException as exc:
                 out[name] = "FATAL" if exc.status >= FATAL else "refused"
         finally:
@@ -61,8 +66,9 @@ def main(path: str) -> dict[str, str]:
     attempt("step before initialisation", lambda f: None)
     attempt("invalid value reference", lambda f: (ready(f), f.setReal([10_000], [1.0])))
     attempt("get invalid value reference", lambda f: (ready(f), f.getReal([10_000])))
+    fixed = vr.get("max_step", vr["mass"])  # a fixed parameter every model has
     attempt("fixed parameter after initialisation",
-            lambda f: (ready(f), f.setReal([vr["max_step"]], [0.5])))
+            lambda f: (ready(f), f.setReal([fixed], [0.5])))
 
     def after_terminate(f):
         ready(f)
@@ -82,12 +88,18 @@ def main(path: str) -> dict[str, str]:
             f.freeFMUstate(state)
     attempt("corrupt serialised state", corrupt_state)
 
-    def tiny_max_step(f):
-        f.setupExperiment(startTime=0.0)
-        f.enterInitializationMode()
-        f.setReal([vr["max_step"]], [1e-300])
-        f.exitInitializationMode()
-    attempt("max_step 1e-300", tiny_max_step)
+    def set_in_initialisation(name, value):
+        def hostile(f):
+            f.setupExperiment(startTime=0.0)
+            f.enterInitializationMode()
+            f.setReal([vr[name]], [value])
+            f.exitInitializationMode()
+        return hostile
+    if "max_step" in vr:  # the plants
+        attempt("max_step 1e-300", set_in_initialisation("max_step", 1e-300))
+    for name, value in RULE_CASES:  # the controller: lambda and weights finite and >= 0
+        if name in vr:
+            attempt(f"{name} = {value}", set_in_initialisation(name, value))
 
     def huge_step(f):
         ready(f)

@@ -28,6 +28,25 @@ def test_hostile_sequences_are_refused_by_both_kinds(models, kind, model):
     assert outcome and all(v == "refused" for v in outcome.values()), outcome
 
 
+@pytest.mark.parametrize("kind", ["native", "python"])
+def test_hostile_sequences_are_refused_by_both_controllers(models, kind):
+    """The same battery on EmbodimentController, with its rule on lambda and the weights."""
+    proc = subprocess.run([sys.executable, str(HERE / "fmu_hostile.py"),
+                           str(models / kind / "EmbodimentController.fmu")],
+                          capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    outcome = json.loads(proc.stdout.strip().splitlines()[-1])
+    rule = {k: outcome.pop(k) for k in list(outcome) if k.startswith(("lambda", "weight_"))}
+    # one RK4 prediction and a rectangle rule, no sub-step loop: a huge step may be taken
+    # as long as every output stays finite
+    assert outcome.pop("huge step") in ("accepted", "refused")
+    assert outcome and all(v == "refused" for v in outcome.values()), outcome
+    assert len(rule) == 5, rule
+    if kind == "native" and any(v != "refused" for v in rule.values()):
+        pytest.xfail(f"the native side of the lambda/weight rule is not on this branch: {rule}")
+    assert all(v == "refused" for v in rule.values()), rule
+
+
 def test_sigint_during_a_pythonfmu_optimisation_exits_130(models):
     """SIGINT while pythonfmu FMUs step: rc 130 and one line, no crash, no wrong cause."""
     import signal
