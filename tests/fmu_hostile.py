@@ -18,6 +18,8 @@ from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import FMU2Slave
 
 FATAL = 4  # fmi2Fatal (fmi2OK 0, Warning 1, Discard 2, Error 3)
+#: Finite values that overflow or underflow the equations when every parameter takes one.
+EXTREME = (1e308, -1e308, 5e-324)
 #: The controller's rule, the same for both kinds: lambda and the weights finite, >= 0.
 RULE_CASES = (("lambda", -1.0), ("lambda", math.inf), ("weight_equilibrium", -1.0),
               ("weight_stiffness", math.nan), ("weight_control", -1e-300))
@@ -100,6 +102,16 @@ def main(path: str) -> dict[str, str]:
     for name, value in RULE_CASES:  # the controller: lambda and weights finite and >= 0
         if name in vr:
             attempt(f"{name} = {value}", set_in_initialisation(name, value))
+
+    parameters = [v.valueReference for v in md.modelVariables
+                  if v.causality == "parameter" and v.type == "Real"]
+    for value in EXTREME:  # every Real parameter at once: refused, or finite outputs
+        def extreme(f, value=value):
+            f.setupExperiment(startTime=0.0)
+            f.enterInitializationMode()
+            f.setReal(parameters, [value] * len(parameters))
+            f.exitInitializationMode()
+        attempt(f"extreme parameters {value:g}", extreme)
 
     def huge_step(f):
         ready(f)

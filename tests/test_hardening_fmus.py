@@ -25,7 +25,14 @@ def test_hostile_sequences_are_refused_by_both_kinds(models, kind, model):
                           text=True, timeout=120)
     assert proc.returncode == 0, proc.stderr[-2000:]
     outcome = json.loads(proc.stdout.strip().splitlines()[-1])
+    _check_extreme(outcome)
     assert outcome and all(v == "refused" for v in outcome.values()), outcome
+
+
+def _check_extreme(outcome: dict[str, str]) -> None:
+    """Extreme but finite parameters may be taken, if every Real stays finite; pop them."""
+    extreme = {k: outcome.pop(k) for k in list(outcome) if k.startswith("extreme")}
+    assert len(extreme) == 3 and set(extreme.values()) <= {"accepted", "refused"}, extreme
 
 
 @pytest.mark.parametrize("kind", ["native", "python"])
@@ -36,6 +43,7 @@ def test_hostile_sequences_are_refused_by_both_controllers(models, kind):
                           capture_output=True, text=True, timeout=120)
     assert proc.returncode == 0, proc.stderr[-2000:]
     outcome = json.loads(proc.stdout.strip().splitlines()[-1])
+    _check_extreme(outcome)
     rule = {k: outcome.pop(k) for k in list(outcome) if k.startswith(("lambda", "weight_"))}
     # one RK4 prediction and a rectangle rule, no sub-step loop: a huge step may be taken
     # as long as every output stays finite
@@ -45,6 +53,25 @@ def test_hostile_sequences_are_refused_by_both_controllers(models, kind):
     if kind == "native" and any(v != "refused" for v in rule.values()):
         pytest.xfail(f"the native side of the lambda/weight rule is not on this branch: {rule}")
     assert all(v == "refused" for v in rule.values()), rule
+
+
+def _battery(models, kind: str, model: str) -> dict[str, str]:
+    proc = subprocess.run([sys.executable, str(HERE / "fmu_hostile.py"),
+                           str(models / kind / f"{model}.fmu")], capture_output=True,
+                          text=True, timeout=120)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    return json.loads(proc.stdout.strip().splitlines()[-1])
+
+
+@pytest.mark.parametrize("model", ["VsaActuator", "PhysicalActuator", "EmbodimentController"])
+def test_both_kinds_answer_the_battery_alike(models, model):
+    """Sequence by sequence, the native and the pythonfmu FMU give the same outcome."""
+    native, python = _battery(models, "native", model), _battery(models, "python", model)
+    assert native.keys() == python.keys()
+    differ = {k: (native[k], python[k]) for k in native if native[k] != python[k]}
+    if differ and all(k.startswith(("lambda", "weight_")) for k in differ):
+        pytest.xfail(f"the native side of the lambda/weight rule is not on this branch: {differ}")
+    assert not differ, differ
 
 
 def test_sigint_during_a_pythonfmu_optimisation_exits_130(models):
