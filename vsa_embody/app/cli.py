@@ -212,7 +212,8 @@ def _simulate_ssp(args: argparse.Namespace) -> int:
     with case.folder:
         res = cosimulate(case.problem, case.x3_0, case.x4_0, step=step, plant=case.plant,
                          controller=case.controller, ordering=args.ordering,
-                         output_interval=case.problem.horizon / ((args.n_out or 2001) - 1))
+                         output_interval=case.problem.horizon / ((args.n_out or 2001) - 1),
+                         progress=_run_progress(args, case.problem.horizon, "fmu"))
     write_csv(args.csv, {name: res.result[name] for name in res.result.dtype.names})
     print(f"x3_0 = {res.x3_0:.9g}, x4_0 = {res.x4_0:.9g}, J = {res.J:.9g} (co-simulation "
           f"of {args.ssp}, step {res.step:g} s, {args.ordering}); wrote {args.csv}")
