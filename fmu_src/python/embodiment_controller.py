@@ -16,7 +16,10 @@ Tolerant inputs: any value may be set at any time; a degenerate state (non-finit
 stiffness <= 0, x3 = x1, singular A W^-1 A^T) makes ``do_step`` return False (fmi2Discard)
 with a message naming the value and the time, and the outputs stay finite (u = 0).  A
 degenerate state before the first step (a master that zeroes every connector) is replaced
-by the start values, with a warning.  The C twin is fmu_src/native/EmbodimentController.
+by the start values, with a warning.  ``lambda`` and the three cost weights must be finite
+and >= 0 (:data:`NON_NEGATIVE`): a set that breaks the rule is logged, the stored value is
+kept and the instance latches (the native twin answers fmi2Error; a pythonfmu 0.7 setter
+can only answer fmi2OK).  The C twin is fmu_src/native/EmbodimentController.
 """
 
 import math
