@@ -26,7 +26,7 @@ import math
 import os
 import shutil
 import time as _time
-from collections.abc import Iterable, Mapping
+from collections.abc import Callable, Iterable, Mapping
 from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -503,7 +503,8 @@ class CosimRunner:
         return self.run(x3_0, record=False).J
 
     def run(self, x3_0: float, x4_0: float | None = None, *, record: bool = True,
-            output_interval: float | None = None, progress=None) -> CosimResult:
+            output_interval: float | None = None,
+            progress: Callable[[float, int, float], None] | None = None) -> CosimResult:
         """Co-simulate over the problem's horizon from (x1°, x2°, x3°, x4°).
 
         ``record`` keeps a row every ``output_interval`` seconds (default: every step,
@@ -517,7 +518,8 @@ class CosimRunner:
                              progress=progress)
 
     def _run(self, x3_0: float, x4_0: float | None, *, record: bool,
-             output_interval: float | None, progress=None) -> CosimResult:
+             output_interval: float | None,
+             progress: Callable[[float, int, float], None] | None = None) -> CosimResult:
         problem = self.problem
         x0 = problem.initial_state(x3_0, x4_0)
         T, h = problem.horizon, self.step
@@ -721,7 +723,8 @@ def cosimulate(problem: Problem, x3_0: float, x4_0: float | None = None, *,
                controller_parameters: Mapping[str, float] | None = None,
                plant_outputs: Iterable[str] = (),
                output_file: str | os.PathLike | None = None,
-               ordering: str = "gauss-seidel", progress=None) -> CosimResult:
+               ordering: str = "gauss-seidel",
+               progress: Callable[[float, int, float], None] | None = None) -> CosimResult:
     """Co-simulate the plant and controller FMUs once from (x1°, x2°, x3°, x4°).
 
     ``x4_0`` defaults to the manifold stiffness.  See :class:`CosimRunner` for the options;
