@@ -295,7 +295,7 @@ class _RunProgress:
 
     def __init__(self, horizon: float, unit: str, caps: str) -> None:
         self.horizon, self.unit, self.caps = horizon, unit, caps
-        self.started = self.last = time.monotonic()
+        self.last = time.monotonic()
         self.t = 0.0
         self.next_tenth = 1
 
@@ -315,7 +315,7 @@ class _RunProgress:
               f"caps {self.caps}", file=sys.stderr, flush=True)
 
 
-def _run_progress(args: argparse.Namespace, horizon: float, engine: str | None):
+def _run_progress(args: argparse.Namespace, horizon: float, engine: str) -> _RunProgress | None:
     """The progress reporter of ``simulate`` (None when it is off): on when stderr is a
     terminal or with ``--progress``, off with ``-q``; the engine's caps in each line."""
     if args.quiet or not (args.progress or sys.stderr.isatty()):
