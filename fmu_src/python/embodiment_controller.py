@@ -16,7 +16,10 @@ Tolerant inputs: any value may be set at any time; a degenerate state (non-finit
 stiffness <= 0, x3 = x1, singular A W^-1 A^T) makes ``do_step`` return False (fmi2Discard)
 with a message naming the value and the time, and the outputs stay finite (u = 0).  A
 degenerate state before the first step (a master that zeroes every connector) is replaced
-by the start values, with a warning.  The C twin is fmu_src/native/EmbodimentController.
+by the start values, with a warning.  ``lambda`` and the three cost weights must be finite
+and >= 0 (:data:`NON_NEGATIVE`): a set that breaks the rule is logged, the stored value is
+kept and the instance latches (the native twin answers fmi2Error; a pythonfmu 0.7 setter
+can only answer fmi2OK).  The C twin is fmu_src/native/EmbodimentController.
 """
 
 import math
@@ -29,6 +32,8 @@ from pythonfmu.enums import Fmi2Status
 _HERE = os.path.dirname(os.path.abspath(__file__))
 N_COEFFICIENTS = 8
 _STATE_NAMES = ("position", "velocity", "equilibrium", "stiffness")
+#: Parameters that must be finite and >= 0 (the native twin applies the same rule).
+NON_NEGATIVE = ("lambda", "weight_equilibrium", "weight_stiffness", "weight_control")
 
 
 class EmbodimentController(Fmi2Slave):
@@ -36,8 +41,7 @@ class EmbodimentController(Fmi2Slave):
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
-        self._eq = common.load_resource_module("equations", self.resources, _HERE)
-        self._contract = common.load_contract(self.resources, _HERE)
+        self._eq, self._contract = common.load_model(self, "equations", _HERE)
         variables = self._contract["variables"]
         parameters = [v for v in variables if v["causality"] == "parameter"]
         self._values = {v["name"]: v["start"] for v in parameters}
@@ -76,6 +80,11 @@ class EmbodimentController(Fmi2Slave):
 
     def _setter(self, name):
         def set_(value):
+            if name in NON_NEGATIVE and not (math.isfinite(value) and value >= 0.0):
+                # pythonfmu 0.7 cannot answer fmi2Error here: refused, logged, latched
+                return common.refuse_set(self, f"fmi2SetReal: parameter {name} = {value} "
+                                               f"must be a finite number >= 0; it stays "
+                                               f"{self._values[name]}")
             self._values[name] = value
             self._cache_key = None
             self._coefficient_cache = None
@@ -172,6 +181,10 @@ class EmbodimentController(Fmi2Slave):
         if bad is not None:
             common.fail(self, f"parameter {bad[0]} = {bad[1]} is not finite "
                               f"(initialisation at t = {t} s)")
+        elif any(v[name] < 0.0 for name in NON_NEGATIVE):
+            name = next(name for name in NON_NEGATIVE if v[name] < 0.0)
+            common.fail(self, f"parameter {name} = {v[name]} must be >= 0 "
+                              f"(initialisation at t = {t} s)")
         elif v["mass"] <= 0.0:
             common.fail(self, f"parameter mass = {v['mass']} must be > 0 "
                               f"(initialisation at t = {t} s)")
@@ -223,14 +236,9 @@ class EmbodimentController(Fmi2Slave):
 
     # -- FMU state -------------------------------------------------------------------
     def _get_fmu_state(self):
-        state = super()._get_fmu_state()
-        state["_integrals"] = list(self._integrals)
-        state["_x"] = list(self._x)
-        state["_estimate"] = list(self._estimate)
-        state["_flags"] = (self._fresh, self._started, self._warned, self._time)
-        state["_last_step"] = self._last_step
-        state["_error"] = self._error
-        state["_start_time"] = self._start_time
+        state = common.save_fields(super()._get_fmu_state(), self, (
+            "_integrals", "_x", "_estimate", "_last_step", "_error", "_start_time"))
+        state["_flags"] = [self._fresh, self._started, self._warned, self._time]
         return state
 
     def _set_fmu_state(self, state):
