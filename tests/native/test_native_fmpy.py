@@ -55,8 +55,8 @@ def test_fmu_is_a_source_code_fmu(native_fmus: dict[str, Path], model: str) -> N
         build = zf.read("sources/buildDescription.xml")
     assert f"binaries/linux64/{model}.so" in names
     equations = EQUATIONS[model]
-    for f in ("fmi2_glue.c", f"{equations}.c", "model.c", "config.h", "fmu.h", "vsa_api.h",
-              f"{equations}.h", "fmi2Functions.h", "fmi2FunctionTypes.h",
+    for f in ("fmi2_glue.c", "fmu_core.c", f"{equations}.c", "model.c", "config.h", "fmu.h",
+              "fmu_core.h", "vsa_api.h", f"{equations}.h", "fmi2Functions.h", "fmi2FunctionTypes.h",
               "fmi2TypesPlatform.h"):
         assert f"sources/{f}" in names, f
     md = read_model_description(native_fmus[model])

@@ -40,8 +40,10 @@ FMI_HEADERS: tuple[str, ...] = ("fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2T
 
 #: C sources of one model, relative to ``fmu_src/native`` (``{model}`` is replaced);
 #: ``{equations}`` is the model's equations file (:data:`EQUATIONS`).
-C_SOURCES: tuple[str, ...] = ("common/fmi2_glue.c", "{equations}.c", "{model}/model.c")
-C_HEADERS: tuple[str, ...] = ("common/fmu.h", "vsa_api.h", "{equations}.h", "{model}/config.h")
+C_SOURCES: tuple[str, ...] = ("common/fmi2_glue.c", "common/fmu_core.c", "{equations}.c",
+                              "{model}/model.c")
+C_HEADERS: tuple[str, ...] = ("common/fmu.h", "common/fmu_core.h", "vsa_api.h",
+                              "{equations}.h", "{model}/config.h")
 #: The generated header of each model (written from its contract into every build).
 CONTRACT_HEADER = "contract.h"
 #: The equations file (stem in ``fmu_src/native``) each model is built on.
@@ -142,22 +144,29 @@ def compiler() -> str:
 
 
 def compile_command(sources_dir: str | os.PathLike, model: str, output: str | os.PathLike, *,
-                    cc: str | None = None,
-                    flags: Sequence[str] = RELEASE_FLAGS) -> list[str]:
-    """The compiler command line building ``output`` from a staged ``sources_dir``."""
+                    cc: str | None = None, flags: Sequence[str] = RELEASE_FLAGS,
+                    c_files: Sequence[str] | None = None) -> list[str]:
+    """The compiler command line building ``output`` from a staged ``sources_dir``.
+
+    ``c_files`` are the names of the C files in ``sources_dir`` (default: the FMI 2.0
+    build's, :func:`model_files`; the FMI 3.0 builder passes its own).
+    """
     _check_model(model)
     sources_dir = Path(sources_dir)
-    c_files = [str(sources_dir / p.name) for p in model_files(model)[0]]
+    names = c_files if c_files is not None else [p.name for p in model_files(model)[0]]
     return [*shlex.split(cc or compiler()), "-shared", "-fPIC", *flags,
-            f"-I{sources_dir}", *c_files, "-o", str(output), "-lm"]
+            f"-I{sources_dir}", *(str(sources_dir / n) for n in names), "-o", str(output),
+            "-lm"]
 
 
 def compile_binary(sources_dir: str | os.PathLike, model: str, output: str | os.PathLike, *,
-                   cc: str | None = None, flags: Sequence[str] = RELEASE_FLAGS) -> Path:
-    """Compile the shared library of ``model`` from a staged ``sources_dir``."""
+                   cc: str | None = None, flags: Sequence[str] = RELEASE_FLAGS,
+                   c_files: Sequence[str] | None = None) -> Path:
+    """Compile the shared library of ``model`` from a staged ``sources_dir``
+    (``c_files`` as for :func:`compile_command`)."""
     output = Path(output)
     output.parent.mkdir(parents=True, exist_ok=True)
-    cmd = compile_command(sources_dir, model, output, cc=cc, flags=flags)
+    cmd = compile_command(sources_dir, model, output, cc=cc, flags=flags, c_files=c_files)
     proc = subprocess.run(cmd, capture_output=True, text=True)
     if proc.returncode != 0:
         raise NativeBuildError(f"compiling {model} failed ({shlex.join(cmd)}):\n"
@@ -179,12 +188,22 @@ def build_native_fmu(model: str, out_dir: str | os.PathLike, *, cc: str | None =
             model_description(contract(model), "native", source_files=c_files),
             encoding="utf-8")
         compile_binary(sources, model, root / "binaries" / folder / f"{model}{suffix}", cc=cc)
-        fmu = out_dir / f"{model}.fmu"
-        partial = fmu.with_name(f".{fmu.name}.{os.getpid()}.{uuid.uuid4().hex[:8]}.partial")
-        with zipfile.ZipFile(partial, "w", zipfile.ZIP_DEFLATED) as zf:
-            for path in sorted(p for p in root.rglob("*") if p.is_file()):
-                zf.write(path, path.relative_to(root).as_posix())
-        partial.replace(fmu)  # never leave a half-written FMU under the final name
+        return zip_fmu(root, out_dir / f"{model}.fmu")
+
+
+def zip_fmu(root: str | os.PathLike, fmu: str | os.PathLike) -> Path:
+    """Zip the staged FMU folder ``root`` into ``fmu`` atomically (both FMI versions).
+
+    The archive is written under a unique temporary name next to ``fmu`` and renamed
+    over it, so a half-written FMU never stands under the final name and two builds
+    into one folder do not collide.
+    """
+    root, fmu = Path(root), Path(fmu)
+    partial = fmu.with_name(f".{fmu.name}.{os.getpid()}.{uuid.uuid4().hex[:8]}.partial")
+    with zipfile.ZipFile(partial, "w", zipfile.ZIP_DEFLATED) as zf:
+        for path in sorted(p for p in root.rglob("*") if p.is_file()):
+            zf.write(path, path.relative_to(root).as_posix())
+    partial.replace(fmu)
     return fmu
 
 

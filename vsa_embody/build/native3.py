@@ -12,25 +12,21 @@ of :func:`vsa_embody.build.generate.model_description_fmi3`.  They go to
 from __future__ import annotations
 
 import os
-import shlex
 import shutil
-import subprocess
 import tempfile
-import uuid
-import zipfile
 from pathlib import Path
 
 from ..cosim.contract import ALL_MODELS, contract
 from .generate import build_description_fmi3, model_description_fmi3
 from .native import (
-    RELEASE_FLAGS,
     NativeBuildError,
     _check_model,
-    compiler,
+    compile_binary,
     fmi_headers_dir,
     model_files,
     source_dir,
     stage_sources,
+    zip_fmu,
 )
 
 #: FMI 3.0 headers copied from fmpy into every FMI 3 FMU's ``sources/``.
@@ -81,22 +77,9 @@ def build_native3_fmu(model: str, out_dir: str | os.PathLike, *, cc: str | None 
         sources = stage_sources3(model, root / "sources")
         (root / "modelDescription.xml").write_text(model_description_fmi3(contract(model)),
                                                    encoding="utf-8")
-        output = root / "binaries" / folder / f"{model}{suffix}"
-        output.parent.mkdir(parents=True)
-        cmd = [*shlex.split(cc or compiler()), "-shared", "-fPIC", *RELEASE_FLAGS,
-               f"-I{sources}", *(str(sources / f) for f in c_files3(model)), "-o",
-               str(output), "-lm"]
-        proc = subprocess.run(cmd, capture_output=True, text=True)
-        if proc.returncode != 0:
-            raise NativeBuildError(f"compiling {model} (FMI 3.0) failed ({shlex.join(cmd)}):\n"
-                                   f"{proc.stdout}{proc.stderr}")
-        fmu = out_dir / f"{model}.fmu"
-        partial = fmu.with_name(f".{fmu.name}.{os.getpid()}.{uuid.uuid4().hex[:8]}.partial")
-        with zipfile.ZipFile(partial, "w", zipfile.ZIP_DEFLATED) as zf:
-            for path in sorted(p for p in root.rglob("*") if p.is_file()):
-                zf.write(path, path.relative_to(root).as_posix())
-        partial.replace(fmu)
-    return fmu
+        compile_binary(sources, model, root / "binaries" / folder / f"{model}{suffix}", cc=cc,
+                       c_files=c_files3(model))
+        return zip_fmu(root, out_dir / f"{model}.fmu")
 
 
 def build_native3_fmus(out_dir: str | os.PathLike | None = None, *,

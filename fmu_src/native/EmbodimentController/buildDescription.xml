@@ -5,6 +5,7 @@
   <BuildConfiguration modelIdentifier="EmbodimentController" description="EmbodimentController as a shared library">
     <SourceFileSet language="C99">
       <SourceFile name="fmi2_glue.c"/>
+      <SourceFile name="fmu_core.c"/>
       <SourceFile name="vsa_equations.c"/>
       <SourceFile name="model.c"/>
     </SourceFileSet>

@@ -5,6 +5,7 @@
   <BuildConfiguration modelIdentifier="PhysicalActuator" description="PhysicalActuator as a shared library">
     <SourceFileSet language="C99">
       <SourceFile name="fmi2_glue.c"/>
+      <SourceFile name="fmu_core.c"/>
       <SourceFile name="vsa_physical.c"/>
       <SourceFile name="model.c"/>
     </SourceFileSet>

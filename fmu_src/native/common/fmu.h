@@ -1,10 +1,11 @@
 /*
- * fmu.h - the FMI 2.0 co-simulation layer shared by every native vsa-embody FMU.
+ * fmu.h - the model API of the FMI co-simulation layer shared by every native vsa-embody FMU.
  *
- * The FMI glue (fmi2_glue.c) is written once.  It owns the instance, the
+ * The FMI glue is written once: common/fmu_core.c owns the instance, the
  * calling-sequence state machine, argument checks, logging and FMU-state
- * handling.  A model (the folder with config.h and model.c) only supplies the
- * few model_* functions declared at the end of this file: its start values,
+ * handling, and fmi2_glue.c / fmi3_glue.c map the FMI 2.0 / 3.0 API onto it.
+ * A model (the folder with config.h and model.c) only supplies the few model_*
+ * functions declared at the end of this file: its start values,
  * the checks at the end of initialisation, one communication step, and
  * get/set of its variables by value reference.
  *
@@ -49,7 +50,7 @@ typedef enum {
 } FmuLogCategory;
 
 /* One FMU instance.  Everything an FMU state must restore is in the
- * (phase, start_time, time, data) part, see fmi2GetFMUstate. */
+ * (phase, start_time, time, data) part, see fmu_get_state in fmu_core.c. */
 typedef struct {
     char *instance_name;
     fmi2ComponentEnvironment environment;
@@ -67,7 +68,7 @@ typedef struct {
 /* --- services of the glue for model.c ------------------------------------ */
 
 /* Send a printf-formatted message through the master's logger.  Errors are
- * always sent; other categories only when enabled by fmi2SetDebugLogging. */
+ * always sent; other categories only when enabled by the master (SetDebugLogging). */
 FMU_INTERNAL void fmu_log(const FmuInstance *inst, fmi2Status status, FmuLogCategory category,
                           const char *format, ...)
 #if defined(__GNUC__)
@@ -98,6 +99,27 @@ FMU_INTERNAL fmi2Status fmu_check_parameter_settable(const FmuInstance *inst, co
 
 /* fmi2OK if value is finite, else a model error naming it with value and time. */
 FMU_INTERNAL fmi2Status fmu_check_finite(FmuInstance *inst, const char *name, double value);
+
+/* Store value in *slot if it is finite and >= 0 (a gain or a cost weight), else a
+ * logged usage error naming the variable and the value, *slot unchanged. */
+FMU_INTERNAL fmi2Status fmu_set_nonnegative(const FmuInstance *inst, const char *name,
+                                            double *slot, double value);
+
+/* A Boolean fixed parameter of a model: value reference, name, and the offset of its
+ * int slot in ModelData (offsetof). */
+typedef struct {
+    fmi2ValueReference vr;
+    const char *name;
+    size_t offset;
+} FmuBoolean;
+
+/* Get/set the Boolean with value reference vr among a model's n Booleans (booleans may
+ * be NULL when n = 0); any other vr is a usage error, and so is a set after
+ * initialisation. */
+FMU_INTERNAL fmi2Status fmu_get_boolean(FmuInstance *inst, const FmuBoolean *booleans, size_t n,
+                                        fmi2ValueReference vr, fmi2Boolean *value);
+FMU_INTERNAL fmi2Status fmu_set_boolean(FmuInstance *inst, const FmuBoolean *booleans, size_t n,
+                                        fmi2ValueReference vr, fmi2Boolean value);
 
 /* --- what every model.c implements --------------------------------------- */
 

@@ -1,0 +1,486 @@
+/*
+ * fmu_core.c - the FMI-version-independent glue of the native FMUs (see
+ * fmu_core.h): written once, mapped onto FMI 2.0 by fmi2_glue.c and onto
+ * FMI 3.0 by fmi3_glue.c.
+ *
+ * Every entry checks, in this order: the instance pointer, that it is called
+ * in a state the standard allows (the glue's masks), and its pointer/array
+ * arguments.  A refused call logs why through the master's logger and returns
+ * fmi2Error without changing the instance; an invalid value met by the model
+ * puts the instance into the error state.
+ *
+ * No global mutable state: any number of instances may coexist.
+ */
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "fmu_core.h"
+
+const char *const FMU_LOG_CATEGORY_NAMES[3] = {"logStatusError", "logStatusWarning",
+                                               "logCalls"};
+#define N_LOG_CATEGORIES (sizeof FMU_LOG_CATEGORY_NAMES / sizeof FMU_LOG_CATEGORY_NAMES[0])
+
+/* Relative tolerance when checking the communication point against the time
+ * the FMU has reached (round-off of a master summing step sizes). */
+#define TIME_TOLERANCE 1e-9
+
+/* Byte image of an FMU state; a serialised state is exactly this struct. */
+typedef struct {
+    unsigned magic;
+    unsigned size;
+    char identifier[32];
+    char guid[48];
+    FmuPhase phase;
+    double start_time;
+    double time;
+    ModelData data;
+} FmuSnapshot;
+
+static const int IS_INPUT[N_VARIABLES] = VARIABLE_IS_INPUT_INIT;
+static const char *const VARIABLE_NAMES[N_VARIABLES] = VARIABLE_NAMES_INIT;
+
+/* --- logging ------------------------------------------------------------- */
+
+static const char *phase_name(FmuPhase phase) {
+    switch (phase) {
+        case FmuStartAndEnd: return "start/end";
+        case FmuInstantiated: return "instantiated";
+        case FmuInitializationMode: return "initialization mode";
+        case FmuStepComplete: return fmu_glue.step_phase_name;
+        case FmuStepFailed: return "step failed";
+        case FmuStepCanceled: return "step canceled";
+        case FmuTerminated: return "terminated";
+        case FmuError: return "error";
+    }
+    return "unknown";
+}
+
+static void vlog(const FmuInstance *inst, fmi2Status status, FmuLogCategory category,
+                 const char *format, va_list args) {
+    char message[1024];
+    unsigned index = 0;
+    if (!inst || !inst->logger || inst->quiet) return;
+    if (category != FmuLogStatusError && !(inst->log_categories & category)) return;
+    while ((1u << index) != (unsigned)category && index + 1 < N_LOG_CATEGORIES) index++;
+    vsnprintf(message, sizeof message, format, args);
+    fmu_glue.emit(inst, status, FMU_LOG_CATEGORY_NAMES[index], message);
+}
+
+void fmu_log(const FmuInstance *inst, fmi2Status status, FmuLogCategory category,
+             const char *format, ...) {
+    va_list args;
+    va_start(args, format);
+    vlog(inst, status, category, format, args);
+    va_end(args);
+}
+
+fmi2Status fmu_usage_error(const FmuInstance *inst, const char *format, ...) {
+    va_list args;
+    va_start(args, format);
+    vlog(inst, fmi2Error, FmuLogStatusError, format, args);
+    va_end(args);
+    return fmi2Error;
+}
+
+fmi2Status fmu_model_error(FmuInstance *inst, const char *format, ...) {
+    va_list args;
+    va_start(args, format);
+    vlog(inst, fmi2Error, FmuLogStatusError, format, args);
+    va_end(args);
+    inst->phase = FmuError;
+    return fmi2Error;
+}
+
+/* --- checks offered to the models ---------------------------------------- */
+
+fmi2Status fmu_check_parameter_settable(const FmuInstance *inst, const char *name) {
+    if (inst->phase & (FmuInstantiated | FmuInitializationMode)) return fmi2OK;
+    return fmu_usage_error(inst, "fixed parameter %s cannot be set in state '%s' (only "
+                           "before %s)", name, phase_name(inst->phase),
+                           fmu_glue.exit_initialization);
+}
+
+fmi2Status fmu_check_finite(FmuInstance *inst, const char *name, double value) {
+    if (isfinite(value)) return fmi2OK;
+    return fmu_model_error(inst, "%s = %g at t = %.10g is not finite", name, value, inst->time);
+}
+
+fmi2Status fmu_set_nonnegative(const FmuInstance *inst, const char *name, double *slot,
+                              double value) {
+    if (!(isfinite(value) && value >= 0.0)) {
+        return fmu_usage_error(inst, "%s = %g must be finite and >= 0 (not set, it stays %g)",
+                               name, value, *slot);
+    }
+    *slot = value;
+    return fmi2OK;
+}
+
+static const FmuBoolean *find_boolean(const FmuBoolean *booleans, size_t n,
+                                      fmi2ValueReference vr) {
+    size_t i;
+    for (i = 0; i < n; i++) {
+        if (booleans[i].vr == vr) return &booleans[i];
+    }
+    return NULL;
+}
+
+fmi2Status fmu_get_boolean(FmuInstance *inst, const FmuBoolean *booleans, size_t n,
+                           fmi2ValueReference vr, fmi2Boolean *value) {
+    const FmuBoolean *b = find_boolean(booleans, n, vr);
+    if (!b) {
+        return fmu_usage_error(inst, "fmi2GetBoolean: no Boolean variable with value "
+                               "reference %u", vr);
+    }
+    *value = *(const int *)((const char *)&inst->data + b->offset) ? fmi2True : fmi2False;
+    return fmi2OK;
+}
+
+fmi2Status fmu_set_boolean(FmuInstance *inst, const FmuBoolean *booleans, size_t n,
+                           fmi2ValueReference vr, fmi2Boolean value) {
+    const FmuBoolean *b = find_boolean(booleans, n, vr);
+    if (!b) {
+        return fmu_usage_error(inst, "fmi2SetBoolean: no Boolean variable with value "
+                               "reference %u", vr);
+    }
+    if (fmu_check_parameter_settable(inst, b->name) != fmi2OK) return fmi2Error;
+    *(int *)((char *)&inst->data + b->offset) = value ? 1 : 0;
+    return fmi2OK;
+}
+
+/* --- calling sequence and instance --------------------------------------- */
+
+fmi2Status fmu_check_call(const FmuInstance *inst, unsigned mask, const char *function) {
+    if (!inst) return fmi2Error; /* nothing to log through */
+    if (!(inst->phase & mask)) {
+        return fmu_usage_error(inst, "%s must not be called in state '%s'", function,
+                               phase_name(inst->phase));
+    }
+    fmu_log(inst, fmi2OK, FmuLogCalls, "%s", function);
+    return fmi2OK;
+}
+
+void fmu_reset(FmuInstance *inst) {
+    memset(&inst->data, 0, sizeof inst->data);
+    model_set_start_values(&inst->data);
+    inst->phase = FmuInstantiated;
+    inst->start_time = 0.0;
+    inst->time = 0.0;
+}
+
+FmuInstance *fmu_instantiate(const FmuInstance *probe, const char *function, const char *name,
+                             const char *refusal, const char *token_name, const char *token,
+                             int logging_on) {
+    FmuInstance *inst;
+    size_t n;
+    if (!name || !*name) {
+        fmu_usage_error(probe, "%s: instanceName must be a non-empty string", function);
+        return NULL;
+    }
+    if (refusal) {
+        fmu_usage_error(probe, "%s: %s %s", function, MODEL_IDENTIFIER_STRING, refusal);
+        return NULL;
+    }
+    if (!token || strcmp(token, MODEL_GUID) != 0) {
+        fmu_usage_error(probe, "%s: %s %s does not match %s of %s", function, token_name,
+                        token ? token : "(null)", MODEL_GUID, MODEL_IDENTIFIER_STRING);
+        return NULL;
+    }
+    inst = (FmuInstance *)probe->allocate_memory(1, sizeof *inst);
+    if (!inst) {
+        fmu_usage_error(probe, "%s: out of memory", function);
+        return NULL;
+    }
+    memset(inst, 0, sizeof *inst);
+    inst->environment = probe->environment;
+    inst->logger = probe->logger;
+    inst->allocate_memory = probe->allocate_memory;
+    inst->free_memory = probe->free_memory;
+    inst->log_categories = logging_on ? (FmuLogStatusError | FmuLogStatusWarning)
+                                      : FmuLogStatusError;
+    n = strlen(name) + 1;
+    inst->instance_name = (char *)inst->allocate_memory(n, 1);
+    if (!inst->instance_name) {
+        fmu_usage_error(probe, "%s: out of memory", function);
+        probe->free_memory(inst);
+        return NULL;
+    }
+    memcpy(inst->instance_name, name, n);
+    fmu_reset(inst);
+    return inst;
+}
+
+void fmu_free_instance(FmuInstance *inst, const char *function) {
+    if (!inst || fmu_check_call(inst, fmu_glue.any_instantiated, function) != fmi2OK) return;
+    inst->phase = FmuStartAndEnd; /* a dangling use would now fail the state check */
+    inst->free_memory(inst->instance_name);
+    inst->free_memory(inst);
+}
+
+fmi2Status fmu_set_debug_logging(FmuInstance *inst, const char *function, int logging_on,
+                                 size_t n_categories, const char *const categories[]) {
+    size_t i;
+    unsigned j, selected = 0;
+    if (fmu_check_call(inst, fmu_glue.any_instantiated, function) != fmi2OK) return fmi2Error;
+    if (n_categories == 0) {
+        selected = FmuLogStatusError | FmuLogStatusWarning | FmuLogCalls;
+    } else {
+        FMU_REQUIRE(inst, categories, function, "categories must not be NULL");
+        for (i = 0; i < n_categories; i++) {
+            for (j = 0; j < N_LOG_CATEGORIES; j++) {
+                if (categories[i] && strcmp(categories[i], FMU_LOG_CATEGORY_NAMES[j]) == 0)
+                    break;
+            }
+            if (j == N_LOG_CATEGORIES) {
+                return fmu_usage_error(inst, "%s: unknown log category %s", function,
+                                       categories[i] ? categories[i] : "(null)");
+            }
+            selected |= 1u << j;
+        }
+    }
+    if (logging_on) inst->log_categories |= selected;
+    else inst->log_categories &= ~selected;
+    inst->log_categories |= FmuLogStatusError; /* errors are always reported */
+    return fmi2OK;
+}
+
+fmi2Status fmu_set_start_time(FmuInstance *inst, const char *function, double start_time,
+                              int stop_time_defined, double stop_time) {
+    FMU_REQUIRE(inst, isfinite(start_time), function, "startTime must be finite");
+    if (stop_time_defined && !(stop_time >= start_time)) {
+        return fmu_usage_error(inst, "%s: stopTime %g < startTime %g", function, stop_time,
+                               start_time);
+    }
+    inst->start_time = start_time;
+    inst->time = start_time;
+    return fmi2OK;
+}
+
+fmi2Status fmu_exit_initialization(FmuInstance *inst) {
+    fmi2Status status = model_exit_initialization_mode(inst);
+    if (status == fmi2Error || status == fmi2Fatal) {
+        inst->phase = FmuError;
+        return status;
+    }
+    inst->phase = FmuStepComplete;
+    return status;
+}
+
+/* --- get / set by value reference ---------------------------------------- */
+
+fmi2Status fmu_variables(FmuInstance *inst, const char *function, unsigned mask,
+                         const fmi2ValueReference vr[], size_t nvr, void *values,
+                         size_t n_values, FmuElement element) {
+    size_t i;
+    if (fmu_check_call(inst, mask, function) != fmi2OK) return fmi2Error;
+    if (nvr == 0) return fmi2OK;
+    FMU_REQUIRE(inst, vr, function, "value references must not be NULL");
+    FMU_REQUIRE(inst, values, function, "values must not be NULL");
+    if (n_values != nvr) {
+        return fmu_usage_error(inst, "%s: nValues = %lu, expected %lu (scalar variables only)",
+                               function, (unsigned long)n_values, (unsigned long)nvr);
+    }
+    if (!element) {
+        return fmu_usage_error(inst, "%s: %s has no variable of this type (value reference "
+                               "%u)", function, MODEL_IDENTIFIER_STRING, vr[0]);
+    }
+    for (i = 0; i < nvr; i++) {
+        if (element(inst, vr[i], values, i) != fmi2OK) return fmi2Error;
+    }
+    return fmi2OK;
+}
+
+/* 1 if some Real variable other than an input (an input holds what the master set; the
+ * model refuses a step on a bad one itself) is not finite, with its value reference and
+ * value in *bad_vr, *bad_value: every value reference is probed quietly (one that is not
+ * a Real is no error here). */
+static int non_finite_real(FmuInstance *inst, fmi2ValueReference *bad_vr, double *bad_value) {
+    const FmuPhase phase = inst->phase;
+    fmi2ValueReference vr;
+    double value;
+    int found = 0;
+    inst->quiet = 1;
+    for (vr = 0; vr < (fmi2ValueReference)N_VARIABLES && !found; vr++) {
+        if (IS_INPUT[vr]) continue;
+        if (model_get_real(inst, vr, &value) == fmi2OK && !isfinite(value)) {
+            *bad_vr = vr;
+            *bad_value = value;
+            found = 1;
+        }
+    }
+    inst->quiet = 0;
+    inst->phase = phase;
+    return found;
+}
+
+/* --- FMU state ----------------------------------------------------------- */
+
+static void take_snapshot(const FmuInstance *inst, FmuSnapshot *snap) {
+    memset(snap, 0, sizeof *snap); /* no stray padding bytes in a serialised state */
+    snap->magic = fmu_glue.snapshot_magic;
+    snap->size = (unsigned)sizeof *snap;
+    strncpy(snap->identifier, MODEL_IDENTIFIER_STRING, sizeof snap->identifier - 1);
+    strncpy(snap->guid, MODEL_GUID, sizeof snap->guid - 1);
+    snap->phase = inst->phase;
+    snap->start_time = inst->start_time;
+    snap->time = inst->time;
+    snap->data = inst->data;
+}
+
+/* fmi2OK if snap is a state of this model (checked on every use, since a
+ * master may hand over a pointer or bytes from another FMU). */
+static fmi2Status check_snapshot(const FmuInstance *inst, const FmuSnapshot *snap,
+                                 const char *function) {
+    if (snap->magic != fmu_glue.snapshot_magic || snap->size != sizeof *snap
+        || strncmp(snap->identifier, MODEL_IDENTIFIER_STRING, sizeof snap->identifier) != 0
+        || strncmp(snap->guid, MODEL_GUID, sizeof snap->guid) != 0) {
+        return fmu_usage_error(inst, "%s: not a state of this %s FMU", function,
+                               MODEL_IDENTIFIER_STRING);
+    }
+    /* exactly one phase bit, and one of an instantiated FMU */
+    if (!(snap->phase & fmu_glue.any_instantiated) || (snap->phase & (snap->phase - 1)) != 0
+        || !isfinite(snap->time) || !isfinite(snap->start_time)
+        || snap->time < snap->start_time) {
+        return fmu_usage_error(inst, "%s: corrupt state (phase %d)", function, (int)snap->phase);
+    }
+    return fmi2OK;
+}
+
+/* The state in *state after checking it, or a fresh one when *state is NULL. */
+static FmuSnapshot *reuse_or_allocate(FmuInstance *inst, void **state, const char *function) {
+    FmuSnapshot *snap = (FmuSnapshot *)*state;
+    if (snap) return check_snapshot(inst, snap, function) == fmi2OK ? snap : NULL;
+    snap = (FmuSnapshot *)inst->allocate_memory(1, sizeof *snap);
+    if (!snap) fmu_usage_error(inst, "%s: out of memory", function);
+    return snap;
+}
+
+fmi2Status fmu_get_state(FmuInstance *inst, const char *function, void **state) {
+    FmuSnapshot *snap;
+    if (fmu_check_call(inst, fmu_glue.any_instantiated, function) != fmi2OK) return fmi2Error;
+    FMU_REQUIRE(inst, state, function, "FMUstate must not be NULL");
+    snap = reuse_or_allocate(inst, state, function);
+    if (!snap) return fmi2Error;
+    take_snapshot(inst, snap);
+    *state = snap;
+    return fmi2OK;
+}
+
+fmi2Status fmu_set_state(FmuInstance *inst, const char *function, const void *state) {
+    const FmuSnapshot *snap = (const FmuSnapshot *)state;
+    FmuPhase old_phase;
+    double old_start, old_time;
+    ModelData old_data;
+    fmi2ValueReference bad_vr;
+    double bad_value;
+    if (fmu_check_call(inst, fmu_glue.any_instantiated, function) != fmi2OK) return fmi2Error;
+    FMU_REQUIRE(inst, snap, function, "FMUstate must not be NULL");
+    if (check_snapshot(inst, snap, function) != fmi2OK) return fmi2Error;
+    old_phase = inst->phase;
+    old_start = inst->start_time;
+    old_time = inst->time;
+    old_data = inst->data;
+    inst->phase = snap->phase;
+    inst->start_time = snap->start_time;
+    inst->time = snap->time;
+    inst->data = snap->data;
+    /* a stepping state must have every Real finite (e.g. max_step, the state): a
+     * corrupt one is refused and the instance keeps its own state */
+    if (inst->phase == FmuStepComplete && non_finite_real(inst, &bad_vr, &bad_value)) {
+        inst->phase = old_phase;
+        inst->start_time = old_start;
+        inst->time = old_time;
+        inst->data = old_data;
+        return fmu_usage_error(inst, "%s: corrupt state (%s = %g)", function,
+                               VARIABLE_NAMES[bad_vr], bad_value);
+    }
+    return fmi2OK;
+}
+
+fmi2Status fmu_free_state(FmuInstance *inst, const char *function, void **state) {
+    if (fmu_check_call(inst, fmu_glue.any_instantiated, function) != fmi2OK) return fmi2Error;
+    FMU_REQUIRE(inst, state, function, "FMUstate must not be NULL");
+    if (*state) {
+        if (check_snapshot(inst, (const FmuSnapshot *)*state, function) != fmi2OK)
+            return fmi2Error;
+        inst->free_memory(*state);
+        *state = NULL;
+    }
+    return fmi2OK;
+}
+
+fmi2Status fmu_state_size(FmuInstance *inst, const char *function, const void *state,
+                          size_t *size) {
+    if (fmu_check_call(inst, fmu_glue.any_instantiated, function) != fmi2OK) return fmi2Error;
+    FMU_REQUIRE(inst, state, function, "FMUstate must not be NULL");
+    FMU_REQUIRE(inst, size, function, "size must not be NULL");
+    if (check_snapshot(inst, (const FmuSnapshot *)state, function) != fmi2OK) return fmi2Error;
+    *size = sizeof(FmuSnapshot);
+    return fmi2OK;
+}
+
+fmi2Status fmu_serialize_state(FmuInstance *inst, const char *function, const void *state,
+                               unsigned char *bytes, size_t size) {
+    if (fmu_check_call(inst, fmu_glue.any_instantiated, function) != fmi2OK) return fmi2Error;
+    FMU_REQUIRE(inst, state, function, "FMUstate must not be NULL");
+    FMU_REQUIRE(inst, bytes, function, "serializedState must not be NULL");
+    if (check_snapshot(inst, (const FmuSnapshot *)state, function) != fmi2OK) return fmi2Error;
+    if (size < sizeof(FmuSnapshot)) {
+        return fmu_usage_error(inst, "%s: buffer of %lu bytes, need %lu", function,
+                               (unsigned long)size, (unsigned long)sizeof(FmuSnapshot));
+    }
+    memcpy(bytes, state, sizeof(FmuSnapshot));
+    return fmi2OK;
+}
+
+fmi2Status fmu_deserialize_state(FmuInstance *inst, const char *function,
+                                 const unsigned char *bytes, size_t size, void **state) {
+    FmuSnapshot copy, *snap;
+    if (fmu_check_call(inst, fmu_glue.any_instantiated, function) != fmi2OK) return fmi2Error;
+    FMU_REQUIRE(inst, bytes, function, "serializedState must not be NULL");
+    FMU_REQUIRE(inst, state, function, "FMUstate must not be NULL");
+    if (size != sizeof(FmuSnapshot)) {
+        return fmu_usage_error(inst, "%s: %lu bytes given, a %s state has %lu", function,
+                               (unsigned long)size, MODEL_IDENTIFIER_STRING,
+                               (unsigned long)sizeof(FmuSnapshot));
+    }
+    memcpy(&copy, bytes, sizeof copy); /* the bytes may be unaligned */
+    if (check_snapshot(inst, &copy, function) != fmi2OK) return fmi2Error;
+    snap = reuse_or_allocate(inst, state, function);
+    if (!snap) return fmi2Error;
+    *snap = copy;
+    *state = snap;
+    return fmi2OK;
+}
+
+/* --- co-simulation step -------------------------------------------------- */
+
+fmi2Status fmu_do_step(FmuInstance *inst, const char *function, double t, double h) {
+    double scale;
+    fmi2Status status;
+    fmi2ValueReference bad_vr;
+    double bad_value;
+    if (!isfinite(t) || !isfinite(h) || !(h > 0.0)) {
+        return fmu_usage_error(inst, "%s: need a finite time and a step size > 0, got "
+                               "t = %g, h = %g", function, t, h);
+    }
+    scale = fabs(t) > 1.0 ? fabs(t) : 1.0;
+    if (fabs(t - inst->time) > TIME_TOLERANCE * scale) {
+        return fmu_usage_error(inst, "%s: currentCommunicationPoint %.17g differs from "
+                               "the FMU time %.17g", function, t, inst->time);
+    }
+    status = model_do_step(inst, inst->time, h);
+    if (status == fmi2Error || status == fmi2Fatal) {
+        inst->phase = FmuError;
+        return status;
+    }
+    /* every quantity that comes out after fmi2OK is finite, or the step is an error */
+    if (non_finite_real(inst, &bad_vr, &bad_value)) {
+        return fmu_model_error(inst, "%s: %s = %g is not finite after the step from "
+                               "t = %.10g by h = %g (inputs or parameters too extreme)",
+                               function, VARIABLE_NAMES[bad_vr], bad_value, t, h);
+    }
+    inst->time = t + h;
+    return status;
+}
