@@ -51,6 +51,10 @@ EQUATIONS: dict[str, str] = {"VsaActuator": "vsa_equations",
                              "EmbodimentController": "vsa_equations",
                              "PhysicalActuator": "vsa_physical",
                              "EmbodiedActuator": "vsa_equations"}
+#: Headers in ``fmu_src/native`` that only some models include (the law's parameters).
+MODEL_HEADERS: dict[str, tuple[str, ...]] = {
+    "EmbodimentController": ("common/law_parameters.h",),
+    "EmbodiedActuator": ("common/law_parameters.h",)}
 
 #: Flags of the release build: warnings are errors, only fmi2* symbols exported.
 RELEASE_FLAGS: tuple[str, ...] = ("-std=c99", "-O2", "-Wall", "-Wextra", "-Wpedantic",
@@ -110,7 +114,7 @@ def model_files(model: str) -> tuple[list[Path], list[Path]]:
     root = source_dir()
     names = {"model": model, "equations": EQUATIONS[model]}
     sources = [root / s.format(**names) for s in C_SOURCES]
-    headers = [root / h.format(**names) for h in C_HEADERS]
+    headers = [root / h.format(**names) for h in (*C_HEADERS, *MODEL_HEADERS.get(model, ()))]
     return sources, headers
 
 

@@ -17,6 +17,7 @@
 #include <math.h>
 
 #include "fmu.h"
+#include "law_parameters.h"
 #include "vsa_equations.h"
 
 /* More sub-steps than this in one communication step is treated as a
@@ -28,17 +29,8 @@
 static const char *const NAMES[N_VARIABLES] = VARIABLE_NAMES_INIT;
 
 void model_set_start_values(ModelData *d) {
-    static const double c_start[N_COEFFICIENTS] = {START_c0, START_c1, START_c2, START_c3,
-                                                   START_c4, START_c5, START_c6, START_c7};
     int i;
-    d->mass = START_mass;
-    for (i = 0; i < N_COEFFICIENTS; i++) d->c[i] = c_start[i];
-    d->W11 = START_W11;
-    d->W12 = START_W12;
-    d->W22 = START_W22;
-    d->weights[0] = START_weight_equilibrium;
-    d->weights[1] = START_weight_stiffness;
-    d->weights[2] = START_weight_control;
+    law_parameters_start(d);
     d->position_start = START_position_start;
     d->velocity_start = START_velocity_start;
     d->equilibrium_start = START_equilibrium_start;
@@ -103,13 +95,9 @@ fmi2Status model_exit_initialization_mode(FmuInstance *inst) {
     ModelData *d = &inst->data;
     double manifold;
     sync_initial_state(inst);
-    if (!(d->mass > 0.0)) return fmu_model_error(inst, "mass = %g must be > 0", d->mass);
+    if (law_parameters_check(inst) != fmi2OK) return fmi2Error;
     if (!(d->max_step > 0.0))
         return fmu_model_error(inst, "max_step = %g must be > 0", d->max_step);
-    if (!(d->W11 > 0.0 && d->W22 > 0.0 && d->W11 * d->W22 - d->W12 * d->W12 > 0.0)) {
-        return fmu_model_error(inst, "W = [[%g, %g], [%g, %g]] must be positive definite",
-                               d->W11, d->W12, d->W12, d->W22);
-    }
     if (d->equilibrium_start == d->position_start) {
         return fmu_model_error(inst, "equilibrium_start = position_start = %g: the manifold "
                                "stiffness m phi(x1)/(x3 - x1) is undefined there",
@@ -181,25 +169,27 @@ static double output(const ModelData *d, ValueReference vr) {
     }
 }
 
+/* The slot of a fixed Real parameter that is not the law's, or NULL. */
+static double *own_parameter(ModelData *d, fmi2ValueReference vr) {
+    switch ((ValueReference)vr) {
+        case vr_position_start: return &d->position_start;
+        case vr_velocity_start: return &d->velocity_start;
+        case vr_equilibrium_start: return &d->equilibrium_start;
+        case vr_stiffness_start: return &d->stiffness_start;
+        case vr_max_step: return &d->max_step;
+        default: return NULL;
+    }
+}
+
 fmi2Status model_get_real(FmuInstance *inst, fmi2ValueReference vr, fmi2Real *value) {
-    const ModelData *d = &inst->data;
-    if (vr >= vr_c0 && vr <= vr_c7) {
-        *value = d->c[vr - vr_c0];
+    ModelData *d = &inst->data;
+    const double *slot = law_parameter(d, vr);
+    if (!slot) slot = own_parameter(d, vr);
+    if (slot) {
+        *value = *slot;
         return fmi2OK;
     }
     switch ((ValueReference)vr) {
-        case vr_mass: *value = d->mass; return fmi2OK;
-        case vr_W11: *value = d->W11; return fmi2OK;
-        case vr_W12: *value = d->W12; return fmi2OK;
-        case vr_W22: *value = d->W22; return fmi2OK;
-        case vr_weight_equilibrium: *value = d->weights[0]; return fmi2OK;
-        case vr_weight_stiffness: *value = d->weights[1]; return fmi2OK;
-        case vr_weight_control: *value = d->weights[2]; return fmi2OK;
-        case vr_position_start: *value = d->position_start; return fmi2OK;
-        case vr_velocity_start: *value = d->velocity_start; return fmi2OK;
-        case vr_equilibrium_start: *value = d->equilibrium_start; return fmi2OK;
-        case vr_stiffness_start: *value = d->stiffness_start; return fmi2OK;
-        case vr_max_step: *value = d->max_step; return fmi2OK;
         case vr_disturbance_force: *value = d->disturbance_force; return fmi2OK;
         case vr_stabilisation: *value = d->stabilisation; return fmi2OK;
         case vr_position: case vr_velocity: case vr_equilibrium: case vr_stiffness:
@@ -215,41 +205,22 @@ fmi2Status model_get_real(FmuInstance *inst, fmi2ValueReference vr, fmi2Real *va
     return fmu_usage_error(inst, "fmi2GetReal: no Real variable with value reference %u", vr);
 }
 
-/* Set a fixed parameter: finite, and only before the end of initialisation. */
-static fmi2Status set_parameter(FmuInstance *inst, double *slot, fmi2ValueReference vr,
-                                double v) {
-    if (fmu_check_parameter_settable(inst, NAMES[vr]) != fmi2OK) return fmi2Error;
-    if (fmu_check_finite(inst, NAMES[vr], v) != fmi2OK) return fmi2Error;
-    *slot = v;
-    sync_initial_state(inst);
-    return fmi2OK;
-}
-
-/* Set a held input: any finite value. */
-static fmi2Status set_input(FmuInstance *inst, double *slot, fmi2ValueReference vr, double v) {
-    if (fmu_check_finite(inst, NAMES[vr], v) != fmi2OK) return fmi2Error;
-    *slot = v;
-    return fmi2OK;
-}
-
 fmi2Status model_set_real(FmuInstance *inst, fmi2ValueReference vr, fmi2Real v) {
     ModelData *d = &inst->data;
-    if (vr >= vr_c0 && vr <= vr_c7) return set_parameter(inst, &d->c[vr - vr_c0], vr, v);
-    switch ((ValueReference)vr) {
-        case vr_mass: return set_parameter(inst, &d->mass, vr, v);
-        case vr_W11: return set_parameter(inst, &d->W11, vr, v);
-        case vr_W12: return set_parameter(inst, &d->W12, vr, v);
-        case vr_W22: return set_parameter(inst, &d->W22, vr, v);
-        case vr_weight_equilibrium: return set_parameter(inst, &d->weights[0], vr, v);
-        case vr_weight_stiffness: return set_parameter(inst, &d->weights[1], vr, v);
-        case vr_weight_control: return set_parameter(inst, &d->weights[2], vr, v);
-        case vr_position_start: return set_parameter(inst, &d->position_start, vr, v);
-        case vr_velocity_start: return set_parameter(inst, &d->velocity_start, vr, v);
-        case vr_equilibrium_start: return set_parameter(inst, &d->equilibrium_start, vr, v);
-        case vr_stiffness_start: return set_parameter(inst, &d->stiffness_start, vr, v);
-        case vr_max_step: return set_parameter(inst, &d->max_step, vr, v);
-        case vr_disturbance_force: return set_input(inst, &d->disturbance_force, vr, v);
-        case vr_stabilisation: return set_input(inst, &d->stabilisation, vr, v);
+    double *slot = law_parameter(d, vr);
+    fmi2Status status;
+    if (!slot) slot = own_parameter(d, vr);
+    if (slot) { /* a fixed parameter: the initial state follows it */
+        status = law_set_parameter(inst, NAMES[vr], slot, v, law_is_weight(vr));
+        if (status == fmi2OK) sync_initial_state(inst);
+        return status;
+    }
+    switch ((ValueReference)vr) { /* the held inputs */
+        case vr_disturbance_force:
+            if (fmu_check_finite(inst, NAMES[vr], v) != fmi2OK) return fmi2Error;
+            d->disturbance_force = v;
+            return fmi2OK;
+        case vr_stabilisation: return fmu_set_nonnegative(inst, NAMES[vr], &d->stabilisation, v);
         default: break;
     }
     if (vr < N_VARIABLES) {
@@ -260,13 +231,9 @@ fmi2Status model_set_real(FmuInstance *inst, fmi2ValueReference vr, fmi2Real v) 
 }
 
 fmi2Status model_get_boolean(FmuInstance *inst, fmi2ValueReference vr, fmi2Boolean *value) {
-    (void)value;
-    return fmu_usage_error(inst, "fmi2GetBoolean: no Boolean variable with value reference %u",
-                           vr);
+    return fmu_get_boolean(inst, NULL, 0, vr, value);
 }
 
 fmi2Status model_set_boolean(FmuInstance *inst, fmi2ValueReference vr, fmi2Boolean value) {
-    (void)value;
-    return fmu_usage_error(inst, "fmi2SetBoolean: no Boolean variable with value reference %u",
-                           vr);
+    return fmu_set_boolean(inst, NULL, 0, vr, value);
 }

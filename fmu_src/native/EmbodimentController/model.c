@@ -23,28 +23,21 @@
  * warning.
  */
 #include <math.h>
+#include <stddef.h>
 #include <stdio.h>
 
 #include "fmu.h"
+#include "law_parameters.h"
 #include "vsa_equations.h"
 
 static const char *const NAMES[N_VARIABLES] = VARIABLE_NAMES_INIT;
 static const char *const STATE_NAMES[4] = {"position", "velocity", "equilibrium", "stiffness"};
 
 void model_set_start_values(ModelData *d) {
-    static const double c_start[N_COEFFICIENTS] = {START_c0, START_c1, START_c2, START_c3,
-                                                   START_c4, START_c5, START_c6, START_c7};
     int i;
-    d->mass = START_mass;
-    for (i = 0; i < N_COEFFICIENTS; i++) d->c[i] = c_start[i];
-    d->W11 = START_W11;
-    d->W12 = START_W12;
-    d->W22 = START_W22;
+    law_parameters_start(d);
     d->lambda = START_lambda;
     d->fixed_stiffness = START_fixed_stiffness;
-    d->weights[0] = START_weight_equilibrium;
-    d->weights[1] = START_weight_stiffness;
-    d->weights[2] = START_weight_control;
     d->equilibrium_start = START_equilibrium_start;
     d->stiffness_start = START_stiffness_start;
     d->position_start = START_position_start;
@@ -136,11 +129,7 @@ static void control(FmuInstance *inst, double u[2]) {
 
 fmi2Status model_exit_initialization_mode(FmuInstance *inst) {
     ModelData *d = &inst->data;
-    if (!(d->mass > 0.0)) return fmu_model_error(inst, "mass = %g must be > 0", d->mass);
-    if (!(d->W11 > 0.0 && d->W22 > 0.0 && d->W11 * d->W22 - d->W12 * d->W12 > 0.0)) {
-        return fmu_model_error(inst, "W = [[%g, %g], [%g, %g]] must be positive definite",
-                               d->W11, d->W12, d->W12, d->W22);
-    }
+    if (law_parameters_check(inst) != fmi2OK) return fmi2Error;
     if (!(d->stiffness_start > 0.0)) {
         return fmu_model_error(inst, "stiffness_start = %g must be > 0", d->stiffness_start);
     }
@@ -179,26 +168,28 @@ fmi2Status model_do_step(FmuInstance *inst, double t, double h) {
     return fmi2OK;
 }
 
+/* The slot of a fixed Real parameter that is not the law's, or NULL. */
+static double *own_parameter(ModelData *d, fmi2ValueReference vr) {
+    switch ((ValueReference)vr) {
+        case vr_lambda: return &d->lambda;
+        case vr_equilibrium_start: return &d->equilibrium_start;
+        case vr_stiffness_start: return &d->stiffness_start;
+        case vr_position_start: return &d->position_start;
+        case vr_velocity_start: return &d->velocity_start;
+        default: return NULL;
+    }
+}
+
 fmi2Status model_get_real(FmuInstance *inst, fmi2ValueReference vr, fmi2Real *value) {
-    const ModelData *d = &inst->data;
+    ModelData *d = &inst->data;
+    const double *slot = law_parameter(d, vr);
     double u[2], xe[4];
-    if (vr >= vr_c0 && vr <= vr_c7) {
-        *value = d->c[vr - vr_c0];
+    if (!slot) slot = own_parameter(d, vr);
+    if (slot) {
+        *value = *slot;
         return fmi2OK;
     }
     switch ((ValueReference)vr) {
-        case vr_mass: *value = d->mass; return fmi2OK;
-        case vr_W11: *value = d->W11; return fmi2OK;
-        case vr_W12: *value = d->W12; return fmi2OK;
-        case vr_W22: *value = d->W22; return fmi2OK;
-        case vr_lambda: *value = d->lambda; return fmi2OK;
-        case vr_weight_equilibrium: *value = d->weights[0]; return fmi2OK;
-        case vr_weight_stiffness: *value = d->weights[1]; return fmi2OK;
-        case vr_weight_control: *value = d->weights[2]; return fmi2OK;
-        case vr_equilibrium_start: *value = d->equilibrium_start; return fmi2OK;
-        case vr_stiffness_start: *value = d->stiffness_start; return fmi2OK;
-        case vr_position_start: *value = d->position_start; return fmi2OK;
-        case vr_velocity_start: *value = d->velocity_start; return fmi2OK;
         case vr_position: case vr_velocity: case vr_equilibrium: case vr_stiffness:
             *value = d->x[vr - vr_position];
             return fmi2OK;
@@ -221,39 +212,13 @@ fmi2Status model_get_real(FmuInstance *inst, fmi2ValueReference vr, fmi2Real *va
     return fmu_usage_error(inst, "fmi2GetReal: no Real variable with value reference %u", vr);
 }
 
-/* Set a fixed parameter: finite, and only before the end of initialisation. */
-static fmi2Status set_parameter(FmuInstance *inst, const char *name, double *slot, double v) {
-    if (fmu_check_parameter_settable(inst, name) != fmi2OK) return fmi2Error;
-    if (fmu_check_finite(inst, name, v) != fmi2OK) return fmi2Error;
-    *slot = v;
-    return fmi2OK;
-}
-
 fmi2Status model_set_real(FmuInstance *inst, fmi2ValueReference vr, fmi2Real v) {
     ModelData *d = &inst->data;
-    if (vr >= vr_c0 && vr <= vr_c7) {
-        return set_parameter(inst, NAMES[vr], &d->c[vr - vr_c0], v);
-    }
+    double *slot = law_parameter(d, vr);
+    if (slot) return law_set_parameter(inst, NAMES[vr], slot, v, law_is_weight(vr));
+    slot = own_parameter(d, vr);
+    if (slot) return law_set_parameter(inst, NAMES[vr], slot, v, vr == vr_lambda);
     switch ((ValueReference)vr) {
-        case vr_mass: return set_parameter(inst, "mass", &d->mass, v);
-        case vr_W11: return set_parameter(inst, "W11", &d->W11, v);
-        case vr_W12: return set_parameter(inst, "W12", &d->W12, v);
-        case vr_W22: return set_parameter(inst, "W22", &d->W22, v);
-        case vr_lambda: return set_parameter(inst, "lambda", &d->lambda, v);
-        case vr_weight_equilibrium:
-            return set_parameter(inst, "weight_equilibrium", &d->weights[0], v);
-        case vr_weight_stiffness:
-            return set_parameter(inst, "weight_stiffness", &d->weights[1], v);
-        case vr_weight_control:
-            return set_parameter(inst, "weight_control", &d->weights[2], v);
-        case vr_equilibrium_start:
-            return set_parameter(inst, "equilibrium_start", &d->equilibrium_start, v);
-        case vr_stiffness_start:
-            return set_parameter(inst, "stiffness_start", &d->stiffness_start, v);
-        case vr_position_start:
-            return set_parameter(inst, "position_start", &d->position_start, v);
-        case vr_velocity_start:
-            return set_parameter(inst, "velocity_start", &d->velocity_start, v);
         case vr_position: case vr_velocity: case vr_equilibrium: case vr_stiffness:
             /* any value is accepted; a degenerate state is reported by fmi2DoStep */
             d->x[vr - vr_position] = v;
@@ -270,30 +235,14 @@ fmi2Status model_set_real(FmuInstance *inst, fmi2ValueReference vr, fmi2Real v) 
     return fmu_usage_error(inst, "fmi2SetReal: no Real variable with value reference %u", vr);
 }
 
+static const FmuBoolean BOOLEANS[] = {
+    {vr_fixed_stiffness, "fixed_stiffness", offsetof(ModelData, fixed_stiffness)},
+    {vr_hold_compensation, "hold_compensation", offsetof(ModelData, hold_compensation)}};
+
 fmi2Status model_get_boolean(FmuInstance *inst, fmi2ValueReference vr, fmi2Boolean *value) {
-    if (vr == vr_fixed_stiffness) {
-        *value = inst->data.fixed_stiffness ? fmi2True : fmi2False;
-        return fmi2OK;
-    }
-    if (vr == vr_hold_compensation) {
-        *value = inst->data.hold_compensation ? fmi2True : fmi2False;
-        return fmi2OK;
-    }
-    return fmu_usage_error(inst, "fmi2GetBoolean: no Boolean variable with value reference %u",
-                           vr);
+    return fmu_get_boolean(inst, BOOLEANS, 2, vr, value);
 }
 
 fmi2Status model_set_boolean(FmuInstance *inst, fmi2ValueReference vr, fmi2Boolean value) {
-    if (vr == vr_fixed_stiffness) {
-        if (fmu_check_parameter_settable(inst, "fixed_stiffness") != fmi2OK) return fmi2Error;
-        inst->data.fixed_stiffness = value ? 1 : 0;
-        return fmi2OK;
-    }
-    if (vr == vr_hold_compensation) {
-        if (fmu_check_parameter_settable(inst, "hold_compensation") != fmi2OK) return fmi2Error;
-        inst->data.hold_compensation = value ? 1 : 0;
-        return fmi2OK;
-    }
-    return fmu_usage_error(inst, "fmi2SetBoolean: no Boolean variable with value "
-                           "reference %u", vr);
+    return fmu_set_boolean(inst, BOOLEANS, 2, vr, value);
 }

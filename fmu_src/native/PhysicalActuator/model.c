@@ -215,22 +215,15 @@ fmi2Status model_set_real(FmuInstance *inst, fmi2ValueReference vr, fmi2Real v) 
     return fmu_usage_error(inst, "fmi2SetReal: no Real variable with value reference %u", vr);
 }
 
+static const FmuBoolean BOOLEANS[] = {
+    {vr_spring_feedforward, "spring_feedforward", offsetof(ModelData, spring_feedforward)}};
+
 fmi2Status model_get_boolean(FmuInstance *inst, fmi2ValueReference vr, fmi2Boolean *value) {
-    if (vr == vr_spring_feedforward) {
-        *value = inst->data.spring_feedforward ? fmi2True : fmi2False;
-        return fmi2OK;
-    }
-    return fmu_usage_error(inst, "fmi2GetBoolean: no Boolean variable with value reference %u",
-                           vr);
+    return fmu_get_boolean(inst, BOOLEANS, 1, vr, value);
 }
 
 fmi2Status model_set_boolean(FmuInstance *inst, fmi2ValueReference vr, fmi2Boolean value) {
-    if (vr == vr_spring_feedforward) {
-        if (fmu_check_parameter_settable(inst, "spring_feedforward") != fmi2OK) return fmi2Error;
-        inst->data.spring_feedforward = value ? 1 : 0;
-        sync_initial_state(inst);
-        return fmi2OK;
-    }
-    return fmu_usage_error(inst, "fmi2SetBoolean: no Boolean variable with value "
-                           "reference %u", vr);
+    fmi2Status status = fmu_set_boolean(inst, BOOLEANS, 1, vr, value);
+    if (status == fmi2OK) sync_initial_state(inst);
+    return status;
 }

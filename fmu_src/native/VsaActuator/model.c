@@ -138,13 +138,9 @@ fmi2Status model_set_real(FmuInstance *inst, fmi2ValueReference vr, fmi2Real v) 
 }
 
 fmi2Status model_get_boolean(FmuInstance *inst, fmi2ValueReference vr, fmi2Boolean *value) {
-    (void)value;
-    return fmu_usage_error(inst, "fmi2GetBoolean: no Boolean variable with value reference %u",
-                           vr);
+    return fmu_get_boolean(inst, NULL, 0, vr, value);
 }
 
 fmi2Status model_set_boolean(FmuInstance *inst, fmi2ValueReference vr, fmi2Boolean value) {
-    (void)value;
-    return fmu_usage_error(inst, "fmi2SetBoolean: no Boolean variable with value reference %u",
-                           vr);
+    return fmu_set_boolean(inst, NULL, 0, vr, value);
 }

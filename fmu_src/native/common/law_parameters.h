@@ -1,0 +1,77 @@
+/*
+ * law_parameters.h - the parameters of the embodiment law (eq. 14) and of its
+ * cost (eq. 13), written once for the two models that carry them:
+ * EmbodimentController and EmbodiedActuator.
+ *
+ * Included by their model.c after fmu.h.  The includer's ModelData has the
+ * fields mass, c[N_COEFFICIENTS], W11, W12, W22 and weights[3], and its
+ * contract.h the value references vr_mass, vr_c0 ... vr_c7, vr_W11, vr_W12,
+ * vr_W22, vr_weight_equilibrium, vr_weight_stiffness, vr_weight_control and
+ * their START_ values.  Only the bookkeeping is here: start values, get/set
+ * by value reference and the checks at the end of initialisation; every
+ * formula stays in vsa_equations.c.
+ */
+#ifndef VSA_LAW_PARAMETERS_H
+#define VSA_LAW_PARAMETERS_H
+
+#include "fmu.h"
+
+/* The start values of the law's parameters. */
+static void law_parameters_start(ModelData *d) {
+    static const double c_start[N_COEFFICIENTS] = {START_c0, START_c1, START_c2, START_c3,
+                                                   START_c4, START_c5, START_c6, START_c7};
+    int i;
+    d->mass = START_mass;
+    for (i = 0; i < N_COEFFICIENTS; i++) d->c[i] = c_start[i];
+    d->W11 = START_W11;
+    d->W12 = START_W12;
+    d->W22 = START_W22;
+    d->weights[0] = START_weight_equilibrium;
+    d->weights[1] = START_weight_stiffness;
+    d->weights[2] = START_weight_control;
+}
+
+/* The slot of the law parameter with value reference vr, or NULL if vr is none. */
+static double *law_parameter(ModelData *d, fmi2ValueReference vr) {
+    if (vr >= vr_c0 && vr <= vr_c7) return &d->c[vr - vr_c0];
+    switch (vr) {
+        case vr_mass: return &d->mass;
+        case vr_W11: return &d->W11;
+        case vr_W12: return &d->W12;
+        case vr_W22: return &d->W22;
+        case vr_weight_equilibrium: return &d->weights[0];
+        case vr_weight_stiffness: return &d->weights[1];
+        case vr_weight_control: return &d->weights[2];
+        default: return NULL;
+    }
+}
+
+/* 1 if vr is a cost weight: finite and >= 0 (a negative one would reward deviation). */
+static int law_is_weight(fmi2ValueReference vr) {
+    return vr == vr_weight_equilibrium || vr == vr_weight_stiffness || vr == vr_weight_control;
+}
+
+/* Set the fixed parameter name in *slot: only before the end of initialisation;
+ * finite, and for a gain or a weight (nonnegative) also >= 0 with the old value
+ * kept when refused. */
+static fmi2Status law_set_parameter(FmuInstance *inst, const char *name, double *slot, double v,
+                                    int nonnegative) {
+    if (fmu_check_parameter_settable(inst, name) != fmi2OK) return fmi2Error;
+    if (nonnegative) return fmu_set_nonnegative(inst, name, slot, v);
+    if (fmu_check_finite(inst, name, v) != fmi2OK) return fmi2Error;
+    *slot = v;
+    return fmi2OK;
+}
+
+/* The law's checks at the end of initialisation: m > 0 and W positive definite. */
+static fmi2Status law_parameters_check(FmuInstance *inst) {
+    const ModelData *d = &inst->data;
+    if (!(d->mass > 0.0)) return fmu_model_error(inst, "mass = %g must be > 0", d->mass);
+    if (!(d->W11 > 0.0 && d->W22 > 0.0 && d->W11 * d->W22 - d->W12 * d->W12 > 0.0)) {
+        return fmu_model_error(inst, "W = [[%g, %g], [%g, %g]] must be positive definite",
+                               d->W11, d->W12, d->W12, d->W22);
+    }
+    return fmi2OK;
+}
+
+#endif /* VSA_LAW_PARAMETERS_H */

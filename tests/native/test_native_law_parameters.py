@@ -1,0 +1,106 @@
+"""The law's gain and the cost weights of the native FMUs (issue 11): finite and >= 0.
+
+``lambda`` / ``stabilisation`` and ``weight_equilibrium``, ``weight_stiffness``,
+``weight_control`` of EmbodimentController and EmbodiedActuator, in the FMI 2.0 and the
+FMI 3.0 builds: a set that breaks the rule returns an error, logs one message naming the
+variable and the value, leaves the stored value unchanged and the instance usable.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import pytest
+from fmpy import extract, read_model_description
+from fmpy.fmi1 import FMICallException
+from fmpy.fmi3 import FMU3Slave
+from native_helpers import Slave
+
+from vsa_embody.build.native import build_native_fmu
+from vsa_embody.build.native3 import build_native3_fmu
+
+WEIGHTS = ("weight_equilibrium", "weight_stiffness", "weight_control")
+#: (model, variable, settable after initialisation)
+CASES = [("EmbodimentController", "lambda", False),
+         *(("EmbodimentController", w, False) for w in WEIGHTS),
+         ("EmbodiedActuator", "stabilisation", True),
+         *(("EmbodiedActuator", w, False) for w in WEIGHTS)]
+BAD = (-1.0, -1e-300, -math.inf, math.inf, math.nan)
+
+
+@pytest.fixture(scope="module")
+def fmus(tmp_path_factory: pytest.TempPathFactory) -> dict[tuple[str, int], Path]:
+    """{(model, FMI version): path} of fresh builds of the two models with the law."""
+    root = tmp_path_factory.mktemp("law_parameters")
+    out = {}
+    for model in ("EmbodimentController", "EmbodiedActuator"):
+        out[model, 2] = build_native_fmu(model, root / "native")
+        out[model, 3] = build_native3_fmu(model, root / "native3")
+    return out
+
+
+class Slave3:
+    """The FMI 3 counterpart of native_helpers.Slave (the calls these tests make)."""
+
+    def __init__(self, fmu: Path, name: str) -> None:
+        md = read_model_description(str(fmu))
+        self.vr = {v.name: v.valueReference for v in md.modelVariables}
+        self.messages: list[str] = []
+        self.fmu = FMU3Slave(guid=md.guid, unzipDirectory=extract(str(fmu)),
+                             modelIdentifier=md.coSimulation.modelIdentifier,
+                             instanceName=name)
+        self.fmu.instantiate(logMessage=self._log)
+
+    def _log(self, _env, _status, category, message) -> None:
+        self.messages.append(f"{category.decode()}: {message.decode()}")
+
+    def get(self, *names: str) -> list[float]:
+        return list(self.fmu.getFloat64([self.vr[n] for n in names]))
+
+    def set(self, **values: float) -> None:
+        self.fmu.setFloat64([self.vr[n] for n in values], list(values.values()))
+
+    def enter(self) -> None:
+        self.fmu.enterInitializationMode(startTime=0.0)
+
+
+def _instance(fmus, model: str, version: int):
+    """A fresh instance in initialisation mode."""
+    if version == 3:
+        s = Slave3(fmus[model, 3], f"{model}3")
+        s.enter()
+        return s
+    s = Slave(fmus[model, 2], Path(extract(str(fmus[model, 2]))), f"{model}2")
+    s.fmu.setupExperiment(startTime=0.0)
+    s.fmu.enterInitializationMode()
+    return s
+
+
+def _refused(s, name: str, bad: float, before: float) -> None:
+    s.messages.clear()
+    with pytest.raises(FMICallException):
+        s.set(**{name: bad})
+    assert s.get(name) == [before], f"{name} changed by the refused value {bad}"
+    assert len(s.messages) == 1, s.messages
+    assert f"{name} = {bad:g}" in s.messages[0], s.messages[0]
+
+
+@pytest.mark.parametrize("version", [2, 3])
+@pytest.mark.parametrize(("model", "name", "input_"), CASES)
+def test_negative_or_non_finite_values_are_refused(fmus, version, model, name, input_):
+    s = _instance(fmus, model, version)
+    (before,) = s.get(name)
+    for bad in BAD:
+        _refused(s, name, bad, before)
+    s.set(**{name: 0.0})  # the bound itself is allowed
+    assert s.get(name) == [0.0]
+    s.set(**{name: 2.5})
+    assert s.get(name) == [2.5]
+    s.fmu.exitInitializationMode()  # the refusals left the instance usable
+    if input_:  # an input is also checked in step mode
+        _refused(s, name, -3.0, 2.5)
+    s.fmu.doStep(0.0, 1e-3)
+    assert all(math.isfinite(v) for v in s.get("cost", "equilibrium_rate"))
+    s.fmu.terminate()
+    s.fmu.freeInstance()
