@@ -26,7 +26,7 @@ import subprocess
 import tempfile
 import uuid
 import zipfile
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
 
 from .._paths import source_root
@@ -181,17 +181,34 @@ def compile_binary(sources_dir: str | os.PathLike, model: str, output: str | os.
 def build_native_fmu(model: str, out_dir: str | os.PathLike, *, cc: str | None = None) -> Path:
     """Build ``<out_dir>/<model>.fmu`` with sources and this platform's binary."""
     _check_model(model)
+    c_files = tuple(p.name for p in model_files(model)[0])
+    return package_fmu(model, out_dir, stage=stage_sources,
+                       description=model_description(contract(model), "native",
+                                                     source_files=c_files),
+                       platform=platform_folder(), c_files=c_files, cc=cc)
+
+
+def package_fmu(model: str, out_dir: str | os.PathLike, *,
+                stage: Callable[[str, Path], Path], description: str,
+                platform: tuple[str, str], c_files: Sequence[str],
+                cc: str | None = None) -> Path:
+    """Build ``<out_dir>/<model>.fmu`` of either FMI version from its parts.
+
+    ``stage(model, dest)`` fills ``sources/``, ``description`` is the text of
+    ``modelDescription.xml``, ``platform`` the (binaries folder, library suffix) and
+    ``c_files`` the C files to compile; the binary is compiled from exactly the staged
+    sources and the FMU zipped atomically (:func:`zip_fmu`).
+    """
+    _check_model(model)
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
-    folder, suffix = platform_folder()
+    folder, suffix = platform
     with tempfile.TemporaryDirectory(prefix=f"{model}-") as tmp:
         root = Path(tmp)
-        sources = stage_sources(model, root / "sources")
-        c_files = tuple(p.name for p in model_files(model)[0])
-        (root / "modelDescription.xml").write_text(
-            model_description(contract(model), "native", source_files=c_files),
-            encoding="utf-8")
-        compile_binary(sources, model, root / "binaries" / folder / f"{model}{suffix}", cc=cc)
+        sources = stage(model, root / "sources")
+        (root / "modelDescription.xml").write_text(description, encoding="utf-8")
+        compile_binary(sources, model, root / "binaries" / folder / f"{model}{suffix}", cc=cc,
+                       c_files=c_files)
         return zip_fmu(root, out_dir / f"{model}.fmu")
 
 

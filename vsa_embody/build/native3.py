@@ -13,7 +13,6 @@ from __future__ import annotations
 
 import os
 import shutil
-import tempfile
 from pathlib import Path
 
 from ..cosim.contract import ALL_MODELS, contract
@@ -21,12 +20,11 @@ from .generate import build_description_fmi3, model_description_fmi3
 from .native import (
     NativeBuildError,
     _check_model,
-    compile_binary,
     fmi_headers_dir,
     model_files,
+    package_fmu,
     source_dir,
     stage_sources,
-    zip_fmu,
 )
 
 #: FMI 3.0 headers copied from fmpy into every FMI 3 FMU's ``sources/``.
@@ -69,17 +67,9 @@ def stage_sources3(model: str, dest: str | os.PathLike) -> Path:
 def build_native3_fmu(model: str, out_dir: str | os.PathLike, *, cc: str | None = None) -> Path:
     """Build ``<out_dir>/<model>.fmu`` (FMI 3.0) with sources and this platform's binary."""
     _check_model(model)
-    out_dir = Path(out_dir)
-    out_dir.mkdir(parents=True, exist_ok=True)
-    folder, suffix = platform_tuple()
-    with tempfile.TemporaryDirectory(prefix=f"{model}-fmi3-") as tmp:
-        root = Path(tmp)
-        sources = stage_sources3(model, root / "sources")
-        (root / "modelDescription.xml").write_text(model_description_fmi3(contract(model)),
-                                                   encoding="utf-8")
-        compile_binary(sources, model, root / "binaries" / folder / f"{model}{suffix}", cc=cc,
-                       c_files=c_files3(model))
-        return zip_fmu(root, out_dir / f"{model}.fmu")
+    return package_fmu(model, out_dir, stage=stage_sources3,
+                       description=model_description_fmi3(contract(model)),
+                       platform=platform_tuple(), c_files=c_files3(model), cc=cc)
 
 
 def build_native3_fmus(out_dir: str | os.PathLike | None = None, *,

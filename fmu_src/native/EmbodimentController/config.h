@@ -10,6 +10,12 @@
  * (START_<name>) and names: generated from fmu_src/contract/EmbodimentController.toml. */
 #include "contract.h"
 
+/* Real outputs that are finite by construction, which the glue's finiteness probe after
+ * each step and on a restored state skips (designated initialisers, by value reference):
+ * u is 0 wherever the law is degenerate or not finite (model.c, control), and the
+ * residual reads 0 where it is not finite. */
+#define PROBE_SKIP_INIT {[vr_equilibrium_rate] = 1, [vr_stiffness_rate] = 1, [vr_residual] = 1}
+
 /* Number of coefficients c0 ... c7 of phi(x1) = sum c_i x1^i (vr_c0 ... vr_c7). */
 #define N_COEFFICIENTS 8
 

@@ -62,9 +62,10 @@ static void control_at(const ModelData *d, const double xe[4], double u[2]) {
                      xe[1], xe[2], xe[3], u);
 }
 
-/* Why the state xe admits no control (written into why), or 0 if it does. */
-static int degenerate(const ModelData *d, const double xe[4], char *why, size_t n) {
-    double u[2];
+/* Why the state xe admits no control (written into why), or 0 if it does, with the
+ * control u there (the law is evaluated once, for the check and the output alike). */
+static int degenerate(const ModelData *d, const double xe[4], double u[2], char *why,
+                      size_t n) {
     int i;
     for (i = 0; i < 4; i++) {
         if (!isfinite(xe[i])) {
@@ -94,6 +95,7 @@ static int degenerate(const ModelData *d, const double xe[4], char *why, size_t 
 /* The controller's estimate of the plant state at its own time (see the top). */
 static void current_state(FmuInstance *inst, double xe[4]) {
     ModelData *d = &inst->data;
+    double u[2];
     char why[160];
     int i;
     if (!d->fresh) {
@@ -101,7 +103,7 @@ static void current_state(FmuInstance *inst, double xe[4]) {
         return;
     }
     for (i = 0; i < 4; i++) xe[i] = d->x[i];
-    if (!d->started && degenerate(d, xe, why, sizeof why)) {
+    if (!d->started && degenerate(d, xe, u, why, sizeof why)) {
         xe[0] = d->position_start;
         xe[1] = d->velocity_start;
         xe[2] = d->equilibrium_start;
@@ -120,11 +122,7 @@ static void control(FmuInstance *inst, double u[2]) {
     double xe[4];
     char why[160];
     current_state(inst, xe);
-    if (degenerate(&inst->data, xe, why, sizeof why)) {
-        u[0] = u[1] = 0.0;
-        return;
-    }
-    control_at(&inst->data, xe, u);
+    if (degenerate(&inst->data, xe, u, why, sizeof why)) u[0] = u[1] = 0.0;
 }
 
 fmi2Status model_exit_initialization_mode(FmuInstance *inst) {
@@ -150,12 +148,11 @@ fmi2Status model_do_step(FmuInstance *inst, double t, double h) {
     char why[160];
     int i;
     current_state(inst, xe);
-    if (degenerate(d, xe, why, sizeof why)) {
+    if (degenerate(d, xe, u, why, sizeof why)) {
         fmu_log(inst, fmi2Error, FmuLogStatusError, "%s state at t = %.10g: %s",
                 d->fresh ? "input" : "predicted", t, why);
         return fmi2Discard;
     }
-    control_at(d, xe, u);
     vsa_cost_terms(d->W11, d->W12, d->W22, d->equilibrium_start, d->stiffness_start, xe[2],
                    xe[3], u[0], u[1], terms);
     for (i = 0; i < 3; i++) d->integral[i] += h * terms[i];

@@ -108,16 +108,10 @@ fmi2Status fmi2ExitInitializationMode(fmi2Component c) {
 }
 
 fmi2Status fmi2Terminate(fmi2Component c) {
-    BEGIN("fmi2Terminate", MASK_Terminate);
-    inst->phase = FmuTerminated;
-    return fmi2OK;
+    return fmu_terminate((FmuInstance *)c, "fmi2Terminate", MASK_Terminate);
 }
 
-fmi2Status fmi2Reset(fmi2Component c) {
-    BEGIN("fmi2Reset", ANY_INSTANTIATED);
-    fmu_reset(inst);
-    return fmi2OK;
-}
+fmi2Status fmi2Reset(fmi2Component c) { return fmu_reset_call((FmuInstance *)c, "fmi2Reset"); }
 
 /* --- get / set by value reference ---------------------------------------- */
 
@@ -189,11 +183,12 @@ fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte serializedSta
 #pragma GCC diagnostic ignored "-Wunused-parameter"
 #endif
 
-#define REFUSE(function, why)                                                   \
+#define REFUSE_IN(mask, function, why)                                          \
     do {                                                                        \
-        BEGIN(function, ANY_INSTANTIATED);                                      \
+        BEGIN(function, (mask));                                                \
         return fmu_usage_error(inst, "%s: %s", function, why);                  \
     } while (0)
+#define REFUSE(function, why) REFUSE_IN(ANY_INSTANTIATED, function, why)
 
 fmi2Status fmi2GetDirectionalDerivative(fmi2Component c, const fmi2ValueReference vUnknown_ref[],
                                         size_t nUnknown, const fmi2ValueReference vKnown_ref[],
@@ -230,8 +225,7 @@ fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint,
 }
 
 fmi2Status fmi2GetStatus(fmi2Component c, const fmi2StatusKind s, fmi2Status *value) {
-    BEGIN("fmi2GetStatus", MASK_Status);
-    return fmu_usage_error(inst, "fmi2GetStatus: no asynchronous step is ever pending");
+    REFUSE_IN(MASK_Status, "fmi2GetStatus", "no asynchronous step is ever pending");
 }
 
 fmi2Status fmi2GetRealStatus(fmi2Component c, const fmi2StatusKind s, fmi2Real *value) {
@@ -246,8 +240,7 @@ fmi2Status fmi2GetRealStatus(fmi2Component c, const fmi2StatusKind s, fmi2Real *
 }
 
 fmi2Status fmi2GetIntegerStatus(fmi2Component c, const fmi2StatusKind s, fmi2Integer *value) {
-    BEGIN("fmi2GetIntegerStatus", MASK_Status);
-    return fmu_usage_error(inst, "fmi2GetIntegerStatus: no integer status is available");
+    REFUSE_IN(MASK_Status, "fmi2GetIntegerStatus", "no integer status is available");
 }
 
 fmi2Status fmi2GetBooleanStatus(fmi2Component c, const fmi2StatusKind s, fmi2Boolean *value) {
@@ -261,6 +254,5 @@ fmi2Status fmi2GetBooleanStatus(fmi2Component c, const fmi2StatusKind s, fmi2Boo
 }
 
 fmi2Status fmi2GetStringStatus(fmi2Component c, const fmi2StatusKind s, fmi2String *value) {
-    BEGIN("fmi2GetStringStatus", MASK_Status);
-    return fmu_usage_error(inst, "fmi2GetStringStatus: no string status is available");
+    REFUSE_IN(MASK_Status, "fmi2GetStringStatus", "no string status is available");
 }

@@ -102,15 +102,11 @@ fmi3Status fmi3ExitInitializationMode(fmi3Instance instance) {
 }
 
 fmi3Status fmi3Terminate(fmi3Instance instance) {
-    BEGIN("fmi3Terminate", MASK_Terminate);
-    inst->phase = FmuTerminated;
-    return fmi3OK;
+    return (fmi3Status)fmu_terminate((FmuInstance *)instance, "fmi3Terminate", MASK_Terminate);
 }
 
 fmi3Status fmi3Reset(fmi3Instance instance) {
-    BEGIN("fmi3Reset", ANY_INSTANTIATED);
-    fmu_reset(inst);
-    return fmi3OK;
+    return (fmi3Status)fmu_reset_call((FmuInstance *)instance, "fmi3Reset");
 }
 
 /* --- get / set ----------------------------------------------------------- */

@@ -39,6 +39,12 @@ typedef struct {
 } FmuSnapshot;
 
 static const int IS_INPUT[N_VARIABLES] = VARIABLE_IS_INPUT_INIT;
+/* A model's config.h may name Real outputs that are finite by construction (see
+ * non_finite_real); the default skips none. */
+#ifndef PROBE_SKIP_INIT
+#define PROBE_SKIP_INIT {0}
+#endif
+static const char PROBE_SKIP[N_VARIABLES] = PROBE_SKIP_INIT;
 static const char *const VARIABLE_NAMES[N_VARIABLES] = VARIABLE_NAMES_INIT;
 
 /* --- logging ------------------------------------------------------------- */
@@ -169,6 +175,18 @@ void fmu_reset(FmuInstance *inst) {
     inst->time = 0.0;
 }
 
+fmi2Status fmu_reset_call(FmuInstance *inst, const char *function) {
+    if (fmu_check_call(inst, fmu_glue.any_instantiated, function) != fmi2OK) return fmi2Error;
+    fmu_reset(inst);
+    return fmi2OK;
+}
+
+fmi2Status fmu_terminate(FmuInstance *inst, const char *function, unsigned mask) {
+    if (fmu_check_call(inst, mask, function) != fmi2OK) return fmi2Error;
+    inst->phase = FmuTerminated;
+    return fmi2OK;
+}
+
 FmuInstance *fmu_instantiate(const FmuInstance *probe, const char *function, const char *name,
                              const char *refusal, const char *token_name, const char *token,
                              int logging_on) {
@@ -294,7 +312,8 @@ fmi2Status fmu_variables(FmuInstance *inst, const char *function, unsigned mask,
 /* 1 if some Real variable other than an input (an input holds what the master set; the
  * model refuses a step on a bad one itself) is not finite, with its value reference and
  * value in *bad_vr, *bad_value: every value reference is probed quietly (one that is not
- * a Real is no error here). */
+ * a Real is no error here), except those the model declares finite by construction
+ * (PROBE_SKIP_INIT), which could never fail it. */
 static int non_finite_real(FmuInstance *inst, fmi2ValueReference *bad_vr, double *bad_value) {
     const FmuPhase phase = inst->phase;
     fmi2ValueReference vr;
@@ -302,7 +321,7 @@ static int non_finite_real(FmuInstance *inst, fmi2ValueReference *bad_vr, double
     int found = 0;
     inst->quiet = 1;
     for (vr = 0; vr < (fmi2ValueReference)N_VARIABLES && !found; vr++) {
-        if (IS_INPUT[vr]) continue;
+        if (IS_INPUT[vr] || PROBE_SKIP[vr]) continue;
         if (model_get_real(inst, vr, &value) == fmi2OK && !isfinite(value)) {
             *bad_vr = vr;
             *bad_value = value;

@@ -51,6 +51,9 @@ FMU_INTERNAL FmuInstance *fmu_instantiate(const FmuInstance *probe, const char *
                                           int logging_on);
 FMU_INTERNAL void fmu_free_instance(FmuInstance *inst, const char *function);
 FMU_INTERNAL void fmu_reset(FmuInstance *inst);
+/* The Reset and Terminate calls (Terminate allowed in the phases of mask). */
+FMU_INTERNAL fmi2Status fmu_reset_call(FmuInstance *inst, const char *function);
+FMU_INTERNAL fmi2Status fmu_terminate(FmuInstance *inst, const char *function, unsigned mask);
 FMU_INTERNAL fmi2Status fmu_set_debug_logging(FmuInstance *inst, const char *function,
                                               int logging_on, size_t n_categories,
                                               const char *const categories[]);
