@@ -237,10 +237,14 @@ def c_header(c: ModelContract) -> str:
             lines.append(f"#define START_{v.name} {value}")
     names = ", ".join(_c_string(v.name) for v in c.variables)
     inputs = ", ".join("1" if v.causality == "input" else "0" for v in c.variables)
+    parameters = ", ".join("1" if v.causality == "parameter" else "0" for v in c.variables)
     lines += ["", "/* Variable names by value reference, as an array initialiser. */",
               f"#define VARIABLE_NAMES_INIT {{{names}}}",
               "/* 1 where the variable is an input (the master's value), by value reference. */",
-              f"#define VARIABLE_IS_INPUT_INIT {{{inputs}}}", "", f"#endif /* {guard} */", ""]
+              f"#define VARIABLE_IS_INPUT_INIT {{{inputs}}}",
+              "/* 1 where the variable is a parameter, by value reference. */",
+              f"#define VARIABLE_IS_PARAMETER_INIT {{{parameters}}}", "",
+              f"#endif /* {guard} */", ""]
     return "\n".join(lines)
 
 

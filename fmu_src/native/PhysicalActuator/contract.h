@@ -72,5 +72,7 @@ typedef enum {
 #define VARIABLE_NAMES_INIT {"mass", "position_start", "velocity_start", "equilibrium_start", "stiffness_start", "max_step", "spring_exponent", "spring_constant", "motor1_inertia", "motor2_inertia", "bandwidth", "damping", "spring_feedforward", "equilibrium_rate", "stiffness_rate", "position", "velocity", "equilibrium", "stiffness", "force", "motor1_position", "motor2_position", "motor1_velocity", "motor2_velocity", "motor1_torque", "motor2_torque", "motor_power", "motor_work", "motor_work_per_motor", "equilibrium_demand", "stiffness_demand"}
 /* 1 where the variable is an input (the master's value), by value reference. */
 #define VARIABLE_IS_INPUT_INIT {0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 1, 1, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0}
+/* 1 where the variable is a parameter, by value reference. */
+#define VARIABLE_IS_PARAMETER_INIT {1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0}
 
 #endif /* PHYSICAL_ACTUATOR_CONTRACT_H */

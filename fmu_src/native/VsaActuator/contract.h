@@ -47,5 +47,7 @@ typedef enum {
 #define VARIABLE_NAMES_INIT {"mass", "position_start", "velocity_start", "equilibrium_start", "stiffness_start", "max_step", "equilibrium_rate", "stiffness_rate", "position", "velocity", "equilibrium", "stiffness", "force"}
 /* 1 where the variable is an input (the master's value), by value reference. */
 #define VARIABLE_IS_INPUT_INIT {0, 0, 0, 0, 0, 0, 1, 1, 0, 0, 0, 0, 0}
+/* 1 where the variable is a parameter, by value reference. */
+#define VARIABLE_IS_PARAMETER_INIT {1, 1, 1, 1, 1, 1, 0, 0, 0, 0, 0, 0, 0}
 
 #endif /* VSA_ACTUATOR_CONTRACT_H */
