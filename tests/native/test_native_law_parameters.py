@@ -9,6 +9,7 @@ variable and the value, leaves the stored value unchanged and the instance usabl
 from __future__ import annotations
 
 import math
+import struct
 from pathlib import Path
 
 import pytest
@@ -104,3 +105,28 @@ def test_negative_or_non_finite_values_are_refused(fmus, version, model, name, i
     assert all(math.isfinite(v) for v in s.get("cost", "equilibrium_rate"))
     s.fmu.terminate()
     s.fmu.freeInstance()
+
+
+@pytest.mark.parametrize("version", [2, 3])
+def test_a_restored_non_finite_parameter_is_refused_at_the_end_of_initialisation(fmus, version):
+    """The probe after each step skips the parameters because none can be non-finite in
+    step mode; a corrupt state restored during initialisation is caught when it ends."""
+    s = _instance(fmus, "EmbodimentController", version)
+    marker = 0.123456789  # a value whose bytes occur once in the state
+    s.set(c5=marker)
+    fmu = s.fmu
+    if version == 3:
+        get, ser, des, put = (fmu.getFMUState, fmu.serializeFMUState, fmu.deserializeFMUState,
+                              fmu.setFMUState)
+    else:
+        get, ser, des, put = (fmu.getFMUstate, fmu.serializeFMUstate, fmu.deSerializeFMUstate,
+                              fmu.setFMUstate)
+    blob = bytes(ser(get()))
+    packed = struct.pack("=d", marker)
+    assert blob.count(packed) == 1
+    put(des(blob.replace(packed, struct.pack("=d", math.nan))))
+    assert math.isnan(s.get("c5")[0])
+    s.messages.clear()
+    with pytest.raises(FMICallException):
+        fmu.exitInitializationMode()
+    assert any("parameter c5 = nan is not finite" in m for m in s.messages), s.messages

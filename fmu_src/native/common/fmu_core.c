@@ -39,12 +39,18 @@ typedef struct {
 } FmuSnapshot;
 
 static const int IS_INPUT[N_VARIABLES] = VARIABLE_IS_INPUT_INIT;
+static const int IS_PARAMETER[N_VARIABLES] = VARIABLE_IS_PARAMETER_INIT;
 /* A model's config.h may name Real outputs that are finite by construction (see
  * non_finite_real); the default skips none. */
 #ifndef PROBE_SKIP_INIT
 #define PROBE_SKIP_INIT {0}
 #endif
 static const char PROBE_SKIP[N_VARIABLES] = PROBE_SKIP_INIT;
+
+/* Which Reals the finiteness probe reads: the parameters, the other non-inputs, or both. */
+enum { PROBE_PARAMETERS = 1, PROBE_OTHERS = 2, PROBE_ALL = 3 };
+static int non_finite_real(FmuInstance *inst, int which, fmi2ValueReference *bad_vr,
+                           double *bad_value);
 static const char *const VARIABLE_NAMES[N_VARIABLES] = VARIABLE_NAMES_INIT;
 
 /* --- logging ------------------------------------------------------------- */
@@ -276,10 +282,17 @@ fmi2Status fmu_set_start_time(FmuInstance *inst, const char *function, double st
 }
 
 fmi2Status fmu_exit_initialization(FmuInstance *inst) {
+    fmi2ValueReference bad_vr;
+    double bad_value;
     fmi2Status status = model_exit_initialization_mode(inst);
     if (status == fmi2Error || status == fmi2Fatal) {
         inst->phase = FmuError;
         return status;
+    }
+    /* a parameter can only be non-finite here from a corrupt restored state */
+    if (non_finite_real(inst, PROBE_PARAMETERS, &bad_vr, &bad_value)) {
+        return fmu_model_error(inst, "%s: parameter %s = %g is not finite",
+                               fmu_glue.exit_initialization, VARIABLE_NAMES[bad_vr], bad_value);
     }
     inst->phase = FmuStepComplete;
     return status;
@@ -309,12 +322,18 @@ fmi2Status fmu_variables(FmuInstance *inst, const char *function, unsigned mask,
     return fmi2OK;
 }
 
-/* 1 if some Real variable other than an input (an input holds what the master set; the
- * model refuses a step on a bad one itself) is not finite, with its value reference and
- * value in *bad_vr, *bad_value: every value reference is probed quietly (one that is not
- * a Real is no error here), except those the model declares finite by construction
- * (PROBE_SKIP_INIT), which could never fail it. */
-static int non_finite_real(FmuInstance *inst, fmi2ValueReference *bad_vr, double *bad_value) {
+/* 1 if some Real variable of the kinds in which (PROBE_*) is not finite, with its value
+ * reference and value in *bad_vr, *bad_value.  Inputs are never probed (an input holds
+ * what the master set; the model refuses a step on a bad one itself), nor the outputs a
+ * model declares finite by construction (PROBE_SKIP_INIT), which could never fail it.
+ * Every other value reference is read quietly (one that is not a Real is no error here).
+ *
+ * The parameters are finite whenever the FMU steps: a set checks them, the start values
+ * are finite, and a state restored in step mode (PROBE_ALL) or in initialisation (checked
+ * at its end, fmu_exit_initialization) is probed; a step never writes them.  So the probe
+ * after each step reads only the others, with the same verdict as reading them all. */
+static int non_finite_real(FmuInstance *inst, int which, fmi2ValueReference *bad_vr,
+                           double *bad_value) {
     const FmuPhase phase = inst->phase;
     fmi2ValueReference vr;
     double value;
@@ -322,6 +341,7 @@ static int non_finite_real(FmuInstance *inst, fmi2ValueReference *bad_vr, double
     inst->quiet = 1;
     for (vr = 0; vr < (fmi2ValueReference)N_VARIABLES && !found; vr++) {
         if (IS_INPUT[vr] || PROBE_SKIP[vr]) continue;
+        if (!(which & (IS_PARAMETER[vr] ? PROBE_PARAMETERS : PROBE_OTHERS))) continue;
         if (model_get_real(inst, vr, &value) == fmi2OK && !isfinite(value)) {
             *bad_vr = vr;
             *bad_value = value;
@@ -406,7 +426,8 @@ fmi2Status fmu_set_state(FmuInstance *inst, const char *function, const void *st
     inst->data = snap->data;
     /* a stepping state must have every Real finite (e.g. max_step, the state): a
      * corrupt one is refused and the instance keeps its own state */
-    if (inst->phase == FmuStepComplete && non_finite_real(inst, &bad_vr, &bad_value)) {
+    if (inst->phase == FmuStepComplete
+        && non_finite_real(inst, PROBE_ALL, &bad_vr, &bad_value)) {
         inst->phase = old_phase;
         inst->start_time = old_start;
         inst->time = old_time;
@@ -495,7 +516,7 @@ fmi2Status fmu_do_step(FmuInstance *inst, const char *function, double t, double
         return status;
     }
     /* every quantity that comes out after fmi2OK is finite, or the step is an error */
-    if (non_finite_real(inst, &bad_vr, &bad_value)) {
+    if (non_finite_real(inst, PROBE_OTHERS, &bad_vr, &bad_value)) {
         return fmu_model_error(inst, "%s: %s = %g is not finite after the step from "
                                "t = %.10g by h = %g (inputs or parameters too extreme)",
                                function, VARIABLE_NAMES[bad_vr], bad_value, t, h);
