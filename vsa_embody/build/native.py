@@ -26,7 +26,7 @@ import subprocess
 import tempfile
 import uuid
 import zipfile
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
 
 from .._paths import source_root
@@ -40,8 +40,10 @@ FMI_HEADERS: tuple[str, ...] = ("fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2T
 
 #: C sources of one model, relative to ``fmu_src/native`` (``{model}`` is replaced);
 #: ``{equations}`` is the model's equations file (:data:`EQUATIONS`).
-C_SOURCES: tuple[str, ...] = ("common/fmi2_glue.c", "{equations}.c", "{model}/model.c")
-C_HEADERS: tuple[str, ...] = ("common/fmu.h", "vsa_api.h", "{equations}.h", "{model}/config.h")
+C_SOURCES: tuple[str, ...] = ("common/fmi2_glue.c", "common/fmu_core.c", "{equations}.c",
+                              "{model}/model.c")
+C_HEADERS: tuple[str, ...] = ("common/fmu.h", "common/fmu_core.h", "vsa_api.h",
+                              "{equations}.h", "{model}/config.h")
 #: The generated header of each model (written from its contract into every build).
 CONTRACT_HEADER = "contract.h"
 #: The equations file (stem in ``fmu_src/native``) each model is built on.
@@ -49,6 +51,10 @@ EQUATIONS: dict[str, str] = {"VsaActuator": "vsa_equations",
                              "EmbodimentController": "vsa_equations",
                              "PhysicalActuator": "vsa_physical",
                              "EmbodiedActuator": "vsa_equations"}
+#: Headers in ``fmu_src/native`` that only some models include (the law's parameters).
+MODEL_HEADERS: dict[str, tuple[str, ...]] = {
+    "EmbodimentController": ("common/law_parameters.h",),
+    "EmbodiedActuator": ("common/law_parameters.h",)}
 
 #: Flags of the release build: warnings are errors, only fmi2* symbols exported.
 RELEASE_FLAGS: tuple[str, ...] = ("-std=c99", "-O2", "-Wall", "-Wextra", "-Wpedantic",
@@ -108,7 +114,7 @@ def model_files(model: str) -> tuple[list[Path], list[Path]]:
     root = source_dir()
     names = {"model": model, "equations": EQUATIONS[model]}
     sources = [root / s.format(**names) for s in C_SOURCES]
-    headers = [root / h.format(**names) for h in C_HEADERS]
+    headers = [root / h.format(**names) for h in (*C_HEADERS, *MODEL_HEADERS.get(model, ()))]
     return sources, headers
 
 
@@ -142,22 +148,29 @@ def compiler() -> str:
 
 
 def compile_command(sources_dir: str | os.PathLike, model: str, output: str | os.PathLike, *,
-                    cc: str | None = None,
-                    flags: Sequence[str] = RELEASE_FLAGS) -> list[str]:
-    """The compiler command line building ``output`` from a staged ``sources_dir``."""
+                    cc: str | None = None, flags: Sequence[str] = RELEASE_FLAGS,
+                    c_files: Sequence[str] | None = None) -> list[str]:
+    """The compiler command line building ``output`` from a staged ``sources_dir``.
+
+    ``c_files`` are the names of the C files in ``sources_dir`` (default: the FMI 2.0
+    build's, :func:`model_files`; the FMI 3.0 builder passes its own).
+    """
     _check_model(model)
     sources_dir = Path(sources_dir)
-    c_files = [str(sources_dir / p.name) for p in model_files(model)[0]]
+    names = c_files if c_files is not None else [p.name for p in model_files(model)[0]]
     return [*shlex.split(cc or compiler()), "-shared", "-fPIC", *flags,
-            f"-I{sources_dir}", *c_files, "-o", str(output), "-lm"]
+            f"-I{sources_dir}", *(str(sources_dir / n) for n in names), "-o", str(output),
+            "-lm"]
 
 
 def compile_binary(sources_dir: str | os.PathLike, model: str, output: str | os.PathLike, *,
-                   cc: str | None = None, flags: Sequence[str] = RELEASE_FLAGS) -> Path:
-    """Compile the shared library of ``model`` from a staged ``sources_dir``."""
+                   cc: str | None = None, flags: Sequence[str] = RELEASE_FLAGS,
+                   c_files: Sequence[str] | None = None) -> Path:
+    """Compile the shared library of ``model`` from a staged ``sources_dir``
+    (``c_files`` as for :func:`compile_command`)."""
     output = Path(output)
     output.parent.mkdir(parents=True, exist_ok=True)
-    cmd = compile_command(sources_dir, model, output, cc=cc, flags=flags)
+    cmd = compile_command(sources_dir, model, output, cc=cc, flags=flags, c_files=c_files)
     proc = subprocess.run(cmd, capture_output=True, text=True)
     if proc.returncode != 0:
         raise NativeBuildError(f"compiling {model} failed ({shlex.join(cmd)}):\n"
@@ -168,23 +181,50 @@ def compile_binary(sources_dir: str | os.PathLike, model: str, output: str | os.
 def build_native_fmu(model: str, out_dir: str | os.PathLike, *, cc: str | None = None) -> Path:
     """Build ``<out_dir>/<model>.fmu`` with sources and this platform's binary."""
     _check_model(model)
+    c_files = tuple(p.name for p in model_files(model)[0])
+    return package_fmu(model, out_dir, stage=stage_sources,
+                       description=model_description(contract(model), "native",
+                                                     source_files=c_files),
+                       platform=platform_folder(), c_files=c_files, cc=cc)
+
+
+def package_fmu(model: str, out_dir: str | os.PathLike, *,
+                stage: Callable[[str, Path], Path], description: str,
+                platform: tuple[str, str], c_files: Sequence[str],
+                cc: str | None = None) -> Path:
+    """Build ``<out_dir>/<model>.fmu`` of either FMI version from its parts.
+
+    ``stage(model, dest)`` fills ``sources/``, ``description`` is the text of
+    ``modelDescription.xml``, ``platform`` the (binaries folder, library suffix) and
+    ``c_files`` the C files to compile; the binary is compiled from exactly the staged
+    sources and the FMU zipped atomically (:func:`zip_fmu`).
+    """
+    _check_model(model)
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
-    folder, suffix = platform_folder()
+    folder, suffix = platform
     with tempfile.TemporaryDirectory(prefix=f"{model}-") as tmp:
         root = Path(tmp)
-        sources = stage_sources(model, root / "sources")
-        c_files = tuple(p.name for p in model_files(model)[0])
-        (root / "modelDescription.xml").write_text(
-            model_description(contract(model), "native", source_files=c_files),
-            encoding="utf-8")
-        compile_binary(sources, model, root / "binaries" / folder / f"{model}{suffix}", cc=cc)
-        fmu = out_dir / f"{model}.fmu"
-        partial = fmu.with_name(f".{fmu.name}.{os.getpid()}.{uuid.uuid4().hex[:8]}.partial")
-        with zipfile.ZipFile(partial, "w", zipfile.ZIP_DEFLATED) as zf:
-            for path in sorted(p for p in root.rglob("*") if p.is_file()):
-                zf.write(path, path.relative_to(root).as_posix())
-        partial.replace(fmu)  # never leave a half-written FMU under the final name
+        sources = stage(model, root / "sources")
+        (root / "modelDescription.xml").write_text(description, encoding="utf-8")
+        compile_binary(sources, model, root / "binaries" / folder / f"{model}{suffix}", cc=cc,
+                       c_files=c_files)
+        return zip_fmu(root, out_dir / f"{model}.fmu")
+
+
+def zip_fmu(root: str | os.PathLike, fmu: str | os.PathLike) -> Path:
+    """Zip the staged FMU folder ``root`` into ``fmu`` atomically (both FMI versions).
+
+    The archive is written under a unique temporary name next to ``fmu`` and renamed
+    over it, so a half-written FMU never stands under the final name and two builds
+    into one folder do not collide.
+    """
+    root, fmu = Path(root), Path(fmu)
+    partial = fmu.with_name(f".{fmu.name}.{os.getpid()}.{uuid.uuid4().hex[:8]}.partial")
+    with zipfile.ZipFile(partial, "w", zipfile.ZIP_DEFLATED) as zf:
+        for path in sorted(p for p in root.rglob("*") if p.is_file()):
+            zf.write(path, path.relative_to(root).as_posix())
+    partial.replace(fmu)
     return fmu
 
 
