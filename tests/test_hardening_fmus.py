@@ -50,8 +50,6 @@ def test_hostile_sequences_are_refused_by_both_controllers(models, kind):
     assert outcome.pop("huge step") in ("accepted", "refused")
     assert outcome and all(v == "refused" for v in outcome.values()), outcome
     assert len(rule) == 5, rule
-    if kind == "native" and any(v != "refused" for v in rule.values()):
-        pytest.xfail(f"the native side of the lambda/weight rule is not on this branch: {rule}")
     assert all(v == "refused" for v in rule.values()), rule
 
 
@@ -69,8 +67,6 @@ def test_both_kinds_answer_the_battery_alike(models, model):
     native, python = _battery(models, "native", model), _battery(models, "python", model)
     assert native.keys() == python.keys()
     differ = {k: (native[k], python[k]) for k in native if native[k] != python[k]}
-    if differ and all(k.startswith(("lambda", "weight_")) for k in differ):
-        pytest.xfail(f"the native side of the lambda/weight rule is not on this branch: {differ}")
     assert not differ, differ
 
 
