@@ -109,21 +109,18 @@ def test_reproduce_end_to_end(tmp_path):
 # --- FMUs, the fmu engine and designs --------------------------------------------------
 
 @pytest.fixture(scope="module")
-def built_models(tmp_path_factory):
-    out = tmp_path_factory.mktemp("cli_models")
-    p = run("build-fmus", "--out", str(out))
-    assert p.returncode == 0, p.stderr
-    for kind in ("native", "python"):
-        for model in ("VsaActuator", "EmbodimentController"):
-            assert (out / kind / f"{model}.fmu").is_file()
-    return out
+def built_models(models):
+    """The session's FMUs (conftest builds them once; `build-fmus` itself, run as a command,
+    is tests/test_contract.py's one-edit test)."""
+    return models
 
 
 @pytest.mark.parametrize("kind", ["native", "python"])
 def test_optimize_on_the_fmus_matches_reference(built_models, kind):
     args = ("optimize", "--horizon", "10", "--json")
     ref = json.loads(run(*args).stdout)
-    p = run(*args, "--engine", "fmu", "--fmus", kind, "--models-dir", str(built_models))
+    p = run(*args, "--engine", "fmu", "--fmus", kind, "--step", "2e-3", "--models-dir",
+            str(built_models))
     assert p.returncode == 0, p.stderr
     fmu = json.loads(p.stdout)
     assert fmu["engine"] == "fmu" and fmu["x3_0"] == pytest.approx(ref["x3_0"], abs=1e-6)

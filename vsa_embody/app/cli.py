@@ -175,7 +175,6 @@ def cmd_reproduce(args: argparse.Namespace) -> int:
 
 
 def cmd_optimize(args: argparse.Namespace) -> int:
-    from ..optimize.search import optimize
     keys = _PROBLEM_KEYS + ("method", "x3_init", "eps1", "delta", "max_iter", "bounds",
                             "points", "refine", "grid_points", "xatol")
     check_output(args.out, "--out")
@@ -183,6 +182,7 @@ def cmd_optimize(args: argparse.Namespace) -> int:
     _check_method_options(args, s["method"])
     problem = problem_from_settings(s)
     opts = optimizer_options(s)
+    from ..optimize.search import optimize  # after the checks: bad input fails at once
     t0 = time.perf_counter()
     res = optimize(problem, s["method"], progress=_progress(args.verbose), **opts)
     d = res.to_dict()
@@ -239,7 +239,6 @@ def cmd_simulate(args: argparse.Namespace) -> int:
         raise ProblemError("--progress and --quiet contradict each other; give one")
     if args.ssp is not None:
         return _simulate_ssp(args)
-    from ..simulate.reference import desired_mean, simulate
     check_output(args.csv, "--csv")
     check_output(args.plot, "--plot")
     check_figure_format(args.plot)
@@ -248,6 +247,8 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     if args.plot and s.get("engine") == "fmu":
         raise ProblemError("--plot draws reference runs; plot the CSV of an fmu run instead")
     problem = problem_from_settings(s)
+    # scipy is imported once the settings are valid, so bad input fails at once
+    from ..simulate.reference import desired_mean, simulate
     x3_0 = s["x3_0"] if s["x3_0"] is not None else desired_mean(problem)
     if getattr(args, "disturbance", None):
         if args.progress:
