@@ -11,6 +11,7 @@ import pytest
 
 from vsa_embody.build.engine import build_engine
 from vsa_embody.build.native import NativeBuildError, build_native_fmus, compiler
+from vsa_embody.build.native3 import build_native3_fmus
 from vsa_embody.build.python_fmus import build_python_fmu, build_python_fmus
 from vsa_embody.model.problem import Motion, Problem
 
@@ -31,9 +32,11 @@ NO_COMPILER = _no_compiler()
 
 
 def _build_models(root: Path) -> None:
-    """Build every FMU of both kinds and the compiled engine into ``root``."""
+    """Build every FMU of both kinds (native also as FMI 3) and the compiled engine into
+    ``root``."""
     build_python_fmus(root)
     build_native_fmus(root)
+    build_native3_fmus(root)
     build_engine(root)
 
 
@@ -82,8 +85,9 @@ def session_models_folder(tmp_path_factory):
 @pytest.fixture(scope="session")
 def models(session_models_folder) -> Path:
     """A models folder holding freshly built FMUs of both kinds (VsaActuator,
-    EmbodimentController and PhysicalActuator in python/ and in native/) and the compiled
-    engine, built once per test session; every test that needs an FMU takes it from here."""
+    EmbodimentController and PhysicalActuator in python/ and in native/, every native model
+    also in native/ and as FMI 3 in native3/) and the compiled engine, built once per test
+    session; every test that needs an FMU takes it from here."""
     if NO_COMPILER:
         pytest.skip(NO_COMPILER)
     return session_models_folder

@@ -14,7 +14,6 @@ from fmpy import simulate_fmu
 from fmpy.fmi1 import FMICallException
 
 from vsa_embody import defaults as D
-from vsa_embody.build.native import build_native_fmu
 from vsa_embody.errors import ProblemError
 from vsa_embody.model import equations as eq
 from vsa_embody.model.problem import Motion, Problem
@@ -31,9 +30,9 @@ HORIZON = 5.0
 
 
 @pytest.fixture(scope="module")
-def fmu(tmp_path_factory):
-    """A freshly built native EmbodiedActuator FMU (FMI 2.0)."""
-    return build_native_fmu("EmbodiedActuator", tmp_path_factory.mktemp("embodied"))
+def fmu(models):
+    """The session's native EmbodiedActuator FMU (FMI 2.0)."""
+    return models / "native" / "EmbodiedActuator.fmu"
 
 
 def problem(horizon: float = HORIZON, stabilisation: float = 0.0) -> Problem:

@@ -4,9 +4,6 @@ the calling sequence and the FMU state."""
 from __future__ import annotations
 
 import math
-import os
-import shlex
-import shutil
 
 import pytest
 from fmpy import extract, read_model_description, simulate_fmu
@@ -14,27 +11,19 @@ from fmpy.fmi1 import FMICallException
 from fmpy.fmi3 import FMU3Slave
 from fmpy.validation import validate_fmu
 
-from vsa_embody.build.native import build_native_fmu
-from vsa_embody.build.native3 import build_native3_fmu
 from vsa_embody.cosim.contract import ALL_MODELS, contract
 
-#: Why the native FMUs cannot be built here (None: they can).
-NO_COMPILER = (None if shutil.which(shlex.split(os.environ.get("CC", "cc"))[0])
-               else "no C compiler ($CC or cc on PATH)")
-
-pytestmark = pytest.mark.skipif(NO_COMPILER is not None, reason=str(NO_COMPILER))
+# without a C compiler the session's `models` fixture skips every test here, with the reason
 STATES = ("position", "velocity", "equilibrium", "stiffness")
 
 
 @pytest.fixture(scope="module")
-def fmus(tmp_path_factory):
-    """{(model, version): path} of freshly built FMI 2 and FMI 3 native FMUs."""
-    root = tmp_path_factory.mktemp("fmi3")
+def fmus(models):
+    """{(model, version): path} of the session's FMI 2 and FMI 3 native FMUs."""
     out = {}
     for model in ALL_MODELS:
-        out[model, 3] = build_native3_fmu(model, root / "native3")
-    for model in ("VsaActuator", "EmbodimentController"):
-        out[model, 2] = build_native_fmu(model, root / "native")
+        out[model, 3] = models / "native3" / f"{model}.fmu"
+        out[model, 2] = models / "native" / f"{model}.fmu"
     return out
 
 

@@ -16,7 +16,6 @@ from vsa_embody.build.golden import (
     read_golden,
     stale_golden,
 )
-from vsa_embody.build.native3 import build_native3_fmus
 from vsa_embody.cosim.contract import ALL_MODELS, MODELS, contract
 
 #: Why the native FMUs cannot be built here (None: they can).
@@ -54,7 +53,7 @@ def test_generator_reproduces_the_stored_rows(model):
 
 @pytest.fixture(scope="module")
 def native3(models):
-    build_native3_fmus(models)
+    """The session's models folder: conftest builds the FMI 3 FMUs into native3/ too."""
     return models
 
 
