@@ -27,6 +27,7 @@ import tempfile
 import uuid
 import zipfile
 from collections.abc import Callable, Sequence
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 from .._paths import source_root
@@ -238,5 +239,15 @@ def build_native_fmus(out_dir: str | os.PathLike | None = None, *,
     as for :func:`vsa_embody.build.python_fmus.build_python_fmus`.
     """
     from ..cosim.fmus import models_dir
-    dest = models_dir(out_dir) / "native"
-    return [build_native_fmu(model, dest, cc=cc) for model in ALL_MODELS]
+    return build_each(build_native_fmu, models_dir(out_dir) / "native", cc=cc)
+
+
+def build_each(build: Callable[..., Path], dest: Path, *, cc: str | None = None) -> list[Path]:
+    """``[build(model, dest, cc=cc) for model in ALL_MODELS]``, up to one model per core at a time.
+
+    Each build stages its sources in its own temporary folder and the compiler runs in its
+    own process, so threads suffice; the first failure is raised once the running builds end.
+    """
+    workers = max(1, min(len(ALL_MODELS), os.cpu_count() or 1))
+    with ThreadPoolExecutor(workers) as pool:
+        return list(pool.map(lambda model: build(model, dest, cc=cc), ALL_MODELS))

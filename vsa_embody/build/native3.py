@@ -15,11 +15,12 @@ import os
 import shutil
 from pathlib import Path
 
-from ..cosim.contract import ALL_MODELS, contract
+from ..cosim.contract import contract
 from .generate import build_description_fmi3, model_description_fmi3
 from .native import (
     NativeBuildError,
     _check_model,
+    build_each,
     fmi_headers_dir,
     model_files,
     package_fmu,
@@ -76,5 +77,4 @@ def build_native3_fmus(out_dir: str | os.PathLike | None = None, *,
                        cc: str | None = None) -> list[Path]:
     """Build the FMI 3.0 FMUs of every native model into ``<out_dir>/native3/``."""
     from ..cosim.fmus import models_dir
-    dest = models_dir(out_dir) / FOLDER
-    return [build_native3_fmu(model, dest, cc=cc) for model in ALL_MODELS]
+    return build_each(build_native3_fmu, models_dir(out_dir) / FOLDER, cc=cc)
