@@ -14,6 +14,7 @@ from pathlib import Path
 import pytest
 from fmpy import read_model_description, simulate_fmu
 from fmpy.fmi1 import FMICallException
+from fmu_state import assert_state_round_trip
 
 from vsa_embody.cosim.master import FmuInstance
 from vsa_embody.defaults import fmu_starts
@@ -177,25 +178,7 @@ def test_plant_state_round_trip(plant):
     start(plant)
     set_reals(plant, equilibrium_rate=0.3, stiffness_rate=-0.2)
     names = ("position", "velocity", "equilibrium", "stiffness")
-    for k in range(10):
-        plant.fmu.doStep(k * 0.1, 0.1)
-    saved = plant.fmu.getFMUstate()
-    blob = plant.fmu.serializeFMUstate(saved)
-    for k in range(10, 20):
-        plant.fmu.doStep(k * 0.1, 0.1)
-    at_2 = reals(plant, *names)
-    plant.fmu.setFMUstate(saved)
-    assert reals(plant, *names) != at_2
-    for k in range(10, 20):
-        plant.fmu.doStep(k * 0.1, 0.1)
-    assert reals(plant, *names) == at_2  # bit for bit
-    restored = plant.fmu.deSerializeFMUstate(blob)
-    plant.fmu.setFMUstate(restored)
-    for k in range(10, 20):
-        plant.fmu.doStep(k * 0.1, 0.1)
-    assert reals(plant, *names) == at_2
-    plant.fmu.freeFMUstate(saved)
-    plant.fmu.freeFMUstate(restored)
+    assert_state_round_trip(plant.fmu, lambda: reals(plant, *names), 10, 20)
 
 
 def test_controller_state_round_trip_restores_the_cost(controller):

@@ -20,6 +20,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 from fmpy.fmi1 import FMICallException
+from fmu_state import assert_state_round_trip
 
 from vsa_embody import InfeasibleError, Motion, Problem, ProblemError
 from vsa_embody.app.workflow import (
@@ -215,25 +216,8 @@ def test_workflow_reports_motor_work_of_three_embodiments(physical_fmus, models,
 def test_state_round_trip_and_reset(plant):
     start(plant, {"stiffness_start": 3.0})
     plant.set_values({"equilibrium_rate": 0.3, "stiffness_rate": -0.2})
-    for k in range(5):
-        plant.fmu.doStep(k * 0.1, 0.1)
-    saved = plant.fmu.getFMUstate()
-    blob = plant.fmu.serializeFMUstate(saved)
-    for k in range(5, 10):
-        plant.fmu.doStep(k * 0.1, 0.1)
-    at_1 = reals(plant, *STATE_OUTPUTS)
-    plant.fmu.setFMUstate(saved)
-    assert reals(plant, *STATE_OUTPUTS) != at_1
-    for k in range(5, 10):
-        plant.fmu.doStep(k * 0.1, 0.1)
-    assert reals(plant, *STATE_OUTPUTS) == at_1  # bit for bit, motor work included
-    restored = plant.fmu.deSerializeFMUstate(blob)
-    plant.fmu.setFMUstate(restored)
-    for k in range(5, 10):
-        plant.fmu.doStep(k * 0.1, 0.1)
-    assert reals(plant, *STATE_OUTPUTS) == at_1
-    plant.fmu.freeFMUstate(saved)
-    plant.fmu.freeFMUstate(restored)
+    # bit for bit, motor work included
+    assert_state_round_trip(plant.fmu, lambda: reals(plant, *STATE_OUTPUTS), 5, 10)
     start(plant)  # resets: start values and motor work are back
     assert reals(plant, "stiffness", "motor_work") == [X4_START, 0.0]
 

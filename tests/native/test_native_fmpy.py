@@ -260,32 +260,23 @@ def test_stiffness_reaching_zero_is_an_error(pair) -> None:
     expect_fmi_error(c, lambda: c.fmu.doStep(1e-3, 1e-3), r"stiffness x4 = 0 <= 0.*")
 
 
-@pytest.mark.parametrize("values, pattern", [
-    (dict(equilibrium_start=-2.0, position_start=-2.0),
+@pytest.mark.parametrize("which, values, pattern", [
+    (1, dict(equilibrium_start=-2.0, position_start=-2.0),
      r"equilibrium_start = position_start = -2"),
-    (dict(W12=2.5), r"W = \[\[1, 2.5\], \[2.5, 4\]\] must be positive definite"),
-    (dict(W11=0.0), r"must be positive definite"),
-    (dict(mass=-1.0), r"mass = -1 must be > 0"),
+    (1, dict(W12=2.5), r"W = \[\[1, 2.5\], \[2.5, 4\]\] must be positive definite"),
+    (1, dict(W11=0.0), r"must be positive definite"),
+    (1, dict(mass=-1.0), r"mass = -1 must be > 0"),
+    (0, dict(stiffness_start=-1.0), r"stiffness_start = -1 at t = 0 must be > 0"),
+    (0, dict(mass=0.0), r"mass = 0 must be > 0"),
+    (0, dict(max_step=0.0), r"max_step = 0 must be > 0"),
 ])
-def test_controller_initialisation_errors(pair, values: dict, pattern: str) -> None:
-    _, c = pair()
-    c.fmu.setupExperiment(startTime=0.0)
-    c.fmu.enterInitializationMode()
-    c.set(**values)
-    expect_fmi_error(c, c.fmu.exitInitializationMode, pattern)
-
-
-@pytest.mark.parametrize("values, pattern", [
-    (dict(stiffness_start=-1.0), r"stiffness_start = -1 at t = 0 must be > 0"),
-    (dict(mass=0.0), r"mass = 0 must be > 0"),
-    (dict(max_step=0.0), r"max_step = 0 must be > 0"),
-])
-def test_actuator_initialisation_errors(pair, values: dict, pattern: str) -> None:
-    a, _ = pair()
-    a.fmu.setupExperiment(startTime=0.0)
-    a.fmu.enterInitializationMode()
-    a.set(**values)
-    expect_fmi_error(a, a.fmu.exitInitializationMode, pattern)
+def test_initialisation_errors(pair, which: int, values: dict, pattern: str) -> None:
+    """Bad parameters of the controller (1) or the actuator (0) fail exitInitializationMode."""
+    slave = pair()[which]
+    slave.fmu.setupExperiment(startTime=0.0)
+    slave.fmu.enterInitializationMode()
+    slave.set(**values)
+    expect_fmi_error(slave, slave.fmu.exitInitializationMode, pattern)
 
 
 def test_fixed_stiffness_case(pair) -> None:
