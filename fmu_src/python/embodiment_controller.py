@@ -34,6 +34,8 @@ N_COEFFICIENTS = 8
 _STATE_NAMES = ("position", "velocity", "equilibrium", "stiffness")
 #: Parameters that must be finite and >= 0 (the native twin applies the same rule).
 NON_NEGATIVE = ("lambda", "weight_equilibrium", "weight_stiffness", "weight_control")
+#: The control of a degenerate state.
+_NO_CONTROL = (0.0, 0.0)
 
 
 class EmbodimentController(Fmi2Slave):
@@ -52,8 +54,8 @@ class EmbodimentController(Fmi2Slave):
         accessors.update({name: (self._input_getter(i), self._input_setter(i))
                           for i, name in enumerate(_STATE_NAMES)})
         accessors.update({
-            "equilibrium_rate": (lambda: self._control()[0], None),
-            "stiffness_rate": (lambda: self._control()[1], None),
+            "equilibrium_rate": (lambda: self._law()[2][0], None),
+            "stiffness_rate": (lambda: self._law()[2][1], None),
             "residual": (self._residual, None),
             "cost": (self._cost, None),
             "cost_equilibrium": (lambda: self._integrals[0], None),
@@ -70,9 +72,9 @@ class EmbodimentController(Fmi2Slave):
         self._error = ""
         self._start_time = 0.0
         self._time = 0.0
-        self._cache_key = None
-        self._cache_u = (0.0, 0.0)
-        self._coefficient_cache = None
+        self._law_cache = None
+        self._residual_cache = None
+        self._law_arguments = None
         common.fast_real_access(self)
 
     def _getter(self, name):
@@ -86,8 +88,7 @@ class EmbodimentController(Fmi2Slave):
                                                f"must be a finite number >= 0; it stays "
                                                f"{self._values[name]}")
             self._values[name] = value
-            self._cache_key = None
-            self._coefficient_cache = None
+            self._forget(arguments=True)
         return set_
 
     def _input_getter(self, i):
@@ -97,30 +98,60 @@ class EmbodimentController(Fmi2Slave):
         def set_(value):
             self._x[i] = float(value)
             self._fresh = True
+            self._law_cache = self._residual_cache = None
         return set_
 
     # -- the law ---------------------------------------------------------------------
-    def _held(self, x):
-        v = self._values
-        hold = self._last_step if v["hold_compensation"] else 0.0
-        return self._eq.held_control(v["mass"], self._c, v["W11"], v["W12"], v["W22"],
-                                     v["lambda"], bool(v["fixed_stiffness"]), hold, *x)
+    #
+    # The law is evaluated once per (state estimate, parameters, hold): _law() caches
+    # (x, why, u) and _residual() h until _forget() drops them, which every change of an
+    # input, a parameter, the estimate (do_step), initialisation or a restored FMU state
+    # does.  The cached values are those the uncached law gives: the same calls on the
+    # same arguments, only not repeated for the finiteness probe, the reads and do_step.
 
-    def _degenerate(self, x):
-        """Why the state x admits no control (None if it does)."""
+    def _forget(self, arguments: bool = False) -> None:
+        """Drop the cached law and residual (and with ``arguments`` the cached parameters)."""
+        self._law_cache = self._residual_cache = None
+        if arguments:
+            self._law_arguments = None
+
+    def _arguments(self):
+        """(m, c, W11, W12, W22, lambda, fixed_stiffness, hold) of ``held_control``."""
+        if self._law_arguments is None:
+            v = self._values
+            hold = self._last_step if v["hold_compensation"] else 0.0
+            self._law_arguments = (v["mass"], self._c, v["W11"], v["W12"], v["W22"],
+                                   v["lambda"], bool(v["fixed_stiffness"]), hold)
+        return self._law_arguments
+
+    def _held(self, x):
+        return self._eq.held_control(*self._arguments(), *x)
+
+    def _law_at(self, x):
+        """(why, u) at the state x: why the state admits no control (None if it does) and
+        u = (u1, u2), 0 where it is degenerate."""
         for name, value in zip(_STATE_NAMES, x, strict=True):
             if not math.isfinite(value):
-                return f"{name} = {value} is not finite"
+                return f"{name} = {value} is not finite", _NO_CONTROL
         if not x[3] > 0.0:
             return (f"stiffness x4 = {x[3]:.6g} <= 0: the actuator model is valid only "
-                    f"while x4 > 0 (Remark 1)")
+                    f"while x4 > 0 (Remark 1)"), _NO_CONTROL
         if x[2] == x[0]:
             return (f"equilibrium x3 = position x1 = {x[0]:.6g}: the spring exerts no force "
-                    f"whatever its stiffness")
+                    f"whatever its stiffness"), _NO_CONTROL
         u = self._held(x)
         if not (math.isfinite(u[0]) and math.isfinite(u[1])):
-            return "A W^-1 A^T is singular at x = ({:.6g}, {:.6g}, {:.6g}, {:.6g})".format(*x)
-        return None
+            return ("A W^-1 A^T is singular at x = ({:.6g}, {:.6g}, {:.6g}, {:.6g})"
+                    .format(*x)), _NO_CONTROL
+        return None, u
+
+    def _law(self):
+        """(x, why, u) at the current state estimate x (cached, see above)."""
+        law = self._law_cache
+        if law is None:
+            x = self._state()
+            law = self._law_cache = (x, *self._law_at(x))
+        return law
 
     def _state(self):
         """The estimate of the plant state at the controller's own time."""
@@ -128,7 +159,7 @@ class EmbodimentController(Fmi2Slave):
             return self._estimate
         x = list(self._x)
         if not self._started:
-            why = self._degenerate(x)
+            why = self._law_at(x)[0]
             if why is not None:
                 v = self._values
                 x = [v["position_start"], v["velocity_start"], v["equilibrium_start"],
@@ -143,27 +174,20 @@ class EmbodimentController(Fmi2Slave):
     @property
     def _c(self):
         """Coefficients of phi, trailing zeros dropped (Horner is exact either way)."""
-        if self._coefficient_cache is None:
-            c = [self._values[f"c{i}"] for i in range(N_COEFFICIENTS)]
-            while len(c) > 1 and c[-1] == 0.0:
-                c.pop()
-            self._coefficient_cache = tuple(c)
-        return self._coefficient_cache
-
-    def _control(self):
-        """u = (u1, u2) at the current state estimate (0 where it is degenerate)."""
-        x = self._state()
-        key = (*x, self._last_step)
-        if key == self._cache_key:
-            return self._cache_u
-        u = (0.0, 0.0) if self._degenerate(x) is not None else self._held(x)
-        self._cache_key, self._cache_u = key, u
-        return u
+        c = [self._values[f"c{i}"] for i in range(N_COEFFICIENTS)]
+        while len(c) > 1 and c[-1] == 0.0:
+            c.pop()
+        return tuple(c)
 
     def _residual(self):
-        x1, _, x3, x4 = self._state()
-        value = self._eq.manifold_residual(self._values["mass"], self._c, x1, x3, x4)
-        return value if math.isfinite(value) else 0.0
+        """h at the current state estimate (0 where it is not finite), cached with the law."""
+        if self._residual_cache is None:  # h needs the state, not the law: not _law()
+            law = self._law_cache
+            x1, _, x3, x4 = self._state() if law is None else law[0]
+            m, c = self._arguments()[:2]
+            value = self._eq.manifold_residual(m, c, x1, x3, x4)
+            self._residual_cache = value if math.isfinite(value) else 0.0
+        return self._residual_cache
 
     def _cost(self):
         v, i = self._values, self._integrals
@@ -201,10 +225,10 @@ class EmbodimentController(Fmi2Slave):
                               f"position_start x1° = {v['position_start']}: the manifold "
                               f"stiffness m phi(x1)/(x3 - x1) is undefined (initialisation "
                               f"at t = {t} s)")
-        self._cache_key = None
         self._integrals = [0.0, 0.0, 0.0]
         self._last_step = 0.0
         self._fresh, self._started, self._warned = True, False, False
+        self._forget(arguments=True)
 
     def do_step(self, current_time, step_size):
         if self._error:
@@ -214,14 +238,12 @@ class EmbodimentController(Fmi2Slave):
             self.log(f"communication step {step_size} is not a finite number >= 0 at "
                      f"t = {current_time} s", Fmi2Status.error)
             return False
-        x = self._state()
-        why = self._degenerate(x)
+        x, why, (u1, u2) = self._law()
         if why is not None:
             kind = "input" if self._fresh else "predicted"
             self.log(f"{kind} state at t = {current_time:.10g}: {why}", Fmi2Status.error)
             return False
         v = self._values
-        u1, u2 = self._control()
         terms = self._eq.cost_terms(v["W11"], v["W12"], v["W22"], v["equilibrium_start"],
                                     v["stiffness_start"], x[2], x[3], u1, u2)
         self._integrals = [i + step_size * term
@@ -230,8 +252,11 @@ class EmbodimentController(Fmi2Slave):
         self._estimate = list(self._eq.actuator_step(v["mass"], *x, u1, u2, step_size,
                                                      step_size)[:4])
         self._fresh, self._started = False, True
+        if self._last_step != float(step_size):
+            self._law_arguments = None  # the hold changed
         self._last_step = float(step_size)
         self._time = float(current_time) + float(step_size)
+        self._forget()
         return True
 
     # -- FMU state -------------------------------------------------------------------
@@ -247,5 +272,4 @@ class EmbodimentController(Fmi2Slave):
         self._x = list(self._x)
         self._estimate = list(self._estimate)
         self._fresh, self._started, self._warned, self._time = self._flags
-        self._cache_key = None
-        self._coefficient_cache = None
+        self._forget(arguments=True)

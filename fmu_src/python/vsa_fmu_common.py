@@ -176,6 +176,21 @@ def first_non_finite(values: dict[str, float]) -> tuple[str, float] | None:
     return None
 
 
+def _first_non_finite_output(outputs) -> tuple[str, float] | None:
+    """:func:`first_non_finite` of the outputs ``(name, getter)``, read in that order (each
+    getter once, no dict: this runs after every step)."""
+    isfinite = math.isfinite
+    for name, getter in outputs:
+        value = getter()
+        try:
+            ok = isfinite(value)
+        except TypeError:
+            ok = False
+        if not ok:
+            return name, value
+    return None
+
+
 def fail(slave, message: str) -> bool:
     """Log ``message`` as an FMI error, remember it (the instance stops stepping) and
     return False, the value ``do_step`` returns on failure."""
@@ -349,7 +364,7 @@ def guard(slave) -> None:
                 return False if name == "do_step" else None
             if name == "do_step" and result:
                 try:  # as the native glue: nothing non-finite comes out after fmi2OK
-                    bad = first_non_finite({n: g() for n, g in outputs})
+                    bad = _first_non_finite_output(outputs)
                 except BaseException as exc:  # noqa: BLE001
                     _absorb(slave, "do_step", exc)
                     return False
