@@ -31,6 +31,7 @@ from pythonfmu.enums import Fmi2Status
 
 _HERE = os.path.dirname(os.path.abspath(__file__))
 N_COEFFICIENTS = 8
+_COEFFICIENT_NAMES = tuple(f"c{i}" for i in range(N_COEFFICIENTS))
 _STATE_NAMES = ("position", "velocity", "equilibrium", "stiffness")
 #: Parameters that must be finite and >= 0 (the native twin applies the same rule).
 NON_NEGATIVE = ("lambda", "weight_equilibrium", "weight_stiffness", "weight_control")
@@ -54,8 +55,8 @@ class EmbodimentController(Fmi2Slave):
         accessors.update({name: (self._input_getter(i), self._input_setter(i))
                           for i, name in enumerate(_STATE_NAMES)})
         accessors.update({
-            "equilibrium_rate": (lambda: self._law()[2][0], None),
-            "stiffness_rate": (lambda: self._law()[2][1], None),
+            "equilibrium_rate": (lambda: self._law_of(self._now())[1][0], None),
+            "stiffness_rate": (lambda: self._law_of(self._now())[1][1], None),
             "residual": (self._residual, None),
             "cost": (self._cost, None),
             "cost_equilibrium": (lambda: self._integrals[0], None),
@@ -72,9 +73,7 @@ class EmbodimentController(Fmi2Slave):
         self._error = ""
         self._start_time = 0.0
         self._time = 0.0
-        self._law_cache = None
-        self._residual_cache = None
-        self._law_arguments = None
+        self._current = self._at = self._law_arguments = None
         common.fast_real_access(self)
 
     def _getter(self, name):
@@ -98,22 +97,28 @@ class EmbodimentController(Fmi2Slave):
         def set_(value):
             self._x[i] = float(value)
             self._fresh = True
-            self._law_cache = self._residual_cache = None
+            self._current = None
         return set_
 
     # -- the law ---------------------------------------------------------------------
     #
-    # The law is evaluated once per (state estimate, parameters, hold): _law() caches
-    # (x, why, u) and _residual() h until _forget() drops them, which every change of an
-    # input, a parameter, the estimate (do_step), initialisation or a restored FMU state
-    # does.  The cached values are those the uncached law gives: the same calls on the
-    # same arguments, only not repeated for the finiteness probe, the reads and do_step.
+    # The law and h are evaluated once per (state, parameters, hold), in an entry
+    # [x, (why, u) or None, h or None] filled as the outputs are read.  Two references:
+    # - _current: the entry of the current estimate; every change of an input, the
+    #   estimate (do_step), initialisation or a restored FMU state drops it (_forget());
+    # - _at: the entry of the latest state, kept across those changes and reused when the
+    #   new estimate has the same values (the plant's state set as inputs is, bit for bit,
+    #   the prediction of the latest step when the plant takes one RK4 step per
+    #   communication step, as by default).
+    # Both go with the parameters or the hold (_forget(arguments=True)).  Cached values
+    # are those the uncached law gives: the same calls on the same arguments, only not
+    # repeated for the finiteness probe, the reads and do_step.
 
     def _forget(self, arguments: bool = False) -> None:
-        """Drop the cached law and residual (and with ``arguments`` the cached parameters)."""
-        self._law_cache = self._residual_cache = None
+        """Drop the current entry (with ``arguments`` every cached value)."""
+        self._current = None
         if arguments:
-            self._law_arguments = None
+            self._law_arguments = self._at = None
 
     def _arguments(self):
         """(m, c, W11, W12, W22, lambda, fixed_stiffness, hold) of ``held_control``."""
@@ -124,12 +129,22 @@ class EmbodimentController(Fmi2Slave):
                                    v["lambda"], bool(v["fixed_stiffness"]), hold)
         return self._law_arguments
 
-    def _held(self, x):
-        return self._eq.held_control(*self._arguments(), *x)
+    def _entry(self, x):
+        """The cache entry of the state x: the latest one when x has its values (and no
+        component is a zero, whose sign ``==`` does not see), else a new one."""
+        at = self._at
+        if at is None or at[0] != x or 0.0 in x:
+            at = self._at = [x, None, None]
+        return at
+
+    def _law_of(self, entry):
+        """(why, u) of a cache entry, evaluated the first time it is asked for."""
+        if entry[1] is None:
+            entry[1] = self._law_at(entry[0])
+        return entry[1]
 
     def _law_at(self, x):
-        """(why, u) at the state x: why the state admits no control (None if it does) and
-        u = (u1, u2), 0 where it is degenerate."""
+        """(why, u) at the state x, evaluated (:meth:`_law_of` caches it)."""
         for name, value in zip(_STATE_NAMES, x, strict=True):
             if not math.isfinite(value):
                 return f"{name} = {value} is not finite", _NO_CONTROL
@@ -139,19 +154,24 @@ class EmbodimentController(Fmi2Slave):
         if x[2] == x[0]:
             return (f"equilibrium x3 = position x1 = {x[0]:.6g}: the spring exerts no force "
                     f"whatever its stiffness"), _NO_CONTROL
-        u = self._held(x)
+        u = self._eq.held_control(*self._arguments(), *x)
         if not (math.isfinite(u[0]) and math.isfinite(u[1])):
             return ("A W^-1 A^T is singular at x = ({:.6g}, {:.6g}, {:.6g}, {:.6g})"
                     .format(*x)), _NO_CONTROL
         return None, u
 
+    def _now(self):
+        """The cache entry of the current state estimate."""
+        entry = self._current
+        if entry is None:
+            entry = self._current = self._entry(self._state())
+        return entry
+
     def _law(self):
-        """(x, why, u) at the current state estimate x (cached, see above)."""
-        law = self._law_cache
-        if law is None:
-            x = self._state()
-            law = self._law_cache = (x, *self._law_at(x))
-        return law
+        """(x, why, u) at the current state estimate x: why it admits no control (None
+        if it does) and u = (u1, u2), 0 where it is degenerate."""
+        entry = self._now()
+        return (entry[0], *self._law_of(entry))
 
     def _state(self):
         """The estimate of the plant state at the controller's own time."""
@@ -159,7 +179,7 @@ class EmbodimentController(Fmi2Slave):
             return self._estimate
         x = list(self._x)
         if not self._started:
-            why = self._law_at(x)[0]
+            why = self._law_of(self._entry(x))[0]
             if why is not None:
                 v = self._values
                 x = [v["position_start"], v["velocity_start"], v["equilibrium_start"],
@@ -174,20 +194,20 @@ class EmbodimentController(Fmi2Slave):
     @property
     def _c(self):
         """Coefficients of phi, trailing zeros dropped (Horner is exact either way)."""
-        c = [self._values[f"c{i}"] for i in range(N_COEFFICIENTS)]
+        c = [self._values[name] for name in _COEFFICIENT_NAMES]
         while len(c) > 1 and c[-1] == 0.0:
             c.pop()
         return tuple(c)
 
     def _residual(self):
         """h at the current state estimate (0 where it is not finite), cached with the law."""
-        if self._residual_cache is None:  # h needs the state, not the law: not _law()
-            law = self._law_cache
-            x1, _, x3, x4 = self._state() if law is None else law[0]
+        entry = self._now()
+        if entry[2] is None:
             m, c = self._arguments()[:2]
+            x1, _, x3, x4 = entry[0]
             value = self._eq.manifold_residual(m, c, x1, x3, x4)
-            self._residual_cache = value if math.isfinite(value) else 0.0
-        return self._residual_cache
+            entry[2] = value if math.isfinite(value) else 0.0
+        return entry[2]
 
     def _cost(self):
         v, i = self._values, self._integrals
@@ -246,17 +266,15 @@ class EmbodimentController(Fmi2Slave):
         v = self._values
         terms = self._eq.cost_terms(v["W11"], v["W12"], v["W22"], v["equilibrium_start"],
                                     v["stiffness_start"], x[2], x[3], u1, u2)
-        self._integrals = [i + step_size * term
-                           for i, term in zip(self._integrals, terms, strict=True)]
+        (i0, i1, i2), (t0, t1, t2) = self._integrals, terms
+        self._integrals = [i0 + step_size * t0, i1 + step_size * t1, i2 + step_size * t2]
         # the prediction to t + h: one RK4 step of eq. 10 with u held
         self._estimate = list(self._eq.actuator_step(v["mass"], *x, u1, u2, step_size,
                                                      step_size)[:4])
         self._fresh, self._started = False, True
-        if self._last_step != float(step_size):
-            self._law_arguments = None  # the hold changed
-        self._last_step = float(step_size)
         self._time = float(current_time) + float(step_size)
-        self._forget()
+        self._forget(arguments=self._last_step != float(step_size))  # a new hold
+        self._last_step = float(step_size)
         return True
 
     # -- FMU state -------------------------------------------------------------------

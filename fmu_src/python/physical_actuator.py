@@ -133,8 +133,7 @@ class PhysicalActuator(Fmi2Slave):
         self._y = tuple(float(v) for v in y)
 
     def do_step(self, current_time, step_size):
-        return common.plant_step(self, current_time, step_size,
-                                 lambda u1, u2: self._advance(current_time, step_size, u1, u2))
+        return common.plant_step(self, current_time, step_size, self._advance)
 
     def _advance(self, current_time, step_size, u1, u2):
         """The plant over [t, t + h] with u held; False (logged) where it leaves its domain."""

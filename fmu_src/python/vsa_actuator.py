@@ -25,29 +25,38 @@ class VsaActuator(Fmi2Slave):
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
         self._eq, self._contract = common.load_model(self, "equations", _HERE)
-        outputs = {name: (self._state_getter(i), None) for i, name in
-                   enumerate(("position", "velocity", "equilibrium", "stiffness"))}
-        outputs["force"] = (self._force, None)
+        outputs = {name: (self._output_getter(i), None) for i, name in
+                   enumerate(("position", "velocity", "equilibrium", "stiffness", "force"))}
         common.declare_variables(self, self._contract, outputs)
         self._parameters = common.variable_names(self._contract, "parameter")
         self._x = None          # state after initialisation; None before
+        self._y = None          # outputs (x1, x2, x3, x4, force) of the state _x
         self._error = ""        # message of the failure that stops stepping
         self._start_time = 0.0
         common.fast_real_access(self)
 
     # -- outputs ---------------------------------------------------------------------
-    def _state(self):
-        if self._x is None:  # before exitInitializationMode: the start values
-            return [self.position_start, self.velocity_start, self.equilibrium_start,
-                    self.stiffness_start]
-        return self._x
+    def _set_state(self, x) -> None:
+        """Take x = (x1, x2, x3, x4) as the state; its outputs follow when read."""
+        self._x = list(x)
+        self._y = None
 
-    def _state_getter(self, i):
-        return lambda: self._state()[i]
+    def _outputs(self):
+        """(x1, x2, x3, x4, spring force) of the state, computed once per state; before
+        exitInitializationMode those of the start values (not cached: they may change)."""
+        y = self._y
+        if y is None:
+            x = self._x
+            if x is None:
+                x = [self.position_start, self.velocity_start, self.equilibrium_start,
+                     self.stiffness_start]
+            y = (*x, self._eq.spring_force(x[0], x[2], x[3]))
+            if self._x is not None:
+                self._y = y
+        return y
 
-    def _force(self):
-        x1, _, x3, x4 = self._state()
-        return self._eq.spring_force(x1, x3, x4)
+    def _output_getter(self, i):
+        return lambda: self._outputs()[i]
 
     # -- FMI -------------------------------------------------------------------------
     def setup_experiment(self, start_time, stop_time=None, tolerance=None):
@@ -70,19 +79,18 @@ class VsaActuator(Fmi2Slave):
             common.fail(self, f"parameter stiffness_start = {self.stiffness_start} must be "
                               f"> 0: the model is valid only while x4 > 0 "
                               f"(initialisation at t = {t} s)")
-        self._x = [float(self.position_start), float(self.velocity_start),
-                   float(self.equilibrium_start), float(self.stiffness_start)]
+        self._set_state([float(self.position_start), float(self.velocity_start),
+                         float(self.equilibrium_start), float(self.stiffness_start)])
 
     def do_step(self, current_time, step_size):
-        return common.plant_step(self, current_time, step_size,
-                                 lambda u1, u2: self._advance(current_time, step_size, u1, u2))
+        return common.plant_step(self, current_time, step_size, self._advance)
 
     def _advance(self, current_time, step_size, u1, u2):
         """Eq. 10 over [t, t + h] with u held; False (logged) where x4 <= 0 or non-finite."""
         *x, elapsed = self._eq.actuator_step(self.mass, *self._x, u1, u2, step_size,
                                              self.max_step)
+        self._set_state(x)
         if not (x[3] > 0.0 and math.isfinite(x[0] + x[1] + x[2] + x[3])):
-            self._x = list(x)
             t = current_time + elapsed
             bad = common.first_non_finite(dict(zip(("x1", "x2", "x3", "x4"), x, strict=True)))
             if bad is not None:
@@ -91,7 +99,6 @@ class VsaActuator(Fmi2Slave):
             return common.fail(
                 self, f"stiffness x4 = {x[3]:.6g} <= 0 at t = {t:.9g} s: the actuator "
                       f"model (eq. 10) is valid only while x4 > 0")
-        self._x = list(x)
         return True
 
     # -- FMU state -------------------------------------------------------------------
@@ -103,3 +110,4 @@ class VsaActuator(Fmi2Slave):
         super()._set_fmu_state(state)
         if self._x is not None:
             self._x = list(self._x)
+        self._y = None

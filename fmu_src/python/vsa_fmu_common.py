@@ -226,16 +226,23 @@ def step_refusal(slave, current_time: float, step_size: float,
 def plant_step(slave, current_time: float, step_size: float, advance) -> bool:
     """``do_step`` of a plant driven by the rates (u1, u2) = (equilibrium_rate,
     stiffness_rate) held over the step: refuse as :func:`step_refusal` says (logged,
-    latched), take h = 0 as done, else return ``advance(u1, u2)``, the model's own step."""
-    u1, u2 = slave.equilibrium_rate, slave.stiffness_rate
-    why = step_refusal(slave, current_time, step_size,
-                       {"equilibrium_rate": u1, "stiffness_rate": u2},
-                       max_step=slave.max_step)
-    if why is not None:
-        return fail(slave, why)
-    if step_size == 0.0:
-        return True
-    return advance(u1, u2)
+    latched), take h = 0 as done, else return ``advance(current_time, step_size, u1,
+    u2)``, the model's own step."""
+    u1, u2, max_step = slave.equilibrium_rate, slave.stiffness_rate, slave.max_step
+    try:  # the usual step, which step_refusal passes, without building its arguments
+        usual = (not slave._error and math.isfinite(u1) and math.isfinite(u2)
+                 and math.isfinite(step_size) and step_size > 0.0 and max_step > 0.0
+                 and step_size / max_step <= MAX_SUBSTEPS)
+    except TypeError:
+        usual = False
+    if not usual:
+        why = step_refusal(slave, current_time, step_size,
+                           {"equilibrium_rate": u1, "stiffness_rate": u2}, max_step=max_step)
+        if why is not None:
+            return fail(slave, why)
+        if step_size == 0.0:
+            return True
+    return advance(current_time, step_size, u1, u2)
 
 
 def save_fields(state: dict, slave, names: tuple[str, ...]) -> dict:
@@ -391,7 +398,7 @@ def guard(slave) -> None:
             return [math.nan] * len(vrs)
 
     def safe_set_real(vrs, values):
-        if slave._phase not in (INSTANTIATED, INITIALISATION):
+        if slave._phase not in (INSTANTIATED, INITIALISATION) and not fixed.isdisjoint(vrs):
             late = [vr for vr in vrs if vr in fixed]
             if late:
                 return _latch(slave, f"fmi2SetReal: {slave.vars[late[0]].name} is a fixed "
