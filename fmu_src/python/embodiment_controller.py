@@ -73,7 +73,7 @@ class EmbodimentController(Fmi2Slave):
         self._error = ""
         self._start_time = 0.0
         self._time = 0.0
-        self._current = self._at = self._law_arguments = None
+        self._current = self._at = self._law_arguments = self._cost_cache = None
         common.fast_real_access(self)
 
     def _getter(self, name):
@@ -118,7 +118,15 @@ class EmbodimentController(Fmi2Slave):
         """Drop the current entry (with ``arguments`` every cached value)."""
         self._current = None
         if arguments:
-            self._law_arguments = self._at = None
+            self._law_arguments = self._at = self._cost_cache = None
+
+    def _cost_arguments(self):
+        """(W11, W12, W22, x3°, x4°) of ``cost_terms``."""
+        if self._cost_cache is None:
+            v = self._values
+            self._cost_cache = (v["W11"], v["W12"], v["W22"], v["equilibrium_start"],
+                                v["stiffness_start"])
+        return self._cost_cache
 
     def _arguments(self):
         """(m, c, W11, W12, W22, lambda, fixed_stiffness, hold) of ``held_control``."""
@@ -145,9 +153,14 @@ class EmbodimentController(Fmi2Slave):
 
     def _law_at(self, x):
         """(why, u) at the state x, evaluated (:meth:`_law_of` caches it)."""
-        for name, value in zip(_STATE_NAMES, x, strict=True):
-            if not math.isfinite(value):
-                return f"{name} = {value} is not finite", _NO_CONTROL
+        try:  # the usual state, without the loop that names a non-finite component
+            usual = len(x) == 4 and math.isfinite(x[0] + x[1] + x[2] + x[3])
+        except (TypeError, OverflowError):
+            usual = False
+        if not usual:
+            for name, value in zip(_STATE_NAMES, x, strict=True):
+                if not math.isfinite(value):
+                    return f"{name} = {value} is not finite", _NO_CONTROL
         if not x[3] > 0.0:
             return (f"stiffness x4 = {x[3]:.6g} <= 0: the actuator model is valid only "
                     f"while x4 > 0 (Remark 1)"), _NO_CONTROL
@@ -167,11 +180,11 @@ class EmbodimentController(Fmi2Slave):
             entry = self._current = self._entry(self._state())
         return entry
 
-    def _law(self):
-        """(x, why, u) at the current state estimate x: why it admits no control (None
-        if it does) and u = (u1, u2), 0 where it is degenerate."""
-        entry = self._now()
-        return (entry[0], *self._law_of(entry))
+    def _output_values(self):
+        """The outputs in value-reference order, each as its getter reads it (the glue's
+        after-step probe reads them at once)."""
+        u1, u2 = self._law_of(self._now())[1]
+        return (u1, u2, self._residual(), self._cost(), *self._integrals)
 
     def _state(self):
         """The estimate of the plant state at the controller's own time."""
@@ -258,18 +271,24 @@ class EmbodimentController(Fmi2Slave):
             self.log(f"communication step {step_size} is not a finite number >= 0 at "
                      f"t = {current_time} s", Fmi2Status.error)
             return False
-        x, why, (u1, u2) = self._law()
+        entry = self._now()
+        why, (u1, u2) = self._law_of(entry)
         if why is not None:
             kind = "input" if self._fresh else "predicted"
             self.log(f"{kind} state at t = {current_time:.10g}: {why}", Fmi2Status.error)
             return False
-        v = self._values
-        terms = self._eq.cost_terms(v["W11"], v["W12"], v["W22"], v["equilibrium_start"],
-                                    v["stiffness_start"], x[2], x[3], u1, u2)
-        (i0, i1, i2), (t0, t1, t2) = self._integrals, terms
-        self._integrals = [i0 + step_size * t0, i1 + step_size * t1, i2 + step_size * t2]
+        x, m = entry[0], self._arguments()[0]
+        terms = self._eq.cost_terms(*self._cost_arguments(), x[2], x[3], u1, u2)
+        integrals = self._integrals
+        if len(integrals) == 3:  # as the loop below, unrolled
+            self._integrals = [integrals[0] + step_size * terms[0],
+                               integrals[1] + step_size * terms[1],
+                               integrals[2] + step_size * terms[2]]
+        else:  # a restored state with another length: the loop says what is wrong
+            self._integrals = [i + step_size * term
+                               for i, term in zip(integrals, terms, strict=True)]
         # the prediction to t + h: one RK4 step of eq. 10 with u held
-        self._estimate = list(self._eq.actuator_step(v["mass"], *x, u1, u2, step_size,
+        self._estimate = list(self._eq.actuator_step(m, *x, u1, u2, step_size,
                                                      step_size)[:4])
         self._fresh, self._started = False, True
         self._time = float(current_time) + float(step_size)

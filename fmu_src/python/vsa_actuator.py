@@ -55,6 +55,9 @@ class VsaActuator(Fmi2Slave):
                 self._y = y
         return y
 
+    #: The outputs in value-reference order, for the glue's after-step probe.
+    _output_values = _outputs
+
     def _output_getter(self, i):
         return lambda: self._outputs()[i]
 
@@ -87,10 +90,11 @@ class VsaActuator(Fmi2Slave):
 
     def _advance(self, current_time, step_size, u1, u2):
         """Eq. 10 over [t, t + h] with u held; False (logged) where x4 <= 0 or non-finite."""
-        *x, elapsed = self._eq.actuator_step(self.mass, *self._x, u1, u2, step_size,
-                                             self.max_step)
-        self._set_state(x)
-        if not (x[3] > 0.0 and math.isfinite(x[0] + x[1] + x[2] + x[3])):
+        x1, x2, x3, x4, elapsed = self._eq.actuator_step(self.mass, *self._x, u1, u2,
+                                                         step_size, self.max_step)
+        x = [x1, x2, x3, x4]
+        self._x, self._y = x, None  # the outputs follow when read
+        if not (x4 > 0.0 and math.isfinite(x1 + x2 + x3 + x4)):
             t = current_time + elapsed
             bad = common.first_non_finite(dict(zip(("x1", "x2", "x3", "x4"), x, strict=True)))
             if bad is not None:

@@ -176,12 +176,30 @@ def first_non_finite(values: dict[str, float]) -> tuple[str, float] | None:
     return None
 
 
-def _first_non_finite_output(outputs) -> tuple[str, float] | None:
-    """:func:`first_non_finite` of the outputs ``(name, getter)``, read in that order (each
-    getter once, no dict: this runs after every step)."""
-    isfinite = math.isfinite
+def first_non_finite_getter(outputs) -> tuple[str, float] | None:
+    """:func:`first_non_finite` of the outputs ``(name, getter)``, read in that order up
+    to the first that is not finite."""
     for name, getter in outputs:
         value = getter()
+        try:
+            ok = math.isfinite(value)
+        except TypeError:
+            ok = False
+        if not ok:
+            return name, value
+    return None
+
+
+def _first_non_finite_output(names, values) -> tuple[str, float] | None:
+    """:func:`first_non_finite` of the outputs ``names`` with ``values`` (this runs after
+    every step: one sum first, which is finite only if every value is)."""
+    try:
+        if math.isfinite(sum(values)):
+            return None
+    except (TypeError, OverflowError):
+        pass  # not all numbers: the loop names the first that is not finite
+    isfinite = math.isfinite
+    for name, value in zip(names, values, strict=True):
         try:
             ok = isfinite(value)
         except TypeError:
@@ -343,6 +361,16 @@ def guard(slave) -> None:
     fixed = _fixed_parameters(slave)
     outputs = [(v.name, v.getter) for v in slave.vars.values()
                if v.causality == Fmi2Causality.output and isinstance(v, Real)]
+    names = [name for name, _ in outputs]
+    # the probe reads the outputs as their getters do, in order: through the model's
+    # _output_values() (all at once) where it has one, else getter by getter
+    output_values = getattr(slave, "_output_values", None)
+
+    def probe():
+        """The first non-finite output after a step, or None."""
+        if output_values is None:
+            return first_non_finite_getter(outputs)
+        return _first_non_finite_output(names, output_values())
     slave._phase = INSTANTIATED
     allowed = {  # method -> phases it may be called in
         "setup_experiment": {INSTANTIATED},
@@ -355,38 +383,45 @@ def guard(slave) -> None:
              "exit_initialization_mode": STEP_COMPLETE, "terminate": TERMINATED}
 
     def phase_call(name: str):
-        inner = getattr(slave, name)
+        inner, phases, then = getattr(slave, name), allowed[name], after.get(name)
 
         def call(*args):
-            if slave._phase not in allowed[name]:
-                message = f"{name} not allowed in phase {slave._phase}"
-                if name == "do_step":
-                    return fail(slave, message)
-                _latch(slave, message)
-                return None if name != "do_step" else False
+            if slave._phase not in phases:
+                return _latch(slave, f"{name} not allowed in phase {slave._phase}")
             try:
                 result = inner(*args)
             except BaseException as exc:  # noqa: BLE001 - pythonfmu must never see it
-                _absorb(slave, name, exc)
-                return False if name == "do_step" else None
-            if name == "do_step" and result:
-                try:  # as the native glue: nothing non-finite comes out after fmi2OK
-                    bad = _first_non_finite_output(outputs)
-                except BaseException as exc:  # noqa: BLE001
-                    _absorb(slave, "do_step", exc)
-                    return False
-                if bad is not None:
-                    return fail(slave, f"do_step: {bad[0]} = {bad[1]} is not finite after the "
-                                       f"step from t = {args[0]} by h = {args[1]} (inputs or "
-                                       f"parameters too extreme)")
-            if name in after:
-                slave._phase = after[name]
+                return _absorb(slave, name, exc)
+            if then is not None:
+                slave._phase = then
             return result
 
         setattr(slave, name, call)
 
     for name in allowed:
-        phase_call(name)
+        if name != "do_step":
+            phase_call(name)
+    inner_step = slave.do_step
+
+    def do_step(current_time, step_size):
+        """``do_step`` in phase stepComplete only, never raising, and False (logged)
+        where an output is not finite after the step (as the native glue)."""
+        if slave._phase != STEP_COMPLETE:
+            return fail(slave, f"do_step not allowed in phase {slave._phase}")
+        try:
+            if not inner_step(current_time, step_size):
+                return False
+            bad = probe()
+        except BaseException as exc:  # noqa: BLE001 - pythonfmu must never see it
+            _absorb(slave, "do_step", exc)
+            return False
+        if bad is not None:
+            return fail(slave, f"do_step: {bad[0]} = {bad[1]} is not finite after the "
+                               f"step from t = {current_time} by h = {step_size} (inputs or "
+                               f"parameters too extreme)")
+        return True
+
+    slave.do_step = do_step
 
     get_real, set_real = slave.get_real, slave.set_real
 
