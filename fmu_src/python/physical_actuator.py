@@ -48,14 +48,24 @@ class PhysicalActuator(Fmi2Slave):
         self._start_time = 0.0
         self._cache_key = None
         self._cache = ()
+        self._params_cache = None
         common.fast_real_access(self)
 
     # -- parameters and state ----------------------------------------------------------
     def _params(self):
-        return self._pe.power_law_parameters(
+        """The plant's ``power_law_parameters``, made again only when a parameter changed
+        (compared by value; a Real zero, whose sign ``==`` does not see, is never reused)."""
+        key = (self.mass, self.spring_constant, self.spring_exponent, self.motor1_inertia,
+               self.motor2_inertia, self.bandwidth, self.damping, self.spring_feedforward)
+        cached = self._params_cache
+        if cached is not None and cached[0] == key and 0.0 not in key[:7]:
+            return cached[1]
+        params = self._pe.power_law_parameters(
             self.mass, self.spring_constant, self.spring_exponent,
             (self.motor1_inertia, self.motor2_inertia), self.bandwidth, self.damping,
             bool(self.spring_feedforward))
+        self._params_cache = (key, params)
+        return params
 
     def _invalid_parameters(self):
         """Why the parameters define no plant (None if they do)."""
@@ -106,6 +116,9 @@ class PhysicalActuator(Fmi2Slave):
                       self._work[0], self._work[1], y[6], y[7])
         self._cache_key, self._cache = key, values
         return values
+
+    #: The outputs in value-reference order, for the glue's after-step probe.
+    _output_values = _outputs
 
     def _output_getter(self, i):
         return lambda: self._outputs()[i]
