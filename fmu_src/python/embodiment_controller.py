@@ -74,7 +74,9 @@ class EmbodimentController(Fmi2Slave):
         self._start_time = 0.0
         self._time = 0.0
         self._current = self._at = self._law_arguments = self._cost_cache = None
-        common.fast_real_access(self)
+        common.fast_real_access(
+            self, get_blocks={("equilibrium_rate", "stiffness_rate"): self._control},
+            set_blocks={_STATE_NAMES: self._set_state_inputs})
 
     def _getter(self, name):
         return lambda: self._values[name]
@@ -99,6 +101,16 @@ class EmbodimentController(Fmi2Slave):
             self._fresh = True
             self._current = None
         return set_
+
+    def _set_state_inputs(self, values) -> None:
+        """The four input setters at once, in order (a master sets them every step)."""
+        x = self._x
+        x[0] = float(values[0])
+        self._fresh = True
+        self._current = None
+        x[1] = float(values[1])
+        x[2] = float(values[2])
+        x[3] = float(values[3])
 
     # -- the law ---------------------------------------------------------------------
     #
@@ -179,6 +191,10 @@ class EmbodimentController(Fmi2Slave):
         if entry is None:
             entry = self._current = self._entry(self._state())
         return entry
+
+    def _control(self):
+        """u = (u1, u2) at the current state estimate, as the two getters read it."""
+        return self._law_of(self._now())[1]
 
     def _output_values(self):
         """The outputs in value-reference order, each as its getter reads it (the glue's

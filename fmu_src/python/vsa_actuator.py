@@ -18,6 +18,8 @@ import vsa_fmu_common as common
 from pythonfmu import Fmi2Slave
 
 _HERE = os.path.dirname(os.path.abspath(__file__))
+#: The state outputs, as a master reads them every step.
+_STATE = ("position", "velocity", "equilibrium", "stiffness")
 
 class VsaActuator(Fmi2Slave):
     """Plant of eq. 10: x1' = x2, x2' = x4 (x3 - x1)/m, x3' = u1, x4' = u2."""
@@ -25,15 +27,17 @@ class VsaActuator(Fmi2Slave):
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
         self._eq, self._contract = common.load_model(self, "equations", _HERE)
-        outputs = {name: (self._output_getter(i), None) for i, name in
-                   enumerate(("position", "velocity", "equilibrium", "stiffness", "force"))}
+        outputs = {name: (self._output_getter(i), None)
+                   for i, name in enumerate((*_STATE, "force"))}
         common.declare_variables(self, self._contract, outputs)
         self._parameters = common.variable_names(self._contract, "parameter")
         self._x = None          # state after initialisation; None before
         self._y = None          # outputs (x1, x2, x3, x4, force) of the state _x
         self._error = ""        # message of the failure that stops stepping
         self._start_time = 0.0
-        common.fast_real_access(self)
+        common.fast_real_access(
+            self, get_blocks={_STATE: lambda: self._outputs()[:4]},
+            set_blocks={("equilibrium_rate", "stiffness_rate"): self._set_rates})
 
     # -- outputs ---------------------------------------------------------------------
     def _set_state(self, x) -> None:
@@ -60,6 +64,11 @@ class VsaActuator(Fmi2Slave):
 
     def _output_getter(self, i):
         return lambda: self._outputs()[i]
+
+    def _set_rates(self, values) -> None:
+        """The two input setters at once, in order (a master sets them every step)."""
+        self.equilibrium_rate = values[0]
+        self.stiffness_rate = values[1]
 
     # -- FMI -------------------------------------------------------------------------
     def setup_experiment(self, start_time, stop_time=None, tolerance=None):

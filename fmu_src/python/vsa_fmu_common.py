@@ -272,28 +272,44 @@ def save_fields(state: dict, slave, names: tuple[str, ...]) -> dict:
     return state
 
 
-def fast_real_access(slave) -> None:
+def fast_real_access(slave, get_blocks: dict | None = None,
+                     set_blocks: dict | None = None) -> None:
     """Replace pythonfmu's get_real/set_real on ``slave`` by table look-ups.
 
     pythonfmu checks the type of every variable on every call; the FMUs call this at the
     end of ``__init__`` (after registering all variables), which keeps the same behaviour
     (TypeError for a non-Real reference) at a fraction of the cost per step.
+
+    ``get_blocks`` and ``set_blocks`` map a tuple of variable names, as a master exchanges
+    them every step, to one function that reads them all (returning their values in that
+    order) or sets them all (taking the values in that order).  A call with exactly those
+    references goes to it; it must do what the getters or setters one by one do.
     """
     getters = {vr: v.getter for vr, v in slave.vars.items() if isinstance(v, Real)}
     setters = {vr: v.setter for vr, v in slave.vars.items() if isinstance(v, Real)}
+    vr_of = {v.name: vr for vr, v in slave.vars.items()}
+    get_block = {tuple(vr_of[n] for n in names): f for names, f in (get_blocks or {}).items()}
+    set_block = {tuple(vr_of[n] for n in names): f for names, f in (set_blocks or {}).items()}
 
     def get_real(vrs):
+        block = get_block.get(tuple(vrs))
+        if block is not None:
+            return list(map(float, block()))
         try:
             return [float(getters[vr]()) for vr in vrs]
         except KeyError as exc:
             raise TypeError(f"Variable with valueReference={exc} is not of type Real!") from None
 
     def set_real(vrs, values):
+        block = set_block.get(tuple(vrs))
+        if block is not None and len(values) == len(vrs):
+            return block(values)
         for vr, value in zip(vrs, values, strict=False):
             setter = setters.get(vr)
             if setter is None:
                 raise TypeError(f"Variable with valueReference={vr} is not a settable Real!")
             setter(value)
+        return None
 
     slave.get_real = get_real
     slave.set_real = set_real
