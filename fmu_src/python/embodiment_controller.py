@@ -31,9 +31,12 @@ from pythonfmu.enums import Fmi2Status
 
 _HERE = os.path.dirname(os.path.abspath(__file__))
 N_COEFFICIENTS = 8
+_COEFFICIENT_NAMES = tuple(f"c{i}" for i in range(N_COEFFICIENTS))
 _STATE_NAMES = ("position", "velocity", "equilibrium", "stiffness")
 #: Parameters that must be finite and >= 0 (the native twin applies the same rule).
 NON_NEGATIVE = ("lambda", "weight_equilibrium", "weight_stiffness", "weight_control")
+#: The control of a degenerate state.
+_NO_CONTROL = (0.0, 0.0)
 
 
 class EmbodimentController(Fmi2Slave):
@@ -52,8 +55,8 @@ class EmbodimentController(Fmi2Slave):
         accessors.update({name: (self._input_getter(i), self._input_setter(i))
                           for i, name in enumerate(_STATE_NAMES)})
         accessors.update({
-            "equilibrium_rate": (lambda: self._control()[0], None),
-            "stiffness_rate": (lambda: self._control()[1], None),
+            "equilibrium_rate": (lambda: self._law_of(self._now())[1][0], None),
+            "stiffness_rate": (lambda: self._law_of(self._now())[1][1], None),
             "residual": (self._residual, None),
             "cost": (self._cost, None),
             "cost_equilibrium": (lambda: self._integrals[0], None),
@@ -70,10 +73,10 @@ class EmbodimentController(Fmi2Slave):
         self._error = ""
         self._start_time = 0.0
         self._time = 0.0
-        self._cache_key = None
-        self._cache_u = (0.0, 0.0)
-        self._coefficient_cache = None
-        common.fast_real_access(self)
+        self._current = self._at = self._law_arguments = self._cost_cache = None
+        common.fast_real_access(
+            self, get_blocks={("equilibrium_rate", "stiffness_rate"): self._control},
+            set_blocks={_STATE_NAMES: self._set_state_inputs})
 
     def _getter(self, name):
         return lambda: self._values[name]
@@ -86,8 +89,7 @@ class EmbodimentController(Fmi2Slave):
                                                f"must be a finite number >= 0; it stays "
                                                f"{self._values[name]}")
             self._values[name] = value
-            self._cache_key = None
-            self._coefficient_cache = None
+            self._forget(arguments=True)
         return set_
 
     def _input_getter(self, i):
@@ -97,30 +99,108 @@ class EmbodimentController(Fmi2Slave):
         def set_(value):
             self._x[i] = float(value)
             self._fresh = True
+            self._current = None
         return set_
 
-    # -- the law ---------------------------------------------------------------------
-    def _held(self, x):
-        v = self._values
-        hold = self._last_step if v["hold_compensation"] else 0.0
-        return self._eq.held_control(v["mass"], self._c, v["W11"], v["W12"], v["W22"],
-                                     v["lambda"], bool(v["fixed_stiffness"]), hold, *x)
+    def _set_state_inputs(self, values) -> None:
+        """The four input setters at once, in order (a master sets them every step)."""
+        x = self._x
+        x[0] = float(values[0])
+        self._fresh = True
+        self._current = None
+        x[1] = float(values[1])
+        x[2] = float(values[2])
+        x[3] = float(values[3])
 
-    def _degenerate(self, x):
-        """Why the state x admits no control (None if it does)."""
-        for name, value in zip(_STATE_NAMES, x, strict=True):
-            if not math.isfinite(value):
-                return f"{name} = {value} is not finite"
+    # -- the law ---------------------------------------------------------------------
+    #
+    # The law and h are evaluated once per (state, parameters, hold), in an entry
+    # [x, (why, u) or None, h or None] filled as the outputs are read.  Two references:
+    # - _current: the entry of the current estimate; every change of an input, the
+    #   estimate (do_step), initialisation or a restored FMU state drops it (_forget());
+    # - _at: the entry of the latest state, kept across those changes and reused when the
+    #   new estimate has the same values (the plant's state set as inputs is, bit for bit,
+    #   the prediction of the latest step when the plant takes one RK4 step per
+    #   communication step, as by default).
+    # Both go with the parameters or the hold (_forget(arguments=True)).  Cached values
+    # are those the uncached law gives: the same calls on the same arguments, only not
+    # repeated for the finiteness probe, the reads and do_step.
+
+    def _forget(self, arguments: bool = False) -> None:
+        """Drop the current entry (with ``arguments`` every cached value)."""
+        self._current = None
+        if arguments:
+            self._law_arguments = self._at = self._cost_cache = None
+
+    def _cost_arguments(self):
+        """(W11, W12, W22, x3°, x4°) of ``cost_terms``."""
+        if self._cost_cache is None:
+            v = self._values
+            self._cost_cache = (v["W11"], v["W12"], v["W22"], v["equilibrium_start"],
+                                v["stiffness_start"])
+        return self._cost_cache
+
+    def _arguments(self):
+        """(m, c, W11, W12, W22, lambda, fixed_stiffness, hold) of ``held_control``."""
+        if self._law_arguments is None:
+            v = self._values
+            hold = self._last_step if v["hold_compensation"] else 0.0
+            self._law_arguments = (v["mass"], self._c, v["W11"], v["W12"], v["W22"],
+                                   v["lambda"], bool(v["fixed_stiffness"]), hold)
+        return self._law_arguments
+
+    def _entry(self, x):
+        """The cache entry of the state x: the latest one when x has its values (and no
+        component is a zero, whose sign ``==`` does not see), else a new one."""
+        at = self._at
+        if at is None or at[0] != x or 0.0 in x:
+            at = self._at = [x, None, None]
+        return at
+
+    def _law_of(self, entry):
+        """(why, u) of a cache entry, evaluated the first time it is asked for."""
+        if entry[1] is None:
+            entry[1] = self._law_at(entry[0])
+        return entry[1]
+
+    def _law_at(self, x):
+        """(why, u) at the state x, evaluated (:meth:`_law_of` caches it)."""
+        try:  # the usual state, without the loop that names a non-finite component
+            usual = len(x) == 4 and math.isfinite(x[0] + x[1] + x[2] + x[3])
+        except (TypeError, OverflowError):
+            usual = False
+        if not usual:
+            for name, value in zip(_STATE_NAMES, x, strict=True):
+                if not math.isfinite(value):
+                    return f"{name} = {value} is not finite", _NO_CONTROL
         if not x[3] > 0.0:
             return (f"stiffness x4 = {x[3]:.6g} <= 0: the actuator model is valid only "
-                    f"while x4 > 0 (Remark 1)")
+                    f"while x4 > 0 (Remark 1)"), _NO_CONTROL
         if x[2] == x[0]:
             return (f"equilibrium x3 = position x1 = {x[0]:.6g}: the spring exerts no force "
-                    f"whatever its stiffness")
-        u = self._held(x)
+                    f"whatever its stiffness"), _NO_CONTROL
+        u = self._eq.held_control(*self._arguments(), *x)
         if not (math.isfinite(u[0]) and math.isfinite(u[1])):
-            return "A W^-1 A^T is singular at x = ({:.6g}, {:.6g}, {:.6g}, {:.6g})".format(*x)
-        return None
+            return ("A W^-1 A^T is singular at x = ({:.6g}, {:.6g}, {:.6g}, {:.6g})"
+                    .format(*x)), _NO_CONTROL
+        return None, u
+
+    def _now(self):
+        """The cache entry of the current state estimate."""
+        entry = self._current
+        if entry is None:
+            entry = self._current = self._entry(self._state())
+        return entry
+
+    def _control(self):
+        """u = (u1, u2) at the current state estimate, as the two getters read it."""
+        return self._law_of(self._now())[1]
+
+    def _output_values(self):
+        """The outputs in value-reference order, each as its getter reads it (the glue's
+        after-step probe reads them at once)."""
+        u1, u2 = self._law_of(self._now())[1]
+        return (u1, u2, self._residual(), self._cost(), *self._integrals)
 
     def _state(self):
         """The estimate of the plant state at the controller's own time."""
@@ -128,7 +208,7 @@ class EmbodimentController(Fmi2Slave):
             return self._estimate
         x = list(self._x)
         if not self._started:
-            why = self._degenerate(x)
+            why = self._law_of(self._entry(x))[0]
             if why is not None:
                 v = self._values
                 x = [v["position_start"], v["velocity_start"], v["equilibrium_start"],
@@ -143,27 +223,20 @@ class EmbodimentController(Fmi2Slave):
     @property
     def _c(self):
         """Coefficients of phi, trailing zeros dropped (Horner is exact either way)."""
-        if self._coefficient_cache is None:
-            c = [self._values[f"c{i}"] for i in range(N_COEFFICIENTS)]
-            while len(c) > 1 and c[-1] == 0.0:
-                c.pop()
-            self._coefficient_cache = tuple(c)
-        return self._coefficient_cache
-
-    def _control(self):
-        """u = (u1, u2) at the current state estimate (0 where it is degenerate)."""
-        x = self._state()
-        key = (*x, self._last_step)
-        if key == self._cache_key:
-            return self._cache_u
-        u = (0.0, 0.0) if self._degenerate(x) is not None else self._held(x)
-        self._cache_key, self._cache_u = key, u
-        return u
+        c = [self._values[name] for name in _COEFFICIENT_NAMES]
+        while len(c) > 1 and c[-1] == 0.0:
+            c.pop()
+        return tuple(c)
 
     def _residual(self):
-        x1, _, x3, x4 = self._state()
-        value = self._eq.manifold_residual(self._values["mass"], self._c, x1, x3, x4)
-        return value if math.isfinite(value) else 0.0
+        """h at the current state estimate (0 where it is not finite), cached with the law."""
+        entry = self._now()
+        if entry[2] is None:
+            m, c = self._arguments()[:2]
+            x1, _, x3, x4 = entry[0]
+            value = self._eq.manifold_residual(m, c, x1, x3, x4)
+            entry[2] = value if math.isfinite(value) else 0.0
+        return entry[2]
 
     def _cost(self):
         v, i = self._values, self._integrals
@@ -201,10 +274,10 @@ class EmbodimentController(Fmi2Slave):
                               f"position_start x1° = {v['position_start']}: the manifold "
                               f"stiffness m phi(x1)/(x3 - x1) is undefined (initialisation "
                               f"at t = {t} s)")
-        self._cache_key = None
         self._integrals = [0.0, 0.0, 0.0]
         self._last_step = 0.0
         self._fresh, self._started, self._warned = True, False, False
+        self._forget(arguments=True)
 
     def do_step(self, current_time, step_size):
         if self._error:
@@ -214,24 +287,29 @@ class EmbodimentController(Fmi2Slave):
             self.log(f"communication step {step_size} is not a finite number >= 0 at "
                      f"t = {current_time} s", Fmi2Status.error)
             return False
-        x = self._state()
-        why = self._degenerate(x)
+        entry = self._now()
+        why, (u1, u2) = self._law_of(entry)
         if why is not None:
             kind = "input" if self._fresh else "predicted"
             self.log(f"{kind} state at t = {current_time:.10g}: {why}", Fmi2Status.error)
             return False
-        v = self._values
-        u1, u2 = self._control()
-        terms = self._eq.cost_terms(v["W11"], v["W12"], v["W22"], v["equilibrium_start"],
-                                    v["stiffness_start"], x[2], x[3], u1, u2)
-        self._integrals = [i + step_size * term
-                           for i, term in zip(self._integrals, terms, strict=True)]
+        x, m = entry[0], self._arguments()[0]
+        terms = self._eq.cost_terms(*self._cost_arguments(), x[2], x[3], u1, u2)
+        integrals = self._integrals
+        if len(integrals) == 3:  # as the loop below, unrolled
+            self._integrals = [integrals[0] + step_size * terms[0],
+                               integrals[1] + step_size * terms[1],
+                               integrals[2] + step_size * terms[2]]
+        else:  # a restored state with another length: the loop says what is wrong
+            self._integrals = [i + step_size * term
+                               for i, term in zip(integrals, terms, strict=True)]
         # the prediction to t + h: one RK4 step of eq. 10 with u held
-        self._estimate = list(self._eq.actuator_step(v["mass"], *x, u1, u2, step_size,
+        self._estimate = list(self._eq.actuator_step(m, *x, u1, u2, step_size,
                                                      step_size)[:4])
         self._fresh, self._started = False, True
-        self._last_step = float(step_size)
         self._time = float(current_time) + float(step_size)
+        self._forget(arguments=self._last_step != float(step_size))  # a new hold
+        self._last_step = float(step_size)
         return True
 
     # -- FMU state -------------------------------------------------------------------
@@ -247,5 +325,4 @@ class EmbodimentController(Fmi2Slave):
         self._x = list(self._x)
         self._estimate = list(self._estimate)
         self._fresh, self._started, self._warned, self._time = self._flags
-        self._cache_key = None
-        self._coefficient_cache = None
+        self._forget(arguments=True)

@@ -48,14 +48,24 @@ class PhysicalActuator(Fmi2Slave):
         self._start_time = 0.0
         self._cache_key = None
         self._cache = ()
+        self._params_cache = None
         common.fast_real_access(self)
 
     # -- parameters and state ----------------------------------------------------------
     def _params(self):
-        return self._pe.power_law_parameters(
+        """The plant's ``power_law_parameters``, made again only when a parameter changed
+        (compared by value; a Real zero, whose sign ``==`` does not see, is never reused)."""
+        key = (self.mass, self.spring_constant, self.spring_exponent, self.motor1_inertia,
+               self.motor2_inertia, self.bandwidth, self.damping, self.spring_feedforward)
+        cached = self._params_cache
+        if cached is not None and cached[0] == key and 0.0 not in key[:7]:
+            return cached[1]
+        params = self._pe.power_law_parameters(
             self.mass, self.spring_constant, self.spring_exponent,
             (self.motor1_inertia, self.motor2_inertia), self.bandwidth, self.damping,
             bool(self.spring_feedforward))
+        self._params_cache = (key, params)
+        return params
 
     def _invalid_parameters(self):
         """Why the parameters define no plant (None if they do)."""
@@ -107,6 +117,9 @@ class PhysicalActuator(Fmi2Slave):
         self._cache_key, self._cache = key, values
         return values
 
+    #: The outputs in value-reference order, for the glue's after-step probe.
+    _output_values = _outputs
+
     def _output_getter(self, i):
         return lambda: self._outputs()[i]
 
@@ -133,8 +146,7 @@ class PhysicalActuator(Fmi2Slave):
         self._y = tuple(float(v) for v in y)
 
     def do_step(self, current_time, step_size):
-        return common.plant_step(self, current_time, step_size,
-                                 lambda u1, u2: self._advance(current_time, step_size, u1, u2))
+        return common.plant_step(self, current_time, step_size, self._advance)
 
     def _advance(self, current_time, step_size, u1, u2):
         """The plant over [t, t + h] with u held; False (logged) where it leaves its domain."""

@@ -18,6 +18,8 @@ import vsa_fmu_common as common
 from pythonfmu import Fmi2Slave
 
 _HERE = os.path.dirname(os.path.abspath(__file__))
+#: The state outputs, as a master reads them every step.
+_STATE = ("position", "velocity", "equilibrium", "stiffness")
 
 class VsaActuator(Fmi2Slave):
     """Plant of eq. 10: x1' = x2, x2' = x4 (x3 - x1)/m, x3' = u1, x4' = u2."""
@@ -25,29 +27,48 @@ class VsaActuator(Fmi2Slave):
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
         self._eq, self._contract = common.load_model(self, "equations", _HERE)
-        outputs = {name: (self._state_getter(i), None) for i, name in
-                   enumerate(("position", "velocity", "equilibrium", "stiffness"))}
-        outputs["force"] = (self._force, None)
+        outputs = {name: (self._output_getter(i), None)
+                   for i, name in enumerate((*_STATE, "force"))}
         common.declare_variables(self, self._contract, outputs)
         self._parameters = common.variable_names(self._contract, "parameter")
         self._x = None          # state after initialisation; None before
+        self._y = None          # outputs (x1, x2, x3, x4, force) of the state _x
         self._error = ""        # message of the failure that stops stepping
         self._start_time = 0.0
-        common.fast_real_access(self)
+        common.fast_real_access(
+            self, get_blocks={_STATE: lambda: self._outputs()[:4]},
+            set_blocks={("equilibrium_rate", "stiffness_rate"): self._set_rates})
 
     # -- outputs ---------------------------------------------------------------------
-    def _state(self):
-        if self._x is None:  # before exitInitializationMode: the start values
-            return [self.position_start, self.velocity_start, self.equilibrium_start,
-                    self.stiffness_start]
-        return self._x
+    def _set_state(self, x) -> None:
+        """Take x = (x1, x2, x3, x4) as the state; its outputs follow when read."""
+        self._x = list(x)
+        self._y = None
 
-    def _state_getter(self, i):
-        return lambda: self._state()[i]
+    def _outputs(self):
+        """(x1, x2, x3, x4, spring force) of the state, computed once per state; before
+        exitInitializationMode those of the start values (not cached: they may change)."""
+        y = self._y
+        if y is None:
+            x = self._x
+            if x is None:
+                x = [self.position_start, self.velocity_start, self.equilibrium_start,
+                     self.stiffness_start]
+            y = (*x, self._eq.spring_force(x[0], x[2], x[3]))
+            if self._x is not None:
+                self._y = y
+        return y
 
-    def _force(self):
-        x1, _, x3, x4 = self._state()
-        return self._eq.spring_force(x1, x3, x4)
+    #: The outputs in value-reference order, for the glue's after-step probe.
+    _output_values = _outputs
+
+    def _output_getter(self, i):
+        return lambda: self._outputs()[i]
+
+    def _set_rates(self, values) -> None:
+        """The two input setters at once, in order (a master sets them every step)."""
+        self.equilibrium_rate = values[0]
+        self.stiffness_rate = values[1]
 
     # -- FMI -------------------------------------------------------------------------
     def setup_experiment(self, start_time, stop_time=None, tolerance=None):
@@ -70,19 +91,19 @@ class VsaActuator(Fmi2Slave):
             common.fail(self, f"parameter stiffness_start = {self.stiffness_start} must be "
                               f"> 0: the model is valid only while x4 > 0 "
                               f"(initialisation at t = {t} s)")
-        self._x = [float(self.position_start), float(self.velocity_start),
-                   float(self.equilibrium_start), float(self.stiffness_start)]
+        self._set_state([float(self.position_start), float(self.velocity_start),
+                         float(self.equilibrium_start), float(self.stiffness_start)])
 
     def do_step(self, current_time, step_size):
-        return common.plant_step(self, current_time, step_size,
-                                 lambda u1, u2: self._advance(current_time, step_size, u1, u2))
+        return common.plant_step(self, current_time, step_size, self._advance)
 
     def _advance(self, current_time, step_size, u1, u2):
         """Eq. 10 over [t, t + h] with u held; False (logged) where x4 <= 0 or non-finite."""
-        *x, elapsed = self._eq.actuator_step(self.mass, *self._x, u1, u2, step_size,
-                                             self.max_step)
-        if not (x[3] > 0.0 and math.isfinite(x[0] + x[1] + x[2] + x[3])):
-            self._x = list(x)
+        x1, x2, x3, x4, elapsed = self._eq.actuator_step(self.mass, *self._x, u1, u2,
+                                                         step_size, self.max_step)
+        x = [x1, x2, x3, x4]
+        self._x, self._y = x, None  # the outputs follow when read
+        if not (x4 > 0.0 and math.isfinite(x1 + x2 + x3 + x4)):
             t = current_time + elapsed
             bad = common.first_non_finite(dict(zip(("x1", "x2", "x3", "x4"), x, strict=True)))
             if bad is not None:
@@ -91,7 +112,6 @@ class VsaActuator(Fmi2Slave):
             return common.fail(
                 self, f"stiffness x4 = {x[3]:.6g} <= 0 at t = {t:.9g} s: the actuator "
                       f"model (eq. 10) is valid only while x4 > 0")
-        self._x = list(x)
         return True
 
     # -- FMU state -------------------------------------------------------------------
@@ -103,3 +123,4 @@ class VsaActuator(Fmi2Slave):
         super()._set_fmu_state(state)
         if self._x is not None:
             self._x = list(self._x)
+        self._y = None

@@ -176,6 +176,39 @@ def first_non_finite(values: dict[str, float]) -> tuple[str, float] | None:
     return None
 
 
+def first_non_finite_getter(outputs) -> tuple[str, float] | None:
+    """:func:`first_non_finite` of the outputs ``(name, getter)``, read in that order up
+    to the first that is not finite."""
+    for name, getter in outputs:
+        value = getter()
+        try:
+            ok = math.isfinite(value)
+        except TypeError:
+            ok = False
+        if not ok:
+            return name, value
+    return None
+
+
+def _first_non_finite_output(names, values) -> tuple[str, float] | None:
+    """:func:`first_non_finite` of the outputs ``names`` with ``values`` (this runs after
+    every step: one sum first, which is finite only if every value is)."""
+    try:
+        if math.isfinite(sum(values)):
+            return None
+    except (TypeError, OverflowError):
+        pass  # not all numbers: the loop names the first that is not finite
+    isfinite = math.isfinite
+    for name, value in zip(names, values, strict=True):
+        try:
+            ok = isfinite(value)
+        except TypeError:
+            ok = False
+        if not ok:
+            return name, value
+    return None
+
+
 def fail(slave, message: str) -> bool:
     """Log ``message`` as an FMI error, remember it (the instance stops stepping) and
     return False, the value ``do_step`` returns on failure."""
@@ -211,16 +244,23 @@ def step_refusal(slave, current_time: float, step_size: float,
 def plant_step(slave, current_time: float, step_size: float, advance) -> bool:
     """``do_step`` of a plant driven by the rates (u1, u2) = (equilibrium_rate,
     stiffness_rate) held over the step: refuse as :func:`step_refusal` says (logged,
-    latched), take h = 0 as done, else return ``advance(u1, u2)``, the model's own step."""
-    u1, u2 = slave.equilibrium_rate, slave.stiffness_rate
-    why = step_refusal(slave, current_time, step_size,
-                       {"equilibrium_rate": u1, "stiffness_rate": u2},
-                       max_step=slave.max_step)
-    if why is not None:
-        return fail(slave, why)
-    if step_size == 0.0:
-        return True
-    return advance(u1, u2)
+    latched), take h = 0 as done, else return ``advance(current_time, step_size, u1,
+    u2)``, the model's own step."""
+    u1, u2, max_step = slave.equilibrium_rate, slave.stiffness_rate, slave.max_step
+    try:  # the usual step, which step_refusal passes, without building its arguments
+        usual = (not slave._error and math.isfinite(u1) and math.isfinite(u2)
+                 and math.isfinite(step_size) and step_size > 0.0 and max_step > 0.0
+                 and step_size / max_step <= MAX_SUBSTEPS)
+    except TypeError:
+        usual = False
+    if not usual:
+        why = step_refusal(slave, current_time, step_size,
+                           {"equilibrium_rate": u1, "stiffness_rate": u2}, max_step=max_step)
+        if why is not None:
+            return fail(slave, why)
+        if step_size == 0.0:
+            return True
+    return advance(current_time, step_size, u1, u2)
 
 
 def save_fields(state: dict, slave, names: tuple[str, ...]) -> dict:
@@ -232,28 +272,44 @@ def save_fields(state: dict, slave, names: tuple[str, ...]) -> dict:
     return state
 
 
-def fast_real_access(slave) -> None:
+def fast_real_access(slave, get_blocks: dict | None = None,
+                     set_blocks: dict | None = None) -> None:
     """Replace pythonfmu's get_real/set_real on ``slave`` by table look-ups.
 
     pythonfmu checks the type of every variable on every call; the FMUs call this at the
     end of ``__init__`` (after registering all variables), which keeps the same behaviour
     (TypeError for a non-Real reference) at a fraction of the cost per step.
+
+    ``get_blocks`` and ``set_blocks`` map a tuple of variable names, as a master exchanges
+    them every step, to one function that reads them all (returning their values in that
+    order) or sets them all (taking the values in that order).  A call with exactly those
+    references goes to it; it must do what the getters or setters one by one do.
     """
     getters = {vr: v.getter for vr, v in slave.vars.items() if isinstance(v, Real)}
     setters = {vr: v.setter for vr, v in slave.vars.items() if isinstance(v, Real)}
+    vr_of = {v.name: vr for vr, v in slave.vars.items()}
+    get_block = {tuple(vr_of[n] for n in names): f for names, f in (get_blocks or {}).items()}
+    set_block = {tuple(vr_of[n] for n in names): f for names, f in (set_blocks or {}).items()}
 
     def get_real(vrs):
+        block = get_block.get(tuple(vrs))
+        if block is not None:
+            return list(map(float, block()))
         try:
             return [float(getters[vr]()) for vr in vrs]
         except KeyError as exc:
             raise TypeError(f"Variable with valueReference={exc} is not of type Real!") from None
 
     def set_real(vrs, values):
+        block = set_block.get(tuple(vrs))
+        if block is not None and len(values) == len(vrs):
+            return block(values)
         for vr, value in zip(vrs, values, strict=False):
             setter = setters.get(vr)
             if setter is None:
                 raise TypeError(f"Variable with valueReference={vr} is not a settable Real!")
             setter(value)
+        return None
 
     slave.get_real = get_real
     slave.set_real = set_real
@@ -321,6 +377,16 @@ def guard(slave) -> None:
     fixed = _fixed_parameters(slave)
     outputs = [(v.name, v.getter) for v in slave.vars.values()
                if v.causality == Fmi2Causality.output and isinstance(v, Real)]
+    names = [name for name, _ in outputs]
+    # the probe reads the outputs as their getters do, in order: through the model's
+    # _output_values() (all at once) where it has one, else getter by getter
+    output_values = getattr(slave, "_output_values", None)
+
+    def probe():
+        """The first non-finite output after a step, or None."""
+        if output_values is None:
+            return first_non_finite_getter(outputs)
+        return _first_non_finite_output(names, output_values())
     slave._phase = INSTANTIATED
     allowed = {  # method -> phases it may be called in
         "setup_experiment": {INSTANTIATED},
@@ -333,38 +399,45 @@ def guard(slave) -> None:
              "exit_initialization_mode": STEP_COMPLETE, "terminate": TERMINATED}
 
     def phase_call(name: str):
-        inner = getattr(slave, name)
+        inner, phases, then = getattr(slave, name), allowed[name], after.get(name)
 
         def call(*args):
-            if slave._phase not in allowed[name]:
-                message = f"{name} not allowed in phase {slave._phase}"
-                if name == "do_step":
-                    return fail(slave, message)
-                _latch(slave, message)
-                return None if name != "do_step" else False
+            if slave._phase not in phases:
+                return _latch(slave, f"{name} not allowed in phase {slave._phase}")
             try:
                 result = inner(*args)
             except BaseException as exc:  # noqa: BLE001 - pythonfmu must never see it
-                _absorb(slave, name, exc)
-                return False if name == "do_step" else None
-            if name == "do_step" and result:
-                try:  # as the native glue: nothing non-finite comes out after fmi2OK
-                    bad = first_non_finite({n: g() for n, g in outputs})
-                except BaseException as exc:  # noqa: BLE001
-                    _absorb(slave, "do_step", exc)
-                    return False
-                if bad is not None:
-                    return fail(slave, f"do_step: {bad[0]} = {bad[1]} is not finite after the "
-                                       f"step from t = {args[0]} by h = {args[1]} (inputs or "
-                                       f"parameters too extreme)")
-            if name in after:
-                slave._phase = after[name]
+                return _absorb(slave, name, exc)
+            if then is not None:
+                slave._phase = then
             return result
 
         setattr(slave, name, call)
 
     for name in allowed:
-        phase_call(name)
+        if name != "do_step":
+            phase_call(name)
+    inner_step = slave.do_step
+
+    def do_step(current_time, step_size):
+        """``do_step`` in phase stepComplete only, never raising, and False (logged)
+        where an output is not finite after the step (as the native glue)."""
+        if slave._phase != STEP_COMPLETE:
+            return fail(slave, f"do_step not allowed in phase {slave._phase}")
+        try:
+            if not inner_step(current_time, step_size):
+                return False
+            bad = probe()
+        except BaseException as exc:  # noqa: BLE001 - pythonfmu must never see it
+            _absorb(slave, "do_step", exc)
+            return False
+        if bad is not None:
+            return fail(slave, f"do_step: {bad[0]} = {bad[1]} is not finite after the "
+                               f"step from t = {current_time} by h = {step_size} (inputs or "
+                               f"parameters too extreme)")
+        return True
+
+    slave.do_step = do_step
 
     get_real, set_real = slave.get_real, slave.set_real
 
@@ -376,7 +449,7 @@ def guard(slave) -> None:
             return [math.nan] * len(vrs)
 
     def safe_set_real(vrs, values):
-        if slave._phase not in (INSTANTIATED, INITIALISATION):
+        if slave._phase not in (INSTANTIATED, INITIALISATION) and not fixed.isdisjoint(vrs):
             late = [vr for vr in vrs if vr in fixed]
             if late:
                 return _latch(slave, f"fmi2SetReal: {slave.vars[late[0]].name} is a fixed "
