@@ -41,6 +41,28 @@ def test_golden_digest_follows_the_contract(monkeypatch):
     assert golden_digest("VsaActuator") != before
 
 
+def test_golden_digest_follows_numbers_not_words(tmp_path, monkeypatch):
+    """A description edit leaves the golden file current (no number changes); a changed
+    start makes it stale.  Each edit in its own copy (contracts are cached by path)."""
+    from vsa_embody._paths import source_root
+    before = golden_digest("VsaActuator")
+    edits = {"words": ('description = "output inertia m"',
+                       'description = "moving mass m of the load"'),
+             "numbers": ("start_time = 0.0", "start_time = 1.0")}
+    digest = {}
+    for name, (old, new) in edits.items():
+        root = tmp_path / name
+        shutil.copytree(source_root() / "fmu_src" / "contract", root / "fmu_src" / "contract")
+        toml = root / "fmu_src" / "contract" / "VsaActuator.toml"
+        text = toml.read_text(encoding="utf-8")
+        assert text.count(old) == 1
+        toml.write_text(text.replace(old, new), encoding="utf-8")
+        monkeypatch.setenv("VSA_EMBODY_SOURCE", str(root))
+        digest[name] = golden_digest("VsaActuator")
+    assert digest["words"] == before
+    assert digest["numbers"] != before
+
+
 @pytest.mark.parametrize("model", ALL_MODELS)
 def test_generator_reproduces_the_stored_rows(model):
     names, stored = read_golden(model)

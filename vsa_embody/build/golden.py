@@ -8,9 +8,10 @@ scipy reference (:func:`vsa_embody.simulate.reference.simulate`) for EmbodiedAct
 whose law lives inside its integrator.  Rows every :data:`OUTPUT_INTERVAL` seconds, every
 output of the contract.
 
-``fmu_src/golden/digests.json`` records what each file was made from (the contract and
-the Python sources of its equations); :func:`stale_golden` lists the files whose inputs
-changed and ``vsa-embody build-fmus`` rewrites them (:func:`write_golden`).
+``fmu_src/golden/digests.json`` records what each file was made from (the contract's
+experiment, names and starts, and the Python sources of its equations); :func:`stale_golden`
+lists the files whose inputs changed and ``vsa-embody build-fmus`` rewrites them
+(:func:`write_golden`).
 """
 
 from __future__ import annotations
@@ -24,7 +25,6 @@ import numpy as np
 
 from .._paths import source_root
 from ..cosim.contract import ALL_MODELS, ModelContract, contract
-from .generate import contract_digest
 
 #: Time between two rows of a golden file [s].
 OUTPUT_INTERVAL = 0.1
@@ -152,9 +152,19 @@ def golden_result(model: str, until: float | None = None) -> tuple[list[str], np
     return ["time", *c.names("output")], _MAKERS[model](c, until)
 
 
+def _numeric_contract(c: ModelContract) -> str:
+    """The parts of a contract a golden result depends on: the experiment, and each
+    variable's name, causality, variability, type and start.  Descriptions and units
+    change no number, so editing them does not make the golden files stale."""
+    return json.dumps([c.start_time, c.stop_time, c.step_size,
+                       [[v.name, v.causality, v.variability, v.type, v.start]
+                        for v in c.variables]])
+
+
 def golden_digest(model: str) -> str:
-    """What a golden file is made from: generator version, contract, equation sources."""
-    h = hashlib.sha256(f"{GENERATOR_VERSION}/{contract_digest(contract(model))}".encode())
+    """What a golden file is made from: generator version, the contract's numbers and
+    names (:func:`_numeric_contract`), equation sources."""
+    h = hashlib.sha256(f"{GENERATOR_VERSION}/{_numeric_contract(contract(model))}".encode())
     package = Path(__file__).resolve().parents[1]
     for rel in SOURCES[model]:
         h.update((package / rel).read_bytes())
