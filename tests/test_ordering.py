@@ -74,10 +74,10 @@ def test_fmus_compute_sampled_py_scheme_under_jacobi(models, fmus, fixed, step):
         pytest.approx(list(want.x), rel=1e-10, abs=1e-12)
 
 
-def test_without_the_prediction_jacobi_is_off_and_diverges():
+def test_without_the_prediction_jacobi_is_off_and_diverges(references):
     """What the prediction repairs (sampled.py, predict=False): the issue's +7.9 % at
     1e-3 s, and divergence (stiffness through zero) at 1e-2 s."""
-    ref = simulate(PAPER, X3_PAPER).J
+    ref = references[False]
     naive = sampled_closed_loop(PAPER, X3_PAPER, step=1e-3, ordering="jacobi", predict=False)
     assert (naive.J - ref) / ref > 0.05
     with pytest.raises(InfeasibleError, match="stiffness x4 reached zero"):
