@@ -61,6 +61,13 @@ def test_fmpy_simulate_ssp_reproduces_the_reference(ssps, reference, step):
     assert abs(J - reference) / reference < BOUND[step], f"J = {J}"
 
 
+@pytest.fixture(autouse=True)
+def _ecos_scratch(tmp_path, monkeypatch):
+    """ecos unpacks each SSP into a folder under $TMPDIR that it leaves behind; point it at
+    the test's own temporary folder, so the runs do not litter /tmp."""
+    monkeypatch.setenv("TMPDIR", str(tmp_path))
+
+
 def _ecos():
     try:
         import ecospy
