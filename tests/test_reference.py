@@ -35,12 +35,12 @@ def test_harmonic_at_rest_point_takes_explicit_stiffness():
 @pytest.mark.parametrize("fixed", [False, True])
 def test_residual_stays_small_along_reference_runs(duffing, fixed):
     p = duffing.with_(fixed_stiffness=fixed)
+    t, x1, _ = desired_motion(p)  # on the same output grid as every run below
     for x3 in (-0.8, -0.1167, 0.6):
         r = simulate(p, x3)
         assert np.abs(r.h).max() < 1e-6
         # the output follows the desired motion itself
-        t, x1, _ = desired_motion(p)
-        assert np.abs(r.x[0] - x1).max() < 1e-5
+        assert np.array_equal(r.t, t) and np.abs(r.x[0] - x1).max() < 1e-5
 
 
 def test_fixed_stiffness_keeps_equilibrium_on_manifold(duffing):
