@@ -457,3 +457,13 @@ def test_closed_form_S_of_the_cubic_matches_its_numeric_S():
         cf.inverse(0.0, 0.0)
     with pytest.raises(InfeasibleError, match="q2 <= q1"):
         cf.S((1.0, 1.0))
+
+
+@pytest.mark.filterwarnings("ignore::RuntimeWarning")  # the overflow itself; the CLI hides these
+def test_an_overflowing_design_says_so_instead_of_converged():
+    """A spring constant so large that S overflows: S^-1 names the overflow and the design's
+    parameters, not MINPACK's "The solution converged"."""
+    from vsa_embody.designs.coordinates import NumericCoordinates
+    with pytest.raises(InfeasibleError, match="S overflows") as info:
+        NumericCoordinates(AntagonisticCubic(spring_constant=1e308)).inverse(-0.1, 3.68421)
+    assert "converged" not in str(info.value).replace("did not converge", "")

@@ -159,10 +159,14 @@ class NumericCoordinates:
                    options={"xtol": self.xtol})
         res = float(np.max(np.abs(fun(sol.x))))
         if not res <= 1e3 * self.xtol:
+            # MINPACK's own message says "converged" when the residual overflows: name that
+            why = (f"relative residual {res:.3g}; {sol.message}" if math.isfinite(res) else
+                   f"S overflows at q = ({sol.x[0]:.6g}, {sol.x[1]:.6g}): the design's "
+                   f"parameters {self.design.parameters()} are out of range")
             raise InfeasibleError(
                 f"(r̄, k) = ({target[0]:.6g}, {target[1]:.6g}) is not reachable by design "
-                f"{self.design.name!r}: S^-1 did not converge from q = {q0} "
-                f"(relative residual {res:.3g}; {sol.message})", None, target[1])
+                f"{self.design.name!r}: S^-1 did not converge from q = {q0} ({why})",
+                None, target[1])
         return tuple(float(v) for v in sol.x)
 
     def _chord_newton(self, q, residual, scale, max_iter: int = 8):
