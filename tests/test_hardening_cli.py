@@ -49,6 +49,22 @@ def test_sigint_while_numpy_imports_is_one_line_and_130(tmp_path, entry):
     assert not csv.exists()
 
 
+#: Child prologue: SIGINT to ourselves when the CLI module itself starts to load.
+_INTERRUPT_AT_CLI = _INTERRUPT_AT_NUMPY.replace('"numpy"', '"vsa_embody.app.cli"')
+
+
+@pytest.mark.parametrize("entry", _entry_points(),
+                         ids=lambda e: "script" if "run_path" in e else "module")
+def test_sigint_while_the_cli_module_imports_is_one_line_and_130(tmp_path, entry):
+    """Before main() exists: the entry point imports the CLI inside its own handling."""
+    argv = ["vsa-embody", "--version"]
+    code = _INTERRUPT_AT_CLI + f"sys.argv = {argv!r}\n" + entry
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                          timeout=60, cwd=tmp_path)
+    assert proc.returncode == 130, proc.stderr[-2000:]
+    assert proc.stderr.strip() == "vsa-embody: interrupted", proc.stderr[-2000:]
+
+
 def test_the_cli_module_imports_without_numpy():
     """What runs before main() (and so outside its SIGINT handling) loads no numpy."""
     code = ("import sys, vsa_embody, vsa_embody.app.cli; "

@@ -9,6 +9,9 @@ pseudo mass matrix M~ is the paper's W = diag(1, 4).
 
 from __future__ import annotations
 
+#: The command's name, in its usage lines and one-line errors.
+PROG = "vsa-embody"
+
 #: The paper's Duffing oscillator x1'' + beta x1 + alpha x1^3 = gamma (eq. 15, Table 1).
 ALPHA, BETA, GAMMA = 1.0, -2.0, 3.0
 #: Harmonic oscillator frequency [rad/s] (Section 6.1).

@@ -36,7 +36,7 @@ from .scenario import (
     problem_from_settings,
 )
 
-PROG = "vsa-embody"
+PROG = D.PROG
 
 #: A negative number as argparse should take it: also ``-1e-1``, ``-1.5E+3``, ``-.5``.
 _NEGATIVE_NUMBER = re.compile(r"^-(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?$")
