@@ -164,9 +164,9 @@ def complete_model_description(root: Element, variables,
 
 # --- checks and errors -----------------------------------------------------------------
 
-def first_non_finite(values: dict[str, float]) -> tuple[str, float] | None:
-    """The first (name, value) that is not a finite number, or None."""
-    for name, value in values.items():
+def _first_bad(pairs) -> tuple[str, float] | None:
+    """The first (name, value) of ``pairs`` whose value is not a finite number, or None."""
+    for name, value in pairs:
         try:
             ok = math.isfinite(value)
         except TypeError:
@@ -174,20 +174,17 @@ def first_non_finite(values: dict[str, float]) -> tuple[str, float] | None:
         if not ok:
             return name, value
     return None
+
+
+def first_non_finite(values: dict[str, float]) -> tuple[str, float] | None:
+    """The first (name, value) that is not a finite number, or None."""
+    return _first_bad(values.items())
 
 
 def first_non_finite_getter(outputs) -> tuple[str, float] | None:
     """:func:`first_non_finite` of the outputs ``(name, getter)``, read in that order up
     to the first that is not finite."""
-    for name, getter in outputs:
-        value = getter()
-        try:
-            ok = math.isfinite(value)
-        except TypeError:
-            ok = False
-        if not ok:
-            return name, value
-    return None
+    return _first_bad((name, getter()) for name, getter in outputs)
 
 
 def _first_non_finite_output(names, values) -> tuple[str, float] | None:
@@ -198,15 +195,7 @@ def _first_non_finite_output(names, values) -> tuple[str, float] | None:
             return None
     except (TypeError, OverflowError):
         pass  # not all numbers: the loop names the first that is not finite
-    isfinite = math.isfinite
-    for name, value in zip(names, values, strict=True):
-        try:
-            ok = isfinite(value)
-        except TypeError:
-            ok = False
-        if not ok:
-            return name, value
-    return None
+    return _first_bad(zip(names, values, strict=True))
 
 
 def fail(slave, message: str) -> bool:
