@@ -44,15 +44,17 @@ def _shared_models(tmp_path_factory, worker: str | None) -> Path:
     """This session's models folder, built once even when pytest-xdist runs several workers.
 
     Without xdist the build goes into the session's own temporary folder.  With xdist, every
-    worker's temporary folder has the same parent, unique to this run: the first worker to
-    take the lock there builds, the others wait and reuse its build (a marker file says the
-    build finished, so a failed build is never mistaken for a finished one)."""
+    worker's temporary folder has the same parent: the first worker to take the lock there
+    builds into a folder named by xdist's id of this run (so a build left by an earlier run,
+    as under a fixed ``--basetemp``, is never reused), the others wait and reuse it.  A marker
+    file says the build finished, so a failed build is never mistaken for a finished one."""
     if worker is None:
         root = tmp_path_factory.mktemp("models")
         _build_models(root)
         return root
     shared = tmp_path_factory.getbasetemp().parent
-    root, done = shared / "models", shared / "models.done"
+    run = os.environ.get("PYTEST_XDIST_TESTRUNUID", "run")
+    root, done = shared / f"models-{run}", shared / f"models-{run}.done"
     with open(shared / "models.lock", "w") as lock:
         fcntl.flock(lock, fcntl.LOCK_EX)
         if not done.exists():
