@@ -165,14 +165,9 @@ class EmbodimentController(Fmi2Slave):
 
     def _law_at(self, x):
         """(why, u) at the state x, evaluated (:meth:`_law_of` caches it)."""
-        try:  # the usual state, without the loop that names a non-finite component
-            usual = len(x) == 4 and math.isfinite(x[0] + x[1] + x[2] + x[3])
-        except (TypeError, OverflowError):
-            usual = False
-        if not usual:
-            for name, value in zip(_STATE_NAMES, x, strict=True):
-                if not math.isfinite(value):
-                    return f"{name} = {value} is not finite", _NO_CONTROL
+        bad = common.first_non_finite_of(_STATE_NAMES, x)
+        if bad is not None:
+            return f"{bad[0]} = {bad[1]} is not finite", _NO_CONTROL
         if not x[3] > 0.0:
             return (f"stiffness x4 = {x[3]:.6g} <= 0: the actuator model is valid only "
                     f"while x4 > 0 (Remark 1)"), _NO_CONTROL

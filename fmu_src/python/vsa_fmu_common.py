@@ -115,12 +115,6 @@ def parameter(name: str, description: str, **kwargs) -> Real:
                     variability=Fmi2Variability.fixed, description=description, **kwargs)
 
 
-def boolean_parameter(name: str, description: str, **kwargs) -> Boolean:
-    """A fixed Boolean parameter."""
-    return Boolean(name, causality=Fmi2Causality.parameter,
-                   variability=Fmi2Variability.fixed, description=description, **kwargs)
-
-
 def input_(name: str, description: str, **kwargs) -> Real:
     """A continuous Real input."""
     return Real(name, causality=Fmi2Causality.input,
@@ -187,9 +181,9 @@ def first_non_finite_getter(outputs) -> tuple[str, float] | None:
     return _first_bad((name, getter()) for name, getter in outputs)
 
 
-def _first_non_finite_output(names, values) -> tuple[str, float] | None:
-    """:func:`first_non_finite` of the outputs ``names`` with ``values`` (this runs after
-    every step: one sum first, which is finite only if every value is)."""
+def first_non_finite_of(names, values) -> tuple[str, float] | None:
+    """:func:`first_non_finite` of ``names`` with ``values``: the outputs after every step,
+    a state before the law is evaluated.  One sum first, finite only if every value is."""
     try:
         if math.isfinite(sum(values)):
             return None
@@ -375,7 +369,7 @@ def guard(slave) -> None:
         """The first non-finite output after a step, or None."""
         if output_values is None:
             return first_non_finite_getter(outputs)
-        return _first_non_finite_output(names, output_values())
+        return first_non_finite_of(names, output_values())
     slave._phase = INSTANTIATED
     allowed = {  # method -> phases it may be called in
         "setup_experiment": {INSTANTIATED},

@@ -19,7 +19,7 @@ Everything else is generated from these files by ``vsa-embody build-fmus``
 (:mod:`vsa_embody.build.generate`): the modelDescription.xml of every build, the C header
 ``fmu_src/native/<Model>/contract.h``, the pythonfmu declarations, and the variable tables of
 ``fmu_src/INTERFACE.md``, ``docs/fmus.md`` and the README.  The co-simulation master takes its
-name lists from here (:func:`names`).
+name lists from here (:meth:`ModelContract.names` of :func:`contract`).
 
 An installed wheel has no ``fmu_src/``: there :func:`contract` reads the resolved contracts the
 build packs with the package (:data:`vsa_embody._paths.PACKAGED_CONTRACTS`, written by
@@ -268,8 +268,3 @@ def _packaged(path_text: str) -> dict[str, ModelContract]:
             for name, m in models.items()}
     except (OSError, ValueError, KeyError, TypeError) as exc:
         raise ProblemError(f"packaged contracts {path}: {exc}") from None
-
-
-def names(model: str, causality: str | None = None) -> tuple[str, ...]:
-    """Variable names of ``model`` (of one causality), in value-reference order."""
-    return contract(model).names(causality)
