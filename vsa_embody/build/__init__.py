@@ -8,7 +8,7 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
-from ..cosim.fmus import KINDS
+from ..cosim.fmus import KINDS, models_dir
 from ..errors import ProblemError
 from .native import build_native_fmus
 from .python_fmus import build_python_fmus
@@ -47,7 +47,7 @@ def build_fmus(out_dir: str | os.PathLike | None = None, kinds=KINDS,
         if log is not None:
             log(f"built engine {built['engine'][0]}")
         from .ssp import build_ssps
-        built["ssp"] = build_ssps(built["native"][0].parent.parent, "native")
+        built["ssp"] = build_ssps(models_dir(out_dir), "native")
         if log is not None:
             for path in built["ssp"]:
                 log(f"built ssp    {path}")

@@ -23,6 +23,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .. import defaults as D
 from .._paths import source_root
 from ..cosim.contract import ALL_MODELS, ModelContract, contract
 
@@ -69,7 +70,7 @@ def _controller(c: ModelContract, until: float | None) -> np.ndarray:
     from ..model import equations as eq
     s = c.starts()
     h, n, every = _grid(c, until)
-    coeffs = [s[f"c{i}"] for i in range(8)]
+    coeffs = [s[f"c{i}"] for i in range(D.N_COEFFICIENTS)]
     w = (s["W11"], s["W12"], s["W22"])
     weights = (s["weight_equilibrium"], s["weight_stiffness"], s["weight_control"])
     x = (s["position"], s["velocity"], s["equilibrium"], s["stiffness"])
@@ -125,7 +126,7 @@ def _embodied(c: ModelContract, until: float | None) -> np.ndarray:
     from ..model.problem import Motion, Problem
     from ..simulate.reference import simulate
     s = c.starts()
-    coeffs = [s[f"c{i}"] for i in range(8)]
+    coeffs = [s[f"c{i}"] for i in range(D.N_COEFFICIENTS)]
     stop = c.stop_time if until is None else min(until, c.stop_time)
     w = (s["W11"], s["W12"], s["W22"])
     problem = Problem(Motion.polynomial(coeffs), mass=s["mass"], x1_0=s["position_start"],

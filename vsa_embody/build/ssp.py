@@ -25,7 +25,13 @@ from pathlib import Path
 from xml.etree.ElementTree import Element, SubElement, indent, register_namespace, tostring
 
 from ..cosim.contract import contract as load_contract
-from ..cosim.master import controller_start_values, plant_start_values
+from ..cosim.master import (
+    N_COEFFICIENTS,
+    PLANT_INPUTS,
+    PLANT_OUTPUTS,
+    controller_start_values,
+    plant_start_values,
+)
 from ..errors import ProblemError
 from ..model.problem import Motion, Problem
 
@@ -39,9 +45,8 @@ for _prefix, _uri in NS.items():
     register_namespace(_prefix, _uri)
 #: The paper's line-search optimum (reported cost, variable stiffness).
 PAPER_X3_0 = -0.14110
-#: Plant outputs wired to the controller inputs of the same name, and back.
-STATE = ("position", "velocity", "equilibrium", "stiffness")
-RATES = ("equilibrium_rate", "stiffness_rate")
+#: Plant outputs wired to the controller inputs of the same name, and back (the master's).
+STATE, RATES = PLANT_OUTPUTS, PLANT_INPUTS
 #: What the SSP files are called, by plant model.
 SSP_NAMES = {"VsaActuator": "VsaClosedLoop.ssp", "PhysicalActuator": "PhysicalClosedLoop.ssp"}
 PARAMETER_SET = "resources/paper.ssv"
@@ -50,7 +55,7 @@ FMU_TYPE = "application/x-fmu-sharedlibrary"
 
 def paper_problem() -> Problem:
     """The paper's Duffing case of Table 1 (variable stiffness, reported cost)."""
-    return Problem(Motion.duffing(1.0, -2.0, 3.0))
+    return Problem(Motion.duffing())
 
 
 def _q(prefix: str, tag: str) -> str:
@@ -221,7 +226,7 @@ def load_ssp(path: str | os.PathLike) -> SspCase:
     v: dict[str, float | bool] = {}
     for p in ssv.parameters:
         v[p.name] = (p.value == "true") if p.type == "Boolean" else float(p.value)
-    c = [v.get(f"controller.c{i}", 0.0) for i in range(8)]
+    c = [v.get(f"controller.c{i}", 0.0) for i in range(N_COEFFICIENTS)]
     try:
         problem = Problem(Motion.polynomial(c), mass=v["plant.mass"],
                           x1_0=v["plant.position_start"], x2_0=v["plant.velocity_start"],
