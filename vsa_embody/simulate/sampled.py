@@ -58,14 +58,14 @@ def sampled_closed_loop(problem: Problem, x3_0: float, *, step: float = 1e-3,
     seen = list(x)          # Jacobi: the controller's estimate when its output is read
     for k in range(n):
         hold = last if hold_compensation else 0.0
-        u = eq.held_control(m, c, *w, lam, fixed, hold, *(x if ordering == "gauss-seidel"
-                                                          else seen))
-        terms = eq.cost_terms(*w, x3o, x4o, x[2], x[3], *u)
+        # the controller charges the cost with the control of its fresh inputs x(t_k)
+        u_own = eq.held_control(m, c, *w, lam, fixed, hold, *x)
+        terms = eq.cost_terms(*w, x3o, x4o, x[2], x[3], *u_own)
+        u = u_own
         if ordering == "jacobi":
-            # the controller steps with fresh inputs x(t_k) and predicts x(t_k+1) with the
-            # control it computes from them (the FMUs' do_step)
-            u_own = eq.held_control(m, c, *w, lam, fixed, hold, *x)
-            terms = eq.cost_terms(*w, x3o, x4o, x[2], x[3], *u_own)
+            # the plant gets the control read before the inputs were set (from the estimate
+            # seen), and the controller predicts x(t_k+1) with its own (the FMUs' do_step)
+            u = eq.held_control(m, c, *w, lam, fixed, hold, *seen)
             seen = (list(eq.actuator_step(m, *x, *u_own, step, step)[:4]) if predict
                     else list(x))
         integrals = [i + step * t for i, t in zip(integrals, terms)]
