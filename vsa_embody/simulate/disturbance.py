@@ -26,6 +26,7 @@ from scipy.integrate import solve_ivp
 from ..errors import InfeasibleError, ProblemError
 from ..model import equations as eq
 from ..model.problem import Problem, check_finite
+from .reference import closed_loop_rhs
 
 #: Disturbance shapes: a rectangular pulse, or a step that stays on.
 KINDS = ("pulse", "step")
@@ -129,14 +130,14 @@ def simulate_disturbed(problem: Problem, x3_0: float, disturbance: Disturbance, 
     t_out = np.linspace(0.0, T, int(n_out))
     pieces = []
     cuts = disturbance.breakpoints(T)
+    undisturbed = closed_loop_rhs(problem, x3_0, x4_0)
     for a, b in zip(cuts[:-1], cuts[1:], strict=True):
         f = float(disturbance.force(a))
 
-        def rhs(_t, s, f=f):
-            u1, u2 = problem.control(s[0], s[1], s[2], s[3])
-            d = list(eq.actuator_rhs(m, s[0], s[1], s[2], s[3], u1, u2))
-            d[1] = d[1] + f / m
-            return [*d, *eq.cost_terms(*problem.metric, x3_0, x4_0, s[2], s[3], u1, u2)]
+        def rhs(t, s, f=f):
+            d = undisturbed(t, s)
+            d[1] = d[1] + f / m   # the external force on the load
+            return d
 
         last = b == T
         mask = (t_out >= a) & ((t_out <= b) if last else (t_out < b))
