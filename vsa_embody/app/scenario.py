@@ -103,17 +103,21 @@ def read_bounded(path: str | Path, what: str = "scenario file",
                            f"{exc.start})") from None
 
 
+def read_toml(path: str | Path, what: str = "scenario file") -> dict:
+    """The table of a TOML file read by :func:`read_bounded`; malformed or too deeply
+    nested TOML is a one-line ProblemError naming the file."""
+    text = read_bounded(path, what)
+    try:
+        return tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise ProblemError(f"malformed TOML in {str(path)!r}: {exc}") from None
+    except RecursionError:
+        raise ProblemError(f"TOML in {str(path)!r} is nested too deeply") from None
+
+
 def load_scenario(path: str | Path) -> dict[str, object]:
     """Read a TOML scenario file, checking every key and type."""
-    p = Path(path)
-    text = read_bounded(p)
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise ProblemError(f"malformed TOML in {str(p)!r}: {exc}") from None
-    except RecursionError:
-        raise ProblemError(f"TOML in {str(p)!r} is nested too deeply") from None
-    return check_settings(data, where=f"scenario {p.name}")
+    return check_settings(read_toml(path), where=f"scenario {Path(path).name}")
 
 
 def check_settings(data: dict, where: str = "settings") -> dict[str, object]:

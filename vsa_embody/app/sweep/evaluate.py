@@ -54,13 +54,14 @@ COLUMNS: dict[str, tuple[str, str]] = {
                          "machine)"),
     "worker": ("", "host:pid of the worker process"),
 }
-_TEXT = ("status", "reason", "worker")
+#: The text columns (every other column is a float).
+TEXT_COLUMNS = ("status", "reason", "worker")
 
 
 def empty_row(point: dict) -> dict:
     """A row with every column present (NaN / empty), for stable table types."""
     row = {"index": point["index"], "key": point["key"], **point["values"]}
-    row.update({c: ("" if c in _TEXT else math.nan) for c in COLUMNS})
+    row.update({c: ("" if c in TEXT_COLUMNS else math.nan) for c in COLUMNS})
     return row
 
 

@@ -35,7 +35,6 @@ import hashlib
 import itertools
 import json
 import os
-import sys
 from collections.abc import Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -49,12 +48,8 @@ from ..scenario import (
     merge_settings,
     optimizer_options,
     problem_from_settings,
+    read_toml,
 )
-
-if sys.version_info >= (3, 11):
-    import tomllib
-else:  # pragma: no cover
-    import tomli as tomllib
 
 #: Scalar problem settings an axis may vary.
 PROBLEM_AXES = ("omega", "alpha", "beta", "gamma", "mass", "x1_0", "x2_0", "horizon",
@@ -133,14 +128,7 @@ class SweepSpec:
 def load_spec(path: str | os.PathLike) -> SweepSpec:
     """Read and validate a sweep spec file; errors name the offending key or value."""
     p = Path(path)
-    try:
-        data = tomllib.loads(p.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise ProblemError(f"sweep spec {str(p)!r} not found") from None
-    except tomllib.TOMLDecodeError as exc:
-        raise ProblemError(f"malformed TOML in {str(p)!r}: {exc}") from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise ProblemError(f"cannot read sweep spec {str(p)!r}: {exc}") from None
+    data = read_toml(p, "sweep spec")  # bounded: a device or a stalled pipe cannot hang it
     spec = spec_from_dict(data, where=f"sweep spec {p.name}",
                           default_out=Path("results") / f"sweep-{p.stem}")
     spec.source = p

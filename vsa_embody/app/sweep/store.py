@@ -25,7 +25,7 @@ import pyarrow.parquet as pq
 
 from ...errors import VsaError
 from ..io import atomic_path, write_json
-from .evaluate import COLUMNS, empty_row
+from .evaluate import COLUMNS, TEXT_COLUMNS, empty_row
 from .spec import SweepSpec
 
 #: Statuses that are final results (stored, not repeated by a rerun).
@@ -80,7 +80,7 @@ class SweepStore:
         fields += [pa.field(a.name, pa.float64(), metadata={"description": "axis"})
                    for a in spec.axes]
         for name, (unit, text) in COLUMNS.items():
-            kind = pa.string() if name in ("status", "reason", "worker") else pa.float64()
+            kind = pa.string() if name in TEXT_COLUMNS else pa.float64()
             fields.append(pa.field(name, kind, metadata={"unit": unit, "description": text}))
         schema = pa.schema(fields)
         return pa.Table.from_pylist(records, schema=schema)
