@@ -228,3 +228,15 @@ def test_a_killed_worker_loses_no_point(tmp_path):
     keys = [row["key"] for f in (tmp_path / "out" / "points").glob("*.json")
             for row in json.loads(f.read_text())]
     assert sorted(keys) == sorted(p.key for p in spec.points())
+
+
+def test_a_spec_that_is_not_a_regular_file_is_refused_not_read(tmp_path):
+    """A FIFO nobody writes to would block a plain read forever: refused at once."""
+    fifo = tmp_path / "spec.toml"
+    os.mkfifo(fifo)
+    with pytest.raises(ProblemError, match="is not a regular file"):
+        load_spec(fifo)
+    deep = tmp_path / "deep.toml"
+    deep.write_text("a = " + "[" * 2000 + "]" * 2000 + "\n")
+    with pytest.raises(ProblemError, match="deep|malformed"):
+        load_spec(deep)
