@@ -19,13 +19,12 @@ from __future__ import annotations
 import os
 import shlex
 import shutil
-import subprocess
 import tempfile
 from collections.abc import Sequence
 from pathlib import Path
 
 from ..simulate.native import ENGINE_FOLDER, library_name
-from .native import NativeBuildError, compiler, source_dir
+from .native import run_compiler, shared_library_command, source_dir
 
 #: C sources and headers of the engine, in ``fmu_src/native``.
 ENGINE_SOURCES: tuple[str, ...] = ("closed_loop.c", "vsa_equations.c")
@@ -61,7 +60,6 @@ def dop853_tableau_header() -> str:
         f"#define DOP853_INTERPOLATOR_POWER {int(d.INTERPOLATOR_POWER)}",
         f"static const double DOP853_A[{n_ext}][{n_ext}] = {{\n    {rows}}};",
         f"static const double DOP853_B[{n}] = {_c_array(d.B)};",
-        f"static const double DOP853_C[{n_ext}] = {_c_array(d.C[:n_ext])};",
         f"static const double DOP853_E3[{n + 1}] = {_c_array(d.E3)};",
         f"static const double DOP853_E5[{n + 1}] = {_c_array(d.E5)};",
         f"static const double DOP853_D[{d.D.shape[0]}][{n_ext}] = {{\n    {drows}}};",
@@ -83,9 +81,7 @@ def engine_compile_command(sources: str | os.PathLike, output: str | os.PathLike
                            cc: str | None = None,
                            flags: Sequence[str] = ENGINE_FLAGS) -> list[str]:
     """The compiler command building the engine library ``output`` from staged ``sources``."""
-    sources = Path(sources)
-    return [*shlex.split(cc or compiler()), "-shared", "-fPIC", *flags, f"-I{sources}",
-            *(str(sources / s) for s in ENGINE_SOURCES), "-o", str(output), "-lm"]
+    return shared_library_command(sources, ENGINE_SOURCES, output, cc=cc, flags=flags)
 
 
 def build_engine(out_dir: str | os.PathLike | None = None, *, cc: str | None = None,
@@ -103,11 +99,8 @@ def build_engine(out_dir: str | os.PathLike | None = None, *, cc: str | None = N
     with tempfile.TemporaryDirectory(prefix="vsa-engine-", dir=dest) as tmp:
         staged = stage_engine_sources(Path(tmp) / "sources")
         partial = Path(tmp) / library.name
-        cmd = engine_compile_command(staged, partial, cc=cc, flags=flags)
-        proc = subprocess.run(cmd, capture_output=True, text=True)
-        if proc.returncode != 0:
-            raise NativeBuildError(f"compiling the closed-loop engine failed "
-                                   f"({shlex.join(cmd)}):\n{proc.stdout}{proc.stderr}")
+        run_compiler(engine_compile_command(staged, partial, cc=cc, flags=flags),
+                     "the closed-loop engine")
         if (dest / "sources").exists():
             shutil.rmtree(dest / "sources")
         shutil.copytree(staged, dest / "sources")

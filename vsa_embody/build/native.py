@@ -157,11 +157,27 @@ def compile_command(sources_dir: str | os.PathLike, model: str, output: str | os
     build's, :func:`model_files`; the FMI 3.0 builder passes its own).
     """
     _check_model(model)
-    sources_dir = Path(sources_dir)
     names = c_files if c_files is not None else [p.name for p in model_files(model)[0]]
+    return shared_library_command(sources_dir, names, output, cc=cc, flags=flags)
+
+
+def shared_library_command(sources_dir: str | os.PathLike, c_files: Sequence[str],
+                           output: str | os.PathLike, *, cc: str | None = None,
+                           flags: Sequence[str] = RELEASE_FLAGS) -> list[str]:
+    """The compiler command line building the shared library ``output`` from the C files
+    ``c_files`` of ``sources_dir`` (an FMU's binary, the closed-loop engine)."""
+    sources_dir = Path(sources_dir)
     return [*shlex.split(cc or compiler()), "-shared", "-fPIC", *flags,
-            f"-I{sources_dir}", *(str(sources_dir / n) for n in names), "-o", str(output),
-            "-lm"]
+            f"-I{sources_dir}", *(str(sources_dir / name) for name in c_files), "-o",
+            str(output), "-lm"]
+
+
+def run_compiler(cmd: Sequence[str], what: str) -> None:
+    """Run the compiler command ``cmd``; NativeBuildError with its output if it fails."""
+    proc = subprocess.run(list(cmd), capture_output=True, text=True)
+    if proc.returncode != 0:
+        raise NativeBuildError(f"compiling {what} failed ({shlex.join(cmd)}):\n"
+                               f"{proc.stdout}{proc.stderr}")
 
 
 def compile_binary(sources_dir: str | os.PathLike, model: str, output: str | os.PathLike, *,
@@ -171,11 +187,8 @@ def compile_binary(sources_dir: str | os.PathLike, model: str, output: str | os.
     (``c_files`` as for :func:`compile_command`)."""
     output = Path(output)
     output.parent.mkdir(parents=True, exist_ok=True)
-    cmd = compile_command(sources_dir, model, output, cc=cc, flags=flags, c_files=c_files)
-    proc = subprocess.run(cmd, capture_output=True, text=True)
-    if proc.returncode != 0:
-        raise NativeBuildError(f"compiling {model} failed ({shlex.join(cmd)}):\n"
-                               f"{proc.stdout}{proc.stderr}")
+    run_compiler(compile_command(sources_dir, model, output, cc=cc, flags=flags,
+                                 c_files=c_files), model)
     return output
 
 
