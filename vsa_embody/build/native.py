@@ -4,7 +4,8 @@ The C sources live in ``fmu_src/native/``: one shared FMI 2.0 layer
 (``common/``), the equations once (``vsa_equations.{h,c}``, the C twin of
 :mod:`vsa_embody.model.equations`; ``vsa_physical.{h,c}``, the C twin of
 :mod:`vsa_embody.designs.plant_equations`) and a small folder per model
-(``config.h``, ``model.c``, ``modelDescription.xml``, ``buildDescription.xml``).
+(``config.h``, ``model.c``; the model description, ``contract.h`` and
+``buildDescription.xml`` are generated from the contract at build time).
 
 :func:`build_native_fmus` turns them into source-code FMUs: each ``.fmu``
 holds ``sources/`` (all C files, the FMI 2.0 headers and a
@@ -34,7 +35,7 @@ from .._paths import source_root
 from ..cosim.contract import ALL_MODELS, contract
 from ..cosim.contract import MODELS as MODELS  # re-exported (tests import it from here)
 from ..errors import VsaError
-from .generate import c_header, model_description
+from .generate import build_description, c_header, model_description
 
 #: FMI 2.0 headers copied from fmpy into every FMU's ``sources/``.
 FMI_HEADERS: tuple[str, ...] = ("fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.h")
@@ -122,8 +123,8 @@ def model_files(model: str) -> tuple[list[Path], list[Path]]:
 def stage_sources(model: str, dest: str | os.PathLike) -> Path:
     """Copy everything needed to compile ``model`` into the flat folder ``dest``.
 
-    That is the ``sources/`` folder of the FMU: the C files, the model's
-    ``config.h`` and ``buildDescription.xml``, and fmpy's FMI 2.0 headers.
+    That is the ``sources/`` folder of the FMU: the C files, the model's ``config.h``,
+    the generated ``contract.h`` and ``buildDescription.xml``, and fmpy's FMI 2.0 headers.
     Returns ``dest``.
     """
     dest = Path(dest)
@@ -133,7 +134,8 @@ def stage_sources(model: str, dest: str | os.PathLike) -> Path:
         shutil.copy2(f, dest / f.name)
     # generated from the contract at every build, so an FMU is never stale
     (dest / CONTRACT_HEADER).write_text(c_header(contract(model)), encoding="utf-8")
-    shutil.copy2(source_dir() / model / "buildDescription.xml", dest / "buildDescription.xml")
+    (dest / "buildDescription.xml").write_text(
+        build_description(contract(model), [f.name for f in sources], "2.0"), encoding="utf-8")
     for h in FMI_HEADERS:
         shutil.copy2(fmi_headers_dir() / h, dest / h)
     return dest

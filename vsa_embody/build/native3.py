@@ -16,7 +16,7 @@ import shutil
 from pathlib import Path
 
 from ..cosim.contract import contract
-from .generate import build_description_fmi3, model_description_fmi3
+from .generate import build_description, model_description_fmi3
 from .native import (
     NativeBuildError,
     _check_model,
@@ -61,7 +61,7 @@ def stage_sources3(model: str, dest: str | os.PathLike) -> Path:
             raise NativeBuildError(f"fmpy at {headers} lacks the FMI 3.0 header {h}")
         shutil.copy2(headers / h, dest / h)
     (dest / "buildDescription.xml").write_text(
-        build_description_fmi3(contract(model), c_files3(model)), encoding="utf-8")
+        build_description(contract(model), c_files3(model), "3.0"), encoding="utf-8")
     return dest
 
 
