@@ -461,8 +461,11 @@ def cmd_build_fmus(args: argparse.Namespace) -> int:
     if args.out is not None:
         check_output_dir(args.out, "--out")
     if args.generate:
+        from ..build.golden import write_golden
         for path in write_generated():
             log(f"regenerated {path}")
+        for path in write_golden():
+            log(f"wrote golden {path}")
     built = build_fmus(args.out, kinds=args.kind, log=log)
     for paths in built.values():
         for path in paths:
@@ -657,7 +660,8 @@ def build_parser() -> argparse.ArgumentParser:
                    default=["native", "python"], help="which kinds to build (both)")
     p.add_argument("--no-generate", dest="generate", action="store_false",
                    help="do not rewrite the files generated from the contract (C headers, "
-                        "variable tables of INTERFACE.md, docs/fmus.md, README.md)")
+                        "variable tables of INTERFACE.md, docs/fmus.md, README.md, stale "
+                        "golden results)")
     p.set_defaults(func=cmd_build_fmus)
 
     p = sub.add_parser("design", help="a concrete actuator design: S, dS/dq, M~ and the W to use")

@@ -38,10 +38,6 @@ def build_fmus(out_dir: str | os.PathLike | None = None, kinds=KINDS,
         if log is not None:
             for path in built["native3"]:
                 log(f"built native3 {path}")
-        from .golden import write_golden
-        for path in write_golden():
-            if log is not None:
-                log(f"wrote golden {path}")
         from .engine import build_engine
         built["engine"] = [build_engine(out_dir)]
         if log is not None:
