@@ -14,6 +14,7 @@ import sys
 import time
 import warnings
 from collections.abc import Sequence
+from pathlib import Path
 
 from .. import defaults as D
 from ..errors import InfeasibleError, ProblemError, VsaError
@@ -515,7 +516,6 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     """A design study on Dask: every grid point of SPEC optimised, stored, plotted."""
     from .sweep import load_spec, run_sweep
     from .sweep.plots import plot_sweep
-    from .sweep.store import SweepStore
     spec = load_spec(args.spec)
     if args.out is not None:
         check_output_dir(args.out, "--out")
@@ -523,10 +523,10 @@ def cmd_sweep(args: argparse.Namespace) -> int:
         raise ProblemError(f"--workers must be >= 1, got {args.workers}")
     res = run_sweep(spec, scheduler=args.scheduler, workers=args.workers, out=args.out,
                     progress=not args.quiet)
-    out = args.out or spec.out
+    out = Path(res.tables[0]).parent   # where run_sweep wrote (--out or the spec's out)
     plots = []
     if not args.no_plots and res.computed + res.skipped > 0:
-        plots = plot_sweep(spec, SweepStore(out).table(spec), f"{out}/plots")
+        plots = plot_sweep(spec, res.table, f"{out}/plots")
     counts = ", ".join(f"{n} {s}" for s, n in res.counts.items())
     per_point = res.worker_seconds / res.computed if res.computed else float("nan")
     ran = (f", {res.computed} computed in {res.compute_seconds:.1f} s on {res.workers} "

@@ -42,7 +42,8 @@ class SweepSummary:
             the points' own wall times (the per-point cost times the points);
             cpu_seconds: the sum of their CPU times (less than worker_seconds when the
             workers share their cores with other work).
-        tables: the Parquet and CSV written; errors: messages of failed tasks.
+        tables: the Parquet and CSV written; table: the same rows as an Arrow table
+            (what the plots are drawn from); errors: messages of failed tasks.
     """
 
     total: int
@@ -58,6 +59,7 @@ class SweepSummary:
     worker_seconds: float = 0.0
     cpu_seconds: float = 0.0
     tables: tuple = ()
+    table: object = field(default=None, repr=False)
     errors: list[str] = field(default_factory=list)
 
     @property
@@ -151,7 +153,7 @@ def run_sweep(spec: SweepSpec, *, scheduler: str | None = None, workers: int | N
         _compute(spec, todo, store, summary, scheduler, workers, progress, log)
     rows = store.finished()
     parquet, csv, table = store.write_tables(spec, rows)
-    summary.tables = (parquet, csv)
+    summary.tables, summary.table = (parquet, csv), table
     statuses = table.column("status").to_pylist()
     summary.counts = {s: statuses.count(s) for s in dict.fromkeys(statuses)}
     return summary
