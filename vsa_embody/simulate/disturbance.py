@@ -165,20 +165,20 @@ def fmu_disturbed(problem: Problem, x3_0: float, disturbance: Disturbance, fmu: 
     from fmpy import extract, read_model_description
     from fmpy.fmi2 import FMU2Slave
 
+    from ..cosim.contract import contract
+    from ..cosim.master import controller_start_values
+
     step = check_finite("step", step, positive=True)
     md = read_model_description(str(fmu))
     vr = {v.name: v.valueReference for v in md.modelVariables}
-    c = list(problem.motion.coefficients) + [0.0] * 8
-    if len(problem.motion.coefficients) > 8:
-        raise ProblemError("the EmbodiedActuator FMU takes phi up to degree 7")
     if problem.fixed_stiffness:
         raise ProblemError("the EmbodiedActuator FMU runs the nominal law, not fixed_stiffness")
-    params = {"mass": problem.mass, "position_start": problem.x1_0,
-              "velocity_start": problem.x2_0, "equilibrium_start": x3_0,
-              **{f"c{i}": c[i] for i in range(8)},
-              **dict(zip(("W11", "W12", "W22"), problem.metric, strict=True)),
-              **dict(zip(("weight_equilibrium", "weight_stiffness", "weight_control"),
-                         problem.weights, strict=True))}
+    # the law's parameters and the starts as the master sets them on the controller;
+    # stiffness_start stays 0 (x4 from the manifold, inside the FMU) and max_step at its start
+    wanted = set(contract("EmbodiedActuator").names("parameter")) - {"stiffness_start",
+                                                                     "max_step"}
+    params = {k: v for k, v in controller_start_values(
+        problem, (problem.x1_0, problem.x2_0, x3_0, math.nan)).items() if k in wanted}
     n = int(round(problem.horizon / step))
     every = max(1, n // (int(n_out) - 1))
     out = ("position", "velocity", "equilibrium", "stiffness", "equilibrium_rate",
