@@ -11,7 +11,8 @@
 #include "contract.h"
 
 /* Real outputs that are finite by construction, which the glue's finiteness probe after
- * each step and on a restored state skips (designated initialisers, by value reference):
+ * each step skips (designated initialisers, by value reference; a restored state is still
+ * probed for them):
  * u is 0 wherever the law is degenerate or not finite (model.c, control), and the
  * residual reads 0 where it is not finite. */
 #define PROBE_SKIP_INIT {[vr_equilibrium_rate] = 1, [vr_stiffness_rate] = 1, [vr_residual] = 1}

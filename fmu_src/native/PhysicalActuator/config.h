@@ -10,6 +10,12 @@
  * (START_<name>) and names: generated from fmu_src/contract/PhysicalActuator.toml. */
 #include "contract.h"
 
+/* Real outputs the glue's finiteness probe after each step skips (designated initialisers,
+ * by value reference): the derived outputs, which model_do_step evaluates once and checks
+ * itself (model.c, check_derived_outputs).  A restored state is still probed for them. */
+#define PROBE_SKIP_INIT {[vr_equilibrium] = 1, [vr_stiffness] = 1, [vr_force] = 1, \
+                         [vr_motor1_torque] = 1, [vr_motor2_torque] = 1, [vr_motor_power] = 1}
+
 /* Number of Real parameters (value references 0 .. N_REAL_PARAMETERS - 1). */
 #define N_REAL_PARAMETERS 12
 

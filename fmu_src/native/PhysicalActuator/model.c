@@ -105,6 +105,40 @@ fmi2Status model_exit_initialization_mode(FmuInstance *inst) {
     return fmi2OK;
 }
 
+/* The outputs that are not states: (r-bar(q), k(q), F, tau1, tau2, power), NaN where
+ * the state defines none. */
+static void derived_outputs(const ModelData *d, double out[6]) {
+    VsaPlantParams params;
+    int i;
+    plant_parameters(d, &params);
+    if (vsa_power_law_outputs(&params, d->y, d->equilibrium_rate, d->stiffness_rate, out)
+        != VSA_PLANT_OK) {
+        for (i = 0; i < 6; i++) out[i] = NAN;
+    }
+}
+
+/* Value references of the outputs of derived_outputs, in its order. */
+static const ValueReference DERIVED_VR[6] = {vr_equilibrium, vr_stiffness, vr_force,
+                                             vr_motor1_torque, vr_motor2_torque,
+                                             vr_motor_power};
+
+/* The derived outputs after a step, evaluated once: an error naming the first that is not
+ * finite.  The glue's after-step probe skips them (PROBE_SKIP_INIT in config.h), which
+ * would otherwise evaluate them once per output; the states and the work it still reads. */
+static fmi2Status check_derived_outputs(FmuInstance *inst, double t, double h) {
+    double out[6];
+    int i;
+    derived_outputs(&inst->data, out);
+    for (i = 0; i < 6; i++) {
+        if (!isfinite(out[i])) {
+            return fmu_model_error(inst, "%s = %g is not finite after the step from "
+                                   "t = %.10g by h = %g (inputs or parameters too extreme)",
+                                   PARAMETER_NAMES[DERIVED_VR[i]], out[i], t, h);
+        }
+    }
+    return fmi2OK;
+}
+
 fmi2Status model_do_step(FmuInstance *inst, double t, double h) {
     ModelData *d = &inst->data;
     VsaPlantParams params;
@@ -121,7 +155,7 @@ fmi2Status model_do_step(FmuInstance *inst, double t, double h) {
     plant_parameters(d, &params);
     status = vsa_power_law_step(&params, d->y, d->work, u1, u2, h, P(d, max_step), &elapsed);
     switch (status) {
-        case VSA_PLANT_OK: return fmi2OK;
+        case VSA_PLANT_OK: return check_derived_outputs(inst, t, h);
         case VSA_PLANT_DEMAND_STIFFNESS:
             return fmu_model_error(inst, "stiffness demand k_d = %g at t = %.10g reaches <= 0 "
                                    "within the next RK4 sub-step (stiffness_rate = %g): "
@@ -137,18 +171,6 @@ fmi2Status model_do_step(FmuInstance *inst, double t, double h) {
                                    "sub-step after t = %.10g (last state y = %g, %g, %g, %g, "
                                    "%g, %g, %g, %g)", t + elapsed, d->y[0], d->y[1], d->y[2],
                                    d->y[3], d->y[4], d->y[5], d->y[6], d->y[7]);
-    }
-}
-
-/* The outputs that are not states: (r-bar(q), k(q), F, tau1, tau2, power), NaN where
- * the state defines none. */
-static void derived_outputs(const ModelData *d, double out[6]) {
-    VsaPlantParams params;
-    int i;
-    plant_parameters(d, &params);
-    if (vsa_power_law_outputs(&params, d->y, d->equilibrium_rate, d->stiffness_rate, out)
-        != VSA_PLANT_OK) {
-        for (i = 0; i < 6; i++) out[i] = NAN;
     }
 }
 

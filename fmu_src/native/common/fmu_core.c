@@ -40,8 +40,9 @@ typedef struct {
 
 static const int IS_INPUT[N_VARIABLES] = VARIABLE_IS_INPUT_INIT;
 static const int IS_PARAMETER[N_VARIABLES] = VARIABLE_IS_PARAMETER_INIT;
-/* A model's config.h may name Real outputs that are finite by construction (see
- * non_finite_real); the default skips none. */
+/* A model's config.h may name Real outputs the probe after each step skips: finite by
+ * construction, or checked by the model's own model_do_step (see non_finite_real); the
+ * default skips none. */
 #ifndef PROBE_SKIP_INIT
 #define PROBE_SKIP_INIT {0}
 #endif
@@ -324,8 +325,10 @@ fmi2Status fmu_variables(FmuInstance *inst, const char *function, unsigned mask,
 
 /* 1 if some Real variable of the kinds in which (PROBE_*) is not finite, with its value
  * reference and value in *bad_vr, *bad_value.  Inputs are never probed (an input holds
- * what the master set; the model refuses a step on a bad one itself), nor the outputs a
- * model declares finite by construction (PROBE_SKIP_INIT), which could never fail it.
+ * what the master set; the model refuses a step on a bad one itself), nor, after a step
+ * (PROBE_OTHERS alone), the outputs a model names in PROBE_SKIP_INIT: finite by
+ * construction, or checked by its model_do_step, which refuses the step otherwise.  A
+ * restored state (PROBE_ALL) is probed for them too, since its bytes may be any.
  * Every other value reference is read quietly (one that is not a Real is no error here).
  *
  * The parameters are finite whenever the FMU steps: a set checks them, the start values
@@ -340,7 +343,7 @@ static int non_finite_real(FmuInstance *inst, int which, fmi2ValueReference *bad
     int found = 0;
     inst->quiet = 1;
     for (vr = 0; vr < (fmi2ValueReference)N_VARIABLES && !found; vr++) {
-        if (IS_INPUT[vr] || PROBE_SKIP[vr]) continue;
+        if (IS_INPUT[vr] || (which == PROBE_OTHERS && PROBE_SKIP[vr])) continue;
         if (!(which & (IS_PARAMETER[vr] ? PROBE_PARAMETERS : PROBE_OTHERS))) continue;
         if (model_get_real(inst, vr, &value) == fmi2OK && !isfinite(value)) {
             *bad_vr = vr;
