@@ -10,10 +10,13 @@ from __future__ import annotations
 
 import ctypes
 import math
+import struct
 from pathlib import Path
 
 import numpy as np
 import pytest
+from fmpy import extract, read_model_description
+from fmpy.fmi2 import FMU2Slave
 from native_helpers import D, P, agree, arr, load_c_twin, out
 
 from vsa_embody import Motion, Problem
@@ -242,3 +245,29 @@ def test_native_and_python_physical_fmus_agree(native_fmus: dict[str, Path], mod
     with capsys.disabled():
         print(f"\n[native vs pythonfmu PhysicalActuator] cubic design, 10 s: largest "
               f"difference {worst:.2e} of a column's scale")
+
+
+def test_restored_state_with_undefined_derived_outputs_is_refused(native_fmus: dict[str, Path],
+                                                                  tmp_path: Path) -> None:
+    """The probe after a step skips the derived outputs (model_do_step checks them itself),
+    a restored state is still probed for them: motors at q2 = q1 leave r-bar(q) undefined."""
+    fmu = native_fmus["PhysicalActuator"]
+    md = read_model_description(str(fmu))
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    s = FMU2Slave(guid=md.guid, unzipDirectory=extract(str(fmu), str(tmp_path / "x")),
+                  modelIdentifier=md.coSimulation.modelIdentifier, instanceName="probe")
+    s.instantiate(loggingOn=False)
+    s.setupExperiment(startTime=0.0)
+    s.enterInitializationMode()
+    s.exitInitializationMode()
+    s.doStep(0.0, 1e-3)
+    q1, q2 = s.getReal([vr["motor1_position"], vr["motor2_position"]])
+    own = s.getReal([vr["equilibrium"]])
+    data = bytearray(s.serializeFMUstate(s.getFMUstate()))
+    at = data.find(struct.pack("<d", q2))
+    assert at >= 0 and data.count(struct.pack("<d", q2)) == 1
+    data[at:at + 8] = struct.pack("<d", q1)
+    with pytest.raises(Exception, match="status 3"):
+        s.setFMUstate(s.deSerializeFMUstate(bytes(data)))
+    assert s.getReal([vr["equilibrium"]]) == own   # the instance kept its own state
+    s.freeInstance()
