@@ -10,12 +10,6 @@
  * (START_<name>) and names: generated from fmu_src/contract/EmbodiedActuator.toml. */
 #include "contract.h"
 
-/* Real outputs the glue's finiteness probe after each step skips (designated initialisers,
- * by value reference): the three outputs of the law, which model_do_step evaluates once
- * and checks itself (model.c, check_outputs).  A restored state is still probed for them. */
-#define PROBE_SKIP_INIT {[vr_equilibrium_rate] = 1, [vr_stiffness_rate] = 1, \
-                         [vr_control_power] = 1}
-
 #define N_COEFFICIENTS 8
 
 /* Everything the FMU remembers; an FMU state is a copy of it. */

@@ -118,51 +118,6 @@ fmi2Status model_exit_initialization_mode(FmuInstance *inst) {
     return fmi2OK;
 }
 
-static double output(const ModelData *d, ValueReference vr) {
-    double u[2];
-    const double *y = d->y;
-    switch (vr) {
-        case vr_force: return vsa_spring_force(y[0], y[2], y[3]);
-        case vr_equilibrium_rate: law(d, y, u); return u[0];
-        case vr_stiffness_rate: law(d, y, u); return u[1];
-        case vr_control_power:
-            law(d, y, u);
-            return vsa_control_norm2(d->W11, d->W12, d->W22, u[0], u[1]);
-        case vr_residual:
-            return vsa_manifold_residual(d->mass, d->c, N_COEFFICIENTS, y[0], y[2], y[3]);
-        case vr_cost:
-            return d->weights[0] * y[4] + d->weights[1] * y[5] + d->weights[2] * y[6];
-        default: return y[vr - vr_position];  /* the states and integrals, in order */
-    }
-}
-
-/* The outputs up to control_power after a step, the law evaluated once: an error naming the
- * first that is not finite, in value-reference order as the glue's probe would.  The probe
- * after each step skips the three outputs of the law (PROBE_SKIP_INIT in config.h), which
- * would otherwise evaluate it once per output; the others it still reads. */
-static fmi2Status check_outputs(FmuInstance *inst, double t, double h) {
-    const ModelData *d = &inst->data;
-    double u[2], value;
-    int vr;
-    law(d, d->y, u);
-    for (vr = vr_position; vr <= vr_control_power; vr++) {
-        switch ((ValueReference)vr) {
-            case vr_equilibrium_rate: value = u[0]; break;
-            case vr_stiffness_rate: value = u[1]; break;
-            case vr_control_power:
-                value = vsa_control_norm2(d->W11, d->W12, d->W22, u[0], u[1]);
-                break;
-            default: value = output(d, (ValueReference)vr); break;
-        }
-        if (!isfinite(value)) {
-            return fmu_model_error(inst, "%s = %g is not finite after the step from "
-                                   "t = %.10g by h = %g (inputs or parameters too extreme)",
-                                   NAMES[vr], value, t, h);
-        }
-    }
-    return fmi2OK;
-}
-
 fmi2Status model_do_step(FmuInstance *inst, double t, double h) {
     ModelData *d = &inst->data;
     double y[7], substeps = ceil(h / d->max_step), dt;
@@ -193,7 +148,25 @@ fmi2Status model_do_step(FmuInstance *inst, double t, double h) {
         }
     }
     for (j = 0; j < 7; j++) d->y[j] = y[j];
-    return check_outputs(inst, t, h);
+    return fmi2OK;
+}
+
+static double output(const ModelData *d, ValueReference vr) {
+    double u[2];
+    const double *y = d->y;
+    switch (vr) {
+        case vr_force: return vsa_spring_force(y[0], y[2], y[3]);
+        case vr_equilibrium_rate: law(d, y, u); return u[0];
+        case vr_stiffness_rate: law(d, y, u); return u[1];
+        case vr_control_power:
+            law(d, y, u);
+            return vsa_control_norm2(d->W11, d->W12, d->W22, u[0], u[1]);
+        case vr_residual:
+            return vsa_manifold_residual(d->mass, d->c, N_COEFFICIENTS, y[0], y[2], y[3]);
+        case vr_cost:
+            return d->weights[0] * y[4] + d->weights[1] * y[5] + d->weights[2] * y[6];
+        default: return y[vr - vr_position];  /* the states and integrals, in order */
+    }
 }
 
 /* The slot of a fixed Real parameter that is not the law's, or NULL. */
