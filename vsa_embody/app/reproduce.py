@@ -203,11 +203,11 @@ def _figures(out: Path, ls, best: dict[str, float], horizon: float) -> list[Path
                                                 out / "fig2_equilibrium_stiffness.png")]
     lo, hi = default_bounds(p)
     grid = np.linspace(lo, hi, 201)
-    engine = default_engine("batch")
+    engine, options = default_engine("batch"), native_options()
     curves = {}
     for c in ("reported", "eq13"):
         for f in (False, True):
-            with CostEvaluator(duffing_problem(c, f), engine, **native_options()) as ev:
+            with CostEvaluator(duffing_problem(c, f), engine, **options) as ev:
                 curves[f"{c} ({'fixed' if f else 'variable'} stiffness)"] = (grid, ev.many(grid))
     files.append(plotting.cost_curves(curves, best, out / "fig3_cost_curves.png"))
     return files
