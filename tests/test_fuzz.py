@@ -67,6 +67,18 @@ def _bounded_simulate(real):
     return simulate
 
 
+def test_the_desired_motion_is_bounded_like_the_reference():
+    """A long horizon of a fast motion: the desired mean (simulate's default x3°) stops at
+    its cap with a one-line ProblemError, instead of integrating for minutes."""
+    from vsa_embody.errors import ProblemError
+    from vsa_embody.model.problem import Motion, Problem
+    problem = Problem(Motion.harmonic(50.0), x1_0=1.0, horizon=99_000.0)
+    with pytest.raises(ProblemError, match="max_rhs = 1000"):
+        reference.desired_mean(problem, max_rhs=1000)
+    with pytest.raises(ProblemError, match="max_rhs = 1000"):
+        reference.desired_motion(problem, max_rhs=1000)
+
+
 @BUDGET
 @given(args=argv())
 def test_cli_simulate_arguments(args, tmp_path_factory, monkeypatch_session):
@@ -90,7 +102,8 @@ def test_cli_simulate_arguments(args, tmp_path_factory, monkeypatch_session):
 @pytest.fixture(scope="module")
 def monkeypatch_session():
     mp = pytest.MonkeyPatch()
-    mp.setattr(reference, "simulate", _bounded_simulate(reference.simulate))
+    for name in ("simulate", "desired_mean"):
+        mp.setattr(reference, name, _bounded_simulate(getattr(reference, name)))
     yield mp
     mp.undo()
 

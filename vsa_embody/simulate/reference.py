@@ -198,48 +198,54 @@ def simulate(problem: Problem, x3_0: float, x4_0: float | None = None, *,
 
 
 def desired_motion(problem: Problem, *, rtol: float = RTOL, atol: float = ATOL,
-                   n_out: int = 2001):
+                   n_out: int = 2001, max_rhs: int = D.REFERENCE_MAX_RHS,
+                   max_seconds: float = D.REFERENCE_MAX_SECONDS):
     """The desired motion alone, x1'' = phi(x1) from (x1°, x2°): (t, x1, x2).
 
     Memoised on the numbers it depends on (phi, x1°, x2°, T, tolerances, n_out):
     every optimiser of a problem asks for it, and reproducing Section 6 runs
     twelve optimisations of the same motion.  The arrays returned are copies.
+    Bounded as :func:`simulate` is (``max_rhs``, ``max_seconds``).
     """
     t, x1, x2 = _desired_motion(problem.motion.coefficients, problem.x1_0, problem.x2_0,
-                                problem.horizon, float(rtol), float(atol), int(n_out))
+                                problem.horizon, float(rtol), float(atol), int(n_out),
+                                int(max_rhs), float(max_seconds))
     return t.copy(), x1.copy(), x2.copy()
 
 
 @functools.lru_cache(maxsize=64)
 def _desired_motion(c: tuple[float, ...], x1_0: float, x2_0: float, horizon: float,
-                    rtol: float, atol: float, n_out: int):
+                    rtol: float, atol: float, n_out: int, max_rhs: int, max_seconds: float):
     def rhs(_t, y):
         return [y[1], eq.phi(c, y[0])]
 
     t = np.linspace(0.0, horizon, n_out)
-    sol = solve_ivp(rhs, (0.0, horizon), [x1_0, x2_0], method="DOP853", rtol=rtol, atol=atol,
-                    t_eval=t)
+    sol = solve_ivp(_bounded(rhs, max_rhs, max_seconds), (0.0, horizon), [x1_0, x2_0],
+                    method="DOP853", rtol=rtol, atol=atol, t_eval=t)
     return sol.t, sol.y[0], sol.y[1]
 
 
-def desired_mean(problem: Problem, *, rtol: float = RTOL, atol: float = ATOL) -> float:
+def desired_mean(problem: Problem, *, rtol: float = RTOL, atol: float = ATOL,
+                 max_rhs: int = D.REFERENCE_MAX_RHS,
+                 max_seconds: float = D.REFERENCE_MAX_SECONDS) -> float:
     """Time average of x1 over the horizon for the desired motion alone.
 
     This is the paper's initial guess x3°,1 for the line search (Section 6.2).
-    Memoised like :func:`desired_motion`.
+    Memoised and bounded like :func:`desired_motion`.
     """
     return _desired_mean(problem.motion.coefficients, problem.x1_0, problem.x2_0,
-                         problem.horizon, float(rtol), float(atol))
+                         problem.horizon, float(rtol), float(atol), int(max_rhs),
+                         float(max_seconds))
 
 
 @functools.lru_cache(maxsize=64)
 def _desired_mean(c: tuple[float, ...], x1_0: float, x2_0: float, horizon: float,
-                  rtol: float, atol: float) -> float:
+                  rtol: float, atol: float, max_rhs: int, max_seconds: float) -> float:
     def rhs(_t, y):
         return [y[1], eq.phi(c, y[0]), y[0]]
 
-    sol = solve_ivp(rhs, (0.0, horizon), [x1_0, x2_0, 0.0], method="DOP853", rtol=rtol,
-                    atol=atol)
+    sol = solve_ivp(_bounded(rhs, max_rhs, max_seconds), (0.0, horizon), [x1_0, x2_0, 0.0],
+                    method="DOP853", rtol=rtol, atol=atol)
     if not sol.success:
         raise InfeasibleError(f"desired motion could not be integrated: {sol.message}")
     return float(sol.y[2, -1] / horizon)
