@@ -5,6 +5,7 @@ from __future__ import annotations
 import fcntl
 import os
 import shutil
+import signal
 from pathlib import Path
 
 import pytest
@@ -16,6 +17,13 @@ from vsa_embody.build.python_fmus import build_python_fmu, build_python_fmus
 from vsa_embody.model.problem import Motion, Problem
 
 HERE = Path(__file__).parent
+
+# A launcher without job control (``cmd &`` in a script, nohup) starts pytest with SIGINT
+# ignored, and every child process inherits that: the tests that interrupt a child CLI run
+# would then see it finish with 0.  A Python-level handler is reset to the default at exec,
+# so installing the normal one here gives the children the SIGINT a terminal gives them.
+if signal.getsignal(signal.SIGINT) is signal.SIG_IGN:
+    signal.signal(signal.SIGINT, signal.default_int_handler)
 
 
 def _no_compiler() -> str | None:
