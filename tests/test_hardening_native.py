@@ -98,3 +98,45 @@ def test_physical_actuator_under_sanitizers(models, tmp_path):
                               capture_output=True, text=True, timeout=300, env=env)
         assert not report.search(proc.stderr), proc.stderr[-4000:]
         assert proc.returncode == 0, proc.stdout[-1000:] + proc.stderr[-3000:]
+
+
+@pytest.mark.parametrize("model", ["VsaActuator", "PhysicalActuator", "EmbodiedActuator"])
+def test_restored_hostile_max_step_is_refused(models, model):
+    """A stepping state whose max_step bytes are NaN, <= 0 (-0.0 included), tiny or inf:
+    fmi2SetFMUstate refuses it (not finite), or the next doStep does (vsa_substep_count);
+    EmbodiedActuator once took a negative max_step as zero sub-steps and returned fmi2OK."""
+    import struct
+
+    from fmpy import extract, read_model_description
+    from fmpy.fmi1 import FMICallException
+    from fmpy.fmi2 import FMU2Slave
+
+    path = str(models / "native" / f"{model}.fmu")
+    md = read_model_description(path)
+    unzip = extract(path)
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    mark = struct.pack("<d", 1.2345678901234e-4)
+    for bad in (math.nan, -1e-3, -0.0, 0.0, 1e-300, math.inf):
+        fmu = FMU2Slave(guid=md.guid, unzipDirectory=unzip, modelIdentifier=model,
+                        instanceName="restored")
+        fmu.instantiate()
+        fmu.setupExperiment(startTime=0.0)
+        fmu.enterInitializationMode()
+        fmu.setReal([vr["max_step"]], [struct.unpack("<d", mark)[0]])
+        fmu.exitInitializationMode()
+        own = fmu.getFMUstate()
+        raw = bytes(fmu.serializeFMUstate(own))
+        fmu.freeFMUstate(own)
+        assert raw.count(mark) == 1
+        state = fmu.deSerializeFMUstate(raw.replace(mark, struct.pack("<d", bad)))
+        try:
+            fmu.setFMUstate(state)
+        except FMICallException:
+            assert not math.isfinite(bad)  # refused as corrupt: the instance keeps its own
+            fmu.freeFMUstate(state)
+            fmu.freeInstance()
+            continue
+        fmu.freeFMUstate(state)
+        with pytest.raises(FMICallException):
+            fmu.doStep(0.0, 1e-2)
+        fmu.freeInstance()

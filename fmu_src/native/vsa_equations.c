@@ -2,7 +2,8 @@
  * vsa_equations.c - the equations of the method (see vsa_equations.h).
  *
  * Each function mirrors the Python function of the same name in
- * vsa_embody/model/equations.py statement by statement; keep them in step.
+ * vsa_embody/model/equations.py statement by statement; keep them in step.  One has no Python
+ * twin: vsa_substep_count, inline in the header.
  */
 #include "vsa_equations.h"
 
@@ -49,14 +50,9 @@ void vsa_actuator_rhs(double m, double x1, double x2, double x3, double x4, doub
 double vsa_actuator_step(double m, double u1, double u2, double h, double max_step,
                          double x[4]) {
     double k1[4], k2[4], k3[4], k4[4], y[4], dt;
-    long n, s;
+    long n = vsa_substep_count(h, max_step), s;
     int i;
-    /* a NaN, negative or tiny max_step (e.g. from a restored state) would make the
-     * cast below undefined or the loop endless: refuse, x untouched */
-    if (!(max_step > 0.0) || !(h >= 0.0) || !(h / max_step <= VSA_MAX_SUBSTEPS)) return -1.0;
-    n = (long)(h / max_step);
-    if ((double)n * max_step < h) n += 1;
-    if (n < 1) n = 1;
+    if (n < 0) return -1.0; /* refused, x untouched */
     dt = h / (double)n;
     for (s = 0; s < n; s++) {
         vsa_actuator_rhs(m, x[0], x[1], x[2], x[3], u1, u2, k1);

@@ -36,13 +36,30 @@ VSA_API double vsa_spring_force(double x1, double x3, double x4);
 VSA_API void vsa_actuator_rhs(double m, double x1, double x2, double x3, double x4,
                               double u1, double u2, double dx[4]);
 
-/* Advance eq. 10 by h with u held: ceil(h / max_step) equal RK4 sub-steps, x in place.
- * Stops after the first sub-step with x4 <= 0 (Remark 1); returns the time advanced
- * (h on success). */
-/* Most RK4 sub-steps one call of vsa_actuator_step takes; more, or a max_step that is
- * not a number > 0, makes it return -1 with x untouched. */
+/* --- fixed-step RK4 of the plants --- */
+
+/* Most RK4 sub-steps one step of h may take (VsaActuator, EmbodiedActuator, the
+ * PhysicalActuator's vsa_power_law_step): more is taken for a mistaken max_step rather
+ * than waited for. */
 #define VSA_MAX_SUBSTEPS 1.0e8
 
+/* Number n >= 1 of equal RK4 sub-steps of at most max_step covering h, ceil(h / max_step)
+ * as n = (long)(h / max_step), plus 1 if n max_step < h; or -1 when max_step is not a
+ * number > 0, h not a number >= 0, or h / max_step > VSA_MAX_SUBSTEPS (so h = inf too).
+ * A NaN, negative or tiny max_step (e.g. from a restored state) would otherwise make the
+ * cast undefined or the loop endless.  Inline so that vsa_physical.c, built without this
+ * file's .c, uses it too. */
+static inline long vsa_substep_count(double h, double max_step) {
+    long n;
+    if (!(max_step > 0.0) || !(h >= 0.0) || !(h / max_step <= VSA_MAX_SUBSTEPS)) return -1;
+    n = (long)(h / max_step);
+    if ((double)n * max_step < h) n += 1;
+    return n < 1 ? 1 : n;
+}
+
+/* Advance eq. 10 by h with u held: vsa_substep_count(h, max_step) equal RK4 sub-steps,
+ * x in place.  Stops after the first sub-step with x4 <= 0 (Remark 1); returns the time
+ * advanced (h on success), or -1 with x untouched when vsa_substep_count refuses. */
 VSA_API double vsa_actuator_step(double m, double u1, double u2, double h, double max_step,
                                  double x[4]);
 

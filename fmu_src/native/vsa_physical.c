@@ -7,6 +7,7 @@
  */
 #include <math.h>
 
+#include "vsa_equations.h" /* vsa_substep_count, inline: no other part of it is used */
 #include "vsa_physical.h"
 
 #define N_Z (VSA_PLANT_N_STATES + VSA_PLANT_N_WORK)
@@ -249,15 +250,10 @@ static int rk4_substep(const VsaPlantParams *params, const double z[N_Z], double
 int vsa_power_law_step(const VsaPlantParams *params, double y[8], double work[2], double u1,
                        double u2, double h, double max_step, double *elapsed) {
     double z[N_Z], next[N_Z], dt;
-    long n, step;
+    long n = vsa_substep_count(h, max_step), step;
     int i, status = VSA_PLANT_OK;
     *elapsed = 0.0;
-    /* a NaN, negative or tiny max_step would make the cast undefined or the loop endless */
-    if (!(max_step > 0.0) || !(h >= 0.0) || !(h / max_step <= VSA_PLANT_MAX_SUBSTEPS))
-        return VSA_PLANT_BAD_STEP;
-    n = (long)(h / max_step);
-    if ((double)n * max_step < h) n += 1;
-    if (n < 1) n = 1;
+    if (n < 0) return VSA_PLANT_BAD_STEP;
     dt = h / (double)n;
     for (i = 0; i < VSA_PLANT_N_STATES; i++) z[i] = y[i];
     for (i = 0; i < VSA_PLANT_N_WORK; i++) z[VSA_PLANT_N_STATES + i] = work[i];

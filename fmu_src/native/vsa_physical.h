@@ -23,8 +23,7 @@
 #define VSA_PLANT_DEMAND_STIFFNESS 1 /* k_d <= 0: S^-1 undefined */
 #define VSA_PLANT_CONFIGURATION 2    /* q2 <= q1: S undefined */
 #define VSA_PLANT_NOT_FINITE 3       /* the state is not finite */
-#define VSA_PLANT_BAD_STEP 4         /* max_step not > 0, or too many sub-steps */
-#define VSA_PLANT_MAX_SUBSTEPS 1.0e8 /* most RK4 sub-steps of one vsa_power_law_step */
+#define VSA_PLANT_BAD_STEP 4         /* vsa_substep_count refuses h, max_step */
 
 #define VSA_PLANT_N_STATES 8
 #define VSA_PLANT_N_WORK 2
@@ -88,9 +87,10 @@ VSA_API int vsa_power_law_outputs(const VsaPlantParams *params, const double y[8
 /* Status of the n values z: NOT_FINITE, else DEMAND_STIFFNESS if z[7] <= 0, else
  * CONFIGURATION if z[3] <= z[2], else OK. */
 VSA_API int vsa_check_state(const double *z, int n);
-/* Advance by h with u held: ceil(h / max_step) equal RK4 sub-steps of y (8) and the
- * motor-work integrals work (2), in place.  Returns the status; on failure y and work
- * hold the values at the start of the failing sub-step and *elapsed its time. */
+/* Advance by h with u held: vsa_substep_count(h, max_step) (vsa_equations.h) equal RK4
+ * sub-steps of y (8) and the motor-work integrals work (2), in place.  Returns the
+ * status; on failure y and work hold the values at the start of the failing sub-step and
+ * *elapsed its time (VSA_PLANT_BAD_STEP: untouched, *elapsed = 0). */
 VSA_API int vsa_power_law_step(const VsaPlantParams *params, double y[8], double work[2],
                                double u1, double u2, double h, double max_step,
                                double *elapsed);

@@ -53,9 +53,11 @@ EQUATIONS: dict[str, str] = {"VsaActuator": "vsa_equations",
                              "EmbodimentController": "vsa_equations",
                              "PhysicalActuator": "vsa_physical",
                              "EmbodiedActuator": "vsa_equations"}
-#: Headers in ``fmu_src/native`` that only some models include (the law's parameters).
+#: Headers in ``fmu_src/native`` that only some models include (the law's parameters;
+#: the sub-step count ``vsa_substep_count``, inline in ``vsa_equations.h``).
 MODEL_HEADERS: dict[str, tuple[str, ...]] = {
     "EmbodimentController": ("common/law_parameters.h",),
+    "PhysicalActuator": ("vsa_equations.h",),
     "EmbodiedActuator": ("common/law_parameters.h",)}
 
 #: Flags of the release build: warnings are errors, only fmi2* symbols exported.

@@ -5,8 +5,9 @@
  * The law is evaluated inside the integrator, at every Runge-Kutta stage, not
  * held over the communication step, so the result does not depend on the
  * communication step.  The integrator is the classical RK4 with a fixed
- * sub-step: do_step(t, h) takes ceil(h / max_step) equal sub-steps of the
- * seven states (x1, x2, x3, x4, I_eq, I_k, I_u).  The cost integrals are
+ * sub-step: do_step(t, h) takes ceil(h / max_step) equal sub-steps
+ * (vsa_substep_count; a max_step that is not > 0 or needs more than VSA_MAX_SUBSTEPS
+ * is an error) of the seven states (x1, x2, x3, x4, I_eq, I_k, I_u).  The cost integrals are
  * states of the same integrator (as in vsa_embody/simulate/reference.py).
  * The inputs disturbance_force and stabilisation are held over the step.
  *
@@ -20,9 +21,6 @@
 #include "law_parameters.h"
 #include "vsa_equations.h"
 
-/* More sub-steps than this in one communication step is treated as a
- * mistaken max_step rather than waited for. */
-#define MAX_SUBSTEPS 100000000.0
 /* Relative tolerance of a given stiffness_start against the manifold value. */
 #define MANIFOLD_RTOL 1e-9
 
@@ -120,8 +118,8 @@ fmi2Status model_exit_initialization_mode(FmuInstance *inst) {
 
 fmi2Status model_do_step(FmuInstance *inst, double t, double h) {
     ModelData *d = &inst->data;
-    double y[7], substeps = ceil(h / d->max_step), dt;
-    long i, n;
+    double y[7], dt;
+    long i, n = vsa_substep_count(h, d->max_step);
     int j;
     if (fmu_check_finite(inst, "disturbance_force", d->disturbance_force) != fmi2OK
         || fmu_check_finite(inst, "stabilisation", d->stabilisation) != fmi2OK)
@@ -130,11 +128,12 @@ fmi2Status model_do_step(FmuInstance *inst, double t, double h) {
         return fmu_model_error(inst, "stabilisation = %g at t = %.10g must be >= 0",
                                d->stabilisation, t);
     }
-    if (substeps > MAX_SUBSTEPS) {
+    if (n < 0) {
         return fmu_model_error(inst, "step h = %g at t = %.10g needs %g RK4 sub-steps of "
-                               "max_step = %g: too many", h, t, substeps, d->max_step);
+                               "max_step = %g: too many (max_step must be > 0, at most %g "
+                               "sub-steps)", h, t, ceil(h / d->max_step), d->max_step,
+                               VSA_MAX_SUBSTEPS);
     }
-    n = (long)substeps;
     dt = h / (double)n;
     for (j = 0; j < 7; j++) y[j] = d->y[j];
     for (i = 0; i < n; i++) {

@@ -4,7 +4,9 @@
  *
  * The equations are vsa_physical.c (the C twin of plant_equations.py).
  * fmi2DoStep(t, h) integrates the plant state and the motor work over
- * [t, t + h] with the inputs held, by ceil(h / max_step) equal RK4 sub-steps.
+ * [t, t + h] with the inputs held, by ceil(h / max_step) equal RK4 sub-steps
+ * (vsa_power_law_step; a max_step that is not > 0 or needs more than VSA_MAX_SUBSTEPS is
+ * an error).
  * The motors start at S^-1(x3°, x4°) moving at the reference velocity of the
  * inputs held at the end of initialisation.  Leaving the plant's domain
  * (stiffness demand <= 0, motors crossing q2 <= q1, a non-finite state) is an
@@ -13,11 +15,8 @@
 #include <math.h>
 
 #include "fmu.h"
+#include "vsa_equations.h" /* VSA_MAX_SUBSTEPS */
 #include "vsa_physical.h"
-
-/* More sub-steps than this in one communication step is treated as a
- * mistaken max_step rather than waited for. */
-#define MAX_SUBSTEPS 100000000.0
 
 static const char *const PARAMETER_NAMES[N_VARIABLES] = VARIABLE_NAMES_INIT;
 
@@ -143,19 +142,19 @@ fmi2Status model_do_step(FmuInstance *inst, double t, double h) {
     ModelData *d = &inst->data;
     VsaPlantParams params;
     double elapsed = 0.0, u1 = d->equilibrium_rate, u2 = d->stiffness_rate;
-    double substeps = ceil(h / P(d, max_step));
     int status;
     if (fmu_check_finite(inst, "equilibrium_rate", u1) != fmi2OK
         || fmu_check_finite(inst, "stiffness_rate", u2) != fmi2OK)
         return fmi2Error;
-    if (!(substeps <= MAX_SUBSTEPS) || !(substeps >= 0.0) || !(h >= 0.0)) {
-        return fmu_model_error(inst, "step h = %g at t = %.10g needs %g RK4 sub-steps of "
-                               "max_step = %g: too many", h, t, substeps, P(d, max_step));
-    }
     plant_parameters(d, &params);
     status = vsa_power_law_step(&params, d->y, d->work, u1, u2, h, P(d, max_step), &elapsed);
     switch (status) {
         case VSA_PLANT_OK: return check_derived_outputs(inst, t, h);
+        case VSA_PLANT_BAD_STEP: /* vsa_substep_count refused; the state untouched */
+            return fmu_model_error(inst, "step h = %g at t = %.10g needs %g RK4 sub-steps of "
+                                   "max_step = %g: too many (max_step must be > 0, at most "
+                                   "%g sub-steps)", h, t, ceil(h / P(d, max_step)),
+                                   P(d, max_step), VSA_MAX_SUBSTEPS);
         case VSA_PLANT_DEMAND_STIFFNESS:
             return fmu_model_error(inst, "stiffness demand k_d = %g at t = %.10g reaches <= 0 "
                                    "within the next RK4 sub-step (stiffness_rate = %g): "

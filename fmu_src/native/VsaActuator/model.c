@@ -2,7 +2,8 @@
  * model.c - VsaActuator: the plant of eq. 10 as an FMI 2.0 co-simulation model.
  *
  * fmi2DoStep(t, h) integrates x' = f(x, u) over [t, t + h] with u held, by
- * ceil(h / max_step) equal classical Runge-Kutta (RK4) sub-steps.  The state
+ * ceil(h / max_step) equal classical Runge-Kutta (RK4) sub-steps (vsa_actuator_step;
+ * a max_step that is not > 0 or needs more than VSA_MAX_SUBSTEPS is an error).  The state
  * must keep a positive stiffness x4 (Remark 1 of the paper); reaching x4 <= 0
  * is an error, logged with the value and the time.
  */
@@ -10,10 +11,6 @@
 
 #include "fmu.h"
 #include "vsa_equations.h"
-
-/* More sub-steps than this in one communication step is treated as a
- * mistaken max_step rather than waited for. */
-#define MAX_SUBSTEPS 100000000.0
 
 void model_set_start_values(ModelData *d) {
     d->mass = START_mass;
@@ -56,18 +53,20 @@ fmi2Status model_exit_initialization_mode(FmuInstance *inst) {
 
 fmi2Status model_do_step(FmuInstance *inst, double t, double h) {
     ModelData *d = &inst->data;
-    double x[4], elapsed, substeps = ceil(h / d->max_step);
+    double x[4], elapsed;
     int i;
     if (fmu_check_finite(inst, "equilibrium_rate", d->equilibrium_rate) != fmi2OK
         || fmu_check_finite(inst, "stiffness_rate", d->stiffness_rate) != fmi2OK)
         return fmi2Error;
-    if (!(substeps <= MAX_SUBSTEPS) || !(substeps >= 0.0) || !(h >= 0.0)) {
-        return fmu_model_error(inst, "step h = %g at t = %.10g needs %g RK4 sub-steps of "
-                               "max_step = %g: too many", h, t, substeps, d->max_step);
-    }
     for (i = 0; i < 4; i++) x[i] = d->x[i];
     elapsed = vsa_actuator_step(d->mass, d->equilibrium_rate, d->stiffness_rate, h,
                                 d->max_step, x);
+    if (elapsed < 0.0) { /* vsa_substep_count refused; x untouched */
+        return fmu_model_error(inst, "step h = %g at t = %.10g needs %g RK4 sub-steps of "
+                               "max_step = %g: too many (max_step must be > 0, at most %g "
+                               "sub-steps)", h, t, ceil(h / d->max_step), d->max_step,
+                               VSA_MAX_SUBSTEPS);
+    }
     if (!(x[3] > 0.0) || !isfinite(x[0]) || !isfinite(x[1]) || !isfinite(x[2])) {
         /* the outputs show the offending state, as the pythonfmu actuator does */
         for (i = 0; i < 4; i++) d->x[i] = x[i];
