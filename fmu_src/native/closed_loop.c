@@ -29,18 +29,12 @@ typedef struct {
     long nfev;
 } loop_ctx;
 
-/* d/dt of (x1, x2, x3, x4, I_eq, I_k, I_u): eq. 10 under the law, and the cost terms. */
+/* d/dt of (x1, x2, x3, x4, I_eq, I_k, I_u): eq. 10 under the law, and the cost terms
+ * (vsa_closed_loop_rhs, no external force); counted in nfev. */
 static void loop_rhs(loop_ctx *ctx, const double y[NY], double dy[NY]) {
     const vsa_loop_problem *p = ctx->p;
-    double u[2], terms[3];
-    vsa_control_law(p->mass, p->coefficients, p->n_coefficients, p->w11, p->w12, p->w22,
-                    p->lambda, p->fixed_stiffness, y[0], y[1], y[2], y[3], u);
-    vsa_actuator_rhs(p->mass, y[0], y[1], y[2], y[3], u[0], u[1], dy);
-    vsa_cost_terms(p->w11, p->w12, p->w22, ctx->x3_0, ctx->x4_0, y[2], y[3], u[0], u[1],
-                   terms);
-    dy[4] = terms[0];
-    dy[5] = terms[1];
-    dy[6] = terms[2];
+    vsa_closed_loop_rhs(p->mass, p->coefficients, p->n_coefficients, p->w11, p->w12, p->w22,
+                        p->lambda, p->fixed_stiffness, ctx->x3_0, ctx->x4_0, 0.0, y, dy);
     ctx->nfev++;
 }
 

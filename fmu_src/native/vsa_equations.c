@@ -2,8 +2,10 @@
  * vsa_equations.c - the equations of the method (see vsa_equations.h).
  *
  * Each function mirrors the Python function of the same name in
- * vsa_embody/model/equations.py statement by statement; keep them in step.  One has no Python
- * twin: vsa_substep_count, inline in the header.
+ * vsa_embody/model/equations.py statement by statement; keep them in step.  Two have no
+ * Python twin: vsa_substep_count (inline in the header) and vsa_closed_loop_rhs, the
+ * right-hand side of the C engine and EmbodiedActuator (the Python reference composes
+ * the same functions in vsa_embody/simulate/reference.py).
  */
 #include "vsa_equations.h"
 
@@ -125,6 +127,16 @@ void vsa_held_control(double m, const double *c, int n, double w11, double w12, 
     half = 0.5 * hold;
     vsa_control_law(m, c, n, w11, w12, w22, lam, fixed_stiffness, x1 + half * dx[0],
                     x2 + half * dx[1], x3 + half * dx[2], x4 + half * dx[3], u);
+}
+
+void vsa_closed_loop_rhs(double m, const double *c, int n, double w11, double w12, double w22,
+                         double lam, int fixed_stiffness, double x3_0, double x4_0, double force,
+                         const double y[7], double dy[7]) {
+    double u[2];
+    vsa_control_law(m, c, n, w11, w12, w22, lam, fixed_stiffness, y[0], y[1], y[2], y[3], u);
+    vsa_actuator_rhs(m, y[0], y[1], y[2], y[3], u[0], u[1], dy);
+    dy[1] += force / m; /* force = 0 adds an exact 0 */
+    vsa_cost_terms(w11, w12, w22, x3_0, x4_0, y[2], y[3], u[0], u[1], dy + 4);
 }
 
 double vsa_control_norm2(double w11, double w12, double w22, double u1, double u2) {

@@ -91,6 +91,13 @@ VSA_API void vsa_control_law(double m, const double *c, int n, double w11, doubl
 VSA_API void vsa_held_control(double m, const double *c, int n, double w11, double w12,
                               double w22, double lam, int fixed_stiffness, double hold,
                               double x1, double x2, double x3, double x4, double u[2]);
+/* d/dt of the closed loop's seven states y = (x1, x2, x3, x4, I_eq, I_k, I_u): eq. 10
+ * under vsa_control_law at y, with an external force on the load added to x2'
+ * (m x1'' = x4 (x3 - x1) + force; 0 for the engine), and the three cost integrands
+ * vsa_cost_terms about (x3_0, x4_0).  The engine (closed_loop.c) and EmbodiedActuator. */
+VSA_API void vsa_closed_loop_rhs(double m, const double *c, int n, double w11, double w12,
+                                 double w22, double lam, int fixed_stiffness, double x3_0,
+                                 double x4_0, double force, const double y[7], double dy[7]);
 /* u^T W u, the squared control norm in metric W. */
 VSA_API double vsa_control_norm2(double w11, double w12, double w22, double u1, double u2);
 /* Stiffness that puts x on the manifold: x4 = m phi(x1)/(x3 - x1) (caller rejects x3 = x1). */

@@ -6,9 +6,11 @@
  * held over the communication step, so the result does not depend on the
  * communication step.  The integrator is the classical RK4 with a fixed
  * sub-step: do_step(t, h) takes ceil(h / max_step) equal sub-steps
- * (vsa_substep_count; a max_step that is not > 0 or needs more than VSA_MAX_SUBSTEPS
- * is an error) of the seven states (x1, x2, x3, x4, I_eq, I_k, I_u).  The cost integrals are
- * states of the same integrator (as in vsa_embody/simulate/reference.py).
+ * (vsa_substep_count; a max_step that is not > 0 or needs more than
+ * VSA_MAX_SUBSTEPS is an error) of the seven states (x1, x2, x3, x4, I_eq,
+ * I_k, I_u), whose right-hand side is vsa_closed_loop_rhs, the C engine's with
+ * the force added.  The cost integrals are states of the same integrator (as
+ * in vsa_embody/simulate/reference.py).
  * The inputs disturbance_force and stabilisation are held over the step.
  *
  *   m x1'' = x4 (x3 - x1) + disturbance_force,  u = law(x; lambda)
@@ -67,12 +69,8 @@ static void law(const ModelData *d, const double *y, double u[2]) {
 
 /* Right-hand side of the seven states, the law evaluated at y. */
 static void rhs(const ModelData *d, const double *y, double dy[7]) {
-    double u[2];
-    law(d, y, u);
-    vsa_actuator_rhs(d->mass, y[0], y[1], y[2], y[3], u[0], u[1], dy);
-    dy[1] += d->disturbance_force / d->mass;
-    vsa_cost_terms(d->W11, d->W12, d->W22, d->equilibrium_start, d->x4_0, y[2], y[3], u[0],
-                   u[1], dy + 4);
+    vsa_closed_loop_rhs(d->mass, d->c, N_COEFFICIENTS, d->W11, d->W12, d->W22, d->stabilisation,
+                        0, d->equilibrium_start, d->x4_0, d->disturbance_force, y, dy);
 }
 
 /* One classical RK4 step of size dt, y in place. */
