@@ -71,7 +71,7 @@ def main() -> None:
               f"1 worker {overhead:+.1%}")
         if not args.no_paper_point:
             spec = spec_from_dict({"out": str(tmp / "paper"), "motor_work": True,
-                                   "base": {"engine": args.engine,
+                                   "base": {"engine": args.engine, "bandwidth": 100.0,
                                             "design": "antagonistic-quadratic"},
                                    "axes": {"spring_constant": [0.125]}})
             p = spec.points()[0]

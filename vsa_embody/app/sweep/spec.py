@@ -314,10 +314,12 @@ def worker_settings(s: dict[str, object]) -> dict[str, object]:
 
 
 def plant_servo(s: dict[str, object]) -> dict[str, float]:
-    """The physical plant's servo (``bandwidth`` [rad/s], ``damping``), checked."""
+    """The physical plant's servo (``bandwidth`` [rad/s], ``damping``), checked; unset, the
+    library's defaults (:data:`vsa_embody.defaults.SERVO_BANDWIDTH`, ``SERVO_DAMPING``)."""
+    from ...defaults import SERVO_BANDWIDTH, SERVO_DAMPING
     from ...model.problem import check_finite
-    bandwidth = 100.0 if s.get("bandwidth") is None else s["bandwidth"]
-    damping = 1.0 if s.get("damping") is None else s["damping"]
+    bandwidth = SERVO_BANDWIDTH if s.get("bandwidth") is None else s["bandwidth"]
+    damping = SERVO_DAMPING if s.get("damping") is None else s["damping"]
     return {"bandwidth": check_finite("servo bandwidth", bandwidth, positive=True),  # type: ignore[arg-type]
             "damping": check_finite("servo damping", damping, positive=True)}  # type: ignore[arg-type]
 
