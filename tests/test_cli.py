@@ -1,8 +1,17 @@
-"""The command line end to end, in a subprocess, as a user runs it."""
+"""The command line end to end, as a user runs it.
+
+Each case runs :func:`vsa_embody.app.cli.main` in this process, as the entry point calls it:
+the same arguments, exit status, stdout and stderr, without starting an interpreter and
+importing numpy and scipy again for every case.  The entry points themselves (``python -m
+vsa_embody`` and the ``vsa-embody`` script, in a subprocess) are
+:func:`test_the_entry_points_run_a_command` here and tests/test_hardening_cli.py.
+"""
 
 from __future__ import annotations
 
+import contextlib
 import csv
+import io
 import json
 import re
 import subprocess
@@ -12,9 +21,42 @@ from pathlib import Path
 import pytest
 
 
-def run(*args: str, cwd: Path | None = None) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "-m", "vsa_embody", *args], capture_output=True,
-                          text=True, cwd=cwd, timeout=600)
+def run(*args: str) -> subprocess.CompletedProcess:
+    """``vsa-embody args``: main()'s exit status and what it printed."""
+    from vsa_embody.app.cli import main
+
+    out, err = io.StringIO(), io.StringIO()
+    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+        try:
+            code = main(list(args))
+        except SystemExit as exc:  # argparse: a usage error (2), --help (0)
+            code = exc.code if isinstance(exc.code, int) else int(exc.code is not None)
+    return subprocess.CompletedProcess(["vsa-embody", *args], code, out.getvalue(),
+                                       err.getvalue())
+
+
+@pytest.fixture(autouse=True)
+def _in_a_scratch_folder(tmp_path, monkeypatch):
+    """Run every case where a user's default output (``simulation.csv``, ``results/``) can
+    land without touching the checkout."""
+    monkeypatch.chdir(tmp_path)
+
+
+@pytest.mark.parametrize("entry", ["module", "script"])
+def test_the_entry_points_run_a_command(entry, tmp_path):
+    """A real process, as a shell starts it: the answer on stdout, a bad value as one line
+    and exit status 2 on stderr."""
+    script = Path(sys.executable).with_name("vsa-embody")
+    if entry == "script" and not script.is_file():
+        pytest.skip(f"no console script next to {sys.executable}")
+    command = [sys.executable, "-m", "vsa_embody"] if entry == "module" else [str(script)]
+    p = subprocess.run([*command, "simulate", "--x3-0", "-0.1", "--horizon", "1", "--n-out",
+                        "3"], capture_output=True, text=True, cwd=tmp_path, timeout=120)
+    assert p.returncode == 0 and "J (reported) =" in p.stdout, p.stderr
+    p = subprocess.run([*command, "optimize", "--mass", "0"], capture_output=True, text=True,
+                       cwd=tmp_path, timeout=120)
+    assert p.returncode == 2 and p.stderr.strip().endswith("mass m must be > 0, got 0.0")
+    assert len(p.stderr.strip().splitlines()) == 1, p.stderr
 
 
 def test_optimize_json_keys():

@@ -1,6 +1,6 @@
 """The compiled closed loop (engine="native") against the scipy reference.
 
-The engine is built once per session into a temporary models folder; without a
+The engine comes from the session's build of every FMU (tests/conftest.py); without a
 C compiler every test here is skipped with that reason.  Agreement is asserted
 to 1e-9 relative in J (and the three cost terms) on the paper case over its
 full 100 s, on asymmetric polynomial motions and on harmonic motions, for
@@ -36,12 +36,10 @@ REL = 1e-9
 
 
 @pytest.fixture(scope="session")
-def engine_models(tmp_path_factory):
-    """A models folder holding only the freshly built engine (models/engine/)."""
-    from vsa_embody.build.engine import build_engine
-    root = tmp_path_factory.mktemp("engine_models")
-    build_engine(root)
-    return root
+def engine_models(models):
+    """The session's models folder (tests/conftest.py), which holds the freshly built
+    engine in models/engine/."""
+    return models
 
 
 def _asymmetric(fixed: bool, lam: float) -> Problem:

@@ -18,9 +18,6 @@ from fmpy.fmi1 import FMICallException
 from fmpy.fmi3 import FMU3Slave
 from native_helpers import Slave
 
-from vsa_embody.build.native import build_native_fmu
-from vsa_embody.build.native3 import build_native3_fmu
-
 WEIGHTS = ("weight_equilibrium", "weight_stiffness", "weight_control")
 #: (model, variable, settable after initialisation)
 CASES = [("EmbodimentController", "lambda", False),
@@ -31,14 +28,12 @@ BAD = (-1.0, -1e-300, -math.inf, math.inf, math.nan)
 
 
 @pytest.fixture(scope="module")
-def fmus(tmp_path_factory: pytest.TempPathFactory) -> dict[tuple[str, int], Path]:
-    """{(model, FMI version): path} of fresh builds of the two models with the law."""
-    root = tmp_path_factory.mktemp("law_parameters")
-    out = {}
-    for model in ("EmbodimentController", "EmbodiedActuator"):
-        out[model, 2] = build_native_fmu(model, root / "native")
-        out[model, 3] = build_native3_fmu(model, root / "native3")
-    return out
+def fmus(models: Path) -> dict[tuple[str, int], Path]:
+    """{(model, FMI version): path} of the two models with the law, from the session's
+    build (tests/conftest.py)."""
+    return {(model, version): models / folder / f"{model}.fmu"
+            for model in ("EmbodimentController", "EmbodiedActuator")
+            for version, folder in ((2, "native"), (3, "native3"))}
 
 
 class Slave3:
