@@ -140,6 +140,7 @@ def simulate_physical(problem: Problem, design: Design, x3_0: float,
     metric = problem.metric
 
     def rhs(_t, y):
+        y = y.tolist()  # Python floats: the scalar formulas run several times faster
         rb, k = plant.actual_coordinates(y)
         u1, u2 = problem.control(y[0], y[1], rb, k)
         tau = plant.torques(y, u1, u2)

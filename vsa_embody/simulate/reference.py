@@ -94,6 +94,8 @@ def closed_loop_rhs(problem: Problem, x3_0: float, x4_0: float,
     m = problem.mass
 
     def rhs(t, y):
+        if y.ndim == 1:
+            y = y.tolist()  # Python floats: the scalar formulas run faster than on numpy's
         x1, x2, x3, x4 = y[0], y[1], y[2], y[3]
         u1, u2 = loop_control(problem, t, x1, x2, x3, x4, null_input)
         d = eq.actuator_rhs(m, x1, x2, x3, x4, u1, u2)
