@@ -284,17 +284,16 @@ class FmuInstance:
 
     def raw(self, name: str):
         """The FMI function ``name`` straight from the FMU's library, without fmpy's
-        per-call wrapper (the stepping loop checks the status itself)."""
-        from ctypes import POINTER, c_int, c_size_t, c_void_p
+        per-call wrapper and without ctypes argument conversion: the stepping loop checks
+        the status itself and passes ctypes objects only (the component as ``c_void_p``,
+        counts as ``c_size_t``, times as ``c_double``, arrays of ``fmi2Real``).  Declared
+        ``argtypes`` made every call about twice as slow (2.0 against 1.0 µs measured for
+        an ``fmi2GetReal`` of four values)."""
+        from ctypes import c_int
 
-        from fmpy.fmi2 import fmi2Real, fmi2ValueReference
-
-        f = self.fmu.dll[name]
+        f = self.fmu.dll[name]  # a fresh function object: fmpy's own keeps its argtypes
         f.restype = c_int
-        if name == "fmi2DoStep":
-            f.argtypes = [c_void_p, fmi2Real, fmi2Real, c_int]
-        else:
-            f.argtypes = [c_void_p, POINTER(fmi2ValueReference), c_size_t, POINTER(fmi2Real)]
+        f.argtypes = None
         return f
 
     def vrs(self, names: Iterable[str]):
@@ -531,6 +530,8 @@ class CosimRunner:
         plant, ctrl = self.plant, self.controller
         self._initialise(x0)
 
+        from ctypes import c_double, c_int, c_size_t, c_void_p
+
         from fmpy.fmi2 import fmi2Real
 
         state = (fmi2Real * 4)()            # plant outputs = controller inputs
@@ -539,7 +540,11 @@ class CosimRunner:
         force = (fmi2Real * 1)()
         n_extra = len(self.plant_outputs)
         extra = (fmi2Real * max(n_extra, 1))()
-        pc, cc = plant.fmu.component, ctrl.fmu.component
+        # the raw functions take ctypes objects only (see FmuInstance.raw)
+        pc, cc = c_void_p(plant.fmu.component), c_void_p(ctrl.fmu.component)
+        one, two, four, five = (c_size_t(k) for k in (1, 2, 4, 5))
+        n_x = c_size_t(n_extra)
+        t_now, t_step, new_step = c_double(), c_double(), c_int(1)  # fmi2True
         p_get, p_set, p_step = (plant.raw(f) for f in ("fmi2GetReal", "fmi2SetReal",
                                                         "fmi2DoStep"))
         c_get, c_set, c_step = (ctrl.raw(f) for f in ("fmi2GetReal", "fmi2SetReal",
@@ -550,14 +555,14 @@ class CosimRunner:
         rows: list[tuple[float, ...]] = []
 
         def sample(t: float) -> int:
-            status = c_get(cc, c_rest, 5, rest)
+            status = c_get(cc, c_rest, five, rest)
             if f_vr is not None:
-                status = max(status, p_get(pc, f_vr, 1, force))
+                status = max(status, p_get(pc, f_vr, one, force))
                 tau = force[0]
             else:
                 tau = eq.spring_force(state[0], state[2], state[3])
             if n_extra:
-                status = max(status, p_get(pc, x_vr, n_extra, extra))
+                status = max(status, p_get(pc, x_vr, n_x, extra))
             rows.append((t, *state, tau, *u, *rest, *extra[:n_extra]))
             return status
 
@@ -570,8 +575,8 @@ class CosimRunner:
         # inputs are set (Jacobi: every output read before any input is set, so the
         # controller's inputs are one step old when its outputs are read) or after
         # (Gauss-Seidel); the two exchanges are bound once, so the loop is one for both
-        read_u = (c_get, c_u, 2, u, "controller fmi2GetReal")
-        set_x = (c_set, c_in, 4, state, "controller fmi2SetReal")
+        read_u = (c_get, c_u, two, u, "controller fmi2GetReal")
+        set_x = (c_set, c_in, four, state, "controller fmi2SetReal")
         (f1, vr1, n1, b1, what1), (f2, vr2, n2, b2, what2) = (
             (read_u, set_x) if self.ordering == "jacobi" else (set_x, read_u))
         sigint = self._sigint
@@ -582,27 +587,28 @@ class CosimRunner:
                 raise KeyboardInterrupt
             if progress is not None and k & 4095 == 0:
                 progress(t, k, _time.perf_counter() - started)
-            if p_get(pc, p_out, 4, state) > 1:
+            t_now.value, t_step.value = t, dt
+            if p_get(pc, p_out, four, state) > 1:
                 failed = "plant fmi2GetReal"
             elif f1(cc, vr1, n1, b1) > 1:
                 failed = what1
             elif f2(cc, vr2, n2, b2) > 1:
                 failed = what2
-            elif p_set(pc, p_in, 2, u) > 1:
+            elif p_set(pc, p_in, two, u) > 1:
                 failed = "plant fmi2SetReal"
             elif record and k % every == 0 and sample(t) > 1:
                 failed = "fmi2GetReal (recording)"
-            elif c_step(cc, t, dt, 1) > 1:
+            elif c_step(cc, t_now, t_step, new_step) > 1:
                 failed = "controller fmi2DoStep"
-            elif p_step(pc, t, dt, 1) > 1:
+            elif p_step(pc, t_now, t_step, new_step) > 1:
                 failed = "plant fmi2DoStep"
             if failed:
                 raise self._stepping_failure(failed, t, t + dt, marks)
         t = T
-        if (p_get(pc, p_out, 4, state) > 1 or c_set(cc, c_in, 4, state) > 1
-                or c_get(cc, c_u, 2, u) > 1 or c_get(cc, c_rest, 5, rest) > 1
+        if (p_get(pc, p_out, four, state) > 1 or c_set(cc, c_in, four, state) > 1
+                or c_get(cc, c_u, two, u) > 1 or c_get(cc, c_rest, five, rest) > 1
                 or (record and sample(T) > 1)
-                or (n_extra and p_get(pc, x_vr, n_extra, extra) > 1)):
+                or (n_extra and p_get(pc, x_vr, n_x, extra) > 1)):
             raise self._stepping_failure("fmi2GetReal at the horizon", T, T, marks)
         wall = _time.perf_counter() - started
         for s in self._slaves:
