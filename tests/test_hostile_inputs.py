@@ -9,6 +9,7 @@ warning.
 from __future__ import annotations
 
 import math
+from ctypes import c_double, c_int, c_void_p
 
 import pytest
 
@@ -38,7 +39,9 @@ class Controller:
         return self.fmu.getReal([self.vr[n] for n in OUTPUTS])
 
     def step(self, t, h):
-        return self.slave.raw("fmi2DoStep")(self.fmu.component, t, h, 1)
+        """fmi2DoStep as the master calls it (FmuInstance.raw: ctypes objects only)."""
+        return self.slave.raw("fmi2DoStep")(c_void_p(self.fmu.component), c_double(t),
+                                            c_double(h), c_int(1))
 
 
 SEQUENCES = {

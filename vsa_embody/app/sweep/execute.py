@@ -122,8 +122,12 @@ def start_client(scheduler: str | None = None, workers: int | None = None):
         except (OSError, TimeoutError, ValueError) as exc:
             raise VsaError(f"cannot connect to the Dask scheduler {scheduler!r}: {exc}") from None
     n = workers or os.cpu_count() or 1
+    # Only CRITICAL from the cluster's own log: a failing task reaches the sweep through its
+    # future (counted and reported in the summary), while the ERROR records of a cluster
+    # shutting down after a Ctrl-C (a worker's heartbeat to the closed scheduler) are
+    # tracebacks on the user's terminal that say nothing about the results.
     cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
-                           dashboard_address=":0", silence_logs=logging.ERROR)
+                           dashboard_address=":0", silence_logs=logging.CRITICAL)
     return Client(cluster)
 
 
