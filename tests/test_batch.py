@@ -17,7 +17,9 @@ def test_batched_and_per_point_costs_agree(duffing, fixed):
     b = batch_costs(p, xs)
     assert b.feasible.all()
     for i in range(0, 41, 8):
-        r = simulate(p, xs[i], n_out=2)
+        # the yardstick at rtol 1e-8: within 1.1e-7 of the default 1e-10 runs at these points
+        # (measured), three orders below the 1e-4 asserted
+        r = simulate(p, xs[i], n_out=2, rtol=1e-8, atol=1e-10)
         assert b.J[i] == pytest.approx(r.J, rel=1e-4)
         assert b.cost(COST_PRESETS["eq13"])[i] == pytest.approx(
             r.cost(COST_PRESETS["eq13"]), rel=1e-4)
