@@ -190,6 +190,8 @@ def test_simulate_through_fmus_with_a_user_map(built_models, tmp_path):
     (["optimize", "--metric", "1", "4", "--design", "antagonistic-quadratic"],
      "either --metric or --design"),
     (["design", "nosuch"], "unknown design 'nosuch'"),
+    (["simulate", "--disturbance", "step:1:5", "--models-dir", "/nonexistent"],
+     "EmbodiedActuator.fmu not found: run `vsa-embody build-fmus`"),
     (["optimize", "--map", "q"], "variable map entry 'q' must read plant_variable=our_name"),
     (["optimize", "--map", "q=position", "q=velocity"], "names plant variable 'q' twice"),
 ])

@@ -123,3 +123,14 @@ def test_cli_simulate_disturbance(fmu, tmp_path, monkeypatch, capsys):
     assert "a pulse needs a duration > 0, got 0.0" in capsys.readouterr().err
     assert main(["simulate", "--disturbance", "kick:1:2:3", "--csv", str(csv)]) == 2
     assert "expected KIND:AMPLITUDE:START[:DURATION]" in capsys.readouterr().err
+
+
+def test_the_embodied_fmu_is_found_like_the_others(models, tmp_path):
+    """fmu_path knows the native-only model, refuses a pythonfmu twin of it, and names the
+    build command when it is missing."""
+    from vsa_embody.cosim.fmus import EMBODIED, fmu_path
+    assert fmu_path(EMBODIED, "native", models) == models / "native" / "EmbodiedActuator.fmu"
+    with pytest.raises(ProblemError, match="built natively only"):
+        fmu_path(EMBODIED, "python", models)
+    with pytest.raises(ProblemError, match="vsa-embody build-fmus"):
+        fmu_path(EMBODIED, "native", tmp_path)

@@ -23,12 +23,10 @@ AGREEMENT = 1e-6
 
 
 def embodied_fmu(models_dir: str | os.PathLike | None = None) -> Path:
-    """``<models>/native/EmbodiedActuator.fmu``; InfeasibleError naming how to build it."""
-    from ..cosim.fmus import models_dir as default_dir
-    path = default_dir(models_dir) / "native" / "EmbodiedActuator.fmu"
-    if not path.is_file():
-        raise InfeasibleError(f"{path} not found; build it with `vsa-embody build-fmus`")
-    return path
+    """``<models>/native/EmbodiedActuator.fmu``; ProblemError naming how to build it
+    (:func:`vsa_embody.cosim.fmus.fmu_path`)."""
+    from ..cosim.fmus import EMBODIED, fmu_path
+    return fmu_path(EMBODIED, "native", models_dir)
 
 
 def run_both(problem: Problem, x3_0: float, disturbance: Disturbance,

@@ -37,6 +37,7 @@ from pathlib import Path
 from .._paths import PACKAGED_CONTRACTS, source_root
 from ..errors import ProblemError
 from .fmus import MODELS as FMU_MODELS
+from .fmus import NATIVE_ONLY_MODELS as FMU_NATIVE_ONLY_MODELS
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -46,7 +47,7 @@ else:  # pragma: no cover
 #: Models with a contract and both kinds of FMU, in build order (:data:`.fmus.MODELS`).
 MODELS: tuple[str, ...] = FMU_MODELS
 #: Models built natively only (no pythonfmu twin): the one-block closed loop.
-NATIVE_ONLY_MODELS: tuple[str, ...] = ("EmbodiedActuator",)
+NATIVE_ONLY_MODELS: tuple[str, ...] = FMU_NATIVE_ONLY_MODELS
 #: Every model with a contract.
 ALL_MODELS: tuple[str, ...] = MODELS + NATIVE_ONLY_MODELS
 

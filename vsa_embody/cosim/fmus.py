@@ -27,6 +27,9 @@ CONTROLLER = "EmbodimentController"
 #: The physical plant: same inputs and outputs as PLANT plus the motors' (INTERFACE.md).
 PHYSICAL_PLANT = "PhysicalActuator"
 MODELS = (PLANT, CONTROLLER, PHYSICAL_PLANT)
+#: The one-block closed loop (plant and law in one FMU), built natively only.
+EMBODIED = "EmbodiedActuator"
+NATIVE_ONLY_MODELS = (EMBODIED,)
 #: Implementations of the FMUs, each in its own subfolder of the models folder.
 KINDS = ("native", "python")
 #: Environment variable naming the models folder.
@@ -50,10 +53,13 @@ def fmu_path(model: str, fmus: str = "native",
 
     Raises ProblemError naming the missing file and how to build it.
     """
-    if model not in MODELS:
-        raise ProblemError(f"unknown FMU {model!r}; ours are {', '.join(MODELS)}")
+    if model not in MODELS + NATIVE_ONLY_MODELS:
+        raise ProblemError(f"unknown FMU {model!r}; ours are "
+                           f"{', '.join(MODELS + NATIVE_ONLY_MODELS)}")
     if fmus not in KINDS:
         raise ProblemError(f"unknown FMU kind {fmus!r}; choose one of {', '.join(KINDS)}")
+    if model in NATIVE_ONLY_MODELS and fmus != "native":
+        raise ProblemError(f"{model} is built natively only; there is no {fmus} FMU of it")
     path = models_dir(models) / fmus / f"{model}.fmu"
     if not path.is_file():
         raise ProblemError(f"FMU {path} not found: run `vsa-embody build-fmus`, or point "
