@@ -8,6 +8,7 @@ them once, so simulators and optimizers can trust their input.  The maths is in
 from __future__ import annotations
 
 import math
+import sys
 from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
 
@@ -24,7 +25,11 @@ COST_PRESETS: dict[str, tuple[float, float, float]] = {
 
 def check_finite(name: str, value: float, *, positive: bool = False,
                  nonnegative: bool = False) -> float:
-    """Return ``value`` as float, or raise ProblemError naming it."""
+    """Return ``value`` as float, or raise ProblemError naming it.
+
+    ``positive`` also refuses a subnormal value (below ``sys.float_info.min``, 2.2e-308):
+    a mass, inertia or tolerance that small is a typo, and its reciprocal overflows.
+    """
     try:
         v = float(value)
     except (TypeError, ValueError):
@@ -33,6 +38,9 @@ def check_finite(name: str, value: float, *, positive: bool = False,
         raise ProblemError(f"{name} must be finite, got {v}")
     if positive and v <= 0.0:
         raise ProblemError(f"{name} must be > 0, got {v}")
+    if positive and v < sys.float_info.min:
+        raise ProblemError(f"{name} = {v} is below the smallest normal number "
+                           f"{sys.float_info.min:.3g}")
     if nonnegative and v < 0.0:
         raise ProblemError(f"{name} must be >= 0, got {v}")
     return v
