@@ -226,6 +226,16 @@ class Problem:
                 f"feasible x3_0 lie {self.feasible_side()}", 0.0, x4_0)
         return x4_0
 
+    def manifold_stiffnesses(self, x3_0):
+        """x4° on the manifold for an array of candidates x3° (the batched engines): NaN
+        where x3° = x1° (undefined), and left <= 0 or inf where it is, for the caller to
+        mark those candidates infeasible."""
+        import numpy as np
+        x3 = np.asarray(x3_0, dtype=float)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            return np.where(x3 != self.x1_0, eq.manifold_stiffness(
+                self.mass, self.motion.coefficients, self.x1_0, x3), np.nan)
+
     def feasible_side(self) -> str:
         """Describe the half-line of x3° with positive manifold stiffness."""
         p = self.motion.phi(self.x1_0)

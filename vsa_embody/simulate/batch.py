@@ -18,7 +18,6 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from ..errors import InfeasibleError
-from ..model import equations as eq
 from ..model.problem import Problem, check_finite
 from .reference import closed_loop_rhs
 
@@ -63,9 +62,7 @@ def batch_costs(problem: Problem, x3_0, *, rtol: float = RTOL, atol: float = ATO
     n = x3.size
     if n == 0 or not np.all(np.isfinite(x3)):
         raise InfeasibleError(f"candidates x3_0 must be finite and non-empty, got {x3}")
-    m, c = problem.mass, problem.motion.coefficients
-    with np.errstate(divide="ignore", invalid="ignore"):
-        x4 = np.where(x3 != problem.x1_0, eq.manifold_stiffness(m, c, problem.x1_0, x3), np.nan)
+    x4 = problem.manifold_stiffnesses(x3)
     feasible = np.isfinite(x4) & (x4 > 0)
     failure = np.where(feasible, np.nan, 0.0)
     terms = np.full((3, n), np.nan)

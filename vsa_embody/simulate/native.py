@@ -26,7 +26,6 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import InfeasibleError, ProblemError
-from ..model import equations as eq
 from ..model.problem import Problem, check_finite
 
 #: Subfolder of the models folder that holds the engine.
@@ -287,10 +286,7 @@ def native_batch(problem: Problem, x3_0, x4_0=None, *, rtol: float = RTOL,
     if x3.ndim != 1 or x3.size == 0 or not np.all(np.isfinite(x3)):
         raise ProblemError(f"candidates x3_0 must be finite and non-empty, got {x3_0!r}")
     if x4_0 is None:
-        m, c = problem.mass, problem.motion.coefficients
-        with np.errstate(divide="ignore", invalid="ignore"):
-            x4 = np.where(x3 != problem.x1_0,
-                          eq.manifold_stiffness(m, c, problem.x1_0, x3), np.nan)
+        x4 = problem.manifold_stiffnesses(x3)
     else:
         x4 = np.broadcast_to(np.asarray(x4_0, dtype=float), x3.shape).copy()
     x4 = np.ascontiguousarray(x4, dtype=float)
