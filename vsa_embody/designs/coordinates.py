@@ -55,6 +55,8 @@ class NumericCoordinates:
     """
 
     exact = False
+    #: How many guess-free S(q) the object remembers (see :meth:`S`).
+    MEMO_SIZE = 4
 
     def __init__(self, design: Design, *, step: float = 1e-5, xtol: float = 1e-12) -> None:
         if design.n_motors != 2:
@@ -64,6 +66,8 @@ class NumericCoordinates:
         self.design = design
         self.step = check_finite("step", step, positive=True)
         self.xtol = check_finite("xtol", xtol, positive=True)
+        self._memo_S: dict[tuple[float, float], tuple[float, float]] = {}
+        self._memo_jacobian: tuple[tuple[float, float], Matrix] | None = None
 
     # --- r̄(q), eq. 5 ----------------------------------------------------------
     def equilibrium(self, q: Sequence[float], guess: float | None = None) -> float:
@@ -76,17 +80,24 @@ class NumericCoordinates:
         (:func:`scipy.optimize.minimize_scalar`) finds the minimum, then Newton
         polishes it.
         """
+        return self._solve(q, guess)[0]
+
+    def _solve(self, q: Sequence[float], guess: float | None) -> tuple[float, float]:
+        """(r̄, d2V/dr2 at r̄) by :meth:`equilibrium`'s method, the curvature from its Newton."""
         d = self.design
         r = d.equilibrium_guess(q) if guess is None else float(guess)
-        r_newton = _newton_stationary(d, q, r)
-        if r_newton is not None:
-            return r_newton
+        newton = _newton_stationary(d, q, r)
+        if newton is not None:
+            return newton
         span = max(1.0, max(abs(v - r) for v in q))
         res = minimize_scalar(lambda x: d.potential(q, x), bracket=(r - span, r + span))
         if not res.success or not math.isfinite(res.x):
             raise InfeasibleError(f"no equilibrium found for q = {tuple(q)}: {res.message}")
-        r_polished = _newton_stationary(d, q, float(res.x))
-        return float(res.x) if r_polished is None else r_polished
+        polished = _newton_stationary(d, q, float(res.x))
+        if polished is not None:
+            return polished
+        r = float(res.x)
+        return r, d.output_stiffness(q, r)
 
     def S(self, q: Sequence[float], guess: float | None = None) -> tuple[float, float]:
         """(r̄, k) at q: r̄ = argmin_r V(q, r) and k = +d2V/dr2 at r̄.
@@ -95,27 +106,50 @@ class NumericCoordinates:
         give k < 0 at an energy minimum); k > 0 is a stable spring, as eq. 10
         needs.  A configuration without a stable equilibrium (k <= 0) raises
         InfeasibleError.
+
+        Without a ``guess`` the answer depends on q alone, so the last
+        :attr:`MEMO_SIZE` of them are remembered by exact q: in a simulation
+        S^-1 ends on S(q) and dS/dq at the same q asks for it again, as does the
+        next S^-1 warm-started there.
         """
-        r = self.equilibrium(q, guess)
-        k = self.design.output_stiffness(q, r)
+        key = (float(q[0]), float(q[1]))
+        if guess is None:
+            memo = self._memo_S.get(key)
+            if memo is not None:
+                return memo
+        r, k = self._solve(key, guess)
         if not k > 0.0:
-            raise InfeasibleError(f"configuration q = {tuple(q)} has no stable equilibrium "
+            raise InfeasibleError(f"configuration q = {key} has no stable equilibrium "
                                   f"(stiffness {k:.6g} <= 0 at r = {r:.6g})", None, k)
+        if guess is None:
+            if len(self._memo_S) >= self.MEMO_SIZE:
+                del self._memo_S[next(iter(self._memo_S))]  # the oldest
+            self._memo_S[key] = (r, k)
         return r, k
 
     # --- dS/dq, eq. 8 -----------------------------------------------------------
     def jacobian(self, q: Sequence[float]) -> Matrix:
-        """dS/dq by central differences (rows: r̄, k; columns: q1, q2)."""
-        q = tuple(float(v) for v in q)
-        r0, _ = self.S(q)
-        cols = []
-        for j in range(len(q)):
-            h = self.step * max(1.0, abs(q[j]))
-            qp = tuple(v + h if i == j else v for i, v in enumerate(q))
-            qm = tuple(v - h if i == j else v for i, v in enumerate(q))
-            sp, sm = self.S(qp, r0), self.S(qm, r0)
-            cols.append(((sp[0] - sm[0]) / (2 * h), (sp[1] - sm[1]) / (2 * h)))
-        return ((cols[0][0], cols[1][0]), (cols[0][1], cols[1][1]))
+        """dS/dq by central differences (rows: r̄, k; columns: q1, q2).
+
+        The last one is remembered by exact q: a simulation's S^-1, warm-started
+        at the previous solution, takes it as its first chord matrix, which is
+        what it would compute there anyway.
+        """
+        q1, q2 = float(q[0]), float(q[1])
+        memo = self._memo_jacobian
+        if memo is not None and memo[0] == (q1, q2):
+            return memo[1]
+        r0 = self.S((q1, q2))[0]
+        h1 = self.step * max(1.0, abs(q1))
+        h2 = self.step * max(1.0, abs(q2))
+        rp, kp = self.S((q1 + h1, q2), r0)
+        rm, km = self.S((q1 - h1, q2), r0)
+        r2p, k2p = self.S((q1, q2 + h2), r0)
+        r2m, k2m = self.S((q1, q2 - h2), r0)
+        J = (((rp - rm) / (2 * h1), (r2p - r2m) / (2 * h2)),
+             ((kp - km) / (2 * h1), (k2p - k2m) / (2 * h2)))
+        self._memo_jacobian = ((q1, q2), J)
+        return J
 
     # --- S^-1 --------------------------------------------------------------------
     def inverse(self, equilibrium: float, stiffness: float,
@@ -198,18 +232,25 @@ def _solve2(J, b):
 
 
 def _newton_stationary(design: Design, q: Sequence[float], r: float,
-                       max_iter: int = 30) -> float | None:
-    """Newton on dV/dr = 0 from r; the root if it is a minimum, else None."""
+                       max_iter: int = 30) -> tuple[float, float] | None:
+    """Newton on dV/dr = 0 from r: (root, d2V/dr2 there) if the root is a minimum, else None.
+
+    The curvature at each new iterate serves both as the next Newton derivative and,
+    after the last step, as the stiffness k returned with the root (one evaluation
+    per iterate, not two).
+    """
     scale = max(1.0, abs(r))
+    tol = 1e-13 * scale
     try:
+        curvature = design.output_stiffness(q, r)
         for _ in range(max_iter):
-            curvature = design.output_stiffness(q, r)
             if not curvature > 0.0:
                 return None
             step = design.output_reaction(q, r) / curvature
             r -= step
-            if abs(step) <= 1e-13 * scale:
-                return r if design.output_stiffness(q, r) > 0.0 and math.isfinite(r) else None
+            curvature = design.output_stiffness(q, r)
+            if abs(step) <= tol:
+                return (r, curvature) if curvature > 0.0 and math.isfinite(r) else None
     except (ZeroDivisionError, OverflowError, ValueError):
         return None
     return None
