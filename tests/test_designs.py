@@ -134,6 +134,23 @@ def test_S_and_its_inverse_round_trip(design):
     assert nc.S(q) == pytest.approx((1.0, 4.0), rel=1e-9)
 
 
+def test_warm_started_inverse_reuses_the_remembered_S_and_jacobian(monkeypatch):
+    """A simulation's S^-1 from the previous solution takes dS/dq there from the memo."""
+    d = AntagonisticCubic()
+    nc = NumericCoordinates(d)
+    q = nc.inverse(0.3, 3.9)
+    J = nc.jacobian(q)
+    fresh = NumericCoordinates(d)
+    assert fresh.S(q) == nc.S(q) and fresh.jacobian(q) == J  # the memo changes no answer
+    solves = []
+    stable = nc._stable
+    monkeypatch.setattr(nc, "_stable", lambda qq, guess: solves.append(guess) or stable(qq, guess))
+    q2 = nc.inverse(0.3 + 1e-4, 3.9 - 1e-4, guess=q)
+    assert solves and all(g is None for g in solves)  # residuals only: no new differences
+    assert nc.S(q2) == pytest.approx((0.3 + 1e-4, 3.9 - 1e-4), rel=1e-12, abs=1e-12)
+    assert q2 == pytest.approx(fresh.inverse(0.3 + 1e-4, 3.9 - 1e-4), rel=1e-11)
+
+
 def test_numeric_S_agrees_with_the_quadratic_closed_form():
     d = AntagonisticQuadratic()
     ana, num = d.analytic_coordinates(), NumericCoordinates(d)

@@ -22,7 +22,10 @@
   previous solution in a simulation, else the design's ``configuration_guess``),
   with :func:`scipy.optimize.root` (MINPACK hybrid method with the Jacobian
   above) as fallback, raising :class:`InfeasibleError` naming (r̄, k) when the
-  target is not reached.
+  target is not reached.  S(q) and dS/dq are remembered for the last few exact
+  q, so S^-1 warm-started at its previous solution (as in a simulation) starts
+  from the S and the Jacobian already computed there: the same numbers, not
+  recomputed.
 
 On top of S the module gives the pseudo mass matrix M~ = (dS/dq)^-T M
 (dS/dq)^-1 (eq. 9), which is the control metric W of the controller, and a
@@ -117,14 +120,19 @@ class NumericCoordinates:
             memo = self._memo_S.get(key)
             if memo is not None:
                 return memo
-        r, k = self._solve(key, guess)
-        if not k > 0.0:
-            raise InfeasibleError(f"configuration q = {key} has no stable equilibrium "
-                                  f"(stiffness {k:.6g} <= 0 at r = {r:.6g})", None, k)
+        s = self._stable(key, guess)
         if guess is None:
             if len(self._memo_S) >= self.MEMO_SIZE:
                 del self._memo_S[next(iter(self._memo_S))]  # the oldest
-            self._memo_S[key] = (r, k)
+            self._memo_S[key] = s
+        return s
+
+    def _stable(self, q: tuple[float, float], guess: float | None) -> tuple[float, float]:
+        """:meth:`S` at a tuple of floats q, not remembered."""
+        r, k = self._solve(q, guess)
+        if not k > 0.0:
+            raise InfeasibleError(f"configuration q = {q} has no stable equilibrium "
+                                  f"(stiffness {k:.6g} <= 0 at r = {r:.6g})", None, k)
         return r, k
 
     # --- dS/dq, eq. 8 -----------------------------------------------------------
@@ -142,10 +150,11 @@ class NumericCoordinates:
         r0 = self.S((q1, q2))[0]
         h1 = self.step * max(1.0, abs(q1))
         h2 = self.step * max(1.0, abs(q2))
-        rp, kp = self.S((q1 + h1, q2), r0)
-        rm, km = self.S((q1 - h1, q2), r0)
-        r2p, k2p = self.S((q1, q2 + h2), r0)
-        r2m, k2m = self.S((q1, q2 - h2), r0)
+        stable = self._stable
+        rp, kp = stable((q1 + h1, q2), r0)
+        rm, km = stable((q1 - h1, q2), r0)
+        r2p, k2p = stable((q1, q2 + h2), r0)
+        r2m, k2m = stable((q1, q2 - h2), r0)
         J = (((rp - rm) / (2 * h1), (r2p - r2m) / (2 * h2)),
              ((kp - km) / (2 * h1), (k2p - k2m) / (2 * h2)))
         self._memo_jacobian = ((q1, q2), J)
