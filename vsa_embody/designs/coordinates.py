@@ -51,6 +51,10 @@ from .base import Design, Matrix, Vector
 class NumericCoordinates:
     """S, dS/dq and S^-1 of a design computed numerically (see module docstring).
 
+    The object remembers its last few S(q) and dS/dq by q, so it assumes the design's
+    parameters do not change after it is built: build a new one for a changed design
+    (:func:`coordinates_for` does, per call).
+
     Args:
         design: the design (n = 2 motors).
         step: relative central-difference step of dS/dq.
