@@ -10,7 +10,7 @@ For each design of the library (paper Section 2):
 3. compare the motor work (J) of the optimal embodiment with the line search's
    first guess and with fixed stiffness (scipy reference of the plant);
 4. the same three embodiments co-simulated on the PhysicalActuator FMU with the
-   unchanged EmbodimentController FMU (:func:`vsa_embody.designs.physical_workflow`):
+   unchanged EmbodimentController FMU (:func:`vsa_embody.app.workflow.physical_workflow`):
    the user's actuator description (motor inertias, spring constant) -> W -> optimal
    x3° -> physical plant FMU -> motor work saved.
 

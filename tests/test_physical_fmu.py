@@ -194,7 +194,7 @@ def test_workflow_reports_motor_work_of_three_embodiments(physical_fmus, models,
     res = physical_workflow("antagonistic-quadratic",
                             {"motor_inertia": 0.5, "spring_constant": 0.125},
                             Problem(Motion.duffing(), horizon=T), plant=physical_fmus[kind],
-                            models_dir=models, engine="batch")
+                            models_dir=models)
     assert res.metric == pytest.approx((1.0, 0.0, 4.0), abs=1e-12)
     by = {r["case"]: r for r in res.rows}
     assert list(by) == ["optimal", "first guess", "fixed stiffness"]

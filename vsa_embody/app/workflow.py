@@ -33,6 +33,7 @@ from ..designs.base import Design
 from ..designs.registry import get_design
 from ..errors import ProblemError
 from ..model.problem import Motion, Problem, check_finite
+from ..optimize.engines import resolve_engine
 from ..optimize.search import minimize
 from ..simulate.physical import problem_for_design, simulate_physical
 from ..simulate.reference import desired_mean, desired_motion, simulate
@@ -40,7 +41,7 @@ from ..simulate.reference import desired_mean, desired_motion, simulate
 #: PhysicalActuator outputs every workflow co-simulation reports at the horizon.
 MOTOR_OUTPUTS = ("motor_work", "motor_work_per_motor")
 #: Optimisation engines of the workflow (the physical FMU is only used to evaluate).
-ENGINES = ("reference", "batch")
+ENGINES = ("reference", "batch", "native")
 
 
 def physical_fmu_parameters(design: Design, *, bandwidth: float = SERVO_BANDWIDTH,
@@ -148,7 +149,7 @@ def physical_workflow(design: str | Design = "antagonistic-quadratic",
                       damping: float = SERVO_DAMPING, fmus: str = "native",
                       models_dir: str | os.PathLike | None = None,
                       plant: str | os.PathLike | None = None, step: float = 1e-3,
-                      engine: str = "reference", point: tuple[float, float] | None = None,
+                      engine: str | None = None, point: tuple[float, float] | None = None,
                       optimizer_options: Mapping | None = None,
                       x3_optimal: float | None = None,
                       x3_fixed: float | None = None) -> WorkflowResult:
@@ -158,7 +159,8 @@ def physical_workflow(design: str | Design = "antagonistic-quadratic",
        ``spring_constant``, or a built design) gives W = M~ at ``point`` (exact designs:
        anywhere);
     2. x3° minimises the problem's cost with that W (:func:`vsa_embody.optimize.search.minimize`
-       on the ``engine``, ``reference`` or ``batch``), and again with fixed stiffness;
+       on the ``engine``, one of :data:`ENGINES`; default the optimisers' own: ``native``
+       where it is built, else ``reference``), and again with fixed stiffness;
     3. each case — ``optimal``, ``first guess`` (:func:`vsa_embody.simulate.reference.desired_mean`,
        the line search's start) and ``fixed stiffness`` (u2 = 0, its own optimum) — is
        co-simulated on the ``PhysicalActuator`` FMU (``plant``, default ours of kind
@@ -169,7 +171,7 @@ def physical_workflow(design: str | Design = "antagonistic-quadratic",
     ``x3_optimal`` / ``x3_fixed`` skip an optimisation when already known (they must
     come from the same problem and W).
     """
-    if engine not in ENGINES:
+    if engine is not None and engine not in ENGINES:
         raise ProblemError(f"unknown optimisation engine {engine!r} for the workflow; choose "
                            f"one of {', '.join(ENGINES)}")
     d = get_design(design, **dict(params or {}))
@@ -178,7 +180,9 @@ def physical_workflow(design: str | Design = "antagonistic-quadratic",
         raise ProblemError(f"problem must be a Problem, got {problem!r}")
     base = problem_for_design(problem.with_(fixed_stiffness=False), d, point)
     fixed = base.with_(fixed_stiffness=True)
-    opts = {"engine": engine, **dict(optimizer_options or {})}
+    opts = dict(optimizer_options or {})
+    engine = resolve_engine(opts.pop("engine", engine), "reference", opts)  # as minimize does
+    opts["engine"] = engine
     optimizations = {}
     if x3_optimal is None:
         optimizations["optimal"] = minimize(base, **opts)
