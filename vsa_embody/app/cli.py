@@ -467,7 +467,7 @@ def cmd_build_fmus(args: argparse.Namespace) -> int:
             log(f"regenerated {path}")
         for path in write_golden():
             log(f"wrote golden {path}")
-    built = build_fmus(args.out, kinds=args.kind, log=log)
+    built = build_fmus(args.out, kinds=args.kind, log=log, use_cache=args.cache)
     for paths in built.values():
         for path in paths:
             print(path)
@@ -662,6 +662,9 @@ def build_parser() -> argparse.ArgumentParser:
                    help="do not rewrite the files generated from the contract (C headers, "
                         "variable tables of INTERFACE.md, docs/fmus.md, README.md, stale "
                         "golden results)")
+    p.add_argument("--no-cache", dest="cache", action="store_false",
+                   help="compile everything, neither reading nor writing the compile cache "
+                        "DIR/.build-cache (see docs/native-fmus.md)")
     p.set_defaults(func=cmd_build_fmus)
 
     p = sub.add_parser("design", help="a concrete actuator design: S, dS/dq, M~ and the W to use")

@@ -24,7 +24,8 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from ..simulate.native import ENGINE_FOLDER, library_name
-from .native import run_compiler, shared_library_command, source_dir
+from .cache import models_cache
+from .native import build_shared_library, shared_library_command, source_dir
 
 #: C sources and headers of the engine, in ``fmu_src/native``.
 ENGINE_SOURCES: tuple[str, ...] = ("closed_loop.c", "vsa_equations.c")
@@ -85,22 +86,25 @@ def engine_compile_command(sources: str | os.PathLike, output: str | os.PathLike
 
 
 def build_engine(out_dir: str | os.PathLike | None = None, *, cc: str | None = None,
-                 flags: Sequence[str] = ENGINE_FLAGS) -> Path:
+                 flags: Sequence[str] = ENGINE_FLAGS, use_cache: bool = True) -> Path:
     """Build ``<out_dir>/engine/`` (library, ``sources/``, ``BUILD.txt``); returns the library.
 
-    ``out_dir`` is the models folder (default :func:`vsa_embody.cosim.fmus.models_dir`).
+    ``out_dir`` is the models folder (default :func:`vsa_embody.cosim.fmus.models_dir`);
+    ``use_cache`` compiles through its cache ``<out_dir>/.build-cache``
+    (:func:`vsa_embody.build.native.build_shared_library`).
     The library is compiled under a temporary name and renamed, so a failed or
     interrupted build never leaves a half-written library where the engine looks.
     """
     from ..cosim.fmus import models_dir
-    dest = models_dir(out_dir) / ENGINE_FOLDER
+    root = models_dir(out_dir)
+    dest = root / ENGINE_FOLDER
     dest.mkdir(parents=True, exist_ok=True)
     library = dest / library_name()
     with tempfile.TemporaryDirectory(prefix="vsa-engine-", dir=dest) as tmp:
         staged = stage_engine_sources(Path(tmp) / "sources")
         partial = Path(tmp) / library.name
-        run_compiler(engine_compile_command(staged, partial, cc=cc, flags=flags),
-                     "the closed-loop engine")
+        build_shared_library(staged, ENGINE_SOURCES, partial, "the closed-loop engine", cc=cc,
+                             flags=flags, cache=models_cache(root, use_cache))
         if (dest / "sources").exists():
             shutil.rmtree(dest / "sources")
         shutil.copytree(staged, dest / "sources")

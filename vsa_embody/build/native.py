@@ -35,6 +35,16 @@ from .._paths import source_root
 from ..cosim.contract import ALL_MODELS, contract
 from ..cosim.contract import MODELS as MODELS  # re-exported (tests import it from here)
 from ..errors import VsaError
+from .cache import (
+    SOURCES_PLACEHOLDER,
+    CompileCache,
+    cacheable,
+    compiler_identity,
+    digest,
+    key_lock,
+    models_cache,
+    preprocess,
+)
 from .generate import build_description, c_header, model_description
 
 #: FMI 2.0 headers copied from fmpy into every FMU's ``sources/``.
@@ -176,6 +186,87 @@ def shared_library_command(sources_dir: str | os.PathLike, c_files: Sequence[str
             str(output), "-lm"]
 
 
+def _unit_options(sources_dir: str | os.PathLike, cc: str | None,
+                  flags: Sequence[str]) -> list[str]:
+    """Compiler and options of one translation unit, as :func:`shared_library_command`
+    compiles it."""
+    return [*shlex.split(cc or compiler()), "-fPIC", *flags, f"-I{sources_dir}"]
+
+
+def object_command(sources_dir: str | os.PathLike, c_file: str, output: str | os.PathLike, *,
+                   cc: str | None = None, flags: Sequence[str] = RELEASE_FLAGS) -> list[str]:
+    """The command compiling the C file ``c_file`` of ``sources_dir`` to the object
+    ``output``."""
+    return [*_unit_options(sources_dir, cc, flags), "-c", str(Path(sources_dir) / c_file),
+            "-o", str(output)]
+
+
+def preprocess_command(sources_dir: str | os.PathLike, c_file: str, *, cc: str | None = None,
+                       flags: Sequence[str] = RELEASE_FLAGS) -> list[str]:
+    """The command writing the C file ``c_file`` of ``sources_dir`` preprocessed, without
+    line markers (so without paths), to stdout: the text a cache key hashes."""
+    return [*_unit_options(sources_dir, cc, flags), "-E", "-P",
+            str(Path(sources_dir) / c_file)]
+
+
+def link_command(objects: Sequence[str | os.PathLike], output: str | os.PathLike, *,
+                 cc: str | None = None, flags: Sequence[str] = RELEASE_FLAGS) -> list[str]:
+    """The command linking ``objects`` (in the order of the C files) into the shared
+    library ``output``; with :func:`object_command` it gives the bytes
+    :func:`shared_library_command` gives (the compiler driver does the same steps;
+    tests/test_build_cache.py compares them)."""
+    return [*shlex.split(cc or compiler()), "-shared", "-fPIC", *flags,
+            *(str(o) for o in objects), "-o", str(output), "-lm"]
+
+
+def build_shared_library(sources_dir: str | os.PathLike, c_files: Sequence[str],
+                         output: str | os.PathLike, what: str, *, cc: str | None = None,
+                         flags: Sequence[str] = RELEASE_FLAGS,
+                         cache: CompileCache | None = None) -> Path:
+    """Compile the shared library ``output`` from the C files ``c_files`` of ``sources_dir``.
+
+    Without ``cache`` (or with ``-g`` in ``flags``) this is one run of
+    :func:`shared_library_command`.  With it, the library is taken from the cache if one of
+    the same objects, flags and compiler was linked before, and otherwise linked from objects
+    that are each taken from the cache or compiled (and stored); the keys are those of
+    :mod:`vsa_embody.build.cache`, so only a change of the preprocessed code, the flags or the
+    toolchain compiles anything.  A file the preprocessor rejects is compiled uncached, so the
+    compiler reports its error.
+    """
+    output = Path(output)
+    sources_dir = Path(sources_dir)
+    cc = cc or compiler()
+    if cache is None or not cacheable(flags):
+        run_compiler(shared_library_command(sources_dir, c_files, output, cc=cc, flags=flags),
+                     what)
+        return output
+    identity = compiler_identity(tuple(shlex.split(cc)))
+    object_keys = []
+    for name in c_files:
+        text = preprocess(preprocess_command(sources_dir, name, cc=cc, flags=flags))
+        if text is None:
+            return build_shared_library(sources_dir, c_files, output, what, cc=cc, flags=flags)
+        shape = object_command(SOURCES_PLACEHOLDER, name, "<output>", cc=cc, flags=flags)
+        object_keys.append(digest("object", identity, *shape, text))
+    library_key = digest("library", identity,
+                         *link_command(object_keys, "<output>", cc=cc, flags=flags))
+    if cache.fetch(library_key, output):
+        return output
+    with tempfile.TemporaryDirectory(prefix="vsa-objects-") as tmp:
+        objects = []
+        for name, key in zip(c_files, object_keys, strict=True):
+            obj = Path(tmp) / f"{Path(name).stem}.o"
+            with key_lock(key):
+                if not cache.fetch(key, obj):
+                    run_compiler(object_command(sources_dir, name, obj, cc=cc, flags=flags),
+                                 what)
+                    cache.store(key, obj)
+            objects.append(obj)
+        run_compiler(link_command(objects, output, cc=cc, flags=flags), what)
+    cache.store(library_key, output)
+    return output
+
+
 def run_compiler(cmd: Sequence[str], what: str) -> None:
     """Run the compiler command ``cmd``; NativeBuildError with its output if it fails."""
     proc = subprocess.run(list(cmd), capture_output=True, text=True)
@@ -186,36 +277,41 @@ def run_compiler(cmd: Sequence[str], what: str) -> None:
 
 def compile_binary(sources_dir: str | os.PathLike, model: str, output: str | os.PathLike, *,
                    cc: str | None = None, flags: Sequence[str] = RELEASE_FLAGS,
-                   c_files: Sequence[str] | None = None) -> Path:
+                   c_files: Sequence[str] | None = None,
+                   cache: CompileCache | None = None) -> Path:
     """Compile the shared library of ``model`` from a staged ``sources_dir``
-    (``c_files`` as for :func:`compile_command`)."""
+    (``c_files`` as for :func:`compile_command`; ``cache`` as for
+    :func:`build_shared_library`)."""
+    _check_model(model)
     output = Path(output)
     output.parent.mkdir(parents=True, exist_ok=True)
-    run_compiler(compile_command(sources_dir, model, output, cc=cc, flags=flags,
-                                 c_files=c_files), model)
-    return output
+    names = c_files if c_files is not None else [p.name for p in model_files(model)[0]]
+    return build_shared_library(sources_dir, names, output, model, cc=cc, flags=flags,
+                                cache=cache)
 
 
-def build_native_fmu(model: str, out_dir: str | os.PathLike, *, cc: str | None = None) -> Path:
-    """Build ``<out_dir>/<model>.fmu`` with sources and this platform's binary."""
+def build_native_fmu(model: str, out_dir: str | os.PathLike, *, cc: str | None = None,
+                     cache: CompileCache | None = None) -> Path:
+    """Build ``<out_dir>/<model>.fmu`` with sources and this platform's binary (compiled
+    through ``cache``, if given: :func:`build_shared_library`)."""
     _check_model(model)
     c_files = tuple(p.name for p in model_files(model)[0])
     return package_fmu(model, out_dir, stage=stage_sources,
                        description=model_description(contract(model), "native",
                                                      source_files=c_files),
-                       platform=platform_folder(), c_files=c_files, cc=cc)
+                       platform=platform_folder(), c_files=c_files, cc=cc, cache=cache)
 
 
 def package_fmu(model: str, out_dir: str | os.PathLike, *,
                 stage: Callable[[str, Path], Path], description: str,
                 platform: tuple[str, str], c_files: Sequence[str],
-                cc: str | None = None) -> Path:
+                cc: str | None = None, cache: CompileCache | None = None) -> Path:
     """Build ``<out_dir>/<model>.fmu`` of either FMI version from its parts.
 
     ``stage(model, dest)`` fills ``sources/``, ``description`` is the text of
     ``modelDescription.xml``, ``platform`` the (binaries folder, library suffix) and
     ``c_files`` the C files to compile; the binary is compiled from exactly the staged
-    sources and the FMU zipped atomically (:func:`zip_fmu`).
+    sources (through ``cache``, if given) and the FMU zipped atomically (:func:`zip_fmu`).
     """
     _check_model(model)
     out_dir = Path(out_dir)
@@ -226,7 +322,7 @@ def package_fmu(model: str, out_dir: str | os.PathLike, *,
         sources = stage(model, root / "sources")
         (root / "modelDescription.xml").write_text(description, encoding="utf-8")
         compile_binary(sources, model, root / "binaries" / folder / f"{model}{suffix}", cc=cc,
-                       c_files=c_files)
+                       c_files=c_files, cache=cache)
         return zip_fmu(root, out_dir / f"{model}.fmu")
 
 
@@ -247,24 +343,29 @@ def zip_fmu(root: str | os.PathLike, fmu: str | os.PathLike) -> Path:
 
 
 def build_native_fmus(out_dir: str | os.PathLike | None = None, *,
-                      cc: str | None = None) -> list[Path]:
+                      cc: str | None = None, use_cache: bool = True) -> list[Path]:
     """Build our native FMUs into ``<out_dir>/native/``; returns their paths
     (in the order of :data:`~vsa_embody.cosim.contract.ALL_MODELS`: actuator, controller,
     physical actuator, embodied actuator).
 
     ``out_dir`` is the models folder (default :func:`vsa_embody.cosim.fmus.models_dir`),
-    as for :func:`vsa_embody.build.python_fmus.build_python_fmus`.
+    as for :func:`vsa_embody.build.python_fmus.build_python_fmus`; ``use_cache`` compiles
+    through its cache ``<out_dir>/.build-cache`` (:mod:`vsa_embody.build.cache`).
     """
     from ..cosim.fmus import models_dir
-    return build_each(build_native_fmu, models_dir(out_dir) / "native", cc=cc)
+    root = models_dir(out_dir)
+    return build_each(build_native_fmu, root / "native", cc=cc,
+                      cache=models_cache(root, use_cache))
 
 
-def build_each(build: Callable[..., Path], dest: Path, *, cc: str | None = None) -> list[Path]:
-    """``[build(model, dest, cc=cc) for model in ALL_MODELS]``, up to one model per core at a time.
+def build_each(build: Callable[..., Path], dest: Path, *, cc: str | None = None,
+               cache: CompileCache | None = None) -> list[Path]:
+    """``[build(model, dest, cc=cc, cache=cache) for model in ALL_MODELS]``, up to one model
+    per core at a time.
 
     Each build stages its sources in its own temporary folder and the compiler runs in its
     own process, so threads suffice; the first failure is raised once the running builds end.
     """
     workers = max(1, min(len(ALL_MODELS), os.cpu_count() or 1))
     with ThreadPoolExecutor(workers) as pool:
-        return list(pool.map(lambda model: build(model, dest, cc=cc), ALL_MODELS))
+        return list(pool.map(lambda model: build(model, dest, cc=cc, cache=cache), ALL_MODELS))

@@ -16,6 +16,7 @@ import shutil
 from pathlib import Path
 
 from ..cosim.contract import contract
+from .cache import CompileCache, models_cache
 from .generate import build_description, model_description_fmi3
 from .native import (
     NativeBuildError,
@@ -65,16 +66,21 @@ def stage_sources3(model: str, dest: str | os.PathLike) -> Path:
     return dest
 
 
-def build_native3_fmu(model: str, out_dir: str | os.PathLike, *, cc: str | None = None) -> Path:
-    """Build ``<out_dir>/<model>.fmu`` (FMI 3.0) with sources and this platform's binary."""
+def build_native3_fmu(model: str, out_dir: str | os.PathLike, *, cc: str | None = None,
+                      cache: CompileCache | None = None) -> Path:
+    """Build ``<out_dir>/<model>.fmu`` (FMI 3.0) with sources and this platform's binary
+    (compiled through ``cache``, if given)."""
     _check_model(model)
     return package_fmu(model, out_dir, stage=stage_sources3,
                        description=model_description_fmi3(contract(model)),
-                       platform=platform_tuple(), c_files=c_files3(model), cc=cc)
+                       platform=platform_tuple(), c_files=c_files3(model), cc=cc, cache=cache)
 
 
 def build_native3_fmus(out_dir: str | os.PathLike | None = None, *,
-                       cc: str | None = None) -> list[Path]:
-    """Build the FMI 3.0 FMUs of every native model into ``<out_dir>/native3/``."""
+                       cc: str | None = None, use_cache: bool = True) -> list[Path]:
+    """Build the FMI 3.0 FMUs of every native model into ``<out_dir>/native3/`` (through the
+    cache ``<out_dir>/.build-cache`` if ``use_cache``)."""
     from ..cosim.fmus import models_dir
-    return build_each(build_native3_fmu, models_dir(out_dir) / FOLDER, cc=cc)
+    root = models_dir(out_dir)
+    return build_each(build_native3_fmu, root / FOLDER, cc=cc,
+                      cache=models_cache(root, use_cache))
