@@ -6,45 +6,78 @@ Build-time only: nothing in the runtime packages imports from here.
 from __future__ import annotations
 
 import os
+from collections.abc import Callable
+from concurrent.futures import Future, ThreadPoolExecutor
+from functools import partial
 from pathlib import Path
 
+from ..cosim.contract import ALL_MODELS
 from ..cosim.fmus import KINDS, models_dir
 from ..errors import ProblemError
-from .native import build_native_fmus
+from .cache import models_cache
 from .python_fmus import build_python_fmus
 
 
+def build_models(out_dir: str | os.PathLike | None = None, kinds=KINDS, *,
+                 use_cache: bool = True) -> dict[str, list[Path]]:
+    """Build our FMUs of each kind in ``kinds`` into ``<out_dir>/<kind>/``; returns
+    {kind: [paths]}.
+
+    The native kind also builds the FMI 3.0 FMUs (``"native3"``) and the compiled
+    closed-loop engine (``"engine"``, in ``<out_dir>/engine/``), since they need the same
+    C compiler.  All of these compile in one pool of ``os.cpu_count()`` threads (the
+    engine, the longest, first; each job stages in its own folder and runs the compiler as
+    a process), while this thread builds the pythonfmu FMUs; ``use_cache`` compiles through
+    ``<out_dir>/.build-cache`` (:mod:`vsa_embody.build.cache`).  The first failure is
+    raised once the running jobs end; the queued ones are cancelled.
+    """
+    for kind in kinds:
+        if kind not in KINDS:
+            raise ProblemError(f"unknown FMU kind {kind!r}; choose one of {', '.join(KINDS)}")
+    root = models_dir(out_dir)
+    jobs: list[tuple[str, Callable[[], Path]]] = []
+    if "native" in kinds:
+        from .engine import build_engine
+        from .native import build_native_fmu
+        from .native3 import FOLDER, build_native3_fmu
+        cache = models_cache(root, use_cache)
+        jobs.append(("engine", partial(build_engine, root, use_cache=use_cache)))
+        jobs += [("native", partial(build_native_fmu, m, root / "native", cache=cache))
+                 for m in ALL_MODELS]
+        jobs += [("native3", partial(build_native3_fmu, m, root / FOLDER, cache=cache))
+                 for m in ALL_MODELS]
+    built: dict[str, list[Path]] = {}
+    with ThreadPoolExecutor(max(1, os.cpu_count() or 1)) as pool:
+        futures: list[tuple[str, Future[Path]]] = [(kind, pool.submit(job))
+                                                   for kind, job in jobs]
+        try:
+            if "python" in kinds:
+                built["python"] = build_python_fmus(root)
+            for kind in ("native", "native3", "engine"):
+                paths = [f.result() for k, f in futures if k == kind]
+                if paths:
+                    built[kind] = paths
+        except BaseException:
+            pool.shutdown(wait=True, cancel_futures=True)
+            raise
+    return {kind: built[kind] for kind in (*kinds, "native3", "engine") if kind in built}
+
+
 def build_fmus(out_dir: str | os.PathLike | None = None, kinds=KINDS,
-               log=None) -> dict[str, list[Path]]:
+               log=None, *, use_cache: bool = True) -> dict[str, list[Path]]:
     """Build our FMUs of each kind in ``kinds`` into ``<out_dir>/<kind>/``.
 
     Returns {kind: [paths]}.  ``log``, if given, is called with a line per FMU.
-    Building the native kind also builds the compiled closed-loop engine into
-    ``<out_dir>/engine/`` (key ``"engine"``), since it needs the same C compiler, and the
-    SSP 1.0 packages of the closed loop into ``<out_dir>/ssp/`` (key ``"ssp"``).
+    Building the native kind also builds the FMI 3.0 FMUs and the compiled closed-loop
+    engine (:func:`build_models`, which also says what ``use_cache`` does) and the SSP 1.0
+    packages of the closed loop into ``<out_dir>/ssp/`` (key ``"ssp"``).
     """
-    builders = {"python": build_python_fmus, "native": build_native_fmus}
-    built: dict[str, list[Path]] = {}
-    for kind in kinds:
-        if kind not in builders:
-            raise ProblemError(f"unknown FMU kind {kind!r}; choose one of {', '.join(KINDS)}")
-        built[kind] = builders[kind](out_dir)
-        if log is not None:
-            for path in built[kind]:
-                log(f"built {kind:6s} {path}")
+    built = build_models(out_dir, kinds, use_cache=use_cache)
     if "native" in kinds:
-        from .native3 import build_native3_fmus
-        built["native3"] = build_native3_fmus(out_dir)
-        if log is not None:
-            for path in built["native3"]:
-                log(f"built native3 {path}")
-        from .engine import build_engine
-        built["engine"] = [build_engine(out_dir)]
-        if log is not None:
-            log(f"built engine {built['engine'][0]}")
         from .ssp import build_ssps
         built["ssp"] = build_ssps(models_dir(out_dir), "native")
-        if log is not None:
-            for path in built["ssp"]:
-                log(f"built ssp    {path}")
+    if log is not None:
+        for kind, paths in built.items():
+            for path in paths:
+                log(f"built {kind:7s} {path}")
     return built
