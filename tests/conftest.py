@@ -10,10 +10,9 @@ from pathlib import Path
 
 import pytest
 
-from vsa_embody.build.engine import build_engine
-from vsa_embody.build.native import NativeBuildError, build_native_fmus, compiler
-from vsa_embody.build.native3 import build_native3_fmus
-from vsa_embody.build.python_fmus import build_python_fmu, build_python_fmus
+from vsa_embody.build import build_models
+from vsa_embody.build.native import NativeBuildError, compiler
+from vsa_embody.build.python_fmus import build_python_fmu
 from vsa_embody.model.problem import Motion, Problem
 
 HERE = Path(__file__).parent
@@ -41,11 +40,9 @@ NO_COMPILER = _no_compiler()
 
 def _build_models(root: Path) -> None:
     """Build every FMU of both kinds (native also as FMI 3) and the compiled engine into
-    ``root``."""
-    build_python_fmus(root)
-    build_native_fmus(root)
-    build_native3_fmus(root)
-    build_engine(root)
+    ``root``, as `vsa-embody build-fmus` does (one pool of compile jobs; the compile cache
+    ``root/.build-cache`` starts empty, so every distinct translation unit is compiled once)."""
+    build_models(root)
 
 
 def _shared_models(tmp_path_factory, worker: str | None) -> Path:
@@ -126,6 +123,37 @@ def renamed_plant_fmu(tmp_path_factory) -> Path:
     """A third-party-style plant FMU with other variable names (tests/fmus/)."""
     out = tmp_path_factory.mktemp("renamed") / "RenamedActuator.fmu"
     return build_python_fmu(HERE / "fmus" / "renamed_actuator.py", out)
+
+
+class CompilerRuns(list):
+    """The compiler commands the native builders ran (compiles and links; the compile
+    cache's preprocessor runs are not compiler runs)."""
+
+    def compiled(self) -> list[str]:
+        """Names of the C files compiled, sorted (a one-shot ``-shared`` build of C files
+        counts each of them)."""
+        return sorted(Path(arg).name for cmd in self for arg in cmd
+                      if arg.endswith(".c") and ("-c" in cmd or "-shared" in cmd))
+
+    def links(self) -> list[list[str]]:
+        """The link steps (``-shared`` commands)."""
+        return [cmd for cmd in self if "-shared" in cmd]
+
+
+@pytest.fixture
+def compiler_runs(monkeypatch) -> CompilerRuns:
+    """Every compiler command the native builders run from now on, recorded as they run."""
+    from vsa_embody.build import native
+
+    runs = CompilerRuns()
+    real = native.run_compiler
+
+    def recording(cmd, what):
+        runs.append(list(cmd))
+        real(cmd, what)
+
+    monkeypatch.setattr(native, "run_compiler", recording)
+    return runs
 
 
 @pytest.fixture

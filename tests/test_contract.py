@@ -27,7 +27,7 @@ from vsa_embody.build.generate import (
     write_generated,
 )
 from vsa_embody.cosim import master
-from vsa_embody.cosim.contract import MODELS, contract, parse_contract
+from vsa_embody.cosim.contract import ALL_MODELS, MODELS, contract, parse_contract
 from vsa_embody.errors import ProblemError
 from vsa_embody.model import equations as eq
 
@@ -107,10 +107,19 @@ def test_generated_files_are_current():
                        f"run `{REGENERATE}`")
 
 
-def test_one_edit_reaches_every_generated_file(tmp_path, monkeypatch):
-    """Edit one description in a copy of the source tree and run the one build command."""
+def test_one_edit_reaches_every_generated_file(tmp_path, monkeypatch, models, compiler_runs):
+    """Edit one description in a copy of the source tree and run the one build command,
+    into a copy of the session's build (with its compile cache), as a user who has built once.
+
+    A description is a C comment in ``contract.h``, but it is also part of the contract's
+    GUID (:func:`vsa_embody.build.generate.guid`), which ``fmu_core.c`` compiles in: the
+    rebuild compiles that one file per model whose contract changed (all four: the others'
+    ``mass`` is ``like = "VsaActuator.mass"``), once for both FMI versions, links the eight
+    FMU binaries and takes everything else, the engine included, from the cache."""
     from vsa_embody.app.cli import main
 
+    out = tmp_path / "models"
+    shutil.copytree(models, out)
     src = tmp_path / "src"
     for folder in ("fmu_src", "docs"):
         shutil.copytree(ROOT / folder, src / folder)
@@ -122,8 +131,9 @@ def test_one_edit_reaches_every_generated_file(tmp_path, monkeypatch):
     assert text.count(old) == 1
     toml.write_text(text.replace(old, new), encoding="utf-8")
     monkeypatch.setenv("VSA_EMBODY_SOURCE", str(src))
-    out = tmp_path / "models"
     assert main(["build-fmus", "--out", str(out)]) == 0
+    assert compiler_runs.compiled() == ["fmu_core.c"] * len(ALL_MODELS)
+    assert len(compiler_runs.links()) == 2 * len(ALL_MODELS)  # FMI 2 and 3; not the engine
     assert "moving mass m of the load" in (src / "fmu_src" / "native" / "VsaActuator"
                                            / "contract.h").read_text()
     assert "moving mass m of the load" in (src / "fmu_src" / "native" / "EmbodiedActuator"

@@ -1,0 +1,109 @@
+"""The compile cache of the native builds (vsa_embody/build/cache.py).
+
+A binary taken from the cache is the one a fresh compile gives, byte for byte; an edit that
+leaves the preprocessed code alone compiles nothing, one that changes it compiles exactly the
+translation units it reaches; a damaged entry is a miss.
+"""
+
+from __future__ import annotations
+
+import shutil
+import zipfile
+from pathlib import Path
+
+from vsa_embody.build.cache import CACHE_FOLDER, MAGIC, CompileCache, cacheable
+from vsa_embody.build.native import (
+    RELEASE_FLAGS,
+    SANITIZER_FLAGS,
+    build_native_fmu,
+    model_files,
+    platform_folder,
+    run_compiler,
+    shared_library_command,
+)
+
+ROOT = Path(__file__).resolve().parents[1]
+MODEL = "VsaActuator"
+
+
+def _binary(fmu: Path) -> bytes:
+    folder, suffix = platform_folder()
+    with zipfile.ZipFile(fmu) as z:
+        return z.read(f"binaries/{folder}/{MODEL}{suffix}")
+
+
+def _seeded_cache(models: Path, tmp_path: Path) -> CompileCache:
+    """A copy of the session build's cache."""
+    shutil.copytree(models / CACHE_FOLDER, tmp_path / "cache")
+    return CompileCache(tmp_path / "cache")
+
+
+def test_a_cached_binary_is_a_fresh_compile(models, tmp_path, compiler_runs):
+    """The session's binary (linked from cached objects) and a rebuild that takes the whole
+    library from the cache are both what the one-shot command gives from the FMU's sources."""
+    with zipfile.ZipFile(models / "native" / f"{MODEL}.fmu") as z:
+        z.extractall(tmp_path / "fmu")
+    fresh = tmp_path / "fresh.so"
+    c_files = [p.name for p in model_files(MODEL)[0]]
+    run_compiler(shared_library_command(tmp_path / "fmu" / "sources", c_files, fresh), MODEL)
+    assert _binary(models / "native" / f"{MODEL}.fmu") == fresh.read_bytes()
+    cache = _seeded_cache(models, tmp_path)
+    compiler_runs.clear()
+    rebuilt = build_native_fmu(MODEL, tmp_path / "out", cache=cache)
+    assert compiler_runs == []
+    assert _binary(rebuilt) == fresh.read_bytes()
+
+
+def test_only_a_change_of_the_compiled_code_recompiles(models, tmp_path, monkeypatch,
+                                                       compiler_runs):
+    """In a copy of the sources: a comment and an unused #define compile nothing; a changed
+    constant in model.c compiles model.c alone (the other objects come from the cache)."""
+    src = tmp_path / "src"
+    shutil.copytree(ROOT / "fmu_src", src / "fmu_src")
+    monkeypatch.setenv("VSA_EMBODY_SOURCE", str(src))
+    cache = _seeded_cache(models, tmp_path)
+    session = _binary(models / "native" / f"{MODEL}.fmu")
+
+    config = src / "fmu_src" / "native" / MODEL / "config.h"
+    text = config.read_text(encoding="utf-8")
+    config.write_text(text.replace('#include "contract.h"',
+                                   '#include "contract.h"\n/* an edited comment */\n'
+                                   '#define VSA_UNUSED_MARKER 1', 1), encoding="utf-8")
+    assert _binary(build_native_fmu(MODEL, tmp_path / "a", cache=cache)) == session
+    assert compiler_runs == []
+
+    model_c = src / "fmu_src" / "native" / MODEL / "model.c"
+    text = model_c.read_text(encoding="utf-8")
+    assert text.count("VSA_MAX_SUBSTEPS);") == 1
+    model_c.write_text(text.replace("VSA_MAX_SUBSTEPS);", "1.0e7);"), encoding="utf-8")
+    changed = _binary(build_native_fmu(MODEL, tmp_path / "b", cache=cache))
+    assert compiler_runs.compiled() == ["model.c"]
+    assert len(compiler_runs.links()) == 1
+    assert changed != session
+
+
+def test_a_damaged_entry_is_a_miss(tmp_path):
+    cache = CompileCache(tmp_path / "cache")
+    src = tmp_path / "lib.so"
+    src.write_bytes(b"\x7fELF payload\n with lines")
+    src.chmod(0o751)
+    dest = tmp_path / "dest.so"
+    assert not cache.fetch("k", dest) and not dest.exists()  # missing
+    cache.store("k", src)
+    assert [p.name for p in cache.folder.iterdir()] == ["k"]  # no partial file left
+    assert cache.fetch("k", dest)
+    assert dest.read_bytes() == src.read_bytes() and dest.stat().st_mode & 0o777 == 0o751
+    entry = cache.path("k")
+    good = entry.read_bytes()
+    assert good.startswith(MAGIC)
+    dest.unlink()
+    for damaged in (good[:-1] + b"X", good[:-3], good.split(b"\n", 1)[0], b"", b"junk\n1"):
+        entry.write_bytes(damaged)
+        assert not cache.fetch("k", dest) and not dest.exists(), damaged
+
+
+def test_debug_builds_bypass_the_cache():
+    """-g records the staging folder's path, so no stored binary could be a fresh one."""
+    assert cacheable(RELEASE_FLAGS)
+    assert not cacheable(SANITIZER_FLAGS)
+    assert cacheable([*RELEASE_FLAGS, "-g0"])
