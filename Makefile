@@ -33,4 +33,4 @@ benchmark: setup
 	for b in benchmarks/*.py; do $(PY) $$b || exit 1; done
 
 clean:
-	rm -rf $(VENV) $(OUT) models/native models/python build .pytest_cache
+	rm -rf $(VENV) $(OUT) models/native models/python models/.build-cache build .pytest_cache
