@@ -27,9 +27,12 @@ def build_models(out_dir: str | os.PathLike | None = None, kinds=KINDS, *,
     closed-loop engine (``"engine"``, in ``<out_dir>/engine/``), since they need the same
     C compiler.  All of these compile in one pool of ``os.cpu_count()`` threads (the
     engine, the longest, first; each job stages in its own folder and runs the compiler as
-    a process), while this thread builds the pythonfmu FMUs; ``use_cache`` compiles through
-    ``<out_dir>/.build-cache`` (:mod:`vsa_embody.build.cache`).  The first failure is
-    raised once the running jobs end; the queued ones are cancelled.
+    a process); ``use_cache`` compiles through ``<out_dir>/.build-cache``
+    (:mod:`vsa_embody.build.cache`).  The first failure is raised once the running jobs
+    end; the queued ones are cancelled.  The pythonfmu FMUs (0.1 s) are built before the
+    pool starts, not beside it: their builder swaps ``sys.path`` while it imports the
+    scripts, and an import in a compile thread then (scipy's, for the engine) fails to find
+    the standard library.
     """
     for kind in kinds:
         if kind not in KINDS:
@@ -47,12 +50,12 @@ def build_models(out_dir: str | os.PathLike | None = None, kinds=KINDS, *,
         jobs += [("native3", partial(build_native3_fmu, m, root / FOLDER, cache=cache))
                  for m in ALL_MODELS]
     built: dict[str, list[Path]] = {}
+    if "python" in kinds:
+        built["python"] = build_python_fmus(root)
     with ThreadPoolExecutor(max(1, os.cpu_count() or 1)) as pool:
         futures: list[tuple[str, Future[Path]]] = [(kind, pool.submit(job))
                                                    for kind, job in jobs]
         try:
-            if "python" in kinds:
-                built["python"] = build_python_fmus(root)
             for kind in ("native", "native3", "engine"):
                 paths = [f.result() for k, f in futures if k == kind]
                 if paths:
