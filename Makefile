@@ -33,4 +33,5 @@ benchmark: setup
 	for b in benchmarks/*.py; do $(PY) $$b || exit 1; done
 
 clean:
-	rm -rf $(VENV) $(OUT) models/native models/python models/.build-cache build .pytest_cache
+	rm -rf $(VENV) $(OUT) models/native models/native3 models/python models/engine models/ssp \
+	  models/.build-cache build .pytest_cache

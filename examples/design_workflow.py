@@ -57,7 +57,7 @@ def fmu_folder(kind: str, folder: str | None, tmp: str) -> Path:
     root = Path(tmp)
     print(f"(building the {kind} FMUs into {root})")
     if kind == "native":
-        build_native_fmus(root / "native")
+        build_native_fmus(root)
     else:
         build_python_fmus(root)
     return root
