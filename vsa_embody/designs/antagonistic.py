@@ -46,7 +46,7 @@ from collections.abc import Sequence
 
 from .. import defaults as D
 from ..errors import InfeasibleError, ProblemError
-from ..model.problem import check_finite
+from ..model.problem import check_finite, check_metric
 from . import plant_equations as pe
 from .base import Design, Matrix, Vector
 
@@ -157,17 +157,6 @@ class AntagonisticPowerLaw(Design):
         return PowerLawCoordinates(self)
 
 
-def _checked_metric(w11: float, w22: float, w12: float) -> tuple[float, float, float]:
-    """(w11, w22, w12) checked: finite, w11, w22 > 0 and W positive definite."""
-    w11 = check_finite("w11", w11, positive=True)
-    w22 = check_finite("w22", w22, positive=True)
-    w12 = check_finite("w12", w12)
-    if w11 * w22 - w12 * w12 <= 0.0:
-        raise ProblemError(f"metric W = [[{w11}, {w12}], [{w12}, {w22}]] is not "
-                           "positive definite")
-    return w11, w22, w12
-
-
 def _motor_inertias(w11: float, w12: float, c: float) -> tuple[float, float]:
     """(m1, m2) with M~_11 = m1 + m2 = w11 and M~_12 = (m2 - m1)/(2c) = w12 (eq. 9)."""
     return ((w11 - 2.0 * c * w12) / 2.0, (w11 + 2.0 * c * w12) / 2.0)
@@ -207,7 +196,7 @@ class AntagonisticQuadratic(_FixedExponentLaw):
         positive exactly when W is positive definite.  W = diag(1, 4) gives
         a = 1/8 N/m^2, m1 = m2 = 1/2 kg.
         """
-        w11, w22, w12 = _checked_metric(w11, w22, w12)
+        w11, w12, w22 = check_metric(w11, w12, w22)
         c = math.sqrt(w11 / (4.0 * w22))
         return cls(c / 2.0, _motor_inertias(w11, w12, c))
 
@@ -247,7 +236,7 @@ class AntagonisticCubic(_FixedExponentLaw):
         a = w11/(24 w22 k), and m1, m2 as for the quadratic law.  Away from k° the
         metric differs (M~_22 ∝ 1/k): that is Assumption 1 failing.
         """
-        w11, w22, w12 = _checked_metric(w11, w22, w12)
+        w11, w12, w22 = check_metric(w11, w12, w22)
         k = check_finite("stiffness", stiffness, positive=True)
         a = w11 / (24.0 * w22 * k)
         c = math.sqrt(6.0 * a * k)

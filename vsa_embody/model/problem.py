@@ -46,6 +46,17 @@ def check_finite(name: str, value: float, *, positive: bool = False,
     return v
 
 
+def check_metric(w11: float, w12: float, w22: float) -> tuple[float, float, float]:
+    """(w11, w12, w22) as floats, or ProblemError unless they are finite and the symmetric
+    W = [[w11, w12], [w12, w22]] is positive definite."""
+    w11, w12, w22 = (check_finite(n, v) for n, v in
+                     zip(("W11", "W12", "W22"), (w11, w12, w22), strict=True))
+    if w11 <= 0 or w22 <= 0 or w11 * w22 - w12 * w12 <= 0:
+        raise ProblemError(f"metric W must be positive definite, got "
+                           f"[[{w11}, {w12}], [{w12}, {w22}]]")
+    return w11, w12, w22
+
+
 def metric_condition(w11: float, w12: float, w22: float) -> float:
     """Condition number of the symmetric 2x2 metric W (ratio of its eigenvalues)."""
     mean = 0.5 * (w11 + w22)
@@ -174,11 +185,7 @@ class Problem:
             metric = (metric[0], 0.0, metric[1])
         if len(metric) != 3:
             raise ProblemError(f"metric W needs (w11, w22) or (w11, w12, w22), got {metric!r}")
-        w11, w12, w22 = (check_finite(n, v)
-                         for n, v in zip(("W11", "W12", "W22"), metric, strict=True))
-        if w11 <= 0 or w22 <= 0 or w11 * w22 - w12 * w12 <= 0:
-            raise ProblemError(f"metric W must be positive definite, got "
-                               f"[[{w11}, {w12}], [{w12}, {w22}]]")
+        w11, w12, w22 = check_metric(*metric)
         cond = metric_condition(w11, w12, w22)
         if not cond <= D.MAX_METRIC_CONDITION:
             raise ProblemError(f"metric W = [[{w11}, {w12}], [{w12}, {w22}]] is ill-conditioned "
