@@ -9,9 +9,7 @@ vsa_embody`` and the ``vsa-embody`` script, in a subprocess) are
 
 from __future__ import annotations
 
-import contextlib
 import csv
-import io
 import json
 import re
 import subprocess
@@ -19,20 +17,12 @@ import sys
 from pathlib import Path
 
 import pytest
+from cli_run import run_cli
 
 
 def run(*args: str) -> subprocess.CompletedProcess:
-    """``vsa-embody args``: main()'s exit status and what it printed."""
-    from vsa_embody.app.cli import main
-
-    out, err = io.StringIO(), io.StringIO()
-    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
-        try:
-            code = main(list(args))
-        except SystemExit as exc:  # argparse: a usage error (2), --help (0)
-            code = exc.code if isinstance(exc.code, int) else int(exc.code is not None)
-    return subprocess.CompletedProcess(["vsa-embody", *args], code, out.getvalue(),
-                                       err.getvalue())
+    """``vsa-embody args`` in this process (tests/cli_run.py)."""
+    return run_cli(*args)
 
 
 @pytest.fixture(autouse=True)

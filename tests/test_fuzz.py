@@ -7,18 +7,16 @@ than the named outputs, no non-finite output after fmi2OK, the host process surv
 
 from __future__ import annotations
 
-import contextlib
-import io
 import os
 import subprocess
 import sys
 from pathlib import Path
 
 import pytest
+from cli_run import run_cli
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from vsa_embody.app import cli
 from vsa_embody.app.scenario import (
     DEFAULTS,
     check_settings,
@@ -85,14 +83,10 @@ def test_cli_simulate_arguments(args, tmp_path_factory, monkeypatch_session):
     folder = tmp_path_factory.mktemp("fz")
     csv = folder / "out.csv"
     full = ["simulate", "--horizon", "1", "--n-out", "3", *args, "--csv", str(csv)]
-    err = io.StringIO()
-    with contextlib.redirect_stderr(err), contextlib.redirect_stdout(io.StringIO()):
-        try:
-            rc = cli.main(full)
-        except SystemExit as exc:  # argparse's usage errors
-            rc = exc.code
-    assert rc in (0, 1, 2), (full, rc, err.getvalue())
-    assert "Traceback" not in err.getvalue()
+    p = run_cli(*full)
+    rc = p.returncode
+    assert rc in (0, 1, 2), (full, rc, p.stderr)
+    assert "Traceback" not in p.stderr
     assert {p.name for p in folder.iterdir()} <= {"out.csv"}, (full, list(folder.iterdir()))
     if rc == 0:
         text = csv.read_text()

@@ -10,8 +10,8 @@ import sys
 from pathlib import Path
 
 import pytest
+from cli_run import run_cli
 
-from vsa_embody.app.cli import main
 from vsa_embody.app.io import write_text
 from vsa_embody.errors import InfeasibleError, ProblemError
 from vsa_embody.model.problem import Motion, Problem, metric_condition
@@ -20,12 +20,11 @@ from vsa_embody.simulate.reference import simulate
 SHORT = ["--horizon", "2", "--engine", "reference"]
 
 
-def cli(capsys, *args: str) -> tuple[int, str]:
-    """Run the CLI in-process; return (exit status, stderr)."""
-    rc = main(list(args))
-    err = capsys.readouterr().err
-    assert "Traceback" not in err
-    return rc, err
+def cli(*args: str) -> tuple[int, str]:
+    """Run the CLI in-process (tests/cli_run.py); return (exit status, stderr)."""
+    p = run_cli(*args)
+    assert "Traceback" not in p.stderr
+    return p.returncode, p.stderr
 
 
 def run(*args: str, cwd: Path | None = None) -> subprocess.CompletedProcess:
@@ -45,8 +44,8 @@ def device(tmp_path) -> Path:
     return node
 
 
-def test_device_is_written_through_not_replaced(capsys, device):
-    rc, err = cli(capsys, "simulate", *SHORT, "--n-out", "5", "--csv", str(device))
+def test_device_is_written_through_not_replaced(device):
+    rc, err = cli("simulate", *SHORT, "--n-out", "5", "--csv", str(device))
     assert rc == 0, err
     assert stat.S_ISCHR(os.stat(device).st_mode)
 
@@ -69,7 +68,7 @@ def test_symlink_is_followed_and_kept(tmp_path):
 
 
 @pytest.mark.parametrize("case", ["dir", "under-file", "too-long", "dangling", "empty"])
-def test_bad_output_paths_fail_up_front(capsys, tmp_path, case):
+def test_bad_output_paths_fail_up_front(tmp_path, case):
     (tmp_path / "file").write_text("x")
     (tmp_path / "folder").mkdir()
     (tmp_path / "dangling").symlink_to(tmp_path / "missing" / "x")
@@ -78,54 +77,54 @@ def test_bad_output_paths_fail_up_front(capsys, tmp_path, case):
             "empty": ""}[case]
     before = sorted(p.name for p in tmp_path.iterdir())
     for flag in ("--csv", "--plot"):
-        rc, err = cli(capsys, "simulate", *SHORT, "--n-out", "5", flag, str(path),
+        rc, err = cli("simulate", *SHORT, "--n-out", "5", flag, str(path),
                       *(["--csv", str(tmp_path / "ok.csv")] if flag == "--plot" else []))
         assert rc == 2 and err.count("\n") == 1 and "error" in err, err
-    rc, err = cli(capsys, "optimize", *SHORT, "--out", str(path))
+    rc, err = cli("optimize", *SHORT, "--out", str(path))
     assert rc == 2 and err.count("\n") == 1, err
     assert sorted(p.name for p in tmp_path.iterdir()) == before
     assert (tmp_path / "folder").is_dir()
 
 
-def test_out_folder_that_is_a_file_fails_before_the_run(capsys, tmp_path):
+def test_out_folder_that_is_a_file_fails_before_the_run(tmp_path):
     f = tmp_path / "file"
     f.write_text("x")
     for command in (["reproduce", "--no-problem1", "--horizon", "2"], ["bound", *SHORT]):
-        rc, err = cli(capsys, *command, "--out", str(f))
+        rc, err = cli(*command, "--out", str(f))
         assert rc == 2 and "not a folder" in err, err
     assert f.read_text() == "x"
 
 
-def test_unwritable_folder(capsys, tmp_path, monkeypatch):
+def test_unwritable_folder(tmp_path, monkeypatch):
     # root passes permission bits, so deny access the way a read-only folder would
     real_access = os.access
     monkeypatch.setattr(os, "access", lambda p, mode: False if Path(p) == tmp_path
                         else real_access(p, mode))
-    rc, err = cli(capsys, "simulate", *SHORT, "--csv", str(tmp_path / "x.csv"))
+    rc, err = cli("simulate", *SHORT, "--csv", str(tmp_path / "x.csv"))
     assert rc == 2 and "not writable" in err
 
 
-def test_same_file_twice_is_usage_error(capsys, tmp_path):
-    rc, err = cli(capsys, "simulate", *SHORT, "--csv", str(tmp_path / "x.png"),
+def test_same_file_twice_is_usage_error(tmp_path):
+    rc, err = cli("simulate", *SHORT, "--csv", str(tmp_path / "x.png"),
                   "--plot", str(tmp_path / "x.png"))
     assert rc == 2 and "same file" in err
-    rc, err = cli(capsys, "simulate", *SHORT, "--plot", str(tmp_path / "x.xyz"))
+    rc, err = cli("simulate", *SHORT, "--plot", str(tmp_path / "x.xyz"))
     assert rc == 2 and "unknown format" in err
 
 
 # -- item 3: silent wrong results ----------------------------------------------------------
-def test_step_not_below_horizon_is_error(capsys):
-    rc, err = cli(capsys, "optimize", "--horizon", "2", "--engine", "fmu", "--step", "2")
+def test_step_not_below_horizon_is_error():
+    rc, err = cli("optimize", "--horizon", "2", "--engine", "fmu", "--step", "2")
     assert rc == 2 and "steps in the horizon" in err
-    rc, err = cli(capsys, "simulate", "--horizon", "2", "--engine", "fmu", "--max-step",
+    rc, err = cli("simulate", "--horizon", "2", "--engine", "fmu", "--max-step",
                   "1e-300")
     assert rc == 2 and "max_step" in err
 
 
-def test_design_with_non_finite_output_is_error(capsys):
+def test_design_with_non_finite_output_is_error():
     for args in (["antagonistic-quadratic", "--param", "motor_inertia=1e308",
                   "spring_constant=1e308"], ["antagonistic-cubic", "--stiffness", "1e308"]):
-        rc, err = cli(capsys, "design", *args)
+        rc, err = cli("design", *args)
         assert rc == 1 and err.count("\n") == 1 and "internal error" not in err, err
 
 
@@ -153,19 +152,19 @@ def test_reference_integrator_is_bounded():
         simulate(p, -0.1, max_seconds=0.0, rtol=1e-12, atol=1e-14)
 
 
-def test_endless_scenario_input_is_refused(capsys, tmp_path):
+def test_endless_scenario_input_is_refused(tmp_path):
     fifo = tmp_path / "fifo.toml"
     os.mkfifo(fifo)
-    rc, err = cli(capsys, "simulate", *SHORT, "--scenario", str(fifo))
+    rc, err = cli("simulate", *SHORT, "--scenario", str(fifo))
     assert rc == 2 and "not a regular file" in err
     big = tmp_path / "big.toml"
     big.write_text("# " + "x" * (2 << 20))
-    rc, err = cli(capsys, "simulate", *SHORT, "--scenario", str(big))
+    rc, err = cli("simulate", *SHORT, "--scenario", str(big))
     assert rc == 2 and "larger than" in err
 
 
 # -- item 5: tracebacks and messages -------------------------------------------------------
-def test_raw_exceptions_are_one_line(capsys, tmp_path):
+def test_raw_exceptions_are_one_line(tmp_path):
     deep = tmp_path / "deep.toml"
     deep.write_text("a = " + "[" * 100000 + "]" * 100000)
     cases = [["simulate", *SHORT, "--n-out", "1"],
@@ -173,27 +172,27 @@ def test_raw_exceptions_are_one_line(capsys, tmp_path):
              ["simulate", *SHORT, "--scenario", str(deep)],
              ["simulate", *SHORT, "--mass", "1e308", "--x3-0", "0"]]
     for args in cases:
-        rc, err = cli(capsys, *args)
+        rc, err = cli(*args)
         assert rc in (1, 2) and err.count("\n") == 1, (args, err)
         assert "RuntimeWarning" not in err
 
 
-def test_negative_scientific_notation_is_a_number(capsys, tmp_path):
-    rc, err = cli(capsys, "simulate", *SHORT, "--n-out", "5", "--x1-0", "-2e0",
+def test_negative_scientific_notation_is_a_number(tmp_path):
+    rc, err = cli("simulate", *SHORT, "--n-out", "5", "--x1-0", "-2e0",
                   "--csv", str(tmp_path / "a.csv"))
     assert rc == 0, err
 
 
-def test_conflicting_and_ignored_inputs(capsys, tmp_path):
-    rc, err = cli(capsys, "simulate", *SHORT, "--motion", "harmonic", "--coefficients", "1", "2")
+def test_conflicting_and_ignored_inputs(tmp_path):
+    rc, err = cli("simulate", *SHORT, "--motion", "harmonic", "--coefficients", "1", "2")
     assert rc == 2 and "contradict" in err
-    rc, err = cli(capsys, "simulate", *SHORT, "--omega", "2")
+    rc, err = cli("simulate", *SHORT, "--omega", "2")
     assert rc == 2 and "omega" in err
-    rc, err = cli(capsys, "optimize", *SHORT, "--method", "linesearch", "--points", "5")
+    rc, err = cli("optimize", *SHORT, "--method", "linesearch", "--points", "5")
     assert rc == 2 and "--points" in err
     sc = tmp_path / "s.toml"
     sc.write_text("method = 'scan'\nn_out = 11\n")
-    rc, err = cli(capsys, "simulate", *SHORT, "--n-out", "5", "--scenario", str(sc),
+    rc, err = cli("simulate", *SHORT, "--n-out", "5", "--scenario", str(sc),
                   "--csv", str(tmp_path / "a.csv"))
     assert rc == 0 and "warning" in err and "method" in err
 
