@@ -2,21 +2,25 @@
 
 A binary taken from the cache is the one a fresh compile gives, byte for byte; an edit that
 leaves the preprocessed code alone compiles nothing, one that changes it compiles exactly the
-translation units it reaches; a damaged entry is a miss.
+translation units it reaches; a damaged entry is a miss.  The build jobs stop at the first
+failure.
 """
 
 from __future__ import annotations
 
+import functools
 import shutil
 import zipfile
 from pathlib import Path
+
+import pytest
 
 from vsa_embody.build.cache import CACHE_FOLDER, MAGIC, CompileCache, cacheable
 from vsa_embody.build.native import (
     RELEASE_FLAGS,
     SANITIZER_FLAGS,
     build_native_fmu,
-    model_files,
+    c_files2,
     platform_folder,
     run_compiler,
     shared_library_command,
@@ -44,7 +48,7 @@ def test_a_cached_binary_is_a_fresh_compile(models, tmp_path, compiler_runs):
     with zipfile.ZipFile(models / "native" / f"{MODEL}.fmu") as z:
         z.extractall(tmp_path / "fmu")
     fresh = tmp_path / "fresh.so"
-    c_files = [p.name for p in model_files(MODEL)[0]]
+    c_files = c_files2(MODEL)
     run_compiler(shared_library_command(tmp_path / "fmu" / "sources", c_files, fresh), MODEL)
     assert _binary(models / "native" / f"{MODEL}.fmu") == fresh.read_bytes()
     cache = _seeded_cache(models, tmp_path)
@@ -107,3 +111,22 @@ def test_debug_builds_bypass_the_cache():
     assert cacheable(RELEASE_FLAGS)
     assert not cacheable(SANITIZER_FLAGS)
     assert cacheable([*RELEASE_FLAGS, "-g0"])
+
+
+def test_the_first_failing_job_cancels_the_queued_ones():
+    """run_jobs: a failure raises, and jobs still queued behind it never start."""
+    from vsa_embody.build.native import NativeBuildError, run_jobs
+
+    started = []
+
+    def fail():
+        raise NativeBuildError("compiling X failed")
+
+    def job(i):
+        started.append(i)
+        return i
+
+    with pytest.raises(NativeBuildError, match="compiling X failed"):
+        run_jobs([fail, *(functools.partial(job, i) for i in range(5))], workers=1)
+    assert started == []
+    assert run_jobs([functools.partial(job, i) for i in range(5)], workers=2) == list(range(5))

@@ -7,7 +7,6 @@ from __future__ import annotations
 
 import os
 from collections.abc import Callable
-from concurrent.futures import Future, ThreadPoolExecutor
 from functools import partial
 from pathlib import Path
 
@@ -25,14 +24,13 @@ def build_models(out_dir: str | os.PathLike | None = None, kinds=KINDS, *,
 
     The native kind also builds the FMI 3.0 FMUs (``"native3"``) and the compiled
     closed-loop engine (``"engine"``, in ``<out_dir>/engine/``), since they need the same
-    C compiler.  All of these compile in one pool of ``os.cpu_count()`` threads (the
-    engine, the longest, first; each job stages in its own folder and runs the compiler as
-    a process); ``use_cache`` compiles through ``<out_dir>/.build-cache``
-    (:mod:`vsa_embody.build.cache`).  The first failure is raised once the running jobs
-    end; the queued ones are cancelled.  The pythonfmu FMUs (0.1 s) are built before the
-    pool starts, not beside it: their builder swaps ``sys.path`` while it imports the
-    scripts, and an import in a compile thread then (scipy's, for the engine) fails to find
-    the standard library.
+    C compiler.  All of these compile in one pool of ``os.cpu_count()`` threads, the
+    engine (the longest) first (:func:`vsa_embody.build.native.run_jobs`: at the first
+    failure the queued jobs are cancelled and it is raised once the running ones end);
+    ``use_cache`` compiles through ``<out_dir>/.build-cache`` (:mod:`vsa_embody.build.cache`).
+    The pythonfmu FMUs (0.1 s) are built before the pool starts, not beside it: their
+    builder swaps ``sys.path`` while it imports the scripts, and an import in a compile
+    thread then (scipy's, for the engine) fails to find the standard library.
     """
     for kind in kinds:
         if kind not in KINDS:
@@ -44,7 +42,7 @@ def build_models(out_dir: str | os.PathLike | None = None, kinds=KINDS, *,
         from .native import build_native_fmu
         from .native3 import FOLDER, build_native3_fmu
         cache = models_cache(root, use_cache)
-        jobs.append(("engine", partial(build_engine, root, use_cache=use_cache)))
+        jobs.append(("engine", partial(build_engine, root, use_cache=use_cache, cache=cache)))
         jobs += [("native", partial(build_native_fmu, m, root / "native", cache=cache))
                  for m in ALL_MODELS]
         jobs += [("native3", partial(build_native3_fmu, m, root / FOLDER, cache=cache))
@@ -52,17 +50,11 @@ def build_models(out_dir: str | os.PathLike | None = None, kinds=KINDS, *,
     built: dict[str, list[Path]] = {}
     if "python" in kinds:
         built["python"] = build_python_fmus(root)
-    with ThreadPoolExecutor(max(1, os.cpu_count() or 1)) as pool:
-        futures: list[tuple[str, Future[Path]]] = [(kind, pool.submit(job))
-                                                   for kind, job in jobs]
-        try:
-            for kind in ("native", "native3", "engine"):
-                paths = [f.result() for k, f in futures if k == kind]
-                if paths:
-                    built[kind] = paths
-        except BaseException:
-            pool.shutdown(wait=True, cancel_futures=True)
-            raise
+    if jobs:
+        from .native import run_jobs
+        for (kind, _job), path in zip(jobs, run_jobs([job for _kind, job in jobs]),
+                                      strict=True):
+            built.setdefault(kind, []).append(path)
     return {kind: built[kind] for kind in (*kinds, "native3", "engine") if kind in built}
 
 

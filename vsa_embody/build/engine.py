@@ -24,7 +24,7 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from ..simulate.native import ENGINE_FOLDER, library_name
-from .cache import models_cache
+from .cache import CompileCache, models_cache
 from .native import build_shared_library, shared_library_command, source_dir
 
 #: C sources and headers of the engine, in ``fmu_src/native``.
@@ -86,12 +86,14 @@ def engine_compile_command(sources: str | os.PathLike, output: str | os.PathLike
 
 
 def build_engine(out_dir: str | os.PathLike | None = None, *, cc: str | None = None,
-                 flags: Sequence[str] = ENGINE_FLAGS, use_cache: bool = True) -> Path:
+                 flags: Sequence[str] = ENGINE_FLAGS, use_cache: bool = True,
+                 cache: CompileCache | None = None) -> Path:
     """Build ``<out_dir>/engine/`` (library, ``sources/``, ``BUILD.txt``); returns the library.
 
     ``out_dir`` is the models folder (default :func:`vsa_embody.cosim.fmus.models_dir`);
     ``use_cache`` compiles through its cache ``<out_dir>/.build-cache``
-    (:func:`vsa_embody.build.native.build_shared_library`).
+    (:func:`vsa_embody.build.native.build_shared_library`), or through ``cache`` when given
+    (the one :func:`vsa_embody.build.build_models` shares among its jobs).
     The library is compiled under a temporary name and renamed, so a failed or
     interrupted build never leaves a half-written library where the engine looks.
     """
@@ -104,7 +106,8 @@ def build_engine(out_dir: str | os.PathLike | None = None, *, cc: str | None = N
         staged = stage_engine_sources(Path(tmp) / "sources")
         partial = Path(tmp) / library.name
         build_shared_library(staged, ENGINE_SOURCES, partial, "the closed-loop engine", cc=cc,
-                             flags=flags, cache=models_cache(root, use_cache))
+                             flags=flags,
+                             cache=cache if cache is not None else models_cache(root, use_cache))
         if (dest / "sources").exists():
             shutil.rmtree(dest / "sources")
         shutil.copytree(staged, dest / "sources")

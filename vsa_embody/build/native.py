@@ -20,6 +20,7 @@ The FMI headers are taken from the installed fmpy package at build time
 
 from __future__ import annotations
 
+import functools
 import os
 import shlex
 import shutil
@@ -28,7 +29,7 @@ import tempfile
 import uuid
 import zipfile
 from collections.abc import Callable, Sequence
-from concurrent.futures import ThreadPoolExecutor
+from concurrent.futures import FIRST_EXCEPTION, ThreadPoolExecutor, wait
 from pathlib import Path
 
 from .._paths import source_root
@@ -132,6 +133,11 @@ def model_files(model: str) -> tuple[list[Path], list[Path]]:
     return sources, headers
 
 
+def c_files2(model: str) -> tuple[str, ...]:
+    """Names of the C files of the FMI 2.0 build of ``model`` (flat, in ``sources/``)."""
+    return tuple(p.name for p in model_files(model)[0])
+
+
 def stage_sources(model: str, dest: str | os.PathLike) -> Path:
     """Copy everything needed to compile ``model`` into the flat folder ``dest``.
 
@@ -147,7 +153,7 @@ def stage_sources(model: str, dest: str | os.PathLike) -> Path:
     # generated from the contract at every build, so an FMU is never stale
     (dest / CONTRACT_HEADER).write_text(c_header(contract(model)), encoding="utf-8")
     (dest / "buildDescription.xml").write_text(
-        build_description(contract(model), [f.name for f in sources], "2.0"), encoding="utf-8")
+        build_description(contract(model), c_files2(model), "2.0"), encoding="utf-8")
     for h in FMI_HEADERS:
         shutil.copy2(fmi_headers_dir() / h, dest / h)
     return dest
@@ -160,19 +166,6 @@ def compiler() -> str:
         raise NativeBuildError(f"C compiler {cc!r} not found; install one (e.g. "
                                "build_scripts/install_system_deps.sh) or set CC")
     return cc
-
-
-def compile_command(sources_dir: str | os.PathLike, model: str, output: str | os.PathLike, *,
-                    cc: str | None = None, flags: Sequence[str] = RELEASE_FLAGS,
-                    c_files: Sequence[str] | None = None) -> list[str]:
-    """The compiler command line building ``output`` from a staged ``sources_dir``.
-
-    ``c_files`` are the names of the C files in ``sources_dir`` (default: the FMI 2.0
-    build's, :func:`model_files`; the FMI 3.0 builder passes its own).
-    """
-    _check_model(model)
-    names = c_files if c_files is not None else [p.name for p in model_files(model)[0]]
-    return shared_library_command(sources_dir, names, output, cc=cc, flags=flags)
 
 
 def shared_library_command(sources_dir: str | os.PathLike, c_files: Sequence[str],
@@ -279,13 +272,14 @@ def compile_binary(sources_dir: str | os.PathLike, model: str, output: str | os.
                    cc: str | None = None, flags: Sequence[str] = RELEASE_FLAGS,
                    c_files: Sequence[str] | None = None,
                    cache: CompileCache | None = None) -> Path:
-    """Compile the shared library of ``model`` from a staged ``sources_dir``
-    (``c_files`` as for :func:`compile_command`; ``cache`` as for
-    :func:`build_shared_library`)."""
+    """Compile the shared library of ``model`` from a staged ``sources_dir``: ``c_files``
+    are the names of its C files there (default the FMI 2.0 build's, :func:`c_files2`; the
+    FMI 3.0 one's are :func:`vsa_embody.build.native3.c_files3`), ``cache`` as for
+    :func:`build_shared_library`."""
     _check_model(model)
     output = Path(output)
     output.parent.mkdir(parents=True, exist_ok=True)
-    names = c_files if c_files is not None else [p.name for p in model_files(model)[0]]
+    names = c_files if c_files is not None else c_files2(model)
     return build_shared_library(sources_dir, names, output, model, cc=cc, flags=flags,
                                 cache=cache)
 
@@ -295,7 +289,7 @@ def build_native_fmu(model: str, out_dir: str | os.PathLike, *, cc: str | None =
     """Build ``<out_dir>/<model>.fmu`` with sources and this platform's binary (compiled
     through ``cache``, if given: :func:`build_shared_library`)."""
     _check_model(model)
-    c_files = tuple(p.name for p in model_files(model)[0])
+    c_files = c_files2(model)
     return package_fmu(model, out_dir, stage=stage_sources,
                        description=model_description(contract(model), "native",
                                                      source_files=c_files),
@@ -358,14 +352,31 @@ def build_native_fmus(out_dir: str | os.PathLike | None = None, *,
                       cache=models_cache(root, use_cache))
 
 
+def run_jobs(jobs: Sequence[Callable[[], Path]], workers: int | None = None) -> list[Path]:
+    """``[job() for job in jobs]`` on a pool of ``workers`` threads (default one per core).
+
+    Each build job stages its sources in its own temporary folder and runs the compiler as
+    a process, so threads suffice.  At the first failure the queued jobs are cancelled and
+    that failure is raised once the running ones end.
+    """
+    workers = max(1, min(len(jobs), workers or os.cpu_count() or 1))
+    with ThreadPoolExecutor(workers) as pool:
+        futures = [pool.submit(job) for job in jobs]
+        try:
+            done, _ = wait(futures, return_when=FIRST_EXCEPTION)
+        except BaseException:  # a Ctrl-C: the queued jobs are dropped too
+            pool.shutdown(wait=True, cancel_futures=True)
+            raise
+        failed = next((f for f in futures if f in done and f.exception() is not None), None)
+        if failed is not None:
+            pool.shutdown(wait=True, cancel_futures=True)
+            raise failed.exception()
+        return [f.result() for f in futures]
+
+
 def build_each(build: Callable[..., Path], dest: Path, *, cc: str | None = None,
                cache: CompileCache | None = None) -> list[Path]:
-    """``[build(model, dest, cc=cc, cache=cache) for model in ALL_MODELS]``, up to one model
-    per core at a time.
-
-    Each build stages its sources in its own temporary folder and the compiler runs in its
-    own process, so threads suffice; the first failure is raised once the running builds end.
-    """
-    workers = max(1, min(len(ALL_MODELS), os.cpu_count() or 1))
-    with ThreadPoolExecutor(workers) as pool:
-        return list(pool.map(lambda model: build(model, dest, cc=cc, cache=cache), ALL_MODELS))
+    """``[build(model, dest, cc=cc, cache=cache) for model in ALL_MODELS]`` by
+    :func:`run_jobs`, up to one model per core at a time."""
+    return run_jobs([functools.partial(build, model, dest, cc=cc, cache=cache)
+                     for model in ALL_MODELS])

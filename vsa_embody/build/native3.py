@@ -22,8 +22,8 @@ from .native import (
     NativeBuildError,
     _check_model,
     build_each,
+    c_files2,
     fmi_headers_dir,
-    model_files,
     package_fmu,
     source_dir,
     stage_sources,
@@ -47,7 +47,7 @@ def platform_tuple() -> tuple[str, str]:
 
 def c_files3(model: str) -> tuple[str, ...]:
     """Names of the C files of the FMI 3 build of ``model`` (flat, in ``sources/``)."""
-    return tuple(GLUE3 if p.name == "fmi2_glue.c" else p.name for p in model_files(model)[0])
+    return tuple(GLUE3 if name == "fmi2_glue.c" else name for name in c_files2(model))
 
 
 def stage_sources3(model: str, dest: str | os.PathLike) -> Path:
