@@ -38,15 +38,10 @@ def _no_compiler() -> str | None:
 NO_COMPILER = _no_compiler()
 
 
-def _build_models(root: Path) -> None:
-    """Build every FMU of both kinds (native also as FMI 3) and the compiled engine into
-    ``root``, as `vsa-embody build-fmus` does (one pool of compile jobs; the compile cache
-    ``root/.build-cache`` starts empty, so every distinct translation unit is compiled once)."""
-    build_models(root)
-
-
 def _shared_models(tmp_path_factory, worker: str | None) -> Path:
-    """This session's models folder, built once even when pytest-xdist runs several workers.
+    """This session's models folder, built once even when pytest-xdist runs several workers:
+    every FMU of both kinds (native also as FMI 3) and the engine, by ``build_models`` as
+    `vsa-embody build-fmus` builds them, its compile cache starting empty.
 
     Without xdist the build goes into the session's own temporary folder.  With xdist, every
     worker's temporary folder has the same parent: the first worker to take the lock there
@@ -55,7 +50,7 @@ def _shared_models(tmp_path_factory, worker: str | None) -> Path:
     file says the build finished, so a failed build is never mistaken for a finished one."""
     if worker is None:
         root = tmp_path_factory.mktemp("models")
-        _build_models(root)
+        build_models(root)
         return root
     shared = tmp_path_factory.getbasetemp().parent
     run = os.environ.get("PYTEST_XDIST_TESTRUNUID", "run")
@@ -65,7 +60,7 @@ def _shared_models(tmp_path_factory, worker: str | None) -> Path:
         if not done.exists():
             shutil.rmtree(root, ignore_errors=True)
             root.mkdir()
-            _build_models(root)
+            build_models(root)
             done.touch()
     return root
 

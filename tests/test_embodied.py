@@ -4,9 +4,6 @@ scipy reference, its parameter checks, and the disturbed runs against the refere
 from __future__ import annotations
 
 import math
-import os
-import shlex
-import shutil
 
 import numpy as np
 import pytest
@@ -20,11 +17,6 @@ from vsa_embody.model.problem import Motion, Problem
 from vsa_embody.simulate import reference
 from vsa_embody.simulate.disturbance import Disturbance, fmu_disturbed, simulate_disturbed
 
-#: Why the native FMUs cannot be built here (None: they can).
-NO_COMPILER = (None if shutil.which(shlex.split(os.environ.get("CC", "cc"))[0])
-               else "no C compiler ($CC or cc on PATH)")
-
-pytestmark = pytest.mark.skipif(NO_COMPILER is not None, reason=str(NO_COMPILER))
 STARTS = D.fmu_starts()
 HORIZON = 5.0
 

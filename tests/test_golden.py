@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import os
-import shlex
 import shutil
 
 import numpy as np
@@ -17,10 +15,6 @@ from vsa_embody.build.golden import (
     stale_golden,
 )
 from vsa_embody.cosim.contract import ALL_MODELS, MODELS, contract
-
-#: Why the native FMUs cannot be built here (None: they can).
-NO_COMPILER = (None if shutil.which(shlex.split(os.environ.get("CC", "cc"))[0])
-               else "no C compiler ($CC or cc on PATH)")
 
 #: Relative agreement (|a - b| / (1 + |b|)) of an FMU with its golden file: the sampled
 #: models repeat the scheme of the golden run; EmbodiedActuator is checked against scipy.
@@ -73,12 +67,6 @@ def test_generator_reproduces_the_stored_rows(model):
     np.testing.assert_allclose(fresh, stored[:len(fresh)], rtol=1e-9, atol=1e-12)
 
 
-@pytest.fixture(scope="module")
-def native3(models):
-    """The session's models folder: conftest builds the FMI 3 FMUs into native3/ too."""
-    return models
-
-
 def _replay(path, names, seconds):
     md = read_model_description(str(path))
     step = float(md.defaultExperiment.stepSize)
@@ -87,14 +75,15 @@ def _replay(path, names, seconds):
     return np.array([list(r) for r in res[::every]])
 
 
-@pytest.mark.skipif(NO_COMPILER is not None, reason=str(NO_COMPILER))
 @pytest.mark.parametrize("kind", ["native", "native3", "python"])
 @pytest.mark.parametrize("model", ALL_MODELS)
-def test_fmu_matches_its_golden_file(native3, kind, model):
+def test_fmu_matches_its_golden_file(models, kind, model):
+    """Every FMU of the session's build (conftest: FMI 3 ones in native3/ too; skipped with
+    its reason where no compiler builds them)."""
     if kind == "python" and model not in MODELS:
         pytest.skip(f"{model} is built natively only")
     names, golden = read_golden(model)
-    got = _replay(native3 / kind / f"{model}.fmu", names, REPLAY[kind])
+    got = _replay(models / kind / f"{model}.fmu", names, REPLAY[kind])
     want = golden[:len(got)]
     assert got.shape == want.shape and got.shape[0] > 10
     np.testing.assert_array_equal(got[:, 0].round(9), want[:, 0].round(9))
