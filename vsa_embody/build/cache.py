@@ -9,7 +9,9 @@ An entry's key is a SHA-256 of everything that determines the compiled bytes:
   base name stays: it is written into the object's symbol table);
 - for an object, the *preprocessed* translation unit (``cc -E -P`` with the same flags and
   ``-I``), in which comments, line markers and the folder's path no longer appear, so an
-  edit of a comment (a description in ``contract.h``) reuses the entry;
+  edit of a comment reuses the entry (a description edited in a contract does not quite:
+  it changes the model's GUID, which ``fmu_core.c`` compiles in, so that one unit per
+  model compiles again);
 - for a library, the keys of its objects in link order.
 
 An entry is one file, ``<folder>/<key>``: a header line with the SHA-256 and file mode of the
