@@ -208,7 +208,7 @@ fmi2Status model_set_real(FmuInstance *inst, fmi2ValueReference vr, fmi2Real v) 
     fmi2Status status;
     if (!slot) slot = own_parameter(d, vr);
     if (slot) { /* a fixed parameter: the initial state follows it */
-        status = law_set_parameter(inst, NAMES[vr], slot, v, law_is_weight(vr));
+        status = fmu_set_parameter(inst, NAMES[vr], slot, v, law_is_weight(vr));
         if (status == fmi2OK) sync_initial_state(inst);
         return status;
     }

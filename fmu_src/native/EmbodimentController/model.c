@@ -212,9 +212,9 @@ fmi2Status model_get_real(FmuInstance *inst, fmi2ValueReference vr, fmi2Real *va
 fmi2Status model_set_real(FmuInstance *inst, fmi2ValueReference vr, fmi2Real v) {
     ModelData *d = &inst->data;
     double *slot = law_parameter(d, vr);
-    if (slot) return law_set_parameter(inst, NAMES[vr], slot, v, law_is_weight(vr));
+    if (slot) return fmu_set_parameter(inst, NAMES[vr], slot, v, law_is_weight(vr));
     slot = own_parameter(d, vr);
-    if (slot) return law_set_parameter(inst, NAMES[vr], slot, v, vr == vr_lambda);
+    if (slot) return fmu_set_parameter(inst, NAMES[vr], slot, v, vr == vr_lambda);
     switch ((ValueReference)vr) {
         case vr_position: case vr_velocity: case vr_equilibrium: case vr_stiffness:
             /* any value is accepted; a degenerate state is reported by fmi2DoStep */

@@ -207,10 +207,9 @@ fmi2Status model_get_real(FmuInstance *inst, fmi2ValueReference vr, fmi2Real *va
 fmi2Status model_set_real(FmuInstance *inst, fmi2ValueReference vr, fmi2Real v) {
     ModelData *d = &inst->data;
     if (vr < N_REAL_PARAMETERS) {
-        /* fixed parameters: finite, and only before the end of initialisation */
-        if (fmu_check_parameter_settable(inst, PARAMETER_NAMES[vr]) != fmi2OK) return fmi2Error;
-        if (fmu_check_finite(inst, PARAMETER_NAMES[vr], v) != fmi2OK) return fmi2Error;
-        d->parameter[vr] = v;
+        /* fixed parameters (fmu_set_parameter); the initial state follows them */
+        if (fmu_set_parameter(inst, PARAMETER_NAMES[vr], &d->parameter[vr], v, 0) != fmi2OK)
+            return fmi2Error;
         sync_initial_state(inst);
         return fmi2OK;
     }

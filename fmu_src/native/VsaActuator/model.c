@@ -98,11 +98,9 @@ fmi2Status model_get_real(FmuInstance *inst, fmi2ValueReference vr, fmi2Real *va
     return fmu_usage_error(inst, "fmi2GetReal: no Real variable with value reference %u", vr);
 }
 
-/* Set a fixed parameter: finite, and only before the end of initialisation. */
+/* Set a fixed parameter (fmu_set_parameter); the initial state follows it. */
 static fmi2Status set_parameter(FmuInstance *inst, const char *name, double *slot, double v) {
-    if (fmu_check_parameter_settable(inst, name) != fmi2OK) return fmi2Error;
-    if (fmu_check_finite(inst, name, v) != fmi2OK) return fmi2Error;
-    *slot = v;
+    if (fmu_set_parameter(inst, name, slot, v, 0) != fmi2OK) return fmi2Error;
     sync_initial_state(inst);
     return fmi2OK;
 }

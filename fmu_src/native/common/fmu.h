@@ -105,6 +105,12 @@ FMU_INTERNAL fmi2Status fmu_check_finite(FmuInstance *inst, const char *name, do
 FMU_INTERNAL fmi2Status fmu_set_nonnegative(const FmuInstance *inst, const char *name,
                                             double *slot, double value);
 
+/* Set the fixed Real parameter name in *slot: only before the end of initialisation
+ * (fmu_check_parameter_settable); finite (fmu_check_finite), and with nonnegative (a
+ * gain or a cost weight) also >= 0, the old value kept when refused (fmu_set_nonnegative). */
+FMU_INTERNAL fmi2Status fmu_set_parameter(FmuInstance *inst, const char *name, double *slot,
+                                          double value, int nonnegative);
+
 /* A Boolean fixed parameter of a model: value reference, name, and the offset of its
  * int slot in ModelData (offsetof). */
 typedef struct {

@@ -130,6 +130,15 @@ fmi2Status fmu_set_nonnegative(const FmuInstance *inst, const char *name, double
     return fmi2OK;
 }
 
+fmi2Status fmu_set_parameter(FmuInstance *inst, const char *name, double *slot, double value,
+                             int nonnegative) {
+    if (fmu_check_parameter_settable(inst, name) != fmi2OK) return fmi2Error;
+    if (nonnegative) return fmu_set_nonnegative(inst, name, slot, value);
+    if (fmu_check_finite(inst, name, value) != fmi2OK) return fmi2Error;
+    *slot = value;
+    return fmi2OK;
+}
+
 static const FmuBoolean *find_boolean(const FmuBoolean *booleans, size_t n,
                                       fmi2ValueReference vr) {
     size_t i;

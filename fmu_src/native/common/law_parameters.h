@@ -51,18 +51,6 @@ static int law_is_weight(fmi2ValueReference vr) {
     return vr == vr_weight_equilibrium || vr == vr_weight_stiffness || vr == vr_weight_control;
 }
 
-/* Set the fixed parameter name in *slot: only before the end of initialisation;
- * finite, and for a gain or a weight (nonnegative) also >= 0 with the old value
- * kept when refused. */
-static fmi2Status law_set_parameter(FmuInstance *inst, const char *name, double *slot, double v,
-                                    int nonnegative) {
-    if (fmu_check_parameter_settable(inst, name) != fmi2OK) return fmi2Error;
-    if (nonnegative) return fmu_set_nonnegative(inst, name, slot, v);
-    if (fmu_check_finite(inst, name, v) != fmi2OK) return fmi2Error;
-    *slot = v;
-    return fmi2OK;
-}
-
 /* The law's checks at the end of initialisation: m > 0 and W positive definite. */
 static fmi2Status law_parameters_check(FmuInstance *inst) {
     const ModelData *d = &inst->data;
