@@ -85,3 +85,18 @@ def test_degenerate_after_the_start_is_discarded_with_value_and_time(models, tmp
     # a valid state afterwards steps again: nothing latched
     ctrl.set(stiffness=3.0)
     assert all(math.isfinite(v) for v in ctrl.outputs())
+
+
+def test_restoring_a_state_keeps_its_start_time_warning_to_come(models, tmp_path):
+    """A state saved before the degenerate start inputs were read still warns once after
+    it is restored: the native core's check of the restored state reads the outputs
+    quietly and must not use up the once-only warning."""
+    ctrl = Controller(models / "native" / "EmbodimentController.fmu", tmp_path)
+    ctrl.set(**dict.fromkeys(INPUTS, 0.0))
+    saved = ctrl.fmu.getFMUstate()
+    ctrl.fmu.setFMUstate(saved)
+    before = len(ctrl.log)
+    assert all(math.isfinite(v) for v in ctrl.outputs())
+    warnings = [m for s, m in ctrl.log[before:] if s == 1 and "start values" in m]
+    assert len(warnings) == 1, ctrl.log
+    ctrl.fmu.freeFMUstate(saved)

@@ -447,6 +447,9 @@ fmi2Status fmu_set_state(FmuInstance *inst, const char *function, const void *st
         return fmu_usage_error(inst, "%s: corrupt state (%s = %g)", function,
                                VARIABLE_NAMES[bad_vr], bad_value);
     }
+    /* the probe reads outputs through the model's getters, which may mark data (the
+     * controller's once-only start-time warning): the state restored is the snapshot's */
+    inst->data = snap->data;
     return fmi2OK;
 }
 
