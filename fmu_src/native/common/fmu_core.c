@@ -3,9 +3,11 @@
  * fmu_core.h): written once, mapped onto FMI 2.0 by fmi2_glue.c and onto
  * FMI 3.0 by fmi3_glue.c.
  *
- * Every entry checks, in this order: the instance pointer, that it is called
+ * Every call is checked, in this order: the instance pointer, that it is called
  * in a state the standard allows (the glue's masks), and its pointer/array
- * arguments.  A refused call logs why through the master's logger and returns
+ * arguments.  Most entries check the first two themselves (fmu_check_call); for
+ * fmu_set_start_time, fmu_exit_initialization and fmu_do_step the glue's BEGIN
+ * does.  A refused call logs why through the master's logger and returns
  * fmi2Error without changing the instance; an invalid value met by the model
  * puts the instance into the error state.
  *

@@ -12,7 +12,7 @@
  * Each glue defines the one FmuGlue object below, which tells the core the
  * few things that differ between the versions: how a message reaches the
  * master's logger, the names it logs, the phases of a live instance and the
- * tag of its FMU states.  Every core function returns an fmi2Status; the FMI 3
+ * tag of its FMU states.  The core's calls answer with an fmi2Status; the FMI 3
  * glue casts it (fmi3Status has the same values in the same order).
  */
 #ifndef VSA_FMU_CORE_H
