@@ -127,10 +127,7 @@ fmi2Status model_do_step(FmuInstance *inst, double t, double h) {
                                d->stabilisation, t);
     }
     if (n < 0) {
-        return fmu_model_error(inst, "step h = %g at t = %.10g needs %g RK4 sub-steps of "
-                               "max_step = %g: too many (max_step must be > 0, at most %g "
-                               "sub-steps)", h, t, ceil(h / d->max_step), d->max_step,
-                               VSA_MAX_SUBSTEPS);
+        return fmu_substep_refusal(inst, t, h, d->max_step, VSA_MAX_SUBSTEPS);
     }
     dt = h / (double)n;
     for (j = 0; j < 7; j++) y[j] = d->y[j];

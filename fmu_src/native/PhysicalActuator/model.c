@@ -151,10 +151,7 @@ fmi2Status model_do_step(FmuInstance *inst, double t, double h) {
     switch (status) {
         case VSA_PLANT_OK: return check_derived_outputs(inst, t, h);
         case VSA_PLANT_BAD_STEP: /* vsa_substep_count refused; the state untouched */
-            return fmu_model_error(inst, "step h = %g at t = %.10g needs %g RK4 sub-steps of "
-                                   "max_step = %g: too many (max_step must be > 0, at most "
-                                   "%g sub-steps)", h, t, ceil(h / P(d, max_step)),
-                                   P(d, max_step), VSA_MAX_SUBSTEPS);
+            return fmu_substep_refusal(inst, t, h, P(d, max_step), VSA_MAX_SUBSTEPS);
         case VSA_PLANT_DEMAND_STIFFNESS:
             return fmu_model_error(inst, "stiffness demand k_d = %g at t = %.10g reaches <= 0 "
                                    "within the next RK4 sub-step (stiffness_rate = %g): "

@@ -62,10 +62,7 @@ fmi2Status model_do_step(FmuInstance *inst, double t, double h) {
     elapsed = vsa_actuator_step(d->mass, d->equilibrium_rate, d->stiffness_rate, h,
                                 d->max_step, x);
     if (elapsed < 0.0) { /* vsa_substep_count refused; x untouched */
-        return fmu_model_error(inst, "step h = %g at t = %.10g needs %g RK4 sub-steps of "
-                               "max_step = %g: too many (max_step must be > 0, at most %g "
-                               "sub-steps)", h, t, ceil(h / d->max_step), d->max_step,
-                               VSA_MAX_SUBSTEPS);
+        return fmu_substep_refusal(inst, t, h, d->max_step, VSA_MAX_SUBSTEPS);
     }
     if (!(x[3] > 0.0) || !isfinite(x[0]) || !isfinite(x[1]) || !isfinite(x[2])) {
         /* the outputs show the offending state, as the pythonfmu actuator does */

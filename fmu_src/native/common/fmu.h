@@ -105,6 +105,11 @@ FMU_INTERNAL fmi2Status fmu_check_finite(FmuInstance *inst, const char *name, do
 FMU_INTERNAL fmi2Status fmu_set_nonnegative(const FmuInstance *inst, const char *name,
                                             double *slot, double value);
 
+/* The model error of a step h at t that would need more than limit RK4 sub-steps of
+ * max_step (or whose max_step is not a number > 0), with its numbers. */
+FMU_INTERNAL fmi2Status fmu_substep_refusal(FmuInstance *inst, double t, double h,
+                                            double max_step, double limit);
+
 /* Set the fixed Real parameter name in *slot: only before the end of initialisation
  * (fmu_check_parameter_settable); finite (fmu_check_finite), and with nonnegative (a
  * gain or a cost weight) also >= 0, the old value kept when refused (fmu_set_nonnegative). */

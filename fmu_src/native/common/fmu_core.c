@@ -132,6 +132,13 @@ fmi2Status fmu_set_nonnegative(const FmuInstance *inst, const char *name, double
     return fmi2OK;
 }
 
+fmi2Status fmu_substep_refusal(FmuInstance *inst, double t, double h, double max_step,
+                               double limit) {
+    return fmu_model_error(inst, "step h = %g at t = %.10g needs %g RK4 sub-steps of "
+                           "max_step = %g: too many (max_step must be > 0, at most %g "
+                           "sub-steps)", h, t, ceil(h / max_step), max_step, limit);
+}
+
 fmi2Status fmu_set_parameter(FmuInstance *inst, const char *name, double *slot, double value,
                              int nonnegative) {
     if (fmu_check_parameter_settable(inst, name) != fmi2OK) return fmi2Error;
