@@ -55,8 +55,8 @@ class EmbodimentController(Fmi2Slave):
         accessors.update({name: (self._input_getter(i), self._input_setter(i))
                           for i, name in enumerate(_STATE_NAMES)})
         accessors.update({
-            "equilibrium_rate": (lambda: self._law_of(self._now())[1][0], None),
-            "stiffness_rate": (lambda: self._law_of(self._now())[1][1], None),
+            "equilibrium_rate": (lambda: self._control()[0], None),
+            "stiffness_rate": (lambda: self._control()[1], None),
             "residual": (self._residual, None),
             "cost": (self._cost, None),
             "cost_equilibrium": (lambda: self._integrals[0], None),
@@ -73,7 +73,7 @@ class EmbodimentController(Fmi2Slave):
         self._error = ""
         self._start_time = 0.0
         self._time = 0.0
-        self._current = self._at = self._law_arguments = self._cost_cache = None
+        self._current = self._at = self._law_arguments = None
         common.fast_real_access(
             self, get_blocks={("equilibrium_rate", "stiffness_rate"): self._control},
             set_blocks={_STATE_NAMES: self._set_state_inputs})
@@ -130,15 +130,7 @@ class EmbodimentController(Fmi2Slave):
         """Drop the current entry (with ``arguments`` every cached value)."""
         self._current = None
         if arguments:
-            self._law_arguments = self._at = self._cost_cache = None
-
-    def _cost_arguments(self):
-        """(W11, W12, W22, x3°, x4°) of ``cost_terms``."""
-        if self._cost_cache is None:
-            v = self._values
-            self._cost_cache = (v["W11"], v["W12"], v["W22"], v["equilibrium_start"],
-                                v["stiffness_start"])
-        return self._cost_cache
+            self._law_arguments = self._at = None
 
     def _arguments(self):
         """(m, c, W11, W12, W22, lambda, fixed_stiffness, hold) of ``held_control``."""
@@ -194,8 +186,7 @@ class EmbodimentController(Fmi2Slave):
     def _output_values(self):
         """The outputs in value-reference order, each as its getter reads it (the glue's
         after-step probe reads them at once)."""
-        u1, u2 = self._law_of(self._now())[1]
-        return (u1, u2, self._residual(), self._cost(), *self._integrals)
+        return (*self._control(), self._residual(), self._cost(), *self._integrals)
 
     def _state(self):
         """The estimate of the plant state at the controller's own time."""
@@ -249,8 +240,7 @@ class EmbodimentController(Fmi2Slave):
         if bad is not None:
             common.fail(self, f"parameter {bad[0]} = {bad[1]} is not finite "
                               f"(initialisation at t = {t} s)")
-        elif any(v[name] < 0.0 for name in NON_NEGATIVE):
-            name = next(name for name in NON_NEGATIVE if v[name] < 0.0)
+        elif (name := next((n for n in NON_NEGATIVE if v[n] < 0.0), None)) is not None:
             common.fail(self, f"parameter {name} = {v[name]} must be >= 0 "
                               f"(initialisation at t = {t} s)")
         elif v["mass"] <= 0.0:
@@ -288,16 +278,11 @@ class EmbodimentController(Fmi2Slave):
             kind = "input" if self._fresh else "predicted"
             self.log(f"{kind} state at t = {current_time:.10g}: {why}", Fmi2Status.error)
             return False
-        x, m = entry[0], self._arguments()[0]
-        terms = self._eq.cost_terms(*self._cost_arguments(), x[2], x[3], u1, u2)
-        integrals = self._integrals
-        if len(integrals) == 3:  # as the loop below, unrolled
-            self._integrals = [integrals[0] + step_size * terms[0],
-                               integrals[1] + step_size * terms[1],
-                               integrals[2] + step_size * terms[2]]
-        else:  # a restored state with another length: the loop says what is wrong
-            self._integrals = [i + step_size * term
-                               for i, term in zip(integrals, terms, strict=True)]
+        x, m, v = entry[0], self._arguments()[0], self._values
+        terms = self._eq.cost_terms(v["W11"], v["W12"], v["W22"], v["equilibrium_start"],
+                                    v["stiffness_start"], x[2], x[3], u1, u2)
+        self._integrals = [i + step_size * term
+                           for i, term in zip(self._integrals, terms, strict=True)]
         # the prediction to t + h: one RK4 step of eq. 10 with u held
         self._estimate = list(self._eq.actuator_step(m, *x, u1, u2, step_size,
                                                      step_size)[:4])

@@ -230,19 +230,12 @@ def plant_step(slave, current_time: float, step_size: float, advance) -> bool:
     latched), take h = 0 as done, else return ``advance(current_time, step_size, u1,
     u2)``, the model's own step."""
     u1, u2, max_step = slave.equilibrium_rate, slave.stiffness_rate, slave.max_step
-    try:  # the usual step, which step_refusal passes, without building its arguments
-        usual = (not slave._error and math.isfinite(u1) and math.isfinite(u2)
-                 and math.isfinite(step_size) and step_size > 0.0 and max_step > 0.0
-                 and step_size / max_step <= MAX_SUBSTEPS)
-    except TypeError:
-        usual = False
-    if not usual:
-        why = step_refusal(slave, current_time, step_size,
-                           {"equilibrium_rate": u1, "stiffness_rate": u2}, max_step=max_step)
-        if why is not None:
-            return fail(slave, why)
-        if step_size == 0.0:
-            return True
+    why = step_refusal(slave, current_time, step_size,
+                       {"equilibrium_rate": u1, "stiffness_rate": u2}, max_step=max_step)
+    if why is not None:
+        return fail(slave, why)
+    if step_size == 0.0:
+        return True
     return advance(current_time, step_size, u1, u2)
 
 
@@ -405,7 +398,7 @@ def guard(slave) -> None:
     def do_step(current_time, step_size):
         """``do_step`` in phase stepComplete only, never raising, and False (logged)
         where an output is not finite after the step (as the native glue)."""
-        if slave._phase != STEP_COMPLETE:
+        if slave._phase not in allowed["do_step"]:
             return fail(slave, f"do_step not allowed in phase {slave._phase}")
         try:
             if not inner_step(current_time, step_size):
@@ -433,10 +426,9 @@ def guard(slave) -> None:
 
     def safe_set_real(vrs, values):
         if slave._phase not in (INSTANTIATED, INITIALISATION) and not fixed.isdisjoint(vrs):
-            late = [vr for vr in vrs if vr in fixed]
-            if late:
-                return _latch(slave, f"fmi2SetReal: {slave.vars[late[0]].name} is a fixed "
-                                     f"parameter; it cannot change in phase {slave._phase}")
+            late = next(vr for vr in vrs if vr in fixed)
+            return _latch(slave, f"fmi2SetReal: {slave.vars[late].name} is a fixed "
+                                 f"parameter; it cannot change in phase {slave._phase}")
         if slave._phase == TERMINATED:
             return _latch(slave, "fmi2SetReal not allowed in phase terminated")
         try:
