@@ -12,55 +12,29 @@ from __future__ import annotations
 import math
 
 import pytest
-from fmpy import extract, read_model_description
 from fmpy.fmi1 import FMICallException
-from fmpy.fmi2 import (
-    FMU2Slave,
-    defaultCallbacks,
-    fmi2CallbackFunctions,
-    fmi2CallbackLoggerTYPE,
-)
+
+from vsa_embody.cosim.master import FmuInstance
 
 DISCARD = 2  # fmi2Discard
 
 
-class Slave:
-    """One FMU instance through fmpy, value references by name, its log kept."""
-
-    def __init__(self, fmu, unzipdir: str, name: str) -> None:
-        md = read_model_description(fmu)
-        self.vr = {v.name: v.valueReference for v in md.modelVariables}
-        self.messages: list[str] = []
-        self._logger = fmi2CallbackLoggerTYPE(self._log)  # alive as long as the instance
-        self.callbacks = fmi2CallbackFunctions()
-        self.callbacks.logger = self._logger
-        self.callbacks.allocateMemory = defaultCallbacks.allocateMemory
-        self.callbacks.freeMemory = defaultCallbacks.freeMemory
-        self.fmu = FMU2Slave(guid=md.guid, unzipDirectory=unzipdir, instanceName=name,
-                             modelIdentifier=md.coSimulation.modelIdentifier)
-        self.fmu.instantiate(callbacks=self.callbacks, loggingOn=True)
-
-    def _log(self, _env, _name, _status, _category, message) -> None:
-        self.messages.append(message.decode())
-
-    def get(self, *names: str) -> list[float]:
-        return list(self.fmu.getReal([self.vr[n] for n in names]))
-
-    def set(self, **values: float) -> None:
-        self.fmu.setReal([self.vr[n] for n in values], list(values.values()))
-
-    def free(self) -> None:
-        self.fmu.freeInstance()
-
-
 @pytest.fixture()
-def controller(models, tmp_path):
-    path = models / "python" / "EmbodimentController.fmu"
-    slave = Slave(path, extract(str(path), str(tmp_path / "unzip")), "c")
-    slave.fmu.setupExperiment(startTime=0.0)
-    slave.fmu.enterInitializationMode()
-    yield slave
-    slave.free()
+def controller(models):
+    """The pythonfmu controller in initialisation mode (the master's FmuInstance: values
+    by name, its log kept in ``messages``)."""
+    inst = FmuInstance(models / "python" / "EmbodimentController.fmu", "c")
+    inst.start(1.0)
+    yield inst
+    inst.close()
+
+
+def get(inst: FmuInstance, name: str) -> list[float]:
+    return list(inst.fmu.getReal([inst.variables[name].valueReference]))
+
+
+def texts(inst: FmuInstance) -> list[str]:
+    return [text for _status, text in inst.messages]
 
 
 @pytest.mark.parametrize(("name", "value"), [
@@ -68,13 +42,13 @@ def controller(models, tmp_path):
     ("weight_equilibrium", -0.5), ("weight_stiffness", -1e-300),
     ("weight_control", math.nan), ("weight_control", -math.inf)])
 def test_negative_or_non_finite_gain_or_weight_is_refused(controller, name, value):
-    before = controller.get(name)
+    before = get(controller, name)
     controller.messages.clear()
-    controller.set(**{name: value})  # fmi2OK: pythonfmu 0.7 has no fmi2Error for a set
-    assert len(controller.messages) == 1, controller.messages
-    message = controller.messages[0]
+    controller.set_values({name: value})  # fmi2OK: pythonfmu 0.7 has no fmi2Error for a set
+    assert len(texts(controller)) == 1, texts(controller)
+    message = texts(controller)[0]
     assert f"{name} = {value}" in message and ">= 0" in message, message
-    assert controller.get(name) == before  # the stored value is kept
+    assert get(controller, name) == before  # the stored value is kept
     controller.fmu.exitInitializationMode()
     with pytest.raises(FMICallException) as exc:
         controller.fmu.doStep(0.0, 1e-3)
@@ -86,7 +60,7 @@ def test_negative_or_non_finite_gain_or_weight_is_refused(controller, name, valu
                                              ("weight_equilibrium", 1e3)])
 def test_finite_non_negative_gain_or_weight_is_taken(controller, name, value):
     controller.messages.clear()
-    controller.set(**{name: value})
-    assert controller.get(name) == [value] and not controller.messages
+    controller.set_values({name: value})
+    assert get(controller, name) == [value] and not controller.messages
     controller.fmu.exitInitializationMode()
     controller.fmu.doStep(0.0, 1e-3)  # raises if refused

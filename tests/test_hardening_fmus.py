@@ -1,12 +1,15 @@
-"""Both kinds of plant FMU under the same hostile call sequences (issue 11).
+"""Both kinds of every FMU under the same hostile call sequences (issue 11).
 
 Each kind runs tests/fmu_hostile.py in a child process, so a host crash shows as a
-failed test instead of killing the suite.  Invariants: the host survives, nothing is
-fmi2Fatal, no hostile sequence is followed by a successful step.
+failed test instead of killing the suite; each battery runs once per session.  Invariants:
+the host survives, nothing is fmi2Fatal, a hostile sequence is refused (extreme but finite
+parameters, and the controller's huge step, may be taken if every Real stays finite), and
+the native and the pythonfmu FMU answer every sequence alike.
 """
 
 from __future__ import annotations
 
+import functools
 import json
 import subprocess
 import sys
@@ -17,14 +20,23 @@ import pytest
 HERE = Path(__file__).parent
 
 
+@functools.cache
+def _run_battery(fmu: Path) -> tuple[tuple[str, str], ...]:
+    proc = subprocess.run([sys.executable, str(HERE / "fmu_hostile.py"), str(fmu)],
+                          capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    return tuple(json.loads(proc.stdout.strip().splitlines()[-1]).items())
+
+
+def _battery(models, kind: str, model: str) -> dict[str, str]:
+    """{sequence: outcome} of the battery on one FMU (a fresh dict: callers pop from it)."""
+    return dict(_run_battery(models / kind / f"{model}.fmu"))
+
+
 @pytest.mark.parametrize("kind", ["native", "python"])
 @pytest.mark.parametrize("model", ["VsaActuator", "PhysicalActuator"])
 def test_hostile_sequences_are_refused_by_both_kinds(models, kind, model):
-    proc = subprocess.run([sys.executable, str(HERE / "fmu_hostile.py"),
-                           str(models / kind / f"{model}.fmu")], capture_output=True,
-                          text=True, timeout=120)
-    assert proc.returncode == 0, proc.stderr[-2000:]
-    outcome = json.loads(proc.stdout.strip().splitlines()[-1])
+    outcome = _battery(models, kind, model)
     _check_extreme(outcome)
     assert outcome and all(v == "refused" for v in outcome.values()), outcome
 
@@ -38,11 +50,7 @@ def _check_extreme(outcome: dict[str, str]) -> None:
 @pytest.mark.parametrize("kind", ["native", "python"])
 def test_hostile_sequences_are_refused_by_both_controllers(models, kind):
     """The same battery on EmbodimentController, with its rule on lambda and the weights."""
-    proc = subprocess.run([sys.executable, str(HERE / "fmu_hostile.py"),
-                           str(models / kind / "EmbodimentController.fmu")],
-                          capture_output=True, text=True, timeout=120)
-    assert proc.returncode == 0, proc.stderr[-2000:]
-    outcome = json.loads(proc.stdout.strip().splitlines()[-1])
+    outcome = _battery(models, kind, "EmbodimentController")
     _check_extreme(outcome)
     rule = {k: outcome.pop(k) for k in list(outcome) if k.startswith(("lambda", "weight_"))}
     # one RK4 prediction and a rectangle rule, no sub-step loop: a huge step may be taken
@@ -51,14 +59,6 @@ def test_hostile_sequences_are_refused_by_both_controllers(models, kind):
     assert outcome and all(v == "refused" for v in outcome.values()), outcome
     assert len(rule) == 5, rule
     assert all(v == "refused" for v in rule.values()), rule
-
-
-def _battery(models, kind: str, model: str) -> dict[str, str]:
-    proc = subprocess.run([sys.executable, str(HERE / "fmu_hostile.py"),
-                           str(models / kind / f"{model}.fmu")], capture_output=True,
-                          text=True, timeout=120)
-    assert proc.returncode == 0, proc.stderr[-2000:]
-    return json.loads(proc.stdout.strip().splitlines()[-1])
 
 
 @pytest.mark.parametrize("model", ["VsaActuator", "PhysicalActuator", "EmbodimentController"])
