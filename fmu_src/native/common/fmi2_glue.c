@@ -62,7 +62,7 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
     if (!functions || !functions->allocateMemory || !functions->freeMemory) {
         if (functions && functions->logger) {
             functions->logger(functions->componentEnvironment, name, fmi2Error,
-                              "logStatusError",
+                              FMU_LOG_CATEGORY_NAMES[0],
                               "fmi2Instantiate: allocateMemory and freeMemory are required");
         }
         return NULL;

@@ -241,7 +241,7 @@ fmi3Instance fmi3InstantiateModelExchange(fmi3String instanceName,
                                           fmi3Boolean loggingOn,
                                           fmi3InstanceEnvironment instanceEnvironment,
                                           fmi3LogMessageCallback logMessage) {
-    if (logMessage) logMessage(instanceEnvironment, fmi3Error, "logStatusError",
+    if (logMessage) logMessage(instanceEnvironment, fmi3Error, FMU_LOG_CATEGORY_NAMES[0],
                                "fmi3InstantiateModelExchange: co-simulation only");
     return NULL;
 }
@@ -251,7 +251,7 @@ fmi3Instance fmi3InstantiateScheduledExecution(
     fmi3Boolean visible, fmi3Boolean loggingOn, fmi3InstanceEnvironment instanceEnvironment,
     fmi3LogMessageCallback logMessage, fmi3ClockUpdateCallback clockUpdate,
     fmi3LockPreemptionCallback lockPreemption, fmi3UnlockPreemptionCallback unlockPreemption) {
-    if (logMessage) logMessage(instanceEnvironment, fmi3Error, "logStatusError",
+    if (logMessage) logMessage(instanceEnvironment, fmi3Error, FMU_LOG_CATEGORY_NAMES[0],
                                "fmi3InstantiateScheduledExecution: co-simulation only");
     return NULL;
 }
