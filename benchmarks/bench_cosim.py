@@ -24,9 +24,9 @@ import zipfile
 from pathlib import Path
 
 from vsa_embody import Motion, Problem
-from vsa_embody.build import build_fmus
-from vsa_embody.build.native import fmi_headers_dir
 from vsa_embody.cosim.master import cosimulate
+from vsa_embody.fmubuild import build_fmus
+from vsa_embody.fmubuild.native import fmi_headers_dir
 from vsa_embody.simulate.reference import simulate
 
 ROOT = Path(__file__).resolve().parents[1]

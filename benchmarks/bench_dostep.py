@@ -20,9 +20,9 @@ from pathlib import Path
 
 from fmpy import read_model_description
 
-from vsa_embody.build.native import build_native_fmu, compiler, fmi_headers_dir
-from vsa_embody.build.native3 import build_native3_fmu
-from vsa_embody.cosim.contract import ALL_MODELS
+from vsa_embody.contract import ALL_MODELS
+from vsa_embody.fmubuild.native import build_native_fmu, compiler, fmi_headers_dir
+from vsa_embody.fmubuild.native3 import build_native3_fmu
 
 HOST = Path(__file__).with_name("dostep_host.c")
 

@@ -6,8 +6,8 @@ accuracy).  Prints per-simulation wall and CPU times of
 
 - solve_ivp: one :func:`vsa_embody.simulate.reference.simulate` per candidate,
 - batch: :func:`vsa_embody.simulate.batch.batch_costs`, all candidates in one solve_ivp,
-- native: one :func:`vsa_embody.simulate.native.native_run` per candidate,
-- native-batched: one :func:`vsa_embody.simulate.native.native_batch` call for all,
+- native: one :func:`vsa_embody.simulate.compiled.compiled_run` per candidate,
+- native-batched: one :func:`vsa_embody.simulate.compiled.compiled_batch` call for all,
 
 their ratios to solve_ivp (target: native >= 100x) and the largest relative
 difference of J from solve_ivp (target 1e-9).  The machine is shared: the load
@@ -30,8 +30,8 @@ import time
 import numpy as np
 
 from vsa_embody.model.problem import Motion, Problem
-from vsa_embody.optimize.search import default_bounds
-from vsa_embody.simulate import native
+from vsa_embody.search.methods import default_bounds
+from vsa_embody.simulate import compiled
 from vsa_embody.simulate.batch import batch_costs
 from vsa_embody.simulate.reference import simulate
 
@@ -46,10 +46,10 @@ def timed(fn):
 
 
 def engine_folder(models: str | None, tmp: str) -> str:
-    ok, reason = native.availability(models)
+    ok, reason = compiled.availability(models)
     if ok:
-        return str(native.library_path(models).parent.parent)
-    from vsa_embody.build.engine import build_engine
+        return str(compiled.library_path(models).parent.parent)
+    from vsa_embody.fmubuild.engine import build_engine
     print(f"({reason}: building the engine into {tmp})", file=sys.stderr)
     build_engine(tmp)
     return tmp
@@ -71,7 +71,7 @@ def main() -> None:
     with tempfile.TemporaryDirectory(prefix="bench-engine-") as tmp:
         models = engine_folder(args.models_dir, tmp)
         opts = {"rtol": RTOL, "atol": ATOL, "models": models}
-        native.native_batch(p, small[:1], **opts)  # load the library outside the timings
+        compiled.compiled_batch(p, small[:1], **opts)  # load the library outside the timings
         print(f"Duffing case, T = {p.horizon:g} s, {'fixed' if p.fixed_stiffness else 'variable'}"
               f" stiffness, x3° in [{lo:.4f}, {hi:.4f}], rtol {RTOL:g}, atol {ATOL:g}; "
               f"load average {os.getloadavg()[0]:.2f} on {os.cpu_count()} cores")
@@ -79,9 +79,9 @@ def main() -> None:
             [simulate(p, x, rtol=RTOL, atol=ATOL, n_out=2).J for x in small]))
         bat, w_bat, c_bat = timed(lambda: batch_costs(p, small, rtol=RTOL, atol=ATOL).J)
         one, w_one, c_one = timed(lambda: np.array(
-            [native.native_run(p, x, **opts).J for x in small]))
-        nb_small = native.native_batch(p, small, **opts).J
-        big, w_big, c_big = timed(lambda: native.native_batch(p, large, **opts))
+            [compiled.compiled_run(p, x, **opts).J for x in small]))
+        nb_small = compiled.compiled_batch(p, small, **opts).J
+        big, w_big, c_big = timed(lambda: compiled.compiled_batch(p, large, **opts))
         n, m = small.size, large.size
         rows = [("solve_ivp (reference, per candidate)", w_ref / n, c_ref / n),
                 ("batch (one solve_ivp for all)", w_bat / n, c_bat / n),

@@ -18,9 +18,9 @@ import time
 import numpy as np
 
 from vsa_embody.model.problem import Motion, Problem
-from vsa_embody.optimal import pointwise_bound, solve_problem1
-from vsa_embody.optimal.motion import desired_motion_dense
-from vsa_embody.optimal.replay import replay
+from vsa_embody.problem1 import pointwise_bound, solve_problem1
+from vsa_embody.problem1.motion import desired_motion_dense
+from vsa_embody.problem1.replay import replay
 
 #: Starts near the best v = 0 embodiments (README table), so no Brent search is timed.
 STARTS = {"reported": -0.11667, "eq13": -1.43488}

@@ -16,7 +16,7 @@ import time
 import numpy as np
 
 from vsa_embody.model.problem import Motion, Problem
-from vsa_embody.optimize.search import default_bounds
+from vsa_embody.search.methods import default_bounds
 from vsa_embody.simulate.batch import batch_costs
 from vsa_embody.simulate.reference import simulate
 

@@ -29,7 +29,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from vsa_embody import Motion, Problem, minimize, simulate
+from vsa_embody import Motion, Problem, minimize
 from vsa_embody.app.workflow import (
     format_gain_table,
     format_work_table,
@@ -38,10 +38,11 @@ from vsa_embody.app.workflow import (
     motor_work_comparison,
     physical_workflow,
 )
-from vsa_embody.build.native import build_native_fmus
-from vsa_embody.build.python_fmus import build_python_fmus
-from vsa_embody.cosim.fmus import CONTROLLER, PHYSICAL_PLANT, models_dir
 from vsa_embody.designs import assumption1_measure, describe_design, format_design, get_design
+from vsa_embody.fmubuild.native import build_native_fmus
+from vsa_embody.fmubuild.python_fmus import build_python_fmus
+from vsa_embody.fmus import CONTROLLER, PHYSICAL_PLANT, models_dir
+from vsa_embody.simulate import simulate
 from vsa_embody.simulate.physical import operating_box, problem_for_design
 
 CASES = [("antagonistic-quadratic", "auto", 100.0), ("antagonistic-cubic", "numeric", 20.0)]

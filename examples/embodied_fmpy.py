@@ -16,7 +16,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-from vsa_embody.cosim.fmus import models_dir  # noqa: E402
+from vsa_embody.fmus import models_dir  # noqa: E402
 
 PANELS = (("position", "x1 = r [m]"), ("equilibrium", "x3 = r̄ [m]"),
           ("stiffness", "x4 = k [N/m]"), ("residual", "h [m/s²]"),

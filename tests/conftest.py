@@ -10,9 +10,9 @@ from pathlib import Path
 
 import pytest
 
-from vsa_embody.build import build_models
-from vsa_embody.build.native import NativeBuildError, compiler
-from vsa_embody.build.python_fmus import build_python_fmu
+from vsa_embody.fmubuild import build_models
+from vsa_embody.fmubuild.native import NativeBuildError, compiler
+from vsa_embody.fmubuild.python_fmus import build_python_fmu
 from vsa_embody.model.problem import Motion, Problem
 
 HERE = Path(__file__).parent
@@ -70,7 +70,7 @@ def session_models_folder(tmp_path_factory):
     """Point ``$VSA_EMBODY_MODELS`` at the session's build (where a compiler exists), so the
     optimisers default to the compiled engine as they do after ``vsa-embody build-fmus``, in
     this process and in the CLI subprocesses.  The engine's agreement with the scipy
-    reference is tests/test_native_engine.py; tests of the reference engine name it."""
+    reference is tests/test_compiled_engine.py; tests of the reference engine name it."""
     if NO_COMPILER:
         yield None
         return
@@ -138,7 +138,7 @@ class CompilerRuns(list):
 @pytest.fixture
 def compiler_runs(monkeypatch) -> CompilerRuns:
     """Every compiler command the native builders run from now on, recorded as they run."""
-    from vsa_embody.build import native
+    from vsa_embody.fmubuild import native
 
     runs = CompilerRuns()
     real = native.run_compiler

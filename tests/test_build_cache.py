@@ -1,4 +1,4 @@
-"""The compile cache of the native builds (vsa_embody/build/cache.py).
+"""The compile cache of the native builds (vsa_embody/fmubuild/cache.py).
 
 A binary taken from the cache is the one a fresh compile gives, byte for byte; an edit that
 leaves the preprocessed code alone compiles nothing, one that changes it compiles exactly the
@@ -15,8 +15,8 @@ from pathlib import Path
 
 import pytest
 
-from vsa_embody.build.cache import CACHE_FOLDER, MAGIC, CompileCache, cacheable
-from vsa_embody.build.native import (
+from vsa_embody.fmubuild.cache import CACHE_FOLDER, MAGIC, CompileCache, cacheable
+from vsa_embody.fmubuild.native import (
     RELEASE_FLAGS,
     SANITIZER_FLAGS,
     build_native_fmu,
@@ -115,7 +115,7 @@ def test_debug_builds_bypass_the_cache():
 
 def test_the_first_failing_job_cancels_the_queued_ones():
     """run_jobs: a failure raises, and jobs still queued behind it never start."""
-    from vsa_embody.build.native import NativeBuildError, run_jobs
+    from vsa_embody.fmubuild.native import NativeBuildError, run_jobs
 
     started = []
 

@@ -18,7 +18,10 @@ from fmpy import read_model_description
 from fmpy.validation import validate_fmu
 
 from vsa_embody import defaults
-from vsa_embody.build.generate import (
+from vsa_embody.contract import ALL_MODELS, MODELS, contract, parse_contract
+from vsa_embody.cosim import master
+from vsa_embody.errors import ProblemError
+from vsa_embody.fmubuild.generate import (
     REGENERATE,
     base_units,
     c_header,
@@ -26,9 +29,6 @@ from vsa_embody.build.generate import (
     stale_files,
     write_generated,
 )
-from vsa_embody.cosim import master
-from vsa_embody.cosim.contract import ALL_MODELS, MODELS, contract, parse_contract
-from vsa_embody.errors import ProblemError
 from vsa_embody.model import equations as eq
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -112,7 +112,7 @@ def test_one_edit_reaches_every_generated_file(tmp_path, monkeypatch, models, co
     into a copy of the session's build (with its compile cache), as a user who has built once.
 
     A description is a C comment in ``contract.h``, but it is also part of the contract's
-    GUID (:func:`vsa_embody.build.generate.guid`), which ``fmu_core.c`` compiles in: the
+    GUID (:func:`vsa_embody.fmubuild.generate.guid`), which ``fmu_core.c`` compiles in: the
     rebuild compiles that one file per model whose contract changed (all four: the others'
     ``mass`` is ``like = "VsaActuator.mass"``), once for both FMI versions, links the eight
     FMU binaries and takes everything else, the engine included, from the cache."""
@@ -230,7 +230,7 @@ def test_like_errors_name_the_file_and_variable(tmp_path, edits, message):
 def test_packaged_contracts_are_the_toml_files():
     """The copy an installed wheel reads (no fmu_src/ there) states what the TOML files do."""
     from vsa_embody._paths import PACKAGED_CONTRACTS
-    from vsa_embody.cosim.contract import ALL_MODELS, _packaged
+    from vsa_embody.contract import ALL_MODELS, _packaged
 
     packaged = _packaged(str(PACKAGED_CONTRACTS))
     assert sorted(packaged) == sorted(ALL_MODELS)
@@ -239,7 +239,7 @@ def test_packaged_contracts_are_the_toml_files():
 
 
 def test_a_checkout_without_fmu_src_reads_the_packaged_contracts(tmp_path, monkeypatch):
-    from vsa_embody.cosim import contract as module
+    from vsa_embody import contract as module
 
     monkeypatch.setenv("VSA_EMBODY_SOURCE", str(tmp_path))
     c = module.contract("EmbodiedActuator")

@@ -15,12 +15,12 @@ from vsa_embody import (
     ProblemError,
     linesearch,
     scan,
-    simulate,
 )
-from vsa_embody.cosim.fmus import MODELS_ENV
 from vsa_embody.cosim.master import COLUMNS, CosimRunner, cosimulate, parse_variable_map
+from vsa_embody.fmus import MODELS_ENV
 from vsa_embody.model import equations as eq
-from vsa_embody.optimize.engines import CostEvaluator
+from vsa_embody.search.engines import CostEvaluator
+from vsa_embody.simulate import simulate
 from vsa_embody.simulate.sampled import sampled_closed_loop
 
 DUFFING = Problem(Motion.duffing(1.0, -2.0, 3.0))

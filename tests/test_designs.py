@@ -8,7 +8,7 @@ import math
 import numpy as np
 import pytest
 
-from vsa_embody import Motion, Problem, simulate
+from vsa_embody import Motion, Problem
 from vsa_embody.app.workflow import (
     format_gain_table,
     format_work_table,
@@ -34,6 +34,7 @@ from vsa_embody.designs import (
 )
 from vsa_embody.designs.physical import ACTUATOR_OUTPUTS
 from vsa_embody.errors import InfeasibleError, ProblemError
+from vsa_embody.simulate import simulate
 from vsa_embody.simulate.physical import problem_for_design, simulate_physical
 
 DESIGNS = [AntagonisticQuadratic(), AntagonisticCubic(),

@@ -120,7 +120,7 @@ def test_cli_simulate_disturbance(fmu, tmp_path, monkeypatch, capsys):
 def test_the_embodied_fmu_is_found_like_the_others(models, tmp_path):
     """fmu_path knows the native-only model, refuses a pythonfmu twin of it, and names the
     build command when it is missing."""
-    from vsa_embody.cosim.fmus import EMBODIED, fmu_path
+    from vsa_embody.fmus import EMBODIED, fmu_path
     assert fmu_path(EMBODIED, "native", models) == models / "native" / "EmbodiedActuator.fmu"
     with pytest.raises(ProblemError, match="built natively only"):
         fmu_path(EMBODIED, "python", models)

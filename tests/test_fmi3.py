@@ -11,7 +11,7 @@ from fmpy.fmi1 import FMICallException
 from fmpy.fmi3 import FMU3Slave
 from fmpy.validation import validate_fmu
 
-from vsa_embody.cosim.contract import ALL_MODELS, contract
+from vsa_embody.contract import ALL_MODELS, contract
 
 # without a C compiler the session's `models` fixture skips every test here, with the reason
 STATES = ("position", "velocity", "equilibrium", "stiffness")

@@ -8,13 +8,13 @@ import numpy as np
 import pytest
 from fmpy import read_model_description, simulate_fmu
 
-from vsa_embody.build.golden import (
+from vsa_embody.contract import ALL_MODELS, MODELS, contract
+from vsa_embody.fmubuild.golden import (
     golden_digest,
     golden_result,
     read_golden,
     stale_golden,
 )
-from vsa_embody.cosim.contract import ALL_MODELS, MODELS, contract
 
 #: Relative agreement (|a - b| / (1 + |b|)) of an FMU with its golden file: the sampled
 #: models repeat the scheme of the golden run; EmbodiedActuator is checked against scipy.
@@ -30,7 +30,7 @@ def test_golden_files_are_current():
 
 def test_golden_digest_follows_the_contract(monkeypatch):
     before = golden_digest("VsaActuator")
-    import vsa_embody.build.golden as golden
+    import vsa_embody.fmubuild.golden as golden
     monkeypatch.setattr(golden, "GENERATOR_VERSION", golden.GENERATOR_VERSION + 1)
     assert golden_digest("VsaActuator") != before
 

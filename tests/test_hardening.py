@@ -198,7 +198,7 @@ def test_conflicting_and_ignored_inputs(tmp_path):
 
 
 def test_linesearch_reports_the_real_cause(monkeypatch):
-    from vsa_embody.optimize.search import linesearch
+    from vsa_embody.search.methods import linesearch
     from vsa_embody.simulate import reference
     p = Problem(Motion.duffing(), horizon=2.0)
     with pytest.raises(ProblemError, match="max_rhs = 10"):

@@ -74,14 +74,19 @@ def test_the_cli_module_imports_without_numpy():
     assert out.strip() == "[]"
 
 
-def test_lazy_package_names_are_the_functions():
-    """``vsa_embody.simulate`` stays the function even after its subpackage is imported."""
+def test_subpackages_are_modules_and_the_lazy_names_resolve():
+    """``vsa_embody.simulate`` is the subpackage (its ``simulate`` the one-run function);
+    every public name of the package resolves."""
+    import types
+
     import vsa_embody
-    import vsa_embody.optimize.search
-    import vsa_embody.simulate.reference
-    assert vsa_embody.simulate is sys.modules["vsa_embody.simulate.reference"].simulate
-    assert vsa_embody.optimize is sys.modules["vsa_embody.optimize.search"].optimize
+    import vsa_embody.simulate
+    assert isinstance(vsa_embody.simulate, types.ModuleType)
+    assert vsa_embody.simulate.simulate is sys.modules["vsa_embody.simulate.reference"].simulate
+    assert vsa_embody.optimize is sys.modules["vsa_embody.search.methods"].optimize
     assert set(vsa_embody.__all__) <= set(dir(vsa_embody))
+    for name in vsa_embody.__all__:
+        assert getattr(vsa_embody, name) is not None
 
 
 # -- progress of a long simulate ---------------------------------------------------------

@@ -16,7 +16,7 @@ from pathlib import Path
 
 import pytest
 
-from vsa_embody.build.native import source_dir
+from vsa_embody.fmubuild.native import source_dir
 from vsa_embody.model import equations as eq
 
 CC = shlex.split(__import__("os").environ.get("CC", "cc"))
@@ -61,7 +61,7 @@ def test_good_step_still_agrees(twin):
 
 
 def test_sanitizer_flags_include_float_cast_overflow():
-    from vsa_embody.build.native import SANITIZER_FLAGS
+    from vsa_embody.fmubuild.native import SANITIZER_FLAGS
     assert any("float-cast-overflow" in f for f in SANITIZER_FLAGS)
     assert Path(source_dir() / "vsa_physical.c").read_text().count("VSA_PLANT_BAD_STEP") == 1
 
@@ -74,7 +74,7 @@ def test_physical_actuator_under_sanitizers(models, tmp_path):
     import sys
     import zipfile
 
-    from vsa_embody.build.native import SANITIZER_FLAGS, compile_binary
+    from vsa_embody.fmubuild.native import SANITIZER_FLAGS, compile_binary
     asan = subprocess.run([*CC, "-print-file-name=libasan.so"], capture_output=True,
                           text=True).stdout.strip()
     if not os.path.isabs(asan):

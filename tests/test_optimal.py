@@ -1,4 +1,4 @@
-"""Problem 1 in full (vsa_embody.optimal): the reduction, the collocation OCP,
+"""Problem 1 in full (vsa_embody.problem1): the reduction, the collocation OCP,
 the pointwise bound, and the replay of the optimal v(t) through the reference
 simulator.  Short horizons (a few seconds) keep each test within seconds; the
 paper's 100 s case is in `make reproduce` and benchmarks/bench_optimal.py."""
@@ -13,10 +13,10 @@ import pytest
 from vsa_embody.errors import ProblemError
 from vsa_embody.model import equations as eq
 from vsa_embody.model.problem import Motion, Problem
-from vsa_embody.optimal import pointwise_bound, solve_problem1
-from vsa_embody.optimal.motion import desired_motion_dense
-from vsa_embody.optimal.replay import replay
-from vsa_embody.optimize.search import minimize
+from vsa_embody.problem1 import pointwise_bound, solve_problem1
+from vsa_embody.problem1.motion import desired_motion_dense
+from vsa_embody.problem1.replay import replay
+from vsa_embody.search.methods import minimize
 from vsa_embody.simulate.reference import simulate
 
 DUFFING = Motion.duffing()
@@ -206,7 +206,7 @@ def test_bound_command_bad_input_exits_2(argv, message, capsys, tmp_path):
 # --- item 4: a periodic v(phase) in the loop --------------------------------
 
 def test_periodic_fit_recovers_a_periodic_input(eq13_short):
-    from vsa_embody.optimal.periodic import PeriodicInput
+    from vsa_embody.problem1.periodic import PeriodicInput
     _, res = eq13_short
     P = res.motion.period
     vp = PeriodicInput(P, 0.3, np.array([1.0, 0.0, -0.5]), np.array([0.0, 2.0, 0.0]), 0, 0)
@@ -217,7 +217,7 @@ def test_periodic_fit_recovers_a_periodic_input(eq13_short):
 
 
 def test_periodic_v_keeps_most_of_the_gap_in_both_loops():
-    from vsa_embody.optimal.periodic import periodic_study
+    from vsa_embody.problem1.periodic import periodic_study
     p = duffing(12.0, "reported")
     best = minimize(p)
     res = solve_problem1(p, start=best.x3_0)

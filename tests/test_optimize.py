@@ -9,7 +9,7 @@ import pytest
 
 from vsa_embody.errors import InfeasibleError, ProblemError
 from vsa_embody.model.problem import Motion, Problem
-from vsa_embody.optimize.search import default_bounds, linesearch, minimize, optimize, scan
+from vsa_embody.search.methods import default_bounds, linesearch, minimize, optimize, scan
 from vsa_embody.simulate.reference import desired_mean
 
 PAPER = {(False, "ls"): 141.374, (False, "bf"): 141.316,

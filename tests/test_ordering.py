@@ -11,8 +11,9 @@ from __future__ import annotations
 
 import pytest
 
-from vsa_embody import InfeasibleError, Motion, Problem, simulate
+from vsa_embody import InfeasibleError, Motion, Problem
 from vsa_embody.cosim.master import CosimRunner
+from vsa_embody.simulate import simulate
 from vsa_embody.simulate.sampled import sampled_closed_loop
 
 PAPER = Problem(Motion.duffing(1.0, -2.0, 3.0))

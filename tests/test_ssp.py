@@ -12,9 +12,9 @@ import zipfile
 
 import pytest
 
-from vsa_embody import simulate
-from vsa_embody.build.ssp import PAPER_X3_0, PARAMETER_SET, build_ssps, paper_problem
 from vsa_embody.cosim.master import CosimRunner
+from vsa_embody.fmubuild.ssp import PAPER_X3_0, PARAMETER_SET, build_ssps, paper_problem
+from vsa_embody.simulate import simulate
 
 BOUND = {1e-3: 1e-5, 1e-2: 2e-3}
 T = 100.0
@@ -100,7 +100,7 @@ def test_ecos_runs_the_ssp(ssps, reference, step):
 def test_ecos_python_api_runs_the_closed_loop(models, reference, step):
     """The closed loop built with ecos's own structure API (no SSP)."""
     ecospy = _ecos()
-    from vsa_embody.build.ssp import RATES, STATE, parameter_values
+    from vsa_embody.fmubuild.ssp import RATES, STATE, parameter_values
 
     structure = ecospy.EcosSimulationStructure()
     structure.add_model("plant", str(models / "native" / "VsaActuator.fmu"))

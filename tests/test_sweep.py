@@ -18,7 +18,7 @@ import pytest
 from vsa_embody.app.scenario import optimizer_options, problem_from_settings
 from vsa_embody.app.sweep import SweepStore, load_spec, run_sweep, spec_from_dict
 from vsa_embody.errors import ProblemError
-from vsa_embody.optimize.search import minimize
+from vsa_embody.search.methods import minimize
 
 #: Short, loose settings: each point is two optimisations of ~16 simulations of 2-3 s.
 FAST = {"horizon": 2.0, "rtol": 1e-6, "atol": 1e-9, "grid_points": 5, "xatol": 1e-4}

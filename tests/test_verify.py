@@ -8,7 +8,7 @@ from pathlib import Path
 import pytest
 
 from vsa_embody.app.cli import main
-from vsa_embody.build.python_fmus import build_python_fmu
+from vsa_embody.fmubuild.python_fmus import build_python_fmu
 
 HERE = Path(__file__).parent
 MAP = ["m=mass", "q0=position_start", "dq0=velocity_start", "rbar0=equilibrium_start",

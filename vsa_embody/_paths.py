@@ -12,8 +12,8 @@ PROJECT_ROOT = PACKAGE_DIR.parent
 
 #: The resolved contracts of every model, packed with the package as package data: generated
 #: from ``fmu_src/contract/`` by ``vsa-embody build-fmus`` (a test fails when stale) and read
-#: where that folder is absent, as in an installed wheel (:mod:`vsa_embody.cosim.contract`).
-PACKAGED_CONTRACTS = PACKAGE_DIR / "cosim" / "contracts.json"
+#: where that folder is absent, as in an installed wheel (:mod:`vsa_embody.contract`).
+PACKAGED_CONTRACTS = PACKAGE_DIR / "contracts.json"
 
 #: Environment variable naming another source checkout to build from (tests build a copy).
 SOURCE_ENV = "VSA_EMBODY_SOURCE"

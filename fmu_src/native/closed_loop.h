@@ -1,6 +1,6 @@
 /*
  * closed_loop.h - the closed loop of the method integrated in C: the engine
- * behind engine="native" (vsa_embody/simulate/native.py, through ctypes).
+ * behind engine="native" (vsa_embody/simulate/compiled.py, through ctypes).
  *
  * The state is (x1, x2, x3, x4, I_eq, I_k, I_u): eq. 10 driven by the
  * embodiment law (eq. 14 in the metric W, with lambda and the fixed-stiffness

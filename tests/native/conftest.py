@@ -8,7 +8,7 @@ from pathlib import Path
 
 import pytest
 
-from vsa_embody.build.native import MODELS, fmi_headers_dir
+from vsa_embody.fmubuild.native import MODELS, fmi_headers_dir
 
 HOST_SOURCE = Path(__file__).with_name("host.c")
 

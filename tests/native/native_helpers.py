@@ -129,7 +129,7 @@ P = ctypes.POINTER(ctypes.c_double)
 def load_c_twin(source: str, out_dir: Path, signatures: dict) -> ctypes.CDLL:
     """Compile ``fmu_src/native/<source>`` alone into a shared library with its functions
     visible (-DVSA_API=), load it and declare ``signatures`` {name: (restype, argtypes)}."""
-    from vsa_embody.build.native import source_dir
+    from vsa_embody.fmubuild.native import source_dir
 
     src = source_dir()
     lib_path = out_dir / f"lib{Path(source).stem}.so"

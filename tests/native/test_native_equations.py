@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 from native_helpers import D, P, agree, arr, load_c_twin, out
 
-from vsa_embody.build.native import source_dir
+from vsa_embody.fmubuild.native import source_dir
 from vsa_embody.model import equations as eq
 
 RTOL = 1e-14
@@ -165,7 +165,7 @@ def test_c_twin_has_every_python_function() -> None:
 def test_equations_file_is_the_one_in_the_fmus(native_fmus: dict[str, Path]) -> None:
     import zipfile
 
-    from vsa_embody.build.native import EQUATIONS
+    from vsa_embody.fmubuild.native import EQUATIONS
 
     assert {m for m, e in EQUATIONS.items() if e == "vsa_equations"} == \
         {"VsaActuator", "EmbodimentController", "EmbodiedActuator"}

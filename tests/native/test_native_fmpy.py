@@ -22,8 +22,8 @@ from native_helpers import (
     run_pair,
 )
 
-from vsa_embody.build.native import EQUATIONS, MODELS
 from vsa_embody.defaults import fmu_starts
+from vsa_embody.fmubuild.native import EQUATIONS, MODELS
 
 #: The FMUs' start stiffness: the manifold stiffness of the default case.
 X4_START = fmu_starts()["x4_0"]

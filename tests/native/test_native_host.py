@@ -20,7 +20,7 @@ from pathlib import Path
 import pytest
 from native_helpers import DUFFING, X3_0, cc, parse_host_output, python_zoh
 
-from vsa_embody.build.native import MODELS, SANITIZER_FLAGS, compile_binary, fmi_headers_dir
+from vsa_embody.fmubuild.native import MODELS, SANITIZER_FLAGS, compile_binary, fmi_headers_dir
 from vsa_embody.simulate.reference import simulate
 
 HOST_SOURCE = Path(__file__).with_name("host.c")

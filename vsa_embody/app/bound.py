@@ -2,7 +2,7 @@
 
 For one scenario and each cost preset: J of the paper's line search, J of the
 best v = 0 embodiment (bounded Brent over x3°), and J* of Problem 1 in full
-(:func:`vsa_embody.optimal.solve_problem1`), with the gap in %; under a cost
+(:func:`vsa_embody.problem1.solve_problem1`), with the gap in %; under a cost
 without control term also the exact pointwise bound, which J* must match.
 The figure shows x3(t), x4(t) and u(t) of the best v = 0 embodiment and of the
 Problem 1 optimum side by side.
@@ -16,10 +16,10 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from ..model.problem import Problem
-from ..optimal import pointwise_bound, solve_problem1
-from ..optimal.motion import desired_motion_dense
-from ..optimal.reduced import X4_MIN
-from ..optimize.search import linesearch, minimize
+from ..problem1 import pointwise_bound, solve_problem1
+from ..problem1.motion import desired_motion_dense
+from ..problem1.reduced import X4_MIN
+from ..search.methods import linesearch, minimize
 from ..simulate.reference import SimulationResult, simulate
 
 

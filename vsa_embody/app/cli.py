@@ -183,7 +183,7 @@ def cmd_optimize(args: argparse.Namespace) -> int:
     _check_method_options(args, s["method"])
     problem = problem_from_settings(s)
     opts = optimizer_options(s)
-    from ..optimize.search import optimize  # after the checks: bad input fails at once
+    from ..search.methods import optimize  # after the checks: bad input fails at once
     t0 = time.perf_counter()
     res = optimize(problem, s["method"], progress=_progress(args.verbose), **opts)
     d = res.to_dict()
@@ -206,8 +206,8 @@ def cmd_optimize(args: argparse.Namespace) -> int:
 
 def _simulate_ssp(args: argparse.Namespace) -> int:
     """``simulate --ssp FILE``: one of our SSP packages through our master."""
-    from ..build.ssp import load_ssp
     from ..cosim.master import cosimulate
+    from ..fmubuild.ssp import load_ssp
     step = 1e-3 if args.step is None else args.step
     case = load_ssp(args.ssp)
     with case.folder:
@@ -418,7 +418,7 @@ def cmd_bound(args: argparse.Namespace) -> int:
     from pathlib import Path
 
     from ..model.problem import COST_PRESETS, check_finite
-    from ..optimal.reduced import X4_MIN
+    from ..problem1.reduced import X4_MIN
     from .bound import bound_figure, bound_study, format_bound_table, study_dict
     from .io import write_text
     if args.cost is not None or args.weights is not None:
@@ -452,9 +452,9 @@ def cmd_bound(args: argparse.Namespace) -> int:
 
 
 def cmd_build_fmus(args: argparse.Namespace) -> int:
-    from ..build import build_fmus
-    from ..build.generate import write_generated
-    from ..cosim.fmus import models_dir
+    from ..fmubuild import build_fmus
+    from ..fmubuild.generate import write_generated
+    from ..fmus import models_dir
 
     def log(line: str) -> None:
         print(line, file=sys.stderr, flush=True)
@@ -462,7 +462,7 @@ def cmd_build_fmus(args: argparse.Namespace) -> int:
     if args.out is not None:
         check_output_dir(args.out, "--out")
     if args.generate:
-        from ..build.golden import write_golden
+        from ..fmubuild.golden import write_golden
         for path in write_generated():
             log(f"regenerated {path}")
         for path in write_golden():

@@ -24,8 +24,8 @@ AGREEMENT = 1e-6
 
 def embodied_fmu(models_dir: str | os.PathLike | None = None) -> Path:
     """``<models>/native/EmbodiedActuator.fmu``; ProblemError naming how to build it
-    (:func:`vsa_embody.cosim.fmus.fmu_path`)."""
-    from ..cosim.fmus import EMBODIED, fmu_path
+    (:func:`vsa_embody.fmus.fmu_path`)."""
+    from ..fmus import EMBODIED, fmu_path
     return fmu_path(EMBODIED, "native", models_dir)
 
 

@@ -16,8 +16,8 @@ import numpy as np
 
 from .. import defaults as D
 from ..model.problem import COST_PRESETS, Motion, Problem
-from ..optimize.engines import CostEvaluator, default_engine
-from ..optimize.search import default_bounds, linesearch, minimize, scan
+from ..search.engines import CostEvaluator, default_engine
+from ..search.methods import default_bounds, linesearch, minimize, scan
 from ..simulate.reference import simulate
 from . import plotting
 from .io import write_json, write_text
@@ -139,7 +139,7 @@ def problem1_step(out: Path, *, figures: bool = True,
                   log: Callable[[str], None] = print, horizon: float = D.HORIZON) -> dict:
     """Problem 1 in full on the Duffing case (issue 12): the `bound` table for both
     presets, its figures, and a periodic v(phase) run in the loop."""
-    from ..optimal.periodic import periodic_study
+    from ..problem1.periodic import periodic_study
     from .bound import bound_figure, bound_study, format_bound_table, study_dict
     log("Problem 1 in full (optimal v) on the Duffing case, both presets")
     studies = bound_study(duffing_problem(horizon=horizon), ("reported", "eq13"), log=log)

@@ -55,7 +55,7 @@ DEFAULTS: dict[str, object] = {
     "bounds": None, "points": 201, "refine": 2, "grid_points": 21, "xatol": 1e-6,
     # single simulation
     "x3_0": None, "x4_0": None, "n_out": 2001,
-    # Problem 1 in full (`bound`); None: vsa_embody.optimal's default
+    # Problem 1 in full (`bound`); None: vsa_embody.problem1's default
     "x4_min": None,
 }
 

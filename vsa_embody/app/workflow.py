@@ -25,16 +25,16 @@ from pathlib import Path
 
 import numpy as np
 
-from ..cosim.fmus import PHYSICAL_PLANT, fmu_path
 from ..cosim.master import CosimResult, cosimulate
 from ..defaults import SERVO_BANDWIDTH, SERVO_DAMPING
 from ..designs.antagonistic import AntagonisticPowerLaw
 from ..designs.base import Design
 from ..designs.registry import get_design
 from ..errors import ProblemError
+from ..fmus import PHYSICAL_PLANT, fmu_path
 from ..model.problem import Motion, Problem, check_finite
-from ..optimize.engines import resolve_engine
-from ..optimize.search import minimize
+from ..search.engines import resolve_engine
+from ..search.methods import minimize
 from ..simulate.physical import problem_for_design, simulate_physical
 from ..simulate.reference import desired_mean, desired_motion, simulate
 
@@ -158,7 +158,7 @@ def physical_workflow(design: str | Design = "antagonistic-quadratic",
     1. ``design`` (a registry name with ``params``, e.g. ``motor_inertia`` and
        ``spring_constant``, or a built design) gives W = M~ at ``point`` (exact designs:
        anywhere);
-    2. x3° minimises the problem's cost with that W (:func:`vsa_embody.optimize.search.minimize`
+    2. x3° minimises the problem's cost with that W (:func:`vsa_embody.search.methods.minimize`
        on the ``engine``, one of :data:`ENGINES`; default the optimisers' own: ``native``
        where it is built, else ``reference``), and again with fixed stiffness;
     3. each case — ``optimal``, ``first guess`` (:func:`vsa_embody.simulate.reference.desired_mean`,
@@ -294,7 +294,7 @@ def motor_work_comparison(problem: Problem, design: Design, *, bandwidth: float 
 
     The controller's W is the design's M~ (:func:`problem_for_design`).  Cases:
 
-    - ``optimal``: x3° from :func:`vsa_embody.optimize.search.minimize` with that W;
+    - ``optimal``: x3° from :func:`vsa_embody.search.methods.minimize` with that W;
     - ``first guess``: x3° = :func:`vsa_embody.simulate.reference.desired_mean`, the line
       search's starting point;
     - ``fixed stiffness``: u2 = 0, x3° from ``minimize`` of that problem.

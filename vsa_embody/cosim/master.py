@@ -33,11 +33,11 @@ from pathlib import Path
 
 import numpy as np
 
+from ..contract import contract
 from ..errors import InfeasibleError, ProblemError
+from ..fmus import CONTROLLER, PLANT, fmu_path
 from ..model import equations as eq
 from ..model.problem import Problem, check_finite
-from .contract import contract
-from .fmus import CONTROLLER, PLANT, fmu_path
 
 # The master's name lists, from the contract (fmu_src/contract/*.toml).
 _PLANT_CONTRACT = contract(PLANT)

@@ -1,7 +1,34 @@
 """Simulators of the closed loop, all on :mod:`vsa_embody.model`.
 
-- :mod:`.reference`: one ``solve_ivp`` run (the independent cross-check of every FMU).
+- :mod:`.reference`: one ``solve_ivp`` run (the independent cross-check of every FMU);
+  :func:`simulate` is its entry point, exported here.
 - :mod:`.batch`: many candidates in one integrator (the scan).
 - :mod:`.sampled`: the sample-and-hold scheme a co-simulation master realises.
 - :mod:`.physical`: the physical plant (motors, servo, springs) under the controller.
+- :mod:`.compiled`: the compiled closed-loop engine, through ctypes.
+
+The exported names are imported on first use, so importing one simulator does not load
+scipy through another.
 """
+
+from __future__ import annotations
+
+import importlib
+
+_LAZY = {"SimulationResult": ".reference", "desired_mean": ".reference",
+         "simulate": ".reference"}
+
+__all__ = ["SimulationResult", "desired_mean", "simulate"]
+
+
+def __getattr__(name: str):
+    """Import an exported name's module on first use and cache the name here."""
+    if name not in _LAZY:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    value = getattr(importlib.import_module(_LAZY[name], __name__), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted({*globals(), *_LAZY})

@@ -165,7 +165,7 @@ def fmu_disturbed(problem: Problem, x3_0: float, disturbance: Disturbance, fmu: 
     from fmpy import extract, read_model_description
     from fmpy.fmi2 import FMU2Slave
 
-    from ..cosim.contract import contract
+    from ..contract import contract
     from ..cosim.master import controller_start_values
 
     step = check_finite("step", step, positive=True)

@@ -72,7 +72,7 @@ def _ratio_saving(best: float, other: float) -> float:
 def evaluate_point(point: dict) -> dict:
     """The result row of one point (a dict with ``index``, ``key``, ``values``,
     ``settings``, ``motor_work``).  Never raises for infeasible or invalid input."""
-    from ...optimize.search import optimize
+    from ...search.methods import optimize
     t0, c0 = time.perf_counter(), time.process_time()
     row = empty_row(point)
     row["worker"] = f"{socket.gethostname()}:{os.getpid()}"

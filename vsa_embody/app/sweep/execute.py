@@ -207,7 +207,7 @@ def _compute(spec: SweepSpec, todo, store: SweepStore, summary: SweepSummary,
 
 def _warm_up() -> None:
     """Import the optimisers and the physical plant on a worker."""
-    from ...optimize import search  # noqa: F401
+    from ...search import methods  # noqa: F401
     from .. import workflow  # noqa: F401
 
 

@@ -157,7 +157,7 @@ def spec_from_dict(data: dict, where: str = "sweep spec",
         raise ProblemError(f"fixed_stiffness in [base] of {where}: every point is optimised "
                            f"with variable and with fixed stiffness; leave it out")
     base.setdefault("method", "minimize")
-    from ...optimize.engines import ENGINES  # the engines this build has (native once built)
+    from ...search.engines import ENGINES  # the engines this build has (native once built)
     if base.get("engine") is not None and base["engine"] not in ENGINES:
         raise ProblemError(f"unknown engine {base['engine']!r} in [base] of {where}; this "
                            f"build has {', '.join(ENGINES)}")

@@ -9,9 +9,9 @@ only what an optimiser needs: J, the three cost terms, the final state, how the
 run ended (status, and the time the stiffness reached zero) and the number of
 right-hand-side evaluations.  For trajectories use the reference.
 
-The library is found in the models folder (:func:`vsa_embody.cosim.fmus.models_dir`:
+The library is found in the models folder (:func:`vsa_embody.fmus.models_dir`:
 ``$VSA_EMBODY_MODELS`` or the project's ``models/``).  When it is not built,
-:func:`availability` says why and :func:`load` raises :class:`NativeEngineUnavailable`.
+:func:`availability` says why and :func:`load` raises :class:`CompiledEngineUnavailable`.
 """
 
 from __future__ import annotations
@@ -51,7 +51,7 @@ OK, STIFFNESS_ZERO, STEP_CAP, NONFINITE, STEP_TOO_SMALL, BAD_INPUT = range(6)
 INFEASIBLE_START = -1
 
 
-class NativeEngineUnavailable(ProblemError):
+class CompiledEngineUnavailable(ProblemError):
     """The native engine was asked for but its library is not built or not loadable."""
 
 
@@ -82,7 +82,7 @@ def library_name() -> str:
 
 def library_path(models: str | os.PathLike | None = None) -> Path:
     """``<models>/engine/<library>``, where ``vsa-embody build-fmus`` puts the engine."""
-    from ..cosim.fmus import models_dir
+    from ..fmus import models_dir
     return models_dir(models) / ENGINE_FOLDER / library_name()
 
 
@@ -90,25 +90,25 @@ _LOADED: dict[Path, ctypes.CDLL] = {}
 
 
 def load(models: str | os.PathLike | None = None) -> ctypes.CDLL:
-    """The engine library (loaded once per path); raises :class:`NativeEngineUnavailable`."""
+    """The engine library (loaded once per path); raises :class:`CompiledEngineUnavailable`."""
     path = library_path(models).resolve()
     if path in _LOADED:
         return _LOADED[path]
     if not path.is_file():
-        raise NativeEngineUnavailable(
+        raise CompiledEngineUnavailable(
             f"native engine not built: {path} not found; run `vsa-embody build-fmus` "
             f"(needs a C compiler) or point $VSA_EMBODY_MODELS / models_dir at its models folder")
     try:
         lib = ctypes.CDLL(str(path))
     except OSError as exc:
-        raise NativeEngineUnavailable(f"native engine {path} cannot be loaded: {exc}") from None
+        raise CompiledEngineUnavailable(f"native engine {path} cannot be loaded: {exc}") from None
     psize, rsize = ctypes.c_long(), ctypes.c_long()
     lib.vsa_loop_abi.argtypes = [ctypes.POINTER(ctypes.c_long)] * 2
     lib.vsa_loop_abi.restype = ctypes.c_int
     version = lib.vsa_loop_abi(ctypes.byref(psize), ctypes.byref(rsize))
     if (version, psize.value, rsize.value) != (ABI_VERSION, ctypes.sizeof(_LoopProblem),
                                                RESULT_DTYPE.itemsize):
-        raise NativeEngineUnavailable(
+        raise CompiledEngineUnavailable(
             f"native engine {path} does not match this vsa_embody (ABI {version}, struct "
             f"sizes {psize.value}/{rsize.value}; expected {ABI_VERSION}, "
             f"{ctypes.sizeof(_LoopProblem)}/{RESULT_DTYPE.itemsize}): rebuild it with "
@@ -124,7 +124,7 @@ def availability(models: str | os.PathLike | None = None) -> tuple[bool, str]:
     """(True, path) if the engine loads, else (False, the reason)."""
     try:
         load(models)
-    except NativeEngineUnavailable as exc:
+    except CompiledEngineUnavailable as exc:
         return False, str(exc)
     return True, str(library_path(models))
 
@@ -155,7 +155,7 @@ def _loop_problem(problem: Problem, rtol: float, atol: float, max_steps: int) ->
 
 
 @dataclass
-class NativeBatch:
+class CompiledBatch:
     """Outcome of a batch of candidates x3° (arrays over candidates), like
     :class:`vsa_embody.simulate.batch.BatchResult` plus the engine's counters.
 
@@ -200,8 +200,8 @@ class NativeBatch:
 
 
 @dataclass
-class NativeRun:
-    """Outcome of one native run (see :class:`NativeBatch` for the fields)."""
+class CompiledRun:
+    """Outcome of one native run (see :class:`CompiledBatch` for the fields)."""
 
     x3_0: float
     x4_0: float
@@ -222,7 +222,7 @@ class NativeRun:
         """J at t_end for other weights."""
         return float(np.dot(weights, self.cost_terms))
 
-    def raise_for_status(self) -> NativeRun:
+    def raise_for_status(self) -> CompiledRun:
         """Return self if the run reached the horizon, else raise :class:`InfeasibleError`."""
         if not self.ok:
             raise InfeasibleError(self.message, self.t_end, float(self.final_state[3]))
@@ -270,15 +270,15 @@ def _run_c(lib, p: _LoopProblem, x3: np.ndarray, x4: np.ndarray, threads: int) -
     return out
 
 
-def native_batch(problem: Problem, x3_0, x4_0=None, *, rtol: float = RTOL,
+def compiled_batch(problem: Problem, x3_0, x4_0=None, *, rtol: float = RTOL,
                  atol: float = ATOL, max_steps: int = MAX_STEPS, threads: int = 1,
-                 models: str | os.PathLike | None = None) -> NativeBatch:
+                 models: str | os.PathLike | None = None) -> CompiledBatch:
     """Run every candidate of ``x3_0`` (x4° from the manifold, or ``x4_0``) in one C call
     (``threads`` > 1: that many calls on contiguous chunks, in parallel threads).
 
     Candidates with x4° <= 0 or undefined get status -1 (infeasible start) and are
     not integrated.  Results do not depend on ``threads``.  Raises
-    :class:`NativeEngineUnavailable` when the engine is not built.
+    :class:`CompiledEngineUnavailable` when the engine is not built.
     """
     rtol, atol, max_steps, threads = _tolerances(rtol, atol, max_steps, threads)
     lib = load(models)
@@ -299,24 +299,24 @@ def native_batch(problem: Problem, x3_0, x4_0=None, *, rtol: float = RTOL,
     out["status"][~start_ok] = INFEASIBLE_START
     status = out["status"].astype(int)
     J = np.where(status == OK, out["J"], math.inf)
-    return NativeBatch(x3_0=x3, x4_0=x4, J=J, cost_terms=out["cost_terms"].T.copy(),
+    return CompiledBatch(x3_0=x3, x4_0=x4, J=J, cost_terms=out["cost_terms"].T.copy(),
                        final_state=out["x"].T.copy(), status=status, t_end=out["t_end"].copy(),
                        nfev=out["nfev"].astype(int), nsteps=out["nsteps"].astype(int))
 
 
-def native_run(problem: Problem, x3_0: float, x4_0: float | None = None, *,
+def compiled_run(problem: Problem, x3_0: float, x4_0: float | None = None, *,
                rtol: float = RTOL, atol: float = ATOL, max_steps: int = MAX_STEPS,
-               models: str | os.PathLike | None = None) -> NativeRun:
+               models: str | os.PathLike | None = None) -> CompiledRun:
     """One native run from (x1°, x2°, x3°, x4°); x4° defaults to the manifold value.
 
     The start is checked like the reference's (:meth:`Problem.initial_state`:
     an infeasible or off-manifold start raises); how the run ended is in
-    ``status``/``message`` (:meth:`NativeRun.raise_for_status` turns it into an error).
+    ``status``/``message`` (:meth:`CompiledRun.raise_for_status` turns it into an error).
     """
     y0 = problem.initial_state(x3_0, x4_0)
-    b = native_batch(problem, [y0[2]], [y0[3]], rtol=rtol, atol=atol, max_steps=max_steps,
+    b = compiled_batch(problem, [y0[2]], [y0[3]], rtol=rtol, atol=atol, max_steps=max_steps,
                      models=models)
-    return NativeRun(x3_0=float(b.x3_0[0]), x4_0=float(b.x4_0[0]), J=float(b.J[0]),
+    return CompiledRun(x3_0=float(b.x3_0[0]), x4_0=float(b.x4_0[0]), J=float(b.J[0]),
                      cost_terms=b.cost_terms[:, 0], final_state=b.final_state[:, 0],
                      status=int(b.status[0]), t_end=float(b.t_end[0]), nfev=int(b.nfev[0]),
                      nsteps=int(b.nsteps[0]), message=b.messages()[0])

@@ -10,9 +10,9 @@ from collections.abc import Callable
 from functools import partial
 from pathlib import Path
 
-from ..cosim.contract import ALL_MODELS
-from ..cosim.fmus import KINDS, models_dir
+from ..contract import ALL_MODELS
 from ..errors import ProblemError
+from ..fmus import KINDS, models_dir
 from .cache import models_cache
 from .python_fmus import build_python_fmus
 
@@ -25,9 +25,9 @@ def build_models(out_dir: str | os.PathLike | None = None, kinds=KINDS, *,
     The native kind also builds the FMI 3.0 FMUs (``"native3"``) and the compiled
     closed-loop engine (``"engine"``, in ``<out_dir>/engine/``), since they need the same
     C compiler.  All of these compile in one pool of ``os.cpu_count()`` threads, the
-    engine (the longest) first (:func:`vsa_embody.build.native.run_jobs`: at the first
+    engine (the longest) first (:func:`vsa_embody.fmubuild.native.run_jobs`: at the first
     failure the queued jobs are cancelled and it is raised once the running ones end);
-    ``use_cache`` compiles through ``<out_dir>/.build-cache`` (:mod:`vsa_embody.build.cache`).
+    ``use_cache`` compiles through ``<out_dir>/.build-cache`` (:mod:`vsa_embody.fmubuild.cache`).
     The pythonfmu FMUs (0.1 s) are built before the pool starts, not beside it: their
     builder swaps ``sys.path`` while it imports the scripts, and an import in a compile
     thread then (scipy's, for the engine) fails to find the standard library.

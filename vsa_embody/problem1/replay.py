@@ -12,7 +12,7 @@ from scipy.interpolate import CubicSpline
 
 from ..errors import ProblemError
 from ..simulate.reference import SimulationResult, simulate
-from .problem1 import OptimalResult
+from .solve import OptimalResult
 
 
 def null_input_function(result: OptimalResult, interpolation: str = "spline"):

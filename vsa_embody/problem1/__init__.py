@@ -16,6 +16,6 @@ Modules:
 """
 
 from .pointwise import PointwiseBound, pointwise_bound
-from .problem1 import OptimalResult, solve_problem1
+from .solve import OptimalResult, solve_problem1
 
 __all__ = ["OptimalResult", "PointwiseBound", "pointwise_bound", "solve_problem1"]

@@ -25,7 +25,7 @@ import numpy as np
 
 from .. import defaults as D
 from .._paths import source_root
-from ..cosim.contract import ALL_MODELS, ModelContract, contract
+from ..contract import ALL_MODELS, ModelContract, contract
 
 #: Time between two rows of a golden file [s].
 OUTPUT_INTERVAL = 0.1

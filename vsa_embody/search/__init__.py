@@ -4,6 +4,6 @@
 - :mod:`.engines`: how one candidate's cost is evaluated (reference, batch, fmu).
 """
 
-from .search import EmbodimentResult, default_bounds, linesearch, minimize, optimize, scan
+from .methods import EmbodimentResult, default_bounds, linesearch, minimize, optimize, scan
 
 __all__ = ["EmbodimentResult", "default_bounds", "linesearch", "minimize", "optimize", "scan"]

@@ -115,7 +115,7 @@ class _BoundEvaluator:
 
 
 def _default_x3_bounds(problem: Problem) -> tuple[float, float]:
-    from ..optimize.search import default_bounds
+    from ..search.methods import default_bounds
     return default_bounds(problem)
 
 

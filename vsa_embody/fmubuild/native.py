@@ -33,8 +33,8 @@ from concurrent.futures import FIRST_EXCEPTION, ThreadPoolExecutor, wait
 from pathlib import Path
 
 from .._paths import source_root
-from ..cosim.contract import ALL_MODELS, contract
-from ..cosim.contract import MODELS as MODELS  # re-exported (tests import it from here)
+from ..contract import ALL_MODELS, contract
+from ..contract import MODELS as MODELS  # re-exported (tests import it from here)
 from ..errors import VsaError
 from .cache import (
     SOURCES_PLACEHOLDER,
@@ -222,7 +222,7 @@ def build_shared_library(sources_dir: str | os.PathLike, c_files: Sequence[str],
     :func:`shared_library_command`.  With it, the library is taken from the cache if one of
     the same objects, flags and compiler was linked before, and otherwise linked from objects
     that are each taken from the cache or compiled (and stored); the keys are those of
-    :mod:`vsa_embody.build.cache`, so only a change of the preprocessed code, the flags or the
+    :mod:`vsa_embody.fmubuild.cache`, so only a change of the preprocessed code, the flags or the
     toolchain compiles anything.  A file the preprocessor rejects is compiled uncached, so the
     compiler reports its error.
     """
@@ -274,7 +274,7 @@ def compile_binary(sources_dir: str | os.PathLike, model: str, output: str | os.
                    cache: CompileCache | None = None) -> Path:
     """Compile the shared library of ``model`` from a staged ``sources_dir``: ``c_files``
     are the names of its C files there (default the FMI 2.0 build's, :func:`c_files2`; the
-    FMI 3.0 one's are :func:`vsa_embody.build.native3.c_files3`), ``cache`` as for
+    FMI 3.0 one's are :func:`vsa_embody.fmubuild.native3.c_files3`), ``cache`` as for
     :func:`build_shared_library`."""
     _check_model(model)
     output = Path(output)
@@ -339,14 +339,14 @@ def zip_fmu(root: str | os.PathLike, fmu: str | os.PathLike) -> Path:
 def build_native_fmus(out_dir: str | os.PathLike | None = None, *,
                       cc: str | None = None, use_cache: bool = True) -> list[Path]:
     """Build our native FMUs into ``<out_dir>/native/``; returns their paths
-    (in the order of :data:`~vsa_embody.cosim.contract.ALL_MODELS`: actuator, controller,
+    (in the order of :data:`~vsa_embody.contract.ALL_MODELS`: actuator, controller,
     physical actuator, embodied actuator).
 
-    ``out_dir`` is the models folder (default :func:`vsa_embody.cosim.fmus.models_dir`),
-    as for :func:`vsa_embody.build.python_fmus.build_python_fmus`; ``use_cache`` compiles
-    through its cache ``<out_dir>/.build-cache`` (:mod:`vsa_embody.build.cache`).
+    ``out_dir`` is the models folder (default :func:`vsa_embody.fmus.models_dir`),
+    as for :func:`vsa_embody.fmubuild.python_fmus.build_python_fmus`; ``use_cache`` compiles
+    through its cache ``<out_dir>/.build-cache`` (:mod:`vsa_embody.fmubuild.cache`).
     """
-    from ..cosim.fmus import models_dir
+    from ..fmus import models_dir
     root = models_dir(out_dir)
     return build_each(build_native_fmu, root / "native", cc=cc,
                       cache=models_cache(root, use_cache))

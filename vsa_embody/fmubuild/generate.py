@@ -1,4 +1,4 @@
-"""Everything generated from the FMU contract (:mod:`vsa_embody.cosim.contract`).
+"""Everything generated from the FMU contract (:mod:`vsa_embody.contract`).
 
 From each ``fmu_src/contract/<Model>.toml``:
 
@@ -11,7 +11,7 @@ From each ``fmu_src/contract/<Model>.toml``:
 - the variable tables of ``fmu_src/INTERFACE.md``, ``docs/fmus.md`` and ``README.md``
   (:func:`variables_table`, :func:`model_summary`);
 - the resolved contracts packed with the package for installed wheels
-  (``vsa_embody/cosim/contracts.json``, :func:`vsa_embody.cosim.contract.contracts_json`).
+  (``vsa_embody/contracts.json``, :func:`vsa_embody.contract.contracts_json`).
 
 :func:`generated_files` is the set of files kept in the source tree; ``vsa-embody build-fmus``
 writes them (:func:`write_generated`) and a test fails when one is stale
@@ -29,7 +29,7 @@ from pathlib import Path
 from xml.sax.saxutils import escape, quoteattr
 
 from .._paths import PACKAGED_CONTRACTS, PROJECT_ROOT, source_root
-from ..cosim.contract import (
+from ..contract import (
     ALL_MODELS,
     NATIVE_ONLY_MODELS,
     ModelContract,

@@ -8,7 +8,7 @@ Three methods, one result type (like scipy.optimize's ``OptimizeResult``):
   Brent iterations, so it stays inside the feasible interval and reaches the
   true minimum where the line search's bounded travel cannot.
 
-Each takes ``engine`` (see :mod:`vsa_embody.optimize.engines`); left at None it is
+Each takes ``engine`` (see :mod:`vsa_embody.search.engines`); left at None it is
 ``native`` where the compiled engine is built, else ``reference`` (``batch`` for
 :func:`scan`), with a one-time warning saying why.
 """

@@ -16,7 +16,7 @@ output takes no start (FMI 2: outputs are calculated).  Unknown targets, cycles 
 conflicting fields are a one-line :class:`ProblemError` naming the file and the variable.
 
 Everything else is generated from these files by ``vsa-embody build-fmus``
-(:mod:`vsa_embody.build.generate`): the modelDescription.xml of every build, the C header
+(:mod:`vsa_embody.fmubuild.generate`): the modelDescription.xml of every build, the C header
 ``fmu_src/native/<Model>/contract.h``, the pythonfmu declarations, and the variable tables of
 ``fmu_src/INTERFACE.md``, ``docs/fmus.md`` and the README.  The co-simulation master takes its
 name lists from here (:meth:`ModelContract.names` of :func:`contract`).
@@ -34,8 +34,8 @@ from dataclasses import dataclass
 from functools import cache
 from pathlib import Path
 
-from .._paths import PACKAGED_CONTRACTS, source_root
-from ..errors import ProblemError
+from ._paths import PACKAGED_CONTRACTS, source_root
+from .errors import ProblemError
 from .fmus import MODELS as FMU_MODELS
 from .fmus import NATIVE_ONLY_MODELS as FMU_NATIVE_ONLY_MODELS
 
@@ -168,7 +168,7 @@ def parse_contract(path: str | Path) -> ModelContract:
 
     ``like`` entries are resolved against the contract files next to ``path``.
     """
-    from ..defaults import fmu_starts
+    from .defaults import fmu_starts
 
     path = Path(path)
     files: dict[Path, dict] = {}

@@ -24,7 +24,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from xml.etree.ElementTree import Element, SubElement, indent, register_namespace, tostring
 
-from ..cosim.contract import contract as load_contract
+from ..contract import contract as load_contract
 from ..cosim.master import (
     N_COEFFICIENTS,
     PLANT_INPUTS,

@@ -5,7 +5,7 @@ Each model is compiled against ``fmu_src/native/common/fmi3_glue.c`` instead of
 with the FMI 3.0 headers of the installed fmpy next to the FMI 2.0 ones that ``fmu.h``
 includes for the model's scalar types.  The FMU holds ``sources/`` (with a generated
 ``buildDescription.xml``), ``binaries/<arch-os>/<id>.so`` and the FMI 3.0 model description
-of :func:`vsa_embody.build.generate.model_description_fmi3`.  They go to
+of :func:`vsa_embody.fmubuild.generate.model_description_fmi3`.  They go to
 ``<models>/native3/``.
 """
 
@@ -15,7 +15,7 @@ import os
 import shutil
 from pathlib import Path
 
-from ..cosim.contract import contract
+from ..contract import contract
 from .cache import CompileCache, models_cache
 from .generate import build_description, model_description_fmi3
 from .native import (
@@ -80,7 +80,7 @@ def build_native3_fmus(out_dir: str | os.PathLike | None = None, *,
                        cc: str | None = None, use_cache: bool = True) -> list[Path]:
     """Build the FMI 3.0 FMUs of every native model into ``<out_dir>/native3/`` (through the
     cache ``<out_dir>/.build-cache`` if ``use_cache``)."""
-    from ..cosim.fmus import models_dir
+    from ..fmus import models_dir
     root = models_dir(out_dir)
     return build_each(build_native3_fmu, root / FOLDER, cc=cc,
                       cache=models_cache(root, use_cache))

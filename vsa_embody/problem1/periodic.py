@@ -29,7 +29,7 @@ from ..errors import InfeasibleError, ProblemError
 from ..model import equations as eq
 from ..model.problem import Problem, check_finite
 from ..simulate.reference import simulate
-from .problem1 import OptimalResult
+from .solve import OptimalResult
 
 
 @dataclass

@@ -18,8 +18,8 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
-from .._paths import PROJECT_ROOT
-from ..errors import ProblemError
+from ._paths import PROJECT_ROOT
+from .errors import ProblemError
 
 #: Model names (= modelIdentifier = file stem) of our FMUs.
 PLANT = "VsaActuator"

@@ -22,9 +22,9 @@ import pytest
 from vsa_embody import Motion, Problem
 from vsa_embody.app.cli import main
 from vsa_embody.errors import InfeasibleError, ProblemError
-from vsa_embody.optimize import engines
-from vsa_embody.optimize.search import linesearch, minimize, scan
-from vsa_embody.simulate import native
+from vsa_embody.search import engines
+from vsa_embody.search.methods import linesearch, minimize, scan
+from vsa_embody.simulate import compiled
 from vsa_embody.simulate.reference import simulate
 
 CC = os.environ.get("CC", "cc")
@@ -66,7 +66,7 @@ CASES = [
 ]
 
 
-def _agree(run: native.NativeRun, ref) -> None:
+def _agree(run: compiled.CompiledRun, ref) -> None:
     assert run.ok, run.message
     assert run.J == pytest.approx(ref.J, rel=REL)
     np.testing.assert_allclose(run.cost_terms, ref.cost_terms[:, -1], rtol=REL, atol=1e-12)
@@ -76,7 +76,7 @@ def _agree(run: native.NativeRun, ref) -> None:
 @pytest.mark.parametrize("name,problem,x3_0", CASES, ids=[c[0] for c in CASES])
 def test_agrees_with_reference(engine_models, name, problem, x3_0):
     ref = simulate(problem, x3_0, n_out=2)
-    run = native.native_run(problem, x3_0, models=engine_models)
+    run = compiled.compiled_run(problem, x3_0, models=engine_models)
     _agree(run, ref)
     assert run.cost(problem.weights) == pytest.approx(run.J, rel=1e-14)
     assert run.nfev > 100 and run.nsteps > 10
@@ -86,19 +86,19 @@ def test_paper_case_full_horizon(engine_models, duffing):
     """The paper's Duffing case over T = 100 s, variable and fixed stiffness."""
     for fixed, x3_0 in ((False, -0.1167), (True, -0.3452)):
         p = duffing.with_(fixed_stiffness=fixed)
-        _agree(native.native_run(p, x3_0, models=engine_models), simulate(p, x3_0, n_out=2))
+        _agree(compiled.compiled_run(p, x3_0, models=engine_models), simulate(p, x3_0, n_out=2))
 
 
 def test_batch_equals_single_runs(engine_models):
     p = _asymmetric(False, 0.5)
     xs = np.array([-1.0, -0.2, 0.4, 1.0])
-    b = native.native_batch(p, xs, models=engine_models)
+    b = compiled.compiled_batch(p, xs, models=engine_models)
     for i, x in enumerate(xs):
-        r = native.native_run(p, x, models=engine_models)
+        r = compiled.compiled_run(p, x, models=engine_models)
         assert b.J[i] == r.J and b.status[i] == r.status and b.nfev[i] == r.nfev
         np.testing.assert_array_equal(b.final_state[:, i], r.final_state)
     np.testing.assert_allclose(b.cost(p.weights), b.J, rtol=1e-14)
-    threaded = native.native_batch(p, xs, threads=3, models=engine_models)
+    threaded = compiled.compiled_batch(p, xs, threads=3, models=engine_models)
     np.testing.assert_array_equal(threaded.J, b.J)
     np.testing.assert_array_equal(threaded.nfev, b.nfev)
 
@@ -108,27 +108,27 @@ def test_stiffness_reaching_zero_is_reported_with_its_time(engine_models, duffin
     x3_0 = 3.7  # far above the motion: the law drives the stiffness to zero near t = 1.32 s
     with pytest.raises(InfeasibleError) as ref:
         simulate(p, x3_0, n_out=2)
-    run = native.native_run(p, x3_0, models=engine_models)
-    assert run.status == native.STIFFNESS_ZERO and not run.ok
+    run = compiled.compiled_run(p, x3_0, models=engine_models)
+    assert run.status == compiled.STIFFNESS_ZERO and not run.ok
     assert run.t_end == pytest.approx(ref.value.time, rel=1e-9)
     assert abs(run.final_state[3]) < 1e-9
     assert f"stiffness x4 reached zero at t = {run.t_end:.6g} s" in run.message
     with pytest.raises(InfeasibleError, match="reached zero") as err:
         run.raise_for_status()
     assert err.value.time == run.t_end
-    b = native.native_batch(p, [x3_0, -0.1], models=engine_models)
+    b = compiled.compiled_batch(p, [x3_0, -0.1], models=engine_models)
     assert math.isinf(b.J[0]) and math.isfinite(b.J[1])
     assert b.failure_time[0] == pytest.approx(run.t_end) and np.isnan(b.failure_time[1])
 
 
 def test_infeasible_start_and_step_cap(engine_models, duffing):
-    b = native.native_batch(duffing, [-2.5, -2.0, -0.1], models=engine_models)
-    assert list(b.status[:2]) == [native.INFEASIBLE_START] * 2 and b.status[2] == native.OK
+    b = compiled.compiled_batch(duffing, [-2.5, -2.0, -0.1], models=engine_models)
+    assert list(b.status[:2]) == [compiled.INFEASIBLE_START] * 2 and b.status[2] == compiled.OK
     assert math.isinf(b.J[0]) and "not > 0" in b.messages()[0]
     with pytest.raises(InfeasibleError, match="x4_0 = -7"):
-        native.native_run(duffing, -3.0, models=engine_models)
-    capped = native.native_run(duffing, -0.1, max_steps=5, models=engine_models)
-    assert capped.status == native.STEP_CAP and capped.nsteps == 5
+        compiled.compiled_run(duffing, -3.0, models=engine_models)
+    capped = compiled.compiled_run(duffing, -0.1, max_steps=5, models=engine_models)
+    assert capped.status == compiled.STEP_CAP and capped.nsteps == 5
     assert 0 < capped.t_end < duffing.horizon and "step cap" in capped.message
 
 
@@ -140,35 +140,35 @@ def test_infeasible_start_and_step_cap(engine_models, duffing):
 ])
 def test_bad_options_are_clear_errors(engine_models, duffing, kwargs, match):
     with pytest.raises(ProblemError, match=match):
-        native.native_batch(duffing, [-0.1], models=engine_models, **kwargs)
+        compiled.compiled_batch(duffing, [-0.1], models=engine_models, **kwargs)
 
 
 def test_bad_candidates_and_too_long_polynomials(engine_models, duffing):
     with pytest.raises(ProblemError, match="finite and non-empty"):
-        native.native_batch(duffing, [0.1, float("nan")], models=engine_models)
+        compiled.compiled_batch(duffing, [0.1, float("nan")], models=engine_models)
     long = Problem(Motion.polynomial([1.0] + [0.0] * 16), x1_0=0.0)
     with pytest.raises(ProblemError, match="at most 16 polynomial coefficients"):
-        native.native_batch(long, [0.5], models=engine_models)
+        compiled.compiled_batch(long, [0.5], models=engine_models)
 
 
 def test_c_side_rejects_a_bad_problem(engine_models):
     """The C engine checks its own inputs too (status 5), e.g. m <= 0 or W not SPD."""
-    lib = native.load(engine_models)
-    p = native._loop_problem(Problem(Motion.duffing()), 1e-10, 1e-12, 100)
-    out = np.zeros(1, dtype=native.RESULT_DTYPE)
+    lib = compiled.load(engine_models)
+    p = compiled._loop_problem(Problem(Motion.duffing()), 1e-10, 1e-12, 100)
+    out = np.zeros(1, dtype=compiled.RESULT_DTYPE)
     x3, x4 = np.array([-0.1]), np.array([3.68])
     for field, value in (("mass", 0.0), ("w22", -1.0), ("rtol", 0.0), ("n_coefficients", 0)):
-        bad = native._LoopProblem.from_buffer_copy(p)
+        bad = compiled._LoopProblem.from_buffer_copy(p)
         setattr(bad, field, value)
         lib.vsa_closed_loop_batch(ctypes.byref(bad), 1, x3.ctypes.data, x4.ctypes.data,
                                   out.ctypes.data)
-        assert out["status"][0] == native.BAD_INPUT, field
+        assert out["status"][0] == compiled.BAD_INPUT, field
 
 
 def test_missing_engine_is_a_clear_error(tmp_path, duffing):
-    ok, reason = native.availability(tmp_path)
+    ok, reason = compiled.availability(tmp_path)
     assert not ok and "native engine not built" in reason and str(tmp_path) in reason
-    with pytest.raises(native.NativeEngineUnavailable, match="vsa-embody build-fmus"):
+    with pytest.raises(compiled.CompiledEngineUnavailable, match="vsa-embody build-fmus"):
         minimize(duffing, engine="native", models=tmp_path)
 
 

@@ -8,7 +8,7 @@ infeasible candidate into an infinite cost.
 Engines:
     ``reference``: one :func:`vsa_embody.simulate.reference.simulate` per candidate.
     ``batch``: :func:`vsa_embody.simulate.batch.batch_costs`, all candidates at once.
-    ``native``: the compiled closed loop (:mod:`vsa_embody.simulate.native`), all
+    ``native``: the compiled closed loop (:mod:`vsa_embody.simulate.compiled`), all
         candidates in one C call; same integrator and tolerances as ``reference``.
     ``fmu``: a co-simulation of the FMUs per candidate (:mod:`vsa_embody.cosim.master`).
 
@@ -29,7 +29,7 @@ from ..errors import InfeasibleError, ProblemError
 from ..model.problem import Problem
 
 ENGINES = ("reference", "batch", "native", "fmu")
-#: Options of the native engine (:func:`vsa_embody.simulate.native.native_batch`).
+#: Options of the native engine (:func:`vsa_embody.simulate.compiled.compiled_batch`).
 NATIVE_OPTIONS = ("rtol", "atol", "max_steps", "threads", "models")
 
 _log = logging.getLogger("vsa_embody")
@@ -38,12 +38,12 @@ _fallback_reported: set[str] = set()
 
 def default_engine(fallback: str = "reference", models=None) -> str:
     """The engine an optimiser uses when none is named: ``native`` where it is built
-    (:func:`vsa_embody.simulate.native.availability`), else ``fallback``.
+    (:func:`vsa_embody.simulate.compiled.availability`), else ``fallback``.
 
     The first fallback of a process logs a warning saying why (the engine is not
     built, e.g. no C compiler), so a slow run is never a silent surprise.
     """
-    from ..simulate.native import availability
+    from ..simulate.compiled import availability
     ok, reason = availability(models)
     if ok:
         return "native"
@@ -76,7 +76,7 @@ class CostEvaluator:
             self.options["atol"] = atol
         self.progress = progress
         if engine == "native":
-            from ..simulate.native import load
+            from ..simulate.compiled import load
             unknown = sorted(set(self.options) - set(NATIVE_OPTIONS))
             if unknown:
                 raise ProblemError(f"the native engine takes {', '.join(NATIVE_OPTIONS)}, not "
@@ -114,8 +114,8 @@ class CostEvaluator:
             from ..simulate.batch import batch_costs
             return list(batch_costs(self.problem, xs, **self.options).J)
         if self.engine == "native":
-            from ..simulate.native import native_batch
-            return list(native_batch(self.problem, xs, **self.options).J)
+            from ..simulate.compiled import compiled_batch
+            return list(compiled_batch(self.problem, xs, **self.options).J)
         return [self._single(x) for x in xs]
 
     def _single(self, x3_0: float) -> float:
