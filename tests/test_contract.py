@@ -19,7 +19,7 @@ from fmpy.validation import validate_fmu
 
 from vsa_embody import defaults
 from vsa_embody.contract import ALL_MODELS, MODELS, contract, parse_contract
-from vsa_embody.cosim import master
+from vsa_embody.cosim import wiring
 from vsa_embody.errors import ProblemError
 from vsa_embody.fmubuild.generate import (
     REGENERATE,
@@ -95,10 +95,21 @@ def test_start_values_come_from_the_defaults():
 
 def test_master_name_lists_are_the_contracts():
     plant = contract("VsaActuator")
-    assert master.PLANT_INPUTS == plant.names("input")
-    assert set(master.PLANT_OUTPUTS) | {"force"} == set(plant.names("output"))
-    assert master.CONTROLLER_OUTPUTS == contract("EmbodimentController").names("output")
-    assert master.N_COEFFICIENTS == defaults.N_COEFFICIENTS
+    assert wiring.PLANT_INPUTS == plant.names("input")
+    assert set(wiring.PLANT_OUTPUTS) | {"force"} == set(plant.names("output"))
+    assert wiring.CONTROLLER_OUTPUTS == contract("EmbodimentController").names("output")
+    assert wiring.N_COEFFICIENTS == defaults.N_COEFFICIENTS
+
+
+def test_the_controllers_outputs_split_into_controls_and_reports_by_name():
+    """The master reads the controls and the cost by name: every controller output is one
+    or the other, the controls are the plant's inputs, and the columns keep both."""
+    outputs = contract("EmbodimentController").names("output")
+    assert wiring.CONTROLS == contract("VsaActuator").names("input")
+    assert set(wiring.CONTROLS) | set(wiring.REPORTS) == set(outputs)
+    assert not set(wiring.CONTROLS) & set(wiring.REPORTS)
+    assert {wiring.COST, *wiring.COST_TERMS} <= set(wiring.REPORTS)
+    assert set(outputs) <= set(wiring.COLUMNS)
 
 
 def test_generated_files_are_current():

@@ -16,7 +16,8 @@ from vsa_embody import (
     linesearch,
     scan,
 )
-from vsa_embody.cosim.master import COLUMNS, CosimRunner, cosimulate, parse_variable_map
+from vsa_embody.cosim.master import CosimRunner, cosimulate
+from vsa_embody.cosim.wiring import COLUMNS, parse_variable_map
 from vsa_embody.fmus import MODELS_ENV
 from vsa_embody.model import equations as eq
 from vsa_embody.search.engines import CostEvaluator
@@ -287,7 +288,7 @@ def test_optimizers_run_on_the_fmus(models, renamed_plant_fmu):
 
 
 def test_controller_start_values_cover_its_parameters():
-    from vsa_embody.cosim.master import (
+    from vsa_embody.cosim.wiring import (
         CONTROLLER_PARAMETERS,
         PLANT_OUTPUTS,
         controller_start_values,

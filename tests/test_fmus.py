@@ -16,7 +16,7 @@ from fmpy import read_model_description, simulate_fmu
 from fmpy.fmi1 import FMICallException
 from fmu_state import assert_state_round_trip
 
-from vsa_embody.cosim.master import FmuInstance
+from vsa_embody.cosim.instance import FmuInstance
 from vsa_embody.defaults import fmu_starts
 from vsa_embody.model import equations as eq
 

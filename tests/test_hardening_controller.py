@@ -14,7 +14,7 @@ import math
 import pytest
 from fmpy.fmi1 import FMICallException
 
-from vsa_embody.cosim.master import FmuInstance
+from vsa_embody.cosim.instance import FmuInstance
 
 DISCARD = 2  # fmi2Discard
 

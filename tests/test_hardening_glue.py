@@ -86,7 +86,7 @@ def test_exceptions_never_escape(toy):
 
 
 def test_sigint_is_logged_for_the_master_not_swallowed(toy):
-    from vsa_embody.cosim.master import SIGINT_MESSAGE
+    from vsa_embody.cosim.instance import SIGINT_MESSAGE
     logged = []
     toy.log = lambda msg, status=None, **_: logged.append(msg)
     ready(toy)

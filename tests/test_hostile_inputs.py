@@ -13,7 +13,7 @@ from ctypes import c_double, c_int, c_void_p
 
 import pytest
 
-from vsa_embody.cosim.master import FmuInstance
+from vsa_embody.cosim.instance import FmuInstance
 
 INPUTS = ("position", "velocity", "equilibrium", "stiffness")
 OUTPUTS = ("equilibrium_rate", "stiffness_rate", "residual", "cost")

@@ -29,7 +29,8 @@ from vsa_embody.app.workflow import (
     physical_fmu_parameters,
     physical_workflow,
 )
-from vsa_embody.cosim.master import FmuInstance, cosimulate
+from vsa_embody.cosim.instance import FmuInstance
+from vsa_embody.cosim.master import cosimulate
 from vsa_embody.defaults import fmu_starts
 from vsa_embody.designs import AntagonisticCubic, AntagonisticQuadratic
 from vsa_embody.designs import plant_equations as pe

@@ -21,7 +21,7 @@ from native_helpers import D, P, agree, arr, load_c_twin, out
 
 from vsa_embody import Motion, Problem
 from vsa_embody.app.workflow import cosimulate_physical
-from vsa_embody.cosim.master import COLUMNS
+from vsa_embody.cosim.wiring import COLUMNS
 from vsa_embody.designs import AntagonisticCubic
 from vsa_embody.designs import plant_equations as pe
 from vsa_embody.fmubuild.native import source_dir

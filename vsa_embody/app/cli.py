@@ -126,7 +126,7 @@ def _settings(args: argparse.Namespace, keys: Sequence[str]) -> dict:
     if "design_params" in given:  # KEY=VALUE pairs from argparse -> a table
         given["design_params"] = dict(given["design_params"])
     if "map" in given:  # PLANT_VAR=OURS strings -> {plant_var: ours}, checked
-        from ..cosim.master import parse_variable_map
+        from ..cosim.wiring import parse_variable_map
         given["map"] = parse_variable_map(given["map"])
     flag_layer = check_settings(given, where="flags")
     if flag_layer.get("motion") is not None or flag_layer.get("coefficients") is not None:

@@ -1,9 +1,11 @@
 """Co-simulation of our FMUs (or a third-party plant) through fmpy.
 
-- :mod:`.fmus`: model names, kinds and paths of the built FMUs.
-- :mod:`.master`: the fixed-step master, variable maps, start values from a problem.
+- :mod:`.instance`: one FMI 2.0 FMU, instantiated through fmpy, with its log and SIGINT.
+- :mod:`.wiring`: the name lists, the plant's variable map, start values from a problem.
+- :mod:`.master`: the fixed-step master loop and its result.
 """
 
-from .master import CosimResult, CosimRunner, cosimulate, parse_variable_map
+from .master import CosimResult, CosimRunner, cosimulate
+from .wiring import parse_variable_map
 
 __all__ = ["CosimResult", "CosimRunner", "cosimulate", "parse_variable_map"]

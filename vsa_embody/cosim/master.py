@@ -6,13 +6,14 @@ over [t_k, t_k+1] with u held (zero-order hold).  The controller integrates J in
 (left rectangle rule), so J is read from its ``cost`` output at the horizon.
 
 The plant can be any FMI 2.0 co-simulation FMU with the actuator's variables; a plant whose
-variables are named differently is connected by a map ``{plant variable: our name}``.
+variables are named differently is connected by a map ``{plant variable: our name}``
+(:mod:`.wiring`, which also holds the name lists and the start values from a problem).
 Before the plant leaves initialisation mode it receives the controller's first output u(0)
 as its inputs (so a plant with internal dynamics, such as ``PhysicalActuator``, can start
 consistently with it); further plant outputs (motor work, say) are recorded on request
 (``plant_outputs``).
 Our names are those of ``fmu_src/INTERFACE.md``.  Results are numpy structured arrays with
-``time`` first, like :func:`fmpy.simulate_fmu`.
+``time`` first, like :func:`fmpy.simulate_fmu`.  Each FMU is an :class:`.instance.FmuInstance`.
 
 FMU errors become exceptions: a start value an FMU rejects at initialisation raises
 :class:`ProblemError`; a failure while stepping (stiffness reaching zero, a non-finite
@@ -24,46 +25,32 @@ from __future__ import annotations
 
 import math
 import os
-import shutil
 import time as _time
 from collections.abc import Callable, Iterable, Mapping
-from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
-from ..contract import contract
 from ..errors import InfeasibleError, ProblemError
 from ..fmus import CONTROLLER, PLANT, fmu_path
 from ..model import equations as eq
 from ..model.problem import Problem, check_finite
-
-# The master's name lists, from the contract (fmu_src/contract/*.toml).
-_PLANT_CONTRACT = contract(PLANT)
-_CONTROLLER_CONTRACT = contract(CONTROLLER)
-#: Plant variables used when present: the RK4 sub-step and the spring force.
-PLANT_OPTIONAL = ("max_step", "force")
-#: Our names of the plant's variables (VsaActuator), required ones in value-reference order.
-PLANT_PARAMETERS = tuple(n for n in _PLANT_CONTRACT.names("parameter")
-                         if n not in PLANT_OPTIONAL)
-PLANT_INPUTS = _PLANT_CONTRACT.names("input")
-PLANT_OUTPUTS = tuple(n for n in _PLANT_CONTRACT.names("output") if n not in PLANT_OPTIONAL)
-PLANT_VARIABLES = PLANT_PARAMETERS + PLANT_INPUTS + PLANT_OUTPUTS + PLANT_OPTIONAL
-_PLANT_CAUSALITY = {n: _PLANT_CONTRACT.variable(n).causality for n in PLANT_VARIABLES}
-
-#: The controller's outputs (EmbodimentController).
-CONTROLLER_OUTPUTS = _CONTROLLER_CONTRACT.names("output")
-#: Number of polynomial coefficients c0, c1, ... the controller takes.
-N_COEFFICIENTS = sum(1 for n in _CONTROLLER_CONTRACT.names("parameter")
-                     if n[0] == "c" and n[1:].isdigit())
-#: Controller parameters the master leaves at their start (not part of a Problem).
-CONTROLLER_OWN = ("hold_compensation",)
-#: The controller's parameters the master sets from a problem.
-CONTROLLER_PARAMETERS = tuple(n for n in _CONTROLLER_CONTRACT.names("parameter")
-                              if n not in CONTROLLER_OWN)
-#: Columns of a recorded co-simulation, time first.
-COLUMNS = ("time",) + PLANT_OUTPUTS + ("force",) + CONTROLLER_OUTPUTS
+from .instance import FmuInstance, deferred_sigint
+from .wiring import (
+    COLUMNS,
+    CONTROLLER_OUTPUTS,
+    CONTROLLER_PARAMETERS,
+    CONTROLS,
+    COST,
+    COST_TERMS,
+    PLANT_INPUTS,
+    PLANT_OUTPUTS,
+    REPORTS,
+    controller_start_values,
+    plant_start_values,
+    resolve_plant_map,
+)
 
 #: Options of :class:`CosimRunner` (what ``engine="fmu"`` accepts as engine options).
 OPTIONS = ("step", "plant", "controller", "variable_map", "fmus", "models_dir", "max_step",
@@ -73,280 +60,12 @@ OPTIONS = ("step", "plant", "controller", "variable_map", "fmus", "models_dir", 
 #: scheme of ecos's fixed-step algorithm, fmpy's simulate_ssp and libcosim).
 ORDERINGS = ("gauss-seidel", "jacobi")
 
-
-# --- variable maps -------------------------------------------------------------------------
-
-def parse_variable_map(items: Iterable[str]) -> dict[str, str]:
-    """``["plant_var=our_name", ...]`` (the CLI's ``--map``) to ``{plant_var: our_name}``."""
-    result: dict[str, str] = {}
-    for item in items:
-        plant_var, sep, ours = str(item).partition("=")
-        plant_var, ours = plant_var.strip(), ours.strip()
-        if not sep or not plant_var or not ours:
-            raise ProblemError(f"variable map entry {item!r} must read plant_variable=our_name")
-        if plant_var in result:
-            raise ProblemError(f"variable map names plant variable {plant_var!r} twice")
-        result[plant_var] = ours
-    return result
-
-
-def _listing(variables: Mapping[str, object]) -> str:
-    return ", ".join(f"{name} ({v.causality})" for name, v in variables.items())
-
-
-def resolve_plant_map(variables: Mapping[str, object], variable_map: Mapping[str, str] | None,
-                      fmu: str | os.PathLike = "plant") -> dict[str, str]:
-    """``{our name: plant variable}`` for a plant with ``variables`` (name -> fmpy variable).
-
-    Entries of ``variable_map`` ({plant variable: our name}) come first; every other of our
-    names that the plant has under the same name maps to itself.  Raises ProblemError
-    naming the variable and listing the plant's variables when a mapped plant variable does
-    not exist, an our-name is unknown or used twice, a required variable is missing, or a
-    variable has the wrong type or causality.
-    """
-    ours: dict[str, str] = {}
-    for plant_var, our in dict(variable_map or {}).items():
-        if our not in PLANT_VARIABLES:
-            raise ProblemError(f"variable map {plant_var}={our}: {our!r} is not one of our "
-                               f"plant variables ({', '.join(PLANT_VARIABLES)})")
-        if plant_var not in variables:
-            raise ProblemError(f"variable map {plant_var}={our}: the plant FMU {fmu} has no "
-                               f"variable {plant_var!r}; its variables are: "
-                               f"{_listing(variables)}")
-        if our in ours:
-            raise ProblemError(f"variable map gives {our!r} twice ({ours[our]!r} and "
-                               f"{plant_var!r})")
-        ours[our] = plant_var
-    taken = set(ours.values())
-    for our in PLANT_VARIABLES:
-        if our not in ours and our in variables and our not in taken:
-            ours[our] = our
-    for our in PLANT_VARIABLES:
-        if our not in ours:
-            if our in PLANT_OPTIONAL:
-                continue
-            raise ProblemError(f"the plant FMU {fmu} has no variable for {our!r}: map one "
-                               f"with {{'<plant variable>': '{our}'}} (CLI: --map "
-                               f"<plant variable>={our}); its variables are: "
-                               f"{_listing(variables)}")
-        v = variables[ours[our]]
-        if v.type != "Real":
-            raise ProblemError(f"plant variable {ours[our]!r} (for {our!r}) is {v.type}, "
-                               f"expected Real")
-        if v.causality != _PLANT_CAUSALITY[our]:
-            raise ProblemError(f"plant variable {ours[our]!r} (for {our!r}) has causality "
-                               f"{v.causality}, expected {_PLANT_CAUSALITY[our]}")
-    return ours
-
-
-# --- start values from a problem -----------------------------------------------------------
-
-def plant_start_values(problem: Problem, x0: tuple[float, ...]) -> dict[str, float]:
-    """Our plant parameters for a problem and initial state x0 = (x1°, x2°, x3°, x4°)."""
-    return dict(zip(PLANT_PARAMETERS, (problem.mass, *x0), strict=True))
-
-
-def controller_start_values(problem: Problem, x0: tuple[float, ...]) -> dict[str, float]:
-    """The controller's parameters and inputs for a problem and initial state x0."""
-    c = problem.motion.coefficients
-    if len(c) > N_COEFFICIENTS:
-        raise ProblemError(f"the controller FMU takes phi of degree <= {N_COEFFICIENTS - 1} "
-                           f"(c0..c{N_COEFFICIENTS - 1}), got {len(c)} coefficients")
-    w = problem.weights
-    values: dict[str, float] = {"mass": problem.mass}
-    values.update({f"c{i}": (c[i] if i < len(c) else 0.0) for i in range(N_COEFFICIENTS)})
-    values.update(W11=problem.metric[0], W12=problem.metric[1], W22=problem.metric[2])
-    values["lambda"] = problem.stabilisation
-    values["fixed_stiffness"] = problem.fixed_stiffness
-    values.update(weight_equilibrium=w[0], weight_stiffness=w[1], weight_control=w[2],
-                  equilibrium_start=x0[2], stiffness_start=x0[3], position_start=x0[0],
-                  velocity_start=x0[1])
-    values.update(zip(PLANT_OUTPUTS, x0, strict=True))
-    return values
-
-
-# --- one FMU instance ----------------------------------------------------------------------
-
-#: How our pythonfmu glue logs a SIGINT it caught inside an FMI call.
-SIGINT_MESSAGE = "interrupted (SIGINT)"
-
-
-@contextmanager
-def _deferred_sigint():
-    """Yield a flag that SIGINT sets while the block runs; then raise KeyboardInterrupt.
-
-    pythonfmu FMUs run Python in our interpreter: a KeyboardInterrupt raised inside one
-    of their calls becomes fmi2Fatal (and a crash later).  So during a co-simulation
-    SIGINT only sets the flag; the stepping loop and the end of the block raise it
-    from our own code.  Outside the main thread, or under a custom SIGINT handler,
-    nothing changes.
-    """
-    import signal
-    import threading
-    flag = [False]
-    if (threading.current_thread() is not threading.main_thread()
-            or signal.getsignal(signal.SIGINT) is not signal.default_int_handler):
-        yield flag
-        return
-
-    def handler(_signum, _frame) -> None:
-        flag[0] = True
-
-    previous = signal.signal(signal.SIGINT, handler)
-    try:
-        yield flag
-    except BaseException:
-        signal.signal(signal.SIGINT, previous)
-        if flag[0]:
-            raise KeyboardInterrupt from None
-        raise
-    signal.signal(signal.SIGINT, previous)
-    if flag[0]:
-        raise KeyboardInterrupt
-
-
-class FmuInstance:
-    """One extracted, instantiated FMI 2.0 co-simulation FMU that records its log.
-
-    ``fmu`` is the :class:`fmpy.fmi2.FMU2Slave`; ``messages`` the (status, text) pairs the
-    FMU logged; ``variables`` its model variables by name.  ``close()`` frees the instance
-    and deletes the extracted files.
-    """
-
-    def __init__(self, path: str | os.PathLike, label: str) -> None:
-        from fmpy import calloc, extract, free, read_model_description
-        from fmpy.fmi2 import (
-            FMU2Slave,
-            fmi2CallbackAllocateMemoryTYPE,
-            fmi2CallbackFreeMemoryTYPE,
-            fmi2CallbackFunctions,
-            fmi2CallbackLoggerTYPE,
-        )
-
-        self.path = Path(path)
-        self.label = label
-        if not self.path.is_file():
-            raise ProblemError(f"{label} FMU {self.path} not found")
-        try:
-            md = read_model_description(str(self.path))
-        except Exception as exc:  # fmpy raises plain exceptions on bad files
-            raise ProblemError(f"{label} FMU {self.path} is not a readable FMU: {exc}") from None
-        if md.fmiVersion != "2.0" or md.coSimulation is None:
-            raise ProblemError(f"{label} FMU {self.path} must be an FMI 2.0 co-simulation FMU "
-                               f"(it is FMI {md.fmiVersion}"
-                               f"{'' if md.coSimulation else ', without co-simulation'})")
-        self.model_description = md
-        self.variables = {v.name: v for v in md.modelVariables}
-        self.messages: list[tuple[int, str]] = []
-        self.used = False        # an experiment was started: reset before the next one
-        self.terminated = True
-        self.unzipdir = extract(str(self.path))
-        self.fmu = None
-        try:
-            self._logger = fmi2CallbackLoggerTYPE(self._log)
-            callbacks = fmi2CallbackFunctions()
-            callbacks.logger = self._logger
-            callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
-            callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
-            # No fmpy logger proxy: it keeps one global target for all FMUs, so messages
-            # could not be told apart.  Messages arrive unformatted (printf arguments of
-            # a third-party FMU are not expanded); ours carry none.
-            self._callbacks = callbacks
-            self.fmu = FMU2Slave(guid=md.guid, unzipDirectory=self.unzipdir,
-                                 modelIdentifier=md.coSimulation.modelIdentifier,
-                                 instanceName=label)
-            self.fmu.instantiate(callbacks=callbacks, loggingOn=True)
-        except Exception as exc:
-            self.fmu = None
-            shutil.rmtree(self.unzipdir, ignore_errors=True)
-            raise ProblemError(f"{label} FMU {self.path} could not be instantiated: {exc}"
-                               f"{self._last_message(0)}") from None
-
-    def _log(self, _env, _instance, status, _category, message) -> None:
-        text = message.decode("utf-8", "replace") if message else ""
-        self.messages.append((int(status), text))
-
-    def _last_message(self, since: int) -> str:
-        bad = [m for s, m in self.messages[since:] if s >= 2] or \
-              [m for _s, m in self.messages[since:]]
-        return f": {bad[-1]}" if bad else ""
-
-    def errors_since(self, mark: int) -> list[str]:
-        """Messages logged with status error or worse since index ``mark``."""
-        return [m for s, m in self.messages[mark:] if s >= 3]
-
-    def require(self, names: Iterable[str]) -> None:
-        """Raise ProblemError naming the first of ``names`` this FMU does not have."""
-        for name in names:
-            if name not in self.variables:
-                raise ProblemError(f"the {self.label} FMU {self.path} has no variable "
-                                   f"{name!r}; its variables are: {_listing(self.variables)}")
-
-    def raw(self, name: str):
-        """The FMI function ``name`` straight from the FMU's library, without fmpy's
-        per-call wrapper and without ctypes argument conversion: the stepping loop checks
-        the status itself and passes ctypes objects only (the component as ``c_void_p``,
-        counts as ``c_size_t``, times as ``c_double``, arrays of ``fmi2Real``).  Declared
-        ``argtypes`` made every call about twice as slow (2.0 against 1.0 µs measured for
-        an ``fmi2GetReal`` of four values)."""
-        from ctypes import c_int
-
-        f = self.fmu.dll[name]  # a fresh function object: fmpy's own keeps its argtypes
-        f.restype = c_int
-        f.argtypes = None
-        return f
-
-    def vrs(self, names: Iterable[str]):
-        """ctypes array of the value references of ``names``."""
-        from fmpy.fmi2 import fmi2ValueReference
-        refs = [self.variables[n].valueReference for n in names]
-        return (fmi2ValueReference * len(refs))(*refs)
-
-    def start(self, stop_time: float) -> None:
-        """(Reset and) set up an experiment over [0, stop_time]; enter initialisation."""
-        if self.used:
-            self.fmu.reset()
-        self.used, self.terminated = True, False
-        self.fmu.setupExperiment(startTime=0.0, stopTime=stop_time)
-        self.fmu.enterInitializationMode()
-
-    def set_values(self, values: Mapping[str, float]) -> None:
-        """Set variables by name, by their FMI type."""
-        for name, value in values.items():
-            v = self.variables[name]
-            if v.type == "Boolean":
-                self.fmu.setBoolean([v.valueReference], [bool(value)])
-            elif v.type == "Integer":
-                self.fmu.setInteger([v.valueReference], [int(value)])
-            else:
-                self.fmu.setReal([v.valueReference], [float(value)])
-
-    def terminate(self) -> None:
-        """End the experiment (the instance stays, for a reset)."""
-        if not self.terminated:
-            self.terminated = True
-            self.fmu.terminate()
-
-    def get_real(self, name: str) -> float:
-        """One Real value by name (NaN if the FMU cannot give it)."""
-        try:
-            return float(self.fmu.getReal([self.variables[name].valueReference])[0])
-        except Exception:
-            return math.nan
-
-    def close(self) -> None:
-        """Terminate, free the instance and delete the extracted files."""
-        if self.fmu is not None:
-            try:
-                self.terminate()
-            except Exception:
-                pass
-            try:
-                self.fmu.freeInstance()
-            except Exception:
-                pass
-            self.fmu = None
-        shutil.rmtree(self.unzipdir, ignore_errors=True)
+# Where the stepping loop finds a variable in its buffers, by name: the state buffer holds
+# PLANT_OUTPUTS, the control buffer CONTROLS, the report buffer REPORTS (each in that order).
+_POSITION, _EQUILIBRIUM, _STIFFNESS = (PLANT_OUTPUTS.index(n)
+                                       for n in ("position", "equilibrium", "stiffness"))
+_COST = REPORTS.index(COST)
+_COST_TERMS = tuple(REPORTS.index(n) for n in COST_TERMS)
 
 
 # --- results -------------------------------------------------------------------------------
@@ -485,8 +204,8 @@ class CosimRunner:
         self._plant_out = self.plant.vrs(vm[n] for n in PLANT_OUTPUTS)
         self._plant_in = self.plant.vrs(vm[n] for n in PLANT_INPUTS)
         self._ctrl_in = self.controller.vrs(PLANT_OUTPUTS)
-        self._ctrl_u = self.controller.vrs(CONTROLLER_OUTPUTS[:2])
-        self._ctrl_rest = self.controller.vrs(CONTROLLER_OUTPUTS[2:])
+        self._ctrl_u = self.controller.vrs(CONTROLS)
+        self._ctrl_reports = self.controller.vrs(REPORTS)
         self._force = self.plant.vrs([vm["force"]]) if "force" in vm else None
         self._extra_out = self.plant.vrs(self.plant_outputs)
 
@@ -509,10 +228,10 @@ class CosimRunner:
         ``record`` keeps a row every ``output_interval`` seconds (default: every step,
         rounded to a whole number of steps), plus the horizon.  A SIGINT during the run
         is raised as KeyboardInterrupt from here, never inside an FMU (see
-        :func:`_deferred_sigint`).  ``progress(t, steps, wall_seconds)``, if given, is
+        :func:`.instance.deferred_sigint`).  ``progress(t, steps, wall_seconds)``, if given, is
         called every 4096 communication steps.
         """
-        with _deferred_sigint() as self._sigint:
+        with deferred_sigint() as self._sigint:
             return self._run(x3_0, x4_0, record=record, output_interval=output_interval,
                              progress=progress)
 
@@ -534,36 +253,40 @@ class CosimRunner:
 
         from fmpy.fmi2 import fmi2Real
 
-        state = (fmi2Real * 4)()            # plant outputs = controller inputs
-        u = (fmi2Real * 2)()                # controller outputs = plant inputs
-        rest = (fmi2Real * 5)()
+        # buffers, in the order of the name lists (the slots above read them by name)
+        state = (fmi2Real * len(PLANT_OUTPUTS))()    # plant outputs = controller inputs
+        u = (fmi2Real * len(CONTROLS))()             # controls = plant inputs
+        reports = (fmi2Real * len(REPORTS))()        # the controller's other outputs
         force = (fmi2Real * 1)()
         n_extra = len(self.plant_outputs)
         extra = (fmi2Real * max(n_extra, 1))()
         # the raw functions take ctypes objects only (see FmuInstance.raw)
         pc, cc = c_void_p(plant.fmu.component), c_void_p(ctrl.fmu.component)
-        one, two, four, five = (c_size_t(k) for k in (1, 2, 4, 5))
+        one = c_size_t(1)
+        n_state, n_u, n_reports = (c_size_t(len(names))
+                                   for names in (PLANT_OUTPUTS, CONTROLS, REPORTS))
         n_x = c_size_t(n_extra)
         t_now, t_step, new_step = c_double(), c_double(), c_int(1)  # fmi2True
         p_get, p_set, p_step = (plant.raw(f) for f in ("fmi2GetReal", "fmi2SetReal",
                                                         "fmi2DoStep"))
         c_get, c_set, c_step = (ctrl.raw(f) for f in ("fmi2GetReal", "fmi2SetReal",
                                                        "fmi2DoStep"))
-        p_out, p_in, c_in, c_u, c_rest = (self._plant_out, self._plant_in, self._ctrl_in,
-                                          self._ctrl_u, self._ctrl_rest)
+        p_out, p_in, c_in, c_u, c_reports = (self._plant_out, self._plant_in, self._ctrl_in,
+                                             self._ctrl_u, self._ctrl_reports)
         f_vr, x_vr = self._force, self._extra_out
         rows: list[tuple[float, ...]] = []
 
         def sample(t: float) -> int:
-            status = c_get(cc, c_rest, five, rest)
+            status = c_get(cc, c_reports, n_reports, reports)
             if f_vr is not None:
                 status = max(status, p_get(pc, f_vr, one, force))
                 tau = force[0]
             else:
-                tau = eq.spring_force(state[0], state[2], state[3])
+                tau = eq.spring_force(state[_POSITION], state[_EQUILIBRIUM],
+                                      state[_STIFFNESS])
             if n_extra:
                 status = max(status, p_get(pc, x_vr, n_x, extra))
-            rows.append((t, *state, tau, *u, *rest, *extra[:n_extra]))
+            rows.append((t, *state, tau, *u, *reports, *extra[:n_extra]))  # COLUMNS
             return status
 
         marks = [len(s.messages) for s in self._slaves]
@@ -575,8 +298,8 @@ class CosimRunner:
         # inputs are set (Jacobi: every output read before any input is set, so the
         # controller's inputs are one step old when its outputs are read) or after
         # (Gauss-Seidel); the two exchanges are bound once, so the loop is one for both
-        read_u = (c_get, c_u, two, u, "controller fmi2GetReal")
-        set_x = (c_set, c_in, four, state, "controller fmi2SetReal")
+        read_u = (c_get, c_u, n_u, u, "controller fmi2GetReal")
+        set_x = (c_set, c_in, n_state, state, "controller fmi2SetReal")
         (f1, vr1, n1, b1, what1), (f2, vr2, n2, b2, what2) = (
             (read_u, set_x) if self.ordering == "jacobi" else (set_x, read_u))
         sigint = self._sigint
@@ -588,13 +311,13 @@ class CosimRunner:
             if progress is not None and k & 4095 == 0:
                 progress(t, k, _time.perf_counter() - started)
             t_now.value, t_step.value = t, dt
-            if p_get(pc, p_out, four, state) > 1:
+            if p_get(pc, p_out, n_state, state) > 1:
                 failed = "plant fmi2GetReal"
             elif f1(cc, vr1, n1, b1) > 1:
                 failed = what1
             elif f2(cc, vr2, n2, b2) > 1:
                 failed = what2
-            elif p_set(pc, p_in, two, u) > 1:
+            elif p_set(pc, p_in, n_u, u) > 1:
                 failed = "plant fmi2SetReal"
             elif record and k % every == 0 and sample(t) > 1:
                 failed = "fmi2GetReal (recording)"
@@ -605,16 +328,17 @@ class CosimRunner:
             if failed:
                 raise self._stepping_failure(failed, t, t + dt, marks)
         t = T
-        if (p_get(pc, p_out, four, state) > 1 or c_set(cc, c_in, four, state) > 1
-                or c_get(cc, c_u, two, u) > 1 or c_get(cc, c_rest, five, rest) > 1
+        if (p_get(pc, p_out, n_state, state) > 1 or c_set(cc, c_in, n_state, state) > 1
+                or c_get(cc, c_u, n_u, u) > 1
+                or c_get(cc, c_reports, n_reports, reports) > 1
                 or (record and sample(T) > 1)
                 or (n_extra and p_get(pc, x_vr, n_x, extra) > 1)):
             raise self._stepping_failure("fmi2GetReal at the horizon", T, T, marks)
         wall = _time.perf_counter() - started
         for s in self._slaves:
             s.terminate()
-        J = float(rest[1])
-        terms = (float(rest[2]), float(rest[3]), float(rest[4]))
+        J = float(reports[_COST])
+        terms = tuple(float(reports[i]) for i in _COST_TERMS)
         self._raise_if_interrupted()
         if not math.isfinite(J):
             raise InfeasibleError(f"co-simulation from x3_0 = {x0[2]} gave a non-finite "
@@ -644,41 +368,23 @@ class CosimRunner:
         ctrl_values.update(self.controller_parameters)
         plant, ctrl = self.plant, self.controller
         mark = len(plant.messages)
-        with self._rejection(plant, mark):
+        with plant.rejection(mark):
             plant.start(self.problem.horizon)
             plant.set_values(plant_values)
-        with self._rejection(ctrl, len(ctrl.messages)):
+        with ctrl.rejection(len(ctrl.messages)):
             ctrl.start(self.problem.horizon)
             ctrl.set_values(ctrl_values)
             ctrl.fmu.exitInitializationMode()
             u0 = list(ctrl.fmu.getReal(list(self._ctrl_u)))
-        with self._rejection(plant, mark):
+        with plant.rejection(mark):
             if all(math.isfinite(v) for v in u0):
                 plant.fmu.setReal(list(self._plant_in), u0)
             plant.fmu.exitInitializationMode()
 
-    @staticmethod
-    @contextmanager
-    def _rejection(slave: FmuInstance, mark: int):
-        """Turn a failing FMI call, or an error the FMU logged since ``mark``, into the
-        ProblemError saying that ``slave`` rejected its start values."""
-        from fmpy.fmi1 import FMICallException
-
-        try:
-            yield
-        except FMICallException as exc:
-            raise ProblemError(f"the {slave.label} FMU {slave.path} rejected its start "
-                               f"values ({exc}){slave._last_message(mark)}") from None
-        errors = slave.errors_since(mark)
-        if errors:
-            raise ProblemError(f"the {slave.label} FMU {slave.path} rejected its start "
-                               f"values: {errors[-1]}")
-
     def _raise_if_interrupted(self) -> None:
         """A pythonfmu FMU that caught our SIGINT logs it (it may not raise): raise it here."""
-        for slave in self._slaves:
-            if any(m.endswith(SIGINT_MESSAGE) for _s, m in slave.messages):
-                raise KeyboardInterrupt
+        if any(slave.interrupted() for slave in self._slaves):
+            raise KeyboardInterrupt
 
     def _stepping_failure(self, call: str, t: float, t_end: float,
                           marks: list[int]) -> InfeasibleError:

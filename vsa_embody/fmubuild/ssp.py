@@ -25,7 +25,7 @@ from pathlib import Path
 from xml.etree.ElementTree import Element, SubElement, indent, register_namespace, tostring
 
 from ..contract import contract as load_contract
-from ..cosim.master import (
+from ..cosim.wiring import (
     N_COEFFICIENTS,
     PLANT_INPUTS,
     PLANT_OUTPUTS,

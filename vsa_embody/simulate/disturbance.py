@@ -166,7 +166,7 @@ def fmu_disturbed(problem: Problem, x3_0: float, disturbance: Disturbance, fmu: 
     from fmpy.fmi2 import FMU2Slave
 
     from ..contract import contract
-    from ..cosim.master import controller_start_values
+    from ..cosim.wiring import controller_start_values
 
     step = check_finite("step", step, positive=True)
     md = read_model_description(str(fmu))
