@@ -20,7 +20,7 @@ from pathlib import Path
 
 from fmpy import read_model_description
 
-from vsa_embody.contract import ALL_MODELS
+from vsa_embody.contract import model_names
 from vsa_embody.fmubuild.native import build_native_fmu, compiler, fmi_headers_dir
 from vsa_embody.fmubuild.native3 import build_native3_fmu
 
@@ -49,7 +49,7 @@ def main() -> None:
                        check=True)
         print(f"load average {os.getloadavg()[0]:.2f}; ns per doStep, best of {args.reps} "
               f"runs of {args.steps} steps")
-        for model in ALL_MODELS:
+        for model in model_names():
             row = []
             for version, build in ((2, build_native_fmu), (3, build_native3_fmu)):
                 fmu = build(model, root / f"fmi{version}")

@@ -18,7 +18,7 @@ from fmpy import read_model_description
 from fmpy.validation import validate_fmu
 
 from vsa_embody import defaults
-from vsa_embody.contract import ALL_MODELS, MODELS, contract, parse_contract
+from vsa_embody.contract import contract, model_names, parse_contract
 from vsa_embody.cosim import master
 from vsa_embody.errors import ProblemError
 from vsa_embody.fmubuild.generate import (
@@ -33,6 +33,9 @@ from vsa_embody.model import equations as eq
 
 ROOT = Path(__file__).resolve().parents[1]
 KINDS = ("native", "python")
+#: Every model, and those built as both kinds.
+ALL_MODELS = model_names()
+MODELS = model_names("python")
 
 
 @pytest.mark.parametrize("kind", KINDS)
@@ -230,7 +233,7 @@ def test_like_errors_name_the_file_and_variable(tmp_path, edits, message):
 def test_packaged_contracts_are_the_toml_files():
     """The copy an installed wheel reads (no fmu_src/ there) states what the TOML files do."""
     from vsa_embody._paths import PACKAGED_CONTRACTS
-    from vsa_embody.contract import ALL_MODELS, _packaged
+    from vsa_embody.contract import _packaged
 
     packaged = _packaged(str(PACKAGED_CONTRACTS))
     assert sorted(packaged) == sorted(ALL_MODELS)

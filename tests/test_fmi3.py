@@ -11,9 +11,11 @@ from fmpy.fmi1 import FMICallException
 from fmpy.fmi3 import FMU3Slave
 from fmpy.validation import validate_fmu
 
-from vsa_embody.contract import ALL_MODELS, contract
+from vsa_embody.contract import contract, model_names
 
 # without a C compiler the session's `models` fixture skips every test here, with the reason
+#: The models with an FMI 3.0 build.
+FMI3_MODELS = model_names("native", fmi=3)
 STATES = ("position", "velocity", "equilibrium", "stiffness")
 
 
@@ -21,7 +23,7 @@ STATES = ("position", "velocity", "equilibrium", "stiffness")
 def fmus(models):
     """{(model, version): path} of the session's FMI 2 and FMI 3 native FMUs."""
     out = {}
-    for model in ALL_MODELS:
+    for model in FMI3_MODELS:
         out[model, 3] = models / "native3" / f"{model}.fmu"
         out[model, 2] = models / "native" / f"{model}.fmu"
     return out
@@ -49,7 +51,7 @@ class Slave3:
         self.fmu.setFloat64([self.vr[n] for n in values], list(values.values()))
 
 
-@pytest.mark.parametrize("model", ALL_MODELS)
+@pytest.mark.parametrize("model", FMI3_MODELS)
 def test_fmi3_fmus_validate_and_state_the_contract(fmus, model):
     path = fmus[model, 3]
     assert validate_fmu(str(path)) == []
@@ -112,7 +114,7 @@ def test_fmi3_closed_loop_equals_fmi2(fmus):
 
 
 def test_fmpy_simulates_every_fmi3_fmu(fmus):
-    for model in ALL_MODELS:
+    for model in FMI3_MODELS:
         res = simulate_fmu(str(fmus[model, 3]), stop_time=0.5)
         assert len(res) > 2 and all(math.isfinite(x) for x in res[-1])
 

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from fmpy import read_model_description, simulate_fmu
 
-from vsa_embody.contract import ALL_MODELS, MODELS, contract
+from vsa_embody.contract import contract, model_names
 from vsa_embody.fmubuild.golden import (
     golden_digest,
     golden_result,
@@ -57,7 +57,7 @@ def test_golden_digest_follows_numbers_not_words(tmp_path, monkeypatch):
     assert digest["numbers"] != before
 
 
-@pytest.mark.parametrize("model", ALL_MODELS)
+@pytest.mark.parametrize("model", model_names())
 def test_generator_reproduces_the_stored_rows(model):
     names, stored = read_golden(model)
     fresh_names, fresh = golden_result(model, until=1.0)
@@ -76,11 +76,11 @@ def _replay(path, names, seconds):
 
 
 @pytest.mark.parametrize("kind", ["native", "native3", "python"])
-@pytest.mark.parametrize("model", ALL_MODELS)
+@pytest.mark.parametrize("model", model_names())
 def test_fmu_matches_its_golden_file(models, kind, model):
     """Every FMU of the session's build (conftest: FMI 3 ones in native3/ too; skipped with
     its reason where no compiler builds them)."""
-    if kind == "python" and model not in MODELS:
+    if kind == "python" and model not in model_names("python"):
         pytest.skip(f"{model} is built natively only")
     names, golden = read_golden(model)
     got = _replay(models / kind / f"{model}.fmu", names, REPLAY[kind])
@@ -91,7 +91,7 @@ def test_fmu_matches_its_golden_file(models, kind, model):
     assert err.max() <= TOLERANCE.get(model, SAMPLED_TOLERANCE), names[int(err.max(0).argmax())]
 
 
-@pytest.mark.parametrize("model", ALL_MODELS)
+@pytest.mark.parametrize("model", model_names())
 def test_every_real_has_a_unit(model):
     missing = [v.name for v in contract(model).variables if v.type == "Real" and not v.unit]
     assert missing == []

@@ -13,7 +13,13 @@ import zipfile
 import pytest
 
 from vsa_embody.cosim.master import CosimRunner
-from vsa_embody.fmubuild.ssp import PAPER_X3_0, PARAMETER_SET, build_ssps, paper_problem
+from vsa_embody.fmubuild.ssp import (
+    PAPER_X3_0,
+    PARAMETER_SET,
+    build_ssps,
+    paper_problem,
+    ssp_names,
+)
 from vsa_embody.simulate import simulate
 
 BOUND = {1e-3: 1e-5, 1e-2: 2e-3}
@@ -23,8 +29,9 @@ T = 100.0
 @pytest.fixture(scope="module")
 def ssps(models):
     """{plant: path} of the two SSPs built from the session's native FMUs."""
-    vsa, physical = build_ssps(models, "native")
-    return {"VsaActuator": vsa, "PhysicalActuator": physical}
+    built = dict(zip(ssp_names(), build_ssps(models, "native"), strict=True))
+    assert set(built) == {"VsaActuator", "PhysicalActuator"}
+    return built
 
 
 @pytest.fixture(scope="module")

@@ -21,6 +21,12 @@ Everything else is generated from these files by ``vsa-embody build-fmus``
 ``fmu_src/INTERFACE.md``, ``docs/fmus.md`` and the README.  The co-simulation master takes its
 name lists from here (:meth:`ModelContract.names` of :func:`contract`).
 
+The table ``[build]`` states how the model is built (:class:`BuildFacts`): its kinds, FMI
+versions, C equations and headers, pythonfmu script, golden maker and sources, and the
+closed-loop SSP it is the plant of.  The models are the files of the folder
+(:func:`model_names`): adding a model is one TOML file here and one folder
+``fmu_src/native/<Model>/`` (``config.h``, ``model.c``).
+
 An installed wheel has no ``fmu_src/``: there :func:`contract` reads the resolved contracts the
 build packs with the package (:data:`vsa_embody._paths.PACKAGED_CONTRACTS`, written by
 :func:`contracts_json`), which the stale-file test keeps equal to the TOML files.
@@ -36,20 +42,15 @@ from pathlib import Path
 
 from ._paths import PACKAGED_CONTRACTS, source_root
 from .errors import ProblemError
-from .fmus import MODELS as FMU_MODELS
-from .fmus import NATIVE_ONLY_MODELS as FMU_NATIVE_ONLY_MODELS
+from .fmus import KINDS
 
 if sys.version_info >= (3, 11):
     import tomllib
 else:  # pragma: no cover
     import tomli as tomllib
 
-#: Models with a contract and both kinds of FMU, in build order (:data:`.fmus.MODELS`).
-MODELS: tuple[str, ...] = FMU_MODELS
-#: Models built natively only (no pythonfmu twin): the one-block closed loop.
-NATIVE_ONLY_MODELS: tuple[str, ...] = FMU_NATIVE_ONLY_MODELS
-#: Every model with a contract.
-ALL_MODELS: tuple[str, ...] = MODELS + NATIVE_ONLY_MODELS
+#: FMI versions a native build can have (the pythonfmu build is FMI 2.0).
+FMI_VERSIONS = (2, 3)
 
 _CAUSALITIES = ("parameter", "calculatedParameter", "input", "output", "local", "independent")
 _VARIABILITIES = ("constant", "fixed", "tunable", "discrete", "continuous")
@@ -77,6 +78,109 @@ class Variable:
 
 
 @dataclass(frozen=True)
+class BuildFacts:
+    """How a model is built: the ``[build]`` table of its contract.
+
+    Paths of C files are relative to ``fmu_src/native``, the pythonfmu script to
+    ``fmu_src/python`` and the golden sources to the package; the builders check that they
+    exist.
+    """
+
+    #: Implementations built (:data:`vsa_embody.fmus.KINDS`).
+    kinds: tuple[str, ...]
+    #: FMI versions of the native build (2 always; 3 adds ``models/native3/``).
+    fmi: tuple[int, ...]
+    #: Stem of the equations the native model compiles (``<equations>.c`` and ``.h``).
+    equations: str | None
+    #: Further headers the native model includes (beyond the common layer, its equations
+    #: and its own ``config.h``).
+    headers: tuple[str, ...]
+    #: The pythonfmu script (kind ``python``).
+    python: str | None
+    #: Name of the scheme computing the golden result (:mod:`vsa_embody.fmubuild.golden`).
+    golden: str
+    #: Python sources the golden result is computed from (its digest hashes them).
+    golden_sources: tuple[str, ...]
+    #: File name of the closed-loop SSP with this model as the plant, if it is one.
+    ssp: str | None = None
+
+
+def _strings(raw: dict, key: str, where: str, required: bool) -> tuple[str, ...] | None:
+    value = raw.get(key)
+    if value is None:
+        if required:
+            raise ProblemError(f"{where}: missing key {key!r} (a list of strings)")
+        return None
+    if not isinstance(value, list) or not all(isinstance(v, str) and v for v in value):
+        raise ProblemError(f"{where}: {key} {value!r} must be a list of non-empty strings")
+    if len(set(value)) != len(value):
+        raise ProblemError(f"{where}: {key} {value!r} names an entry twice")
+    return tuple(value)
+
+
+def _string(raw: dict, key: str, where: str, required: bool) -> str | None:
+    value = raw.get(key)
+    if value is None:
+        if required:
+            raise ProblemError(f"{where}: missing key {key!r} (a string)")
+        return None
+    if not isinstance(value, str) or not value:
+        raise ProblemError(f"{where}: {key} {value!r} must be a non-empty string")
+    return value
+
+
+def _build(data: dict, path: Path) -> BuildFacts:
+    """The checked ``[build]`` table of the contract ``path``."""
+    where = f"contract {path}, [build]"
+    raw = data.get("build")
+    if not isinstance(raw, dict):
+        raise ProblemError(f"contract {path}: missing table [build] (kinds, fmi, equations, "
+                           "golden, golden_sources, ...)")
+    unknown = set(raw) - set(BuildFacts.__dataclass_fields__)
+    if unknown:
+        raise ProblemError(f"{where}: unknown keys {', '.join(sorted(unknown))}")
+    kinds = _strings(raw, "kinds", where, required=True)
+    bad = [k for k in kinds if k not in KINDS]
+    if not kinds or bad:
+        raise ProblemError(f"{where}: kinds {list(kinds)!r} must be some of {', '.join(KINDS)}")
+    fmi = raw.get("fmi")
+    if (not isinstance(fmi, list) or not fmi or len(set(fmi)) != len(fmi)
+            or any(isinstance(v, bool) or v not in FMI_VERSIONS for v in fmi) or 2 not in fmi):
+        raise ProblemError(f"{where}: fmi {fmi!r} must be a list of FMI versions out of "
+                           f"{list(FMI_VERSIONS)} that holds 2")
+    if 3 in fmi and "native" not in kinds:
+        raise ProblemError(f"{where}: fmi 3 is built natively only; kinds {list(kinds)!r} "
+                           "lack native")
+    native, python = "native" in kinds, "python" in kinds
+    facts = BuildFacts(
+        kinds=kinds, fmi=tuple(fmi),
+        equations=_string(raw, "equations", where, required=native),
+        headers=_strings(raw, "headers", where, required=False) or (),
+        python=_string(raw, "python", where, required=python),
+        golden=_string(raw, "golden", where, required=True),
+        golden_sources=_strings(raw, "golden_sources", where, required=True),
+        ssp=_string(raw, "ssp", where, required=False))
+    for key, kind in (("equations", "native"), ("python", "python")):
+        if getattr(facts, key) is not None and kind not in kinds:
+            raise ProblemError(f"{where}: {key} is for kind {kind}, which kinds "
+                               f"{list(kinds)!r} lack")
+    if facts.headers and not native:
+        raise ProblemError(f"{where}: headers are for kind native, which kinds "
+                           f"{list(kinds)!r} lack")
+    if not facts.golden_sources:
+        raise ProblemError(f"{where}: golden_sources must name the Python sources of the "
+                           "golden result")
+    if facts.ssp is not None and not facts.ssp.endswith(".ssp"):
+        raise ProblemError(f"{where}: ssp {facts.ssp!r} must be a file name ending in .ssp")
+    return facts
+
+
+def build_fault(c: ModelContract, key: str, message: str) -> str:
+    """A one-line fault of the fact ``key`` of ``c``'s ``[build]`` table, naming its file."""
+    return f"contract {c.source}, [build] {key}: {message}"
+
+
+@dataclass(frozen=True)
 class ModelContract:
     """A model's identity, DefaultExperiment and variables in value-reference order."""
 
@@ -89,6 +193,7 @@ class ModelContract:
     stop_time: float
     step_size: float
     variables: tuple[Variable, ...]
+    build: BuildFacts
     source: Path
 
     def variable(self, name: str) -> Variable:
@@ -207,6 +312,10 @@ def parse_contract(path: str | Path) -> ModelContract:
         for dep in (v.depends or ()) + (v.initial_depends or ()):
             if dep not in seen:
                 raise ProblemError(f"contract {path}: {v.name} depends on unknown {dep!r}")
+    if model.get("name") not in (None, path.stem):
+        raise ProblemError(f"contract {path}: [model] name {model['name']!r} must be the file's "
+                           f"stem {path.stem!r}")
+    build = _build(data, path)
     try:
         return ModelContract(
             name=model["name"], description=model["description"], author=model["author"],
@@ -214,7 +323,7 @@ def parse_contract(path: str | Path) -> ModelContract:
             start_time=float(_resolve(experiment["start_time"], str(path), starts)),
             stop_time=float(_resolve(experiment["stop_time"], str(path), starts)),
             step_size=float(_resolve(experiment["step_size"], str(path), starts)),
-            variables=tuple(variables), source=path)
+            variables=tuple(variables), build=build, source=path)
     except KeyError as exc:
         raise ProblemError(f"contract {path}: missing {exc}") from None
 
@@ -222,6 +331,24 @@ def parse_contract(path: str | Path) -> ModelContract:
 def contract_dir() -> Path:
     """Folder of the contract files: ``fmu_src/contract`` of the source checkout."""
     return source_root() / "fmu_src" / "contract"
+
+
+def model_names(kind: str | None = None, fmi: int | None = None) -> tuple[str, ...]:
+    """The models, sorted: the stems of ``fmu_src/contract/*.toml`` or, where that folder is
+    absent (an installed wheel), the packaged contracts' names.  ``kind`` and ``fmi`` keep
+    those built as that kind (:data:`vsa_embody.fmus.KINDS`) and with that FMI version."""
+    folder = contract_dir()
+    if folder.is_dir():
+        names = sorted(p.stem for p in folder.glob("*.toml"))
+    elif PACKAGED_CONTRACTS.is_file():
+        names = sorted(_packaged(str(PACKAGED_CONTRACTS)))
+    else:
+        names = []
+    if kind is None and fmi is None:
+        return tuple(names)
+    return tuple(m for m in names
+                 if (kind is None or kind in contract(m).build.kinds)
+                 and (fmi is None or fmi in contract(m).build.fmi))
 
 
 def contract(model: str) -> ModelContract:
@@ -240,7 +367,7 @@ def _contract_at(path_text: str, model: str) -> ModelContract:
     path = Path(path_text)
     if not path.is_file():
         raise ProblemError(f"no contract for {model!r} at {path}; the models with one are "
-                           f"{', '.join(ALL_MODELS)}")
+                           f"{', '.join(model_names())}")
     return parse_contract(path)
 
 
@@ -248,8 +375,10 @@ def contracts_json(contracts: tuple[ModelContract, ...]) -> str:
     """The packaged form of ``contracts``: JSON of the resolved fields, by model name."""
     models = {}
     for c in contracts:
-        fields = {k: v for k, v in c.__dict__.items() if k not in ("variables", "source")}
-        models[c.name] = {**fields, "variables": [v.__dict__ for v in c.variables]}
+        fields = {k: v for k, v in c.__dict__.items()
+                  if k not in ("variables", "build", "source")}
+        models[c.name] = {**fields, "variables": [v.__dict__ for v in c.variables],
+                          "build": c.build.__dict__}
     return json.dumps({"generated": "from fmu_src/contract/*.toml by `vsa-embody build-fmus`; "
                                     "do not edit", "models": models},
                       indent=1, ensure_ascii=False) + "\n"
@@ -263,6 +392,8 @@ def _packaged(path_text: str) -> dict[str, ModelContract]:
         models = json.loads(path.read_text(encoding="utf-8"))["models"]
         return {name: ModelContract(**{
             **m, "source": path,
+            "build": BuildFacts(**{k: tuple(v) if isinstance(v, list) else v
+                                   for k, v in m["build"].items()}),
             "variables": tuple(Variable(**{
                 **v, **{k: None if v[k] is None else tuple(v[k])
                         for k in ("depends", "initial_depends")}}) for v in m["variables"])})

@@ -10,7 +10,8 @@ Layout (one folder per implementation, same file names, so either replaces the o
     models/native/PhysicalActuator.fmu
 
 The models folder is ``$VSA_EMBODY_MODELS`` if set, else the project's ``models/``.  The
-variables of both kinds are fixed by ``fmu_src/INTERFACE.md``.
+variables of both kinds are fixed by ``fmu_src/INTERFACE.md``; which models exist and of which
+kinds is their contracts' (:func:`vsa_embody.contract.model_names`).
 """
 
 from __future__ import annotations
@@ -26,10 +27,8 @@ PLANT = "VsaActuator"
 CONTROLLER = "EmbodimentController"
 #: The physical plant: same inputs and outputs as PLANT plus the motors' (INTERFACE.md).
 PHYSICAL_PLANT = "PhysicalActuator"
-MODELS = (PLANT, CONTROLLER, PHYSICAL_PLANT)
 #: The one-block closed loop (plant and law in one FMU), built natively only.
 EMBODIED = "EmbodiedActuator"
-NATIVE_ONLY_MODELS = (EMBODIED,)
 #: Implementations of the FMUs, each in its own subfolder of the models folder.
 KINDS = ("native", "python")
 #: Environment variable naming the models folder.
@@ -53,13 +52,17 @@ def fmu_path(model: str, fmus: str = "native",
 
     Raises ProblemError naming the missing file and how to build it.
     """
-    if model not in MODELS + NATIVE_ONLY_MODELS:
-        raise ProblemError(f"unknown FMU {model!r}; ours are "
-                           f"{', '.join(MODELS + NATIVE_ONLY_MODELS)}")
+    from .contract import contract, model_names
+
+    ours = model_names()
+    if model not in ours:
+        raise ProblemError(f"unknown FMU {model!r}; ours are {', '.join(ours)}")
     if fmus not in KINDS:
         raise ProblemError(f"unknown FMU kind {fmus!r}; choose one of {', '.join(KINDS)}")
-    if model in NATIVE_ONLY_MODELS and fmus != "native":
-        raise ProblemError(f"{model} is built natively only; there is no {fmus} FMU of it")
+    kinds = contract(model).build.kinds
+    if fmus not in kinds:
+        built = "natively" if kinds == ("native",) else f"as {' and '.join(kinds)}"
+        raise ProblemError(f"{model} is built {built} only; there is no {fmus} FMU of it")
     path = models_dir(models) / fmus / f"{model}.fmu"
     if not path.is_file():
         raise ProblemError(f"FMU {path} not found: run `vsa-embody build-fmus`, or point "

@@ -8,7 +8,11 @@ from pathlib import Path
 
 import pytest
 
-from vsa_embody.fmubuild.native import MODELS, fmi_headers_dir
+from vsa_embody.contract import model_names
+from vsa_embody.fmubuild.native import fmi_headers_dir
+
+#: The co-simulation blocks (the models built as both kinds).
+MODELS = model_names("python")
 
 HOST_SOURCE = Path(__file__).with_name("host.c")
 

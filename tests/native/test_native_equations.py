@@ -165,12 +165,12 @@ def test_c_twin_has_every_python_function() -> None:
 def test_equations_file_is_the_one_in_the_fmus(native_fmus: dict[str, Path]) -> None:
     import zipfile
 
-    from vsa_embody.fmubuild.native import EQUATIONS
+    from vsa_embody.contract import contract, model_names
 
-    assert {m for m, e in EQUATIONS.items() if e == "vsa_equations"} == \
+    assert {m for m in model_names() if contract(m).build.equations == "vsa_equations"} == \
         {"VsaActuator", "EmbodimentController", "EmbodiedActuator"}
     for model, fmu in native_fmus.items():
         for ext in (".c", ".h"):
-            name = EQUATIONS[model] + ext
+            name = contract(model).build.equations + ext
             with zipfile.ZipFile(fmu) as zf:
                 assert zf.read(f"sources/{name}") == (source_dir() / name).read_bytes(), name

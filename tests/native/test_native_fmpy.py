@@ -22,8 +22,11 @@ from native_helpers import (
     run_pair,
 )
 
+from vsa_embody.contract import contract, model_names
 from vsa_embody.defaults import fmu_starts
-from vsa_embody.fmubuild.native import EQUATIONS, MODELS
+
+#: The co-simulation blocks (the models built as both kinds).
+MODELS = model_names("python")
 
 #: The FMUs' start stiffness: the manifold stiffness of the default case.
 X4_START = fmu_starts()["x4_0"]
@@ -54,7 +57,7 @@ def test_fmu_is_a_source_code_fmu(native_fmus: dict[str, Path], model: str) -> N
         names = set(zf.namelist())
         build = zf.read("sources/buildDescription.xml")
     assert f"binaries/linux64/{model}.so" in names
-    equations = EQUATIONS[model]
+    equations = contract(model).build.equations
     for f in ("fmi2_glue.c", "fmu_core.c", f"{equations}.c", "model.c", "config.h", "fmu.h",
               "fmu_core.h", "vsa_api.h", f"{equations}.h", "fmi2Functions.h", "fmi2FunctionTypes.h",
               "fmi2TypesPlatform.h"):

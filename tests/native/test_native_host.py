@@ -20,8 +20,12 @@ from pathlib import Path
 import pytest
 from native_helpers import DUFFING, X3_0, cc, parse_host_output, python_zoh
 
-from vsa_embody.fmubuild.native import MODELS, SANITIZER_FLAGS, compile_binary, fmi_headers_dir
+from vsa_embody.contract import model_names
+from vsa_embody.fmubuild.native import SANITIZER_FLAGS, compile_binary, fmi_headers_dir
 from vsa_embody.simulate.reference import simulate
+
+#: The co-simulation blocks (the models built as both kinds).
+MODELS = model_names("python")
 
 HOST_SOURCE = Path(__file__).with_name("host.c")
 SANITIZER_REPORT = re.compile(r"AddressSanitizer|LeakSanitizer|UndefinedBehaviorSanitizer|"

@@ -10,7 +10,7 @@ from collections.abc import Callable
 from functools import partial
 from pathlib import Path
 
-from ..contract import ALL_MODELS
+from ..contract import model_names
 from ..errors import ProblemError
 from ..fmus import KINDS, models_dir
 from .cache import models_cache
@@ -20,7 +20,8 @@ from .python_fmus import build_python_fmus
 def build_models(out_dir: str | os.PathLike | None = None, kinds=KINDS, *,
                  use_cache: bool = True) -> dict[str, list[Path]]:
     """Build our FMUs of each kind in ``kinds`` into ``<out_dir>/<kind>/``; returns
-    {kind: [paths]}.
+    {kind: [paths]}.  The models of a kind are those whose contract lists it
+    (:func:`vsa_embody.contract.model_names`).
 
     The native kind also builds the FMI 3.0 FMUs (``"native3"``) and the compiled
     closed-loop engine (``"engine"``, in ``<out_dir>/engine/``), since they need the same
@@ -44,9 +45,9 @@ def build_models(out_dir: str | os.PathLike | None = None, kinds=KINDS, *,
         cache = models_cache(root, use_cache)
         jobs.append(("engine", partial(build_engine, root, use_cache=use_cache, cache=cache)))
         jobs += [("native", partial(build_native_fmu, m, root / "native", cache=cache))
-                 for m in ALL_MODELS]
+                 for m in model_names("native", fmi=2)]
         jobs += [("native3", partial(build_native3_fmu, m, root / FOLDER, cache=cache))
-                 for m in ALL_MODELS]
+                 for m in model_names("native", fmi=3)]
     built: dict[str, list[Path]] = {}
     if "python" in kinds:
         built["python"] = build_python_fmus(root)

@@ -30,8 +30,6 @@ from xml.sax.saxutils import escape, quoteattr
 
 from .._paths import PACKAGED_CONTRACTS, PROJECT_ROOT, source_root
 from ..contract import (
-    ALL_MODELS,
-    NATIVE_ONLY_MODELS,
     ModelContract,
     Variable,
     contracts_json,
@@ -295,11 +293,17 @@ def variables_table(c: ModelContract) -> str:
     return "\n".join(lines)
 
 
+#: How :func:`model_summary` names each kind.
+_KIND_NAMES = {"native": "native C", "python": "pythonfmu"}
+
+
 def model_summary(c: ModelContract) -> str:
     """One paragraph on a model: identity, capabilities and DefaultExperiment."""
-    kinds = "native C only" if c.name in NATIVE_ONLY_MODELS else "native C and pythonfmu"
-    return (f"FMI 2.0 co-simulation, modelIdentifier `{c.name}`, {kinds}; also FMI 3.0 "
-            "co-simulation, native C (`models/native3/`). "
+    kinds = " and ".join(_KIND_NAMES[k] for k in KINDS if k in c.build.kinds)
+    kinds += " only" if len(c.build.kinds) == 1 else ""
+    fmi3 = ("; also FMI 3.0 co-simulation, native C (`models/native3/`)."
+            if 3 in c.build.fmi else ".")
+    return (f"FMI 2.0 co-simulation, modelIdentifier `{c.name}`, {kinds}{fmi3} "
             "Capabilities: canGetAndSetFMUstate, canSerializeFMUstate, reset. "
             f"DefaultExperiment: startTime {c.start_time:g}, stopTime {c.stop_time:g}, "
             f"stepSize {c.step_size:g}.")
@@ -326,8 +330,8 @@ DOC_FILES = ("fmu_src/INTERFACE.md", "docs/fmus.md", "README.md")
 def generated_files(root: str | Path | None = None) -> dict[Path, str]:
     """{path: content} of every generated file kept in the source tree under ``root``."""
     root = Path(root) if root is not None else source_root()
-    contracts = [parse_contract(root / "fmu_src" / "contract" / f"{m}.toml")
-                 for m in ALL_MODELS]
+    contracts = [parse_contract(path)
+                 for path in sorted((root / "fmu_src" / "contract").glob("*.toml"))]
     files: dict[Path, str] = {}
     for c in contracts:
         files[root / "fmu_src" / "native" / c.name / "contract.h"] = c_header(c)

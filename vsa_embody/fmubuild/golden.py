@@ -6,7 +6,8 @@ FMU: by the sampled scheme the FMUs implement, in Python (:mod:`vsa_embody.model
 :mod:`vsa_embody.designs.plant_equations`), for the three co-simulation blocks; by the
 scipy reference (:func:`vsa_embody.simulate.reference.simulate`) for EmbodiedActuator,
 whose law lives inside its integrator.  Rows every :data:`OUTPUT_INTERVAL` seconds, every
-output of the contract.
+output of the contract.  Which scheme makes a model's file, and from which Python sources,
+is its contract's ``[build] golden`` (a key of :data:`MAKERS`) and ``golden_sources``.
 
 ``fmu_src/golden/digests.json`` records what each file was made from (the contract's
 experiment, names and starts, and the Python sources of its equations); :func:`stale_golden`
@@ -25,17 +26,13 @@ import numpy as np
 
 from .. import defaults as D
 from .._paths import source_root
-from ..contract import ALL_MODELS, ModelContract, contract
+from ..contract import ModelContract, build_fault, contract, model_names
+from ..errors import ProblemError
 
 #: Time between two rows of a golden file [s].
 OUTPUT_INTERVAL = 0.1
 #: Version of the generator; bump it when the way a file is computed changes.
 GENERATOR_VERSION = 2
-#: Python sources each model's golden result is computed from (relative to the package).
-SOURCES = {"VsaActuator": ("model/equations.py",),
-           "EmbodimentController": ("model/equations.py",),
-           "PhysicalActuator": ("designs/plant_equations.py",),
-           "EmbodiedActuator": ("model/equations.py", "simulate/reference.py")}
 
 
 def golden_dir(root: str | Path | None = None) -> Path:
@@ -143,14 +140,21 @@ def _embodied(c: ModelContract, until: float | None) -> np.ndarray:
                             terms.T @ np.asarray(problem.weights), *terms])
 
 
-_MAKERS = {"VsaActuator": _actuator, "EmbodimentController": _controller,
-           "PhysicalActuator": _physical, "EmbodiedActuator": _embodied}
+#: The schemes a contract's ``[build] golden`` names: the actuator of eq. 10 and the
+#: controller alone (sampled, as the FMUs step), the physical plant, and the one-block loop
+#: (by the scipy reference).
+MAKERS = {"actuator": _actuator, "controller": _controller, "physical": _physical,
+          "embodied": _embodied}
 
 
 def golden_result(model: str, until: float | None = None) -> tuple[list[str], np.ndarray]:
     """(column names, rows) of ``model``'s DefaultExperiment (up to ``until`` seconds)."""
     c = contract(model)
-    return ["time", *c.names("output")], _MAKERS[model](c, until)
+    maker = MAKERS.get(c.build.golden)
+    if maker is None:
+        raise ProblemError(build_fault(c, "golden", f"{c.build.golden!r} is none of "
+                                       f"{', '.join(MAKERS)}"))
+    return ["time", *c.names("output")], maker(c, until)
 
 
 def _numeric_contract(c: ModelContract) -> str:
@@ -165,9 +169,13 @@ def _numeric_contract(c: ModelContract) -> str:
 def golden_digest(model: str) -> str:
     """What a golden file is made from: generator version, the contract's numbers and
     names (:func:`_numeric_contract`), equation sources."""
-    h = hashlib.sha256(f"{GENERATOR_VERSION}/{_numeric_contract(contract(model))}".encode())
+    c = contract(model)
+    h = hashlib.sha256(f"{GENERATOR_VERSION}/{_numeric_contract(c)}".encode())
     package = Path(__file__).resolve().parents[1]
-    for rel in SOURCES[model]:
+    for rel in c.build.golden_sources:
+        if not (package / rel).is_file():
+            raise ProblemError(build_fault(c, "golden_sources", f"{package / rel} does not "
+                                           "exist"))
         h.update((package / rel).read_bytes())
     return h.hexdigest()
 
@@ -195,7 +203,7 @@ def _digests(root: str | Path | None) -> dict[str, str]:
 def stale_golden(root: str | Path | None = None) -> list[str]:
     """Models whose golden file is missing or was made from other inputs."""
     known = _digests(root)
-    return [m for m in ALL_MODELS
+    return [m for m in model_names()
             if not (golden_dir(root) / f"{m}_ref.csv").is_file()
             or known.get(m) != golden_digest(m)]
 
@@ -208,7 +216,7 @@ def write_golden(root: str | Path | None = None, force: bool = False) -> list[Pa
         return []
     digests = _digests(root)
     written = []
-    for model in (ALL_MODELS if force else stale_golden(root)):
+    for model in (model_names() if force else stale_golden(root)):
         names, rows = golden_result(model)
         written.append(write_text(golden_dir(root) / f"{model}_ref.csv", to_csv(names, rows)))
         digests[model] = golden_digest(model)

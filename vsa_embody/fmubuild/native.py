@@ -1,11 +1,13 @@
-"""Build the native C FMUs (``VsaActuator``, ``EmbodimentController``, ``PhysicalActuator``).
+"""Build the native C FMUs: every model whose contract has kind ``native``.
 
 The C sources live in ``fmu_src/native/``: one shared FMI 2.0 layer
 (``common/``), the equations once (``vsa_equations.{h,c}``, the C twin of
 :mod:`vsa_embody.model.equations`; ``vsa_physical.{h,c}``, the C twin of
 :mod:`vsa_embody.designs.plant_equations`) and a small folder per model
 (``config.h``, ``model.c``; the model description, ``contract.h`` and
-``buildDescription.xml`` are generated from the contract at build time).
+``buildDescription.xml`` are generated from the contract at build time).  Which
+equations and further headers a model compiles is its contract's ``[build]`` table
+(:class:`vsa_embody.contract.BuildFacts`).
 
 :func:`build_native_fmus` turns them into source-code FMUs: each ``.fmu``
 holds ``sources/`` (all C files, the FMI 2.0 headers and a
@@ -33,8 +35,7 @@ from concurrent.futures import FIRST_EXCEPTION, ThreadPoolExecutor, wait
 from pathlib import Path
 
 from .._paths import source_root
-from ..contract import ALL_MODELS, contract
-from ..contract import MODELS as MODELS  # re-exported (tests import it from here)
+from ..contract import build_fault, contract, model_names
 from ..errors import VsaError
 from .cache import (
     SOURCES_PLACEHOLDER,
@@ -52,24 +53,14 @@ from .generate import build_description, c_header, model_description
 FMI_HEADERS: tuple[str, ...] = ("fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.h")
 
 #: C sources of one model, relative to ``fmu_src/native`` (``{model}`` is replaced);
-#: ``{equations}`` is the model's equations file (:data:`EQUATIONS`).
+#: ``{equations}`` is the stem its contract's ``[build] equations`` names.
 C_SOURCES: tuple[str, ...] = ("common/fmi2_glue.c", "common/fmu_core.c", "{equations}.c",
                               "{model}/model.c")
+#: Headers of one model, before those its contract's ``[build] headers`` adds.
 C_HEADERS: tuple[str, ...] = ("common/fmu.h", "common/fmu_core.h", "vsa_api.h",
                               "{equations}.h", "{model}/config.h")
 #: The generated header of each model (written from its contract into every build).
 CONTRACT_HEADER = "contract.h"
-#: The equations file (stem in ``fmu_src/native``) each model is built on.
-EQUATIONS: dict[str, str] = {"VsaActuator": "vsa_equations",
-                             "EmbodimentController": "vsa_equations",
-                             "PhysicalActuator": "vsa_physical",
-                             "EmbodiedActuator": "vsa_equations"}
-#: Headers in ``fmu_src/native`` that only some models include (the law's parameters;
-#: the sub-step count ``vsa_substep_count``, inline in ``vsa_equations.h``).
-MODEL_HEADERS: dict[str, tuple[str, ...]] = {
-    "EmbodimentController": ("common/law_parameters.h",),
-    "PhysicalActuator": ("vsa_equations.h",),
-    "EmbodiedActuator": ("common/law_parameters.h",)}
 
 #: Flags of the release build: warnings are errors, only fmi2* symbols exported.
 RELEASE_FLAGS: tuple[str, ...] = ("-std=c99", "-O2", "-Wall", "-Wextra", "-Wpedantic",
@@ -118,19 +109,36 @@ def platform_folder() -> tuple[str, str]:
 
 
 def _check_model(model: str) -> None:
-    if model not in ALL_MODELS:
+    native = model_names("native")
+    if model not in native:
         raise NativeBuildError(f"unknown native model {model!r}; choose one of "
-                               f"{', '.join(ALL_MODELS)}")
+                               f"{', '.join(native)}")
 
 
 def model_files(model: str) -> tuple[list[Path], list[Path]]:
-    """(C sources, headers) of one model in ``fmu_src/native``, FMI headers excluded."""
+    """(C sources, headers) of one model in ``fmu_src/native``, FMI headers excluded: the
+    common layer, the equations and headers of its contract's ``[build]`` table, and its
+    folder's ``model.c`` and ``config.h``.  NativeBuildError names the contract key of a
+    file that is missing."""
     _check_model(model)
     root = source_dir()
-    names = {"model": model, "equations": EQUATIONS[model]}
+    c = contract(model)
+    names = {"model": model, "equations": c.build.equations}
     sources = [root / s.format(**names) for s in C_SOURCES]
-    headers = [root / h.format(**names) for h in (*C_HEADERS, *MODEL_HEADERS.get(model, ()))]
-    return sources, headers
+    headers = [root / h.format(**names) for h in C_HEADERS]
+    extra = [root / h for h in c.build.headers]
+    for ext in (".c", ".h"):
+        if not (root / f"{c.build.equations}{ext}").is_file():
+            raise NativeBuildError(build_fault(c, "equations", f"{c.build.equations!r} names "
+                                               f"no file {root / c.build.equations}{ext}"))
+    for path in extra:
+        if not path.is_file():
+            raise NativeBuildError(build_fault(c, "headers", f"{path} does not exist"))
+    for path in (*sources, *headers):
+        if not path.is_file():
+            raise NativeBuildError(f"{model}: {path} does not exist (a native model's "
+                                   f"folder {root / model} holds model.c and config.h)")
+    return sources, [*headers, *extra]
 
 
 def c_files2(model: str) -> tuple[str, ...]:
@@ -339,8 +347,7 @@ def zip_fmu(root: str | os.PathLike, fmu: str | os.PathLike) -> Path:
 def build_native_fmus(out_dir: str | os.PathLike | None = None, *,
                       cc: str | None = None, use_cache: bool = True) -> list[Path]:
     """Build our native FMUs into ``<out_dir>/native/``; returns their paths
-    (in the order of :data:`~vsa_embody.contract.ALL_MODELS`: actuator, controller,
-    physical actuator, embodied actuator).
+    (in the order of :func:`~vsa_embody.contract.model_names`).
 
     ``out_dir`` is the models folder (default :func:`vsa_embody.fmus.models_dir`),
     as for :func:`vsa_embody.fmubuild.python_fmus.build_python_fmus`; ``use_cache`` compiles
@@ -348,8 +355,8 @@ def build_native_fmus(out_dir: str | os.PathLike | None = None, *,
     """
     from ..fmus import models_dir
     root = models_dir(out_dir)
-    return build_each(build_native_fmu, root / "native", cc=cc,
-                      cache=models_cache(root, use_cache))
+    return build_each(build_native_fmu, model_names("native", fmi=2), root / "native",
+                      cc=cc, cache=models_cache(root, use_cache))
 
 
 def run_jobs(jobs: Sequence[Callable[[], Path]], workers: int | None = None) -> list[Path]:
@@ -374,9 +381,9 @@ def run_jobs(jobs: Sequence[Callable[[], Path]], workers: int | None = None) -> 
         return [f.result() for f in futures]
 
 
-def build_each(build: Callable[..., Path], dest: Path, *, cc: str | None = None,
-               cache: CompileCache | None = None) -> list[Path]:
-    """``[build(model, dest, cc=cc, cache=cache) for model in ALL_MODELS]`` by
+def build_each(build: Callable[..., Path], models: Sequence[str], dest: Path, *,
+               cc: str | None = None, cache: CompileCache | None = None) -> list[Path]:
+    """``[build(model, dest, cc=cc, cache=cache) for model in models]`` by
     :func:`run_jobs`, up to one model per core at a time."""
     return run_jobs([functools.partial(build, model, dest, cc=cc, cache=cache)
-                     for model in ALL_MODELS])
+                     for model in models])

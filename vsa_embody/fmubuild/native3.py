@@ -1,4 +1,5 @@
-"""Build the FMI 3.0 co-simulation FMUs of every native model, from the same ``model.c``.
+"""Build the FMI 3.0 co-simulation FMUs of the native models whose contract's ``[build] fmi``
+holds 3, from the same ``model.c``.
 
 Each model is compiled against ``fmu_src/native/common/fmi3_glue.c`` instead of
 ``fmi2_glue.c`` (the model API of ``fmu.h`` is the same; see the glue's header comment),
@@ -15,7 +16,7 @@ import os
 import shutil
 from pathlib import Path
 
-from ..contract import contract
+from ..contract import contract, model_names
 from .cache import CompileCache, models_cache
 from .generate import build_description, model_description_fmi3
 from .native import (
@@ -71,6 +72,9 @@ def build_native3_fmu(model: str, out_dir: str | os.PathLike, *, cc: str | None 
     """Build ``<out_dir>/<model>.fmu`` (FMI 3.0) with sources and this platform's binary
     (compiled through ``cache``, if given)."""
     _check_model(model)
+    if 3 not in contract(model).build.fmi:
+        raise NativeBuildError(f"{model} has no FMI 3.0 build: its contract's [build] fmi is "
+                               f"{list(contract(model).build.fmi)}")
     return package_fmu(model, out_dir, stage=stage_sources3,
                        description=model_description_fmi3(contract(model)),
                        platform=platform_tuple(), c_files=c_files3(model), cc=cc, cache=cache)
@@ -78,9 +82,9 @@ def build_native3_fmu(model: str, out_dir: str | os.PathLike, *, cc: str | None 
 
 def build_native3_fmus(out_dir: str | os.PathLike | None = None, *,
                        cc: str | None = None, use_cache: bool = True) -> list[Path]:
-    """Build the FMI 3.0 FMUs of every native model into ``<out_dir>/native3/`` (through the
-    cache ``<out_dir>/.build-cache`` if ``use_cache``)."""
+    """Build the FMI 3.0 FMUs of the native models with FMI 3 into ``<out_dir>/native3/``
+    (through the cache ``<out_dir>/.build-cache`` if ``use_cache``)."""
     from ..fmus import models_dir
     root = models_dir(out_dir)
-    return build_each(build_native3_fmu, root / FOLDER, cc=cc,
+    return build_each(build_native3_fmu, model_names("native", fmi=3), root / FOLDER, cc=cc,
                       cache=models_cache(root, use_cache))

@@ -1,6 +1,7 @@
 """Build the pythonfmu FMUs from ``fmu_src/python/``.
 
-Each FMU packs its script, our FMI glue (``vsa_fmu_common.py``) and the package's
+Every model whose contract has kind ``python`` is built from the script its ``[build] python``
+names.  Each FMU packs its script, our FMI glue (``vsa_fmu_common.py``) and the package's
 stdlib-only equation modules, so it runs without vsa_embody installed.
 """
 
@@ -13,17 +14,14 @@ import tempfile
 from pathlib import Path
 
 from .._paths import PACKAGE_DIR, source_root
-from ..contract import contract
+from ..contract import build_fault, contract, model_names
 from ..errors import ProblemError
-from ..fmus import CONTROLLER, PHYSICAL_PLANT, PLANT, models_dir
+from ..fmus import models_dir
 from .generate import python_declarations
 
 #: Name of the packed declarations (as ``vsa_fmu_common.CONTRACT_FILE``).
 CONTRACT_FILE = "contract.json"
 
-#: pythonfmu sources: model name -> script in fmu_src/python/.
-PYTHON_SOURCES = {PLANT: "vsa_actuator.py", CONTROLLER: "embodiment_controller.py",
-                  PHYSICAL_PLANT: "physical_actuator.py"}
 #: Files packed into every pythonfmu FMU next to its script (imported from the resources).
 PYTHON_RESOURCES = ("vsa_fmu_common.py",)
 #: The package's stdlib-only equation modules, packed into every pythonfmu FMU too.
@@ -94,7 +92,19 @@ def build_python_fmus(out_dir: str | os.PathLike | None = None) -> list[Path]:
     ``out_dir`` is the models folder (default :func:`models_dir`); see
     :func:`build_python_fmu` for what each FMU contains.
     """
-    src = python_sources()
-    dest = models_dir(out_dir) / "python"
-    return [build_python_fmu(src / script, dest / f"{model}.fmu", model)
-            for model, script in PYTHON_SOURCES.items()]
+    return [build_python_fmu(python_script(model), models_dir(out_dir) / "python"
+                             / f"{model}.fmu", model)
+            for model in model_names("python")]
+
+
+def python_script(model: str) -> Path:
+    """The pythonfmu script of ``model``: its contract's ``[build] python`` in
+    ``fmu_src/python``; ProblemError naming the contract key if it is missing."""
+    c = contract(model)
+    if c.build.python is None:
+        raise ProblemError(f"{model} has no pythonfmu build: its contract's [build] kinds are "
+                           f"{list(c.build.kinds)}")
+    script = python_sources() / c.build.python
+    if not script.is_file():
+        raise ProblemError(build_fault(c, "python", f"{script} does not exist"))
+    return script

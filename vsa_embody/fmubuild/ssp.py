@@ -25,6 +25,7 @@ from pathlib import Path
 from xml.etree.ElementTree import Element, SubElement, indent, register_namespace, tostring
 
 from ..contract import contract as load_contract
+from ..contract import model_names
 from ..cosim.master import (
     N_COEFFICIENTS,
     PLANT_INPUTS,
@@ -47,8 +48,6 @@ for _prefix, _uri in NS.items():
 PAPER_X3_0 = -0.14110
 #: Plant outputs wired to the controller inputs of the same name, and back (the master's).
 STATE, RATES = PLANT_OUTPUTS, PLANT_INPUTS
-#: What the SSP files are called, by plant model.
-SSP_NAMES = {"VsaActuator": "VsaClosedLoop.ssp", "PhysicalActuator": "PhysicalClosedLoop.ssp"}
 PARAMETER_SET = "resources/paper.ssv"
 FMU_TYPE = "application/x-fmu-sharedlibrary"
 
@@ -175,12 +174,20 @@ def write_ssp(target: str | os.PathLike, plant_fmu: Path, controller_fmu: Path, 
     return target
 
 
+def ssp_names() -> dict[str, str]:
+    """{plant model: SSP file name} of the closed loops: the models whose contract's
+    ``[build] ssp`` names one."""
+    return {m: load_contract(m).build.ssp for m in model_names()
+            if load_contract(m).build.ssp is not None}
+
+
 def build_ssps(models_dir: str | os.PathLike, kind: str = "native") -> list[Path]:
-    """The two closed-loop SSPs from the built FMUs of ``kind``, into ``models/ssp/``."""
+    """The closed-loop SSPs (:func:`ssp_names`) from the built FMUs of ``kind``, into
+    ``models/ssp/``."""
     models = Path(models_dir)
     ctrl = models / kind / "EmbodimentController.fmu"
     out = []
-    for plant, name in SSP_NAMES.items():
+    for plant, name in ssp_names().items():
         out.append(write_ssp(models / "ssp" / name, models / kind / f"{plant}.fmu", ctrl,
                              plant))
     return out
