@@ -36,11 +36,10 @@ from ..contract import (
     parse_contract,
 )
 from ..errors import ProblemError
+from ..fmus import KINDS  # each kind gets its own generationTool, capabilities, GUID
 
 #: The one command that regenerates every generated file (named by the stale-file test).
 REGENERATE = "vsa-embody build-fmus"
-#: Implementations; each gets its own generationTool, capabilities and GUID.
-KINDS = ("native", "python")
 
 _BASE = ("kg", "m", "s")
 #: SI units the contract may use, as exponents of (kg, m, s); products and quotients of

@@ -34,6 +34,7 @@ from ..cosim.master import (
     plant_start_values,
 )
 from ..errors import ProblemError
+from ..fmus import CONTROLLER
 from ..model.problem import Motion, Problem
 
 NS = {
@@ -67,7 +68,7 @@ def parameter_values(problem: Problem, x3_0: float) -> dict[str, float | bool]:
     values: dict[str, float | bool] = {f"plant.{k}": v
                                        for k, v in plant_start_values(problem, x0).items()}
     ctrl = controller_start_values(problem, x0)
-    starts = {v.name: v.start for v in load_contract("EmbodimentController").variables}
+    starts = {v.name: v.start for v in load_contract(CONTROLLER).variables}
     # a Boolean equal to the FMU's start is left out: fmpy's simulate_ssp sets a Boolean
     # parameter to (text != 0.0), so it would turn "false" into true
     values.update({f"controller.{k}": v for k, v in ctrl.items()
@@ -121,11 +122,11 @@ def ssd_xml(plant: str, stop_time: float,
     SubElement(bindings, _q("ssd", "ParameterBinding"),
                {"type": "application/x-ssp-parameter-set", "source": PARAMETER_SET})
     elements = SubElement(system, _q("ssd", "Elements"))
-    plant_contract, ctrl_contract = load_contract(plant), load_contract("EmbodimentController")
+    plant_contract, ctrl_contract = load_contract(plant), load_contract(CONTROLLER)
     for name, model, contract, kinds in (
             ("plant", plant, plant_contract,
              [(n, "input") for n in RATES] + [(n, "output") for n in STATE]),
-            ("controller", "EmbodimentController", ctrl_contract,
+            ("controller", CONTROLLER, ctrl_contract,
              [(n, "input") for n in STATE] + [(n, "output") for n in RATES]
              + [("cost", "output"), ("residual", "output")])):
         comp = SubElement(elements, _q("ssd", "Component"),
@@ -165,7 +166,7 @@ def write_ssp(target: str | os.PathLike, plant_fmu: Path, controller_fmu: Path, 
             values = parameter_values(problem, x3_0)
             z.writestr("SystemStructure.ssd", ssd_xml(plant, problem.horizon, values))
             z.write(plant_fmu, f"resources/{plant}.fmu")
-            z.write(controller_fmu, "resources/EmbodimentController.fmu")
+            z.write(controller_fmu, f"resources/{CONTROLLER}.fmu")
             z.writestr(PARAMETER_SET, ssv_xml(values))
         os.replace(tmp, target)
     except BaseException:
@@ -185,7 +186,7 @@ def build_ssps(models_dir: str | os.PathLike, kind: str = "native") -> list[Path
     """The closed-loop SSPs (:func:`ssp_names`) from the built FMUs of ``kind``, into
     ``models/ssp/``."""
     models = Path(models_dir)
-    ctrl = models / kind / "EmbodimentController.fmu"
+    ctrl = models / kind / f"{CONTROLLER}.fmu"
     out = []
     for plant, name in ssp_names().items():
         out.append(write_ssp(models / "ssp" / name, models / kind / f"{plant}.fmu", ctrl,
