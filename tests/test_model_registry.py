@@ -112,6 +112,8 @@ def test_adding_a_model_is_one_toml_and_one_folder(tmp_path, monkeypatch, models
     ('kinds = ["native", "python"]', "kinds = []", "kinds .* must be some of"),
     ("fmi = [2, 3]", "fmi = [3]", r"\[build\]: fmi \[3\] must be a list of FMI versions"),
     ("fmi = [2, 3]", "fmi = [2, 4]", r"fmi \[2, 4\] must be"),
+    ("fmi = [2, 3]", "fmi = [[2], 3]", r"fmi \[\[2\], 3\] must be"),
+    ("fmi = [2, 3]", "fmi = [2, 2]", r"fmi \[2, 2\] must be"),
     ('python = "vsa_actuator.py"\n', "", r"\[build\]: missing key 'python'"),
     ('kinds = ["native", "python"]', 'kinds = ["python"]',
      r"\[build\]: fmi 3 is built natively only"),

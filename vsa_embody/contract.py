@@ -144,8 +144,9 @@ def _build(data: dict, path: Path) -> BuildFacts:
     if not kinds or bad:
         raise ProblemError(f"{where}: kinds {list(kinds)!r} must be some of {', '.join(KINDS)}")
     fmi = raw.get("fmi")
-    if (not isinstance(fmi, list) or not fmi or len(set(fmi)) != len(fmi)
-            or any(isinstance(v, bool) or v not in FMI_VERSIONS for v in fmi) or 2 not in fmi):
+    if (not isinstance(fmi, list)
+            or not all(type(v) is int and v in FMI_VERSIONS for v in fmi)
+            or len(set(fmi)) != len(fmi) or 2 not in fmi):
         raise ProblemError(f"{where}: fmi {fmi!r} must be a list of FMI versions out of "
                            f"{list(FMI_VERSIONS)} that holds 2")
     if 3 in fmi and "native" not in kinds:
