@@ -107,6 +107,18 @@ def test_generated_files_are_current():
                        f"run `{REGENERATE}`")
 
 
+def test_variable_tables_live_in_one_document():
+    """The generated tables are in fmu_src/INTERFACE.md, every model's once, and no other
+    document carries a copy that could go stale beside it."""
+    interface = (ROOT / "fmu_src" / "INTERFACE.md").read_text(encoding="utf-8")
+    for model in ALL_MODELS:
+        assert interface.count(f"<!-- BEGIN generated: {model} -->") == 1, model
+    others = [ROOT / "README.md", ROOT / "CHANGELOG.md", *sorted((ROOT / "docs").rglob("*.md"))]
+    holders = [p.relative_to(ROOT) for p in others
+               if p.is_file() and "<!-- BEGIN generated:" in p.read_text(encoding="utf-8")]
+    assert holders == []
+
+
 def test_one_edit_reaches_every_generated_file(tmp_path, monkeypatch, models, compiler_runs):
     """Edit one description in a copy of the source tree and run the one build command,
     into a copy of the session's build (with its compile cache), as a user who has built once.
@@ -121,9 +133,7 @@ def test_one_edit_reaches_every_generated_file(tmp_path, monkeypatch, models, co
     out = tmp_path / "models"
     shutil.copytree(models, out)
     src = tmp_path / "src"
-    for folder in ("fmu_src", "docs"):
-        shutil.copytree(ROOT / folder, src / folder)
-    shutil.copy2(ROOT / "README.md", src / "README.md")
+    shutil.copytree(ROOT / "fmu_src", src / "fmu_src")
     toml = src / "fmu_src" / "contract" / "VsaActuator.toml"
     old = 'description = "output inertia m"'
     new = 'description = "moving mass m of the load"'
@@ -138,8 +148,7 @@ def test_one_edit_reaches_every_generated_file(tmp_path, monkeypatch, models, co
                                            / "contract.h").read_text()
     assert "moving mass m of the load" in (src / "fmu_src" / "native" / "EmbodiedActuator"
                                            / "contract.h").read_text()  # like VsaActuator.mass
-    for doc in ("fmu_src/INTERFACE.md", "docs/fmus.md", "README.md"):
-        assert "| moving mass m of the load |" in (src / doc).read_text(), doc
+    assert "| moving mass m of the load |" in (src / "fmu_src" / "INTERFACE.md").read_text()
     for kind in KINDS:
         md = read_model_description(str(out / kind / "VsaActuator.fmu"))
         assert md.modelVariables[0].description == "moving mass m of the load", kind

@@ -18,8 +18,8 @@ conflicting fields are a one-line :class:`ProblemError` naming the file and the 
 Everything else is generated from these files by ``vsa-embody build-fmus``
 (:mod:`vsa_embody.fmubuild.generate`): the modelDescription.xml of every build, the C header
 ``fmu_src/native/<Model>/contract.h``, the pythonfmu declarations, and the variable tables of
-``fmu_src/INTERFACE.md``, ``docs/fmus.md`` and the README.  The co-simulation master takes its
-name lists from here (:meth:`ModelContract.names` of :func:`contract`).
+``fmu_src/INTERFACE.md``.  The co-simulation master takes its name lists from here
+(:meth:`ModelContract.names` of :func:`contract`).
 
 An installed wheel has no ``fmu_src/``: there :func:`contract` reads the resolved contracts the
 build packs with the package (:data:`vsa_embody._paths.PACKAGED_CONTRACTS`, written by

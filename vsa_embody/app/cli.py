@@ -660,7 +660,7 @@ def build_parser() -> argparse.ArgumentParser:
                    default=["native", "python"], help="which kinds to build (both)")
     p.add_argument("--no-generate", dest="generate", action="store_false",
                    help="do not rewrite the files generated from the contract (C headers, "
-                        "variable tables of INTERFACE.md, docs/fmus.md, README.md, stale "
+                        "variable tables of fmu_src/INTERFACE.md, stale "
                         "golden results)")
     p.add_argument("--no-cache", dest="cache", action="store_false",
                    help="compile everything, neither reading nor writing the compile cache "

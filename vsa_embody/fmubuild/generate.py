@@ -8,8 +8,8 @@ From each ``fmu_src/contract/<Model>.toml``:
   DefaultExperiment, the value references and the start values of the native model;
 - the pythonfmu declarations (:func:`python_declarations`), packed into the FMU as
   ``contract.json``;
-- the variable tables of ``fmu_src/INTERFACE.md``, ``docs/fmus.md`` and ``README.md``
-  (:func:`variables_table`, :func:`model_summary`);
+- the variable tables of ``fmu_src/INTERFACE.md`` (:func:`variables_table`,
+  :func:`model_summary`), the one document that holds them (the other pages link to it);
 - the resolved contracts packed with the package for installed wheels
   (``vsa_embody/contracts.json``, :func:`vsa_embody.contract.contracts_json`).
 
@@ -319,8 +319,9 @@ def replace_blocks(text: str, blocks: dict[str, str], where: str) -> str:
     return text
 
 
-#: Files of the source tree that hold generated variable tables.
-DOC_FILES = ("fmu_src/INTERFACE.md", "docs/fmus.md", "README.md")
+#: The file of the source tree that holds the generated variable tables: one place, so a
+#: table is never read stale in a second copy (README.md and docs/ link to it).
+DOC_FILES = ("fmu_src/INTERFACE.md",)
 
 
 def generated_files(root: str | Path | None = None) -> dict[Path, str]:
