@@ -22,7 +22,8 @@ from vsa_embody.problem1 import pointwise_bound, solve_problem1
 from vsa_embody.problem1.motion import desired_motion_dense
 from vsa_embody.problem1.replay import replay
 
-#: Starts near the best v = 0 embodiments (README table), so no Brent search is timed.
+#: Starts near the best v = 0 embodiments (the table of docs/problem1.md), so no Brent search
+#: is timed.
 STARTS = {"reported": -0.11667, "eq13": -1.43488}
 
 

@@ -1,9 +1,9 @@
 """Build our FMUs into models/native/ and models/python/ (or --out DIR/...).
 
-    python build_scripts/build_fmus.py [--out DIR] [--kind native|python ...] [--docs FILE]
+    python build_scripts/build_fmus.py [--out DIR] [--kind native|python ...]
 
-The same as ``vsa-embody build-fmus``; ``--docs`` also regenerates the variable tables of
-docs/fmus.md from the built model descriptions.
+The same as ``vsa-embody build-fmus`` (which also rewrites the files generated from the
+contract, among them the variable tables of fmu_src/INTERFACE.md).
 """
 
 from __future__ import annotations
