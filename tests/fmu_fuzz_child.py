@@ -1,4 +1,4 @@
-"""Random FMI call sequences on one FMU, in a child process of test_fuzz (issue 11).
+"""Random FMI call sequences on one FMU, in a child process of test_fuzz.
 
     python fmu_fuzz_child.py FMU.fmu MAX_EXAMPLES
 

@@ -1,5 +1,5 @@
 """Property-based fuzzing of the CLI's argument and scenario parsing and of FMU call
-sequences on both kinds (issue 11), with bounded budgets so the suite stays fast.
+sequences on both kinds, with bounded budgets so the suite stays fast.
 
 Invariants: no traceback, exit status in {0, 1, 2}, no file created or changed other
 than the named outputs, no non-finite output after fmi2OK, the host process survives.

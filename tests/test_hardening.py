@@ -1,4 +1,4 @@
-"""Hostile input to the CLI and the library (issue 11): one-line errors, no traceback,
+"""Hostile input to the CLI and the library: one-line errors, no traceback,
 no rename over something that is not a regular file, bounded runs, finite results."""
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""Both kinds of every FMU under the same hostile call sequences (issue 11).
+"""Both kinds of every FMU under the same hostile call sequences.
 
 Each kind runs tests/fmu_hostile.py in a child process, so a host crash shows as a
 failed test instead of killing the suite; each battery runs once per session.  Invariants:

@@ -1,8 +1,8 @@
-"""The plants' RK4 sub-step count under hostile max_step / h (issue 11), in C and Python.
+"""The plants' RK4 sub-step count under hostile max_step / h, in C and Python.
 
-A NaN, negative, zero or tiny max_step (a deserialised state, a careless master) made
-``(long)(h / max_step)`` undefined in C and the Python loop endless; both twins now
-refuse with elapsed = -1 and the state untouched.
+A NaN, negative, zero or tiny max_step (a deserialised state, a careless master) would make
+``(long)(h / max_step)`` undefined in C and the Python loop endless; both twins refuse it
+with elapsed = -1 and the state untouched.
 """
 
 from __future__ import annotations

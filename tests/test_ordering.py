@@ -2,7 +2,7 @@
 
 Under Jacobi ordering (ecos, fmpy's simulate_ssp, libcosim) the controller's inputs are one
 step old when its output is read; the controller then predicts the plant state one step with
-the control it held (docs/math.md, "Any master ordering").  The bounds are the issue's: the
+the control it held (docs/math.md, "Any master ordering").  The bounds: the
 paper run (x3° = -0.14110, 100 s) within 1e-5 of the reference J at a 1e-3 s step and within
 2e-3 at 1e-2 s, both orderings, both stiffness modes.
 """
@@ -54,7 +54,7 @@ def test_python_within_the_bound_at_the_coarse_step(models, references, fixed, o
     assert abs(err) < BOUND[1e-2], f"relative error {err:+.2e}"
 
 
-# The pythonfmu pair at 1e-3 s under Jacobi (the ordering that used to be 7.9 % off) is
+# The pythonfmu pair at 1e-3 s under Jacobi (more than 5 % off without the prediction) is
 # not run over the whole 100 s here: it is exactly sampled.py's Jacobi scheme (next test,
 # 1e-3 s), whose 100 s error the native FMUs, exact to the same scheme, bound above.
 
@@ -76,8 +76,8 @@ def test_fmus_compute_sampled_py_scheme_under_jacobi(models, fmus, fixed, step):
 
 
 def test_without_the_prediction_jacobi_is_off_and_diverges(references):
-    """What the prediction repairs (sampled.py, predict=False): the issue's +7.9 % at
-    1e-3 s, and divergence (stiffness through zero) at 1e-2 s."""
+    """What the prediction repairs (sampled.py, predict=False): more than 5 % off
+    at 1e-3 s, and divergence (stiffness through zero) at 1e-2 s."""
     ref = references[False]
     naive = sampled_closed_loop(PAPER, X3_PAPER, step=1e-3, ordering="jacobi", predict=False)
     assert (naive.J - ref) / ref > 0.05

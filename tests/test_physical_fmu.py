@@ -203,7 +203,7 @@ def test_workflow_reports_motor_work_of_three_embodiments(physical_fmus, models,
     for r in res.rows:
         assert r["J_fmu"] == pytest.approx(r["J_ideal"], rel=0.02)  # servo + hold departures
         assert r["motor_work_per_motor"] >= r["motor_work"] > 0.0
-    # the claim, measured: the optimum needs less motor work than the first guess
+    # the workflow's claim, measured: the optimum needs less motor work than the first guess
     assert by["optimal"]["motor_work"] < by["first guess"]["motor_work"]
     text = format_workflow_table(res)
     assert "E_abs" in text and "optimal vs first guess" in text

@@ -40,7 +40,7 @@ SERVO_DAMPING = 1.0
 #: Number of coefficients c0 ... c7 of phi the controller FMU takes.
 N_COEFFICIENTS = 8
 
-#: Limits of accepted input (issue 11): larger values are rejected up front, since
+#: Limits of accepted input: larger values are rejected up front, since
 #: they make the integrators crawl or overflow instead of answering.
 #: Longest horizon T [s], largest stabilisation gain lambda [1/s], largest
 #: condition number of W, most communication steps of one co-simulation.

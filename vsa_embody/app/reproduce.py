@@ -75,8 +75,8 @@ def reproduce(out: str | Path = "results", *, figures: bool = True,
     """Run Section 6 in full, write ``reproduction.json`` and figures into ``out``.
 
     ``horizon`` shortens the Duffing runs (a quick check of the pipeline); the paper's
-    numbers are compared only at its own horizon, T = 100 s.  ``problem1`` adds the step of
-    issue 12 (:func:`problem1_step`, a few minutes).
+    numbers are compared only at its own horizon, T = 100 s.  ``problem1`` adds Problem 1 in
+    full (:func:`problem1_step`, a few minutes).
     """
     out = Path(out)
     t_start = time.perf_counter()
@@ -137,7 +137,7 @@ def reproduce(out: str | Path = "results", *, figures: bool = True,
 
 def problem1_step(out: Path, *, figures: bool = True,
                   log: Callable[[str], None] = print, horizon: float = D.HORIZON) -> dict:
-    """Problem 1 in full on the Duffing case (issue 12): the `bound` table for both
+    """Problem 1 in full on the Duffing case: the `bound` table for both
     presets, its figures, and a periodic v(phase) run in the loop."""
     from ..problem1.periodic import periodic_study
     from .bound import bound_figure, bound_study, format_bound_table, study_dict

@@ -1,6 +1,6 @@
 """From an actuator description to the embodiment running on the physical plant FMU.
 
-The workflow of issue 5: a user describes an antagonistic actuator by its motor inertias
+The design workflow: a user describes an antagonistic actuator by its motor inertias
 and spring constant (a design of :mod:`vsa_embody.designs.registry`), gets the
 controller's metric W = M~ (eq. 9) from it, finds the optimal embodiment x3° with that W,
 and runs it on the ``PhysicalActuator`` FMU (motors, servo, springs) under the unchanged

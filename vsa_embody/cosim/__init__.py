@@ -1,6 +1,6 @@
 """Co-simulation of our FMUs (or a third-party plant) through fmpy.
 
-- :mod:`.fmus`: model names, kinds and paths of the built FMUs.
+- :mod:`vsa_embody.fmus` (beside this package): model names, kinds and paths of the built FMUs.
 - :mod:`.master`: the fixed-step master, variable maps, start values from a problem.
 """
 

@@ -8,7 +8,7 @@ An entry's key is a SHA-256 of everything that determines the compiled bytes:
 - the command line, with the folder of the sources replaced by a placeholder (the file's
   base name stays: it is written into the object's symbol table);
 - for an object, the *preprocessed* translation unit (``cc -E -P`` with the same flags and
-  ``-I``), in which comments, line markers and the folder's path no longer appear, so an
+  ``-I``), in which comments, line markers and the folder's path do not appear, so an
   edit of a comment reuses the entry (a description edited in a contract does not quite:
   it changes the model's GUID, which ``fmu_core.c`` compiles in, so that one unit per
   model compiles again);

@@ -1,4 +1,4 @@
-"""Design sweeps: ``vsa-embody sweep SPEC.toml`` (issue 13).
+"""Design sweeps: ``vsa-embody sweep SPEC.toml``.
 
 A spec (:mod:`.spec`) gives base scenario settings and axes; every grid point gets
 the optimal embodiment with variable and fixed stiffness and, optionally, the
