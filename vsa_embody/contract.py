@@ -18,8 +18,8 @@ conflicting fields are a one-line :class:`ProblemError` naming the file and the 
 Everything else is generated from these files by ``vsa-embody build-fmus``
 (:mod:`vsa_embody.fmubuild.generate`): the modelDescription.xml of every build, the C header
 ``fmu_src/native/<Model>/contract.h``, the pythonfmu declarations, and the variable tables of
-``fmu_src/INTERFACE.md``, ``docs/fmus.md`` and the README.  The co-simulation master takes its
-name lists from here (:meth:`ModelContract.names` of :func:`contract`).
+``fmu_src/INTERFACE.md``.  The co-simulation master takes its name lists from here
+(:meth:`ModelContract.names` of :func:`contract`).
 
 The table ``[build]`` states how the model is built (:class:`BuildFacts`): its kinds, FMI
 versions, C equations and headers, pythonfmu script, golden maker and sources, and the

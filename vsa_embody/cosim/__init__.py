@@ -3,6 +3,8 @@
 - :mod:`.instance`: one FMI 2.0 FMU, instantiated through fmpy, with its log and SIGINT.
 - :mod:`.wiring`: the name lists, the plant's variable map, start values from a problem.
 - :mod:`.master`: the fixed-step master loop and its result.
+
+Model names, kinds and paths of the built FMUs are :mod:`vsa_embody.fmus`, beside this package.
 """
 
 from .master import CosimResult, CosimRunner, cosimulate
