@@ -8,14 +8,14 @@ import sys
 from pathlib import Path
 
 import pytest
-from pythonfmu import Fmi2Causality, Fmi2Slave, Fmi2Variability, Real
+from pythonfmu import Fmi2Causality, Fmi2Variability, Real
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "fmu_src" / "python"))
 import vsa_fmu_common as common  # noqa: E402
 
 
-class Toy(Fmi2Slave):
-    """One fixed parameter, one input, one output; do_step raises on demand."""
+class Toy(common.GuardedSlave):
+    """One fixed parameter, one input, one output; its step raises on demand."""
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
@@ -25,9 +25,9 @@ class Toy(Fmi2Slave):
         self.register_variable(Real("u", causality=Fmi2Causality.input))
         self.register_variable(Real("y", causality=Fmi2Causality.output,
                                     getter=lambda: self.k * self.u))
-        common.fast_real_access(self)
+        self.guard_variables()
 
-    def do_step(self, current_time, step_size):
+    def step(self, current_time, step_size):
         if self.raise_ is not None:
             raise self.raise_
         why = common.step_refusal(self, current_time, step_size, {"u": self.u})
@@ -95,3 +95,23 @@ def test_sigint_is_logged_for_the_master_not_swallowed(toy):
     assert logged[-1].endswith(SIGINT_MESSAGE)
     toy.raise_ = None
     assert toy.do_step(0.1, 0.1) is False  # latched until a reset
+
+
+def test_a_model_that_overrides_an_entry_point_is_refused():
+    """The guard owns what pythonfmu calls: a model implements the hook instead."""
+    with pytest.raises(TypeError, match="Bypass overrides do_step, which GuardedSlave "
+                                        "guards: implement step"):
+        class Bypass(common.GuardedSlave):
+            def do_step(self, current_time, step_size):
+                return True
+    with pytest.raises(TypeError, match="overrides get_real"):
+        class Reader(common.GuardedSlave):
+            def get_real(self, vrs):
+                return []
+
+
+def test_a_model_without_a_step_cannot_be_instantiated():
+    class Stepless(common.GuardedSlave):
+        pass
+    with pytest.raises(TypeError, match="step"):
+        Stepless(instance_name="stepless")

@@ -26,7 +26,6 @@ import math
 import os
 
 import vsa_fmu_common as common
-from pythonfmu import Fmi2Slave
 from pythonfmu.enums import Fmi2Status
 
 _HERE = os.path.dirname(os.path.abspath(__file__))
@@ -39,7 +38,7 @@ NON_NEGATIVE = ("lambda", "weight_equilibrium", "weight_stiffness", "weight_cont
 _NO_CONTROL = (0.0, 0.0)
 
 
-class EmbodimentController(Fmi2Slave):
+class EmbodimentController(common.GuardedSlave):
     """u = -W^-1 A^T (A W^-1 A^T)^-1 (L_f h + lambda h) (eq. 14, v = 0) and the cost J."""
 
     def __init__(self, **kwargs):
@@ -63,7 +62,7 @@ class EmbodimentController(Fmi2Slave):
             "cost_stiffness": (lambda: self._integrals[1], None),
             "cost_control": (lambda: self._integrals[2], None),
         })
-        common.declare_variables(self, self._contract, accessors)
+        self.declare_variables(self._contract, accessors)
         self._last_step = 0.0
         self._integrals = [0.0, 0.0, 0.0]
         self._estimate = list(self._x)
@@ -74,8 +73,8 @@ class EmbodimentController(Fmi2Slave):
         self._start_time = 0.0
         self._time = 0.0
         self._current = self._at = self._law_arguments = None
-        common.fast_real_access(
-            self, get_blocks={("equilibrium_rate", "stiffness_rate"): self._control},
+        self.guard_variables(
+            get_blocks={("equilibrium_rate", "stiffness_rate"): self._control},
             set_blocks={_STATE_NAMES: self._set_state_inputs})
 
     def _getter(self, name):
@@ -230,11 +229,11 @@ class EmbodimentController(Fmi2Slave):
                 + v["weight_control"] * i[2])
 
     # -- FMI -------------------------------------------------------------------------
-    def setup_experiment(self, start_time, stop_time=None, tolerance=None):
+    def setup(self, start_time, stop_time=None, tolerance=None):
         self._start_time = float(start_time)
         self._time = self._start_time
 
-    def exit_initialization_mode(self):
+    def exit_initialisation(self):
         t, v = self._start_time, self._values
         bad = common.first_non_finite(v)
         if bad is not None:
@@ -264,7 +263,7 @@ class EmbodimentController(Fmi2Slave):
         self._fresh, self._started, self._warned = True, False, False
         self._forget(arguments=True)
 
-    def do_step(self, current_time, step_size):
+    def step(self, current_time, step_size):
         if self._error:
             return common.fail(self, f"{self._error}; cannot step at t = {current_time} s "
                                      f"before a reset")
@@ -293,14 +292,14 @@ class EmbodimentController(Fmi2Slave):
         return True
 
     # -- FMU state -------------------------------------------------------------------
-    def _get_fmu_state(self):
-        state = common.save_fields(super()._get_fmu_state(), self, (
+    def save_state(self):
+        state = common.save_fields(super().save_state(), self, (
             "_integrals", "_x", "_estimate", "_last_step", "_error", "_start_time"))
         state["_flags"] = [self._fresh, self._started, self._warned, self._time]
         return state
 
-    def _set_fmu_state(self, state):
-        super()._set_fmu_state(state)
+    def restore_state(self, state):
+        super().restore_state(state)
         self._integrals = list(self._integrals)
         self._x = list(self._x)
         self._estimate = list(self._estimate)

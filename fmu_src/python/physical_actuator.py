@@ -26,12 +26,11 @@ FMU state is restored.
 import os
 
 import vsa_fmu_common as common
-from pythonfmu import Fmi2Slave
 
 _HERE = os.path.dirname(os.path.abspath(__file__))
 _NAN = float("nan")
 
-class PhysicalActuator(Fmi2Slave):
+class PhysicalActuator(common.GuardedSlave):
     """Output mass, antagonistic power-law springs, two servo-driven motors (see module)."""
 
     def __init__(self, **kwargs):
@@ -40,7 +39,7 @@ class PhysicalActuator(Fmi2Slave):
         self._parameters = common.variable_names(self._contract, "parameter", "Real")
         outputs = common.variable_names(self._contract, "output")
         self._n_outputs = len(outputs)
-        common.declare_variables(self, self._contract, {
+        self.declare_variables(self._contract, {
             name: (self._output_getter(i), None) for i, name in enumerate(outputs)})
         self._y = None          # plant state after initialisation; None before
         self._work = (0.0, 0.0)
@@ -49,7 +48,7 @@ class PhysicalActuator(Fmi2Slave):
         self._cache_key = None
         self._cache = ()
         self._params_cache = None
-        common.fast_real_access(self)
+        self.guard_variables()
 
     # -- parameters and state ----------------------------------------------------------
     def _params(self):
@@ -124,10 +123,10 @@ class PhysicalActuator(Fmi2Slave):
         return lambda: self._outputs()[i]
 
     # -- FMI -------------------------------------------------------------------------
-    def setup_experiment(self, start_time, stop_time=None, tolerance=None):
+    def setup(self, start_time, stop_time=None, tolerance=None):
         self._start_time = float(start_time)
 
-    def exit_initialization_mode(self):
+    def exit_initialisation(self):
         t = self._start_time
         why = self._invalid_parameters()
         self._work = (0.0, 0.0)
@@ -145,7 +144,7 @@ class PhysicalActuator(Fmi2Slave):
             return
         self._y = tuple(float(v) for v in y)
 
-    def do_step(self, current_time, step_size):
+    def step(self, current_time, step_size):
         return common.plant_step(self, current_time, step_size, self._advance)
 
     def _advance(self, current_time, step_size, u1, u2):
@@ -172,12 +171,12 @@ class PhysicalActuator(Fmi2Slave):
                                  f"{', '.join(f'{v:.6g}' for v in y)})")
 
     # -- FMU state -------------------------------------------------------------------
-    def _get_fmu_state(self):
-        return common.save_fields(super()._get_fmu_state(), self,
+    def save_state(self):
+        return common.save_fields(super().save_state(), self,
                                   ("_y", "_work", "_error", "_start_time"))
 
-    def _set_fmu_state(self, state):
-        super()._set_fmu_state(state)
+    def restore_state(self, state):
+        super().restore_state(state)
         if self._y is not None:
             self._y = tuple(self._y)
         self._work = tuple(self._work)

@@ -15,13 +15,12 @@ import math
 import os
 
 import vsa_fmu_common as common
-from pythonfmu import Fmi2Slave
 
 _HERE = os.path.dirname(os.path.abspath(__file__))
 #: The state outputs, as a master reads them every step.
 _STATE = ("position", "velocity", "equilibrium", "stiffness")
 
-class VsaActuator(Fmi2Slave):
+class VsaActuator(common.GuardedSlave):
     """Plant of eq. 10: x1' = x2, x2' = x4 (x3 - x1)/m, x3' = u1, x4' = u2."""
 
     def __init__(self, **kwargs):
@@ -29,14 +28,14 @@ class VsaActuator(Fmi2Slave):
         self._eq, self._contract = common.load_model(self, "equations", _HERE)
         outputs = {name: (self._output_getter(i), None)
                    for i, name in enumerate((*_STATE, "force"))}
-        common.declare_variables(self, self._contract, outputs)
+        self.declare_variables(self._contract, outputs)
         self._parameters = common.variable_names(self._contract, "parameter")
         self._x = None          # state after initialisation; None before
         self._y = None          # outputs (x1, x2, x3, x4, force) of the state _x
         self._error = ""        # message of the failure that stops stepping
         self._start_time = 0.0
-        common.fast_real_access(
-            self, get_blocks={_STATE: lambda: self._outputs()[:4]},
+        self.guard_variables(
+            get_blocks={_STATE: lambda: self._outputs()[:4]},
             set_blocks={("equilibrium_rate", "stiffness_rate"): self._set_rates})
 
     # -- outputs ---------------------------------------------------------------------
@@ -71,10 +70,10 @@ class VsaActuator(Fmi2Slave):
         self.stiffness_rate = values[1]
 
     # -- FMI -------------------------------------------------------------------------
-    def setup_experiment(self, start_time, stop_time=None, tolerance=None):
+    def setup(self, start_time, stop_time=None, tolerance=None):
         self._start_time = float(start_time)
 
-    def exit_initialization_mode(self):
+    def exit_initialisation(self):
         values = {name: getattr(self, name) for name in self._parameters}
         t = self._start_time
         bad = common.first_non_finite(values)
@@ -94,7 +93,7 @@ class VsaActuator(Fmi2Slave):
         self._set_state([float(self.position_start), float(self.velocity_start),
                          float(self.equilibrium_start), float(self.stiffness_start)])
 
-    def do_step(self, current_time, step_size):
+    def step(self, current_time, step_size):
         return common.plant_step(self, current_time, step_size, self._advance)
 
     def _advance(self, current_time, step_size, u1, u2):
@@ -115,12 +114,12 @@ class VsaActuator(Fmi2Slave):
         return True
 
     # -- FMU state -------------------------------------------------------------------
-    def _get_fmu_state(self):
-        return common.save_fields(super()._get_fmu_state(), self,
+    def save_state(self):
+        return common.save_fields(super().save_state(), self,
                                   ("_x", "_error", "_start_time"))
 
-    def _set_fmu_state(self, state):
-        super()._set_fmu_state(state)
+    def restore_state(self, state):
+        super().restore_state(state)
         if self._x is not None:
             self._x = list(self._x)
         self._y = None

@@ -1,7 +1,9 @@
 """FMI glue shared by the pythonfmu FMUs of vsa-embody (packed into each FMU as a resource).
 
-Standard library and pythonfmu only.  Our FMUs declare their variables from the contract
-(:func:`declare_variables` reads ``contract.json``, generated from
+Standard library and pythonfmu only.  Our FMUs extend :class:`GuardedSlave`, pythonfmu's
+``Fmi2Slave`` with the FMI state machine and a guard that never lets an exception reach
+pythonfmu.  They declare their variables from the contract
+(:meth:`GuardedSlave.declare_variables` reads ``contract.json``, generated from
 ``fmu_src/contract/<Model>.toml`` and packed into the FMU's resources by the build) and
 report the model description generated from the same contract, so both kinds of FMU have
 the same variables, value references, units and ModelStructure.  For a plant script of your
@@ -13,7 +15,9 @@ resources by :func:`load_resource_module`.
 
 pythonfmu turns a Python exception inside an FMI call into fmi2Fatal and discards the
 instance, so the FMUs never raise: they log an error through the FMI logger and make
-``do_step`` return False (pythonfmu reports that as fmi2Discard).
+``do_step`` return False (pythonfmu reports that as fmi2Discard).  Every file an FMU script
+imports is packed into its resources (``vsa_embody/fmubuild/python_fmus.py``): this one,
+the equation modules and the contract.
 """
 
 from __future__ import annotations
@@ -24,9 +28,11 @@ import json
 import math
 import os
 import sys
+from abc import abstractmethod
 from xml.etree.ElementTree import Element, SubElement, fromstring
 
 from pythonfmu.enums import Fmi2Causality, Fmi2Status, Fmi2Variability
+from pythonfmu.fmi2slave import Fmi2Slave
 from pythonfmu.variables import Boolean, Real
 
 
@@ -82,29 +88,6 @@ def variable_names(contract: dict, causality: str, type_: str | None = None) -> 
     value-reference order."""
     return [v["name"] for v in contract["variables"]
             if v["causality"] == causality and type_ in (None, v["type"])]
-
-
-def declare_variables(slave, contract: dict, accessors: dict) -> None:
-    """Register every contract variable on ``slave`` in value-reference order.
-
-    ``accessors`` maps a name to ``(getter, setter)`` (setter None for outputs); a variable
-    not in it is stored as an attribute of ``slave`` holding its start value.  Every output
-    needs a getter.  The slave then reports the generated model description.
-    """
-    for v in contract["variables"]:
-        name = v["name"]
-        getter, setter = accessors.get(name, (None, None))
-        if getter is None:
-            if v["causality"] == "output":
-                raise ValueError(f"output {name} of {contract['name']} has no getter")
-            setattr(slave, name, v["start"])
-        kind = Boolean if v["type"] == "Boolean" else Real
-        slave.register_variable(kind(name, causality=_CAUSALITY[v["causality"]],
-                                     variability=_VARIABILITY[v["variability"]],
-                                     description=v["description"], getter=getter,
-                                     setter=setter))
-    description = contract["model_description"]
-    slave.to_xml = lambda model_options=None: fromstring(description.encode("utf-8"))
 
 
 # --- variables of plant scripts without a contract -------------------------------------
@@ -248,56 +231,12 @@ def save_fields(state: dict, slave, names: tuple[str, ...]) -> dict:
     return state
 
 
-def fast_real_access(slave, get_blocks: dict | None = None,
-                     set_blocks: dict | None = None) -> None:
-    """Replace pythonfmu's get_real/set_real on ``slave`` by table look-ups.
-
-    pythonfmu checks the type of every variable on every call; the FMUs call this at the
-    end of ``__init__`` (after registering all variables), which keeps the same behaviour
-    (TypeError for a non-Real reference) at a fraction of the cost per step.
-
-    ``get_blocks`` and ``set_blocks`` map a tuple of variable names, as a master exchanges
-    them every step, to one function that reads them all (returning their values in that
-    order) or sets them all (taking the values in that order).  A call with exactly those
-    references goes to it; it must do what the getters or setters one by one do.
-    """
-    getters = {vr: v.getter for vr, v in slave.vars.items() if isinstance(v, Real)}
-    setters = {vr: v.setter for vr, v in slave.vars.items() if isinstance(v, Real)}
-    vr_of = {v.name: vr for vr, v in slave.vars.items()}
-    get_block = {tuple(vr_of[n] for n in names): f for names, f in (get_blocks or {}).items()}
-    set_block = {tuple(vr_of[n] for n in names): f for names, f in (set_blocks or {}).items()}
-
-    def get_real(vrs):
-        block = get_block.get(tuple(vrs))
-        if block is not None:
-            return list(map(float, block()))
-        try:
-            return [float(getters[vr]()) for vr in vrs]
-        except KeyError as exc:
-            raise TypeError(f"Variable with valueReference={exc} is not of type Real!") from None
-
-    def set_real(vrs, values):
-        block = set_block.get(tuple(vrs))
-        if block is not None and len(values) == len(vrs):
-            return block(values)
-        for vr, value in zip(vrs, values, strict=False):
-            setter = setters.get(vr)
-            if setter is None:
-                raise TypeError(f"Variable with valueReference={vr} is not a settable Real!")
-            setter(value)
-        return None
-
-    slave.get_real = get_real
-    slave.set_real = set_real
-    guard(slave)  # every FMU calls this last in __init__: the state machine comes with it
-
-
-# --- FMI state machine and no-raise guard ----------------------------------------------
+# --- the guarded slave: FMI state machine and no-raise guard ----------------------------
 #
 # pythonfmu 0.7 turns any exception raised in our code into fmi2Fatal and then crashes
 # the host on its next call, and only ``do_step`` can report failure (False, which it
-# returns as fmi2Discard).  :func:`guard` therefore wraps every FMI entry point of an
-# instance: it tracks the FMI 2.0 phase, refuses calls out of order, unknown value
+# returns as fmi2Discard).  :class:`GuardedSlave` therefore owns every FMI entry point
+# pythonfmu calls: it tracks the FMI 2.0 phase, refuses calls out of order, unknown value
 # references, a fixed parameter set after initialisation, a foreign or corrupt FMU state,
 # and turns every exception into a logged error that latches the instance (``_error``),
 # so the next ``do_step`` returns False.  What pythonfmu leaves impossible: the refused
@@ -341,174 +280,313 @@ def refuse_set(slave, message: str) -> None:
     _latch(slave, message)
 
 
-def _fixed_parameters(slave) -> set[int]:
-    return {vr for vr, v in slave.vars.items()
-            if v.causality == Fmi2Causality.parameter
-            and v.variability in (Fmi2Variability.fixed, Fmi2Variability.constant)}
+def _guarded_getter(kind: str, blank):
+    """pythonfmu's ``get_<kind>``, with an unknown reference a logged error, not a raise."""
+    inner = getattr(Fmi2Slave, f"get_{kind}")
+    where = f"fmi2Get{kind.title()}"
 
-
-def guard(slave) -> None:
-    """Wrap ``slave``'s FMI entry points in the state machine and no-raise guard above."""
-    tag = f"{type(slave).__name__}:{sorted((vr, v.name) for vr, v in slave.vars.items())}"
-    fixed = _fixed_parameters(slave)
-    outputs = [(v.name, v.getter) for v in slave.vars.values()
-               if v.causality == Fmi2Causality.output and isinstance(v, Real)]
-    names = [name for name, _ in outputs]
-    # the probe reads the outputs as their getters do, in order: through the model's
-    # _output_values() (all at once) where it has one, else getter by getter
-    output_values = getattr(slave, "_output_values", None)
-
-    def probe():
-        """The first non-finite output after a step, or None."""
-        if output_values is None:
-            return first_non_finite_getter(outputs)
-        return first_non_finite_of(names, output_values())
-    slave._phase = INSTANTIATED
-    allowed = {  # method -> phases it may be called in
-        "setup_experiment": {INSTANTIATED},
-        "enter_initialization_mode": {INSTANTIATED},
-        "exit_initialization_mode": {INITIALISATION},
-        "do_step": {STEP_COMPLETE},
-        "terminate": {STEP_COMPLETE, INITIALISATION},
-    }
-    after = {"enter_initialization_mode": INITIALISATION,
-             "exit_initialization_mode": STEP_COMPLETE, "terminate": TERMINATED}
-
-    def phase_call(name: str):
-        inner, phases, then = getattr(slave, name), allowed[name], after.get(name)
-
-        def call(*args):
-            if slave._phase not in phases:
-                return _latch(slave, f"{name} not allowed in phase {slave._phase}")
-            try:
-                result = inner(*args)
-            except BaseException as exc:  # noqa: BLE001 - pythonfmu must never see it
-                return _absorb(slave, name, exc)
-            if then is not None:
-                slave._phase = then
-            return result
-
-        setattr(slave, name, call)
-
-    for name in allowed:
-        if name != "do_step":
-            phase_call(name)
-    inner_step = slave.do_step
-
-    def do_step(current_time, step_size):
-        """``do_step`` in phase stepComplete only, never raising, and False (logged)
-        where an output is not finite after the step (as the native glue)."""
-        if slave._phase not in allowed["do_step"]:
-            return fail(slave, f"do_step not allowed in phase {slave._phase}")
+    def get(self, vrs):
         try:
-            if not inner_step(current_time, step_size):
-                return False
-            bad = probe()
+            return inner(self, vrs)
         except BaseException as exc:  # noqa: BLE001 - pythonfmu must never see it
-            _absorb(slave, "do_step", exc)
-            return False
-        if bad is not None:
-            return fail(slave, f"do_step: {bad[0]} = {bad[1]} is not finite after the "
-                               f"step from t = {current_time} by h = {step_size} (inputs or "
-                               f"parameters too extreme)")
-        return True
+            _absorb(self, where, exc)
+            return [blank] * len(vrs)
 
-    slave.do_step = do_step
+    get.__name__ = f"get_{kind}"
+    return get
 
-    get_real, set_real = slave.get_real, slave.set_real
 
-    def safe_get_real(vrs):
+def _guarded_setter(kind: str):
+    """pythonfmu's ``set_<kind>``, refusing a fixed parameter after initialisation and
+    with an unknown reference a logged error, not a raise."""
+    inner = getattr(Fmi2Slave, f"set_{kind}")
+    where = f"fmi2Set{kind.title()}"
+
+    def set_(self, vrs, values):
+        if self._phase not in (INSTANTIATED, INITIALISATION) and any(
+                vr in self._fixed_parameters for vr in vrs):
+            return _latch(self, f"{where}: a fixed parameter cannot change in phase "
+                                f"{self._phase}")
         try:
-            return get_real(vrs)
-        except BaseException as exc:  # noqa: BLE001
-            _absorb(slave, "fmi2GetReal", exc)
-            return [math.nan] * len(vrs)
-
-    def safe_set_real(vrs, values):
-        if slave._phase not in (INSTANTIATED, INITIALISATION) and not fixed.isdisjoint(vrs):
-            late = next(vr for vr in vrs if vr in fixed)
-            return _latch(slave, f"fmi2SetReal: {slave.vars[late].name} is a fixed "
-                                 f"parameter; it cannot change in phase {slave._phase}")
-        if slave._phase == TERMINATED:
-            return _latch(slave, "fmi2SetReal not allowed in phase terminated")
-        try:
-            set_real(vrs, values)
-        except BaseException as exc:  # noqa: BLE001
-            _absorb(slave, "fmi2SetReal", exc)
+            inner(self, vrs, values)
+        except BaseException as exc:  # noqa: BLE001 - pythonfmu must never see it
+            _absorb(self, where, exc)
         return None
 
-    slave.get_real, slave.set_real = safe_get_real, safe_set_real
-    for kind in ("integer", "boolean", "string"):
-        _guard_accessors(slave, kind, fixed)
+    set_.__name__ = f"set_{kind}"
+    return set_
 
-    get_state, set_state = slave._get_fmu_state, slave._set_fmu_state
 
-    def safe_get_state():
+def _safe_from_bytes(data):
+    """pythonfmu's state from bytes; a corrupt one is a state the guard refuses."""
+    try:
+        state = Fmi2Slave._fmu_state_from_bytes(data)
+    except BaseException as exc:  # noqa: BLE001 - pythonfmu must never see it
+        return {"_invalid": f"corrupt serialised state ({type(exc).__name__})"}
+    return state if isinstance(state, dict) else {"_invalid": "corrupt serialised state"}
+
+
+#: The FMI entry points :class:`GuardedSlave` owns, each with what a model implements
+#: instead (a subclass that overrides one is refused: it would bypass the guard).
+GUARDED = {
+    "setup_experiment": "setup()", "enter_initialization_mode": "enter_initialisation()",
+    "exit_initialization_mode": "exit_initialisation()", "do_step": "step()",
+    "terminate": "finish()", "_get_fmu_state": "save_state()",
+    "_set_fmu_state": "restore_state()", "_fmu_state_from_bytes": "restore_state()",
+    **{f"{op}_{kind}": "the variable's getter or setter" for op in ("get", "set")
+       for kind in ("real", "integer", "boolean", "string")},
+}
+
+
+class GuardedSlave(Fmi2Slave):
+    """A pythonfmu slave whose FMI entry points follow the FMI 2.0 state machine and
+    never raise (see the section comment above).
+
+    A model subclasses it as it would subclass ``Fmi2Slave``, but implements hooks in
+    place of the entry points pythonfmu calls: ``step(current_time, step_size)`` (the
+    model's ``do_step``, abstract), ``setup(start_time, stop_time, tolerance)``,
+    ``enter_initialisation()``, ``exit_initialisation()``, ``finish()`` (terminate),
+    ``save_state()`` and ``restore_state(state)`` (pythonfmu's variables by default).
+    Overriding an entry point itself is a TypeError at class creation: it would bypass
+    the guard.  The model declares its variables (:meth:`declare_variables`, or
+    ``register_variable``) and then calls :meth:`guard_variables` last in ``__init__``.
+
+    Reals are read and set through tables built by :meth:`guard_variables` (pythonfmu
+    checks every variable's type on every call); a model that has ``_output_values()``
+    (its outputs in value-reference order, as the getters read them) is probed after each
+    step through it, at once.
+    """
+
+    def __init_subclass__(cls, **kwargs):
+        super().__init_subclass__(**kwargs)
+        for name, instead in GUARDED.items():
+            if name in cls.__dict__:
+                raise TypeError(f"{cls.__name__} overrides {name}, which GuardedSlave "
+                                f"guards: implement {instead} instead")
+
+    def __init__(self, **kwargs):
+        super().__init__(**kwargs)
+        self._phase = INSTANTIATED
+        self._error = ""
+        self._model_description = None
+
+    # -- what a model declares -----------------------------------------------------------
+    def declare_variables(self, contract: dict, accessors: dict) -> None:
+        """Register every contract variable in value-reference order.
+
+        ``accessors`` maps a name to ``(getter, setter)`` (setter None for outputs); a
+        variable not in it is stored as an attribute holding its start value.  Every
+        output needs a getter.  The slave then reports the generated model description.
+        """
+        for v in contract["variables"]:
+            name = v["name"]
+            getter, setter = accessors.get(name, (None, None))
+            if getter is None:
+                if v["causality"] == "output":
+                    raise ValueError(f"output {name} of {contract['name']} has no getter")
+                setattr(self, name, v["start"])
+            kind = Boolean if v["type"] == "Boolean" else Real
+            self.register_variable(kind(name, causality=_CAUSALITY[v["causality"]],
+                                        variability=_VARIABILITY[v["variability"]],
+                                        description=v["description"], getter=getter,
+                                        setter=setter))
+        self._model_description = contract["model_description"]
+
+    def to_xml(self, model_options=None):
+        """The generated model description of :meth:`declare_variables`, else
+        pythonfmu's."""
+        if self._model_description is not None:
+            return fromstring(self._model_description.encode("utf-8"))
+        return super().to_xml({} if model_options is None else model_options)
+
+    def guard_variables(self, get_blocks: dict | None = None,
+                        set_blocks: dict | None = None) -> None:
+        """Build the guard's tables from the registered variables (call it last in
+        ``__init__``): the Real getters and setters by value reference, the fixed
+        parameters, the outputs the after-step probe reads and the state's identity.
+
+        ``get_blocks`` and ``set_blocks`` map a tuple of variable names, as a master
+        exchanges them every step, to one function that reads them all (returning their
+        values in that order) or sets them all (taking the values in that order).  A call
+        with exactly those references goes to it; it must do what the getters or setters
+        one by one do.
+        """
+        variables = self.vars
+        self._real_getters = {vr: v.getter for vr, v in variables.items() if isinstance(v, Real)}
+        self._real_setters = {vr: v.setter for vr, v in variables.items() if isinstance(v, Real)}
+        vr_of = {v.name: vr for vr, v in variables.items()}
+        self._real_get_blocks = {tuple(vr_of[n] for n in names): f
+                                 for names, f in (get_blocks or {}).items()}
+        self._real_set_blocks = {tuple(vr_of[n] for n in names): f
+                                 for names, f in (set_blocks or {}).items()}
+        self._fixed_parameters = {
+            vr for vr, v in variables.items() if v.causality == Fmi2Causality.parameter
+            and v.variability in (Fmi2Variability.fixed, Fmi2Variability.constant)}
+        self._probe_outputs = [(v.name, v.getter) for v in variables.values()
+                               if v.causality == Fmi2Causality.output and isinstance(v, Real)]
+        self._probe_names = [name for name, _ in self._probe_outputs]
+        # the probe reads the outputs as their getters do, in order: through the model's
+        # _output_values() (all at once) where it has one, else getter by getter
+        self._probe_values = getattr(self, "_output_values", None)
+        self._state_tag = (f"{type(self).__name__}:"
+                     f"{sorted((vr, v.name) for vr, v in variables.items())}")
+
+    # -- hooks a model implements --------------------------------------------------------
+    def setup(self, start_time, stop_time=None, tolerance=None) -> None:
+        """The model's setupExperiment (nothing by default)."""
+
+    def enter_initialisation(self) -> None:
+        """The model's enterInitializationMode (nothing by default)."""
+
+    def exit_initialisation(self) -> None:
+        """The model's exitInitializationMode (nothing by default)."""
+
+    @abstractmethod
+    def step(self, current_time, step_size) -> bool:
+        """The model's doStep: True if it advanced, False (with an error logged) if not."""
+
+    def finish(self) -> None:
+        """The model's terminate (nothing by default)."""
+
+    def save_state(self) -> dict:
+        """The model's FMU state (pythonfmu's: every variable by its getter)."""
+        return Fmi2Slave._get_fmu_state(self)
+
+    def restore_state(self, state: dict) -> None:
+        """Restore :meth:`save_state`'s state (pythonfmu's: setters, else attributes)."""
+        Fmi2Slave._set_fmu_state(self, state)
+
+    # -- the FMI entry points pythonfmu calls --------------------------------------------
+    def _phase_call(self, name: str, phases, then, hook, *args):
+        """``hook(*args)`` if the phase is one of ``phases`` (then move to ``then``), else a
+        latched refusal; never raising."""
+        if self._phase not in phases:
+            return _latch(self, f"{name} not allowed in phase {self._phase}")
         try:
-            state = dict(get_state())
-        except BaseException as exc:  # noqa: BLE001
-            _absorb(slave, "fmi2GetFMUstate", exc)
+            result = hook(*args)
+        except BaseException as exc:  # noqa: BLE001 - pythonfmu must never see it
+            return _absorb(self, name, exc)
+        if then is not None:
+            self._phase = then
+        return result
+
+    def setup_experiment(self, start_time, stop_time=None, tolerance=None):
+        return self._phase_call("setup_experiment", (INSTANTIATED,), None, self.setup,
+                                start_time, stop_time, tolerance)
+
+    def enter_initialization_mode(self):
+        return self._phase_call("enter_initialization_mode", (INSTANTIATED,),
+                                INITIALISATION, self.enter_initialisation)
+
+    def exit_initialization_mode(self):
+        return self._phase_call("exit_initialization_mode", (INITIALISATION,),
+                                STEP_COMPLETE, self.exit_initialisation)
+
+    def terminate(self):
+        return self._phase_call("terminate", (STEP_COMPLETE, INITIALISATION), TERMINATED,
+                                self.finish)
+
+    def do_step(self, current_time, step_size):
+        """``step`` in phase stepComplete only, never raising, and False (logged)
+        where an output is not finite after the step (as the native glue)."""
+        if self._phase != STEP_COMPLETE:
+            return fail(self, f"do_step not allowed in phase {self._phase}")
+        try:
+            if not self.step(current_time, step_size):
+                return False
+            bad = self._probe()
+        except BaseException as exc:  # noqa: BLE001 - pythonfmu must never see it
+            _absorb(self, "do_step", exc)
+            return False
+        if bad is not None:
+            return fail(self, f"do_step: {bad[0]} = {bad[1]} is not finite after the "
+                              f"step from t = {current_time} by h = {step_size} (inputs or "
+                              f"parameters too extreme)")
+        return True
+
+    def _probe(self):
+        """The first non-finite output after a step, or None."""
+        if self._probe_values is None:
+            return first_non_finite_getter(self._probe_outputs)
+        return first_non_finite_of(self._probe_names, self._probe_values())
+
+    def get_real(self, vrs):
+        try:
+            return self._read_reals(vrs)
+        except BaseException as exc:  # noqa: BLE001 - pythonfmu must never see it
+            _absorb(self, "fmi2GetReal", exc)
+            return [math.nan] * len(vrs)
+
+    def _read_reals(self, vrs):
+        block = self._real_get_blocks.get(tuple(vrs))
+        if block is not None:
+            return list(map(float, block()))
+        getters = self._real_getters
+        try:
+            return [float(getters[vr]()) for vr in vrs]
+        except KeyError as exc:
+            raise TypeError(f"Variable with valueReference={exc} is not of type Real!") from None
+
+    def set_real(self, vrs, values):
+        phase, fixed = self._phase, self._fixed_parameters
+        if phase not in (INSTANTIATED, INITIALISATION) and not fixed.isdisjoint(vrs):
+            late = next(vr for vr in vrs if vr in fixed)
+            return _latch(self, f"fmi2SetReal: {self.vars[late].name} is a fixed "
+                                f"parameter; it cannot change in phase {phase}")
+        if phase == TERMINATED:
+            return _latch(self, "fmi2SetReal not allowed in phase terminated")
+        try:
+            self._write_reals(vrs, values)
+        except BaseException as exc:  # noqa: BLE001 - pythonfmu must never see it
+            _absorb(self, "fmi2SetReal", exc)
+        return None
+
+    def _write_reals(self, vrs, values):
+        block = self._real_set_blocks.get(tuple(vrs))
+        if block is not None and len(values) == len(vrs):
+            return block(values)
+        setters = self._real_setters
+        for vr, value in zip(vrs, values, strict=False):
+            setter = setters.get(vr)
+            if setter is None:
+                raise TypeError(f"Variable with valueReference={vr} is not a settable Real!")
+            setter(value)
+        return None
+
+    get_integer = _guarded_getter("integer", 0)
+    set_integer = _guarded_setter("integer")
+    get_boolean = _guarded_getter("boolean", False)
+    set_boolean = _guarded_setter("boolean")
+    get_string = _guarded_getter("string", "")
+    set_string = _guarded_setter("string")
+
+    def _get_fmu_state(self):
+        try:
+            state = dict(self.save_state())
+        except BaseException as exc:  # noqa: BLE001 - pythonfmu must never see it
+            _absorb(self, "fmi2GetFMUstate", exc)
             state = {}
-        state[STATE_TAG] = tag
-        state["_phase"] = slave._phase
+        state[STATE_TAG] = self._state_tag
+        state["_phase"] = self._phase
         return state
 
-    def safe_set_state(state):
-        if not isinstance(state, dict) or state.get(STATE_TAG) != tag:
+    def _set_fmu_state(self, state):
+        if not isinstance(state, dict) or state.get(STATE_TAG) != self._state_tag:
             why = state.get("_invalid") if isinstance(state, dict) else None
-            return _latch(slave, f"fmi2SetFMUstate: {why or 'not a state of this FMU'}")
+            return _latch(self, f"fmi2SetFMUstate: {why or 'not a state of this FMU'}")
         state = dict(state)
         del state[STATE_TAG]
         phase = state.pop("_phase", None)
         if phase not in (INSTANTIATED, INITIALISATION, STEP_COMPLETE, TERMINATED):
-            return _latch(slave, f"fmi2SetFMUstate: corrupt phase {phase!r}")
+            return _latch(self, f"fmi2SetFMUstate: corrupt phase {phase!r}")
         try:
-            set_state(state)
-        except BaseException as exc:  # noqa: BLE001
+            self.restore_state(state)
+        except BaseException as exc:  # noqa: BLE001 - pythonfmu must never see it
             if isinstance(exc, KeyboardInterrupt):
-                return _absorb(slave, "fmi2SetFMUstate", exc)
-            return _latch(slave, f"fmi2SetFMUstate: corrupt state ({exc})")
-        slave._phase = phase
+                return _absorb(self, "fmi2SetFMUstate", exc)
+            return _latch(self, f"fmi2SetFMUstate: corrupt state ({exc})")
+        self._phase = phase
         return None
 
-    slave._get_fmu_state, slave._set_fmu_state = safe_get_state, safe_set_state
-    cls = type(slave)
-    if not getattr(cls, "_vsa_guarded", False):  # pythonfmu calls this one on the class
-        cls._fmu_state_from_bytes = staticmethod(_safe_from_bytes(cls._fmu_state_from_bytes))
-        cls._vsa_guarded = True
-
-
-def _safe_from_bytes(inner):
-    def from_bytes(data):
-        try:
-            state = inner(data)
-        except BaseException as exc:  # noqa: BLE001
-            return {"_invalid": f"corrupt serialised state ({type(exc).__name__})"}
-        return state if isinstance(state, dict) else {"_invalid": "corrupt serialised state"}
-    return from_bytes
-
-
-def _guard_accessors(slave, kind: str, fixed: set[int]) -> None:
-    """Non-Real getters and setters: unknown references are logged errors, not raises."""
-    getter, setter = getattr(slave, f"get_{kind}"), getattr(slave, f"set_{kind}")
-    blank = {"integer": 0, "boolean": False, "string": ""}[kind]
-
-    def safe_get(vrs):
-        try:
-            return getter(vrs)
-        except BaseException as exc:  # noqa: BLE001
-            _absorb(slave, f"fmi2Get{kind.title()}", exc)
-            return [blank] * len(vrs)
-
-    def safe_set(vrs, values):
-        if slave._phase not in (INSTANTIATED, INITIALISATION) and any(vr in fixed for vr in vrs):
-            return _latch(slave, f"fmi2Set{kind.title()}: a fixed parameter cannot change in "
-                                 f"phase {slave._phase}")
-        try:
-            setter(vrs, values)
-        except BaseException as exc:  # noqa: BLE001
-            _absorb(slave, f"fmi2Set{kind.title()}", exc)
-        return None
-
-    setattr(slave, f"get_{kind}", safe_get)
-    setattr(slave, f"set_{kind}", safe_set)
+    # pythonfmu calls this one on the class
+    _fmu_state_from_bytes = staticmethod(_safe_from_bytes)
