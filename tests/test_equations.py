@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pytest
 
@@ -104,6 +106,39 @@ def test_actuator_step_is_fourth_order():
     e1 = max(abs(a - b) for a, b in zip(eq.actuator_step(1.0, *x, 0.2, -0.1, 0.1, 0.02), exact))
     e2 = max(abs(a - b) for a, b in zip(eq.actuator_step(1.0, *x, 0.2, -0.1, 0.1, 0.01), exact))
     assert 12 < e1 / e2 < 20  # 2^4 = 16
+
+
+def test_substep_count_is_ceil_with_a_floor_of_one():
+    assert eq.substep_count(0.01, 1e-3) == 10
+    assert eq.substep_count(0.0105, 1e-3) == 11
+    assert eq.substep_count(1e-3, 1e-3) == 1
+    assert eq.substep_count(0.0, 1e-3) == 1
+    assert eq.substep_count(1e-3, math.inf) == 1
+    h = 0.1
+    for n in range(1, 200):  # the count splits h into sub-steps of at most max_step
+        count = eq.substep_count(h, h / n)
+        assert count in (n, n + 1) and h / count <= h / n
+
+
+@pytest.mark.parametrize(("h", "max_step"), [(1e-3, math.nan), (1e-3, -1e-3), (1e-3, 0.0),
+                                             (math.nan, 1e-3), (-1e-3, 1e-3), (1.0, 1e-300),
+                                             (math.inf, 1e-3)])
+def test_substep_count_refuses_what_no_step_can_take(h, max_step):
+    assert eq.substep_count(h, max_step) == -1
+
+
+def test_substep_count_limit_is_max_substeps():
+    assert eq.substep_count(eq.MAX_SUBSTEPS * 1e-9, 1e-9) > 0
+    assert eq.substep_count(eq.MAX_SUBSTEPS * 1e-9 * (1 + 1e-12), 1e-9) == -1
+
+
+def test_sampled_loop_refuses_a_step_of_too_many_substeps():
+    from vsa_embody.errors import ProblemError
+    from vsa_embody.model.problem import Motion, Problem
+    from vsa_embody.simulate.sampled import sampled_closed_loop
+    p = Problem(Motion.duffing(1.0, -2.0, 3.0), horizon=1.0)
+    with pytest.raises(ProblemError, match=r"step = 0.5 needs 5e\+15 RK4 sub-steps"):
+        sampled_closed_loop(p, -0.1167, step=0.5, max_step=1e-16)
 
 
 def test_actuator_step_stops_where_stiffness_leaves_the_valid_set():

@@ -9,7 +9,8 @@ the actual motor positions, S(q)) plus the motors' positions, velocities, torque
 mechanical power and work, so this FMU replaces ``VsaActuator`` in any co-simulation.
 
 Plant state y = (r, v, q1, q2, q1', q2', r̄_d, k_d) and the two motor-work integrals.
-``do_step`` integrates them with the inputs held by ceil(h / max_step) equal RK4 sub-steps.
+``do_step`` integrates them with the inputs held by ``substep_count(h, max_step)`` equal RK4
+sub-steps (ceil(h / max_step), at most ``MAX_SUBSTEPS``; the rule of ``equations.py``).
 The equations are ``plant_equations`` (``vsa_embody/designs/plant_equations.py``, packed into
 the FMU's resources); variables, units and errors follow ``fmu_src/INTERFACE.md``.
 
@@ -145,7 +146,8 @@ class PhysicalActuator(common.GuardedSlave):
         self._y = tuple(float(v) for v in y)
 
     def step(self, current_time, step_size):
-        return common.plant_step(self, current_time, step_size, self._advance)
+        return common.plant_step(self, current_time, step_size, self._advance,
+                                 self._pe)
 
     def _advance(self, current_time, step_size, u1, u2):
         """The plant over [t, t + h] with u held; False (logged) where it leaves its domain."""

@@ -1,7 +1,8 @@
 """VsaActuator: the variable stiffness actuator of eq. 10 as an FMI 2.0 co-simulation FMU.
 
 State x = (x1, x2, x3, x4) = (r, r', r̄, k); inputs u = (dr̄/dt, dk/dt) held over each
-communication step, which ``do_step`` integrates by ceil(h / max_step) equal RK4 sub-steps.
+communication step, which ``do_step`` integrates by ``equations.substep_count(h, max_step)``
+equal RK4 sub-steps (ceil(h / max_step), at most ``equations.MAX_SUBSTEPS``).
 Variables (declared from the packed contract) and errors follow ``fmu_src/INTERFACE.md``.
 The right-hand side is
 ``equations.actuator_rhs`` (``vsa_embody/model/equations.py``, packed into the FMU's resources).
@@ -94,7 +95,8 @@ class VsaActuator(common.GuardedSlave):
                          float(self.equilibrium_start), float(self.stiffness_start)])
 
     def step(self, current_time, step_size):
-        return common.plant_step(self, current_time, step_size, self._advance)
+        return common.plant_step(self, current_time, step_size, self._advance,
+                                 self._eq)
 
     def _advance(self, current_time, step_size, u1, u2):
         """Eq. 10 over [t, t + h] with u held; False (logged) where x4 <= 0 or non-finite."""

@@ -183,14 +183,10 @@ def fail(slave, message: str) -> bool:
     return False
 
 
-#: Most RK4 sub-steps one ``do_step`` of a plant takes (as VSA_MAX_SUBSTEPS in C).
-MAX_SUBSTEPS = 1e8
-
-
 def step_refusal(slave, current_time: float, step_size: float,
-                 inputs: dict[str, float], max_step: float | None = None) -> str | None:
-    """Why ``do_step`` must refuse (an earlier error, a non-finite input, a bad step, a
-    ``max_step`` that is not > 0 or needs more than :data:`MAX_SUBSTEPS`), or None."""
+                 inputs: dict[str, float]) -> str | None:
+    """Why ``do_step`` must refuse (an earlier error, a non-finite input, a bad step), or
+    None."""
     if slave._error:
         return f"{slave._error}; cannot step at t = {current_time} s before a reset"
     bad = first_non_finite(inputs)
@@ -199,22 +195,33 @@ def step_refusal(slave, current_time: float, step_size: float,
     if not (math.isfinite(step_size) and step_size >= 0.0):
         return (f"communication step {step_size} is not a finite number >= 0 at "
                 f"t = {current_time} s")
-    if max_step is not None and not (max_step > 0.0 and step_size / max_step <= MAX_SUBSTEPS):
-        return (f"step h = {step_size} at t = {current_time} needs {step_size / max_step:g} "
-                f"RK4 sub-steps of max_step = {max_step}: not a number in (0, "
-                f"{MAX_SUBSTEPS:g}]") if max_step > 0.0 else (
-                f"max_step = {max_step} must be > 0 at t = {current_time} s")
     return None
 
 
-def plant_step(slave, current_time: float, step_size: float, advance) -> bool:
+def substep_refusal(equations, current_time: float, step_size: float,
+                    max_step: float) -> str | None:
+    """Why a step of ``step_size`` (finite, >= 0) cannot be split into RK4 sub-steps of
+    ``max_step`` by the sub-step rule of the FMU's ``equations`` module
+    (``substep_count``, limit ``MAX_SUBSTEPS``), or None."""
+    if equations.substep_count(step_size, max_step) >= 0:
+        return None
+    if not max_step > 0.0:
+        return f"max_step = {max_step} must be > 0 at t = {current_time} s"
+    return (f"step h = {step_size} at t = {current_time} needs {step_size / max_step:g} "
+            f"RK4 sub-steps of max_step = {max_step}: not a number in (0, "
+            f"{equations.MAX_SUBSTEPS:g}]")
+
+
+def plant_step(slave, current_time: float, step_size: float, advance, equations) -> bool:
     """``do_step`` of a plant driven by the rates (u1, u2) = (equilibrium_rate,
-    stiffness_rate) held over the step: refuse as :func:`step_refusal` says (logged,
-    latched), take h = 0 as done, else return ``advance(current_time, step_size, u1,
-    u2)``, the model's own step."""
+    stiffness_rate) held over the step: refuse as :func:`step_refusal` and
+    :func:`substep_refusal` (with the plant's ``equations`` module) say (logged, latched),
+    take h = 0 as done, else return ``advance(current_time, step_size, u1, u2)``, the
+    model's own step."""
     u1, u2, max_step = slave.equilibrium_rate, slave.stiffness_rate, slave.max_step
-    why = step_refusal(slave, current_time, step_size,
-                       {"equilibrium_rate": u1, "stiffness_rate": u2}, max_step=max_step)
+    why = (step_refusal(slave, current_time, step_size,
+                        {"equilibrium_rate": u1, "stiffness_rate": u2})
+           or substep_refusal(equations, current_time, step_size, max_step))
     if why is not None:
         return fail(slave, why)
     if step_size == 0.0:

@@ -181,6 +181,21 @@ def test_servo_and_plant_agree(lib) -> None:
         assert same(list(y0), pe.power_law_initial_state(params, 0.1, 0.2, y[6], y[7], *u))
 
 
+@pytest.mark.parametrize(("h", "max_step"), [(1e-3, math.nan), (1e-3, 0.0), (1e-3, -1e-3),
+                                             (1.0, 1e-300), (math.nan, 1e-3), (-1e-3, 1e-3)])
+def test_refused_sub_steps_agree(lib, h, max_step) -> None:
+    """A step the sub-step rule refuses: BAD_STEP, nothing integrated, elapsed 0, in both."""
+    params = pe.power_law_parameters(1.0, 0.125, 2.0, (0.5, 0.5), 100.0, 1.0)
+    y, work = (0.0, 0.0, -0.3, 0.3, 0.0, 0.0, 0.0, 1.0), (1.0, 2.0)
+    cy, cw, elapsed = arr(y), arr(work), D()
+    status = lib.vsa_power_law_step(ctypes.byref(c_params(lib, params)), cy, cw, 0.1, 0.1, h,
+                                    max_step, ctypes.byref(elapsed))
+    assert pe.power_law_step(params, y, work, 0.1, 0.1, h, max_step) == (y, work, 0.0,
+                                                                         pe.BAD_STEP)
+    assert status == pe.BAD_STEP and elapsed.value == 0.0
+    assert (tuple(cy), tuple(cw)) == (y, work)
+
+
 def test_rk4_steps_agree_including_failures(lib) -> None:
     statuses = set()
     rng = np.random.default_rng(5)

@@ -11,10 +11,12 @@ This module is the single source of the formulas of
   plant's right-hand side (output mass, motors M q'' = tau - dV/dq, demand integrators),
   for any design (:class:`vsa_embody.designs.physical.PhysicalPlant` calls these);
 - the mechanical motor power and the two motor-work integrands;
-- the fixed-step RK4 integrator of the ``PhysicalActuator`` FMUs (:func:`power_law_step`).
+- the fixed-step RK4 integrator of the ``PhysicalActuator`` FMUs (:func:`power_law_step`),
+  whose sub-step count is :func:`vsa_embody.model.equations.substep_count`.
 
-It imports nothing but :mod:`math`, so the pythonfmu ``PhysicalActuator`` packs this file
-as a resource and runs it without vsa_embody, numpy or scipy; the native FMU's C twin is
+It imports nothing but :mod:`math` and that one rule of :mod:`vsa_embody.model.equations`
+(standard library only too), so the pythonfmu ``PhysicalActuator`` packs both files as
+resources and runs them without vsa_embody, numpy or scipy; the native FMU's C twin is
 ``fmu_src/native/vsa_physical.{h,c}`` (same functions, same order of operations, tested
 against this module through ctypes).
 
@@ -27,6 +29,31 @@ from __future__ import annotations
 
 import math
 
+# the sub-step rule, once (MAX_SUBSTEPS too: the FMU glue names the limit when it refuses)
+if __package__:  # in vsa_embody
+    from ..model.equations import MAX_SUBSTEPS, substep_count  # noqa: F401
+else:  # packed into a pythonfmu FMU: equations.py is packed next to this file
+    def _packed_equations():
+        """``equations.py`` beside this file, imported under a private name (as the FMU
+        glue imports its resources), so a host's own ``equations`` is never taken."""
+        import hashlib
+        import importlib.util
+        import os
+        import sys
+
+        path = os.path.join(os.path.dirname(os.path.abspath(__file__)), "equations.py")
+        key = f"_vsa_fmu_equations_{hashlib.sha1(path.encode()).hexdigest()[:12]}"
+        module = sys.modules.get(key)
+        if module is None:
+            spec = importlib.util.spec_from_file_location(key, path)
+            module = importlib.util.module_from_spec(spec)
+            sys.modules[key] = module
+            spec.loader.exec_module(module)
+        return module
+
+    _equations = _packed_equations()
+    MAX_SUBSTEPS, substep_count = _equations.MAX_SUBSTEPS, _equations.substep_count
+
 #: Status codes of :func:`power_law_step` (the same numbers in vsa_physical.h).
 OK = 0
 #: The demanded stiffness k_d reached <= 0: S^-1(r̄_d, k_d) is undefined.
@@ -35,6 +62,8 @@ DEMAND_STIFFNESS = 1
 CONFIGURATION = 2
 #: The state became non-finite.
 NOT_FINITE = 3
+#: :func:`substep_count` refuses h and max_step: nothing was integrated.
+BAD_STEP = 4
 
 #: Number of plant states, and of motor-work integrals carried along by the integrator.
 N_STATES = 8
@@ -222,7 +251,7 @@ def _rates(params, y, u1, u2):
 
 
 def power_law_step(params: tuple, y, work, u1: float, u2: float, h: float, max_step: float):
-    """Advance the plant by h with u held: ceil(h / max_step) equal RK4 sub-steps.
+    """Advance the plant by h with u held: :func:`substep_count` equal RK4 sub-steps.
 
     ``y`` are the 8 plant states, ``work`` the motor-work integrals (E_abs, E_sum), both
     carried through the same RK4 stages.  Returns (y, work, elapsed, status).  ``status`` is
@@ -230,12 +259,13 @@ def power_law_step(params: tuple, y, work, u1: float, u2: float, h: float, max_s
     plant's domain: :data:`DEMAND_STIFFNESS` (k_d reaches <= 0 within it; k_d is linear in
     time, so its end value decides), :data:`CONFIGURATION` (it ends with q2 <= q1) or
     :data:`NOT_FINITE`.  Then (y, work) are the last valid values, those at the start of
-    the failing sub-step, and ``elapsed`` is the time they were reached.
+    the failing sub-step, and ``elapsed`` is the time they were reached.  A step that
+    :func:`substep_count` refuses is :data:`BAD_STEP`, with (y, work) untouched and
+    ``elapsed`` = 0 (as the C twin).
     """
-    n = int(h / max_step)
-    if n * max_step < h:
-        n += 1
-    n = max(n, 1)
+    n = substep_count(h, max_step)
+    if n < 0:
+        return tuple(y), tuple(work), 0.0, BAD_STEP
     dt = h / n
     z = (*y, *work)
     m = N_STATES + N_WORK

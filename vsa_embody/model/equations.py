@@ -59,26 +59,42 @@ def actuator_rhs(m: float, x1, x2, x3, x4, u1, u2):
     return x2, spring_force(x1, x3, x4) / m, u1, u2
 
 
-#: Most RK4 sub-steps one :func:`actuator_step` takes (VSA_MAX_SUBSTEPS in C).
+#: Most RK4 sub-steps one step of a fixed-step plant integrator takes (VSA_MAX_SUBSTEPS in
+#: C): the one limit of every Python stepper, through :func:`substep_count`.
 MAX_SUBSTEPS = 1e8
 
 
+def substep_count(h: float, max_step: float) -> int:
+    """Number of equal RK4 sub-steps that advance a step h: ceil(h / max_step), at least 1.
+
+    -1 means refused: ``max_step`` is not > 0, h is not >= 0 (NaN included), or h needs
+    more than :data:`MAX_SUBSTEPS` sub-steps (a count no step can afford; in C the limit
+    also keeps the conversion of h / max_step to ``long`` defined).  The rule of every
+    fixed-step plant integrator here (:func:`actuator_step`,
+    ``plant_equations.power_law_step``), as ``vsa_substep_count`` is in C
+    (``fmu_src/native/vsa_equations.h``, the same operations in the same order).
+    """
+    if not (max_step > 0.0 and h >= 0.0 and h / max_step <= MAX_SUBSTEPS):
+        return -1
+    n = int(h / max_step)
+    if n * max_step < h:
+        n += 1
+    return max(n, 1)
+
+
 def actuator_step(m: float, x1, x2, x3, x4, u1, u2, h: float, max_step: float):
-    """Advance eq. 10 by h with u held: ceil(h / max_step) equal classical RK4 sub-steps.
+    """Advance eq. 10 by h with u held: :func:`substep_count` equal classical RK4 sub-steps.
 
     Returns (x1, x2, x3, x4, elapsed).  The integration stops early after the
     first sub-step that leaves the valid set x4 > 0 (Remark 1), so ``elapsed``
     is h on success and otherwise the time at which the stiffness was found
     <= 0.  This is the integrator inside the ``VsaActuator`` FMUs' ``do_step``.
-    A ``max_step`` that is not > 0, or more than :data:`MAX_SUBSTEPS` sub-steps,
-    returns the state untouched with ``elapsed = -1``.
+    A step :func:`substep_count` refuses (``max_step`` not > 0, or more than
+    :data:`MAX_SUBSTEPS` sub-steps) returns the state untouched with ``elapsed = -1``.
     """
-    if not (max_step > 0.0 and h >= 0.0 and h / max_step <= MAX_SUBSTEPS):
+    n = substep_count(h, max_step)
+    if n < 0:
         return x1, x2, x3, x4, -1.0  # as the C twin: refused, state untouched
-    n = int(h / max_step)
-    if n * max_step < h:
-        n += 1
-    n = max(n, 1)
     dt = h / n
     for k in range(n):
         a1, a2, a3, a4 = actuator_rhs(m, x1, x2, x3, x4, u1, u2)

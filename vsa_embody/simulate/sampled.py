@@ -2,9 +2,10 @@
 
 A fixed communication step, the control held over it (optionally hold
 compensated, :func:`vsa_embody.model.equations.held_control`), the plant advanced by
-:func:`vsa_embody.model.equations.actuator_step`, the cost by the left rectangle
-rule: exactly what a fixed-step master does with the ``VsaActuator`` and
-``EmbodimentController`` FMUs (fmu_src/INTERFACE.md).  It is the yardstick
+:func:`vsa_embody.model.equations.actuator_step` (``substep_count`` sub-steps of
+``max_step`` per step), the cost by the left rectangle rule: exactly what a fixed-step
+master does with the ``VsaActuator`` and ``EmbodimentController`` FMUs
+(fmu_src/INTERFACE.md).  It is the yardstick
 for the FMUs' arithmetic and shows the co-simulation error apart from any
 FMU machinery.
 
@@ -44,6 +45,9 @@ def sampled_closed_loop(problem: Problem, x3_0: float, *, step: float = 1e-3,
         raise ProblemError(f"unknown ordering {ordering!r}; choose gauss-seidel or jacobi")
     step = check_finite("step", step, positive=True)
     max_step = check_finite("max_step", max_step, positive=True)
+    if eq.substep_count(step, max_step) < 0:
+        raise ProblemError(f"step = {step} needs {step / max_step:g} RK4 sub-steps of "
+                           f"max_step = {max_step}, more than {eq.MAX_SUBSTEPS:g}")
     T = problem.horizon if stop_time is None else check_finite("stop_time", stop_time,
                                                                 positive=True)
     n = round(T / step)
