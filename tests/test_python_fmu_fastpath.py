@@ -2,10 +2,11 @@
 
 The FMUs (``fmu_src/python/``) cache the controller's law per state, probe the outputs
 after a step through one ``_output_values()`` call and exchange a master's per-step
-variables through one function (``fast_real_access``'s blocks).  Here the FMU classes run
-in this process, unpacked from the session's build, and every fast path is compared with
-the slow one it replaces: the getters one by one, single-reference get/set calls, and the
-law evaluated afresh (``equations.held_control``) at the inputs the controller was given.
+variables through one function (the blocks of ``GuardedSlave.guard_variables``).  Here the
+FMU classes run in this process, unpacked from the session's build, and every fast path is
+compared with the slow one it replaces: the getters one by one, single-reference get/set
+calls, and the law evaluated afresh (``equations.held_control``) at the inputs the
+controller was given.
 Comparisons are of ``repr`` (so also the sign of a zero).  Co-simulation through fmpy is
 tests/test_cosim.py and the hostile calls tests/test_hardening_*.py.
 """
