@@ -104,9 +104,9 @@ def test_bad_input_is_one_line_error(args, status, text):
     p = run(*args)
     assert p.returncode == status, p.stderr
     assert text in p.stderr
-    # the one notice allowed besides the error: which engine runs where native is not built
+    # the one notice allowed besides the error: which engine runs where compiled is not built
     lines = [line for line in p.stderr.strip().splitlines()
-             if not line.startswith("native engine not built")]
+             if not line.startswith("compiled engine not built")]
     assert "Traceback" not in p.stderr and len(lines) == 1
 
 

@@ -1,4 +1,4 @@
-"""The compiled closed loop (engine="native") against the scipy reference.
+"""The compiled closed loop (engine="compiled") against the scipy reference.
 
 The engine comes from the session's build of every FMU (tests/conftest.py); without a
 C compiler every test here is skipped with that reason.  Agreement is asserted
@@ -167,42 +167,68 @@ def test_c_side_rejects_a_bad_problem(engine_models):
 
 def test_missing_engine_is_a_clear_error(tmp_path, duffing):
     ok, reason = compiled.availability(tmp_path)
-    assert not ok and "native engine not built" in reason and str(tmp_path) in reason
+    assert not ok and "compiled engine not built" in reason and str(tmp_path) in reason
     with pytest.raises(compiled.CompiledEngineUnavailable, match="vsa-embody build-fmus"):
-        minimize(duffing, engine="native", models=tmp_path)
+        minimize(duffing, engine="compiled", models=tmp_path)
 
 
-def test_optimisers_on_native_match_reference(engine_models):
+def test_optimisers_on_compiled_match_reference(engine_models):
     p = _asymmetric(False, 0.0)
     ref = minimize(p, engine="reference", grid_points=9, xatol=1e-7)
-    nat = minimize(p, engine="native", models=engine_models, grid_points=9, xatol=1e-7)
-    assert nat.engine == "native" and nat.x3_0 == pytest.approx(ref.x3_0, abs=1e-6)
+    nat = minimize(p, engine="compiled", models=engine_models, grid_points=9, xatol=1e-7)
+    assert nat.engine == "compiled" and nat.x3_0 == pytest.approx(ref.x3_0, abs=1e-6)
     assert nat.J == pytest.approx(ref.J, rel=REL)
-    s = scan(p, engine="native", models=engine_models, points=11, refine=0)
-    assert s.engine == "native" and s.evaluations == 11
+    s = scan(p, engine="compiled", models=engine_models, points=11, refine=0)
+    assert s.engine == "compiled" and s.evaluations == 11
 
 
-def test_native_is_the_default_only_where_built(engine_models, tmp_path, monkeypatch, caplog):
+def test_compiled_is_the_default_only_where_built(engine_models, tmp_path, monkeypatch, caplog):
     p = _harmonic(False, 0.0).with_(horizon=2.0)
     monkeypatch.setenv("VSA_EMBODY_MODELS", str(engine_models))
-    assert linesearch(p, max_iter=2).engine == "native"
-    assert scan(p, points=5, refine=0).engine == "native"
+    assert linesearch(p, max_iter=2).engine == "compiled"
+    assert scan(p, points=5, refine=0).engine == "compiled"
     monkeypatch.setenv("VSA_EMBODY_MODELS", str(tmp_path))
     engines._fallback_reported.clear()
     with caplog.at_level(logging.WARNING, logger="vsa_embody"):
         assert linesearch(p, max_iter=2).engine == "reference"
         assert scan(p, points=5, refine=0).engine == "batch"
-    assert "native engine not built" in caplog.text and "using the reference engine" in caplog.text
+    assert "compiled engine not built" in caplog.text and "using the reference engine" in caplog.text
 
 
-def test_cli_native_engine(engine_models, tmp_path, monkeypatch, capsys):
+def test_cli_compiled_engine(engine_models, tmp_path, monkeypatch, capsys):
     monkeypatch.setenv("VSA_EMBODY_MODELS", str(tmp_path))
-    assert main(["optimize", "--engine", "native", "--horizon", "2"]) == 2
+    assert main(["optimize", "--engine", "compiled", "--horizon", "2"]) == 2
     err = capsys.readouterr().err.strip()
-    assert err.startswith("vsa-embody: error: native engine not built") and "\n" not in err
-    assert main(["simulate", "--engine", "native", "--horizon", "2",
+    assert err.startswith("vsa-embody: error: compiled engine not built") and "\n" not in err
+    assert main(["simulate", "--engine", "compiled", "--horizon", "2",
                  "--csv", str(tmp_path / "r.csv")]) == 2
-    assert "not native" in capsys.readouterr().err
+    assert "not compiled" in capsys.readouterr().err
     monkeypatch.setenv("VSA_EMBODY_MODELS", str(engine_models))
     assert main(["optimize", "--horizon", "5", "--method", "minimize", "--json"]) == 0
-    assert '"engine": "native"' in capsys.readouterr().out
+    assert '"engine": "compiled"' in capsys.readouterr().out
+
+
+def test_native_is_a_deprecated_name_of_the_compiled_engine(engine_models, tmp_path,
+                                                             monkeypatch, capsys):
+    """``engine="native"`` warns (library: DeprecationWarning; CLI: one stderr line) and
+    runs the compiled engine with the same result."""
+    from vsa_embody.settings import DeprecatedNameWarning
+    p = _asymmetric(False, 0.0)
+    with pytest.warns(DeprecatedNameWarning, match="'native' is deprecated; use 'compiled'"):
+        old = scan(p, engine="native", models=engine_models, points=11, refine=0)
+    new = scan(p, engine="compiled", models=engine_models, points=11, refine=0)
+    assert old.engine == "compiled" and old.J == new.J and old.x3_0 == new.x3_0
+    monkeypatch.setenv("VSA_EMBODY_MODELS", str(engine_models))
+    args = ["optimize", "--horizon", "5", "--method", "minimize", "--json"]
+    assert main([*args, "--engine", "native"]) == 0
+    out, err = capsys.readouterr()
+    assert err == "vsa-embody: warning: engine 'native' is deprecated; use 'compiled'\n"
+    assert main([*args, "--engine", "compiled"]) == 0
+    again, err = capsys.readouterr()
+    assert err == "" and '"engine": "compiled"' in out
+    strip = lambda s: s.split('"seconds"')[0]  # noqa: E731 (wall time differs)
+    assert strip(out) == strip(again)
+    scenario = tmp_path / "s.toml"
+    scenario.write_text('engine = "native"\n')
+    assert main([*args, "--scenario", str(scenario)]) == 0
+    assert capsys.readouterr().err.count("'native' is deprecated") == 1

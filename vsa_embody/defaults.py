@@ -1,68 +1,65 @@
-"""Every default of the project, once.
+"""The paper's constants and a named view of the settings registry.
 
-The library's signatures, the CLI's help and defaults, and the FMUs' start values (through
-the contract, ``fmu_src/contract/*.toml``, whose ``start = "=name"`` entries name keys of
-:func:`fmu_starts`) all read their numbers from here.  The defaults are the paper's Duffing
-case (Section 6, Table 1) and, for the physical plant, the antagonistic quadratic design whose
-pseudo mass matrix M~ is the paper's W = diag(1, 4).
+The defaults themselves live once, in :mod:`vsa_embody.settings`; the names here
+(``HORIZON``, ``STEP``, ``MAX_HORIZON``, ...) read them from it for the modules that
+use a constant.  The physical plant's design constants are the antagonistic quadratic
+design whose pseudo mass matrix M~ is the paper's W = diag(1, 4).  The FMUs' start
+values (through the contract, ``fmu_src/contract/*.toml``, whose ``start = "=name"``
+entries name keys of :func:`fmu_starts`) come from here.
 """
 
 from __future__ import annotations
 
+from .settings import default
+
 #: The command's name, in its usage lines and one-line errors.
 PROG = "vsa-embody"
 
+_ = default
 #: The paper's Duffing oscillator x1'' + beta x1 + alpha x1^3 = gamma (eq. 15, Table 1).
-ALPHA, BETA, GAMMA = 1.0, -2.0, 3.0
+ALPHA, BETA, GAMMA = _("alpha"), _("beta"), _("gamma")
 #: Harmonic oscillator frequency [rad/s] (Section 6.1).
-OMEGA = 1.0
+OMEGA = _("omega")
 #: Output inertia m [kg], initial output position x1° [m] and velocity x2° [m/s].
-MASS, X1_0, X2_0 = 1.0, -2.0, 0.0
+MASS, X1_0, X2_0 = _("mass"), _("x1_0"), _("x2_0")
 #: Control metric W = (W11, W12, W22) (Table 1: diag(1, 4)).
-METRIC = (1.0, 0.0, 4.0)
+METRIC = tuple(_("metric"))
 #: Cost horizon T [s] and the cost reading (see docs/math.md).
-HORIZON = 100.0
-COST = "reported"
+HORIZON = _("horizon")
+COST = _("cost")
 #: Stabilisation gain lambda [1/s] (0: the paper's law).
-STABILISATION = 0.0
+STABILISATION = _("stabilisation")
+#: Communication step of co-simulations and largest internal RK4 sub-step of the plants [s].
+STEP = _("step")
+MAX_STEP = _("max_step")
+#: Servo of the physical plant: bandwidth omega [rad/s] and damping ratio zeta.
+SERVO_BANDWIDTH = _("bandwidth")
+SERVO_DAMPING = _("damping")
+
 #: Initial equilibrium x3° the FMUs start from [m], near the optimum of the reported cost.
 FMU_EQUILIBRIUM_START = -0.1
-#: Communication step of co-simulations and largest internal RK4 sub-step of the plants [s].
-STEP = 1e-3
-MAX_STEP = 1e-3
 #: Physical plant: spring law exponent p, constant a [N/m^p], motor inertias [kg].
 SPRING_EXPONENT = 2.0
 SPRING_CONSTANT = 0.125
 MOTOR_INERTIA = 0.5
-#: Servo of the physical plant: bandwidth omega [rad/s] and damping ratio zeta.
-SERVO_BANDWIDTH = 300.0
-SERVO_DAMPING = 1.0
 #: Number of coefficients c0 ... c7 of phi the controller FMU takes.
 N_COEFFICIENTS = 8
 
-#: Limits of accepted input (issue 11): larger values are rejected up front, since
-#: they make the integrators crawl or overflow instead of answering.
-#: Longest horizon T [s], largest stabilisation gain lambda [1/s], largest
-#: condition number of W, most communication steps of one co-simulation.
-MAX_HORIZON = 1e5
-MAX_STABILISATION = 1e4
-MAX_METRIC_CONDITION = 1e8
-MAX_COSIM_STEPS = 100_000_000
-#: Fewest communication steps per horizon (a step >= T would measure nothing).
-MIN_COSIM_STEPS = 10
-#: The reference integrator's caps per simulation: right-hand-side evaluations and
-#: wall seconds.  Reaching one is an error naming it, not a silent crawl.
-REFERENCE_MAX_RHS = 20_000_000
-REFERENCE_MAX_SECONDS = 600.0
-#: Largest scenario file read [bytes] and the largest output-point / grid counts.
-MAX_SCENARIO_BYTES = 1 << 20
-MAX_N_OUT = 10_000_000
-MAX_GRID_POINTS = 1_000_000
-#: Progress of one long `simulate` on stderr: a line at each tenth of the horizon once
-#: this many wall seconds passed since the previous line, and one every
-#: PROGRESS_STALL_SECONDS while the simulated time stands still.
-PROGRESS_SECONDS = 2.0
-PROGRESS_STALL_SECONDS = 30.0
+#: Limits of accepted input (see the registry's ``limits.*``).
+MAX_HORIZON = _("limits.max_horizon")
+MAX_STABILISATION = _("limits.max_stabilisation")
+MAX_METRIC_CONDITION = _("limits.max_metric_condition")
+MAX_COSIM_STEPS = _("limits.max_cosim_steps")
+MIN_COSIM_STEPS = _("limits.min_cosim_steps")
+MAX_SUBSTEPS = _("limits.max_substeps")
+REFERENCE_MAX_RHS = _("limits.reference_max_rhs")
+REFERENCE_MAX_SECONDS = _("limits.reference_max_seconds")
+MAX_SCENARIO_BYTES = _("limits.max_scenario_bytes")
+MAX_N_OUT = _("limits.max_n_out")
+MAX_GRID_POINTS = _("limits.max_grid_points")
+PROGRESS_SECONDS = _("limits.progress_seconds")
+PROGRESS_STALL_SECONDS = _("limits.progress_stall_seconds")
+del _
 
 
 def fmu_starts() -> dict[str, float | bool]:

@@ -18,7 +18,6 @@ from pathlib import Path
 from ..model.problem import Problem
 from ..problem1 import pointwise_bound, solve_problem1
 from ..problem1.motion import desired_motion_dense
-from ..problem1.reduced import X4_MIN
 from ..search.methods import linesearch, minimize
 from ..simulate.reference import SimulationResult, simulate
 
@@ -54,9 +53,10 @@ def gap_percent(J: float, J_star: float, atol: float = 1e-9) -> float:
     return 100.0 * (J - J_star) / J
 
 
-def study_preset(problem: Problem, cost: str, *, x4_min: float = X4_MIN,
+def study_preset(problem: Problem, cost: str, *, x4_min: float | None = None,
                  log: Callable[[str], None] | None = None) -> PresetStudy:
-    """Line search, best v = 0 and Problem 1 for ``problem`` under ``cost``."""
+    """Line search, best v = 0 and Problem 1 for ``problem`` under ``cost``
+    (``x4_min`` None: the registry's)."""
     say = log or (lambda _s: None)
     p = problem.with_(cost=cost)
     t0 = time.perf_counter()
@@ -89,7 +89,7 @@ def study_preset(problem: Problem, cost: str, *, x4_min: float = X4_MIN,
 
 
 def bound_study(problem: Problem, costs: Sequence[str] = ("reported", "eq13"), *,
-                x4_min: float = X4_MIN, log: Callable[[str], None] | None = None
+                x4_min: float | None = None, log: Callable[[str], None] | None = None
                 ) -> list[PresetStudy]:
     """:func:`study_preset` for each cost preset."""
     return [study_preset(problem, c, x4_min=x4_min, log=log) for c in costs]

@@ -30,9 +30,10 @@ def embodied_fmu(models_dir: str | os.PathLike | None = None) -> Path:
 
 
 def run_both(problem: Problem, x3_0: float, disturbance: Disturbance,
-             models_dir: str | os.PathLike | None = None, *, n_out: int = 2001,
-             step: float = 0.01) -> tuple[DisturbedRun, DisturbedRun]:
-    """(reference run, FMU run) on the same output grid."""
+             models_dir: str | os.PathLike | None = None, *, n_out: int | None = None,
+             step: float | None = None) -> tuple[DisturbedRun, DisturbedRun]:
+    """(reference run, FMU run) on the same output grid; ``n_out``, ``step`` None: the
+    registry's ``n_out`` and ``disturbance.step``."""
     ref = simulate_disturbed(problem, x3_0, disturbance, n_out=n_out)
     fmu = fmu_disturbed(problem, x3_0, disturbance, embodied_fmu(models_dir), step=step,
                         n_out=n_out)

@@ -61,10 +61,10 @@ def _row(stiffness: str, cost: str, label: str, res, paper: float | None, second
             "travel": res.extra.get("travel"), "travel_bound": res.extra.get("travel_bound")}
 
 
-def native_options() -> dict:
-    """Engine options of the optimisations: the native engine's batches on every core
+def compiled_options() -> dict:
+    """Engine options of the optimisations: the compiled engine's batches on every core
     where it is the default, else none (the pure-Python engines take no such option)."""
-    if default_engine("reference") != "native":
+    if default_engine("reference") != "compiled":
         return {}
     return {"threads": max(1, min(os.cpu_count() or 1, 8))}
 
@@ -91,7 +91,7 @@ def reproduce(out: str | Path = "results", *, figures: bool = True,
     methods = (("linesearch", linesearch, "linesearch"), ("brute force", scan, "brute force"),
                ("minimize", minimize, "brute force"))
     total, done = len(cases) * len(methods), 0
-    opts = native_options()
+    opts = compiled_options()
     cpu = 0.0  # CPU seconds of the optimisations (all threads): the machine may be shared
     log(f"optimisations on the {default_engine('reference')} engine (scans: "
         f"{default_engine('batch')})" + (f", batches on {opts['threads']} threads" if opts else ""))
@@ -149,7 +149,7 @@ def problem1_step(out: Path, *, figures: bool = True,
     for st in studies:
         best = st.rows[1]
         log(f"[{st.cost}] periodic v(phase), 20 harmonics, reference and sampled loops ...")
-        ps = periodic_study(st.optimum, best.J, best.x3_0, harmonics=20, step=1e-3)
+        ps = periodic_study(st.optimum, best.J, best.x3_0, harmonics=20)
         data["periodic"][st.cost] = {**ps.__dict__, "kept_reference": ps.kept_reference,
                                      "kept_sampled": ps.kept_sampled}
         log(f"[{st.cost}]   J = {ps.J_reference:.4f} (reference), {ps.J_sampled:.4f} "
@@ -203,7 +203,7 @@ def _figures(out: Path, ls, best: dict[str, float], horizon: float) -> list[Path
                                                 out / "fig2_equilibrium_stiffness.png")]
     lo, hi = default_bounds(p)
     grid = np.linspace(lo, hi, 201)
-    engine, options = default_engine("batch"), native_options()
+    engine, options = default_engine("batch"), compiled_options()
     curves = {}
     for c in ("reported", "eq13"):
         for f in (False, True):

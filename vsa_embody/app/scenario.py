@@ -25,6 +25,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from .. import defaults as D
+from .. import settings as S
 from ..errors import ProblemError
 
 if TYPE_CHECKING:  # imported where used: the CLI starts without numpy (SIGINT, speed)
@@ -35,40 +36,10 @@ if sys.version_info >= (3, 11):
 else:  # pragma: no cover
     import tomli as tomllib
 
-#: Every setting with its default (None: not set, the library default applies).
-DEFAULTS: dict[str, object] = {
-    # desired motion
-    "motion": "duffing", "omega": D.OMEGA, "alpha": D.ALPHA, "beta": D.BETA, "gamma": D.GAMMA,
-    "coefficients": None,
-    # actuator, initial output state, metric, horizon, cost
-    "mass": D.MASS, "x1_0": D.X1_0, "x2_0": D.X2_0, "metric": list(D.METRIC),
-    "horizon": D.HORIZON, "cost": D.COST, "weights": None, "fixed_stiffness": False,
-    "stabilisation": D.STABILISATION,
-    # engines
-    "engine": None, "rtol": None, "atol": None, "step": None, "plant": None, "map": None,
-    "fmus": None, "controller": None, "models_dir": None, "max_step": None,
-    "bandwidth": None, "damping": None,
-    # a concrete design giving the metric W (eq. 9)
-    "design": None, "design_params": None,
-    # optimizers
-    "method": "linesearch", "x3_init": None, "eps1": 0.2, "delta": 0.005, "max_iter": 100,
-    "bounds": None, "points": 201, "refine": 2, "grid_points": 21, "xatol": 1e-6,
-    # single simulation
-    "x3_0": None, "x4_0": None, "n_out": 2001,
-    # Problem 1 in full (`bound`); None: vsa_embody.problem1's default
-    "x4_min": None,
-}
-
-_NUMBERS = {"omega", "alpha", "beta", "gamma", "mass", "x1_0", "x2_0", "horizon",
-            "stabilisation", "rtol", "atol", "step", "x3_init", "eps1", "delta", "xatol",
-            "x3_0", "x4_0", "max_step", "bandwidth", "damping", "x4_min"}
-_TABLES = {"map": str, "design_params": (int, float)}
-_INTEGERS = {"points", "refine", "grid_points", "max_iter", "n_out"}
-#: Accepted range of each integer setting (inclusive).
-_INTEGER_RANGES = {"points": (3, D.MAX_GRID_POINTS), "refine": (0, 50),
-                   "grid_points": (3, D.MAX_GRID_POINTS), "max_iter": (1, 1_000_000),
-                   "n_out": (2, D.MAX_N_OUT)}
-_LISTS = {"coefficients": None, "metric": None, "weights": 3, "bounds": 2}
+#: Every scenario key with its default (None: not set, the library default applies), from
+#: the registry (:mod:`vsa_embody.settings`).
+DEFAULTS: dict[str, object] = {s.name: (S.default(s.name) if s.layered else None)
+                               for s in S.scenario_settings()}
 
 
 def read_bounded(path: str | Path, what: str = "scenario file",
@@ -127,45 +98,7 @@ def check_settings(data: dict, where: str = "settings") -> dict[str, object]:
         if key not in DEFAULTS:
             raise ProblemError(f"unknown key {key!r} in {where}; known keys: "
                                f"{', '.join(sorted(DEFAULTS))}")
-        if key in _NUMBERS:
-            if isinstance(value, bool) or not isinstance(value, (int, float)):
-                raise ProblemError(f"{key} in {where} must be a number, got {value!r}")
-            try:
-                value = float(value)
-            except OverflowError:
-                raise ProblemError(f"{key} in {where} overflows a float: {value!r}") from None
-        elif key in _INTEGERS:
-            if isinstance(value, bool) or not isinstance(value, int):
-                raise ProblemError(f"{key} in {where} must be an integer, got {value!r}")
-            lo, hi = _INTEGER_RANGES[key]
-            if not lo <= value <= hi:
-                raise ProblemError(f"{key} in {where} must be in [{lo}, {hi}], got {value}")
-        elif key in _LISTS:
-            if not isinstance(value, list) or not all(
-                    isinstance(v, (int, float)) and not isinstance(v, bool) for v in value):
-                raise ProblemError(f"{key} in {where} must be a list of numbers, got {value!r}")
-            size = _LISTS[key]
-            if size is not None and len(value) != size:
-                raise ProblemError(f"{key} in {where} needs {size} numbers, got {len(value)}")
-            try:
-                value = [float(v) for v in value]
-            except OverflowError:
-                raise ProblemError(f"{key} in {where} has a number that overflows a "
-                                   f"float") from None
-        elif key == "fixed_stiffness":
-            if not isinstance(value, bool):
-                raise ProblemError(f"fixed_stiffness in {where} must be true or false, "
-                                   f"got {value!r}")
-        elif key in _TABLES:
-            kind = _TABLES[key]
-            if not isinstance(value, dict) or not all(
-                    isinstance(k, str) and isinstance(v, kind) and not isinstance(v, bool)
-                    for k, v in value.items()):
-                what = "names" if kind is str else "numbers"
-                raise ProblemError(f"{key} in {where} must be a table of {what}, got {value!r}")
-        elif not isinstance(value, str):
-            raise ProblemError(f"{key} in {where} must be a string, got {value!r}")
-        out[key] = value
+        out[key] = S.check_value(key, value, where)
     return out
 
 
@@ -333,3 +266,62 @@ def optimizer_options(s: dict[str, object]) -> dict[str, object]:
     else:
         raise ProblemError(f"unknown method {method!r}; choose linesearch, scan or minimize")
     return opts
+
+
+# -- the command line's layer: the problem and engine flags, and the layering -------------
+
+#: The settings of every command that builds a problem: its flags and its engine's.
+PROBLEM_KEYS = tuple(s.name for s in S.scenario_settings()
+                     if s.group in ("problem", "engine"))
+
+
+def key_value(text: str) -> tuple[str, float]:
+    """argparse type of ``KEY=NUMBER`` (``--design-param``, ``design --param``)."""
+    import argparse
+    key, sep, value = text.partition("=")
+    try:
+        if not sep or not key:
+            raise ValueError
+        return key, float(value)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected KEY=NUMBER, got {text!r}") from None
+
+
+def add_problem_options(p) -> None:
+    """The flags of :data:`PROBLEM_KEYS` (and ``--scenario``), from the registry."""
+    g = p.add_argument_group("problem (defaults: the paper's Duffing case, Table 1)")
+    g.add_argument("--scenario", metavar="FILE", help="TOML scenario file (flags override it)")
+    e = p.add_argument_group("engine")
+    for name in PROBLEM_KEYS:
+        group = g if S.setting(name).group == "problem" else e
+        S.add_option(group, name, **({"type": key_value} if name == "design_params" else {}))
+
+
+def settings_from_args(args, keys) -> dict[str, object]:
+    """The merged settings of a command: defaults < ``--scenario`` file < flags.
+
+    Scenario keys the command does not use are dropped with a one-line warning on stderr;
+    a motion chosen by flag replaces the scenario's motion and its parameters.
+    """
+    file_layer = load_scenario(args.scenario) if getattr(args, "scenario", None) else {}
+    unused = sorted(k for k in file_layer if k not in keys)
+    if unused:
+        print(f"{D.PROG}: warning: scenario {args.scenario}: {', '.join(unused)} "
+              f"{'is' if len(unused) == 1 else 'are'} not used by {args.command}; ignored",
+              file=sys.stderr)
+        file_layer = {k: v for k, v in file_layer.items() if k in keys}
+    given = {k: getattr(args, k) for k in keys if getattr(args, k, None) is not None}
+    if "design_params" in given:  # KEY=VALUE pairs from argparse -> a table
+        given["design_params"] = dict(given["design_params"])
+    if "map" in given:  # PLANT_VAR=OURS strings -> {plant_var: ours}, checked
+        from ..cosim.master import parse_variable_map
+        given["map"] = parse_variable_map(given["map"])
+    flag_layer = check_settings(given, where="flags")
+    if flag_layer.get("motion") is not None or flag_layer.get("coefficients") is not None:
+        motion_keys = ("motion", "coefficients", "omega", "alpha", "beta", "gamma")
+        file_layer = {k: v for k, v in file_layer.items()
+                      if k not in motion_keys or k in flag_layer}
+    check_consistent({**file_layer, **flag_layer})
+    if flag_layer.get("coefficients") is not None and flag_layer.get("motion") is None:
+        flag_layer["motion"] = "polynomial"
+    return merge_settings(file_layer, flag_layer)

@@ -21,6 +21,7 @@ import numpy as np
 from ..cosim.master import ORDERINGS, cosimulate
 from ..errors import InfeasibleError
 from ..model.problem import Problem
+from ..settings import get
 from ..simulate.reference import simulate
 
 STATES = ("position", "velocity", "equilibrium", "stiffness")
@@ -57,10 +58,16 @@ def _deviation(ref, result) -> float:
 
 
 def verify(problem: Problem, x3_0: float, steps: Iterable[float], *,
-           orderings: Iterable[str] = ORDERINGS, tolerance: float = 2e-3,
-           trajectory_tolerance: float = 1e-2,
+           orderings: Iterable[str] = ORDERINGS, tolerance: float | None = None,
+           trajectory_tolerance: float | None = None,
            cosim_options: Mapping[str, object] | None = None) -> tuple[float, list[Case]]:
-    """(J_ref, cases): every ordering at every step against the reference."""
+    """(J_ref, cases): every ordering at every step against the reference.
+
+    ``tolerance``, ``trajectory_tolerance`` None: the registry's ``verify.tolerance`` and
+    ``verify.trajectory_tolerance``.
+    """
+    tolerance = get("verify.tolerance", tolerance)
+    trajectory_tolerance = get("verify.trajectory_tolerance", trajectory_tolerance)
     ref = simulate(problem, x3_0, n_out=N_POINTS)
     interval = problem.horizon / (N_POINTS - 1)
     cases = []

@@ -26,7 +26,6 @@ from pathlib import Path
 import numpy as np
 
 from ..cosim.master import CosimResult, cosimulate
-from ..defaults import SERVO_BANDWIDTH, SERVO_DAMPING
 from ..designs.antagonistic import AntagonisticPowerLaw
 from ..designs.base import Design
 from ..designs.registry import get_design
@@ -35,17 +34,18 @@ from ..fmus import PHYSICAL_PLANT, fmu_path
 from ..model.problem import Motion, Problem, check_finite
 from ..search.engines import resolve_engine
 from ..search.methods import minimize
+from ..settings import canonical, get, setting
 from ..simulate.physical import problem_for_design, simulate_physical
 from ..simulate.reference import desired_mean, desired_motion, simulate
 
 #: PhysicalActuator outputs every workflow co-simulation reports at the horizon.
 MOTOR_OUTPUTS = ("motor_work", "motor_work_per_motor")
 #: Optimisation engines of the workflow (the physical FMU is only used to evaluate).
-ENGINES = ("reference", "batch", "native")
+ENGINES = tuple(e for e in setting("engine").choices if e != "fmu")
 
 
-def physical_fmu_parameters(design: Design, *, bandwidth: float = SERVO_BANDWIDTH,
-                            damping: float = SERVO_DAMPING,
+def physical_fmu_parameters(design: Design, *, bandwidth: float | None = None,
+                            damping: float | None = None,
                             spring_feedforward: bool = True) -> dict[str, float]:
     """Start values of the ``PhysicalActuator`` FMU for ``design`` and a servo.
 
@@ -59,30 +59,32 @@ def physical_fmu_parameters(design: Design, *, bandwidth: float = SERVO_BANDWIDT
                            f"{design!r} is not one")
     return {"spring_exponent": design.exponent, "spring_constant": design.spring_constant,
             "motor1_inertia": design.inertia[0], "motor2_inertia": design.inertia[1],
-            "bandwidth": check_finite("servo bandwidth", bandwidth, positive=True),
-            "damping": check_finite("servo damping", damping, positive=True),
+            "bandwidth": check_finite("servo bandwidth", get("bandwidth", bandwidth),
+                                      positive=True),
+            "damping": check_finite("servo damping", get("damping", damping), positive=True),
             "spring_feedforward": bool(spring_feedforward)}
 
 
-def physical_plant_options(design: Design, *, bandwidth: float = SERVO_BANDWIDTH,
-                           damping: float = SERVO_DAMPING,
-                           spring_feedforward: bool = True, fmus: str = "native",
+def physical_plant_options(design: Design, *, bandwidth: float | None = None,
+                           damping: float | None = None,
+                           spring_feedforward: bool = True, fmus: str | None = None,
                            models_dir: str | os.PathLike | None = None,
                            plant: str | os.PathLike | None = None) -> dict:
     """Options of :func:`vsa_embody.cosim.cosimulate` (and of ``engine="fmu"``) that drive
     ``design``'s physical plant FMU: ``plant`` (default our ``PhysicalActuator`` of kind
     ``fmus``), its ``plant_parameters`` and the recorded :data:`MOTOR_OUTPUTS`."""
-    path = plant if plant is not None else fmu_path(PHYSICAL_PLANT, fmus, models_dir)
+    path = plant if plant is not None else fmu_path(PHYSICAL_PLANT, get("fmus", fmus),
+                                                    models_dir)
     parameters = physical_fmu_parameters(design, bandwidth=bandwidth, damping=damping,
                                          spring_feedforward=spring_feedforward)
     return {"plant": path, "plant_parameters": parameters, "plant_outputs": MOTOR_OUTPUTS}
 
 
 def cosimulate_physical(problem: Problem, design: Design, x3_0: float,
-                        x4_0: float | None = None, *, bandwidth: float = SERVO_BANDWIDTH,
-                        damping: float = SERVO_DAMPING, spring_feedforward: bool = True,
-                        fmus: str = "native", models_dir: str | os.PathLike | None = None,
-                        plant: str | os.PathLike | None = None, step: float = 1e-3,
+                        x4_0: float | None = None, *, bandwidth: float | None = None,
+                        damping: float | None = None, spring_feedforward: bool = True,
+                        fmus: str | None = None, models_dir: str | os.PathLike | None = None,
+                        plant: str | os.PathLike | None = None, step: float | None = None,
                         **options) -> CosimResult:
     """Co-simulate ``design``'s physical plant FMU with the embodiment controller FMU.
 
@@ -97,7 +99,8 @@ def cosimulate_physical(problem: Problem, design: Design, x3_0: float,
     physical["plant_parameters"].update(options.pop("plant_parameters", None) or {})
     physical["plant_outputs"] = tuple(dict.fromkeys(
         (*MOTOR_OUTPUTS, *options.pop("plant_outputs", ()))))
-    return cosimulate(problem, x3_0, x4_0, step=step, fmus=fmus, models_dir=models_dir,
+    return cosimulate(problem, x3_0, x4_0, step=get("step", step), fmus=get("fmus", fmus),
+                      models_dir=models_dir,
                       **physical, **options)
 
 
@@ -145,10 +148,10 @@ class WorkflowResult:
 
 def physical_workflow(design: str | Design = "antagonistic-quadratic",
                       params: Mapping[str, float] | None = None,
-                      problem: Problem | None = None, *, bandwidth: float = SERVO_BANDWIDTH,
-                      damping: float = SERVO_DAMPING, fmus: str = "native",
+                      problem: Problem | None = None, *, bandwidth: float | None = None,
+                      damping: float | None = None, fmus: str | None = None,
                       models_dir: str | os.PathLike | None = None,
-                      plant: str | os.PathLike | None = None, step: float = 1e-3,
+                      plant: str | os.PathLike | None = None, step: float | None = None,
                       engine: str | None = None, point: tuple[float, float] | None = None,
                       optimizer_options: Mapping | None = None,
                       x3_optimal: float | None = None,
@@ -159,7 +162,7 @@ def physical_workflow(design: str | Design = "antagonistic-quadratic",
        ``spring_constant``, or a built design) gives W = M~ at ``point`` (exact designs:
        anywhere);
     2. x3° minimises the problem's cost with that W (:func:`vsa_embody.search.methods.minimize`
-       on the ``engine``, one of :data:`ENGINES`; default the optimisers' own: ``native``
+       on the ``engine``, one of :data:`ENGINES`; default the optimisers' own: ``compiled``
        where it is built, else ``reference``), and again with fixed stiffness;
     3. each case — ``optimal``, ``first guess`` (:func:`vsa_embody.simulate.reference.desired_mean`,
        the line search's start) and ``fixed stiffness`` (u2 = 0, its own optimum) — is
@@ -171,6 +174,9 @@ def physical_workflow(design: str | Design = "antagonistic-quadratic",
     ``x3_optimal`` / ``x3_fixed`` skip an optimisation when already known (they must
     come from the same problem and W).
     """
+    step, fmus = get("step", step), get("fmus", fmus)
+    bandwidth, damping = get("bandwidth", bandwidth), get("damping", damping)
+    engine = None if engine is None else canonical("engine", engine)
     if engine is not None and engine not in ENGINES:
         raise ProblemError(f"unknown optimisation engine {engine!r} for the workflow; choose "
                            f"one of {', '.join(ENGINES)}")
@@ -194,7 +200,7 @@ def physical_workflow(design: str | Design = "antagonistic-quadratic",
              ("first guess", base, float(desired_mean(base))),
              ("fixed stiffness", fixed, float(x3_fixed))]
     plant = Path(plant) if plant is not None else fmu_path(PHYSICAL_PLANT, fmus, models_dir)
-    td, x1d, _ = desired_motion(base, n_out=2001)
+    td, x1d, _ = desired_motion(base)
     rows = []
     for label, prob, x3 in cases:
         ideal = simulate(prob, x3, n_out=2)
@@ -258,14 +264,14 @@ def format_workflow_table(result: WorkflowResult) -> str:
 
 def gain_sweep(problem: Problem, design: Design, x3_0: float,
                bandwidths: Sequence[float] = (10.0, 30.0, 100.0, 300.0), *,
-               damping: float = SERVO_DAMPING, coordinates="auto", **options) -> list[dict]:
+               damping: float | None = None, coordinates="auto", **options) -> list[dict]:
     """Departure of the physical motion from the ideal model as the servo stiffens.
 
     For each servo bandwidth: the largest |r - x1| against the ideal closed loop
     (:func:`vsa_embody.simulate.reference.simulate`, same problem and x3°) and against the
     desired motion alone, the largest servo errors in r̄ and k, and the motor work.
     """
-    n_out = int(options.pop("n_out", 2001))
+    n_out = int(get("n_out", options.pop("n_out", None)))
     ideal = simulate(problem, x3_0, n_out=n_out)
     td, x1d, x2d = desired_motion(problem, n_out=n_out)
     rows = []
@@ -285,8 +291,8 @@ def gain_sweep(problem: Problem, design: Design, x3_0: float,
     return rows
 
 
-def motor_work_comparison(problem: Problem, design: Design, *, bandwidth: float = SERVO_BANDWIDTH,
-                          damping: float = SERVO_DAMPING, coordinates="auto", point=None,
+def motor_work_comparison(problem: Problem, design: Design, *, bandwidth: float | None = None,
+                          damping: float | None = None, coordinates="auto", point=None,
                           optimizer_options: dict | None = None,
                           x3_optimal: float | None = None, x3_fixed: float | None = None,
                           **options) -> list[dict]:
@@ -313,7 +319,7 @@ def motor_work_comparison(problem: Problem, design: Design, *, bandwidth: float 
         x3_fixed = minimize(fixed, **opts).x3_0
     cases = [("optimal", base, x3_optimal), ("first guess", base, desired_mean(base)),
              ("fixed stiffness", fixed, x3_fixed)]
-    n_out = int(options.pop("n_out", 2001))
+    n_out = int(get("n_out", options.pop("n_out", None)))
     td, x1d, _ = desired_motion(base, n_out=n_out)
     rows = []
     for label, prob, x3 in cases:

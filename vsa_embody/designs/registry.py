@@ -11,12 +11,13 @@ how far Assumption 1 fails; :func:`format_design` renders that as text;
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping
 
 import numpy as np
 
 from .. import defaults as D
-from ..errors import ProblemError
+from ..errors import InfeasibleError, ProblemError
 from ..model.problem import check_finite
 from .antagonistic import DEFAULT_POINT, AntagonisticCubic, AntagonisticQuadratic
 from .base import Design
@@ -161,6 +162,19 @@ def describe_design(name: str | Design = "antagonistic-quadratic", *,
         "force_nonlinearity": force_nonlinearity(d, q, DEFAULT_BOX_HALFWIDTH[0],
                                                  coordinates=coords),
     }
+
+
+def check_finite_tree(obj, path: str = "") -> None:
+    """InfeasibleError naming the first non-finite number in a nested result such as
+    :func:`describe_design`'s (``path`` like ``dS_dq[1][0]``)."""
+    if isinstance(obj, dict):
+        for k, v in obj.items():
+            check_finite_tree(v, f"{path}.{k}" if path else str(k))
+    elif isinstance(obj, (list, tuple)):
+        for i, v in enumerate(obj):
+            check_finite_tree(v, f"{path}[{i}]")
+    elif isinstance(obj, float) and not math.isfinite(obj):
+        raise InfeasibleError(f"{path} = {obj}: not finite for these parameters")
 
 
 def format_design(info: Mapping) -> str:

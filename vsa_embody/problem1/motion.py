@@ -16,6 +16,7 @@ from scipy.optimize import minimize_scalar
 from ..errors import InfeasibleError
 from ..model import equations as eq
 from ..model.problem import Problem
+from ..settings import get
 
 
 @dataclass
@@ -55,9 +56,11 @@ def _period(sol, problem: Problem) -> float | None:
     return float(res.x)
 
 
-def desired_motion_dense(problem: Problem, *, rtol: float = 1e-12,
-                         atol: float = 1e-12) -> DesiredMotion:
-    """Integrate the desired motion once with dense output (and find its period)."""
+def desired_motion_dense(problem: Problem, *, rtol: float | None = None,
+                         atol: float | None = None) -> DesiredMotion:
+    """Integrate the desired motion once with dense output (and find its period);
+    ``rtol``, ``atol`` None: the registry's ``motion.rtol``, ``motion.atol``."""
+    rtol, atol = get("motion.rtol", rtol), get("motion.atol", atol)
     c = problem.motion.coefficients
 
     def rhs(_t, y):

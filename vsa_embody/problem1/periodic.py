@@ -28,6 +28,7 @@ import numpy as np
 from ..errors import InfeasibleError, ProblemError
 from ..model import equations as eq
 from ..model.problem import Problem, check_finite
+from ..settings import get
 from ..simulate.reference import simulate
 from .solve import OptimalResult
 
@@ -92,14 +93,16 @@ def periodic_coefficients(result: OptimalResult, harmonics: int = 20,
 
 
 def sampled_loop_with_v(problem: Problem, x3_0: float, x4_0: float, v, *,
-                        step: float = 1e-3, max_step: float = 1e-3
+                        step: float | None = None, max_step: float | None = None
                         ) -> tuple[float, tuple[float, ...], float]:
     """The fixed-step scheme of the FMUs with u = u0(x) + n(x) v(t): (J, terms, max |h|).
 
     The law is evaluated at the state predicted half a step ahead (the FMUs'
-    hold compensation), v at the step's midpoint.
+    hold compensation), v at the step's midpoint.  ``step``, ``max_step`` None: the
+    registry's ``step`` and ``max_step``.
     """
-    step = check_finite("step", step, positive=True)
+    step = check_finite("step", get("step", step), positive=True)
+    max_step = get("max_step", max_step)
     T = problem.horizon
     n = max(1, round(T / step))
     m, c, w = problem.mass, problem.motion.coefficients, problem.metric
@@ -167,17 +170,19 @@ def _kept(J_v0: float, J_star: float, J: float) -> float:
 
 
 def periodic_study(result: OptimalResult, J_v0: float, x3_v0: float, *, harmonics: int = 20,
-                   step: float | None = 1e-3) -> PeriodicStudy:
+                   step: float | None = None, sampled: bool = True) -> PeriodicStudy:
     """Fit v(theta) to ``result`` and run it from (x3°*, x4°*) in both loops.
 
     ``J_v0``, ``x3_v0``: the best v = 0 embodiment to compare with (its sampled
-    J is computed at the same ``step``; ``step=None`` skips the sampled loop).
+    J is computed at the same ``step``, None: the registry's ``step``; ``sampled=False``
+    skips the sampled loop).
     """
     vp = periodic_coefficients(result, harmonics)
     p = result.problem
-    ref = simulate(p, result.x3_0, result.x4_0, null_input=vp, n_out=2001)
+    ref = simulate(p, result.x3_0, result.x4_0, null_input=vp)
     J_s = J_v0s = h_s = None
-    if step is not None:
+    step = get("step", step)
+    if sampled:
         J_s, _, h_s = sampled_loop_with_v(p, result.x3_0, result.x4_0, vp, step=step)
         x4_v0 = p.stiffness_on_manifold(x3_v0)
         J_v0s, _, _ = sampled_loop_with_v(p, x3_v0, x4_v0, lambda t: 0.0 * np.asarray(t),

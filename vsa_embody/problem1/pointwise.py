@@ -28,8 +28,8 @@ from scipy.optimize import minimize_scalar
 from ..errors import InfeasibleError, ProblemError
 from ..model import equations as eq
 from ..model.problem import Problem, check_finite
+from ..settings import default, get
 from .motion import DesiredMotion, desired_motion_dense
-from .reduced import X4_MIN
 
 
 @dataclass
@@ -119,16 +119,19 @@ def _default_x3_bounds(problem: Problem) -> tuple[float, float]:
     return default_bounds(problem)
 
 
-def pointwise_bound(problem: Problem, *, x4_min: float = X4_MIN, points: int | None = None,
-                    grid_points: int = 21, xatol: float = 1e-8,
+def pointwise_bound(problem: Problem, *, x4_min: float | None = None,
+                    points: int | None = None, grid_points: int | None = None,
+                    xatol: float | None = None,
                     bounds: tuple[float, float] | None = None,
                     motion: DesiredMotion | None = None, verbose: bool = False
                     ) -> PointwiseBound:
     """The exact infimum of J over (x4°, x4(t) >= x4_min) for a cost without control term.
 
     ``points`` is the size of the time grid (odd; default 100 per second, at
-    least 2001).  Raises ProblemError if the problem's control weight is not zero, its
-    stiffness weight is zero, or it has fixed stiffness.
+    least the registry's ``n_out``); ``x4_min``, ``grid_points`` and ``xatol`` None: the
+    registry's ``x4_min``, ``grid_points`` and ``problem1.xatol``.  Raises ProblemError if
+    the problem's control weight is not zero, its stiffness weight is zero, or it has
+    fixed stiffness.
     """
     w_eq, w_k, w_u = problem.weights
     if w_u != 0.0:
@@ -138,9 +141,10 @@ def pointwise_bound(problem: Problem, *, x4_min: float = X4_MIN, points: int | N
         raise ProblemError(f"the pointwise bound needs a stiffness weight > 0, got {w_k}")
     if problem.fixed_stiffness:
         raise ProblemError("Problem 1 with fixed stiffness has no null-space freedom")
-    x4_min = check_finite("x4_min", x4_min, positive=True)
+    x4_min = check_finite("x4_min", get("x4_min", x4_min), positive=True)
+    grid_points, xatol = get("grid_points", grid_points), get("problem1.xatol", xatol)
     if points is None:
-        points = max(2001, 2 * math.ceil(50 * problem.horizon) + 1)
+        points = max(default("n_out"), 2 * math.ceil(50 * problem.horizon) + 1)
     if int(points) < 5 or int(points) % 2 == 0:
         raise ProblemError(f"points must be odd and >= 5, got {points}")
     motion = motion or desired_motion_dense(problem)

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 from ..model import equations as eq
 from ..model.problem import Problem
+from ..settings import default
 
 
 def equilibrium_start(problem: Problem, x4_0):
@@ -40,5 +41,6 @@ def null_input(problem: Problem, x1, x2, x4, x4_dot):
     return eq.null_input(*problem.metric, x1, x3, x4, u1, u2)
 
 
-#: Default lower bound x4_min [N/m] on the stiffness in Problem 1 (x4 > 0, Remark 1).
-X4_MIN = 1e-2
+#: Default lower bound x4_min [N/m] on the stiffness in Problem 1 (x4 > 0, Remark 1):
+#: the registry's ``x4_min``.
+X4_MIN = default("x4_min")

@@ -32,12 +32,14 @@ def null_input_function(result: OptimalResult, interpolation: str = "spline"):
     return lambda tt: spline(tt) if np.ndim(tt) else float(spline(tt))
 
 
-def replay(result: OptimalResult, *, interpolation: str = "spline", rtol: float = 1e-10,
-           atol: float = 1e-12, n_out: int = 2001) -> SimulationResult:
+def replay(result: OptimalResult, *, interpolation: str = "spline",
+           rtol: float | None = None, atol: float | None = None,
+           n_out: int | None = None) -> SimulationResult:
     """Simulate the loop from (x3°*, x4°*) with v(t) of ``result`` (open loop in v).
 
     With ``interpolation='exact'`` the integrator's step is limited to one mesh
-    interval, so it sees every piece of v.
+    interval, so it sees every piece of v.  ``rtol``, ``atol``, ``n_out`` None: the
+    reference engine's defaults (the registry's ``reference.rtol`` and so on).
     """
     v = null_input_function(result, interpolation)
     max_step = result.solution.mesh.h if interpolation == "exact" else np.inf

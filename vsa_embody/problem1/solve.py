@@ -17,10 +17,10 @@ import numpy as np
 
 from ..errors import ProblemError
 from ..model.problem import Problem, check_finite
+from ..settings import default, get
 from . import reduced
 from .collocation import CollocationSolution, Mesh, evaluate, solve_on_mesh
 from .motion import DesiredMotion, desired_motion_dense
-from .reduced import X4_MIN
 
 
 @dataclass
@@ -80,13 +80,13 @@ class OptimalResult:
 def _guess_from_simulation(problem: Problem, x3_0: float, mesh: Mesh) -> np.ndarray:
     """Node values of x4 of the v = 0 loop from x3° (a feasible start for IPOPT)."""
     from ..simulate.reference import simulate
-    run = simulate(problem, x3_0, n_out=max(2001, 8 * mesh.intervals + 1))
+    run = simulate(problem, x3_0, n_out=max(default("n_out"), 8 * mesh.intervals + 1))
     return np.interp(mesh.node_times(), run.t, run.x[3])
 
 
-def solve_problem1(problem: Problem, *, x4_min: float = X4_MIN, degree: int = 3,
-                   intervals: int | None = None, mesh_rtol: float = 1e-6,
-                   mesh_atol: float = 1e-12,
+def solve_problem1(problem: Problem, *, x4_min: float | None = None, degree: int = 3,
+                   intervals: int | None = None, mesh_rtol: float | None = None,
+                   mesh_atol: float | None = None,
                    max_refinements: int = 6, start: float | None = None,
                    guess: Callable | None = None, n_out: int = 4001,
                    motion: DesiredMotion | None = None,
@@ -100,13 +100,15 @@ def solve_problem1(problem: Problem, *, x4_min: float = X4_MIN, degree: int = 3,
     absolute, for J* = 0).  The initial guess is ``guess(t)`` (a stiffness history) if given, else
     the v = 0 loop from x3° = ``start`` (default the paper's initial guess, the
     mean of x1).  Raises ProblemError on bad settings, InfeasibleError when no
-    history is found.
+    history is found.  ``x4_min``, ``mesh_rtol``, ``mesh_atol`` None: the registry's
+    defaults (``x4_min``, ``problem1.mesh_rtol``, ``problem1.mesh_atol``).
     """
     if problem.fixed_stiffness:
         raise ProblemError("Problem 1 with fixed stiffness has no null-space freedom "
                            "(u2 = 0 leaves no v)")
-    x4_min = check_finite("x4_min", x4_min, positive=True)
-    mesh_rtol = check_finite("mesh_rtol", mesh_rtol, positive=True)
+    x4_min = check_finite("x4_min", get("x4_min", x4_min), positive=True)
+    mesh_rtol = check_finite("mesh_rtol", get("problem1.mesh_rtol", mesh_rtol), positive=True)
+    mesh_atol = get("problem1.mesh_atol", mesh_atol)
     if int(degree) < 1:
         raise ProblemError(f"degree must be >= 1, got {degree}")
     if int(max_refinements) < 1:

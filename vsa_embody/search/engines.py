@@ -8,11 +8,12 @@ infeasible candidate into an infinite cost.
 Engines:
     ``reference``: one :func:`vsa_embody.simulate.reference.simulate` per candidate.
     ``batch``: :func:`vsa_embody.simulate.batch.batch_costs`, all candidates at once.
-    ``native``: the compiled closed loop (:mod:`vsa_embody.simulate.compiled`), all
+    ``compiled``: the compiled closed loop (:mod:`vsa_embody.simulate.compiled`), all
         candidates in one C call; same integrator and tolerances as ``reference``.
+        ``native`` is a deprecated name of it (a :class:`DeprecationWarning`).
     ``fmu``: a co-simulation of the FMUs per candidate (:mod:`vsa_embody.cosim.master`).
 
-:func:`default_engine` picks ``native`` where it is built, else the pure-Python
+:func:`default_engine` picks ``compiled`` where it is built, else the pure-Python
 engine of each optimiser (``reference``, or ``batch`` for scans), and says once
 why it fell back.
 """
@@ -27,17 +28,18 @@ import numpy as np
 
 from ..errors import InfeasibleError, ProblemError
 from ..model.problem import Problem
+from ..settings import canonical, setting
 
-ENGINES = ("reference", "batch", "native", "fmu")
-#: Options of the native engine (:func:`vsa_embody.simulate.compiled.compiled_batch`).
-NATIVE_OPTIONS = ("rtol", "atol", "max_steps", "threads", "models")
+ENGINES = setting("engine").choices
+#: Options of the compiled engine (:func:`vsa_embody.simulate.compiled.compiled_batch`).
+COMPILED_OPTIONS = ("rtol", "atol", "max_steps", "threads", "models")
 
 _log = logging.getLogger("vsa_embody")
 _fallback_reported: set[str] = set()
 
 
 def default_engine(fallback: str = "reference", models=None) -> str:
-    """The engine an optimiser uses when none is named: ``native`` where it is built
+    """The engine an optimiser uses when none is named: ``compiled`` where it is built
     (:func:`vsa_embody.simulate.compiled.availability`), else ``fallback``.
 
     The first fallback of a process logs a warning saying why (the engine is not
@@ -46,7 +48,7 @@ def default_engine(fallback: str = "reference", models=None) -> str:
     from ..simulate.compiled import availability
     ok, reason = availability(models)
     if ok:
-        return "native"
+        return "compiled"
     if reason not in _fallback_reported:
         _fallback_reported.add(reason)
         _log.warning("%s; using the %s engine", reason, fallback)
@@ -54,8 +56,11 @@ def default_engine(fallback: str = "reference", models=None) -> str:
 
 
 def resolve_engine(engine: str | None, fallback: str, options: dict) -> str:
-    """``engine`` if named, else :func:`default_engine` for the models folder in ``options``."""
-    return default_engine(fallback, options.get("models")) if engine is None else engine
+    """``engine`` if named (a deprecated name replaced, with a warning), else
+    :func:`default_engine` for the models folder in ``options``."""
+    if engine is None:
+        return default_engine(fallback, options.get("models"))
+    return canonical("engine", engine)
 
 
 class CostEvaluator:
@@ -65,6 +70,7 @@ class CostEvaluator:
                  rtol: float | None = None, atol: float | None = None,
                  progress: Callable[[float, float], None] | None = None,
                  **engine_options) -> None:
+        engine = canonical("engine", engine)
         if engine not in ENGINES:
             raise ProblemError(f"unknown engine {engine!r}; choose one of {', '.join(ENGINES)}")
         self.problem = problem
@@ -75,11 +81,11 @@ class CostEvaluator:
         if atol is not None:
             self.options["atol"] = atol
         self.progress = progress
-        if engine == "native":
+        if engine == "compiled":
             from ..simulate.compiled import load
-            unknown = sorted(set(self.options) - set(NATIVE_OPTIONS))
+            unknown = sorted(set(self.options) - set(COMPILED_OPTIONS))
             if unknown:
-                raise ProblemError(f"the native engine takes {', '.join(NATIVE_OPTIONS)}, not "
+                raise ProblemError(f"the compiled engine takes {', '.join(COMPILED_OPTIONS)}, not "
                                    f"{', '.join(unknown)}")
             load(self.options.get("models"))  # explicitly asked for: unavailable is an error
         self.cache: dict[float, float] = {}
@@ -113,7 +119,7 @@ class CostEvaluator:
         if self.engine == "batch":
             from ..simulate.batch import batch_costs
             return list(batch_costs(self.problem, xs, **self.options).J)
-        if self.engine == "native":
+        if self.engine == "compiled":
             from ..simulate.compiled import compiled_batch
             return list(compiled_batch(self.problem, xs, **self.options).J)
         return [self._single(x) for x in xs]

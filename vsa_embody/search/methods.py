@@ -9,8 +9,10 @@ Three methods, one result type (like scipy.optimize's ``OptimizeResult``):
   true minimum where the line search's bounded travel cannot.
 
 Each takes ``engine`` (see :mod:`vsa_embody.search.engines`); left at None it is
-``native`` where the compiled engine is built, else ``reference`` (``batch`` for
-:func:`scan`), with a one-time warning saying why.
+``compiled`` where the compiled engine is built, else ``reference`` (``batch`` for
+:func:`scan`), with a one-time warning saying why.  Every option left at None takes
+the registry's default (:mod:`vsa_embody.settings`: ``eps1``, ``delta``, ``max_iter``,
+``points``, ``refine``, ``grid_points``, ``xatol``).
 """
 
 from __future__ import annotations
@@ -24,6 +26,7 @@ from scipy.optimize import minimize_scalar
 
 from ..errors import InfeasibleError, ProblemError
 from ..model.problem import Problem, check_finite
+from ..settings import get
 from ..simulate.reference import desired_mean, desired_motion
 from .engines import CostEvaluator, resolve_engine
 
@@ -114,8 +117,9 @@ def _check_bounds(problem: Problem, bounds) -> tuple[float, float]:
     return lo, hi
 
 
-def linesearch(problem: Problem, x3_init: float | None = None, *, eps1: float = 0.2,
-               delta: float = 0.005, max_iter: int = 100, engine: str | None = None,
+def linesearch(problem: Problem, x3_init: float | None = None, *,
+               eps1: float | None = None, delta: float | None = None,
+               max_iter: int | None = None, engine: str | None = None,
                progress: Callable[[float, float], None] | None = None,
                **engine_options) -> EmbodimentResult:
     """The line search of Section 5, exactly as the paper states it.
@@ -126,8 +130,9 @@ def linesearch(problem: Problem, x3_init: float | None = None, *, eps1: float = 
     better neighbour and halve the step.  The total travel is bounded by
     2 eps1, which ``extra['travel']`` and ``extra['travel_bound']`` report.
     """
+    eps1, max_iter = get("eps1", eps1), get("max_iter", max_iter)
     eps = check_finite("eps1", eps1, positive=True)
-    delta = check_finite("delta", delta, positive=True)
+    delta = check_finite("delta", get("delta", delta), positive=True)
     if int(max_iter) < 1:
         raise ProblemError(f"max_iter must be >= 1, got {max_iter}")
     engine = resolve_engine(engine, "reference", engine_options)
@@ -157,8 +162,8 @@ def linesearch(problem: Problem, x3_init: float | None = None, *, eps1: float = 
                        x3_init=x_start, steps=steps)
 
 
-def scan(problem: Problem, bounds: tuple[float, float] | None = None, *, points: int = 201,
-         refine: int = 2, engine: str | None = None,
+def scan(problem: Problem, bounds: tuple[float, float] | None = None, *,
+         points: int | None = None, refine: int | None = None, engine: str | None = None,
          progress: Callable[[float, float], None] | None = None,
          **engine_options) -> EmbodimentResult:
     """Brute force: J on ``points`` equally spaced x3° in ``bounds``, then
@@ -168,6 +173,7 @@ def scan(problem: Problem, bounds: tuple[float, float] | None = None, *, points:
     """
     engine = resolve_engine(engine, "batch", engine_options)
     lo, hi = _check_bounds(problem, bounds)
+    points, refine = get("points", points), get("refine", refine)
     if int(points) < 3:
         raise ProblemError(f"points must be >= 3, got {points}")
     if int(refine) < 0:
@@ -193,7 +199,8 @@ def scan(problem: Problem, bounds: tuple[float, float] | None = None, *, points:
 
 
 def minimize(problem: Problem, bounds: tuple[float, float] | None = None, *,
-             grid_points: int = 21, xatol: float = 1e-6, engine: str | None = None,
+             grid_points: int | None = None, xatol: float | None = None,
+             engine: str | None = None,
              progress: Callable[[float, float], None] | None = None,
              **engine_options) -> EmbodimentResult:
     """Bounded scalar minimisation of J(x3°).
@@ -205,7 +212,8 @@ def minimize(problem: Problem, bounds: tuple[float, float] | None = None, *,
     """
     engine = resolve_engine(engine, "reference", engine_options)
     lo, hi = _check_bounds(problem, bounds)
-    xatol = check_finite("xatol", xatol, positive=True)
+    xatol = check_finite("xatol", get("xatol", xatol), positive=True)
+    grid_points = get("grid_points", grid_points)
     if int(grid_points) < 3:
         raise ProblemError(f"grid_points must be >= 3, got {grid_points}")
     with CostEvaluator(problem, engine, progress=progress, **engine_options) as ev:

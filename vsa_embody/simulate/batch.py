@@ -19,11 +19,12 @@ from scipy.integrate import solve_ivp
 
 from ..errors import InfeasibleError
 from ..model.problem import Problem, check_finite
+from ..settings import get
 from .reference import closed_loop_rhs
 
 #: Default tolerances of the batched engine (checked against the reference in tests).
-RTOL = 1e-9
-ATOL = 1e-12
+RTOL = get("batch.rtol")
+ATOL = get("batch.atol")
 
 
 @dataclass
@@ -53,11 +54,12 @@ class BatchResult:
         return np.where(self.feasible, J, np.inf)
 
 
-def batch_costs(problem: Problem, x3_0, *, rtol: float = RTOL, atol: float = ATOL,
+def batch_costs(problem: Problem, x3_0, *, rtol: float | None = None,
+                atol: float | None = None,
                 method: str = "DOP853") -> BatchResult:
     """Cost J of every candidate in ``x3_0`` (x4° from the manifold), integrated together."""
-    rtol = check_finite("rtol", rtol, positive=True)
-    atol = check_finite("atol", atol, positive=True)
+    rtol = check_finite("rtol", get("batch.rtol", rtol), positive=True)
+    atol = check_finite("atol", get("batch.atol", atol), positive=True)
     x3 = np.atleast_1d(np.asarray(x3_0, dtype=float))
     n = x3.size
     if n == 0 or not np.all(np.isfinite(x3)):

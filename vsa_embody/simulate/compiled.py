@@ -1,4 +1,4 @@
-"""The compiled closed loop (``engine="native"``): single and batched runs through ctypes.
+"""The compiled closed loop (``engine="compiled"``): single and batched runs through ctypes.
 
 The C engine (``fmu_src/native/closed_loop.c``, built by ``vsa-embody build-fmus``
 into ``<models>/engine/``) integrates the same 7-state system as the reference
@@ -27,16 +27,17 @@ import numpy as np
 
 from ..errors import InfeasibleError, ProblemError
 from ..model.problem import Problem, check_finite
+from ..settings import get
 
 #: Subfolder of the models folder that holds the engine.
 ENGINE_FOLDER = "engine"
 #: File stem of the engine library.
 LIBRARY_STEM = "libvsa_closed_loop"
 #: Default tolerances: those of the reference, so results agree with it.
-RTOL = 1e-10
-ATOL = 1e-12
+RTOL = get("compiled.rtol")
+ATOL = get("compiled.atol")
 #: Default cap on accepted integrator steps per run.
-MAX_STEPS = 10_000_000
+MAX_STEPS = get("compiled.max_steps")
 #: Largest number of threads a batch may use.
 MAX_THREADS = 64
 #: Must equal VSA_LOOP_ABI_VERSION and VSA_LOOP_MAX_COEFFICIENTS of closed_loop.h.
@@ -52,7 +53,7 @@ INFEASIBLE_START = -1
 
 
 class CompiledEngineUnavailable(ProblemError):
-    """The native engine was asked for but its library is not built or not loadable."""
+    """The compiled engine was asked for but its library is not built or not loadable."""
 
 
 class _LoopProblem(ctypes.Structure):
@@ -96,12 +97,12 @@ def load(models: str | os.PathLike | None = None) -> ctypes.CDLL:
         return _LOADED[path]
     if not path.is_file():
         raise CompiledEngineUnavailable(
-            f"native engine not built: {path} not found; run `vsa-embody build-fmus` "
+            f"compiled engine not built: {path} not found; run `vsa-embody build-fmus` "
             f"(needs a C compiler) or point $VSA_EMBODY_MODELS / models_dir at its models folder")
     try:
         lib = ctypes.CDLL(str(path))
     except OSError as exc:
-        raise CompiledEngineUnavailable(f"native engine {path} cannot be loaded: {exc}") from None
+        raise CompiledEngineUnavailable(f"compiled engine {path} cannot be loaded: {exc}") from None
     psize, rsize = ctypes.c_long(), ctypes.c_long()
     lib.vsa_loop_abi.argtypes = [ctypes.POINTER(ctypes.c_long)] * 2
     lib.vsa_loop_abi.restype = ctypes.c_int
@@ -109,7 +110,7 @@ def load(models: str | os.PathLike | None = None) -> ctypes.CDLL:
     if (version, psize.value, rsize.value) != (ABI_VERSION, ctypes.sizeof(_LoopProblem),
                                                RESULT_DTYPE.itemsize):
         raise CompiledEngineUnavailable(
-            f"native engine {path} does not match this vsa_embody (ABI {version}, struct "
+            f"compiled engine {path} does not match this vsa_embody (ABI {version}, struct "
             f"sizes {psize.value}/{rsize.value}; expected {ABI_VERSION}, "
             f"{ctypes.sizeof(_LoopProblem)}/{RESULT_DTYPE.itemsize}): rebuild it with "
             f"`vsa-embody build-fmus`")
@@ -130,14 +131,14 @@ def availability(models: str | os.PathLike | None = None) -> tuple[bool, str]:
 
 
 def is_available(models: str | os.PathLike | None = None) -> bool:
-    """Whether the native engine is built and loadable."""
+    """Whether the compiled engine is built and loadable."""
     return availability(models)[0]
 
 
 def _loop_problem(problem: Problem, rtol: float, atol: float, max_steps: int) -> _LoopProblem:
     c = problem.motion.coefficients
     if len(c) > MAX_COEFFICIENTS:
-        raise ProblemError(f"the native engine takes at most {MAX_COEFFICIENTS} polynomial "
+        raise ProblemError(f"the compiled engine takes at most {MAX_COEFFICIENTS} polynomial "
                            f"coefficients, got {len(c)}; use engine='reference'")
     p = _LoopProblem()
     p.mass = problem.mass
@@ -201,7 +202,7 @@ class CompiledBatch:
 
 @dataclass
 class CompiledRun:
-    """Outcome of one native run (see :class:`CompiledBatch` for the fields)."""
+    """Outcome of one compiled run (see :class:`CompiledBatch` for the fields)."""
 
     x3_0: float
     x4_0: float
@@ -241,8 +242,9 @@ def _message(status: int, t_end: float, x3_0: float, x4_0: float) -> str:
 
 
 def _tolerances(rtol, atol, max_steps, threads) -> tuple[float, float, int, int]:
-    rtol = check_finite("rtol", rtol, positive=True)
-    atol = check_finite("atol", atol, positive=True)
+    rtol = check_finite("rtol", get("compiled.rtol", rtol), positive=True)
+    atol = check_finite("atol", get("compiled.atol", atol), positive=True)
+    max_steps = get("compiled.max_steps", max_steps)
     for name, v, top in (("max_steps", max_steps, None), ("threads", threads, MAX_THREADS)):
         if (isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < 1
                 or (top is not None and v > top)):
@@ -270,8 +272,8 @@ def _run_c(lib, p: _LoopProblem, x3: np.ndarray, x4: np.ndarray, threads: int) -
     return out
 
 
-def compiled_batch(problem: Problem, x3_0, x4_0=None, *, rtol: float = RTOL,
-                 atol: float = ATOL, max_steps: int = MAX_STEPS, threads: int = 1,
+def compiled_batch(problem: Problem, x3_0, x4_0=None, *, rtol: float | None = None,
+                 atol: float | None = None, max_steps: int | None = None, threads: int = 1,
                  models: str | os.PathLike | None = None) -> CompiledBatch:
     """Run every candidate of ``x3_0`` (x4° from the manifold, or ``x4_0``) in one C call
     (``threads`` > 1: that many calls on contiguous chunks, in parallel threads).
@@ -305,9 +307,10 @@ def compiled_batch(problem: Problem, x3_0, x4_0=None, *, rtol: float = RTOL,
 
 
 def compiled_run(problem: Problem, x3_0: float, x4_0: float | None = None, *,
-               rtol: float = RTOL, atol: float = ATOL, max_steps: int = MAX_STEPS,
+               rtol: float | None = None, atol: float | None = None,
+               max_steps: int | None = None,
                models: str | os.PathLike | None = None) -> CompiledRun:
-    """One native run from (x1°, x2°, x3°, x4°); x4° defaults to the manifold value.
+    """One compiled run from (x1°, x2°, x3°, x4°); x4° defaults to the manifold value.
 
     The start is checked like the reference's (:meth:`Problem.initial_state`:
     an infeasible or off-manifold start raises); how the run ended is in

@@ -26,6 +26,7 @@ from scipy.integrate import solve_ivp
 from ..errors import InfeasibleError, ProblemError
 from ..model import equations as eq
 from ..model.problem import Problem, check_finite
+from ..settings import get
 from .reference import closed_loop_rhs
 
 #: Disturbance shapes: a rectangular pulse, or a step that stays on.
@@ -121,9 +122,14 @@ def _finish(problem: Problem, t, x, u, force, J: float, engine: str) -> Disturbe
 
 
 def simulate_disturbed(problem: Problem, x3_0: float, disturbance: Disturbance, *,
-                       n_out: int = 2001, rtol: float = 1e-11, atol: float = 1e-13
-                       ) -> DisturbedRun:
-    """The reference: solve_ivp of (x, I_eq, I_k, I_u), one segment per piece of F_d."""
+                       n_out: int | None = None, rtol: float | None = None,
+                       atol: float | None = None) -> DisturbedRun:
+    """The reference: solve_ivp of (x, I_eq, I_k, I_u), one segment per piece of F_d.
+
+    None: the registry's default (``n_out``, ``disturbance.rtol``, ``disturbance.atol``).
+    """
+    n_out = get("n_out", n_out)
+    rtol, atol = get("disturbance.rtol", rtol), get("disturbance.atol", atol)
     y = np.array([*problem.initial_state(x3_0, None), 0.0, 0.0, 0.0])
     x4_0 = float(y[3])
     T, m = problem.horizon, problem.mass
@@ -156,11 +162,12 @@ def simulate_disturbed(problem: Problem, x3_0: float, disturbance: Disturbance, 
 
 
 def fmu_disturbed(problem: Problem, x3_0: float, disturbance: Disturbance, fmu: str | Path, *,
-                  step: float = 0.01, n_out: int = 2001) -> DisturbedRun:
+                  step: float | None = None, n_out: int | None = None) -> DisturbedRun:
     """The EmbodiedActuator FMU stepped by fmpy with F_d set at the start of each step.
 
     ``step`` is the communication step; F_d's switching times should be multiples of it
-    (else the FMU sees the switch up to one step late).
+    (else the FMU sees the switch up to one step late).  None: the registry's default
+    (``disturbance.step``, ``n_out``).
     """
     from fmpy import extract, read_model_description
     from fmpy.fmi2 import FMU2Slave
@@ -168,7 +175,8 @@ def fmu_disturbed(problem: Problem, x3_0: float, disturbance: Disturbance, fmu: 
     from ..contract import contract
     from ..cosim.master import controller_start_values
 
-    step = check_finite("step", step, positive=True)
+    step = check_finite("step", get("disturbance.step", step), positive=True)
+    n_out = get("n_out", n_out)
     md = read_model_description(str(fmu))
     vr = {v.name: v.valueReference for v in md.modelVariables}
     if problem.fixed_stiffness:

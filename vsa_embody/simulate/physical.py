@@ -24,7 +24,6 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from ..defaults import SERVO_BANDWIDTH, SERVO_DAMPING
 from ..designs import plant_equations as pe
 from ..designs.antagonistic import DEFAULT_POINT
 from ..designs.base import Design
@@ -33,9 +32,10 @@ from ..designs.physical import PhysicalPlant, Servo
 from ..errors import InfeasibleError, ProblemError
 from ..model import equations as eq
 from ..model.problem import Problem, check_finite
+from ..settings import get
 
-RTOL = 1e-9
-ATOL = 1e-10
+RTOL = get("physical.rtol")
+ATOL = get("physical.atol")
 
 
 @dataclass
@@ -116,23 +116,25 @@ def operating_box(result) -> tuple[tuple[float, float], tuple[float, float]]:
 
 def simulate_physical(problem: Problem, design: Design, x3_0: float,
                       x4_0: float | None = None, *, servo: Servo | None = None,
-                      bandwidth: float = SERVO_BANDWIDTH, damping: float = SERVO_DAMPING,
-                      coordinates="auto", rtol: float = RTOL, atol: float = ATOL,
-                      method: str = "DOP853", n_out: int = 2001,
+                      bandwidth: float | None = None, damping: float | None = None,
+                      coordinates="auto", rtol: float | None = None, atol: float | None = None,
+                      method: str = "DOP853", n_out: int | None = None,
                       max_step: float = math.inf) -> PhysicalResult:
     """Simulate the physical plant of ``design`` under the embodiment controller.
 
     The plant starts at (x1°, x2°) with the motors at S^-1(x3°, x4°) (x4° from
-    the manifold by default).  ``servo`` defaults to
+    the manifold by default).  None: the registry's default.  ``servo`` defaults to
     :meth:`Servo.from_bandwidth(design, bandwidth, damping) <Servo.from_bandwidth>`.
     The controller uses ``problem``'s metric: build it with
     :func:`problem_for_design` to use the design's M~.
     """
-    rtol = check_finite("rtol", rtol, positive=True)
-    atol = check_finite("atol", atol, positive=True)
+    rtol = check_finite("rtol", get("physical.rtol", rtol), positive=True)
+    atol = check_finite("atol", get("physical.atol", atol), positive=True)
+    n_out = get("n_out", n_out)
     if int(n_out) < 2:
         raise ProblemError(f"n_out must be >= 2, got {n_out}")
-    servo = Servo.from_bandwidth(design, bandwidth, damping) if servo is None else servo
+    if servo is None:
+        servo = Servo.from_bandwidth(design, get("bandwidth", bandwidth), get("damping", damping))
     plant = PhysicalPlant(design, servo, problem.mass, coordinates)
     x1, x2, x3_0, x4_0 = problem.initial_state(x3_0, x4_0)
     u0 = problem.control(x1, x2, x3_0, x4_0)

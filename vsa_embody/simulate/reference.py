@@ -21,10 +21,7 @@ from .. import defaults as D
 from ..errors import InfeasibleError, ProblemError
 from ..model import equations as eq
 from ..model.problem import Problem, check_finite
-
-#: Default tolerances of the reference engine.
-RTOL = 1e-10
-ATOL = 1e-12
+from ..settings import get
 
 
 @dataclass
@@ -67,6 +64,21 @@ class SimulationResult:
                 "u_equilibrium": self.u[0], "u_stiffness": self.u[1],
                 "force": eq.spring_force(self.x[0], self.x[2], self.x[3]),
                 "h": self.h, "J": self.cost_terms.T @ np.asarray(self.problem.weights)}
+
+    def check_finite(self, where: str = "") -> None:
+        """InfeasibleError naming the first non-finite column (see :func:`check_finite_columns`)."""
+        check_finite_columns(self.columns(), where)
+
+
+def check_finite_columns(columns: dict, where: str = "") -> None:
+    """Every number of a run's output columns must be finite; else an InfeasibleError
+    naming the column, its value and the first row (``where`` says which run)."""
+    for name, values in columns.items():
+        arr = np.asarray(values, dtype=float)
+        bad = ~np.isfinite(arr)
+        if bad.any():
+            raise InfeasibleError(f"the run{where} gave a non-finite {name} = "
+                                  f"{arr[bad][0]} (first at row {int(np.argmax(bad))})")
 
 
 def loop_control(problem: Problem, t, x1, x2, x3, x4,
@@ -145,10 +157,10 @@ _stiffness_event.direction = -1
 
 
 def simulate(problem: Problem, x3_0: float, x4_0: float | None = None, *,
-             rtol: float = RTOL, atol: float = ATOL, method: str = "DOP853",
-             n_out: int = 2001, max_step: float = math.inf,
-             null_input: Callable | None = None, max_rhs: int = D.REFERENCE_MAX_RHS,
-             max_seconds: float = D.REFERENCE_MAX_SECONDS,
+             rtol: float | None = None, atol: float | None = None, method: str = "DOP853",
+             n_out: int | None = None, max_step: float = math.inf,
+             null_input: Callable | None = None, max_rhs: int | None = None,
+             max_seconds: float | None = None,
              progress: Progress | None = None) -> SimulationResult:
     """Simulate the closed loop from (x1°, x2°, x3°, x4°) over the horizon.
 
@@ -161,10 +173,13 @@ def simulate(problem: Problem, x3_0: float, x4_0: float | None = None, *,
     ``max_seconds`` of wall time raise :class:`ProblemError` naming the cap (an
     ill-conditioned setting, e.g. tight tolerances, a stiff loop).  ``progress``, if
     given, is called as ``progress(t, evaluations, wall_seconds)`` every 256
-    right-hand-side evaluations (the caller throttles what it shows).
+    right-hand-side evaluations (the caller throttles what it shows).  None: the
+    registry's default (``reference.rtol``, ``reference.atol``, ``n_out``,
+    ``limits.reference_max_rhs``, ``limits.reference_max_seconds``).
     """
-    rtol = check_finite("rtol", rtol, positive=True)
-    atol = check_finite("atol", atol, positive=True)
+    rtol = check_finite("rtol", get("reference.rtol", rtol), positive=True)
+    atol = check_finite("atol", get("reference.atol", atol), positive=True)
+    n_out, max_rhs, max_seconds = _caps(n_out, max_rhs, max_seconds)
     if int(n_out) < 2:
         raise ProblemError(f"n_out must be >= 2, got {n_out}")
     if int(n_out) > D.MAX_N_OUT:
@@ -199,16 +214,25 @@ def simulate(problem: Problem, x3_0: float, x4_0: float | None = None, *,
                             x4_0=x4_0, problem=problem, nfev=sol.nfev, message=sol.message)
 
 
-def desired_motion(problem: Problem, *, rtol: float = RTOL, atol: float = ATOL,
-                   n_out: int = 2001, max_rhs: int = D.REFERENCE_MAX_RHS,
-                   max_seconds: float = D.REFERENCE_MAX_SECONDS):
+def _caps(n_out, max_rhs, max_seconds) -> tuple:
+    """n_out, max_rhs and max_seconds, None replaced by the registry's defaults."""
+    return (get("n_out", n_out), get("limits.reference_max_rhs", max_rhs),
+            get("limits.reference_max_seconds", max_seconds))
+
+
+def desired_motion(problem: Problem, *, rtol: float | None = None,
+                   atol: float | None = None, n_out: int | None = None,
+                   max_rhs: int | None = None, max_seconds: float | None = None):
     """The desired motion alone, x1'' = phi(x1) from (x1°, x2°): (t, x1, x2).
 
     Memoised on the numbers it depends on (phi, x1°, x2°, T, tolerances, n_out):
     every optimiser of a problem asks for it, and reproducing Section 6 runs
     twelve optimisations of the same motion.  The arrays returned are copies.
-    Bounded as :func:`simulate` is (``max_rhs``, ``max_seconds``).
+    Bounded as :func:`simulate` is (``max_rhs``, ``max_seconds``); None: the registry's
+    defaults, as for :func:`simulate`.
     """
+    rtol, atol = get("reference.rtol", rtol), get("reference.atol", atol)
+    n_out, max_rhs, max_seconds = _caps(n_out, max_rhs, max_seconds)
     t, x1, x2 = _desired_motion(problem.motion.coefficients, problem.x1_0, problem.x2_0,
                                 problem.horizon, float(rtol), float(atol), int(n_out),
                                 int(max_rhs), float(max_seconds))
@@ -227,14 +251,15 @@ def _desired_motion(c: tuple[float, ...], x1_0: float, x2_0: float, horizon: flo
     return sol.t, sol.y[0], sol.y[1]
 
 
-def desired_mean(problem: Problem, *, rtol: float = RTOL, atol: float = ATOL,
-                 max_rhs: int = D.REFERENCE_MAX_RHS,
-                 max_seconds: float = D.REFERENCE_MAX_SECONDS) -> float:
+def desired_mean(problem: Problem, *, rtol: float | None = None, atol: float | None = None,
+                 max_rhs: int | None = None, max_seconds: float | None = None) -> float:
     """Time average of x1 over the horizon for the desired motion alone.
 
     This is the paper's initial guess x3°,1 for the line search (Section 6.2).
     Memoised and bounded like :func:`desired_motion`.
     """
+    rtol, atol = get("reference.rtol", rtol), get("reference.atol", atol)
+    _, max_rhs, max_seconds = _caps(None, max_rhs, max_seconds)
     return _desired_mean(problem.motion.coefficients, problem.x1_0, problem.x2_0,
                          problem.horizon, float(rtol), float(atol), int(max_rhs),
                          float(max_seconds))

@@ -23,6 +23,7 @@ from dataclasses import dataclass
 from ..errors import InfeasibleError, ProblemError
 from ..model import equations as eq
 from ..model.problem import Problem, check_finite
+from ..settings import get
 
 
 @dataclass
@@ -35,15 +36,18 @@ class SampledResult:
     steps: int
 
 
-def sampled_closed_loop(problem: Problem, x3_0: float, *, step: float = 1e-3,
-                        stop_time: float | None = None, max_step: float = 1e-3,
+def sampled_closed_loop(problem: Problem, x3_0: float, *, step: float | None = None,
+                        stop_time: float | None = None, max_step: float | None = None,
                         hold_compensation: bool = True, ordering: str = "gauss-seidel",
                         predict: bool = True) -> SampledResult:
-    """Run the closed loop as a fixed-step co-simulation would, in pure Python."""
+    """Run the closed loop as a fixed-step co-simulation would, in pure Python.
+
+    ``step`` and ``max_step`` None: the registry's ``step`` and ``max_step``.
+    """
     if ordering not in ("gauss-seidel", "jacobi"):
         raise ProblemError(f"unknown ordering {ordering!r}; choose gauss-seidel or jacobi")
-    step = check_finite("step", step, positive=True)
-    max_step = check_finite("max_step", max_step, positive=True)
+    step = check_finite("step", get("step", step), positive=True)
+    max_step = check_finite("max_step", get("max_step", max_step), positive=True)
     T = problem.horizon if stop_time is None else check_finite("stop_time", stop_time,
                                                                 positive=True)
     n = round(T / step)
