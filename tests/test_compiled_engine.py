@@ -192,7 +192,8 @@ def test_compiled_is_the_default_only_where_built(engine_models, tmp_path, monke
     with caplog.at_level(logging.WARNING, logger="vsa_embody"):
         assert linesearch(p, max_iter=2).engine == "reference"
         assert scan(p, points=5, refine=0).engine == "batch"
-    assert "compiled engine not built" in caplog.text and "using the reference engine" in caplog.text
+    assert "compiled engine not built" in caplog.text
+    assert "using the reference engine" in caplog.text
 
 
 def test_cli_compiled_engine(engine_models, tmp_path, monkeypatch, capsys):

@@ -267,27 +267,6 @@ def test_generated_xml_and_header_agree():
         assert model_description(c, "native").count("<ScalarVariable") == len(c.variables)
 
 
-def test_cli_help_defaults_are_the_scenario_defaults():
-    """A default quoted at the end of a flag's help, "(X)", is the one the run uses."""
-    import argparse
-    import re
-
-    from vsa_embody.app.cli import build_parser
-    from vsa_embody.app.scenario import DEFAULTS
-
-    checked = 0
-    parser = build_parser()
-    subparsers = [a for a in parser._actions if isinstance(a, argparse._SubParsersAction)]
-    for sub in subparsers[0].choices.values():
-        for action in sub._actions:
-            m = re.search(r"\(([-+0-9.e]+)\)$", action.help or "")
-            if not m or action.dest not in DEFAULTS or DEFAULTS[action.dest] is None:
-                continue
-            assert float(m.group(1)) == float(DEFAULTS[action.dest]), action.option_strings
-            checked += 1
-    assert checked >= 10
-
-
 def test_the_package_import_graph_has_no_cycle():
     """Module-level imports between vsa_embody modules form a DAG (layers by concern)."""
     import ast

@@ -125,7 +125,7 @@ def test_simulate_progress_is_off_when_not_a_terminal_or_quiet(capsys, tmp_path)
 def test_a_stalled_run_still_reports(monkeypatch, capsys):
     """t standing still (a crawling integrator): a line every PROGRESS_STALL_SECONDS."""
     from vsa_embody import defaults as D
-    from vsa_embody.app.cli import _RunProgress
+    from vsa_embody.app.progress import RunProgress as _RunProgress
     monkeypatch.setattr(D, "PROGRESS_STALL_SECONDS", 0.0)
     report = _RunProgress(100.0, "rhs evaluations", "max_rhs = 2e+07 evaluations")
     report(0.5, 256, 1.0)

@@ -44,7 +44,9 @@ class Setting:
         kind: one of :data:`KINDS`; ``floats`` is a list of numbers, ``table`` a TOML table.
         help: what it is, one phrase.
         unit: the SI unit, "" for a pure number.
-        low, high: the accepted range (inclusive); None: unbounded on that side.
+        low, high: the accepted range; None: unbounded on that side.  ``high`` is
+            inclusive, ``low`` too for integers and where ``low_inclusive``, else a
+            float must be above it (``mass`` > 0).
         choices: the accepted words of a ``str`` setting.
         size: how many numbers a ``floats`` setting takes (None: any).
         group: where docs/options.md and the CLI list it.
@@ -66,6 +68,7 @@ class Setting:
     unit: str = ""
     low: float | None = None
     high: float | None = None
+    low_inclusive: bool = False
     choices: tuple[str, ...] = ()
     size: int | None = None
     group: str = "problem"
@@ -99,7 +102,8 @@ class Setting:
             return ""
         lo = "-inf" if self.low is None else format_value(self.low)
         hi = "inf" if self.high is None else format_value(self.high)
-        return f"[{lo}, {hi}]"
+        closed = self.low is not None and (self.low_inclusive or self.kind == "int")
+        return f"{'[' if closed else '('}{lo}, {hi}{']' if self.high is not None else ')'}"
 
 
 def format_value(value: object) -> str:
@@ -115,6 +119,8 @@ def format_value(value: object) -> str:
 
 # -- caps on input: larger values are rejected up front, since they make the integrators
 #    crawl or overflow instead of answering -------------------------------------------------
+_MAX_HORIZON = 1e5
+_MAX_STABILISATION = 1e4
 _MAX_N_OUT = 10_000_000
 _MAX_GRID_POINTS = 1_000_000
 _SUBSTEPS = 1e8
@@ -130,7 +136,7 @@ _REGISTRY: tuple[Setting, ...] = (
     Setting("motion", "duffing", "str", "desired motion",
             choices=("harmonic", "duffing", "polynomial")),
     Setting("omega", 1.0, "float", "harmonic angular frequency", "rad/s", axis="problem"),
-    Setting("alpha", 1.0, "float", "Duffing alpha (x1'' + beta x1 + alpha x1^3 = gamma)",
+    Setting("alpha", 1.0, "float", "Duffing alpha",
             axis="problem"),
     Setting("beta", -2.0, "float", "Duffing beta", axis="problem"),
     Setting("gamma", 3.0, "float", "Duffing gamma", axis="problem"),
@@ -142,7 +148,13 @@ _REGISTRY: tuple[Setting, ...] = (
     Setting("x2_0", 0.0, "float", "initial velocity x2°", "m/s", axis="problem"),
     Setting("metric", [1.0, 0.0, 4.0], "floats", "control metric W: W11 W22 or W11 W12 W22",
             axis="list", cli={"nargs": "+", "metavar": "W"}),
-    Setting("horizon", 100.0, "float", "cost horizon T", "s", low=0.0, high=1e5,
+    Setting("design", None, "str", "take W from a concrete design's pseudo mass matrix "
+            "(eq. 9), e.g. antagonistic-quadratic; see `vsa-embody design`",
+            group="problem", layered=False, default_text="W from metric"),
+    Setting("design_params", None, "table", "design parameters, e.g. motor_inertia=0.5 "
+            "spring_constant=0.125", group="problem", layered=False,
+            cli={"flag": "--design-param", "nargs": "+", "metavar": "KEY=VALUE"}),
+    Setting("horizon", 100.0, "float", "cost horizon T", "s", low=0.0, high=_MAX_HORIZON,
             axis="problem"),
     Setting("cost", "reported", "str", "cost reading", choices=("reported", "eq13")),
     Setting("weights", None, "floats", "explicit cost weights of (x3-x3°)^2, (x4-x4°)^2, "
@@ -151,8 +163,8 @@ _REGISTRY: tuple[Setting, ...] = (
     Setting("fixed_stiffness", False, "bool", "the comparison case u2 = 0",
             cli={"action": "store_const", "const": True}),
     Setting("stabilisation", 0.0, "float", "gain lambda >= 0 with dh/dt = -lambda h "
-            "(0 = paper's law)", "1/s", low=0.0, high=1e4, axis="problem",
-            cli={"metavar": "LAMBDA"}),
+            "(0 = paper's law)", "1/s", low=0.0, high=_MAX_STABILISATION, low_inclusive=True,
+            axis="problem", cli={"metavar": "LAMBDA"}),
     # -- the engine of cost evaluations and runs -------------------------------------------
     Setting("engine", None, "str", "simulation engine for cost evaluations",
             choices=("reference", "batch", "compiled", "fmu"), group=_ENG, layered=False,
@@ -165,16 +177,16 @@ _REGISTRY: tuple[Setting, ...] = (
             group=_ENG, layered=False, default_text="the engine's, e.g. reference.atol"),
     Setting("step", 1e-3, "float", "fmu engine: communication step", "s", low=0.0,
             group=_ENG, layered=False),
+    Setting("fmus", "native", "str", "fmu engine: native (our C FMUs) or python (pythonfmu)",
+            choices=("native", "python"), group=_ENG, layered=False, cli={"choices": True}),
     Setting("plant", None, "str", "fmu engine: plant FMU to drive instead of our "
             "VsaActuator; 'physical' for our PhysicalActuator", group=_ENG, layered=False,
             default_text="our VsaActuator", cli={"metavar": "FMU"}),
+    Setting("controller", None, "str", "fmu engine: controller FMU", group=_ENG,
+            layered=False, default_text="our EmbodimentController", cli={"metavar": "FMU"}),
     Setting("map", None, "table", "fmu engine: connect plant variables named differently, "
             "e.g. q=position", group=_ENG, layered=False,
             cli={"nargs": "+", "metavar": "PLANT_VAR=OURS"}),
-    Setting("fmus", "native", "str", "fmu engine: our C FMUs (native) or the pythonfmu ones",
-            choices=("native", "python"), group=_ENG, layered=False, cli={"choices": True}),
-    Setting("controller", None, "str", "fmu engine: controller FMU", group=_ENG,
-            layered=False, default_text="our EmbodimentController", cli={"metavar": "FMU"}),
     Setting("models_dir", None, "str", "fmu engine: folder with native/ and python/ FMUs",
             group=_ENG, layered=False,
             default_text="$VSA_EMBODY_MODELS or the project's models/",
@@ -185,12 +197,6 @@ _REGISTRY: tuple[Setting, ...] = (
             low=0.0, group=_ENG, layered=False, axis="plant"),
     Setting("damping", 1.0, "float", "--plant physical: servo damping ratio", low=0.0,
             group=_ENG, layered=False, axis="plant"),
-    Setting("design", None, "str", "take W from a concrete design's pseudo mass matrix "
-            "(eq. 9), e.g. antagonistic-quadratic; see `vsa-embody design`",
-            group="problem", layered=False, default_text="W from metric"),
-    Setting("design_params", None, "table", "design parameters, e.g. motor_inertia=0.5 "
-            "spring_constant=0.125", group="problem", layered=False,
-            cli={"flag": "--design-param", "nargs": "+", "metavar": "KEY=VALUE"}),
     # -- the optimisers of x3° -------------------------------------------------------------
     Setting("method", "linesearch", "str", "optimiser: linesearch (paper), scan (brute "
             "force), minimize (Brent)", choices=("linesearch", "scan", "minimize"),
@@ -259,9 +265,9 @@ _REGISTRY: tuple[Setting, ...] = (
     Setting("verify.trajectory_tolerance", 1e-2, "float", "verify: largest trajectory "
             "deviation, per state relative to its largest magnitude", low=0.0, group=_TOL),
     # -- limits of accepted input and of one run -------------------------------------------
-    Setting("limits.max_horizon", 1e5, "float", "longest horizon T", "s", group=_L),
-    Setting("limits.max_stabilisation", 1e4, "float", "largest stabilisation gain lambda",
-            "1/s", group=_L),
+    Setting("limits.max_horizon", _MAX_HORIZON, "float", "longest horizon T", "s", group=_L),
+    Setting("limits.max_stabilisation", _MAX_STABILISATION, "float", "largest "
+            "stabilisation gain lambda", "1/s", group=_L),
     Setting("limits.max_metric_condition", 1e8, "float", "largest condition number of W",
             group=_L),
     Setting("limits.max_cosim_steps", 100_000_000, "int", "most communication steps of "
@@ -342,7 +348,7 @@ def option_help(s: Setting, text: str | None = None, show_default: bool = True) 
     out = s.help if text is None else text
     if s.unit and s.kind != "bool":
         out += f" [{s.unit}]"
-    if s.choices and text is None:
+    if s.choices and text is None and not s.cli.get("choices"):
         out += f": {', '.join(s.choices)}"
     if show_default and s.kind != "bool" and (s.default is not None or s.default_text):
         label = s.default_label()
@@ -444,7 +450,9 @@ def options_markdown() -> str:
             if s.group != group:
                 continue
             cells = [f"`{s.name}`", s.kind + (f"[{s.size}]" if s.size else ""),
-                     s.default_label(), s.unit, s.range_label(), s.axis or "", s.help]
+                     s.default_label(), s.unit, s.range_label(), s.axis or "",
+                     s.help + "".join(f" (`{old}`: deprecated name of `{new}`)"
+                                      for old, new in s.aliases.items())]
             lines.append("| " + " | ".join(c.replace("|", "\\|") for c in cells) + " |")
         lines.append("")
     return "\n".join(lines)

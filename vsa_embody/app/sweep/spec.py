@@ -41,6 +41,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ... import settings as S
 from ...errors import ProblemError
 from ..scenario import (
     DEFAULTS,
@@ -51,13 +52,12 @@ from ..scenario import (
     read_toml,
 )
 
-#: Scalar problem settings an axis may vary.
-PROBLEM_AXES = ("omega", "alpha", "beta", "gamma", "mass", "x1_0", "x2_0", "horizon",
-                "stabilisation")
+#: Scalar problem settings an axis may vary (the registry's ``axis="problem"`` settings).
+PROBLEM_AXES = S.axes("problem")
 #: Physical-plant settings an axis may vary (need ``motor_work = true``).
-PLANT_AXES = ("bandwidth", "damping")
+PLANT_AXES = S.axes("plant")
 #: List settings whose entries an axis may vary as ``NAME.INDEX``.
-LIST_AXES = ("coefficients", "metric")
+LIST_AXES = S.axes("list")
 #: Top-level keys of a spec and what they are.
 SPEC_KEYS = {"out": "output folder", "motor_work": "run the physical plant too",
              "workers": "local cluster size", "scheduler": "address of an existing cluster",
@@ -157,10 +157,10 @@ def spec_from_dict(data: dict, where: str = "sweep spec",
         raise ProblemError(f"fixed_stiffness in [base] of {where}: every point is optimised "
                            f"with variable and with fixed stiffness; leave it out")
     base.setdefault("method", "minimize")
-    from ...search.engines import ENGINES  # the engines this build has (native once built)
-    if base.get("engine") is not None and base["engine"] not in ENGINES:
+    engines = S.setting("engine").choices
+    if base.get("engine") is not None and base["engine"] not in engines:
         raise ProblemError(f"unknown engine {base['engine']!r} in [base] of {where}; this "
-                           f"build has {', '.join(ENGINES)}")
+                           f"build has {', '.join(engines)}")
     if motor_work and base.get("design") is None:
         if base.get("metric") is not None:
             raise ProblemError(f"motor_work in {where} needs a design (the physical plant's "
@@ -315,11 +315,10 @@ def worker_settings(s: dict[str, object]) -> dict[str, object]:
 
 def plant_servo(s: dict[str, object]) -> dict[str, float]:
     """The physical plant's servo (``bandwidth`` [rad/s], ``damping``), checked; unset, the
-    library's defaults (:data:`vsa_embody.defaults.SERVO_BANDWIDTH`, ``SERVO_DAMPING``)."""
-    from ...defaults import SERVO_BANDWIDTH, SERVO_DAMPING
+    registry's defaults (:mod:`vsa_embody.settings`)."""
     from ...model.problem import check_finite
-    bandwidth = SERVO_BANDWIDTH if s.get("bandwidth") is None else s["bandwidth"]
-    damping = SERVO_DAMPING if s.get("damping") is None else s["damping"]
+    bandwidth = S.get("bandwidth", s.get("bandwidth"))
+    damping = S.get("damping", s.get("damping"))
     return {"bandwidth": check_finite("servo bandwidth", bandwidth, positive=True),  # type: ignore[arg-type]
             "damping": check_finite("servo damping", damping, positive=True)}  # type: ignore[arg-type]
 

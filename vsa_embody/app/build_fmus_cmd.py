@@ -1,0 +1,49 @@
+"""``vsa-embody build-fmus``: its flags and its runner (the build is :mod:`vsa_embody.fmubuild`)."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+from .io import check_output_dir
+
+
+def create_command_parser(sub) -> None:
+    p = sub.add_parser("build-fmus", help="build our FMUs (native C and pythonfmu)")
+    p.add_argument("--out", metavar="DIR", help="models folder (default $VSA_EMBODY_MODELS "
+                   "or the project's models/); FMUs go to DIR/native/ and DIR/python/")
+    p.add_argument("--kind", nargs="+", choices=("native", "python"),
+                   default=["native", "python"], help="which kinds to build (both)")
+    p.add_argument("--no-generate", dest="generate", action="store_false",
+                   help="do not rewrite the files generated from the contract (C headers, "
+                        "variable tables of INTERFACE.md, docs/fmus.md, README.md, stale "
+                        "golden results)")
+    p.add_argument("--no-cache", dest="cache", action="store_false",
+                   help="compile everything, neither reading nor writing the compile cache "
+                        "DIR/.build-cache (see docs/native-fmus.md)")
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    from ..fmubuild import build_fmus
+    from ..fmubuild.generate import write_generated
+    from ..fmus import models_dir
+
+    def log(line: str) -> None:
+        print(line, file=sys.stderr, flush=True)
+
+    if args.out is not None:
+        check_output_dir(args.out, "--out")
+    if args.generate:
+        from ..fmubuild.golden import write_golden
+        for path in write_generated():
+            log(f"regenerated {path}")
+        for path in write_golden():
+            log(f"wrote golden {path}")
+    built = build_fmus(args.out, kinds=args.kind, log=log, use_cache=args.cache)
+    for paths in built.values():
+        for path in paths:
+            print(path)
+    if args.out is None:
+        log(f"(models folder {models_dir()})")
+    return 0

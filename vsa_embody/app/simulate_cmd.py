@@ -1,0 +1,139 @@
+"""``vsa-embody simulate``: its flags, their rules and its runner: one closed-loop run on
+the reference or the fmu engine, an SSP package (``--ssp``) or a disturbed pair of runs
+(``--disturbance``, :mod:`.disturbed`)."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+from .. import settings as S
+from ..errors import ProblemError
+from .io import check_distinct, check_figure_format, check_output, write_csv
+from .progress import run_progress
+from .scenario import (
+    PROBLEM_KEYS,
+    add_problem_options,
+    engine_options,
+    problem_from_settings,
+    settings_from_args,
+)
+
+KEYS = PROBLEM_KEYS + ("x3_0", "x4_0", "n_out")
+
+
+def create_command_parser(sub) -> None:
+    p = sub.add_parser("simulate", help="one closed-loop run; CSV and optional plot")
+    add_problem_options(p)
+    r = p.add_argument_group("run")
+    for name in ("x3_0", "x4_0", "n_out"):
+        S.add_option(r, name)
+    r.add_argument("--csv", default="simulation.csv", help="CSV output (simulation.csv)")
+    r.add_argument("--plot", metavar="PNG", help="also plot the run to PNG")
+    r.add_argument("--ssp", metavar="FILE", help="run one of our SSP packages (build-fmus "
+                   "writes them to models/ssp/) through our master; takes --step, --ordering")
+    r.add_argument("--ordering", choices=("gauss-seidel", "jacobi"), default="gauss-seidel",
+                   help="--ssp: the master's ordering (gauss-seidel)")
+    r.add_argument("--disturbance", metavar="KIND:AMP:START[:DUR]",
+                   help="force on the load, pulse or step [N, s]: run the reference and the "
+                   "EmbodiedActuator FMU, which must agree (e.g. pulse:1:20:0.5)")
+    r.add_argument("--progress", action="store_true", help="show the run's progress on "
+                   "stderr also when it is not a terminal (a few lines at most)")
+    r.add_argument("-q", "--quiet", action="store_true", help="no progress on stderr")
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    if args.progress and args.quiet:
+        raise ProblemError("--progress and --quiet contradict each other; give one")
+    if args.ssp is not None:
+        return _simulate_ssp(args)
+    check_output(args.csv, "--csv")
+    check_output(args.plot, "--plot")
+    check_figure_format(args.plot)
+    check_distinct({"--csv": args.csv, "--plot": args.plot})
+    s = settings_from_args(args, KEYS)
+    if args.plot and s.get("engine") == "fmu":
+        raise ProblemError("--plot draws reference runs; plot the CSV of an fmu run instead")
+    problem = problem_from_settings(s)
+    # scipy is imported once the settings are valid, so bad input fails at once
+    from ..simulate.reference import check_finite_columns, desired_mean, simulate
+    x3_0 = s["x3_0"] if s["x3_0"] is not None else desired_mean(problem)
+    if getattr(args, "disturbance", None):
+        if args.progress:
+            raise ProblemError("--progress shows the reference or fmu engine's run, not "
+                               "--disturbance's pair of runs")
+        return _simulate_disturbed(args, s, problem, x3_0)
+    opts = engine_options(s)
+    if s.get("engine") == "fmu":
+        from ..cosim.master import cosimulate
+        res = cosimulate(problem, x3_0, s["x4_0"], output_interval=problem.horizon
+                         / (s["n_out"] - 1),
+                         progress=run_progress(args, problem.horizon, "fmu"), **opts)
+        columns = {name: res.result[name] for name in res.result.dtype.names}
+        where = f" (co-simulation of {res.plant.name} and {res.controller.name}, " \
+                f"step {res.step:g} s)"
+    elif s.get("engine") in ("batch", "compiled"):
+        raise ProblemError(f"simulate runs the reference or the fmu engine, not "
+                           f"{s['engine']} (it returns costs, not trajectories)")
+    else:
+        res = simulate(problem, x3_0, s["x4_0"], n_out=s["n_out"],
+                       progress=run_progress(args, problem.horizon, "reference"), **opts)
+        columns, where = res.columns(), ""
+    check_finite_columns(columns, where)
+    write_csv(args.csv, columns)
+    if args.plot:
+        from .plotting import simulation
+        simulation(res, args.plot)
+    print(f"x3_0 = {res.x3_0:.9g}, x4_0 = {res.x4_0:.9g}, J ({problem.cost_label}) = "
+          f"{res.J:.9g}{where}; wrote {args.csv}" + (f" and {args.plot}" if args.plot else ""))
+    work = getattr(res, "plant_final", None) or {}
+    if "motor_work" in work:
+        print(f"motor work E_abs = ∫|tau.q'| dt = {work['motor_work']:.6g} J, "
+              f"E_sum = ∫ sum |tau_i q_i'| dt = {work['motor_work_per_motor']:.6g} J")
+    return 0
+
+
+def _simulate_ssp(args: argparse.Namespace) -> int:
+    """``simulate --ssp FILE``: one of our SSP packages through our master."""
+    from ..cosim.master import cosimulate
+    from ..fmubuild.ssp import load_ssp
+    case = load_ssp(args.ssp)
+    n_out = args.n_out or S.default("n_out")
+    with case.folder:
+        res = cosimulate(case.problem, case.x3_0, case.x4_0, step=S.get("step", args.step),
+                         plant=case.plant, controller=case.controller, ordering=args.ordering,
+                         output_interval=case.problem.horizon / (n_out - 1),
+                         progress=run_progress(args, case.problem.horizon, "fmu"))
+    write_csv(args.csv, {name: res.result[name] for name in res.result.dtype.names})
+    print(f"x3_0 = {res.x3_0:.9g}, x4_0 = {res.x4_0:.9g}, J = {res.J:.9g} (co-simulation "
+          f"of {args.ssp}, step {res.step:g} s, {args.ordering}); wrote {args.csv}")
+    return 0
+
+
+def _simulate_disturbed(args: argparse.Namespace, s: dict, problem, x3_0: float) -> int:
+    """simulate --disturbance: the reference and the EmbodiedActuator FMU, which must agree."""
+    from ..simulate.disturbance import Disturbance
+    from .disturbed import AGREEMENT, compare, figure, run_both, summary
+    if s.get("x4_0") is not None or s.get("engine") not in (None, "reference", "fmu"):
+        raise ProblemError("--disturbance runs the reference and the EmbodiedActuator FMU "
+                           "from the manifold stiffness; drop --x4-0 / --engine")
+    d = Disturbance.parse(args.disturbance)
+    ref, fmu = run_both(problem, x3_0, d, s.get("models_dir"), n_out=s["n_out"])
+    diff = compare(ref, fmu)
+    write_csv(args.csv, {**ref.columns(), **{f"fmu_{k}": v for k, v in fmu.columns().items()
+                                             if k not in ("time", "disturbance_force")}})
+    if args.plot:
+        figure({"reference": ref, "EmbodiedActuator FMU": fmu}, d, args.plot)
+    o = summary(ref, d)
+    print(f"{d.kind} {d.amplitude:g} N at {d.start:g} s, lambda = {problem.stabilisation:g}: "
+          f"E {o['energy_before']:.9g} -> {o['energy_after']:.9g}, max|h| = "
+          f"{o['max_abs_h']:.3g}, mean u^T W u = {o['mean_control_power']:.6g} J, J = "
+          f"{ref.J:.9g}; FMU: J off by {diff['J_difference']:.2g}, state by "
+          f"{diff['max_state_difference']:.2g}; wrote {args.csv}"
+          + (f" and {args.plot}" if args.plot else ""))
+    if diff["max_state_difference"] > AGREEMENT:
+        print(f"error: the engines disagree by {diff['max_state_difference']:.3g} > "
+              f"{AGREEMENT:g}", file=sys.stderr)
+        return 1
+    return 0

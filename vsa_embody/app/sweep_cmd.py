@@ -1,0 +1,59 @@
+"""``vsa-embody sweep``: its flags and its runner (the study is :mod:`.sweep`)."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from .. import defaults as D
+from ..errors import ProblemError
+from .io import check_output_dir
+
+
+def create_command_parser(sub) -> None:
+    p = sub.add_parser("sweep", help="a design study: optimise every point of a grid on Dask "
+                       "(resumable; Parquet, CSV, plots)")
+    p.add_argument("spec", metavar="SPEC.toml", help="sweep spec: [base] settings, [axes] "
+                   "(see docs/sweeps.md)")
+    p.add_argument("--scheduler", metavar="tcp://HOST:PORT",
+                   help="run on this existing Dask cluster (default: the spec's, else a "
+                   "local cluster)")
+    p.add_argument("--workers", type=int, help="local cluster: worker processes (default: the "
+                   "spec's, else this machine's cores)")
+    p.add_argument("--out", metavar="DIR", help="output folder (default: the spec's out, else "
+                   "results/sweep-<spec name>)")
+    p.add_argument("--no-plots", action="store_true", help="skip the plots")
+    p.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    """A design study on Dask: every grid point of SPEC optimised, stored, plotted."""
+    from .sweep import load_spec, run_sweep
+    from .sweep.plots import plot_sweep
+    spec = load_spec(args.spec)
+    if args.out is not None:
+        check_output_dir(args.out, "--out")
+    if args.workers is not None and args.workers < 1:
+        raise ProblemError(f"--workers must be >= 1, got {args.workers}")
+    res = run_sweep(spec, scheduler=args.scheduler, workers=args.workers, out=args.out,
+                    progress=not args.quiet)
+    out = Path(res.tables[0]).parent   # where run_sweep wrote (--out or the spec's out)
+    plots = []
+    if not args.no_plots and res.computed + res.skipped > 0:
+        plots = plot_sweep(spec, res.table, f"{out}/plots")
+    counts = ", ".join(f"{n} {s}" for s, n in res.counts.items())
+    per_point = res.worker_seconds / res.computed if res.computed else float("nan")
+    ran = (f", {res.computed} computed in {res.compute_seconds:.1f} s on {res.workers} "
+           f"workers ({per_point:.3g} s per point on a worker)" if res.computed else "")
+    print(f"{res.total} points: {counts}; {res.skipped} were already finished{ran}\n"
+          f"wrote {res.tables[0]}, {res.tables[1]}"
+          + (f" and {len(plots)} plot(s) in {out}/plots" if plots else ""))
+    for message in res.errors[:5]:
+        print(f"{D.PROG}: task failed (rerun to retry): {message}", file=sys.stderr)
+    if res.interrupted:
+        print(f"{D.PROG}: interrupted; {res.computed + res.skipped} of {res.total} points are "
+              f"stored, rerun the same command to continue", file=sys.stderr)
+        return 130
+    return 1 if res.failed else 0
