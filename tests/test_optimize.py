@@ -74,14 +74,14 @@ def test_linesearch_travel_bound_keeps_it_from_a_far_minimum():
     p = Problem(Motion.duffing(1.0, -2.0, 3.0), cost="eq13")
     r = linesearch(p)
     assert abs(r.x3_0 - r.extra["x3_init"]) <= 0.4
-    best = minimize(p)  # the default engine (native where built)
+    best = minimize(p)  # the default engine (compiled where built)
     assert best.J < 0.5 * r.J
 
 
 @pytest.mark.parametrize("fixed", [False, True])
 def test_minimize_and_scan_agree(paper_runs, fixed):
     p = r_problem(fixed)
-    m = minimize(p)  # the default engine (native where built)
+    m = minimize(p)  # the default engine (compiled where built)
     s = paper_runs[("reported", fixed, "bf")]
     assert m.x3_0 == pytest.approx(s.x3_0, abs=1e-4)
     assert m.J == pytest.approx(s.J, rel=1e-7)

@@ -248,6 +248,9 @@ _REGISTRY: tuple[Setting, ...] = (
             "tolerance", low=0.0, group=_TOL),
     Setting("disturbance.step", 0.01, "float", "disturbed FMU run: communication step",
             "s", low=0.0, group=_TOL),
+    Setting("disturbance.agreement", 1e-6, "float", "simulate --disturbance: largest "
+            "state difference of the reference and the FMU run accepted as agreement",
+            low=0.0, group=_TOL),
     Setting("motion.rtol", 1e-12, "float", "dense desired motion of Problem 1: relative "
             "tolerance", low=0.0, group=_TOL),
     Setting("motion.atol", 1e-12, "float", "dense desired motion of Problem 1: absolute "
@@ -260,6 +263,8 @@ _REGISTRY: tuple[Setting, ...] = (
             "m", low=0.0, group=_TOL),
     Setting("verify.steps", [1e-3], "floats", "verify: communication steps", "s",
             group=_TOL, cli={"nargs": "+", "metavar": "H"}),
+    Setting("verify.n_points", 101, "int", "verify: output points of the reference (the "
+            "co-simulations record at the same times)", low=2, group=_TOL),
     Setting("verify.tolerance", 2e-3, "float", "verify: largest |J - J_ref| / J_ref",
             low=0.0, group=_TOL),
     Setting("verify.trajectory_tolerance", 1e-2, "float", "verify: largest trajectory "

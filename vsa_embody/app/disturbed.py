@@ -16,10 +16,12 @@ import numpy as np
 
 from ..errors import InfeasibleError
 from ..model.problem import Problem
+from ..settings import default
 from ..simulate.disturbance import Disturbance, DisturbedRun, fmu_disturbed, simulate_disturbed
 
-#: Largest state difference between the two engines accepted as agreement.
-AGREEMENT = 1e-6
+#: Largest state difference between the two engines accepted as agreement (the
+#: registry's ``disturbance.agreement``).
+AGREEMENT = default("disturbance.agreement")
 
 
 def embodied_fmu(models_dir: str | os.PathLike | None = None) -> Path:

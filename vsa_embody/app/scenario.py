@@ -12,7 +12,10 @@ A scenario file is flat TOML whose keys are the long CLI flags with ``_`` for
     cost = "reported"
     method = "linesearch"
 
-Precedence: built-in defaults < scenario file < command-line flags.
+Precedence: built-in defaults < scenario file < command-line flags.  The keys, their
+defaults and their checks come from the settings registry (:mod:`vsa_embody.settings`,
+listed in docs/options.md); so do the problem and engine flags this module adds to a
+command (:func:`add_problem_options`) and layers (:func:`settings_from_args`).
 """
 
 from __future__ import annotations
@@ -246,7 +249,7 @@ def physical_plant_options(s: dict[str, object]) -> dict[str, object]:
     name = str(s.get("design") or "antagonistic-quadratic")
     design = get_design(name, **dict(s.get("design_params") or {}))  # type: ignore[arg-type]
     servo = {k: s[k] for k in ("bandwidth", "damping") if s.get(k) is not None}
-    return options_for(design, fmus=str(s.get("fmus") or "native"),
+    return options_for(design, fmus=str(S.get("fmus", s.get("fmus"))),
                        models_dir=s.get("models_dir"), **servo)  # type: ignore[arg-type]
 
 

@@ -25,8 +25,9 @@ from ..settings import get
 from ..simulate.reference import simulate
 
 STATES = ("position", "velocity", "equilibrium", "stiffness")
-#: Reference output points (the co-simulations record at the same times).
-N_POINTS = 101
+#: Reference output points (the co-simulations record at the same times; the registry's
+#: ``verify.n_points``).
+N_POINTS = get("verify.n_points")
 
 
 @dataclass
