@@ -144,3 +144,12 @@ def test_the_sub_step_limit_is_the_registry_s_in_every_copy():
     common = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(common)
     assert common.MAX_SUBSTEPS == limit
+
+
+def test_a_sweep_spec_may_name_the_deprecated_engine():
+    from vsa_embody.app.sweep.spec import spec_from_dict
+    with pytest.warns(S.DeprecatedNameWarning, match="engine 'native'"):
+        spec = spec_from_dict({"base": {"engine": "native", "horizon": 2.0},
+                               "axes": {"mass": [1.0, 2.0]}})
+    assert spec.base["engine"] == "compiled"
+    assert all(p.settings["engine"] == "compiled" for p in spec.points())
