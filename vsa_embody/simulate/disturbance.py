@@ -173,7 +173,7 @@ def fmu_disturbed(problem: Problem, x3_0: float, disturbance: Disturbance, fmu: 
     from fmpy.fmi2 import FMU2Slave
 
     from ..contract import contract
-    from ..cosim.master import controller_start_values
+    from ..cosim.wiring import controller_start_values
 
     step = check_finite("step", get("disturbance.step", step), positive=True)
     n_out = get("n_out", n_out)
