@@ -36,6 +36,7 @@ from ..errors import InfeasibleError, ProblemError
 from ..fmus import CONTROLLER, PLANT, fmu_path
 from ..model import equations as eq
 from ..model.problem import Problem, check_finite
+from ..settings import get
 from .instance import FmuInstance, deferred_sigint
 from .wiring import (
     COLUMNS,
@@ -127,12 +128,12 @@ class CosimRunner:
 
     Args:
         problem: the problem (motion, mass, metric, horizon, cost, control law).
-        step: communication step h [s].
+        step: communication step h [s] (None: the registry's ``step``).
         plant: plant FMU path (default: our VsaActuator of kind ``fmus``).
         controller: controller FMU path (default: our EmbodimentController).
         variable_map: {plant variable: our name} for a plant named differently.
-        fmus: which of our FMU implementations, ``"native"`` (C, the default) or
-            ``"python"`` (pythonfmu).
+        fmus: which of our FMU implementations, ``"native"`` (C) or ``"python"``
+            (pythonfmu); None: the registry's ``fmus``, ``"native"``.
         models_dir: models folder (default ``$VSA_EMBODY_MODELS`` or ``./models``).
         max_step: the plant's largest internal RK4 sub-step (default: the FMU's).
         plant_parameters, controller_parameters: extra start values by the FMU's own
@@ -146,10 +147,10 @@ class CosimRunner:
     manager, or call ``close()``, to free the FMUs and delete their extracted files.
     """
 
-    def __init__(self, problem: Problem, *, step: float = 1e-3,
+    def __init__(self, problem: Problem, *, step: float | None = None,
                  plant: str | os.PathLike | None = None,
                  controller: str | os.PathLike | None = None,
-                 variable_map: Mapping[str, str] | None = None, fmus: str = "native",
+                 variable_map: Mapping[str, str] | None = None, fmus: str | None = None,
                  models_dir: str | os.PathLike | None = None, max_step: float | None = None,
                  plant_parameters: Mapping[str, float] | None = None,
                  controller_parameters: Mapping[str, float] | None = None,
@@ -165,7 +166,8 @@ class CosimRunner:
                                f"{', '.join(ORDERINGS)}")
         self.ordering = ordering
         self.problem = problem
-        self.step = _check_step(step, problem.horizon)
+        self.step = _check_step(get("step", step), problem.horizon)
+        fmus = get("fmus", fmus)
         plant_path = Path(plant) if plant is not None else fmu_path(PLANT, fmus, models_dir)
         ctrl_path = (Path(controller) if controller is not None
                      else fmu_path(CONTROLLER, fmus, models_dir))
@@ -416,9 +418,9 @@ class CosimRunner:
 
 
 def cosimulate(problem: Problem, x3_0: float, x4_0: float | None = None, *,
-               step: float = 1e-3, plant: str | os.PathLike | None = None,
+               step: float | None = None, plant: str | os.PathLike | None = None,
                controller: str | os.PathLike | None = None,
-               variable_map: Mapping[str, str] | None = None, fmus: str = "native",
+               variable_map: Mapping[str, str] | None = None, fmus: str | None = None,
                models_dir: str | os.PathLike | None = None, max_step: float | None = None,
                output_interval: float | None = None,
                plant_parameters: Mapping[str, float] | None = None,
