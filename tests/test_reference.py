@@ -110,3 +110,13 @@ def test_columns_have_time_first(duffing):
     cols = r.columns()
     assert list(cols)[0] == "time" and cols["J"][-1] == pytest.approx(r.J)
     assert np.allclose(cols["force"], eq.spring_force(r.x[0], r.x[2], r.x[3]))
+
+
+def test_a_non_finite_column_is_an_error_naming_it():
+    """The result checks itself: simulate's CLI writes no CSV with a NaN in it."""
+    run = simulate(Problem(Motion.duffing(), horizon=1.0), -0.1, n_out=5)
+    run.check_finite(" (here)")
+    run.h[3] = float("nan")
+    with pytest.raises(InfeasibleError, match=r"the run \(here\) gave a non-finite h = nan "
+                                              r"\(first at row 3\)"):
+        run.check_finite(" (here)")
