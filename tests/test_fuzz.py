@@ -42,7 +42,7 @@ FLAGS = ["--omega", "--alpha", "--beta", "--gamma", "--mass", "--x1-0", "--x2-0"
          "--max-step", "--metric", "--weights", "--coefficients", "--horizon"]
 WORDS = st.sampled_from(["--motion", "--cost", "--engine", "--design", "--fmus"])
 WORD_VALUES = st.sampled_from(["harmonic", "duffing", "polynomial", "eq13", "reported",
-                               "reference", "fmu", "batch", "native", "bogus", "",
+                               "reference", "fmu", "batch", "compiled", "native", "bogus", "",
                                "antagonistic-quadratic"])
 
 
