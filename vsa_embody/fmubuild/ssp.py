@@ -25,6 +25,7 @@ from pathlib import Path
 from xml.etree.ElementTree import Element, SubElement, indent, register_namespace, tostring
 
 from ..contract import contract as load_contract
+from ..contract import model_names
 from ..cosim.wiring import (
     N_COEFFICIENTS,
     PLANT_INPUTS,
@@ -33,6 +34,7 @@ from ..cosim.wiring import (
     plant_start_values,
 )
 from ..errors import ProblemError
+from ..fmus import CONTROLLER
 from ..model.problem import Motion, Problem
 
 NS = {
@@ -47,8 +49,6 @@ for _prefix, _uri in NS.items():
 PAPER_X3_0 = -0.14110
 #: Plant outputs wired to the controller inputs of the same name, and back (the master's).
 STATE, RATES = PLANT_OUTPUTS, PLANT_INPUTS
-#: What the SSP files are called, by plant model.
-SSP_NAMES = {"VsaActuator": "VsaClosedLoop.ssp", "PhysicalActuator": "PhysicalClosedLoop.ssp"}
 PARAMETER_SET = "resources/paper.ssv"
 FMU_TYPE = "application/x-fmu-sharedlibrary"
 
@@ -68,7 +68,7 @@ def parameter_values(problem: Problem, x3_0: float) -> dict[str, float | bool]:
     values: dict[str, float | bool] = {f"plant.{k}": v
                                        for k, v in plant_start_values(problem, x0).items()}
     ctrl = controller_start_values(problem, x0)
-    starts = {v.name: v.start for v in load_contract("EmbodimentController").variables}
+    starts = {v.name: v.start for v in load_contract(CONTROLLER).variables}
     # a Boolean equal to the FMU's start is left out: fmpy's simulate_ssp sets a Boolean
     # parameter to (text != 0.0), so it would turn "false" into true
     values.update({f"controller.{k}": v for k, v in ctrl.items()
@@ -122,11 +122,11 @@ def ssd_xml(plant: str, stop_time: float,
     SubElement(bindings, _q("ssd", "ParameterBinding"),
                {"type": "application/x-ssp-parameter-set", "source": PARAMETER_SET})
     elements = SubElement(system, _q("ssd", "Elements"))
-    plant_contract, ctrl_contract = load_contract(plant), load_contract("EmbodimentController")
+    plant_contract, ctrl_contract = load_contract(plant), load_contract(CONTROLLER)
     for name, model, contract, kinds in (
             ("plant", plant, plant_contract,
              [(n, "input") for n in RATES] + [(n, "output") for n in STATE]),
-            ("controller", "EmbodimentController", ctrl_contract,
+            ("controller", CONTROLLER, ctrl_contract,
              [(n, "input") for n in STATE] + [(n, "output") for n in RATES]
              + [("cost", "output"), ("residual", "output")])):
         comp = SubElement(elements, _q("ssd", "Component"),
@@ -166,7 +166,7 @@ def write_ssp(target: str | os.PathLike, plant_fmu: Path, controller_fmu: Path, 
             values = parameter_values(problem, x3_0)
             z.writestr("SystemStructure.ssd", ssd_xml(plant, problem.horizon, values))
             z.write(plant_fmu, f"resources/{plant}.fmu")
-            z.write(controller_fmu, "resources/EmbodimentController.fmu")
+            z.write(controller_fmu, f"resources/{CONTROLLER}.fmu")
             z.writestr(PARAMETER_SET, ssv_xml(values))
         os.replace(tmp, target)
     except BaseException:
@@ -175,12 +175,20 @@ def write_ssp(target: str | os.PathLike, plant_fmu: Path, controller_fmu: Path, 
     return target
 
 
+def ssp_names() -> dict[str, str]:
+    """{plant model: SSP file name} of the closed loops: the models whose contract's
+    ``[build] ssp`` names one."""
+    return {m: load_contract(m).build.ssp for m in model_names()
+            if load_contract(m).build.ssp is not None}
+
+
 def build_ssps(models_dir: str | os.PathLike, kind: str = "native") -> list[Path]:
-    """The two closed-loop SSPs from the built FMUs of ``kind``, into ``models/ssp/``."""
+    """The closed-loop SSPs (:func:`ssp_names`) from the built FMUs of ``kind``, into
+    ``models/ssp/``."""
     models = Path(models_dir)
-    ctrl = models / kind / "EmbodimentController.fmu"
+    ctrl = models / kind / f"{CONTROLLER}.fmu"
     out = []
-    for plant, name in SSP_NAMES.items():
+    for plant, name in ssp_names().items():
         out.append(write_ssp(models / "ssp" / name, models / kind / f"{plant}.fmu", ctrl,
                              plant))
     return out
