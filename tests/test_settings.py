@@ -131,19 +131,14 @@ def test_native_is_a_deprecated_engine_name():
 
 def test_the_sub_step_limit_is_the_registry_s_in_every_copy():
     """The limit exists once in the registry; the equations shipped inside the FMUs
-    (Python, which runs without vsa_embody, and C) carry copies that must agree."""
+    (Python ``model/equations.py``, which the pythonfmu FMUs pack and run without the
+    registry, and C) carry copies that must agree."""
     from vsa_embody.model import equations as eq
     limit = S.default("limits.max_substeps")
     assert eq.MAX_SUBSTEPS == limit
     header = (ROOT / "fmu_src" / "native" / "vsa_equations.h").read_text(encoding="utf-8")
     m = re.search(r"#define VSA_MAX_SUBSTEPS ([0-9.eE+]+)", header)
     assert m and float(m.group(1)) == limit
-    import importlib.util
-    spec = importlib.util.spec_from_file_location(
-        "_vsa_fmu_common_limit", ROOT / "fmu_src" / "python" / "vsa_fmu_common.py")
-    common = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(common)
-    assert common.MAX_SUBSTEPS == limit
 
 
 def test_a_sweep_spec_may_name_the_deprecated_engine():
