@@ -202,7 +202,7 @@ def stale_golden(root: str | Path | None = None) -> list[str]:
 
 def write_golden(root: str | Path | None = None, force: bool = False) -> list[Path]:
     """Regenerate the stale golden files (all with ``force``), atomically; return them."""
-    from ..app.io import write_text
+    from ..atomic import write_text
     root = Path(root or source_root())
     if not (root / "fmu_src" / "contract").is_dir():
         return []
