@@ -11,11 +11,12 @@ from fmpy import simulate_fmu
 from fmpy.fmi1 import FMICallException
 
 from vsa_embody import defaults as D
+from vsa_embody.cosim.disturbance import fmu_disturbed
 from vsa_embody.errors import ProblemError
 from vsa_embody.model import equations as eq
 from vsa_embody.model.problem import Motion, Problem
 from vsa_embody.simulate import reference
-from vsa_embody.simulate.disturbance import Disturbance, fmu_disturbed, simulate_disturbed
+from vsa_embody.simulate.disturbance import Disturbance, simulate_disturbed
 
 STARTS = D.fmu_starts()
 HORIZON = 5.0

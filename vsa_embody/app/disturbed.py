@@ -1,7 +1,7 @@
 """``vsa-embody simulate --disturbance``: one disturbed run by both engines, and the figure.
 
 The run goes through the reference (:func:`~vsa_embody.simulate.disturbance.simulate_disturbed`)
-and the native EmbodiedActuator FMU (:func:`~vsa_embody.simulate.disturbance.fmu_disturbed`);
+and the native EmbodiedActuator FMU (:func:`~vsa_embody.cosim.disturbance.fmu_disturbed`);
 :func:`compare` states how far apart they are, and :func:`summary` what the disturbance did:
 the energy level E of the desired dynamics before and after, the largest |h| and the mean
 control power uᵀWu.
@@ -14,9 +14,10 @@ from pathlib import Path
 
 import numpy as np
 
+from ..cosim.disturbance import fmu_disturbed
 from ..errors import InfeasibleError
 from ..model.problem import Problem
-from ..simulate.disturbance import Disturbance, DisturbedRun, fmu_disturbed, simulate_disturbed
+from ..simulate.disturbance import Disturbance, DisturbedRun, simulate_disturbed
 
 #: Largest state difference between the two engines accepted as agreement.
 AGREEMENT = 1e-6

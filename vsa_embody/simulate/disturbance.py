@@ -1,13 +1,14 @@
-"""The closed loop under an external force on the load: reference and EmbodiedActuator FMU.
+"""The closed loop under an external force on the load: the disturbance and the reference.
 
 The paper leaves open what the embodied behaviour is under a disturbance.  Here a force
 F_d(t) acts on the load, m x1'' = x4 (x3 - x1) + F_d, and the embodiment law (eq. 14) keeps
 running without knowing F_d.  Two engines integrate the same system:
 
-- :func:`simulate_disturbed`: scipy's ``solve_ivp`` (DOP853), one segment per piece of
-  F_d so that the integrator never steps over its jumps;
-- :func:`fmu_disturbed`: the native ``EmbodiedActuator`` FMU (law inside its RK4
-  integrator), stepped by fmpy with F_d set at the start of every communication step.
+- :func:`simulate_disturbed` (here): scipy's ``solve_ivp`` (DOP853), one segment per piece
+  of F_d so that the integrator never steps over its jumps;
+- :func:`vsa_embody.cosim.disturbance.fmu_disturbed`: the native ``EmbodiedActuator`` FMU
+  (law inside its RK4 integrator), stepped by fmpy with F_d set at the start of every
+  communication step (an adapter, so it lives in :mod:`vsa_embody.cosim`).
 
 Both report the state, the manifold residual h, the energy of the desired dynamics
 E = x2²/2 - Φ(x1) (Φ' = φ; E is constant along x1'' = φ(x1), so a change of E is a move to
@@ -18,7 +19,6 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 from scipy.integrate import solve_ivp
@@ -112,7 +112,9 @@ def desired_energy(problem: Problem, x1, x2):
     return 0.5 * np.asarray(x2) ** 2 - potential(problem.motion.coefficients, x1)
 
 
-def _finish(problem: Problem, t, x, u, force, J: float, engine: str) -> DisturbedRun:
+def disturbed_run(problem: Problem, t, x, u, force, J: float, engine: str) -> DisturbedRun:
+    """The :class:`DisturbedRun` of a state history ``x`` (4, n) under the control ``u``
+    (2, n) and the force ``force`` on the grid ``t``: h, E and uᵀWu derived from them."""
     c = problem.motion.coefficients
     return DisturbedRun(t=t, x=x, force=force,
                         h=eq.manifold_residual(problem.mass, c, x[0], x[2], x[3]),
@@ -152,61 +154,4 @@ def simulate_disturbed(problem: Problem, x3_0: float, disturbance: Disturbance, 
     s = np.concatenate([p[1] for p in pieces], axis=1)
     u = np.array(problem.control(*s[:4]))
     J = float(np.dot(problem.weights, y[4:7]))
-    return _finish(problem, t, s[:4], u, disturbance.force(t), J, "reference")
-
-
-def fmu_disturbed(problem: Problem, x3_0: float, disturbance: Disturbance, fmu: str | Path, *,
-                  step: float = 0.01, n_out: int = 2001) -> DisturbedRun:
-    """The EmbodiedActuator FMU stepped by fmpy with F_d set at the start of each step.
-
-    ``step`` is the communication step; F_d's switching times should be multiples of it
-    (else the FMU sees the switch up to one step late).
-    """
-    from fmpy import extract, read_model_description
-    from fmpy.fmi2 import FMU2Slave
-
-    from ..contract import contract
-    from ..cosim.master import controller_start_values
-
-    step = check_finite("step", step, positive=True)
-    md = read_model_description(str(fmu))
-    vr = {v.name: v.valueReference for v in md.modelVariables}
-    if problem.fixed_stiffness:
-        raise ProblemError("the EmbodiedActuator FMU runs the nominal law, not fixed_stiffness")
-    # the law's parameters and the starts as the master sets them on the controller;
-    # stiffness_start stays 0 (x4 from the manifold, inside the FMU) and max_step at its start
-    wanted = set(contract("EmbodiedActuator").names("parameter")) - {"stiffness_start",
-                                                                     "max_step"}
-    params = {k: v for k, v in controller_start_values(
-        problem, (problem.x1_0, problem.x2_0, x3_0, math.nan)).items() if k in wanted}
-    n = int(round(problem.horizon / step))
-    every = max(1, n // (int(n_out) - 1))
-    out = ("position", "velocity", "equilibrium", "stiffness", "equilibrium_rate",
-           "stiffness_rate", "cost")
-    unzipped = extract(str(fmu))
-    slave = FMU2Slave(guid=md.guid, unzipDirectory=unzipped,
-                      modelIdentifier=md.coSimulation.modelIdentifier, instanceName="disturbed")
-    rows, t = [], 0.0
-    try:
-        slave.instantiate()
-        slave.setupExperiment(startTime=0.0)
-        slave.enterInitializationMode()
-        slave.setReal([vr[k] for k in params], list(params.values()))
-        slave.setReal([vr["stabilisation"]], [problem.stabilisation])
-        slave.exitInitializationMode()
-        for i in range(n + 1):
-            t = i * step
-            if i % every == 0 or i == n:
-                rows.append([t, float(disturbance.force(t)),
-                             *slave.getReal([vr[k] for k in out])])
-            if i == n:
-                break
-            slave.setReal([vr["disturbance_force"]], [float(disturbance.force(t))])
-            slave.doStep(currentCommunicationPoint=t, communicationStepSize=step)
-        slave.terminate()
-    finally:
-        slave.freeInstance()
-        import shutil
-        shutil.rmtree(unzipped, ignore_errors=True)
-    a = np.array(rows).T
-    return _finish(problem, a[0], a[2:6], a[6:8], a[1], float(a[8][-1]), "EmbodiedActuator FMU")
+    return disturbed_run(problem, t, s[:4], u, disturbance.force(t), J, "reference")
