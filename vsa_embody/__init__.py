@@ -30,6 +30,12 @@ _LAZY = {
     "SimulationResult": ".simulate.reference", "desired_mean": ".simulate.reference",
 }
 
+#: Cost engines of the adapters, by name: ``"module:factory"`` (an entry point's form), the
+#: factory taking ``(problem, **engine_options)`` (:mod:`vsa_embody.search.engines`).  The
+#: root sits above every layer, so it may name an adapter; the search, a core layer, reads
+#: this table and imports the factory only when an optimiser uses the engine.
+ENGINE_PLUGINS: dict[str, str] = {"fmu": "vsa_embody.cosim:CosimRunner"}
+
 __all__ = [  # noqa: RUF022 - the lazy names, then the errors
     "COST_PRESETS", "EmbodimentResult", "Motion", "Problem", "SimulationResult",
     "desired_mean", "linesearch", "minimize", "optimize", "scan",

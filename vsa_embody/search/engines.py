@@ -10,7 +10,15 @@ Engines:
     ``batch``: :func:`vsa_embody.simulate.batch.batch_costs`, all candidates at once.
     ``native``: the compiled closed loop (:mod:`vsa_embody.simulate.compiled`), all
         candidates in one C call; same integrator and tolerances as ``reference``.
-    ``fmu``: a co-simulation of the FMUs per candidate (:mod:`vsa_embody.cosim.master`).
+    ``fmu``: a co-simulation of the FMUs per candidate (:class:`vsa_embody.cosim.CosimRunner`).
+
+The first three are the core's own.  ``fmu`` is an adapter's: the core never imports the
+co-simulation (the layers contract in pyproject.toml forbids it).  The package root, which
+sits above every layer, names the adapters' engines in
+:data:`vsa_embody.ENGINE_PLUGINS` (``{name: "module:factory"}``, the form of an entry
+point), and :func:`plugin_factory` imports one the first time a candidate is costed with
+it.  A factory takes ``(problem, **engine_options)`` and returns a
+:class:`CandidateEngine`.
 
 :func:`default_engine` picks ``native`` where it is built, else the pure-Python
 engine of each optimiser (``reference``, or ``batch`` for scans), and says once
@@ -19,16 +27,23 @@ why it fell back.
 
 from __future__ import annotations
 
+import functools
+import importlib
 import logging
 import math
 from collections.abc import Callable
+from typing import Protocol
 
 import numpy as np
 
+from .. import ENGINE_PLUGINS
 from ..errors import InfeasibleError, ProblemError
 from ..model.problem import Problem
 
-ENGINES = ("reference", "batch", "native", "fmu")
+#: The engines the core computes itself.
+CORE_ENGINES = ("reference", "batch", "native")
+#: Every engine by name: the core's, then the adapters' (:data:`vsa_embody.ENGINE_PLUGINS`).
+ENGINES = (*CORE_ENGINES, *ENGINE_PLUGINS)
 #: Options of the native engine (:func:`vsa_embody.simulate.compiled.compiled_batch`).
 NATIVE_OPTIONS = ("rtol", "atol", "max_steps", "threads", "models")
 
@@ -58,6 +73,24 @@ def resolve_engine(engine: str | None, fallback: str, options: dict) -> str:
     return default_engine(fallback, options.get("models")) if engine is None else engine
 
 
+class CandidateEngine(Protocol):
+    """What an adapter's engine factory returns: one candidate's cost at a time."""
+
+    def cost(self, x3_0: float) -> float:
+        """J at x3° (x4° from the manifold); raises InfeasibleError where infeasible."""
+
+    def close(self) -> None:
+        """Release what the engine holds (e.g. extracted FMUs)."""
+
+
+@functools.cache
+def plugin_factory(engine: str) -> Callable[..., CandidateEngine]:
+    """The factory of the adapter engine ``engine``, imported from its
+    :data:`vsa_embody.ENGINE_PLUGINS` entry (``"module:attribute"``) on first use."""
+    module, _, attribute = ENGINE_PLUGINS[engine].partition(":")
+    return getattr(importlib.import_module(module), attribute)
+
+
 class CostEvaluator:
     """J as a function of the initial equilibrium x3° (x4° from the manifold)."""
 
@@ -84,8 +117,8 @@ class CostEvaluator:
             load(self.options.get("models"))  # explicitly asked for: unavailable is an error
         self.cache: dict[float, float] = {}
         self.path: list[tuple[float, float]] = []
-        self._fmu_runner = None
-        #: the message of the last infeasible candidate (reference and fmu engines)
+        self._plugin: CandidateEngine | None = None
+        #: the message of the last infeasible candidate (reference and adapter engines)
         self.last_error: str | None = None
 
     @property
@@ -123,22 +156,22 @@ class CostEvaluator:
             if self.engine == "reference":
                 from ..simulate.reference import simulate
                 return simulate(self.problem, x3_0, n_out=2, **self.options).J
-            return self._fmu(x3_0)
+            return self._plugin_cost(x3_0)
         except InfeasibleError as exc:
             self.last_error = str(exc)
             return math.inf
 
-    def _fmu(self, x3_0: float) -> float:
-        from ..cosim.master import CosimRunner
-        if self._fmu_runner is None:
-            self._fmu_runner = CosimRunner(self.problem, **self.options)
-        return self._fmu_runner.cost(x3_0)
+    def _plugin_cost(self, x3_0: float) -> float:
+        """J by the adapter engine, made on the first candidate (FMUs load only then)."""
+        if self._plugin is None:
+            self._plugin = plugin_factory(self.engine)(self.problem, **self.options)
+        return self._plugin.cost(x3_0)
 
     def close(self) -> None:
         """Release engine resources (extracted FMUs)."""
-        if self._fmu_runner is not None:
-            self._fmu_runner.close()
-            self._fmu_runner = None
+        if self._plugin is not None:
+            self._plugin.close()
+            self._plugin = None
 
     def __enter__(self) -> CostEvaluator:
         return self
