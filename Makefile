@@ -25,6 +25,7 @@ fmus: setup
 
 lint: setup
 	$(VENV)/bin/ruff check vsa_embody tests benchmarks fmu_src build_scripts examples
+	$(VENV)/bin/lint-imports --no-cache --no-logo
 
 test: lint
 	$(PY) -m pytest -q

@@ -286,39 +286,3 @@ def test_cli_help_defaults_are_the_scenario_defaults():
             assert float(m.group(1)) == float(DEFAULTS[action.dest]), action.option_strings
             checked += 1
     assert checked >= 10
-
-
-def test_the_package_import_graph_has_no_cycle():
-    """Module-level imports between vsa_embody modules form a DAG (layers by concern)."""
-    import ast
-
-    package = ROOT / "vsa_embody"
-    graph: dict[str, set[str]] = {}
-    for path in package.rglob("*.py"):
-        parts = path.relative_to(ROOT).with_suffix("").parts
-        name = ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
-        base = name if parts[-1] == "__init__" else name.rsplit(".", 1)[0]
-        deps = graph.setdefault(name, set())
-        for node in ast.parse(path.read_text(encoding="utf-8")).body:  # module level only
-            if isinstance(node, ast.ImportFrom) and node.level:
-                anchor = base.split(".")[: len(base.split(".")) - node.level + 1]
-                target = ".".join(anchor + ([node.module] if node.module else []))
-                for alias in node.names:
-                    full = f"{target}.{alias.name}"
-                    deps.add(full if (package.parent / (full.replace(".", "/") + ".py")).is_file()
-                             else target)
-    graph = {k: {d for d in v if d in graph and d != k} for k, v in graph.items()}
-    state: dict[str, int] = {}
-
-    def visit(node: str, trail: list[str]) -> None:
-        state[node] = 1
-        for dep in graph[node]:
-            if state.get(dep) == 1:
-                raise AssertionError("import cycle: " + " -> ".join(trail + [node, dep]))
-            if dep not in state:
-                visit(dep, trail + [node])
-        state[node] = 2
-
-    for node in graph:
-        if node not in state:
-            visit(node, [])
