@@ -2,8 +2,9 @@
  * vsa_equations.c - the equations of the method (see vsa_equations.h).
  *
  * Each function mirrors the Python function of the same name in
- * vsa_embody/model/equations.py statement by statement; keep them in step.  Two have no
- * Python twin: vsa_substep_count (inline in the header) and vsa_closed_loop_rhs, the
+ * vsa_embody/model/equations.py statement by statement; keep them in step.  Three have no
+ * Python twin: vsa_substep_count and vsa_rk4_step (inline in the header), and
+ * vsa_closed_loop_rhs, the
  * right-hand side of the C engine and EmbodiedActuator (the Python reference composes
  * the same functions in vsa_embody/simulate/reference.py).
  */
@@ -49,23 +50,29 @@ void vsa_actuator_rhs(double m, double x1, double x2, double x3, double x4, doub
     dx[3] = u2;
 }
 
+/* The mass and the inputs that eq. 10 holds over a step (vsa_rk4_step's context). */
+typedef struct {
+    double m, u1, u2;
+} ActuatorHeld;
+
+static int actuator_rhs(const void *ctx, const double *x, double *dx) {
+    const ActuatorHeld *held = (const ActuatorHeld *)ctx;
+    vsa_actuator_rhs(held->m, x[0], x[1], x[2], x[3], held->u1, held->u2, dx);
+    return 0;
+}
+
 double vsa_actuator_step(double m, double u1, double u2, double h, double max_step,
                          double x[4]) {
-    double k1[4], k2[4], k3[4], k4[4], y[4], dt;
+    ActuatorHeld held;
+    double work[5 * 4], dt;
     long n = vsa_substep_count(h, max_step), s;
-    int i;
     if (n < 0) return -1.0; /* refused, x untouched */
+    held.m = m;
+    held.u1 = u1;
+    held.u2 = u2;
     dt = h / (double)n;
     for (s = 0; s < n; s++) {
-        vsa_actuator_rhs(m, x[0], x[1], x[2], x[3], u1, u2, k1);
-        for (i = 0; i < 4; i++) y[i] = x[i] + 0.5 * dt * k1[i];
-        vsa_actuator_rhs(m, y[0], y[1], y[2], y[3], u1, u2, k2);
-        for (i = 0; i < 4; i++) y[i] = x[i] + 0.5 * dt * k2[i];
-        vsa_actuator_rhs(m, y[0], y[1], y[2], y[3], u1, u2, k3);
-        for (i = 0; i < 4; i++) y[i] = x[i] + dt * k3[i];
-        vsa_actuator_rhs(m, y[0], y[1], y[2], y[3], u1, u2, k4);
-        for (i = 0; i < 4; i++)
-            x[i] = x[i] + dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+        (void)vsa_rk4_step(4, x, dt, actuator_rhs, &held, work, x);
         if (!(x[3] > 0.0)) return (double)(s + 1) * dt;
     }
     return h;

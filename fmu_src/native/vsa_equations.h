@@ -57,6 +57,35 @@ static inline long vsa_substep_count(double h, double max_step) {
     return n < 1 ? 1 : n;
 }
 
+/* Right-hand side dy = f(y) of an ODE for vsa_rk4_step, with the caller's context (the
+ * parameters, the inputs held over the step); 0, or a nonzero status that stops the step. */
+typedef int (*VsaRhs)(const void *ctx, const double *y, double *dy);
+
+/* One classical RK4 step of the n states y by dt into out (which may be y), the stages in
+ * work (5 n doubles):
+ *   k1 = f(y), k2 = f(y + 0.5 dt k1), k3 = f(y + 0.5 dt k2), k4 = f(y + dt k3),
+ *   out = y + dt / 6 (k1 + 2 k2 + 2 k3 + k4),
+ * each element in exactly this order of operations, the plants' one integrator (VsaActuator,
+ * PhysicalActuator, EmbodiedActuator).  Returns 0, or the first nonzero status of rhs with
+ * out untouched.  Inline, as vsa_substep_count, so that vsa_physical.c uses it too and the
+ * compiler can inline rhs into the stages. */
+static inline int vsa_rk4_step(int n, const double *y, double dt, VsaRhs rhs, const void *ctx,
+                               double *work, double *out) {
+    double *k1 = work, *k2 = work + n, *k3 = work + 2 * n, *k4 = work + 3 * n;
+    double *s = work + 4 * n;
+    int i, status;
+    if ((status = rhs(ctx, y, k1)) != 0) return status;
+    for (i = 0; i < n; i++) s[i] = y[i] + 0.5 * dt * k1[i];
+    if ((status = rhs(ctx, s, k2)) != 0) return status;
+    for (i = 0; i < n; i++) s[i] = y[i] + 0.5 * dt * k2[i];
+    if ((status = rhs(ctx, s, k3)) != 0) return status;
+    for (i = 0; i < n; i++) s[i] = y[i] + dt * k3[i];
+    if ((status = rhs(ctx, s, k4)) != 0) return status;
+    for (i = 0; i < n; i++)
+        out[i] = y[i] + dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+    return 0;
+}
+
 /* Advance eq. 10 by h with u held: vsa_substep_count(h, max_step) equal RK4 sub-steps,
  * x in place.  Stops after the first sub-step with x4 <= 0 (Remark 1); returns the time
  * advanced (h on success), or -1 with x untouched when vsa_substep_count refuses. */

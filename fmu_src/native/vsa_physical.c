@@ -7,7 +7,7 @@
  */
 #include <math.h>
 
-#include "vsa_equations.h" /* vsa_substep_count, inline: no other part of it is used */
+#include "vsa_equations.h" /* vsa_substep_count, vsa_rk4_step: inline; nothing else */
 #include "vsa_physical.h"
 
 #define N_Z (VSA_PLANT_N_STATES + VSA_PLANT_N_WORK)
@@ -218,12 +218,19 @@ int vsa_check_state(const double *z, int n) {
     return VSA_PLANT_OK;
 }
 
-/* dy/dt and the two motor-work integrands of the state z (10 numbers). */
-static int rates(const VsaPlantParams *params, const double z[N_Z], double u1, double u2,
-                 double k[N_Z]) {
+/* The parameters and the inputs held over a step (vsa_rk4_step's context). */
+typedef struct {
+    const VsaPlantParams *params;
+    double u1, u2;
+} PlantHeld;
+
+/* dy/dt and the two motor-work integrands of the state z (10 numbers); VSA_PLANT_OK (0) or
+ * the status that stops the sub-step. */
+static int rates(const void *ctx, const double *z, double *k) {
+    const PlantHeld *held = (const PlantHeld *)ctx;
     double tau[2];
     const double qdot[2] = {z[4], z[5]};
-    int status = vsa_power_law_rhs(params, z, u1, u2, k, tau);
+    int status = vsa_power_law_rhs(held->params, z, held->u1, held->u2, k, tau);
     if (status != VSA_PLANT_OK) return status;
     vsa_motor_work_rates(tau, qdot, k + VSA_PLANT_N_STATES);
     return VSA_PLANT_OK;
@@ -233,18 +240,14 @@ static int rates(const VsaPlantParams *params, const double z[N_Z], double u1, d
  * stage, or that of the state reached. */
 static int rk4_substep(const VsaPlantParams *params, const double z[N_Z], double u1, double u2,
                        double dt, double next[N_Z]) {
-    double s[N_Z], k1[N_Z], k2[N_Z], k3[N_Z], k4[N_Z];
-    int i, status;
-    if ((status = rates(params, z, u1, u2, k1)) != VSA_PLANT_OK) return status;
-    for (i = 0; i < N_Z; i++) s[i] = z[i] + 0.5 * dt * k1[i];
-    if ((status = rates(params, s, u1, u2, k2)) != VSA_PLANT_OK) return status;
-    for (i = 0; i < N_Z; i++) s[i] = z[i] + 0.5 * dt * k2[i];
-    if ((status = rates(params, s, u1, u2, k3)) != VSA_PLANT_OK) return status;
-    for (i = 0; i < N_Z; i++) s[i] = z[i] + dt * k3[i];
-    if ((status = rates(params, s, u1, u2, k4)) != VSA_PLANT_OK) return status;
-    for (i = 0; i < N_Z; i++)
-        next[i] = z[i] + dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
-    return vsa_check_state(next, N_Z);
+    PlantHeld held;
+    double work[5 * N_Z];
+    int status;
+    held.params = params;
+    held.u1 = u1;
+    held.u2 = u2;
+    status = vsa_rk4_step(N_Z, z, dt, rates, &held, work, next);
+    return status != VSA_PLANT_OK ? status : vsa_check_state(next, N_Z);
 }
 
 int vsa_power_law_step(const VsaPlantParams *params, double y[8], double work[2], double u1,

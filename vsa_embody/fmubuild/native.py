@@ -65,7 +65,8 @@ EQUATIONS: dict[str, str] = {"VsaActuator": "vsa_equations",
                              "PhysicalActuator": "vsa_physical",
                              "EmbodiedActuator": "vsa_equations"}
 #: Headers in ``fmu_src/native`` that only some models include (the law's parameters;
-#: the sub-step count ``vsa_substep_count``, inline in ``vsa_equations.h``).
+#: the sub-step count ``vsa_substep_count`` and the RK4 step ``vsa_rk4_step``, inline in
+#: ``vsa_equations.h``).
 MODEL_HEADERS: dict[str, tuple[str, ...]] = {
     "EmbodimentController": ("common/law_parameters.h",),
     "PhysicalActuator": ("vsa_equations.h",),

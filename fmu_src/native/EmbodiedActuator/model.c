@@ -67,24 +67,13 @@ static void law(const ModelData *d, const double *y, double u[2]) {
                     y[0], y[1], y[2], y[3], u);
 }
 
-/* Right-hand side of the seven states, the law evaluated at y. */
-static void rhs(const ModelData *d, const double *y, double dy[7]) {
+/* Right-hand side of the seven states, the law evaluated at y (vsa_rk4_step's rhs, ctx
+ * the ModelData). */
+static int rhs(const void *ctx, const double *y, double *dy) {
+    const ModelData *d = (const ModelData *)ctx;
     vsa_closed_loop_rhs(d->mass, d->c, N_COEFFICIENTS, d->W11, d->W12, d->W22, d->stabilisation,
                         0, d->equilibrium_start, d->x4_0, d->disturbance_force, y, dy);
-}
-
-/* One classical RK4 step of size dt, y in place. */
-static void rk4(const ModelData *d, double *y, double dt) {
-    double k1[7], k2[7], k3[7], k4[7], tmp[7];
-    int i;
-    rhs(d, y, k1);
-    for (i = 0; i < 7; i++) tmp[i] = y[i] + 0.5 * dt * k1[i];
-    rhs(d, tmp, k2);
-    for (i = 0; i < 7; i++) tmp[i] = y[i] + 0.5 * dt * k2[i];
-    rhs(d, tmp, k3);
-    for (i = 0; i < 7; i++) tmp[i] = y[i] + dt * k3[i];
-    rhs(d, tmp, k4);
-    for (i = 0; i < 7; i++) y[i] += dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+    return 0;
 }
 
 fmi2Status model_exit_initialization_mode(FmuInstance *inst) {
@@ -116,7 +105,7 @@ fmi2Status model_exit_initialization_mode(FmuInstance *inst) {
 
 fmi2Status model_do_step(FmuInstance *inst, double t, double h) {
     ModelData *d = &inst->data;
-    double y[7], dt;
+    double y[7], work[5 * 7], dt;
     long i, n = vsa_substep_count(h, d->max_step);
     int j;
     if (fmu_check_finite(inst, "disturbance_force", d->disturbance_force) != fmi2OK
@@ -132,7 +121,7 @@ fmi2Status model_do_step(FmuInstance *inst, double t, double h) {
     dt = h / (double)n;
     for (j = 0; j < 7; j++) y[j] = d->y[j];
     for (i = 0; i < n; i++) {
-        rk4(d, y, dt);
+        (void)vsa_rk4_step(7, y, dt, rhs, d, work, y);
         if (!(y[3] > 0.0) || !isfinite(y[0]) || !isfinite(y[1]) || !isfinite(y[2])
             || !isfinite(y[6])) {
             for (j = 0; j < 7; j++) d->y[j] = y[j];
