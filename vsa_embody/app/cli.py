@@ -126,7 +126,7 @@ def _settings(args: argparse.Namespace, keys: Sequence[str]) -> dict:
     if "design_params" in given:  # KEY=VALUE pairs from argparse -> a table
         given["design_params"] = dict(given["design_params"])
     if "map" in given:  # PLANT_VAR=OURS strings -> {plant_var: ours}, checked
-        from ..cosim.master import parse_variable_map
+        from ..cosim.wiring import parse_variable_map
         given["map"] = parse_variable_map(given["map"])
     flag_layer = check_settings(given, where="flags")
     if flag_layer.get("motion") is not None or flag_layer.get("coefficients") is not None:
@@ -660,7 +660,7 @@ def build_parser() -> argparse.ArgumentParser:
                    default=["native", "python"], help="which kinds to build (both)")
     p.add_argument("--no-generate", dest="generate", action="store_false",
                    help="do not rewrite the files generated from the contract (C headers, "
-                        "variable tables of INTERFACE.md, docs/fmus.md, README.md, stale "
+                        "variable tables of fmu_src/INTERFACE.md, stale "
                         "golden results)")
     p.add_argument("--no-cache", dest="cache", action="store_false",
                    help="compile everything, neither reading nor writing the compile cache "

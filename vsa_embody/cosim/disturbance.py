@@ -18,7 +18,7 @@ from ..contract import contract
 from ..errors import ProblemError
 from ..model.problem import Problem, check_finite
 from ..simulate.disturbance import Disturbance, DisturbedRun, disturbed_run
-from .master import controller_start_values
+from .wiring import controller_start_values
 
 
 def fmu_disturbed(problem: Problem, x3_0: float, disturbance: Disturbance, fmu: str | Path, *,
