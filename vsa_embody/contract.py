@@ -42,13 +42,15 @@ from pathlib import Path
 
 from ._paths import PACKAGED_CONTRACTS, source_root
 from .errors import ProblemError
-from .fmus import KINDS
 
 if sys.version_info >= (3, 11):
     import tomllib
 else:  # pragma: no cover
     import tomli as tomllib
 
+#: Implementations of the FMUs a contract's ``[build] kinds`` names (C, pythonfmu); each
+#: is a subfolder of the models folder (:mod:`vsa_embody.fmus`).
+KINDS = ("native", "python")
 #: FMI versions a native build can have (the pythonfmu build is FMI 2.0).
 FMI_VERSIONS = (2, 3)
 
@@ -86,7 +88,7 @@ class BuildFacts:
     exist.
     """
 
-    #: Implementations built (:data:`vsa_embody.fmus.KINDS`).
+    #: Implementations built (:data:`KINDS`).
     kinds: tuple[str, ...]
     #: FMI versions of the native build (2 always; 3 adds ``models/native3/``).
     fmi: tuple[int, ...]
@@ -337,7 +339,7 @@ def contract_dir() -> Path:
 def model_names(kind: str | None = None, fmi: int | None = None) -> tuple[str, ...]:
     """The models, sorted: the stems of ``fmu_src/contract/*.toml`` or, where that folder is
     absent (an installed wheel), the packaged contracts' names.  ``kind`` and ``fmi`` keep
-    those built as that kind (:data:`vsa_embody.fmus.KINDS`) and with that FMI version."""
+    those built as that kind (:data:`KINDS`) and with that FMI version."""
     folder = contract_dir()
     if folder.is_dir():
         names = sorted(p.stem for p in folder.glob("*.toml"))

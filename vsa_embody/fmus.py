@@ -20,6 +20,8 @@ import os
 from pathlib import Path
 
 from ._paths import PROJECT_ROOT
+from .contract import KINDS as KINDS  # re-exported: the kinds are the contracts' vocabulary
+from .contract import contract, model_names
 from .errors import ProblemError
 
 #: Model names (= modelIdentifier = file stem) of our FMUs.
@@ -29,8 +31,6 @@ CONTROLLER = "EmbodimentController"
 PHYSICAL_PLANT = "PhysicalActuator"
 #: The one-block closed loop (plant and law in one FMU), built natively only.
 EMBODIED = "EmbodiedActuator"
-#: Implementations of the FMUs, each in its own subfolder of the models folder.
-KINDS = ("native", "python")
 #: Environment variable naming the models folder.
 MODELS_ENV = "VSA_EMBODY_MODELS"
 
@@ -52,8 +52,6 @@ def fmu_path(model: str, fmus: str = "native",
 
     Raises ProblemError naming the missing file and how to build it.
     """
-    from .contract import contract, model_names
-
     ours = model_names()
     if model not in ours:
         raise ProblemError(f"unknown FMU {model!r}; ours are {', '.join(ours)}")
