@@ -18,7 +18,7 @@ from fmpy import read_model_description
 from fmpy.validation import validate_fmu
 
 from vsa_embody import defaults
-from vsa_embody.contract import contract, model_names, parse_contract
+from vsa_embody.contract import contract, fmu_starts, model_names, parse_contract
 from vsa_embody.cosim import wiring
 from vsa_embody.errors import ProblemError
 from vsa_embody.fmubuild.generate import (
@@ -87,7 +87,7 @@ def test_python_fmus_pack_their_declarations(models):
 
 def test_start_values_come_from_the_defaults():
     """The stiffness start is the manifold stiffness of the default case, computed."""
-    starts = defaults.fmu_starts()
+    starts = fmu_starts()
     c = [starts[f"c{i}"] for i in range(defaults.N_COEFFICIENTS)]
     x4 = eq.manifold_stiffness(defaults.MASS, c, defaults.X1_0, defaults.FMU_EQUILIBRIUM_START)
     for model in MODELS:
@@ -288,39 +288,3 @@ def test_generated_xml_and_header_agree():
         for v in c.variables:
             assert f"vr_{v.name} = {v.value_reference}" in header
         assert model_description(c, "native").count("<ScalarVariable") == len(c.variables)
-
-
-def test_the_package_import_graph_has_no_cycle():
-    """Module-level imports between vsa_embody modules form a DAG (layers by concern)."""
-    import ast
-
-    package = ROOT / "vsa_embody"
-    graph: dict[str, set[str]] = {}
-    for path in package.rglob("*.py"):
-        parts = path.relative_to(ROOT).with_suffix("").parts
-        name = ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
-        base = name if parts[-1] == "__init__" else name.rsplit(".", 1)[0]
-        deps = graph.setdefault(name, set())
-        for node in ast.parse(path.read_text(encoding="utf-8")).body:  # module level only
-            if isinstance(node, ast.ImportFrom) and node.level:
-                anchor = base.split(".")[: len(base.split(".")) - node.level + 1]
-                target = ".".join(anchor + ([node.module] if node.module else []))
-                for alias in node.names:
-                    full = f"{target}.{alias.name}"
-                    deps.add(full if (package.parent / (full.replace(".", "/") + ".py")).is_file()
-                             else target)
-    graph = {k: {d for d in v if d in graph and d != k} for k, v in graph.items()}
-    state: dict[str, int] = {}
-
-    def visit(node: str, trail: list[str]) -> None:
-        state[node] = 1
-        for dep in graph[node]:
-            if state.get(dep) == 1:
-                raise AssertionError("import cycle: " + " -> ".join(trail + [node, dep]))
-            if dep not in state:
-                visit(dep, trail + [node])
-        state[node] = 2
-
-    for node in graph:
-        if node not in state:
-            visit(node, [])

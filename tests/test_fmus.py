@@ -16,8 +16,8 @@ from fmpy import read_model_description, simulate_fmu
 from fmpy.fmi1 import FMICallException
 from fmu_state import assert_state_round_trip
 
+from vsa_embody.contract import fmu_starts
 from vsa_embody.cosim.instance import FmuInstance
-from vsa_embody.defaults import fmu_starts
 from vsa_embody.model import equations as eq
 
 #: The FMUs' start stiffness: the manifold stiffness of the default case.

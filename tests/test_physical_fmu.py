@@ -29,9 +29,9 @@ from vsa_embody.app.workflow import (
     physical_fmu_parameters,
     physical_workflow,
 )
+from vsa_embody.contract import fmu_starts
 from vsa_embody.cosim.instance import FmuInstance
 from vsa_embody.cosim.master import cosimulate
-from vsa_embody.defaults import fmu_starts
 from vsa_embody.designs import AntagonisticCubic, AntagonisticQuadratic
 from vsa_embody.designs import plant_equations as pe
 from vsa_embody.simulate.physical import problem_for_design, simulate_physical

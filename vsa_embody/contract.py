@@ -4,7 +4,7 @@ One TOML file per model (``fmu_src/contract/<Model>.toml``) lists the model's id
 DefaultExperiment and its variables in value-reference order: name, value reference,
 causality, variability, type, unit, start, description and, for outputs, the inputs they
 depend on directly (``depends``) and the variables their initial value depends on
-(``initial_depends``).  A start written ``"=name"`` is :func:`vsa_embody.defaults.fmu_starts`
+(``initial_depends``).  A start written ``"=name"`` is :func:`fmu_starts`
 ``[name]``: the paper's case, the manifold stiffness computed.
 
 A variable that another model already declares is written once there and used here with
@@ -42,13 +42,15 @@ from pathlib import Path
 
 from ._paths import PACKAGED_CONTRACTS, source_root
 from .errors import ProblemError
-from .fmus import KINDS
 
 if sys.version_info >= (3, 11):
     import tomllib
 else:  # pragma: no cover
     import tomli as tomllib
 
+#: Implementations of the FMUs a contract's ``[build] kinds`` names (C, pythonfmu); each
+#: is a subfolder of the models folder (:mod:`vsa_embody.fmus`).
+KINDS = ("native", "python")
 #: FMI versions a native build can have (the pythonfmu build is FMI 2.0).
 FMI_VERSIONS = (2, 3)
 
@@ -86,7 +88,7 @@ class BuildFacts:
     exist.
     """
 
-    #: Implementations built (:data:`vsa_embody.fmus.KINDS`).
+    #: Implementations built (:data:`KINDS`).
     kinds: tuple[str, ...]
     #: FMI versions of the native build (2 always; 3 adds ``models/native3/``).
     fmi: tuple[int, ...]
@@ -219,7 +221,7 @@ def _resolve(value, where: str, starts: dict[str, float | bool]):
         key = value[1:]
         if key not in starts:
             raise ProblemError(f"{where}: start {value!r} names no entry of "
-                               f"vsa_embody.defaults.fmu_starts() ({', '.join(sorted(starts))})")
+                               f"fmu_starts() ({', '.join(sorted(starts))})")
         return starts[key]
     return value
 
@@ -274,7 +276,6 @@ def parse_contract(path: str | Path) -> ModelContract:
 
     ``like`` entries are resolved against the contract files next to ``path``.
     """
-    from .defaults import fmu_starts
 
     path = Path(path)
     files: dict[Path, dict] = {}
@@ -337,7 +338,7 @@ def contract_dir() -> Path:
 def model_names(kind: str | None = None, fmi: int | None = None) -> tuple[str, ...]:
     """The models, sorted: the stems of ``fmu_src/contract/*.toml`` or, where that folder is
     absent (an installed wheel), the packaged contracts' names.  ``kind`` and ``fmi`` keep
-    those built as that kind (:data:`vsa_embody.fmus.KINDS`) and with that FMI version."""
+    those built as that kind (:data:`KINDS`) and with that FMI version."""
     folder = contract_dir()
     if folder.is_dir():
         names = sorted(p.stem for p in folder.glob("*.toml"))
@@ -401,3 +402,30 @@ def _packaged(path_text: str) -> dict[str, ModelContract]:
             for name, m in models.items()}
     except (OSError, ValueError, KeyError, TypeError) as exc:
         raise ProblemError(f"packaged contracts {path}: {exc}") from None
+
+
+def fmu_starts() -> dict[str, float | bool]:
+    """The values the contract's ``start = "=name"`` entries name.
+
+    The stiffness is computed on the manifold, x4° = m phi(x1°) / (x3° - x1°), from the
+    defaults (:mod:`vsa_embody.defaults`), never written as a literal.
+    """
+    from . import defaults as D
+    from .model import equations as eq
+    from .model.problem import COST_PRESETS
+
+    c = list(eq.duffing_coefficients(D.ALPHA, D.BETA, D.GAMMA))
+    c += [0.0] * (D.N_COEFFICIENTS - len(c))
+    x4_0 = eq.manifold_stiffness(D.MASS, c, D.X1_0, D.FMU_EQUILIBRIUM_START)
+    starts: dict[str, float | bool] = {
+        "mass": D.MASS, "x1_0": D.X1_0, "x2_0": D.X2_0, "x3_0": D.FMU_EQUILIBRIUM_START,
+        "x4_0": x4_0, "W11": D.METRIC[0], "W12": D.METRIC[1], "W22": D.METRIC[2],
+        "max_step": D.MAX_STEP, "spring_exponent": D.SPRING_EXPONENT,
+        "spring_constant": D.SPRING_CONSTANT, "motor_inertia": D.MOTOR_INERTIA,
+        "bandwidth": D.SERVO_BANDWIDTH, "damping": D.SERVO_DAMPING,
+        "stop_time": D.HORIZON, "step": D.STEP,
+    }
+    starts.update({f"c{i}": float(v) for i, v in enumerate(c)})
+    w_eq, w_k, w_u = COST_PRESETS[D.COST]
+    starts.update(w_eq=w_eq, w_k=w_k, w_u=w_u, **{"lambda": D.STABILISATION})
+    return starts

@@ -5,7 +5,7 @@ The defaults themselves live once, in :mod:`vsa_embody.settings`; the names here
 use a constant.  The physical plant's design constants are the antagonistic quadratic
 design whose pseudo mass matrix M~ is the paper's W = diag(1, 4).  The FMUs' start
 values (through the contract, ``fmu_src/contract/*.toml``, whose ``start = "=name"``
-entries name keys of :func:`fmu_starts`) come from here.
+entries name keys of :func:`vsa_embody.contract.fmu_starts`) are computed from these.
 """
 
 from __future__ import annotations
@@ -61,27 +61,3 @@ PROGRESS_SECONDS = _("limits.progress_seconds")
 PROGRESS_STALL_SECONDS = _("limits.progress_stall_seconds")
 del _
 
-
-def fmu_starts() -> dict[str, float | bool]:
-    """The values the contract's ``start = "=name"`` entries name.
-
-    The stiffness is computed on the manifold, x4° = m phi(x1°) / (x3° - x1°), from the
-    defaults above, never written as a literal.
-    """
-    from .model import equations as eq
-    from .model.problem import COST_PRESETS
-
-    c = list(eq.duffing_coefficients(ALPHA, BETA, GAMMA))
-    c += [0.0] * (N_COEFFICIENTS - len(c))
-    x4_0 = eq.manifold_stiffness(MASS, c, X1_0, FMU_EQUILIBRIUM_START)
-    starts: dict[str, float | bool] = {
-        "mass": MASS, "x1_0": X1_0, "x2_0": X2_0, "x3_0": FMU_EQUILIBRIUM_START, "x4_0": x4_0,
-        "W11": METRIC[0], "W12": METRIC[1], "W22": METRIC[2], "max_step": MAX_STEP,
-        "spring_exponent": SPRING_EXPONENT, "spring_constant": SPRING_CONSTANT,
-        "motor_inertia": MOTOR_INERTIA, "bandwidth": SERVO_BANDWIDTH, "damping": SERVO_DAMPING,
-        "stop_time": HORIZON, "step": STEP,
-    }
-    starts.update({f"c{i}": float(v) for i, v in enumerate(c)})
-    w_eq, w_k, w_u = COST_PRESETS[COST]
-    starts.update(w_eq=w_eq, w_k=w_k, w_u=w_u, **{"lambda": STABILISATION})
-    return starts

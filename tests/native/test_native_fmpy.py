@@ -22,8 +22,7 @@ from native_helpers import (
     run_pair,
 )
 
-from vsa_embody.contract import contract, model_names
-from vsa_embody.defaults import fmu_starts
+from vsa_embody.contract import contract, fmu_starts, model_names
 
 #: The co-simulation blocks (the models built as both kinds).
 MODELS = model_names("python")

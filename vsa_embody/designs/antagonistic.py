@@ -45,13 +45,14 @@ import math
 from collections.abc import Sequence
 
 from .. import defaults as D
+from ..contract import fmu_starts
 from ..errors import InfeasibleError, ProblemError
 from ..model.problem import check_finite, check_metric
 from . import plant_equations as pe
 from .base import Design, Matrix, Vector
 
 #: The operating point (r̄, k) of the FMU defaults: the paper's Duffing case near its optimum.
-DEFAULT_POINT: tuple[float, float] = (D.FMU_EQUILIBRIUM_START, float(D.fmu_starts()["x4_0"]))
+DEFAULT_POINT: tuple[float, float] = (D.FMU_EQUILIBRIUM_START, float(fmu_starts()["x4_0"]))
 
 
 class AntagonisticPowerLaw(Design):
