@@ -249,7 +249,8 @@ fmi2Status fmi2GetBooleanStatus(fmi2Component c, const fmi2StatusKind s, fmi2Boo
     if (s != fmi2Terminated) {
         return fmu_usage_error(inst, "fmi2GetBooleanStatus: only fmi2Terminated is available");
     }
-    *value = fmi2False; /* the models never ask to end the simulation */
+    /* true after a discarded step: a retry with the same inputs is discarded again */
+    *value = inst->discarded ? fmi2True : fmi2False;
     return fmi2OK;
 }
 

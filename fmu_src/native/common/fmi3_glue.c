@@ -219,7 +219,9 @@ fmi3Status fmi3DoStep(fmi3Instance instance, fmi3Float64 currentCommunicationPoi
     *terminateSimulation = fmi3False;
     *earlyReturn = fmi3False;
     status = fmu_do_step(inst, "fmi3DoStep", currentCommunicationPoint, communicationStepSize);
+    /* after a discard: the step's start, and a request to end (see fmu_do_step) */
     *lastSuccessfulTime = inst->time;
+    *terminateSimulation = inst->discarded ? fmi3True : fmi3False;
     return (fmi3Status)status;
 }
 

@@ -50,7 +50,10 @@ typedef enum {
 } FmuLogCategory;
 
 /* One FMU instance.  Everything an FMU state must restore is in the
- * (phase, start_time, time, data) part, see fmu_get_state in fmu_core.c. */
+ * (phase, start_time, time, data) part, see fmu_get_state in fmu_core.c.
+ * discarded is 1 from a discarded step (fmi2Discard) until the next completed step,
+ * restored state or reset: the FMU then asks to end the simulation (fmi2Terminated,
+ * fmi3DoStep's terminateSimulation), see fmu_do_step. */
 typedef struct {
     char *instance_name;
     fmi2ComponentEnvironment environment;
@@ -63,6 +66,7 @@ typedef struct {
     double start_time;
     double time;
     ModelData data;
+    int discarded;
 } FmuInstance;
 
 /* --- services of the glue for model.c ------------------------------------ */
@@ -140,7 +144,9 @@ FMU_INTERNAL void model_set_start_values(ModelData *data);
 /* Check the parameters and set up the initial state (fmi2ExitInitializationMode). */
 FMU_INTERNAL fmi2Status model_exit_initialization_mode(FmuInstance *inst);
 
-/* Advance the model from time t by h > 0 with the inputs held. */
+/* Advance the model from time t by h > 0 with the inputs held.  fmi2Discard refuses
+ * the step (logged, the instance stays usable): the core puts the data back as they
+ * were before the call, so a model may discard at any point of its step. */
 FMU_INTERNAL fmi2Status model_do_step(FmuInstance *inst, double t, double h);
 
 /* Get/set one variable by value reference.  Unknown references, variables

@@ -198,6 +198,7 @@ void fmu_reset(FmuInstance *inst) {
     inst->phase = FmuInstantiated;
     inst->start_time = 0.0;
     inst->time = 0.0;
+    inst->discarded = 0;
 }
 
 fmi2Status fmu_reset_call(FmuInstance *inst, const char *function) {
@@ -459,6 +460,7 @@ fmi2Status fmu_set_state(FmuInstance *inst, const char *function, const void *st
     /* the probe reads outputs through the model's getters, which may mark data (the
      * controller's once-only start-time warning): the state restored is the snapshot's */
     inst->data = snap->data;
+    inst->discarded = 0;
     return fmi2OK;
 }
 
@@ -520,11 +522,23 @@ fmi2Status fmu_deserialize_state(FmuInstance *inst, const char *function,
 
 /* --- co-simulation step -------------------------------------------------- */
 
+/* A discarded step (fmi2Discard from model_do_step: the controller's degenerate state)
+ * leaves the instance exactly as it was before the call: the time stays t, so the last
+ * successful time (fmi2GetRealStatus, fmi3DoStep's lastSuccessfulTime) is the step's
+ * start, and the data are put back from a copy taken before the step, whatever the
+ * model wrote.  The phase stays step mode: a master may set inputs and step again from
+ * t with no state restore, and that step is bit-identical to one taken there in the
+ * first place (tests/test_fmi_discard.py); restoring a state taken at t gives the same
+ * instance.  The controller's refusal depends on the state at t, not on h, so a retry
+ * with the same inputs is discarded again: the FMU asks to end the simulation
+ * (discarded, answered as fmi2Terminated and terminateSimulation) until a step
+ * completes, a state is restored or the instance is reset. */
 fmi2Status fmu_do_step(FmuInstance *inst, const char *function, double t, double h) {
     double scale;
     fmi2Status status;
     fmi2ValueReference bad_vr;
     double bad_value;
+    ModelData before;
     if (!isfinite(t) || !isfinite(h) || !(h > 0.0)) {
         return fmu_usage_error(inst, "%s: need a finite time and a step size > 0, got "
                                "t = %g, h = %g", function, t, h);
@@ -534,9 +548,15 @@ fmi2Status fmu_do_step(FmuInstance *inst, const char *function, double t, double
         return fmu_usage_error(inst, "%s: currentCommunicationPoint %.17g differs from "
                                "the FMU time %.17g", function, t, inst->time);
     }
+    before = inst->data;
     status = model_do_step(inst, inst->time, h);
     if (status == fmi2Error || status == fmi2Fatal) {
         inst->phase = FmuError;
+        return status;
+    }
+    if (status == fmi2Discard) {
+        inst->data = before;
+        inst->discarded = 1;
         return status;
     }
     /* every quantity that comes out after fmi2OK is finite, or the step is an error */
@@ -546,5 +566,6 @@ fmi2Status fmu_do_step(FmuInstance *inst, const char *function, double t, double
                                function, VARIABLE_NAMES[bad_vr], bad_value, t, h);
     }
     inst->time = t + h;
+    inst->discarded = 0;
     return status;
 }

@@ -89,7 +89,8 @@ FMU_INTERNAL fmi2Status fmu_deserialize_state(FmuInstance *inst, const char *fun
 
 /* One communication step from t by h (phase already checked by the glue):
  * t must be the FMU time and h > 0; the model steps, and every Real that is
- * not an input must be finite after it, else the step is a model error. */
+ * not an input must be finite after it, else the step is a model error.  A
+ * step the model discards leaves the instance as it was at t (see fmu_core.c). */
 FMU_INTERNAL fmi2Status fmu_do_step(FmuInstance *inst, const char *function, double t, double h);
 
 /* A usage error "function: what" (the REQUIRE of the glues). */
