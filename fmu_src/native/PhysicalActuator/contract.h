@@ -7,7 +7,7 @@
 #define PHYSICAL_ACTUATOR_CONTRACT_H
 
 #define MODEL_IDENTIFIER_STRING "PhysicalActuator"
-#define MODEL_GUID "{cd382d55-16d7-51b1-b575-0a90b5825ecf}"
+#define MODEL_GUID "{4c57c6be-99e7-5098-b79d-73b055b01807}"
 
 /* DefaultExperiment of modelDescription.xml. */
 #define DEFAULT_START_TIME 0.0
