@@ -6,10 +6,12 @@ step leaves the instance exactly as it was at the step's start t: the last succe
 is t, the FMU state equals the one taken before the call, and the master may set inputs
 and step again from t without restoring a state, bit-identical to a run that took that
 step in the first place.  The refusal depends on the state at t, not on the step size,
-so a retry with the same inputs is discarded again; the native FMUs ask to end the
-simulation meanwhile (fmi2Terminated, fmi3DoStep's terminateSimulation), which is what
-lets fmpy's simulate_fmu stop at t.  Each case runs on the native FMI 2 and FMI 3 builds
-and on the pythonfmu one (whose fmi2GetBooleanStatus pythonfmu does not provide).
+so a retry with the same inputs is discarded again; the FMU asks to end the simulation
+meanwhile (fmi2Terminated, fmi3DoStep's terminateSimulation), which is what lets fmpy's
+simulate_fmu stop at t.  Each case runs on the native FMI 2 and FMI 3 builds and on the
+pythonfmu one, whose C layer (pythonfmu's) answers the last successful time the same way
+and fmi2Terminated true after a discard too, but keeps it true after a later completed
+step, where the native FMUs answer false again.
 """
 
 from __future__ import annotations
@@ -57,8 +59,7 @@ class Fmi2:
         return self.fmu.getRealStatus(fmi2LastSuccessfulTime)
 
     def terminated(self):
-        """fmi2Terminated, or None where the FMU does not answer it (pythonfmu)."""
-        return self.fmu.getBooleanStatus(fmi2Terminated) if self.native else None
+        return self.fmu.getBooleanStatus(fmi2Terminated)
 
     def get_state(self):
         return self.fmu.getFMUstate()
@@ -158,8 +159,8 @@ def test_a_discarded_step_leaves_the_instance_at_its_start(models, build):
     t = first_discard(c, h)
     assert t > 0.0
     assert c.last_successful_time() == t
-    assert c.terminated() is (True if c.native else None)
-    # the state before the discarded step: restore the last completed one and compare
+    assert c.terminated() is True
+    # the same as an instance that completed the same steps and stopped at t
     c2 = controller(models, build)
     for k in range(round(t / h)):
         assert c2.step(k * h, h) == OK
@@ -219,7 +220,8 @@ def test_a_retry_from_the_step_start_equals_the_step_taken_there(models, build, 
     c.set(**good)
     assert run_from(c, t, h / 2, n_after) == expected  # bit for bit
     assert c.last_successful_time() == t + n_after * h / 2
-    assert c.terminated() is (False if c.native else None)
+    if c.native:
+        assert c.terminated() is False
 
 
 def test_fmpy_simulate_ends_at_the_discarded_step(models):
