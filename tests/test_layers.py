@@ -84,5 +84,5 @@ def test_an_unknown_engine_names_the_known_ones():
     from vsa_embody.search.engines import CostEvaluator
 
     with pytest.raises(ProblemError, match=r"unknown engine 'fmi'; choose one of reference, "
-                                           r"batch, native, fmu$"):
+                                           r"batch, compiled, fmu$"):
         CostEvaluator(Problem(Motion.harmonic()), "fmi")
