@@ -1,18 +1,33 @@
-"""Shared fixtures: the paper's problems; the FMUs, built once per test session."""
+"""Shared fixtures: the paper's problems; the FMUs and the compiled engine, built once per
+test session for the tests that ask for them.
+
+Nothing is built unless a test asks: ``models`` (every FMU of both kinds and the engine),
+``engine_models`` (the engine), the FMU fixtures below, ``renamed_plant_fmu`` (a pythonfmu
+build), ``compiler_runs`` (records compiles).  Every other test sees the library as a
+checkout without a build sees it: ``$VSA_EMBODY_MODELS`` names an empty folder, so the
+optimisers' default engine is the pure-Python one whatever the checkout's ``models/``
+holds.  A test of the default engine after ``vsa-embody build-fmus`` asks for
+``built_default``.
+
+Markers (declared in pyproject.toml, ``--strict-markers``): the fixtures a test asks for
+give it ``fmu`` and ``native`` (see :data:`FIXTURE_MARKERS`); ``subprocess`` is enforced at
+run time: a test that starts a child process without it fails, saying so.  ``make
+test-fast`` runs ``-m "not fmu and not native"``.
+"""
 
 from __future__ import annotations
 
+import _posixsubprocess
 import fcntl
 import os
 import shutil
 import signal
+import subprocess
 from pathlib import Path
 
 import pytest
 
-from vsa_embody.fmubuild import build_models
-from vsa_embody.fmubuild.native import NativeBuildError, compiler
-from vsa_embody.fmubuild.python_fmus import build_python_fmu
+from vsa_embody.fmus import MODELS_ENV
 from vsa_embody.model.problem import Motion, Problem
 
 HERE = Path(__file__).parent
@@ -24,9 +39,56 @@ HERE = Path(__file__).parent
 if signal.getsignal(signal.SIGINT) is signal.SIG_IGN:
     signal.signal(signal.SIGINT, signal.default_int_handler)
 
+#: The markers a fixture gives every test that uses it, directly or through another fixture:
+#: ``fmu`` needs built FMUs, ``native`` needs a C compiler.
+FIXTURE_MARKERS = {
+    "models": ("fmu", "native"),
+    "engine_models": ("native",),
+    "built_default": ("native",),
+    "plant_fmu": ("fmu", "native"),
+    "controller_fmu": ("fmu", "native"),
+    "physical_fmu": ("fmu", "native"),
+    "renamed_plant_fmu": ("fmu",),
+    "python_fmu_builder": ("fmu",),
+    "compiler_runs": ("native",),
+    "c_compiler": ("native",),
+}
+
+
+@pytest.hookimpl(tryfirst=True)
+def pytest_collection_modifyitems(config, items):
+    """Mark every test by the fixtures it uses (before ``-m`` selects), so no test that
+    builds can be run by ``make test-fast``."""
+    for item in items:
+        names = set(item.fixturenames)
+        for fixture, marks in FIXTURE_MARKERS.items():
+            if fixture in names:
+                for mark in marks:
+                    item.add_marker(mark)
+
+
+@pytest.hookimpl(hookwrapper=True)
+def pytest_runtest_call(item):
+    """A test not marked ``subprocess`` may not start a child process (a compiler, a fork or
+    a multiprocessing worker included): the marker then says truthfully which tests do."""
+    if item.get_closest_marker("subprocess") is not None:
+        yield
+        return
+
+    def refuse(*args, **_kwargs):
+        raise AssertionError(f"{item.nodeid} starts a child process but is not marked "
+                             "subprocess (@pytest.mark.subprocess)")
+
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(subprocess.Popen, "_execute_child", refuse)  # subprocess, os.popen
+        mp.setattr(_posixsubprocess, "fork_exec", refuse)       # multiprocessing's spawn
+        mp.setattr(os, "fork", refuse)                          # fork, forkserver
+        yield
+
 
 def _no_compiler() -> str | None:
     """Why native FMUs cannot be built here (None: they can), as the builder itself says."""
+    from vsa_embody.fmubuild.native import NativeBuildError, compiler
     try:
         compiler()
     except NativeBuildError as exc:
@@ -34,8 +96,19 @@ def _no_compiler() -> str | None:
     return None
 
 
-#: Why native FMUs cannot be built here (None: they can).
-NO_COMPILER = _no_compiler()
+@pytest.fixture(scope="session", autouse=True)
+def unbuilt_models_folder(tmp_path_factory) -> Path:
+    """``$VSA_EMBODY_MODELS`` names an empty folder for the session (in this process and
+    its children), so a test that asks for no build sees the library without one, whether
+    or not the checkout's ``models/`` holds a build.  Builds nothing."""
+    empty = tmp_path_factory.mktemp("no-models")
+    saved = os.environ.get(MODELS_ENV)
+    os.environ[MODELS_ENV] = str(empty)
+    yield empty
+    if saved is None:
+        os.environ.pop(MODELS_ENV, None)
+    else:
+        os.environ[MODELS_ENV] = saved
 
 
 def _shared_models(tmp_path_factory, worker: str | None) -> Path:
@@ -48,6 +121,7 @@ def _shared_models(tmp_path_factory, worker: str | None) -> Path:
     builds into a folder named by xdist's id of this run (so a build left by an earlier run,
     as under a fixed ``--basetemp``, is never reused), the others wait and reuse it.  A marker
     file says the build finished, so a failed build is never mistaken for a finished one."""
+    from vsa_embody.fmubuild import build_models
     if worker is None:
         root = tmp_path_factory.mktemp("models")
         build_models(root)
@@ -65,34 +139,39 @@ def _shared_models(tmp_path_factory, worker: str | None) -> Path:
     return root
 
 
-@pytest.fixture(scope="session", autouse=True)
-def session_models_folder(tmp_path_factory):
-    """Point ``$VSA_EMBODY_MODELS`` at the session's build (where a compiler exists), so the
-    optimisers default to the compiled engine as they do after ``vsa-embody build-fmus``, in
-    this process and in the CLI subprocesses.  The engine's agreement with the scipy
-    reference is tests/test_compiled_engine.py; tests of the reference engine name it."""
-    if NO_COMPILER:
-        yield None
-        return
-    root = _shared_models(tmp_path_factory, os.environ.get("PYTEST_XDIST_WORKER"))
-    saved = os.environ.get("VSA_EMBODY_MODELS")
-    os.environ["VSA_EMBODY_MODELS"] = str(root)
-    yield root
-    if saved is None:
-        os.environ.pop("VSA_EMBODY_MODELS", None)
-    else:
-        os.environ["VSA_EMBODY_MODELS"] = saved
+@pytest.fixture(scope="session")
+def c_compiler() -> str:
+    """The C compiler the native builders use (skips the test where there is none)."""
+    why = _no_compiler()
+    if why:
+        pytest.skip(why)
+    from vsa_embody.fmubuild.native import compiler
+    return compiler()
 
 
 @pytest.fixture(scope="session")
-def models(session_models_folder) -> Path:
+def models(tmp_path_factory, c_compiler) -> Path:
     """A models folder holding freshly built FMUs of both kinds (VsaActuator,
     EmbodimentController and PhysicalActuator in python/ and in native/, every native model
     also in native/ and as FMI 3 in native3/) and the compiled engine, built once per test
-    session; every test that needs an FMU takes it from here."""
-    if NO_COMPILER:
-        pytest.skip(NO_COMPILER)
-    return session_models_folder
+    session; every test that needs an FMU takes it from here.  Skipped without a compiler."""
+    return _shared_models(tmp_path_factory, os.environ.get("PYTEST_XDIST_WORKER"))
+
+
+@pytest.fixture(scope="session")
+def engine_models(models) -> Path:
+    """A models folder holding the freshly built compiled engine in engine/ (the session's
+    build)."""
+    return models
+
+
+@pytest.fixture
+def built_default(engine_models, monkeypatch) -> Path:
+    """``$VSA_EMBODY_MODELS`` names the session's build, for this test and its children:
+    the library's defaults as after ``vsa-embody build-fmus`` (the optimisers then default
+    to the compiled engine)."""
+    monkeypatch.setenv(MODELS_ENV, str(engine_models))
+    return engine_models
 
 
 @pytest.fixture(scope="session")
@@ -116,8 +195,17 @@ def physical_fmu(models) -> Path:
 @pytest.fixture(scope="session")
 def renamed_plant_fmu(tmp_path_factory) -> Path:
     """A third-party-style plant FMU with other variable names (tests/fmus/)."""
+    from vsa_embody.fmubuild.python_fmus import build_python_fmu
     out = tmp_path_factory.mktemp("renamed") / "RenamedActuator.fmu"
     return build_python_fmu(HERE / "fmus" / "renamed_actuator.py", out)
+
+
+@pytest.fixture(scope="session")
+def python_fmu_builder():
+    """:func:`vsa_embody.fmubuild.python_fmus.build_python_fmu`, for a test that builds its
+    own pythonfmu FMU (no compiler needed)."""
+    from vsa_embody.fmubuild.python_fmus import build_python_fmu
+    return build_python_fmu
 
 
 class CompilerRuns(list):

@@ -32,6 +32,7 @@ def _in_a_scratch_folder(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
 
 
+@pytest.mark.subprocess
 @pytest.mark.parametrize("entry", ["module", "script"])
 def test_the_entry_points_run_a_command(entry, tmp_path):
     """A real process, as a shell starts it: the answer on stdout, a bad value as one line
@@ -49,7 +50,7 @@ def test_the_entry_points_run_a_command(entry, tmp_path):
     assert len(p.stderr.strip().splitlines()) == 1, p.stderr
 
 
-def test_optimize_json_keys():
+def test_optimize_json_keys(built_default):
     p = run("optimize", "--method", "scan", "--points", "41", "--refine", "1", "--json")
     assert p.returncode == 0, p.stderr
     d = json.loads(p.stdout)
@@ -123,7 +124,7 @@ def test_malformed_toml(tmp_path):
     assert p.returncode == 2 and "mass in scenario bad.toml must be a number" in p.stderr
 
 
-def test_reproduce_end_to_end(tmp_path):
+def test_reproduce_end_to_end(tmp_path, built_default):
     """The whole pipeline on a short horizon (the 100 s paper numbers: tests/test_optimize.py;
     the full run is `make reproduce`; Problem 1: tests/test_optimal.py)."""
     p = run("reproduce", "--out", str(tmp_path), "--horizon", "2",
@@ -194,7 +195,7 @@ def test_fmu_and_design_usage_errors(args, text):
     assert text in p.stderr and "Traceback" not in p.stderr
 
 
-def test_design_gives_the_paper_metric():
+def test_design_gives_the_paper_metric(built_default):
     p = run("design", "antagonistic-quadratic", "--param", "motor_inertia=0.5",
             "spring_constant=0.125", "--json")
     assert p.returncode == 0, p.stderr

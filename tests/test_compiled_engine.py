@@ -1,9 +1,9 @@
 """The compiled closed loop (engine="native") against the scipy reference.
 
-The engine comes from the session's build of every FMU (tests/conftest.py); without a
-C compiler every test here is skipped with that reason.  Agreement is asserted
-to 1e-9 relative in J (and the three cost terms) on the paper case over its
-full 100 s, on asymmetric polynomial motions and on harmonic motions, for
+The engine comes from the session's build (the ``engine_models`` fixture of
+tests/conftest.py); without a C compiler every test here is skipped with that reason.
+Agreement is asserted to 1e-9 relative in J (and the three cost terms) on the paper case
+over its full 100 s, on asymmetric polynomial motions and on harmonic motions, for
 variable and fixed stiffness and lambda > 0.
 """
 
@@ -12,9 +12,6 @@ from __future__ import annotations
 import ctypes
 import logging
 import math
-import os
-import shlex
-import shutil
 
 import numpy as np
 import pytest
@@ -27,19 +24,7 @@ from vsa_embody.search.methods import linesearch, minimize, scan
 from vsa_embody.simulate import compiled
 from vsa_embody.simulate.reference import simulate
 
-CC = os.environ.get("CC", "cc")
-pytestmark = pytest.mark.skipif(shutil.which(shlex.split(CC)[0]) is None,
-                                reason=f"no C compiler ({CC!r} not on PATH): the native "
-                                "engine cannot be built")
-
 REL = 1e-9
-
-
-@pytest.fixture(scope="session")
-def engine_models(models):
-    """The session's models folder (tests/conftest.py), which holds the freshly built
-    engine in models/engine/."""
-    return models
 
 
 def _asymmetric(fixed: bool, lam: float) -> Problem:
@@ -182,9 +167,8 @@ def test_optimisers_on_native_match_reference(engine_models):
     assert s.engine == "native" and s.evaluations == 11
 
 
-def test_native_is_the_default_only_where_built(engine_models, tmp_path, monkeypatch, caplog):
+def test_native_is_the_default_only_where_built(built_default, tmp_path, monkeypatch, caplog):
     p = _harmonic(False, 0.0).with_(horizon=2.0)
-    monkeypatch.setenv("VSA_EMBODY_MODELS", str(engine_models))
     assert linesearch(p, max_iter=2).engine == "native"
     assert scan(p, points=5, refine=0).engine == "native"
     monkeypatch.setenv("VSA_EMBODY_MODELS", str(tmp_path))

@@ -369,7 +369,7 @@ def test_inexact_design_departs_from_the_desired_motion(capsys):
               f"{rc['deviation_desired']:.4g} (quadratic: {rq['deviation_desired']:.4g})")
 
 
-def test_motor_work_comparison(capsys):
+def test_motor_work_comparison(capsys, built_default):
     d = AntagonisticQuadratic()
     rows = motor_work_comparison(Problem(Motion.duffing(), horizon=10.0), d, bandwidth=100.0,
                                  n_out=401)

@@ -33,6 +33,7 @@ def test_fmpy_plotly_figure_has_a_trace_per_output(embodied_fmu):
     assert len(cost.y) == len(res) and cost.y[-1] == res["cost"][-1] > 0
 
 
+@pytest.mark.subprocess
 def test_one_liner_ends_cleanly_without_a_browser(embodied_fmu, tmp_path):
     env = {k: v for k, v in os.environ.items() if k not in ("BROWSER", "DISPLAY")}
     fmpy_cli = [sys.executable, "-m", "fmpy.cli"]

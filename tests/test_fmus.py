@@ -93,6 +93,7 @@ def test_plant_matches_the_analytic_oscillation(plant_fmu):
     assert errors[1e-3] < errors[1e-2] / 1000  # ten RK4 sub-steps: ~1e4 smaller
 
 
+@pytest.mark.subprocess
 def test_fmus_run_without_vsa_embody(models, tmp_path):
     """The FMUs carry their own equations: simulate them where vsa_embody cannot import."""
     script = textwrap.dedent(f"""

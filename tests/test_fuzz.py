@@ -120,6 +120,7 @@ def test_scenario_settings_fail_only_with_our_errors(data):
         assert str(exc) and "\n" not in str(exc)
 
 
+@pytest.mark.subprocess
 @pytest.mark.parametrize("kind", ["native", "python"])
 @pytest.mark.parametrize("model", ["VsaActuator", "EmbodimentController", "PhysicalActuator"])
 def test_fmu_call_sequences(models, kind, model):

@@ -213,6 +213,7 @@ def test_linesearch_reports_the_real_cause(monkeypatch):
     assert "stiffness reaches zero" not in str(info.value)
 
 
+@pytest.mark.subprocess
 def test_cli_subprocess_never_prints_a_traceback(tmp_path):
     p = run("simulate", *SHORT, "--csv", str(tmp_path))
     assert p.returncode == 2 and "Traceback" not in p.stderr and "directory" in p.stderr

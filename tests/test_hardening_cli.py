@@ -35,6 +35,7 @@ def _entry_points() -> list[str]:
     return runs
 
 
+@pytest.mark.subprocess
 @pytest.mark.parametrize("entry", _entry_points(),
                          ids=lambda e: "script" if "run_path" in e else "module")
 def test_sigint_while_numpy_imports_is_one_line_and_130(tmp_path, entry):
@@ -53,6 +54,7 @@ def test_sigint_while_numpy_imports_is_one_line_and_130(tmp_path, entry):
 _INTERRUPT_AT_CLI = _INTERRUPT_AT_NUMPY.replace('"numpy"', '"vsa_embody.app.cli"')
 
 
+@pytest.mark.subprocess
 @pytest.mark.parametrize("entry", _entry_points(),
                          ids=lambda e: "script" if "run_path" in e else "module")
 def test_sigint_while_the_cli_module_imports_is_one_line_and_130(tmp_path, entry):
@@ -65,6 +67,7 @@ def test_sigint_while_the_cli_module_imports_is_one_line_and_130(tmp_path, entry
     assert proc.stderr.strip() == "vsa-embody: interrupted", proc.stderr[-2000:]
 
 
+@pytest.mark.subprocess
 def test_the_cli_module_imports_without_numpy():
     """What runs before main() (and so outside its SIGINT handling) loads no numpy."""
     code = ("import sys, vsa_embody, vsa_embody.app.cli; "

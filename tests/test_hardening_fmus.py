@@ -33,6 +33,7 @@ def _battery(models, kind: str, model: str) -> dict[str, str]:
     return dict(_run_battery(models / kind / f"{model}.fmu"))
 
 
+@pytest.mark.subprocess
 @pytest.mark.parametrize("kind", ["native", "python"])
 @pytest.mark.parametrize("model", ["VsaActuator", "PhysicalActuator"])
 def test_hostile_sequences_are_refused_by_both_kinds(models, kind, model):
@@ -47,6 +48,7 @@ def _check_extreme(outcome: dict[str, str]) -> None:
     assert len(extreme) == 3 and set(extreme.values()) <= {"accepted", "refused"}, extreme
 
 
+@pytest.mark.subprocess
 @pytest.mark.parametrize("kind", ["native", "python"])
 def test_hostile_sequences_are_refused_by_both_controllers(models, kind):
     """The same battery on EmbodimentController, with its rule on lambda and the weights."""
@@ -61,6 +63,7 @@ def test_hostile_sequences_are_refused_by_both_controllers(models, kind):
     assert all(v == "refused" for v in rule.values()), rule
 
 
+@pytest.mark.subprocess
 @pytest.mark.parametrize("model", ["VsaActuator", "PhysicalActuator", "EmbodimentController"])
 def test_both_kinds_answer_the_battery_alike(models, model):
     """Sequence by sequence, the native and the pythonfmu FMU give the same outcome."""
@@ -70,6 +73,7 @@ def test_both_kinds_answer_the_battery_alike(models, model):
     assert not differ, differ
 
 
+@pytest.mark.subprocess
 def test_sigint_during_a_pythonfmu_optimisation_exits_130(models):
     """SIGINT while pythonfmu FMUs step: rc 130 and one line, no crash, no wrong cause."""
     import signal

@@ -10,7 +10,6 @@ from __future__ import annotations
 import ctypes
 import math
 import shlex
-import shutil
 import subprocess
 from pathlib import Path
 
@@ -25,13 +24,13 @@ BAD = [(1e-3, math.nan), (1e-3, -1e-3), (1e-3, 0.0), (1.0, 1e-300), (1e12, 1e-3)
 
 
 @pytest.fixture(scope="module")
-def twin(tmp_path_factory) -> ctypes.CDLL:
-    if not shutil.which(CC[0]):
-        pytest.skip("no C compiler")
+def twin(tmp_path_factory, c_compiler) -> ctypes.CDLL:
+    """vsa_equations.c built as a shared library (UBSan's float-cast-overflow trapping)."""
     out = tmp_path_factory.mktemp("twin") / "libeq.so"
     src = source_dir()
-    subprocess.run([*CC, "-std=c99", "-O1", "-shared", "-fPIC", "-DVSA_API=", f"-I{src}",
-                    "-fsanitize=float-cast-overflow", "-fno-sanitize-recover=all",
+    subprocess.run([*shlex.split(c_compiler), "-std=c99", "-O1", "-shared", "-fPIC",
+                    "-DVSA_API=", f"-I{src}", "-fsanitize=float-cast-overflow",
+                    "-fno-sanitize-recover=all",
                     str(src / "vsa_equations.c"), "-o", str(out), "-lm"], check=True)
     lib = ctypes.CDLL(str(out))
     lib.vsa_actuator_step.restype = ctypes.c_double
@@ -66,6 +65,7 @@ def test_sanitizer_flags_include_float_cast_overflow():
     assert Path(source_dir() / "vsa_physical.c").read_text().count("VSA_PLANT_BAD_STEP") == 1
 
 
+@pytest.mark.subprocess
 def test_physical_actuator_under_sanitizers(models, tmp_path):
     """PhysicalActuator rebuilt with ASan + UBSan (float-cast-overflow included) survives
     the hostile sequences and a short fuzz in a Python host, with no sanitizer report."""

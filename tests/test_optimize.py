@@ -17,15 +17,17 @@ PAPER = {(False, "ls"): 141.374, (False, "bf"): 141.316,
 
 
 @pytest.fixture(scope="module")
-def paper_runs():
-    """Line search and brute force, variable and fixed stiffness, both readings of the cost."""
+def paper_runs(engine_models):
+    """Line search and brute force, variable and fixed stiffness, both readings of the cost,
+    on the compiled engine (the 100 s horizon takes minutes on the scipy reference)."""
+    native = {"engine": "native", "models": engine_models}
     runs = {}
     for cost in ("reported", "eq13"):
         for fixed in (False, True):
             p = Problem(Motion.duffing(1.0, -2.0, 3.0), cost=cost, fixed_stiffness=fixed)
             if cost == "reported":
-                runs[(cost, fixed, "ls")] = linesearch(p)
-            runs[(cost, fixed, "bf")] = scan(p, points=101)
+                runs[(cost, fixed, "ls")] = linesearch(p, **native)
+            runs[(cost, fixed, "bf")] = scan(p, points=101, **native)
     return runs
 
 
@@ -69,19 +71,21 @@ def r_problem(fixed):
     return Problem(Motion.duffing(1.0, -2.0, 3.0), fixed_stiffness=fixed)
 
 
-def test_linesearch_travel_bound_keeps_it_from_a_far_minimum():
+def test_linesearch_travel_bound_keeps_it_from_a_far_minimum(built_default):
     # eq13's optimum lies ~1.6 away from the initial guess: beyond 2 eps1 = 0.4
     p = Problem(Motion.duffing(1.0, -2.0, 3.0), cost="eq13")
     r = linesearch(p)
+    assert r.engine == "native"
     assert abs(r.x3_0 - r.extra["x3_init"]) <= 0.4
-    best = minimize(p)  # the default engine (native where built)
+    best = minimize(p)  # the default engine after a build: native
     assert best.J < 0.5 * r.J
 
 
 @pytest.mark.parametrize("fixed", [False, True])
-def test_minimize_and_scan_agree(paper_runs, fixed):
+def test_minimize_and_scan_agree(paper_runs, built_default, fixed):
     p = r_problem(fixed)
-    m = minimize(p)  # the default engine (native where built)
+    m = minimize(p)  # the default engine after a build: native
+    assert m.engine == "native"
     s = paper_runs[("reported", fixed, "bf")]
     assert m.x3_0 == pytest.approx(s.x3_0, abs=1e-4)
     assert m.J == pytest.approx(s.J, rel=1e-7)
@@ -90,12 +94,12 @@ def test_minimize_and_scan_agree(paper_runs, fixed):
     assert lo < m.x3_0 < hi
 
 
-def test_minimize_with_reference_engine(duffing):
-    """Brent on the scipy reference finds the optimum the default engine finds (20 s: the
+def test_minimize_with_reference_engine(duffing, engine_models):
+    """Brent on the scipy reference finds the optimum the compiled engine finds (20 s: the
     100 s paper values are asserted above, the engines' agreement per run elsewhere)."""
     p = duffing.with_(horizon=20.0)
     r = minimize(p, engine="reference", grid_points=11, xatol=1e-7)
-    d = minimize(p, grid_points=11, xatol=1e-7)
+    d = minimize(p, engine="native", models=engine_models, grid_points=11, xatol=1e-7)
     assert r.engine == "reference"
     assert r.x3_0 == pytest.approx(d.x3_0, abs=1e-5) and r.J == pytest.approx(d.J, rel=1e-8)
 

@@ -102,6 +102,7 @@ def test_bad_specs_are_one_line_errors(data, message):
     assert message in str(exc.value) and "\n" not in str(exc.value)
 
 
+@pytest.mark.subprocess
 def test_cli_bad_spec_exit_2(tmp_path):
     f = tmp_path / "bad.toml"
     f.write_text(_toml({}, {"mass": [1.0, -1.0]}))
@@ -114,6 +115,7 @@ def test_cli_bad_spec_exit_2(tmp_path):
 
 # --- a small sweep on a 2-worker local cluster ----------------------------------------
 
+@pytest.mark.subprocess
 def test_small_sweep_with_an_infeasible_point(tmp_path):
     """gamma = 0 and x1° = 0 give phi(x1°) = 0: no x3° has a positive stiffness."""
     spec = spec_from_dict({"base": FAST, "axes": {"gamma": [0.0, 3.0], "x1_0": [-1.0, 0.0]},
@@ -149,6 +151,7 @@ def test_small_sweep_with_an_infeasible_point(tmp_path):
     assert again.skipped == 4 and again.computed == 0 and again.workers == 0
 
 
+@pytest.mark.subprocess
 def test_kill_and_resume_stores_every_point_exactly_once(tmp_path):
     spec_file = tmp_path / "spec.toml"
     out = tmp_path / "out"
@@ -185,6 +188,7 @@ def test_kill_and_resume_stores_every_point_exactly_once(tmp_path):
     assert len(SweepStore(out).finished()) == 10
 
 
+@pytest.mark.subprocess
 def test_cli_sweep_writes_tables_and_plots(tmp_path):
     spec_file = tmp_path / "one.toml"
     spec_file.write_text(_toml(FAST, {"gamma": [2.0, 3.0]}, workers=2))
@@ -197,6 +201,7 @@ def test_cli_sweep_writes_tables_and_plots(tmp_path):
     assert Path(out / "results.csv").exists()
 
 
+@pytest.mark.subprocess
 def test_a_killed_worker_loses_no_point(tmp_path):
     """SIGKILL one worker process of an existing cluster mid-sweep: Dask reruns its task
     elsewhere, and every point ends up stored once."""

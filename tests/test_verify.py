@@ -8,7 +8,6 @@ from pathlib import Path
 import pytest
 
 from vsa_embody.app.cli import main
-from vsa_embody.fmubuild.python_fmus import build_python_fmu
 
 HERE = Path(__file__).parent
 MAP = ["m=mass", "q0=position_start", "dq0=velocity_start", "rbar0=equilibrium_start",
@@ -19,7 +18,7 @@ SHORT = ["--horizon", "10", "--x3-0", "-0.1411", "--steps", "1e-3", "1e-2",
 
 
 @pytest.fixture(scope="module")
-def broken_plant(tmp_path_factory) -> Path:
+def broken_plant(tmp_path_factory, python_fmu_builder) -> Path:
     """The renamed third-party plant with a 5 % gain error on the equilibrium rate."""
     source = (HERE / "fmus" / "renamed_actuator.py").read_text()
     good = "self.rbar_dot, self.k_dot"
@@ -30,7 +29,7 @@ def broken_plant(tmp_path_factory) -> Path:
     script = folder / "broken_actuator.py"
     script.write_text(source.replace(good, "1.05 * self.rbar_dot, self.k_dot")
                       .replace("class RenamedActuator(", "class BrokenActuator("))
-    return build_python_fmu(script, folder / "BrokenActuator.fmu")
+    return python_fmu_builder(script, folder / "BrokenActuator.fmu")
 
 
 def _junit(path: Path) -> ET.Element:
