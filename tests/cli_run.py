@@ -1,5 +1,6 @@
 """``vsa-embody ARGS`` run in this process, as the entry point calls it (tests/test_cli.py,
-test_fuzz.py, test_hardening.py): no interpreter start and numpy/scipy import per case."""
+test_cli_inputs_property.py, test_cli_bad_input.py): no interpreter start and numpy/scipy
+import per case."""
 
 from __future__ import annotations
 

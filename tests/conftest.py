@@ -10,8 +10,9 @@ holds.  A test of the default engine after ``vsa-embody build-fmus`` asks for
 ``built_default``.
 
 Markers (declared in pyproject.toml, ``--strict-markers``): the fixtures a test asks for
-give it ``fmu`` and ``native`` (see :data:`FIXTURE_MARKERS`); ``subprocess`` is enforced at
-run time: a test that starts a child process without it fails, saying so.  ``make
+give it ``fmu`` and ``native`` (see :data:`FIXTURE_MARKERS`), and every test under
+tests/native/ is ``native``; ``subprocess`` is enforced at run time: a test whose body
+starts a child process without it fails, saying so.  ``make
 test-fast`` runs ``-m "not fmu and not native"``.
 """
 
@@ -53,6 +54,8 @@ FIXTURE_MARKERS = {
     "compiler_runs": ("native",),
     "c_compiler": ("native",),
 }
+#: tests/native/ holds the C twins and the C host: every test there needs a compiler.
+NATIVE_FOLDER = HERE / "native"
 
 
 @pytest.hookimpl(tryfirst=True)
@@ -60,6 +63,8 @@ def pytest_collection_modifyitems(config, items):
     """Mark every test by the fixtures it uses (before ``-m`` selects), so no test that
     builds can be run by ``make test-fast``."""
     for item in items:
+        if NATIVE_FOLDER in Path(item.path).parents:
+            item.add_marker("native")
         names = set(item.fixturenames)
         for fixture, marks in FIXTURE_MARKERS.items():
             if fixture in names:

@@ -1,6 +1,6 @@
-"""Hostile FMI call sequences on one FMU, run in a child process by test_hardening_fmus.
+"""Hostile FMI call sequences on one FMU, run in a child process by test_fmu_bad_calls.
 
-    python fmu_hostile.py FMU.fmu
+    python fmu_bad_call_battery.py FMU.fmu
 
 Prints one JSON object {sequence: outcome}; outcome is "refused" when the hostile call
 or the doStep after it failed with an FMI status (never fmi2Fatal), else "accepted".

@@ -1,6 +1,6 @@
-"""Random FMI call sequences on one FMU, in a child process of test_fuzz (issue 11).
+"""Random FMI call sequences on one FMU, in a child process of test_fmu_bad_calls.
 
-    python fmu_fuzz_child.py FMU.fmu MAX_EXAMPLES
+    python fmu_random_calls.py FMU.fmu MAX_EXAMPLES
 
 Hypothesis draws sequences of FMI calls with hostile arguments; the invariants are that
 no call returns fmi2Fatal and that after a doStep answered fmi2OK every output is

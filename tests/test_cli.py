@@ -4,7 +4,7 @@ Each case runs :func:`vsa_embody.app.cli.main` in this process, as the entry poi
 the same arguments, exit status, stdout and stderr, without starting an interpreter and
 importing numpy and scipy again for every case.  The entry points themselves (``python -m
 vsa_embody`` and the ``vsa-embody`` script, in a subprocess) are
-:func:`test_the_entry_points_run_a_command` here and tests/test_hardening_cli.py.
+:func:`test_the_entry_points_run_a_command` here and tests/test_cli_process.py.
 """
 
 from __future__ import annotations

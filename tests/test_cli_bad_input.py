@@ -1,5 +1,5 @@
-"""Hostile input to the CLI and the library (issue 11): one-line errors, no traceback,
-no rename over something that is not a regular file, bounded runs, finite results."""
+"""Bad input to the CLI and the library: one-line errors, no traceback, no rename over
+something that is not a regular file, bounded runs, finite results."""
 
 from __future__ import annotations
 
@@ -32,7 +32,7 @@ def run(*args: str, cwd: Path | None = None) -> subprocess.CompletedProcess:
                           text=True, cwd=cwd, timeout=120)
 
 
-# -- item 1: output paths ----------------------------------------------------------------
+# -- output paths ------------------------------------------------------------------------
 @pytest.fixture()
 def device(tmp_path) -> Path:
     """A character device like /dev/null, made in a temporary folder (needs root)."""
@@ -112,7 +112,7 @@ def test_same_file_twice_is_usage_error(tmp_path):
     assert rc == 2 and "unknown format" in err
 
 
-# -- item 3: silent wrong results ----------------------------------------------------------
+# -- no silent wrong results -------------------------------------------------------------
 def test_step_not_below_horizon_is_error():
     rc, err = cli("optimize", "--horizon", "2", "--engine", "fmu", "--step", "2")
     assert rc == 2 and "steps in the horizon" in err
@@ -133,7 +133,7 @@ def test_overflowing_stiffness_names_the_cause():
         Problem(Motion.duffing(), mass=1e308).stiffness_on_manifold(0.0)
 
 
-# -- item 4: hangs -------------------------------------------------------------------------
+# -- no hangs ----------------------------------------------------------------------------
 def test_ill_conditioned_inputs_rejected_up_front():
     assert metric_condition(1, 0, 4) == pytest.approx(4.0)
     with pytest.raises(ProblemError, match="ill-conditioned"):
@@ -163,7 +163,7 @@ def test_endless_scenario_input_is_refused(tmp_path):
     assert rc == 2 and "larger than" in err
 
 
-# -- item 5: tracebacks and messages -------------------------------------------------------
+# -- no tracebacks: one-line messages ----------------------------------------------------
 def test_raw_exceptions_are_one_line(tmp_path):
     deep = tmp_path / "deep.toml"
     deep.write_text("a = " + "[" * 100000 + "]" * 100000)

@@ -1,16 +1,14 @@
-"""Property-based fuzzing of the CLI's argument and scenario parsing and of FMU call
-sequences on both kinds (issue 11), with bounded budgets so the suite stays fast.
+"""Properties of the CLI's argument and scenario parsing under random input (hypothesis),
+with bounded budgets so the suite stays fast; random FMI call sequences are
+tests/test_fmu_bad_calls.py.
 
 Invariants: no traceback, exit status in {0, 1, 2}, no file created or changed other
-than the named outputs, no non-finite output after fmi2OK, the host process survives.
+than the named outputs, no non-finite number in a written result.
 """
 
 from __future__ import annotations
 
 import os
-import subprocess
-import sys
-from pathlib import Path
 
 import pytest
 from cli_run import run_cli
@@ -26,7 +24,6 @@ from vsa_embody.app.scenario import (
 from vsa_embody.errors import InfeasibleError, ProblemError
 from vsa_embody.simulate import reference
 
-HERE = Path(__file__).parent
 #: Examples per property (VSA_FUZZ_EXAMPLES raises it for a longer local run).
 EXAMPLES = int(os.environ.get("VSA_FUZZ_EXAMPLES", "60"))
 BUDGET = settings(max_examples=EXAMPLES, deadline=None, database=None,
@@ -63,18 +60,6 @@ def _bounded_simulate(real):
         k.update(max_seconds=1.0, max_rhs=200_000)
         return real(*a, **k)
     return simulate
-
-
-def test_the_desired_motion_is_bounded_like_the_reference():
-    """A long horizon of a fast motion: the desired mean (simulate's default x3°) stops at
-    its cap with a one-line ProblemError, instead of integrating for minutes."""
-    from vsa_embody.errors import ProblemError
-    from vsa_embody.model.problem import Motion, Problem
-    problem = Problem(Motion.harmonic(50.0), x1_0=1.0, horizon=99_000.0)
-    with pytest.raises(ProblemError, match="max_rhs = 1000"):
-        reference.desired_mean(problem, max_rhs=1000)
-    with pytest.raises(ProblemError, match="max_rhs = 1000"):
-        reference.desired_motion(problem, max_rhs=1000)
 
 
 @BUDGET
@@ -118,14 +103,3 @@ def test_scenario_settings_fail_only_with_our_errors(data):
         problem_from_settings(settings_)
     except (ProblemError, InfeasibleError) as exc:
         assert str(exc) and "\n" not in str(exc)
-
-
-@pytest.mark.subprocess
-@pytest.mark.parametrize("kind", ["native", "python"])
-@pytest.mark.parametrize("model", ["VsaActuator", "EmbodimentController", "PhysicalActuator"])
-def test_fmu_call_sequences(models, kind, model):
-    proc = subprocess.run([sys.executable, str(HERE / "fmu_fuzz_child.py"),
-                           str(models / kind / f"{model}.fmu"), str(EXAMPLES)], capture_output=True,
-                          text=True, timeout=300, env={**os.environ, "PYTHONHASHSEED": "0"})
-    assert proc.returncode == 0 and proc.stdout.strip().endswith("ok"), \
-        proc.stdout[-1500:] + proc.stderr[-2500:]

@@ -1,4 +1,5 @@
-"""The CLI under SIGINT while it imports numpy, and its progress on long runs (issue 11).
+"""The CLI as a process: SIGINT while it imports, what it imports before main(), and its
+progress on long runs.
 
 The SIGINT is deterministic: a child process installs an import hook that sends SIGINT to
 itself when numpy is first imported, then runs the real entry point (the installed

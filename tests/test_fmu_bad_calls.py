@@ -1,7 +1,8 @@
-"""Both kinds of every FMU under the same hostile call sequences (issue 11).
+"""Both kinds of every FMU under the same hostile and random FMI call sequences.
 
-Each kind runs tests/fmu_hostile.py in a child process, so a host crash shows as a
-failed test instead of killing the suite; each battery runs once per session.  Invariants:
+Each kind runs tests/fmu_bad_call_battery.py (a fixed battery) and tests/fmu_random_calls.py
+(hypothesis-drawn sequences) in a child process, so a host crash shows as a failed test
+instead of killing the suite; each battery runs once per session.  Invariants:
 the host survives, nothing is fmi2Fatal, a hostile sequence is refused (extreme but finite
 parameters, and the controller's huge step, may be taken if every Real stays finite), and
 the native and the pythonfmu FMU answer every sequence alike.
@@ -11,6 +12,7 @@ from __future__ import annotations
 
 import functools
 import json
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -18,11 +20,13 @@ from pathlib import Path
 import pytest
 
 HERE = Path(__file__).parent
+#: Examples per random-sequence run (VSA_FUZZ_EXAMPLES raises it for a longer local run).
+EXAMPLES = int(os.environ.get("VSA_FUZZ_EXAMPLES", "60"))
 
 
 @functools.cache
 def _run_battery(fmu: Path) -> tuple[tuple[str, str], ...]:
-    proc = subprocess.run([sys.executable, str(HERE / "fmu_hostile.py"), str(fmu)],
+    proc = subprocess.run([sys.executable, str(HERE / "fmu_bad_call_battery.py"), str(fmu)],
                           capture_output=True, text=True, timeout=120)
     assert proc.returncode == 0, proc.stderr[-2000:]
     return tuple(json.loads(proc.stdout.strip().splitlines()[-1]).items())
@@ -123,3 +127,49 @@ def test_controller_never_steps_ok_into_non_finite_outputs(models, kind, case):
             assert all(math.isfinite(v) for v in values), values
     finally:
         fmu.freeInstance()
+
+
+@pytest.mark.subprocess
+@pytest.mark.parametrize("kind", ["native", "python"])
+@pytest.mark.parametrize("model", ["VsaActuator", "EmbodimentController", "PhysicalActuator"])
+def test_random_call_sequences(models, kind, model):
+    """Random sequences: never fmi2Fatal, every output finite after an fmi2OK doStep."""
+    proc = subprocess.run([sys.executable, str(HERE / "fmu_random_calls.py"),
+                           str(models / kind / f"{model}.fmu"), str(EXAMPLES)],
+                          capture_output=True, text=True, timeout=300,
+                          env={**os.environ, "PYTHONHASHSEED": "0"})
+    assert proc.returncode == 0 and proc.stdout.strip().endswith("ok"), \
+        proc.stdout[-1500:] + proc.stderr[-2500:]
+
+
+@pytest.mark.subprocess
+def test_physical_actuator_under_sanitizers(models, c_compiler, tmp_path):
+    """PhysicalActuator rebuilt with ASan + UBSan (float-cast-overflow included) survives
+    the hostile sequences and a short fuzz in a Python host, with no sanitizer report."""
+    import re
+    import shlex
+    import zipfile
+
+    from vsa_embody.fmubuild.native import SANITIZER_FLAGS, compile_binary
+    asan = subprocess.run([*shlex.split(c_compiler), "-print-file-name=libasan.so"],
+                          capture_output=True, text=True).stdout.strip()
+    if not os.path.isabs(asan):
+        pytest.skip("no libasan.so to preload")
+    folder = tmp_path / "PhysicalActuator"
+    with zipfile.ZipFile(models / "native" / "PhysicalActuator.fmu") as zf:
+        zf.extractall(folder)
+    binary = next((folder / "binaries").rglob("PhysicalActuator.so"))
+    binary.unlink()
+    compile_binary(folder / "sources", "PhysicalActuator", binary, flags=SANITIZER_FLAGS)
+    fmu = tmp_path / "PhysicalActuator.fmu"
+    with zipfile.ZipFile(fmu, "w") as zf:
+        for path in folder.rglob("*"):
+            zf.write(path, path.relative_to(folder))
+    env = dict(os.environ, LD_PRELOAD=asan, ASAN_OPTIONS="detect_leaks=0:exitcode=23",
+               UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1")
+    report = re.compile(r"AddressSanitizer|UndefinedBehaviorSanitizer|runtime error")
+    for script, extra in (("fmu_bad_call_battery.py", []), ("fmu_random_calls.py", ["30"])):
+        proc = subprocess.run([sys.executable, str(HERE / script), str(fmu), *extra],
+                              capture_output=True, text=True, timeout=300, env=env)
+        assert not report.search(proc.stderr), proc.stderr[-4000:]
+        assert proc.returncode == 0, proc.stdout[-1000:] + proc.stderr[-3000:]

@@ -203,7 +203,7 @@ def test_bound_command_bad_input_exits_2(argv, message, capsys, tmp_path):
     assert message in err and err.count("\n") == 1
 
 
-# --- item 4: a periodic v(phase) in the loop --------------------------------
+# --- a periodic v(phase) in the loop -----------------------------------------
 
 def test_periodic_fit_recovers_a_periodic_input(eq13_short):
     from vsa_embody.problem1.periodic import PeriodicInput

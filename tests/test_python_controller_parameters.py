@@ -1,4 +1,4 @@
-"""The pythonfmu controller's rule on its gain and weights (issue 11, item 3).
+"""The pythonfmu controller's rule on its gain and weights.
 
 ``lambda`` and the three cost weights must be finite and >= 0, as in the native twin.  A
 set that breaks the rule is logged once, naming the variable and the value, and the stored

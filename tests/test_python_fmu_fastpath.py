@@ -7,7 +7,7 @@ in this process, unpacked from the session's build, and every fast path is compa
 the slow one it replaces: the getters one by one, single-reference get/set calls, and the
 law evaluated afresh (``equations.held_control``) at the inputs the controller was given.
 Comparisons are of ``repr`` (so also the sign of a zero).  Co-simulation through fmpy is
-tests/test_cosim.py and the hostile calls tests/test_hardening_*.py.
+tests/test_cosim.py and the bad calls tests/test_fmu_bad_calls.py, test_python_fmu_guard.py.
 """
 
 from __future__ import annotations

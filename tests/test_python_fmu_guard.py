@@ -1,5 +1,6 @@
-"""The pythonfmu glue's state machine and no-raise guard, without pythonfmu's C layer
-(issue 11): what a hostile call does to an instance, and SIGINT is not swallowed."""
+"""The pythonfmu glue's state machine and no-raise guard (fmu_src/python/vsa_fmu_common.py),
+without pythonfmu's C layer: what a bad call does to an instance, and SIGINT is not
+swallowed."""
 
 from __future__ import annotations
 

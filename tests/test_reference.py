@@ -110,3 +110,13 @@ def test_columns_have_time_first(duffing):
     cols = r.columns()
     assert list(cols)[0] == "time" and cols["J"][-1] == pytest.approx(r.J)
     assert np.allclose(cols["force"], eq.spring_force(r.x[0], r.x[2], r.x[3]))
+
+
+def test_the_desired_motion_is_bounded_like_the_reference():
+    """A long horizon of a fast motion: the desired mean (simulate's default x3°) stops at
+    its cap with a one-line ProblemError, instead of integrating for minutes."""
+    problem = Problem(Motion.harmonic(50.0), x1_0=1.0, horizon=99_000.0)
+    with pytest.raises(ProblemError, match="max_rhs = 1000"):
+        desired_mean(problem, max_rhs=1000)
+    with pytest.raises(ProblemError, match="max_rhs = 1000"):
+        desired_motion(problem, max_rhs=1000)

@@ -1,8 +1,9 @@
-"""The plants' RK4 sub-step count under hostile max_step / h (issue 11), in C and Python.
+"""The plants' RK4 sub-step count under hostile max_step / h, in C and Python.
 
-A NaN, negative, zero or tiny max_step (a deserialised state, a careless master) made
-``(long)(h / max_step)`` undefined in C and the Python loop endless; both twins now
-refuse with elapsed = -1 and the state untouched.
+A NaN, negative, zero or tiny max_step (a deserialised state, a careless master) would
+make ``(long)(h / max_step)`` undefined in C and the Python loop endless: both twins
+refuse it with elapsed = -1 and the state untouched, and a native FMU refuses such a
+step, also when the max_step comes from a restored state.
 """
 
 from __future__ import annotations
@@ -11,14 +12,12 @@ import ctypes
 import math
 import shlex
 import subprocess
-from pathlib import Path
 
 import pytest
 
 from vsa_embody.fmubuild.native import source_dir
 from vsa_embody.model import equations as eq
 
-CC = shlex.split(__import__("os").environ.get("CC", "cc"))
 BAD = [(1e-3, math.nan), (1e-3, -1e-3), (1e-3, 0.0), (1.0, 1e-300), (1e12, 1e-3),
        (math.nan, 1e-3), (-1e-3, 1e-3)]
 
@@ -60,51 +59,17 @@ def test_good_step_still_agrees(twin):
 
 
 def test_sanitizer_flags_include_float_cast_overflow():
+    """The sanitizer build (test_fmu_bad_calls) traps a float-to-integer overflow, as in
+    a sub-step count of a huge h / max_step."""
     from vsa_embody.fmubuild.native import SANITIZER_FLAGS
     assert any("float-cast-overflow" in f for f in SANITIZER_FLAGS)
-    assert Path(source_dir() / "vsa_physical.c").read_text().count("VSA_PLANT_BAD_STEP") == 1
-
-
-@pytest.mark.subprocess
-def test_physical_actuator_under_sanitizers(models, tmp_path):
-    """PhysicalActuator rebuilt with ASan + UBSan (float-cast-overflow included) survives
-    the hostile sequences and a short fuzz in a Python host, with no sanitizer report."""
-    import os
-    import re
-    import sys
-    import zipfile
-
-    from vsa_embody.fmubuild.native import SANITIZER_FLAGS, compile_binary
-    asan = subprocess.run([*CC, "-print-file-name=libasan.so"], capture_output=True,
-                          text=True).stdout.strip()
-    if not os.path.isabs(asan):
-        pytest.skip("no libasan.so to preload")
-    folder = tmp_path / "PhysicalActuator"
-    with zipfile.ZipFile(models / "native" / "PhysicalActuator.fmu") as zf:
-        zf.extractall(folder)
-    binary = next((folder / "binaries").rglob("PhysicalActuator.so"))
-    binary.unlink()
-    compile_binary(folder / "sources", "PhysicalActuator", binary, flags=SANITIZER_FLAGS)
-    fmu = tmp_path / "PhysicalActuator.fmu"
-    with zipfile.ZipFile(fmu, "w") as zf:
-        for path in folder.rglob("*"):
-            zf.write(path, path.relative_to(folder))
-    env = dict(os.environ, LD_PRELOAD=asan, ASAN_OPTIONS="detect_leaks=0:exitcode=23",
-               UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1")
-    here = Path(__file__).parent
-    report = re.compile(r"AddressSanitizer|UndefinedBehaviorSanitizer|runtime error")
-    for script, extra in (("fmu_hostile.py", []), ("fmu_fuzz_child.py", ["30"])):
-        proc = subprocess.run([sys.executable, str(here / script), str(fmu), *extra],
-                              capture_output=True, text=True, timeout=300, env=env)
-        assert not report.search(proc.stderr), proc.stderr[-4000:]
-        assert proc.returncode == 0, proc.stdout[-1000:] + proc.stderr[-3000:]
 
 
 @pytest.mark.parametrize("model", ["VsaActuator", "PhysicalActuator", "EmbodiedActuator"])
 def test_restored_hostile_max_step_is_refused(models, model):
     """A stepping state whose max_step bytes are NaN, <= 0 (-0.0 included), tiny or inf:
-    fmi2SetFMUstate refuses it (not finite), or the next doStep does (vsa_substep_count);
-    EmbodiedActuator once took a negative max_step as zero sub-steps and returned fmi2OK."""
+    fmi2SetFMUstate refuses it (not finite), or the next doStep does (vsa_substep_count),
+    never a negative max_step taken as zero sub-steps with fmi2OK."""
     import struct
 
     from fmpy import extract, read_model_description

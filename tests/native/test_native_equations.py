@@ -153,12 +153,11 @@ def test_coefficients_and_padding(lib: ctypes.CDLL) -> None:
         assert lib.vsa_dphi(padded, 8, float(x1)) == eq.dphi(duffing, float(x1))
 
 
-def test_c_twin_has_every_python_function() -> None:
-    """Every public function of equations.py has its vsa_ twin in the C header."""
-    header = (source_dir() / "vsa_equations.h").read_text()
+def test_c_twin_has_every_python_function(lib: ctypes.CDLL) -> None:
+    """Every public function of equations.py has its vsa_ twin in the compiled C library."""
     names = [n for n, v in vars(eq).items() if callable(v) and not n.startswith("_")
              and getattr(v, "__module__", None) == eq.__name__]
-    missing = [n for n in names if f"vsa_{n}(" not in header]
+    missing = [n for n in names if not hasattr(lib, f"vsa_{n}")]
     assert names and not missing, f"C twins missing for {missing}"
 
 

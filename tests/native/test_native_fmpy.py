@@ -70,6 +70,7 @@ def test_fmu_is_a_source_code_fmu(native_fmus: dict[str, Path], model: str) -> N
     assert config.sourceFileSets[0].sourceFiles == listed
 
 
+@pytest.mark.subprocess
 @pytest.mark.skipif(shutil.which("cmake") is None, reason="fmpy compile needs cmake")
 def test_fmpy_rebuild_from_sources_gives_same_results(
         unzipped: dict[str, Path], host: Path,
@@ -98,6 +99,7 @@ def test_fmpy_rebuild_from_sources_gives_same_results(
 
 # --- closed loop through fmpy ---------------------------------------------------
 
+@pytest.mark.subprocess
 def test_fmpy_closed_loop_equals_c_host(pair, host: Path, unzipped: dict[str, Path]) -> None:
     import subprocess
 
@@ -234,7 +236,7 @@ def test_non_finite_input_is_an_error(pair) -> None:
     a, c = pair()
     initialize_pair(a, c)
     expect_fmi_error(a, lambda: a.set(stiffness_rate=math.inf), r"stiffness_rate = inf at t = 0")
-    # the controller accepts any input (tests/test_hostile_inputs.py) and discards the step
+    # the controller accepts any input (tests/test_controller_inputs.py) and discards the step
     c.set(velocity=math.nan)
     c.fmu.doStep(0.0, 1e-3)       # before the first step: the start values, with a warning
     c.set(velocity=math.nan)

@@ -23,6 +23,9 @@ from native_helpers import DUFFING, X3_0, cc, parse_host_output, python_zoh
 from vsa_embody.fmubuild.native import MODELS, SANITIZER_FLAGS, compile_binary, fmi_headers_dir
 from vsa_embody.simulate.reference import simulate
 
+#: Every test here runs the C host as a child process.
+pytestmark = pytest.mark.subprocess
+
 HOST_SOURCE = Path(__file__).with_name("host.c")
 SANITIZER_REPORT = re.compile(r"AddressSanitizer|LeakSanitizer|UndefinedBehaviorSanitizer|"
                               r"runtime error")

@@ -1,4 +1,4 @@
-"""The law's gain and the cost weights of the native FMUs (issue 11): finite and >= 0.
+"""The law's gain and the cost weights of the native FMUs: finite and >= 0.
 
 ``lambda`` / ``stabilisation`` and ``weight_equilibrium``, ``weight_stiffness``,
 ``weight_control`` of EmbodimentController and EmbodiedActuator, in the FMI 2.0 and the

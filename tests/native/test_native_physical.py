@@ -24,7 +24,6 @@ from vsa_embody.app.workflow import cosimulate_physical
 from vsa_embody.cosim.master import COLUMNS
 from vsa_embody.designs import AntagonisticCubic
 from vsa_embody.designs import plant_equations as pe
-from vsa_embody.fmubuild.native import source_dir
 from vsa_embody.simulate.physical import problem_for_design
 
 RTOL = 1e-14
@@ -105,14 +104,32 @@ def samples(n: int = 200):
         yield params, tuple(y), u
 
 
-def test_every_plant_equation_has_its_c_twin() -> None:
-    header = (source_dir() / "vsa_physical.h").read_text()
+def test_every_plant_equation_has_its_c_twin(lib) -> None:
+    """Every public function of plant_equations.py has its vsa_ twin in the compiled C
+    library (the status codes agree by value: test_rk4_steps_agree_including_failures)."""
     names = [n for n, v in vars(pe).items() if callable(v) and not n.startswith("_")
              and getattr(v, "__module__", None) == pe.__name__ and not isinstance(v, type)]
-    missing = [n for n in names if f"vsa_{n}(" not in header]
+    missing = [n for n in names if not hasattr(lib, f"vsa_{n}")]
     assert len(names) > 20 and not missing, f"C twins missing for {missing}"
-    for status in ("OK", "DEMAND_STIFFNESS", "CONFIGURATION", "NOT_FINITE"):
-        assert f"#define VSA_PLANT_{status} {getattr(pe, status)}" in header, status
+
+
+#: vsa_power_law_step's status for a step vsa_substep_count refuses (VSA_PLANT_BAD_STEP).
+BAD_STEP = 4
+
+
+@pytest.mark.parametrize(("h", "max_step"), [(1e-3, math.nan), (1e-3, -1e-3), (1e-3, 0.0),
+                                             (1.0, 1e-300), (math.nan, 1e-3), (-1e-3, 1e-3)])
+def test_a_refused_sub_step_count_leaves_the_plant_untouched(lib, h, max_step) -> None:
+    """A hostile (h, max_step): BAD_STEP, none of the equations' statuses, with the state
+    and the motor work untouched and nothing elapsed."""
+    params = pe.power_law_parameters(1.0, 0.125, 2.0, (0.5, 0.5), 100.0, 1.0)
+    y = (0.0, 0.0, -0.01, 0.01, 20.0, -20.0, 0.0, 0.04)
+    cy, cw, elapsed = arr(y), arr((1.0, 2.0)), D(7.0)
+    status = lib.vsa_power_law_step(ctypes.byref(c_params(lib, params)), cy, cw, 0.1, 0.1, h,
+                                    max_step, ctypes.byref(elapsed))
+    assert status == BAD_STEP
+    assert BAD_STEP not in (pe.OK, pe.DEMAND_STIFFNESS, pe.CONFIGURATION, pe.NOT_FINITE)
+    assert list(cy) == list(y) and list(cw) == [1.0, 2.0] and elapsed.value == 0.0
 
 
 def test_springs_and_coordinates_agree(lib) -> None:
