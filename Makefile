@@ -1,12 +1,15 @@
 # Two commands on a fresh machine (see README):
 #   make reproduce   set up .venv if missing, build the FMUs, reproduce the paper's Section 6
 #   make test        set up .venv if missing, then run ruff and the test suite
+#   make test-fast   set up .venv if missing, then the tests that need no FMU, no C
+#                    compiler and no minutes (markers fmu, native, slow: pyproject.toml);
+#                    builds nothing
 PYTHON ?= python3
 VENV ?= .venv
 PY := $(VENV)/bin/python
 OUT ?= results
 
-.PHONY: setup reproduce test lint benchmark fmus clean
+.PHONY: setup reproduce test test-fast lint benchmark fmus clean
 
 setup: $(VENV)/.installed
 
@@ -28,6 +31,9 @@ lint: setup
 
 test: lint
 	$(PY) -m pytest -q
+
+test-fast: setup
+	$(PY) -m pytest -q -m "not fmu and not native and not slow"
 
 benchmark: setup
 	for b in benchmarks/*.py; do $(PY) $$b || exit 1; done

@@ -17,7 +17,8 @@ For each design of the library (paper Section 2):
 Run:  .venv/bin/python examples/design_workflow.py [--horizon T] [--bandwidth W] [--quick]
                                                   [--fmus native|python] [--models DIR]
 Defaults: T = 100 s for the exact (quadratic) design and 20 s for the inexact (cubic)
-one, whose numeric change of coordinates makes its plant about 5x slower.  The FMUs are
+one, whose numeric change of coordinates makes its plant about 5x slower; --quick: T =
+10 s (unless --horizon is given) and fewer servo gains.  The FMUs are
 taken from DIR (default $VSA_EMBODY_MODELS or ./models) and built into a temporary
 folder when missing there.
 """
@@ -69,13 +70,14 @@ def main() -> None:
     ap.add_argument("--horizon", type=float, help="horizon T [s] for every design")
     ap.add_argument("--bandwidth", type=float, default=300.0,
                     help="servo bandwidth [rad/s] of the motor-work comparison (300)")
-    ap.add_argument("--quick", action="store_true", help="T = 10 s, fewer gain levels")
+    ap.add_argument("--quick", action="store_true",
+                    help="T = 10 s unless --horizon is given, fewer gain levels")
     ap.add_argument("--fmus", choices=("native", "python"), default="native",
                     help="which PhysicalActuator/EmbodimentController FMUs step 4 runs")
     ap.add_argument("--models", default=None, help="models folder with <kind>/<model>.fmu")
     args = ap.parse_args()
     for name, coords, T in CASES:
-        T = 10.0 if args.quick else (args.horizon or T)
+        T = args.horizon or (10.0 if args.quick else T)
         t0 = time.perf_counter()
         design = get_design(name)
         problem = problem_for_design(Problem(Motion.duffing(), horizon=T), design)
@@ -99,7 +101,7 @@ def main() -> None:
                                      coordinates=coords, x3_optimal=opt.x3_0)
         print(format_work_table(rows))
         print(f"({time.perf_counter() - t0:.0f} s)\n")
-    T = 10.0 if args.quick else (args.horizon or 100.0)
+    T = args.horizon or (10.0 if args.quick else 100.0)
     t0 = time.perf_counter()
     print(f"=== the user's actuator {USER_ACTUATOR} on the PhysicalActuator FMU, T = {T:g} s "
           + "=" * 10)

@@ -27,7 +27,7 @@ def main(out: str = "docs/images/embodied_fmpy.png") -> int:
     """Simulate with fmpy's defaults, print the step it chose and J, save the figure."""
     res = fmpy.simulate_fmu(str(models_dir() / "native" / "EmbodiedActuator.fmu"))
     step = res["time"][1] - res["time"][0]
-    print(f"fmpy step {step:g} s, {len(res)} rows, J(T) = {res['cost'][-1]!r}")
+    print(f"fmpy step {step:g} s, {len(res)} rows, J(T) = {float(res['cost'][-1])!r}")
     fig, axes = plt.subplots(len(PANELS), 1, figsize=(7, 9), sharex=True)
     for ax, (name, label) in zip(axes, PANELS, strict=True):
         ax.plot(res["time"], res[name])

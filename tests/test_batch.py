@@ -10,6 +10,7 @@ from vsa_embody.simulate.batch import batch_costs
 from vsa_embody.simulate.reference import simulate
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("fixed", [False, True])
 def test_batched_and_per_point_costs_agree(duffing, fixed):
     p = duffing.with_(fixed_stiffness=fixed)

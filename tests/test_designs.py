@@ -340,6 +340,7 @@ def test_numeric_plant_path_agrees_with_the_closed_form(duffing10):
     assert n.motor_work == pytest.approx(a.motor_work, rel=1e-5)
 
 
+@pytest.mark.slow
 def test_stiffer_servo_approaches_the_ideal_model(duffing10, capsys):
     d = AntagonisticQuadratic()
     rows = gain_sweep(duffing10, d, X3_NEAR_OPT, (30.0, 100.0, 300.0))
@@ -355,6 +356,7 @@ def test_stiffer_servo_approaches_the_ideal_model(duffing10, capsys):
         print("\n[gain sweep] quadratic design, Duffing, 10 s\n" + format_gain_table(rows))
 
 
+@pytest.mark.slow
 def test_inexact_design_departs_from_the_desired_motion(capsys):
     d = AntagonisticCubic()
     prob = problem_for_design(Problem(Motion.duffing(), horizon=5.0), d)

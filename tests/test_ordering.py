@@ -75,6 +75,7 @@ def test_fmus_compute_sampled_py_scheme_under_jacobi(models, fmus, fixed, step):
         pytest.approx(list(want.x), rel=1e-10, abs=1e-12)
 
 
+@pytest.mark.slow
 def test_without_the_prediction_jacobi_is_off_and_diverges(references):
     """What the prediction repairs (sampled.py, predict=False): the issue's +7.9 % at
     1e-3 s, and divergence (stiffness through zero) at 1e-2 s."""

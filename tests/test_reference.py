@@ -32,6 +32,7 @@ def test_harmonic_at_rest_point_takes_explicit_stiffness():
     assert np.abs(r.u).max() < 1e-12
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("fixed", [False, True])
 def test_residual_stays_small_along_reference_runs(duffing, fixed):
     p = duffing.with_(fixed_stiffness=fixed)
@@ -58,6 +59,7 @@ def test_stabilisation_keeps_residual_decaying(duffing):
     assert np.abs(r.h).max() < 1e-6
 
 
+@pytest.mark.slow
 def test_cost_terms_recombine(duffing):
     r = simulate(duffing, -0.1167)
     eq13 = duffing.with_(cost="eq13")

@@ -115,6 +115,7 @@ def test_cli_bad_spec_exit_2(tmp_path):
 
 # --- a small sweep on a 2-worker local cluster ----------------------------------------
 
+@pytest.mark.slow
 @pytest.mark.subprocess
 def test_small_sweep_with_an_infeasible_point(tmp_path):
     """gamma = 0 and x1° = 0 give phi(x1°) = 0: no x3° has a positive stiffness."""
@@ -151,6 +152,7 @@ def test_small_sweep_with_an_infeasible_point(tmp_path):
     assert again.skipped == 4 and again.computed == 0 and again.workers == 0
 
 
+@pytest.mark.slow
 @pytest.mark.subprocess
 def test_kill_and_resume_stores_every_point_exactly_once(tmp_path):
     spec_file = tmp_path / "spec.toml"
@@ -188,6 +190,7 @@ def test_kill_and_resume_stores_every_point_exactly_once(tmp_path):
     assert len(SweepStore(out).finished()) == 10
 
 
+@pytest.mark.slow
 @pytest.mark.subprocess
 def test_cli_sweep_writes_tables_and_plots(tmp_path):
     spec_file = tmp_path / "one.toml"
@@ -201,6 +204,7 @@ def test_cli_sweep_writes_tables_and_plots(tmp_path):
     assert Path(out / "results.csv").exists()
 
 
+@pytest.mark.slow
 @pytest.mark.subprocess
 def test_a_killed_worker_loses_no_point(tmp_path):
     """SIGKILL one worker process of an existing cluster mid-sweep: Dask reruns its task
