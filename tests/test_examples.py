@@ -20,7 +20,8 @@ EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 
 #: Each script's arguments ({out} is the scratch folder) and what its output must hold.
 ARGS = {
-    "design_workflow.py": (["--quick", "--horizon", "2"], "optimal vs first guess"),
+    "design_workflow.py": (["--quick", "--horizon", "2", "--bandwidth", "100"],
+                           "optimal vs first guess"),
     "disturbance_study.py": (["{out}/disturbance.png", "25"], "wrote "),
     "embodied_fmpy.py": (["{out}/embodied_fmpy.png"], "wrote "),
 }
