@@ -42,6 +42,7 @@ def _seeded_cache(models: Path, tmp_path: Path) -> CompileCache:
     return CompileCache(tmp_path / "cache")
 
 
+@pytest.mark.subprocess
 def test_a_cached_binary_is_a_fresh_compile(models, tmp_path, compiler_runs):
     """The session's binary (linked from cached objects) and a rebuild that takes the whole
     library from the cache are both what the one-shot command gives from the FMU's sources."""
@@ -58,6 +59,7 @@ def test_a_cached_binary_is_a_fresh_compile(models, tmp_path, compiler_runs):
     assert _binary(rebuilt) == fresh.read_bytes()
 
 
+@pytest.mark.subprocess
 def test_only_a_change_of_the_compiled_code_recompiles(models, tmp_path, monkeypatch,
                                                        compiler_runs):
     """In a copy of the sources: a comment and an unused #define compile nothing; a changed

@@ -107,6 +107,7 @@ def test_generated_files_are_current():
                        f"run `{REGENERATE}`")
 
 
+@pytest.mark.subprocess
 def test_one_edit_reaches_every_generated_file(tmp_path, monkeypatch, models, compiler_runs):
     """Edit one description in a copy of the source tree and run the one build command,
     into a copy of the session's build (with its compile cache), as a user who has built once.
