@@ -18,8 +18,8 @@ from fmpy import read_model_description
 from fmpy.validation import validate_fmu
 
 from vsa_embody import defaults
-from vsa_embody.contract import ALL_MODELS, MODELS, contract, parse_contract
-from vsa_embody.cosim import master
+from vsa_embody.contract import contract, model_names, parse_contract
+from vsa_embody.cosim import wiring
 from vsa_embody.errors import ProblemError
 from vsa_embody.fmubuild.generate import (
     REGENERATE,
@@ -33,6 +33,9 @@ from vsa_embody.model import equations as eq
 
 ROOT = Path(__file__).resolve().parents[1]
 KINDS = ("native", "python")
+#: Every model, and those built as both kinds.
+ALL_MODELS = model_names()
+MODELS = model_names("python")
 
 
 @pytest.mark.parametrize("kind", KINDS)
@@ -95,16 +98,39 @@ def test_start_values_come_from_the_defaults():
 
 def test_master_name_lists_are_the_contracts():
     plant = contract("VsaActuator")
-    assert master.PLANT_INPUTS == plant.names("input")
-    assert set(master.PLANT_OUTPUTS) | {"force"} == set(plant.names("output"))
-    assert master.CONTROLLER_OUTPUTS == contract("EmbodimentController").names("output")
-    assert master.N_COEFFICIENTS == defaults.N_COEFFICIENTS
+    assert wiring.PLANT_INPUTS == plant.names("input")
+    assert set(wiring.PLANT_OUTPUTS) | {"force"} == set(plant.names("output"))
+    assert wiring.CONTROLLER_OUTPUTS == contract("EmbodimentController").names("output")
+    assert wiring.N_COEFFICIENTS == defaults.N_COEFFICIENTS
+
+
+def test_the_controllers_outputs_split_into_controls_and_reports_by_name():
+    """The master reads the controls and the cost by name: every controller output is one
+    or the other, the controls are the plant's inputs, and the columns keep both."""
+    outputs = contract("EmbodimentController").names("output")
+    assert wiring.CONTROLS == contract("VsaActuator").names("input")
+    assert set(wiring.CONTROLS) | set(wiring.REPORTS) == set(outputs)
+    assert not set(wiring.CONTROLS) & set(wiring.REPORTS)
+    assert {wiring.COST, *wiring.COST_TERMS} <= set(wiring.REPORTS)
+    assert set(outputs) <= set(wiring.COLUMNS)
 
 
 def test_generated_files_are_current():
     stale = stale_files()
     assert not stale, (f"generated files are stale: {', '.join(map(str, stale))}; "
                        f"run `{REGENERATE}`")
+
+
+def test_variable_tables_live_in_one_document():
+    """The generated tables are in fmu_src/INTERFACE.md, every model's once, and no other
+    document carries a copy that could go stale beside it."""
+    interface = (ROOT / "fmu_src" / "INTERFACE.md").read_text(encoding="utf-8")
+    for model in ALL_MODELS:
+        assert interface.count(f"<!-- BEGIN generated: {model} -->") == 1, model
+    others = [ROOT / "README.md", ROOT / "CHANGELOG.md", *sorted((ROOT / "docs").rglob("*.md"))]
+    holders = [p.relative_to(ROOT) for p in others
+               if p.is_file() and "<!-- BEGIN generated:" in p.read_text(encoding="utf-8")]
+    assert holders == []
 
 
 @pytest.mark.subprocess
@@ -122,9 +148,7 @@ def test_one_edit_reaches_every_generated_file(tmp_path, monkeypatch, models, co
     out = tmp_path / "models"
     shutil.copytree(models, out)
     src = tmp_path / "src"
-    for folder in ("fmu_src", "docs"):
-        shutil.copytree(ROOT / folder, src / folder)
-    shutil.copy2(ROOT / "README.md", src / "README.md")
+    shutil.copytree(ROOT / "fmu_src", src / "fmu_src")
     toml = src / "fmu_src" / "contract" / "VsaActuator.toml"
     old = 'description = "output inertia m"'
     new = 'description = "moving mass m of the load"'
@@ -139,8 +163,7 @@ def test_one_edit_reaches_every_generated_file(tmp_path, monkeypatch, models, co
                                            / "contract.h").read_text()
     assert "moving mass m of the load" in (src / "fmu_src" / "native" / "EmbodiedActuator"
                                            / "contract.h").read_text()  # like VsaActuator.mass
-    for doc in ("fmu_src/INTERFACE.md", "docs/fmus.md", "README.md"):
-        assert "| moving mass m of the load |" in (src / doc).read_text(), doc
+    assert "| moving mass m of the load |" in (src / "fmu_src" / "INTERFACE.md").read_text()
     for kind in KINDS:
         md = read_model_description(str(out / kind / "VsaActuator.fmu"))
         assert md.modelVariables[0].description == "moving mass m of the load", kind
@@ -231,7 +254,7 @@ def test_like_errors_name_the_file_and_variable(tmp_path, edits, message):
 def test_packaged_contracts_are_the_toml_files():
     """The copy an installed wheel reads (no fmu_src/ there) states what the TOML files do."""
     from vsa_embody._paths import PACKAGED_CONTRACTS
-    from vsa_embody.contract import ALL_MODELS, _packaged
+    from vsa_embody.contract import _packaged
 
     packaged = _packaged(str(PACKAGED_CONTRACTS))
     assert sorted(packaged) == sorted(ALL_MODELS)
