@@ -2,18 +2,18 @@
 test session for the tests that ask for them.
 
 Nothing is built unless a test asks: ``models`` (every FMU of both kinds and the engine),
-``engine_models`` (the engine), the FMU fixtures below, ``renamed_plant_fmu`` (a pythonfmu
-build), ``compiler_runs`` (records compiles).  Every other test sees the library as a
-checkout without a build sees it: ``$VSA_EMBODY_MODELS`` names an empty folder, so the
-optimisers' default engine is the pure-Python one whatever the checkout's ``models/``
-holds.  A test of the default engine after ``vsa-embody build-fmus`` asks for
-``built_default``.
+``engine_models`` (the same build, for a test that needs only the engine), the FMU
+fixtures below, ``renamed_plant_fmu`` and ``python_fmu_builder`` (pythonfmu builds),
+``c_compiler`` and ``compiler_runs``.  Every other test sees the library as a checkout
+without a build sees it: ``$VSA_EMBODY_MODELS`` names an empty folder, so the optimisers'
+default engine is the pure-Python one whatever the checkout's ``models/`` holds.  A test
+of the default engine after ``vsa-embody build-fmus`` asks for ``built_default``.
 
 Markers (declared in pyproject.toml, ``--strict-markers``): the fixtures a test asks for
 give it ``fmu`` and ``native`` (see :data:`FIXTURE_MARKERS`), and every test under
 tests/native/ is ``native``; ``subprocess`` is enforced at run time: a test whose body
-starts a child process without it fails, saying so.  ``make
-test-fast`` runs ``-m "not fmu and not native"``.
+starts a child process without it fails, saying so; ``slow`` is given by hand.  ``make
+test-fast`` runs ``-m "not fmu and not native and not slow"``.
 """
 
 from __future__ import annotations
