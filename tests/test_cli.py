@@ -152,7 +152,7 @@ def built_models(models):
 
 
 @pytest.mark.parametrize("kind", ["native", "python"])
-def test_optimize_on_the_fmus_matches_reference(built_models, kind):
+def test_optimize_on_the_fmus_matches_reference(built_models, built_default, kind):
     args = ("optimize", "--horizon", "10", "--json")
     ref = json.loads(run(*args).stdout)
     p = run(*args, "--engine", "fmu", "--fmus", kind, "--step", "2e-3", "--models-dir",
@@ -223,7 +223,7 @@ def test_simulate_on_the_physical_plant_fmu(built_models, tmp_path):
     assert J == pytest.approx(J_ideal, rel=0.05)  # stiff servo: close to the ideal plant
 
 
-def test_design_workflow_reports_motor_work(built_models):
+def test_design_workflow_reports_motor_work(built_models, built_default):
     p = run("design", "antagonistic-quadratic", "--param", "motor_inertia=0.5",
             "spring_constant=0.125", "--workflow", "--horizon", "5", "--models-dir",
             str(built_models), "--json")

@@ -273,7 +273,7 @@ def test_cost_evaluator_fmu_engine(models):
     assert math.isinf(J[1])
 
 
-def test_optimizers_run_on_the_fmus(models, renamed_plant_fmu):
+def test_optimizers_run_on_the_fmus(models, renamed_plant_fmu, built_default):
     problem = DUFFING.with_(horizon=10.0)
     ref = linesearch(problem)
     fmu = linesearch(problem, engine="fmu", step=1e-3, models_dir=models)

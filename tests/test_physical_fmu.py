@@ -190,7 +190,8 @@ def test_stiffer_servo_approaches_the_ideal_plant(kind, physical_fmus, models, d
     assert all(b < 0.5 * a for a, b in zip(devs, devs[1:])), devs
 
 
-def test_workflow_reports_motor_work_of_three_embodiments(physical_fmus, models, capsys):
+def test_workflow_reports_motor_work_of_three_embodiments(physical_fmus, models, built_default,
+                                                          capsys):
     kind = "native" if "native" in physical_fmus else "python"  # the faster one
     res = physical_workflow("antagonistic-quadratic",
                             {"motor_inertia": 0.5, "spring_constant": 0.125},
