@@ -153,12 +153,20 @@ def test_coefficients_and_padding(lib: ctypes.CDLL) -> None:
         assert lib.vsa_dphi(padded, 8, float(x1)) == eq.dphi(duffing, float(x1))
 
 
+#: Twins that are ``static inline`` in vsa_equations.h, so no library exports them: each is
+#: checked through the exported function that uses it.
+INLINE_TWINS = {"substep_count": "vsa_actuator_step (tests/test_substep_count.py)"}
+
+
 def test_c_twin_has_every_python_function(lib: ctypes.CDLL) -> None:
-    """Every public function of equations.py has its vsa_ twin in the compiled C library."""
+    """Every public function of equations.py has its vsa_ twin in the compiled C library
+    (or, inline, in the exported function that uses it)."""
     names = [n for n, v in vars(eq).items() if callable(v) and not n.startswith("_")
              and getattr(v, "__module__", None) == eq.__name__]
-    missing = [n for n in names if not hasattr(lib, f"vsa_{n}")]
+    missing = [n for n in names if not hasattr(lib, f"vsa_{n}") and n not in INLINE_TWINS]
     assert names and not missing, f"C twins missing for {missing}"
+    for name, user in INLINE_TWINS.items():
+        assert name in names and hasattr(lib, user.split()[0]), (name, user)
 
 
 def test_equations_file_is_the_one_in_the_fmus(native_fmus: dict[str, Path]) -> None:
