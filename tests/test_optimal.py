@@ -118,7 +118,7 @@ def test_mesh_refinement_converges(eq13_short):
 # --- the pointwise bound ----------------------------------------------------
 
 @pytest.mark.slow
-def test_pointwise_bound_is_the_limit_of_the_ocp_as_the_control_weight_vanishes():
+def test_pointwise_bound_is_the_limit_of_the_ocp_as_the_control_weight_vanishes(built_default):
     p = duffing(4.0, "reported")
     motion = desired_motion_dense(p)
     bound = pointwise_bound(p, motion=motion)
@@ -181,7 +181,7 @@ def test_fixed_stiffness_and_control_weight_are_rejected_where_meaningless():
 # --- the `bound` command ----------------------------------------------------
 
 @pytest.mark.slow
-def test_bound_command_prints_both_presets(tmp_path, capsys):
+def test_bound_command_prints_both_presets(tmp_path, capsys, built_default):
     from vsa_embody.app.cli import main
     assert main(["bound", "--horizon", "2", "--out", str(tmp_path), "--no-figures",
                  "-q"]) == 0
@@ -219,7 +219,7 @@ def test_periodic_fit_recovers_a_periodic_input(eq13_short):
 
 
 @pytest.mark.slow
-def test_periodic_v_keeps_most_of_the_gap_in_both_loops():
+def test_periodic_v_keeps_most_of_the_gap_in_both_loops(built_default):
     from vsa_embody.problem1.periodic import periodic_study
     p = duffing(12.0, "reported")
     best = minimize(p)

@@ -117,7 +117,7 @@ def test_cli_bad_spec_exit_2(tmp_path):
 
 @pytest.mark.slow
 @pytest.mark.subprocess
-def test_small_sweep_with_an_infeasible_point(tmp_path):
+def test_small_sweep_with_an_infeasible_point(tmp_path, built_default):
     """gamma = 0 and x1° = 0 give phi(x1°) = 0: no x3° has a positive stiffness."""
     spec = spec_from_dict({"base": FAST, "axes": {"gamma": [0.0, 3.0], "x1_0": [-1.0, 0.0]},
                            "out": str(tmp_path / "out"), "workers": 2})
@@ -154,7 +154,7 @@ def test_small_sweep_with_an_infeasible_point(tmp_path):
 
 @pytest.mark.slow
 @pytest.mark.subprocess
-def test_kill_and_resume_stores_every_point_exactly_once(tmp_path):
+def test_kill_and_resume_stores_every_point_exactly_once(tmp_path, built_default):
     spec_file = tmp_path / "spec.toml"
     out = tmp_path / "out"
     spec_file.write_text(_toml({**FAST, "horizon": 3.0},
@@ -192,7 +192,7 @@ def test_kill_and_resume_stores_every_point_exactly_once(tmp_path):
 
 @pytest.mark.slow
 @pytest.mark.subprocess
-def test_cli_sweep_writes_tables_and_plots(tmp_path):
+def test_cli_sweep_writes_tables_and_plots(tmp_path, built_default):
     spec_file = tmp_path / "one.toml"
     spec_file.write_text(_toml(FAST, {"gamma": [2.0, 3.0]}, workers=2))
     out = tmp_path / "res"
@@ -206,7 +206,7 @@ def test_cli_sweep_writes_tables_and_plots(tmp_path):
 
 @pytest.mark.slow
 @pytest.mark.subprocess
-def test_a_killed_worker_loses_no_point(tmp_path):
+def test_a_killed_worker_loses_no_point(tmp_path, built_default):
     """SIGKILL one worker process of an existing cluster mid-sweep: Dask reruns its task
     elsewhere, and every point ends up stored once."""
     import threading
