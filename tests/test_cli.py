@@ -4,7 +4,7 @@ Each case runs :func:`vsa_embody.app.cli.main` in this process, as the entry poi
 the same arguments, exit status, stdout and stderr, without starting an interpreter and
 importing numpy and scipy again for every case.  The entry points themselves (``python -m
 vsa_embody`` and the ``vsa-embody`` script, in a subprocess) are
-:func:`test_the_entry_points_run_a_command` here and tests/test_hardening_cli.py.
+:func:`test_the_entry_points_run_a_command` here and tests/test_cli_process.py.
 """
 
 from __future__ import annotations
@@ -32,6 +32,7 @@ def _in_a_scratch_folder(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
 
 
+@pytest.mark.subprocess
 @pytest.mark.parametrize("entry", ["module", "script"])
 def test_the_entry_points_run_a_command(entry, tmp_path):
     """A real process, as a shell starts it: the answer on stdout, a bad value as one line
@@ -49,7 +50,7 @@ def test_the_entry_points_run_a_command(entry, tmp_path):
     assert len(p.stderr.strip().splitlines()) == 1, p.stderr
 
 
-def test_optimize_json_keys():
+def test_optimize_json_keys(built_default):
     p = run("optimize", "--method", "scan", "--points", "41", "--refine", "1", "--json")
     assert p.returncode == 0, p.stderr
     d = json.loads(p.stdout)
@@ -123,7 +124,7 @@ def test_malformed_toml(tmp_path):
     assert p.returncode == 2 and "mass in scenario bad.toml must be a number" in p.stderr
 
 
-def test_reproduce_end_to_end(tmp_path):
+def test_reproduce_end_to_end(tmp_path, built_default):
     """The whole pipeline on a short horizon (the 100 s paper numbers: tests/test_optimize.py;
     the full run is `make reproduce`; Problem 1: tests/test_optimal.py)."""
     p = run("reproduce", "--out", str(tmp_path), "--horizon", "2",
@@ -151,7 +152,7 @@ def built_models(models):
 
 
 @pytest.mark.parametrize("kind", ["native", "python"])
-def test_optimize_on_the_fmus_matches_reference(built_models, kind):
+def test_optimize_on_the_fmus_matches_reference(built_models, built_default, kind):
     args = ("optimize", "--horizon", "10", "--json")
     ref = json.loads(run(*args).stdout)
     p = run(*args, "--engine", "fmu", "--fmus", kind, "--step", "2e-3", "--models-dir",
@@ -194,7 +195,7 @@ def test_fmu_and_design_usage_errors(args, text):
     assert text in p.stderr and "Traceback" not in p.stderr
 
 
-def test_design_gives_the_paper_metric():
+def test_design_gives_the_paper_metric(built_default):
     p = run("design", "antagonistic-quadratic", "--param", "motor_inertia=0.5",
             "spring_constant=0.125", "--json")
     assert p.returncode == 0, p.stderr
@@ -222,7 +223,7 @@ def test_simulate_on_the_physical_plant_fmu(built_models, tmp_path):
     assert J == pytest.approx(J_ideal, rel=0.05)  # stiff servo: close to the ideal plant
 
 
-def test_design_workflow_reports_motor_work(built_models):
+def test_design_workflow_reports_motor_work(built_models, built_default):
     p = run("design", "antagonistic-quadratic", "--param", "motor_inertia=0.5",
             "spring_constant=0.125", "--workflow", "--horizon", "5", "--models-dir",
             str(built_models), "--json")

@@ -133,6 +133,7 @@ def test_variable_tables_live_in_one_document():
     assert holders == []
 
 
+@pytest.mark.subprocess
 def test_one_edit_reaches_every_generated_file(tmp_path, monkeypatch, models, compiler_runs):
     """Edit one description in a copy of the source tree and run the one build command,
     into a copy of the session's build (with its compile cache), as a user who has built once.

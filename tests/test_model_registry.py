@@ -70,6 +70,7 @@ def test_the_models_are_the_contract_files(tmp_path, monkeypatch):
     assert model_names() == stems
 
 
+@pytest.mark.subprocess
 def test_adding_a_model_is_one_toml_and_one_folder(tmp_path, monkeypatch, models,
                                                    compiler_runs):
     """With the new TOML file and folder, and nothing else edited, the registry lists the

@@ -32,6 +32,7 @@ def test_harmonic_at_rest_point_takes_explicit_stiffness():
     assert np.abs(r.u).max() < 1e-12
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("fixed", [False, True])
 def test_residual_stays_small_along_reference_runs(duffing, fixed):
     p = duffing.with_(fixed_stiffness=fixed)
@@ -58,6 +59,7 @@ def test_stabilisation_keeps_residual_decaying(duffing):
     assert np.abs(r.h).max() < 1e-6
 
 
+@pytest.mark.slow
 def test_cost_terms_recombine(duffing):
     r = simulate(duffing, -0.1167)
     eq13 = duffing.with_(cost="eq13")
@@ -120,3 +122,13 @@ def test_a_non_finite_column_is_an_error_naming_it():
     with pytest.raises(InfeasibleError, match=r"the run \(here\) gave a non-finite h = nan "
                                               r"\(first at row 3\)"):
         run.check_finite(" (here)")
+
+
+def test_the_desired_motion_is_bounded_like_the_reference():
+    """A long horizon of a fast motion: the desired mean (simulate's default x3°) stops at
+    its cap with a one-line ProblemError, instead of integrating for minutes."""
+    problem = Problem(Motion.harmonic(50.0), x1_0=1.0, horizon=99_000.0)
+    with pytest.raises(ProblemError, match="max_rhs = 1000"):
+        desired_mean(problem, max_rhs=1000)
+    with pytest.raises(ProblemError, match="max_rhs = 1000"):
+        desired_motion(problem, max_rhs=1000)

@@ -24,6 +24,8 @@ from vsa_embody.contract import model_names
 from vsa_embody.fmubuild.native import SANITIZER_FLAGS, compile_binary, fmi_headers_dir
 from vsa_embody.simulate.reference import simulate
 
+#: Every test here runs the C host as a child process.
+pytestmark = pytest.mark.subprocess
 #: The co-simulation blocks (the models built as both kinds).
 MODELS = model_names("python")
 

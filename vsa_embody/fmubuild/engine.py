@@ -1,4 +1,4 @@
-"""Build the compiled closed-loop engine (``engine="native"``) into ``<models>/engine/``.
+"""Build the compiled closed-loop engine (``engine="compiled"``) into ``<models>/engine/``.
 
 The engine is one shared library, compiled from ``fmu_src/native/closed_loop.c``
 on the C twin of the equations (``vsa_equations.c``), loaded at run time by
