@@ -29,6 +29,7 @@ def _lint_imports(root: Path) -> subprocess.CompletedProcess:
                           capture_output=True, text=True, timeout=120)
 
 
+@pytest.mark.subprocess
 def test_the_import_contracts_are_kept():
     proc = _lint_imports(ROOT)
     assert proc.returncode == 0, proc.stdout + proc.stderr
@@ -42,6 +43,7 @@ def _package_copy(tmp_path: Path) -> Path:
     return tmp_path
 
 
+@pytest.mark.subprocess
 @pytest.mark.parametrize("module, statement, broken", [
     ("model/equations.py", "from ..cosim import master",
      "vsa_embody.model is not allowed to import vsa_embody.cosim"),
@@ -61,6 +63,7 @@ def test_a_lazy_import_the_wrong_way_breaks_a_contract(tmp_path, module, stateme
     assert broken in proc.stdout, proc.stdout
 
 
+@pytest.mark.subprocess
 def test_the_search_finds_the_fmu_engine_without_importing_the_cosimulation():
     """``engine="fmu"`` resolves through vsa_embody.ENGINE_PLUGINS on first use."""
     code = """if True:

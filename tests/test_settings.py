@@ -24,6 +24,7 @@ def test_docs_options_md_is_generated_from_the_registry():
         assert f"| `{s.name}` |" in text
 
 
+@pytest.mark.subprocess
 def test_the_registry_imports_no_other_module_of_the_package():
     """Every layer may read the registry: it imports vsa_embody.errors only."""
     code = ("import sys, vsa_embody.settings; "
