@@ -287,6 +287,12 @@ _REGISTRY: tuple[Setting, ...] = (
             "seconds per run", "s", group=_L),
     Setting("limits.max_scenario_bytes", 1 << 20, "int", "largest scenario file read",
             "B", group=_L),
+    Setting("limits.max_archive_bytes", 256 << 20, "int", "largest total uncompressed size "
+            "of an SSP or FMU archive, from its central directory", "B", group=_L),
+    Setting("limits.max_archive_entries", 10_000, "int", "most entries of an SSP or FMU "
+            "archive", group=_L),
+    Setting("limits.max_archive_ratio", 200.0, "float", "largest compression ratio of an "
+            "archive entry above 1 MiB (uncompressed / compressed size)", group=_L),
     Setting("limits.max_n_out", _MAX_N_OUT, "int", "most output points", group=_L),
     Setting("limits.max_grid_points", _MAX_GRID_POINTS, "int", "most grid points of an "
             "optimiser", group=_L),

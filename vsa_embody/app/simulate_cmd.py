@@ -30,9 +30,11 @@ def create_command_parser(sub) -> None:
         S.add_option(r, name)
     r.add_argument("--csv", default="simulation.csv", help="CSV output (simulation.csv)")
     r.add_argument("--plot", metavar="PNG", help="also plot the run to PNG")
-    r.add_argument("--ssp", metavar="FILE", help="run one of our SSP packages (build-fmus "
-                   "writes them to models/ssp/) through our master; takes --step, --ordering")
-    r.add_argument("--ordering", choices=("gauss-seidel", "jacobi"), default="gauss-seidel",
+    r.add_argument("--ssp", metavar="FILE", help="run an SSP package of a plant and our "
+                   "controller (build-fmus writes ours to models/ssp/) through our master, "
+                   "wired by its connections, with its parameters; takes --step, "
+                   "--ordering, --n-out, --csv, --progress, --quiet")
+    r.add_argument("--ordering", choices=("gauss-seidel", "jacobi"), default=None,
                    help="--ssp: the master's ordering (gauss-seidel)")
     r.add_argument("--disturbance", metavar="KIND:AMP:START[:DUR]",
                    help="force on the load, pulse or step [N, s]: run the reference and the "
@@ -46,8 +48,15 @@ def create_command_parser(sub) -> None:
 def run(args: argparse.Namespace) -> int:
     if args.progress and args.quiet:
         raise ProblemError("--progress and --quiet contradict each other; give one")
+    for flag, value in (("--disturbance", args.disturbance), ("--scenario", args.scenario),
+                        ("--ssp", args.ssp)):
+        if value is not None and not value.strip():
+            raise ProblemError(f"{flag} is empty; give a value or leave the flag out")
     if args.ssp is not None:
         return _simulate_ssp(args)
+    if args.ordering is not None:
+        raise ProblemError("--ordering is the --ssp master's; the fmu engine runs "
+                           "Gauss-Seidel")
     check_output(args.csv, "--csv")
     check_output(args.plot, "--plot")
     check_figure_format(args.plot)
@@ -94,20 +103,46 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
+#: The flags ``simulate --ssp`` takes: the package is the problem and the wiring, so every
+#: other flag is refused rather than ignored.
+SSP_FLAGS = ("step", "ordering", "n_out", "csv", "progress", "quiet")
+
+
+def _refuse_with_ssp(args: argparse.Namespace, parser_defaults: dict) -> None:
+    """ProblemError naming the first given flag that ``--ssp`` cannot honour."""
+    for dest, value in vars(args).items():
+        if dest in SSP_FLAGS or dest in ("command", "func", "ssp"):
+            continue
+        if value is not None and value is not False and value != parser_defaults.get(dest):
+            flag = "--" + dest.replace("_", "-")
+            raise ProblemError(f"{flag} cannot be used with --ssp: the package gives the "
+                               f"problem, the parameters and the wiring (--ssp takes "
+                               f"{', '.join('--' + f.replace('_', '-') for f in SSP_FLAGS)})")
+
+
 def _simulate_ssp(args: argparse.Namespace) -> int:
-    """``simulate --ssp FILE``: one of our SSP packages through our master."""
+    """``simulate --ssp FILE``: an SSP package of a plant and our controller through our
+    master, wired by its connections, with its parameter bindings over the FMUs' starts."""
+    _refuse_with_ssp(args, {"csv": "simulation.csv"})
+    n_out = S.check_value("n_out", args.n_out if args.n_out is not None
+                          else S.default("n_out"), where="--n-out")
+    step = S.get("step", args.step)
+    ordering = args.ordering or "gauss-seidel"
+    check_output(args.csv, "--csv")
     from ..cosim.master import cosimulate
     from ..fmubuild.ssp import load_ssp
     case = load_ssp(args.ssp)
-    n_out = args.n_out or S.default("n_out")
     with case.folder:
-        res = cosimulate(case.problem, case.x3_0, case.x4_0, step=S.get("step", args.step),
-                         plant=case.plant, controller=case.controller, ordering=args.ordering,
+        res = cosimulate(case.problem, case.x3_0, case.x4_0, step=step,
+                         plant=case.plant, controller=case.controller, ordering=ordering,
+                         variable_map=case.variable_map,
+                         plant_parameters=case.plant_parameters,
+                         controller_parameters=case.controller_parameters,
                          output_interval=case.problem.horizon / (n_out - 1),
                          progress=run_progress(args, case.problem.horizon, "fmu"))
     write_csv(args.csv, {name: res.result[name] for name in res.result.dtype.names})
     print(f"x3_0 = {res.x3_0:.9g}, x4_0 = {res.x4_0:.9g}, J = {res.J:.9g} (co-simulation "
-          f"of {args.ssp}, step {res.step:g} s, {args.ordering}); wrote {args.csv}")
+          f"of {args.ssp}, step {res.step:g} s, {ordering}); wrote {args.csv}")
     return 0
 
 

@@ -18,6 +18,7 @@ from contextlib import contextmanager
 from pathlib import Path
 
 from ..errors import ProblemError
+from .archive import extract_fmu
 
 #: How our pythonfmu glue logs a SIGINT it caught inside an FMI call.
 SIGINT_MESSAGE = "interrupted (SIGINT)"
@@ -71,7 +72,7 @@ class FmuInstance:
     """
 
     def __init__(self, path: str | os.PathLike, label: str) -> None:
-        from fmpy import calloc, extract, free, read_model_description
+        from fmpy import calloc, free, read_model_description
         from fmpy.fmi2 import (
             FMU2Slave,
             fmi2CallbackAllocateMemoryTYPE,
@@ -84,11 +85,16 @@ class FmuInstance:
         self.label = label
         if not self.path.is_file():
             raise ProblemError(f"{label} FMU {self.path} not found")
+        # unpacked within the archive limits first, so fmpy reads only checked files
+        unzipdir = extract_fmu(self.path, f"{label} FMU")
         try:
-            md = read_model_description(str(self.path))
+            md = read_model_description(unzipdir)
         except Exception as exc:  # fmpy raises plain exceptions on bad files
-            raise ProblemError(f"{label} FMU {self.path} is not a readable FMU: {exc}") from None
+            shutil.rmtree(unzipdir, ignore_errors=True)
+            raise ProblemError(f"{label} FMU {self.path} is not a readable FMU: "
+                               f"{str(exc).splitlines()[0] if str(exc) else exc!r}") from None
         if md.fmiVersion != "2.0" or md.coSimulation is None:
+            shutil.rmtree(unzipdir, ignore_errors=True)
             raise ProblemError(f"{label} FMU {self.path} must be an FMI 2.0 co-simulation FMU "
                                f"(it is FMI {md.fmiVersion}"
                                f"{'' if md.coSimulation else ', without co-simulation'})")
@@ -97,7 +103,7 @@ class FmuInstance:
         self.messages: list[tuple[int, str]] = []
         self.used = False        # an experiment was started: reset before the next one
         self.terminated = True
-        self.unzipdir = extract(str(self.path))
+        self.unzipdir = unzipdir
         self.fmu = None
         try:
             self._logger = fmi2CallbackLoggerTYPE(self._log)

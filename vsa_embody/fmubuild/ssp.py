@@ -16,6 +16,7 @@ ignores inline bindings and takes a ``parameter_set`` argument instead::
 
 from __future__ import annotations
 
+import math
 import os
 import tempfile
 import xml.etree.ElementTree as ET
@@ -195,10 +196,33 @@ def build_ssps(models_dir: str | os.PathLike, kind: str = "native") -> list[Path
 
 
 # --- reading one back (``vsa-embody simulate --ssp``) ----------------------------------
+#
+# A package is read as the master can run it, or refused with one line:
+# - the archive passes the limits of :mod:`vsa_embody.cosim.archive`, and only the SSD,
+#   the parameter sets it binds and the two component FMUs it names are read or unpacked;
+#   a component's source is a relative path inside the package;
+# - parameters: the SSD's bindings (the system's and each component's) win over the
+#   FMU's start values; two bindings of one parameter that disagree, or a binding the
+#   master's single problem cannot honour (plant.mass != controller.mass), are refused;
+# - connections: wired exactly as the SSD says (a plant output to each controller input,
+#   a controller control to each plant input); what our master cannot realise is refused.
+
+#: The components a closed loop of ours holds.
+COMPONENTS = ("plant", "controller")
+#: Relative and absolute tolerance of "a binding agrees with the value the master sets".
+_TOLERANCE = 1e-12
+
 
 @dataclass
 class SspCase:
-    """What an SSP of ours holds: the problem, the start, the two FMUs (extracted)."""
+    """What an SSP holds as our master runs it: the problem, the start, the two FMUs
+    (unpacked into ``folder``), the plant's wiring and the bound parameters the problem
+    does not cover.
+
+    ``variable_map`` is ``{plant variable: our name}`` from the SSD's connections (our
+    name: the controller input a plant output feeds, or the control a plant input takes);
+    ``plant_parameters`` and ``controller_parameters`` are further bound start values.
+    """
 
     problem: Problem
     x3_0: float
@@ -206,51 +230,273 @@ class SspCase:
     plant: Path
     controller: Path
     folder: tempfile.TemporaryDirectory
+    variable_map: dict[str, str]
+    plant_parameters: dict[str, float]
+    controller_parameters: dict[str, float]
+
+
+def _first_line(exc: BaseException) -> str:
+    text = str(exc)
+    return text.splitlines()[0] if text else type(exc).__name__
+
+
+def _stop_time(ssd_bytes: bytes, path: Path) -> float:
+    """The DefaultExperiment's stopTime (the horizon); startTime must be 0."""
+    root = ET.fromstring(ssd_bytes)
+    exp = root.find(_q("ssd", "DefaultExperiment"))
+    if exp is None or exp.get("stopTime") is None:
+        raise ProblemError(f"SSP file {path} has no DefaultExperiment stopTime: the horizon "
+                           f"of the run comes from it")
+    try:
+        start, stop = float(exp.get("startTime", "0")), float(exp.get("stopTime"))
+    except ValueError:
+        raise ProblemError(f"SSP file {path}: DefaultExperiment times "
+                           f"{exp.get('startTime')!r}, {exp.get('stopTime')!r} are not "
+                           f"numbers") from None
+    if start != 0.0:
+        raise ProblemError(f"SSP file {path}: DefaultExperiment startTime = {start:g}; our "
+                           f"master starts at 0")
+    return stop
+
+
+def _bound_values(ssd, path: Path) -> dict[str, float | bool]:
+    """``component.variable`` -> value from every parameter binding of the SSD.
+
+    Two bindings of one parameter with different values are refused.
+    """
+    values: dict[str, float | bool] = {}
+    origin: dict[str, str] = {}
+
+    def add(name: str, p, where: str) -> None:
+        try:
+            value: float | bool = ((p.value == "true") if p.type == "Boolean"
+                                   else float(p.value))
+        except (TypeError, ValueError):
+            raise ProblemError(f"SSP file {path}: parameter {name} = {p.value!r} "
+                               f"({where}) is not a number") from None
+        if name in values and values[name] != value:
+            raise ProblemError(f"SSP file {path}: parameter {name} is bound twice with "
+                               f"different values, {values[name]!r} ({origin[name]}) and "
+                               f"{value!r} ({where})")
+        values[name], origin[name] = value, where
+
+    def sets(binding):
+        where = binding.source or "inline"
+        for pset in binding.parameterValues:
+            for p in pset.parameters:
+                yield p, where
+
+    for b in ssd.system.parameterBindings:
+        for p, where in sets(b):
+            add(p.name, p, f"system binding {where}")
+    for comp in ssd.system.elements:
+        for b in getattr(comp, "parameterBindings", []):
+            for p, where in sets(b):
+                add(f"{comp.name}.{p.name}", p, f"{comp.name} binding {where}")
+    return values
+
+
+def _fmu_starts(md, component: str) -> dict[str, float | bool]:
+    """``component.variable`` -> start value of the FMU's parameters (its defaults)."""
+    out: dict[str, float | bool] = {}
+    for v in md.modelVariables:
+        if v.causality != "parameter" or v.start is None:
+            continue
+        try:
+            out[f"{component}.{v.name}"] = ((str(v.start).lower() in ("true", "1"))
+                                            if v.type == "Boolean" else float(v.start))
+        except ValueError:
+            continue
+    return out
+
+
+def _wiring(ssd, mds: dict[str, object], path: Path) -> dict[str, str]:
+    """``{plant variable: our name}`` from the SSD's connections, or ProblemError.
+
+    Each controller input (the state x) must be fed by one plant output, each control u by
+    the controller to one plant input, every connection must join existing variables
+    output -> input between the two components, without a transformation.
+    """
+    variables = {c: {v.name: v for v in md.modelVariables} for c, md in mds.items()}
+    feeds: dict[str, str] = {}     # controller input -> plant output
+    takes: dict[str, str] = {}     # control -> plant input
+    used: dict[str, str] = {}      # plant variable -> the connection that uses it
+    if not ssd.system.connections:
+        raise ProblemError(f"SSP file {path} has no connections; the closed loop needs "
+                           f"plant -> controller for {', '.join(STATE)} and controller -> "
+                           f"plant for {', '.join(RATES)}")
+    for c in ssd.system.connections:
+        text = (f"{c.startElement}.{c.startConnector} -> {c.endElement}."
+                f"{c.endConnector}")
+        where = f"SSP file {path}: connection {text}"
+        for element, connector, causality in ((c.startElement, c.startConnector, "output"),
+                                              (c.endElement, c.endConnector, "input")):
+            if element not in variables:
+                raise ProblemError(f"{where}: {element or 'the system'} is not one of the "
+                                   f"components {', '.join(COMPONENTS)}")
+            v = variables[element].get(connector)
+            if v is None:
+                raise ProblemError(f"{where}: the {element} FMU has no variable "
+                                   f"{connector!r}")
+            if v.causality != causality:
+                raise ProblemError(f"{where}: {element}.{connector} is {v.causality}, "
+                                   f"not an {causality}")
+        lt = getattr(c, "linearTransformation", None)
+        if lt is not None and (lt.factor != 1.0 or lt.offset != 0.0):
+            raise ProblemError(f"{where}: our master connects values unchanged, not through "
+                               f"a linear transformation (factor {lt.factor:g}, offset "
+                               f"{lt.offset:g})")
+        if c.startElement == c.endElement:
+            raise ProblemError(f"{where}: our master connects the plant and the controller "
+                               f"to each other, not a component to itself")
+        if c.startElement == "plant":
+            plant_var, ours, table = c.startConnector, c.endConnector, feeds
+            if ours not in STATE:
+                raise ProblemError(f"{where}: the controller's inputs are {', '.join(STATE)}")
+        else:
+            plant_var, ours, table = c.endConnector, c.startConnector, takes
+            if ours not in RATES:
+                raise ProblemError(f"{where}: the plant takes the controls "
+                                   f"{', '.join(RATES)}, not {ours!r}")
+        if ours in table:
+            raise ProblemError(f"{where}: {ours} is connected twice (also to plant."
+                               f"{table[ours]})")
+        if plant_var in used:
+            raise ProblemError(f"{where}: plant.{plant_var} is in another connection too "
+                               f"({used[plant_var]}); our master joins one plant variable "
+                               f"to one controller variable")
+        table[ours], used[plant_var] = plant_var, text
+    for names, table, direction in ((STATE, feeds, "plant -> controller.{}"),
+                                    (RATES, takes, "controller.{} -> plant")):
+        missing = [n for n in names if n not in table]
+        if missing:
+            raise ProblemError(f"SSP file {path}: no connection "
+                               f"{', '.join(direction.format(n) for n in missing)}; the "
+                               f"closed loop needs all of {', '.join(names)}")
+    return {plant_var: ours for ours, plant_var in {**feeds, **takes}.items()}
+
+
+def _problem(v: dict[str, float | bool], stop: float, path: Path) -> Problem:
+    c = [v.get(f"controller.c{i}", 0.0) for i in range(N_COEFFICIENTS)]
+    try:
+        return Problem(Motion.polynomial(c), mass=v["plant.mass"],
+                       x1_0=v["plant.position_start"], x2_0=v["plant.velocity_start"],
+                       metric=(v["controller.W11"], v["controller.W12"],
+                               v["controller.W22"]),
+                       horizon=stop, cost=(v["controller.weight_equilibrium"],
+                                           v["controller.weight_stiffness"],
+                                           v["controller.weight_control"]),
+                       fixed_stiffness=bool(v.get("controller.fixed_stiffness", False)),
+                       stabilisation=v["controller.lambda"])
+    except KeyError as exc:
+        raise ProblemError(f"SSP file {path}: neither a parameter binding nor the FMU "
+                           f"gives {exc.args[0]}") from None
+
+
+def _derived(problem: Problem, x3_0: float, x4_0: float) -> dict[str, float | bool]:
+    """``component.variable`` -> what the master sets from the problem and the start."""
+    x0 = problem.initial_state(x3_0, x4_0)
+    out: dict[str, float | bool] = {f"plant.{k}": v
+                                    for k, v in plant_start_values(problem, x0).items()}
+    out.update({f"controller.{k}": v
+                for k, v in controller_start_values(problem, x0).items()})
+    return out
+
+
+def _agrees(a: float | bool, b: float | bool) -> bool:
+    if isinstance(a, bool) or isinstance(b, bool):
+        return bool(a) == bool(b)
+    return math.isclose(float(a), float(b), rel_tol=_TOLERANCE, abs_tol=_TOLERANCE)
 
 
 def load_ssp(path: str | os.PathLike) -> SspCase:
-    """Read an SSP written by :func:`write_ssp` (validated against the SSP 1.0 schema).
+    """Read an SSP 1.0 closed loop of a plant and our controller, as :func:`write_ssp`
+    writes one; ProblemError (one line) for a package the master cannot run as it says.
 
-    The problem comes from its parameter set and DefaultExperiment; ProblemError for a
-    file that is not one of ours.
+    The problem comes from the parameter bindings (over the FMUs' start values) and the
+    DefaultExperiment; the wiring from the connections (see the notes above).
     """
-    from fmpy.ssp.ssd import read_ssd, read_ssv
+    from fmpy import read_model_description
+    from fmpy.ssp.ssd import read_ssd
+
+    from ..cosim.archive import extract_entries, open_checked, safe_name
 
     path = Path(path)
     if not path.is_file():
         raise ProblemError(f"SSP file {path} not found")
+    if not zipfile.is_zipfile(path):
+        raise ProblemError(f"SSP file {path} is not a closed loop of vsa-embody: not a zip "
+                           f"archive")
+    with open_checked(path, "SSP file") as z:
+        try:
+            ssd_bytes = z.read("SystemStructure.ssd")
+            ssd = read_ssd(str(path))      # validates against the SSP 1.0 schema
+        except Exception as exc:  # fmpy and zipfile raise plain exceptions on bad files
+            raise ProblemError(f"SSP file {path} is not a closed loop of vsa-embody: "
+                               f"{_first_line(exc)}") from None
+        stop = _stop_time(ssd_bytes, path)
+        sources = {c.name: c.source for c in ssd.system.elements}
+        if sorted(sources) != sorted(COMPONENTS):
+            raise ProblemError(f"SSP file {path} must have components plant and controller, "
+                               f"has {', '.join(sorted(map(str, sources)))}")
+        for name, source in sources.items():
+            if not source or source.startswith(("file:", "http:", "https:")):
+                raise ProblemError(f"SSP file {path}: component {name} source {source!r} "
+                                   f"must be a file inside the package")
+            safe_name(source, f"SSP file {path}: component {name} source")
+        folder = tempfile.TemporaryDirectory(prefix="vsa_ssp_")
+        try:
+            files = {}
+            for name in COMPONENTS:
+                files[name] = extract_entries(z, [sources[name]], Path(folder.name) / name,
+                                              f"SSP file {path}")[sources[name]]
+            case = _case(ssd, files, stop, path, folder, read_model_description)
+        except BaseException:
+            folder.cleanup()
+            raise
+    return case
+
+
+def _case(ssd, files: dict[str, Path], stop: float, path: Path,
+          folder: tempfile.TemporaryDirectory, read_model_description) -> SspCase:
+    """The SspCase of a read SSD and its unpacked component FMUs."""
+    from ..cosim.archive import extract_fmu
+
+    mds = {}
+    for name, fmu in files.items():
+        unzipped = extract_fmu(fmu, f"SSP file {path}: {name} FMU")
+        try:
+            mds[name] = read_model_description(unzipped)
+        except Exception as exc:  # fmpy raises plain exceptions on bad files
+            raise ProblemError(f"SSP file {path}: the {name} FMU is not a readable FMU: "
+                               f"{_first_line(exc)}") from None
+        finally:
+            import shutil
+            shutil.rmtree(unzipped, ignore_errors=True)
+    variable_map = _wiring(ssd, mds, path)
+    bound = _bound_values(ssd, path)
+    values = {**_fmu_starts(mds["plant"], "plant"),
+              **_fmu_starts(mds["controller"], "controller"), **bound}
+    problem = _problem(values, stop, path)
     try:
-        ssd = read_ssd(str(path))
-        ssv = read_ssv(str(path), resource=PARAMETER_SET)
-        stop = float(ET.fromstring(zipfile.ZipFile(path).read("SystemStructure.ssd"))
-                     .find(_q("ssd", "DefaultExperiment")).get("stopTime"))
-    except Exception as exc:  # fmpy and zipfile raise plain exceptions on bad files
-        raise ProblemError(f"SSP file {path} is not a closed loop of vsa-embody: "
-                           f"{str(exc).splitlines()[0]}") from None
-    sources = {c.name: c.source for c in ssd.system.elements}
-    if set(sources) != {"plant", "controller"}:
-        raise ProblemError(f"SSP file {path} must have components plant and controller, "
-                           f"has {', '.join(sorted(sources))}")
-    v: dict[str, float | bool] = {}
-    for p in ssv.parameters:
-        v[p.name] = (p.value == "true") if p.type == "Boolean" else float(p.value)
-    c = [v.get(f"controller.c{i}", 0.0) for i in range(N_COEFFICIENTS)]
-    try:
-        problem = Problem(Motion.polynomial(c), mass=v["plant.mass"],
-                          x1_0=v["plant.position_start"], x2_0=v["plant.velocity_start"],
-                          metric=(v["controller.W11"], v["controller.W12"],
-                                  v["controller.W22"]),
-                          horizon=stop, cost=(v["controller.weight_equilibrium"],
-                                              v["controller.weight_stiffness"],
-                                              v["controller.weight_control"]),
-                          fixed_stiffness=bool(v.get("controller.fixed_stiffness", False)),
-                          stabilisation=v["controller.lambda"])
+        x3_0, x4_0 = float(values["plant.equilibrium_start"]), float(
+            values["plant.stiffness_start"])
     except KeyError as exc:
-        raise ProblemError(f"SSP file {path}: parameter set {PARAMETER_SET} lacks {exc}") \
-            from None
-    folder = tempfile.TemporaryDirectory(prefix="vsa_ssp_")
-    with zipfile.ZipFile(path) as z:
-        z.extractall(folder.name)
-    return SspCase(problem, float(v["plant.equilibrium_start"]),
-                   float(v["plant.stiffness_start"]), Path(folder.name) / sources["plant"],
-                   Path(folder.name) / sources["controller"], folder)
+        raise ProblemError(f"SSP file {path}: neither a parameter binding nor the FMU "
+                           f"gives {exc.args[0]}") from None
+    derived = _derived(problem, x3_0, x4_0)
+    extra: dict[str, dict[str, float]] = {"plant": {}, "controller": {}}
+    for key, value in bound.items():
+        component, _, var = key.partition(".")
+        if component not in extra:
+            raise ProblemError(f"SSP file {path}: parameter {key} names no component "
+                               f"({', '.join(COMPONENTS)})")
+        if key in derived:
+            if not _agrees(derived[key], value):
+                raise ProblemError(f"SSP file {path}: {key} = {value!r} disagrees with the "
+                                   f"{derived[key]!r} our master sets from the plant's "
+                                   f"parameters; bind one value to both components")
+        else:
+            extra[component][var] = float(value)
+    return SspCase(problem, x3_0, x4_0, files["plant"], files["controller"], folder,
+                   variable_map, extra["plant"], extra["controller"])
