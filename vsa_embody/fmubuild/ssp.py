@@ -359,8 +359,9 @@ def _wiring(ssd, mds: dict[str, object], path: Path) -> dict[str, str]:
                 raise ProblemError(f"{where}: the plant takes the controls "
                                    f"{', '.join(RATES)}, not {ours!r}")
         if ours in table:
-            raise ProblemError(f"{where}: {ours} is connected twice (also to plant."
-                               f"{table[ours]})")
+            raise ProblemError(f"{where}: controller.{ours} is in another connection too "
+                               f"(with plant.{table[ours]}); our master joins one "
+                               f"controller variable to one plant variable")
         if plant_var in used:
             raise ProblemError(f"{where}: plant.{plant_var} is in another connection too "
                                f"({used[plant_var]}); our master joins one plant variable "
