@@ -306,6 +306,15 @@ def test_a_binding_the_master_cannot_honour_is_refused(ssp, tmp_path, capsys):
     refused(capsys, *simulate_ssp(bad, tmp_path), needle="controller.mass = 2.0 disagrees")
 
 
+@pytest.mark.parametrize("name", ["plant.nosuch", "controller.cost"])
+def test_a_binding_of_no_parameter_is_refused(ssp, tmp_path, capsys, name):
+    bad = edited(ssp, tmp_path / "param.ssv", ssv=lambda t: t.replace(
+        "</ssv:Parameters>", f'<ssv:Parameter name="{name}"><ssv:Real value="1.0" />'
+        "</ssv:Parameter></ssv:Parameters>"))
+    refused(capsys, *simulate_ssp(bad, tmp_path),
+            needle=f"parameter binding {name}: the {name.split('.')[0]} FMU has no parameter")
+
+
 def test_a_package_without_a_default_experiment_is_a_usage_error(ssp, tmp_path, capsys):
     bad = edited(ssp, tmp_path / "noexp.ssp",
                  ssd=lambda t: re.sub(r"<ssd:DefaultExperiment[^>]*/>", "", t))

@@ -498,6 +498,10 @@ def _case(ssd, files: dict[str, Path], stop: float, path: Path,
                                    f"{derived[key]!r} our master sets from the plant's "
                                    f"parameters; bind one value to both components")
         else:
+            v = {m.name: m for m in mds[component].modelVariables}.get(var)
+            if v is None or v.causality != "parameter":
+                raise ProblemError(f"SSP file {path}: parameter binding {key}: the "
+                                   f"{component} FMU has no parameter {var!r}")
             extra[component][var] = float(value)
     return SspCase(problem, x3_0, x4_0, files["plant"], files["controller"], folder,
                    variable_map, extra["plant"], extra["controller"])
