@@ -47,9 +47,10 @@ def private_tmp(tmp_path, monkeypatch) -> Path:
     return folder
 
 
-def edited(src: Path, dst: Path, ssd=None, ssv=None, extra=()) -> Path:
+def edited(src: Path, dst: Path, ssd=None, ssv=None, extra=(), replace=None) -> Path:
     """A copy of the archive ``src`` with its SSD / parameter set text passed through
-    ``ssd`` / ``ssv`` and the (ZipInfo or name, bytes) pairs of ``extra`` added."""
+    ``ssd`` / ``ssv``, the entries of ``replace`` ({name: bytes}) replaced and the
+    (ZipInfo or name, bytes) pairs of ``extra`` added."""
     with zipfile.ZipFile(src) as zin, zipfile.ZipFile(dst, "w", zipfile.ZIP_DEFLATED) as zout:
         for info in zin.infolist():
             data = zin.read(info)
@@ -57,6 +58,7 @@ def edited(src: Path, dst: Path, ssd=None, ssv=None, extra=()) -> Path:
                 data = ssd(data.decode()).encode()
             if info.filename == PARAMETER_SET and ssv is not None:
                 data = ssv(data.decode()).encode()
+            data = (replace or {}).get(info.filename, data)
             zout.writestr(info.filename, data)
         for name, data in extra:
             zout.writestr(name, data)
@@ -102,6 +104,15 @@ def test_ssp_ratio_bomb_is_refused_before_anything_is_unpacked(ssp, tmp_path, ca
     assert str(bomb) in err and "resources/unused.bin" in err
     assert list(private_tmp.iterdir()) == []
     assert not (tmp_path / "run.csv").exists()
+
+
+def test_a_bomb_fmu_inside_an_ssp_is_refused(ssp, plant_fmu, tmp_path, capsys, private_tmp):
+    bomb = edited(plant_fmu, tmp_path / "bomb.fmu", extra=[("resources/bomb.bin", BOMB)])
+    bad = edited(ssp, tmp_path / "nested.ssp",
+                 replace={"resources/VsaActuator.fmu": bomb.read_bytes()})
+    err = refused(capsys, *simulate_ssp(bad, tmp_path), needle="limits.max_archive_ratio")
+    assert "plant FMU" in err
+    assert list(private_tmp.iterdir()) == []
 
 
 def test_ssp_past_the_total_size_is_refused(ssp, tmp_path, capsys, monkeypatch):

@@ -461,19 +461,16 @@ def load_ssp(path: str | os.PathLike) -> SspCase:
 def _case(ssd, files: dict[str, Path], stop: float, path: Path,
           folder: tempfile.TemporaryDirectory, read_model_description) -> SspCase:
     """The SspCase of a read SSD and its unpacked component FMUs."""
-    from ..cosim.archive import extract_fmu
+    from ..cosim.archive import open_checked
 
     mds = {}
     for name, fmu in files.items():
-        unzipped = extract_fmu(fmu, f"SSP file {path}: {name} FMU")
+        open_checked(fmu, f"SSP file {path}: {name} FMU").close()   # the limits, first
         try:
-            mds[name] = read_model_description(unzipped)
+            mds[name] = read_model_description(str(fmu))
         except Exception as exc:  # fmpy raises plain exceptions on bad files
             raise ProblemError(f"SSP file {path}: the {name} FMU is not a readable FMU: "
                                f"{_first_line(exc)}") from None
-        finally:
-            import shutil
-            shutil.rmtree(unzipped, ignore_errors=True)
     variable_map = _wiring(ssd, mds, path)
     bound = _bound_values(ssd, path)
     values = {**_fmu_starts(mds["plant"], "plant"),
