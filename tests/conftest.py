@@ -26,6 +26,7 @@ import signal
 import subprocess
 from pathlib import Path
 
+import fmpy  # noqa: F401  (see below)
 import pytest
 
 from vsa_embody.fmus import MODELS_ENV
@@ -84,6 +85,8 @@ def pytest_runtest_call(item):
         raise AssertionError(f"{item.nodeid} starts a child process but is not marked "
                              "subprocess (@pytest.mark.subprocess)")
 
+    # fmpy finds the C library with ctypes.util.find_library, which runs ldconfig once when
+    # fmpy is first imported; this module imports fmpy, so no test's own import runs it.
     with pytest.MonkeyPatch.context() as mp:
         mp.setattr(subprocess.Popen, "_execute_child", refuse)  # subprocess, os.popen
         mp.setattr(_posixsubprocess, "fork_exec", refuse)       # multiprocessing's spawn

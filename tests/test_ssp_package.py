@@ -151,8 +151,8 @@ def test_a_component_source_outside_the_package_is_refused(ssp, tmp_path, capsys
 
 @pytest.mark.parametrize("entry", ["/tmp/vsa_evil.txt", "../vsa_evil.txt",
                                    "resources/../../vsa_evil.txt"])
-def test_a_plant_fmu_with_an_escaping_entry_is_a_usage_error(plant_fmu, tmp_path, capsys,
-                                                             private_tmp, entry):
+def test_a_plant_fmu_with_an_escaping_entry_is_a_usage_error(plant_fmu, built_default, tmp_path,
+                                                             capsys, private_tmp, entry):
     bad = edited(plant_fmu, tmp_path / "evil.fmu", extra=[(zipfile.ZipInfo(entry), b"x")])
     err = refused(capsys, "simulate", "--engine", "fmu", "--plant", str(bad), "--step",
                   "1e-2", "--csv", str(tmp_path / "run.csv"),
@@ -161,7 +161,8 @@ def test_a_plant_fmu_with_an_escaping_entry_is_a_usage_error(plant_fmu, tmp_path
     assert list(private_tmp.iterdir()) == []
 
 
-def test_a_plant_fmu_bomb_is_refused_by_verify_too(plant_fmu, tmp_path, capsys, private_tmp):
+def test_a_plant_fmu_bomb_is_refused_by_verify_too(plant_fmu, built_default, tmp_path, capsys,
+                                                     private_tmp):
     bomb = edited(plant_fmu, tmp_path / "bomb.fmu", extra=[("resources/bomb.bin", BOMB)])
     refused(capsys, "verify", "--plant", str(bomb), "--junit", str(tmp_path / "j.xml"),
             needle="limits.max_archive_ratio")
