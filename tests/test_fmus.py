@@ -141,12 +141,12 @@ def test_controller_outputs_are_the_equations(controller, fixed):
     assert u == pytest.approx(list(expected), rel=1e-14, abs=1e-15)
     h = reals(controller, "residual")[0]
     assert h == pytest.approx(eq.manifold_residual(1.7, c, x[0], x[2], x[3]), rel=1e-14)
-    for k in range(3):  # left rectangle rule, the inputs set before every step
+    for k in range(3):  # each step's cost along u held, the inputs set before every step
         set_reals(controller, position=x[0], velocity=x[1], equilibrium=x[2], stiffness=x[3])
         controller.fmu.doStep(0.25 * k, 0.25)
-    terms = eq.cost_terms(2.0, 0.3, 5.0, 0.4, 2.5, x[2], x[3], *expected)
+    step_cost = eq.held_cost_integrals(2.0, 0.3, 5.0, 0.4, 2.5, x[2], x[3], *expected, 0.25)
     got = reals(controller, "cost_equilibrium", "cost_stiffness", "cost_control", "cost")
-    assert got[:3] == pytest.approx([0.75 * t for t in terms], rel=1e-14)
+    assert got[:3] == pytest.approx([3 * t for t in step_cost], rel=1e-14)
     assert got[3] == pytest.approx(got[0] + got[1], rel=1e-14)  # default weights (1, 1, 0)
 
 

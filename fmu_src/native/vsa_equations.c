@@ -163,6 +163,18 @@ void vsa_cost_terms(double w11, double w12, double w22, double x3_0, double x4_0
     terms[2] = vsa_control_norm2(w11, w12, w22, u1, u2);
 }
 
+void vsa_held_cost_integrals(double w11, double w12, double w22, double x3_0, double x4_0,
+                             double x3, double x4, double u1, double u2, double step,
+                             double integrals[3]) {
+    double d3 = x3 - x3_0;
+    double d4 = x4 - x4_0;
+    double a3 = step * u1;
+    double a4 = step * u2;
+    integrals[0] = step * (d3 * d3 + a3 * (d3 + a3 / 3.0));
+    integrals[1] = step * (d4 * d4 + a4 * (d4 + a4 / 3.0));
+    integrals[2] = step * vsa_control_norm2(w11, w12, w22, u1, u2);
+}
+
 double vsa_running_cost(const double weights[3], double w11, double w12, double w22,
                         double x3_0, double x4_0, double x3, double x4, double u1, double u2) {
     double t[3];

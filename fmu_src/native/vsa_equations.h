@@ -137,6 +137,12 @@ VSA_API double vsa_manifold_stiffness(double m, const double *c, int n, double x
 /* The three unweighted integrand terms ((x3 - x3o)^2, (x4 - x4o)^2, u^T W u). */
 VSA_API void vsa_cost_terms(double w11, double w12, double w22, double x3_0, double x4_0,
                             double x3, double x4, double u1, double u2, double terms[3]);
+/* The integrals of vsa_cost_terms over `step` seconds from (x3, x4) with u held: exact,
+ * since x3 and x4 are linear in time then, step (d^2 + step u (d + step u / 3)) for each
+ * deviation d and step u^T W u for the control (the controller's cost of one step). */
+VSA_API void vsa_held_cost_integrals(double w11, double w12, double w22, double x3_0,
+                                     double x4_0, double x3, double x4, double u1, double u2,
+                                     double step, double integrals[3]);
 /* Integrand of eq. 13 with weights (w_eq, w_k, w_u) on the terms above. */
 VSA_API double vsa_running_cost(const double weights[3], double w11, double w12, double w22,
                                 double x3_0, double x4_0, double x3, double x4, double u1,

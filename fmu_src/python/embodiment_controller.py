@@ -10,7 +10,9 @@ set since the latest ``do_step`` (Gauss-Seidel), else the prediction from the st
 latest step with the control held over it, one RK4 step of eq. 10 (Jacobi: the outputs
 are read before the inputs of the same communication point are set).  With
 ``hold_compensation`` (default) u is ``equations.held_control`` at that estimate.
-``do_step(t, h)`` advances the cost integrals by the left rectangle rule at the estimate.
+``do_step(t, h)`` advances the cost integrals by their exact integrals over the step along
+the prediction from the estimate with u held (``equations.held_cost_integrals``: x3 and x4
+are linear in time then), which makes J second order in h.
 
 Tolerant inputs: any value may be set at any time; a degenerate state (non-finite,
 stiffness <= 0, x3 = x1, singular A W^-1 A^T) makes ``do_step`` return False (fmi2Discard)
@@ -278,10 +280,12 @@ class EmbodimentController(common.GuardedSlave):
             self.log(f"{kind} state at t = {current_time:.10g}: {why}", Fmi2Status.error)
             return False
         x, m, v = entry[0], self._arguments()[0], self._values
-        terms = self._eq.cost_terms(v["W11"], v["W12"], v["W22"], v["equilibrium_start"],
-                                    v["stiffness_start"], x[2], x[3], u1, u2)
-        self._integrals = [i + step_size * term
-                           for i, term in zip(self._integrals, terms, strict=True)]
+        # the cost of the step along the prediction: exact for x3, x4 linear under u held
+        step_cost = self._eq.held_cost_integrals(v["W11"], v["W12"], v["W22"],
+                                                 v["equilibrium_start"], v["stiffness_start"],
+                                                 x[2], x[3], u1, u2, step_size)
+        self._integrals = [i + di
+                           for i, di in zip(self._integrals, step_cost, strict=True)]
         # the prediction to t + h: one RK4 step of eq. 10 with u held
         self._estimate = list(self._eq.actuator_step(m, *x, u1, u2, step_size,
                                                      step_size)[:4])

@@ -36,6 +36,7 @@ def lib(tmp_path_factory: pytest.TempPathFactory) -> ctypes.CDLL:
         "vsa_manifold_stiffness": (D, [D, P, ctypes.c_int, D, D]),
         "vsa_cost_terms": (None, [D] * 9 + [P]),
         "vsa_running_cost": (D, [P] + [D] * 9),
+        "vsa_held_cost_integrals": (None, [D] * 10 + [P]),
         "vsa_duffing_coefficients": (None, [D] * 3 + [P]),
         "vsa_harmonic_coefficients": (None, [D, P]),
         "vsa_actuator_step": (D, [D] * 5 + [P]),
@@ -124,6 +125,8 @@ def test_vector_functions_agree(lib: ctypes.CDLL) -> None:
         args = (*s["w"], s["x3_0"], s["x4_0"], x[2], x[3], s["u1"], s["u2"])
         lib.vsa_cost_terms(*args, r)
         assert close(list(r), eq.cost_terms(*args))
+        lib.vsa_held_cost_integrals(*args, 0.0123, r)
+        assert close(list(r), eq.held_cost_integrals(*args, 0.0123))
         # the manifold parametrised by the stiffness, the null direction (reduced Problem 1)
         assert close(lib.vsa_manifold_equilibrium(m, c, n, x[0], x[3]),
                      eq.manifold_equilibrium(m, s["c"], x[0], x[3]))

@@ -83,9 +83,9 @@ def _controller(c: ModelContract, until: float | None) -> np.ndarray:
                          sum(a * b for a, b in zip(weights, integrals, strict=True)),
                          *integrals])
         if i < n:
-            terms = eq.cost_terms(*w, s["equilibrium_start"], s["stiffness_start"], x[2], x[3],
-                                  *u)
-            integrals = [a + h * t for a, t in zip(integrals, terms, strict=True)]
+            step_cost = eq.held_cost_integrals(*w, s["equilibrium_start"],
+                                               s["stiffness_start"], x[2], x[3], *u, h)
+            integrals = [a + b for a, b in zip(integrals, step_cost, strict=True)]
             last = h
             # run alone, nobody sets its inputs: the controller advances its own estimate
             # of the plant by one RK4 step of eq. 10 with u held (its Jacobi prediction)

@@ -206,6 +206,26 @@ def cost_terms(w11: float, w12: float, w22: float, x3_0, x4_0, x3, x4, u1, u2):
     return d3 * d3, d4 * d4, control_norm2(w11, w12, w22, u1, u2)
 
 
+def held_cost_integrals(w11: float, w12: float, w22: float, x3_0, x4_0, x3, x4, u1, u2,
+                        step: float):
+    """The integrals of :func:`cost_terms` over ``step`` seconds from (x3, x4) with u held.
+
+    Under eq. 10 with u held, x3 and x4 are linear in time (x3 + s u1, x4 + s u2), so the
+    integrals are exact: int_0^H (d + s u)^2 ds = H (d^2 + H u (d + H u / 3)) for each
+    deviation and H u^T W u for the control.  This is the cost of one communication step
+    along the controller's prediction of the plant (whose x3 and x4 are these lines),
+    second-order accurate against the continuous cost where the left rectangle
+    H term(x(t)) is first order.
+    """
+    d3 = x3 - x3_0
+    d4 = x4 - x4_0
+    a3 = step * u1
+    a4 = step * u2
+    return (step * (d3 * d3 + a3 * (d3 + a3 / 3.0)),
+            step * (d4 * d4 + a4 * (d4 + a4 / 3.0)),
+            step * control_norm2(w11, w12, w22, u1, u2))
+
+
 def running_cost(weights: Sequence[float], w11: float, w12: float, w22: float,
                  x3_0, x4_0, x3, x4, u1, u2):
     """Integrand of eq. 13 with a weight per term.

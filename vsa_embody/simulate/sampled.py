@@ -3,11 +3,11 @@
 A fixed communication step, the control held over it (optionally hold
 compensated, :func:`vsa_embody.model.equations.held_control`), the plant advanced by
 :func:`vsa_embody.model.equations.actuator_step` (``substep_count`` sub-steps of
-``max_step`` per step), the cost by the left rectangle rule: exactly what a fixed-step
-master does with the ``VsaActuator`` and ``EmbodimentController`` FMUs
-(fmu_src/INTERFACE.md).  It is the yardstick
-for the FMUs' arithmetic and shows the co-simulation error apart from any
-FMU machinery.
+``max_step`` per step), the cost by its exact integral over each step with u held
+(:func:`vsa_embody.model.equations.held_cost_integrals`, second order in the step):
+exactly what a fixed-step master does with the ``VsaActuator`` and
+``EmbodimentController`` FMUs (fmu_src/INTERFACE.md).  It is the yardstick for the FMUs'
+arithmetic and shows the co-simulation error apart from any FMU machinery.
 
 ``ordering="jacobi"`` is the scheme of a master that reads every output before it sets
 any input (ecos, fmpy's simulate_ssp): the controller's inputs are then one step old when
@@ -68,7 +68,7 @@ def sampled_closed_loop(problem: Problem, x3_0: float, *, step: float | None = N
         hold = last if hold_compensation else 0.0
         # the controller charges the cost with the control of its fresh inputs x(t_k)
         u_own = eq.held_control(m, c, *w, lam, fixed, hold, *x)
-        terms = eq.cost_terms(*w, x3o, x4o, x[2], x[3], *u_own)
+        step_cost = eq.held_cost_integrals(*w, x3o, x4o, x[2], x[3], *u_own, step)
         u = u_own
         if ordering == "jacobi":
             # the plant gets the control read before the inputs were set (from the estimate
@@ -76,7 +76,7 @@ def sampled_closed_loop(problem: Problem, x3_0: float, *, step: float | None = N
             u = eq.held_control(m, c, *w, lam, fixed, hold, *seen)
             seen = (list(eq.actuator_step(m, *x, *u_own, step, step)[:4]) if predict
                     else list(x))
-        integrals = [i + step * t for i, t in zip(integrals, terms)]
+        integrals = [i + di for i, di in zip(integrals, step_cost)]
         *x, elapsed = eq.actuator_step(m, *x, *u, step, max_step)
         last = step
         if not x[3] > 0.0:

@@ -11,8 +11,9 @@
  * the state of the latest step with the control held over it (one RK4 step of
  * eq. 10, vsa_actuator_step).  With hold_compensation (default) u is the law at
  * the estimate predicted half a communication step ahead (vsa_held_control).
- * fmi2DoStep(t, h) advances the cost integrals by the left rectangle rule at the
- * estimate, I += h term(x(t), u(t)).
+ * fmi2DoStep(t, h) advances the cost integrals by their exact integrals over the step
+ * along the prediction from the estimate with u held (vsa_held_cost_integrals: x3 and x4
+ * are linear in time then), which makes J second order in h.
  *
  * Tolerant inputs: any value may be set at any time.  A degenerate state
  * (non-finite, stiffness <= 0, x3 = x1, singular A W^-1 A^T) gives fmi2Discard
@@ -153,9 +154,10 @@ fmi2Status model_do_step(FmuInstance *inst, double t, double h) {
                 d->fresh ? "input" : "predicted", t, why);
         return fmi2Discard;
     }
-    vsa_cost_terms(d->W11, d->W12, d->W22, d->equilibrium_start, d->stiffness_start, xe[2],
-                   xe[3], u[0], u[1], terms);
-    for (i = 0; i < 3; i++) d->integral[i] += h * terms[i];
+    /* the cost of the step along the prediction: exact for x3, x4 linear under u held */
+    vsa_held_cost_integrals(d->W11, d->W12, d->W22, d->equilibrium_start, d->stiffness_start,
+                            xe[2], xe[3], u[0], u[1], h, terms);
+    for (i = 0; i < 3; i++) d->integral[i] += terms[i];
     /* the prediction to t + h: one RK4 step of eq. 10 with u held */
     vsa_actuator_step(d->mass, u[0], u[1], h, h, xe);
     for (i = 0; i < 4; i++) d->estimate[i] = xe[i];
