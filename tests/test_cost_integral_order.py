@@ -7,8 +7,11 @@ error of J is the hold-compensated loop's, second order.  Shown through our mast
 asymmetric polynomial motions (several non-zero terms, m != 1, non-diagonal W, every
 cost weight non-zero in one of them), Gauss-Seidel and Jacobi, against the scipy
 reference at rtol 1e-10: within 1e-5 relative at 1e-3 s, and halving the step divides the
-error by at least 3.5.  T = 10 s keeps the runs short; the error's scaling is clean there
-(sampled.py gives a ratio 3.98 to 4.00 on every case).
+error by at least 3.5.  Horizons of 10 to 12 s keep the runs short; the error's scaling is
+clean there (ratios 3.98 to 4.00).  The left rectangle's first-order error is the boundary
+term -h/2 (g(T) - g(0)) of the integrand g, so the horizons are ones where g(T) is large: a
+left-rectangle controller fails these cases (measured with sampled.py's scheme: -7.9e-5 and
+-7.5e-5 at 1e-3 s with ratios 2.01 on the asymmetric cases, ratio -0.46 on the paper case).
 """
 
 from __future__ import annotations
@@ -21,7 +24,7 @@ from vsa_embody.model import equations as eq
 from vsa_embody.simulate import simulate
 from vsa_embody.simulate.sampled import sampled_closed_loop
 
-HORIZON = 10.0
+HORIZON = 10.0        # the quartic runs 12 s (see the top)
 STEPS = (1e-3, 5e-4)
 BOUND = 1e-5          # relative J error at 1e-3 s
 MIN_RATIO = 3.5       # error(h) / error(h / 2), second order gives 4
@@ -36,7 +39,7 @@ CASES = {
     # phi = 0.8 - 1.5 x1 + 0.2 x1^2 - 0.3 x1^3 + 0.05 x1^4, W12 < 0, custom weights
     "asymmetric quartic": (Problem(Motion.polynomial((0.8, -1.5, 0.2, -0.3, 0.05)),
                                    mass=1.4, x1_0=1.2, x2_0=-0.4, metric=(1.5, -0.5, 0.8),
-                                   horizon=HORIZON, cost=(1.0, 0.5, 0.2)), 0.25),
+                                   horizon=12.0, cost=(1.0, 0.5, 0.2)), 0.25),
 }
 
 
@@ -52,7 +55,7 @@ def native_runs(models):
     """J of the native FMUs through our master, by (case, ordering, step)."""
     return {(name, ordering, step): cosimulate(problem, x3_0, step=step, models_dir=models,
                                                fmus="native", ordering=ordering,
-                                               output_interval=HORIZON).J
+                                               output_interval=problem.horizon).J
             for name, (problem, x3_0) in CASES.items()
             for ordering in ORDERINGS for step in STEPS}
 
