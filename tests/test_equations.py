@@ -164,7 +164,6 @@ def test_held_control_makes_the_hold_second_order():
 
     plain, held = err(4e-3, False), err(4e-3, True)
     assert held < plain / 10
-    # first order with the plain hold, second order with compensation (until the
-    # first-order rectangle rule of the cost dominates)
+    # first order with the plain hold, second order with compensation
     assert 1.6 < plain / err(2e-3, False) < 2.5
     assert held / err(2e-3, True) > 1.6

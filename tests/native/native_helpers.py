@@ -102,7 +102,7 @@ def python_zoh(x3_0: float, stop_time: float, step: float,
                max_step: float = 1e-3) -> tuple[float, float, float]:
     """The scheme of INTERFACE.md in plain Python (:mod:`vsa_embody.simulate.sampled`).
 
-    RK4 sub-steps with a hold-compensated u held, left-rectangle cost; returns
+    RK4 sub-steps with a hold-compensated u held, each step's cost exact along it; returns
     (I_eq, I_k, I_u).  An independent twin of the native FMUs' arithmetic.
     """
     res = sampled_closed_loop(DUFFING, x3_0, step=step, stop_time=stop_time, max_step=max_step)

@@ -3,8 +3,8 @@
 The host runs the paper's Duffing closed loop at a fixed communication step
 with u held over each step.  Its J differs from the scipy reference by the
 co-simulation error.  With the controller's default hold compensation
-(``equations.held_control``) that error is second order in the step until the
-left-rectangle cost quadrature (first order) dominates; with the plain law
+(``equations.held_control``) that error is second order in the step (the cost of
+each step is integrated exactly along the held control); with the plain law
 held (hold_compensation = false) it is first order and reaches +1.47 % at
 1e-3 s over 100 s, because the nonlinear orbit accumulates a phase error.
 """

@@ -3,7 +3,8 @@
 At every communication point t_k = k h the master reads the plant's state x(t_k), hands it
 to the controller, reads u(t_k) (direct feedthrough), hands it to the plant, and steps both
 over [t_k, t_k+1] with u held (zero-order hold).  The controller integrates J inside the FMU
-(left rectangle rule), so J is read from its ``cost`` output at the horizon.
+(each step's cost exactly along u held, second order in h), so J is read from its ``cost``
+output at the horizon.
 
 The plant can be any FMI 2.0 co-simulation FMU with the actuator's variables; a plant whose
 variables are named differently is connected by a map ``{plant variable: our name}``

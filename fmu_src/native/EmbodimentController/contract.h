@@ -7,7 +7,7 @@
 #define EMBODIMENT_CONTROLLER_CONTRACT_H
 
 #define MODEL_IDENTIFIER_STRING "EmbodimentController"
-#define MODEL_GUID "{fb935edd-6362-5bf6-a5f9-1d0322fab23e}"
+#define MODEL_GUID "{8c87aa25-f109-5a24-baa3-59d2d88b6c4e}"
 
 /* DefaultExperiment of modelDescription.xml. */
 #define DEFAULT_START_TIME 0.0
