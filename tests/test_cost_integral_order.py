@@ -10,8 +10,9 @@ reference at rtol 1e-10: within 1e-5 relative at 1e-3 s, and halving the step di
 error by at least 3.5.  Horizons of 10 to 12 s keep the runs short; the error's scaling is
 clean there (ratios 3.98 to 4.00).  The left rectangle's first-order error is the boundary
 term -h/2 (g(T) - g(0)) of the integrand g, so the horizons are ones where g(T) is large: a
-left-rectangle controller fails these cases (measured with sampled.py's scheme: -7.9e-5 and
--7.5e-5 at 1e-3 s with ratios 2.01 on the asymmetric cases, ratio -0.46 on the paper case).
+left-rectangle controller fails these cases (measured with sampled.py's loop charging the
+left rectangle: -7.9e-5 and -7.5e-5 at 1e-3 s with ratios 2.01 on the asymmetric cases, a
+ratio -0.46 on the paper case).
 """
 
 from __future__ import annotations

@@ -53,8 +53,8 @@ def test_hostile_sequences_are_refused_by_both_controllers(models, kind):
     outcome = _battery(models, kind, "EmbodimentController")
     _check_extreme(outcome)
     rule = {k: outcome.pop(k) for k in list(outcome) if k.startswith(("lambda", "weight_"))}
-    # one RK4 prediction and a rectangle rule, no sub-step loop: a huge step may be taken
-    # as long as every output stays finite
+    # one RK4 prediction and a closed-form step cost, no sub-step loop: a huge step may be
+    # taken as long as every output stays finite
     assert outcome.pop("huge step") in ("accepted", "refused")
     assert outcome and all(v == "refused" for v in outcome.values()), outcome
     assert len(rule) == 5, rule
