@@ -290,6 +290,12 @@ _REGISTRY: tuple[Setting, ...] = (
     Setting("limits.max_n_out", _MAX_N_OUT, "int", "most output points", group=_L),
     Setting("limits.max_grid_points", _MAX_GRID_POINTS, "int", "most grid points of an "
             "optimiser", group=_L),
+    Setting("limits.max_sweep_points", 100_000, "int", "most grid points of a sweep (the "
+            "product of its axes' lengths, checked before any axis is built)", group=_L),
+    Setting("limits.max_workers", 256, "int", "most worker processes of a sweep's local "
+            "cluster", group=_L),
+    Setting("limits.scheduler_timeout", 10.0, "float", "sweep: most wall seconds to connect "
+            "to a Dask scheduler and finish its handshake", "s", group=_L),
     Setting("limits.progress_seconds", 2.0, "float", "simulate's progress: wall seconds "
             "between lines (one per tenth of the horizon at most)", "s", group=_L),
     Setting("limits.progress_stall_seconds", 30.0, "float", "simulate's progress: a line "

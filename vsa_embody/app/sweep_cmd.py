@@ -7,7 +7,6 @@ import sys
 from pathlib import Path
 
 from .. import defaults as D
-from ..errors import ProblemError
 from .io import check_output_dir
 
 
@@ -29,20 +28,24 @@ def create_command_parser(sub) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    """A design study on Dask: every grid point of SPEC optimised, stored, plotted."""
-    from .sweep import load_spec, run_sweep
+    """A design study on Dask: every grid point of SPEC optimised, stored, plotted.
+
+    The flags and the spec are checked first, then the output folder is locked (held
+    through the plots), and only then does a cluster start."""
+    from .sweep import SweepStore, load_spec, run_sweep
     from .sweep.plots import plot_sweep
-    spec = load_spec(args.spec)
+    from .sweep.spec import check_workers
+    check_workers(args.workers, "--workers")
     if args.out is not None:
         check_output_dir(args.out, "--out")
-    if args.workers is not None and args.workers < 1:
-        raise ProblemError(f"--workers must be >= 1, got {args.workers}")
-    res = run_sweep(spec, scheduler=args.scheduler, workers=args.workers, out=args.out,
-                    progress=not args.quiet)
-    out = Path(res.tables[0]).parent   # where run_sweep wrote (--out or the spec's out)
-    plots = []
-    if not args.no_plots and res.computed + res.skipped > 0:
-        plots = plot_sweep(spec, res.table, f"{out}/plots")
+    spec = load_spec(args.spec)
+    out = Path(args.out) if args.out is not None else spec.out
+    with SweepStore(out).lock():
+        res = run_sweep(spec, scheduler=args.scheduler, workers=args.workers, out=out,
+                        progress=not args.quiet)
+        plots = []
+        if not args.no_plots and res.computed + res.skipped > 0:
+            plots = plot_sweep(spec, res.table, f"{out}/plots")
     counts = ", ".join(f"{n} {s}" for s, n in res.counts.items())
     per_point = res.worker_seconds / res.computed if res.computed else float("nan")
     ran = (f", {res.computed} computed in {res.compute_seconds:.1f} s on {res.workers} "

@@ -9,21 +9,33 @@ need no shared file system; a remote cluster needs ``vsa_embody`` installed on i
 workers.  A worker that dies mid-task has its task rerun by Dask on another
 worker; on SIGINT the client stops, keeps what is stored and merges it, and a rerun
 continues where it stopped.
+
+Before any cluster starts, the grid's size and ``workers`` are checked against the
+registry's caps, the output folder is checked and locked (:meth:`.store.SweepStore.lock`,
+held until the tables are written), and the store is read.  An existing scheduler is
+probed first with Dask's own comm handshake under a deadline
+(``limits.scheduler_timeout``): ``dask.distributed`` bounds the TCP connect but not the
+handshake read after it, so a server that accepts and never answers would hang the
+client, and one that answers in another protocol (HTTP) has its first bytes read as a
+frame length.
 """
 
 from __future__ import annotations
 
+import asyncio
 import logging
 import math
 import os
+import socket
 import sys
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
+from ... import settings as S
 from ...errors import ProblemError, VsaError
 from .evaluate import evaluate_chunk
-from .spec import SweepSpec
+from .spec import SweepSpec, check_grid_size, check_workers
 from .store import SweepStore
 
 
@@ -112,13 +124,74 @@ def _log(message: str) -> None:
     print(message, file=sys.stderr, flush=True)
 
 
-def start_client(scheduler: str | None = None, workers: int | None = None):
-    """A Dask client: on the cluster at ``scheduler``, or on a new ``LocalCluster`` of
-    ``workers`` single-threaded worker processes (default: this machine's cores)."""
+def probe_scheduler(address: str, timeout: float | None = None) -> None:
+    """Connect to the Dask scheduler at ``address`` and complete the comm handshake within
+    ``timeout`` seconds (default ``limits.scheduler_timeout``), then close.
+
+    Raises a one-line :class:`VsaError` if nothing answers, if the handshake does not
+    finish in time, or if the answer is not the Dask protocol; a malformed address is a
+    :class:`ProblemError`.
+    """
+    from distributed.comm import connect
+    from distributed.comm.addressing import get_address_host_port
+    from distributed.security import Security
+    seconds = float(S.get("limits.scheduler_timeout", timeout))
+    try:
+        host, port = get_address_host_port(address)
+    except (TypeError, ValueError) as exc:
+        raise ProblemError(f"scheduler address {address!r} is not a Dask address "
+                           f"(tcp://HOST:PORT): {exc}") from None
+    try:  # first the connection alone, so that a timeout below is the handshake's
+        socket.create_connection((host, port), timeout=seconds).close()
+    except OSError as exc:
+        raise VsaError(f"cannot connect to the Dask scheduler {address!r}: "
+                       f"{exc.strerror or exc}") from None
+    connection_args = Security().get_connection_args("client")
+
+    async def handshake() -> None:
+        comm = await connect(address, timeout=seconds, **connection_args)
+        comm.abort()
+
+    try:
+        _run_coroutine(asyncio.wait_for(handshake(), seconds))
+    except (TimeoutError, asyncio.TimeoutError):
+        raise VsaError(f"the Dask scheduler {address!r} accepted the connection but did not "
+                       f"answer the handshake within {seconds:g} s "
+                       f"(limits.scheduler_timeout); is it a Dask scheduler?") from None
+    except OSError as exc:  # refused, unreachable, closed (distributed's CommClosedError)
+        reason = " ".join(str(exc).split()) or type(exc).__name__
+        raise VsaError(f"cannot connect to the Dask scheduler {address!r}: {reason}") from None
+    except Exception:  # the reply is not the Dask protocol (an HTTP server, ...)
+        raise VsaError(f"the server at {address!r} is not a Dask scheduler: its answer to "
+                       f"the handshake is not the Dask protocol") from None
+
+
+def _run_coroutine(coroutine) -> None:
+    """Run ``coroutine`` to its end on a new event loop; in a thread of its own when this
+    thread already runs one (a notebook)."""
+    try:
+        asyncio.get_running_loop()
+    except RuntimeError:
+        asyncio.run(coroutine)
+        return
+    from concurrent.futures import ThreadPoolExecutor
+    with ThreadPoolExecutor(1) as pool:
+        pool.submit(asyncio.run, coroutine).result()
+
+
+def start_client(scheduler: str | None = None, workers: int | None = None,
+                 timeout: float | None = None, probe: bool = True):
+    """A Dask client: on the cluster at ``scheduler`` (probed first unless ``probe`` is
+    false, see :func:`probe_scheduler`; ``timeout`` [s], default
+    ``limits.scheduler_timeout``), or on a new ``LocalCluster`` of ``workers``
+    single-threaded worker processes (default: this machine's cores)."""
     from dask.distributed import Client, LocalCluster
     if scheduler:
+        if probe:
+            probe_scheduler(scheduler, timeout)
+        seconds = float(S.get("limits.scheduler_timeout", timeout))
         try:
-            return Client(scheduler, timeout="20s")
+            return Client(scheduler, timeout=seconds)
         except (OSError, TimeoutError, ValueError) as exc:
             raise VsaError(f"cannot connect to the Dask scheduler {scheduler!r}: {exc}") from None
     n = workers or os.cpu_count() or 1
@@ -143,13 +216,20 @@ def run_sweep(spec: SweepSpec, *, scheduler: str | None = None, workers: int | N
     log = log or (lambda _m: None)
     store = SweepStore(out or spec.out)
     scheduler = scheduler or spec.scheduler
-    workers = workers or spec.workers
-    if workers is not None and workers < 1:
-        raise ProblemError(f"workers must be >= 1, got {workers}")
+    workers = check_workers(workers or spec.workers)
+    check_grid_size({a.name: len(a.values) for a in spec.axes})
+    with store.lock():
+        return _run_locked(spec, store, scheduler, workers, progress, log)
+
+
+def _run_locked(spec: SweepSpec, store: SweepStore, scheduler, workers, progress: bool,
+                log: Callable[[str], None]) -> SweepSummary:
     points = spec.points()
     done = store.finished()
     todo = [p for p in points if p.key not in done]
     summary = SweepSummary(total=len(points), skipped=len(points) - len(todo))
+    if todo and scheduler:
+        probe_scheduler(scheduler)  # a bad scheduler: its one line, before the plan's
     log(f"sweep: {len(points)} points ({' x '.join(map(str, spec.shape))} over "
         f"{', '.join(a.name for a in spec.axes)}), {summary.skipped} already finished in "
         f"{store.points_dir}, {len(todo)} to compute")
@@ -170,7 +250,7 @@ def _compute(spec: SweepSpec, todo, store: SweepStore, summary: SweepSummary,
     payloads = [[{"index": p.index, "key": p.key, "values": p.values, "settings": p.settings,
                   "motor_work": spec.motor_work} for p in chunk] for chunk in chunks]
     t0 = time.perf_counter()
-    client = start_client(scheduler, workers)
+    client = start_client(scheduler, workers, probe=False)
     try:
         client.run(_warm_up)  # imports on every worker, so timing starts with work
         summary.startup_seconds = time.perf_counter() - t0
@@ -221,4 +301,4 @@ def _close(client) -> None:
         pass
 
 
-__all__ = ["Progress", "SweepSummary", "run_sweep", "start_client"]
+__all__ = ["Progress", "SweepSummary", "probe_scheduler", "run_sweep", "start_client"]

@@ -23,7 +23,10 @@ An axis is a list of numbers or a table ``{ linspace = [start, stop, num] }``,
 (exponents of 10, as ``numpy.logspace``).  Its name is a numeric problem setting
 (:data:`PROBLEM_AXES`), a parameter of the base design, a physical-plant setting
 (``bandwidth``, ``damping``) or an entry of a list setting, ``coefficients.2`` or
-``metric.1``.  The grid is their Cartesian product, the first axis slowest.
+``metric.1``.  The grid is their Cartesian product, the first axis slowest.  Its point
+count, the product of the axes' lengths, is checked against ``limits.max_sweep_points``
+from the spec alone, before any axis's values are built, and ``workers`` against
+``limits.max_workers``.
 
 Each point has a key: a hash of every setting that determines its result, so a
 rerun recognises finished points even when axes were extended.
@@ -34,6 +37,7 @@ from __future__ import annotations
 import hashlib
 import itertools
 import json
+import math
 import os
 from collections.abc import Iterator
 from dataclasses import dataclass, field
@@ -166,10 +170,14 @@ def spec_from_dict(data: dict, where: str = "sweep spec",
             raise ProblemError(f"motor_work in {where} needs a design (the physical plant's "
                                f"springs and motors), not a metric")
         base["design"] = DEFAULT_PLANT_DESIGN
+    check_grid_size({name: _axis_size(name, value, where) for name, value in axes_raw.items()},
+                    where)
+    workers = _positive_int(data, "workers", where)
+    check_workers(workers, f"workers in {where}")
     axes = [_axis(name, value, base, motor_work, where) for name, value in axes_raw.items()]
     spec = SweepSpec(base=base, axes=axes, motor_work=motor_work,
                      out=Path(_string(data, "out", where) or default_out),
-                     workers=_positive_int(data, "workers", where),
+                     workers=workers,
                      scheduler=_string(data, "scheduler", where),
                      chunk=_positive_int(data, "chunk", where) or 1)
     if not motor_work:
@@ -195,6 +203,33 @@ def _positive_int(data: dict, key: str, where: str) -> int | None:
     if isinstance(value, bool) or not isinstance(value, int) or value < 1:
         raise ProblemError(f"{key} in {where} must be a positive integer, got {value!r}")
     return value
+
+
+def check_grid_size(sizes: dict[str, int], where: str = "sweep spec") -> int:
+    """The point count of a grid whose axes have ``sizes`` values (by axis name); above
+    ``limits.max_sweep_points`` a one-line ProblemError naming the count and the cap."""
+    total = math.prod(sizes.values())  # exact: Python integers
+    cap = S.get("limits.max_sweep_points")
+    if total > cap:
+        shape = " x ".join(str(n) for n in sizes.values())
+        raise ProblemError(f"the grid of {where} has {total} points ({shape} over "
+                           f"{', '.join(sizes)}), more than the cap of {cap} "
+                           f"(limits.max_sweep_points); coarsen an axis or split the sweep")
+    return total
+
+
+def check_workers(workers: int | None, what: str = "workers") -> int | None:
+    """``workers`` (None: unset) must be an integer in [1, ``limits.max_workers``]; else a
+    one-line ProblemError naming ``what`` and the value."""
+    if workers is None:
+        return None
+    cap = S.get("limits.max_workers")
+    if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
+        raise ProblemError(f"{what} must be a positive integer, got {workers!r}")
+    if workers > cap:
+        raise ProblemError(f"{what} is {workers}, more than the cap of {cap} worker "
+                           f"processes (limits.max_workers)")
+    return workers
 
 
 def axis_names(base: dict[str, object], motor_work: bool) -> list[str]:
@@ -225,29 +260,41 @@ def _axis(name: str, raw, base: dict, motor_work: bool, where: str) -> Axis:
     return Axis(name, values, log)
 
 
-def _axis_values(name: str, raw, where: str) -> tuple[tuple[float, ...], bool]:
-    def number(v) -> bool:
-        return isinstance(v, (int, float)) and not isinstance(v, bool) and np.isfinite(v)
+def _number(v) -> bool:
+    return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
 
+
+def _axis_size(name: str, raw, where: str) -> int:
+    """How many values axis ``name`` has, read from its spec without building them;
+    a malformed axis is a one-line ProblemError."""
     if isinstance(raw, list):
-        if not raw or not all(number(v) for v in raw):
+        if not raw or not all(_number(v) for v in raw):
             raise ProblemError(f"axis {name!r} in {where} must be a non-empty list of finite "
                                f"numbers, got {raw!r}")
-        return tuple(float(v) for v in raw), False
+        return len(raw)
     kinds = ("linspace", "geomspace", "logspace")
     if not isinstance(raw, dict) or len(raw) != 1 or next(iter(raw)) not in kinds:
         raise ProblemError(f"axis {name!r} in {where} must be a list of numbers or one of "
                            f"{{ linspace | geomspace | logspace = [start, stop, num] }}, "
                            f"got {raw!r}")
     kind, args = next(iter(raw.items()))
-    if (not isinstance(args, list) or len(args) != 3 or not all(number(v) for v in args)
+    if (not isinstance(args, list) or len(args) != 3 or not all(_number(v) for v in args)
             or isinstance(args[2], float) or args[2] < 1):
         raise ProblemError(f"axis {name!r} in {where}: {kind} takes [start, stop, num] with "
                            f"an integer num >= 1, got {args!r}")
-    start, stop, num = float(args[0]), float(args[1]), int(args[2])
-    if kind == "geomspace" and (start <= 0 or stop <= 0):
+    if kind == "geomspace" and (args[0] <= 0 or args[1] <= 0):
         raise ProblemError(f"axis {name!r} in {where}: geomspace needs positive start and "
                            f"stop, got {args!r}")
+    return int(args[2])
+
+
+def _axis_values(name: str, raw, where: str) -> tuple[tuple[float, ...], bool]:
+    num = _axis_size(name, raw, where)
+    check_grid_size({name: num}, where)
+    if isinstance(raw, list):
+        return tuple(float(v) for v in raw), False
+    kind, args = next(iter(raw.items()))
+    start, stop = float(args[0]), float(args[1])
     fn = {"linspace": np.linspace, "geomspace": np.geomspace, "logspace": np.logspace}[kind]
     return tuple(float(v) for v in fn(start, stop, num)), kind != "linspace"
 
@@ -324,5 +371,5 @@ def plant_servo(s: dict[str, object]) -> dict[str, float]:
 
 
 __all__ = ["Axis", "DEFAULT_PLANT_DESIGN", "LIST_AXES", "PLANT_AXES", "PROBLEM_AXES", "Point",
-           "SweepSpec", "axis_names", "load_spec", "plant_servo", "point_key", "point_settings",
-           "spec_from_dict", "worker_settings"]
+           "SweepSpec", "axis_names", "check_grid_size", "check_workers", "load_spec",
+           "plant_servo", "point_key", "point_settings", "spec_from_dict", "worker_settings"]
