@@ -12,6 +12,7 @@ import dataclasses
 import fcntl
 import json
 import os
+import re
 import signal
 import socket
 import subprocess
@@ -433,3 +434,35 @@ def _umask() -> int:
     mask = os.umask(0)
     os.umask(mask)
     return mask
+
+
+@pytest.mark.parametrize("plant, message", [
+    (lambda out: os.mkfifo(out / LOCK_NAME), "lock file .* is a FIFO, not a regular file"),
+    (lambda out: (out / LOCK_NAME).symlink_to("/dev/zero"),
+     "lock file .* is a symlink, not a regular file"),
+])
+def test_a_lock_file_that_is_not_a_regular_file_is_refused(tmp_path, no_cluster, plant,
+                                                           message):
+    out = tmp_path / "out"
+    out.mkdir()
+    plant(out)
+    exc = _bounded(lambda: run_sweep(_small_spec(out), progress=False, log=None), 5.0)["error"]
+    assert isinstance(exc, ProblemError), exc
+    assert re.search(message, str(exc)), exc
+
+
+@pytest.mark.parametrize("plant, message", [
+    (lambda out: (out / "plots").write_text("x"), "plots' exists and is not a folder"),
+    (lambda out: (out / "plots").mkdir() or os.mkfifo(out / "plots" / "gamma.png"),
+     "gamma.png' is a FIFO, not a regular file"),
+])
+def test_cli_plot_paths_are_checked_before_the_cluster(tmp_path, no_cluster, plant, message):
+    out = tmp_path / "out"
+    out.mkdir()
+    plant(out)
+    spec = _toml_spec(tmp_path / "s.toml", "gamma = [2.0, 3.0]", out=str(out))
+    p = _bounded(lambda: run_cli("sweep", str(spec)), 10.0)["value"]
+    _one_line_error(p, 2, message)
+    assert not (out / "points").exists()
+    with_no_plots = _bounded(lambda: run_cli("sweep", str(spec), "--no-plots"), 10.0)["value"]
+    assert "a cluster was started" in with_no_plots.stderr  # --no-plots: the plots unchecked

@@ -33,14 +33,15 @@ def run(args: argparse.Namespace) -> int:
     The flags and the spec are checked first, then the output folder is locked (held
     through the plots), and only then does a cluster start."""
     from .sweep import SweepStore, load_spec, run_sweep
-    from .sweep.plots import plot_sweep
+    from .sweep.plots import plot_names, plot_sweep
     from .sweep.spec import check_workers
     check_workers(args.workers, "--workers")
     if args.out is not None:
         check_output_dir(args.out, "--out")
     spec = load_spec(args.spec)
     out = Path(args.out) if args.out is not None else spec.out
-    with SweepStore(out).lock():
+    plots_to_write = [] if args.no_plots else [f"plots/{n}" for n in plot_names(spec)]
+    with SweepStore(out).lock(plots_to_write):
         res = run_sweep(spec, scheduler=args.scheduler, workers=args.workers, out=out,
                         progress=not args.quiet)
         plots = []

@@ -79,6 +79,22 @@ def _held(spec: SweepSpec, keep: tuple[int, ...]) -> tuple[tuple, str]:
     return tuple(index), ", ".join(text)
 
 
+def plot_names(spec: SweepSpec) -> list[str]:
+    """The file names :func:`plot_sweep` writes for ``spec`` (so that they can be checked
+    before the sweep runs)."""
+    names = [_line_name(spec.axes[0])] if len(spec.axes) == 1 else []
+    return names + [_heat_map_name(spec.axes[i], spec.axes[j])
+                    for i, j in itertools.combinations(range(len(spec.axes)), 2)]
+
+
+def _line_name(a) -> str:
+    return f"{a.name}.png"
+
+
+def _heat_map_name(ax_i, ax_j) -> str:
+    return f"{ax_i.name}__{ax_j.name}.png"
+
+
 def plot_sweep(spec: SweepSpec, table, folder: str | Path) -> list[Path]:
     """Write the plots of ``table`` (a :meth:`SweepStore.table`) into ``folder``."""
     panels = PANELS + (MOTOR_PANELS if spec.motor_work else [])
@@ -102,7 +118,7 @@ def _lines(spec, grids, panels, folder: Path) -> Path:
         ax.set_title(label, fontsize=9)
         ax.grid(alpha=0.3)
     fig.tight_layout()
-    out = save_figure(fig, folder / f"{a.name}.png")
+    out = save_figure(fig, folder / _line_name(a))
     plt.close(fig)
     return out
 
@@ -144,9 +160,9 @@ def _heat_maps(spec, grids, panels, pair: tuple[int, int], folder: Path) -> Path
     title = f"{ax_i.name} x {ax_j.name}" + (f" ({held})" if held else "")
     fig.suptitle(title + "; grey: not ok (infeasible)", fontsize=10)
     fig.tight_layout()
-    out = save_figure(fig, folder / f"{ax_i.name}__{ax_j.name}.png")
+    out = save_figure(fig, folder / _heat_map_name(ax_i, ax_j))
     plt.close(fig)
     return out
 
 
-__all__ = ["MOTOR_PANELS", "PANELS", "plot_sweep"]
+__all__ = ["MOTOR_PANELS", "PANELS", "plot_names", "plot_sweep"]

@@ -36,7 +36,7 @@ import json
 import math
 import os
 import stat
-from collections.abc import Iterator
+from collections.abc import Iterable, Iterator
 from pathlib import Path
 
 import pyarrow as pa
@@ -129,30 +129,34 @@ class SweepStore:
             raise ProblemError(f"sweep store {str(self.points_dir)!r} is {_kind(st.st_mode)}, "
                                f"not a folder; remove it")
 
-    def check(self) -> None:
+    def check(self, files: Iterable[str] = ()) -> None:
         """Fail now, with one line, unless the output folder can hold this sweep: it is (or
-        can become) a writable folder, ``points/`` in it is a folder, and each table is a
-        regular file or absent (a FIFO or a device there would block or swallow it)."""
+        can become) a writable folder, ``points/`` in it is a folder, and each table and
+        each of ``files`` (paths relative to it, the plots) is a regular file or absent, in
+        a folder or none yet (a FIFO or a device there would block or swallow it)."""
         check_output_dir(self.out, "sweep output folder")
         self._check_points_dir()
-        for name in TABLES:
+        for name in (*TABLES, *files):
             path = self.out / name
+            if path.parent != self.out:
+                check_output_dir(path.parent, "sweep output folder")
             try:
                 st = os.stat(path)
             except FileNotFoundError:
                 continue
             except OSError as exc:
-                raise ProblemError(f"sweep table {str(path)!r}: {exc.strerror or exc}") from None
+                raise ProblemError(f"sweep output {str(path)!r}: {exc.strerror or exc}") from None
             if not stat.S_ISREG(st.st_mode):
-                raise ProblemError(f"sweep table {str(path)!r} is {_kind(st.st_mode)}, not a "
+                raise ProblemError(f"sweep output {str(path)!r} is {_kind(st.st_mode)}, not a "
                                    f"regular file; remove it")
 
     @contextlib.contextmanager
-    def lock(self) -> Iterator[Path]:
+    def lock(self, files: Iterable[str] = ()) -> Iterator[Path]:
         """Hold the output folder's lock (creating the folder) while the block runs; yields
-        the lock file.  Another process holding it is a one-line ProblemError naming the
-        folder; this process may take it again inside the block (the lock is counted)."""
-        self.check()
+        the lock file.  The folder is checked first (:meth:`check`, with ``files``).
+        Another process holding it is a one-line ProblemError naming the folder; this
+        process may take it again inside the block (the lock is counted)."""
+        self.check(files)
         try:
             self.out.mkdir(parents=True, exist_ok=True)
         except OSError as exc:
@@ -181,6 +185,9 @@ class SweepStore:
         try:
             fd = os.open(path, flags, 0o666)  # the umask applies
         except OSError as exc:
+            if exc.errno == errno.ELOOP:
+                raise ProblemError(f"sweep lock file {str(path)!r} is a symlink, not a regular "
+                                   f"file; remove it") from None
             raise ProblemError(f"sweep output folder {str(self.out)!r}: cannot create its "
                                f"lock file {LOCK_NAME}: {exc.strerror or exc}") from None
         try:
