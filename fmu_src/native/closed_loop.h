@@ -16,6 +16,11 @@
  * mean what they mean there and both take (nearly) the same steps.  The run
  * stops when the stiffness x4 reaches 0 (Remark 1), located on the method's
  * dense output, as the reference's terminal event does.
+ *
+ * The same integrator also runs the desired motion alone, x1'' = phi(x1) from
+ * (x1°, x2°) (vsa_desired_motion), sampled on the dense output at given times as
+ * solve_ivp's t_eval is: the optimisers' search interval and first guess need it,
+ * and it costs well under a millisecond here.
  */
 #ifndef VSA_CLOSED_LOOP_H
 #define VSA_CLOSED_LOOP_H
@@ -35,7 +40,7 @@
 #endif
 
 /* Version of the two structs below; the Python side checks it and their sizes. */
-#define VSA_LOOP_ABI_VERSION 1
+#define VSA_LOOP_ABI_VERSION 2
 /* Largest number of polynomial coefficients c[0..n-1] of phi. */
 #define VSA_LOOP_MAX_COEFFICIENTS 16
 
@@ -77,6 +82,18 @@ typedef struct {
     int pad_;               /* keeps the layout explicit (sizeof a multiple of 8) */
 } vsa_loop_result;
 
+/* The outcome of a run of the desired motion alone (vsa_desired_motion). */
+typedef struct {
+    double y_end[3];        /* (x1, x2[, integral of x1]) at t_end */
+    double t_end;           /* horizon, or when the run stopped [s] */
+    long nfev;              /* right-hand-side evaluations */
+    long nsteps;            /* accepted steps */
+    long nrejected;         /* rejected steps */
+    long n_samples;         /* rows of samples written */
+    int status;             /* enum vsa_loop_status */
+    int pad_;               /* keeps the layout explicit (sizeof a multiple of 8) */
+} vsa_motion_result;
+
 /* VSA_LOOP_ABI_VERSION, and sizeof of the two structs (for the ctypes mirror). */
 VSA_LOOP_API int vsa_loop_abi(long *problem_size, long *result_size);
 
@@ -88,5 +105,18 @@ VSA_LOOP_API int vsa_closed_loop(const vsa_loop_problem *p, double x3_0, double 
  * Returns the number of runs that reached the horizon. */
 VSA_LOOP_API long vsa_closed_loop_batch(const vsa_loop_problem *p, long n, const double *x3_0,
                                    const double *x4_0, vsa_loop_result *out);
+
+/* sizeof(vsa_motion_result) (for the ctypes mirror). */
+VSA_LOOP_API long vsa_motion_result_size(void);
+
+/* The desired motion alone, x1'' = phi(x1) from (p->x1_0, p->x2_0) over p->horizon, with
+ * p's coefficients, rtol, atol and max_steps (the loop's other fields are checked, unused).
+ * with_integral != 0 adds the state I' = x1 (I(0) = 0), so y_end[2] / T is the time mean.
+ * The state at the n_eval times t_eval (ascending, in [0, T]) is written row by row into
+ * samples (n_eval x 2, or x 3 with the integral), from the dense output of the step that
+ * holds each time, as solve_ivp(t_eval=...) does.  Returns out->status. */
+VSA_LOOP_API int vsa_desired_motion(const vsa_loop_problem *p, int with_integral, long n_eval,
+                                    const double *t_eval, double *samples,
+                                    vsa_motion_result *out);
 
 #endif /* VSA_CLOSED_LOOP_H */

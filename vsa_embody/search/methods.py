@@ -27,8 +27,8 @@ from scipy.optimize import minimize_scalar
 from ..errors import InfeasibleError, ProblemError
 from ..model.problem import Problem, check_finite
 from ..settings import get
-from ..simulate.reference import desired_mean, desired_motion
 from .engines import CostEvaluator, resolve_engine
+from .motion import motion_mean, motion_range
 
 METHODS = ("linesearch", "scan", "minimize")
 
@@ -94,16 +94,18 @@ def default_bounds(problem: Problem, margin: float = 1e-3) -> tuple[float, float
     The equilibrium of a spring that reproduces the motion lies within the
     range of x1 in practice; the interval is clipped to the feasible side of
     x1° (positive manifold stiffness) with a margin of ``margin`` times its width.
+    The range is :func:`vsa_embody.search.motion.motion_range` (the compiled engine's
+    integration where it is built, memoised per motion).
     """
-    _, x1, _ = desired_motion(problem, n_out=4001)
-    lo, hi = float(x1.min()), float(x1.max())
+    x1_min, x1_max = motion_range(problem)
+    lo, hi = x1_min, x1_max
     flo, fhi = problem.feasible_interval()
     width = max(hi - lo, 1e-6)
     lo = max(lo, flo + margin * width) if math.isfinite(flo) else lo
     hi = min(hi, fhi - margin * width) if math.isfinite(fhi) else hi
     if not lo < hi:
         raise InfeasibleError(f"no feasible x3_0 in the range of the desired motion "
-                              f"[{x1.min():.6g}, {x1.max():.6g}]")
+                              f"[{x1_min:.6g}, {x1_max:.6g}]")
     return lo, hi
 
 
@@ -125,10 +127,11 @@ def linesearch(problem: Problem, x3_init: float | None = None, *,
     """The line search of Section 5, exactly as the paper states it.
 
     Step 0: x3°,1 = ``x3_init`` (default: the time average of the desired
-    motion), step eps1.  Step k: J_k at x3°,k, J± at x3°,k ± eps_k,
-    J_{k+1} = min(J+, J-); stop when J_k - J_{k+1} < delta, else move to the
-    better neighbour and halve the step.  The total travel is bounded by
-    2 eps1, which ``extra['travel']`` and ``extra['travel_bound']`` report.
+    motion, :func:`vsa_embody.search.motion.motion_mean`), step eps1.  Step k:
+    J_k at x3°,k, J± at x3°,k ± eps_k, J_{k+1} = min(J+, J-); stop when
+    J_k - J_{k+1} < delta, else move to the better neighbour and halve the step.
+    The total travel is bounded by 2 eps1, which ``extra['travel']`` and
+    ``extra['travel_bound']`` report.
     """
     eps1, max_iter = get("eps1", eps1), get("max_iter", max_iter)
     eps = check_finite("eps1", eps1, positive=True)
@@ -136,7 +139,7 @@ def linesearch(problem: Problem, x3_init: float | None = None, *,
     if int(max_iter) < 1:
         raise ProblemError(f"max_iter must be >= 1, got {max_iter}")
     engine = resolve_engine(engine, "reference", engine_options)
-    x = desired_mean(problem) if x3_init is None else check_finite("x3_init", x3_init)
+    x = motion_mean(problem) if x3_init is None else check_finite("x3_init", x3_init)
     problem.stiffness_on_manifold(x)  # an infeasible start is an error, not a cost
     with CostEvaluator(problem, engine, progress=progress, **engine_options) as ev:
         Jk = ev(x)

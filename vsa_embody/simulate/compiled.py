@@ -41,7 +41,7 @@ MAX_STEPS = get("compiled.max_steps")
 #: Largest number of threads a batch may use.
 MAX_THREADS = 64
 #: Must equal VSA_LOOP_ABI_VERSION and VSA_LOOP_MAX_COEFFICIENTS of closed_loop.h.
-ABI_VERSION = 1
+ABI_VERSION = 2
 MAX_COEFFICIENTS = 16
 
 #: How a run ended (enum vsa_loop_status of closed_loop.h).
@@ -73,6 +73,12 @@ RESULT_DTYPE = np.dtype([("J", "f8"), ("cost_terms", "f8", (3,)), ("x", "f8", (4
                          ("nsteps", np.dtype(ctypes.c_long)),
                          ("nrejected", np.dtype(ctypes.c_long)), ("status", "i4"),
                          ("pad_", "i4")], align=True)
+#: ctypes mirror of ``vsa_motion_result`` (size checked at load).
+_C_LONG = np.dtype(ctypes.c_long)
+MOTION_RESULT_DTYPE = np.dtype([("y_end", "f8", (3,)), ("t_end", "f8"), ("nfev", _C_LONG),
+                                ("nsteps", _C_LONG), ("nrejected", _C_LONG),
+                                ("n_samples", _C_LONG), ("status", "i4"), ("pad_", "i4")],
+                               align=True)
 
 
 def library_name() -> str:
@@ -114,6 +120,17 @@ def load(models: str | os.PathLike | None = None) -> ctypes.CDLL:
             f"sizes {psize.value}/{rsize.value}; expected {ABI_VERSION}, "
             f"{ctypes.sizeof(_LoopProblem)}/{RESULT_DTYPE.itemsize}): rebuild it with "
             f"`vsa-embody build-fmus`")
+    lib.vsa_motion_result_size.argtypes = []
+    lib.vsa_motion_result_size.restype = ctypes.c_long
+    if lib.vsa_motion_result_size() != MOTION_RESULT_DTYPE.itemsize:
+        raise CompiledEngineUnavailable(
+            f"compiled engine {path} does not match this vsa_embody (motion result size "
+            f"{lib.vsa_motion_result_size()}, expected {MOTION_RESULT_DTYPE.itemsize}): "
+            f"rebuild it with `vsa-embody build-fmus`")
+    lib.vsa_desired_motion.argtypes = [ctypes.POINTER(_LoopProblem), ctypes.c_int,
+                                       ctypes.c_long, ctypes.c_void_p, ctypes.c_void_p,
+                                       ctypes.c_void_p]
+    lib.vsa_desired_motion.restype = ctypes.c_int
     lib.vsa_closed_loop_batch.argtypes = [ctypes.POINTER(_LoopProblem), ctypes.c_long,
                                           ctypes.c_void_p, ctypes.c_void_p, ctypes.c_void_p]
     lib.vsa_closed_loop_batch.restype = ctypes.c_long
@@ -323,3 +340,58 @@ def compiled_run(problem: Problem, x3_0: float, x4_0: float | None = None, *,
                      cost_terms=b.cost_terms[:, 0], final_state=b.final_state[:, 0],
                      status=int(b.status[0]), t_end=float(b.t_end[0]), nfev=int(b.nfev[0]),
                      nsteps=int(b.nsteps[0]), message=b.messages()[0])
+
+
+@dataclass
+class CompiledMotion:
+    """The desired motion alone, x1'' = phi(x1) from (x1°, x2°), by the compiled DOP853.
+
+    Attributes:
+        t: the sample times; x1, x2: the motion there (solve_ivp's ``t_eval`` reading:
+            each from the dense output of the step that holds it).
+        mean: time average of x1 over the horizon (its integral as a third state, as
+            :func:`vsa_embody.simulate.reference.desired_mean` integrates it), or None when
+            not asked for.
+        nfev, nsteps: right-hand-side evaluations and accepted steps.
+    """
+
+    t: np.ndarray
+    x1: np.ndarray
+    x2: np.ndarray
+    mean: float | None
+    nfev: int
+    nsteps: int
+
+
+def compiled_desired_motion(problem: Problem, t_eval=None, *, with_mean: bool = False,
+                            rtol: float | None = None, atol: float | None = None,
+                            max_steps: int | None = None,
+                            models: str | os.PathLike | None = None) -> CompiledMotion:
+    """Integrate the desired motion of ``problem`` over its horizon in C, sampled at
+    ``t_eval`` (ascending times in [0, T]; None: no samples), and with ``with_mean`` its
+    time average too.  Same integrator and step control as the reference's solve_ivp
+    (:func:`vsa_embody.simulate.reference.desired_motion`), so the same tolerances give
+    the same motion to round-off.  Raises :class:`InfeasibleError` when the motion cannot
+    be integrated (it escapes to infinity, or takes more than ``max_steps`` steps) and
+    :class:`CompiledEngineUnavailable` when the engine is not built.
+    """
+    rtol, atol, max_steps, _ = _tolerances(rtol, atol, max_steps, 1)
+    lib = load(models)
+    t = np.ascontiguousarray(np.zeros(0) if t_eval is None else np.asarray(t_eval, dtype=float))
+    if t.ndim != 1 or not np.all(np.isfinite(t)) or (t.size and (
+            t[0] < 0.0 or t[-1] > problem.horizon or np.any(np.diff(t) < 0.0))):
+        raise ProblemError(f"t_eval must be ascending times in [0, {problem.horizon:g}], "
+                           f"got {t_eval!r}")
+    width = 3 if with_mean else 2
+    samples = np.zeros((t.size, width))
+    out = np.zeros(1, dtype=MOTION_RESULT_DTYPE)
+    status = lib.vsa_desired_motion(ctypes.byref(_loop_problem(problem, rtol, atol, max_steps)),
+                                    int(with_mean), t.size, t.ctypes.data, samples.ctypes.data,
+                                    out.ctypes.data)
+    if status != OK:
+        raise InfeasibleError(f"desired motion could not be integrated: "
+                              f"{STATUS.get(int(status), f'status {status}')} at "
+                              f"t = {float(out['t_end'][0]):.6g} s")
+    mean = float(out["y_end"][0][2] / problem.horizon) if with_mean else None
+    return CompiledMotion(t=t, x1=samples[:, 0].copy(), x2=samples[:, 1].copy(), mean=mean,
+                          nfev=int(out["nfev"][0]), nsteps=int(out["nsteps"][0]))
