@@ -10,14 +10,22 @@ engine's C calls) and their ratio, against the target ``minimize`` <= 1.5x its
 simulations.  Each figure is the median of ``--repeats`` runs; the machine is shared, so
 the load average is printed beside them.
 
+Then it times ``vsa-embody bound`` on the paper case as a user runs it (a subprocess, figures
+included), wall and CPU, against the target of 30 s wall (``--skip-bound``: not).
+
     python benchmarks/bench_optimizer_overhead.py [--repeats N] [--fixed-stiffness]
+                                                  [--skip-bound]
 """
 
 from __future__ import annotations
 
 import argparse
 import os
+import resource
 import statistics
+import subprocess
+import sys
+import tempfile
 import time
 
 from vsa_embody.model.problem import Motion, Problem
@@ -25,6 +33,8 @@ from vsa_embody.search import methods, motion
 from vsa_embody.simulate import compiled, reference
 
 TARGET = 1.5
+#: Target wall time of `vsa-embody bound` on the paper case [s].
+BOUND_TARGET = 30.0
 
 
 class EngineClock:
@@ -67,10 +77,28 @@ def one_run(problem: Problem, source: str) -> tuple[float, float, float, methods
     return w, c, clock.seconds, res
 
 
+def time_bound() -> None:
+    """Run `vsa-embody bound` on the paper case in a subprocess; print its wall and CPU."""
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    load = os.getloadavg()[0]
+    with tempfile.TemporaryDirectory(prefix="bench-bound-") as out:
+        w = time.perf_counter()
+        subprocess.run([sys.executable, "-m", "vsa_embody", "bound", "--out", out, "-q"],
+                       check=True, stdout=subprocess.DEVNULL)
+        w = time.perf_counter() - w
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+    verdict = "met" if w <= BOUND_TARGET else "NOT met"
+    print(f"vsa-embody bound (paper case, both presets, figures): {w:.1f} s wall, {cpu:.1f} s "
+          f"CPU; target <= {BOUND_TARGET:g} s wall: {verdict} (load average {load:.2f} at "
+          f"start, {os.getloadavg()[0]:.2f} at the end)")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeats", type=int, default=5, help="runs per source, median shown (5)")
     ap.add_argument("--fixed-stiffness", action="store_true")
+    ap.add_argument("--skip-bound", action="store_true", help="do not time `vsa-embody bound`")
     args = ap.parse_args()
     p = Problem(Motion.duffing(1.0, -2.0, 3.0), fixed_stiffness=args.fixed_stiffness)
     compiled.load()
@@ -89,6 +117,8 @@ def main() -> None:
               f"{ratio:6.2f}x  {verdict:15s}   x3° = {res.x3_0:.5f}, J = {res.J:.3f}, "
               f"{res.evaluations} sims")
     print(f"load average now {os.getloadavg()[0]:.2f}")
+    if not args.skip_bound:
+        time_bound()
 
 
 if __name__ == "__main__":
