@@ -94,3 +94,14 @@ def test_bad_sample_times_and_a_diverging_motion(models):
     blow_up = Problem(Motion.polynomial([0.0, 0.0, 1.0]), x1_0=1.0, horizon=5.0)  # x1'' = x1²
     with pytest.raises(InfeasibleError, match="desired motion could not be integrated"):
         compiled.compiled_desired_motion(blow_up, with_mean=True, models=models)
+
+
+@pytest.mark.parametrize("horizon", [0.3, 1.7, 9.99])
+def test_samples_at_both_ends_of_the_horizon(models, horizon):
+    """t = 0 and t = T are sampled too (T ends the last step, however that step is cut)."""
+    p = PAPER.with_(horizon=horizon)
+    m = compiled.compiled_desired_motion(p, [0.0, horizon], rtol=1e-10, atol=1e-12,
+                                         models=models)
+    _, x1, x2 = desired_motion(p, n_out=2)
+    assert m.x1[0] == p.x1_0 and m.x2[0] == p.x2_0
+    assert (m.x1[1], m.x2[1]) == pytest.approx((x1[1], x2[1]), abs=1e-9)

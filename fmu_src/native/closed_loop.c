@@ -202,10 +202,10 @@ static int problem_ok(const vsa_loop_problem *p) {
     return p->max_steps > 0;
 }
 
-/* Called after every accepted step t_old -> t_old + h (y_old -> y_new, stages K, K[0] =
- * f(y_old)); returns VSA_LOOP_OK to go on, or the status that ends the run. */
-typedef int (*step_hook)(ode *s, void *data, double t_old, double h, const double *y_old,
-                         const double *y_new, stages K);
+/* Called after every accepted step t_old -> t_new = t_old + h (y_old -> y_new, stages K,
+ * K[0] = f(y_old)); returns VSA_LOOP_OK to go on, or the status that ends the run. */
+typedef int (*step_hook)(ode *s, void *data, double t_old, double t_new, double h,
+                         const double *y_old, const double *y_new, stages K);
 
 /* What the integrator reached: the time and state it stopped at, and its counters. */
 typedef struct {
@@ -260,7 +260,7 @@ ODE_INLINE int dop853_solve(ode *s, int n, ode_fn f, double *y, double T, double
             }
         }
         pr->nsteps++;
-        status = hook ? hook(s, data, t, h, y, y_new, K) : VSA_LOOP_OK;
+        status = hook ? hook(s, data, t, t_new, h, y, y_new, K) : VSA_LOOP_OK;
         if (status != VSA_LOOP_OK) return status;
         pr->t = t_new;
         memcpy(y, y_new, (size_t)n * sizeof *y);
@@ -289,13 +289,14 @@ static void loop_rhs(ode *s, const double *y, double *dy) {
 
 /* The terminal event of the reference: x4 from >= 0 to <= 0 over the step (direction -1),
  * located on the step's dense output. */
-static int stiffness_event(ode *s, void *data, double t_old, double h, const double *y_old,
-                           const double *y_new, stages K) {
+static int stiffness_event(ode *s, void *data, double t_old, double t_new, double h,
+                           const double *y_old, const double *y_new, stages K) {
     loop_ctx *ctx = (loop_ctx *)s;
     dense_poly F;
     double x;
     int i;
     (void)data;
+    (void)t_new;
     if (!(y_old[3] >= 0.0 && y_new[3] <= 0.0)) return VSA_LOOP_OK;
     dense_coefficients(s, NY_LOOP, loop_rhs, y_old, y_new, h, K, F);
     ctx->t_event = stiffness_root(F, y_old, t_old, h);
@@ -382,16 +383,15 @@ static void motion_rhs(ode *s, const double *y, double *dy) {
     if (((const motion_ctx *)s)->n == 3) dy[2] = y[0];
 }
 
-/* solve_ivp's t_eval: the points t_old < t <= t_old + h of this step (the first step also
+/* solve_ivp's t_eval: the points t_old < t <= t_new of this step (the first step also
  * takes t = 0) from the step's dense output. */
-static int sample_step(ode *s, void *data, double t_old, double h, const double *y_old,
-                       const double *y_new, stages K) {
+static int sample_step(ode *s, void *data, double t_old, double t_new, double h,
+                       const double *y_old, const double *y_new, stages K) {
     motion_ctx *ctx = (motion_ctx *)s;
-    double t_end = t_old + h;
     dense_poly F;
     int i, have_dense = 0;
     (void)data;
-    while (ctx->next < ctx->n_eval && ctx->t_eval[ctx->next] <= t_end) {
+    while (ctx->next < ctx->n_eval && ctx->t_eval[ctx->next] <= t_new) {
         double *row = ctx->samples + ctx->next * ctx->n;
         if (!have_dense) {
             dense_coefficients(s, ctx->n, motion_rhs, y_old, y_new, h, K, F);

@@ -392,6 +392,9 @@ def compiled_desired_motion(problem: Problem, t_eval=None, *, with_mean: bool = 
         raise InfeasibleError(f"desired motion could not be integrated: "
                               f"{STATUS.get(int(status), f'status {status}')} at "
                               f"t = {float(out['t_end'][0]):.6g} s")
+    if int(out["n_samples"][0]) != t.size:  # every t_eval lies in [0, T]: never short
+        raise InfeasibleError(f"the compiled desired motion sampled {int(out['n_samples'][0])} "
+                              f"of {t.size} times")
     mean = float(out["y_end"][0][2] / problem.horizon) if with_mean else None
     return CompiledMotion(t=t, x1=samples[:, 0].copy(), x2=samples[:, 1].copy(), mean=mean,
                           nfev=int(out["nfev"][0]), nsteps=int(out["nsteps"][0]))
