@@ -22,7 +22,6 @@ from collections.abc import Callable
 from dataclasses import asdict, dataclass, field
 
 import numpy as np
-from scipy.optimize import minimize_scalar
 
 from ..errors import InfeasibleError, ProblemError
 from ..model.problem import Problem, check_finite
@@ -213,6 +212,8 @@ def minimize(problem: Problem, bounds: tuple[float, float] | None = None, *,
     (``scipy.optimize.minimize_scalar(method='bounded')``) refines within the
     two neighbouring grid cells to ``xatol``.
     """
+    from scipy.optimize import minimize_scalar  # here: importing it costs about 0.5 s
+
     engine = resolve_engine(engine, "reference", engine_options)
     lo, hi = _check_bounds(problem, bounds)
     xatol = check_finite("xatol", get("xatol", xatol), positive=True)
