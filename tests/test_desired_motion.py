@@ -35,10 +35,10 @@ def fresh_memo():
 
 
 @pytest.mark.parametrize("name", CASES)
-def test_compiled_motion_matches_solve_ivp(models, name):
+def test_compiled_motion_matches_solve_ivp(built_default, name):
     p = CASES[name]
     t_ref, x1_ref, x2_ref = desired_motion(p, n_out=motion.RANGE_SAMPLES)
-    m = compiled.compiled_desired_motion(p, t_ref, rtol=1e-10, atol=1e-12, models=models)
+    m = compiled.compiled_desired_motion(p, t_ref, rtol=1e-10, atol=1e-12, models=built_default)
     assert np.max(np.abs(m.x1 - x1_ref)) < 1e-9
     assert np.max(np.abs(m.x2 - x2_ref)) < 1e-9
     lo, hi = motion.motion_range(p, "compiled")
@@ -49,11 +49,11 @@ def test_compiled_motion_matches_solve_ivp(models, name):
     assert motion.motion_mean(p, "reference") == desired_mean(p)
 
 
-def test_compiled_is_the_source_where_built(models):
+def test_compiled_is_the_source_where_built(built_default):
     assert motion.motion_source() == "compiled"
 
 
-def test_the_memo_never_returns_another_problems_motion(models):
+def test_the_memo_never_returns_another_problems_motion(built_default):
     short = PAPER.with_(horizon=1.0)  # x1 still rising: the range depends on every number
     base = motion.motion_range(short)
     changed = [short.with_(x1_0=-1.5), short.with_(x2_0=0.25), short.with_(horizon=0.8),
@@ -70,7 +70,7 @@ def test_the_memo_never_returns_another_problems_motion(models):
 
 
 @pytest.mark.parametrize("fixed", [False, True])
-def test_optimisers_do_not_depend_on_the_motions_source(models, monkeypatch, fixed):
+def test_optimisers_do_not_depend_on_the_motions_source(built_default, monkeypatch, fixed):
     """minimize and the line search end at the same optimum, to the reproduction table's
     digits, whichever integrator gave their interval and first guess."""
     p = PAPER.with_(fixed_stiffness=fixed)
@@ -86,22 +86,22 @@ def test_optimisers_do_not_depend_on_the_motions_source(models, monkeypatch, fix
         assert new.extra.get("bounds") == pytest.approx(old.extra.get("bounds"), abs=1e-12)
 
 
-def test_bad_sample_times_and_a_diverging_motion(models):
+def test_bad_sample_times_and_a_diverging_motion(built_default):
     with pytest.raises(ProblemError, match="t_eval must be ascending times in"):
-        compiled.compiled_desired_motion(PAPER, [0.0, 200.0], models=models)
+        compiled.compiled_desired_motion(PAPER, [0.0, 200.0], models=built_default)
     with pytest.raises(ProblemError, match="t_eval must be ascending"):
-        compiled.compiled_desired_motion(PAPER, [2.0, 1.0], models=models)
+        compiled.compiled_desired_motion(PAPER, [2.0, 1.0], models=built_default)
     blow_up = Problem(Motion.polynomial([0.0, 0.0, 1.0]), x1_0=1.0, horizon=5.0)  # x1'' = x1²
     with pytest.raises(InfeasibleError, match="desired motion could not be integrated"):
-        compiled.compiled_desired_motion(blow_up, with_mean=True, models=models)
+        compiled.compiled_desired_motion(blow_up, with_mean=True, models=built_default)
 
 
 @pytest.mark.parametrize("horizon", [0.3, 1.7, 9.99])
-def test_samples_at_both_ends_of_the_horizon(models, horizon):
+def test_samples_at_both_ends_of_the_horizon(built_default, horizon):
     """t = 0 and t = T are sampled too (T ends the last step, however that step is cut)."""
     p = PAPER.with_(horizon=horizon)
     m = compiled.compiled_desired_motion(p, [0.0, horizon], rtol=1e-10, atol=1e-12,
-                                         models=models)
+                                         models=built_default)
     _, x1, x2 = desired_motion(p, n_out=2)
     assert m.x1[0] == p.x1_0 and m.x2[0] == p.x2_0
     assert (m.x1[1], m.x2[1]) == pytest.approx((x1[1], x2[1]), abs=1e-9)
