@@ -38,6 +38,35 @@ def python_sources() -> Path:
     return folder
 
 
+def fmu_builder():
+    """pythonfmu's ``FmuBuilder`` from the installed package.
+
+    A pythonfmu FMU instantiated in this process puts its own ``resources/`` folder on
+    ``sys.path``; that folder holds a copy of pythonfmu without the builder's binaries, and
+    if the FMU imported pythonfmu first, ``import pythonfmu`` gives that copy, whose builder
+    writes FMUs with no ``binaries/``.  Such a copy is dropped from ``sys.modules`` and the
+    installed package imported in its place (objects made from the copy keep working).
+    """
+    from importlib.metadata import PackageNotFoundError, distribution
+
+    try:
+        installed = Path(str(distribution("pythonfmu").locate_file("pythonfmu"))).resolve()
+    except PackageNotFoundError as exc:
+        raise ProblemError("pythonfmu is not installed: pip install pythonfmu") from exc
+    loaded = sys.modules.get("pythonfmu")
+    if loaded is not None and Path(loaded.__file__).resolve().parent != installed:
+        for name in [n for n in sys.modules if n == "pythonfmu" or n.startswith("pythonfmu.")]:
+            del sys.modules[name]
+        sys.path.insert(0, str(installed.parent))
+        try:
+            import pythonfmu  # noqa: F401  (the installed one, first on the path)
+        finally:
+            sys.path.remove(str(installed.parent))
+    from pythonfmu import FmuBuilder
+
+    return FmuBuilder
+
+
 def build_python_fmu(script: str | os.PathLike, fmu: str | os.PathLike,
                      model: str | None = None) -> Path:
     """Build one pythonfmu FMU from ``script`` into the file ``fmu``.
@@ -54,8 +83,7 @@ def build_python_fmu(script: str | os.PathLike, fmu: str | os.PathLike,
     docs/fmus.md).  Capabilities: get/set and serialize FMU state, reset.  A script of your
     own (a plant with other variable names, say) can use the same resources.
     """
-    from pythonfmu import FmuBuilder
-
+    FmuBuilder = fmu_builder()  # noqa: N806  (the class)
     script, fmu = Path(script), Path(fmu)
     src = python_sources()
     project_files = [*EQUATION_MODULES, *(src / name for name in PYTHON_RESOURCES)]
@@ -68,7 +96,9 @@ def build_python_fmu(script: str | os.PathLike, fmu: str | os.PathLike,
         project_files.append(declarations)
     saved_path = list(sys.path)
     stems = {script.stem} | {Path(s).stem for s in PYTHON_RESOURCES}
-    # the builder imports the script, which imports its resources: let it find ours
+    # the builder imports the script, which imports its resources: let it find ours, not
+    # a copy an FMU loaded in this process imported (its classes extend that FMU's pythonfmu)
+    _forget(stems)
     sys.path.insert(0, str(src))
     try:
         partial = work / fmu.name
@@ -80,10 +110,15 @@ def build_python_fmu(script: str | os.PathLike, fmu: str | os.PathLike,
         # the builder imports the script from its folder: forget it, so an FMU loaded
         # later in this process runs the copy packed in its own resources
         sys.path[:] = saved_path
-        for name in list(sys.modules):
-            if name in stems or name.startswith("_vsa_fmu_"):
-                del sys.modules[name]
+        _forget(stems)
     return fmu
+
+
+def _forget(stems: set[str]) -> None:
+    """Drop the modules named ``stems`` and our FMUs' private modules from ``sys.modules``."""
+    for name in list(sys.modules):
+        if name in stems or name.startswith("_vsa_fmu_"):
+            del sys.modules[name]
 
 
 def build_python_fmus(out_dir: str | os.PathLike | None = None) -> list[Path]:
