@@ -32,26 +32,13 @@ import math
 # the sub-step rule, once (MAX_SUBSTEPS too: the FMU glue names the limit when it refuses)
 if __package__:  # in vsa_embody
     from ..model.equations import MAX_SUBSTEPS, substep_count  # noqa: F401
-else:  # packed into a pythonfmu FMU: equations.py is packed next to this file
-    def _packed_equations():
-        """``equations.py`` beside this file, imported under a private name (as the FMU
-        glue imports its resources), so a host's own ``equations`` is never taken."""
-        import hashlib
-        import importlib.util
-        import os
-        import sys
+else:  # packed into a pythonfmu FMU: equations.py and the FMU glue are packed beside it
+    import os
 
-        path = os.path.join(os.path.dirname(os.path.abspath(__file__)), "equations.py")
-        key = f"_vsa_fmu_equations_{hashlib.sha1(path.encode()).hexdigest()[:12]}"
-        module = sys.modules.get(key)
-        if module is None:
-            spec = importlib.util.spec_from_file_location(key, path)
-            module = importlib.util.module_from_spec(spec)
-            sys.modules[key] = module
-            spec.loader.exec_module(module)
-        return module
+    # the glue's loader: equations.py under its private name, never a host's own module
+    from vsa_fmu_common import load_resource_module
 
-    _equations = _packed_equations()
+    _equations = load_resource_module("equations", os.path.dirname(os.path.abspath(__file__)))
     MAX_SUBSTEPS, substep_count = _equations.MAX_SUBSTEPS, _equations.substep_count
 
 #: Status codes of :func:`power_law_step` (the same numbers in vsa_physical.h).
