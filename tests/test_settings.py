@@ -26,12 +26,14 @@ def test_docs_options_md_is_generated_from_the_registry():
 
 @pytest.mark.subprocess
 def test_the_registry_imports_no_other_module_of_the_package():
-    """Every layer may read the registry: it imports vsa_embody.errors only."""
+    """Every layer may read the registry: it imports vsa_embody.errors only (the package
+    root itself loads its lazy-name helper, vsa_embody._lazy, and the errors)."""
     code = ("import sys, vsa_embody.settings; "
             "print(sorted(m for m in sys.modules if m.startswith('vsa_embody')))")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          check=True, timeout=60).stdout
-    assert eval(out) == ["vsa_embody", "vsa_embody.errors", "vsa_embody.settings"]
+    assert eval(out) == ["vsa_embody", "vsa_embody._lazy", "vsa_embody.errors",
+                         "vsa_embody.settings"]
 
 
 def test_every_setting_is_described():

@@ -16,8 +16,7 @@ One closed-loop run is :func:`vsa_embody.simulate.simulate`; the subpackage
 
 from __future__ import annotations
 
-import importlib
-
+from ._lazy import lazy_names
 from .errors import InfeasibleError, ProblemError, VsaError
 
 __version__ = "0.1.0"
@@ -43,14 +42,4 @@ __all__ = [  # noqa: RUF022 - the lazy names, then the errors
 ]
 
 
-def __getattr__(name: str):
-    """Import a public name's module on first use and cache the name here."""
-    if name not in _LAZY:
-        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-    value = getattr(importlib.import_module(_LAZY[name], __name__), name)
-    globals()[name] = value
-    return value
-
-
-def __dir__() -> list[str]:
-    return sorted({*globals(), *_LAZY})
+__getattr__, __dir__ = lazy_names(__name__, _LAZY)

@@ -13,7 +13,7 @@ scipy through another.
 
 from __future__ import annotations
 
-import importlib
+from .._lazy import lazy_names
 
 _LAZY = {"SimulationResult": ".reference", "desired_mean": ".reference",
          "simulate": ".reference"}
@@ -21,14 +21,4 @@ _LAZY = {"SimulationResult": ".reference", "desired_mean": ".reference",
 __all__ = ["SimulationResult", "desired_mean", "simulate"]
 
 
-def __getattr__(name: str):
-    """Import an exported name's module on first use and cache the name here."""
-    if name not in _LAZY:
-        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-    value = getattr(importlib.import_module(_LAZY[name], __name__), name)
-    globals()[name] = value
-    return value
-
-
-def __dir__() -> list[str]:
-    return sorted({*globals(), *_LAZY})
+__getattr__, __dir__ = lazy_names(__name__, _LAZY)
