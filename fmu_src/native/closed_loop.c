@@ -364,6 +364,15 @@ long vsa_closed_loop_batch(const vsa_loop_problem *p, long n, const double *x3_0
     return ok;
 }
 
+long vsa_closed_loop_multi(const vsa_loop_problem *problems, const long *problem_of, long n,
+                           const double *x3_0, const double *x4_0, vsa_loop_result *out) {
+    long i, ok = 0;
+    for (i = 0; i < n; i++)
+        if (vsa_closed_loop(&problems[problem_of[i]], x3_0[i], x4_0[i], &out[i]) == VSA_LOOP_OK)
+            ok++;
+    return ok;
+}
+
 /* ---- the desired motion alone -------------------------------------------------------- */
 
 typedef struct {

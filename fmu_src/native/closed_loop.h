@@ -106,6 +106,13 @@ VSA_LOOP_API int vsa_closed_loop(const vsa_loop_problem *p, double x3_0, double 
 VSA_LOOP_API long vsa_closed_loop_batch(const vsa_loop_problem *p, long n, const double *x3_0,
                                    const double *x4_0, vsa_loop_result *out);
 
+/* n independent runs of several problems in one call (a sweep's points side by side):
+ * candidate i is problems[problem_of[i]] from (x3_0[i], x4_0[i]) into out[i].
+ * Returns the number of runs that reached the horizon. */
+VSA_LOOP_API long vsa_closed_loop_multi(const vsa_loop_problem *problems, const long *problem_of,
+                                        long n, const double *x3_0, const double *x4_0,
+                                        vsa_loop_result *out);
+
 /* sizeof(vsa_motion_result) (for the ctypes mirror). */
 VSA_LOOP_API long vsa_motion_result_size(void);
 

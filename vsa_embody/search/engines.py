@@ -32,6 +32,7 @@ import functools
 import importlib
 import logging
 import math
+import threading
 from collections.abc import Callable
 from typing import Protocol
 
@@ -52,6 +53,10 @@ COMPILED_OPTIONS = ("rtol", "atol", "max_steps", "threads", "models")
 
 _log = logging.getLogger("vsa_embody")
 _fallback_reported: set[str] = set()
+#: Where this thread's compiled candidates go when set (``ROUTE.compiled``): a callable
+#: ``(problem, xs, options) -> J array``.  :mod:`.lockstep` sets it so that optimisations
+#: running side by side share one C call per round.
+ROUTE = threading.local()
 
 
 def default_engine(fallback: str = "reference", models=None) -> str:
@@ -154,6 +159,9 @@ class CostEvaluator:
             from ..simulate.batch import batch_costs
             return list(batch_costs(self.problem, xs, **self.options).J)
         if self.engine == "compiled":
+            route = getattr(ROUTE, "compiled", None)
+            if route is not None:
+                return list(route(self.problem, xs, self.options))
             from ..simulate.compiled import compiled_batch
             return list(compiled_batch(self.problem, xs, **self.options).J)
         return [self._single(x) for x in xs]

@@ -134,6 +134,13 @@ def load(models: str | os.PathLike | None = None) -> ctypes.CDLL:
     lib.vsa_closed_loop_batch.argtypes = [ctypes.POINTER(_LoopProblem), ctypes.c_long,
                                           ctypes.c_void_p, ctypes.c_void_p, ctypes.c_void_p]
     lib.vsa_closed_loop_batch.restype = ctypes.c_long
+    if not hasattr(lib, "vsa_closed_loop_multi"):
+        raise CompiledEngineUnavailable(
+            f"compiled engine {path} has no vsa_closed_loop_multi (built from older sources): "
+            f"rebuild it with `vsa-embody build-fmus`")
+    lib.vsa_closed_loop_multi.argtypes = [ctypes.c_void_p, ctypes.c_void_p, ctypes.c_long,
+                                          ctypes.c_void_p, ctypes.c_void_p, ctypes.c_void_p]
+    lib.vsa_closed_loop_multi.restype = ctypes.c_long
     _LOADED[path] = lib
     return lib
 
@@ -321,6 +328,60 @@ def compiled_batch(problem: Problem, x3_0, x4_0=None, *, rtol: float | None = No
     return CompiledBatch(x3_0=x3, x4_0=x4, J=J, cost_terms=out["cost_terms"].T.copy(),
                        final_state=out["x"].T.copy(), status=status, t_end=out["t_end"].copy(),
                        nfev=out["nfev"].astype(int), nsteps=out["nsteps"].astype(int))
+
+
+def compiled_multi(problems, problem_of, x3_0, *, rtol: float | None = None,
+                   atol: float | None = None, max_steps: int | None = None,
+                   models: str | os.PathLike | None = None) -> CompiledBatch:
+    """Candidates of several problems in one C call: candidate i is ``x3_0[i]`` (x4° from
+    the manifold) of ``problems[problem_of[i]]``.
+
+    This is how the points of a sweep task run side by side
+    (:func:`vsa_embody.search.lockstep.optimize_many`).  Each candidate's result is the
+    one :func:`compiled_batch` gives it on its own problem: the runs are independent.
+    ``rtol``, ``atol``, ``max_steps``: one value for all, or a sequence, one per problem.
+    """
+    problems = list(problems)
+    n_problems = len(problems)
+    which = np.ascontiguousarray(np.atleast_1d(np.asarray(problem_of)), dtype=_C_LONG)
+    x3 = np.ascontiguousarray(np.atleast_1d(np.asarray(x3_0, dtype=float)))
+    if (x3.ndim != 1 or x3.size == 0 or which.shape != x3.shape
+            or not np.all(np.isfinite(x3))):
+        raise ProblemError(f"candidates x3_0 must be finite, non-empty and one per problem "
+                           f"index, got {x3.size} candidates for {which.size} indices")
+    if n_problems == 0 or which.min() < 0 or which.max() >= n_problems:
+        raise ProblemError(f"problem indices must lie in 0..{n_problems - 1}, got "
+                           f"{which.min()}..{which.max()}")
+
+    def per_problem(v) -> list:
+        return list(v) if isinstance(v, (list, tuple)) else [v] * n_problems
+
+    structs = (_LoopProblem * n_problems)()
+    for k, (prob, r, a, m) in enumerate(zip(problems, per_problem(rtol), per_problem(atol),
+                                            per_problem(max_steps), strict=True)):
+        r, a, m, _ = _tolerances(r, a, m, 1)
+        structs[k] = _loop_problem(prob, r, a, m)
+    lib = load(models)
+    x4 = np.full(x3.size, np.nan)
+    for k in np.unique(which):
+        sel = which == k
+        x4[sel] = problems[int(k)].manifold_stiffnesses(x3[sel])
+    start_ok = np.isfinite(x4) & (x4 > 0)
+    out = np.zeros(x3.size, dtype=RESULT_DTYPE)
+    idx = np.flatnonzero(start_ok)
+    if idx.size:
+        part = np.zeros(idx.size, dtype=RESULT_DTYPE)
+        w, a3, a4 = (np.ascontiguousarray(v[idx]) for v in (which, x3, x4))
+        lib.vsa_closed_loop_multi(ctypes.addressof(structs), w.ctypes.data, idx.size,
+                                  a3.ctypes.data, a4.ctypes.data, part.ctypes.data)
+        out[idx] = part
+    out["status"][~start_ok] = INFEASIBLE_START
+    status = out["status"].astype(int)
+    J = np.where(status == OK, out["J"], math.inf)
+    return CompiledBatch(x3_0=x3, x4_0=x4, J=J, cost_terms=out["cost_terms"].T.copy(),
+                         final_state=out["x"].T.copy(), status=status,
+                         t_end=out["t_end"].copy(), nfev=out["nfev"].astype(int),
+                         nsteps=out["nsteps"].astype(int))
 
 
 def compiled_run(problem: Problem, x3_0: float, x4_0: float | None = None, *,
