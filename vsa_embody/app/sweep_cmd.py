@@ -7,6 +7,7 @@ import sys
 from pathlib import Path
 
 from .. import defaults as D
+from ..errors import ProblemError
 from .io import check_output_dir
 
 
@@ -23,6 +24,10 @@ def create_command_parser(sub) -> None:
     p.add_argument("--out", metavar="DIR", help="output folder (default: the spec's out, else "
                    "results/sweep-<spec name>)")
     p.add_argument("--no-plots", action="store_true", help="skip the plots")
+    p.add_argument("--plot-only", action="store_true", help="compute nothing: redraw the "
+                   "plots from the points stored so far (safe while the sweep runs)")
+    p.add_argument("--no-dashboard", action="store_true", help="local cluster: start no "
+                   "Dask dashboard (its address is printed at start otherwise)")
     p.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=run)
 
@@ -36,14 +41,18 @@ def run(args: argparse.Namespace) -> int:
     from .sweep.plots import plot_names, plot_sweep
     from .sweep.spec import check_workers
     check_workers(args.workers, "--workers")
+    if args.plot_only and args.no_plots:
+        raise ProblemError("--plot-only draws the plots and --no-plots skips them: give one")
     if args.out is not None:
         check_output_dir(args.out, "--out")
     spec = load_spec(args.spec)
     out = Path(args.out) if args.out is not None else spec.out
+    if args.plot_only:
+        return plot_only(spec, out)
     plots_to_write = [] if args.no_plots else [f"plots/{n}" for n in plot_names(spec)]
     with SweepStore(out).lock(plots_to_write):
         res = run_sweep(spec, scheduler=args.scheduler, workers=args.workers, out=out,
-                        progress=not args.quiet)
+                        progress=not args.quiet, dashboard=not args.no_dashboard)
         plots = []
         if not args.no_plots and res.computed + res.skipped > 0:
             plots = plot_sweep(spec, res.table, f"{out}/plots")
@@ -61,3 +70,30 @@ def run(args: argparse.Namespace) -> int:
               f"stored, rerun the same command to continue", file=sys.stderr)
         return 130
     return 1 if res.failed else 0
+
+
+def plot_only(spec, out: Path) -> int:
+    """Redraw the plots of ``spec`` from what ``out``'s store holds now; compute nothing.
+
+    It takes no lock: a running sweep holds it, and this only reads.  The store's files are
+    written whole and renamed into place, so every file read is a complete task; points not
+    stored yet are grey (pending).  The plots are written atomically too, so a viewer never
+    sees half an image, and the sweep's own final plots replace them."""
+    from .sweep import SweepStore
+    from .sweep.plots import plot_names, plot_sweep
+    store = SweepStore(out)
+    if not store.points_dir.is_dir():
+        raise ProblemError(f"no sweep store in {str(out)!r} (no points/ folder): run "
+                           f"`{D.PROG} sweep {spec.source or 'SPEC'}` first, or give its --out")
+    store.check([f"plots/{n}" for n in plot_names(spec)])
+    table = store.table(spec)
+    statuses = table.column("status").to_pylist()
+    done = len(statuses) - statuses.count("pending")
+    if not done:
+        print(f"{len(statuses)} points, none finished yet in {store.points_dir}: nothing to plot")
+        return 0
+    (out / "plots").mkdir(exist_ok=True)
+    plots = plot_sweep(spec, table, out / "plots")
+    print(f"{done} of {len(statuses)} points finished ({statuses.count('ok')} ok); wrote "
+          f"{len(plots)} plot(s) in {out}/plots")
+    return 0

@@ -56,6 +56,7 @@ class SweepSummary:
             workers share their cores with other work).
         tables: the Parquet and CSV written; table: the same rows as an Arrow table
             (what the plots are drawn from); errors: messages of failed tasks.
+        dashboard: the address of the cluster's Dask dashboard ("" without one).
     """
 
     total: int
@@ -73,6 +74,7 @@ class SweepSummary:
     tables: tuple = ()
     table: object = field(default=None, repr=False)
     errors: list[str] = field(default_factory=list)
+    dashboard: str = ""
 
     @property
     def throughput(self) -> float:
@@ -180,11 +182,13 @@ def _run_coroutine(coroutine) -> None:
 
 
 def start_client(scheduler: str | None = None, workers: int | None = None,
-                 timeout: float | None = None, probe: bool = True):
+                 timeout: float | None = None, probe: bool = True, dashboard: bool = False):
     """A Dask client: on the cluster at ``scheduler`` (probed first unless ``probe`` is
     false, see :func:`probe_scheduler`; ``timeout`` [s], default
     ``limits.scheduler_timeout``), or on a new ``LocalCluster`` of ``workers``
-    single-threaded worker processes (default: this machine's cores)."""
+    single-threaded worker processes (default: this machine's cores), with Dask's web
+    dashboard on a free port when ``dashboard`` is true (it needs ``bokeh``, and starting
+    it costs about a second: the command line asks for it, tests and scripts need not)."""
     from dask.distributed import Client, LocalCluster
     if scheduler:
         if probe:
@@ -200,18 +204,21 @@ def start_client(scheduler: str | None = None, workers: int | None = None,
     # shutting down after a Ctrl-C (a worker's heartbeat to the closed scheduler) are
     # tracebacks on the user's terminal that say nothing about the results.
     cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
-                           dashboard_address=":0", silence_logs=logging.CRITICAL)
+                           dashboard_address=":0" if dashboard else None,
+                           silence_logs=logging.CRITICAL)
     return Client(cluster)
 
 
 def run_sweep(spec: SweepSpec, *, scheduler: str | None = None, workers: int | None = None,
-              out=None, progress: bool = True,
+              out=None, progress: bool = True, dashboard: bool = False,
               log: Callable[[str], None] | None = _log) -> SweepSummary:
     """Run (or continue) ``spec``'s sweep; store, merge and return a summary.
 
     ``scheduler``, ``workers`` and ``out`` override the spec's.  Every grid point is
     computed once: stored points are skipped, each remaining point is in exactly one
-    task, and a task's rows are stored once, when it completes.
+    task, and a task's rows are stored once, when it completes.  ``dashboard``: start a
+    local cluster with Dask's dashboard; its address (or that of an existing cluster's
+    dashboard) is logged at start and kept in the summary.
     """
     log = log or (lambda _m: None)
     store = SweepStore(out or spec.out)
@@ -219,11 +226,11 @@ def run_sweep(spec: SweepSpec, *, scheduler: str | None = None, workers: int | N
     workers = check_workers(workers or spec.workers)
     check_grid_size({a.name: len(a.values) for a in spec.axes})
     with store.lock():
-        return _run_locked(spec, store, scheduler, workers, progress, log)
+        return _run_locked(spec, store, scheduler, workers, progress, log, dashboard)
 
 
 def _run_locked(spec: SweepSpec, store: SweepStore, scheduler, workers, progress: bool,
-                log: Callable[[str], None]) -> SweepSummary:
+                log: Callable[[str], None], dashboard: bool = False) -> SweepSummary:
     points = spec.points()
     done = store.finished()
     todo = [p for p in points if p.key not in done]
@@ -234,7 +241,7 @@ def _run_locked(spec: SweepSpec, store: SweepStore, scheduler, workers, progress
         f"{', '.join(a.name for a in spec.axes)}), {summary.skipped} already finished in "
         f"{store.points_dir}, {len(todo)} to compute")
     if todo:
-        _compute(spec, todo, store, summary, scheduler, workers, progress, log)
+        _compute(spec, todo, store, summary, scheduler, workers, progress, log, dashboard)
     rows = store.finished()
     parquet, csv, table = store.write_tables(spec, rows)
     summary.tables, summary.table = (parquet, csv), table
@@ -244,13 +251,13 @@ def _run_locked(spec: SweepSpec, store: SweepStore, scheduler, workers, progress
 
 
 def _compute(spec: SweepSpec, todo, store: SweepStore, summary: SweepSummary,
-             scheduler, workers, progress: bool, log) -> None:
+             scheduler, workers, progress: bool, log, dashboard: bool = False) -> None:
     from dask.distributed import as_completed
     chunks = [todo[i:i + spec.chunk] for i in range(0, len(todo), spec.chunk)]
     payloads = [[{"index": p.index, "key": p.key, "values": p.values, "settings": p.settings,
                   "motor_work": spec.motor_work} for p in chunk] for chunk in chunks]
     t0 = time.perf_counter()
-    client = start_client(scheduler, workers, probe=False)
+    client = start_client(scheduler, workers, probe=False, dashboard=dashboard)
     try:
         client.run(_warm_up)  # imports on every worker, so timing starts with work
         summary.startup_seconds = time.perf_counter() - t0
@@ -258,6 +265,10 @@ def _compute(spec: SweepSpec, todo, store: SweepStore, summary: SweepSummary,
         summary.scheduler = str(client.scheduler.address)
         log(f"sweep: {len(chunks)} tasks on {summary.workers} Dask workers at "
             f"{summary.scheduler} (started in {summary.startup_seconds:.1f} s)")
+        summary.dashboard = dashboard_link(client)
+        if summary.dashboard:
+            log(f"sweep: Dask dashboard at {summary.dashboard} (progress, workers, load); "
+                f"redraw the plots meanwhile with --plot-only")
         bar = Progress(len(todo)) if progress else None
         t1 = time.perf_counter()
         futures = [client.submit(evaluate_chunk, payload, pure=False) for payload in payloads]
@@ -285,10 +296,21 @@ def _compute(spec: SweepSpec, todo, store: SweepStore, summary: SweepSummary,
         _close(client)
 
 
+def dashboard_link(client) -> str:
+    """The address of the cluster's Dask dashboard, or "" when it runs none."""
+    services = client.scheduler_info().get("services", {})
+    if "dashboard" not in services:
+        return ""
+    try:
+        return str(client.dashboard_link)
+    except Exception:  # a scheduler whose address Dask cannot format into a link
+        return ""
+
+
 def _warm_up() -> None:
     """Import the optimisers and the physical plant on a worker."""
     from ...search import methods  # noqa: F401
-    from .. import workflow  # noqa: F401
+    from ...simulate import physical  # noqa: F401
 
 
 def _close(client) -> None:
@@ -301,4 +323,5 @@ def _close(client) -> None:
         pass
 
 
-__all__ = ["Progress", "SweepSummary", "probe_scheduler", "run_sweep", "start_client"]
+__all__ = ["Progress", "SweepSummary", "dashboard_link", "probe_scheduler", "run_sweep",
+           "start_client"]
