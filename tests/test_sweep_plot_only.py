@@ -1,0 +1,54 @@
+"""``vsa-embody sweep SPEC --plot-only``: the plots redrawn from the store while another
+sweep holds the folder's lock, from complete records only; bad uses are one-line errors."""
+
+from __future__ import annotations
+
+import fcntl
+import os
+
+from vsa_embody.app.cli import main
+from vsa_embody.app.sweep import SweepStore, load_spec
+from vsa_embody.app.sweep.evaluate import evaluate_chunk
+from vsa_embody.app.sweep.store import LOCK_NAME
+
+SPEC = """out = "{out}"
+[base]
+horizon = 1.0
+rtol = 1e-6
+atol = 1e-9
+grid_points = 5
+xatol = 1e-4
+[axes]
+gamma = [2.0, 3.0]
+x1_0 = [-2.0, -1.5]
+"""
+
+
+def test_plot_only_draws_the_stored_points_while_a_sweep_holds_the_lock(
+        tmp_path, built_default, capsys):
+    out = tmp_path / "out"
+    spec_file = tmp_path / "spec.toml"
+    spec_file.write_text(SPEC.format(out=out))
+    spec = load_spec(spec_file)
+    store = SweepStore(out)
+    half = spec.points()[:2]
+    store.save(evaluate_chunk([{"index": p.index, "key": p.key, "values": p.values,
+                                "settings": p.settings, "motor_work": False} for p in half]))
+    (store.points_dir / ".next.json.tmp1").write_text('[{"key": "x", "status": "o')  # mid-write
+    with open(out / LOCK_NAME, "w") as held:  # another open file: flock conflicts with it
+        fcntl.flock(held, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        assert main(["sweep", str(spec_file), "--plot-only"]) == 0
+    assert "2 of 4 points finished (2 ok)" in capsys.readouterr().out
+    assert (out / "plots" / "gamma__x1_0.png").stat().st_size > 1000
+    assert not (out / "results.parquet").exists()  # it computes and merges nothing
+
+
+def test_plot_only_without_a_store_or_with_no_plots_is_one_line(tmp_path, capsys):
+    spec_file = tmp_path / "spec.toml"
+    spec_file.write_text(SPEC.format(out=tmp_path / "none"))
+    assert main(["sweep", str(spec_file), "--plot-only"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "no sweep store in" in err
+    assert main(["sweep", str(spec_file), "--plot-only", "--no-plots"]) == 2
+    assert "give one" in capsys.readouterr().err
+    assert not os.path.exists(tmp_path / "none")
