@@ -18,6 +18,7 @@ from vsa_embody.app.workflow import (
 from vsa_embody.designs import (
     DEFAULT_POINT,
     AntagonisticCubic,
+    AntagonisticPowerLaw,
     AntagonisticQuadratic,
     Design,
     NumericCoordinates,
@@ -303,7 +304,7 @@ def test_servo_and_plant_reject_bad_input():
     with pytest.raises(ProblemError, match="coordinates kind 'exact'"):
         PhysicalPlant(d, Servo.from_bandwidth(d, 10.0), coordinates="exact")
     with pytest.raises(ProblemError, match="no closed-form"):
-        coordinates_for(AntagonisticCubic(), "analytic")
+        coordinates_for(AntagonisticPowerLaw(2.5, 0.1), "analytic")
 
 
 # --- 5. closing the loop -------------------------------------------------------------

@@ -94,6 +94,10 @@ typedef struct {
     int pad_;               /* keeps the layout explicit (sizeof a multiple of 8) */
 } vsa_motion_result;
 
+/* Whether every field of p is in range (what VSA_LOOP_BAD_INPUT refuses); internal to the
+ * engine (physical_loop.c checks its loop with it). */
+VSA_API int vsa_loop_problem_ok(const vsa_loop_problem *p);
+
 /* VSA_LOOP_ABI_VERSION, and sizeof of the two structs (for the ctypes mirror). */
 VSA_LOOP_API int vsa_loop_abi(long *problem_size, long *result_size);
 

@@ -20,7 +20,7 @@ equilibrium, which by symmetry is the midpoint; there (d = (q2 - q1)/2)
 - p = 3 (:class:`AntagonisticCubic`, energy ∝ s^4): the force is
   k (r̄ - r) - 2a (r - r̄)^3, not linear in r, and k = 3/2 a (q2 - q1)^2 makes
   dS/dq = [[1/2, 1/2], [-3a(q2 - q1), 3a(q2 - q1)]] depend on q: Assumption 1
-  fails.  This design uses the numeric change of coordinates.
+  fails.  S^-1 is closed form all the same (the equilibrium is the midpoint).
 
 Pseudo mass matrix (eq. 9) of either, with dS/dq = [[1/2, 1/2], [-c, c]]
 (c = dk/d(q2 - q1): 2a for p = 2, sqrt(6 a k) for p = 3) and
@@ -151,9 +151,9 @@ class AntagonisticPowerLaw(Design):
     def closed_form_coordinates(self) -> PowerLawCoordinates:
         """The closed-form S of the symmetric power law (what the PhysicalActuator FMUs use).
 
-        Exact for every p: the equilibrium is the midpoint, k = 2 p a d^(p-1).  Only the
-        quadratic design offers it as its ``analytic_coordinates``; the cubic one keeps
-        the generic numeric S by default, which agrees with this to about 1e-12.
+        Exact for every p: the equilibrium is the midpoint, k = 2 p a d^(p-1).  The
+        quadratic and the cubic design offer it as their ``analytic_coordinates``; the
+        generic numeric S agrees with it to about 1e-12.
         """
         return PowerLawCoordinates(self)
 
@@ -209,10 +209,11 @@ class AntagonisticQuadratic(_FixedExponentLaw):
 class AntagonisticCubic(_FixedExponentLaw):
     """Cubic force law (energy ∝ s^4): Assumption 1 fails; k = 3/2 a (q2 - q1)^2.
 
-    Its change of coordinates is computed numerically
-    (:class:`vsa_embody.designs.coordinates.NumericCoordinates`); the closed form
-    of the module docstring is used only as the initial guess of S^-1 and, in
-    the tests, as an independent check.
+    Its change of coordinates is the closed form of the module docstring, which is
+    exact (the equilibrium of the two equal springs is the midpoint) and what the
+    compiled engine and the ``PhysicalActuator`` FMUs use too; the generic numeric one
+    (``coordinates="numeric"``, :class:`vsa_embody.designs.coordinates.NumericCoordinates`)
+    agrees with it to about 1e-12 in S and 1e-9 in dS/dq, its central differences' error.
 
     Args:
         spring_constant: a > 0 [N/m^3].
@@ -242,6 +243,11 @@ class AntagonisticCubic(_FixedExponentLaw):
         a = w11 / (24.0 * w22 * k)
         c = math.sqrt(6.0 * a * k)
         return cls(a, _motor_inertias(w11, w12, c))
+
+    def analytic_coordinates(self) -> PowerLawCoordinates:
+        """The closed-form S, dS/dq and S^-1: exact, since the equilibrium of the two equal
+        springs is the midpoint; dS/dq depends on q (Assumption 1 fails all the same)."""
+        return self.closed_form_coordinates()
 
 
 class PowerLawCoordinates:

@@ -1,7 +1,9 @@
 """Build the compiled closed-loop engine (``engine="compiled"``) into ``<models>/engine/``.
 
-The engine is one shared library, compiled from ``fmu_src/native/closed_loop.c``
-on the C twin of the equations (``vsa_equations.c``), loaded at run time by
+The engine is one shared library, compiled from ``fmu_src/native/closed_loop.c`` (the
+ideal closed loop) and ``physical_loop.c`` (the physical plant's closed loop), both on the
+integrator ``dop853.h`` and the C twins of the equations (``vsa_equations.c``,
+``vsa_physical.c``), loaded at run time by
 :mod:`vsa_embody.simulate.compiled` through ctypes.  Its integrator uses the
 DOP853 tableau of the installed scipy, written at build time as C99 hex floats
 into ``dop853_tableau.h`` next to the sources (bit-identical coefficients, and
@@ -28,8 +30,10 @@ from .cache import CompileCache, models_cache
 from .native import build_shared_library, shared_library_command, source_dir
 
 #: C sources and headers of the engine, in ``fmu_src/native``.
-ENGINE_SOURCES: tuple[str, ...] = ("closed_loop.c", "vsa_equations.c")
-ENGINE_HEADERS: tuple[str, ...] = ("closed_loop.h", "vsa_equations.h", "vsa_api.h")
+ENGINE_SOURCES: tuple[str, ...] = ("closed_loop.c", "physical_loop.c", "vsa_equations.c",
+                                   "vsa_physical.c")
+ENGINE_HEADERS: tuple[str, ...] = ("closed_loop.h", "dop853.h", "physical_loop.h",
+                                   "vsa_equations.h", "vsa_physical.h", "vsa_api.h")
 #: The generated tableau header.
 TABLEAU_HEADER = "dop853_tableau.h"
 

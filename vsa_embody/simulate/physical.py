@@ -33,6 +33,8 @@ from ..errors import InfeasibleError, ProblemError
 from ..model import equations as eq
 from ..model.problem import Problem, check_finite
 from ..settings import get
+from . import compiled_physical as cp
+from .compiled import OK
 
 RTOL = get("physical.rtol")
 ATOL = get("physical.atol")
@@ -119,7 +121,7 @@ def simulate_physical(problem: Problem, design: Design, x3_0: float,
                       bandwidth: float | None = None, damping: float | None = None,
                       coordinates="auto", rtol: float | None = None, atol: float | None = None,
                       method: str = "DOP853", n_out: int | None = None,
-                      max_step: float = math.inf) -> PhysicalResult:
+                      max_step: float = math.inf, engine: str | None = None) -> PhysicalResult:
     """Simulate the physical plant of ``design`` under the embodiment controller.
 
     The plant starts at (x1°, x2°) with the motors at S^-1(x3°, x4°) (x4° from
@@ -127,6 +129,15 @@ def simulate_physical(problem: Problem, design: Design, x3_0: float,
     :meth:`Servo.from_bandwidth(design, bandwidth, damping) <Servo.from_bandwidth>`.
     The controller uses ``problem``'s metric: build it with
     :func:`problem_for_design` to use the design's M~.
+
+    ``engine``: ``"reference"`` (scipy's ``solve_ivp`` over the Python right-hand side),
+    ``"compiled"`` (the same system in the compiled engine,
+    :mod:`vsa_embody.simulate.compiled_physical`: same DOP853 step control, same
+    ``rtol``/``atol``, the trajectories from its dense output at the same times), or None:
+    the compiled engine where it is built and knows the design, the coordinates, the
+    method and the step limit asked for, else the reference.  Both return the same
+    :class:`PhysicalResult`; both raise :class:`InfeasibleError` when the plant leaves its
+    valid range (the compiled one names the time).
     """
     rtol = check_finite("rtol", get("physical.rtol", rtol), positive=True)
     atol = check_finite("atol", get("physical.atol", atol), positive=True)
@@ -135,8 +146,10 @@ def simulate_physical(problem: Problem, design: Design, x3_0: float,
         raise ProblemError(f"n_out must be >= 2, got {n_out}")
     if servo is None:
         servo = Servo.from_bandwidth(design, get("bandwidth", bandwidth), get("damping", damping))
-    plant = PhysicalPlant(design, servo, problem.mass, coordinates)
     x1, x2, x3_0, x4_0 = problem.initial_state(x3_0, x4_0)
+    if _use_compiled(engine, problem, design, coordinates, method, max_step):
+        return _simulate_compiled(problem, design, servo, x3_0, x4_0, rtol, atol, int(n_out))
+    plant = PhysicalPlant(design, servo, problem.mass, coordinates)
     u0 = problem.control(x1, x2, x3_0, x4_0)
     y0 = plant.initial_state(x1, x2, x3_0, x4_0, *u0)
     metric = problem.metric
@@ -161,25 +174,73 @@ def simulate_physical(problem: Problem, design: Design, x3_0: float,
     if not sol.success:
         raise InfeasibleError(f"physical plant integration failed from x3_0 = {x3_0}: "
                               f"{sol.message}")
+    return _result(problem, design, servo, plant, sol.t, sol.y[:8], float(sol.y[8, -1]),
+                   float(sol.y[9, -1]), sol.y[10:13, -1], x3_0, x4_0, sol.nfev, sol.message)
+
+
+def _result(problem: Problem, design: Design, servo: Servo, plant: PhysicalPlant, t, y,
+            motor_work: float, motor_work_per_motor: float, terms, x3_0: float, x4_0: float,
+            nfev: int, message: str) -> PhysicalResult:
+    """The :class:`PhysicalResult` of plant states ``y`` (8 x n) sampled at ``t``."""
     rows, us, ss = [], [], []
-    for j in range(sol.t.size):
-        y = sol.y[:8, j]
-        rb, k = plant.actual_coordinates(y)
-        u = problem.control(y[0], y[1], rb, k)
-        rows.append(plant.outputs(y, *u))
+    for j in range(t.size):
+        yj = y[:, j]
+        rb, k = plant.actual_coordinates(yj)
+        u = problem.control(yj[0], yj[1], rb, k)
+        rows.append(plant.outputs(yj, *u))
         us.append(u)
-        ss.append(design.kinematics((y[2], y[3]), y[0]))
+        ss.append(design.kinematics((yj[2], yj[3]), yj[0]))
     outputs = {name: np.array([row[name] for row in rows]) for name in rows[0]}
     u = np.array(us, dtype=float).T
     h = eq.manifold_residual(problem.mass, problem.motion.coefficients, outputs["position"],
                              outputs["equilibrium"], outputs["stiffness"])
-    terms = sol.y[10:13, -1]
+    terms = np.asarray(terms, dtype=float)
     return PhysicalResult(
-        t=sol.t, outputs=outputs, u=u, h=h, spring_state=np.array(ss, dtype=float).T,
-        motor_work=float(sol.y[8, -1]), motor_work_per_motor=float(sol.y[9, -1]),
+        t=t, outputs=outputs, u=u, h=h, spring_state=np.array(ss, dtype=float).T,
+        motor_work=motor_work, motor_work_per_motor=motor_work_per_motor,
         cost_terms=terms, J=float(np.dot(problem.weights, terms)), x3_0=x3_0, x4_0=x4_0,
-        problem=problem, design=design, servo=servo, nfev=sol.nfev, message=sol.message)
+        problem=problem, design=design, servo=servo, nfev=nfev, message=message)
 
 
-__all__ = ["ATOL", "RTOL", "PhysicalResult", "operating_box", "problem_for_design",
+#: The values of ``simulate_physical(engine=...)``.
+ENGINES = ("reference", "compiled")
+
+
+def _use_compiled(engine, problem: Problem, design: Design, coordinates, method: str,
+                  max_step: float) -> bool:
+    """Whether ``simulate_physical`` runs the compiled engine (see its ``engine``)."""
+    if engine is not None and engine not in ENGINES:
+        raise ProblemError(f"unknown engine {engine!r} for the physical plant; choose "
+                           f"{' or '.join(ENGINES)} (or leave it out: the fastest built)")
+    if engine == "reference":
+        return False
+    reason = cp.unsupported_reason(problem, design, coordinates=coordinates, method=method,
+                                   max_step=max_step)
+    if engine == "compiled":
+        if reason is not None:
+            raise ProblemError(f"engine='compiled' cannot run this physical plant: {reason}; "
+                               f"use engine='reference'")
+        cp.load()  # CompiledEngineUnavailable (a ProblemError) saying why
+        return True
+    return reason is None and cp.availability()[0]
+
+
+def _simulate_compiled(problem: Problem, design: Design, servo: Servo, x3_0: float,
+                       x4_0: float, rtol: float, atol: float, n_out: int) -> PhysicalResult:
+    """``simulate_physical`` on the compiled engine (checked inputs)."""
+    T = problem.horizon
+    run = cp.compiled_physical_run(problem, design, x3_0, x4_0, np.linspace(0.0, T, n_out),
+                                   servo=servo, rtol=rtol, atol=atol)
+    rec = run.record
+    if run.status != OK:
+        raise InfeasibleError(f"physical plant of {design.name!r} from x3_0 = {x3_0}, "
+                              f"x4_0 = {x4_0:.6g} left its valid range: {run.message}",
+                              float(rec["t_end"]), float(rec["y"][7]))
+    plant = PhysicalPlant(design, servo, problem.mass, "auto")
+    return _result(problem, design, servo, plant, run.t, run.samples[:8],
+                   float(rec["motor_work"][0]), float(rec["motor_work"][1]),
+                   rec["cost_terms"], x3_0, x4_0, int(rec["nfev"]),
+                   "The solver successfully reached the end of the integration interval.")
+
+__all__ = ["ATOL", "ENGINES", "RTOL", "PhysicalResult", "operating_box", "problem_for_design",
            "simulate_physical"]

@@ -1,0 +1,154 @@
+/*
+ * physical_loop.c - the physical closed loop integrated by DOP853 (see physical_loop.h).
+ *
+ * The right-hand side is simulate_physical's (vsa_embody/simulate/physical.py), term by
+ * term, from the C twins: vsa_physical.c for the plant, vsa_equations.c for the law and
+ * the cost integrands.
+ */
+#include "physical_loop.h"
+
+#include <math.h>
+#include <string.h>
+
+#include "vsa_equations.h"
+
+#define NY_MAX VSA_PHYSICAL_N_STATES
+
+#include "dop853.h"
+
+#define NZ VSA_PHYSICAL_N_STATES
+
+typedef struct {
+    ode base;  /* first member: the integrator's view */
+    const vsa_physical_problem *p;
+    double x3_0, x4_0;
+    const double *t_eval;
+    long n_eval, next;   /* next: the first t_eval not yet sampled */
+    double *samples;     /* n_eval rows of NZ values */
+} physical_ctx;
+
+/* d/dt of the 13 states: the plant under the law at (r, v, r-bar(q), k(q)), the two motor
+ * work integrands and the three cost integrands.  Outside the plant's domain (q2 <= q1 or
+ * k_d <= 0) it flags the evaluation (ode.domain) and returns NaN rates. */
+static void physical_rhs(ode *s, const double *z, double *dz) {
+    const physical_ctx *ctx = (const physical_ctx *)s;
+    const vsa_loop_problem *lp = &ctx->p->loop;
+    const VsaPlantParams *pp = &ctx->p->plant;
+    double coords[2], u[2], tau[2];
+    const double qdot[2] = {z[4], z[5]};
+    int i, status = vsa_S(pp->a, pp->p, z[2], z[3], coords);
+    if (status == VSA_PLANT_OK) {
+        vsa_control_law(lp->mass, lp->coefficients, lp->n_coefficients, lp->w11, lp->w12,
+                        lp->w22, lp->lambda, lp->fixed_stiffness, z[0], z[1], coords[0],
+                        coords[1], u);
+        status = vsa_power_law_rhs(pp, z, u[0], u[1], dz, tau);
+    }
+    if (status != VSA_PLANT_OK) {
+        s->domain = 1;
+        for (i = 0; i < NZ; i++) dz[i] = NAN;
+        return;
+    }
+    vsa_motor_work_rates(tau, qdot, dz + VSA_PLANT_N_STATES);
+    vsa_cost_terms(lp->w11, lp->w12, lp->w22, ctx->x3_0, ctx->x4_0, coords[0], coords[1], u[0],
+                   u[1], dz + VSA_PLANT_N_STATES + VSA_PLANT_N_WORK);
+}
+
+/* solve_ivp's t_eval: the points t_old < t <= t_new of this step (the first step also
+ * takes t = 0) from the step's dense output. */
+static int sample_step(ode *s, void *data, double t_old, double t_new, double h,
+                       const double *y_old, const double *y_new, stages K) {
+    physical_ctx *ctx = (physical_ctx *)s;
+    dense_poly F;
+    int i, have_dense = 0;
+    (void)data;
+    while (ctx->next < ctx->n_eval && ctx->t_eval[ctx->next] <= t_new) {
+        double *row = ctx->samples + ctx->next * NZ;
+        if (!have_dense) {
+            dense_coefficients(s, NZ, physical_rhs, y_old, y_new, h, K, F);
+            have_dense = 1;
+        }
+        for (i = 0; i < NZ; i++)
+            row[i] = dense_value(F, y_old, (ctx->t_eval[ctx->next] - t_old) / h, i);
+        ctx->next++;
+    }
+    return VSA_LOOP_OK;
+}
+
+static int plant_ok(const vsa_physical_problem *p) {
+    const VsaPlantParams *pp = &p->plant;
+    int i;
+    if (!(pp->mass == p->loop.mass)) return 0;
+    if (!(pp->a > 0.0) || !isfinite(pp->a) || !(pp->p > 1.0) || !isfinite(pp->p)) return 0;
+    for (i = 0; i < 2; i++) {
+        if (!(pp->inertia[i] > 0.0) || !isfinite(pp->inertia[i])) return 0;
+        if (!(pp->kp[i] > 0.0) || !isfinite(pp->kp[i])) return 0;
+        if (!(pp->kd[i] >= 0.0) || !isfinite(pp->kd[i])) return 0;
+    }
+    return 1;
+}
+
+int vsa_physical_abi(long *problem_size, long *result_size) {
+    *problem_size = (long)sizeof(vsa_physical_problem);
+    *result_size = (long)sizeof(vsa_physical_result);
+    return VSA_PHYSICAL_ABI_VERSION;
+}
+
+int vsa_physical_loop(const vsa_physical_problem *p, double x3_0, double x4_0, long n_eval,
+                      const double *t_eval, double *samples, vsa_physical_result *out) {
+    const vsa_loop_problem *lp = &p->loop;
+    double z[NY_MAX], u0[2];
+    physical_ctx ctx;
+    ode_progress pr;
+    long i;
+    int status;
+
+    memset(out, 0, sizeof *out);
+    out->status = VSA_LOOP_BAD_INPUT;
+    if (!vsa_loop_problem_ok(lp) || !plant_ok(p) || !isfinite(x3_0) || !(x4_0 > 0.0) ||
+        !isfinite(x4_0) || n_eval < 0 || (n_eval > 0 && (!t_eval || !samples)))
+        return out->status;
+    for (i = 0; i < n_eval; i++)
+        if (!(t_eval[i] >= 0.0 && t_eval[i] <= lp->horizon) ||
+            (i > 0 && !(t_eval[i] >= t_eval[i - 1])))
+            return out->status;
+    vsa_control_law(lp->mass, lp->coefficients, lp->n_coefficients, lp->w11, lp->w12, lp->w22,
+                    lp->lambda, lp->fixed_stiffness, lp->x1_0, lp->x2_0, x3_0, x4_0, u0);
+    if (!isfinite(u0[0]) || !isfinite(u0[1]) ||
+        vsa_power_law_initial_state(&p->plant, lp->x1_0, lp->x2_0, x3_0, x4_0, u0[0], u0[1], z)
+            != VSA_PLANT_OK)
+        return out->status;
+    for (i = VSA_PLANT_N_STATES; i < NZ; i++) z[i] = 0.0;
+    ctx.base.nfev = 0;
+    ctx.p = p;
+    ctx.x3_0 = x3_0;
+    ctx.x4_0 = x4_0;
+    ctx.t_eval = t_eval;
+    ctx.n_eval = n_eval;
+    ctx.next = 0;
+    ctx.samples = samples;
+    status = dop853_solve(&ctx.base, NZ, physical_rhs, z, lp->horizon, lp->rtol, lp->atol,
+                          lp->max_steps, n_eval > 0 ? sample_step : NULL, NULL, &pr);
+    if (status == VSA_LOOP_STEP_TOO_SMALL && ctx.base.domain_seen)
+        status = VSA_LOOP_STIFFNESS_ZERO;
+    for (i = 0; i < VSA_PLANT_N_STATES; i++) out->y[i] = z[i];
+    out->motor_work[0] = z[8];
+    out->motor_work[1] = z[9];
+    for (i = 0; i < 3; i++) out->cost_terms[i] = z[10 + i];
+    out->J = lp->weights[0] * z[10] + lp->weights[1] * z[11] + lp->weights[2] * z[12];
+    out->t_end = pr.t;
+    out->nfev = ctx.base.nfev;
+    out->nsteps = pr.nsteps;
+    out->nrejected = pr.nrejected;
+    out->n_samples = ctx.next;
+    out->status = status;
+    return status;
+}
+
+long vsa_physical_loop_batch(long n, const vsa_physical_problem *p, const double *x3_0,
+                             const double *x4_0, vsa_physical_result *out) {
+    long i, ok = 0;
+    for (i = 0; i < n; i++)
+        if (vsa_physical_loop(&p[i], x3_0[i], x4_0[i], 0, NULL, NULL, &out[i]) == VSA_LOOP_OK)
+            ok++;
+    return ok;
+}
