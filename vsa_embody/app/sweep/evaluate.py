@@ -23,7 +23,6 @@ that is only invalid in combination (axes validated one at a time) gives
 
 from __future__ import annotations
 
-import inspect
 import math
 import os
 import socket
@@ -106,6 +105,7 @@ def evaluate_chunk(points: list[dict]) -> list[dict]:
                  Job(problem.with_(fixed_stiffness=True), method, opts)]
         live.append((point, row, problem))
     results = optimize_many(jobs)
+    plants: list[dict] = []  # the physical plant's cases of the points with motor work
     for k, (point, row, problem) in enumerate(live):
         best, fixed = results[2 * k], results[2 * k + 1]
         if _failed(row, "variable stiffness", best):
@@ -117,14 +117,13 @@ def evaluate_chunk(points: list[dict]) -> list[dict]:
                    saving=_ratio_saving(best.J, fixed.J))
         if point["motor_work"]:
             try:
-                _motor_work(row, point["settings"], problem, best.x3_0, fixed.x3_0)
-            except InfeasibleError as exc:
-                row.update(status="infeasible", reason=f"physical plant: {exc}")
-                continue
-            except ProblemError as exc:
-                row.update(status="invalid", reason=f"physical plant: {exc}")
-                continue
+                plants.append(_plant_cases(row, point["settings"], problem, best.x3_0,
+                                           fixed.x3_0))
+            except (InfeasibleError, ProblemError) as exc:
+                _failed(row, "physical plant", exc)
+            continue
         row["status"] = "ok"
+    _run_plants(plants)
     share = 1.0 / max(len(rows), 1)
     seconds, cpu = time.perf_counter() - t0, time.process_time() - c0
     for row in rows:
@@ -155,10 +154,15 @@ def physical_engine(engine: object) -> str | None:
     return "compiled" if canonical("engine", str(engine)) == "compiled" else "reference"
 
 
-def _motor_work(row: dict, s: dict, problem, x3_optimal: float, x3_fixed: float) -> None:
-    """E_abs and E_sum of the optimum, the first guess and the fixed-stiffness optimum on
-    the design's physical plant, and the first guess's ideal J (all on the point's
-    engine)."""
+#: The physical plant's cases of a point: row suffix, which problem (variable / fixed).
+PLANT_CASES = (("optimal", "base"), ("first_guess", "base"), ("fixed", "fixed"))
+
+
+def _plant_cases(row: dict, s: dict, problem, x3_optimal: float, x3_fixed: float) -> dict:
+    """A point's three physical-plant cases (the optimum, the first guess, the fixed-
+    stiffness optimum), with the controller's W = M~ of the design, and the first guess's
+    ideal J on the point's engine (written into ``row``)."""
+    from ...designs.physical import Servo
     from ...designs.registry import get_design
     from ...search.engines import CostEvaluator, resolve_engine
     from ...search.motion import motion_mean
@@ -174,28 +178,91 @@ def _motor_work(row: dict, s: dict, problem, x3_optimal: float, x3_fixed: float)
     if not math.isfinite(J_first):
         raise InfeasibleError(f"the first guess x3_0 = {x3_first:.6g} has no finite cost: "
                               f"{ev.last_error or 'the run lost its stiffness'}")
+    row["x3_0_first_guess"], row["J_first_guess"] = x3_first, J_first
     servo = plant_servo(s)
-    plant = physical_engine(s.get("engine"))
-    for suffix, prob, x3 in (("optimal", base, x3_optimal), ("first_guess", base, x3_first),
-                             ("fixed", fixed, x3_fixed)):
-        res = run_physical(prob, design, x3, engine=plant, **servo)
-        row[f"E_abs_{suffix}"] = res.motor_work
-        row[f"E_sum_{suffix}"] = res.motor_work_per_motor
-    row["x3_0_first_guess"] = x3_first
-    row["J_first_guess"] = J_first
+    return {"row": row, "design": design, "problems": {"base": base, "fixed": fixed},
+            "x3": {"optimal": x3_optimal, "first_guess": x3_first, "fixed": x3_fixed},
+            "servo": Servo.from_bandwidth(design, servo["bandwidth"], servo["damping"]),
+            "engine": physical_engine(s.get("engine"))}
+
+
+def _on_compiled_plant(case: dict) -> bool:
+    """Whether a point's plant runs in the compiled engine (see ``simulate_physical``'s
+    ``engine``: None takes it where it is built and knows the design)."""
+    from ...simulate import compiled_physical as cp
+    if case["engine"] == "reference":
+        return False
+    reason = cp.unsupported_reason(case["problems"]["base"], case["design"])
+    if case["engine"] == "compiled" and reason is not None:
+        raise ProblemError(f"engine 'compiled' cannot run this physical plant: {reason}")
+    return reason is None and (case["engine"] == "compiled" or cp.availability()[0])
+
+
+def _run_plants(cases: list[dict]) -> None:
+    """Run the physical cases of a chunk's points and fill their rows: those on the compiled
+    plant in one batched C call, the others one by one (scipy)."""
+    compiled, single = [], []
+    for case in cases:
+        try:
+            (compiled if _on_compiled_plant(case) else single).append(case)
+        except ProblemError as exc:
+            _failed(case["row"], "physical plant", exc)
+    if compiled:
+        _run_compiled_plants(compiled)
+    for case in single:
+        try:
+            for suffix, which in PLANT_CASES:
+                res = run_physical(case["problems"][which], case["design"], case["x3"][suffix],
+                                   engine="reference", servo=case["servo"])
+                _store_work(case["row"], suffix, res.motor_work, res.motor_work_per_motor)
+        except (InfeasibleError, ProblemError) as exc:
+            _failed(case["row"], "physical plant", exc)
+            continue
+        _finish(case["row"])
+
+
+def _run_compiled_plants(cases: list[dict]) -> None:
+    from ...simulate.compiled_physical import compiled_physical_batch
+    probs, designs, servos, x3 = [], [], [], []
+    for case in cases:
+        for suffix, which in PLANT_CASES:
+            probs.append(case["problems"][which])
+            designs.append(case["design"])
+            servos.append(case["servo"])
+            x3.append(case["x3"][suffix])
+    batch = compiled_physical_batch(probs, designs, x3, servos=servos)
+    messages = batch.messages()
+    for k, case in enumerate(cases):
+        lost = [i for i in range(3 * k, 3 * k + 3) if not batch.feasible[i]]
+        if lost:
+            i = lost[0]
+            case["row"].update(status="infeasible", reason=(
+                f"physical plant: {case['design'].name!r} from x3_0 = {x3[i]} left its valid "
+                f"range: {messages[i]}"))
+            continue
+        for j, (suffix, _) in enumerate(PLANT_CASES):
+            _store_work(case["row"], suffix, float(batch.motor_work[3 * k + j]),
+                        float(batch.motor_work_per_motor[3 * k + j]))
+        _finish(case["row"])
+
+
+def _store_work(row: dict, suffix: str, e_abs: float, e_sum: float) -> None:
+    row[f"E_abs_{suffix}"], row[f"E_sum_{suffix}"] = e_abs, e_sum
+
+
+def _finish(row: dict) -> None:
+    """The motor work's savings; the point is ok."""
     row["E_abs_saving_fixed"] = _ratio_saving(row["E_abs_optimal"], row["E_abs_fixed"])
     row["E_abs_saving_first_guess"] = _ratio_saving(row["E_abs_optimal"],
                                                     row["E_abs_first_guess"])
+    row["status"] = "ok"
 
 
 def run_physical(problem, design, x3_0: float, *, engine: str | None, **servo):
     """One physical-plant run for its motor work (two output samples: E_abs and E_sum are
     integrated as states, so the output grid does not change them)."""
     from ...simulate.physical import simulate_physical
-    kwargs = dict(servo, n_out=2)
-    if "engine" in inspect.signature(simulate_physical).parameters:
-        kwargs["engine"] = engine
-    return simulate_physical(problem, design, x3_0, **kwargs)
+    return simulate_physical(problem, design, x3_0, n_out=2, engine=engine, **servo)
 
 
 __all__ = ["COLUMNS", "empty_row", "evaluate_chunk", "evaluate_point", "physical_engine",
