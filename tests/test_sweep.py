@@ -6,6 +6,7 @@ from __future__ import annotations
 import json
 import math
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -159,10 +160,10 @@ def test_kill_and_resume_stores_every_point_exactly_once(tmp_path, built_default
     out = tmp_path / "out"
     spec_file.write_text(_toml({**FAST, "horizon": 3.0},
                                {"x1_0": {"linspace": [-2.0, -1.0, 5]}, "gamma": [2.0, 3.0]},
-                               out=str(out), workers=2))
+                               out=str(out), workers=2, chunk=1))
     proc = subprocess.Popen([sys.executable, "-m", "vsa_embody", "sweep", str(spec_file),
-                             "--no-plots"], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                            text=True)
+                             "--no-plots", "--no-dashboard"], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True)
     points = out / "points"
     deadline = time.monotonic() + 60
     while time.monotonic() < deadline and len(list(points.glob("*.json"))) < 2:
@@ -200,6 +201,7 @@ def test_cli_sweep_writes_tables_and_plots(tmp_path, built_default):
                         str(out), "-q"], capture_output=True, text=True, timeout=120)
     assert p.returncode == 0, p.stderr
     assert "2 points: 2 ok" in p.stdout and "2 computed" in p.stdout
+    assert re.search(r"Dask dashboard at http://[^ ]+:\d+/status", p.stderr), p.stderr
     assert (out / "plots" / "gamma.png").stat().st_size > 1000
     assert Path(out / "results.csv").exists()
 
@@ -213,7 +215,7 @@ def test_a_killed_worker_loses_no_point(tmp_path, built_default):
 
     from dask.distributed import Client, LocalCluster
     with LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                      dashboard_address=":0") as cluster:
+                      dashboard_address=None) as cluster:
         spec = spec_from_dict({"base": {**FAST, "horizon": 3.0},
                                "axes": {"x1_0": {"linspace": [-2.0, -1.0, 6]}},
                                "out": str(tmp_path / "out")})

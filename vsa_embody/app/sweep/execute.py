@@ -1,7 +1,8 @@
 """Running a sweep on Dask (``dask.distributed``), resumably, with a progress bar.
 
 :func:`run_sweep` skips the points already in the store, submits the rest as tasks
-(chunks of ``spec.chunk`` points, :func:`.evaluate.evaluate_chunk`) to a Dask
+(chunks of ``spec.chunk`` points, or :func:`.spec.auto_chunk`'s,
+:func:`.evaluate.evaluate_chunk`) to a Dask
 cluster — by default a ``LocalCluster`` with one single-threaded worker process per
 core of this machine, or the existing cluster at ``scheduler`` — and stores every
 task's rows the moment it completes.  The client is the only writer, so workers
@@ -35,7 +36,7 @@ from dataclasses import dataclass, field
 from ... import settings as S
 from ...errors import ProblemError, VsaError
 from .evaluate import evaluate_chunk
-from .spec import SweepSpec, check_grid_size, check_workers
+from .spec import SweepSpec, auto_chunk, check_grid_size, check_workers
 from .store import SweepStore
 
 
@@ -253,9 +254,6 @@ def _run_locked(spec: SweepSpec, store: SweepStore, scheduler, workers, progress
 def _compute(spec: SweepSpec, todo, store: SweepStore, summary: SweepSummary,
              scheduler, workers, progress: bool, log, dashboard: bool = False) -> None:
     from dask.distributed import as_completed
-    chunks = [todo[i:i + spec.chunk] for i in range(0, len(todo), spec.chunk)]
-    payloads = [[{"index": p.index, "key": p.key, "values": p.values, "settings": p.settings,
-                  "motor_work": spec.motor_work} for p in chunk] for chunk in chunks]
     t0 = time.perf_counter()
     client = start_client(scheduler, workers, probe=False, dashboard=dashboard)
     try:
@@ -263,9 +261,14 @@ def _compute(spec: SweepSpec, todo, store: SweepStore, summary: SweepSummary,
         summary.startup_seconds = time.perf_counter() - t0
         summary.workers = len(client.scheduler_info().get("workers", {}))
         summary.scheduler = str(client.scheduler.address)
+        size = spec.chunk or auto_chunk(len(todo), summary.workers)
+        chunks = [todo[i:i + size] for i in range(0, len(todo), size)]
+        payloads = [[{"index": p.index, "key": p.key, "values": p.values,
+                      "settings": p.settings, "motor_work": spec.motor_work} for p in chunk]
+                    for chunk in chunks]
         log(f"sweep: {len(chunks)} tasks on {summary.workers} Dask workers at "
             f"{summary.scheduler} (started in {summary.startup_seconds:.1f} s)")
-        summary.dashboard = dashboard_link(client)
+        summary.dashboard = dashboard_link(client) if dashboard or scheduler else ""
         if summary.dashboard:
             log(f"sweep: Dask dashboard at {summary.dashboard} (progress, workers, load); "
                 f"redraw the plots meanwhile with --plot-only")
@@ -308,9 +311,15 @@ def dashboard_link(client) -> str:
 
 
 def _warm_up() -> None:
-    """Import the optimisers and the physical plant on a worker."""
-    from ...search import methods  # noqa: F401
-    from ...simulate import physical  # noqa: F401
+    """Import what a point needs on a worker (the optimisers, scipy's Brent, the physical
+    plant) and load the compiled engine where it is built."""
+    import scipy.optimize  # noqa: F401  (minimize imports it on first use: ~0.5 s)
+
+    from ...designs import registry  # noqa: F401
+    from ...search import lockstep, motion  # noqa: F401
+    from ...simulate import compiled_physical, physical  # noqa: F401
+    from . import evaluate  # noqa: F401
+    compiled_physical.availability()
 
 
 def _close(client) -> None:

@@ -6,7 +6,7 @@ A spec is a TOML file::
     motor_work = true                      # also run the physical plant (E_abs, E_sum)
     workers = 2                            # local cluster size (default: this machine's cores)
     # scheduler = "tcp://host:8786"        # an existing Dask cluster instead
-    chunk = 1                              # grid points per Dask task
+    # chunk = 8                            # grid points per Dask task (default: auto)
 
     [base]                                 # scenario settings (keys of a scenario file)
     motion = "duffing"
@@ -98,7 +98,8 @@ class SweepSpec:
         base: the base settings (validated scenario keys, the sweep's defaults applied).
         axes: the grid axes in order.
         motor_work: whether every point also runs the physical plant.
-        out: output folder; workers / scheduler: where to run; chunk: points per task.
+        out: output folder; workers / scheduler: where to run; chunk: points per task
+            (None: :func:`auto_chunk`).
         source: the spec file (None for a spec built in code).
     """
 
@@ -108,7 +109,7 @@ class SweepSpec:
     out: Path = Path("results/sweep")
     workers: int | None = None
     scheduler: str | None = None
-    chunk: int = 1
+    chunk: int | None = None
     source: Path | None = None
     _points: list[Point] | None = field(default=None, repr=False, compare=False)
 
@@ -179,7 +180,7 @@ def spec_from_dict(data: dict, where: str = "sweep spec",
                      out=Path(_string(data, "out", where) or default_out),
                      workers=workers,
                      scheduler=_string(data, "scheduler", where),
-                     chunk=_positive_int(data, "chunk", where) or 1)
+                     chunk=_positive_int(data, "chunk", where))
     if not motor_work:
         plant = [k for k in PLANT_AXES if base.get(k) is not None]
         if plant:
@@ -203,6 +204,20 @@ def _positive_int(data: dict, key: str, where: str) -> int | None:
     if isinstance(value, bool) or not isinstance(value, int) or value < 1:
         raise ProblemError(f"{key} in {where} must be a positive integer, got {value!r}")
     return value
+
+
+#: Tasks per worker that :func:`auto_chunk` aims at, and its largest chunk.
+TASKS_PER_WORKER = 4
+MAX_AUTO_CHUNK = 32
+
+
+def auto_chunk(points: int, workers: int) -> int:
+    """Points per task when the spec sets no ``chunk``: about :data:`TASKS_PER_WORKER`
+    tasks per worker (a task's points share their compiled calls, and fewer tasks cost
+    the scheduler less), at most :data:`MAX_AUTO_CHUNK` points (a finished task is what
+    the store saves, the progress line counts and a lost worker loses)."""
+    per_task = math.ceil(points / (TASKS_PER_WORKER * max(workers, 1)))
+    return max(1, min(MAX_AUTO_CHUNK, per_task))
 
 
 def check_grid_size(sizes: dict[str, int], where: str = "sweep spec") -> int:
@@ -370,6 +385,7 @@ def plant_servo(s: dict[str, object]) -> dict[str, float]:
             "damping": check_finite("servo damping", damping, positive=True)}  # type: ignore[arg-type]
 
 
-__all__ = ["Axis", "DEFAULT_PLANT_DESIGN", "LIST_AXES", "PLANT_AXES", "PROBLEM_AXES", "Point",
-           "SweepSpec", "axis_names", "check_grid_size", "check_workers", "load_spec",
-           "plant_servo", "point_key", "point_settings", "spec_from_dict", "worker_settings"]
+__all__ = ["Axis", "DEFAULT_PLANT_DESIGN", "LIST_AXES", "MAX_AUTO_CHUNK", "PLANT_AXES",
+           "PROBLEM_AXES", "Point", "SweepSpec", "TASKS_PER_WORKER", "auto_chunk",
+           "axis_names", "check_grid_size", "check_workers", "load_spec", "plant_servo",
+           "point_key", "point_settings", "spec_from_dict", "worker_settings"]
