@@ -42,9 +42,12 @@ def _value_ticks(ax, axis, which: str) -> None:
     set_scale, set_ticks = ((ax.set_xscale, ax.set_xticks) if which == "x"
                             else (ax.set_yscale, ax.set_yticks))
     set_scale("log" if axis.log else "linear")
-    if len(axis.values) <= 12:
-        set_ticks(axis.values, [f"{v:.3g}" for v in axis.values])
-        set_ticks([], minor=True)
+    values = axis.values
+    if len(values) > 12:  # every k-th value, about six ticks, the last one included
+        step = -(-(len(values) - 1) // 6)
+        values = values[::-1][::step][::-1]
+    set_ticks(values, [f"{v:.3g}" for v in values])
+    set_ticks([], minor=True)
 
 
 def _edges(values: np.ndarray, log: bool) -> np.ndarray:
