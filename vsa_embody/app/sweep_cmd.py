@@ -49,6 +49,9 @@ def run(args: argparse.Namespace) -> int:
     out = Path(args.out) if args.out is not None else spec.out
     if args.plot_only:
         return plot_only(spec, out)
+    if not (args.scheduler or spec.scheduler):
+        from .sweep.execute import start_fork_server
+        start_fork_server()  # the workers' imports, while this process checks and plans
     plots_to_write = [] if args.no_plots else [f"plots/{n}" for n in plot_names(spec)]
     with SweepStore(out).lock(plots_to_write):
         res = run_sweep(spec, scheduler=args.scheduler, workers=args.workers, out=out,

@@ -204,10 +204,46 @@ def start_client(scheduler: str | None = None, workers: int | None = None,
     # future (counted and reported in the summary), while the ERROR records of a cluster
     # shutting down after a Ctrl-C (a worker's heartbeat to the closed scheduler) are
     # tracebacks on the user's terminal that say nothing about the results.
-    cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
-                           dashboard_address=":0" if dashboard else None,
-                           silence_logs=logging.CRITICAL)
+    import dask
+    method = {"distributed.worker.multiprocessing-method": "forkserver"} if _FORK_SERVER else {}
+    with dask.config.set(method):
+        cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
+                               dashboard_address=":0" if dashboard else None,
+                               silence_logs=logging.CRITICAL)
     return Client(cluster)
+
+
+#: What a local worker imports, once, in the fork server that forks the workers.
+WORKER_MODULES = ("distributed", "scipy.optimize", "vsa_embody.app.sweep.evaluate",
+                  "vsa_embody.search.lockstep", "vsa_embody.search.motion",
+                  "vsa_embody.simulate.compiled_physical", "vsa_embody.designs.registry")
+#: Whether :func:`start_fork_server` runs one for this process's local clusters.
+_FORK_SERVER = False
+
+
+def start_fork_server() -> bool:
+    """Start, in the background, the process that the local cluster's workers are forked
+    from (``multiprocessing``'s fork server), with :data:`WORKER_MODULES` imported in it
+    once; returns whether it started (POSIX only).
+
+    Dask spawns each worker as a fresh interpreter that imports numpy, scipy, distributed
+    and this package on its own: seconds of CPU per worker, and as many again to tear it
+    down.  Forked from the server, the workers start with those imports done.  The command
+    line calls this first thing, so the server's imports overlap the client's own start.
+    The server keeps the environment it starts with (``$VSA_EMBODY_MODELS``, ...): a
+    process that changes it later (a test suite) should not use it."""
+    global _FORK_SERVER
+    import multiprocessing
+    if "forkserver" not in multiprocessing.get_all_start_methods():
+        return False
+    from multiprocessing import forkserver
+    multiprocessing.get_context("forkserver").set_forkserver_preload(list(WORKER_MODULES))
+    forkserver.ensure_running()
+    import distributed.utils as du
+    if hasattr(du, "_forkserver_preload_set"):
+        du._forkserver_preload_set = True  # distributed would replace the preload list
+    _FORK_SERVER = True
+    return True
 
 
 def run_sweep(spec: SweepSpec, *, scheduler: str | None = None, workers: int | None = None,
@@ -332,5 +368,5 @@ def _close(client) -> None:
         pass
 
 
-__all__ = ["Progress", "SweepSummary", "dashboard_link", "probe_scheduler", "run_sweep",
-           "start_client"]
+__all__ = ["Progress", "SweepSummary", "WORKER_MODULES", "dashboard_link", "probe_scheduler",
+           "run_sweep", "start_client", "start_fork_server"]
