@@ -181,6 +181,7 @@ def test_fixed_stiffness_and_control_weight_are_rejected_where_meaningless():
 # --- the `bound` command ----------------------------------------------------
 
 @pytest.mark.slow
+@pytest.mark.subprocess  # the presets run in parallel processes
 def test_bound_command_prints_both_presets(tmp_path, capsys, built_default):
     from vsa_embody.app.cli import main
     assert main(["bound", "--horizon", "2", "--out", str(tmp_path), "--no-figures",

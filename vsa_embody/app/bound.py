@@ -44,6 +44,7 @@ class PresetStudy:
     v0: SimulationResult = field(repr=False)
     optimum: object = field(repr=False)
     seconds: float = 0.0
+    figure: Path | None = None
 
 
 def gap_percent(J: float, J_star: float, atol: float = 1e-9) -> float:
@@ -84,15 +85,53 @@ def study_preset(problem: Problem, cost: str, *, x4_min: float | None = None,
         b = pointwise_bound(p, x4_min=x4_min, motion=motion)
         rows.append(BoundRow(p.cost_label, "pointwise bound (exact)", b.x3_0, b.x4_0, b.J,
                              None, f"J* - bound = {opt.J - b.J:.2e}"))
-    v0 = simulate(p, best.x3_0, n_out=opt.t.size)
+    v0 = opt.start_run  # the best v = 0 embodiment, simulated once as Problem 1's guess
+    if v0 is None:
+        v0 = simulate(p, best.x3_0, n_out=opt.t.size)
     return PresetStudy(p.cost_label, rows, v0, opt, time.perf_counter() - t0)
 
 
+def _stderr_log(line: str) -> None:
+    """The progress log of a preset studied in a worker process: a line on stderr."""
+    import sys
+    print(line, file=sys.stderr, flush=True)
+
+
 def bound_study(problem: Problem, costs: Sequence[str] = ("reported", "eq13"), *,
-                x4_min: float | None = None, log: Callable[[str], None] | None = None
+                x4_min: float | None = None, log: Callable[[str], None] | None = None,
+                workers: int | None = None, figures: str | Path | None = None
                 ) -> list[PresetStudy]:
-    """:func:`study_preset` for each cost preset."""
-    return [study_preset(problem, c, x4_min=x4_min, log=log) for c in costs]
+    """:func:`study_preset` for each cost preset, in that order; with ``figures`` (a folder)
+    each study also draws its :func:`bound_figure` there as ``bound_<preset>.png``
+    (``PresetStudy.figure``).
+
+    The presets are independent, so they run in parallel processes, one per preset up to
+    ``workers`` (default: the number of cores); there a given ``log`` becomes a line on
+    stderr per message.  ``workers`` = 1, or a platform without ``fork``, runs them here
+    one after the other.
+    """
+    import multiprocessing
+    import os
+    costs = list(costs)
+    n = min(len(costs), workers or os.cpu_count() or 1)
+    if n <= 1 or "fork" not in multiprocessing.get_all_start_methods():
+        return [_study_and_figure(problem, c, x4_min, log, figures) for c in costs]
+    from concurrent.futures import ProcessPoolExecutor
+    worker_log = _stderr_log if log is not None else None
+    with ProcessPoolExecutor(n, mp_context=multiprocessing.get_context("fork")) as pool:
+        futures = [pool.submit(_study_and_figure, problem, c, x4_min, worker_log, figures)
+                   for c in costs]
+        return [f.result() for f in futures]
+
+
+def _study_and_figure(problem: Problem, cost: str, x4_min: float | None,
+                      log: Callable[[str], None] | None,
+                      figures: str | Path | None) -> PresetStudy:
+    """:func:`study_preset`, and its figure in the folder ``figures`` unless None."""
+    study = study_preset(problem, cost, x4_min=x4_min, log=log)
+    if figures is not None:
+        study.figure = bound_figure(study, Path(figures) / f"bound_{study.cost}.png")
+    return study
 
 
 def format_bound_table(studies: Sequence[PresetStudy]) -> str:

@@ -32,7 +32,7 @@ def run(args: argparse.Namespace) -> int:
     from pathlib import Path
 
     from ..model.problem import COST_PRESETS, check_finite
-    from .bound import bound_figure, bound_study, format_bound_table, study_dict
+    from .bound import bound_study, format_bound_table, study_dict
     from .io import write_text
     if args.cost is not None or args.weights is not None:
         raise ProblemError("bound compares cost presets; choose them with --presets, "
@@ -48,13 +48,13 @@ def run(args: argparse.Namespace) -> int:
     problem = problem_from_settings(s)
     x4_min = check_finite("x4_min", S.get("x4_min", s["x4_min"]), positive=True)
     log = (lambda line: print(line, file=sys.stderr, flush=True)) if not args.quiet else None
-    studies = bound_study(problem, args.presets, x4_min=x4_min, log=log)
-    table = format_bound_table(studies)
     out = Path(args.out)
+    studies = bound_study(problem, args.presets, x4_min=x4_min, log=log,
+                          figures=None if args.no_figures else out)
+    table = format_bound_table(studies)
     data = study_dict(studies)
     written = [write_json(out / "bound.json", data), write_text(out / "bound.md", table + "\n")]
-    if not args.no_figures:
-        written += [bound_figure(st, out / f"bound_{st.cost}.png") for st in studies]
+    written += [st.figure for st in studies if st.figure is not None]
     if args.json:
         print(to_json(data, indent=None))
     else:

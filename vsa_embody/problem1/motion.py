@@ -56,12 +56,28 @@ def _period(sol, problem: Problem) -> float | None:
     return float(res.x)
 
 
+#: How many integrated motions :func:`desired_motion_dense` remembers.
+MEMO_SIZE = 8
+_MEMO: dict[tuple, tuple[object, float | None]] = {}
+
+
 def desired_motion_dense(problem: Problem, *, rtol: float | None = None,
                          atol: float | None = None) -> DesiredMotion:
     """Integrate the desired motion once with dense output (and find its period);
-    ``rtol``, ``atol`` None: the registry's ``motion.rtol``, ``motion.atol``."""
+    ``rtol``, ``atol`` None: the registry's ``motion.rtol``, ``motion.atol``.
+
+    The motion depends only on phi's coefficients, (x1°, x2°), T and the tolerances, so
+    the last :data:`MEMO_SIZE` are remembered by those: ``vsa-embody bound`` asks for the
+    same motion under every cost preset, and finding its period costs as much as
+    integrating it.
+    """
     rtol, atol = get("motion.rtol", rtol), get("motion.atol", atol)
     c = problem.motion.coefficients
+    key = (tuple(float(v) for v in c), float(problem.x1_0), float(problem.x2_0),
+           float(problem.horizon), float(rtol), float(atol))
+    memo = _MEMO.get(key)
+    if memo is not None:
+        return DesiredMotion(problem, *memo)
 
     def rhs(_t, y):
         return [y[1], eq.phi(c, y[0])]
@@ -70,4 +86,8 @@ def desired_motion_dense(problem: Problem, *, rtol: float | None = None,
                     method="DOP853", rtol=rtol, atol=atol, dense_output=True)
     if not sol.success:
         raise InfeasibleError(f"desired motion could not be integrated: {sol.message}")
-    return DesiredMotion(problem, sol, _period(sol, problem))
+    period = _period(sol, problem)
+    if len(_MEMO) >= MEMO_SIZE:
+        del _MEMO[next(iter(_MEMO))]  # the oldest
+    _MEMO[key] = (sol, period)
+    return DesiredMotion(problem, sol, period)

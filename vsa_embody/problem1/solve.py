@@ -38,6 +38,8 @@ class OptimalResult:
         history: (intervals, J) of every mesh solved.
         converged: whether the last refinement changed J by less than ``mesh_rtol``.
         message: how it ended; problem: the problem solved.
+        start_run: the v = 0 simulation whose x4(t) was the first guess (None when a
+            ``guess`` was given), for a caller that shows it beside the optimum.
     """
 
     J: float
@@ -58,6 +60,7 @@ class OptimalResult:
     problem: Problem
     motion: DesiredMotion = field(repr=False)
     solution: CollocationSolution = field(repr=False)
+    start_run: object = field(default=None, repr=False)
 
     def stiffness(self, t) -> tuple[np.ndarray, np.ndarray]:
         """(x4(t), x4'(t)) of the optimal stiffness history at any t [s]."""
@@ -77,11 +80,12 @@ class OptimalResult:
                 "message": self.message}
 
 
-def _guess_from_simulation(problem: Problem, x3_0: float, mesh: Mesh) -> np.ndarray:
-    """Node values of x4 of the v = 0 loop from x3° (a feasible start for IPOPT)."""
+def _guess_from_simulation(problem: Problem, x3_0: float, mesh: Mesh):
+    """Node values of x4 of the v = 0 loop from x3° (a feasible start for IPOPT), and that
+    run (:class:`vsa_embody.simulate.reference.SimulationResult`)."""
     from ..simulate.reference import simulate
     run = simulate(problem, x3_0, n_out=max(default("n_out"), 8 * mesh.intervals + 1))
-    return np.interp(mesh.node_times(), run.t, run.x[3])
+    return np.interp(mesh.node_times(), run.t, run.x[3]), run
 
 
 def solve_problem1(problem: Problem, *, x4_min: float | None = None, degree: int = 3,
@@ -120,12 +124,13 @@ def solve_problem1(problem: Problem, *, x4_min: float | None = None, degree: int
     if int(intervals) < 1:
         raise ProblemError(f"intervals must be >= 1, got {intervals}")
     mesh = Mesh(int(intervals), int(degree), problem.horizon)
+    start_run = None
     if guess is not None:
         nodes = np.asarray(guess(mesh.node_times()), dtype=float)
     else:
         from ..simulate.reference import desired_mean
         x3 = desired_mean(problem) if start is None else check_finite("start", start)
-        nodes = _guess_from_simulation(problem, x3, mesh)
+        nodes, start_run = _guess_from_simulation(problem, x3, mesh)
     history: list[tuple[int, float]] = []
     converged = False
     sol = None
@@ -162,4 +167,4 @@ def solve_problem1(problem: Problem, *, x4_min: float | None = None, degree: int
             reduced.equilibrium_start(problem, x4_0)), x4_0=x4_0, t=t, x3=x3, x4=x4,
         u=np.array([u1, u2]), v=v, x4_min=x4_min, degree=sol.mesh.degree,
         intervals=sol.mesh.intervals, history=history, converged=converged and sol.success,
-        message=message, problem=problem, motion=motion, solution=sol)
+        message=message, problem=problem, motion=motion, solution=sol, start_run=start_run)
