@@ -295,7 +295,7 @@ def motor_work_comparison(problem: Problem, design: Design, *, bandwidth: float 
                           damping: float | None = None, coordinates="auto", point=None,
                           optimizer_options: dict | None = None,
                           x3_optimal: float | None = None, x3_fixed: float | None = None,
-                          **options) -> list[dict]:
+                          engine: str | None = None, **options) -> list[dict]:
     """Motor work of three embodiments on the physical plant of ``design``.
 
     The controller's W is the design's M~ (:func:`problem_for_design`).  Cases:
@@ -309,7 +309,11 @@ def motor_work_comparison(problem: Problem, design: Design, *, bandwidth: float 
     the physical run's motor work E_abs and E_sum [J] and its largest departure
     from the desired motion.  ``x3_optimal`` / ``x3_fixed`` skip the respective
     optimisation when already known (they must come from the same problem and W).
+    ``engine`` is the physical plant's (:func:`simulate_physical`); unless it is
+    ``"reference"``, the ideal runs and the desired motion come from the compiled engine too
+    where it is built (the same numbers to about 1e-12).
     """
+    from ..simulate import compiled
     opts = dict(optimizer_options or {})
     base = problem_for_design(problem.with_(fixed_stiffness=False), design, point, coordinates)
     fixed = base.with_(fixed_stiffness=True)
@@ -320,13 +324,20 @@ def motor_work_comparison(problem: Problem, design: Design, *, bandwidth: float 
     cases = [("optimal", base, x3_optimal), ("first guess", base, desired_mean(base)),
              ("fixed stiffness", fixed, x3_fixed)]
     n_out = int(get("n_out", options.pop("n_out", None)))
-    td, x1d, _ = desired_motion(base, n_out=n_out)
+    fast = engine != "reference" and compiled.is_available()
+    if fast:
+        td = np.linspace(0.0, base.horizon, n_out)
+        x1d = compiled.compiled_desired_motion(base, td).x1
+    else:
+        td, x1d, _ = desired_motion(base, n_out=n_out)
     rows = []
     for label, prob, x3 in cases:
-        ideal = simulate(prob, x3, n_out=2)
+        J_ideal = (compiled.compiled_run(prob, x3).raise_for_status().J if fast
+                   else simulate(prob, x3, n_out=2).J)
         res = simulate_physical(prob, design, x3, bandwidth=bandwidth, damping=damping,
-                                coordinates=coordinates, n_out=n_out, **options)
-        rows.append({"case": label, "x3_0": float(x3), "x4_0": res.x4_0, "J_ideal": ideal.J,
+                                coordinates=coordinates, n_out=n_out, engine=engine,
+                                **options)
+        rows.append({"case": label, "x3_0": float(x3), "x4_0": res.x4_0, "J_ideal": J_ideal,
                      "cost": prob.cost_label, "motor_work": res.motor_work,
                      "motor_work_per_motor": res.motor_work_per_motor,
                      "deviation_desired": res.deviation(td, x1d)["position"]})
