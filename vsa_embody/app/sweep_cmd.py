@@ -49,13 +49,11 @@ def run(args: argparse.Namespace) -> int:
     out = Path(args.out) if args.out is not None else spec.out
     if args.plot_only:
         return plot_only(spec, out)
-    if not (args.scheduler or spec.scheduler):
-        from .sweep.execute import start_fork_server
-        start_fork_server()  # the workers' imports, while this process checks and plans
     plots_to_write = [] if args.no_plots else [f"plots/{n}" for n in plot_names(spec)]
     with SweepStore(out).lock(plots_to_write):
         res = run_sweep(spec, scheduler=args.scheduler, workers=args.workers, out=out,
-                        progress=not args.quiet, dashboard=not args.no_dashboard)
+                        progress=not args.quiet, dashboard=not args.no_dashboard,
+                        fork_server=True)
         plots = []
         if not args.no_plots and res.computed + res.skipped > 0:
             plots = plot_sweep(spec, res.table, f"{out}/plots")

@@ -183,13 +183,15 @@ def _run_coroutine(coroutine) -> None:
 
 
 def start_client(scheduler: str | None = None, workers: int | None = None,
-                 timeout: float | None = None, probe: bool = True, dashboard: bool = False):
+                 timeout: float | None = None, probe: bool = True, dashboard: bool = False,
+                 fork_server: bool = False):
     """A Dask client: on the cluster at ``scheduler`` (probed first unless ``probe`` is
     false, see :func:`probe_scheduler`; ``timeout`` [s], default
     ``limits.scheduler_timeout``), or on a new ``LocalCluster`` of ``workers``
     single-threaded worker processes (default: this machine's cores), with Dask's web
     dashboard on a free port when ``dashboard`` is true (it needs ``bokeh``, and starting
-    it costs about a second: the command line asks for it, tests and scripts need not)."""
+    it costs about a second: the command line asks for it, tests and scripts need not).
+    ``fork_server``: fork the local workers from :func:`start_fork_server`'s server."""
     from dask.distributed import Client, LocalCluster
     if scheduler:
         if probe:
@@ -205,7 +207,8 @@ def start_client(scheduler: str | None = None, workers: int | None = None,
     # shutting down after a Ctrl-C (a worker's heartbeat to the closed scheduler) are
     # tracebacks on the user's terminal that say nothing about the results.
     import dask
-    method = {"distributed.worker.multiprocessing-method": "forkserver"} if _FORK_SERVER else {}
+    forked = fork_server and start_fork_server()
+    method = {"distributed.worker.multiprocessing-method": "forkserver"} if forked else {}
     with dask.config.set(method):
         cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
                                dashboard_address=":0" if dashboard else None,
@@ -217,22 +220,16 @@ def start_client(scheduler: str | None = None, workers: int | None = None,
 WORKER_MODULES = ("distributed", "scipy.optimize", "vsa_embody.app.sweep.evaluate",
                   "vsa_embody.search.lockstep", "vsa_embody.search.motion",
                   "vsa_embody.simulate.compiled_physical", "vsa_embody.designs.registry")
-#: Whether :func:`start_fork_server` runs one for this process's local clusters.
-_FORK_SERVER = False
-
-
 def start_fork_server() -> bool:
-    """Start, in the background, the process that the local cluster's workers are forked
-    from (``multiprocessing``'s fork server), with :data:`WORKER_MODULES` imported in it
-    once; returns whether it started (POSIX only).
+    """Start the process that the local cluster's workers are forked from
+    (``multiprocessing``'s fork server, once per process), with :data:`WORKER_MODULES`
+    imported in it once; returns whether it runs (POSIX only).
 
     Dask spawns each worker as a fresh interpreter that imports numpy, scipy, distributed
     and this package on its own: seconds of CPU per worker, and as many again to tear it
-    down.  Forked from the server, the workers start with those imports done.  The command
-    line calls this first thing, so the server's imports overlap the client's own start.
-    The server keeps the environment it starts with (``$VSA_EMBODY_MODELS``, ...): a
-    process that changes it later (a test suite) should not use it."""
-    global _FORK_SERVER
+    down.  Forked from the server, the workers start with those imports done.  The server
+    keeps the environment it starts with (``$VSA_EMBODY_MODELS``, ...): the command line
+    uses it; a process that changes its environment later (a test suite) should not."""
     import multiprocessing
     if "forkserver" not in multiprocessing.get_all_start_methods():
         return False
@@ -242,12 +239,12 @@ def start_fork_server() -> bool:
     import distributed.utils as du
     if hasattr(du, "_forkserver_preload_set"):
         du._forkserver_preload_set = True  # distributed would replace the preload list
-    _FORK_SERVER = True
     return True
 
 
 def run_sweep(spec: SweepSpec, *, scheduler: str | None = None, workers: int | None = None,
               out=None, progress: bool = True, dashboard: bool = False,
+              fork_server: bool = False,
               log: Callable[[str], None] | None = _log) -> SweepSummary:
     """Run (or continue) ``spec``'s sweep; store, merge and return a summary.
 
@@ -255,7 +252,8 @@ def run_sweep(spec: SweepSpec, *, scheduler: str | None = None, workers: int | N
     computed once: stored points are skipped, each remaining point is in exactly one
     task, and a task's rows are stored once, when it completes.  ``dashboard``: start a
     local cluster with Dask's dashboard; its address (or that of an existing cluster's
-    dashboard) is logged at start and kept in the summary.
+    dashboard) is logged at start and kept in the summary.  ``fork_server``: fork the local
+    cluster's workers from a preloaded server (:func:`start_fork_server`).
     """
     log = log or (lambda _m: None)
     store = SweepStore(out or spec.out)
@@ -263,11 +261,13 @@ def run_sweep(spec: SweepSpec, *, scheduler: str | None = None, workers: int | N
     workers = check_workers(workers or spec.workers)
     check_grid_size({a.name: len(a.values) for a in spec.axes})
     with store.lock():
-        return _run_locked(spec, store, scheduler, workers, progress, log, dashboard)
+        return _run_locked(spec, store, scheduler, workers, progress, log, dashboard,
+                           fork_server)
 
 
 def _run_locked(spec: SweepSpec, store: SweepStore, scheduler, workers, progress: bool,
-                log: Callable[[str], None], dashboard: bool = False) -> SweepSummary:
+                log: Callable[[str], None], dashboard: bool = False,
+                fork_server: bool = False) -> SweepSummary:
     points = spec.points()
     done = store.finished()
     todo = [p for p in points if p.key not in done]
@@ -278,7 +278,8 @@ def _run_locked(spec: SweepSpec, store: SweepStore, scheduler, workers, progress
         f"{', '.join(a.name for a in spec.axes)}), {summary.skipped} already finished in "
         f"{store.points_dir}, {len(todo)} to compute")
     if todo:
-        _compute(spec, todo, store, summary, scheduler, workers, progress, log, dashboard)
+        _compute(spec, todo, store, summary, scheduler, workers, progress, log, dashboard,
+                 fork_server)
     rows = store.finished()
     parquet, csv, table = store.write_tables(spec, rows)
     summary.tables, summary.table = (parquet, csv), table
@@ -288,10 +289,12 @@ def _run_locked(spec: SweepSpec, store: SweepStore, scheduler, workers, progress
 
 
 def _compute(spec: SweepSpec, todo, store: SweepStore, summary: SweepSummary,
-             scheduler, workers, progress: bool, log, dashboard: bool = False) -> None:
+             scheduler, workers, progress: bool, log, dashboard: bool = False,
+             fork_server: bool = False) -> None:
     from dask.distributed import as_completed
     t0 = time.perf_counter()
-    client = start_client(scheduler, workers, probe=False, dashboard=dashboard)
+    client = start_client(scheduler, workers, probe=False, dashboard=dashboard,
+                          fork_server=fork_server)
     try:
         client.run(_warm_up)  # imports on every worker, so timing starts with work
         summary.startup_seconds = time.perf_counter() - t0
