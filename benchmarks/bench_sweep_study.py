@@ -1,8 +1,8 @@
 """Benchmark: the README's 25-point study on 2 local workers, fast engine against reference.
 
 Runs ``vsa-embody sweep examples/sweeps/spring_inertia.toml --workers 2`` as a user does
-(a child process; wall time from its start to its exit, cluster start-up, tables and
-plots included) on the default engine, the fastest built (target: under 30 s).  Then the
+(a child process; wall time from its start to its exit, cluster and dashboard start-up,
+tables and plots included) on the default engine, the fastest built (target: under 30 s).  Then the
 baseline: the same spec with ``engine = "reference"`` (scipy for the optimisations and
 the physical plant) on ``--baseline-points`` of its points (default 2, one per worker:
 the full 25 take several minutes), whose per-point cost on a worker gives the 25-point
@@ -102,8 +102,7 @@ def _toml(v) -> str:
 
 
 def _run(spec: Path) -> tuple[float, str, str]:
-    cmd = [sys.executable, "-m", "vsa_embody", "sweep", str(spec), "--workers", "2", "-q",
-           "--no-dashboard"]
+    cmd = [sys.executable, "-m", "vsa_embody", "sweep", str(spec), "--workers", "2", "-q"]
     t0 = time.perf_counter()
     p = subprocess.run(cmd, capture_output=True, text=True, cwd=ROOT)
     wall = time.perf_counter() - t0
