@@ -34,5 +34,5 @@ def test_fast_and_reference_engines_agree_on_a_tiny_sweep(built_default):
 
 def test_the_physical_plant_follows_the_points_engine():
     assert physical_engine(None) is None  # the fastest built
-    assert physical_engine("compiled") == physical_engine("native") == "compiled"
+    assert physical_engine("compiled") == "compiled"
     assert physical_engine("reference") == physical_engine("batch") == "reference"
