@@ -36,7 +36,7 @@ static void physical_rhs(ode *s, const double *z, double *dz) {
     const VsaPlantParams *pp = &ctx->p->plant;
     double coords[2], u[2], tau[2];
     const double qdot[2] = {z[4], z[5]};
-    int i, status = vsa_S(pp->a, pp->p, z[2], z[3], coords);
+    int i, status = vsa_law_S(pp->law, pp->a, pp->p, z[2], z[3], coords);
     if (status == VSA_PLANT_OK) {
         vsa_control_law(lp->mass, lp->coefficients, lp->n_coefficients, lp->w11, lp->w12,
                         lp->w22, lp->lambda, lp->fixed_stiffness, z[0], z[1], coords[0],
@@ -78,7 +78,9 @@ static int plant_ok(const vsa_physical_problem *p) {
     const VsaPlantParams *pp = &p->plant;
     int i;
     if (!(pp->mass == p->loop.mass)) return 0;
-    if (!(pp->a > 0.0) || !isfinite(pp->a) || !(pp->p > 1.0) || !isfinite(pp->p)) return 0;
+    if (!(pp->a > 0.0) || !isfinite(pp->a) || !isfinite(pp->p)) return 0;
+    if (pp->law == VSA_LAW_POWER ? !(pp->p > 1.0) : (pp->law != VSA_LAW_SINH || !(pp->p > 0.0)))
+        return 0;
     for (i = 0; i < 2; i++) {
         if (!(pp->inertia[i] > 0.0) || !isfinite(pp->inertia[i])) return 0;
         if (!(pp->kp[i] > 0.0) || !isfinite(pp->kp[i])) return 0;

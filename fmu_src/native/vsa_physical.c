@@ -85,6 +85,59 @@ void vsa_solve2(const double J[4], double b1, double b2, double x[2]) {
     x[1] = (J[0] * b2 - J[2] * b1) / det;
 }
 
+/* --- the spring laws ---------------------------------------------------- */
+
+void vsa_law_tensions(int law, double a, double p, double q1, double q2, double r, double f[2]) {
+    if (law == VSA_LAW_POWER) {
+        vsa_spring_tensions(a, p, q1, q2, r, f);
+        return;
+    }
+    f[0] = a * sinh(p * (r - q1));
+    f[1] = a * sinh(p * (q2 - r));
+}
+
+double vsa_law_stiffness(int law, double a, double p, double q1, double q2, double r) {
+    if (law == VSA_LAW_POWER) return vsa_output_stiffness(a, p, q1, q2, r);
+    return a * p * (cosh(p * (r - q1)) + cosh(p * (q2 - r)));
+}
+
+double vsa_law_min_stiffness(int law, double a, double p) {
+    return law == VSA_LAW_POWER ? 0.0 : 2.0 * a * p;
+}
+
+int vsa_law_S(int law, double a, double p, double q1, double q2, double s[2]) {
+    if (law == VSA_LAW_POWER) return vsa_S(a, p, q1, q2, s);
+    if (!(q2 > q1)) return VSA_PLANT_CONFIGURATION;
+    s[0] = 0.5 * (q1 + q2);
+    s[1] = 2.0 * a * p * cosh(p * (0.5 * (q2 - q1)));
+    return VSA_PLANT_OK;
+}
+
+int vsa_law_S_inverse(int law, double a, double p, double equilibrium, double stiffness,
+                      double q[2]) {
+    double kmin, d;
+    if (law == VSA_LAW_POWER) return vsa_S_inverse(a, p, equilibrium, stiffness, q);
+    kmin = 2.0 * a * p;
+    if (!(stiffness > kmin)) return VSA_PLANT_DEMAND_STIFFNESS;
+    d = acosh(stiffness / kmin) / p;
+    q[0] = equilibrium - d;
+    q[1] = equilibrium + d;
+    return VSA_PLANT_OK;
+}
+
+void vsa_law_S_jacobian(int law, double a, double p, double q1, double q2, double J[4]) {
+    double c;
+    if (law == VSA_LAW_POWER) {
+        vsa_S_jacobian(a, p, q1, q2, J);
+        return;
+    }
+    c = a * p * p * sinh(p * (0.5 * (q2 - q1)));
+    J[0] = 0.5;
+    J[1] = 0.5;
+    J[2] = -c;
+    J[3] = c;
+}
+
 /* --- servo, plant, power ------------------------------------------------- */
 
 void vsa_servo_gains(const double inertia[2], double bandwidth, double damping, double kp[2],
@@ -130,7 +183,7 @@ void vsa_motor_work_rates(const double tau[2], const double qdot[2], double rate
 /* --- the power-law plant ------------------------------------------------- */
 
 void vsa_power_law_parameters(double mass, double a, double p, double m1, double m2,
-                              double bandwidth, double damping, int feedforward,
+                              double bandwidth, double damping, int feedforward, int law,
                               VsaPlantParams *params) {
     params->mass = mass;
     params->a = a;
@@ -139,14 +192,16 @@ void vsa_power_law_parameters(double mass, double a, double p, double m1, double
     params->inertia[1] = m2;
     vsa_servo_gains(params->inertia, bandwidth, damping, params->kp, params->kd);
     params->feedforward = feedforward ? 1 : 0;
+    params->law = law;
 }
 
 int vsa_power_law_demand(const VsaPlantParams *params, double equilibrium, double stiffness,
                          double u1, double u2, double q_d[2], double qdot_d[2]) {
     double J[4];
-    int status = vsa_S_inverse(params->a, params->p, equilibrium, stiffness, q_d);
+    int status = vsa_law_S_inverse(params->law, params->a, params->p, equilibrium, stiffness,
+                                   q_d);
     if (status != VSA_PLANT_OK) return status;
-    vsa_S_jacobian(params->a, params->p, q_d[0], q_d[1], J);
+    vsa_law_S_jacobian(params->law, params->a, params->p, q_d[0], q_d[1], J);
     vsa_solve2(J, u1, u2, qdot_d);
     return VSA_PLANT_OK;
 }
@@ -157,19 +212,26 @@ int vsa_power_law_torques(const VsaPlantParams *params, const double y[8], doubl
     const double q[2] = {y[2], y[3]}, qdot[2] = {y[4], y[5]};
     int status = vsa_power_law_demand(params, y[6], y[7], u1, u2, q_d, qdot_d);
     if (status != VSA_PLANT_OK) return status;
-    if (params->feedforward) vsa_motor_load(params->a, params->p, q_d[0], q_d[1], y[0], ff);
+    if (params->feedforward) { /* motor_load: dV/dq at q_d */
+        double f[2];
+        vsa_law_tensions(params->law, params->a, params->p, q_d[0], q_d[1], y[0], f);
+        ff[0] = -f[0];
+        ff[1] = f[1];
+    }
     vsa_servo_torques(params->kp, params->kd, ff, q_d, qdot_d, q, qdot, tau);
     return VSA_PLANT_OK;
 }
 
 int vsa_power_law_rhs(const VsaPlantParams *params, const double y[8], double u1, double u2,
                       double dy[8], double tau[2]) {
-    double load[2], force;
+    double load[2], f[2], force;
     const double qdot[2] = {y[4], y[5]};
     int status = vsa_power_law_torques(params, y, u1, u2, tau);
     if (status != VSA_PLANT_OK) return status;
-    vsa_motor_load(params->a, params->p, y[2], y[3], y[0], load);
-    force = vsa_output_force(params->a, params->p, y[2], y[3], y[0]);
+    vsa_law_tensions(params->law, params->a, params->p, y[2], y[3], y[0], f);
+    load[0] = -f[0]; /* motor_load */
+    load[1] = f[1];
+    force = f[1] - f[0]; /* output_force */
     vsa_plant_derivatives(params->mass, params->inertia, y[1], qdot, force, load, tau, u1, u2,
                           dy);
     return VSA_PLANT_OK;
@@ -194,14 +256,15 @@ int vsa_power_law_initial_state(const VsaPlantParams *params, double position, d
 
 int vsa_power_law_outputs(const VsaPlantParams *params, const double y[8], double u1, double u2,
                           double out[6]) {
-    double s[2], tau[2];
+    double s[2], tau[2], f[2];
     const double qdot[2] = {y[4], y[5]};
-    int status = vsa_S(params->a, params->p, y[2], y[3], s);
+    int status = vsa_law_S(params->law, params->a, params->p, y[2], y[3], s);
     if (status == VSA_PLANT_OK) status = vsa_power_law_torques(params, y, u1, u2, tau);
     if (status != VSA_PLANT_OK) return status;
+    vsa_law_tensions(params->law, params->a, params->p, y[2], y[3], y[0], f);
     out[0] = s[0];
     out[1] = s[1];
-    out[2] = vsa_output_force(params->a, params->p, y[2], y[3], y[0]);
+    out[2] = f[1] - f[0];
     out[3] = tau[0];
     out[4] = tau[1];
     out[5] = vsa_motor_power(tau, qdot);
@@ -253,6 +316,7 @@ static int rk4_substep(const VsaPlantParams *params, const double z[N_Z], double
 int vsa_power_law_step(const VsaPlantParams *params, double y[8], double work[2], double u1,
                        double u2, double h, double max_step, double *elapsed) {
     double z[N_Z], next[N_Z], dt;
+    double kmin = vsa_law_min_stiffness(params->law, params->a, params->p);
     long n = vsa_substep_count(h, max_step), step;
     int i, status = VSA_PLANT_OK;
     *elapsed = 0.0;
@@ -263,7 +327,7 @@ int vsa_power_law_step(const VsaPlantParams *params, double y[8], double work[2]
     *elapsed = h;
     for (step = 0; step < n; step++) {
         /* k_d is linear in time: its value at the sub-step's end decides */
-        status = z[7] + dt * u2 > 0.0 ? rk4_substep(params, z, u1, u2, dt, next)
+        status = z[7] + dt * u2 > kmin ? rk4_substep(params, z, u1, u2, dt, next)
                                       : VSA_PLANT_DEMAND_STIFFNESS;
         if (status != VSA_PLANT_OK) {
             *elapsed = (double)step * dt;

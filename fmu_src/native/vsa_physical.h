@@ -25,6 +25,10 @@
 #define VSA_PLANT_NOT_FINITE 3       /* the state is not finite */
 #define VSA_PLANT_BAD_STEP 4         /* vsa_substep_count refuses h, max_step */
 
+/* Spring laws (plant_equations.LAW_POWER, LAW_SINH): f = a max(s, 0)^p, f = a sinh(p s). */
+#define VSA_LAW_POWER 0
+#define VSA_LAW_SINH 1
+
 #define VSA_PLANT_N_STATES 8
 #define VSA_PLANT_N_WORK 2
 
@@ -37,6 +41,7 @@ typedef struct {
     double kp[2];      /* servo proportional gains [N/m] */
     double kd[2];      /* servo derivative gains [N s/m] */
     int feedforward;   /* add the spring load at q_d to the servo torque */
+    int law;           /* VSA_LAW_POWER or VSA_LAW_SINH */
 } VsaPlantParams;
 
 /* --- springs --- */
@@ -54,6 +59,16 @@ VSA_API int vsa_S_inverse(double a, double p, double equilibrium, double stiffne
 VSA_API void vsa_S_jacobian(double a, double p, double q1, double q2, double J[4]);
 VSA_API void vsa_solve2(const double J[4], double b1, double b2, double x[2]);
 
+/* --- the spring laws (law first; VSA_LAW_POWER calls the functions above) --- */
+VSA_API void vsa_law_tensions(int law, double a, double p, double q1, double q2, double r,
+                              double f[2]);
+VSA_API double vsa_law_stiffness(int law, double a, double p, double q1, double q2, double r);
+VSA_API double vsa_law_min_stiffness(int law, double a, double p);
+VSA_API int vsa_law_S(int law, double a, double p, double q1, double q2, double s[2]);
+VSA_API int vsa_law_S_inverse(int law, double a, double p, double equilibrium,
+                              double stiffness, double q[2]);
+VSA_API void vsa_law_S_jacobian(int law, double a, double p, double q1, double q2, double J[4]);
+
 /* --- servo, plant, power --- */
 VSA_API void vsa_servo_gains(const double inertia[2], double bandwidth, double damping,
                              double kp[2], double kd[2]);
@@ -70,7 +85,7 @@ VSA_API void vsa_motor_work_rates(const double tau[2], const double qdot[2], dou
 /* --- the power-law plant as the PhysicalActuator FMUs integrate it --- */
 VSA_API void vsa_power_law_parameters(double mass, double a, double p, double m1, double m2,
                                       double bandwidth, double damping, int feedforward,
-                                      VsaPlantParams *params);
+                                      int law, VsaPlantParams *params);
 VSA_API int vsa_power_law_demand(const VsaPlantParams *params, double equilibrium,
                                  double stiffness, double u1, double u2, double q_d[2],
                                  double qdot_d[2]);

@@ -34,7 +34,7 @@ class Params(ctypes.Structure):
     """VsaPlantParams of vsa_physical.h."""
 
     _fields_ = [("mass", D), ("a", D), ("p", D), ("inertia", D * 2), ("kp", D * 2),
-                ("kd", D * 2), ("feedforward", INT)]
+                ("kd", D * 2), ("feedforward", INT), ("law", INT)]
 
 
 PP = ctypes.POINTER(Params)
@@ -59,7 +59,7 @@ def lib(tmp_path_factory: pytest.TempPathFactory) -> ctypes.CDLL:
         "vsa_plant_derivatives": (None, [D, P, D, P, D, P, P, D, D, P]),
         "vsa_motor_power": (D, [P, P]),
         "vsa_motor_work_rates": (None, [P, P, P]),
-        "vsa_power_law_parameters": (None, [D] * 7 + [INT, PP]),
+        "vsa_power_law_parameters": (None, [D] * 7 + [INT, INT, PP]),
         "vsa_power_law_demand": (INT, [PP, D, D, D, D, P, P]),
         "vsa_power_law_torques": (INT, [PP, P, D, D, P]),
         "vsa_power_law_rhs": (INT, [PP, P, D, D, P, P]),
@@ -76,9 +76,9 @@ def same(c_value, py_value) -> bool:
 
 
 def c_params(lib, py_params: tuple) -> Params:
-    mass, a, p, inertia, kp, kd, ff = py_params
+    mass, a, p, inertia, kp, kd, ff, law = py_params
     params = Params()
-    lib.vsa_power_law_parameters(mass, a, p, inertia[0], inertia[1], 1.0, 1.0, int(ff),
+    lib.vsa_power_law_parameters(mass, a, p, inertia[0], inertia[1], 1.0, 1.0, int(ff), law,
                                  ctypes.byref(params))
     params.kp[0], params.kp[1] = kp  # the gains of py_params, whatever made them
     params.kd[0], params.kd[1] = kd

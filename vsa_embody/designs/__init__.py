@@ -4,6 +4,7 @@
 - :mod:`.coordinates`: the change of coordinates S: q -> (r̄, k) (eq. 4-8) for any
   design, its Jacobian and inverse, Assumption 1, the pseudo mass matrix M~ (eq. 9).
 - :mod:`.antagonistic`: the design library (quadratic and cubic force laws).
+- :mod:`.qbmove`: the qbmove, a real VSA (antagonistic exponential springs, rotary).
 - :mod:`.physical`: the physical plant (output mass, motors, servo) equations.
 - :mod:`.registry`: designs by name and the summaries a CLI prints.
 - :mod:`.plant_equations`: the plant's equations once, standard library only (the
@@ -32,6 +33,7 @@ from .coordinates import (
     pseudo_mass_matrix,
 )
 from .physical import PhysicalPlant, Servo
+from .qbmove import ExponentialCoordinates, QbMove
 from .registry import (
     DESIGNS,
     describe_design,
@@ -45,7 +47,8 @@ from .registry import (
 __all__ = [
     "DEFAULT_POINT", "DESIGNS", "AntagonisticCubic", "AntagonisticPowerLaw",
     "AntagonisticQuadratic", "Assumption1Report", "Design", "NumericCoordinates",
-    "PhysicalPlant", "PowerLawCoordinates", "QuadraticCoordinates", "Servo",
+    "ExponentialCoordinates", "PhysicalPlant", "PowerLawCoordinates", "QbMove",
+    "QuadraticCoordinates", "Servo",
 
 
     "assumption1_measure", "coordinates_for", "describe_design", "design_parameters",

@@ -138,6 +138,70 @@ def solve2(J, b1: float, b2: float):
     return (J[1][1] * b1 - J[0][1] * b2) / det, (J[0][0] * b2 - J[1][0] * b1) / det
 
 
+# --- the spring laws of the antagonistic plant -------------------------------------------
+#
+# Two laws share the kinematics s1 = r - q1, s2 = q2 - r and the two numbers (a, p):
+# LAW_POWER, the tension a max(s, 0)^p above; LAW_SINH, the tension a sinh(p s) of the
+# qbmove's exponential springs (a = k [N m], p = the rate [1/rad]; no slack, the springs
+# push as they pull).  Either has its equilibrium at the midpoint of equal springs; with
+# d = (q2 - q1)/2 > 0 the sinh law's stiffness is k = 2 a p cosh(p d) >= 2 a p, its
+# minimum, where dS/dq is singular: S^-1 needs k > 2 a p.
+
+#: The spring laws (the PhysicalActuator's ``spring_law``; VSA_LAW_* in vsa_physical.h).
+LAW_POWER = 0
+LAW_SINH = 1
+
+
+def law_tensions(law: int, a: float, p: float, q1: float, q2: float, r: float):
+    """(f1, f2) of the law's springs s1 = r - q1, s2 = q2 - r."""
+    if law == LAW_POWER:
+        return spring_tensions(a, p, q1, q2, r)
+    return a * math.sinh(p * (r - q1)), a * math.sinh(p * (q2 - r))
+
+
+def law_stiffness(law: int, a: float, p: float, q1: float, q2: float, r: float) -> float:
+    """d2V/dr2 = f'(s1) + f'(s2) of the law's springs at (q, r) [N/m or N m/rad]."""
+    if law == LAW_POWER:
+        return output_stiffness(a, p, q1, q2, r)
+    return a * p * (math.cosh(p * (r - q1)) + math.cosh(p * (q2 - r)))
+
+
+def law_min_stiffness(law: int, a: float, p: float) -> float:
+    """The least stiffness of the law's S: 0 (power law), 2 a p (sinh law, at d = 0)."""
+    return 0.0 if law == LAW_POWER else 2.0 * a * p
+
+
+def law_S(law: int, a: float, p: float, q1: float, q2: float):
+    """(r̄, k) = S(q) of the law; q2 > q1 required."""
+    if law == LAW_POWER:
+        return S(a, p, q1, q2)
+    if not q2 > q1:
+        raise DomainError(f"configuration q = ({q1:.6g}, {q2:.6g}) has q2 <= q1: S is not "
+                          "one to one there", q2 - q1)
+    return 0.5 * (q1 + q2), 2.0 * a * p * math.cosh(p * (0.5 * (q2 - q1)))
+
+
+def law_S_inverse(law: int, a: float, p: float, equilibrium: float, stiffness: float):
+    """q = S^-1(r̄, k) = (r̄ - d, r̄ + d) of the law; k must exceed its minimum."""
+    if law == LAW_POWER:
+        return S_inverse(a, p, equilibrium, stiffness)
+    kmin = 2.0 * a * p
+    if not stiffness > kmin:
+        raise DomainError(f"stiffness k = {stiffness} must be > {kmin:.6g}, the least "
+                          "stiffness of the exponential springs", stiffness)
+    d = math.acosh(stiffness / kmin) / p
+    return equilibrium - d, equilibrium + d
+
+
+def law_S_jacobian(law: int, a: float, p: float, q1: float, q2: float):
+    """dS/dq = [[1/2, 1/2], [-c, c]] of the law, c = dk/d(q2 - q1) (a p^2 sinh(p d) for
+    the sinh law)."""
+    if law == LAW_POWER:
+        return S_jacobian(a, p, q1, q2)
+    c = a * p * p * math.sinh(p * (0.5 * (q2 - q1)))
+    return (0.5, 0.5), (-c, c)
+
+
 # --- servo, plant, power (any 2-motor design) ----------------------------------------------
 
 def servo_gains(inertia, bandwidth: float, damping: float):
@@ -181,36 +245,43 @@ def motor_work_rates(tau, qdot):
 
 def power_law_parameters(mass: float, spring_constant: float, spring_exponent: float,
                          inertia, bandwidth: float, damping: float,
-                         spring_feedforward: bool = True) -> tuple:
-    """The parameter tuple of :func:`power_law_rhs`: (m, a, p, (m1, m2), K_p, K_d, ff)."""
+                         spring_feedforward: bool = True, law: int = LAW_POWER) -> tuple:
+    """The parameter tuple of :func:`power_law_rhs`: (m, a, p, (m1, m2), K_p, K_d, ff, law).
+
+    ``law`` is the springs' (:data:`LAW_POWER`: f = a s^p; :data:`LAW_SINH`: f = a sinh(p s)).
+    """
     kp, kd = servo_gains(inertia, bandwidth, damping)
     return (mass, spring_constant, spring_exponent, (inertia[0], inertia[1]), kp, kd,
-            bool(spring_feedforward))
+            bool(spring_feedforward), int(law))
 
 
 def power_law_demand(params: tuple, equilibrium: float, stiffness: float, u1: float,
                      u2: float):
     """(q_d, q'_d): q_d = S^-1(r̄_d, k_d), q'_d = (dS/dq(q_d))^-1 u (eq. 8 inverted)."""
-    a, p = params[1], params[2]
-    q_d = S_inverse(a, p, equilibrium, stiffness)
-    return q_d, solve2(S_jacobian(a, p, q_d[0], q_d[1]), u1, u2)
+    a, p, law = params[1], params[2], params[7]
+    q_d = law_S_inverse(law, a, p, equilibrium, stiffness)
+    return q_d, solve2(law_S_jacobian(law, a, p, q_d[0], q_d[1]), u1, u2)
 
 
 def power_law_torques(params: tuple, y, u1: float, u2: float):
     """Motor torques of the servo at state y with inputs u (they feed through u via q'_d)."""
-    a, p, kp, kd, ff = params[1], params[2], params[4], params[5], params[6]
+    a, p, kp, kd, ff, law = params[1], params[2], params[4], params[5], params[6], params[7]
     q_d, qdot_d = power_law_demand(params, y[6], y[7], u1, u2)
-    tau_ff = motor_load(a, p, q_d[0], q_d[1], y[0]) if ff else (0.0, 0.0)
+    if ff:
+        f1, f2 = law_tensions(law, a, p, q_d[0], q_d[1], y[0])
+        tau_ff = (-f1, f2)  # motor_load: dV/dq at q_d
+    else:
+        tau_ff = (0.0, 0.0)
     return servo_torques(kp, kd, tau_ff, q_d, qdot_d, (y[2], y[3]), (y[4], y[5]))
 
 
 def power_law_rhs(params: tuple, y, u1: float, u2: float):
     """(dy/dt, tau) of the plant with the power-law springs at state y, inputs u."""
-    mass, a, p, inertia = params[0], params[1], params[2], params[3]
+    mass, a, p, inertia, law = params[0], params[1], params[2], params[3], params[7]
     tau = power_law_torques(params, y, u1, u2)
-    q1, q2, r = y[2], y[3], y[0]
-    load = motor_load(a, p, q1, q2, r)
-    force = output_force(a, p, q1, q2, r)
+    f1, f2 = law_tensions(law, a, p, y[2], y[3], y[0])
+    load = (-f1, f2)  # motor_load
+    force = f2 - f1   # output_force
     return plant_derivatives(mass, inertia, y[1], (y[4], y[5]), force, load, tau, u1, u2), tau
 
 
@@ -224,10 +295,11 @@ def power_law_initial_state(params: tuple, position: float, velocity: float,
 
 def power_law_outputs(params: tuple, y, u1: float, u2: float):
     """(r̄(q), k(q), F(q, r), tau_1, tau_2, tau . q') at state y with inputs u."""
-    a, p = params[1], params[2]
-    rb, k = S(a, p, y[2], y[3])
+    a, p, law = params[1], params[2], params[7]
+    rb, k = law_S(law, a, p, y[2], y[3])
     tau = power_law_torques(params, y, u1, u2)
-    return rb, k, output_force(a, p, y[2], y[3], y[0]), tau[0], tau[1], \
+    f1, f2 = law_tensions(law, a, p, y[2], y[3], y[0])
+    return rb, k, f2 - f1, tau[0], tau[1], \
         motor_power(tau, (y[4], y[5]))
 
 
@@ -256,8 +328,9 @@ def power_law_step(params: tuple, y, work, u1: float, u2: float, h: float, max_s
     dt = h / n
     z = (*y, *work)
     m = N_STATES + N_WORK
+    kmin = law_min_stiffness(params[7], params[1], params[2])
     for step in range(n):
-        if not z[7] + dt * u2 > 0.0:
+        if not z[7] + dt * u2 > kmin:
             return z[:N_STATES], z[N_STATES:], step * dt, DEMAND_STIFFNESS
         try:
             k1 = _rates(params, z, u1, u2)

@@ -27,17 +27,22 @@ from .coordinates import (
     metric_entries,
     pseudo_mass_matrix,
 )
+from .qbmove import QbMove
 
 #: Registry: name -> design class.
 DESIGNS: dict[str, type[Design]] = {
     AntagonisticQuadratic.name: AntagonisticQuadratic,
     AntagonisticCubic.name: AntagonisticCubic,
+    QbMove.name: QbMove,
 }
 
 #: Parameters each design accepts by name (``--param name=value``).
 _PHYSICAL = ("spring_constant", "motor_inertia", "inertia_1", "inertia_2")
 _METRIC = {"antagonistic-quadratic": ("w11", "w12", "w22"),
-           "antagonistic-cubic": ("w11", "w12", "w22", "stiffness")}
+           "antagonistic-cubic": ("w11", "w12", "w22", "stiffness"),
+           "qbmove": ()}
+#: Physical parameters a design takes beyond ``_PHYSICAL``.
+_PHYSICAL_EXTRA = {"qbmove": ("spring_rate",)}
 
 #: Default half-widths of the operating box of :func:`describe_design`:
 #: r̄ ± 2.5 m and k ± 20 %, which covers the paper's Duffing runs
@@ -48,7 +53,7 @@ DEFAULT_BOX_HALFWIDTH = (2.5, 0.2)
 def design_parameters(name: str) -> tuple[str, ...]:
     """Parameter names accepted by design ``name``."""
     _check_name(name)
-    return _PHYSICAL + _METRIC[name]
+    return _PHYSICAL + _PHYSICAL_EXTRA.get(name, ()) + _METRIC[name]
 
 
 def _check_name(name: str) -> None:
@@ -80,7 +85,7 @@ def get_design(name: str | Design, **params) -> Design:
     values = {k: check_finite(k, v) for k, v in params.items()}
     cls = DESIGNS[name]
     metric_keys = [k for k in values if k in _METRIC[name]]
-    physical_keys = [k for k in values if k in _PHYSICAL]
+    physical_keys = [k for k in values if k in _PHYSICAL + _PHYSICAL_EXTRA.get(name, ())]
     if metric_keys and physical_keys:
         raise ProblemError(f"give design {name!r} either physical parameters "
                            f"({', '.join(physical_keys)}) or a metric "
@@ -89,7 +94,7 @@ def get_design(name: str | Design, **params) -> Design:
         return cls.from_metric(**values)
     if "motor_inertia" in values and ("inertia_1" in values or "inertia_2" in values):
         raise ProblemError("give motor_inertia (both motors) or inertia_1/inertia_2, not both")
-    m = values.pop("motor_inertia", D.MOTOR_INERTIA)
+    m = values.pop("motor_inertia", getattr(cls, "default_inertia", D.MOTOR_INERTIA))
     inertia = (values.pop("inertia_1", m), values.pop("inertia_2", m))
     return cls(inertia=inertia, **values)
 
@@ -103,15 +108,21 @@ def metric_from_design(design: str | Design = "antagonistic-quadratic", *,
     the point does not matter.
     """
     d = get_design(design, **params)
-    point = _point(equilibrium, stiffness)
+    point = _point(equilibrium, stiffness, d)
     coords = coordinates_for(d, coordinates)
     return metric_entries(pseudo_mass_matrix(d, coords.inverse(*point), coords))
 
 
-def _point(equilibrium, stiffness) -> tuple[float, float]:
-    rb = DEFAULT_POINT[0] if equilibrium is None else check_finite("equilibrium", equilibrium)
-    k = DEFAULT_POINT[1] if stiffness is None else check_finite("stiffness", stiffness,
-                                                                 positive=True)
+def default_point(design: Design) -> tuple[float, float]:
+    """The design's operating point (r̄, k) of the reports: its ``default_point``, else
+    :data:`DEFAULT_POINT` (the paper's Duffing case near its optimum)."""
+    return getattr(design, "default_point", DEFAULT_POINT)
+
+
+def _point(equilibrium, stiffness, design: Design) -> tuple[float, float]:
+    rb0, k0 = default_point(design)
+    rb = rb0 if equilibrium is None else check_finite("equilibrium", equilibrium)
+    k = k0 if stiffness is None else check_finite("stiffness", stiffness, positive=True)
     return rb, k
 
 
@@ -143,13 +154,13 @@ def describe_design(name: str | Design = "antagonistic-quadratic", *,
     default r̄ ± 2.5, k ± 20 %) and ``force_nonlinearity`` over r̄ ± 2.5.
     """
     d = get_design(name, **params)
-    point = _point(equilibrium, stiffness)
+    point = _point(equilibrium, stiffness, d)
     coords = coordinates_for(d, coordinates)
     q = coords.inverse(*point)
     J = np.array(coords.jacobian(q))
     Mt = pseudo_mass_matrix(d, q, coords)
+    hr, hk = getattr(d, "box_halfwidth", DEFAULT_BOX_HALFWIDTH)
     if box is None:
-        hr, hk = DEFAULT_BOX_HALFWIDTH
         box = ((point[0] - hr, point[0] + hr), (point[1] * (1 - hk), point[1] * (1 + hk)))
     a1 = assumption1_measure(d, box, points=points, coordinates=coords)
     return {
@@ -159,8 +170,8 @@ def describe_design(name: str | Design = "antagonistic-quadratic", *,
         "configuration": list(q), "S": list(coords.S(q)), "dS_dq": J.tolist(),
         "pseudo_mass_matrix": Mt.tolist(), "metric": list(metric_entries(Mt)),
         "assumption1": a1.to_dict(),
-        "force_nonlinearity": force_nonlinearity(d, q, DEFAULT_BOX_HALFWIDTH[0],
-                                                 coordinates=coords),
+        "force_nonlinearity": force_nonlinearity(d, q, hr, coordinates=coords),
+        "force_span": hr,
     }
 
 
@@ -197,6 +208,6 @@ def format_design(info: Mapping) -> str:
         f"{a1['metric_variation']:.3g} over r̄ in [{rlo:.4g}, {rhi:.4g}], "
         f"k in [{klo:.4g}, {khi:.4g}] ({a1['points']}x{a1['points']} grid)",
         f"force linearity  max |F - k (r̄ - r)| / max |k (r̄ - r)| = "
-        f"{info['force_nonlinearity']:.3g} over r̄ ± {DEFAULT_BOX_HALFWIDTH[0]}",
+        f"{info['force_nonlinearity']:.3g} over r̄ ± {info['force_span']:g}",
     ]
     return "\n".join(lines)

@@ -9,8 +9,9 @@ eq. 13 as states) by the engine's DOP853 with solve_ivp's step-size control, so
 k_d or the actual k(q) would reach zero), at the last time inside.
 
 The C plant knows the designs whose spring law it has (:func:`plant_law`): the antagonistic
-power laws, with their closed-form change of coordinates, which is exact (the equilibrium of
-two equal symmetric springs is the midpoint).  :func:`compiled_physical_batch` runs many
+power laws and the qbmove's exponential springs, with their closed-form change of
+coordinates, which is exact (the equilibrium of two equal symmetric springs is the
+midpoint).  :func:`compiled_physical_batch` runs many
 (problem, design, servo, x3°) cases in one C call; :func:`compiled_physical_run` one case,
 with samples of its 13 states for the trajectories of ``simulate_physical(engine="compiled")``.
 """
@@ -28,6 +29,8 @@ import numpy as np
 from ..designs.antagonistic import AntagonisticPowerLaw
 from ..designs.base import Design
 from ..designs.physical import Servo
+from ..designs.plant_equations import LAW_POWER, LAW_SINH
+from ..designs.qbmove import QbMove
 from ..errors import ProblemError
 from ..model.problem import Problem, check_finite
 from ..settings import get
@@ -37,14 +40,13 @@ from . import compiled as C
 ABI_VERSION = 1
 #: The loop's states: the plant's 8, E_abs, E_sum, the three cost integrals.
 N_STATES = 13
-#: Spring laws of the C plant (VSA_LAW_* of vsa_physical.h).
-LAW_POWER = 0
 
 
 class _PlantParams(ctypes.Structure):
     _fields_ = [("mass", ctypes.c_double), ("a", ctypes.c_double), ("p", ctypes.c_double),
                 ("inertia", ctypes.c_double * 2), ("kp", ctypes.c_double * 2),
-                ("kd", ctypes.c_double * 2), ("feedforward", ctypes.c_int)]
+                ("kd", ctypes.c_double * 2), ("feedforward", ctypes.c_int),
+                ("law", ctypes.c_int)]
 
 
 class _PhysicalProblem(ctypes.Structure):
@@ -109,10 +111,13 @@ def plant_law(design: Design) -> tuple[int, float, float] | None:
     """(law, a, p) of the C plant's spring law for ``design``, or None if it has none.
 
     The antagonistic power laws f = a s^p (:class:`AntagonisticPowerLaw`: the quadratic and
-    the cubic design) are ``(LAW_POWER, a, p)``.
+    the cubic design) are ``(LAW_POWER, a, p)``, the :class:`QbMove`'s exponential springs
+    f = k sinh(a s) ``(LAW_SINH, k, a)``.
     """
     if isinstance(design, AntagonisticPowerLaw):
         return LAW_POWER, design.spring_constant, design.exponent
+    if isinstance(design, QbMove):
+        return LAW_SINH, design.spring_constant, design.spring_rate
     return None
 
 
@@ -152,7 +157,7 @@ def _physical_problem(problem: Problem, design: Design, servo: Servo, rtol: floa
     pp.loop = C._loop_problem(problem, rtol, atol, max_steps)
     pl = pp.plant
     pl.mass = problem.mass
-    _, pl.a, pl.p = law
+    pl.law, pl.a, pl.p = law
     pl.inertia[:] = design.inertia
     pl.kp[:] = servo.kp
     pl.kd[:] = servo.kd

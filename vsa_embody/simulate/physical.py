@@ -96,9 +96,9 @@ def problem_for_design(problem: Problem, design: Design,
     """``problem`` with its metric W set to the design's M~ at ``point`` (r̄, k).
 
     For an exact design M~ is the same everywhere; otherwise it is taken at
-    ``point`` (default :data:`DEFAULT_POINT`).
+    ``point`` (default: the design's ``default_point``, else :data:`DEFAULT_POINT`).
     """
-    point = DEFAULT_POINT if point is None else point
+    point = getattr(design, "default_point", DEFAULT_POINT) if point is None else point
     return problem.with_(metric=metric_at(design, *point, coordinates))
 
 

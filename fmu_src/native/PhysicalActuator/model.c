@@ -30,7 +30,7 @@ static const double PARAMETER_STARTS[N_REAL_PARAMETERS] = {
 static void plant_parameters(const ModelData *d, VsaPlantParams *params) {
     vsa_power_law_parameters(P(d, mass), P(d, spring_constant), P(d, spring_exponent),
                              P(d, motor1_inertia), P(d, motor2_inertia), P(d, bandwidth),
-                             P(d, damping), d->spring_feedforward, params);
+                             P(d, damping), d->spring_feedforward, VSA_LAW_POWER, params);
 }
 
 /* Value reference of the first parameter that must be > 0 and is not, or -1. */
