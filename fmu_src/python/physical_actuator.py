@@ -56,16 +56,21 @@ class PhysicalActuator(common.GuardedSlave):
         """The plant's ``power_law_parameters``, made again only when a parameter changed
         (compared by value; a Real zero, whose sign ``==`` does not see, is never reused)."""
         key = (self.mass, self.spring_constant, self.spring_exponent, self.motor1_inertia,
-               self.motor2_inertia, self.bandwidth, self.damping, self.spring_feedforward)
+               self.motor2_inertia, self.bandwidth, self.damping, self.spring_feedforward,
+               self.exponential_springs)
         cached = self._params_cache
         if cached is not None and cached[0] == key and 0.0 not in key[:7]:
             return cached[1]
         params = self._pe.power_law_parameters(
             self.mass, self.spring_constant, self.spring_exponent,
             (self.motor1_inertia, self.motor2_inertia), self.bandwidth, self.damping,
-            bool(self.spring_feedforward))
+            bool(self.spring_feedforward), self._law())
         self._params_cache = (key, params)
         return params
+
+    def _law(self) -> int:
+        """The spring law: ``LAW_SINH`` with ``exponential_springs``, else ``LAW_POWER``."""
+        return self._pe.LAW_SINH if self.exponential_springs else self._pe.LAW_POWER
 
     def _invalid_parameters(self):
         """Why the parameters define no plant (None if they do)."""
@@ -77,6 +82,16 @@ class PhysicalActuator(common.GuardedSlave):
                      "motor2_inertia", "bandwidth", "damping"):
             if not values[name] > 0.0:
                 return f"parameter {name} = {values[name]} must be > 0"
+        if self.exponential_springs:
+            if not self.spring_exponent > 0.0:
+                return (f"parameter spring_exponent = {self.spring_exponent} must be > 0 "
+                        f"(the rate of the exponential springs)")
+            kmin = self._pe.law_min_stiffness(self._law(), self.spring_constant,
+                                              self.spring_exponent)
+            if not self.stiffness_start > kmin:
+                return (f"parameter stiffness_start = {self.stiffness_start} must be > "
+                        f"{kmin:.6g}, the least stiffness of the exponential springs")
+            return None
         if not self.spring_exponent > 1.0:
             return (f"parameter spring_exponent = {self.spring_exponent} must be > 1 "
                     f"(p = 1 has a constant stiffness)")

@@ -28,6 +28,7 @@ import numpy as np
 from ..cosim.master import CosimResult, cosimulate
 from ..designs.antagonistic import AntagonisticPowerLaw
 from ..designs.base import Design
+from ..designs.qbmove import QbMove
 from ..designs.registry import get_design
 from ..errors import ProblemError
 from ..fmus import PHYSICAL_PLANT, fmu_path
@@ -50,14 +51,19 @@ def physical_fmu_parameters(design: Design, *, bandwidth: float | None = None,
     """Start values of the ``PhysicalActuator`` FMU for ``design`` and a servo.
 
     The FMU models the antagonistic power-law designs (``spring_exponent`` p,
-    ``spring_constant`` a, the two motor inertias); the servo gains are
+    ``spring_constant`` a, the two motor inertias) and the qbmove (``exponential_springs``,
+    ``spring_constant`` k, ``spring_exponent`` the rate a); the servo gains are
     K_p,i = m_i omega^2, K_d,i = 2 zeta m_i omega (``bandwidth`` omega [rad/s],
     ``damping`` zeta), as :meth:`vsa_embody.designs.Servo.from_bandwidth`.
     """
-    if not isinstance(design, AntagonisticPowerLaw):
-        raise ProblemError(f"the PhysicalActuator FMU models antagonistic power-law designs; "
-                           f"{design!r} is not one")
-    return {"spring_exponent": design.exponent, "spring_constant": design.spring_constant,
+    if isinstance(design, QbMove):
+        law = {"exponential_springs": True, "spring_exponent": design.spring_rate}
+    elif isinstance(design, AntagonisticPowerLaw):
+        law = {"exponential_springs": False, "spring_exponent": design.exponent}
+    else:
+        raise ProblemError(f"the PhysicalActuator FMU models antagonistic power-law designs "
+                           f"and the qbmove; {design!r} is neither")
+    return {**law, "spring_constant": design.spring_constant,
             "motor1_inertia": design.inertia[0], "motor2_inertia": design.inertia[1],
             "bandwidth": check_finite("servo bandwidth", get("bandwidth", bandwidth),
                                       positive=True),

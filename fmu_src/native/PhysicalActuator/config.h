@@ -1,6 +1,7 @@
 /*
  * config.h - identity, value references and data of the PhysicalActuator FMU:
- * output mass, antagonistic power-law springs and two servo-driven motors
+ * output mass, antagonistic springs (power law or the qbmove's sinh law) and two
+ * servo-driven motors
  * (variables: fmu_src/contract/PhysicalActuator.toml).
  */
 #ifndef PHYSICAL_ACTUATOR_CONFIG_H
@@ -27,6 +28,7 @@ typedef struct {
      * bandwidth, damping */
     double parameter[N_REAL_PARAMETERS];
     int spring_feedforward;   /* fmi2Boolean */
+    int exponential_springs;  /* fmi2Boolean: the sinh law (VSA_LAW_SINH) */
     /* inputs, held over a communication step */
     double equilibrium_rate;  /* u1 [m/s] */
     double stiffness_rate;    /* u2 [N/(m s)] */

@@ -7,7 +7,7 @@
 #define PHYSICAL_ACTUATOR_CONTRACT_H
 
 #define MODEL_IDENTIFIER_STRING "PhysicalActuator"
-#define MODEL_GUID "{4c57c6be-99e7-5098-b79d-73b055b01807}"
+#define MODEL_GUID "{759cdd33-91a3-5a44-b2d2-d65a6ac98f9d}"
 
 /* DefaultExperiment of modelDescription.xml. */
 #define DEFAULT_START_TIME 0.0
@@ -46,10 +46,11 @@ typedef enum {
     vr_motor_work = 27, /* output Real [J]: E_abs = ∫ abs(tau1 q1' + tau2 q2') dt (motor_work of designs.simulate_physical) */
     vr_motor_work_per_motor = 28, /* output Real [J]: E_sum = ∫ abs(tau1 q1') + abs(tau2 q2') dt (motor_work_per_motor of designs.simulate_physical) */
     vr_equilibrium_demand = 29, /* output Real [m]: servo demand r̄_d = ∫ u1 dt */
-    vr_stiffness_demand = 30 /* output Real [N/m]: servo demand k_d = ∫ u2 dt */
+    vr_stiffness_demand = 30, /* output Real [N/m]: servo demand k_d = ∫ u2 dt */
+    vr_exponential_springs = 31 /* parameter Boolean: the spring law: false, f = a s^p (spring_constant a, spring_exponent p); true, the qbmove's exponential springs f = a sinh(p s) (spring_constant a = k [N m], spring_exponent p = the rate [1/rad], stiffness above 2 a p) */
 } ValueReference;
 
-#define N_VARIABLES 31
+#define N_VARIABLES 32
 
 /* Start values. */
 #define START_mass 1.0
@@ -67,12 +68,13 @@ typedef enum {
 #define START_spring_feedforward 1
 #define START_equilibrium_rate 0.0
 #define START_stiffness_rate 0.0
+#define START_exponential_springs 0
 
 /* Variable names by value reference, as an array initialiser. */
-#define VARIABLE_NAMES_INIT {"mass", "position_start", "velocity_start", "equilibrium_start", "stiffness_start", "max_step", "spring_exponent", "spring_constant", "motor1_inertia", "motor2_inertia", "bandwidth", "damping", "spring_feedforward", "equilibrium_rate", "stiffness_rate", "position", "velocity", "equilibrium", "stiffness", "force", "motor1_position", "motor2_position", "motor1_velocity", "motor2_velocity", "motor1_torque", "motor2_torque", "motor_power", "motor_work", "motor_work_per_motor", "equilibrium_demand", "stiffness_demand"}
+#define VARIABLE_NAMES_INIT {"mass", "position_start", "velocity_start", "equilibrium_start", "stiffness_start", "max_step", "spring_exponent", "spring_constant", "motor1_inertia", "motor2_inertia", "bandwidth", "damping", "spring_feedforward", "equilibrium_rate", "stiffness_rate", "position", "velocity", "equilibrium", "stiffness", "force", "motor1_position", "motor2_position", "motor1_velocity", "motor2_velocity", "motor1_torque", "motor2_torque", "motor_power", "motor_work", "motor_work_per_motor", "equilibrium_demand", "stiffness_demand", "exponential_springs"}
 /* 1 where the variable is an input (the master's value), by value reference. */
-#define VARIABLE_IS_INPUT_INIT {0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 1, 1, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0}
+#define VARIABLE_IS_INPUT_INIT {0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 1, 1, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0}
 /* 1 where the variable is a parameter, by value reference. */
-#define VARIABLE_IS_PARAMETER_INIT {1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0}
+#define VARIABLE_IS_PARAMETER_INIT {1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 1}
 
 #endif /* PHYSICAL_ACTUATOR_CONTRACT_H */

@@ -30,7 +30,8 @@ static const double PARAMETER_STARTS[N_REAL_PARAMETERS] = {
 static void plant_parameters(const ModelData *d, VsaPlantParams *params) {
     vsa_power_law_parameters(P(d, mass), P(d, spring_constant), P(d, spring_exponent),
                              P(d, motor1_inertia), P(d, motor2_inertia), P(d, bandwidth),
-                             P(d, damping), d->spring_feedforward, VSA_LAW_POWER, params);
+                             P(d, damping), d->spring_feedforward,
+                             d->exponential_springs ? VSA_LAW_SINH : VSA_LAW_POWER, params);
 }
 
 /* Value reference of the first parameter that must be > 0 and is not, or -1. */
@@ -45,9 +46,20 @@ static int non_positive_parameter(const ModelData *d) {
     return -1;
 }
 
+/* The least stiffness of the spring law (0, or 2 a p for the sinh law). */
+static double min_stiffness(const ModelData *d) {
+    return vsa_law_min_stiffness(d->exponential_springs ? VSA_LAW_SINH : VSA_LAW_POWER,
+                                 P(d, spring_constant), P(d, spring_exponent));
+}
+
+/* Whether spring_exponent suits the law: p > 1 for the power law, a rate > 0 for sinh. */
+static int exponent_valid(const ModelData *d) {
+    return d->exponential_springs ? P(d, spring_exponent) > 0.0 : P(d, spring_exponent) > 1.0;
+}
+
 static int parameters_valid(const ModelData *d) {
-    return non_positive_parameter(d) < 0 && P(d, spring_exponent) > 1.0
-           && P(d, stiffness_start) > 0.0;
+    return non_positive_parameter(d) < 0 && exponent_valid(d)
+           && P(d, stiffness_start) > min_stiffness(d);
 }
 
 /* Before the end of initialisation the state follows the start values and the
@@ -74,6 +86,7 @@ void model_set_start_values(ModelData *d) {
     int i;
     for (i = 0; i < N_REAL_PARAMETERS; i++) d->parameter[i] = PARAMETER_STARTS[i];
     d->spring_feedforward = START_spring_feedforward;
+    d->exponential_springs = START_exponential_springs;
     d->equilibrium_rate = START_equilibrium_rate;
     d->stiffness_rate = START_stiffness_rate;
     d->work[0] = d->work[1] = 0.0;
@@ -93,13 +106,20 @@ fmi2Status model_exit_initialization_mode(FmuInstance *inst) {
         return fmu_model_error(inst, "%s = %g must be > 0", PARAMETER_NAMES[bad],
                                d->parameter[bad]);
     }
-    if (!(P(d, spring_exponent) > 1.0)) {
-        return fmu_model_error(inst, "spring_exponent = %g must be > 1 (p = 1 has a constant "
-                               "stiffness)", P(d, spring_exponent));
+    if (!exponent_valid(d)) {
+        return d->exponential_springs
+                   ? fmu_model_error(inst, "spring_exponent = %g must be > 0 (the rate of the "
+                                     "exponential springs)", P(d, spring_exponent))
+                   : fmu_model_error(inst, "spring_exponent = %g must be > 1 (p = 1 has a "
+                                     "constant stiffness)", P(d, spring_exponent));
     }
-    if (!(P(d, stiffness_start) > 0.0)) {
-        return fmu_model_error(inst, "stiffness_start = %g at t = %.10g must be > 0 (Remark 1)",
-                               P(d, stiffness_start), inst->time);
+    if (!(P(d, stiffness_start) > min_stiffness(d))) {
+        return d->exponential_springs
+                   ? fmu_model_error(inst, "stiffness_start = %g at t = %.10g must be > %g, "
+                                     "the least stiffness of the exponential springs",
+                                     P(d, stiffness_start), inst->time, min_stiffness(d))
+                   : fmu_model_error(inst, "stiffness_start = %g at t = %.10g must be > 0 "
+                                     "(Remark 1)", P(d, stiffness_start), inst->time);
     }
     return fmi2OK;
 }
@@ -222,6 +242,7 @@ fmi2Status model_set_real(FmuInstance *inst, fmi2ValueReference vr, fmi2Real v) 
             sync_initial_state(inst);
             return fmi2OK;
         case vr_spring_feedforward:
+        case vr_exponential_springs:
             break;
         default:
             if (vr <= vr_stiffness_demand) {
@@ -233,14 +254,17 @@ fmi2Status model_set_real(FmuInstance *inst, fmi2ValueReference vr, fmi2Real v) 
 }
 
 static const FmuBoolean BOOLEANS[] = {
-    {vr_spring_feedforward, "spring_feedforward", offsetof(ModelData, spring_feedforward)}};
+    {vr_spring_feedforward, "spring_feedforward", offsetof(ModelData, spring_feedforward)},
+    {vr_exponential_springs, "exponential_springs", offsetof(ModelData, exponential_springs)}};
+
+#define N_BOOLEANS (sizeof BOOLEANS / sizeof BOOLEANS[0])
 
 fmi2Status model_get_boolean(FmuInstance *inst, fmi2ValueReference vr, fmi2Boolean *value) {
-    return fmu_get_boolean(inst, BOOLEANS, 1, vr, value);
+    return fmu_get_boolean(inst, BOOLEANS, N_BOOLEANS, vr, value);
 }
 
 fmi2Status model_set_boolean(FmuInstance *inst, fmi2ValueReference vr, fmi2Boolean value) {
-    fmi2Status status = fmu_set_boolean(inst, BOOLEANS, 1, vr, value);
+    fmi2Status status = fmu_set_boolean(inst, BOOLEANS, N_BOOLEANS, vr, value);
     if (status == fmi2OK) sync_initial_state(inst);
     return status;
 }
