@@ -70,20 +70,20 @@ def test_lost_stiffness_stops_the_run_with_its_time(built_default):
     d = DESIGNS["quadratic"]
     p = problem_for_design(_paper(5.0), d).with_(x2_0=0.3, metric=(1.0, 0.3, 2.0))
     x3_0 = 3.7  # far above the motion: the law drives the stiffness demand to zero
-    b = cp.compiled_physical_batch(p, d, [x3_0, -0.1167], bandwidth=100.0)
+    b = cp.compiled_physical_batch(p, d, [x3_0, -0.1167], bandwidth=30.0)
     assert list(b.status) == [compiled.STIFFNESS_ZERO, compiled.OK]
     t_end = b.t_end[0]
     assert 0.0 < b.final_state[7, 0] < 1e-9 and np.isinf(b.J[0])
     assert f"the plant's stiffness reached zero at t = {t_end:.6g} s" in b.messages()[0]
     # the reference runs up to that time and leaves the valid range just after it
-    before = simulate_physical(p.with_(horizon=t_end - 1e-6), d, x3_0, bandwidth=100.0,
+    before = simulate_physical(p.with_(horizon=t_end - 1e-6), d, x3_0, bandwidth=30.0,
                                engine="reference", n_out=2)
     assert 0.0 < before.outputs["stiffness_demand"][-1] < 1e-4
     with pytest.raises(InfeasibleError, match="must be > 0"):
-        simulate_physical(p.with_(horizon=t_end + 1e-3), d, x3_0, bandwidth=100.0,
+        simulate_physical(p.with_(horizon=t_end + 1e-3), d, x3_0, bandwidth=30.0,
                           engine="reference", n_out=2)
     with pytest.raises(InfeasibleError, match="left its valid range") as err:
-        simulate_physical(p, d, x3_0, bandwidth=100.0, engine="compiled", n_out=2)
+        simulate_physical(p, d, x3_0, bandwidth=30.0, engine="compiled", n_out=2)
     assert err.value.time == t_end
 
 
