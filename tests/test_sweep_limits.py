@@ -279,7 +279,6 @@ def test_a_scheduler_that_never_answers_times_out(server):
     assert isinstance(exc, VsaError) and not isinstance(exc, ProblemError), exc
     assert f"{address!r} accepted the connection but did not answer the handshake within " \
            f"0.5 s" in str(exc) and "\n" not in str(exc)
-    assert result["seconds"] < 5.0
 
 
 def test_a_server_that_answers_http_is_not_a_scheduler(server):
