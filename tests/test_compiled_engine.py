@@ -131,9 +131,12 @@ def test_bad_options_are_clear_errors(engine_models, duffing, kwargs, match):
 def test_bad_candidates_and_too_long_polynomials(engine_models, duffing):
     with pytest.raises(ProblemError, match="finite and non-empty"):
         compiled.compiled_batch(duffing, [0.1, float("nan")], models=engine_models)
-    long = Problem(Motion.polynomial([1.0] + [0.0] * 16), x1_0=0.0)
-    with pytest.raises(ProblemError, match="at most 16 polynomial coefficients"):
+    long = Problem(Motion.polynomial([1.0] + [0.0] * 64), x1_0=0.0)
+    with pytest.raises(ProblemError, match="at most 64 polynomial coefficients"):
         compiled.compiled_batch(long, [0.5], models=engine_models)
+    wide = Problem(Motion.polynomial([[1.0] + [0.0] * 8] * 8), x1_0=0.0)  # 8 x 9 entries
+    with pytest.raises(ProblemError, match="at most 64 polynomial coefficients"):
+        compiled.compiled_batch(wide, [0.5], models=engine_models)
 
 
 def test_c_side_rejects_a_bad_problem(engine_models):

@@ -89,7 +89,8 @@ def test_start_values_come_from_the_defaults():
     """The stiffness start is the manifold stiffness of the default case, computed."""
     starts = fmu_starts()
     c = [starts[f"c{i}"] for i in range(defaults.N_COEFFICIENTS)]
-    x4 = eq.manifold_stiffness(defaults.MASS, c, defaults.X1_0, defaults.FMU_EQUILIBRIUM_START)
+    x4 = eq.manifold_stiffness(defaults.MASS, c, defaults.X1_0, defaults.X2_0,
+                               defaults.FMU_EQUILIBRIUM_START)
     for model in MODELS:
         assert contract(model).variable("stiffness_start").start == x4
     assert contract("EmbodimentController").variable("stiffness").start == x4

@@ -16,15 +16,15 @@ DUFFING = eq.duffing_coefficients(1.0, -2.0, 3.0)
 def test_phi_matches_numpy_polynomial():
     c = tuple(RNG.normal(size=6))
     x = RNG.normal(size=50)
-    assert np.allclose(eq.phi(c, x), np.polynomial.polynomial.polyval(x, c), rtol=1e-13)
-    assert np.allclose(eq.dphi(c, x),
+    assert np.allclose(eq.phi(c, x, 0.0), np.polynomial.polynomial.polyval(x, c), rtol=1e-13)
+    assert np.allclose(eq.dphi(c, x, 0.0),
                        np.polynomial.polynomial.polyval(x, np.polynomial.polynomial.polyder(c)),
                        rtol=1e-12)
 
 
 def test_duffing_coefficients_are_eq15():
     x = 0.7
-    assert eq.phi(DUFFING, x) == pytest.approx(3.0 + 2.0 * x - x**3)
+    assert eq.phi(DUFFING, x, 0.4) == pytest.approx(3.0 + 2.0 * x - x**3)
 
 
 def test_functions_work_on_plain_floats():
@@ -46,11 +46,12 @@ def test_drift_derivative_is_lie_derivative_of_h():
     d = 1e-6
 
     def h(x1_, x3_, x4_):
-        return eq.manifold_residual(m, DUFFING, x1_, x3_, x4_)
+        return eq.manifold_residual(m, DUFFING, x1_, 0.0, x3_, x4_)
 
     # d/dt h along f with u = 0: only x1 moves (x1' = x2).
     fd = (h(x1 + d * x2, x3, x4) - h(x1 - d * x2, x3, x4)) / (2 * d)
-    assert np.allclose(eq.drift_derivative(m, DUFFING, x1, x2, x4), fd, rtol=1e-6, atol=1e-6)
+    assert np.allclose(eq.drift_derivative(m, DUFFING, x1, x2, x3, x4), fd, rtol=1e-6,
+                       atol=1e-6)
 
 
 @pytest.mark.parametrize("metric", [(1.0, 0.0, 4.0), (2.0, 0.3, 0.5)])
@@ -60,8 +61,8 @@ def test_nominal_control_is_min_norm_solution(metric):
     W = np.array([[w11, w12], [w12, w22]])
     for x1, x2, x3, x4 in zip(*_random_states(20)):
         A = np.array(eq.input_map(m, x1, x3, x4))
-        b = -(eq.drift_derivative(m, DUFFING, x1, x2, x4)
-              + lam * eq.manifold_residual(m, DUFFING, x1, x3, x4))
+        b = -(eq.drift_derivative(m, DUFFING, x1, x2, x3, x4)
+              + lam * eq.manifold_residual(m, DUFFING, x1, x2, x3, x4))
         Winv = np.linalg.inv(W)
         expected = Winv @ A * b / (A @ Winv @ A)
         u = np.array(eq.nominal_control(m, DUFFING, w11, w12, w22, lam, x1, x2, x3, x4))
@@ -80,15 +81,15 @@ def test_fixed_stiffness_control_solves_constraint_with_u2_zero():
     u1, u2 = eq.fixed_stiffness_control(m, DUFFING, 0.0, x1, x2, x3, x4)
     a1, a2 = eq.input_map(m, x1, x3, x4)
     assert np.all(u2 == 0)
-    assert np.allclose(a1 * u1 + a2 * u2, -eq.drift_derivative(m, DUFFING, x1, x2, x4))
+    assert np.allclose(a1 * u1 + a2 * u2, -eq.drift_derivative(m, DUFFING, x1, x2, x3, x4))
 
 
 def test_manifold_stiffness_zeroes_h():
     m = 2.0
     x1 = RNG.uniform(-2, 3, 50)
     x3 = x1 + RNG.uniform(0.1, 2, 50)
-    x4 = eq.manifold_stiffness(m, DUFFING, x1, x3)
-    assert np.allclose(eq.manifold_residual(m, DUFFING, x1, x3, x4), 0.0, atol=1e-12)
+    x4 = eq.manifold_stiffness(m, DUFFING, x1, 0.3, x3)
+    assert np.allclose(eq.manifold_residual(m, DUFFING, x1, 0.3, x3, x4), 0.0, atol=1e-12)
 
 
 def test_cost_terms_and_weights():

@@ -65,7 +65,7 @@ def test_controller_declares_its_direct_feedthrough(controller_fmu):
     deps = {u.variable.name: sorted(d.name for d in u.dependencies) for u in md.outputs}
     state = sorted(["position", "velocity", "equilibrium", "stiffness"])
     assert deps["equilibrium_rate"] == deps["stiffness_rate"] == state
-    assert deps["residual"] == sorted(["position", "equilibrium", "stiffness"])
+    assert deps["residual"] == state  # h = x4 (x3 - x1)/m - phi(x1, x2)
     assert deps["cost"] == []
 
 
@@ -146,7 +146,7 @@ def test_controller_outputs_are_the_equations(controller, fixed):
         expected = eq.nominal_control(1.7, c, 2.0, 0.3, 5.0, 0.7, *x)
     assert u == pytest.approx(list(expected), rel=1e-14, abs=1e-15)
     h = reals(controller, "residual")[0]
-    assert h == pytest.approx(eq.manifold_residual(1.7, c, x[0], x[2], x[3]), rel=1e-14)
+    assert h == pytest.approx(eq.manifold_residual(1.7, c, *x), rel=1e-14)
     for k in range(3):  # each step's cost along u held, the inputs set before every step
         set_reals(controller, position=x[0], velocity=x[1], equilibrium=x[2], stiffness=x[3])
         controller.fmu.doStep(0.25 * k, 0.25)

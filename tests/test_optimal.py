@@ -41,11 +41,12 @@ def test_reduction_keeps_the_manifold_and_its_derivative():
     m, c = 1.3, DUFFING.coefficients
     x1 = np.append(rng.uniform(-2, 3, 50), np.roots(c[::-1]).real[0])  # last: phi(x1) ≈ 0
     x2, x4, rate = rng.normal(size=51), rng.uniform(0.5, 5, 51), rng.normal(size=51)
-    x3 = eq.manifold_equilibrium(m, c, x1, x4)
+    x3 = eq.manifold_equilibrium(m, c, x1, x2, x4)
     u1, u2 = eq.manifold_rates(m, c, x1, x2, x4, rate)
-    assert np.max(np.abs(eq.manifold_residual(m, c, x1, x3, x4))) < 1e-12
+    assert np.max(np.abs(eq.manifold_residual(m, c, x1, x2, x3, x4))) < 1e-12
     a1, a2 = eq.input_map(m, x1, x3, x4)
-    assert np.max(np.abs(a1 * u1 + a2 * u2 + eq.drift_derivative(m, c, x1, x2, x4))) < 1e-11
+    lfh = eq.drift_derivative(m, c, x1, x2, x3, x4)
+    assert np.max(np.abs(a1 * u1 + a2 * u2 + lfh)) < 1e-11
 
 
 def test_null_direction_is_w_unit_and_w_orthogonal_to_the_nominal_law():

@@ -48,7 +48,7 @@ def test_fixed_stiffness_keeps_equilibrium_on_manifold(duffing):
     p = duffing.with_(fixed_stiffness=True)
     r = simulate(p, -0.3)
     assert np.all(r.x[3] == r.x4_0)
-    expected = r.x[0] + p.mass * p.motion.phi(r.x[0]) / r.x4_0
+    expected = r.x[0] + p.mass * p.motion.phi(r.x[0], r.x[1]) / r.x4_0
     assert np.abs(r.x[2] - expected).max() < 1e-6
     assert np.all(r.u[1] == 0)
 

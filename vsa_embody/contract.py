@@ -416,7 +416,7 @@ def fmu_starts() -> dict[str, float | bool]:
 
     c = list(eq.duffing_coefficients(D.ALPHA, D.BETA, D.GAMMA))
     c += [0.0] * (D.N_COEFFICIENTS - len(c))
-    x4_0 = eq.manifold_stiffness(D.MASS, c, D.X1_0, D.FMU_EQUILIBRIUM_START)
+    x4_0 = eq.manifold_stiffness(D.MASS, c, D.X1_0, D.X2_0, D.FMU_EQUILIBRIUM_START)
     starts: dict[str, float | bool] = {
         "mass": D.MASS, "x1_0": D.X1_0, "x2_0": D.X2_0, "x3_0": D.FMU_EQUILIBRIUM_START,
         "x4_0": x4_0, "W11": D.METRIC[0], "W12": D.METRIC[1], "W22": D.METRIC[2],
@@ -426,6 +426,8 @@ def fmu_starts() -> dict[str, float | bool]:
         "stop_time": D.HORIZON, "step": D.STEP,
     }
     starts.update({f"c{i}": float(v) for i, v in enumerate(c)})
+    starts.update({f"c{i}_{j}": 0.0 for i in range(D.N_VELOCITY_ROWS)
+                   for j in range(1, D.N_VELOCITY_POWERS + 1)})  # the Duffing case: phi(x1)
     w_eq, w_k, w_u = COST_PRESETS[D.COST]
     starts.update(w_eq=w_eq, w_k=w_k, w_u=w_u, **{"lambda": D.STABILISATION})
     return starts

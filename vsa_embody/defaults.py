@@ -20,6 +20,8 @@ _ = default
 ALPHA, BETA, GAMMA = _("alpha"), _("beta"), _("gamma")
 #: Harmonic oscillator frequency [rad/s] (Section 6.1).
 OMEGA = _("omega")
+#: Van der Pol and Rayleigh oscillators' mu [1/s] (limit cycles, beyond the paper).
+MU = _("mu")
 #: Output inertia m [kg], initial output position x1° [m] and velocity x2° [m/s].
 MASS, X1_0, X2_0 = _("mass"), _("x1_0"), _("x2_0")
 #: Control metric W = (W11, W12, W22) (Table 1: diag(1, 4)).
@@ -44,6 +46,10 @@ SPRING_CONSTANT = 0.125
 MOTOR_INERTIA = 0.5
 #: Number of coefficients c0 ... c7 of phi the controller FMU takes.
 N_COEFFICIENTS = 8
+#: The velocity terms c{i}_{j} of phi (coefficient of x1^i x2^j) the law's FMUs take:
+#: powers x1^0 ... x1^3 times x2^1 ... x2^3, so phi's table there is 8 x 4.
+N_VELOCITY_ROWS = 4
+N_VELOCITY_POWERS = 3
 
 #: Limits of accepted input (see the registry's ``limits.*``).
 MAX_HORIZON = _("limits.max_horizon")

@@ -49,6 +49,8 @@ class Setting:
             float must be above it (``mass`` > 0).
         choices: the accepted words of a ``str`` setting.
         size: how many numbers a ``floats`` setting takes (None: any).
+        nested: a ``floats`` setting whose entries may also be lists of numbers (a table's
+            rows; scenario files only, the CLI takes a flat list).
         group: where docs/options.md and the CLI list it.
         layered: scenario keys only: whether the scenario layers fill in ``default``
             (True), or leave it None so the library's default applies where the setting
@@ -71,6 +73,7 @@ class Setting:
     low_inclusive: bool = False
     choices: tuple[str, ...] = ()
     size: int | None = None
+    nested: bool = False
     group: str = "problem"
     layered: bool = True
     axis: str | None = None
@@ -134,15 +137,20 @@ _TOL = "tolerances"
 _REGISTRY: tuple[Setting, ...] = (
     # -- the problem: desired motion, actuator, initial state, metric, horizon, cost ------
     Setting("motion", "duffing", "str", "desired motion",
-            choices=("harmonic", "duffing", "polynomial")),
-    Setting("omega", 1.0, "float", "harmonic angular frequency", "rad/s", axis="problem"),
+            choices=("harmonic", "duffing", "vanderpol", "rayleigh", "polynomial")),
+    Setting("omega", 1.0, "float", "angular frequency of the harmonic, vanderpol and "
+            "rayleigh motions", "rad/s", axis="problem"),
+    Setting("mu", 1.0, "float", "vanderpol: phi = mu (1 - x1^2) x2 - omega^2 x1; rayleigh: "
+            "phi = mu (x2 - x2^3/3) - omega^2 x1", "1/s", low=0.0, axis="problem"),
     Setting("alpha", 1.0, "float", "Duffing alpha",
             axis="problem"),
     Setting("beta", -2.0, "float", "Duffing beta", axis="problem"),
     Setting("gamma", 3.0, "float", "Duffing gamma", axis="problem"),
     Setting("coefficients", None, "floats",
-            "polynomial phi(x1) = c0 + c1 x1 + c2 x1^2 + ... (lowest power first)",
-            axis="list", cli={"nargs": "+", "metavar": "C"}),
+            "polynomial phi(x1) = c0 + c1 x1 + c2 x1^2 + ... (lowest power first); in a "
+            "scenario file also the table c[i][j] of x1^i x2^j, phi(x1, x2) = "
+            "sum c[i][j] x1^i x2^j, as a list of rows [[c00, c01, ...], [c10, ...], ...]",
+            axis="list", nested=True, cli={"nargs": "+", "metavar": "C"}),
     Setting("mass", 1.0, "float", "output inertia m", "kg", low=0.0, axis="problem"),
     Setting("x1_0", -2.0, "float", "initial position x1°", "m", axis="problem"),
     Setting("x2_0", 0.0, "float", "initial velocity x2°", "m/s", axis="problem"),
@@ -421,10 +429,14 @@ def check_value(name: str, value, where: str = "settings"):
         if not s.low <= value <= s.high:  # type: ignore[operator]
             raise ProblemError(f"{key} in {where} must be in [{s.low}, {s.high}], got {value}")
         return value
+    if s.kind == "floats" and s.nested and isinstance(value, list) and any(
+            isinstance(v, list) for v in value):
+        return _check_rows(key, value, where)
     if s.kind == "floats":
         if not isinstance(value, list) or not all(
                 isinstance(v, (int, float)) and not isinstance(v, bool) for v in value):
-            raise ProblemError(f"{key} in {where} must be a list of numbers, got {value!r}")
+            what = "numbers or of rows of numbers" if s.nested else "numbers"
+            raise ProblemError(f"{key} in {where} must be a list of {what}, got {value!r}")
         if s.size is not None and len(value) != s.size:
             raise ProblemError(f"{key} in {where} needs {s.size} numbers, got {len(value)}")
         try:
@@ -447,6 +459,22 @@ def check_value(name: str, value, where: str = "settings"):
     if not isinstance(value, str):
         raise ProblemError(f"{key} in {where} must be a string, got {value!r}")
     return canonical(key, value)
+
+
+def _check_rows(key: str, value: list, where: str) -> list:
+    """A nested ``floats`` value: a list whose entries are numbers or non-empty lists of
+    numbers, as floats (a number stands for a row of one entry)."""
+    def number(v) -> bool:
+        return isinstance(v, (int, float)) and not isinstance(v, bool)
+    for i, row in enumerate(value):
+        if not (number(row) or (isinstance(row, list) and row and all(map(number, row)))):
+            raise ProblemError(f"{key}[{i}] in {where} must be a number or a non-empty list "
+                               f"of numbers, got {row!r}")
+    try:
+        return [[float(v) for v in row] if isinstance(row, list) else float(row)
+                for row in value]
+    except OverflowError:
+        raise ProblemError(f"{key} in {where} has a number that overflows a float") from None
 
 
 def options_markdown() -> str:

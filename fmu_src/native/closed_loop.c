@@ -188,8 +188,10 @@ static int all_finite(const double *v, int n) {
 static int problem_ok(const vsa_loop_problem *p) {
     int i;
     if (!(p->mass > 0.0) || !isfinite(p->mass)) return 0;
-    if (p->n_coefficients < 1 || p->n_coefficients > VSA_LOOP_MAX_COEFFICIENTS) return 0;
-    if (!all_finite(p->coefficients, p->n_coefficients)) return 0;
+    if (p->n_coefficients < 1 || p->n_velocity_powers < 1 ||
+        p->n_coefficients > VSA_LOOP_MAX_COEFFICIENTS / p->n_velocity_powers)
+        return 0;
+    if (!all_finite(p->coefficients, p->n_coefficients * p->n_velocity_powers)) return 0;
     if (!(p->w11 > 0.0) || !(p->w22 > 0.0) || !(p->w11 * p->w22 - p->w12 * p->w12 > 0.0))
         return 0;
     if (!(p->lambda >= 0.0) || !isfinite(p->lambda)) return 0;
@@ -283,8 +285,8 @@ typedef struct {
 static void loop_rhs(ode *s, const double *y, double *dy) {
     const loop_ctx *ctx = (const loop_ctx *)s;
     const vsa_loop_problem *p = ctx->p;
-    vsa_closed_loop_rhs(p->mass, p->coefficients, p->n_coefficients, p->w11, p->w12, p->w22,
-                        p->lambda, p->fixed_stiffness, ctx->x3_0, ctx->x4_0, 0.0, y, dy);
+    vsa_closed_loop_rhs(p->mass, p->coefficients, p->n_coefficients, p->n_velocity_powers, p->w11,
+                        p->w12, p->w22, p->lambda, p->fixed_stiffness, ctx->x3_0, ctx->x4_0, 0.0, y, dy);
 }
 
 /* The terminal event of the reference: x4 from >= 0 to <= 0 over the step (direction -1),
@@ -375,11 +377,11 @@ typedef struct {
     double *samples;     /* n_eval rows of n values */
 } motion_ctx;
 
-/* d/dt of (x1, x2[, I]): x1'' = phi(x1), and I' = x1 when the time integral is asked for. */
+/* d/dt of (x1, x2[, I]): x1'' = phi(x1, x2), and I' = x1 when the time integral is asked for. */
 static void motion_rhs(ode *s, const double *y, double *dy) {
     const vsa_loop_problem *p = ((const motion_ctx *)s)->p;
     dy[0] = y[1];
-    dy[1] = vsa_phi(p->coefficients, p->n_coefficients, y[0]);
+    dy[1] = vsa_phi(p->coefficients, p->n_coefficients, p->n_velocity_powers, y[0], y[1]);
     if (((const motion_ctx *)s)->n == 3) dy[2] = y[0];
 }
 

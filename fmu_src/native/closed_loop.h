@@ -17,7 +17,7 @@
  * stops when the stiffness x4 reaches 0 (Remark 1), located on the method's
  * dense output, as the reference's terminal event does.
  *
- * The same integrator also runs the desired motion alone, x1'' = phi(x1) from
+ * The same integrator also runs the desired motion alone, x1'' = phi(x1, x2) from
  * (x1°, x2°) (vsa_desired_motion), sampled on the dense output at given times as
  * solve_ivp's t_eval is: the optimisers' search interval and first guess need it,
  * and it costs well under a millisecond here.
@@ -40,9 +40,9 @@
 #endif
 
 /* Version of the two structs below; the Python side checks it and their sizes. */
-#define VSA_LOOP_ABI_VERSION 2
-/* Largest number of polynomial coefficients c[0..n-1] of phi. */
-#define VSA_LOOP_MAX_COEFFICIENTS 16
+#define VSA_LOOP_ABI_VERSION 3
+/* Largest number of entries n_coefficients x n_velocity_powers of phi's coefficient table. */
+#define VSA_LOOP_MAX_COEFFICIENTS 64
 
 /* How a run ended (vsa_loop_result.status). */
 enum vsa_loop_status {
@@ -57,8 +57,10 @@ enum vsa_loop_status {
 /* The problem: everything but the candidate (x3°, x4°). */
 typedef struct {
     double mass;                                   /* output inertia m [kg], > 0 */
-    double coefficients[VSA_LOOP_MAX_COEFFICIENTS];/* phi(x1) = sum c[i] x1^i */
-    int n_coefficients;                            /* 1 .. VSA_LOOP_MAX_COEFFICIENTS */
+    double coefficients[VSA_LOOP_MAX_COEFFICIENTS];/* phi = sum c[i nv + j] x1^i x2^j */
+    int n_coefficients;                            /* rows n >= 1 (powers of x1) */
+    int n_velocity_powers;                         /* columns nv >= 1 (powers of x2), */
+                                                   /* n nv <= VSA_LOOP_MAX_COEFFICIENTS */
     int fixed_stiffness;                           /* 1: the comparison law u2 = 0 */
     double w11, w12, w22;                          /* control metric W, SPD */
     double lambda;                                 /* stabilisation gain [1/s], >= 0 */
@@ -109,7 +111,7 @@ VSA_LOOP_API long vsa_closed_loop_batch(const vsa_loop_problem *p, long n, const
 /* sizeof(vsa_motion_result) (for the ctypes mirror). */
 VSA_LOOP_API long vsa_motion_result_size(void);
 
-/* The desired motion alone, x1'' = phi(x1) from (p->x1_0, p->x2_0) over p->horizon, with
+/* The desired motion alone, x1'' = phi(x1, x2) from (p->x1_0, p->x2_0) over p->horizon, with
  * p's coefficients, rtol, atol and max_steps (the loop's other fields are checked, unused).
  * with_integral != 0 adds the state I' = x1 (I(0) = 0), so y_end[2] / T is the time mean.
  * The state at the n_eval times t_eval (ascending, in [0, T]) is written row by row into

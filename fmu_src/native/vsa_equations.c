@@ -24,17 +24,63 @@ void vsa_duffing_coefficients(double alpha, double beta, double gamma, double c[
     c[3] = -alpha;
 }
 
-double vsa_phi(const double *c, int n, double x1) {
-    double acc = 0.0 * x1;
-    int i;
-    for (i = n - 1; i >= 0; i--) acc = acc * x1 + c[i];
+void vsa_vanderpol_coefficients(double mu, double omega, double c[6]) {
+    c[0] = 0.0;
+    c[1] = mu;
+    c[2] = -omega * omega;
+    c[3] = 0.0;
+    c[4] = 0.0;
+    c[5] = -mu;
+}
+
+void vsa_rayleigh_coefficients(double mu, double omega, double c[8]) {
+    c[0] = 0.0;
+    c[1] = mu;
+    c[2] = 0.0;
+    c[3] = -mu / 3.0;
+    c[4] = -omega * omega;
+    c[5] = 0.0;
+    c[6] = 0.0;
+    c[7] = 0.0;
+}
+
+/* Row i of the table, sum_j c[i nv + j] x2^j (Horner's scheme); c[i] itself for nv = 1,
+ * as the Python twin's number entry. */
+static double phi_row(const double *ci, int nv, double x2) {
+    double acc;
+    int j;
+    if (nv == 1) return ci[0];
+    acc = 0.0 * x2;
+    for (j = nv - 1; j >= 0; j--) acc = acc * x2 + ci[j];
     return acc;
 }
 
-double vsa_dphi(const double *c, int n, double x1) {
+/* d/dx2 of phi_row: sum_j j c[i nv + j] x2^(j-1). */
+static double phi_row_dx2(const double *ci, int nv, double x2) {
+    double acc = 0.0 * x2;
+    int j;
+    for (j = nv - 1; j > 0; j--) acc = acc * x2 + (double)j * ci[j];
+    return acc;
+}
+
+double vsa_phi(const double *c, int n, int nv, double x1, double x2) {
     double acc = 0.0 * x1;
     int i;
-    for (i = n - 1; i > 0; i--) acc = acc * x1 + (double)i * c[i];
+    for (i = n - 1; i >= 0; i--) acc = acc * x1 + phi_row(c + i * nv, nv, x2);
+    return acc;
+}
+
+double vsa_dphi(const double *c, int n, int nv, double x1, double x2) {
+    double acc = 0.0 * x1;
+    int i;
+    for (i = n - 1; i > 0; i--) acc = acc * x1 + (double)i * phi_row(c + i * nv, nv, x2);
+    return acc;
+}
+
+double vsa_dphi_dx2(const double *c, int n, int nv, double x1, double x2) {
+    double acc = 0.0 * x1;
+    int i;
+    for (i = n - 1; i >= 0; i--) acc = acc * x1 + phi_row_dx2(c + i * nv, nv, x2);
     return acc;
 }
 
@@ -78,12 +124,15 @@ double vsa_actuator_step(double m, double u1, double u2, double h, double max_st
     return h;
 }
 
-double vsa_manifold_residual(double m, const double *c, int n, double x1, double x3, double x4) {
-    return vsa_spring_force(x1, x3, x4) / m - vsa_phi(c, n, x1);
+double vsa_manifold_residual(double m, const double *c, int n, int nv, double x1, double x2,
+                             double x3, double x4) {
+    return vsa_spring_force(x1, x3, x4) / m - vsa_phi(c, n, nv, x1, x2);
 }
 
-double vsa_drift_derivative(double m, const double *c, int n, double x1, double x2, double x4) {
-    return (-x4 / m - vsa_dphi(c, n, x1)) * x2;
+double vsa_drift_derivative(double m, const double *c, int n, int nv, double x1, double x2,
+                            double x3, double x4) {
+    return (-x4 / m - vsa_dphi(c, n, nv, x1, x2)) * x2
+           - vsa_dphi_dx2(c, n, nv, x1, x2) * vsa_spring_force(x1, x3, x4) / m;
 }
 
 void vsa_input_map(double m, double x1, double x3, double x4, double a[2]) {
@@ -91,14 +140,15 @@ void vsa_input_map(double m, double x1, double x3, double x4, double a[2]) {
     a[1] = (x3 - x1) / m;
 }
 
-void vsa_nominal_control(double m, const double *c, int n, double w11, double w12, double w22,
-                         double lam, double x1, double x2, double x3, double x4, double u[2]) {
+void vsa_nominal_control(double m, const double *c, int n, int nv, double w11, double w12,
+                         double w22, double lam, double x1, double x2, double x3, double x4,
+                         double u[2]) {
     /* Written out for a 2x2 W the determinant cancels:
      * W^-1 A^T is proportional to (w22 a1 - w12 a2, w11 a2 - w12 a1). */
     double a[2], drive, p1, p2, gain;
     vsa_input_map(m, x1, x3, x4, a);
-    drive = vsa_drift_derivative(m, c, n, x1, x2, x4)
-            + lam * vsa_manifold_residual(m, c, n, x1, x3, x4);
+    drive = vsa_drift_derivative(m, c, n, nv, x1, x2, x3, x4)
+            + lam * vsa_manifold_residual(m, c, n, nv, x1, x2, x3, x4);
     p1 = w22 * a[0] - w12 * a[1];
     p2 = w11 * a[1] - w12 * a[0];
     gain = drive / (a[0] * p1 + a[1] * p2);
@@ -106,41 +156,41 @@ void vsa_nominal_control(double m, const double *c, int n, double w11, double w1
     u[1] = -p2 * gain;
 }
 
-void vsa_fixed_stiffness_control(double m, const double *c, int n, double lam, double x1,
+void vsa_fixed_stiffness_control(double m, const double *c, int n, int nv, double lam, double x1,
                                  double x2, double x3, double x4, double u[2]) {
-    double drive = vsa_drift_derivative(m, c, n, x1, x2, x4)
-                   + lam * vsa_manifold_residual(m, c, n, x1, x3, x4);
+    double drive = vsa_drift_derivative(m, c, n, nv, x1, x2, x3, x4)
+                   + lam * vsa_manifold_residual(m, c, n, nv, x1, x2, x3, x4);
     u[0] = -m * drive / x4;
     u[1] = 0.0 * drive;
 }
 
-void vsa_control_law(double m, const double *c, int n, double w11, double w12, double w22,
+void vsa_control_law(double m, const double *c, int n, int nv, double w11, double w12, double w22,
                      double lam, int fixed_stiffness, double x1, double x2, double x3, double x4,
                      double u[2]) {
     if (fixed_stiffness) {
-        vsa_fixed_stiffness_control(m, c, n, lam, x1, x2, x3, x4, u);
+        vsa_fixed_stiffness_control(m, c, n, nv, lam, x1, x2, x3, x4, u);
     } else {
-        vsa_nominal_control(m, c, n, w11, w12, w22, lam, x1, x2, x3, x4, u);
+        vsa_nominal_control(m, c, n, nv, w11, w12, w22, lam, x1, x2, x3, x4, u);
     }
 }
 
-void vsa_held_control(double m, const double *c, int n, double w11, double w12, double w22,
+void vsa_held_control(double m, const double *c, int n, int nv, double w11, double w12, double w22,
                       double lam, int fixed_stiffness, double hold, double x1, double x2,
                       double x3, double x4, double u[2]) {
     double dx[4], half;
-    vsa_control_law(m, c, n, w11, w12, w22, lam, fixed_stiffness, x1, x2, x3, x4, u);
+    vsa_control_law(m, c, n, nv, w11, w12, w22, lam, fixed_stiffness, x1, x2, x3, x4, u);
     if (hold == 0.0) return;
     vsa_actuator_rhs(m, x1, x2, x3, x4, u[0], u[1], dx);
     half = 0.5 * hold;
-    vsa_control_law(m, c, n, w11, w12, w22, lam, fixed_stiffness, x1 + half * dx[0],
+    vsa_control_law(m, c, n, nv, w11, w12, w22, lam, fixed_stiffness, x1 + half * dx[0],
                     x2 + half * dx[1], x3 + half * dx[2], x4 + half * dx[3], u);
 }
 
-void vsa_closed_loop_rhs(double m, const double *c, int n, double w11, double w12, double w22,
-                         double lam, int fixed_stiffness, double x3_0, double x4_0, double force,
-                         const double y[7], double dy[7]) {
+void vsa_closed_loop_rhs(double m, const double *c, int n, int nv, double w11, double w12,
+                         double w22, double lam, int fixed_stiffness, double x3_0, double x4_0,
+                         double force, const double y[7], double dy[7]) {
     double u[2];
-    vsa_control_law(m, c, n, w11, w12, w22, lam, fixed_stiffness, y[0], y[1], y[2], y[3], u);
+    vsa_control_law(m, c, n, nv, w11, w12, w22, lam, fixed_stiffness, y[0], y[1], y[2], y[3], u);
     vsa_actuator_rhs(m, y[0], y[1], y[2], y[3], u[0], u[1], dy);
     dy[1] += force / m; /* force = 0 adds an exact 0 */
     vsa_cost_terms(w11, w12, w22, x3_0, x4_0, y[2], y[3], u[0], u[1], dy + 4);
@@ -150,8 +200,9 @@ double vsa_control_norm2(double w11, double w12, double w22, double u1, double u
     return w11 * u1 * u1 + 2.0 * w12 * u1 * u2 + w22 * u2 * u2;
 }
 
-double vsa_manifold_stiffness(double m, const double *c, int n, double x1, double x3) {
-    return m * vsa_phi(c, n, x1) / (x3 - x1);
+double vsa_manifold_stiffness(double m, const double *c, int n, int nv, double x1, double x2,
+                              double x3) {
+    return m * vsa_phi(c, n, nv, x1, x2) / (x3 - x1);
 }
 
 void vsa_cost_terms(double w11, double w12, double w22, double x3_0, double x4_0, double x3,
@@ -182,13 +233,16 @@ double vsa_running_cost(const double weights[3], double w11, double w12, double 
     return weights[0] * t[0] + weights[1] * t[1] + weights[2] * t[2];
 }
 
-double vsa_manifold_equilibrium(double m, const double *c, int n, double x1, double x4) {
-    return x1 + m * vsa_phi(c, n, x1) / x4;
+double vsa_manifold_equilibrium(double m, const double *c, int n, int nv, double x1, double x2,
+                                double x4) {
+    return x1 + m * vsa_phi(c, n, nv, x1, x2) / x4;
 }
 
-void vsa_manifold_rates(double m, const double *c, int n, double x1, double x2, double x4,
-                        double x4_dot, double u[2]) {
-    u[0] = x2 * (1.0 + m * vsa_dphi(c, n, x1) / x4) - m * vsa_phi(c, n, x1) * x4_dot / (x4 * x4);
+void vsa_manifold_rates(double m, const double *c, int n, int nv, double x1, double x2,
+                        double x4, double x4_dot, double u[2]) {
+    double p = vsa_phi(c, n, nv, x1, x2);
+    u[0] = x2 * (1.0 + m * vsa_dphi(c, n, nv, x1, x2) / x4)
+           + m * vsa_dphi_dx2(c, n, nv, x1, x2) * p / x4 - m * p * x4_dot / (x4 * x4);
     u[1] = x4_dot;
 }
 

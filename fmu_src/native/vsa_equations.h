@@ -8,8 +8,10 @@
  *
  * Notation (paper, eq. 10): state x = (x1, x2, x3, x4) = (r, r', r-bar, k),
  * output inertia m > 0, inputs u = (u1, u2) = (d r-bar/dt, dk/dt).  The desired
- * motion is x1'' = phi(x1), phi(x1) = sum_{i<n} c[i] x1^i.  The control
- * metric W is symmetric positive definite, given by (w11, w12, w22).
+ * motion is x1'' = phi(x1, x2), phi = sum_{i<n, j<nv} c[i nv + j] x1^i x2^j: c is the
+ * table of the coefficients of x1^i x2^j, n rows of nv entries (nv = 1: a polynomial
+ * in x1 alone, c[i] of x1^i, the paper's case).  The control metric W is symmetric
+ * positive definite, given by (w11, w12, w22).
  * Vector results are written to caller-provided arrays.
  */
 #ifndef VSA_EQUATIONS_H
@@ -23,10 +25,17 @@
 VSA_API void vsa_harmonic_coefficients(double omega, double c[2]);
 /* Undamped Duffing, eq. 15: phi = gamma - beta x1 - alpha x1^3, c = (gamma, -beta, 0, -alpha). */
 VSA_API void vsa_duffing_coefficients(double alpha, double beta, double gamma, double c[4]);
-/* Desired acceleration phi(x1) = sum c[i] x1^i (Horner's scheme). */
-VSA_API double vsa_phi(const double *c, int n, double x1);
-/* Derivative phi'(x1) = sum i c[i] x1^(i-1). */
-VSA_API double vsa_dphi(const double *c, int n, double x1);
+/* Van der Pol: phi = mu (1 - x1^2) x2 - omega^2 x1, the 3 x 2 table c[i nv + j] (nv = 2). */
+VSA_API void vsa_vanderpol_coefficients(double mu, double omega, double c[6]);
+/* Rayleigh: phi = mu (x2 - x2^3 / 3) - omega^2 x1, the 2 x 4 table c[i nv + j] (nv = 4). */
+VSA_API void vsa_rayleigh_coefficients(double mu, double omega, double c[8]);
+/* Desired acceleration phi(x1, x2) = sum c[i nv + j] x1^i x2^j (Horner's scheme in x1 over
+ * the rows, each row in x2). */
+VSA_API double vsa_phi(const double *c, int n, int nv, double x1, double x2);
+/* Partial derivative d phi / d x1 = sum i c[i nv + j] x1^(i-1) x2^j. */
+VSA_API double vsa_dphi(const double *c, int n, int nv, double x1, double x2);
+/* Partial derivative d phi / d x2 = sum j c[i nv + j] x1^i x2^(j-1) (0 for nv = 1). */
+VSA_API double vsa_dphi_dx2(const double *c, int n, int nv, double x1, double x2);
 
 /* --- actuator model, eq. 10 --- */
 
@@ -94,43 +103,48 @@ VSA_API double vsa_actuator_step(double m, double u1, double u2, double h, doubl
 
 /* --- manifold and nominal control, Section 4 --- */
 
-/* Force error h(x) = x4 (x3 - x1)/m - phi(x1); zero on the manifold (eq. 12). */
-VSA_API double vsa_manifold_residual(double m, const double *c, int n, double x1, double x3,
-                                     double x4);
-/* Lie derivative of h along the drift, L_f h = (-x4/m - phi'(x1)) x2. */
-VSA_API double vsa_drift_derivative(double m, const double *c, int n, double x1, double x2,
-                                    double x4);
+/* Force error h(x) = x4 (x3 - x1)/m - phi(x1, x2); zero on the manifold (eq. 12). */
+VSA_API double vsa_manifold_residual(double m, const double *c, int n, int nv, double x1,
+                                     double x2, double x3, double x4);
+/* Lie derivative of h along the drift,
+ * L_f h = (-x4/m - d phi/d x1) x2 - d phi/d x2 x4 (x3 - x1)/m. */
+VSA_API double vsa_drift_derivative(double m, const double *c, int n, int nv, double x1,
+                                    double x2, double x3, double x4);
 /* Row vector A(x) = [x4/m, (x3 - x1)/m] with dh/dt = L_f h + A u. */
 VSA_API void vsa_input_map(double m, double x1, double x3, double x4, double a[2]);
 /* Minimum-norm control in metric W keeping dh/dt = -lam h (eq. 14, v = 0):
  * u = -W^-1 A^T (A W^-1 A^T)^-1 (L_f h + lam h). */
-VSA_API void vsa_nominal_control(double m, const double *c, int n, double w11, double w12,
-                                 double w22, double lam, double x1, double x2, double x3,
-                                 double x4, double u[2]);
+VSA_API void vsa_nominal_control(double m, const double *c, int n, int nv, double w11,
+                                 double w12, double w22, double lam, double x1, double x2,
+                                 double x3, double x4, double u[2]);
 /* The comparison law with u2 = 0: u1 = -m (L_f h + lam h) / x4. */
-VSA_API void vsa_fixed_stiffness_control(double m, const double *c, int n, double lam, double x1,
-                                         double x2, double x3, double x4, double u[2]);
+VSA_API void vsa_fixed_stiffness_control(double m, const double *c, int n, int nv, double lam,
+                                         double x1, double x2, double x3, double x4,
+                                         double u[2]);
 /* The embodiment control at x: nominal, or fixed-stiffness when fixed_stiffness != 0. */
-VSA_API void vsa_control_law(double m, const double *c, int n, double w11, double w12,
+VSA_API void vsa_control_law(double m, const double *c, int n, int nv, double w11, double w12,
                              double w22, double lam, int fixed_stiffness, double x1, double x2,
                              double x3, double x4, double u[2]);
 /* Control to hold for `hold` seconds: the law at the state predicted hold/2 ahead,
  * x + hold/2 f(x, u(x)), which makes a zero-order hold second-order accurate;
  * hold = 0 gives the plain law. */
-VSA_API void vsa_held_control(double m, const double *c, int n, double w11, double w12,
+VSA_API void vsa_held_control(double m, const double *c, int n, int nv, double w11, double w12,
                               double w22, double lam, int fixed_stiffness, double hold,
                               double x1, double x2, double x3, double x4, double u[2]);
 /* d/dt of the closed loop's seven states y = (x1, x2, x3, x4, I_eq, I_k, I_u): eq. 10
  * under vsa_control_law at y, with an external force on the load added to x2'
  * (m x1'' = x4 (x3 - x1) + force; 0 for the engine), and the three cost integrands
  * vsa_cost_terms about (x3_0, x4_0).  The engine (closed_loop.c) and EmbodiedActuator. */
-VSA_API void vsa_closed_loop_rhs(double m, const double *c, int n, double w11, double w12,
-                                 double w22, double lam, int fixed_stiffness, double x3_0,
-                                 double x4_0, double force, const double y[7], double dy[7]);
+VSA_API void vsa_closed_loop_rhs(double m, const double *c, int n, int nv, double w11,
+                                 double w12, double w22, double lam, int fixed_stiffness,
+                                 double x3_0, double x4_0, double force, const double y[7],
+                                 double dy[7]);
 /* u^T W u, the squared control norm in metric W. */
 VSA_API double vsa_control_norm2(double w11, double w12, double w22, double u1, double u2);
-/* Stiffness that puts x on the manifold: x4 = m phi(x1)/(x3 - x1) (caller rejects x3 = x1). */
-VSA_API double vsa_manifold_stiffness(double m, const double *c, int n, double x1, double x3);
+/* Stiffness that puts x on the manifold: x4 = m phi(x1, x2)/(x3 - x1) (caller rejects
+ * x3 = x1). */
+VSA_API double vsa_manifold_stiffness(double m, const double *c, int n, int nv, double x1,
+                                      double x2, double x3);
 
 /* --- cost, eq. 13 --- */
 
@@ -150,10 +164,11 @@ VSA_API double vsa_running_cost(const double weights[3], double w11, double w12,
 
 /* --- the manifold parametrised by the stiffness (reduced Problem 1) --- */
 
-/* Equilibrium on the manifold for a given stiffness: x3 = x1 + m phi(x1)/x4. */
-VSA_API double vsa_manifold_equilibrium(double m, const double *c, int n, double x1, double x4);
-/* Inputs u = (x3', x4') keeping the manifold for a stiffness rate x4'. */
-VSA_API void vsa_manifold_rates(double m, const double *c, int n, double x1, double x2,
+/* Equilibrium on the manifold for a given stiffness: x3 = x1 + m phi(x1, x2)/x4. */
+VSA_API double vsa_manifold_equilibrium(double m, const double *c, int n, int nv, double x1,
+                                        double x2, double x4);
+/* Inputs u = (x3', x4') keeping the manifold for a stiffness rate x4' (along x2' = phi). */
+VSA_API void vsa_manifold_rates(double m, const double *c, int n, int nv, double x1, double x2,
                                 double x4, double x4_dot, double u[2]);
 /* Inner product a^T W b in the control metric. */
 VSA_API double vsa_metric_inner(double w11, double w12, double w22, double a1, double a2,

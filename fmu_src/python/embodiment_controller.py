@@ -33,6 +33,8 @@ from pythonfmu.enums import Fmi2Status
 _HERE = os.path.dirname(os.path.abspath(__file__))
 N_COEFFICIENTS = 8
 _COEFFICIENT_NAMES = tuple(f"c{i}" for i in range(N_COEFFICIENTS))
+#: The velocity terms c<i>_<j> of x1^i x2^j, by row i (the native twin's c0_1 ... c3_3).
+_VELOCITY_NAMES = tuple(tuple(f"c{i}_{j}" for j in range(1, 4)) for i in range(4))
 _STATE_NAMES = ("position", "velocity", "equilibrium", "stiffness")
 #: Parameters that must be finite and >= 0 (the native twin applies the same rule).
 NON_NEGATIVE = ("lambda", "weight_equilibrium", "weight_stiffness", "weight_control")
@@ -209,8 +211,13 @@ class EmbodimentController(common.GuardedSlave):
 
     @property
     def _c(self):
-        """Coefficients of phi, trailing zeros dropped (Horner is exact either way)."""
+        """Coefficients of phi, trailing zeros dropped (Horner is exact either way): flat
+        (phi(x1)) while every velocity term is 0, else the table c[i][j] of x1^i x2^j."""
         c = [self._values[name] for name in _COEFFICIENT_NAMES]
+        velocity = [[self._values[name] for name in row] for row in _VELOCITY_NAMES]
+        if any(value != 0.0 for row in velocity for value in row):
+            return tuple(tuple([ci] + (velocity[i] if i < len(velocity) else [0.0] * 3))
+                         for i, ci in enumerate(c))
         while len(c) > 1 and c[-1] == 0.0:
             c.pop()
         return tuple(c)
@@ -220,8 +227,8 @@ class EmbodimentController(common.GuardedSlave):
         entry = self._now()
         if entry[2] is None:
             m, c = self._arguments()[:2]
-            x1, _, x3, x4 = entry[0]
-            value = self._eq.manifold_residual(m, c, x1, x3, x4)
+            x1, x2, x3, x4 = entry[0]
+            value = self._eq.manifold_residual(m, c, x1, x2, x3, x4)
             entry[2] = value if math.isfinite(value) else 0.0
         return entry[2]
 

@@ -105,9 +105,10 @@ def check_settings(data: dict, where: str = "settings") -> dict[str, object]:
     return out
 
 
-#: Motion parameters and the motion that uses each.
-_MOTION_PARAMETERS = {"omega": "harmonic", "alpha": "duffing", "beta": "duffing",
-                      "gamma": "duffing"}
+#: Motion parameters and the motions that use each.
+_MOTION_PARAMETERS = {"omega": ("harmonic", "vanderpol", "rayleigh"),
+                      "mu": ("vanderpol", "rayleigh"), "alpha": ("duffing",),
+                      "beta": ("duffing",), "gamma": ("duffing",)}
 
 
 def check_consistent(given: dict[str, object]) -> None:
@@ -121,9 +122,10 @@ def check_consistent(given: dict[str, object]) -> None:
                            f"motion {motion!r}")
     effective = "polynomial" if given.get("coefficients") is not None else (motion or
                                                                              DEFAULTS["motion"])
-    for key, owner in _MOTION_PARAMETERS.items():
-        if given.get(key) is not None and effective != owner:
-            raise ProblemError(f"{key} is a parameter of motion {owner!r}, not of the "
+    for key, owners in _MOTION_PARAMETERS.items():
+        if given.get(key) is not None and effective not in owners:
+            raise ProblemError(f"{key} is a parameter of motion "
+                               f"{' and '.join(repr(o) for o in owners)}, not of the "
                                f"{effective!r} motion of this run")
 
 
@@ -146,6 +148,8 @@ def motion_from_settings(s: dict[str, object]) -> Motion:
         return Motion.harmonic(s["omega"])  # type: ignore[arg-type]
     if name == "duffing":
         return Motion.duffing(s["alpha"], s["beta"], s["gamma"])  # type: ignore[arg-type]
+    if name in ("vanderpol", "rayleigh"):
+        return Motion.named(str(name), mu=s["mu"], omega=s["omega"])  # type: ignore[arg-type]
     if name == "polynomial":
         raise ProblemError("motion 'polynomial' needs coefficients (--coefficients c0 c1 ...)")
     return Motion.named(str(name))  # raises with the list of known names
@@ -321,7 +325,7 @@ def settings_from_args(args, keys) -> dict[str, object]:
         given["map"] = parse_variable_map(given["map"])
     flag_layer = check_settings(given, where="flags")
     if flag_layer.get("motion") is not None or flag_layer.get("coefficients") is not None:
-        motion_keys = ("motion", "coefficients", "omega", "alpha", "beta", "gamma")
+        motion_keys = ("motion", "coefficients", "omega", "mu", "alpha", "beta", "gamma")
         file_layer = {k: v for k, v in file_layer.items()
                       if k not in motion_keys or k in flag_layer}
     check_consistent({**file_layer, **flag_layer})

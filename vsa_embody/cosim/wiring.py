@@ -12,12 +12,13 @@ of both FMUs (:func:`plant_start_values`, :func:`controller_start_values`).
 from __future__ import annotations
 
 import os
-from collections.abc import Iterable, Mapping
+import re
+from collections.abc import Callable, Iterable, Mapping
 
 from ..contract import contract
 from ..errors import ProblemError
 from ..fmus import CONTROLLER, PLANT
-from ..model.problem import Problem
+from ..model.problem import Motion, Problem
 from .instance import variable_listing
 
 _PLANT_CONTRACT = contract(PLANT)
@@ -48,6 +49,11 @@ if CONTROLS != PLANT_INPUTS or not {COST, *COST_TERMS} <= set(REPORTS):
 #: Number of polynomial coefficients c0, c1, ... the controller takes.
 N_COEFFICIENTS = sum(1 for n in _CONTROLLER_CONTRACT.names("parameter")
                      if n[0] == "c" and n[1:].isdigit())
+#: The controller's velocity terms of phi: (name, i, j) of c<i>_<j>, the coefficient of
+#: x1^i x2^j (j >= 1; c<i> is the coefficient of x1^i alone).
+VELOCITY_TERMS = tuple((n, int(m.group(1)), int(m.group(2)))
+                       for n in _CONTROLLER_CONTRACT.names("parameter")
+                       if (m := re.fullmatch(r"c(\d+)_(\d+)", n)))
 #: Controller parameters the master leaves at their start (not part of a Problem).
 CONTROLLER_OWN = ("hold_compensation",)
 #: The controller's parameters the master sets from a problem.
@@ -125,15 +131,43 @@ def plant_start_values(problem: Problem, x0: tuple[float, ...]) -> dict[str, flo
     return dict(zip(PLANT_PARAMETERS, (problem.mass, *x0), strict=True))
 
 
+def phi_parameters(motion: Motion) -> dict[str, float]:
+    """The controller's parameters c<i> and c<i>_<j> of a desired motion's phi; a ProblemError
+    names a nonzero coefficient the FMUs have no parameter for."""
+    table = motion.table
+    names = {(i, 0): f"c{i}" for i in range(N_COEFFICIENTS)}
+    names.update({(i, j): n for n, i, j in VELOCITY_TERMS})
+    values = dict.fromkeys(names.values(), 0.0)
+    for i, row in enumerate(table):
+        for j, cij in enumerate(row):
+            if cij == 0.0:
+                continue
+            if (i, j) not in names:
+                raise ProblemError(
+                    f"the controller FMU has no parameter for the coefficient {cij:g} of "
+                    f"x1^{i} x2^{j} in phi: it takes c0..c{N_COEFFICIENTS - 1} and the "
+                    f"velocity terms {', '.join(n for n, _, _ in VELOCITY_TERMS)}")
+            values[names[i, j]] = cij
+    return values
+
+
+def motion_from_parameters(value: Callable[[str], float]) -> Motion:
+    """The polynomial motion of the controller's parameters c<i>, c<i>_<j>, each read by
+    ``value(name)`` (flat when every velocity term is 0)."""
+    c = [value(f"c{i}") for i in range(N_COEFFICIENTS)]
+    velocity = {(i, j): value(n) for n, i, j in VELOCITY_TERMS}
+    if not any(velocity.values()):
+        return Motion.polynomial(c)
+    width = 1 + max(j for _, j in velocity)
+    return Motion.polynomial([[ci] + [velocity.get((i, j), 0.0) for j in range(1, width)]
+                              for i, ci in enumerate(c)])
+
+
 def controller_start_values(problem: Problem, x0: tuple[float, ...]) -> dict[str, float]:
     """The controller's parameters and inputs for a problem and initial state x0."""
-    c = problem.motion.coefficients
-    if len(c) > N_COEFFICIENTS:
-        raise ProblemError(f"the controller FMU takes phi of degree <= {N_COEFFICIENTS - 1} "
-                           f"(c0..c{N_COEFFICIENTS - 1}), got {len(c)} coefficients")
     w = problem.weights
     values: dict[str, float] = {"mass": problem.mass}
-    values.update({f"c{i}": (c[i] if i < len(c) else 0.0) for i in range(N_COEFFICIENTS)})
+    values.update(phi_parameters(problem.motion))
     values.update(W11=problem.metric[0], W12=problem.metric[1], W22=problem.metric[2])
     values["lambda"] = problem.stabilisation
     values["fixed_stiffness"] = problem.fixed_stiffness

@@ -79,7 +79,7 @@ def _controller(c: ModelContract, until: float | None) -> np.ndarray:
                             hold, *x)
         if i % every == 0:
             rows.append([c.start_time + i * h, *u,
-                         eq.manifold_residual(s["mass"], coeffs, x[0], x[2], x[3]),
+                         eq.manifold_residual(s["mass"], coeffs, x[0], x[1], x[2], x[3]),
                          sum(a * b for a, b in zip(weights, integrals, strict=True)),
                          *integrals])
         if i < n:

@@ -28,10 +28,10 @@ from xml.etree.ElementTree import Element, SubElement, indent, register_namespac
 from ..contract import contract as load_contract
 from ..contract import model_names
 from ..cosim.wiring import (
-    N_COEFFICIENTS,
     PLANT_INPUTS,
     PLANT_OUTPUTS,
     controller_start_values,
+    motion_from_parameters,
     plant_start_values,
 )
 from ..errors import ProblemError
@@ -378,9 +378,9 @@ def _wiring(ssd, mds: dict[str, object], path: Path) -> dict[str, str]:
 
 
 def _problem(v: dict[str, float | bool], stop: float, path: Path) -> Problem:
-    c = [v.get(f"controller.c{i}", 0.0) for i in range(N_COEFFICIENTS)]
+    motion = motion_from_parameters(lambda name: v.get(f"controller.{name}", 0.0))
     try:
-        return Problem(Motion.polynomial(c), mass=v["plant.mass"],
+        return Problem(motion, mass=v["plant.mass"],
                        x1_0=v["plant.position_start"], x2_0=v["plant.velocity_start"],
                        metric=(v["controller.W11"], v["controller.W12"],
                                v["controller.W22"]),

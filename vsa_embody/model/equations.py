@@ -7,7 +7,11 @@ No module in this project re-implements any of these formulas.
 
 Notation (paper, eq. 10): state x = (x1, x2, x3, x4) = (r, r', r̄, k), output
 inertia m > 0, inputs u = (u1, u2) = (dr̄/dt, dk/dt).  The desired motion is
-x1'' = phi(x1) with phi a polynomial ``phi(x1) = sum_i c[i] * x1**i``.
+x1'' = phi(x1, x2) with phi a polynomial ``phi = sum_ij c[i][j] x1**i x2**j``:
+entry ``c[i]`` of the coefficients is either a number, the coefficient of x1**i
+alone (so a flat sequence is a polynomial in x1, the paper's case), or a
+sequence whose entry j is the coefficient of x1**i x2**j (velocity-dependent
+motions such as a Van der Pol or Rayleigh oscillator).
 The control metric W is symmetric positive definite, given by its entries
 (w11, w12, w22).
 """
@@ -31,19 +35,58 @@ def duffing_coefficients(alpha: float, beta: float, gamma: float) -> tuple[float
     return (gamma, -beta, 0.0, -alpha)
 
 
-def phi(c: Coefficients, x1):
-    """Desired acceleration phi(x1) = sum c[i] x1**i (Horner's scheme)."""
-    acc = 0.0 * x1
-    for ci in reversed(c):
-        acc = acc * x1 + ci
+def vanderpol_coefficients(mu: float, omega: float) -> tuple[tuple[float, ...], ...]:
+    """phi = mu (1 - x1**2) x2 - omega**2 x1: the Van der Pol oscillator, c[i][j] of x1^i x2^j."""
+    return ((0.0, mu), (-omega * omega, 0.0), (0.0, -mu))
+
+
+def rayleigh_coefficients(mu: float, omega: float) -> tuple[tuple[float, ...], ...]:
+    """phi = mu (x2 - x2**3 / 3) - omega**2 x1: the Rayleigh oscillator, c[i][j] of x1^i x2^j."""
+    return ((0.0, mu, 0.0, -mu / 3.0), (-omega * omega, 0.0, 0.0, 0.0))
+
+
+def _row(ci, x2):
+    """sum_j ci[j] x2**j for a coefficient row, or ci itself for a number (Horner's scheme)."""
+    if isinstance(ci, (int, float)):
+        return ci
+    acc = 0.0 * x2
+    for cij in reversed(ci):
+        acc = acc * x2 + cij
     return acc
 
 
-def dphi(c: Coefficients, x1):
-    """Derivative phi'(x1) = sum i c[i] x1**(i-1)."""
+def _row_dx2(ci, x2):
+    """d/dx2 of :func:`_row`: sum_j j ci[j] x2**(j-1); 0 for a number."""
+    if isinstance(ci, (int, float)):
+        return 0.0 * x2
+    acc = 0.0 * x2
+    for j in range(len(ci) - 1, 0, -1):
+        acc = acc * x2 + j * ci[j]
+    return acc
+
+
+def phi(c: Coefficients, x1, x2):
+    """Desired acceleration phi(x1, x2) = sum c[i][j] x1**i x2**j (Horner's scheme in x1
+    over the rows, each row in x2)."""
+    acc = 0.0 * x1
+    for ci in reversed(c):
+        acc = acc * x1 + _row(ci, x2)
+    return acc
+
+
+def dphi(c: Coefficients, x1, x2):
+    """Partial derivative d phi / d x1 = sum i c[i][j] x1**(i-1) x2**j."""
     acc = 0.0 * x1
     for i in range(len(c) - 1, 0, -1):
-        acc = acc * x1 + i * c[i]
+        acc = acc * x1 + i * _row(c[i], x2)
+    return acc
+
+
+def dphi_dx2(c: Coefficients, x1, x2):
+    """Partial derivative d phi / d x2 = sum j c[i][j] x1**i x2**(j-1); 0 for phi(x1)."""
+    acc = 0.0 * x1
+    for ci in reversed(c):
+        acc = acc * x1 + _row_dx2(ci, x2)
     return acc
 
 
@@ -115,14 +158,20 @@ def actuator_step(m: float, x1, x2, x3, x4, u1, u2, h: float, max_step: float):
 
 # --- manifold and nominal control, Section 4 --------------------------------
 
-def manifold_residual(m: float, c: Coefficients, x1, x3, x4):
-    """Force error h(x) = x4 (x3 - x1)/m - phi(x1); zero on the manifold (eq. 12)."""
-    return spring_force(x1, x3, x4) / m - phi(c, x1)
+def manifold_residual(m: float, c: Coefficients, x1, x2, x3, x4):
+    """Force error h(x) = x4 (x3 - x1)/m - phi(x1, x2); zero on the manifold (eq. 12)."""
+    return spring_force(x1, x3, x4) / m - phi(c, x1, x2)
 
 
-def drift_derivative(m: float, c: Coefficients, x1, x2, x4):
-    """Lie derivative of h along the drift, L_f h = (-x4/m - phi'(x1)) x2."""
-    return (-x4 / m - dphi(c, x1)) * x2
+def drift_derivative(m: float, c: Coefficients, x1, x2, x3, x4):
+    """Lie derivative of h along the drift,
+    L_f h = (-x4/m - d phi/d x1) x2 - d phi/d x2 x4 (x3 - x1)/m.
+
+    The second term is the velocity's own rate x2' = x4 (x3 - x1)/m through phi's
+    dependence on x2; it vanishes for a motion x1'' = phi(x1).
+    """
+    return ((-x4 / m - dphi(c, x1, x2)) * x2
+            - dphi_dx2(c, x1, x2) * spring_force(x1, x3, x4) / m)
 
 
 def input_map(m: float, x1, x3, x4):
@@ -139,7 +188,8 @@ def nominal_control(m: float, c: Coefficients, w11: float, w12: float, w22: floa
     W^-1 A^T ∝ (w22 a1 - w12 a2, w11 a2 - w12 a1).
     """
     a1, a2 = input_map(m, x1, x3, x4)
-    drive = drift_derivative(m, c, x1, x2, x4) + lam * manifold_residual(m, c, x1, x3, x4)
+    drive = (drift_derivative(m, c, x1, x2, x3, x4)
+             + lam * manifold_residual(m, c, x1, x2, x3, x4))
     p1 = w22 * a1 - w12 * a2
     p2 = w11 * a2 - w12 * a1
     gain = drive / (a1 * p1 + a2 * p2)
@@ -148,7 +198,8 @@ def nominal_control(m: float, c: Coefficients, w11: float, w12: float, w22: floa
 
 def fixed_stiffness_control(m: float, c: Coefficients, lam: float, x1, x2, x3, x4):
     """The comparison law with u2 = 0: u1 = -m (L_f h + lam h) / x4."""
-    drive = drift_derivative(m, c, x1, x2, x4) + lam * manifold_residual(m, c, x1, x3, x4)
+    drive = (drift_derivative(m, c, x1, x2, x3, x4)
+             + lam * manifold_residual(m, c, x1, x2, x3, x4))
     return -m * drive / x4, 0.0 * drive
 
 
@@ -186,13 +237,13 @@ def control_norm2(w11: float, w12: float, w22: float, u1, u2):
     return w11 * u1 * u1 + 2.0 * w12 * u1 * u2 + w22 * u2 * u2
 
 
-def manifold_stiffness(m: float, c: Coefficients, x1, x3):
-    """Stiffness that puts x on the manifold: x4° = m phi(x1°)/(x3° - x1°).
+def manifold_stiffness(m: float, c: Coefficients, x1, x2, x3):
+    """Stiffness that puts x on the manifold: x4° = m phi(x1°, x2°)/(x3° - x1°).
 
     Division by zero for x3 = x1 is left to the caller, which must reject that
     choice (see :func:`vsa_embody.model.problem.initial_state`).
     """
-    return m * phi(c, x1) / (x3 - x1)
+    return m * phi(c, x1, x2) / (x3 - x1)
 
 
 def cost_terms(w11: float, w12: float, w22: float, x3_0, x4_0, x3, x4, u1, u2):
@@ -239,22 +290,26 @@ def running_cost(weights: Sequence[float], w11: float, w12: float, w22: float,
 
 # --- the manifold parametrised by the stiffness (reduced Problem 1) ---------
 
-def manifold_equilibrium(m: float, c: Coefficients, x1, x4):
-    """Equilibrium on the manifold for a given stiffness: x3 = x1 + m phi(x1)/x4.
+def manifold_equilibrium(m: float, c: Coefficients, x1, x2, x4):
+    """Equilibrium on the manifold for a given stiffness: x3 = x1 + m phi(x1, x2)/x4.
 
-    Solving h = 0 for x3 instead of x4 holds also where phi(x1) = 0, so any
+    Solving h = 0 for x3 instead of x4 holds also where phi = 0, so any
     stiffness history x4(t) > 0 defines a trajectory on the manifold.
     """
-    return x1 + m * phi(c, x1) / x4
+    return x1 + m * phi(c, x1, x2) / x4
 
 
 def manifold_rates(m: float, c: Coefficients, x1, x2, x4, x4_dot):
     """Inputs (u1, u2) = (x3', x4') that keep x on the manifold for a stiffness rate x4'.
 
-    u1 = d/dt [x1 + m phi(x1)/x4] = x2 (1 + m phi'(x1)/x4) - m phi(x1) x4'/x4^2, u2 = x4'.
-    They satisfy A u + L_f h = 0 identically.
+    Along the desired motion (x2' = phi):
+    u1 = d/dt [x1 + m phi/x4] = x2 (1 + m phi_x1/x4) + m phi_x2 phi/x4 - m phi x4'/x4^2,
+    u2 = x4', with phi_x1, phi_x2 the partial derivatives of phi(x1, x2).  They satisfy
+    A u + L_f h = 0 identically on the manifold.
     """
-    u1 = x2 * (1.0 + m * dphi(c, x1) / x4) - m * phi(c, x1) * x4_dot / (x4 * x4)
+    p = phi(c, x1, x2)
+    u1 = (x2 * (1.0 + m * dphi(c, x1, x2) / x4) + m * dphi_dx2(c, x1, x2) * p / x4
+          - m * p * x4_dot / (x4 * x4))
     return u1, x4_dot
 
 

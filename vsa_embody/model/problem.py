@@ -68,20 +68,41 @@ def metric_condition(w11: float, w12: float, w22: float) -> float:
     return (mean + radius) / low if low > 0.0 else math.inf
 
 
+def _coefficient_table(coefficients) -> tuple[float, ...] | tuple[tuple[float, ...], ...]:
+    """Validated coefficients: a flat tuple (phi(x1) = sum c_i x1^i) when no entry is a
+    sequence, else the table c[i][j] of x1^i x2^j as rows padded with zeros to one length."""
+    if isinstance(coefficients, (str, bytes)) or not hasattr(coefficients, "__len__"):
+        raise ProblemError(f"motion coefficients must be a list of numbers or of rows "
+                           f"c[i][j] (of x1^i x2^j), got {coefficients!r}")
+    entries = list(coefficients)
+    if not entries:
+        raise ProblemError("motion polynomial needs at least one coefficient")
+    if not any(isinstance(e, (list, tuple)) for e in entries):
+        return tuple(check_finite(f"coefficient c{i}", e) for i, e in enumerate(entries))
+    rows = [list(e) if isinstance(e, (list, tuple)) else [e] for e in entries]
+    if any(not r for r in rows):
+        raise ProblemError("every row c[i] of the motion's coefficient table needs at least "
+                           "one entry (c[i][0], the coefficient of x1^i)")
+    width = max(len(r) for r in rows)
+    return tuple(tuple(check_finite(f"coefficient c[{i}][{j}]", r[j]) if j < len(r) else 0.0
+                       for j in range(width)) for i, r in enumerate(rows))
+
+
 @dataclass(frozen=True)
 class Motion:
-    """Desired motion x1'' = phi(x1) with phi(x1) = sum coefficients[i] x1**i."""
+    """Desired motion x1'' = phi(x1, x2), phi a polynomial.
+
+    ``coefficients`` is either flat, phi(x1) = sum coefficients[i] x1**i (the paper's
+    conservative motions), or a table, phi = sum coefficients[i][j] x1**i x2**j (rows of
+    one length; velocity-dependent motions such as limit cycles).
+    """
 
     name: str
-    coefficients: tuple[float, ...]
+    coefficients: tuple[float, ...] | tuple[tuple[float, ...], ...]
     parameters: dict[str, float] = field(default_factory=dict, compare=False)
 
     def __post_init__(self) -> None:
-        if not self.coefficients:
-            raise ProblemError("motion polynomial needs at least one coefficient")
-        coeffs = tuple(check_finite(f"coefficient c{i}", c)
-                       for i, c in enumerate(self.coefficients))
-        object.__setattr__(self, "coefficients", coeffs)
+        object.__setattr__(self, "coefficients", _coefficient_table(self.coefficients))
 
     @classmethod
     def harmonic(cls, omega: float = D.OMEGA) -> Motion:
@@ -100,22 +121,57 @@ class Motion:
                    {"alpha": a, "beta": b, "gamma": g})
 
     @classmethod
-    def polynomial(cls, coefficients: Sequence[float]) -> Motion:
-        """General polynomial phi(x1) = sum c_i x1^i, lowest power first."""
-        return cls("polynomial", tuple(coefficients))
+    def vanderpol(cls, mu: float = D.MU, omega: float = D.OMEGA) -> Motion:
+        """Van der Pol oscillator phi = mu (1 - x1^2) x2 - omega^2 x1: for mu > 0 an
+        attracting limit cycle of amplitude near 2."""
+        mu = check_finite("mu", mu, positive=True)
+        omega = check_finite("omega", omega, positive=True)
+        return cls("vanderpol", eq.vanderpol_coefficients(mu, omega),
+                   {"mu": mu, "omega": omega})
+
+    @classmethod
+    def rayleigh(cls, mu: float = D.MU, omega: float = D.OMEGA) -> Motion:
+        """Rayleigh oscillator phi = mu (x2 - x2^3/3) - omega^2 x1: for mu > 0 an
+        attracting limit cycle (its velocity is the Van der Pol position's derivative)."""
+        mu = check_finite("mu", mu, positive=True)
+        omega = check_finite("omega", omega, positive=True)
+        return cls("rayleigh", eq.rayleigh_coefficients(mu, omega),
+                   {"mu": mu, "omega": omega})
+
+    @classmethod
+    def polynomial(cls, coefficients: Sequence[float] | Sequence[Sequence[float]]) -> Motion:
+        """General polynomial: phi(x1) = sum c_i x1^i (flat, lowest power first), or the
+        table c[i][j] of x1^i x2^j (row i lists the powers of x2, lowest first)."""
+        return cls("polynomial", coefficients)  # type: ignore[arg-type]
 
     @classmethod
     def named(cls, name: str, **parameters: float) -> Motion:
-        """Build a motion by name ('harmonic', 'duffing'), for the CLI and TOML files."""
-        makers = {"harmonic": cls.harmonic, "duffing": cls.duffing}
+        """Build a motion by name ('harmonic', 'duffing', 'vanderpol', 'rayleigh'), for the
+        CLI and TOML files."""
+        makers = {"harmonic": cls.harmonic, "duffing": cls.duffing,
+                  "vanderpol": cls.vanderpol, "rayleigh": cls.rayleigh}
         if name not in makers:
             raise ProblemError(f"unknown motion {name!r}; choose one of "
                                f"{', '.join(sorted(makers))} or give polynomial coefficients")
         return makers[name](**parameters)
 
-    def phi(self, x1):
-        """Desired acceleration at x1."""
-        return eq.phi(self.coefficients, x1)
+    @property
+    def table(self) -> tuple[tuple[float, ...], ...]:
+        """The coefficients as the rectangular table c[i][j] of x1^i x2^j (a flat motion
+        is one column)."""
+        c = self.coefficients
+        if isinstance(c[0], tuple):
+            return c  # type: ignore[return-value]
+        return tuple((float(ci),) for ci in c)  # type: ignore[arg-type]
+
+    @property
+    def velocity_dependent(self) -> bool:
+        """Whether phi depends on x2 (a coefficient of x1^i x2^j, j >= 1, is nonzero)."""
+        return any(cij != 0.0 for row in self.table for cij in row[1:])
+
+    def phi(self, x1, x2):
+        """Desired acceleration at (x1, x2)."""
+        return eq.phi(self.coefficients, x1, x2)
 
 
 def cost_weights(cost: str | Sequence[float]) -> tuple[str, tuple[float, float, float]]:
@@ -216,17 +272,19 @@ class Problem:
                               self.stabilisation, self.fixed_stiffness, x1, x2, x3, x4)
 
     def stiffness_on_manifold(self, x3_0: float) -> float:
-        """x4° = m phi(x1°)/(x3° - x1°), raising on x3° = x1° or x4° <= 0."""
+        """x4° = m phi(x1°, x2°)/(x3° - x1°), raising on x3° = x1° or x4° <= 0."""
         x3_0 = check_finite("x3_0", x3_0)
         if x3_0 == self.x1_0:
             raise InfeasibleError(
                 f"x3_0 = x1_0 = {x3_0}: the manifold stiffness m phi(x1)/(x3 - x1) "
                 f"is undefined there", 0.0, x3_0)
-        x4_0 = eq.manifold_stiffness(self.mass, self.motion.coefficients, self.x1_0, x3_0)
-        if math.isinf(x4_0) or not math.isfinite(self.mass * self.motion.phi(self.x1_0)):
+        x4_0 = eq.manifold_stiffness(self.mass, self.motion.coefficients, self.x1_0,
+                                     self.x2_0, x3_0)
+        force = self.mass * self.phi_start
+        if math.isinf(x4_0) or not math.isfinite(force):
             raise ProblemError(f"x3_0 = {x3_0} gives a stiffness x4_0 that overflows "
-                               f"(m phi(x1_0) = {self.mass * self.motion.phi(self.x1_0):g} "
-                               f"with mass m = {self.mass:g}, x1_0 = {self.x1_0:g})")
+                               f"(m phi(x1_0, x2_0) = {force:g} with mass m = "
+                               f"{self.mass:g}, x1_0 = {self.x1_0:g}, x2_0 = {self.x2_0:g})")
         if not x4_0 > 0.0:
             raise InfeasibleError(
                 f"x3_0 = {x3_0} gives stiffness x4_0 = {x4_0:.6g} <= 0 on the manifold; "
@@ -241,26 +299,34 @@ class Problem:
         x3 = np.asarray(x3_0, dtype=float)
         with np.errstate(divide="ignore", invalid="ignore"):
             return np.where(x3 != self.x1_0, eq.manifold_stiffness(
-                self.mass, self.motion.coefficients, self.x1_0, x3), np.nan)
+                self.mass, self.motion.coefficients, self.x1_0, self.x2_0, x3), np.nan)
+
+    @property
+    def phi_start(self) -> float:
+        """phi(x1°, x2°), the desired acceleration at the start, whose sign decides the
+        feasible side of x3°."""
+        return float(self.motion.phi(self.x1_0, self.x2_0))
 
     def feasible_side(self) -> str:
         """Describe the half-line of x3° with positive manifold stiffness."""
-        p = self.motion.phi(self.x1_0)
+        p = self.phi_start
         if p > 0:
             return f"above x1_0 = {self.x1_0}"
         if p < 0:
             return f"below x1_0 = {self.x1_0}"
-        return "nowhere: phi(x1_0) = 0, so only x3_0 = x1_0 with a free x4_0 is on the manifold"
+        return ("nowhere: phi(x1_0, x2_0) = 0, so only x3_0 = x1_0 with a free x4_0 is on the "
+                "manifold")
 
     def feasible_interval(self) -> tuple[float, float]:
         """Open interval of x3° whose manifold stiffness is positive."""
-        p = self.motion.phi(self.x1_0)
+        p = self.phi_start
         if p > 0:
             return self.x1_0, math.inf
         if p < 0:
             return -math.inf, self.x1_0
-        raise InfeasibleError(f"phi(x1_0) = 0 at x1_0 = {self.x1_0}: no x3_0 != x1_0 "
-                              "has a positive manifold stiffness", 0.0, self.x1_0)
+        raise InfeasibleError(f"phi(x1_0, x2_0) = 0 at (x1_0, x2_0) = ({self.x1_0}, "
+                              f"{self.x2_0}): no x3_0 != x1_0 has a positive manifold "
+                              "stiffness", 0.0, self.x1_0)
 
     def initial_state(self, x3_0: float, x4_0: float | None = None) -> tuple[float, ...]:
         """Initial state (x1°, x2°, x3°, x4°) on the manifold.
@@ -275,10 +341,11 @@ class Problem:
             x4_0 = check_finite("x4_0", x4_0)
             if x4_0 <= 0:
                 raise InfeasibleError(f"stiffness x4_0 = {x4_0} must be > 0", 0.0, x4_0)
-            h = eq.manifold_residual(self.mass, self.motion.coefficients, self.x1_0, x3_0, x4_0)
-            scale = max(1.0, abs(self.motion.phi(self.x1_0)))
+            h = eq.manifold_residual(self.mass, self.motion.coefficients, self.x1_0,
+                                     self.x2_0, x3_0, x4_0)
+            scale = max(1.0, abs(self.phi_start))
             if abs(h) > 1e-9 * scale:
                 raise ProblemError(
                     f"(x3_0, x4_0) = ({x3_0}, {x4_0}) is off the manifold: h = {h:.3g}; "
-                    f"on it x4_0 = m phi(x1_0)/(x3_0 - x1_0)")
+                    f"on it x4_0 = m phi(x1_0, x2_0)/(x3_0 - x1_0)")
         return self.x1_0, self.x2_0, x3_0, x4_0

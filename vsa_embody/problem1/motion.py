@@ -1,4 +1,4 @@
-"""The desired motion x1'' = phi(x1) as a dense, accurate function of time.
+"""The desired motion x1'' = phi(x1, x2) as a dense, accurate function of time.
 
 The reduced Problem 1 is posed on the known x1(t); every transcription point
 needs x1 and x2 = x1' there.  One DOP853 run at tight tolerance with dense
@@ -64,7 +64,7 @@ def desired_motion_dense(problem: Problem, *, rtol: float | None = None,
     c = problem.motion.coefficients
 
     def rhs(_t, y):
-        return [y[1], eq.phi(c, y[0])]
+        return [y[1], eq.phi(c, y[0], y[1])]
 
     sol = solve_ivp(rhs, (0.0, problem.horizon), [problem.x1_0, problem.x2_0],
                     method="DOP853", rtol=rtol, atol=atol, dense_output=True)

@@ -128,7 +128,7 @@ def sampled_loop_with_v(problem: Problem, x3_0: float, x4_0: float, v, *,
         if not x[3] > 0.0:
             raise InfeasibleError(f"stiffness x4 reached zero at t = {(k + 1) * step:.6g} s "
                                   f"(x4 = {x[3]:.3g})", (k + 1) * step, x[3])
-        hmax = max(hmax, abs(eq.manifold_residual(m, c, x[0], x[2], x[3])))
+        hmax = max(hmax, abs(eq.manifold_residual(m, c, *x)))
     J = sum(wt * i for wt, i in zip(problem.weights, integrals))
     return float(J), tuple(integrals), hmax
 

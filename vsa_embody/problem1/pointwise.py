@@ -91,8 +91,8 @@ class _BoundEvaluator:
     def __init__(self, problem: Problem, motion: DesiredMotion, points: int, x4_min: float):
         self.problem = problem
         self.t = np.linspace(0.0, problem.horizon, points)
-        self.x1, _ = motion(self.t)
-        self.b = problem.mass * eq.phi(problem.motion.coefficients, self.x1)
+        self.x1, self.x2 = motion(self.t)
+        self.b = problem.mass * eq.phi(problem.motion.coefficients, self.x1, self.x2)
         self.w_eq, self.w_k, _ = problem.weights
         self.x4_min = x4_min
         self.evaluations = 0
@@ -163,7 +163,7 @@ def pointwise_bound(problem: Problem, *, x4_min: float | None = None,
     J_best = float(simpson(g, x=ev.t))
     _, _, g_half = ev.profile(x3_0, stride=2)
     err = abs(J_best - float(simpson(g_half, x=ev.t[::2])))
-    x3 = eq.manifold_equilibrium(problem.mass, problem.motion.coefficients, ev.x1, x4)
+    x3 = eq.manifold_equilibrium(problem.mass, problem.motion.coefficients, ev.x1, ev.x2, x4)
     t3 = float(simpson((x3 - x3_0) ** 2, x=ev.t))
     t4 = float(simpson((x4 - x4_0) ** 2, x=ev.t))
     jump = np.abs(np.diff(x4)) > 50.0 * max(np.median(np.abs(np.diff(x4))), 1e-12)

@@ -15,15 +15,15 @@ from ..settings import default
 
 
 def equilibrium_start(problem: Problem, x4_0):
-    """x3° on the manifold for a start stiffness x4°: x1° + m phi(x1°)/x4°."""
+    """x3° on the manifold for a start stiffness x4°: x1° + m phi(x1°, x2°)/x4°."""
     return eq.manifold_equilibrium(problem.mass, problem.motion.coefficients,
-                                   problem.x1_0, x4_0)
+                                   problem.x1_0, problem.x2_0, x4_0)
 
 
 def trajectory(problem: Problem, x1, x2, x4, x4_dot):
     """(x3, u1, u2) on the manifold for stiffness x4 and stiffness rate x4'."""
     m, c = problem.mass, problem.motion.coefficients
-    x3 = eq.manifold_equilibrium(m, c, x1, x4)
+    x3 = eq.manifold_equilibrium(m, c, x1, x2, x4)
     u1, u2 = eq.manifold_rates(m, c, x1, x2, x4, x4_dot)
     return x3, u1, u2
 

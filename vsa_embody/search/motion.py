@@ -1,7 +1,7 @@
 """The desired motion as the optimisers need it: its range (the search interval) and its
 time average (the line search's first guess).
 
-Both come from x1'' = phi(x1) integrated from (x1°, x2°) over the horizon at the reference
+Both come from x1'' = phi(x1, x2) integrated from (x1°, x2°) over the horizon at the reference
 tolerances (``reference.rtol``, ``reference.atol``), by the compiled engine's DOP853
 (:func:`vsa_embody.simulate.compiled.compiled_desired_motion`, well under a millisecond)
 where it is built, else by the reference's solve_ivp
@@ -68,7 +68,7 @@ def _problem(c, x1_0, x2_0, horizon) -> Problem:
 
 
 @functools.lru_cache(maxsize=64)
-def _range(c: tuple[float, ...], x1_0: float, x2_0: float, horizon: float, rtol: float,
+def _range(c: tuple, x1_0: float, x2_0: float, horizon: float, rtol: float,
            atol: float, source: str) -> tuple[float, float]:
     p = _problem(c, x1_0, x2_0, horizon)
     if source == "compiled":
@@ -82,7 +82,7 @@ def _range(c: tuple[float, ...], x1_0: float, x2_0: float, horizon: float, rtol:
 
 
 @functools.lru_cache(maxsize=64)
-def _mean(c: tuple[float, ...], x1_0: float, x2_0: float, horizon: float, rtol: float,
+def _mean(c: tuple, x1_0: float, x2_0: float, horizon: float, rtol: float,
           atol: float, source: str) -> float:
     p = _problem(c, x1_0, x2_0, horizon)
     if source == "compiled":

@@ -41,8 +41,8 @@ MAX_STEPS = get("compiled.max_steps")
 #: Largest number of threads a batch may use.
 MAX_THREADS = 64
 #: Must equal VSA_LOOP_ABI_VERSION and VSA_LOOP_MAX_COEFFICIENTS of closed_loop.h.
-ABI_VERSION = 2
-MAX_COEFFICIENTS = 16
+ABI_VERSION = 3
+MAX_COEFFICIENTS = 64
 
 #: How a run ended (enum vsa_loop_status of closed_loop.h).
 STATUS = {0: "ok", 1: "stiffness reached zero", 2: "step cap reached",
@@ -59,7 +59,8 @@ class CompiledEngineUnavailable(ProblemError):
 class _LoopProblem(ctypes.Structure):
     _fields_ = [("mass", ctypes.c_double),
                 ("coefficients", ctypes.c_double * MAX_COEFFICIENTS),
-                ("n_coefficients", ctypes.c_int), ("fixed_stiffness", ctypes.c_int),
+                ("n_coefficients", ctypes.c_int), ("n_velocity_powers", ctypes.c_int),
+                ("fixed_stiffness", ctypes.c_int),
                 ("w11", ctypes.c_double), ("w12", ctypes.c_double), ("w22", ctypes.c_double),
                 ("lam", ctypes.c_double), ("weights", ctypes.c_double * 3),
                 ("x1_0", ctypes.c_double), ("x2_0", ctypes.c_double),
@@ -153,14 +154,17 @@ def is_available(models: str | os.PathLike | None = None) -> bool:
 
 
 def _loop_problem(problem: Problem, rtol: float, atol: float, max_steps: int) -> _LoopProblem:
-    c = problem.motion.coefficients
+    table = problem.motion.table
+    c = [cij for row in table for cij in row]
     if len(c) > MAX_COEFFICIENTS:
         raise ProblemError(f"the compiled engine takes at most {MAX_COEFFICIENTS} polynomial "
-                           f"coefficients, got {len(c)}; use engine='reference'")
+                           f"coefficients (rows x powers of x2), got {len(c)}; use "
+                           f"engine='reference'")
     p = _LoopProblem()
     p.mass = problem.mass
     p.coefficients[:len(c)] = c
-    p.n_coefficients = len(c)
+    p.n_coefficients = len(table)
+    p.n_velocity_powers = len(table[0])
     p.fixed_stiffness = int(problem.fixed_stiffness)
     p.w11, p.w12, p.w22 = problem.metric
     p.lam = problem.stabilisation

@@ -103,13 +103,19 @@ class DisturbedRun:
 
 
 def potential(c, x1):
-    """Φ(x1) = Σ c_i x1^(i+1)/(i+1), the antiderivative of φ with Φ(0) = 0."""
+    """Φ(x1) = Σ c_i x1^(i+1)/(i+1), the antiderivative of φ with Φ(0) = 0.
+
+    For a table c[i][j] (φ depends on x2) Φ is that of the velocity-free terms c[i][0].
+    """
     x1 = np.asarray(x1, dtype=float)
-    return sum(ci * x1 ** (i + 1) / (i + 1) for i, ci in enumerate(c))
+    return sum((ci[0] if isinstance(ci, tuple) else ci) * x1 ** (i + 1) / (i + 1)
+               for i, ci in enumerate(c))
 
 
 def desired_energy(problem: Problem, x1, x2):
-    """E = x2²/2 - Φ(x1), constant along the desired motion x1'' = φ(x1)."""
+    """E = x2²/2 - Φ(x1), constant along a desired motion x1'' = φ(x1); for a φ that
+    depends on x2 (a limit cycle) the energy of its velocity-free part, which the velocity
+    terms change along the motion."""
     return 0.5 * np.asarray(x2) ** 2 - potential(problem.motion.coefficients, x1)
 
 
@@ -118,7 +124,7 @@ def disturbed_run(problem: Problem, t, x, u, force, J: float, engine: str) -> Di
     (2, n) and the force ``force`` on the grid ``t``: h, E and uᵀWu derived from them."""
     c = problem.motion.coefficients
     return DisturbedRun(t=t, x=x, force=force,
-                        h=eq.manifold_residual(problem.mass, c, x[0], x[2], x[3]),
+                        h=eq.manifold_residual(problem.mass, c, x[0], x[1], x[2], x[3]),
                         energy=desired_energy(problem, x[0], x[1]),
                         power=eq.control_norm2(*problem.metric, u[0], u[1]), J=J, engine=engine)
 

@@ -172,7 +172,7 @@ def simulate_physical(problem: Problem, design: Design, x3_0: float,
     outputs = {name: np.array([row[name] for row in rows]) for name in rows[0]}
     u = np.array(us, dtype=float).T
     h = eq.manifold_residual(problem.mass, problem.motion.coefficients, outputs["position"],
-                             outputs["equilibrium"], outputs["stiffness"])
+                             outputs["velocity"], outputs["equilibrium"], outputs["stiffness"])
     terms = sol.y[10:13, -1]
     return PhysicalResult(
         t=sol.t, outputs=outputs, u=u, h=h, spring_state=np.array(ss, dtype=float).T,

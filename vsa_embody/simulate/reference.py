@@ -164,7 +164,7 @@ def simulate(problem: Problem, x3_0: float, x4_0: float | None = None, *,
              progress: Progress | None = None) -> SimulationResult:
     """Simulate the closed loop from (x1°, x2°, x3°, x4°) over the horizon.
 
-    ``x4_0`` defaults to the manifold value m phi(x1°)/(x3° - x1°).
+    ``x4_0`` defaults to the manifold value m phi(x1°, x2°)/(x3° - x1°).
     ``null_input``, a function v(t) accepting arrays, adds A⊥(x) v(t) to the
     law (eq. 14 with v ≠ 0); h stays zero for any v.  Raises
     :class:`InfeasibleError` when x4° <= 0 or when the stiffness reaches zero
@@ -207,7 +207,7 @@ def simulate(problem: Problem, x3_0: float, x4_0: float | None = None, *,
         raise InfeasibleError(f"integration failed from x3_0 = {x3_0}: {sol.message}")
     x = sol.y[:4]
     u = np.array(loop_control(problem, sol.t, *x, null_input))
-    h = eq.manifold_residual(problem.mass, problem.motion.coefficients, x[0], x[2], x[3])
+    h = eq.manifold_residual(problem.mass, problem.motion.coefficients, x[0], x[1], x[2], x[3])
     terms = sol.y[4:7]
     J = float(np.dot(problem.weights, terms[:, -1]))
     return SimulationResult(t=sol.t, x=x, u=u, h=h, cost_terms=terms, J=J, x3_0=x3_0,
@@ -223,7 +223,7 @@ def _caps(n_out, max_rhs, max_seconds) -> tuple:
 def desired_motion(problem: Problem, *, rtol: float | None = None,
                    atol: float | None = None, n_out: int | None = None,
                    max_rhs: int | None = None, max_seconds: float | None = None):
-    """The desired motion alone, x1'' = phi(x1) from (x1°, x2°): (t, x1, x2).
+    """The desired motion alone, x1'' = phi(x1, x2) from (x1°, x2°): (t, x1, x2).
 
     Memoised on the numbers it depends on (phi, x1°, x2°, T, tolerances, n_out):
     every optimiser of a problem asks for it, and reproducing Section 6 runs
@@ -240,10 +240,10 @@ def desired_motion(problem: Problem, *, rtol: float | None = None,
 
 
 @functools.lru_cache(maxsize=64)
-def _desired_motion(c: tuple[float, ...], x1_0: float, x2_0: float, horizon: float,
+def _desired_motion(c: tuple, x1_0: float, x2_0: float, horizon: float,
                     rtol: float, atol: float, n_out: int, max_rhs: int, max_seconds: float):
     def rhs(_t, y):
-        return [y[1], eq.phi(c, y[0])]
+        return [y[1], eq.phi(c, y[0], y[1])]
 
     t = np.linspace(0.0, horizon, n_out)
     sol = solve_ivp(_bounded(rhs, max_rhs, max_seconds), (0.0, horizon), [x1_0, x2_0],
@@ -266,10 +266,10 @@ def desired_mean(problem: Problem, *, rtol: float | None = None, atol: float | N
 
 
 @functools.lru_cache(maxsize=64)
-def _desired_mean(c: tuple[float, ...], x1_0: float, x2_0: float, horizon: float,
+def _desired_mean(c: tuple, x1_0: float, x2_0: float, horizon: float,
                   rtol: float, atol: float, max_rhs: int, max_seconds: float) -> float:
     def rhs(_t, y):
-        return [y[1], eq.phi(c, y[0]), y[0]]
+        return [y[1], eq.phi(c, y[0], y[1]), y[0]]
 
     sol = solve_ivp(_bounded(rhs, max_rhs, max_seconds), (0.0, horizon), [x1_0, x2_0, 0.0],
                     method="DOP853", rtol=rtol, atol=atol)

@@ -10,13 +10,15 @@
  * (START_<name>) and names: generated from fmu_src/contract/EmbodiedActuator.toml. */
 #include "contract.h"
 
+/* phi's table: rows x1^0 ... x1^7 (c0 ... c7), each of the powers x2^0 ... x2^3 (c<i>_<j>). */
 #define N_COEFFICIENTS 8
+#define N_PHI_POWERS 4
 
 /* Everything the FMU remembers; an FMU state is a copy of it. */
 typedef struct {
     /* parameters */
     double mass;               /* m [kg] */
-    double c[N_COEFFICIENTS];  /* phi(x1) = sum c[i] x1^i */
+    double c[N_COEFFICIENTS * N_PHI_POWERS];  /* phi = sum c[i N_PHI_POWERS + j] x1^i x2^j */
     double W11, W12, W22;      /* control metric W, SPD */
     double weights[3];         /* cost weights (eq, k, u) */
     double position_start;     /* x1° [m] */

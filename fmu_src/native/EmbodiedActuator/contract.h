@@ -7,7 +7,7 @@
 #define EMBODIED_ACTUATOR_CONTRACT_H
 
 #define MODEL_IDENTIFIER_STRING "EmbodiedActuator"
-#define MODEL_GUID "{0471cf08-a016-5b63-aa2f-132601040850}"
+#define MODEL_GUID "{b933fc7a-2223-5196-a38d-cede748814eb}"
 
 /* DefaultExperiment of modelDescription.xml. */
 #define DEFAULT_START_TIME 0.0
@@ -46,14 +46,26 @@ typedef enum {
     vr_equilibrium_rate = 27, /* output Real [m/s]: u1 = dr̄/dt of the law at the current state */
     vr_stiffness_rate = 28, /* output Real [N/(m.s)]: u2 = dk/dt of the law at the current state */
     vr_control_power = 29, /* output Real [J]: u^T W u, the rates' squared norm in the metric W = M~ (twice the motors' kinetic energy) */
-    vr_residual = 30, /* output Real [m/s2]: manifold residual h = x4 (x3 - x1)/m - phi(x1) */
+    vr_residual = 30, /* output Real [m/s2]: manifold residual h = x4 (x3 - x1)/m - phi(x1, x2) */
     vr_cost = 31, /* output Real [1]: J = w_eq I_eq + w_k I_k + w_u I_u */
     vr_cost_equilibrium = 32, /* output Real [m2.s]: I_eq = ∫ (x3 - x3°)^2 dt */
     vr_cost_stiffness = 33, /* output Real [N2.s/m2]: I_k = ∫ (x4 - x4°)^2 dt */
-    vr_cost_control = 34 /* output Real [J.s]: I_u = ∫ u^T W u dt */
+    vr_cost_control = 34, /* output Real [J.s]: I_u = ∫ u^T W u dt */
+    vr_c0_1 = 35, /* parameter Real [1/s]: coefficient of x1^0 x2^1 in phi(x1, x2) = sum c_ij x1^i x2^j (c0 is c0_0; velocity terms of a limit cycle) */
+    vr_c0_2 = 36, /* parameter Real [1/m]: coefficient of x1^0 x2^2 in phi(x1, x2) = sum c_ij x1^i x2^j (c0 is c0_0; velocity terms of a limit cycle) */
+    vr_c0_3 = 37, /* parameter Real [s/m2]: coefficient of x1^0 x2^3 in phi(x1, x2) = sum c_ij x1^i x2^j (c0 is c0_0; velocity terms of a limit cycle) */
+    vr_c1_1 = 38, /* parameter Real [1/(m.s)]: coefficient of x1^1 x2^1 in phi(x1, x2) = sum c_ij x1^i x2^j (c1 is c1_0; velocity terms of a limit cycle) */
+    vr_c1_2 = 39, /* parameter Real [1/m2]: coefficient of x1^1 x2^2 in phi(x1, x2) = sum c_ij x1^i x2^j (c1 is c1_0; velocity terms of a limit cycle) */
+    vr_c1_3 = 40, /* parameter Real [s/m3]: coefficient of x1^1 x2^3 in phi(x1, x2) = sum c_ij x1^i x2^j (c1 is c1_0; velocity terms of a limit cycle) */
+    vr_c2_1 = 41, /* parameter Real [1/(m2.s)]: coefficient of x1^2 x2^1 in phi(x1, x2) = sum c_ij x1^i x2^j (c2 is c2_0; velocity terms of a limit cycle) */
+    vr_c2_2 = 42, /* parameter Real [1/m3]: coefficient of x1^2 x2^2 in phi(x1, x2) = sum c_ij x1^i x2^j (c2 is c2_0; velocity terms of a limit cycle) */
+    vr_c2_3 = 43, /* parameter Real [s/m4]: coefficient of x1^2 x2^3 in phi(x1, x2) = sum c_ij x1^i x2^j (c2 is c2_0; velocity terms of a limit cycle) */
+    vr_c3_1 = 44, /* parameter Real [1/(m3.s)]: coefficient of x1^3 x2^1 in phi(x1, x2) = sum c_ij x1^i x2^j (c3 is c3_0; velocity terms of a limit cycle) */
+    vr_c3_2 = 45, /* parameter Real [1/m4]: coefficient of x1^3 x2^2 in phi(x1, x2) = sum c_ij x1^i x2^j (c3 is c3_0; velocity terms of a limit cycle) */
+    vr_c3_3 = 46 /* parameter Real [s/m5]: coefficient of x1^3 x2^3 in phi(x1, x2) = sum c_ij x1^i x2^j (c3 is c3_0; velocity terms of a limit cycle) */
 } ValueReference;
 
-#define N_VARIABLES 35
+#define N_VARIABLES 47
 
 /* Start values. */
 #define START_mass 1.0
@@ -78,12 +90,24 @@ typedef enum {
 #define START_max_step 0.0001
 #define START_disturbance_force 0.0
 #define START_stabilisation 0.0
+#define START_c0_1 0.0
+#define START_c0_2 0.0
+#define START_c0_3 0.0
+#define START_c1_1 0.0
+#define START_c1_2 0.0
+#define START_c1_3 0.0
+#define START_c2_1 0.0
+#define START_c2_2 0.0
+#define START_c2_3 0.0
+#define START_c3_1 0.0
+#define START_c3_2 0.0
+#define START_c3_3 0.0
 
 /* Variable names by value reference, as an array initialiser. */
-#define VARIABLE_NAMES_INIT {"mass", "c0", "c1", "c2", "c3", "c4", "c5", "c6", "c7", "W11", "W12", "W22", "weight_equilibrium", "weight_stiffness", "weight_control", "position_start", "velocity_start", "equilibrium_start", "stiffness_start", "max_step", "disturbance_force", "stabilisation", "position", "velocity", "equilibrium", "stiffness", "force", "equilibrium_rate", "stiffness_rate", "control_power", "residual", "cost", "cost_equilibrium", "cost_stiffness", "cost_control"}
+#define VARIABLE_NAMES_INIT {"mass", "c0", "c1", "c2", "c3", "c4", "c5", "c6", "c7", "W11", "W12", "W22", "weight_equilibrium", "weight_stiffness", "weight_control", "position_start", "velocity_start", "equilibrium_start", "stiffness_start", "max_step", "disturbance_force", "stabilisation", "position", "velocity", "equilibrium", "stiffness", "force", "equilibrium_rate", "stiffness_rate", "control_power", "residual", "cost", "cost_equilibrium", "cost_stiffness", "cost_control", "c0_1", "c0_2", "c0_3", "c1_1", "c1_2", "c1_3", "c2_1", "c2_2", "c2_3", "c3_1", "c3_2", "c3_3"}
 /* 1 where the variable is an input (the master's value), by value reference. */
-#define VARIABLE_IS_INPUT_INIT {0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 1, 1, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0}
+#define VARIABLE_IS_INPUT_INIT {0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 1, 1, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0}
 /* 1 where the variable is a parameter, by value reference. */
-#define VARIABLE_IS_PARAMETER_INIT {1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0}
+#define VARIABLE_IS_PARAMETER_INIT {1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1}
 
 #endif /* EMBODIED_ACTUATOR_CONTRACT_H */

@@ -46,8 +46,8 @@ void model_set_start_values(ModelData *d) {
 static double initial_stiffness(const ModelData *d) {
     if (d->stiffness_start != 0.0) return d->stiffness_start;
     if (d->equilibrium_start == d->position_start) return NAN;
-    return vsa_manifold_stiffness(d->mass, d->c, N_COEFFICIENTS, d->position_start,
-                                  d->equilibrium_start);
+    return vsa_manifold_stiffness(d->mass, d->c, N_COEFFICIENTS, N_PHI_POWERS,
+                                  d->position_start, d->velocity_start, d->equilibrium_start);
 }
 
 /* Before the end of initialisation the state follows the start parameters. */
@@ -63,16 +63,16 @@ static void sync_initial_state(FmuInstance *inst) {
 }
 
 static void law(const ModelData *d, const double *y, double u[2]) {
-    vsa_control_law(d->mass, d->c, N_COEFFICIENTS, d->W11, d->W12, d->W22, d->stabilisation, 0,
-                    y[0], y[1], y[2], y[3], u);
+    vsa_control_law(d->mass, d->c, N_COEFFICIENTS, N_PHI_POWERS, d->W11, d->W12, d->W22,
+                    d->stabilisation, 0, y[0], y[1], y[2], y[3], u);
 }
 
 /* Right-hand side of the seven states, the law evaluated at y (vsa_rk4_step's rhs, ctx
  * the ModelData). */
 static int rhs(const void *ctx, const double *y, double *dy) {
     const ModelData *d = (const ModelData *)ctx;
-    vsa_closed_loop_rhs(d->mass, d->c, N_COEFFICIENTS, d->W11, d->W12, d->W22, d->stabilisation,
-                        0, d->equilibrium_start, d->x4_0, d->disturbance_force, y, dy);
+    vsa_closed_loop_rhs(d->mass, d->c, N_COEFFICIENTS, N_PHI_POWERS, d->W11, d->W12, d->W22,
+                        d->stabilisation, 0, d->equilibrium_start, d->x4_0, d->disturbance_force, y, dy);
     return 0;
 }
 
@@ -88,12 +88,13 @@ fmi2Status model_exit_initialization_mode(FmuInstance *inst) {
                                "stiffness m phi(x1)/(x3 - x1) is undefined there",
                                d->position_start);
     }
-    manifold = vsa_manifold_stiffness(d->mass, d->c, N_COEFFICIENTS, d->position_start,
+    manifold = vsa_manifold_stiffness(d->mass, d->c, N_COEFFICIENTS, N_PHI_POWERS,
+                                      d->position_start, d->velocity_start,
                                       d->equilibrium_start);
     if (d->stiffness_start != 0.0
         && !(fabs(d->stiffness_start - manifold) <= MANIFOLD_RTOL * fabs(manifold))) {
         return fmu_model_error(inst, "stiffness_start = %.10g is off the manifold value "
-                               "m phi(x1°)/(x3° - x1°) = %.10g (set 0 to use it)",
+                               "m phi(x1°, x2°)/(x3° - x1°) = %.10g (set 0 to use it)",
                                d->stiffness_start, manifold);
     }
     if (!(d->x4_0 > 0.0)) {
@@ -145,7 +146,8 @@ static double output(const ModelData *d, ValueReference vr) {
             law(d, y, u);
             return vsa_control_norm2(d->W11, d->W12, d->W22, u[0], u[1]);
         case vr_residual:
-            return vsa_manifold_residual(d->mass, d->c, N_COEFFICIENTS, y[0], y[2], y[3]);
+            return vsa_manifold_residual(d->mass, d->c, N_COEFFICIENTS, N_PHI_POWERS, y[0], y[1],
+                                         y[2], y[3]);
         case vr_cost:
             return d->weights[0] * y[4] + d->weights[1] * y[5] + d->weights[2] * y[6];
         default: return y[vr - vr_position];  /* the states and integrals, in order */

@@ -17,14 +17,16 @@
  * residual reads 0 where it is not finite. */
 #define PROBE_SKIP_INIT {[vr_equilibrium_rate] = 1, [vr_stiffness_rate] = 1, [vr_residual] = 1}
 
-/* Number of coefficients c0 ... c7 of phi(x1) = sum c_i x1^i (vr_c0 ... vr_c7). */
+/* phi's table: rows x1^0 ... x1^7 (c0 ... c7, vr_c0 ... vr_c7), each of the powers
+ * x2^0 ... x2^3 (c<i>_<j>, vr_c0_1 ... vr_c3_3). */
 #define N_COEFFICIENTS 8
+#define N_PHI_POWERS 4
 
 /* Everything the FMU remembers; an FMU state is a copy of it. */
 typedef struct {
     /* parameters */
     double mass;                 /* m [kg] */
-    double c[N_COEFFICIENTS];    /* phi coefficients */
+    double c[N_COEFFICIENTS * N_PHI_POWERS]; /* phi = sum c[i N_PHI_POWERS + j] x1^i x2^j */
     double W11, W12, W22;        /* control metric W */
     double lambda;               /* stabilisation gain [1/s] */
     int fixed_stiffness;         /* comparison case u2 = 0 (fmi2Boolean) */

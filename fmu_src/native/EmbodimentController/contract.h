@@ -7,7 +7,7 @@
 #define EMBODIMENT_CONTROLLER_CONTRACT_H
 
 #define MODEL_IDENTIFIER_STRING "EmbodimentController"
-#define MODEL_GUID "{8c87aa25-f109-5a24-baa3-59d2d88b6c4e}"
+#define MODEL_GUID "{fcd3f656-edbb-5455-8e99-6682be9e1657}"
 
 /* DefaultExperiment of modelDescription.xml. */
 #define DEFAULT_START_TIME 0.0
@@ -41,17 +41,29 @@ typedef enum {
     vr_stiffness = 22, /* input Real [N/m]: plant output x4 */
     vr_equilibrium_rate = 23, /* output Real [m/s]: u1 = dr̄/dt */
     vr_stiffness_rate = 24, /* output Real [N/(m.s)]: u2 = dk/dt */
-    vr_residual = 25, /* output Real [m/s2]: manifold residual h = x4 (x3 - x1)/m - phi(x1) */
+    vr_residual = 25, /* output Real [m/s2]: manifold residual h = x4 (x3 - x1)/m - phi(x1, x2) */
     vr_cost = 26, /* output Real [1]: running cost J = w_eq I_eq + w_k I_k + w_u I_u */
     vr_cost_equilibrium = 27, /* output Real [m2.s]: I_eq = ∫ (x3 - x3°)^2 dt */
     vr_cost_stiffness = 28, /* output Real [N2.s/m2]: I_k = ∫ (x4 - x4°)^2 dt */
     vr_cost_control = 29, /* output Real [J.s]: I_u = ∫ u^T W u dt */
     vr_hold_compensation = 30, /* parameter Boolean: hold u from the law at the state predicted half a communication step ahead (second-order zero-order hold); false: u(x(t)) */
     vr_position_start = 31, /* parameter Real [m]: x1° the controller starts from when a master gives it a degenerate state (e.g. zeros) at the start time */
-    vr_velocity_start = 32 /* parameter Real [m/s]: x2° the controller starts from when a master gives it a degenerate state at the start time */
+    vr_velocity_start = 32, /* parameter Real [m/s]: x2° the controller starts from when a master gives it a degenerate state at the start time */
+    vr_c0_1 = 33, /* parameter Real [1/s]: coefficient of x1^0 x2^1 in phi(x1, x2) = sum c_ij x1^i x2^j (c0 is c0_0; velocity terms of a limit cycle) */
+    vr_c0_2 = 34, /* parameter Real [1/m]: coefficient of x1^0 x2^2 in phi(x1, x2) = sum c_ij x1^i x2^j (c0 is c0_0; velocity terms of a limit cycle) */
+    vr_c0_3 = 35, /* parameter Real [s/m2]: coefficient of x1^0 x2^3 in phi(x1, x2) = sum c_ij x1^i x2^j (c0 is c0_0; velocity terms of a limit cycle) */
+    vr_c1_1 = 36, /* parameter Real [1/(m.s)]: coefficient of x1^1 x2^1 in phi(x1, x2) = sum c_ij x1^i x2^j (c1 is c1_0; velocity terms of a limit cycle) */
+    vr_c1_2 = 37, /* parameter Real [1/m2]: coefficient of x1^1 x2^2 in phi(x1, x2) = sum c_ij x1^i x2^j (c1 is c1_0; velocity terms of a limit cycle) */
+    vr_c1_3 = 38, /* parameter Real [s/m3]: coefficient of x1^1 x2^3 in phi(x1, x2) = sum c_ij x1^i x2^j (c1 is c1_0; velocity terms of a limit cycle) */
+    vr_c2_1 = 39, /* parameter Real [1/(m2.s)]: coefficient of x1^2 x2^1 in phi(x1, x2) = sum c_ij x1^i x2^j (c2 is c2_0; velocity terms of a limit cycle) */
+    vr_c2_2 = 40, /* parameter Real [1/m3]: coefficient of x1^2 x2^2 in phi(x1, x2) = sum c_ij x1^i x2^j (c2 is c2_0; velocity terms of a limit cycle) */
+    vr_c2_3 = 41, /* parameter Real [s/m4]: coefficient of x1^2 x2^3 in phi(x1, x2) = sum c_ij x1^i x2^j (c2 is c2_0; velocity terms of a limit cycle) */
+    vr_c3_1 = 42, /* parameter Real [1/(m3.s)]: coefficient of x1^3 x2^1 in phi(x1, x2) = sum c_ij x1^i x2^j (c3 is c3_0; velocity terms of a limit cycle) */
+    vr_c3_2 = 43, /* parameter Real [1/m4]: coefficient of x1^3 x2^2 in phi(x1, x2) = sum c_ij x1^i x2^j (c3 is c3_0; velocity terms of a limit cycle) */
+    vr_c3_3 = 44 /* parameter Real [s/m5]: coefficient of x1^3 x2^3 in phi(x1, x2) = sum c_ij x1^i x2^j (c3 is c3_0; velocity terms of a limit cycle) */
 } ValueReference;
 
-#define N_VARIABLES 33
+#define N_VARIABLES 45
 
 /* Start values. */
 #define START_mass 1.0
@@ -80,12 +92,24 @@ typedef enum {
 #define START_hold_compensation 1
 #define START_position_start -2.0
 #define START_velocity_start 0.0
+#define START_c0_1 0.0
+#define START_c0_2 0.0
+#define START_c0_3 0.0
+#define START_c1_1 0.0
+#define START_c1_2 0.0
+#define START_c1_3 0.0
+#define START_c2_1 0.0
+#define START_c2_2 0.0
+#define START_c2_3 0.0
+#define START_c3_1 0.0
+#define START_c3_2 0.0
+#define START_c3_3 0.0
 
 /* Variable names by value reference, as an array initialiser. */
-#define VARIABLE_NAMES_INIT {"mass", "c0", "c1", "c2", "c3", "c4", "c5", "c6", "c7", "W11", "W12", "W22", "lambda", "fixed_stiffness", "weight_equilibrium", "weight_stiffness", "weight_control", "equilibrium_start", "stiffness_start", "position", "velocity", "equilibrium", "stiffness", "equilibrium_rate", "stiffness_rate", "residual", "cost", "cost_equilibrium", "cost_stiffness", "cost_control", "hold_compensation", "position_start", "velocity_start"}
+#define VARIABLE_NAMES_INIT {"mass", "c0", "c1", "c2", "c3", "c4", "c5", "c6", "c7", "W11", "W12", "W22", "lambda", "fixed_stiffness", "weight_equilibrium", "weight_stiffness", "weight_control", "equilibrium_start", "stiffness_start", "position", "velocity", "equilibrium", "stiffness", "equilibrium_rate", "stiffness_rate", "residual", "cost", "cost_equilibrium", "cost_stiffness", "cost_control", "hold_compensation", "position_start", "velocity_start", "c0_1", "c0_2", "c0_3", "c1_1", "c1_2", "c1_3", "c2_1", "c2_2", "c2_3", "c3_1", "c3_2", "c3_3"}
 /* 1 where the variable is an input (the master's value), by value reference. */
-#define VARIABLE_IS_INPUT_INIT {0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 1, 1, 1, 1, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0}
+#define VARIABLE_IS_INPUT_INIT {0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 1, 1, 1, 1, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0}
 /* 1 where the variable is a parameter, by value reference. */
-#define VARIABLE_IS_PARAMETER_INIT {1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 1, 1, 1}
+#define VARIABLE_IS_PARAMETER_INIT {1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1}
 
 #endif /* EMBODIMENT_CONTROLLER_CONTRACT_H */

@@ -58,9 +58,9 @@ void model_set_start_values(ModelData *d) {
 
 /* u of the configured law at the state xe, for holding over the next step. */
 static void control_at(const ModelData *d, const double xe[4], double u[2]) {
-    vsa_held_control(d->mass, d->c, N_COEFFICIENTS, d->W11, d->W12, d->W22, d->lambda,
-                     d->fixed_stiffness, d->hold_compensation ? d->last_step : 0.0, xe[0],
-                     xe[1], xe[2], xe[3], u);
+    vsa_held_control(d->mass, d->c, N_COEFFICIENTS, N_PHI_POWERS, d->W11, d->W12, d->W22,
+                     d->lambda, d->fixed_stiffness, d->hold_compensation ? d->last_step : 0.0,
+                     xe[0], xe[1], xe[2], xe[3], u);
 }
 
 /* Why the state xe admits no control (written into why), or 0 if it does, with the
@@ -196,7 +196,8 @@ fmi2Status model_get_real(FmuInstance *inst, fmi2ValueReference vr, fmi2Real *va
         case vr_stiffness_rate: control(inst, u); *value = u[1]; return fmi2OK;
         case vr_residual:
             current_state(inst, xe);
-            *value = vsa_manifold_residual(d->mass, d->c, N_COEFFICIENTS, xe[0], xe[2], xe[3]);
+            *value = vsa_manifold_residual(d->mass, d->c, N_COEFFICIENTS, N_PHI_POWERS, xe[0],
+                                           xe[1], xe[2], xe[3]);
             if (!isfinite(*value)) *value = 0.0;
             return fmi2OK;
         case vr_cost:

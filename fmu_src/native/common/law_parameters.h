@@ -4,8 +4,10 @@
  * EmbodimentController and EmbodiedActuator.
  *
  * Included by their model.c after fmu.h.  The includer's ModelData has the
- * fields mass, c[N_COEFFICIENTS], W11, W12, W22 and weights[3], and its
- * contract.h the value references vr_mass, vr_c0 ... vr_c7, vr_W11, vr_W12,
+ * fields mass, c[N_COEFFICIENTS * N_PHI_POWERS] (phi's table, row i the powers of x2
+ * times x1^i), W11, W12, W22 and weights[3], and its contract.h the value references
+ * vr_mass, vr_c0 ... vr_c7 (the x2^0 column), vr_c0_1 ... vr_c3_3 (c<i>_<j> of
+ * x1^i x2^j, i-major, contiguous), vr_W11, vr_W12,
  * vr_W22, vr_weight_equilibrium, vr_weight_stiffness, vr_weight_control and
  * their START_ values.  Only the bookkeeping is here: start values, get/set
  * by value reference and the checks at the end of initialisation; every
@@ -16,13 +18,27 @@
 
 #include "fmu.h"
 
+/* The velocity terms c<i>_<j>: x1^0 ... x1^3 times x2^1 ... x2^3. */
+#define VELOCITY_POWERS 3
+#define VELOCITY_TERMS (4 * VELOCITY_POWERS)
+
+/* The table slot of velocity term k (0 = c0_1, 1 = c0_2, ..., 11 = c3_3). */
+static double *velocity_term(ModelData *d, int k) {
+    return &d->c[(k / VELOCITY_POWERS) * N_PHI_POWERS + k % VELOCITY_POWERS + 1];
+}
+
 /* The start values of the law's parameters. */
 static void law_parameters_start(ModelData *d) {
     static const double c_start[N_COEFFICIENTS] = {START_c0, START_c1, START_c2, START_c3,
                                                    START_c4, START_c5, START_c6, START_c7};
+    static const double v_start[VELOCITY_TERMS] = {
+        START_c0_1, START_c0_2, START_c0_3, START_c1_1, START_c1_2, START_c1_3,
+        START_c2_1, START_c2_2, START_c2_3, START_c3_1, START_c3_2, START_c3_3};
     int i;
     d->mass = START_mass;
-    for (i = 0; i < N_COEFFICIENTS; i++) d->c[i] = c_start[i];
+    for (i = 0; i < N_COEFFICIENTS * N_PHI_POWERS; i++) d->c[i] = 0.0;
+    for (i = 0; i < N_COEFFICIENTS; i++) d->c[i * N_PHI_POWERS] = c_start[i];
+    for (i = 0; i < VELOCITY_TERMS; i++) *velocity_term(d, i) = v_start[i];
     d->W11 = START_W11;
     d->W12 = START_W12;
     d->W22 = START_W22;
@@ -33,7 +49,8 @@ static void law_parameters_start(ModelData *d) {
 
 /* The slot of the law parameter with value reference vr, or NULL if vr is none. */
 static double *law_parameter(ModelData *d, fmi2ValueReference vr) {
-    if (vr >= vr_c0 && vr <= vr_c7) return &d->c[vr - vr_c0];
+    if (vr >= vr_c0 && vr <= vr_c7) return &d->c[(vr - vr_c0) * N_PHI_POWERS];
+    if (vr >= vr_c0_1 && vr <= vr_c3_3) return velocity_term(d, (int)(vr - vr_c0_1));
     switch (vr) {
         case vr_mass: return &d->mass;
         case vr_W11: return &d->W11;
