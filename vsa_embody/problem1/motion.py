@@ -21,11 +21,18 @@ from ..settings import get
 
 @dataclass
 class DesiredMotion:
-    """x1(t), x2(t) of the desired motion on [0, horizon]; ``period`` [s] when periodic."""
+    """x1(t), x2(t) of the desired motion on [0, horizon].
+
+    ``period`` [s]: the time of the first return to (x1°, x2°) when the motion is periodic
+    from its start; for a phi(x1, x2) whose motion does not return (it approaches an
+    attracting limit cycle) the period of that orbit, measured at the end of the horizon,
+    with ``periodic`` False (None where neither exists).
+    """
 
     problem: Problem
     solution: object
     period: float | None
+    periodic: bool = True
 
     def __call__(self, t) -> tuple[np.ndarray, np.ndarray]:
         """(x1, x2) at times t [s] (array)."""
@@ -70,4 +77,21 @@ def desired_motion_dense(problem: Problem, *, rtol: float | None = None,
                     method="DOP853", rtol=rtol, atol=atol, dense_output=True)
     if not sol.success:
         raise InfeasibleError(f"desired motion could not be integrated: {sol.message}")
-    return DesiredMotion(problem, sol, _period(sol, problem))
+    period = _period(sol, problem)
+    if period is None and problem.motion.velocity_dependent:
+        return DesiredMotion(problem, sol, orbit_period(sol, problem.horizon), periodic=False)
+    return DesiredMotion(problem, sol, period)
+
+
+def orbit_period(sol, horizon: float) -> float | None:
+    """Period of the orbit a motion settles on: the time between its last two maxima of x1
+    (x2 from + to -, located on the dense output) in the horizon; None with fewer."""
+    t = np.linspace(0.0, horizon, 200001)
+    x2 = sol.sol(t)[1]
+    i = np.flatnonzero((x2[:-1] > 0.0) & (x2[1:] <= 0.0))
+    if i.size < 2:
+        return None
+    from scipy.optimize import brentq
+    tops = [brentq(lambda tau: float(sol.sol(tau)[1]), t[k], t[k + 1], xtol=1e-13)
+            for k in i[-2:]]
+    return float(tops[1] - tops[0])

@@ -69,6 +69,13 @@ def periodic_coefficients(result: OptimalResult, harmonics: int = 20,
     P = result.motion.period
     if not P:
         raise ProblemError("the desired motion has no period; a periodic v needs one")
+    if not result.motion.periodic:
+        p = result.problem
+        raise ProblemError(
+            f"the desired motion from (x1_0, x2_0) = ({p.x1_0:g}, {p.x2_0:g}) does not "
+            f"return to its start: it approaches a limit cycle of period {P:.6g} s, and a "
+            f"v periodic in t holds only on that orbit; start on it (e.g. at a maximum of "
+            f"x1 on the orbit, with x2_0 = 0)")
     if int(harmonics) < 0:
         raise ProblemError(f"harmonics must be >= 0, got {harmonics}")
     skip = check_finite("skip_periods", skip_periods, nonnegative=True)

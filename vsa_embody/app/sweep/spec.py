@@ -23,9 +23,11 @@ An axis is a list of numbers or a table ``{ linspace = [start, stop, num] }``,
 (exponents of 10, as ``numpy.logspace``).  Its name is a numeric problem setting
 (:data:`PROBLEM_AXES`), a parameter of the base design, a physical-plant setting
 (``bandwidth``, ``damping``) or an entry of a list setting, ``coefficients.2`` or
-``metric.1``.  The grid is their Cartesian product, the first axis slowest.  Its point
-count, the product of the axes' lengths, is checked against ``limits.max_sweep_points``
-from the spec alone, before any axis's values are built, and ``workers`` against
+``metric.1``; ``coefficients.I.J`` is the entry c[I][J] of x1^I x2^J of phi's table
+(velocity-dependent motions, e.g. ``coefficients.0.1``, the mu of a Van der Pol motion).
+The grid is their Cartesian product, the first axis slowest.  Its point count, the
+product of the axes' lengths, is checked against ``limits.max_sweep_points`` from the
+spec alone, before any axis's values are built, and ``workers`` against
 ``limits.max_workers``.
 
 Each point has a key: a hash of every setting that determines its result, so a
@@ -238,15 +240,20 @@ def axis_names(base: dict[str, object], motor_work: bool) -> list[str]:
     if base.get("design") is not None:
         from ...designs.registry import design_parameters
         names += list(design_parameters(str(base["design"])))
-    return names + [f"{n}.INDEX" for n in LIST_AXES]
+    return names + [f"{n}.INDEX" for n in LIST_AXES] + [
+        f"{n}.I.J" for n in LIST_AXES if S.setting(n).nested]
 
 
 def _axis(name: str, raw, base: dict, motor_work: bool, where: str) -> Axis:
     list_name, _, index = name.partition(".")
     if list_name in LIST_AXES and index:
-        if not index.isdigit():
-            raise ProblemError(f"axis {name!r} in {where}: the index after '.' must be a "
-                               f"non-negative integer")
+        parts = index.split(".")
+        if not (all(p.isdigit() for p in parts)
+                and (len(parts) == 1 or (len(parts) == 2 and S.setting(list_name).nested))):
+            what = ("a non-negative integer I, or I.J for a table entry"
+                    if S.setting(list_name).nested else "a non-negative integer")
+            raise ProblemError(f"axis {name!r} in {where}: the index after '.' must be "
+                               f"{what}")
         if list_name == "metric" and base.get("design") is not None:
             raise ProblemError(f"axis {name!r} in {where}: the design sets the metric; vary "
                                f"its parameters instead")
@@ -308,10 +315,8 @@ def point_settings(base: dict[str, object], values: dict[str, float]) -> dict[st
         if list_name in LIST_AXES and index:
             current = lists.setdefault(list_name, list(base.get(list_name) or DEFAULTS[list_name]
                                                        or []))
-            i = int(index)
-            if i >= len(current):
-                current.extend([0.0] * (i + 1 - len(current)))
-            current[i] = v
+            i, _, j = index.partition(".")
+            _set_entry(current, int(i), int(j) if j else None, v)
         elif name in DEFAULTS:
             layer[name] = v
         else:  # a design parameter
@@ -321,6 +326,21 @@ def point_settings(base: dict[str, object], values: dict[str, float]) -> dict[st
     if "coefficients" in lists:
         layer["motion"] = "polynomial"
     return merge_settings(base, layer)
+
+
+def _set_entry(values: list, i: int, j: int | None, v: float) -> None:
+    """values[i] = v, or with ``j`` the table entry values[i][j] = v (a number entry is the
+    row [number]); missing entries are 0."""
+    if i >= len(values):
+        values.extend([0.0] * (i + 1 - len(values)))
+    if j is None and not isinstance(values[i], list):
+        values[i] = v
+        return
+    row = values[i] = list(values[i]) if isinstance(values[i], list) else [values[i]]
+    j = 0 if j is None else j
+    if j >= len(row):
+        row.extend([0.0] * (j + 1 - len(row)))
+    row[j] = v
 
 
 def point_key(settings: dict[str, object], motor_work: bool) -> str:
