@@ -20,7 +20,8 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
-Coefficients = Sequence[float]
+#: phi's coefficients: entry c[i] a number (of x1**i) or a row (c[i][j] of x1**i x2**j).
+Coefficients = Sequence
 
 
 # --- desired motion ---------------------------------------------------------

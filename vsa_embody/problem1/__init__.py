@@ -2,7 +2,7 @@
 
 On the manifold h = 0 the output x1(t) is the desired motion whatever v is, so
 Problem 1 reduces to choosing one function, the stiffness x4(t) > 0 with a
-free start x4°; the equilibrium x3 = x1 + m phi(x1)/x4 and the inputs follow
+free start x4°; the equilibrium x3 = x1 + m phi(x1, x2)/x4 and the inputs follow
 (``docs/math.md``, "Problem 1 reduced to the stiffness").
 
 Modules:

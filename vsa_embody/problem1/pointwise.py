@@ -1,7 +1,7 @@
 """The exact infimum of Problem 1 without control term (the ``reported`` cost).
 
 With w_u = 0 the integrand w_eq (x3 - x3°)^2 + w_k (x4 - x4°)^2, x3 = x1 + b/x4,
-b = m phi(x1), contains no derivative of x4, so for a fixed start x4° the
+b = m phi(x1, x2), contains no derivative of x4, so for a fixed start x4° the
 infimum over stiffness histories is the integral of the pointwise minimum over
 x4 >= x4_min at each t (a history can follow the pointwise minimiser as closely
 as wanted; its value at t = 0 alone does not change the integral).  At an
@@ -64,7 +64,7 @@ def pointwise_minimiser(w_eq: float, w_k: float, x1, b, x3_0: float, x4_0: float
                         x4_min: float) -> tuple[np.ndarray, np.ndarray]:
     """(x4*, g*) minimising g = w_eq (x1 + b/x4 - x3°)^2 + w_k (x4 - x4°)^2 over x4 >= x4_min.
 
-    Vectorised over the samples x1, b = m phi(x1).  Needs w_k > 0 (otherwise
+    Vectorised over the samples x1, b = m phi(x1, x2).  Needs w_k > 0 (otherwise
     the infimum can lie at x4 -> inf and is not attained).
     """
     x1 = np.asarray(x1, dtype=float)

@@ -1,7 +1,7 @@
 """Everything on the manifold follows from the stiffness history x4(t).
 
 Given x4(t) > 0 and its rate x4'(t) on the known desired motion x1(t):
-x3 = x1 + m phi(x1)/x4, u = (x3', x4') (:func:`equations.manifold_rates`), the
+x3 = x1 + m phi(x1, x2)/x4, u = (x3', x4') (:func:`equations.manifold_rates`), the
 null-space input v = n^T W u, and the three integrands of eq. 13.  These
 functions work on numpy arrays and on CasADi expressions alike, because the
 equations use only ``+ - * /`` and ``** 0.5``.

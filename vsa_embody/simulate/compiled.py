@@ -348,7 +348,7 @@ def compiled_run(problem: Problem, x3_0: float, x4_0: float | None = None, *,
 
 @dataclass
 class CompiledMotion:
-    """The desired motion alone, x1'' = phi(x1) from (x1°, x2°), by the compiled DOP853.
+    """The desired motion alone, x1'' = phi(x1, x2) from (x1°, x2°), by the compiled DOP853.
 
     Attributes:
         t: the sample times; x1, x2: the motion there (solve_ivp's ``t_eval`` reading:
