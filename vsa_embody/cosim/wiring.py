@@ -175,4 +175,5 @@ def controller_start_values(problem: Problem, x0: tuple[float, ...]) -> dict[str
                   equilibrium_start=x0[2], stiffness_start=x0[3], position_start=x0[0],
                   velocity_start=x0[1])
     values.update(zip(PLANT_OUTPUTS, x0, strict=True))
-    return values
+    order = (*CONTROLLER_PARAMETERS, *PLANT_OUTPUTS)  # the contract's order
+    return {**{n: values[n] for n in order if n in values}, **values}

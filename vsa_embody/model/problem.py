@@ -324,9 +324,10 @@ class Problem:
             return self.x1_0, math.inf
         if p < 0:
             return -math.inf, self.x1_0
-        raise InfeasibleError(f"phi(x1_0, x2_0) = 0 at (x1_0, x2_0) = ({self.x1_0}, "
-                              f"{self.x2_0}): no x3_0 != x1_0 has a positive manifold "
-                              "stiffness", 0.0, self.x1_0)
+        where = (f"phi(x1_0, x2_0) = 0 at (x1_0, x2_0) = ({self.x1_0}, {self.x2_0})"
+                 if self.motion.velocity_dependent else f"phi(x1_0) = 0 at x1_0 = {self.x1_0}")
+        raise InfeasibleError(f"{where}: no x3_0 != x1_0 has a positive manifold stiffness",
+                              0.0, self.x1_0)
 
     def initial_state(self, x3_0: float, x4_0: float | None = None) -> tuple[float, ...]:
         """Initial state (x1°, x2°, x3°, x4°) on the manifold.
