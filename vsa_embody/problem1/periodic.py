@@ -69,6 +69,13 @@ def periodic_coefficients(result: OptimalResult, harmonics: int = 20,
     P = result.motion.period
     if not P:
         raise ProblemError("the desired motion has no period; a periodic v needs one")
+    if not result.motion.periodic:
+        p = result.problem
+        raise ProblemError(
+            f"the desired motion from (x1_0, x2_0) = ({p.x1_0:g}, {p.x2_0:g}) does not "
+            f"return to its start: it approaches a limit cycle of period {P:.6g} s, and a "
+            f"v periodic in t holds only on that orbit; start on it (e.g. at a maximum of "
+            f"x1 on the orbit, with x2_0 = 0)")
     if int(harmonics) < 0:
         raise ProblemError(f"harmonics must be >= 0, got {harmonics}")
     skip = check_finite("skip_periods", skip_periods, nonnegative=True)
@@ -128,7 +135,7 @@ def sampled_loop_with_v(problem: Problem, x3_0: float, x4_0: float, v, *,
         if not x[3] > 0.0:
             raise InfeasibleError(f"stiffness x4 reached zero at t = {(k + 1) * step:.6g} s "
                                   f"(x4 = {x[3]:.3g})", (k + 1) * step, x[3])
-        hmax = max(hmax, abs(eq.manifold_residual(m, c, x[0], x[2], x[3])))
+        hmax = max(hmax, abs(eq.manifold_residual(m, c, *x)))
     J = sum(wt * i for wt, i in zip(problem.weights, integrals))
     return float(J), tuple(integrals), hmax
 

@@ -1,7 +1,7 @@
 """Everything on the manifold follows from the stiffness history x4(t).
 
 Given x4(t) > 0 and its rate x4'(t) on the known desired motion x1(t):
-x3 = x1 + m phi(x1)/x4, u = (x3', x4') (:func:`equations.manifold_rates`), the
+x3 = x1 + m phi(x1, x2)/x4, u = (x3', x4') (:func:`equations.manifold_rates`), the
 null-space input v = n^T W u, and the three integrands of eq. 13.  These
 functions work on numpy arrays and on CasADi expressions alike, because the
 equations use only ``+ - * /`` and ``** 0.5``.
@@ -15,15 +15,15 @@ from ..settings import default
 
 
 def equilibrium_start(problem: Problem, x4_0):
-    """x3° on the manifold for a start stiffness x4°: x1° + m phi(x1°)/x4°."""
+    """x3° on the manifold for a start stiffness x4°: x1° + m phi(x1°, x2°)/x4°."""
     return eq.manifold_equilibrium(problem.mass, problem.motion.coefficients,
-                                   problem.x1_0, x4_0)
+                                   problem.x1_0, problem.x2_0, x4_0)
 
 
 def trajectory(problem: Problem, x1, x2, x4, x4_dot):
     """(x3, u1, u2) on the manifold for stiffness x4 and stiffness rate x4'."""
     m, c = problem.mass, problem.motion.coefficients
-    x3 = eq.manifold_equilibrium(m, c, x1, x4)
+    x3 = eq.manifold_equilibrium(m, c, x1, x2, x4)
     u1, u2 = eq.manifold_rates(m, c, x1, x2, x4, x4_dot)
     return x3, u1, u2
 
