@@ -22,13 +22,38 @@ from ..simulate.disturbance import Disturbance, DisturbedRun, disturbed_run
 from .wiring import controller_start_values
 
 
+def communication_points(horizon: float, step: float, n_out: int) -> tuple[np.ndarray,
+                                                                         np.ndarray]:
+    """(times, recorded): the communication points of a disturbed FMU run and which of
+    them are output points.
+
+    The output points are the reference's, ``linspace(0, T, n_out)``; the multiples of
+    ``step`` below T are added so that no step is longer than ``step``.  A multiple within
+    1e-9 of an output point is that output point, so both runs share one grid at any
+    horizon.
+    """
+    out = np.linspace(0.0, horizon, n_out)
+    multiples = np.arange(math.ceil(horizon / step)) * step
+    tol = 1e-9 * max(1.0, horizon)
+    nearest = np.minimum(np.abs(out[np.clip(np.searchsorted(out, multiples), 0, n_out - 1)]
+                                - multiples),
+                         np.abs(out[np.clip(np.searchsorted(out, multiples) - 1, 0, n_out - 1)]
+                                - multiples))
+    extra = multiples[nearest > tol]
+    times = np.concatenate([out, extra])
+    order = np.argsort(times, kind="stable")
+    recorded = np.concatenate([np.ones(n_out, bool), np.zeros(extra.size, bool)])
+    return times[order], recorded[order]
+
+
 def fmu_disturbed(problem: Problem, x3_0: float, disturbance: Disturbance, fmu: str | Path, *,
                   step: float | None = None, n_out: int | None = None) -> DisturbedRun:
     """The EmbodiedActuator FMU stepped by fmpy with F_d set at the start of each step.
 
-    ``step`` is the communication step; F_d's switching times should be multiples of it
-    (else the FMU sees the switch up to one step late).  None: the registry's default
-    (``disturbance.step``, ``n_out``).
+    ``step`` is the longest communication step; F_d's switching times should be multiples
+    of it (else the FMU sees the switch up to one step late).  The run records the
+    reference's output grid, ``n_out`` points from 0 to T (:func:`communication_points`),
+    whatever the horizon.  None: the registry's default (``disturbance.step``, ``n_out``).
     """
     from fmpy import extract, read_model_description
     from fmpy.fmi2 import FMU2Slave
@@ -45,8 +70,11 @@ def fmu_disturbed(problem: Problem, x3_0: float, disturbance: Disturbance, fmu: 
                                                                      "max_step"}
     params = {k: v for k, v in controller_start_values(
         problem, (problem.x1_0, problem.x2_0, x3_0, math.nan)).items() if k in wanted}
-    n = int(round(problem.horizon / step))
-    every = max(1, n // (int(n_out) - 1))
+    most = get("limits.max_cosim_steps")
+    if problem.horizon / step > most:
+        raise ProblemError(f"a disturbed run over T = {problem.horizon:g} s in steps of "
+                           f"{step:g} s takes more than {most} communication steps")
+    points, recorded = communication_points(problem.horizon, step, int(n_out))
     out = ("position", "velocity", "equilibrium", "stiffness", "equilibrium_rate",
            "stiffness_rate", "cost")
     unzipped = extract(str(fmu))
@@ -60,15 +88,14 @@ def fmu_disturbed(problem: Problem, x3_0: float, disturbance: Disturbance, fmu: 
         slave.setReal([vr[k] for k in params], list(params.values()))
         slave.setReal([vr["stabilisation"]], [problem.stabilisation])
         slave.exitInitializationMode()
-        for i in range(n + 1):
-            t = i * step
-            if i % every == 0 or i == n:
+        for i, t in enumerate(points):
+            if recorded[i]:
                 rows.append([t, float(disturbance.force(t)),
                              *slave.getReal([vr[k] for k in out])])
-            if i == n:
+            if i == len(points) - 1:
                 break
             slave.setReal([vr["disturbance_force"]], [float(disturbance.force(t))])
-            slave.doStep(currentCommunicationPoint=t, communicationStepSize=step)
+            slave.doStep(currentCommunicationPoint=t, communicationStepSize=points[i + 1] - t)
         slave.terminate()
     finally:
         slave.freeInstance()
