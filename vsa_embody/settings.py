@@ -298,6 +298,8 @@ _REGISTRY: tuple[Setting, ...] = (
             "optimiser", group=_L),
     Setting("limits.max_sweep_points", 100_000, "int", "most grid points of a sweep (the "
             "product of its axes' lengths, checked before any axis is built)", group=_L),
+    Setting("limits.max_start_ratio", 1e8, "float", "farthest start x3° (and line search "
+            "step eps1) from x1°, in units of max(1 m, |x1°|)", group=_L),
     Setting("limits.max_workers", 256, "int", "most worker processes of a sweep's local "
             "cluster", group=_L),
     Setting("limits.scheduler_timeout", 10.0, "float", "sweep: most wall seconds to connect "

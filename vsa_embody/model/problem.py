@@ -51,6 +51,9 @@ def check_metric(w11: float, w12: float, w22: float) -> tuple[float, float, floa
     W = [[w11, w12], [w12, w22]] is positive definite."""
     w11, w12, w22 = (check_finite(n, v) for n, v in
                      zip(("W11", "W12", "W22"), (w11, w12, w22), strict=True))
+    if not (math.isfinite(w11 * w22) and math.isfinite(w12 * w12)):
+        raise ProblemError(f"metric W = [[{w11}, {w12}], [{w12}, {w22}]] is too large: "
+                           f"its determinant overflows")
     if w11 <= 0 or w22 <= 0 or w11 * w22 - w12 * w12 <= 0:
         raise ProblemError(f"metric W must be positive definite, got "
                            f"[[{w11}, {w12}], [{w12}, {w22}]]")
@@ -58,7 +61,13 @@ def check_metric(w11: float, w12: float, w22: float) -> tuple[float, float, floa
 
 
 def metric_condition(w11: float, w12: float, w22: float) -> float:
-    """Condition number of the symmetric 2x2 metric W (ratio of its eigenvalues)."""
+    """Condition number of the symmetric 2x2 metric W (ratio of its eigenvalues).
+
+    W is scaled by its largest entry first (the ratio does not change), so that the sum of
+    two huge entries cannot overflow."""
+    scale = max(abs(w11), abs(w12), abs(w22))
+    if scale > 0.0 and math.isfinite(scale):
+        w11, w12, w22 = w11 / scale, w12 / scale, w22 / scale
     mean = 0.5 * (w11 + w22)
     radius = math.hypot(0.5 * (w11 - w22), w12)
     low = mean - radius
@@ -223,6 +232,7 @@ class Problem:
                 f"x3_0 = x1_0 = {x3_0}: the manifold stiffness m phi(x1)/(x3 - x1) "
                 f"is undefined there", 0.0, x3_0)
         x4_0 = eq.manifold_stiffness(self.mass, self.motion.coefficients, self.x1_0, x3_0)
+        self.check_start_scale("x3_0", x3_0)
         if math.isinf(x4_0) or not math.isfinite(self.mass * self.motion.phi(self.x1_0)):
             raise ProblemError(f"x3_0 = {x3_0} gives a stiffness x4_0 that overflows "
                                f"(m phi(x1_0) = {self.mass * self.motion.phi(self.x1_0):g} "
@@ -231,7 +241,40 @@ class Problem:
             raise InfeasibleError(
                 f"x3_0 = {x3_0} gives stiffness x4_0 = {x4_0:.6g} <= 0 on the manifold; "
                 f"feasible x3_0 lie {self.feasible_side()}", 0.0, x4_0)
+        self._check_stiffness_floor(x3_0, x4_0)
         return x4_0
+
+    def length_scale(self) -> float:
+        """max(1 m, |x1°|): the length a start's distance from x1° is measured in."""
+        return max(1.0, abs(self.x1_0))
+
+    def check_start_scale(self, name: str, value: float, *, distance: bool = False) -> None:
+        """ProblemError unless x3° = ``value`` (or, with ``distance``, a step of the
+        search) lies within ``limits.max_start_ratio`` length scales of x1°.
+
+        Farther out the float resolution of x3° (|x3°| times 2.2e-16) swallows the
+        motion's changes of x3, and the manifold stiffness m phi(x1°)/(x3° - x1°) heads for
+        underflow: the run would report a cost that measures nothing."""
+        from ..settings import get
+        ratio = get("limits.max_start_ratio")
+        span = abs(value) if distance else abs(value - self.x1_0)
+        if not span <= ratio * self.length_scale():
+            what = "is" if distance else "lies"
+            where = "" if distance else " from x1_0"
+            raise ProblemError(f"{name} = {value:g} {what} past the problem's scale: at most "
+                               f"{ratio * self.length_scale():g} m{where} "
+                               f"(limits.max_start_ratio = {ratio:g} times "
+                               f"max(1 m, |x1_0|))")
+
+    @staticmethod
+    def _check_stiffness_floor(x3_0: float, x4_0: float) -> None:
+        """ProblemError for a start stiffness whose changes would underflow: below
+        2.2e-308 / 2.2e-16 = 1e-292 N/m, a change of x4 by its own rounding unit is a
+        subnormal number, and the run can miss x4's zero crossing."""
+        floor = sys.float_info.min / sys.float_info.epsilon
+        if x4_0 < floor:
+            raise ProblemError(f"x3_0 = {x3_0:g} gives a start stiffness x4_0 = {x4_0:.3g} "
+                               f"N/m that underflows (below {floor:.3g} N/m)")
 
     def manifold_stiffnesses(self, x3_0):
         """x4° on the manifold for an array of candidates x3° (the batched engines): NaN
@@ -275,6 +318,8 @@ class Problem:
             x4_0 = check_finite("x4_0", x4_0)
             if x4_0 <= 0:
                 raise InfeasibleError(f"stiffness x4_0 = {x4_0} must be > 0", 0.0, x4_0)
+            self.check_start_scale("x3_0", x3_0)
+            self._check_stiffness_floor(x3_0, x4_0)
             h = eq.manifold_residual(self.mass, self.motion.coefficients, self.x1_0, x3_0, x4_0)
             scale = max(1.0, abs(self.motion.phi(self.x1_0)))
             if abs(h) > 1e-9 * scale:

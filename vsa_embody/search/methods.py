@@ -115,6 +115,8 @@ def _check_bounds(problem: Problem, bounds) -> tuple[float, float]:
     hi = check_finite("upper bound", bounds[1])
     if not lo < hi:
         raise ProblemError(f"bounds must satisfy lower < upper, got ({lo}, {hi})")
+    problem.check_start_scale("lower bound", lo)
+    problem.check_start_scale("upper bound", hi)
     return lo, hi
 
 
@@ -138,7 +140,9 @@ def linesearch(problem: Problem, x3_init: float | None = None, *,
     if int(max_iter) < 1:
         raise ProblemError(f"max_iter must be >= 1, got {max_iter}")
     engine = resolve_engine(engine, "reference", engine_options)
+    problem.check_start_scale("eps1", eps, distance=True)
     x = motion_mean(problem) if x3_init is None else check_finite("x3_init", x3_init)
+    problem.check_start_scale("x3_init", x)
     problem.stiffness_on_manifold(x)  # an infeasible start is an error, not a cost
     with CostEvaluator(problem, engine, progress=progress, **engine_options) as ev:
         Jk = ev(x)
