@@ -42,7 +42,8 @@ if signal.getsignal(signal.SIGINT) is signal.SIG_IGN:
     signal.signal(signal.SIGINT, signal.default_int_handler)
 
 #: The markers a fixture gives every test that uses it, directly or through another fixture:
-#: ``fmu`` needs built FMUs, ``native`` needs a C compiler.
+#: ``fmu`` needs built FMUs, ``native`` needs a C compiler; a third-party plant runs in a
+#: child process (vsa_embody/cosim/isolated.py), so its tests are ``subprocess``.
 FIXTURE_MARKERS = {
     "models": ("fmu", "native"),
     "engine_models": ("native",),
@@ -50,7 +51,7 @@ FIXTURE_MARKERS = {
     "plant_fmu": ("fmu", "native"),
     "controller_fmu": ("fmu", "native"),
     "physical_fmu": ("fmu", "native"),
-    "renamed_plant_fmu": ("fmu",),
+    "renamed_plant_fmu": ("fmu", "subprocess"),
     "python_fmu_builder": ("fmu",),
     "compiler_runs": ("native",),
     "c_compiler": ("native",),

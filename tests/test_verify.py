@@ -48,6 +48,7 @@ def test_verify_passes_on_our_fmus(models, tmp_path, capsys):
     assert suite.get("tests") == "4" and suite.get("failures") == "0"
 
 
+@pytest.mark.subprocess  # a third-party plant runs in a child process
 def test_verify_fails_on_a_broken_plant(models, broken_plant, tmp_path, capsys):
     junit = tmp_path / "verify.xml"
     code = main(["verify", *SHORT, "--models-dir", str(models), "--plant", str(broken_plant),

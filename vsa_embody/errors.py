@@ -29,3 +29,8 @@ class InfeasibleError(VsaError):
         super().__init__(message)
         self.time = time
         self.value = value
+
+
+class FmuCrashError(VsaError):
+    """A third-party FMU in its child process crashed, exited or did not answer in time
+    (:mod:`vsa_embody.cosim.isolated`): a failure of that FMU, CLI exit status 1."""

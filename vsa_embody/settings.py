@@ -193,6 +193,9 @@ _REGISTRY: tuple[Setting, ...] = (
             cli={"metavar": "DIR"}),
     Setting("max_step", 1e-3, "float", "fmu engine: the plant's largest internal RK4 "
             "sub-step", "s", low=0.0, group=_ENG, layered=False),
+    Setting("cosim.isolation", "auto", "str", "fmu engine: which FMUs run in a child "
+            "process: auto (those not byte for byte ours), always, never",
+            choices=("auto", "always", "never"), group=_ENG),
     Setting("bandwidth", 300.0, "float", "--plant physical: motor servo bandwidth", "rad/s",
             low=0.0, group=_ENG, layered=False, axis="plant"),
     Setting("damping", 1.0, "float", "--plant physical: servo damping ratio", low=0.0,
@@ -300,6 +303,8 @@ _REGISTRY: tuple[Setting, ...] = (
             "product of its axes' lengths, checked before any axis is built)", group=_L),
     Setting("limits.max_start_ratio", 1e8, "float", "farthest start x3° (and line search "
             "step eps1) from x1°, in units of max(1 m, |x1°|)", group=_L),
+    Setting("limits.plant_call_seconds", 60.0, "float", "most wall seconds one FMI call of a "
+            "third-party FMU (run in a child process) may take", "s", group=_L),
     Setting("limits.max_workers", 256, "int", "most worker processes of a sweep's local "
             "cluster", group=_L),
     Setting("limits.scheduler_timeout", 10.0, "float", "sweep: most wall seconds to connect "

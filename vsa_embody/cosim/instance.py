@@ -23,6 +23,15 @@ from .archive import extract_fmu
 #: How our pythonfmu glue logs a SIGINT it caught inside an FMI call.
 SIGINT_MESSAGE = "interrupted (SIGINT)"
 
+#: The flags of the :func:`deferred_sigint` blocks now running (innermost last).
+_DEFERRED: list[list[bool]] = []
+
+
+def sigint_pending() -> bool:
+    """Whether a SIGINT arrived that a :func:`deferred_sigint` block holds back: a wait
+    for an FMU in a child process (:mod:`.isolated`) ends on it at once."""
+    return any(flag[0] for flag in _DEFERRED)
+
 
 def variable_listing(variables: Mapping[str, object]) -> str:
     """``name (causality), ...`` of fmpy model variables, for error messages."""
@@ -51,14 +60,17 @@ def deferred_sigint():
         flag[0] = True
 
     previous = signal.signal(signal.SIGINT, handler)
+    _DEFERRED.append(flag)
     try:
         yield flag
     except BaseException:
         signal.signal(signal.SIGINT, previous)
+        _DEFERRED.remove(flag)
         if flag[0]:
             raise KeyboardInterrupt from None
         raise
     signal.signal(signal.SIGINT, previous)
+    _DEFERRED.remove(flag)
     if flag[0]:
         raise KeyboardInterrupt
 
@@ -72,7 +84,7 @@ class FmuInstance:
     """
 
     def __init__(self, path: str | os.PathLike, label: str) -> None:
-        from fmpy import calloc, free, read_model_description
+        from fmpy import calloc, free
         from fmpy.fmi2 import (
             FMU2Slave,
             fmi2CallbackAllocateMemoryTYPE,
@@ -80,6 +92,35 @@ class FmuInstance:
             fmi2CallbackFunctions,
             fmi2CallbackLoggerTYPE,
         )
+
+        self._describe(path, label)
+        md, self.fmu = self.model_description, None
+        try:
+            self._logger = fmi2CallbackLoggerTYPE(self._log)
+            callbacks = fmi2CallbackFunctions()
+            callbacks.logger = self._logger
+            callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+            callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+            # No fmpy logger proxy: it keeps one global target for all FMUs, so messages
+            # could not be told apart.  Messages arrive unformatted (printf arguments of
+            # a third-party FMU are not expanded); ours carry none.
+            self._callbacks = callbacks
+            self.fmu = FMU2Slave(guid=md.guid, unzipDirectory=self.unzipdir,
+                                 modelIdentifier=md.coSimulation.modelIdentifier,
+                                 instanceName=label)
+            self.fmu.instantiate(callbacks=callbacks, loggingOn=True)
+        except Exception as exc:
+            self.fmu = None
+            shutil.rmtree(self.unzipdir, ignore_errors=True)
+            raise ProblemError(f"{label} FMU {self.path} could not be instantiated: {exc}"
+                               f"{self.last_message(0)}") from None
+
+    def _describe(self, path: str | os.PathLike, label: str) -> None:
+        """Unpack the FMU within the archive limits and read its model description:
+        ``path``, ``label``, ``unzipdir``, ``model_description``, ``variables``,
+        ``messages``; ProblemError (one line) for a file that is no FMI 2.0 co-simulation
+        FMU, with the unpacked files deleted."""
+        from fmpy import read_model_description
 
         self.path = Path(path)
         self.label = label
@@ -103,27 +144,8 @@ class FmuInstance:
         self.messages: list[tuple[int, str]] = []
         self.used = False        # an experiment was started: reset before the next one
         self.terminated = True
+        self.fatal = False       # it returned fmi2Fatal: no further call (FMI 2.0, 2.1.3)
         self.unzipdir = unzipdir
-        self.fmu = None
-        try:
-            self._logger = fmi2CallbackLoggerTYPE(self._log)
-            callbacks = fmi2CallbackFunctions()
-            callbacks.logger = self._logger
-            callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
-            callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
-            # No fmpy logger proxy: it keeps one global target for all FMUs, so messages
-            # could not be told apart.  Messages arrive unformatted (printf arguments of
-            # a third-party FMU are not expanded); ours carry none.
-            self._callbacks = callbacks
-            self.fmu = FMU2Slave(guid=md.guid, unzipDirectory=self.unzipdir,
-                                 modelIdentifier=md.coSimulation.modelIdentifier,
-                                 instanceName=label)
-            self.fmu.instantiate(callbacks=callbacks, loggingOn=True)
-        except Exception as exc:
-            self.fmu = None
-            shutil.rmtree(self.unzipdir, ignore_errors=True)
-            raise ProblemError(f"{label} FMU {self.path} could not be instantiated: {exc}"
-                               f"{self.last_message(0)}") from None
 
     def _log(self, _env, _instance, status, _category, message) -> None:
         text = message.decode("utf-8", "replace") if message else ""
@@ -222,7 +244,7 @@ class FmuInstance:
 
     def close(self) -> None:
         """Terminate, free the instance and delete the extracted files."""
-        if self.fmu is not None:
+        if self.fmu is not None and not self.fatal:
             try:
                 self.terminate()
             except Exception:

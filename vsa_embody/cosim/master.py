@@ -39,6 +39,7 @@ from ..model import equations as eq
 from ..model.problem import Problem, check_finite
 from ..settings import get
 from .instance import FmuInstance, deferred_sigint
+from .isolated import open_fmu
 from .wiring import (
     COLUMNS,
     CONTROLLER_OUTPUTS,
@@ -56,7 +57,8 @@ from .wiring import (
 
 #: Options of :class:`CosimRunner` (what ``engine="fmu"`` accepts as engine options).
 OPTIONS = ("step", "plant", "controller", "variable_map", "fmus", "models_dir", "max_step",
-           "plant_parameters", "controller_parameters", "plant_outputs", "ordering")
+           "plant_parameters", "controller_parameters", "plant_outputs", "ordering",
+           "isolation")
 #: Orderings of a communication point: Gauss-Seidel (set the controller's inputs, read its
 #: outputs, then step) or Jacobi (read every output, then set every input, then step: the
 #: scheme of ecos's fixed-step algorithm, fmpy's simulate_ssp and libcosim).
@@ -67,6 +69,8 @@ ORDERINGS = ("gauss-seidel", "jacobi")
 _POSITION, _EQUILIBRIUM, _STIFFNESS = (PLANT_OUTPUTS.index(n)
                                        for n in ("position", "equilibrium", "stiffness"))
 _COST = REPORTS.index(COST)
+#: The FMI 2.0 statuses that end a run, by value.
+_STATUS_NAMES = {2: "fmi2Discard", 3: "fmi2Error", 4: "fmi2Fatal"}
 _COST_TERMS = tuple(REPORTS.index(n) for n in COST_TERMS)
 
 
@@ -140,6 +144,9 @@ class CosimRunner:
         plant_parameters, controller_parameters: extra start values by the FMU's own
             variable names, applied after those derived from the problem.
         ordering: ``"gauss-seidel"`` (default) or ``"jacobi"`` (:data:`ORDERINGS`).
+        isolation: which FMUs run in a child process (:func:`.isolated.open_fmu`):
+            ``"auto"`` (None, the registry's ``cosim.isolation``) those that are not byte
+            for byte ours, ``"always"``, ``"never"``.
         plant_outputs: further plant outputs (the plant's own names, e.g. ``motor_work``
             of ``PhysicalActuator``) to record as extra columns and to report at the
             horizon in :attr:`CosimResult.plant_final`.
@@ -156,7 +163,7 @@ class CosimRunner:
                  plant_parameters: Mapping[str, float] | None = None,
                  controller_parameters: Mapping[str, float] | None = None,
                  plant_outputs: Iterable[str] = (), ordering: str = "gauss-seidel",
-                 **unknown) -> None:
+                 isolation: str | None = None, **unknown) -> None:
         if unknown:
             raise ProblemError(f"unknown co-simulation option(s) {', '.join(sorted(unknown))}; "
                                f"the fmu engine takes {', '.join(OPTIONS)}")
@@ -176,9 +183,10 @@ class CosimRunner:
                                                                    positive=True)
         self._slaves: list[FmuInstance] = []
         try:
-            self.plant = FmuInstance(plant_path, "plant")
+            self.plant = open_fmu(plant_path, "plant", isolation=isolation, models=models_dir)
             self._slaves.append(self.plant)
-            self.controller = FmuInstance(ctrl_path, "controller")
+            self.controller = open_fmu(ctrl_path, "controller", isolation=isolation,
+                                       models=models_dir)
             self._slaves.append(self.controller)
             self.variable_map = resolve_plant_map(self.plant.variables, variable_map,
                                                   plant_path)
@@ -314,22 +322,22 @@ class CosimRunner:
             if progress is not None and k & 4095 == 0:
                 progress(t, k, _time.perf_counter() - started)
             t_now.value, t_step.value = t, dt
-            if p_get(pc, p_out, n_state, state) > 1:
+            if (status := p_get(pc, p_out, n_state, state)) > 1:
                 failed = "plant fmi2GetReal"
-            elif f1(cc, vr1, n1, b1) > 1:
+            elif (status := f1(cc, vr1, n1, b1)) > 1:
                 failed = what1
-            elif f2(cc, vr2, n2, b2) > 1:
+            elif (status := f2(cc, vr2, n2, b2)) > 1:
                 failed = what2
-            elif p_set(pc, p_in, n_u, u) > 1:
+            elif (status := p_set(pc, p_in, n_u, u)) > 1:
                 failed = "plant fmi2SetReal"
-            elif record and k % every == 0 and sample(t) > 1:
+            elif record and k % every == 0 and (status := sample(t)) > 1:
                 failed = "fmi2GetReal (recording)"
-            elif c_step(cc, t_now, t_step, new_step) > 1:
+            elif (status := c_step(cc, t_now, t_step, new_step)) > 1:
                 failed = "controller fmi2DoStep"
-            elif p_step(pc, t_now, t_step, new_step) > 1:
+            elif (status := p_step(pc, t_now, t_step, new_step)) > 1:
                 failed = "plant fmi2DoStep"
             if failed:
-                raise self._stepping_failure(failed, t, t + dt, marks)
+                raise self._stepping_failure(failed, t, t + dt, marks, status)
         t = T
         if (p_get(pc, p_out, n_state, state) > 1 or c_set(cc, c_in, n_state, state) > 1
                 or c_get(cc, c_u, n_u, u) > 1
@@ -390,9 +398,22 @@ class CosimRunner:
             raise KeyboardInterrupt
 
     def _stepping_failure(self, call: str, t: float, t_end: float,
-                          marks: list[int]) -> InfeasibleError:
-        """The InfeasibleError for the FMU ``call`` that failed in [t, t_end]."""
+                          marks: list[int], status: int = 3) -> InfeasibleError:
+        """The InfeasibleError for the FMU ``call`` that failed in [t, t_end] with
+        ``status`` (fmi2Discard 2, fmi2Error 3, fmi2Fatal 4).  After fmi2Fatal no FMU
+        is called again (FMI 2.0, section 2.1.3): the stiffness is not asked for."""
         self._raise_if_interrupted()
+        label = _STATUS_NAMES.get(status, f"status {status}")
+        if status >= 4:
+            for slave in self._slaves:
+                slave.fatal = True
+            stiffness = math.nan
+            errors = [m for slave, mark in zip(self._slaves, marks, strict=True)
+                      for s, m in slave.messages[mark:] if s >= 2]
+            return InfeasibleError(f"co-simulation failed in [{t:.6g}, {t_end:.6g}] s: {call} "
+                                   f"returned {label}"
+                                   + (f": {errors[-1]}" if errors else " without a message"),
+                                   t_end, stiffness)
         stiffness = self.plant.get_real(self.variable_map["stiffness"])
         for slave, mark in zip(self._slaves, marks, strict=True):
             errors = slave.errors_since(mark) or [
@@ -401,7 +422,7 @@ class CosimRunner:
                 return InfeasibleError(f"co-simulation failed in [{t:.6g}, {t_end:.6g}] s: "
                                        f"{slave.label} FMU: {errors[-1]}", t_end, stiffness)
         return InfeasibleError(f"co-simulation failed in [{t:.6g}, {t_end:.6g}] s: {call} "
-                               f"returned an error without a message (plant stiffness x4 = "
+                               f"returned {label} without a message (plant stiffness x4 = "
                                f"{stiffness:.6g})", t_end, stiffness)
 
     # -- resources -------------------------------------------------------------------
