@@ -128,6 +128,32 @@ def check_output_dir(path: str | os.PathLike, what: str = "output folder") -> No
         raise ProblemError(f"{what} {name!r}: a name in it is too long (limit {limit} bytes)")
 
 
+def _umask() -> int:
+    """The process's umask, read without changing it where Linux says it (``/proc``)."""
+    try:
+        with open("/proc/self/status", encoding="ascii") as f:
+            for line in f:
+                if line.startswith("Umask:"):
+                    return int(line.split()[1], 8)
+    except (OSError, ValueError):
+        pass
+    mask = os.umask(0o022)  # elsewhere: set and restore
+    os.umask(mask)
+    return mask
+
+
+def output_mode(target: str | os.PathLike) -> int:
+    """The permission bits a replaced output gets: those of the file it replaces, else
+    0o666 less the umask, as ``open()`` would create it (``mkstemp`` makes 0o600)."""
+    try:
+        st = os.stat(target)
+        if stat.S_ISREG(st.st_mode):
+            return stat.S_IMODE(st.st_mode)
+    except OSError:
+        pass
+    return 0o666 & ~_umask()
+
+
 @contextlib.contextmanager
 def atomic_path(path: str | os.PathLike, suffix: str = "") -> Iterator[Path]:
     """Yield a temporary path beside ``path``; move it onto ``path`` on success.
@@ -148,6 +174,7 @@ def atomic_path(path: str | os.PathLike, suffix: str = "") -> Iterator[Path]:
         raise ProblemError(f"cannot write {os.fspath(path)!r}: {_describe(exc)}") from None
     try:
         yield Path(tmp)
+        os.chmod(tmp, output_mode(target))
         os.replace(tmp, target)
     except BaseException as exc:
         with contextlib.suppress(OSError):

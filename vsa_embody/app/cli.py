@@ -42,11 +42,34 @@ _NEGATIVE_NUMBER = re.compile(r"^-(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?$")
 
 
 class _Parser(argparse.ArgumentParser):
-    """ArgumentParser that reads ``-1e-1`` as a negative number, not as an option."""
+    """ArgumentParser that reads ``-1e-1`` as a negative number, not as an option, reports
+    a usage error in one line (argparse prints the whole usage first), and fails when the
+    help or the version cannot be written (a full stdout)."""
 
     def __init__(self, *args, **kwargs) -> None:
         super().__init__(*args, **kwargs)
         self._negative_number_matcher = _NEGATIVE_NUMBER
+
+    def error(self, message: str):
+        """Exit 2 with ``PROG COMMAND: error: MESSAGE (see --help)`` on one line."""
+        self.exit(2, f"{self.prog}: error: {' '.join(message.split())} "
+                     f"(see {self.prog} --help)\n")
+
+    def _print_message(self, message: str, file=None) -> None:
+        """Print like argparse, but a help or version text that cannot be written (a full
+        or closed stdout) is one line on stderr and exit 1, not exit 0."""
+        if not message:
+            return
+        file = file or sys.stderr
+        try:
+            file.write(message)
+            file.flush()
+        except OSError as exc:
+            if file is sys.stderr:
+                raise
+            print(f"{PROG}: error: cannot write to stdout: {exc.strerror or exc}",
+                  file=sys.stderr)
+            raise SystemExit(1) from None
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -26,7 +26,8 @@ class RunProgress:
 
     A line at each tenth of the horizon T once :data:`defaults.PROGRESS_SECONDS` passed
     since the previous line (so a short run prints nothing and a long one at most nine
-    lines), and one every :data:`defaults.PROGRESS_STALL_SECONDS` while t stands still.
+    lines), and one every :data:`defaults.PROGRESS_STALL_SECONDS` without a line, while t
+    stands still ("stalled") or crawls within a tenth ("slow").
     Each line names the run's caps, so a crawling run says how far it is from its error.
     """
 
@@ -40,16 +41,27 @@ class RunProgress:
         now = time.monotonic()
         tenth = int(10.0 * t / self.horizon) if self.horizon > 0 else 0
         advanced = tenth >= self.next_tenth and now - self.last >= D.PROGRESS_SECONDS
-        stalled = t <= self.t and now - self.last >= D.PROGRESS_STALL_SECONDS
+        # the heartbeat: a line every PROGRESS_STALL_SECONDS without one, whether t stands
+        # still or crawls within one tenth of the horizon
+        quiet = now - self.last >= D.PROGRESS_STALL_SECONDS
+        stalled = quiet and t <= self.t
         self.t = max(self.t, t)
-        if not (advanced or stalled):
+        if not (advanced or quiet):
             return
         self.last = now
         self.next_tenth = max(self.next_tenth, tenth + 1)
         print(f"  simulate: t = {self.t:.6g} of {self.horizon:g} s "
               f"({100.0 * self.t / self.horizon:.0f} %), {seconds:.0f} s wall, "
-              f"{count} {self.unit}{' (stalled)' if stalled and not advanced else ''}; "
+              f"{count} {self.unit}{self._state(advanced, stalled)}; "
               f"caps {self.caps}", file=sys.stderr, flush=True)
+
+
+    @staticmethod
+    def _state(advanced: bool, stalled: bool) -> str:
+        """`` (stalled)`` while t stands still, `` (slow)`` while it crawls, else ``""``."""
+        if advanced:
+            return ""
+        return " (stalled)" if stalled else " (slow)"
 
 
 def run_progress(args, horizon: float, engine: str) -> RunProgress | None:

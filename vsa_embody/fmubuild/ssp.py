@@ -25,6 +25,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from xml.etree.ElementTree import Element, SubElement, indent, register_namespace, tostring
 
+from ..atomic import output_mode
 from ..contract import contract as load_contract
 from ..contract import model_names
 from ..cosim.wiring import (
@@ -169,6 +170,7 @@ def write_ssp(target: str | os.PathLike, plant_fmu: Path, controller_fmu: Path, 
             z.write(plant_fmu, f"resources/{plant}.fmu")
             z.write(controller_fmu, f"resources/{CONTROLLER}.fmu")
             z.writestr(PARAMETER_SET, ssv_xml(values))
+        os.chmod(tmp, output_mode(target))
         os.replace(tmp, target)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)

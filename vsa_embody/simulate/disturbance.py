@@ -51,6 +51,9 @@ class Disturbance:
         check_finite("disturbance duration", self.duration, nonnegative=True)
         if self.kind == "pulse" and not self.duration > 0.0:
             raise ProblemError(f"a pulse needs a duration > 0, got {self.duration}")
+        if self.kind == "pulse" and not self.start + self.duration > self.start:
+            raise ProblemError(f"a pulse of {self.duration:g} s from {self.start:g} s ends "
+                               f"where it starts in floating point: give a longer duration")
 
     @classmethod
     def parse(cls, text: str) -> Disturbance:
