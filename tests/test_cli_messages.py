@@ -11,8 +11,8 @@ import sys
 import pytest
 from cli_run import run_cli
 
-from vsa_embody.atomic import output_mode
 from vsa_embody.app.io import write_csv, write_json
+from vsa_embody.atomic import output_mode
 
 
 @pytest.mark.parametrize("args", [
