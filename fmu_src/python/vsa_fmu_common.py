@@ -549,15 +549,28 @@ class GuardedSlave(Fmi2Slave):
         return None
 
     def _write_reals(self, vrs, values):
-        block = self._real_set_blocks.get(tuple(vrs))
-        if block is not None and len(values) == len(vrs):
-            return block(values)
+        """Set the Reals all or nothing: an unknown reference is refused before any value
+        is set, and a value a setter refuses puts back the ones set before it."""
         setters = self._real_setters
-        for vr, value in zip(vrs, values, strict=False):
-            setter = setters.get(vr)
-            if setter is None:
+        for vr in vrs:
+            if vr not in setters:
                 raise TypeError(f"Variable with valueReference={vr} is not a settable Real!")
-            setter(value)
+        getters = self._real_getters
+        old = [getters[vr]() if vr in getters else None for vr in vrs]
+        block = self._real_set_blocks.get(tuple(vrs))
+        done = 0
+        try:
+            if block is not None and len(values) == len(vrs):
+                done = len(vrs)
+                return block(values)
+            for vr, value in zip(vrs, values, strict=False):
+                done += 1
+                setters[vr](value)
+        except BaseException:
+            for vr, value in reversed(list(zip(vrs[:done], old[:done], strict=True))):
+                if value is not None:
+                    setters[vr](value)
+            raise
         return None
 
     get_integer = _guarded_getter("integer", 0)

@@ -336,8 +336,16 @@ fmi2Status fmu_variables(FmuInstance *inst, const char *function, unsigned mask,
         return fmu_usage_error(inst, "%s: %s has no variable of this type (value reference "
                                "%u)", function, MODEL_IDENTIFIER_STRING, vr[0]);
     }
-    for (i = 0; i < nvr; i++) {
-        if (element(inst, vr[i], values, i) != fmi2OK) return fmi2Error;
+    /* All or nothing: a set with one refused value leaves the instance as it was
+     * (ModelData is plain values, so a copy restores it); a get changes nothing. */
+    {
+        const ModelData before = inst->data;
+        for (i = 0; i < nvr; i++) {
+            if (element(inst, vr[i], values, i) != fmi2OK) {
+                inst->data = before;
+                return fmi2Error;
+            }
+        }
     }
     return fmi2OK;
 }
