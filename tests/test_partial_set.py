@@ -21,7 +21,8 @@ def test_a_partial_fmi2_set_changes_nothing(models, kind, bad):
         fmu.start(1.0)
         vr = fmu.variables["mass"].valueReference
         before = fmu.get_real("mass")
-        # a refused value: a NaN start (the native FMUs check it at once); a refused reference: one the FMU has not
+        # a refused value: a NaN start (the native FMUs check it at once); a refused
+        # reference: one the FMU has not
         second, value = ((BAD_VR, 1.0) if bad == "reference"
                          else (fmu.variables["position_start"].valueReference, float("nan")))
         try:
