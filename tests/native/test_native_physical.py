@@ -253,6 +253,7 @@ def test_rk4_steps_agree_including_failures(lib) -> None:
 
 # --- the FMUs ------------------------------------------------------------------------------
 
+@pytest.mark.subprocess  # the plant is not the default models' copy: it runs in a child
 def test_native_and_python_physical_fmus_agree(native_fmus: dict[str, Path], models: Path,
                                                capsys) -> None:
     """Same co-simulation (the cubic design, 10 s at 1e-3 s, the native controller), the two
