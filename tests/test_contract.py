@@ -45,8 +45,10 @@ def test_built_fmus_state_the_contract(models, kind, model):
     assert validate_fmu(str(path)) == []
     md = read_model_description(str(path))
     c = contract(model)
-    assert [v.name for v in md.modelVariables] == [v.name for v in c.variables]
-    for v, spec in zip(md.modelVariables, c.variables, strict=True):
+    # the native FMU adds the Model Exchange derivatives der(<state>) after the contract's
+    stated = c.variables + (c.derivatives() if kind == "native" else ())
+    assert [v.name for v in md.modelVariables] == [v.name for v in stated]
+    for v, spec in zip(md.modelVariables, stated, strict=True):
         assert (v.valueReference, v.causality, v.variability, v.type, v.unit, v.description) \
             == (spec.value_reference, spec.causality, spec.variability, spec.type, spec.unit,
                 spec.description), spec.name
@@ -67,13 +69,14 @@ def test_built_fmus_state_the_contract(models, kind, model):
 
 @pytest.mark.parametrize("model", MODELS)
 def test_both_kinds_have_one_model_description(models, model):
-    """Apart from the generation tool, GUID and capabilities the kinds are the same XML."""
+    """Apart from the generation tool, GUID, capabilities and the native Model Exchange
+    derivatives the kinds are the same XML."""
     texts = {}
     for kind in KINDS:
         with zipfile.ZipFile(models / kind / f"{model}.fmu") as z:
             md = read_model_description(str(models / kind / f"{model}.fmu"))
             texts[kind] = [(v.name, v.valueReference, v.unit, v.start, v.description)
-                           for v in md.modelVariables]
+                           for v in md.modelVariables if v.derivative is None]
             assert md.guid == z.read("modelDescription.xml").decode().split('guid="')[1][:38]
     assert texts["native"] == texts["python"]
 
@@ -288,4 +291,5 @@ def test_generated_xml_and_header_agree():
         header = c_header(c)
         for v in c.variables:
             assert f"vr_{v.name} = {v.value_reference}" in header
-        assert model_description(c, "native").count("<ScalarVariable") == len(c.variables)
+        assert model_description(c, "native").count("<ScalarVariable") == (
+            len(c.variables) + len(c.derivatives()))

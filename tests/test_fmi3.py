@@ -58,7 +58,7 @@ def test_fmi3_fmus_validate_and_state_the_contract(fmus, model):
     md = read_model_description(str(path))
     assert md.fmiVersion == "3.0"
     c = contract(model)
-    spec = {v.name: v for v in c.variables}
+    spec = {v.name: v for v in c.variables + c.derivatives()}
     for v in md.modelVariables:
         if v.name == "time":
             assert v.causality == "independent"
@@ -66,7 +66,7 @@ def test_fmi3_fmus_validate_and_state_the_contract(fmus, model):
         s = spec[v.name]
         assert (v.valueReference, v.causality, v.unit, v.description) == (
             s.value_reference, s.causality, s.unit, s.description)
-    assert len(md.modelVariables) == len(c.variables) + 1
+    assert len(md.modelVariables) == len(c.variables) + 1 + len(c.derivatives())
 
 
 def _closed_loop(fmus, version, n=2000, h=1e-3):

@@ -28,10 +28,13 @@ STATE = ("position", "velocity", "equilibrium", "stiffness")
 HELD = {"equilibrium_rate": 0.2, "stiffness_rate": 0.5}
 
 
-def declared():
-    """{output: the set of its initial dependencies} from the contract."""
-    return {v.name: set(v.initial_depends) for v in contract(MODEL).variables
-            if v.causality == "output"}
+def declared(build: str = "python"):
+    """{output: the set of its initial dependencies} from the contract, with the Model
+    Exchange derivatives of the native builds."""
+    c = contract(MODEL)
+    derivatives = c.derivatives() if build != "python" else ()
+    return {v.name: set(v.initial_depends) for v in c.variables + derivatives
+            if v.causality in ("output", "local")}
 
 
 @pytest.mark.parametrize("build", ["native", "native3", "python"])
@@ -40,7 +43,7 @@ def test_every_initial_unknown_lists_its_dependencies(models, build):
     assert validate_fmu(str(path)) == []
     md = read_model_description(str(path))
     listed = {u.variable.name: {d.name for d in u.dependencies} for u in md.initialUnknowns}
-    assert listed == declared()
+    assert listed == declared(build)
     # fmpy reads a missing attribute as an empty list: check the XML has it on each one
     root = ET.fromstring(zipfile.ZipFile(path).read("modelDescription.xml"))
     tag = "Unknown" if md.fmiVersion == "2.0" else "InitialUnknown"

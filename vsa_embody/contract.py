@@ -35,6 +35,7 @@ build packs with the package (:data:`vsa_embody._paths.PACKAGED_CONTRACTS`, writ
 from __future__ import annotations
 
 import json
+import re
 import sys
 from dataclasses import dataclass
 from functools import cache
@@ -77,6 +78,8 @@ class Variable:
     start: float | bool | None = None
     depends: tuple[str, ...] | None = None
     initial_depends: tuple[str, ...] | None = None
+    #: For a derivative variable (:meth:`ModelContract.derivatives`): its state's name.
+    derivative: str | None = None
 
 
 @dataclass(frozen=True)
@@ -105,6 +108,22 @@ class BuildFacts:
     golden_sources: tuple[str, ...]
     #: File name of the closed-loop SSP with this model as the plant, if it is one.
     ssp: str | None = None
+
+
+@dataclass(frozen=True)
+class ModelExchange:
+    """The Model Exchange interface of a native model: the ``[model_exchange]`` table.
+
+    ``states`` are the continuous states in the order of the FMI state vector (Real
+    variables of the contract, continuous, not inputs); ``depends[i]`` names what the
+    derivative of ``states[i]`` depends on: states, inputs and the parameters of its
+    formula.  The derivative variables themselves are not written in the contract:
+    :meth:`ModelContract.derivatives` makes them, ``der(<state>)``, numbered after the
+    contract's variables and the FMI 3 independent variable ``time``.
+    """
+
+    states: tuple[str, ...]
+    depends: tuple[tuple[str, ...], ...]
 
 
 def _strings(raw: dict, key: str, where: str, required: bool) -> tuple[str, ...] | None:
@@ -198,6 +217,39 @@ class ModelContract:
     variables: tuple[Variable, ...]
     build: BuildFacts
     source: Path
+    model_exchange: ModelExchange | None = None
+
+    def derivatives(self) -> tuple[Variable, ...]:
+        """The derivative variables ``der(<state>)`` of the Model Exchange states, in state
+        order: local, continuous, the state's unit over seconds, with value references
+        from ``len(variables) + 1`` on (``len(variables)`` is the FMI 3 ``time``).  Their
+        ``depends`` are the states and inputs of :attr:`ModelExchange.depends` (the
+        knowns of continuous-time mode); their ``initial_depends`` the parameters and
+        inputs, with each state replaced by its own ``initial_depends``."""
+        me = self.model_exchange
+        if me is None:
+            return ()
+        base = len(self.variables) + 1
+        out = []
+        for k, (state, deps) in enumerate(zip(me.states, me.depends, strict=True)):
+            s = self.variable(state)
+            initial: list[str] = []
+            for d in deps:
+                v = self.variable(d)
+                extra = ((d,) if v.causality in ("parameter", "input")
+                         else v.initial_depends or ())
+                initial += [e for e in extra if e not in initial]
+            order = {v.name: v.value_reference for v in self.variables}
+            out.append(Variable(
+                name=f"der({state})", value_reference=base + k, causality="local",
+                variability="continuous", type="Real",
+                description=f"time derivative of {state} (Model Exchange)",
+                unit=derivative_unit(s.unit),
+                depends=tuple(sorted((d for d in deps if self.variable(d).causality
+                                      != "parameter"), key=order.__getitem__)),
+                initial_depends=tuple(sorted(initial, key=order.__getitem__)),
+                derivative=state))
+        return tuple(out)
 
     def variable(self, name: str) -> Variable:
         """The variable called ``name``; ProblemError if the model has none."""
@@ -271,6 +323,68 @@ def _like(raw: dict, where: str, path: Path, files: dict[Path, dict],
     return merged
 
 
+def _model_exchange(data: dict, path: Path,
+                    variables: list[Variable]) -> ModelExchange | None:
+    """The checked ``[model_exchange]`` table of the contract ``path``, or None."""
+    raw = data.get("model_exchange")
+    if raw is None:
+        return None
+    where = f"contract {path}, [model_exchange]"
+    if not isinstance(raw, dict) or set(raw) - {"states", "depends"}:
+        raise ProblemError(f"{where}: a table of states (a list of names) and depends "
+                           "(a table: state = [names])")
+    by_name = {v.name: v for v in variables}
+    states = _strings(raw, "states", where, required=True)
+    for name in states:
+        v = by_name.get(name)
+        if (v is None or v.type != "Real" or v.variability != "continuous"
+                or v.causality in ("input", "parameter")):
+            raise ProblemError(f"{where}: state {name!r} must be a continuous Real variable "
+                               "of the contract that is not an input or a parameter")
+    depends = raw.get("depends")
+    if not isinstance(depends, dict) or set(depends) != set(states):
+        raise ProblemError(f"{where}: depends must have one entry per state "
+                           f"({', '.join(states)})")
+    lists = []
+    for name in states:
+        deps = _strings(depends, name, f"{where} depends", required=True)
+        for d in deps:
+            v = by_name.get(d)
+            if v is None or (v.causality not in ("input", "parameter") and d not in states):
+                raise ProblemError(f"{where}: der({name}) depends on {d!r}, which is not a "
+                                   "state, an input or a parameter of the contract")
+            if d in states and v.initial_depends is None:
+                raise ProblemError(f"{where}: state {d!r} needs initial_depends (its "
+                                   "derivatives' initial dependencies come from it)")
+        lists.append(deps)
+    return ModelExchange(states=states, depends=tuple(lists))
+
+
+def derivative_unit(unit: str | None) -> str:
+    """The unit of a time derivative: ``unit`` over seconds, written as the contract writes
+    units (``m`` -> ``m/s``, ``N/m`` -> ``N/(m.s)``, ``m2.s`` -> ``m2``)."""
+    powers: dict[str, int] = {}
+    num, _, den = (unit or "1").partition("/")
+    for sign, text in ((1, num), (-1, den)):
+        for factor in filter(None, text.strip("()").split(".")):
+            m = re.fullmatch(r"([A-Za-z]+|1)(-?\d+)?", factor)
+            if not m:
+                raise ProblemError(f"unit {unit!r}: cannot read the factor {factor!r}")
+            if m.group(1) != "1":
+                powers[m.group(1)] = powers.get(m.group(1), 0) + sign * int(m.group(2) or 1)
+    powers["s"] = powers.get("s", 0) - 1
+
+    def product(items: list[tuple[str, int]]) -> str:
+        return ".".join(f"{a}{p if p != 1 else ''}" for a, p in items)
+
+    up = [(a, p) for a, p in powers.items() if p > 0]
+    down = [(a, -p) for a, p in powers.items() if p < 0]
+    text = product(up) or "1"
+    if down:
+        text += "/" + (f"({product(down)})" if len(down) > 1 else product(down))
+    return text
+
+
 def parse_contract(path: str | Path) -> ModelContract:
     """Read and check one contract file; ProblemError names the file and the fault.
 
@@ -287,7 +401,8 @@ def parse_contract(path: str | Path) -> ModelContract:
     seen: set[str] = set()
     for i, raw in enumerate(data.get("variable", [])):
         where = f"contract {path}, variable {i} ({raw.get('name', raw.get('like', '?'))})"
-        unknown = set(raw) - {f for f in Variable.__dataclass_fields__} - {"like"}
+        unknown = (set(raw) - {f for f in Variable.__dataclass_fields__} - {"like"}
+                   | {"derivative"} & set(raw))  # derivative variables are generated
         if unknown:
             raise ProblemError(f"{where}: unknown keys {', '.join(sorted(unknown))}")
         raw = _like(raw, where, path, files)
@@ -318,6 +433,7 @@ def parse_contract(path: str | Path) -> ModelContract:
         raise ProblemError(f"contract {path}: [model] name {model['name']!r} must be the file's "
                            f"stem {path.stem!r}")
     build = _build(data, path)
+    model_exchange = _model_exchange(data, path, variables)
     try:
         return ModelContract(
             name=model["name"], description=model["description"], author=model["author"],
@@ -325,7 +441,8 @@ def parse_contract(path: str | Path) -> ModelContract:
             start_time=float(_resolve(experiment["start_time"], str(path), starts)),
             stop_time=float(_resolve(experiment["stop_time"], str(path), starts)),
             step_size=float(_resolve(experiment["step_size"], str(path), starts)),
-            variables=tuple(variables), build=build, source=path)
+            variables=tuple(variables), build=build, source=path,
+            model_exchange=model_exchange)
     except KeyError as exc:
         raise ProblemError(f"contract {path}: missing {exc}") from None
 
@@ -378,9 +495,11 @@ def contracts_json(contracts: tuple[ModelContract, ...]) -> str:
     models = {}
     for c in contracts:
         fields = {k: v for k, v in c.__dict__.items()
-                  if k not in ("variables", "build", "source")}
+                  if k not in ("variables", "build", "source", "model_exchange")}
         models[c.name] = {**fields, "variables": [v.__dict__ for v in c.variables],
                           "build": c.build.__dict__}
+        if c.model_exchange is not None:
+            models[c.name]["model_exchange"] = c.model_exchange.__dict__
     return json.dumps({"generated": "from fmu_src/contract/*.toml by `vsa-embody build-fmus`; "
                                     "do not edit", "models": models},
                       indent=1, ensure_ascii=False) + "\n"
@@ -394,6 +513,9 @@ def _packaged(path_text: str) -> dict[str, ModelContract]:
         models = json.loads(path.read_text(encoding="utf-8"))["models"]
         return {name: ModelContract(**{
             **m, "source": path,
+            "model_exchange": None if m.get("model_exchange") is None else ModelExchange(
+                states=tuple(m["model_exchange"]["states"]),
+                depends=tuple(tuple(d) for d in m["model_exchange"]["depends"])),
             "build": BuildFacts(**{k: tuple(v) if isinstance(v, list) else v
                                    for k, v in m["build"].items()}),
             "variables": tuple(Variable(**{

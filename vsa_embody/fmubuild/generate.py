@@ -81,7 +81,11 @@ def contract_digest(c: ModelContract) -> str:
     """SHA-256 of everything the contract states (resolved starts included)."""
     payload = json.dumps({"model": [c.name, c.description, c.author, c.version, c.license],
                           "experiment": [c.start_time, c.stop_time, c.step_size],
-                          "variables": [v.__dict__ for v in c.variables]}, sort_keys=True)
+                          "variables": [{k: x for k, x in v.__dict__.items()
+                                         if k != "derivative"} for v in c.variables],
+                          **({} if c.model_exchange is None
+                             else {"model_exchange": c.model_exchange.__dict__})},
+                         sort_keys=True)
     return hashlib.sha256(payload.encode("utf-8")).hexdigest()
 
 
@@ -134,8 +138,10 @@ def _attributes(v: Variable, with_unit: bool) -> tuple[str, str]:
     return head, value
 
 
-def _variable_xml(v: Variable, index: int) -> str:
+def _variable_xml(v: Variable, index: int, state_index: int | None = None) -> str:
     head, value = _attributes(v, with_unit=True)
+    if state_index is not None:
+        value += f' derivative="{state_index}"'
     return (f"    <!-- {index} --><ScalarVariable {head} "
             f"description={quoteattr(v.description)}>\n      <{v.type}{value}/></ScalarVariable>")
 
@@ -159,14 +165,48 @@ def _units_categories_experiment(c: ModelContract, units: list[str],
     return lines
 
 
+#: The ModelExchange attributes of the native FMI 2.0 model descriptions.
+_FMI2_ME = {"needsExecutionTool": "false", "completedIntegratorStepNotNeeded": "true",
+            "canBeInstantiatedOnlyOncePerProcess": "false",
+            "canNotUseMemoryManagementFunctions": "false", "canGetAndSetFMUstate": "true",
+            "canSerializeFMUstate": "true", "providesDirectionalDerivative": "false"}
+
+
+def has_model_exchange(c: ModelContract, kind: str) -> bool:
+    """True if the ``kind`` build of ``c`` holds the Model Exchange interface: the native
+    build of a contract with a ``[model_exchange]`` table."""
+    return kind == "native" and c.model_exchange is not None
+
+
+def _interface_xml(element: str, c: ModelContract, attributes: dict[str, str],
+                   source_files: tuple[str, ...]) -> list[str]:
+    """One ``<ModelExchange>`` or ``<CoSimulation>`` element (FMI 2.0 or 3.0)."""
+    lines = [f'  <{element} modelIdentifier="{c.name}"'
+             + "".join(f'\n    {k}="{val}"' for k, val in attributes.items())
+             + (">" if source_files else "/>")]
+    if source_files:
+        lines.append("    <SourceFiles>")
+        lines += [f'      <File name="{escape(f)}"/>' for f in source_files]
+        lines += ["    </SourceFiles>", f"  </{element}>"]
+    return lines
+
+
+def _dependencies(names, number: dict[str, int]) -> str:
+    return " ".join(str(number[d]) for d in names)
+
+
 def model_description(c: ModelContract, kind: str,
                       source_files: tuple[str, ...] = ()) -> str:
-    """The FMI 2.0 co-simulation modelDescription.xml of ``c`` for ``kind``."""
+    """The FMI 2.0 modelDescription.xml of ``c`` for ``kind``: co-simulation, and Model
+    Exchange too where :func:`has_model_exchange` (the states' derivatives ``der(<state>)``
+    then follow the contract's variables, with their ``<Derivatives>`` and
+    ``<InitialUnknowns>`` dependencies)."""
     if kind not in _KIND_ATTRIBUTES:
         raise ProblemError(f"unknown FMU kind {kind!r}; choose one of {', '.join(KINDS)}")
     tool, cosim, categories = _KIND_ATTRIBUTES[kind]
-    index = {v.name: i + 1 for i, v in enumerate(c.variables)}
-    units = sorted({v.unit for v in c.variables if v.unit})
+    derivatives = c.derivatives() if has_model_exchange(c, kind) else ()
+    index = {v.name: i + 1 for i, v in enumerate(c.variables + derivatives)}
+    units = sorted({v.unit for v in c.variables + derivatives if v.unit})
     lines = ['<?xml version="1.0" encoding="UTF-8"?>',
              f"<!-- {c.name}, {kind}: generated from fmu_src/contract/{c.name}.toml by "
              f"`{REGENERATE}`; do not edit. -->",
@@ -180,27 +220,33 @@ def model_description(c: ModelContract, kind: str,
              f"  license={quoteattr(c.license)}",
              f"  {tool}",
              '  variableNamingConvention="flat"',
-             '  numberOfEventIndicators="0">', "",
-             f'  <CoSimulation modelIdentifier="{c.name}"'
-             + "".join(f'\n    {k}="{val}"' for k, val in cosim.items())
-             + (">" if source_files else "/>")]
-    if source_files:
-        lines.append("    <SourceFiles>")
-        lines += [f'      <File name="{escape(f)}"/>' for f in source_files]
-        lines += ["    </SourceFiles>", "  </CoSimulation>"]
+             '  numberOfEventIndicators="0">', ""]
+    if derivatives:
+        lines += _interface_xml("ModelExchange", c, _FMI2_ME, source_files) + [""]
+    lines += _interface_xml("CoSimulation", c, cosim, source_files)
     lines += _units_categories_experiment(c, units, categories)
     lines += [_variable_xml(v, i + 1) for i, v in enumerate(c.variables)]
+    lines += [_variable_xml(v, len(c.variables) + k + 1, index[v.derivative])
+              for k, v in enumerate(derivatives)]
     lines += ["  </ModelVariables>", "", "  <ModelStructure>"]
     outputs = [v for v in c.variables if v.causality == "output"]
     if outputs:
         lines.append("    <Outputs>")
         for v in outputs:
-            deps = " ".join(str(index[d]) for d in (v.depends or ()))
+            deps = _dependencies(v.depends or (), index)
             lines.append(f'      <Unknown index="{index[v.name]}" dependencies="{deps}"/>')
-        lines += ["    </Outputs>", "    <InitialUnknowns>"]
-        for v in outputs:
+        lines.append("    </Outputs>")
+    if derivatives:
+        lines.append("    <Derivatives>")
+        for v in derivatives:
+            deps = _dependencies(v.depends, index)
+            lines.append(f'      <Unknown index="{index[v.name]}" dependencies="{deps}"/>')
+        lines.append("    </Derivatives>")
+    if outputs or derivatives:
+        lines.append("    <InitialUnknowns>")
+        for v in outputs + list(derivatives):
             deps = ("" if v.initial_depends is None else ' dependencies="'
-                    + " ".join(str(index[d]) for d in v.initial_depends) + '"')
+                    + _dependencies(v.initial_depends, index) + '"')
             lines.append(f'      <Unknown index="{index[v.name]}"{deps}/>')
         lines.append("    </InitialUnknowns>")
     lines += ["  </ModelStructure>", "", "</fmiModelDescription>", ""]
@@ -244,6 +290,15 @@ def c_header(c: ModelContract) -> str:
     names = ", ".join(_c_string(v.name) for v in c.variables)
     inputs = ", ".join("1" if v.causality == "input" else "0" for v in c.variables)
     parameters = ", ".join("1" if v.causality == "parameter" else "0" for v in c.variables)
+    derivatives = c.derivatives()
+    if derivatives:
+        states = ", ".join(f"vr_{v.derivative}" for v in derivatives)
+        lines += ["", "/* Model Exchange: the continuous states in state-vector order, and the value",
+                  " * references of their derivatives der(<state>): DERIVATIVE_VR0 + k for state k",
+                  " * (after the contract's variables and FMI 3's time at N_VARIABLES). */",
+                  f"#define N_STATES {len(derivatives)}",
+                  f"#define STATE_VR_INIT {{{states}}}",
+                  f"#define DERIVATIVE_VR0 {derivatives[0].value_reference}"]
     lines += ["", "/* Variable names by value reference, as an array initialiser. */",
               f"#define VARIABLE_NAMES_INIT {{{names}}}",
               "/* 1 where the variable is an input (the master's value), by value reference. */",
@@ -384,22 +439,34 @@ _FMI3_COSIM = {"needsExecutionTool": "false", "canHandleVariableCommunicationSte
                "canReturnEarlyAfterIntermediateUpdate": "false"}
 
 
-def _variable_xml3(v: Variable) -> str:
+#: The ModelExchange attributes of the native FMI 3.0 model descriptions.
+_FMI3_ME = {"needsExecutionTool": "false", "canBeInstantiatedOnlyOncePerProcess": "false",
+            "canGetAndSetFMUState": "true", "canSerializeFMUState": "true",
+            "providesDirectionalDerivative": "false", "providesAdjointDerivatives": "false",
+            "needsCompletedIntegratorStep": "false", "providesEvaluateDiscreteStates": "false"}
+
+
+def _variable_xml3(v: Variable, state_vr: int | None = None) -> str:
     head, value = _attributes(v, with_unit=v.type == "Real")
+    if state_vr is not None:
+        value += f' derivative="{state_vr}"'
     return f"    <{_FMI3_TYPES[v.type]} {head}{value} description={quoteattr(v.description)}/>"
 
 
 def model_description_fmi3(c: ModelContract) -> str:
-    """The FMI 3.0 co-simulation modelDescription.xml of the native build of ``c``.
+    """The FMI 3.0 modelDescription.xml of the native build of ``c``: co-simulation, and
+    Model Exchange where the contract has a ``[model_exchange]`` table.
 
     Same variables, units, starts, descriptions and DefaultExperiment as the FMI 2.0 one
     (:func:`model_description`); the instantiationToken is the native GUID, which the
     model's ``contract.h`` states.  Dependencies are value references, as FMI 3 wants.
     FMI 3 requires an independent variable: ``time``, value reference ``N_VARIABLES``
-    (after the contract's), read by the FMI 3 glue.
+    (after the contract's), read by the FMI 3 glue; the derivatives ``der(<state>)``
+    follow it.
     """
-    units = sorted({v.unit for v in c.variables if v.unit} | {"s"})  # "s": of time
-    vr = {v.name: v.value_reference for v in c.variables}
+    derivatives = c.derivatives() if has_model_exchange(c, "native") else ()
+    units = sorted({v.unit for v in c.variables + derivatives if v.unit} | {"s"})  # time: s
+    vr = {v.name: v.value_reference for v in c.variables + derivatives}
     _, _, categories = _KIND_ATTRIBUTES["native"]
     lines = ['<?xml version="1.0" encoding="UTF-8"?>',
              f"<!-- {c.name}, native FMI 3.0: generated from fmu_src/contract/{c.name}.toml "
@@ -413,20 +480,25 @@ def model_description_fmi3(c: ModelContract) -> str:
              f"  version={quoteattr(c.version)}",
              f"  license={quoteattr(c.license)}",
              '  generationTool="vsa-embody native C FMU (FMI 3.0)"',
-             '  variableNamingConvention="flat">', "",
-             f'  <CoSimulation modelIdentifier="{c.name}"'
-             + "".join(f'\n    {k}="{val}"' for k, val in _FMI3_COSIM.items()) + "/>"]
+             '  variableNamingConvention="flat">', ""]
+    if derivatives:
+        lines += _interface_xml("ModelExchange", c, _FMI3_ME, ()) + [""]
+    lines += _interface_xml("CoSimulation", c, _FMI3_COSIM, ())
     lines += _units_categories_experiment(c, units, categories)
     lines += [_variable_xml3(v) for v in c.variables]
     lines += [f'    <Float64 name="time" valueReference="{len(c.variables)}" '
               'causality="independent" variability="continuous" unit="s" '
               'description="simulation time (FMI 3 independent variable)"/>']
+    lines += [_variable_xml3(v, vr[v.derivative]) for v in derivatives]
     lines += ["  </ModelVariables>", "", "  <ModelStructure>"]
     outputs = [v for v in c.variables if v.causality == "output"]
     for v in outputs:
-        deps = " ".join(str(vr[d]) for d in (v.depends or ()))
+        deps = _dependencies(v.depends or (), vr)
         lines.append(f'    <Output valueReference="{vr[v.name]}" dependencies="{deps}"/>')
-    for v in outputs:
+    for v in derivatives:
+        lines.append(f'    <ContinuousStateDerivative valueReference="{vr[v.name]}" '
+                     f'dependencies="{_dependencies(v.depends, vr)}"/>')
+    for v in outputs + list(derivatives):
         deps = ("" if v.initial_depends is None else ' dependencies="'
                 + " ".join(str(vr[d]) for d in v.initial_depends) + '"')
         lines.append(f'    <InitialUnknown valueReference="{vr[v.name]}"{deps}/>')

@@ -7,7 +7,7 @@
 #define EMBODIED_ACTUATOR_CONTRACT_H
 
 #define MODEL_IDENTIFIER_STRING "EmbodiedActuator"
-#define MODEL_GUID "{0471cf08-a016-5b63-aa2f-132601040850}"
+#define MODEL_GUID "{eed531c0-ce66-5305-aad0-884d5f826055}"
 
 /* DefaultExperiment of modelDescription.xml. */
 #define DEFAULT_START_TIME 0.0
@@ -78,6 +78,13 @@ typedef enum {
 #define START_max_step 0.0001
 #define START_disturbance_force 0.0
 #define START_stabilisation 0.0
+
+/* Model Exchange: the continuous states in state-vector order, and the value
+ * references of their derivatives der(<state>): DERIVATIVE_VR0 + k for state k
+ * (after the contract's variables and FMI 3's time at N_VARIABLES). */
+#define N_STATES 7
+#define STATE_VR_INIT {vr_position, vr_velocity, vr_equilibrium, vr_stiffness, vr_cost_equilibrium, vr_cost_stiffness, vr_cost_control}
+#define DERIVATIVE_VR0 36
 
 /* Variable names by value reference, as an array initialiser. */
 #define VARIABLE_NAMES_INIT {"mass", "c0", "c1", "c2", "c3", "c4", "c5", "c6", "c7", "W11", "W12", "W22", "weight_equilibrium", "weight_stiffness", "weight_control", "position_start", "velocity_start", "equilibrium_start", "stiffness_start", "max_step", "disturbance_force", "stabilisation", "position", "velocity", "equilibrium", "stiffness", "force", "equilibrium_rate", "stiffness_rate", "control_power", "residual", "cost", "cost_equilibrium", "cost_stiffness", "cost_control"}

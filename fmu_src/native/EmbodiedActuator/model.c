@@ -12,6 +12,8 @@
  * the force added.  The cost integrals are states of the same integrator (as
  * in vsa_embody/simulate/reference.py).
  * The inputs disturbance_force and stabilisation are held over the step.
+ * Model Exchange: the seven states are the same, their derivatives the same
+ * vsa_closed_loop_rhs; a state with x4 <= 0 is discarded.
  *
  *   m x1'' = x4 (x3 - x1) + disturbance_force,  u = law(x; lambda)
  *
@@ -28,20 +30,6 @@
 
 static const char *const NAMES[N_VARIABLES] = VARIABLE_NAMES_INIT;
 
-void model_set_start_values(ModelData *d) {
-    int i;
-    law_parameters_start(d);
-    d->position_start = START_position_start;
-    d->velocity_start = START_velocity_start;
-    d->equilibrium_start = START_equilibrium_start;
-    d->stiffness_start = START_stiffness_start;
-    d->max_step = START_max_step;
-    d->disturbance_force = START_disturbance_force;
-    d->stabilisation = START_stabilisation;
-    for (i = 0; i < 7; i++) d->y[i] = 0.0;
-    d->x4_0 = 0.0;
-}
-
 /* The initial stiffness: given, or on the manifold when stiffness_start = 0. */
 static double initial_stiffness(const ModelData *d) {
     if (d->stiffness_start != 0.0) return d->stiffness_start;
@@ -50,16 +38,32 @@ static double initial_stiffness(const ModelData *d) {
                                   d->equilibrium_start);
 }
 
-/* Before the end of initialisation the state follows the start parameters. */
-static void sync_initial_state(FmuInstance *inst) {
-    ModelData *d = &inst->data;
-    if (!(inst->phase & (FmuInstantiated | FmuInitializationMode))) return;
+/* The state at the start time, from the start parameters. */
+static void initial_state(ModelData *d) {
     d->x4_0 = initial_stiffness(d);
     d->y[0] = d->position_start;
     d->y[1] = d->velocity_start;
     d->y[2] = d->equilibrium_start;
     d->y[3] = d->x4_0;
     d->y[4] = d->y[5] = d->y[6] = 0.0;
+}
+
+void model_set_start_values(ModelData *d) {
+    law_parameters_start(d);
+    d->position_start = START_position_start;
+    d->velocity_start = START_velocity_start;
+    d->equilibrium_start = START_equilibrium_start;
+    d->stiffness_start = START_stiffness_start;
+    d->max_step = START_max_step;
+    d->disturbance_force = START_disturbance_force;
+    d->stabilisation = START_stabilisation;
+    initial_state(d);
+}
+
+/* Before the end of initialisation the state follows the start parameters. */
+static void sync_initial_state(FmuInstance *inst) {
+    if (!(inst->phase & (FmuInstantiated | FmuInitializationMode))) return;
+    initial_state(&inst->data);
 }
 
 static void law(const ModelData *d, const double *y, double u[2]) {
@@ -132,6 +136,18 @@ fmi2Status model_do_step(FmuInstance *inst, double t, double h) {
     }
     for (j = 0; j < 7; j++) d->y[j] = y[j];
     return fmi2OK;
+}
+
+double *model_state(ModelData *d, int k) { return &d->y[k]; }
+
+fmi2Status model_derivatives(FmuInstance *inst, double dx[N_STATES]) {
+    const ModelData *d = &inst->data;
+    if (!(d->y[3] > 0.0)) {
+        fmu_log(inst, fmi2Discard, FmuLogStatusWarning, "stiffness x4 = %g <= 0 at t = %.10g: "
+                "the closed loop is valid only while x4 > 0", d->y[3], inst->time);
+        return fmi2Discard;
+    }
+    return rhs(d, d->y, dx) == 0 ? fmi2OK : fmi2Discard;
 }
 
 static double output(const ModelData *d, ValueReference vr) {

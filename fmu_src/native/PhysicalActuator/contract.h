@@ -7,7 +7,7 @@
 #define PHYSICAL_ACTUATOR_CONTRACT_H
 
 #define MODEL_IDENTIFIER_STRING "PhysicalActuator"
-#define MODEL_GUID "{4c57c6be-99e7-5098-b79d-73b055b01807}"
+#define MODEL_GUID "{a569547f-57fd-5288-b075-1aa9fa4f3430}"
 
 /* DefaultExperiment of modelDescription.xml. */
 #define DEFAULT_START_TIME 0.0
@@ -67,6 +67,13 @@ typedef enum {
 #define START_spring_feedforward 1
 #define START_equilibrium_rate 0.0
 #define START_stiffness_rate 0.0
+
+/* Model Exchange: the continuous states in state-vector order, and the value
+ * references of their derivatives der(<state>): DERIVATIVE_VR0 + k for state k
+ * (after the contract's variables and FMI 3's time at N_VARIABLES). */
+#define N_STATES 10
+#define STATE_VR_INIT {vr_position, vr_velocity, vr_motor1_position, vr_motor2_position, vr_motor1_velocity, vr_motor2_velocity, vr_equilibrium_demand, vr_stiffness_demand, vr_motor_work, vr_motor_work_per_motor}
+#define DERIVATIVE_VR0 32
 
 /* Variable names by value reference, as an array initialiser. */
 #define VARIABLE_NAMES_INIT {"mass", "position_start", "velocity_start", "equilibrium_start", "stiffness_start", "max_step", "spring_exponent", "spring_constant", "motor1_inertia", "motor2_inertia", "bandwidth", "damping", "spring_feedforward", "equilibrium_rate", "stiffness_rate", "position", "velocity", "equilibrium", "stiffness", "force", "motor1_position", "motor2_position", "motor1_velocity", "motor2_velocity", "motor1_torque", "motor2_torque", "motor_power", "motor_work", "motor_work_per_motor", "equilibrium_demand", "stiffness_demand"}

@@ -11,6 +11,10 @@
  * inputs held at the end of initialisation.  Leaving the plant's domain
  * (stiffness demand <= 0, motors crossing q2 <= q1, a non-finite state) is an
  * error, logged with the values and the time; the last valid state is kept.
+ *
+ * Model Exchange: the states are y and the motor work, their derivatives
+ * vsa_power_law_rhs and vsa_motor_work_rates, the right-hand side the RK4
+ * sub-steps integrate; a state outside the plant's domain is discarded.
  */
 #include <math.h>
 
@@ -168,6 +172,33 @@ fmi2Status model_do_step(FmuInstance *inst, double t, double h) {
                                    "%g, %g, %g, %g)", t + elapsed, d->y[0], d->y[1], d->y[2],
                                    d->y[3], d->y[4], d->y[5], d->y[6], d->y[7]);
     }
+}
+
+double *model_state(ModelData *d, int k) {
+    return k < VSA_PLANT_N_STATES ? &d->y[k] : &d->work[k - VSA_PLANT_N_STATES];
+}
+
+fmi2Status model_derivatives(FmuInstance *inst, double dx[N_STATES]) {
+    const ModelData *d = &inst->data;
+    VsaPlantParams params;
+    double tau[2];
+    const double qdot[2] = {d->y[4], d->y[5]};
+    int status = vsa_check_state(d->y, VSA_PLANT_N_STATES);
+    plant_parameters(d, &params);
+    if (status == VSA_PLANT_OK)
+        status = vsa_power_law_rhs(&params, d->y, d->equilibrium_rate, d->stiffness_rate, dx,
+                                   tau);
+    if (status != VSA_PLANT_OK) {
+        fmu_log(inst, fmi2Discard, FmuLogStatusWarning, "the state at t = %.10g is outside the "
+                "plant's domain (%s): y = %g, %g, %g, %g, %g, %g, %g, %g", inst->time,
+                status == VSA_PLANT_DEMAND_STIFFNESS ? "stiffness demand k_d <= 0"
+                : status == VSA_PLANT_CONFIGURATION ? "motors at q2 <= q1"
+                : "not finite", d->y[0], d->y[1], d->y[2], d->y[3], d->y[4], d->y[5], d->y[6],
+                d->y[7]);
+        return fmi2Discard;
+    }
+    vsa_motor_work_rates(tau, qdot, dx + VSA_PLANT_N_STATES);
+    return fmi2OK;
 }
 
 fmi2Status model_get_real(FmuInstance *inst, fmi2ValueReference vr, fmi2Real *value) {

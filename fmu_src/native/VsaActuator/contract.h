@@ -7,7 +7,7 @@
 #define VSA_ACTUATOR_CONTRACT_H
 
 #define MODEL_IDENTIFIER_STRING "VsaActuator"
-#define MODEL_GUID "{5d43bb0a-fdd8-5f58-9a26-f9c413854163}"
+#define MODEL_GUID "{35e6e437-78d9-50bc-a6ae-264f1fe705dc}"
 
 /* DefaultExperiment of modelDescription.xml. */
 #define DEFAULT_START_TIME 0.0
@@ -42,6 +42,13 @@ typedef enum {
 #define START_max_step 0.001
 #define START_equilibrium_rate 0.0
 #define START_stiffness_rate 0.0
+
+/* Model Exchange: the continuous states in state-vector order, and the value
+ * references of their derivatives der(<state>): DERIVATIVE_VR0 + k for state k
+ * (after the contract's variables and FMI 3's time at N_VARIABLES). */
+#define N_STATES 4
+#define STATE_VR_INIT {vr_position, vr_velocity, vr_equilibrium, vr_stiffness}
+#define DERIVATIVE_VR0 14
 
 /* Variable names by value reference, as an array initialiser. */
 #define VARIABLE_NAMES_INIT {"mass", "position_start", "velocity_start", "equilibrium_start", "stiffness_start", "max_step", "equilibrium_rate", "stiffness_rate", "position", "velocity", "equilibrium", "stiffness", "force"}

@@ -6,6 +6,9 @@
  * a max_step that is not > 0 or needs more than VSA_MAX_SUBSTEPS is an error).  The state
  * must keep a positive stiffness x4 (Remark 1 of the paper); reaching x4 <= 0
  * is an error, logged with the value and the time.
+ *
+ * Model Exchange: the states are x, their derivatives f(x, u) (vsa_actuator_rhs, the
+ * right-hand side the RK4 sub-steps integrate); a state with x4 <= 0 is discarded.
  */
 #include <math.h>
 
@@ -72,6 +75,20 @@ fmi2Status model_do_step(FmuInstance *inst, double t, double h) {
                                "x4 > 0", x[3], t + elapsed, x[0], x[1], x[2]);
     }
     for (i = 0; i < 4; i++) d->x[i] = x[i];
+    return fmi2OK;
+}
+
+double *model_state(ModelData *d, int k) { return &d->x[k]; }
+
+fmi2Status model_derivatives(FmuInstance *inst, double dx[N_STATES]) {
+    const ModelData *d = &inst->data;
+    if (!(d->x[3] > 0.0)) {
+        fmu_log(inst, fmi2Discard, FmuLogStatusWarning, "stiffness x4 = %g <= 0 at t = %.10g: "
+                "the actuator model (eq. 10) is valid only while x4 > 0", d->x[3], inst->time);
+        return fmi2Discard;
+    }
+    vsa_actuator_rhs(d->mass, d->x[0], d->x[1], d->x[2], d->x[3], d->equilibrium_rate,
+                     d->stiffness_rate, dx);
     return fmi2OK;
 }
 

@@ -1,8 +1,9 @@
 /*
- * fmi2_glue.c - the FMI 2.0 co-simulation interface of every native
- * vsa-embody FMU: each fmi2* function checks its place in the FMI 2.0 calling
- * sequence (the masks below) and maps its arguments onto the version-
- * independent core (fmu_core.h), which does the work.
+ * fmi2_glue.c - the FMI 2.0 interfaces of every native vsa-embody FMU:
+ * co-simulation, and Model Exchange where the model has continuous states
+ * (N_STATES > 0).  Each fmi2* function checks its place in the FMI 2.0 calling
+ * sequence (the masks below; sections 3.2.3 and 4.2.4) and maps its arguments
+ * onto the version-independent core (fmu_core.h), which does the work.
  */
 #include <string.h>
 
@@ -11,14 +12,32 @@
 /* --- where each function may be called (FMI 2.0, section 4.2.4) ---------- */
 
 #define ANY_INSTANTIATED (FmuInstantiated | FmuInitializationMode | FmuStepComplete \
-                          | FmuStepFailed | FmuStepCanceled | FmuTerminated | FmuError)
+                          | FmuStepFailed | FmuStepCanceled | FmuTerminated | FmuError \
+                          | FmuEventMode | FmuContinuousTimeMode)
 #define MASK_SetupExperiment         FmuInstantiated
 #define MASK_EnterInitializationMode FmuInstantiated
 #define MASK_ExitInitializationMode  FmuInitializationMode
-#define MASK_Terminate               (FmuStepComplete | FmuStepFailed)
+#define MASK_Terminate               (FmuStepComplete | FmuStepFailed | FmuEventMode \
+                                      | FmuContinuousTimeMode)
 #define MASK_Get                     (FmuInitializationMode | FmuStepComplete | FmuStepFailed \
-                                      | FmuStepCanceled | FmuTerminated | FmuError)
-#define MASK_Set                     (FmuInstantiated | FmuInitializationMode | FmuStepComplete)
+                                      | FmuStepCanceled | FmuTerminated | FmuError \
+                                      | FmuEventMode | FmuContinuousTimeMode)
+#define MASK_Set                     (FmuInstantiated | FmuInitializationMode | FmuStepComplete \
+                                      | FmuEventMode | FmuContinuousTimeMode)
+/* Model Exchange (section 3.2.3) */
+#define MASK_EnterEventMode          (FmuEventMode | FmuContinuousTimeMode)
+#define MASK_NewDiscreteStates       FmuEventMode
+#define MASK_EnterContinuousTimeMode FmuEventMode
+#define MASK_CompletedIntegratorStep FmuContinuousTimeMode
+#define MASK_SetTime                 (FmuEventMode | FmuContinuousTimeMode)
+#define MASK_SetContinuousStates     FmuContinuousTimeMode
+#define MASK_GetEventIndicators      (FmuInitializationMode | FmuEventMode \
+                                      | FmuContinuousTimeMode | FmuTerminated | FmuError)
+#define MASK_GetContinuousStates     MASK_GetEventIndicators
+#define MASK_GetDerivatives          (FmuEventMode | FmuContinuousTimeMode | FmuTerminated \
+                                      | FmuError)
+#define MASK_GetNominals             (FmuInstantiated | FmuEventMode | FmuContinuousTimeMode \
+                                      | FmuTerminated | FmuError)
 #define MASK_DoStep                  FmuStepComplete
 #define MASK_Status                  (FmuStepComplete | FmuStepFailed | FmuStepCanceled \
                                       | FmuTerminated)
@@ -55,8 +74,9 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
                               fmi2String fmuResourceLocation,
                               const fmi2CallbackFunctions *functions, fmi2Boolean visible,
                               fmi2Boolean loggingOn) {
-    FmuInstance probe;
+    FmuInstance probe, *inst;
     const char *name = instanceName ? instanceName : "(null)";
+    const char *refusal = NULL;
     (void)fmuResourceLocation; /* the models need no resources */
     (void)visible;             /* and have no user interface */
     if (!functions || !functions->allocateMemory || !functions->freeMemory) {
@@ -73,9 +93,14 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
     probe.logger = functions->logger;
     probe.allocate_memory = functions->allocateMemory;
     probe.free_memory = functions->freeMemory;
-    return fmu_instantiate(&probe, "fmi2Instantiate", instanceName,
-                           fmuType != fmi2CoSimulation ? "supports co-simulation only" : NULL,
-                           "GUID", fmuGUID, loggingOn);
+    if (fmuType != fmi2CoSimulation && fmuType != fmi2ModelExchange)
+        refusal = "fmuType must be fmi2ModelExchange or fmi2CoSimulation";
+    else if (fmuType == fmi2ModelExchange && N_STATES == 0)
+        refusal = "has no Model Exchange interface (co-simulation only)";
+    inst = fmu_instantiate(&probe, "fmi2Instantiate", instanceName, refusal, "GUID", fmuGUID,
+                           loggingOn);
+    if (inst) inst->model_exchange = fmuType == fmi2ModelExchange;
+    return inst;
 }
 
 void fmi2FreeInstance(fmi2Component c) { fmu_free_instance((FmuInstance *)c, "fmi2FreeInstance"); }
@@ -116,7 +141,7 @@ fmi2Status fmi2Reset(fmi2Component c) { return fmu_reset_call((FmuInstance *)c, 
 /* --- get / set by value reference ---------------------------------------- */
 
 static fmi2Status get_real(FmuInstance *inst, fmi2ValueReference vr, void *values, size_t i) {
-    return model_get_real(inst, vr, (fmi2Real *)values + i);
+    return fmu_get_real(inst, vr, (fmi2Real *)values + i);
 }
 static fmi2Status set_real(FmuInstance *inst, fmi2ValueReference vr, void *values, size_t i) {
     return model_set_real(inst, vr, ((const fmi2Real *)values)[i]);
@@ -256,4 +281,76 @@ fmi2Status fmi2GetBooleanStatus(fmi2Component c, const fmi2StatusKind s, fmi2Boo
 
 fmi2Status fmi2GetStringStatus(fmi2Component c, const fmi2StatusKind s, fmi2String *value) {
     REFUSE_IN(MASK_Status, "fmi2GetStringStatus", "no string status is available");
+}
+
+/* --- Model Exchange ------------------------------------------------------
+ * The models have no events: event mode only passes through, fmi2NewDiscreteStates
+ * reports nothing to update and fmi2CompletedIntegratorStep asks for no event. */
+
+fmi2Status fmi2EnterEventMode(fmi2Component c) {
+    BEGIN("fmi2EnterEventMode", MASK_EnterEventMode);
+    inst->phase = FmuEventMode;
+    return fmi2OK;
+}
+
+fmi2Status fmi2NewDiscreteStates(fmi2Component c, fmi2EventInfo *eventInfo) {
+    BEGIN("fmi2NewDiscreteStates", MASK_NewDiscreteStates);
+    FMU_REQUIRE(inst, eventInfo, "fmi2NewDiscreteStates", "fmi2EventInfo must not be NULL");
+    eventInfo->newDiscreteStatesNeeded = fmi2False;
+    eventInfo->terminateSimulation = fmi2False;
+    eventInfo->nominalsOfContinuousStatesChanged = fmi2False;
+    eventInfo->valuesOfContinuousStatesChanged = fmi2False;
+    eventInfo->nextEventTimeDefined = fmi2False;
+    eventInfo->nextEventTime = 0.0;
+    return fmi2OK;
+}
+
+fmi2Status fmi2EnterContinuousTimeMode(fmi2Component c) {
+    BEGIN("fmi2EnterContinuousTimeMode", MASK_EnterContinuousTimeMode);
+    inst->phase = FmuContinuousTimeMode;
+    return fmi2OK;
+}
+
+fmi2Status fmi2CompletedIntegratorStep(fmi2Component c,
+                                       fmi2Boolean noSetFMUStatePriorToCurrentPoint,
+                                       fmi2Boolean *enterEventMode,
+                                       fmi2Boolean *terminateSimulation) {
+    BEGIN("fmi2CompletedIntegratorStep", MASK_CompletedIntegratorStep);
+    (void)noSetFMUStatePriorToCurrentPoint; /* states are cheap copies: nothing to free */
+    FMU_REQUIRE(inst, enterEventMode && terminateSimulation, "fmi2CompletedIntegratorStep",
+                "output arguments must not be NULL");
+    *enterEventMode = fmi2False;
+    *terminateSimulation = fmi2False;
+    return fmi2OK;
+}
+
+fmi2Status fmi2SetTime(fmi2Component c, fmi2Real time) {
+    BEGIN("fmi2SetTime", MASK_SetTime);
+    return fmu_set_time(inst, "fmi2SetTime", time);
+}
+
+fmi2Status fmi2SetContinuousStates(fmi2Component c, const fmi2Real x[], size_t nx) {
+    BEGIN("fmi2SetContinuousStates", MASK_SetContinuousStates);
+    return fmu_set_continuous_states(inst, "fmi2SetContinuousStates", x, nx);
+}
+
+fmi2Status fmi2GetDerivatives(fmi2Component c, fmi2Real derivatives[], size_t nx) {
+    BEGIN("fmi2GetDerivatives", MASK_GetDerivatives);
+    return fmu_get_derivatives(inst, "fmi2GetDerivatives", derivatives, nx);
+}
+
+fmi2Status fmi2GetEventIndicators(fmi2Component c, fmi2Real eventIndicators[], size_t ni) {
+    BEGIN("fmi2GetEventIndicators", MASK_GetEventIndicators);
+    (void)eventIndicators;
+    return fmu_get_event_indicators(inst, "fmi2GetEventIndicators", ni);
+}
+
+fmi2Status fmi2GetContinuousStates(fmi2Component c, fmi2Real x[], size_t nx) {
+    BEGIN("fmi2GetContinuousStates", MASK_GetContinuousStates);
+    return fmu_get_continuous_states(inst, "fmi2GetContinuousStates", x, nx);
+}
+
+fmi2Status fmi2GetNominalsOfContinuousStates(fmi2Component c, fmi2Real x_nominal[], size_t nx) {
+    BEGIN("fmi2GetNominalsOfContinuousStates", MASK_GetNominals);
+    return fmu_get_nominals(inst, "fmi2GetNominalsOfContinuousStates", x_nominal, nx);
 }

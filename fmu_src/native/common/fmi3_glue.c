@@ -1,15 +1,18 @@
 /*
- * fmi3_glue.c - the FMI 3.0 co-simulation interface on the same core and
- * model API as fmi2_glue.c (see fmu_core.h): one model.c, built once against
- * each layer, as the Modelica Reference-FMUs do.
+ * fmi3_glue.c - the FMI 3.0 interfaces (co-simulation, and Model Exchange where
+ * the model has continuous states, N_STATES > 0) on the same core and model API
+ * as fmi2_glue.c (see fmu_core.h): one model.c, built once against each layer,
+ * as the Modelica Reference-FMUs do.
  *
  * model.c speaks the FMI 2 scalar types (fmi2Status, fmi2Real, ...), which
  * are plain C types; this file maps FMI 3 calls onto the core.  Float64 is the
  * model's Real, Boolean its Boolean; every other type has no variable.  The
  * FMI 3 calling sequence for co-simulation without event mode is
- * Instantiated -> InitializationMode -> StepMode -> Terminated, with the
- * error state reached by a model error; each function checks it is called in
- * a state the standard allows (the masks below, FMI 3.0 section 4.2).
+ * Instantiated -> InitializationMode -> StepMode -> Terminated, and for Model
+ * Exchange Instantiated -> InitializationMode -> EventMode <-> ContinuousTimeMode
+ * -> Terminated, with the error state reached by a model error; each function
+ * checks it is called in a state the standard allows (the masks below, FMI 3.0
+ * sections 3.2 and 4.2).
  * Memory comes from calloc/free (FMI 3 has no memory callbacks); the FMI 3
  * logger is kept in the instance's logger slot and cast back when called.
  */
@@ -22,14 +25,24 @@
 /* --- where each function may be called ----------------------------------- */
 
 #define ANY_INSTANTIATED (FmuInstantiated | FmuInitializationMode | FmuStepComplete \
-                          | FmuTerminated | FmuError)
+                          | FmuTerminated | FmuError | FmuEventMode | FmuContinuousTimeMode)
 #define MASK_EnterInitializationMode FmuInstantiated
 #define MASK_ExitInitializationMode  FmuInitializationMode
-#define MASK_Terminate               FmuStepComplete
+#define MASK_Terminate               (FmuStepComplete | FmuEventMode | FmuContinuousTimeMode)
 #define MASK_Get                     (FmuInitializationMode | FmuStepComplete | FmuTerminated \
-                                      | FmuError)
-#define MASK_Set                     (FmuInstantiated | FmuInitializationMode | FmuStepComplete)
+                                      | FmuError | FmuEventMode | FmuContinuousTimeMode)
+#define MASK_Set                     (FmuInstantiated | FmuInitializationMode | FmuStepComplete \
+                                      | FmuEventMode | FmuContinuousTimeMode)
 #define MASK_DoStep                  FmuStepComplete
+/* Model Exchange (section 3.2) */
+#define MASK_EnterEventMode          FmuContinuousTimeMode
+#define MASK_UpdateDiscreteStates    FmuEventMode
+#define MASK_EnterContinuousTimeMode FmuEventMode
+#define MASK_CompletedIntegratorStep FmuContinuousTimeMode
+#define MASK_SetTime                 (FmuEventMode | FmuContinuousTimeMode)
+#define MASK_SetContinuousStates     FmuContinuousTimeMode
+#define MASK_Evaluate                (FmuInitializationMode | FmuEventMode \
+                                      | FmuContinuousTimeMode | FmuTerminated | FmuError)
 
 static void emit(const FmuInstance *inst, fmi2Status status, const char *category,
                  const char *message) {
@@ -74,6 +87,28 @@ fmi3Instance fmi3InstantiateCoSimulation(
                            "instantiationToken", instantiationToken, loggingOn);
 }
 
+fmi3Instance fmi3InstantiateModelExchange(fmi3String instanceName,
+                                          fmi3String instantiationToken,
+                                          fmi3String resourcePath, fmi3Boolean visible,
+                                          fmi3Boolean loggingOn,
+                                          fmi3InstanceEnvironment instanceEnvironment,
+                                          fmi3LogMessageCallback logMessage) {
+    FmuInstance probe, *inst;
+    (void)resourcePath; (void)visible;
+    memset(&probe, 0, sizeof probe);
+    probe.instance_name = (char *)(instanceName ? instanceName : "(null)");
+    probe.environment = instanceEnvironment;
+    probe.logger = (fmi2CallbackLogger)(void (*)(void))logMessage;
+    probe.allocate_memory = allocate;
+    probe.free_memory = free;
+    inst = fmu_instantiate(&probe, "fmi3InstantiateModelExchange", instanceName,
+                           N_STATES == 0 ? "has no Model Exchange interface (co-simulation "
+                                           "only)" : NULL,
+                           "instantiationToken", instantiationToken, loggingOn);
+    if (inst) inst->model_exchange = 1;
+    return inst;
+}
+
 void fmi3FreeInstance(fmi3Instance instance) {
     fmu_free_instance((FmuInstance *)instance, "fmi3FreeInstance");
 }
@@ -98,7 +133,8 @@ fmi3Status fmi3EnterInitializationMode(fmi3Instance instance, fmi3Boolean tolera
 
 fmi3Status fmi3ExitInitializationMode(fmi3Instance instance) {
     BEGIN("fmi3ExitInitializationMode", MASK_ExitInitializationMode);
-    return (fmi3Status)fmu_exit_initialization(inst); /* step mode: no event mode */
+    /* co-simulation: step mode (no event mode); Model Exchange: event mode */
+    return (fmi3Status)fmu_exit_initialization(inst);
 }
 
 fmi3Status fmi3Terminate(fmi3Instance instance) {
@@ -117,7 +153,7 @@ static fmi2Status get_float64(FmuInstance *inst, fmi2ValueReference vr, void *va
         ((fmi3Float64 *)values)[i] = inst->time;
         return fmi2OK;
     }
-    return model_get_real(inst, vr, (fmi3Float64 *)values + i);
+    return fmu_get_real(inst, vr, (fmi3Float64 *)values + i);
 }
 static fmi2Status set_float64(FmuInstance *inst, fmi2ValueReference vr, void *values,
                               size_t i) {
@@ -237,17 +273,6 @@ fmi3Status fmi3DoStep(fmi3Instance instance, fmi3Float64 currentCommunicationPoi
         return (fmi3Status)fmu_usage_error(inst, "%s: %s", function, why);      \
     } while (0)
 
-fmi3Instance fmi3InstantiateModelExchange(fmi3String instanceName,
-                                          fmi3String instantiationToken,
-                                          fmi3String resourcePath, fmi3Boolean visible,
-                                          fmi3Boolean loggingOn,
-                                          fmi3InstanceEnvironment instanceEnvironment,
-                                          fmi3LogMessageCallback logMessage) {
-    if (logMessage) logMessage(instanceEnvironment, fmi3Error, FMU_LOG_CATEGORY_NAMES[0],
-                               "fmi3InstantiateModelExchange: co-simulation only");
-    return NULL;
-}
-
 fmi3Instance fmi3InstantiateScheduledExecution(
     fmi3String instanceName, fmi3String instantiationToken, fmi3String resourcePath,
     fmi3Boolean visible, fmi3Boolean loggingOn, fmi3InstanceEnvironment instanceEnvironment,
@@ -258,12 +283,8 @@ fmi3Instance fmi3InstantiateScheduledExecution(
     return NULL;
 }
 
-#define COSIM_ONLY "co-simulation only"
 #define NO_CLOCKS "the model has no clocks"
 
-fmi3Status fmi3EnterEventMode(fmi3Instance instance) {
-    REFUSE("fmi3EnterEventMode", "no event mode (hasEventMode=false)");
-}
 fmi3Status fmi3GetBinary(fmi3Instance instance, const fmi3ValueReference valueReferences[],
                          size_t nValueReferences, size_t valueSizes[], fmi3Binary values[],
                          size_t nValues) {
@@ -360,52 +381,6 @@ fmi3Status fmi3SetShiftFraction(fmi3Instance instance,
 fmi3Status fmi3EvaluateDiscreteStates(fmi3Instance instance) {
     REFUSE("fmi3EvaluateDiscreteStates", "the model has no discrete states");
 }
-fmi3Status fmi3UpdateDiscreteStates(fmi3Instance instance, fmi3Boolean *discreteStatesNeedUpdate,
-                                    fmi3Boolean *terminateSimulation,
-                                    fmi3Boolean *nominalsOfContinuousStatesChanged,
-                                    fmi3Boolean *valuesOfContinuousStatesChanged,
-                                    fmi3Boolean *nextEventTimeDefined,
-                                    fmi3Float64 *nextEventTime) {
-    REFUSE("fmi3UpdateDiscreteStates", "no event mode (hasEventMode=false)");
-}
-fmi3Status fmi3EnterContinuousTimeMode(fmi3Instance instance) {
-    REFUSE("fmi3EnterContinuousTimeMode", COSIM_ONLY);
-}
-fmi3Status fmi3CompletedIntegratorStep(fmi3Instance instance,
-                                       fmi3Boolean noSetFMUStatePriorToCurrentPoint,
-                                       fmi3Boolean *enterEventMode,
-                                       fmi3Boolean *terminateSimulation) {
-    REFUSE("fmi3CompletedIntegratorStep", COSIM_ONLY);
-}
-fmi3Status fmi3SetTime(fmi3Instance instance, fmi3Float64 time) {
-    REFUSE("fmi3SetTime", COSIM_ONLY);
-}
-fmi3Status fmi3SetContinuousStates(fmi3Instance instance, const fmi3Float64 continuousStates[],
-                                   size_t nContinuousStates) {
-    REFUSE("fmi3SetContinuousStates", COSIM_ONLY);
-}
-fmi3Status fmi3GetContinuousStateDerivatives(fmi3Instance instance, fmi3Float64 derivatives[],
-                                             size_t nContinuousStates) {
-    REFUSE("fmi3GetContinuousStateDerivatives", COSIM_ONLY);
-}
-fmi3Status fmi3GetEventIndicators(fmi3Instance instance, fmi3Float64 eventIndicators[],
-                                  size_t nEventIndicators) {
-    REFUSE("fmi3GetEventIndicators", COSIM_ONLY);
-}
-fmi3Status fmi3GetContinuousStates(fmi3Instance instance, fmi3Float64 continuousStates[],
-                                   size_t nContinuousStates) {
-    REFUSE("fmi3GetContinuousStates", COSIM_ONLY);
-}
-fmi3Status fmi3GetNominalsOfContinuousStates(fmi3Instance instance, fmi3Float64 nominals[],
-                                             size_t nContinuousStates) {
-    REFUSE("fmi3GetNominalsOfContinuousStates", COSIM_ONLY);
-}
-fmi3Status fmi3GetNumberOfEventIndicators(fmi3Instance instance, size_t *nEventIndicators) {
-    REFUSE("fmi3GetNumberOfEventIndicators", COSIM_ONLY);
-}
-fmi3Status fmi3GetNumberOfContinuousStates(fmi3Instance instance, size_t *nContinuousStates) {
-    REFUSE("fmi3GetNumberOfContinuousStates", COSIM_ONLY);
-}
 fmi3Status fmi3EnterStepMode(fmi3Instance instance) {
     REFUSE("fmi3EnterStepMode", "no event mode: the FMU is in step mode after initialisation");
 }
@@ -417,5 +392,124 @@ fmi3Status fmi3GetOutputDerivatives(fmi3Instance instance,
 }
 fmi3Status fmi3ActivateModelPartition(fmi3Instance instance, fmi3ValueReference clockReference,
                                       fmi3Float64 activationTime) {
-    REFUSE("fmi3ActivateModelPartition", COSIM_ONLY);
+    REFUSE("fmi3ActivateModelPartition", "no scheduled execution");
+}
+
+/* --- Model Exchange ------------------------------------------------------
+ * The models have no events: event mode only passes through,
+ * fmi3UpdateDiscreteStates reports nothing to update and fmi3CompletedIntegratorStep
+ * asks for no event. */
+
+#define BEGIN_ME(function, mask)                                                \
+    BEGIN(function, (mask));                                                    \
+    do {                                                                        \
+        if (!inst->model_exchange)                                              \
+            return (fmi3Status)fmu_usage_error(inst, "%s: the instance is for " \
+                                               "co-simulation, not Model Exchange", \
+                                               function);                       \
+    } while (0)
+
+fmi3Status fmi3EnterEventMode(fmi3Instance instance) {
+    BEGIN_ME("fmi3EnterEventMode", MASK_EnterEventMode);
+    inst->phase = FmuEventMode;
+    return fmi3OK;
+}
+
+fmi3Status fmi3UpdateDiscreteStates(fmi3Instance instance, fmi3Boolean *discreteStatesNeedUpdate,
+                                    fmi3Boolean *terminateSimulation,
+                                    fmi3Boolean *nominalsOfContinuousStatesChanged,
+                                    fmi3Boolean *valuesOfContinuousStatesChanged,
+                                    fmi3Boolean *nextEventTimeDefined,
+                                    fmi3Float64 *nextEventTime) {
+    BEGIN_ME("fmi3UpdateDiscreteStates", MASK_UpdateDiscreteStates);
+    if (!(discreteStatesNeedUpdate && terminateSimulation && nominalsOfContinuousStatesChanged
+          && valuesOfContinuousStatesChanged && nextEventTimeDefined && nextEventTime))
+        return (fmi3Status)fmu_usage_error(inst, "fmi3UpdateDiscreteStates: output arguments "
+                                           "must not be NULL");
+    *discreteStatesNeedUpdate = fmi3False;
+    *terminateSimulation = fmi3False;
+    *nominalsOfContinuousStatesChanged = fmi3False;
+    *valuesOfContinuousStatesChanged = fmi3False;
+    *nextEventTimeDefined = fmi3False;
+    *nextEventTime = 0.0;
+    return fmi3OK;
+}
+
+fmi3Status fmi3EnterContinuousTimeMode(fmi3Instance instance) {
+    BEGIN_ME("fmi3EnterContinuousTimeMode", MASK_EnterContinuousTimeMode);
+    inst->phase = FmuContinuousTimeMode;
+    return fmi3OK;
+}
+
+fmi3Status fmi3CompletedIntegratorStep(fmi3Instance instance,
+                                       fmi3Boolean noSetFMUStatePriorToCurrentPoint,
+                                       fmi3Boolean *enterEventMode,
+                                       fmi3Boolean *terminateSimulation) {
+    BEGIN_ME("fmi3CompletedIntegratorStep", MASK_CompletedIntegratorStep);
+    (void)noSetFMUStatePriorToCurrentPoint; /* states are cheap copies: nothing to free */
+    if (!(enterEventMode && terminateSimulation))
+        return (fmi3Status)fmu_usage_error(inst, "fmi3CompletedIntegratorStep: output "
+                                           "arguments must not be NULL");
+    *enterEventMode = fmi3False;
+    *terminateSimulation = fmi3False;
+    return fmi3OK;
+}
+
+fmi3Status fmi3SetTime(fmi3Instance instance, fmi3Float64 time) {
+    BEGIN("fmi3SetTime", MASK_SetTime);
+    return (fmi3Status)fmu_set_time(inst, "fmi3SetTime", time);
+}
+
+fmi3Status fmi3SetContinuousStates(fmi3Instance instance, const fmi3Float64 continuousStates[],
+                                   size_t nContinuousStates) {
+    BEGIN("fmi3SetContinuousStates", MASK_SetContinuousStates);
+    return (fmi3Status)fmu_set_continuous_states(inst, "fmi3SetContinuousStates",
+                                                 continuousStates, nContinuousStates);
+}
+
+fmi3Status fmi3GetContinuousStateDerivatives(fmi3Instance instance, fmi3Float64 derivatives[],
+                                             size_t nContinuousStates) {
+    BEGIN("fmi3GetContinuousStateDerivatives", MASK_Evaluate);
+    return (fmi3Status)fmu_get_derivatives(inst, "fmi3GetContinuousStateDerivatives",
+                                           derivatives, nContinuousStates);
+}
+
+fmi3Status fmi3GetEventIndicators(fmi3Instance instance, fmi3Float64 eventIndicators[],
+                                  size_t nEventIndicators) {
+    BEGIN("fmi3GetEventIndicators", MASK_Evaluate);
+    (void)eventIndicators;
+    return (fmi3Status)fmu_get_event_indicators(inst, "fmi3GetEventIndicators",
+                                                nEventIndicators);
+}
+
+fmi3Status fmi3GetContinuousStates(fmi3Instance instance, fmi3Float64 continuousStates[],
+                                   size_t nContinuousStates) {
+    BEGIN("fmi3GetContinuousStates", MASK_Evaluate);
+    return (fmi3Status)fmu_get_continuous_states(inst, "fmi3GetContinuousStates",
+                                                 continuousStates, nContinuousStates);
+}
+
+fmi3Status fmi3GetNominalsOfContinuousStates(fmi3Instance instance, fmi3Float64 nominals[],
+                                             size_t nContinuousStates) {
+    BEGIN("fmi3GetNominalsOfContinuousStates", MASK_Evaluate);
+    return (fmi3Status)fmu_get_nominals(inst, "fmi3GetNominalsOfContinuousStates", nominals,
+                                        nContinuousStates);
+}
+
+fmi3Status fmi3GetNumberOfEventIndicators(fmi3Instance instance, size_t *nEventIndicators) {
+    BEGIN_ME("fmi3GetNumberOfEventIndicators", ANY_INSTANTIATED);
+    if (!nEventIndicators)
+        return (fmi3Status)fmu_usage_error(inst, "fmi3GetNumberOfEventIndicators: "
+                                           "nEventIndicators must not be NULL");
+    *nEventIndicators = 0;
+    return fmi3OK;
+}
+
+fmi3Status fmi3GetNumberOfContinuousStates(fmi3Instance instance, size_t *nContinuousStates) {
+    BEGIN_ME("fmi3GetNumberOfContinuousStates", ANY_INSTANTIATED);
+    if (!nContinuousStates)
+        return (fmi3Status)fmu_usage_error(inst, "fmi3GetNumberOfContinuousStates: "
+                                           "nContinuousStates must not be NULL");
+    *nContinuousStates = N_STATES;
+    return fmi3OK;
 }

@@ -1,13 +1,16 @@
 /*
- * fmu.h - the model API of the FMI co-simulation layer shared by every native vsa-embody FMU.
+ * fmu.h - the model API of the FMI layer shared by every native vsa-embody FMU
+ * (co-simulation, and Model Exchange for the models whose contract has states).
  *
  * The FMI glue is written once: common/fmu_core.c owns the instance, the
  * calling-sequence state machine, argument checks, logging and FMU-state
  * handling, and fmi2_glue.c / fmi3_glue.c map the FMI 2.0 / 3.0 API onto it.
  * A model (the folder with config.h and model.c) only supplies the few model_*
  * functions declared at the end of this file: its start values,
- * the checks at the end of initialisation, one communication step, and
- * get/set of its variables by value reference.
+ * the checks at the end of initialisation, one communication step,
+ * get/set of its variables by value reference and, for Model Exchange, its
+ * continuous states and their derivatives (the same equations the step
+ * integrates).
  *
  * config.h of the model being compiled provides MODEL_IDENTIFIER_STRING,
  * MODEL_GUID and the ModelData struct (plain doubles and ints only, so that an
@@ -21,6 +24,12 @@
 #include "fmi2Functions.h"
 #include "config.h"
 
+/* Number of continuous states of Model Exchange (contract.h defines it, with STATE_VR_INIT
+ * and DERIVATIVE_VR0, for a contract with a [model_exchange] table): 0 = co-simulation only. */
+#ifndef N_STATES
+#define N_STATES 0
+#endif
+
 /* Internal helpers are hidden so that two FMUs loaded into one process never
  * resolve each other's symbols; only the fmi2* functions are exported. */
 #if defined(__GNUC__) && !defined(_WIN32)
@@ -29,8 +38,9 @@
 #define FMU_INTERNAL
 #endif
 
-/* States of the FMI 2.0 co-simulation calling sequence, one bit each so that
- * the set of states in which a function may be called is a mask. */
+/* States of the FMI calling sequences (co-simulation: ... step complete ...; Model
+ * Exchange: ... event mode, continuous-time mode ...), one bit each so that the set of
+ * states in which a function may be called is a mask. */
 typedef enum {
     FmuStartAndEnd        = 1 << 0,
     FmuInstantiated       = 1 << 1,
@@ -39,8 +49,17 @@ typedef enum {
     FmuStepFailed         = 1 << 4,
     FmuStepCanceled       = 1 << 5,
     FmuTerminated         = 1 << 6,
-    FmuError              = 1 << 7
+    FmuError              = 1 << 7,
+    FmuEventMode          = 1 << 8,
+    FmuContinuousTimeMode = 1 << 9
 } FmuPhase;
+
+/* The phases a co-simulation instance never reaches, and those a Model Exchange one never
+ * reaches. */
+#define FMU_ME_PHASES (FmuEventMode | FmuContinuousTimeMode)
+#define FMU_CS_PHASES (FmuStepComplete | FmuStepFailed | FmuStepCanceled)
+/* The phases after initialisation in which the model's state is live. */
+#define FMU_RUNNING (FmuStepComplete | FmuEventMode | FmuContinuousTimeMode)
 
 /* Log categories declared in every modelDescription.xml (same order). */
 typedef enum {
@@ -62,6 +81,7 @@ typedef struct {
     fmi2CallbackFreeMemory free_memory;
     unsigned log_categories;   /* FmuLogCategory bits enabled by the master */
     int quiet;                 /* nonzero: the glue probes variables, log nothing */
+    int model_exchange;        /* instantiated for Model Exchange (else co-simulation) */
     FmuPhase phase;
     double start_time;
     double time;
@@ -157,5 +177,19 @@ FMU_INTERNAL fmi2Status model_get_boolean(FmuInstance *inst, fmi2ValueReference 
                                           fmi2Boolean *value);
 FMU_INTERNAL fmi2Status model_set_boolean(FmuInstance *inst, fmi2ValueReference vr,
                                           fmi2Boolean value);
+
+/* --- what a model.c with Model Exchange (N_STATES > 0) implements --------- */
+
+#if N_STATES > 0
+/* The slot in data of continuous state k, 0 <= k < N_STATES, in the order of STATE_VR_INIT
+ * (contract.h): the same double the model's step integrates and model_get_real reads. */
+FMU_INTERNAL double *model_state(ModelData *data, int k);
+
+/* The time derivatives dx of the N_STATES states at the current data (states, inputs and
+ * parameters), from the same right-hand side the step integrates.  fmi2Discard (logged,
+ * the instance stays usable) where the state is outside the model's domain (e.g. a
+ * stiffness <= 0): the integrator should retry with a smaller step. */
+FMU_INTERNAL fmi2Status model_derivatives(FmuInstance *inst, double dx[N_STATES]);
+#endif
 
 #endif /* VSA_FMU_H */

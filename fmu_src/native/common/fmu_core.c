@@ -68,6 +68,8 @@ static const char *phase_name(FmuPhase phase) {
         case FmuStepCanceled: return "step canceled";
         case FmuTerminated: return "terminated";
         case FmuError: return "error";
+        case FmuEventMode: return "event mode";
+        case FmuContinuousTimeMode: return "continuous-time mode";
     }
     return "unknown";
 }
@@ -314,7 +316,7 @@ fmi2Status fmu_exit_initialization(FmuInstance *inst) {
         return fmu_model_error(inst, "%s: parameter %s = %g is not finite",
                                fmu_glue.exit_initialization, VARIABLE_NAMES[bad_vr], bad_value);
     }
-    inst->phase = FmuStepComplete;
+    inst->phase = inst->model_exchange ? FmuEventMode : FmuStepComplete;
     return status;
 }
 
@@ -337,7 +339,10 @@ fmi2Status fmu_variables(FmuInstance *inst, const char *function, unsigned mask,
                                "%u)", function, MODEL_IDENTIFIER_STRING, vr[0]);
     }
     for (i = 0; i < nvr; i++) {
-        if (element(inst, vr[i], values, i) != fmi2OK) return fmi2Error;
+        /* a derivative at a state outside the model's domain is discarded, not an error */
+        fmi2Status status = element(inst, vr[i], values, i);
+        if (status == fmi2Discard) return status;
+        if (status != fmi2OK) return fmi2Error;
     }
     return fmi2OK;
 }
@@ -438,6 +443,12 @@ fmi2Status fmu_set_state(FmuInstance *inst, const char *function, const void *st
     if (fmu_check_call(inst, fmu_glue.any_instantiated, function) != fmi2OK) return fmi2Error;
     FMU_REQUIRE(inst, snap, function, "FMUstate must not be NULL");
     if (check_snapshot(inst, snap, function) != fmi2OK) return fmi2Error;
+    if (snap->phase & (inst->model_exchange ? FMU_CS_PHASES : FMU_ME_PHASES)) {
+        return fmu_usage_error(inst, "%s: a state in phase '%s' belongs to a %s instance, "
+                               "this one is for %s", function, phase_name(snap->phase),
+                               inst->model_exchange ? "co-simulation" : "Model Exchange",
+                               inst->model_exchange ? "Model Exchange" : "co-simulation");
+    }
     old_phase = inst->phase;
     old_start = inst->start_time;
     old_time = inst->time;
@@ -448,7 +459,7 @@ fmi2Status fmu_set_state(FmuInstance *inst, const char *function, const void *st
     inst->data = snap->data;
     /* a stepping state must have every Real finite (e.g. max_step, the state): a
      * corrupt one is refused and the instance keeps its own state */
-    if (inst->phase == FmuStepComplete
+    if ((inst->phase & FMU_RUNNING)
         && non_finite_real(inst, PROBE_ALL, &bad_vr, &bad_value)) {
         inst->phase = old_phase;
         inst->start_time = old_start;
@@ -568,4 +579,116 @@ fmi2Status fmu_do_step(FmuInstance *inst, const char *function, double t, double
     inst->time = t + h;
     inst->discarded = 0;
     return status;
+}
+
+/* --- Model Exchange ------------------------------------------------------ */
+
+#if N_STATES > 0
+static const fmi2ValueReference STATE_VR[N_STATES] = STATE_VR_INIT;
+#define N_SLOTS N_STATES
+#else /* co-simulation only: no Model Exchange instance exists, so none of these is reached */
+#define N_SLOTS 1
+static const fmi2ValueReference STATE_VR[1] = {0};
+static double *model_state(ModelData *data, int k) {
+    (void)k;
+    return (double *)(void *)data;
+}
+static fmi2Status model_derivatives(FmuInstance *inst, double dx[1]) {
+    (void)inst;
+    dx[0] = 0.0;
+    return fmi2OK;
+}
+#endif
+
+/* fmi2OK if inst is a Model Exchange instance and n (the caller's array length) is
+ * expected (with its array non-NULL when n > 0), else a usage error. */
+static fmi2Status me_arguments(const FmuInstance *inst, const char *function, const void *array,
+                               size_t n, size_t expected) {
+    if (!inst->model_exchange) {
+        return fmu_usage_error(inst, "%s: the instance is for co-simulation, not Model "
+                               "Exchange", function);
+    }
+    if (n != expected) {
+        return fmu_usage_error(inst, "%s: %lu elements given, %s has %lu", function,
+                               (unsigned long)n, MODEL_IDENTIFIER_STRING,
+                               (unsigned long)expected);
+    }
+    FMU_REQUIRE(inst, array || n == 0, function, "the array must not be NULL");
+    return fmi2OK;
+}
+
+fmi2Status fmu_set_time(FmuInstance *inst, const char *function, double time) {
+    if (me_arguments(inst, function, &time, 0, 0) != fmi2OK) return fmi2Error;
+    if (!isfinite(time)) return fmu_usage_error(inst, "%s: time %g is not finite", function, time);
+    inst->time = time;
+    return fmi2OK;
+}
+
+fmi2Status fmu_set_continuous_states(FmuInstance *inst, const char *function, const double x[],
+                                     size_t nx) {
+    size_t k;
+    if (me_arguments(inst, function, x, nx, N_STATES) != fmi2OK) return fmi2Error;
+    for (k = 0; k < nx; k++) {
+        if (!isfinite(x[k])) {
+            return fmu_usage_error(inst, "%s: state %lu (%s) = %g at t = %.10g is not finite "
+                                   "(nothing set)", function, (unsigned long)k,
+                                   VARIABLE_NAMES[STATE_VR[k]], x[k], inst->time);
+        }
+    }
+    for (k = 0; k < nx; k++) *model_state(&inst->data, (int)k) = x[k];
+    return fmi2OK;
+}
+
+fmi2Status fmu_get_continuous_states(FmuInstance *inst, const char *function, double x[],
+                                     size_t nx) {
+    size_t k;
+    if (me_arguments(inst, function, x, nx, N_STATES) != fmi2OK) return fmi2Error;
+    for (k = 0; k < nx; k++) x[k] = *model_state(&inst->data, (int)k);
+    return fmi2OK;
+}
+
+fmi2Status fmu_get_derivatives(FmuInstance *inst, const char *function, double dx[],
+                               size_t nx) {
+    double d[N_SLOTS];
+    size_t k;
+    fmi2Status status;
+    if (me_arguments(inst, function, dx, nx, N_STATES) != fmi2OK) return fmi2Error;
+    if (nx == 0) return fmi2OK;
+    status = model_derivatives(inst, d);
+    if (status != fmi2OK) return status;
+    for (k = 0; k < nx; k++) {
+        if (!isfinite(d[k])) {
+            fmu_log(inst, fmi2Discard, FmuLogStatusWarning, "%s: der(%s) = %g at t = %.10g is "
+                    "not finite (the state is too extreme)", function,
+                    VARIABLE_NAMES[STATE_VR[k]], d[k], inst->time);
+            return fmi2Discard;
+        }
+    }
+    for (k = 0; k < nx; k++) dx[k] = d[k];
+    return fmi2OK;
+}
+
+fmi2Status fmu_get_nominals(FmuInstance *inst, const char *function, double x[], size_t nx) {
+    size_t k;
+    if (me_arguments(inst, function, x, nx, N_STATES) != fmi2OK) return fmi2Error;
+    for (k = 0; k < nx; k++) x[k] = 1.0;
+    return fmi2OK;
+}
+
+fmi2Status fmu_get_event_indicators(FmuInstance *inst, const char *function, size_t nz) {
+    return me_arguments(inst, function, NULL, nz, 0);
+}
+
+fmi2Status fmu_get_real(FmuInstance *inst, fmi2ValueReference vr, double *value) {
+#if N_STATES > 0
+    double d[N_STATES];
+    fmi2Status status;
+    if (vr >= DERIVATIVE_VR0 && vr < DERIVATIVE_VR0 + N_STATES) {
+        status = model_derivatives(inst, d);
+        if (status != fmi2OK) return status;
+        *value = d[vr - DERIVATIVE_VR0];
+        return fmi2OK;
+    }
+#endif
+    return model_get_real(inst, vr, value);
 }

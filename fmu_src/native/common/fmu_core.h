@@ -93,6 +93,33 @@ FMU_INTERNAL fmi2Status fmu_deserialize_state(FmuInstance *inst, const char *fun
  * step the model discards leaves the instance as it was at t (see fmu_core.c). */
 FMU_INTERNAL fmi2Status fmu_do_step(FmuInstance *inst, const char *function, double t, double h);
 
+/* --- Model Exchange ------------------------------------------------------
+ * The calls of continuous-time mode, written once for both versions (the glue has checked
+ * the phase).  Each refuses an instance instantiated for co-simulation and checks its
+ * array arguments: the state arrays have N_STATES elements, the event indicators none. */
+
+/* The time of the FMU: finite (messages and FMI 3's "time" variable; the models are
+ * autonomous). */
+FMU_INTERNAL fmi2Status fmu_set_time(FmuInstance *inst, const char *function, double time);
+/* Set / get the continuous states (finite when set, else refused with nothing changed). */
+FMU_INTERNAL fmi2Status fmu_set_continuous_states(FmuInstance *inst, const char *function,
+                                                  const double x[], size_t nx);
+FMU_INTERNAL fmi2Status fmu_get_continuous_states(FmuInstance *inst, const char *function,
+                                                  double x[], size_t nx);
+/* The states' derivatives (model_derivatives); non-finite ones are refused with
+ * fmi2Discard, as a state outside the model's domain is. */
+FMU_INTERNAL fmi2Status fmu_get_derivatives(FmuInstance *inst, const char *function,
+                                            double dx[], size_t nx);
+/* The states' nominal values: 1 each. */
+FMU_INTERNAL fmi2Status fmu_get_nominals(FmuInstance *inst, const char *function, double x[],
+                                         size_t nx);
+/* The models have no event indicators: nz must be 0. */
+FMU_INTERNAL fmi2Status fmu_get_event_indicators(FmuInstance *inst, const char *function,
+                                                 size_t nz);
+/* One Real by value reference for a get call: a derivative der(<state>) (value references
+ * DERIVATIVE_VR0 ...) from model_derivatives, any other from model_get_real. */
+FMU_INTERNAL fmi2Status fmu_get_real(FmuInstance *inst, fmi2ValueReference vr, double *value);
+
 /* A usage error "function: what" (the REQUIRE of the glues). */
 #define FMU_REQUIRE(inst, condition, function, what)                              \
     do {                                                                          \
