@@ -12,6 +12,11 @@
 #   FMIL_SRC     git checkout of fmi-library (must contain tag 2.0.3)
 #   BUILD_DIR    scratch folder outside the repository (build tree, binary, logs)
 #   FMU ...      FMI 2 FMUs to check; default models/native/*.fmu models/python/*.fmu
+# An FMU with both interfaces is checked once per interface: co-simulation (-k cs) with the
+# communication step of its DefaultExperiment, Model Exchange (-k me) with the checker's own
+# explicit Euler at the step $ME_STEP (default 0.001 s).  Euler is first order and unstabilised:
+# over EmbodiedActuator's 100 s horizon at 0.01 s it drifts off the manifold until the stiffness
+# reaches 0 (t = 24.76 s), where the FMU answers fmi2Discard as it should; 0.001 s stays inside.
 # A pythonfmu FMU's binary does not link libpython (it expects a Python host process), so for an
 # FMU with resources/slavemodule.txt (pythonfmu) the checker runs with LD_PRELOAD set to the libpython of
 # $PYTHON (default python3); without it the FMU fails to load (undefined symbol _Py_NoneStruct).
@@ -55,17 +60,13 @@ a = {} if d is None else d.attrib
 print(a.get("startTime", "0"), a.get("stopTime", ""), a.get("stepSize", ""))'
 }
 
-status=0
-mkdir -p "$build/runs"
-for fmu in "$@"; do
-    [ -f "$fmu" ] || { echo "error: FMU not found: $fmu" >&2; status=1; continue; }
-    name=$(basename "$fmu" .fmu); kind=$(basename "$(dirname "$fmu")")
-    read -r start stop step <<< "$(default_experiment "$fmu")"
-    args=(-l 3 -o "$build/runs/$kind-$name.csv")
+# run_check FMU KIND NAME INTERFACE STEP: one checker run (-k INTERFACE) and its summary line.
+run_check() {
+    local fmu=$1 kind=$2 name=$3 interface=$4 step=$5 tag="$2-$3-$4" preload="" rc
+    local args=(-k "$interface" -l 3 -o "$build/runs/$tag.csv")
     [ -n "$stop" ] && args+=(-s "$stop")
     [ -n "$step" ] && args+=(-h "$step")
-    log="$build/runs/$kind-$name.log"
-    preload=""
+    local log="$build/runs/$tag.log"
     if unzip -l "$fmu" | grep 'resources/slavemodule.txt' > /dev/null; then
         preload=$("${PYTHON:-python3}" -c 'import sysconfig as s, os
 print(os.path.join(s.get_config_var("LIBDIR"), s.get_config_var("LDLIBRARY")))')
@@ -78,11 +79,24 @@ print(os.path.join(s.get_config_var("LIBDIR"), s.get_config_var("LDLIBRARY")))')
     fi
     rc=$?
     set -e
+    local errors warnings rows
     errors=$(grep -c "\[ERROR\]\|\[FATAL\]" "$log" || true)
     warnings=$(grep -c "\[WARNING\]" "$log" || true)
-    rows=$(($(wc -l < "$build/runs/$kind-$name.csv" 2>/dev/null || echo 1) - 1))
-    printf '%-8s %-22s rc=%d errors=%d warnings=%d rows=%d (stop=%s step=%s)\n' \
-        "$kind" "$name" "$rc" "$errors" "$warnings" "$rows" "${stop:-?}" "${step:-?}"
+    rows=$(($(wc -l < "$build/runs/$tag.csv" 2>/dev/null || echo 1) - 1))
+    printf '%-8s %-22s %-2s rc=%d errors=%d warnings=%d rows=%d (stop=%s step=%s)\n' \
+        "$kind" "$name" "$interface" "$rc" "$errors" "$warnings" "$rows" "${stop:-?}" "${step:-?}"
     [ "$rc" -eq 0 ] && [ "$errors" -eq 0 ] || status=1
+}
+
+status=0
+mkdir -p "$build/runs"
+for fmu in "$@"; do
+    [ -f "$fmu" ] || { echo "error: FMU not found: $fmu" >&2; status=1; continue; }
+    name=$(basename "$fmu" .fmu); kind=$(basename "$(dirname "$fmu")")
+    read -r start stop step <<< "$(default_experiment "$fmu")"
+    run_check "$fmu" "$kind" "$name" cs "$step"
+    if unzip -p "$fmu" modelDescription.xml | grep -q '<ModelExchange'; then
+        run_check "$fmu" "$kind" "$name" me "${ME_STEP:-0.001}"
+    fi
 done
 exit $status

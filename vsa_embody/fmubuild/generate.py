@@ -293,9 +293,10 @@ def c_header(c: ModelContract) -> str:
     derivatives = c.derivatives()
     if derivatives:
         states = ", ".join(f"vr_{v.derivative}" for v in derivatives)
-        lines += ["", "/* Model Exchange: the continuous states in state-vector order, and the value",
-                  " * references of their derivatives der(<state>): DERIVATIVE_VR0 + k for state k",
-                  " * (after the contract's variables and FMI 3's time at N_VARIABLES). */",
+        lines += ["", "/* Model Exchange: the continuous states in state-vector order, and",
+                  " * the value references of their derivatives der(<state>):",
+                  " * DERIVATIVE_VR0 + k for state k (after the contract's variables and",
+                  " * FMI 3's time at N_VARIABLES). */",
                   f"#define N_STATES {len(derivatives)}",
                   f"#define STATE_VR_INIT {{{states}}}",
                   f"#define DERIVATIVE_VR0 {derivatives[0].value_reference}"]

@@ -68,9 +68,10 @@ typedef enum {
 #define START_equilibrium_rate 0.0
 #define START_stiffness_rate 0.0
 
-/* Model Exchange: the continuous states in state-vector order, and the value
- * references of their derivatives der(<state>): DERIVATIVE_VR0 + k for state k
- * (after the contract's variables and FMI 3's time at N_VARIABLES). */
+/* Model Exchange: the continuous states in state-vector order, and
+ * the value references of their derivatives der(<state>):
+ * DERIVATIVE_VR0 + k for state k (after the contract's variables and
+ * FMI 3's time at N_VARIABLES). */
 #define N_STATES 10
 #define STATE_VR_INIT {vr_position, vr_velocity, vr_motor1_position, vr_motor2_position, vr_motor1_velocity, vr_motor2_velocity, vr_equilibrium_demand, vr_stiffness_demand, vr_motor_work, vr_motor_work_per_motor}
 #define DERIVATIVE_VR0 32
