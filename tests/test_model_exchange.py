@@ -179,10 +179,27 @@ def test_fmu_states_stay_with_their_interface(models):
     cs.freeInstance()
 
 
-def test_the_controller_has_no_model_exchange(models, capfd):
-    with pytest.raises(Exception, match="Failed to instantiate"):
-        instance(models, "EmbodimentController", FMU2Model)
-    assert "has no Model Exchange interface" in capfd.readouterr().out
+def test_the_controllers_states_are_its_cost_integrals(models):
+    ctrl, vr = instance(models, "EmbodimentController", FMU2Model, "native")
+    start2(ctrl)
+    ctrl.enterContinuousTimeMode()
+    x = (-1.5, 0.3, -0.2, 4.0)
+    names = ("position", "velocity", "equilibrium", "stiffness")
+    ctrl.setReal([vr[n] for n in names], list(x))
+    c = [STARTS[f"c{i}"] for i in range(8)]
+    u = eq.control_law(1.0, c, STARTS["W11"], STARTS["W12"], STARTS["W22"],
+                       STARTS["lambda"], False, *x)
+    assert ctrl.getReal([vr["equilibrium_rate"], vr["stiffness_rate"]]) == pytest.approx(
+        list(u), rel=1e-14)
+    dz = doubles(n=3)
+    ctrl.getDerivatives(dz, 3)
+    want = eq.cost_terms(STARTS["W11"], STARTS["W12"], STARTS["W22"], STARTS["x3_0"],
+                         STARTS["x4_0"], x[2], x[3], *u)
+    assert list(dz) == pytest.approx(list(want), rel=1e-14)
+    ctrl.setReal([vr["equilibrium"]], [x[0]])  # x3 = x1: no control, discarded
+    assert status(ctrl.getDerivatives, dz, 3) == 2
+    assert ctrl.getReal([vr["equilibrium_rate"]]) == [0.0]
+    ctrl.freeInstance()
 
 
 def test_me_instance_walks_the_fmi3_calling_sequence(models):
@@ -206,3 +223,45 @@ def test_me_instance_walks_the_fmi3_calling_sequence(models):
     fmu.enterEventMode()
     fmu.terminate()
     fmu.freeInstance()
+
+
+def test_the_model_exchange_loop_of_plant_and_controller_gives_the_reference_J(models):
+    """VsaActuator and EmbodimentController, both Model Exchange, integrated together by
+    scipy (the host's solver): the plant's outputs feed the controller's inputs, the
+    controller's rates the plant's, and the cost integrals are the controller's states;
+    J is the continuous one, with no communication step."""
+    plant, pv = instance(models, "VsaActuator", FMU2Model)
+    ctrl, cv = instance(models, "EmbodimentController", FMU2Model)
+    for fmu in (plant, ctrl):
+        start2(fmu)
+        fmu.enterContinuousTimeMode()
+    names = ("position", "velocity", "equilibrium", "stiffness")
+    rates = ("equilibrium_rate", "stiffness_rate")
+    x, z = doubles(n=4), doubles(n=3)
+    dx, dz = doubles(n=4), doubles(n=3)
+    plant.getContinuousStates(x, 4)
+
+    def rhs(t, y):
+        x[:], z[:] = y[:4], y[4:]
+        for fmu in (plant, ctrl):
+            fmu.setTime(t)
+        plant.setContinuousStates(x, 4)
+        ctrl.setContinuousStates(z, 3)
+        ctrl.setReal([cv[n] for n in names], plant.getReal([pv[n] for n in names]))
+        plant.setReal([pv[n] for n in rates], ctrl.getReal([cv[n] for n in rates]))
+        plant.getDerivatives(dx, 4)
+        ctrl.getDerivatives(dz, 3)
+        return [*dx, *dz]
+
+    horizon = 2.0
+    sol = solve_ivp(rhs, (0.0, horizon), [*x, 0.0, 0.0, 0.0], method="DOP853", rtol=1e-10,
+                    atol=1e-12)
+    rhs(horizon, sol.y[:, -1])
+    J = ctrl.getReal([cv["cost"]])[0]
+    p = Problem(Motion.duffing(), cost=(STARTS["w_eq"], STARTS["w_k"], STARTS["w_u"]),
+                horizon=horizon)
+    want = reference.simulate(p, STARTS["x3_0"], rtol=1e-12, atol=1e-14).J
+    assert J > 0 and abs(J - want) <= 1e-9
+    for fmu in (plant, ctrl):
+        fmu.terminate()
+        fmu.freeInstance()

@@ -40,7 +40,8 @@ typedef struct {
      * the state of the latest step with the control held over it */
     double estimate[4];
     int fresh;                   /* inputs set since the latest fmi2DoStep (or none yet) */
-    int started;                 /* an fmi2DoStep was done since initialisation */
+    int started;                 /* an fmi2DoStep was done since initialisation, or Model
+                                  * Exchange is past it: the inputs are the plant state */
     int warned;                  /* the degenerate-start warning was logged */
     /* cost integrals I_eq, I_k, I_u */
     double integral[3];

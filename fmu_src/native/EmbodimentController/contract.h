@@ -7,7 +7,7 @@
 #define EMBODIMENT_CONTROLLER_CONTRACT_H
 
 #define MODEL_IDENTIFIER_STRING "EmbodimentController"
-#define MODEL_GUID "{8c87aa25-f109-5a24-baa3-59d2d88b6c4e}"
+#define MODEL_GUID "{e32dd598-371d-5c48-9599-cebe9395367b}"
 
 /* DefaultExperiment of modelDescription.xml. */
 #define DEFAULT_START_TIME 0.0
@@ -80,6 +80,14 @@ typedef enum {
 #define START_hold_compensation 1
 #define START_position_start -2.0
 #define START_velocity_start 0.0
+
+/* Model Exchange: the continuous states in state-vector order, and
+ * the value references of their derivatives der(<state>):
+ * DERIVATIVE_VR0 + k for state k (after the contract's variables and
+ * FMI 3's time at N_VARIABLES). */
+#define N_STATES 3
+#define STATE_VR_INIT {vr_cost_equilibrium, vr_cost_stiffness, vr_cost_control}
+#define DERIVATIVE_VR0 34
 
 /* Variable names by value reference, as an array initialiser. */
 #define VARIABLE_NAMES_INIT {"mass", "c0", "c1", "c2", "c3", "c4", "c5", "c6", "c7", "W11", "W12", "W22", "lambda", "fixed_stiffness", "weight_equilibrium", "weight_stiffness", "weight_control", "equilibrium_start", "stiffness_start", "position", "velocity", "equilibrium", "stiffness", "equilibrium_rate", "stiffness_rate", "residual", "cost", "cost_equilibrium", "cost_stiffness", "cost_control", "hold_compensation", "position_start", "velocity_start"}

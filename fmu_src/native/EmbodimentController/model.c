@@ -22,6 +22,13 @@
  * master that sets every connector to 0) is replaced by the start values
  * (position_start, velocity_start, equilibrium_start, stiffness_start) with a
  * warning.
+ *
+ * Model Exchange: the states are the cost integrals, and their derivatives the cost
+ * integrands (vsa_cost_terms) at the inputs under the plain law there (no hold: u is
+ * evaluated wherever the host's integrator asks).  Together with a Model Exchange plant
+ * the host integrates the continuous closed loop with its own solver.  A degenerate input
+ * state after initialisation is discarded (fmi2Discard) and u reads 0 there; before it,
+ * the start values stand in as in co-simulation.
  */
 #include <math.h>
 #include <stddef.h>
@@ -138,8 +145,26 @@ fmi2Status model_exit_initialization_mode(FmuInstance *inst) {
                                d->position_start, inst->time);
     }
     d->fresh = 1;
-    d->started = 0;
+    /* Model Exchange takes no steps: after initialisation the inputs are the plant state */
+    d->started = inst->model_exchange;
     d->warned = 0;
+    return fmi2OK;
+}
+
+double *model_state(ModelData *d, int k) { return &d->integral[k]; }
+
+fmi2Status model_derivatives(FmuInstance *inst, double dx[N_STATES]) {
+    ModelData *d = &inst->data;
+    double xe[4], u[2];
+    char why[160];
+    current_state(inst, xe);
+    if (degenerate(d, xe, u, why, sizeof why)) {
+        fmu_log(inst, fmi2Discard, FmuLogStatusWarning, "input state at t = %.10g: %s",
+                inst->time, why);
+        return fmi2Discard;
+    }
+    vsa_cost_terms(d->W11, d->W12, d->W22, d->equilibrium_start, d->stiffness_start, xe[2],
+                   xe[3], u[0], u[1], dx);
     return fmi2OK;
 }
 
