@@ -29,7 +29,10 @@ def main(path: str) -> dict[str, str]:
     md = read_model_description(path)
     unzip = extract(path)
     vr = {v.name: v.valueReference for v in md.modelVariables}
-    reals = [v.valueReference for v in md.modelVariables if v.type == "Real"]
+    # the co-simulation Reals both kinds share: not the native build's Model Exchange
+    # derivatives der(<state>), which a degenerate state discards
+    reals = [v.valueReference for v in md.modelVariables
+             if v.type == "Real" and v.derivative is None]
     out: dict[str, str] = {}
 
     def new():

@@ -335,10 +335,11 @@ def _cell(text) -> str:
 
 
 def variables_table(c: ModelContract) -> str:
-    """Markdown table of the model's variables."""
+    """Markdown table of the model's variables, with the Model Exchange derivatives of the
+    native build last."""
     lines = ["| name | causality | variability | type | unit | start | description |",
              "|---|---|---|---|---|---|---|"]
-    for v in c.variables:
+    for v in c.variables + c.derivatives():
         start = None if v.causality == "output" else v.start
         lines.append("| " + " | ".join([
             f"`{v.name}`", v.causality, v.variability, v.type, _cell(v.unit),
@@ -358,6 +359,11 @@ def model_summary(c: ModelContract) -> str:
     kinds += " only" if len(c.build.kinds) == 1 else ""
     fmi3 = ("; also FMI 3.0 co-simulation, native C (`models/native3/`)."
             if 3 in c.build.fmi else ".")
+    me = c.model_exchange
+    if me is not None and "native" in c.build.kinds:
+        fmi3 += (" The native FMUs also hold Model Exchange (FMI 2.0 and 3.0), states "
+                 + ", ".join(f"`{s}`" for s in me.states) + ", derivatives `der(<state>)` "
+                 f"(value references {c.derivatives()[0].value_reference} on).")
     return (f"FMI 2.0 co-simulation, modelIdentifier `{c.name}`, {kinds}{fmi3} "
             "Capabilities: canGetAndSetFMUstate, canSerializeFMUstate, reset. "
             f"DefaultExperiment: startTime {c.start_time:g}, stopTime {c.stop_time:g}, "
