@@ -86,7 +86,7 @@ def test_embodied_J_within_1e_6_over_ten_seconds(models):
     1e-5 at this tolerance)."""
     p = Problem(Motion.duffing(), cost=(STARTS["w_eq"], STARTS["w_k"], STARTS["w_u"]),
                 horizon=10.0)
-    want = reference.simulate(p, STARTS["x3_0"], rtol=1e-11, atol=1e-13).J
+    want = reference.simulate(p, STARTS["x3_0"], rtol=1e-10, atol=1e-12).J
     for version in (2, 3):
         res = me_run(models, "EmbodiedActuator", version, 10.0, output=["cost", "residual"])
         assert abs(res["cost"][-1] - want) <= 1e-6
