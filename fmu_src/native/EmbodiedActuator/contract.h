@@ -7,7 +7,7 @@
 #define EMBODIED_ACTUATOR_CONTRACT_H
 
 #define MODEL_IDENTIFIER_STRING "EmbodiedActuator"
-#define MODEL_GUID "{b933fc7a-2223-5196-a38d-cede748814eb}"
+#define MODEL_GUID "{1a4e3301-e34a-508f-89c2-fa63f3fa35a4}"
 
 /* DefaultExperiment of modelDescription.xml. */
 #define DEFAULT_START_TIME 0.0
@@ -102,6 +102,14 @@ typedef enum {
 #define START_c3_1 0.0
 #define START_c3_2 0.0
 #define START_c3_3 0.0
+
+/* Model Exchange: the continuous states in state-vector order, and
+ * the value references of their derivatives der(<state>):
+ * DERIVATIVE_VR0 + k for state k (after the contract's variables and
+ * FMI 3's time at N_VARIABLES). */
+#define N_STATES 7
+#define STATE_VR_INIT {vr_position, vr_velocity, vr_equilibrium, vr_stiffness, vr_cost_equilibrium, vr_cost_stiffness, vr_cost_control}
+#define DERIVATIVE_VR0 48
 
 /* Variable names by value reference, as an array initialiser. */
 #define VARIABLE_NAMES_INIT {"mass", "c0", "c1", "c2", "c3", "c4", "c5", "c6", "c7", "W11", "W12", "W22", "weight_equilibrium", "weight_stiffness", "weight_control", "position_start", "velocity_start", "equilibrium_start", "stiffness_start", "max_step", "disturbance_force", "stabilisation", "position", "velocity", "equilibrium", "stiffness", "force", "equilibrium_rate", "stiffness_rate", "control_power", "residual", "cost", "cost_equilibrium", "cost_stiffness", "cost_control", "c0_1", "c0_2", "c0_3", "c1_1", "c1_2", "c1_3", "c2_1", "c2_2", "c2_3", "c3_1", "c3_2", "c3_3"}
