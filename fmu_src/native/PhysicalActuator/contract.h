@@ -7,7 +7,7 @@
 #define PHYSICAL_ACTUATOR_CONTRACT_H
 
 #define MODEL_IDENTIFIER_STRING "PhysicalActuator"
-#define MODEL_GUID "{759cdd33-91a3-5a44-b2d2-d65a6ac98f9d}"
+#define MODEL_GUID "{ba3ca067-7ee2-5abe-b1bd-3223f3739c7f}"
 
 /* DefaultExperiment of modelDescription.xml. */
 #define DEFAULT_START_TIME 0.0
@@ -69,6 +69,14 @@ typedef enum {
 #define START_equilibrium_rate 0.0
 #define START_stiffness_rate 0.0
 #define START_exponential_springs 0
+
+/* Model Exchange: the continuous states in state-vector order, and
+ * the value references of their derivatives der(<state>):
+ * DERIVATIVE_VR0 + k for state k (after the contract's variables and
+ * FMI 3's time at N_VARIABLES). */
+#define N_STATES 10
+#define STATE_VR_INIT {vr_position, vr_velocity, vr_motor1_position, vr_motor2_position, vr_motor1_velocity, vr_motor2_velocity, vr_equilibrium_demand, vr_stiffness_demand, vr_motor_work, vr_motor_work_per_motor}
+#define DERIVATIVE_VR0 33
 
 /* Variable names by value reference, as an array initialiser. */
 #define VARIABLE_NAMES_INIT {"mass", "position_start", "velocity_start", "equilibrium_start", "stiffness_start", "max_step", "spring_exponent", "spring_constant", "motor1_inertia", "motor2_inertia", "bandwidth", "damping", "spring_feedforward", "equilibrium_rate", "stiffness_rate", "position", "velocity", "equilibrium", "stiffness", "force", "motor1_position", "motor2_position", "motor1_velocity", "motor2_velocity", "motor1_torque", "motor2_torque", "motor_power", "motor_work", "motor_work_per_motor", "equilibrium_demand", "stiffness_demand", "exponential_springs"}
