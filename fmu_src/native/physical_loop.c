@@ -36,11 +36,11 @@ static void physical_rhs(ode *s, const double *z, double *dz) {
     const VsaPlantParams *pp = &ctx->p->plant;
     double coords[2], u[2], tau[2];
     const double qdot[2] = {z[4], z[5]};
-    int i, status = vsa_S(pp->a, pp->p, z[2], z[3], coords);
+    int i, status = vsa_law_S(pp->law, pp->a, pp->p, z[2], z[3], coords);
     if (status == VSA_PLANT_OK) {
-        vsa_control_law(lp->mass, lp->coefficients, lp->n_coefficients, lp->w11, lp->w12,
-                        lp->w22, lp->lambda, lp->fixed_stiffness, z[0], z[1], coords[0],
-                        coords[1], u);
+        vsa_control_law(lp->mass, lp->coefficients, lp->n_coefficients, lp->n_velocity_powers,
+                        lp->w11, lp->w12, lp->w22, lp->lambda, lp->fixed_stiffness, z[0], z[1],
+                        coords[0], coords[1], u);
         status = vsa_power_law_rhs(pp, z, u[0], u[1], dz, tau);
     }
     if (status != VSA_PLANT_OK) {
@@ -78,7 +78,9 @@ static int plant_ok(const vsa_physical_problem *p) {
     const VsaPlantParams *pp = &p->plant;
     int i;
     if (!(pp->mass == p->loop.mass)) return 0;
-    if (!(pp->a > 0.0) || !isfinite(pp->a) || !(pp->p > 1.0) || !isfinite(pp->p)) return 0;
+    if (!(pp->a > 0.0) || !isfinite(pp->a) || !isfinite(pp->p)) return 0;
+    if (pp->law == VSA_LAW_POWER ? !(pp->p > 1.0) : (pp->law != VSA_LAW_SINH || !(pp->p > 0.0)))
+        return 0;
     for (i = 0; i < 2; i++) {
         if (!(pp->inertia[i] > 0.0) || !isfinite(pp->inertia[i])) return 0;
         if (!(pp->kp[i] > 0.0) || !isfinite(pp->kp[i])) return 0;
@@ -111,8 +113,9 @@ int vsa_physical_loop(const vsa_physical_problem *p, double x3_0, double x4_0, l
         if (!(t_eval[i] >= 0.0 && t_eval[i] <= lp->horizon) ||
             (i > 0 && !(t_eval[i] >= t_eval[i - 1])))
             return out->status;
-    vsa_control_law(lp->mass, lp->coefficients, lp->n_coefficients, lp->w11, lp->w12, lp->w22,
-                    lp->lambda, lp->fixed_stiffness, lp->x1_0, lp->x2_0, x3_0, x4_0, u0);
+    vsa_control_law(lp->mass, lp->coefficients, lp->n_coefficients, lp->n_velocity_powers,
+                    lp->w11, lp->w12, lp->w22, lp->lambda, lp->fixed_stiffness, lp->x1_0,
+                    lp->x2_0, x3_0, x4_0, u0);
     if (!isfinite(u0[0]) || !isfinite(u0[1]) ||
         vsa_power_law_initial_state(&p->plant, lp->x1_0, lp->x2_0, x3_0, x4_0, u0[0], u0[1], z)
             != VSA_PLANT_OK)

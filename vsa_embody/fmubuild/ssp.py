@@ -25,13 +25,14 @@ from dataclasses import dataclass
 from pathlib import Path
 from xml.etree.ElementTree import Element, SubElement, indent, register_namespace, tostring
 
+from ..atomic import output_mode
 from ..contract import contract as load_contract
 from ..contract import model_names
 from ..cosim.wiring import (
-    N_COEFFICIENTS,
     PLANT_INPUTS,
     PLANT_OUTPUTS,
     controller_start_values,
+    motion_from_parameters,
     plant_start_values,
 )
 from ..errors import ProblemError
@@ -169,6 +170,7 @@ def write_ssp(target: str | os.PathLike, plant_fmu: Path, controller_fmu: Path, 
             z.write(plant_fmu, f"resources/{plant}.fmu")
             z.write(controller_fmu, f"resources/{CONTROLLER}.fmu")
             z.writestr(PARAMETER_SET, ssv_xml(values))
+        os.chmod(tmp, output_mode(target))
         os.replace(tmp, target)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
@@ -378,9 +380,9 @@ def _wiring(ssd, mds: dict[str, object], path: Path) -> dict[str, str]:
 
 
 def _problem(v: dict[str, float | bool], stop: float, path: Path) -> Problem:
-    c = [v.get(f"controller.c{i}", 0.0) for i in range(N_COEFFICIENTS)]
+    motion = motion_from_parameters(lambda name: v.get(f"controller.{name}", 0.0))
     try:
-        return Problem(Motion.polynomial(c), mass=v["plant.mass"],
+        return Problem(motion, mass=v["plant.mass"],
                        x1_0=v["plant.position_start"], x2_0=v["plant.velocity_start"],
                        metric=(v["controller.W11"], v["controller.W12"],
                                v["controller.W22"]),

@@ -96,9 +96,9 @@ def problem_for_design(problem: Problem, design: Design,
     """``problem`` with its metric W set to the design's M~ at ``point`` (r̄, k).
 
     For an exact design M~ is the same everywhere; otherwise it is taken at
-    ``point`` (default :data:`DEFAULT_POINT`).
+    ``point`` (default: the design's ``default_point``, else :data:`DEFAULT_POINT`).
     """
-    point = DEFAULT_POINT if point is None else point
+    point = getattr(design, "default_point", DEFAULT_POINT) if point is None else point
     return problem.with_(metric=metric_at(design, *point, coordinates))
 
 
@@ -193,7 +193,7 @@ def _result(problem: Problem, design: Design, servo: Servo, plant: PhysicalPlant
     outputs = {name: np.array([row[name] for row in rows]) for name in rows[0]}
     u = np.array(us, dtype=float).T
     h = eq.manifold_residual(problem.mass, problem.motion.coefficients, outputs["position"],
-                             outputs["equilibrium"], outputs["stiffness"])
+                             outputs["velocity"], outputs["equilibrium"], outputs["stiffness"])
     terms = np.asarray(terms, dtype=float)
     return PhysicalResult(
         t=t, outputs=outputs, u=u, h=h, spring_state=np.array(ss, dtype=float).T,
@@ -241,6 +241,7 @@ def _simulate_compiled(problem: Problem, design: Design, servo: Servo, x3_0: flo
                    float(rec["motor_work"][0]), float(rec["motor_work"][1]),
                    rec["cost_terms"], x3_0, x4_0, int(rec["nfev"]),
                    "The solver successfully reached the end of the integration interval.")
+
 
 __all__ = ["ATOL", "ENGINES", "RTOL", "PhysicalResult", "operating_box", "problem_for_design",
            "simulate_physical"]

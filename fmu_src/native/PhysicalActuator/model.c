@@ -11,6 +11,10 @@
  * inputs held at the end of initialisation.  Leaving the plant's domain
  * (stiffness demand <= 0, motors crossing q2 <= q1, a non-finite state) is an
  * error, logged with the values and the time; the last valid state is kept.
+ *
+ * Model Exchange: the states are y and the motor work, their derivatives
+ * vsa_power_law_rhs and vsa_motor_work_rates, the right-hand side the RK4
+ * sub-steps integrate; a state outside the plant's domain is discarded.
  */
 #include <math.h>
 
@@ -30,7 +34,8 @@ static const double PARAMETER_STARTS[N_REAL_PARAMETERS] = {
 static void plant_parameters(const ModelData *d, VsaPlantParams *params) {
     vsa_power_law_parameters(P(d, mass), P(d, spring_constant), P(d, spring_exponent),
                              P(d, motor1_inertia), P(d, motor2_inertia), P(d, bandwidth),
-                             P(d, damping), d->spring_feedforward, params);
+                             P(d, damping), d->spring_feedforward,
+                             d->exponential_springs ? VSA_LAW_SINH : VSA_LAW_POWER, params);
 }
 
 /* Value reference of the first parameter that must be > 0 and is not, or -1. */
@@ -45,9 +50,20 @@ static int non_positive_parameter(const ModelData *d) {
     return -1;
 }
 
+/* The least stiffness of the spring law (0, or 2 a p for the sinh law). */
+static double min_stiffness(const ModelData *d) {
+    return vsa_law_min_stiffness(d->exponential_springs ? VSA_LAW_SINH : VSA_LAW_POWER,
+                                 P(d, spring_constant), P(d, spring_exponent));
+}
+
+/* Whether spring_exponent suits the law: p > 1 for the power law, a rate > 0 for sinh. */
+static int exponent_valid(const ModelData *d) {
+    return d->exponential_springs ? P(d, spring_exponent) > 0.0 : P(d, spring_exponent) > 1.0;
+}
+
 static int parameters_valid(const ModelData *d) {
-    return non_positive_parameter(d) < 0 && P(d, spring_exponent) > 1.0
-           && P(d, stiffness_start) > 0.0;
+    return non_positive_parameter(d) < 0 && exponent_valid(d)
+           && P(d, stiffness_start) > min_stiffness(d);
 }
 
 /* Before the end of initialisation the state follows the start values and the
@@ -74,6 +90,7 @@ void model_set_start_values(ModelData *d) {
     int i;
     for (i = 0; i < N_REAL_PARAMETERS; i++) d->parameter[i] = PARAMETER_STARTS[i];
     d->spring_feedforward = START_spring_feedforward;
+    d->exponential_springs = START_exponential_springs;
     d->equilibrium_rate = START_equilibrium_rate;
     d->stiffness_rate = START_stiffness_rate;
     d->work[0] = d->work[1] = 0.0;
@@ -93,13 +110,20 @@ fmi2Status model_exit_initialization_mode(FmuInstance *inst) {
         return fmu_model_error(inst, "%s = %g must be > 0", PARAMETER_NAMES[bad],
                                d->parameter[bad]);
     }
-    if (!(P(d, spring_exponent) > 1.0)) {
-        return fmu_model_error(inst, "spring_exponent = %g must be > 1 (p = 1 has a constant "
-                               "stiffness)", P(d, spring_exponent));
+    if (!exponent_valid(d)) {
+        return d->exponential_springs
+                   ? fmu_model_error(inst, "spring_exponent = %g must be > 0 (the rate of the "
+                                     "exponential springs)", P(d, spring_exponent))
+                   : fmu_model_error(inst, "spring_exponent = %g must be > 1 (p = 1 has a "
+                                     "constant stiffness)", P(d, spring_exponent));
     }
-    if (!(P(d, stiffness_start) > 0.0)) {
-        return fmu_model_error(inst, "stiffness_start = %g at t = %.10g must be > 0 (Remark 1)",
-                               P(d, stiffness_start), inst->time);
+    if (!(P(d, stiffness_start) > min_stiffness(d))) {
+        return d->exponential_springs
+                   ? fmu_model_error(inst, "stiffness_start = %g at t = %.10g must be > %g, "
+                                     "the least stiffness of the exponential springs",
+                                     P(d, stiffness_start), inst->time, min_stiffness(d))
+                   : fmu_model_error(inst, "stiffness_start = %g at t = %.10g must be > 0 "
+                                     "(Remark 1)", P(d, stiffness_start), inst->time);
     }
     return fmi2OK;
 }
@@ -170,6 +194,33 @@ fmi2Status model_do_step(FmuInstance *inst, double t, double h) {
     }
 }
 
+double *model_state(ModelData *d, int k) {
+    return k < VSA_PLANT_N_STATES ? &d->y[k] : &d->work[k - VSA_PLANT_N_STATES];
+}
+
+fmi2Status model_derivatives(FmuInstance *inst, double dx[N_STATES]) {
+    const ModelData *d = &inst->data;
+    VsaPlantParams params;
+    double tau[2];
+    const double qdot[2] = {d->y[4], d->y[5]};
+    int status = vsa_check_state(d->y, VSA_PLANT_N_STATES);
+    plant_parameters(d, &params);
+    if (status == VSA_PLANT_OK)
+        status = vsa_power_law_rhs(&params, d->y, d->equilibrium_rate, d->stiffness_rate, dx,
+                                   tau);
+    if (status != VSA_PLANT_OK) {
+        fmu_log(inst, fmi2Discard, FmuLogStatusWarning, "the state at t = %.10g is outside the "
+                "plant's domain (%s): y = %g, %g, %g, %g, %g, %g, %g, %g", inst->time,
+                status == VSA_PLANT_DEMAND_STIFFNESS ? "stiffness demand k_d <= 0"
+                : status == VSA_PLANT_CONFIGURATION ? "motors at q2 <= q1"
+                : "not finite", d->y[0], d->y[1], d->y[2], d->y[3], d->y[4], d->y[5], d->y[6],
+                d->y[7]);
+        return fmi2Discard;
+    }
+    vsa_motor_work_rates(tau, qdot, dx + VSA_PLANT_N_STATES);
+    return fmi2OK;
+}
+
 fmi2Status model_get_real(FmuInstance *inst, fmi2ValueReference vr, fmi2Real *value) {
     const ModelData *d = &inst->data;
     double out[6];
@@ -222,6 +273,7 @@ fmi2Status model_set_real(FmuInstance *inst, fmi2ValueReference vr, fmi2Real v) 
             sync_initial_state(inst);
             return fmi2OK;
         case vr_spring_feedforward:
+        case vr_exponential_springs:
             break;
         default:
             if (vr <= vr_stiffness_demand) {
@@ -233,14 +285,17 @@ fmi2Status model_set_real(FmuInstance *inst, fmi2ValueReference vr, fmi2Real v) 
 }
 
 static const FmuBoolean BOOLEANS[] = {
-    {vr_spring_feedforward, "spring_feedforward", offsetof(ModelData, spring_feedforward)}};
+    {vr_spring_feedforward, "spring_feedforward", offsetof(ModelData, spring_feedforward)},
+    {vr_exponential_springs, "exponential_springs", offsetof(ModelData, exponential_springs)}};
+
+#define N_BOOLEANS (sizeof BOOLEANS / sizeof BOOLEANS[0])
 
 fmi2Status model_get_boolean(FmuInstance *inst, fmi2ValueReference vr, fmi2Boolean *value) {
-    return fmu_get_boolean(inst, BOOLEANS, 1, vr, value);
+    return fmu_get_boolean(inst, BOOLEANS, N_BOOLEANS, vr, value);
 }
 
 fmi2Status model_set_boolean(FmuInstance *inst, fmi2ValueReference vr, fmi2Boolean value) {
-    fmi2Status status = fmu_set_boolean(inst, BOOLEANS, 1, vr, value);
+    fmi2Status status = fmu_set_boolean(inst, BOOLEANS, N_BOOLEANS, vr, value);
     if (status == fmi2OK) sync_initial_state(inst);
     return status;
 }
