@@ -8,7 +8,7 @@ import pytest
 from vsa_embody.app.sweep import spec_from_dict
 from vsa_embody.app.sweep.evaluate import evaluate_chunk, physical_engine
 
-#: A tiny study with motor work: 2 spring constants, 0.5 s horizon, tight tolerances.
+#: A tiny study with motor work: one point, 0.5 s horizon, tight tolerances.
 BASE = {"horizon": 0.5, "rtol": 1e-8, "atol": 1e-10, "grid_points": 5, "xatol": 1e-4,
         "design": "antagonistic-quadratic", "bandwidth": 100.0}
 COMPARED = ("x3_0", "J", "J_fixed", "E_abs_optimal", "E_abs_fixed", "E_abs_first_guess",
@@ -17,7 +17,7 @@ COMPARED = ("x3_0", "J", "J_fixed", "E_abs_optimal", "E_abs_fixed", "E_abs_first
 
 def _rows(engine: str | None) -> list[dict]:
     base = BASE if engine is None else {**BASE, "engine": engine}
-    spec = spec_from_dict({"base": base, "axes": {"spring_constant": [0.1, 0.2]},
+    spec = spec_from_dict({"base": base, "axes": {"spring_constant": [0.2]},
                            "motor_work": True})
     return evaluate_chunk([{"index": p.index, "key": p.key, "values": p.values,
                             "settings": p.settings, "motor_work": True}

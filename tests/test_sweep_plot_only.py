@@ -8,7 +8,7 @@ import os
 
 from vsa_embody.app.cli import main
 from vsa_embody.app.sweep import SweepStore, load_spec
-from vsa_embody.app.sweep.evaluate import evaluate_chunk
+from vsa_embody.app.sweep.evaluate import empty_row
 from vsa_embody.app.sweep.store import LOCK_NAME
 
 SPEC = """out = "{out}"
@@ -24,16 +24,21 @@ x1_0 = [-2.0, -1.5]
 """
 
 
-def test_plot_only_draws_the_stored_points_while_a_sweep_holds_the_lock(
-        tmp_path, built_default, capsys):
+def _finished(point, J: float) -> dict:
+    """A stored row of ``point`` as a worker returns it (the figures made up: this tests
+    the drawing, not the optimum)."""
+    row = empty_row({"index": point.index, "key": point.key, "values": point.values})
+    row.update(status="ok", J=J, J_fixed=1.1 * J, saving=1 - 1 / 1.1, seconds=0.1)
+    return row
+
+
+def test_plot_only_draws_the_stored_points_while_a_sweep_holds_the_lock(tmp_path, capsys):
     out = tmp_path / "out"
     spec_file = tmp_path / "spec.toml"
     spec_file.write_text(SPEC.format(out=out))
     spec = load_spec(spec_file)
     store = SweepStore(out)
-    half = spec.points()[:2]
-    store.save(evaluate_chunk([{"index": p.index, "key": p.key, "values": p.values,
-                                "settings": p.settings, "motor_work": False} for p in half]))
+    store.save([_finished(p, J) for p, J in zip(spec.points()[:2], (3.0, 4.0))])
     (store.points_dir / ".next.json.tmp1").write_text('[{"key": "x", "status": "o')  # mid-write
     with open(out / LOCK_NAME, "w") as held:  # another open file: flock conflicts with it
         fcntl.flock(held, fcntl.LOCK_EX | fcntl.LOCK_NB)
