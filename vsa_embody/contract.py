@@ -58,7 +58,8 @@ _CAUSALITIES = ("parameter", "calculatedParameter", "input", "output", "local", 
 _VARIABILITIES = ("constant", "fixed", "tunable", "discrete", "continuous")
 _TYPES = ("Real", "Integer", "Boolean", "String")
 #: Fields a ``like`` variable takes from its target (and may restate, except :data:`_SAME`).
-_INHERITED = ("name", "causality", "variability", "type", "unit", "start", "description")
+_INHERITED = ("name", "causality", "variability", "type", "unit", "start", "description",
+              "elements")
 #: Fields that are the quantity itself: a ``like`` variable may not state them otherwise.
 _SAME = ("type", "unit")
 
@@ -77,6 +78,9 @@ class Variable:
     start: float | bool | None = None
     depends: tuple[str, ...] | None = None
     initial_depends: tuple[str, ...] | None = None
+    #: Name of the FMI 3 array variable this scalar is an element of (None: a scalar in
+    #: both FMI versions); see :func:`_elements`.
+    array: str | None = None
 
 
 @dataclass(frozen=True)
@@ -271,6 +275,24 @@ def _like(raw: dict, where: str, path: Path, files: dict[Path, dict],
     return merged
 
 
+def _elements(v: Variable, names, where: str) -> list[Variable]:
+    """The scalars of an array entry (``elements = ["a", "b", ...]``): ``v`` is the FMI 3
+    array; FMI 2 and the pythonfmu build see one scalar per element, named by ``names``,
+    with consecutive value references from ``v``'s (the first element's is the array's).
+    """
+    if (not isinstance(names, list) or len(names) < 2
+            or not all(isinstance(n, str) and n for n in names)):
+        raise ProblemError(f"{where}: elements {names!r} must be a list of at least two "
+                           "variable names")
+    if v.causality != "parameter" or v.type != "Real":
+        raise ProblemError(f"{where}: an array (elements) must be a Real parameter, got "
+                           f"{v.causality} {v.type}")
+    return [Variable(**{**v.__dict__, "name": n, "value_reference": v.value_reference + j,
+                        "description": f"element {j} of the FMI 3 array {v.name}: "
+                                       f"{v.description}", "array": v.name})
+            for j, n in enumerate(names)]
+
+
 def parse_contract(path: str | Path) -> ModelContract:
     """Read and check one contract file; ProblemError names the file and the fault.
 
@@ -287,10 +309,12 @@ def parse_contract(path: str | Path) -> ModelContract:
     seen: set[str] = set()
     for i, raw in enumerate(data.get("variable", [])):
         where = f"contract {path}, variable {i} ({raw.get('name', raw.get('like', '?'))})"
-        unknown = set(raw) - {f for f in Variable.__dataclass_fields__} - {"like"}
+        unknown = (set(raw) - {f for f in Variable.__dataclass_fields__} - {"like", "elements"}
+                   | {"array"} & set(raw))
         if unknown:
             raise ProblemError(f"{where}: unknown keys {', '.join(sorted(unknown))}")
-        raw = _like(raw, where, path, files)
+        raw = dict(_like(raw, where, path, files))
+        elements = raw.pop("elements", None)
         try:
             v = Variable(**{**raw, "start": _resolve(raw.get("start"), where, starts),
                             "depends": None if raw.get("depends") is None
@@ -299,17 +323,19 @@ def parse_contract(path: str | Path) -> ModelContract:
                             else tuple(raw["initial_depends"])})
         except TypeError as exc:
             raise ProblemError(f"{where}: {exc}") from None
-        if v.value_reference != i:
-            raise ProblemError(f"{where}: value_reference {v.value_reference} must be {i} "
-                               "(variables are listed in value-reference order from 0)")
-        if v.name in seen:
-            raise ProblemError(f"{where}: name {v.name!r} given twice")
+        if v.value_reference != len(variables):
+            raise ProblemError(f"{where}: value_reference {v.value_reference} must be "
+                               f"{len(variables)} (variables are listed in value-reference "
+                               "order from 0, an array's elements one each)")
         if (v.causality not in _CAUSALITIES or v.variability not in _VARIABILITIES
                 or v.type not in _TYPES):
             raise ProblemError(f"{where}: causality {v.causality!r}, variability "
                                f"{v.variability!r} or type {v.type!r} is not FMI's")
-        seen.add(v.name)
-        variables.append(v)
+        for e in [v] if elements is None else _elements(v, elements, where):
+            if e.name in seen:
+                raise ProblemError(f"{where}: name {e.name!r} given twice")
+            seen.add(e.name)
+            variables.append(e)
     for v in variables:
         for dep in (v.depends or ()) + (v.initial_depends or ()):
             if dep not in seen:

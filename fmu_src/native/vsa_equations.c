@@ -212,3 +212,64 @@ double vsa_null_input(double w11, double w12, double w22, double x1, double x3, 
     vsa_null_direction(w11, w12, w22, x1, x3, x4, nvec);
     return vsa_metric_inner(w11, w12, w22, nvec[0], nvec[1], u1, u2);
 }
+
+/* pi to the last bit of a double (C99 has no M_PI). */
+#define VSA_PI 3.14159265358979323846
+
+double vsa_fourier_series(double period, const double *coef, int k, double t) {
+    double theta, c1, s1, ck, sk, next, acc;
+    int i;
+    if (!(period > 0.0)) return 0.0;
+    theta = 2.0 * VSA_PI * t / period;
+    c1 = cos(theta);
+    s1 = sin(theta);
+    ck = c1;
+    sk = s1;
+    acc = coef[0];
+    for (i = 1; i <= k; i++) {
+        acc += coef[i] * ck + coef[k + i] * sk;
+        next = ck * c1 - sk * s1;
+        sk = sk * c1 + ck * s1;
+        ck = next;
+    }
+    return acc;
+}
+
+void vsa_control_with_null_input(double m, const double *c, int n, double w11, double w12,
+                                 double w22, double lam, int fixed_stiffness, double v,
+                                 double x1, double x2, double x3, double x4, double u[2]) {
+    double nvec[2];
+    vsa_control_law(m, c, n, w11, w12, w22, lam, fixed_stiffness, x1, x2, x3, x4, u);
+    if (fixed_stiffness || v == 0.0) return;
+    vsa_null_direction(w11, w12, w22, x1, x3, x4, nvec);
+    u[0] = u[0] + nvec[0] * v;
+    u[1] = u[1] + nvec[1] * v;
+}
+
+void vsa_held_control_with_null_input(double m, const double *c, int n, double w11,
+                                      double w12, double w22, double lam, int fixed_stiffness,
+                                      double hold, double v_now, double v_mid, double x1,
+                                      double x2, double x3, double x4, double u[2]) {
+    double dx[4], half;
+    vsa_control_with_null_input(m, c, n, w11, w12, w22, lam, fixed_stiffness, v_now, x1, x2,
+                                x3, x4, u);
+    if (hold == 0.0) return;
+    vsa_actuator_rhs(m, x1, x2, x3, x4, u[0], u[1], dx);
+    half = 0.5 * hold;
+    vsa_control_with_null_input(m, c, n, w11, w12, w22, lam, fixed_stiffness, v_mid,
+                                x1 + half * dx[0], x2 + half * dx[1], x3 + half * dx[2],
+                                x4 + half * dx[3], u);
+}
+
+void vsa_closed_loop_rhs_with_null_input(double m, const double *c, int n, double w11,
+                                         double w12, double w22, double lam,
+                                         int fixed_stiffness, double v, double x3_0,
+                                         double x4_0, double force, const double y[7],
+                                         double dy[7]) {
+    double u[2];
+    vsa_control_with_null_input(m, c, n, w11, w12, w22, lam, fixed_stiffness, v, y[0], y[1],
+                                y[2], y[3], u);
+    vsa_actuator_rhs(m, y[0], y[1], y[2], y[3], u[0], u[1], dy);
+    dy[1] += force / m; /* force = 0 adds an exact 0 */
+    vsa_cost_terms(w11, w12, w22, x3_0, x4_0, y[2], y[3], u[0], u[1], dy + 4);
+}

@@ -165,4 +165,30 @@ VSA_API void vsa_null_direction(double w11, double w12, double w22, double x1, d
 VSA_API double vsa_null_input(double w11, double w12, double w22, double x1, double x3,
                               double x4, double u1, double u2);
 
+/* --- a periodic null-space input v(t) (the Problem 1 controller) --- */
+
+/* v(t) = a0 + sum_{k=1..K} a_k cos(k theta) + b_k sin(k theta), theta = 2 pi t / period,
+ * coef = (a0, a1 ... aK, b1 ... bK) (2K + 1 numbers); cos(k theta), sin(k theta) by the
+ * angle-addition recurrence from cos theta, sin theta.  0 when period is not > 0. */
+VSA_API double vsa_fourier_series(double period, const double *coef, int k, double t);
+/* The law with a null-space input, u = vsa_control_law + n(x) v (n: vsa_null_direction);
+ * with fixed_stiffness there is no null space and v is ignored; v = 0 is the law exactly. */
+VSA_API void vsa_control_with_null_input(double m, const double *c, int n, double w11,
+                                         double w12, double w22, double lam,
+                                         int fixed_stiffness, double v, double x1, double x2,
+                                         double x3, double x4, double u[2]);
+/* vsa_held_control with a null-space input: the predictor uses v_now = v(t), the law at
+ * the predicted mid-hold state v_mid = v(t + hold/2); hold = 0: the law at v_now. */
+VSA_API void vsa_held_control_with_null_input(double m, const double *c, int n, double w11,
+                                              double w12, double w22, double lam,
+                                              int fixed_stiffness, double hold, double v_now,
+                                              double v_mid, double x1, double x2, double x3,
+                                              double x4, double u[2]);
+/* vsa_closed_loop_rhs with the null-space input v added to the law (EmbodiedActuator). */
+VSA_API void vsa_closed_loop_rhs_with_null_input(double m, const double *c, int n, double w11,
+                                                 double w12, double w22, double lam,
+                                                 int fixed_stiffness, double v, double x3_0,
+                                                 double x4_0, double force, const double y[7],
+                                                 double dy[7]);
+
 #endif /* VSA_EQUATIONS_H */

@@ -21,7 +21,10 @@ degenerate state before the first step (a master that zeroes every connector) is
 by the start values, with a warning.  ``lambda`` and the three cost weights must be finite
 and >= 0 (:data:`NON_NEGATIVE`): a set that breaks the rule is logged, the stored value is
 kept and the instance latches (the native twin answers fmi2Error; a pythonfmu 0.7 setter
-can only answer fmi2OK).  The C twin is fmu_src/native/EmbodimentController.
+can only answer fmi2OK).  The law carries the periodic null-space input of the Problem 1
+controller, u = u0 + n v(t), v the Fourier series of ``v_period`` and the coefficients
+``v_a0`` ... ``v_b<K>`` (``equations.held_control_with_null_input``; all 0 by default: v = 0).
+The C twin is fmu_src/native/EmbodimentController.
 """
 
 import math
@@ -35,7 +38,8 @@ N_COEFFICIENTS = 8
 _COEFFICIENT_NAMES = tuple(f"c{i}" for i in range(N_COEFFICIENTS))
 _STATE_NAMES = ("position", "velocity", "equilibrium", "stiffness")
 #: Parameters that must be finite and >= 0 (the native twin applies the same rule).
-NON_NEGATIVE = ("lambda", "weight_equilibrium", "weight_stiffness", "weight_control")
+NON_NEGATIVE = ("lambda", "weight_equilibrium", "weight_stiffness", "weight_control",
+                "v_period")
 #: The control of a degenerate state.
 _NO_CONTROL = (0.0, 0.0)
 
@@ -49,6 +53,9 @@ class EmbodimentController(common.GuardedSlave):
         variables = self._contract["variables"]
         parameters = [v for v in variables if v["causality"] == "parameter"]
         self._values = {v["name"]: v["start"] for v in parameters}
+        #: names of the null-space input's coefficients a0, a1 ... aK, b1 ... bK
+        self._v_names = tuple(v["name"] for v in parameters
+                              if v.get("array") == "v_coefficients")
         self._x = [v["start"] for name in _STATE_NAMES for v in variables
                    if v["name"] == name]
         accessors = {v["name"]: (self._getter(v["name"]), self._setter(v["name"]))
@@ -75,6 +82,7 @@ class EmbodimentController(common.GuardedSlave):
         self._start_time = 0.0
         self._time = 0.0
         self._current = self._at = self._law_arguments = None
+        self._v_on = False
         self.guard_variables(
             get_blocks={("equilibrium_rate", "stiffness_rate"): self._control},
             set_blocks={_STATE_NAMES: self._set_state_inputs})
@@ -140,14 +148,26 @@ class EmbodimentController(common.GuardedSlave):
             hold = self._last_step if v["hold_compensation"] else 0.0
             self._law_arguments = (v["mass"], self._c, v["W11"], v["W12"], v["W22"],
                                    v["lambda"], bool(v["fixed_stiffness"]), hold)
+            self._v_on = self._v_active()
         return self._law_arguments
+
+    @property
+    def _v_coefficients(self):
+        """(a0, a1 ... aK, b1 ... bK) of the null-space input v."""
+        return tuple(self._values[name] for name in self._v_names)
+
+    def _v_active(self):
+        """True when some coefficient of v is not 0 (then the law depends on time)."""
+        return any(value != 0.0 for value in self._v_coefficients)
 
     def _entry(self, x):
         """The cache entry of the state x: the latest one when x has its values (and no
-        component is a zero, whose sign ``==`` does not see), else a new one."""
-        at = self._at
-        if at is None or at[0] != x or 0.0 in x:
-            at = self._at = [x, None, None]
+        component is a zero, whose sign ``==`` does not see) at the same time, else a new
+        one."""
+        self._arguments()
+        at, when = self._at, self._time if self._v_on else None
+        if at is None or at[0] != x or 0.0 in x or at[3] != when:
+            at = self._at = [x, None, None, when]
         return at
 
     def _law_of(self, entry):
@@ -167,7 +187,15 @@ class EmbodimentController(common.GuardedSlave):
         if x[2] == x[0]:
             return (f"equilibrium x3 = position x1 = {x[0]:.6g}: the spring exerts no force "
                     f"whatever its stiffness"), _NO_CONTROL
-        u = self._eq.held_control(*self._arguments(), *x)
+        args = self._arguments()
+        if self._v_on:
+            period, coef, t, hold = (self._values["v_period"], self._v_coefficients,
+                                     self._time, args[-1])
+            u = self._eq.held_control_with_null_input(
+                *args, self._eq.fourier_series(period, coef, t),
+                self._eq.fourier_series(period, coef, t + 0.5 * hold), *x)
+        else:
+            u = self._eq.held_control(*args, *x)
         if not (math.isfinite(u[0]) and math.isfinite(u[1])):
             return ("A W^-1 A^T is singular at x = ({:.6g}, {:.6g}, {:.6g}, {:.6g})"
                     .format(*x)), _NO_CONTROL
@@ -260,6 +288,12 @@ class EmbodimentController(common.GuardedSlave):
                               f"position_start x1° = {v['position_start']}: the manifold "
                               f"stiffness m phi(x1)/(x3 - x1) is undefined (initialisation "
                               f"at t = {t} s)")
+        elif self._v_active() and not v["v_period"] > 0.0:
+            common.fail(self, f"a v coefficient is not 0 and needs v_period > 0, got "
+                              f"v_period = {v['v_period']} (initialisation at t = {t} s)")
+        elif self._v_active() and v["fixed_stiffness"]:
+            common.fail(self, "fixed_stiffness leaves no null space for v (u2 = 0 fixes u1); "
+                              f"set the v coefficients to 0 (initialisation at t = {t} s)")
         self._integrals = [0.0, 0.0, 0.0]
         self._last_step = 0.0
         self._fresh, self._started, self._warned = True, False, False

@@ -234,14 +234,23 @@ def c_header(c: ModelContract) -> str:
         text = v.description.replace("*/", "* /")
         lines.append(f"    vr_{v.name} = {v.value_reference}{sep} /* {v.causality} {v.type}{unit}: "
                      f"{text} */")
-    lines += ["} ValueReference;", "", f"#define N_VARIABLES {len(c.variables)}", "",
-              "/* Start values. */"]
+    lines += ["} ValueReference;", "", f"#define N_VARIABLES {len(c.variables)}", ""]
+    arrays = [(v, n) for v, n in zip(c.variables, fmi3_sizes(c), strict=True)
+              if v.array is not None and n]
+    if arrays:
+        lines.append("/* Arrays: the first element's value reference (the FMI 3 array's) and the "
+                     "size. */")
+        for v, n in arrays:
+            lines += [f"#define vr_{v.array} vr_{v.name}", f"#define SIZE_{v.array} {n}"]
+        lines.append("")
+    lines.append("/* Start values. */")
     for v in c.variables:
         if v.start is not None:
             value = ("1" if v.start else "0") if isinstance(v.start, bool) else repr(
                 float(v.start))
             lines.append(f"#define START_{v.name} {value}")
     names = ", ".join(_c_string(v.name) for v in c.variables)
+    sizes = ", ".join(str(n) for n in fmi3_sizes(c))
     inputs = ", ".join("1" if v.causality == "input" else "0" for v in c.variables)
     parameters = ", ".join("1" if v.causality == "parameter" else "0" for v in c.variables)
     lines += ["", "/* Variable names by value reference, as an array initialiser. */",
@@ -249,7 +258,11 @@ def c_header(c: ModelContract) -> str:
               "/* 1 where the variable is an input (the master's value), by value reference. */",
               f"#define VARIABLE_IS_INPUT_INIT {{{inputs}}}",
               "/* 1 where the variable is a parameter, by value reference. */",
-              f"#define VARIABLE_IS_PARAMETER_INIT {{{parameters}}}", "",
+              f"#define VARIABLE_IS_PARAMETER_INIT {{{parameters}}}",
+              "/* FMI 3: number of values of the variable with this value reference (1 a",
+              " * scalar, n an array of n elements, whose further elements are 0: they are",
+              " * FMI 2's scalars only), by value reference. */",
+              f"#define VARIABLE_FMI3_SIZE_INIT {{{sizes}}}", "",
               f"#endif /* {guard} */", ""]
     return "\n".join(lines)
 
@@ -264,7 +277,8 @@ def python_declarations(c: ModelContract) -> str:
                        "experiment": [c.start_time, c.stop_time, c.step_size],
                        "variables": [{"name": v.name, "causality": v.causality,
                                       "variability": v.variability, "type": v.type,
-                                      "start": v.start, "description": v.description}
+                                      "start": v.start, "description": v.description,
+                                      "array": v.array}
                                      for v in c.variables],
                        "model_description": model_description(c, "python")},
                       indent=1, ensure_ascii=False)
@@ -384,9 +398,51 @@ _FMI3_COSIM = {"needsExecutionTool": "false", "canHandleVariableCommunicationSte
                "canReturnEarlyAfterIntermediateUpdate": "false"}
 
 
+def fmi3_sizes(c: ModelContract) -> list[int]:
+    """Per value reference, the number of values of the FMI 3 variable it names: 1 for a
+    scalar, n for the first element of an array of n (the array's value reference), 0 for
+    its further elements (FMI 2 scalars only)."""
+    sizes = []
+    for i, v in enumerate(c.variables):
+        if v.array is None:
+            sizes.append(1)
+        elif i > 0 and c.variables[i - 1].array == v.array:
+            sizes.append(0)
+        else:
+            sizes.append(sum(1 for w in c.variables if w.array == v.array))
+    return sizes
+
+
 def _variable_xml3(v: Variable) -> str:
     head, value = _attributes(v, with_unit=v.type == "Real")
     return f"    <{_FMI3_TYPES[v.type]} {head}{value} description={quoteattr(v.description)}/>"
+
+
+def _array_xml3(elements: list[Variable]) -> str:
+    """One FMI 3 array variable of its scalar ``elements`` (same causality, type, start
+    kind): the first element's value reference, the array's name and description."""
+    first = elements[0]
+    description = first.description.split(": ", 1)[1]
+    head, _ = _attributes(Variable(**{**first.__dict__, "name": first.array,
+                                      "start": None}), with_unit=False)
+    unit = f" unit={quoteattr(first.unit)}" if first.unit else ""
+    start = " ".join(_number(e.start) for e in elements) if first.start is not None else None
+    value = unit + (f' start="{start}"' if start is not None else "")
+    return (f"    <{_FMI3_TYPES[first.type]} {head}{value} "
+            f"description={quoteattr(description)}>\n"
+            f'      <Dimension start="{len(elements)}"/>\n'
+            f"    </{_FMI3_TYPES[first.type]}>")
+
+
+def _variables_xml3(c: ModelContract) -> list[str]:
+    """The FMI 3 ModelVariables: scalars as they are, each array's elements as one."""
+    lines: list[str] = []
+    for i, (v, n) in enumerate(zip(c.variables, fmi3_sizes(c), strict=True)):
+        if v.array is None:
+            lines.append(_variable_xml3(v))
+        elif n:
+            lines.append(_array_xml3(list(c.variables[i:i + n])))
+    return lines
 
 
 def model_description_fmi3(c: ModelContract) -> str:
@@ -417,7 +473,7 @@ def model_description_fmi3(c: ModelContract) -> str:
              f'  <CoSimulation modelIdentifier="{c.name}"'
              + "".join(f'\n    {k}="{val}"' for k, val in _FMI3_COSIM.items()) + "/>"]
     lines += _units_categories_experiment(c, units, categories)
-    lines += [_variable_xml3(v) for v in c.variables]
+    lines += _variables_xml3(c)
     lines += [f'    <Float64 name="time" valueReference="{len(c.variables)}" '
               'causality="independent" variability="continuous" unit="s" '
               'description="simulation time (FMI 3 independent variable)"/>']

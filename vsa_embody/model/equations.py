@@ -283,3 +283,65 @@ def null_input(w11: float, w12: float, w22: float, x1, x3, x4, u1, u2):
     """
     n1, n2 = null_direction(w11, w12, w22, x1, x3, x4)
     return metric_inner(w11, w12, w22, n1, n2, u1, u2)
+
+
+# --- a periodic null-space input v(t) (the Problem 1 controller) -------------
+
+
+def fourier_series(period: float, coefficients: Coefficients, t: float) -> float:
+    """v(t) = a0 + sum_k a_k cos(k theta) + b_k sin(k theta), theta = 2 pi t / period.
+
+    ``coefficients`` = (a0, a1 ... aK, b1 ... bK), 2K + 1 numbers (the FMUs'
+    ``v_a0`` ... ``v_aK``, ``v_b1`` ... ``v_bK``, or FMI 3's ``v_coefficients``).
+    cos(k theta), sin(k theta) follow from cos theta, sin theta by the angle-
+    addition recurrence, so one evaluation costs two trigonometric calls.  A
+    ``period`` that is not > 0 gives v = 0 (no input).  Scalar ``t`` only (the
+    one place here that needs ``math``: cos and sin are not arithmetic).
+    """
+    import math
+
+    if not period > 0.0:
+        return 0.0
+    k = (len(coefficients) - 1) // 2
+    theta = 2.0 * math.pi * t / period
+    c1 = math.cos(theta)
+    s1 = math.sin(theta)
+    ck, sk = c1, s1
+    acc = coefficients[0]
+    for i in range(1, k + 1):
+        acc += coefficients[i] * ck + coefficients[k + i] * sk
+        ck, sk = ck * c1 - sk * s1, sk * c1 + ck * s1
+    return acc
+
+
+def control_with_null_input(m: float, c: Coefficients, w11: float, w12: float, w22: float,
+                            lam: float, fixed_stiffness: bool, v: float, x1, x2, x3, x4):
+    """The law of eq. 14 with a null-space input: u = u0(x) + n(x) v.
+
+    u0 is :func:`control_law`, n the W-unit :func:`null_direction`.  With
+    ``fixed_stiffness`` (u2 = 0) A u = -L_f h fixes u1, there is no null space
+    and v is ignored; v = 0 gives :func:`control_law` exactly.
+    """
+    u1, u2 = control_law(m, c, w11, w12, w22, lam, fixed_stiffness, x1, x2, x3, x4)
+    if fixed_stiffness or v == 0.0:
+        return u1, u2
+    n1, n2 = null_direction(w11, w12, w22, x1, x3, x4)
+    return u1 + n1 * v, u2 + n2 * v
+
+
+def held_control_with_null_input(m: float, c: Coefficients, w11: float, w12: float,
+                                 w22: float, lam: float, fixed_stiffness: bool, hold: float,
+                                 v_now: float, v_mid: float, x1, x2, x3, x4):
+    """:func:`held_control` with a null-space input: the law u0 + n v at the state
+    predicted half a hold ahead with v there (``v_mid`` = v(t + hold/2)), the predictor
+    using ``v_now`` = v(t).  ``hold = 0`` gives :func:`control_with_null_input` at v_now.
+    """
+    u1, u2 = control_with_null_input(m, c, w11, w12, w22, lam, fixed_stiffness, v_now,
+                                     x1, x2, x3, x4)
+    if hold == 0:
+        return u1, u2
+    d1, d2, d3, d4 = actuator_rhs(m, x1, x2, x3, x4, u1, u2)
+    half = 0.5 * hold
+    return control_with_null_input(m, c, w11, w12, w22, lam, fixed_stiffness, v_mid,
+                                   x1 + half * d1, x2 + half * d2, x3 + half * d3,
+                                   x4 + half * d4)

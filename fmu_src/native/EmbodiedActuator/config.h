@@ -24,6 +24,8 @@ typedef struct {
     double equilibrium_start;  /* x3° [m] */
     double stiffness_start;    /* x4° [N/m]; 0 = from the manifold */
     double max_step;           /* largest RK4 sub-step [s] */
+    double v_period;           /* period of the null-space input v [s]; 0 = none */
+    double v_coef[SIZE_v_coefficients]; /* a0, a1 ... aK, b1 ... bK of v */
     /* inputs, held over a communication step */
     double disturbance_force;  /* external force on the load [N] */
     double stabilisation;      /* lambda [1/s] */

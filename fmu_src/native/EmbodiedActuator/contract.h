@@ -7,7 +7,7 @@
 #define EMBODIED_ACTUATOR_CONTRACT_H
 
 #define MODEL_IDENTIFIER_STRING "EmbodiedActuator"
-#define MODEL_GUID "{0471cf08-a016-5b63-aa2f-132601040850}"
+#define MODEL_GUID "{529eaf93-fc52-5c81-b146-b99dd2cd244f}"
 
 /* DefaultExperiment of modelDescription.xml. */
 #define DEFAULT_START_TIME 0.0
@@ -50,10 +50,56 @@ typedef enum {
     vr_cost = 31, /* output Real [1]: J = w_eq I_eq + w_k I_k + w_u I_u */
     vr_cost_equilibrium = 32, /* output Real [m2.s]: I_eq = ∫ (x3 - x3°)^2 dt */
     vr_cost_stiffness = 33, /* output Real [N2.s/m2]: I_k = ∫ (x4 - x4°)^2 dt */
-    vr_cost_control = 34 /* output Real [J.s]: I_u = ∫ u^T W u dt */
+    vr_cost_control = 34, /* output Real [J.s]: I_u = ∫ u^T W u dt */
+    vr_v_period = 35, /* parameter Real [s]: period P of the null-space input v(theta), theta = 2 pi t / P; 0 = no input (v = 0, the paper's law) */
+    vr_v_a0 = 36, /* parameter Real: element 0 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_a1 = 37, /* parameter Real: element 1 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_a2 = 38, /* parameter Real: element 2 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_a3 = 39, /* parameter Real: element 3 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_a4 = 40, /* parameter Real: element 4 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_a5 = 41, /* parameter Real: element 5 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_a6 = 42, /* parameter Real: element 6 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_a7 = 43, /* parameter Real: element 7 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_a8 = 44, /* parameter Real: element 8 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_a9 = 45, /* parameter Real: element 9 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_a10 = 46, /* parameter Real: element 10 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_a11 = 47, /* parameter Real: element 11 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_a12 = 48, /* parameter Real: element 12 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_a13 = 49, /* parameter Real: element 13 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_a14 = 50, /* parameter Real: element 14 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_a15 = 51, /* parameter Real: element 15 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_a16 = 52, /* parameter Real: element 16 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_a17 = 53, /* parameter Real: element 17 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_a18 = 54, /* parameter Real: element 18 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_a19 = 55, /* parameter Real: element 19 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_a20 = 56, /* parameter Real: element 20 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_b1 = 57, /* parameter Real: element 21 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_b2 = 58, /* parameter Real: element 22 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_b3 = 59, /* parameter Real: element 23 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_b4 = 60, /* parameter Real: element 24 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_b5 = 61, /* parameter Real: element 25 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_b6 = 62, /* parameter Real: element 26 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_b7 = 63, /* parameter Real: element 27 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_b8 = 64, /* parameter Real: element 28 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_b9 = 65, /* parameter Real: element 29 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_b10 = 66, /* parameter Real: element 30 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_b11 = 67, /* parameter Real: element 31 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_b12 = 68, /* parameter Real: element 32 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_b13 = 69, /* parameter Real: element 33 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_b14 = 70, /* parameter Real: element 34 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_b15 = 71, /* parameter Real: element 35 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_b16 = 72, /* parameter Real: element 36 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_b17 = 73, /* parameter Real: element 37 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_b18 = 74, /* parameter Real: element 38 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_b19 = 75, /* parameter Real: element 39 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_b20 = 76 /* parameter Real: element 40 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
 } ValueReference;
 
-#define N_VARIABLES 35
+#define N_VARIABLES 77
+
+/* Arrays: the first element's value reference (the FMI 3 array's) and the size. */
+#define vr_v_coefficients vr_v_a0
+#define SIZE_v_coefficients 41
 
 /* Start values. */
 #define START_mass 1.0
@@ -78,12 +124,58 @@ typedef enum {
 #define START_max_step 0.0001
 #define START_disturbance_force 0.0
 #define START_stabilisation 0.0
+#define START_v_period 0.0
+#define START_v_a0 0.0
+#define START_v_a1 0.0
+#define START_v_a2 0.0
+#define START_v_a3 0.0
+#define START_v_a4 0.0
+#define START_v_a5 0.0
+#define START_v_a6 0.0
+#define START_v_a7 0.0
+#define START_v_a8 0.0
+#define START_v_a9 0.0
+#define START_v_a10 0.0
+#define START_v_a11 0.0
+#define START_v_a12 0.0
+#define START_v_a13 0.0
+#define START_v_a14 0.0
+#define START_v_a15 0.0
+#define START_v_a16 0.0
+#define START_v_a17 0.0
+#define START_v_a18 0.0
+#define START_v_a19 0.0
+#define START_v_a20 0.0
+#define START_v_b1 0.0
+#define START_v_b2 0.0
+#define START_v_b3 0.0
+#define START_v_b4 0.0
+#define START_v_b5 0.0
+#define START_v_b6 0.0
+#define START_v_b7 0.0
+#define START_v_b8 0.0
+#define START_v_b9 0.0
+#define START_v_b10 0.0
+#define START_v_b11 0.0
+#define START_v_b12 0.0
+#define START_v_b13 0.0
+#define START_v_b14 0.0
+#define START_v_b15 0.0
+#define START_v_b16 0.0
+#define START_v_b17 0.0
+#define START_v_b18 0.0
+#define START_v_b19 0.0
+#define START_v_b20 0.0
 
 /* Variable names by value reference, as an array initialiser. */
-#define VARIABLE_NAMES_INIT {"mass", "c0", "c1", "c2", "c3", "c4", "c5", "c6", "c7", "W11", "W12", "W22", "weight_equilibrium", "weight_stiffness", "weight_control", "position_start", "velocity_start", "equilibrium_start", "stiffness_start", "max_step", "disturbance_force", "stabilisation", "position", "velocity", "equilibrium", "stiffness", "force", "equilibrium_rate", "stiffness_rate", "control_power", "residual", "cost", "cost_equilibrium", "cost_stiffness", "cost_control"}
+#define VARIABLE_NAMES_INIT {"mass", "c0", "c1", "c2", "c3", "c4", "c5", "c6", "c7", "W11", "W12", "W22", "weight_equilibrium", "weight_stiffness", "weight_control", "position_start", "velocity_start", "equilibrium_start", "stiffness_start", "max_step", "disturbance_force", "stabilisation", "position", "velocity", "equilibrium", "stiffness", "force", "equilibrium_rate", "stiffness_rate", "control_power", "residual", "cost", "cost_equilibrium", "cost_stiffness", "cost_control", "v_period", "v_a0", "v_a1", "v_a2", "v_a3", "v_a4", "v_a5", "v_a6", "v_a7", "v_a8", "v_a9", "v_a10", "v_a11", "v_a12", "v_a13", "v_a14", "v_a15", "v_a16", "v_a17", "v_a18", "v_a19", "v_a20", "v_b1", "v_b2", "v_b3", "v_b4", "v_b5", "v_b6", "v_b7", "v_b8", "v_b9", "v_b10", "v_b11", "v_b12", "v_b13", "v_b14", "v_b15", "v_b16", "v_b17", "v_b18", "v_b19", "v_b20"}
 /* 1 where the variable is an input (the master's value), by value reference. */
-#define VARIABLE_IS_INPUT_INIT {0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 1, 1, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0}
+#define VARIABLE_IS_INPUT_INIT {0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 1, 1, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0}
 /* 1 where the variable is a parameter, by value reference. */
-#define VARIABLE_IS_PARAMETER_INIT {1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0}
+#define VARIABLE_IS_PARAMETER_INIT {1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1}
+/* FMI 3: number of values of the variable with this value reference (1 a
+ * scalar, n an array of n elements, whose further elements are 0: they are
+ * FMI 2's scalars only), by value reference. */
+#define VARIABLE_FMI3_SIZE_INIT {1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 41, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0}
 
 #endif /* EMBODIED_ACTUATOR_CONTRACT_H */

@@ -11,9 +11,12 @@
  * I_k, I_u), whose right-hand side is vsa_closed_loop_rhs, the C engine's with
  * the force added.  The cost integrals are states of the same integrator (as
  * in vsa_embody/simulate/reference.py).
- * The inputs disturbance_force and stabilisation are held over the step.
+ * The inputs disturbance_force and stabilisation are held over the step.  The law
+ * carries the periodic null-space input v(t) of null_input_parameters.h (v = 0 by
+ * default), evaluated at each stage's time: time is an eighth state of the sub-steps,
+ * t' = 1, so the stages see t, t + dt/2, t + dt/2, t + dt.
  *
- *   m x1'' = x4 (x3 - x1) + disturbance_force,  u = law(x; lambda)
+ *   m x1'' = x4 (x3 - x1) + disturbance_force,  u = law(x; lambda) + n(x) v(t)
  *
  * Every formula comes from vsa_equations.c; this file only composes them.
  */
@@ -21,6 +24,7 @@
 
 #include "fmu.h"
 #include "law_parameters.h"
+#include "null_input_parameters.h"
 #include "vsa_equations.h"
 
 /* Relative tolerance of a given stiffness_start against the manifold value. */
@@ -31,6 +35,7 @@ static const char *const NAMES[N_VARIABLES] = VARIABLE_NAMES_INIT;
 void model_set_start_values(ModelData *d) {
     int i;
     law_parameters_start(d);
+    null_input_start(d);
     d->position_start = START_position_start;
     d->velocity_start = START_velocity_start;
     d->equilibrium_start = START_equilibrium_start;
@@ -62,17 +67,22 @@ static void sync_initial_state(FmuInstance *inst) {
     d->y[4] = d->y[5] = d->y[6] = 0.0;
 }
 
-static void law(const ModelData *d, const double *y, double u[2]) {
-    vsa_control_law(d->mass, d->c, N_COEFFICIENTS, d->W11, d->W12, d->W22, d->stabilisation, 0,
-                    y[0], y[1], y[2], y[3], u);
+/* The law at the state y and time t (with the null-space input v(t)). */
+static void law(const ModelData *d, const double *y, double t, double u[2]) {
+    vsa_control_with_null_input(d->mass, d->c, N_COEFFICIENTS, d->W11, d->W12, d->W22,
+                                d->stabilisation, 0, null_input_at(d, t), y[0], y[1], y[2],
+                                y[3], u);
 }
 
-/* Right-hand side of the seven states, the law evaluated at y (vsa_rk4_step's rhs, ctx
- * the ModelData). */
+/* Right-hand side of the seven states and time y[7], the law evaluated at y and v at
+ * y[7] (vsa_rk4_step's rhs, ctx the ModelData). */
 static int rhs(const void *ctx, const double *y, double *dy) {
     const ModelData *d = (const ModelData *)ctx;
-    vsa_closed_loop_rhs(d->mass, d->c, N_COEFFICIENTS, d->W11, d->W12, d->W22, d->stabilisation,
-                        0, d->equilibrium_start, d->x4_0, d->disturbance_force, y, dy);
+    vsa_closed_loop_rhs_with_null_input(d->mass, d->c, N_COEFFICIENTS, d->W11, d->W12, d->W22,
+                                        d->stabilisation, 0, null_input_at(d, y[7]),
+                                        d->equilibrium_start, d->x4_0, d->disturbance_force,
+                                        y, dy);
+    dy[7] = 1.0;
     return 0;
 }
 
@@ -81,6 +91,7 @@ fmi2Status model_exit_initialization_mode(FmuInstance *inst) {
     double manifold;
     sync_initial_state(inst);
     if (law_parameters_check(inst) != fmi2OK) return fmi2Error;
+    if (null_input_check(inst, NAMES, 0) != fmi2OK) return fmi2Error;
     if (!(d->max_step > 0.0))
         return fmu_model_error(inst, "max_step = %g must be > 0", d->max_step);
     if (d->equilibrium_start == d->position_start) {
@@ -105,7 +116,7 @@ fmi2Status model_exit_initialization_mode(FmuInstance *inst) {
 
 fmi2Status model_do_step(FmuInstance *inst, double t, double h) {
     ModelData *d = &inst->data;
-    double y[7], work[5 * 7], dt;
+    double y[8], work[5 * 8], dt;
     long i, n = vsa_substep_count(h, d->max_step);
     int j;
     if (fmu_check_finite(inst, "disturbance_force", d->disturbance_force) != fmi2OK
@@ -121,7 +132,8 @@ fmi2Status model_do_step(FmuInstance *inst, double t, double h) {
     dt = h / (double)n;
     for (j = 0; j < 7; j++) y[j] = d->y[j];
     for (i = 0; i < n; i++) {
-        (void)vsa_rk4_step(7, y, dt, rhs, d, work, y);
+        y[7] = t + (double)i * dt;
+        (void)vsa_rk4_step(8, y, dt, rhs, d, work, y);
         if (!(y[3] > 0.0) || !isfinite(y[0]) || !isfinite(y[1]) || !isfinite(y[2])
             || !isfinite(y[6])) {
             for (j = 0; j < 7; j++) d->y[j] = y[j];
@@ -134,15 +146,15 @@ fmi2Status model_do_step(FmuInstance *inst, double t, double h) {
     return fmi2OK;
 }
 
-static double output(const ModelData *d, ValueReference vr) {
+static double output(const ModelData *d, ValueReference vr, double t) {
     double u[2];
     const double *y = d->y;
     switch (vr) {
         case vr_force: return vsa_spring_force(y[0], y[2], y[3]);
-        case vr_equilibrium_rate: law(d, y, u); return u[0];
-        case vr_stiffness_rate: law(d, y, u); return u[1];
+        case vr_equilibrium_rate: law(d, y, t, u); return u[0];
+        case vr_stiffness_rate: law(d, y, t, u); return u[1];
         case vr_control_power:
-            law(d, y, u);
+            law(d, y, t, u);
             return vsa_control_norm2(d->W11, d->W12, d->W22, u[0], u[1]);
         case vr_residual:
             return vsa_manifold_residual(d->mass, d->c, N_COEFFICIENTS, y[0], y[2], y[3]);
@@ -168,6 +180,7 @@ fmi2Status model_get_real(FmuInstance *inst, fmi2ValueReference vr, fmi2Real *va
     ModelData *d = &inst->data;
     const double *slot = law_parameter(d, vr);
     if (!slot) slot = own_parameter(d, vr);
+    if (!slot) slot = null_input_parameter(d, vr);
     if (slot) {
         *value = *slot;
         return fmi2OK;
@@ -178,7 +191,7 @@ fmi2Status model_get_real(FmuInstance *inst, fmi2ValueReference vr, fmi2Real *va
         case vr_position: case vr_velocity: case vr_equilibrium: case vr_stiffness:
         case vr_force: case vr_equilibrium_rate: case vr_stiffness_rate: case vr_control_power:
         case vr_residual: case vr_cost:
-            *value = output(d, (ValueReference)vr);
+            *value = output(d, (ValueReference)vr, inst->time);
             return fmi2OK;
         case vr_cost_equilibrium: *value = d->y[4]; return fmi2OK;
         case vr_cost_stiffness: *value = d->y[5]; return fmi2OK;
@@ -193,8 +206,10 @@ fmi2Status model_set_real(FmuInstance *inst, fmi2ValueReference vr, fmi2Real v) 
     double *slot = law_parameter(d, vr);
     fmi2Status status;
     if (!slot) slot = own_parameter(d, vr);
+    if (!slot) slot = null_input_parameter(d, vr);
     if (slot) { /* a fixed parameter: the initial state follows it */
-        status = fmu_set_parameter(inst, NAMES[vr], slot, v, law_is_weight(vr));
+        status = fmu_set_parameter(inst, NAMES[vr], slot, v,
+                                   law_is_weight(vr) || vr == vr_v_period);
         if (status == fmi2OK) sync_initial_state(inst);
         return status;
     }

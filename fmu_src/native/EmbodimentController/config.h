@@ -33,6 +33,8 @@ typedef struct {
     double stiffness_start;      /* x4 at t0 for the cost [N/m] */
     double position_start;       /* x1 at t0, the fallback for a degenerate start [m] */
     double velocity_start;       /* x2 at t0, the fallback for a degenerate start [m/s] */
+    double v_period;             /* period of the null-space input v [s]; 0 = none */
+    double v_coef[SIZE_v_coefficients]; /* a0, a1 ... aK, b1 ... bK of v */
     /* inputs: the plant state x = (x1, x2, x3, x4), as last set (any finite or not) */
     double x[4];
     /* the controller's estimate of the plant state at its own time: the inputs when

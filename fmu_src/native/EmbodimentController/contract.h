@@ -7,7 +7,7 @@
 #define EMBODIMENT_CONTROLLER_CONTRACT_H
 
 #define MODEL_IDENTIFIER_STRING "EmbodimentController"
-#define MODEL_GUID "{8c87aa25-f109-5a24-baa3-59d2d88b6c4e}"
+#define MODEL_GUID "{0d58bf43-2321-50cb-bff0-f5c47a76c948}"
 
 /* DefaultExperiment of modelDescription.xml. */
 #define DEFAULT_START_TIME 0.0
@@ -48,10 +48,56 @@ typedef enum {
     vr_cost_control = 29, /* output Real [J.s]: I_u = ∫ u^T W u dt */
     vr_hold_compensation = 30, /* parameter Boolean: hold u from the law at the state predicted half a communication step ahead (second-order zero-order hold); false: u(x(t)) */
     vr_position_start = 31, /* parameter Real [m]: x1° the controller starts from when a master gives it a degenerate state (e.g. zeros) at the start time */
-    vr_velocity_start = 32 /* parameter Real [m/s]: x2° the controller starts from when a master gives it a degenerate state at the start time */
+    vr_velocity_start = 32, /* parameter Real [m/s]: x2° the controller starts from when a master gives it a degenerate state at the start time */
+    vr_v_period = 33, /* parameter Real [s]: period P of the null-space input v(theta), theta = 2 pi t / P; 0 = no input (v = 0, the paper's law) */
+    vr_v_a0 = 34, /* parameter Real: element 0 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_a1 = 35, /* parameter Real: element 1 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_a2 = 36, /* parameter Real: element 2 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_a3 = 37, /* parameter Real: element 3 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_a4 = 38, /* parameter Real: element 4 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_a5 = 39, /* parameter Real: element 5 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_a6 = 40, /* parameter Real: element 6 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_a7 = 41, /* parameter Real: element 7 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_a8 = 42, /* parameter Real: element 8 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_a9 = 43, /* parameter Real: element 9 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_a10 = 44, /* parameter Real: element 10 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_a11 = 45, /* parameter Real: element 11 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_a12 = 46, /* parameter Real: element 12 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_a13 = 47, /* parameter Real: element 13 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_a14 = 48, /* parameter Real: element 14 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_a15 = 49, /* parameter Real: element 15 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_a16 = 50, /* parameter Real: element 16 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_a17 = 51, /* parameter Real: element 17 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_a18 = 52, /* parameter Real: element 18 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_a19 = 53, /* parameter Real: element 19 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_a20 = 54, /* parameter Real: element 20 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_b1 = 55, /* parameter Real: element 21 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_b2 = 56, /* parameter Real: element 22 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_b3 = 57, /* parameter Real: element 23 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_b4 = 58, /* parameter Real: element 24 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_b5 = 59, /* parameter Real: element 25 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_b6 = 60, /* parameter Real: element 26 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_b7 = 61, /* parameter Real: element 27 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_b8 = 62, /* parameter Real: element 28 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_b9 = 63, /* parameter Real: element 29 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_b10 = 64, /* parameter Real: element 30 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_b11 = 65, /* parameter Real: element 31 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_b12 = 66, /* parameter Real: element 32 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_b13 = 67, /* parameter Real: element 33 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_b14 = 68, /* parameter Real: element 34 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_b15 = 69, /* parameter Real: element 35 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_b16 = 70, /* parameter Real: element 36 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_b17 = 71, /* parameter Real: element 37 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_b18 = 72, /* parameter Real: element 38 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_b19 = 73, /* parameter Real: element 39 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_b20 = 74 /* parameter Real: element 40 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
 } ValueReference;
 
-#define N_VARIABLES 33
+#define N_VARIABLES 75
+
+/* Arrays: the first element's value reference (the FMI 3 array's) and the size. */
+#define vr_v_coefficients vr_v_a0
+#define SIZE_v_coefficients 41
 
 /* Start values. */
 #define START_mass 1.0
@@ -80,12 +126,58 @@ typedef enum {
 #define START_hold_compensation 1
 #define START_position_start -2.0
 #define START_velocity_start 0.0
+#define START_v_period 0.0
+#define START_v_a0 0.0
+#define START_v_a1 0.0
+#define START_v_a2 0.0
+#define START_v_a3 0.0
+#define START_v_a4 0.0
+#define START_v_a5 0.0
+#define START_v_a6 0.0
+#define START_v_a7 0.0
+#define START_v_a8 0.0
+#define START_v_a9 0.0
+#define START_v_a10 0.0
+#define START_v_a11 0.0
+#define START_v_a12 0.0
+#define START_v_a13 0.0
+#define START_v_a14 0.0
+#define START_v_a15 0.0
+#define START_v_a16 0.0
+#define START_v_a17 0.0
+#define START_v_a18 0.0
+#define START_v_a19 0.0
+#define START_v_a20 0.0
+#define START_v_b1 0.0
+#define START_v_b2 0.0
+#define START_v_b3 0.0
+#define START_v_b4 0.0
+#define START_v_b5 0.0
+#define START_v_b6 0.0
+#define START_v_b7 0.0
+#define START_v_b8 0.0
+#define START_v_b9 0.0
+#define START_v_b10 0.0
+#define START_v_b11 0.0
+#define START_v_b12 0.0
+#define START_v_b13 0.0
+#define START_v_b14 0.0
+#define START_v_b15 0.0
+#define START_v_b16 0.0
+#define START_v_b17 0.0
+#define START_v_b18 0.0
+#define START_v_b19 0.0
+#define START_v_b20 0.0
 
 /* Variable names by value reference, as an array initialiser. */
-#define VARIABLE_NAMES_INIT {"mass", "c0", "c1", "c2", "c3", "c4", "c5", "c6", "c7", "W11", "W12", "W22", "lambda", "fixed_stiffness", "weight_equilibrium", "weight_stiffness", "weight_control", "equilibrium_start", "stiffness_start", "position", "velocity", "equilibrium", "stiffness", "equilibrium_rate", "stiffness_rate", "residual", "cost", "cost_equilibrium", "cost_stiffness", "cost_control", "hold_compensation", "position_start", "velocity_start"}
+#define VARIABLE_NAMES_INIT {"mass", "c0", "c1", "c2", "c3", "c4", "c5", "c6", "c7", "W11", "W12", "W22", "lambda", "fixed_stiffness", "weight_equilibrium", "weight_stiffness", "weight_control", "equilibrium_start", "stiffness_start", "position", "velocity", "equilibrium", "stiffness", "equilibrium_rate", "stiffness_rate", "residual", "cost", "cost_equilibrium", "cost_stiffness", "cost_control", "hold_compensation", "position_start", "velocity_start", "v_period", "v_a0", "v_a1", "v_a2", "v_a3", "v_a4", "v_a5", "v_a6", "v_a7", "v_a8", "v_a9", "v_a10", "v_a11", "v_a12", "v_a13", "v_a14", "v_a15", "v_a16", "v_a17", "v_a18", "v_a19", "v_a20", "v_b1", "v_b2", "v_b3", "v_b4", "v_b5", "v_b6", "v_b7", "v_b8", "v_b9", "v_b10", "v_b11", "v_b12", "v_b13", "v_b14", "v_b15", "v_b16", "v_b17", "v_b18", "v_b19", "v_b20"}
 /* 1 where the variable is an input (the master's value), by value reference. */
-#define VARIABLE_IS_INPUT_INIT {0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 1, 1, 1, 1, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0}
+#define VARIABLE_IS_INPUT_INIT {0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 1, 1, 1, 1, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0}
 /* 1 where the variable is a parameter, by value reference. */
-#define VARIABLE_IS_PARAMETER_INIT {1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 1, 1, 1}
+#define VARIABLE_IS_PARAMETER_INIT {1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1}
+/* FMI 3: number of values of the variable with this value reference (1 a
+ * scalar, n an array of n elements, whose further elements are 0: they are
+ * FMI 2's scalars only), by value reference. */
+#define VARIABLE_FMI3_SIZE_INIT {1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 41, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0}
 
 #endif /* EMBODIMENT_CONTROLLER_CONTRACT_H */

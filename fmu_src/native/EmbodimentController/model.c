@@ -22,6 +22,10 @@
  * master that sets every connector to 0) is replaced by the start values
  * (position_start, velocity_start, equilibrium_start, stiffness_start) with a
  * warning.
+ *
+ * The law carries the periodic null-space input v(t) of null_input_parameters.h (v = 0
+ * by default): u = u0 + n v with v at the controller's time t, and with hold compensation
+ * the law at the mid-step prediction takes v(t + h/2) (vsa_held_control_with_null_input).
  */
 #include <math.h>
 #include <stddef.h>
@@ -29,6 +33,7 @@
 
 #include "fmu.h"
 #include "law_parameters.h"
+#include "null_input_parameters.h"
 #include "vsa_equations.h"
 
 static const char *const NAMES[N_VARIABLES] = VARIABLE_NAMES_INIT;
@@ -37,6 +42,7 @@ static const char *const STATE_NAMES[4] = {"position", "velocity", "equilibrium"
 void model_set_start_values(ModelData *d) {
     int i;
     law_parameters_start(d);
+    null_input_start(d);
     d->lambda = START_lambda;
     d->fixed_stiffness = START_fixed_stiffness;
     d->equilibrium_start = START_equilibrium_start;
@@ -56,17 +62,19 @@ void model_set_start_values(ModelData *d) {
     d->last_step = 0.0;
 }
 
-/* u of the configured law at the state xe, for holding over the next step. */
-static void control_at(const ModelData *d, const double xe[4], double u[2]) {
-    vsa_held_control(d->mass, d->c, N_COEFFICIENTS, d->W11, d->W12, d->W22, d->lambda,
-                     d->fixed_stiffness, d->hold_compensation ? d->last_step : 0.0, xe[0],
-                     xe[1], xe[2], xe[3], u);
+/* u of the configured law at the state xe and time t, for holding over the next step. */
+static void control_at(const ModelData *d, const double xe[4], double t, double u[2]) {
+    double hold = d->hold_compensation ? d->last_step : 0.0;
+    vsa_held_control_with_null_input(d->mass, d->c, N_COEFFICIENTS, d->W11, d->W12, d->W22,
+                                     d->lambda, d->fixed_stiffness, hold, null_input_at(d, t),
+                                     null_input_at(d, t + 0.5 * hold), xe[0], xe[1], xe[2],
+                                     xe[3], u);
 }
 
 /* Why the state xe admits no control (written into why), or 0 if it does, with the
  * control u there (the law is evaluated once, for the check and the output alike). */
-static int degenerate(const ModelData *d, const double xe[4], double u[2], char *why,
-                      size_t n) {
+static int degenerate(const ModelData *d, const double xe[4], double t, double u[2],
+                      char *why, size_t n) {
     int i;
     for (i = 0; i < 4; i++) {
         if (!isfinite(xe[i])) {
@@ -84,7 +92,7 @@ static int degenerate(const ModelData *d, const double xe[4], double u[2], char 
                  "whatever its stiffness", xe[0]);
         return 1;
     }
-    control_at(d, xe, u);
+    control_at(d, xe, t, u);
     if (!(isfinite(u[0]) && isfinite(u[1]))) {
         snprintf(why, n, "A W^-1 A^T is singular at x = (%g, %g, %g, %g)", xe[0], xe[1],
                  xe[2], xe[3]);
@@ -104,7 +112,7 @@ static void current_state(FmuInstance *inst, double xe[4]) {
         return;
     }
     for (i = 0; i < 4; i++) xe[i] = d->x[i];
-    if (!d->started && degenerate(d, xe, u, why, sizeof why)) {
+    if (!d->started && degenerate(d, xe, inst->time, u, why, sizeof why)) {
         xe[0] = d->position_start;
         xe[1] = d->velocity_start;
         xe[2] = d->equilibrium_start;
@@ -123,12 +131,13 @@ static void control(FmuInstance *inst, double u[2]) {
     double xe[4];
     char why[160];
     current_state(inst, xe);
-    if (degenerate(&inst->data, xe, u, why, sizeof why)) u[0] = u[1] = 0.0;
+    if (degenerate(&inst->data, xe, inst->time, u, why, sizeof why)) u[0] = u[1] = 0.0;
 }
 
 fmi2Status model_exit_initialization_mode(FmuInstance *inst) {
     ModelData *d = &inst->data;
     if (law_parameters_check(inst) != fmi2OK) return fmi2Error;
+    if (null_input_check(inst, NAMES, d->fixed_stiffness) != fmi2OK) return fmi2Error;
     if (!(d->stiffness_start > 0.0)) {
         return fmu_model_error(inst, "stiffness_start = %g must be > 0", d->stiffness_start);
     }
@@ -149,7 +158,7 @@ fmi2Status model_do_step(FmuInstance *inst, double t, double h) {
     char why[160];
     int i;
     current_state(inst, xe);
-    if (degenerate(d, xe, u, why, sizeof why)) {
+    if (degenerate(d, xe, t, u, why, sizeof why)) {
         fmu_log(inst, fmi2Error, FmuLogStatusError, "%s state at t = %.10g: %s",
                 d->fresh ? "input" : "predicted", t, why);
         return fmi2Discard;
@@ -184,6 +193,7 @@ fmi2Status model_get_real(FmuInstance *inst, fmi2ValueReference vr, fmi2Real *va
     const double *slot = law_parameter(d, vr);
     double u[2], xe[4];
     if (!slot) slot = own_parameter(d, vr);
+    if (!slot) slot = null_input_parameter(d, vr);
     if (slot) {
         *value = *slot;
         return fmi2OK;
@@ -217,6 +227,8 @@ fmi2Status model_set_real(FmuInstance *inst, fmi2ValueReference vr, fmi2Real v) 
     if (slot) return fmu_set_parameter(inst, NAMES[vr], slot, v, law_is_weight(vr));
     slot = own_parameter(d, vr);
     if (slot) return fmu_set_parameter(inst, NAMES[vr], slot, v, vr == vr_lambda);
+    slot = null_input_parameter(d, vr);
+    if (slot) return fmu_set_parameter(inst, NAMES[vr], slot, v, vr == vr_v_period);
     switch ((ValueReference)vr) {
         case vr_position: case vr_velocity: case vr_equilibrium: case vr_stiffness:
             /* any value is accepted; a degenerate state is reported by fmi2DoStep */

@@ -7,7 +7,7 @@
 #define PHYSICAL_ACTUATOR_CONTRACT_H
 
 #define MODEL_IDENTIFIER_STRING "PhysicalActuator"
-#define MODEL_GUID "{4c57c6be-99e7-5098-b79d-73b055b01807}"
+#define MODEL_GUID "{e87934ae-9e65-51fe-914a-395c436cfefa}"
 
 /* DefaultExperiment of modelDescription.xml. */
 #define DEFAULT_START_TIME 0.0
@@ -74,5 +74,9 @@ typedef enum {
 #define VARIABLE_IS_INPUT_INIT {0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 1, 1, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0}
 /* 1 where the variable is a parameter, by value reference. */
 #define VARIABLE_IS_PARAMETER_INIT {1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0}
+/* FMI 3: number of values of the variable with this value reference (1 a
+ * scalar, n an array of n elements, whose further elements are 0: they are
+ * FMI 2's scalars only), by value reference. */
+#define VARIABLE_FMI3_SIZE_INIT {1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1}
 
 #endif /* PHYSICAL_ACTUATOR_CONTRACT_H */

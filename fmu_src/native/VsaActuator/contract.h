@@ -7,7 +7,7 @@
 #define VSA_ACTUATOR_CONTRACT_H
 
 #define MODEL_IDENTIFIER_STRING "VsaActuator"
-#define MODEL_GUID "{5d43bb0a-fdd8-5f58-9a26-f9c413854163}"
+#define MODEL_GUID "{94d41522-f64c-5e0f-9d78-0ccbc600a166}"
 
 /* DefaultExperiment of modelDescription.xml. */
 #define DEFAULT_START_TIME 0.0
@@ -49,5 +49,9 @@ typedef enum {
 #define VARIABLE_IS_INPUT_INIT {0, 0, 0, 0, 0, 0, 1, 1, 0, 0, 0, 0, 0}
 /* 1 where the variable is a parameter, by value reference. */
 #define VARIABLE_IS_PARAMETER_INIT {1, 1, 1, 1, 1, 1, 0, 0, 0, 0, 0, 0, 0}
+/* FMI 3: number of values of the variable with this value reference (1 a
+ * scalar, n an array of n elements, whose further elements are 0: they are
+ * FMI 2's scalars only), by value reference. */
+#define VARIABLE_FMI3_SIZE_INIT {1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1}
 
 #endif /* VSA_ACTUATOR_CONTRACT_H */

@@ -37,7 +37,7 @@ static void emit(const FmuInstance *inst, fmi2Status status, const char *categor
 }
 
 const FmuGlue fmu_glue = {emit, "fmi2ExitInitializationMode", "step complete",
-                          ANY_INSTANTIATED, 0x56534146u /* "VSAF" */};
+                          ANY_INSTANTIATED, 0x56534146u /* "VSAF" */, 0 /* scalars */};
 
 #define BEGIN(function, mask)                                                   \
     FmuInstance *inst = (FmuInstance *)c;                                       \

@@ -39,7 +39,7 @@ static void emit(const FmuInstance *inst, fmi2Status status, const char *categor
 }
 
 const FmuGlue fmu_glue = {emit, "fmi3ExitInitializationMode", "step mode", ANY_INSTANTIATED,
-                          0x56534633u /* "VSF3" */};
+                          0x56534633u /* "VSF3" */, 1 /* arrays */};
 
 #define BEGIN(function, mask)                                                   \
     FmuInstance *inst = (FmuInstance *)instance;                                \

@@ -55,6 +55,8 @@ enum { PROBE_PARAMETERS = 1, PROBE_OTHERS = 2, PROBE_ALL = 3 };
 static int non_finite_real(FmuInstance *inst, int which, fmi2ValueReference *bad_vr,
                            double *bad_value);
 static const char *const VARIABLE_NAMES[N_VARIABLES] = VARIABLE_NAMES_INIT;
+/* FMI 3: values per value reference (1 scalar, n an array, 0 an array's further element). */
+static const unsigned short FMI3_SIZE[N_VARIABLES] = VARIABLE_FMI3_SIZE_INIT;
 
 /* --- logging ------------------------------------------------------------- */
 
@@ -320,6 +322,41 @@ fmi2Status fmu_exit_initialization(FmuInstance *inst) {
 
 /* --- get / set by value reference ---------------------------------------- */
 
+/* fmu_variables under FMI 3: a value reference names FMI3_SIZE of its values (an array's
+ * elements are the model's scalars of the following value references); one outside the
+ * model (the glue's "time") names one. */
+static fmi2Status array_variables(FmuInstance *inst, const char *function,
+                                  const fmi2ValueReference vr[], size_t nvr, void *values,
+                                  size_t n_values, FmuElement element) {
+    size_t i, j, need = 0, at = 0;
+    for (i = 0; i < nvr; i++) {
+        size_t size = vr[i] < (fmi2ValueReference)N_VARIABLES ? FMI3_SIZE[vr[i]] : 1;
+        if (size == 0) {
+            return fmu_usage_error(inst, "%s: value reference %u (%s) is an element of an "
+                                   "array, not a variable of FMI 3; use the array's value "
+                                   "reference", function, vr[i], VARIABLE_NAMES[vr[i]]);
+        }
+        need += size;
+    }
+    if (n_values != need) {
+        return fmu_usage_error(inst, "%s: nValues = %lu, expected %lu (the sizes of the %lu "
+                               "variables)", function, (unsigned long)n_values,
+                               (unsigned long)need, (unsigned long)nvr);
+    }
+    if (!element) {
+        return fmu_usage_error(inst, "%s: %s has no variable of this type (value reference "
+                               "%u)", function, MODEL_IDENTIFIER_STRING, vr[0]);
+    }
+    for (i = 0; i < nvr; i++) {
+        size_t size = vr[i] < (fmi2ValueReference)N_VARIABLES ? FMI3_SIZE[vr[i]] : 1;
+        for (j = 0; j < size; j++) {
+            if (element(inst, vr[i] + (fmi2ValueReference)j, values, at++) != fmi2OK)
+                return fmi2Error;
+        }
+    }
+    return fmi2OK;
+}
+
 fmi2Status fmu_variables(FmuInstance *inst, const char *function, unsigned mask,
                          const fmi2ValueReference vr[], size_t nvr, void *values,
                          size_t n_values, FmuElement element) {
@@ -328,6 +365,8 @@ fmi2Status fmu_variables(FmuInstance *inst, const char *function, unsigned mask,
     if (nvr == 0) return fmi2OK;
     FMU_REQUIRE(inst, vr, function, "value references must not be NULL");
     FMU_REQUIRE(inst, values, function, "values must not be NULL");
+    if (fmu_glue.arrays) return array_variables(inst, function, vr, nvr, values, n_values,
+                                                element);
     if (n_values != nvr) {
         return fmu_usage_error(inst, "%s: nValues = %lu, expected %lu (scalar variables only)",
                                function, (unsigned long)n_values, (unsigned long)nvr);

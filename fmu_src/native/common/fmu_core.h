@@ -29,6 +29,7 @@ typedef struct {
     const char *step_phase_name;     /* how the version names FmuStepComplete */
     unsigned any_instantiated;       /* FmuPhase mask of a live instance */
     unsigned snapshot_magic;         /* tag of this version's FMU states */
+    int arrays;                      /* 1: a value reference may name an array (FMI 3) */
 } FmuGlue;
 
 FMU_INTERNAL extern const FmuGlue fmu_glue;
@@ -67,8 +68,10 @@ FMU_INTERNAL fmi2Status fmu_exit_initialization(FmuInstance *inst);
 typedef fmi2Status (*FmuElement)(FmuInstance *inst, fmi2ValueReference vr, void *values,
                                  size_t i);
 /* One get/set call: the phase check (mask), the array checks (n_values must equal
- * nvr), then element for every value reference in order; element NULL means the
- * model has no variable of this type, so any non-empty call is a usage error. */
+ * nvr, or under a glue with arrays the sum of the variables' sizes, VARIABLE_FMI3_SIZE_INIT),
+ * then element for every value reference in order (an array's elements are the scalars of
+ * the following value references); element NULL means the model has no variable of this
+ * type, so any non-empty call is a usage error. */
 FMU_INTERNAL fmi2Status fmu_variables(FmuInstance *inst, const char *function, unsigned mask,
                                       const fmi2ValueReference vr[], size_t nvr, void *values,
                                       size_t n_values, FmuElement element);
