@@ -59,14 +59,27 @@ def test_fmi3_fmus_validate_and_state_the_contract(fmus, model):
     assert md.fmiVersion == "3.0"
     c = contract(model)
     spec = {v.name: v for v in c.variables}
+    # an array (elements = [...]) is one FMI 3 variable at its first element
+    arrays = {}
+    for v in c.variables:
+        if v.array is not None:
+            arrays.setdefault(v.array, []).append(v)
     for v in md.modelVariables:
         if v.name == "time":
             assert v.causality == "independent"
             continue
+        if v.name in arrays:
+            first = arrays[v.name][0]
+            assert [int(d.start) for d in v.dimensions] == [len(arrays[v.name])]
+            assert (v.valueReference, v.causality, v.unit) == (
+                first.value_reference, first.causality, first.unit)
+            assert first.description.endswith(": " + v.description)
+            continue
         s = spec[v.name]
         assert (v.valueReference, v.causality, v.unit, v.description) == (
             s.value_reference, s.causality, s.unit, s.description)
-    assert len(md.modelVariables) == len(c.variables) + 1
+    assert len(md.modelVariables) == (len(c.variables) + 1
+                                      - sum(len(e) - 1 for e in arrays.values()))
 
 
 def _closed_loop(fmus, version, n=2000, h=1e-3):

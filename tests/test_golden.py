@@ -93,5 +93,8 @@ def test_fmu_matches_its_golden_file(models, kind, model):
 
 @pytest.mark.parametrize("model", model_names())
 def test_every_real_has_a_unit(model):
-    missing = [v.name for v in contract(model).variables if v.type == "Real" and not v.unit]
+    # but the null-space input's coefficients: v is in sqrt(J) (u^T W u = u0^T W u0 + v^2),
+    # which no FMI unit (integer exponents of the base units) states
+    missing = [v.name for v in contract(model).variables
+               if v.type == "Real" and not v.unit and v.array != "v_coefficients"]
     assert missing == []

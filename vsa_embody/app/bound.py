@@ -15,6 +15,7 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from ..errors import ProblemError
 from ..model.problem import Problem
 from ..problem1 import pointwise_bound, solve_problem1
 from ..problem1.motion import desired_motion_dense
@@ -145,11 +146,67 @@ def bound_figure(study: PresetStudy, path: str | Path, window: float | None = No
     return out
 
 
+#: The FMUs that take the Problem 1 controller's parameter set (the same names in both).
+CONTROLLER_FMUS = ("EmbodiedActuator", "EmbodimentController")
+
+
+def v_coefficient_names(model: str = "EmbodiedActuator") -> tuple[str, ...]:
+    """The scalar names of the FMU's ``v_coefficients`` (v_a0 ... v_aK, v_b1 ... v_bK)."""
+    from ..contract import contract
+    return tuple(v.name for v in contract(model).variables if v.array == "v_coefficients")
+
+
+def fmu_parameter_set(study: PresetStudy, periodic) -> dict[str, float]:
+    """The Problem 1 controller as the FMUs' parameters, name -> value.
+
+    The problem (mass, c0 ... c7, W, the cost weights, position_start, velocity_start),
+    the optimum's start (equilibrium_start, stiffness_start), v_period and the periodic
+    v's coefficients padded with zero harmonics to the FMUs' K: every name is a variable
+    of EmbodiedActuator and of EmbodimentController.
+    """
+    from ..cosim.wiring import controller_start_values
+    opt = study.optimum
+    p = opt.problem
+    x0 = p.initial_state(opt.x3_0, opt.x4_0)
+    names = v_coefficient_names()
+    for model in CONTROLLER_FMUS[1:]:
+        if v_coefficient_names(model) != names:
+            raise ProblemError(f"{model} and {CONTROLLER_FMUS[0]} disagree on the v "
+                               "coefficients' names")
+    k = (len(names) - 1) // 2
+    if periodic.harmonics > k:
+        raise ProblemError(f"the periodic v has {periodic.harmonics} harmonics; the FMUs take "
+                           f"{k}")
+    common = ("mass", *(f"c{i}" for i in range(8)), "W11", "W12", "W22",
+              "weight_equilibrium", "weight_stiffness", "weight_control", "position_start",
+              "velocity_start", "equilibrium_start", "stiffness_start")
+    start = controller_start_values(p, x0)
+    values = {name: float(start[name]) for name in common}
+    values["v_period"] = float(periodic.period)
+    values.update(zip(names, (float(c) for c in periodic.coefficients(k)), strict=True))
+    return values
+
+
+def write_parameter_files(values: dict[str, float], cost: str, ssv: str | None,
+                          params_json: str | None) -> list[Path]:
+    """Write ``values`` as an SSP 1.0 parameter set (``ssv``, named ``problem1_<cost>``)
+    and/or a flat JSON object name -> value (``params_json``), atomically."""
+    from ..fmubuild.ssp import ssv_xml
+    from .io import write_bytes, write_json
+    written = []
+    if ssv:
+        written.append(write_bytes(ssv, ssv_xml(values, name=f"problem1_{cost}")))
+    if params_json:
+        written.append(write_json(params_json, values))
+    return written
+
+
 def study_dict(studies: Sequence[PresetStudy]) -> dict:
     """JSON-ready summary (rows and the optimum's scalars per preset)."""
     return {s.cost: {"rows": [r.__dict__ for r in s.rows], "optimum": s.optimum.to_dict(),
                      "seconds": s.seconds} for s in studies}
 
 
-__all__ = ["BoundRow", "PresetStudy", "bound_figure", "bound_study", "format_bound_table",
-           "gap_percent", "study_dict", "study_preset"]
+__all__ = ["BoundRow", "PresetStudy", "bound_figure", "bound_study", "fmu_parameter_set",
+           "format_bound_table", "gap_percent", "study_dict", "study_preset",
+           "v_coefficient_names", "write_parameter_files"]

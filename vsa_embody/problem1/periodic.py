@@ -49,6 +49,21 @@ class PeriodicInput:
     fit_rms: float
     v_rms: float
 
+    @property
+    def harmonics(self) -> int:
+        """K, the number of harmonics."""
+        return int(self.a.size)
+
+    def coefficients(self, harmonics: int | None = None) -> np.ndarray:
+        """(a0, a1 ... aK, b1 ... bK), the layout of the FMUs' ``v_coefficients``; with
+        ``harmonics`` >= K the series padded with zero harmonics to that many."""
+        k = self.harmonics if harmonics is None else int(harmonics)
+        if k < self.harmonics:
+            raise ProblemError(f"the series has {self.harmonics} harmonics, more than the "
+                               f"{k} asked for")
+        pad = np.zeros(k - self.harmonics)
+        return np.concatenate([[self.a0], self.a, pad, self.b, pad])
+
     def __call__(self, t):
         theta = 2.0 * np.pi * np.asarray(t, dtype=float) / self.period
         k = np.arange(1, self.a.size + 1)
