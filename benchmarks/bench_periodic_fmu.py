@@ -62,10 +62,12 @@ def main() -> None:
     print("| FMU | step [s] | J | J / J_ref - 1 | wall [s] |")
     print("|---|---:|---:|---:|---:|")
     worst = 0.0
-    for fmi, kind, start in ((2, "native", values), (3, "native3", start3)):
+    native = fmu_path("EmbodiedActuator", "native")
+    for fmi, path, start in ((2, native, values),
+                             (3, native.parents[1] / "native3" / native.name, start3)):
         for step in STEPS:
             t1 = time.perf_counter()
-            r = simulate_fmu(str(fmu_path("EmbodiedActuator", kind)), stop_time=p.horizon,
+            r = simulate_fmu(str(path), stop_time=p.horizon,
                              step_size=step, output_interval=max(step, 0.1),
                              start_values=start, output=["cost"])
             J = float(r["cost"][-1])

@@ -39,6 +39,8 @@ def create_command_parser(sub) -> None:
     r.add_argument("--disturbance", metavar="KIND:AMP:START[:DUR]",
                    help="force on the load, pulse or step [N, s]: run the reference and the "
                    "EmbodiedActuator FMU, which must agree (e.g. pulse:1:20:0.5)")
+    for name in ("strategy", "restore_rate", "reembody_rate"):
+        S.add_option(r, name)
     r.add_argument("--progress", action="store_true", help="show the run's progress on "
                    "stderr also when it is not a terminal (a few lines at most)")
     r.add_argument("-q", "--quiet", action="store_true", help="no progress on stderr")
@@ -68,6 +70,14 @@ def run(args: argparse.Namespace) -> int:
     # scipy is imported once the settings are valid, so bad input fails at once
     from ..simulate.reference import check_finite_columns, desired_mean, simulate
     x3_0 = s["x3_0"] if s["x3_0"] is not None else desired_mean(problem)
+    strategy_flags = [f for f, v in (("--strategy", args.strategy),
+                                     ("--restore-rate", args.restore_rate),
+                                     ("--reembody-rate", args.reembody_rate)) if v is not None]
+    if strategy_flags and not getattr(args, "disturbance", None):
+        raise ProblemError(f"{strategy_flags[0]} says what to do after a disturbance; give "
+                           "--disturbance too")
+    if getattr(args, "disturbance", None) and args.strategy is not None:
+        return _simulate_strategy(args, s, problem, x3_0)
     if getattr(args, "disturbance", None):
         if args.progress:
             raise ProblemError("--progress shows the reference or fmu engine's run, not "
@@ -171,4 +181,42 @@ def _simulate_disturbed(args: argparse.Namespace, s: dict, problem, x3_0: float)
         print(f"error: the engines disagree by {diff['max_state_difference']:.3g} > "
               f"{AGREEMENT:g}", file=sys.stderr)
         return 1
+    return 0
+
+
+def _simulate_strategy(args: argparse.Namespace, s: dict, problem, x3_0: float) -> int:
+    """simulate --disturbance --strategy NAME: the ideal actuator under the strategy."""
+    from ..simulate.disturbance import Disturbance
+    from ..simulate.strategies import make_strategy, run_strategy, settle_time
+    if s.get("x4_0") is not None or s.get("engine") not in (None, "reference"):
+        raise ProblemError("--strategy runs the reference from the manifold stiffness; drop "
+                           "--x4-0 / --engine")
+    if args.progress:
+        raise ProblemError("--progress shows the reference or fmu engine's run, not "
+                           "--strategy's")
+    if args.plot:
+        raise ProblemError("--strategy writes the CSV; the figure of every strategy is "
+                           "examples/strategy_study.py's")
+    d = Disturbance.parse(args.disturbance)
+    if d.kind != "pulse":
+        raise ProblemError(f"--strategy answers a pulse (the force passes); got a {d.kind}")
+    options = {"restore_rate": S.get("restore_rate", args.restore_rate),
+               "reembody_rate": S.get("reembody_rate", args.reembody_rate)}
+    strategy = make_strategy(args.strategy, problem, x3_0, **options)
+    run = run_strategy(strategy, d, n_out=s["n_out"])
+    quiet = make_strategy("paper", problem, x3_0)
+    undisturbed = run_strategy(quiet, Disturbance("pulse", 0.0, d.start, d.duration), n_out=2)
+    write_csv(args.csv, {"time": run.t, "r": run.x[0], "v": run.x[1],
+                         "equilibrium": run.x[2], "stiffness": run.x[3],
+                         "energy": run.energy, "disturbance_force": d.force(run.t)})
+    settle = settle_time(run, d.end)
+    chosen = ("" if run.new_start is None else
+              f", re-embodied at {d.end:g} s on x3 = {run.new_start[0]:.6g}, "
+              f"x4 = {run.new_start[1]:.6g}")
+    print(f"strategy {args.strategy}: {d.kind} {d.amplitude:g} N at {d.start:g} s for "
+          f"{d.duration:g} s; E {run.energy[0]:.6g} -> {run.energy[-1]:.6g} (desired "
+          f"{run.E_d:.6g}); within 1 % "
+          + ("never" if settle == float("inf") else f"{settle:.4g} s after the pulse")
+          + f"; J ({problem.cost_label}) = {run.J:.9g} (undisturbed {undisturbed.J:.9g})"
+          f"{chosen}; wrote {args.csv}")
     return 0
