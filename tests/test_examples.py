@@ -24,10 +24,11 @@ ARGS = {
                            "optimal vs first guess"),
     "disturbance_study.py": (["{out}/disturbance.png", "25"], "wrote "),
     "embodied_fmpy.py": (["{out}/embodied_fmpy.png"], "wrote "),
+    "strategy_study.py": (["{out}/strategies.png", "--quick", "--horizon", "12"], "wrote "),
 }
 #: The scripts that take several seconds even so (design_workflow: two designs' physical
 #: plants; disturbance_study: four 25 s runs, two through the FMU).
-SLOW = {"design_workflow.py", "disturbance_study.py"}
+SLOW = {"design_workflow.py", "disturbance_study.py", "strategy_study.py"}
 
 
 def _scripts() -> list:
