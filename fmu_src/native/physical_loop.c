@@ -38,9 +38,9 @@ static void physical_rhs(ode *s, const double *z, double *dz) {
     const double qdot[2] = {z[4], z[5]};
     int i, status = vsa_S(pp->a, pp->p, z[2], z[3], coords);
     if (status == VSA_PLANT_OK) {
-        vsa_control_law(lp->mass, lp->coefficients, lp->n_coefficients, lp->w11, lp->w12,
-                        lp->w22, lp->lambda, lp->fixed_stiffness, z[0], z[1], coords[0],
-                        coords[1], u);
+        vsa_control_law(lp->mass, lp->coefficients, lp->n_coefficients, lp->n_velocity_powers,
+                        lp->w11, lp->w12, lp->w22, lp->lambda, lp->fixed_stiffness, z[0], z[1],
+                        coords[0], coords[1], u);
         status = vsa_power_law_rhs(pp, z, u[0], u[1], dz, tau);
     }
     if (status != VSA_PLANT_OK) {
@@ -111,8 +111,9 @@ int vsa_physical_loop(const vsa_physical_problem *p, double x3_0, double x4_0, l
         if (!(t_eval[i] >= 0.0 && t_eval[i] <= lp->horizon) ||
             (i > 0 && !(t_eval[i] >= t_eval[i - 1])))
             return out->status;
-    vsa_control_law(lp->mass, lp->coefficients, lp->n_coefficients, lp->w11, lp->w12, lp->w22,
-                    lp->lambda, lp->fixed_stiffness, lp->x1_0, lp->x2_0, x3_0, x4_0, u0);
+    vsa_control_law(lp->mass, lp->coefficients, lp->n_coefficients, lp->n_velocity_powers,
+                    lp->w11, lp->w12, lp->w22, lp->lambda, lp->fixed_stiffness, lp->x1_0,
+                    lp->x2_0, x3_0, x4_0, u0);
     if (!isfinite(u0[0]) || !isfinite(u0[1]) ||
         vsa_power_law_initial_state(&p->plant, lp->x1_0, lp->x2_0, x3_0, x4_0, u0[0], u0[1], z)
             != VSA_PLANT_OK)

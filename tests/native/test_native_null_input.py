@@ -23,12 +23,12 @@ INT = ctypes.c_int
 def lib(tmp_path_factory: pytest.TempPathFactory) -> ctypes.CDLL:
     signatures = {
         "vsa_fourier_series": (D, [D, P, INT, D]),
-        "vsa_control_with_null_input": (None, [D, P, INT] + [D] * 4 + [INT] + [D] * 5 + [P]),
-        "vsa_held_control_with_null_input": (None, [D, P, INT] + [D] * 4 + [INT] + [D] * 7
+        "vsa_control_with_null_input": (None, [D, P, INT, INT] + [D] * 4 + [INT] + [D] * 5 + [P]),
+        "vsa_held_control_with_null_input": (None, [D, P, INT, INT] + [D] * 4 + [INT] + [D] * 7
                                              + [P]),
-        "vsa_closed_loop_rhs_with_null_input": (None, [D, P, INT] + [D] * 4 + [INT] + [D] * 4
+        "vsa_closed_loop_rhs_with_null_input": (None, [D, P, INT, INT] + [D] * 4 + [INT] + [D] * 4
                                                 + [P, P]),
-        "vsa_closed_loop_rhs": (None, [D, P, INT] + [D] * 4 + [INT] + [D] * 3 + [P, P]),
+        "vsa_closed_loop_rhs": (None, [D, P, INT, INT] + [D] * 4 + [INT] + [D] * 3 + [P, P]),
     }
     return load_c_twin("vsa_equations.c", tmp_path_factory.mktemp("twin_v"), signatures)
 
@@ -52,8 +52,10 @@ def test_fourier_series_agrees_and_is_the_series(lib: ctypes.CDLL) -> None:
 def test_law_with_null_input_agrees(lib: ctypes.CDLL) -> None:
     rng = np.random.default_rng(11)
     for _ in range(200):
-        n = int(rng.integers(1, 9))
-        c = tuple(float(v) for v in rng.normal(0, 3, n))
+        n, nv = int(rng.integers(1, 9)), int(rng.integers(1, 5))
+        table = rng.normal(0, 3, (n, nv))      # phi(x1, x2): c[i][j] of x1^i x2^j
+        c = tuple(tuple(float(v) for v in row) for row in table)
+        flat = [float(v) for v in table.ravel()]
         x = (*(float(v) for v in rng.normal(0, 2, 3)), float(rng.uniform(0.05, 20)))
         m = float(rng.uniform(0.1, 5))
         w11, w22 = (float(v) for v in rng.uniform(0.2, 5, 2))
@@ -61,11 +63,11 @@ def test_law_with_null_input_agrees(lib: ctypes.CDLL) -> None:
         lam, v, v_mid = float(rng.uniform(0, 3)), float(rng.normal()), float(rng.normal())
         r = out(2)
         for fixed in (0, 1):
-            lib.vsa_control_with_null_input(m, arr(c), n, *w, lam, fixed, v, *x, r)
+            lib.vsa_control_with_null_input(m, arr(flat), n, nv, *w, lam, fixed, v, *x, r)
             py = eq.control_with_null_input(m, c, *w, lam, bool(fixed), v, *x)
             assert agree(list(r), py, RTOL)
             for hold in (0.0, 1e-2):
-                lib.vsa_held_control_with_null_input(m, arr(c), n, *w, lam, fixed, hold, v,
+                lib.vsa_held_control_with_null_input(m, arr(flat), n, nv, *w, lam, fixed, hold, v,
                                                      v_mid, *x, r)
                 py = eq.held_control_with_null_input(m, c, *w, lam, bool(fixed), hold, v,
                                                      v_mid, *x)
@@ -81,10 +83,10 @@ def test_law_with_null_input_agrees(lib: ctypes.CDLL) -> None:
         # the closed loop's rhs: with v = 0 bit for bit the engine's
         y = arr((*x, 0.0, 0.0, 0.0))
         d0, dv = out(7), out(7)
-        lib.vsa_closed_loop_rhs(m, arr(c), n, *w, lam, 0, 0.1, 2.0, 0.3, y, d0)
-        lib.vsa_closed_loop_rhs_with_null_input(m, arr(c), n, *w, lam, 0, 0.0, 0.1, 2.0, 0.3,
+        lib.vsa_closed_loop_rhs(m, arr(flat), n, nv, *w, lam, 0, 0.1, 2.0, 0.3, y, d0)
+        lib.vsa_closed_loop_rhs_with_null_input(m, arr(flat), n, nv, *w, lam, 0, 0.0, 0.1, 2.0, 0.3,
                                                 y, dv)
         assert list(d0) == list(dv)
-        lib.vsa_closed_loop_rhs_with_null_input(m, arr(c), n, *w, lam, 0, v, 0.1, 2.0, 0.3,
+        lib.vsa_closed_loop_rhs_with_null_input(m, arr(flat), n, nv, *w, lam, 0, v, 0.1, 2.0, 0.3,
                                                 y, dv)
         assert agree(list(dv)[2:4], u, RTOL)

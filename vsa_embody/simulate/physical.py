@@ -193,7 +193,7 @@ def _result(problem: Problem, design: Design, servo: Servo, plant: PhysicalPlant
     outputs = {name: np.array([row[name] for row in rows]) for name in rows[0]}
     u = np.array(us, dtype=float).T
     h = eq.manifold_residual(problem.mass, problem.motion.coefficients, outputs["position"],
-                             outputs["equilibrium"], outputs["stiffness"])
+                             outputs["velocity"], outputs["equilibrium"], outputs["stiffness"])
     terms = np.asarray(terms, dtype=float)
     return PhysicalResult(
         t=t, outputs=outputs, u=u, h=h, spring_state=np.array(ss, dtype=float).T,

@@ -57,7 +57,7 @@ def orbit_action(problem: Problem, n: int = 20001) -> tuple[float, float]:
     c = problem.motion.coefficients
 
     def f(_t, y):
-        return [y[1], eq.phi(c, y[0]), y[1] * y[1]]
+        return [y[1], eq.phi(c, y[0], y[1]), y[1] * y[1]]
 
     def back(_t, y):  # x2 crosses x2° upwards again: one period
         return y[1] - problem.x2_0 if _t > 1e-6 else 1.0
@@ -91,6 +91,8 @@ class Strategy:
     #: restore keeps h̃ = 0 at this rate [1/s] (the pulse, which the law does not see,
     #: leaves h̃ off zero)
     restore_lambda: float = 2.0
+    #: restore's phĩ table (:func:`restore_coefficients`); None for the other strategies
+    law_coefficients: tuple | None = None
 
     def reference(self, t: float) -> tuple[float, float]:
         """The cost's (x3°, x4°): the embodiment's start, for every strategy."""
@@ -113,7 +115,7 @@ class Strategy:
         """dx4*/dt of the new embodiment on the same (x1, x2): the v = 0 law there."""
         p = self.problem
         c = p.motion.coefficients
-        x3s = eq.manifold_equilibrium(p.mass, c, x1, x4s)
+        x3s = eq.manifold_equilibrium(p.mass, c, x1, x2, x4s)
         return eq.nominal_control(p.mass, c, *p.metric, 0.0, x1, x2, x3s, x4s)[1]
 
     def extra_rhs(self, t: float, x1, x2, z) -> list[float]:
@@ -122,24 +124,25 @@ class Strategy:
         return [0.0]
 
     def _restore(self, x1, x2, x3, x4) -> tuple[float, float]:
-        """Energy shaping: keep h̃ = h − g = 0, g = −κ x2 (E − E_d), at rate λ."""
+        """Energy shaping: the paper's law for phĩ(x1, x2) (:func:`restore_coefficients`)
+        at rate λ_r, which keeps h̃ = h − g = 0 (the pulse, which the law does not see,
+        leaves h̃ off zero)."""
         p = self.problem
-        m, c, k = p.mass, p.motion.coefficients, self.kappa
-        err = 0.5 * x2 * x2 - _potential(c, x1) - self.E_d
-        g = -k * x2 * err
-        a = x4 * (x3 - x1) / m                      # x2' the law sees (no force)
-        g_dot = k * x2 * eq.phi(c, x1) * x2 - k * (err + x2 * x2) * a
-        h = eq.manifold_residual(m, c, x1, x3, x4)
-        drive = eq.drift_derivative(m, c, x1, x2, x4) - g_dot + self.restore_lambda * (h - g)
-        return min_norm(p, x1, x3, x4, drive)
+        return eq.nominal_control(p.mass, self.law_coefficients, *p.metric,
+                                  self.restore_lambda, x1, x2, x3, x4)
 
 
-def _potential(c, x1) -> float:
-    """Φ(x1) = Σ c_i x1^(i+1)/(i+1) (scalar; :func:`.disturbance.potential` vectorised)."""
-    acc = 0.0
-    for i in range(len(c) - 1, -1, -1):
-        acc = acc * x1 + c[i] / (i + 1)
-    return acc * x1
+def restore_coefficients(c, kappa: float, E_d: float) -> tuple[tuple[float, ...], ...]:
+    """The table c̃[i][j] of x1^i x2^j of phĩ = phi(x1) − κ x2 (x2²/2 − Φ(x1) − E_d),
+    Φ(x1) = Σ c_i x1^(i+1)/(i+1): the restore strategy's desired dynamics, a polynomial in
+    (x1, x2) like a limit cycle's (columns x2^0 … x2^3, rows x1^0 … x1^len(c))."""
+    rows = [[0.0, 0.0, 0.0, 0.0] for _ in range(len(c) + 1)]
+    for i, ci in enumerate(c):
+        rows[i][0] = float(ci)
+        rows[i + 1][1] = kappa * float(ci) / (i + 1)
+    rows[0][1] += kappa * E_d
+    rows[0][3] = -0.5 * kappa
+    return tuple(tuple(r) for r in rows)
 
 
 def make_strategy(name: str, problem: Problem, x3_0: float, *,
@@ -151,11 +154,16 @@ def make_strategy(name: str, problem: Problem, x3_0: float, *,
     reembody_rate = check_finite("reembody rate", reembody_rate, positive=True)
     x4_0 = problem.stiffness_on_manifold(x3_0)
     E_d = float(desired_energy(problem, problem.x1_0, problem.x2_0))
-    kappa = 0.0
+    kappa, table = 0.0, None
     if name == "restore":
+        if problem.motion.velocity_dependent:
+            raise ProblemError("restore shapes the energy x2²/2 − Φ(x1) of a motion "
+                               "x1'' = phi(x1); this motion's phi depends on x2")
         action, _P = orbit_action(problem)
         kappa = restore_rate / action
-    return Strategy(name, problem, x3_0, x4_0, E_d, kappa=kappa, reembody_rate=reembody_rate)
+        table = restore_coefficients(problem.motion.coefficients, kappa, E_d)
+    return Strategy(name, problem, x3_0, x4_0, E_d, kappa=kappa, reembody_rate=reembody_rate,
+                    law_coefficients=table)
 
 
 @dataclass
@@ -324,4 +332,4 @@ def pulse_for(problem: Problem, x3_0: float, fraction: float, start: float,
 
 __all__ = ["BAND", "STRATEGIES", "Strategy", "StrategyRun", "make_strategy", "min_norm",
            "orbit_action", "physical_strategy", "pulse_for", "reembody_start",
-           "run_strategy", "settle_time"]
+           "restore_coefficients", "run_strategy", "settle_time"]
