@@ -12,7 +12,8 @@
 
 #include "vsa_equations.h"
 
-#define NY_MAX VSA_PHYSICAL_N_STATES
+/* the loop's 13 states, and a piece's target stiffness x4* (vsa_physical_piece) */
+#define NY_MAX (VSA_PHYSICAL_N_STATES + 1)
 
 #include "dop853.h"
 
@@ -152,4 +153,90 @@ long vsa_physical_loop_batch(long n, const vsa_physical_problem *p, const double
         if (vsa_physical_loop(&p[i], x3_0[i], x4_0[i], 0, NULL, NULL, &out[i]) == VSA_LOOP_OK)
             ok++;
     return ok;
+}
+
+/* A piece's context: the run's, and the force and the tracking rate of the stiffness. */
+typedef struct {
+    physical_ctx run;  /* first member */
+    double force, track_rate;
+} piece_ctx;
+
+/* d/dt of a piece's 14 states: physical_rhs's 13 under the law (+ n v when tracking x4*),
+ * the force on the load, and x4*'. */
+static void piece_rhs(ode *s, const double *z, double *dz) {
+    const piece_ctx *pc = (const piece_ctx *)s;
+    const vsa_loop_problem *lp = &pc->run.p->loop;
+    const VsaPlantParams *pp = &pc->run.p->plant;
+    double coords[2], u[2], tau[2], star_rate = 0.0;
+    const double qdot[2] = {z[4], z[5]};
+    int i, status = vsa_S(pp->a, pp->p, z[2], z[3], coords);
+    if (status == VSA_PLANT_OK) {
+        vsa_control_law(lp->mass, lp->coefficients, lp->n_coefficients, lp->n_velocity_powers,
+                        lp->w11, lp->w12, lp->w22, lp->lambda, lp->fixed_stiffness, z[0], z[1],
+                        coords[0], coords[1], u);
+        if (pc->track_rate > 0.0) {
+            double x3s, us[2], nvec[2], v;
+            x3s = vsa_manifold_equilibrium(lp->mass, lp->coefficients, lp->n_coefficients,
+                                           lp->n_velocity_powers, z[0], z[1], z[13]);
+            vsa_nominal_control(lp->mass, lp->coefficients, lp->n_coefficients,
+                                lp->n_velocity_powers, lp->w11, lp->w12, lp->w22, 0.0, z[0],
+                                z[1], x3s, z[13], us);
+            star_rate = us[1];
+            vsa_null_direction(lp->w11, lp->w12, lp->w22, z[0], coords[0], coords[1], nvec);
+            v = (star_rate - u[1] - pc->track_rate * (coords[1] - z[13])) / nvec[1];
+            u[0] = u[0] + nvec[0] * v;
+            u[1] = u[1] + nvec[1] * v;
+        }
+        status = vsa_power_law_rhs(pp, z, u[0], u[1], dz, tau);
+    }
+    if (status != VSA_PLANT_OK) {
+        s->domain = 1;
+        for (i = 0; i <= NZ; i++) dz[i] = NAN;
+        return;
+    }
+    dz[1] += pc->force / lp->mass;
+    vsa_motor_work_rates(tau, qdot, dz + VSA_PLANT_N_STATES);
+    vsa_cost_terms(lp->w11, lp->w12, lp->w22, pc->run.x3_0, pc->run.x4_0, coords[0], coords[1],
+                   u[0], u[1], dz + VSA_PLANT_N_STATES + VSA_PLANT_N_WORK);
+    dz[NZ] = star_rate;
+}
+
+int vsa_physical_piece(const vsa_physical_problem *p, double x3_ref, double x4_ref,
+                       double force, double duration, double track_rate, double *z,
+                       vsa_physical_result *out) {
+    const vsa_loop_problem *lp = &p->loop;
+    piece_ctx ctx;
+    ode_progress pr;
+    int i, status;
+
+    memset(out, 0, sizeof *out);
+    out->status = VSA_LOOP_BAD_INPUT;
+    if (!vsa_loop_problem_ok(lp) || !plant_ok(p) || !isfinite(x3_ref) || !isfinite(x4_ref) ||
+        !isfinite(force) || !(duration >= 0.0) || !isfinite(duration) ||
+        !(track_rate >= 0.0) || !isfinite(track_rate) || !z || !all_finite(z, NZ + 1))
+        return out->status;
+    memset(&ctx, 0, sizeof ctx);
+    memset(&pr, 0, sizeof pr);
+    ctx.run.p = p;
+    ctx.run.x3_0 = x3_ref;
+    ctx.run.x4_0 = x4_ref;
+    ctx.force = force;
+    ctx.track_rate = track_rate;
+    status = duration > 0.0
+        ? dop853_solve(&ctx.run.base, NZ + 1, piece_rhs, z, duration, lp->rtol, lp->atol,
+                       lp->max_steps, NULL, NULL, &pr)
+        : VSA_LOOP_OK;
+    if (status == VSA_LOOP_STEP_TOO_SMALL && ctx.run.base.domain_seen)
+        status = VSA_LOOP_STIFFNESS_ZERO;
+    for (i = 0; i < VSA_PLANT_N_STATES; i++) out->y[i] = z[i];
+    out->motor_work[0] = z[8];
+    out->motor_work[1] = z[9];
+    for (i = 0; i < 3; i++) out->cost_terms[i] = z[10 + i];
+    out->J = lp->weights[0] * z[10] + lp->weights[1] * z[11] + lp->weights[2] * z[12];
+    out->t_end = pr.t;
+    out->nfev = ctx.run.base.nfev;
+    out->nsteps = pr.nsteps;
+    out->nrejected = pr.nrejected;
+    out->status = status;
+    return status;
 }

@@ -22,7 +22,7 @@
 #include "vsa_physical.h"
 
 /* Version of the two structs below; the Python side checks it and their sizes. */
-#define VSA_PHYSICAL_ABI_VERSION 1
+#define VSA_PHYSICAL_ABI_VERSION 2
 /* The physical loop's state: 8 plant states, E_abs, E_sum, three cost integrals. */
 #define VSA_PHYSICAL_N_STATES 13
 
@@ -64,5 +64,18 @@ VSA_LOOP_API int vsa_physical_loop(const vsa_physical_problem *p, double x3_0, d
 VSA_LOOP_API long vsa_physical_loop_batch(long n, const vsa_physical_problem *p,
                                           const double *x3_0, const double *x4_0,
                                           vsa_physical_result *out);
+
+/* One piece of a run under a constant force on the load (the strategies after a disturbance,
+ * vsa_embody/simulate/strategies.py): integrates z, the 13 states followed by the target
+ * stiffness x4* (14 numbers, in place), for `duration` seconds.  The law is vsa_control_law
+ * of p->loop (its coefficients and lambda) at (r, v, r-bar(q), k(q)); with track_rate > 0
+ * the null-space input v = (x4*' - u2 - track_rate (k - x4*)) / n2 moves the stiffness onto
+ * x4*(t), the v = 0 law's stiffness on the manifold point (x1 + m phi / x4*, x4*), which
+ * z[13] integrates (x4*' = 0 for track_rate = 0).  The force adds force / m to r''; the
+ * cost integrals are about (x3_ref, x4_ref).  out as vsa_physical_loop's (t_end from the
+ * piece's start; no samples).  Returns out->status. */
+VSA_LOOP_API int vsa_physical_piece(const vsa_physical_problem *p, double x3_ref, double x4_ref,
+                                    double force, double duration, double track_rate, double *z,
+                                    vsa_physical_result *out);
 
 #endif /* VSA_PHYSICAL_LOOP_H */

@@ -164,7 +164,9 @@ def motion_from_parameters(value: Callable[[str], float]) -> Motion:
 
 
 def controller_start_values(problem: Problem, x0: tuple[float, ...]) -> dict[str, float]:
-    """The controller's parameters and inputs for a problem and initial state x0."""
+    """The controller's parameters and inputs for a problem and initial state x0, in the
+    contract's order; the periodic null-space input is off (``v_period`` and its
+    coefficients 0: the paper's law)."""
     w = problem.weights
     values: dict[str, float] = {"mass": problem.mass}
     values.update(phi_parameters(problem.motion))
@@ -175,4 +177,5 @@ def controller_start_values(problem: Problem, x0: tuple[float, ...]) -> dict[str
                   equilibrium_start=x0[2], stiffness_start=x0[3], position_start=x0[0],
                   velocity_start=x0[1])
     values.update(zip(PLANT_OUTPUTS, x0, strict=True))
-    return values
+    values.update((n, 0.0) for n in CONTROLLER_PARAMETERS if n.startswith("v_"))
+    return {name: values[name] for name in (*CONTROLLER_PARAMETERS, *PLANT_OUTPUTS)}

@@ -34,7 +34,7 @@ from ..settings import get
 from . import compiled as C
 
 #: Must equal VSA_PHYSICAL_ABI_VERSION of physical_loop.h.
-ABI_VERSION = 1
+ABI_VERSION = 2
 #: The loop's states: the plant's 8, E_abs, E_sum, the three cost integrals.
 N_STATES = 13
 #: Spring laws of the C plant (VSA_LAW_* of vsa_physical.h).
@@ -92,6 +92,9 @@ def load(models: str | os.PathLike | None = None) -> ctypes.CDLL:
     lib.vsa_physical_loop_batch.argtypes = [ctypes.c_long, ctypes.c_void_p, ctypes.c_void_p,
                                             ctypes.c_void_p, ctypes.c_void_p]
     lib.vsa_physical_loop_batch.restype = ctypes.c_long
+    lib.vsa_physical_piece.argtypes = [ctypes.POINTER(_PhysicalProblem)] + [ctypes.c_double] * 5 \
+        + [ctypes.c_void_p, ctypes.c_void_p]
+    lib.vsa_physical_piece.restype = ctypes.c_int
     _READY.add(id(lib))
     return lib
 
@@ -213,6 +216,36 @@ def compiled_physical_run(problem: Problem, design: Design, x3_0: float, x4_0: f
                                message=msg.replace("stiffness x4", "the plant's stiffness"))
 
 
+class PhysicalPieces:
+    """A physical run in pieces of constant force on the load (``vsa_physical_piece``): the
+    law of ``problem`` (its coefficients, lambda) on ``design``'s plant, the cost about
+    (x3_ref, x4_ref); :meth:`advance` integrates the 14 numbers ``state`` (the 13 of the
+    loop, then the target stiffness x4* that a tracking rate > 0 follows) in place.  The
+    strategies after a disturbance (:func:`vsa_embody.simulate.strategies.physical_strategy`).
+    """
+
+    def __init__(self, problem: Problem, design: Design, servo: Servo, state, *,
+                 rtol: float | None = None, atol: float | None = None,
+                 max_steps: int | None = None, models: str | os.PathLike | None = None):
+        rtol, atol, max_steps, _ = _tolerances(rtol, atol, max_steps, 1)
+        self._lib = load(models)
+        self._pp = _physical_problem(problem, design, servo, rtol, atol, max_steps)
+        self.state = np.ascontiguousarray(np.asarray(state, dtype=float).copy())
+        if self.state.shape != (N_STATES + 1,):
+            raise ProblemError(f"a piece's state has {N_STATES + 1} numbers, got "
+                               f"{self.state.shape}")
+
+    def advance(self, duration: float, force: float, x3_ref: float, x4_ref: float,
+                track_rate: float = 0.0) -> np.void:
+        """Integrate ``duration`` seconds under ``force`` [N]; the engine's result record
+        (status 0 ok; :data:`~vsa_embody.simulate.compiled.STATUS`)."""
+        out = np.zeros(1, dtype=RESULT_DTYPE)
+        self._lib.vsa_physical_piece(ctypes.byref(self._pp), float(x3_ref), float(x4_ref),
+                                     float(force), float(duration), float(track_rate),
+                                     self.state.ctypes.data, out.ctypes.data)
+        return out[0]
+
+
 def _broadcast(name: str, value, n: int) -> list:
     if isinstance(value, (list, tuple)):
         if len(value) != n:
@@ -322,6 +355,6 @@ def compiled_physical_batch(problems: Problem | Sequence[Problem],
         nsteps=out["nsteps"].astype(int))
 
 
-__all__ = ["CompiledPhysicalBatch", "CompiledPhysicalRun", "availability",
+__all__ = ["CompiledPhysicalBatch", "CompiledPhysicalRun", "PhysicalPieces", "availability",
            "compiled_physical_batch", "compiled_physical_run", "load", "plant_law",
            "unsupported_reason"]

@@ -33,7 +33,7 @@ from scipy.integrate import solve_ivp
 
 from ..errors import InfeasibleError, ProblemError
 from ..model import equations as eq
-from ..model.problem import Problem, check_finite
+from ..model.problem import Motion, Problem, check_finite
 from .disturbance import Disturbance, desired_energy
 
 #: The strategies, in the order the study reports them.
@@ -258,10 +258,16 @@ def run_strategy(strategy: Strategy, disturbance: Disturbance, *, n_out: int = 4
 
 
 def physical_strategy(strategy: Strategy, disturbance: Disturbance, design, *,
-                      rtol: float | None = None, atol: float | None = None) -> float:
+                      rtol: float | None = None, atol: float | None = None,
+                      engine: str | None = None) -> float:
     """Motor work E_abs = ∫ |τ·q'| dt [J] of ``design``'s physical plant under the strategy
     and the force on the load (the law sees r, r', r̄(q), k(q); reembody takes the ideal
-    run's decision, ``strategy.new_start``, at the same time)."""
+    run's decision, ``strategy.new_start``, at the same time).
+
+    ``engine``: ``"compiled"`` (``vsa_physical_piece`` of the compiled engine, one call per
+    piece of the force), ``"reference"`` (scipy on the Python plant) or None (the compiled
+    engine where it is built and has the design's spring law, else the reference).
+    """
     from ..designs import plant_equations as pe
     from ..designs.physical import PhysicalPlant, Servo
     from ..settings import get
@@ -274,7 +280,11 @@ def physical_strategy(strategy: Strategy, disturbance: Disturbance, design, *,
     u0 = s.law(0.0, x1, x2, x3, x4, (0.0,))
     start = plant.initial_state(x1, x2, x3, x4, *u0)
     n = len(start)                       # the plant's states; then z (x4*), the motor work
-    y = np.array([*start, s.new_start[1] if s.new_start is not None else 0.0, 0.0])
+    z0 = s.new_start[1] if s.new_start is not None else 0.0
+    if _physical_engine(engine, s, design):
+        return _compiled_physical_strategy(s, disturbance, design, servo, start, z0, rtol,
+                                           atol)
+    y = np.array([*start, z0, 0.0])
     for a, b, f in _segments(disturbance, p.horizon):
 
         def rhs(t, q, f=f):
@@ -294,6 +304,54 @@ def physical_strategy(strategy: Strategy, disturbance: Disturbance, design, *,
                                   f"[{a:g}, {b:g}] s: {sol.message}")
         y = sol.y[:, -1].copy()
     return float(y[n + 1])
+
+
+#: The values of ``physical_strategy(engine=...)``.
+PHYSICAL_ENGINES = ("reference", "compiled")
+
+
+def _law_problem(s: Strategy) -> Problem:
+    """The problem whose paper's law (its phi, its lambda) is the strategy's law without v:
+    restore's phĩ at λ_r, the problem itself for the others."""
+    if s.law_coefficients is None:
+        return s.problem
+    return s.problem.with_(motion=Motion.polynomial(s.law_coefficients),
+                           stabilisation=s.restore_lambda)
+
+
+def _physical_engine(engine: str | None, s: Strategy, design) -> bool:
+    """Whether :func:`physical_strategy` runs on the compiled engine."""
+    if engine is not None and engine not in PHYSICAL_ENGINES:
+        raise ProblemError(f"unknown engine {engine!r} for the physical plant; choose "
+                           f"{' or '.join(PHYSICAL_ENGINES)} (or leave it out)")
+    if engine == "reference":
+        return False
+    from . import compiled_physical as cp
+    reason = cp.unsupported_reason(_law_problem(s), design)
+    if engine == "compiled":
+        if reason is not None:
+            raise ProblemError(f"engine='compiled' cannot run this physical plant: {reason}")
+        cp.load()
+        return True
+    return reason is None and cp.availability()[0]
+
+
+def _compiled_physical_strategy(s: Strategy, disturbance: Disturbance, design, servo, start,
+                                z0: float, rtol: float, atol: float) -> float:
+    """:func:`physical_strategy` on the compiled engine, one ``vsa_physical_piece`` per piece."""
+    from . import compiled as C
+    from .compiled_physical import PhysicalPieces
+    p = s.problem
+    run = PhysicalPieces(_law_problem(s), design, servo, [*start, 0.0, 0.0, 0.0, 0.0, 0.0, z0],
+                         rtol=rtol, atol=atol)
+    for a, b, f in _segments(disturbance, p.horizon):
+        rate = s.reembody_rate if s.name == "reembody" and a >= s.t_on else 0.0
+        rec = run.advance(b - a, f, s.x3_0, s.x4_0, rate)
+        if int(rec["status"]) != C.OK:
+            raise InfeasibleError(f"strategy {s.name}: physical plant failed on "
+                                  f"[{a:g}, {b:g}] s: {C.STATUS.get(int(rec['status']))} "
+                                  f"after {float(rec['t_end']):.6g} s")
+    return float(run.state[8])
 
 
 def settle_time(run: StrategyRun, after: float, band: float = BAND) -> float:
