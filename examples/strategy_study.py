@@ -2,10 +2,11 @@
 
 Pulses of 0.1 s on the load that add or remove 5 % and 20 % of the desired energy E_d, at two
 phases of the orbit, against the strategies of :mod:`vsa_embody.simulate.strategies`
-(paper, reembody, restore).  For each: the time from the pulse's end until E stays within
-1 % of E_d ("never"), J over the horizon against the undisturbed J, and the motor work of
-the physical plant (antagonistic-quadratic design) under the same law and force.  Prints the
-Markdown table and draws E(t), x3(t) and x4(t) per strategy for one case.
+(paper, reembody, restore, limitcycle).  For each: the time from the pulse's end until E
+stays within 1 % of E_d ("never"; limitcycle: the cycle's measure), J over the horizon
+against the strategy's undisturbed J, and the motor work of the physical plant
+(antagonistic-quadratic design, the compiled engine where built) under the same law and
+force.  Prints the Markdown table and draws E(t), x3(t) and x4(t) per strategy for one case.
 
     python examples/strategy_study.py [FIGURE.png] [--horizon T] [--quick]
 """
@@ -14,6 +15,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import sys
 import time
 
 from vsa_embody import Motion, Problem
@@ -38,7 +40,7 @@ PHASES = (0.25, 0.6)     # of the period, from the pulse's start time's whole pe
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("figure", nargs="?", default="docs/images/strategies.png")
-    ap.add_argument("--horizon", type=float, default=40.0)
+    ap.add_argument("--horizon", type=float, default=100.0, help="T [s] (the paper's 100)")
     ap.add_argument("--quick", action="store_true", help="one case, no physical plant")
     ap.add_argument("--phases", type=float, nargs="+", default=list(PHASES),
                     help="phases of the pulse's start, fractions of the period")
@@ -53,12 +55,15 @@ def main() -> None:
         s = make_strategy(name, p, X3_0)
         none = Disturbance("pulse", 0.0, 2 * P, DURATION)
         base[name] = (run_strategy(s, none, n_out=2).J,
-                      None if args.quick else physical_strategy(s, none, design, rtol=1e-7,
-                                                                atol=1e-9))
-    J0, W0 = base["paper"]
-    print(f"undisturbed (T = {p.horizon:g} s, x3° = {X3_0}): J = {J0:.4f}, motor work "
-          f"{W0 if W0 is None else f'{W0:.1f} J'}; restore undisturbed J = "
-          f"{base['restore'][0]:.4f}")
+                      None if args.quick else physical_strategy(s, none, design))
+    lc = make_strategy("limitcycle", p, X3_0)
+    cyc = lc.cycle
+    print(f"limit cycle: mu = {cyc.mu:.6g}, omega = {cyc.omega:.6g} rad/s, a = {cyc.a:.6g}, "
+          f"x0 = {cyc.x0:.6g} (period {cyc.period:.6g} s, amplitude {cyc.amplitude:.6g}, fit "
+          f"residual {cyc.residual:.2g}); its x3° = {lc.x3_0:.6g}, x4° = {lc.x4_0:.6g}")
+    for name, (J, W) in base.items():
+        print(f"undisturbed {name} (T = {p.horizon:g} s): J = {J:.4f}, motor work "
+              + ("-" if W is None else f"{W:.1f} J"))
     print("| pulse | strategy | E after pulse | E at T | within 1 % after | J | J / J_undist. "
           "| motor work [J] |")
     print("|---|---|---:|---:|---:|---:|---:|---:|")
@@ -72,17 +77,17 @@ def main() -> None:
                 t0 = time.perf_counter()
                 s = make_strategy(name, p, X3_0)
                 r = run_strategy(s, d)
-                work = None if args.quick else physical_strategy(s, d, design, rtol=1e-7,
-                                                                 atol=1e-9)
+                work = None if args.quick else physical_strategy(s, d, design)
                 settle = settle_time(r, d.end)
                 i_end = int((r.t <= d.end).sum())
                 print(f"| {frac:+.0%} at {phase:g} P ({d.amplitude:+.3f} N) | {name} | "
                       f"{r.energy[i_end]:.4f} | {r.energy[-1]:.4f} | "
                       + ("never" if math.isinf(settle) else f"{settle:.2f} s")
-                      + f" | {r.J:.4f} | {r.J / J0:.4f} | "
+                      + f" | {r.J:.4f} | {r.J / base[name][0]:.4f} | "
                       + ("" if work is None else f"{work:.1f}") + " |", flush=True)
                 runs[name] = r
-                _ = time.perf_counter() - t0
+                print(f"  ({name}: {time.perf_counter() - t0:.1f} s)", file=sys.stderr,
+                      flush=True)
             if shown is None or (frac == 0.2 and phase == phases[0]):
                 shown = (d, frac, phase, runs)
     d, frac, phase, runs = shown
@@ -96,7 +101,7 @@ def main() -> None:
     for ax in axes:
         ax.axvline(d.start, color="0.5", ls=":", lw=0.8)
         ax.grid(alpha=0.3)
-    axes[0].set_ylabel("E = x2²/2 − Φ(x1)")
+    axes[0].set_ylabel("E = x2²/2 − Φ(x1)\n(limitcycle: its measure)")
     axes[1].set_ylabel("x3 = r̄ [m]")
     axes[2].set_ylabel("x4 = k [N/m]")
     axes[2].set_xlabel("t [s]")

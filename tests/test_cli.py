@@ -97,7 +97,7 @@ def test_simulate_writes_csv_and_plot(tmp_path):
     (["optimize", "--horizon", "-1"], 2, "horizon T must be > 0"),
     (["optimize", "--metric", "1", "-4"], 2, "metric W must be positive definite"),
     (["optimize", "--rtol", "0"], 2, "rtol must be > 0"),
-    (["optimize", "--motion", "vanderpol"], 2, "unknown motion 'vanderpol'"),
+    (["optimize", "--motion", "lorenz"], 2, "unknown motion 'lorenz'"),
     (["optimize", "--cost", "half"], 2, "unknown cost preset 'half'"),
     (["optimize", "--scenario", "/nonexistent.toml"], 2, "not found"),
 ])

@@ -230,11 +230,13 @@ _REGISTRY: tuple[Setting, ...] = (
             default_text="from the manifold"),
     Setting("n_out", 2001, "int", "output points", low=2, high=_MAX_N_OUT, group=_RUN),
     Setting("strategy", None, "str", "simulate --disturbance: what the actuator does after "
-            "the disturbance (docs/disturbance.md)", choices=("paper", "reembody", "restore"),
+            "the disturbance (docs/disturbance.md)",
+            choices=("paper", "reembody", "restore", "limitcycle"),
             group=_RUN, layered=False, cli={"choices": True},
             default_text="the paper's law, checked against the EmbodiedActuator FMU"),
     Setting("restore_rate", 1.0, "float", "strategy restore: e-folds of the energy error per "
-            "period of the desired motion (gain kappa = rate / the orbit's integral of x2^2)",
+            "period of the desired motion (gain kappa = rate / the orbit's integral of x2^2); "
+            "limitcycle: of a perturbation of the cycle",
             low=0.0, high=20.0, group=_RUN, layered=False),
     Setting("reembody_rate", 5.0, "float", "strategy reembody: rate of the null-space move "
             "onto the new embodiment's stiffness", "1/s", low=0.0, high=1000.0, group=_RUN,

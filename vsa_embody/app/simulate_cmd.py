@@ -204,7 +204,7 @@ def _simulate_strategy(args: argparse.Namespace, s: dict, problem, x3_0: float) 
                "reembody_rate": S.get("reembody_rate", args.reembody_rate)}
     strategy = make_strategy(args.strategy, problem, x3_0, **options)
     run = run_strategy(strategy, d, n_out=s["n_out"])
-    quiet = make_strategy("paper", problem, x3_0)
+    quiet = make_strategy(args.strategy, problem, x3_0, **options)
     undisturbed = run_strategy(quiet, Disturbance("pulse", 0.0, d.start, d.duration), n_out=2)
     write_csv(args.csv, {"time": run.t, "r": run.x[0], "v": run.x[1],
                          "equilibrium": run.x[2], "stiffness": run.x[3],

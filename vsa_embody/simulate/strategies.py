@@ -15,7 +15,12 @@ docs/math.md, "After a disturbance"):
   x1'' = phi(x1) whatever v is), so the law embodies phĩ(x1, x2) = phi(x1) − κ x2 (E − E_d)
   instead, whose h̃ = 0 gives dE/dt = −κ x2² (E − E_d): the desired orbit E = E_d is the
   same and attracting.  κ = ``restore.rate`` / ∮ x2² dt of the desired orbit, so the energy
-  error falls by e^rate per period.
+  error falls by e^rate per period;
+- ``limitcycle``: the paper's law for another desired motion, an attracting limit cycle with
+  the orbit's period and amplitude (:mod:`.matched_cycle`: a Van der Pol oscillator fitted
+  by root-finding, whose perturbations fall by e^rate per period, ``restore.rate`` again),
+  from its own best v = 0 embodiment; the push is forgotten by the motion itself.  Its
+  "energy" is the cycle's radial measure :func:`.matched_cycle.cycle_energy`.
 
 :func:`run_strategy` integrates the ideal actuator (eq. 10) under a strategy and a force
 (scipy DOP853, one segment per piece of the force), :func:`physical_strategy` the physical
@@ -37,7 +42,7 @@ from ..model.problem import Motion, Problem, check_finite
 from .disturbance import Disturbance, desired_energy
 
 #: The strategies, in the order the study reports them.
-STRATEGIES = ("paper", "reembody", "restore")
+STRATEGIES = ("paper", "reembody", "restore", "limitcycle")
 #: Band of "restored": |E − E_d| <= BAND |E_d|.
 BAND = 0.01
 
@@ -93,6 +98,14 @@ class Strategy:
     restore_lambda: float = 2.0
     #: restore's phĩ table (:func:`restore_coefficients`); None for the other strategies
     law_coefficients: tuple | None = None
+    #: limitcycle's cycle (its problem's motion), whose measure replaces the energy
+    cycle: object | None = None
+
+    def energy(self, x1, x2):
+        """E = x2²/2 − Φ(x1) of the desired orbit, or the cycle's measure (limitcycle)."""
+        if self.cycle is not None:
+            return self.cycle.energy(self.E_d, x1, x2)
+        return desired_energy(self.problem, x1, x2)
 
     def reference(self, t: float) -> tuple[float, float]:
         """The cost's (x3°, x4°): the embodiment's start, for every strategy."""
@@ -147,13 +160,19 @@ def restore_coefficients(c, kappa: float, E_d: float) -> tuple[tuple[float, ...]
 
 def make_strategy(name: str, problem: Problem, x3_0: float, *,
                   restore_rate: float = 1.0, reembody_rate: float = 5.0) -> Strategy:
-    """The strategy ``name`` for the embodiment x3° of ``problem`` (E_d its start's energy)."""
+    """The strategy ``name`` for the embodiment x3° of ``problem`` (E_d its start's energy);
+    ``limitcycle`` runs its own problem and embodiment (:func:`limit_cycle_embodiment`)."""
     if name not in STRATEGIES:
         raise ProblemError(f"unknown strategy {name!r}; choose one of {', '.join(STRATEGIES)}")
     restore_rate = check_finite("restore rate", restore_rate, nonnegative=True)
     reembody_rate = check_finite("reembody rate", reembody_rate, positive=True)
-    x4_0 = problem.stiffness_on_manifold(x3_0)
     E_d = float(desired_energy(problem, problem.x1_0, problem.x2_0))
+    if name == "limitcycle":
+        cycle, lc_problem, lc_x3 = limit_cycle_embodiment(problem, restore_rate,
+                                                          Strategy.restore_lambda)
+        return Strategy(name, lc_problem, lc_x3, lc_problem.stiffness_on_manifold(lc_x3), E_d,
+                        cycle=cycle)
+    x4_0 = problem.stiffness_on_manifold(x3_0)
     kappa, table = 0.0, None
     if name == "restore":
         if problem.motion.velocity_dependent:
@@ -192,26 +211,55 @@ def reembody_start(strategy: Strategy, t_on: float, x1: float, x2: float,
     the manifold) from which the paper's law over the rest of the horizon [t_on, T] costs
     least, J of the same cost (the reference (x3°, x4°) unchanged); bounded Brent over x3
     on the feasible side (:meth:`Problem.feasible_interval`), 0.02 to 4 from x1."""
-    from scipy.optimize import minimize_scalar
     p = strategy.problem
     rest = p.with_(x1_0=float(x1), x2_0=float(x2), horizon=p.horizon - t_on)
-    lo, hi = rest.feasible_interval()
+    x3 = best_start(rest, strategy.reference(t_on))
+    return x3, float(rest.stiffness_on_manifold(x3))
+
+
+def best_start(problem: Problem, reference: tuple[float, float] | None = None) -> float:
+    """The x3° (x4° on the manifold) from which the paper's law over ``problem``'s horizon
+    costs least, J about ``reference`` (None: about the start itself); bounded Brent over
+    x3 on the feasible side (:meth:`Problem.feasible_interval`), 0.02 to 4 from x1°."""
+    from scipy.optimize import minimize_scalar
+    x1 = problem.x1_0
+    lo, hi = problem.feasible_interval()
     # the feasible side, from 0.02 to 4 (in x1's units) away from x1: x4 = m phi/(x3 - x1)
     lo, hi = (x1 + 0.02, x1 + 4.0) if math.isinf(hi) else (x1 - 4.0, x1 - 0.02)
-    ref = strategy.reference(t_on)
-    none = Disturbance("pulse", 0.0, rest.horizon, 1.0)
+    none = Disturbance("pulse", 0.0, problem.horizon, 1.0)
 
     def cost(x3: float) -> float:
         try:
-            s = Strategy("paper", rest, x3, rest.stiffness_on_manifold(x3), strategy.E_d,
-                         cost_reference=ref)
+            s = Strategy("paper", problem, x3, problem.stiffness_on_manifold(x3), 0.0,
+                         cost_reference=reference)
             return run_strategy(s, none, n_out=2, rtol=1e-8, atol=1e-10).J
         except (InfeasibleError, ProblemError):
             return math.inf
 
     best = minimize_scalar(cost, bounds=(lo, hi), method="bounded",
                            options={"xatol": 1e-4})
-    return float(best.x), float(rest.stiffness_on_manifold(best.x))
+    return float(best.x)
+
+
+_CYCLES: dict[tuple, tuple] = {}
+
+
+def limit_cycle_embodiment(problem: Problem, rate: float = 1.0, lam: float = 2.0):
+    """(the matched cycle, its problem, its best v = 0 x3°) for the conservative
+    ``problem`` (:func:`.matched_cycle.matched_vanderpol`, :func:`best_start`); memoised.
+
+    The cycle's problem has the stabilisation λ = ``lam``: phi depends on x2, so a push
+    on the load moves h (h = x4 (x3 − x1)/m − phi(x1, x2) jumps with x2), and with λ = 0
+    the motion would keep that force error for good (x1'' = phi + h, another cycle).
+    On the manifold λ changes nothing, so the best x3° is the same.
+    """
+    from .matched_cycle import matched_vanderpol
+    key = (problem, float(rate), float(lam))
+    if key not in _CYCLES:
+        cycle = matched_vanderpol(problem, rate)
+        lc = problem.with_(motion=cycle.motion, stabilisation=float(lam))
+        _CYCLES[key] = (cycle, lc, best_start(lc))
+    return _CYCLES[key]
 
 
 def run_strategy(strategy: Strategy, disturbance: Disturbance, *, n_out: int = 4001,
@@ -254,7 +302,7 @@ def run_strategy(strategy: Strategy, disturbance: Disturbance, *, n_out: int = 4
     t = np.concatenate([q[0] for q in pieces])
     x = np.concatenate([q[1] for q in pieces], axis=1)[:4]
     J = float(np.dot(w, y[5:8]))
-    return StrategyRun(s.name, t, x, desired_energy(p, x[0], x[1]), J, s.E_d, s.new_start)
+    return StrategyRun(s.name, t, x, s.energy(x[0], x[1]), J, s.E_d, s.new_start)
 
 
 def physical_strategy(strategy: Strategy, disturbance: Disturbance, design, *,
@@ -388,6 +436,7 @@ def pulse_for(problem: Problem, x3_0: float, fraction: float, start: float,
     return Disturbance("pulse", float(f1), start, duration)
 
 
-__all__ = ["BAND", "STRATEGIES", "Strategy", "StrategyRun", "make_strategy", "min_norm",
+__all__ = ["BAND", "STRATEGIES", "Strategy", "StrategyRun", "best_start",
+           "limit_cycle_embodiment", "make_strategy", "min_norm",
            "orbit_action", "physical_strategy", "pulse_for", "reembody_start",
            "restore_coefficients", "run_strategy", "settle_time"]
