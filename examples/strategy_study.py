@@ -67,6 +67,10 @@ def main() -> None:
     print("| pulse | strategy | E after pulse | E at T | within 1 % after | J | J / J_undist. "
           "| motor work [J] |")
     print("|---|---|---:|---:|---:|---:|---:|---:|")
+    def own(name: str) -> str:
+        """The undisturbed run of the strategy's embodiment: the paper's law on its motion."""
+        return "limitcycle" if name == "limitcycle" else "paper"
+
     shown = None
     for phase in phases:
         start = 2 * P + phase * P
@@ -83,7 +87,7 @@ def main() -> None:
                 print(f"| {frac:+.0%} at {phase:g} P ({d.amplitude:+.3f} N) | {name} | "
                       f"{r.energy[i_end]:.4f} | {r.energy[-1]:.4f} | "
                       + ("never" if math.isinf(settle) else f"{settle:.2f} s")
-                      + f" | {r.J:.4f} | {r.J / base[name][0]:.4f} | "
+                      + f" | {r.J:.4f} | {r.J / base[own(name)][0]:.4f} | "
                       + ("" if work is None else f"{work:.1f}") + " |", flush=True)
                 runs[name] = r
                 print(f"  ({name}: {time.perf_counter() - t0:.1f} s)", file=sys.stderr,

@@ -72,8 +72,9 @@ def test_duffing_cost_converges_to_the_reference(models):
     """The paper's 100 s Duffing case: the error of J falls as the step shrinks.
 
     With the controller's hold compensation the sampled loop is second order
-    (measured, native FMUs: +1.2e-4 at 4e-3 s, +2.8e-5 at 2e-3 s, +6.8e-6 at
-    1e-3 s; tests/test_cost_integral_order.py).  Holding the plain law instead
+    (measured, native FMUs, the master announcing its step as ``hold_start``:
+    -5.8e-5 at 4e-3 s, -1.6e-5 at 2e-3 s, -4.1e-6 at 1e-3 s;
+    tests/test_cost_integral_order.py).  Holding the plain law instead
     is first order and 1.5 % off at 1e-3 s.  Run on the native FMUs; the pythonfmu
     FMUs compute the same 100 s loop (next test).
     """

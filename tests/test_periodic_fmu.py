@@ -90,8 +90,8 @@ def test_two_fmu_loop_gives_J_within_its_step_error(models, case) -> None:
             r = cosimulate(p, X3_0, x4_0, step=step, fmus=kind, models_dir=models,
                            controller_parameters=v_only)
             err[kind, step] = r.J / J_ref - 1
-    assert abs(err["native", 1e-2]) <= 2e-3
-    assert abs(err["native", 1e-2] / err["native", 5e-3]) > 3.0  # second order
+    assert abs(err["native", 1e-2]) <= 1e-3
+    assert 3.5 < err["native", 1e-2] / err["native", 5e-3] < 4.5  # second order
     for step in (1e-2, 5e-3):
         assert abs(err["python", step] - err["native", step]) <= 1e-9
 

@@ -126,7 +126,8 @@ def test_ecos_python_api_runs_the_closed_loop(models, reference, step):
 
 
 def test_physical_plant_ssp_in_ecos_is_our_jacobi_master(models, ssps):
-    """The PhysicalActuator SSP in ecos gives what our master gives in Jacobi ordering."""
+    """The PhysicalActuator SSP in ecos gives what our master gives in Jacobi ordering (an
+    SSP knows no step, so its controller announces none: hold_start 0 for ours too)."""
     ecospy = _ecos()
     step = 1e-2
     with ecospy.EcosSimulation(ssp_path=str(ssps["PhysicalActuator"]), step_size=step) as sim:
@@ -134,7 +135,7 @@ def test_physical_plant_ssp_in_ecos_is_our_jacobi_master(models, ssps):
         J = _run_ecos(sim, step)
     with CosimRunner(paper_problem(), step=step, models_dir=models,
                      plant=models / "native" / "PhysicalActuator.fmu",
-                     ordering="jacobi") as runner:
+                     ordering="jacobi", controller_parameters={"hold_start": 0.0}) as runner:
         ours = runner.cost(PAPER_X3_0)
     assert J == pytest.approx(ours, rel=1e-12)
 

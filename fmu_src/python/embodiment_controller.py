@@ -41,7 +41,7 @@ _VELOCITY_NAMES = tuple(tuple(f"c{i}_{j}" for j in range(1, 4)) for i in range(4
 _STATE_NAMES = ("position", "velocity", "equilibrium", "stiffness")
 #: Parameters that must be finite and >= 0 (the native twin applies the same rule).
 NON_NEGATIVE = ("lambda", "weight_equilibrium", "weight_stiffness", "weight_control",
-                "v_period")
+                "v_period", "hold_start")
 #: The control of a degenerate state.
 _NO_CONTROL = (0.0, 0.0)
 
@@ -302,7 +302,7 @@ class EmbodimentController(common.GuardedSlave):
             common.fail(self, "fixed_stiffness leaves no null space for v (u2 = 0 fixes u1); "
                               f"set the v coefficients to 0 (initialisation at t = {t} s)")
         self._integrals = [0.0, 0.0, 0.0]
-        self._last_step = 0.0
+        self._last_step = float(v["hold_start"])  # the first step's hold, as announced
         self._fresh, self._started, self._warned = True, False, False
         self._forget(arguments=True)
 

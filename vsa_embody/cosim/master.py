@@ -375,7 +375,7 @@ class CosimRunner:
         if self.max_step is not None:
             plant_values[vm["max_step"]] = self.max_step
         plant_values.update(self.plant_parameters)
-        ctrl_values = controller_start_values(self.problem, x0)
+        ctrl_values = controller_start_values(self.problem, x0, self.step)
         ctrl_values.update(self.controller_parameters)
         plant, ctrl = self.plant, self.controller
         mark = len(plant.messages)

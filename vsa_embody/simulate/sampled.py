@@ -40,10 +40,13 @@ class SampledResult:
 def sampled_closed_loop(problem: Problem, x3_0: float, *, step: float | None = None,
                         stop_time: float | None = None, max_step: float | None = None,
                         hold_compensation: bool = True, ordering: str = "gauss-seidel",
-                        predict: bool = True) -> SampledResult:
+                        predict: bool = True, hold_start: float | None = None
+                        ) -> SampledResult:
     """Run the closed loop as a fixed-step co-simulation would, in pure Python.
 
     ``step`` and ``max_step`` None: the registry's ``step`` and ``max_step``.
+    ``hold_start``: the hold the first step's law is compensated for (the controller's
+    ``hold_start``; None: ``step``, which our master announces; 0: the plain law there).
     """
     if ordering not in ("gauss-seidel", "jacobi"):
         raise ProblemError(f"unknown ordering {ordering!r}; choose gauss-seidel or jacobi")
@@ -61,7 +64,8 @@ def sampled_closed_loop(problem: Problem, x3_0: float, *, step: float | None = N
     x = problem.initial_state(x3_0)
     x3o, x4o = x[2], x[3]
     integrals = [0.0, 0.0, 0.0]
-    last = 0.0
+    last = step if hold_start is None else check_finite("hold_start", hold_start,
+                                                         nonnegative=True)
     lam, fixed = problem.stabilisation, problem.fixed_stiffness
     seen = list(x)          # Jacobi: the controller's estimate when its output is read
     for k in range(n):

@@ -358,9 +358,12 @@ def physical_strategy(strategy: Strategy, disturbance: Disturbance, design, *,
 PHYSICAL_ENGINES = ("reference", "compiled")
 
 
-def _law_problem(s: Strategy) -> Problem:
+def law_problem(s: Strategy) -> Problem:
     """The problem whose paper's law (its phi, its lambda) is the strategy's law without v:
-    restore's phĩ at λ_r, the problem itself for the others."""
+    restore's phĩ at λ_r, the problem itself for the others (limitcycle's is its cycle at
+    its λ).  For paper, restore and limitcycle it is what the EmbodiedActuator and
+    EmbodimentController FMUs run: their c<i>, c<i>_<j> (``cosim.wiring.phi_parameters``
+    of its motion) and ``stabilisation`` / ``lambda``; reembody's tracking is not in them."""
     if s.law_coefficients is None:
         return s.problem
     return s.problem.with_(motion=Motion.polynomial(s.law_coefficients),
@@ -375,7 +378,7 @@ def _physical_engine(engine: str | None, s: Strategy, design) -> bool:
     if engine == "reference":
         return False
     from . import compiled_physical as cp
-    reason = cp.unsupported_reason(_law_problem(s), design)
+    reason = cp.unsupported_reason(law_problem(s), design)
     if engine == "compiled":
         if reason is not None:
             raise ProblemError(f"engine='compiled' cannot run this physical plant: {reason}")
@@ -390,7 +393,7 @@ def _compiled_physical_strategy(s: Strategy, disturbance: Disturbance, design, s
     from . import compiled as C
     from .compiled_physical import PhysicalPieces
     p = s.problem
-    run = PhysicalPieces(_law_problem(s), design, servo, [*start, 0.0, 0.0, 0.0, 0.0, 0.0, z0],
+    run = PhysicalPieces(law_problem(s), design, servo, [*start, 0.0, 0.0, 0.0, 0.0, 0.0, z0],
                          rtol=rtol, atol=atol)
     for a, b, f in _segments(disturbance, p.horizon):
         rate = s.reembody_rate if s.name == "reembody" and a >= s.t_on else 0.0
@@ -439,4 +442,4 @@ def pulse_for(problem: Problem, x3_0: float, fraction: float, start: float,
 __all__ = ["BAND", "STRATEGIES", "Strategy", "StrategyRun", "best_start",
            "limit_cycle_embodiment", "make_strategy", "min_norm",
            "orbit_action", "physical_strategy", "pulse_for", "reembody_start",
-           "restore_coefficients", "run_strategy", "settle_time"]
+           "law_problem", "restore_coefficients", "run_strategy", "settle_time"]

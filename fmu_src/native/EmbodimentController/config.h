@@ -51,6 +51,7 @@ typedef struct {
     /* hold compensation (fmi2Boolean) and the size of the latest communication step [s] */
     int hold_compensation;
     double last_step;
+    double hold_start;           /* the hold before the first step [s] (0: none) */
 } ModelData;
 
 #endif /* EMBODIMENT_CONTROLLER_CONFIG_H */

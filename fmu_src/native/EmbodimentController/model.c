@@ -11,6 +11,8 @@
  * the state of the latest step with the control held over it (one RK4 step of
  * eq. 10, vsa_actuator_step).  With hold_compensation (default) u is the law at
  * the estimate predicted half a communication step ahead (vsa_held_control).
+ * Before the first step the hold is hold_start (0 by default: the plain law there); a
+ * master that sets its communication step there makes the first step second order too.
  * fmi2DoStep(t, h) advances the cost integrals by their exact integrals over the step
  * along the prediction from the estimate with u held (vsa_held_cost_integrals: x3 and x4
  * are linear in time then), which makes J second order in h.
@@ -59,6 +61,7 @@ void model_set_start_values(ModelData *d) {
     d->warned = 0;
     for (i = 0; i < 3; i++) d->integral[i] = 0.0;
     d->hold_compensation = START_hold_compensation;
+    d->hold_start = START_hold_start;
     d->last_step = 0.0;
 }
 
@@ -138,6 +141,9 @@ fmi2Status model_exit_initialization_mode(FmuInstance *inst) {
     ModelData *d = &inst->data;
     if (law_parameters_check(inst) != fmi2OK) return fmi2Error;
     if (null_input_check(inst, NAMES, d->fixed_stiffness) != fmi2OK) return fmi2Error;
+    if (!(d->hold_start >= 0.0) || !isfinite(d->hold_start))
+        return fmu_model_error(inst, "hold_start = %g must be a finite number >= 0 [s]",
+                               d->hold_start);
     if (!(d->stiffness_start > 0.0)) {
         return fmu_model_error(inst, "stiffness_start = %g must be > 0", d->stiffness_start);
     }
@@ -149,6 +155,7 @@ fmi2Status model_exit_initialization_mode(FmuInstance *inst) {
     d->fresh = 1;
     d->started = 0;
     d->warned = 0;
+    d->last_step = d->hold_start; /* the hold of the first step, as the master announced */
     return fmi2OK;
 }
 
@@ -184,6 +191,7 @@ static double *own_parameter(ModelData *d, fmi2ValueReference vr) {
         case vr_stiffness_start: return &d->stiffness_start;
         case vr_position_start: return &d->position_start;
         case vr_velocity_start: return &d->velocity_start;
+        case vr_hold_start: return &d->hold_start;
         default: return NULL;
     }
 }
@@ -227,7 +235,8 @@ fmi2Status model_set_real(FmuInstance *inst, fmi2ValueReference vr, fmi2Real v) 
     double *slot = law_parameter(d, vr);
     if (slot) return fmu_set_parameter(inst, NAMES[vr], slot, v, law_is_weight(vr));
     slot = own_parameter(d, vr);
-    if (slot) return fmu_set_parameter(inst, NAMES[vr], slot, v, vr == vr_lambda);
+    if (slot)
+        return fmu_set_parameter(inst, NAMES[vr], slot, v, vr == vr_lambda || vr == vr_hold_start);
     slot = null_input_parameter(d, vr);
     if (slot) return fmu_set_parameter(inst, NAMES[vr], slot, v, vr == vr_v_period);
     switch ((ValueReference)vr) {
