@@ -69,11 +69,11 @@ def main() -> None:
 
     lc = make_strategy("limitcycle", p, X3_0)
     cyc = lc.cycle
-    emit(f"limit cycle: mu = {cyc.mu:.6g}, omega = {cyc.omega:.6g} rad/s, a = {cyc.a:.6g}, "
+    emit(f"- limit cycle: mu = {cyc.mu:.6g}, omega = {cyc.omega:.6g} rad/s, a = {cyc.a:.6g}, "
           f"x0 = {cyc.x0:.6g} (period {cyc.period:.6g} s, amplitude {cyc.amplitude:.6g}, fit "
           f"residual {cyc.residual:.2g}); its x3° = {lc.x3_0:.6g}, x4° = {lc.x4_0:.6g}")
     for name, (J, W) in base.items():
-        emit(f"undisturbed {name} (T = {p.horizon:g} s): J = {J:.4f}, motor work "
+        emit(f"- undisturbed {name} (T = {p.horizon:g} s): J = {J:.4f}, motor work "
               + ("-" if W is None else f"{W:.1f} J"))
     emit("")
     emit("| pulse | strategy | E after pulse | E at T | within 1 % after | J | J / J_undist. "
@@ -129,10 +129,21 @@ def main() -> None:
     fig.tight_layout()
     out = save_figure(fig, args.figure, dpi=80)
     plt.close(fig)
+    if out.suffix.lower() == ".png":
+        _shrink_png(out)
     written = [str(out)]
     if args.table:
         written.append(str(write_text(args.table, "\n".join(lines) + "\n")))
     print(f"wrote {', '.join(written)}")
+
+
+def _shrink_png(path) -> None:
+    """Rewrite the PNG with a 64-colour palette (about 40 kB instead of 150 kB: the lines'
+    antialiasing makes the full-colour file large)."""
+    from PIL import Image  # matplotlib's own dependency
+    with Image.open(path) as im:
+        small = im.convert("RGB").quantize(colors=64, method=Image.Quantize.MAXCOVERAGE)
+    small.save(path, optimize=True)
 
 
 if __name__ == "__main__":
