@@ -18,6 +18,12 @@ def create_command_parser(sub) -> None:
                    help="do not rewrite the files generated from the contract (C headers, "
                         "variable tables of fmu_src/INTERFACE.md, stale "
                         "golden results)")
+    p.add_argument("--platform", nargs="+", metavar="NAME", default=["all"],
+                   help="platforms the native FMUs carry binaries for: 'all' (default: every "
+                        "platform whose toolchain is present; the others are listed as "
+                        "skipped), 'host', or FMI 3.0 tuples x86_64-linux, aarch64-linux, "
+                        "x86_64-windows, x86_64-darwin, aarch64-darwin (see "
+                        "docs/native-fmus.md)")
     p.add_argument("--no-cache", dest="cache", action="store_false",
                    help="compile everything, neither reading nor writing the compile cache "
                         "DIR/.build-cache (see docs/native-fmus.md)")
@@ -34,13 +40,21 @@ def run(args: argparse.Namespace) -> int:
 
     if args.out is not None:
         check_output_dir(args.out, "--out")
+    targets = None
+    if "native" in args.kind:
+        from ..fmubuild.platforms import resolve
+        targets, skipped = resolve(args.platform)
+        log("native binaries for: " + ", ".join(t.name for t in targets))
+        for name, why in skipped.items():
+            log(f"skipped platform {name}: {why}")
     if args.generate:
         from ..fmubuild.golden import write_golden
         for path in write_generated():
             log(f"regenerated {path}")
         for path in write_golden():
             log(f"wrote golden {path}")
-    built = build_fmus(args.out, kinds=args.kind, log=log, use_cache=args.cache)
+    built = build_fmus(args.out, kinds=args.kind, log=log, use_cache=args.cache,
+                       targets=targets)
     for paths in built.values():
         for path in paths:
             print(path)

@@ -6,7 +6,7 @@ Build-time only: nothing in the runtime packages imports from here.
 from __future__ import annotations
 
 import os
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from functools import partial
 from pathlib import Path
 
@@ -14,14 +14,18 @@ from ..contract import model_names
 from ..errors import ProblemError
 from ..fmus import KINDS, models_dir
 from .cache import models_cache
+from .platforms import Target
 from .python_fmus import build_python_fmus
 
 
 def build_models(out_dir: str | os.PathLike | None = None, kinds=KINDS, *,
-                 use_cache: bool = True) -> dict[str, list[Path]]:
+                 use_cache: bool = True,
+                 targets: Sequence[Target] | None = None) -> dict[str, list[Path]]:
     """Build our FMUs of each kind in ``kinds`` into ``<out_dir>/<kind>/``; returns
     {kind: [paths]}.  The models of a kind are those whose contract lists it
-    (:func:`vsa_embody.contract.model_names`).
+    (:func:`vsa_embody.contract.model_names`).  The native FMUs carry a binary for each
+    of ``targets`` (default this machine's platform; :func:`platforms.resolve` gives the
+    others); the engine is built for this machine only.
 
     The native kind also builds the FMI 3.0 FMUs (``"native3"``) and the compiled
     closed-loop engine (``"engine"``, in ``<out_dir>/engine/``), since they need the same
@@ -44,9 +48,11 @@ def build_models(out_dir: str | os.PathLike | None = None, kinds=KINDS, *,
         from .native3 import FOLDER, build_native3_fmu
         cache = models_cache(root, use_cache)
         jobs.append(("engine", partial(build_engine, root, use_cache=use_cache, cache=cache)))
-        jobs += [("native", partial(build_native_fmu, m, root / "native", cache=cache))
+        jobs += [("native", partial(build_native_fmu, m, root / "native", cache=cache,
+                                    targets=targets))
                  for m in model_names("native", fmi=2)]
-        jobs += [("native3", partial(build_native3_fmu, m, root / FOLDER, cache=cache))
+        jobs += [("native3", partial(build_native3_fmu, m, root / FOLDER, cache=cache,
+                                     targets=targets))
                  for m in model_names("native", fmi=3)]
     built: dict[str, list[Path]] = {}
     if "python" in kinds:
@@ -60,15 +66,16 @@ def build_models(out_dir: str | os.PathLike | None = None, kinds=KINDS, *,
 
 
 def build_fmus(out_dir: str | os.PathLike | None = None, kinds=KINDS,
-               log=None, *, use_cache: bool = True) -> dict[str, list[Path]]:
+               log=None, *, use_cache: bool = True,
+               targets: Sequence[Target] | None = None) -> dict[str, list[Path]]:
     """Build our FMUs of each kind in ``kinds`` into ``<out_dir>/<kind>/``.
 
     Returns {kind: [paths]}.  ``log``, if given, is called with a line per FMU.
     Building the native kind also builds the FMI 3.0 FMUs and the compiled closed-loop
-    engine (:func:`build_models`, which also says what ``use_cache`` does) and the SSP 1.0
-    packages of the closed loop into ``<out_dir>/ssp/`` (key ``"ssp"``).
+    engine (:func:`build_models`, which also says what ``use_cache`` and ``targets`` do)
+    and the SSP 1.0 packages of the closed loop into ``<out_dir>/ssp/`` (key ``"ssp"``).
     """
-    built = build_models(out_dir, kinds, use_cache=use_cache)
+    built = build_models(out_dir, kinds, use_cache=use_cache, targets=targets)
     if "native" in kinds:
         from .ssp import build_ssps
         built["ssp"] = build_ssps(models_dir(out_dir), "native")

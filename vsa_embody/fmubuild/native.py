@@ -48,6 +48,7 @@ from .cache import (
     preprocess,
 )
 from .generate import build_description, c_header, model_description
+from .platforms import Target, host_platform
 
 #: FMI 2.0 headers copied from fmpy into every FMU's ``sources/``.
 FMI_HEADERS: tuple[str, ...] = ("fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.h")
@@ -102,10 +103,10 @@ def fmi_headers_dir() -> Path:
 
 
 def platform_folder() -> tuple[str, str]:
-    """(FMI 2.0 binaries folder, shared library suffix) of this machine, e.g. ('linux64', '.so')."""
-    import fmpy
-
-    return fmpy.platform, fmpy.sharedLibraryExtension
+    """(FMI 2.0 binaries folder, shared library suffix) of this machine, e.g. ('linux64', '.so')
+    (:mod:`vsa_embody.fmubuild.platforms`)."""
+    p = host_platform()
+    return p.fmi2, p.suffix
 
 
 def _check_model(model: str) -> None:
@@ -178,13 +179,15 @@ def compiler() -> str:
 
 def shared_library_command(sources_dir: str | os.PathLike, c_files: Sequence[str],
                            output: str | os.PathLike, *, cc: str | None = None,
-                           flags: Sequence[str] = RELEASE_FLAGS) -> list[str]:
+                           flags: Sequence[str] = RELEASE_FLAGS,
+                           link_flags: Sequence[str] = ()) -> list[str]:
     """The compiler command line building the shared library ``output`` from the C files
-    ``c_files`` of ``sources_dir`` (an FMU's binary, the closed-loop engine)."""
+    ``c_files`` of ``sources_dir`` (an FMU's binary, the closed-loop engine); ``link_flags``
+    are the target's (:meth:`vsa_embody.fmubuild.platforms.Target.link_flags`)."""
     sources_dir = Path(sources_dir)
     return [*shlex.split(cc or compiler()), "-shared", "-fPIC", *flags,
             f"-I{sources_dir}", *(str(sources_dir / name) for name in c_files), "-o",
-            str(output), "-lm"]
+            str(output), *link_flags, "-lm"]
 
 
 def _unit_options(sources_dir: str | os.PathLike, cc: str | None,
@@ -211,20 +214,23 @@ def preprocess_command(sources_dir: str | os.PathLike, c_file: str, *, cc: str |
 
 
 def link_command(objects: Sequence[str | os.PathLike], output: str | os.PathLike, *,
-                 cc: str | None = None, flags: Sequence[str] = RELEASE_FLAGS) -> list[str]:
+                 cc: str | None = None, flags: Sequence[str] = RELEASE_FLAGS,
+                 link_flags: Sequence[str] = ()) -> list[str]:
     """The command linking ``objects`` (in the order of the C files) into the shared
     library ``output``; with :func:`object_command` it gives the bytes
     :func:`shared_library_command` gives (the compiler driver does the same steps;
     tests/test_build_cache.py compares them)."""
     return [*shlex.split(cc or compiler()), "-shared", "-fPIC", *flags,
-            *(str(o) for o in objects), "-o", str(output), "-lm"]
+            *(str(o) for o in objects), "-o", str(output), *link_flags, "-lm"]
 
 
 def build_shared_library(sources_dir: str | os.PathLike, c_files: Sequence[str],
                          output: str | os.PathLike, what: str, *, cc: str | None = None,
                          flags: Sequence[str] = RELEASE_FLAGS,
-                         cache: CompileCache | None = None) -> Path:
-    """Compile the shared library ``output`` from the C files ``c_files`` of ``sources_dir``.
+                         cache: CompileCache | None = None,
+                         link_flags: Sequence[str] = ()) -> Path:
+    """Compile the shared library ``output`` from the C files ``c_files`` of ``sources_dir``
+    (``link_flags`` as for :func:`shared_library_command`).
 
     Without ``cache`` (or with ``-g`` in ``flags``) this is one run of
     :func:`shared_library_command`.  With it, the library is taken from the cache if one of
@@ -238,19 +244,21 @@ def build_shared_library(sources_dir: str | os.PathLike, c_files: Sequence[str],
     sources_dir = Path(sources_dir)
     cc = cc or compiler()
     if cache is None or not cacheable(flags):
-        run_compiler(shared_library_command(sources_dir, c_files, output, cc=cc, flags=flags),
-                     what)
+        run_compiler(shared_library_command(sources_dir, c_files, output, cc=cc, flags=flags,
+                                            link_flags=link_flags), what)
         return output
     identity = compiler_identity(tuple(shlex.split(cc)))
     object_keys = []
     for name in c_files:
         text = preprocess(preprocess_command(sources_dir, name, cc=cc, flags=flags))
         if text is None:
-            return build_shared_library(sources_dir, c_files, output, what, cc=cc, flags=flags)
+            return build_shared_library(sources_dir, c_files, output, what, cc=cc, flags=flags,
+                                        link_flags=link_flags)
         shape = object_command(SOURCES_PLACEHOLDER, name, "<output>", cc=cc, flags=flags)
         object_keys.append(digest("object", identity, *shape, text))
     library_key = digest("library", identity,
-                         *link_command(object_keys, "<output>", cc=cc, flags=flags))
+                         *link_command(object_keys, "<output>", cc=cc, flags=flags,
+                                       link_flags=link_flags))
     if cache.fetch(library_key, output):
         return output
     with tempfile.TemporaryDirectory(prefix="vsa-objects-") as tmp:
@@ -263,7 +271,8 @@ def build_shared_library(sources_dir: str | os.PathLike, c_files: Sequence[str],
                                  what)
                     cache.store(key, obj)
             objects.append(obj)
-        run_compiler(link_command(objects, output, cc=cc, flags=flags), what)
+        run_compiler(link_command(objects, output, cc=cc, flags=flags, link_flags=link_flags),
+                     what)
     cache.store(library_key, output)
     return output
 
@@ -279,52 +288,65 @@ def run_compiler(cmd: Sequence[str], what: str) -> None:
 def compile_binary(sources_dir: str | os.PathLike, model: str, output: str | os.PathLike, *,
                    cc: str | None = None, flags: Sequence[str] = RELEASE_FLAGS,
                    c_files: Sequence[str] | None = None,
-                   cache: CompileCache | None = None) -> Path:
+                   cache: CompileCache | None = None,
+                   link_flags: Sequence[str] = ()) -> Path:
     """Compile the shared library of ``model`` from a staged ``sources_dir``: ``c_files``
     are the names of its C files there (default the FMI 2.0 build's, :func:`c_files2`; the
-    FMI 3.0 one's are :func:`vsa_embody.fmubuild.native3.c_files3`), ``cache`` as for
-    :func:`build_shared_library`."""
+    FMI 3.0 one's are :func:`vsa_embody.fmubuild.native3.c_files3`), ``cache`` and
+    ``link_flags`` as for :func:`build_shared_library`."""
     _check_model(model)
     output = Path(output)
     output.parent.mkdir(parents=True, exist_ok=True)
     names = c_files if c_files is not None else c_files2(model)
     return build_shared_library(sources_dir, names, output, model, cc=cc, flags=flags,
-                                cache=cache)
+                                cache=cache, link_flags=link_flags)
 
 
 def build_native_fmu(model: str, out_dir: str | os.PathLike, *, cc: str | None = None,
-                     cache: CompileCache | None = None) -> Path:
-    """Build ``<out_dir>/<model>.fmu`` with sources and this platform's binary (compiled
-    through ``cache``, if given: :func:`build_shared_library`)."""
+                     cache: CompileCache | None = None,
+                     targets: Sequence[Target] | None = None) -> Path:
+    """Build ``<out_dir>/<model>.fmu`` with sources and a binary for each of ``targets``
+    (default this machine's, compiled by ``cc``; :func:`vsa_embody.fmubuild.platforms.resolve`
+    gives the others), compiled through ``cache``, if given (:func:`build_shared_library`)."""
     _check_model(model)
     c_files = c_files2(model)
     return package_fmu(model, out_dir, stage=stage_sources,
                        description=model_description(contract(model), "native",
                                                      source_files=c_files),
-                       platform=platform_folder(), c_files=c_files, cc=cc, cache=cache)
+                       fmi=2, targets=targets or [host_target(cc)], c_files=c_files,
+                       cache=cache)
+
+
+def host_target(cc: str | None = None) -> Target:
+    """This machine's platform with the compiler ``cc`` (default :func:`compiler`)."""
+    return Target(host_platform(), cc or compiler())
 
 
 def package_fmu(model: str, out_dir: str | os.PathLike, *,
-                stage: Callable[[str, Path], Path], description: str,
-                platform: tuple[str, str], c_files: Sequence[str],
-                cc: str | None = None, cache: CompileCache | None = None) -> Path:
-    """Build ``<out_dir>/<model>.fmu`` of either FMI version from its parts.
+                stage: Callable[[str, Path], Path], description: str, fmi: int,
+                targets: Sequence[Target], c_files: Sequence[str],
+                cache: CompileCache | None = None) -> Path:
+    """Build ``<out_dir>/<model>.fmu`` of FMI version ``fmi`` (2 or 3) from its parts.
 
     ``stage(model, dest)`` fills ``sources/``, ``description`` is the text of
-    ``modelDescription.xml``, ``platform`` the (binaries folder, library suffix) and
-    ``c_files`` the C files to compile; the binary is compiled from exactly the staged
-    sources (through ``cache``, if given) and the FMU zipped atomically (:func:`zip_fmu`).
+    ``modelDescription.xml`` and ``c_files`` the C files to compile; for each of
+    ``targets`` the binary ``binaries/<folder>/<model><suffix>`` (the folder FMI ``fmi``
+    names the platform by, :class:`vsa_embody.fmubuild.platforms.Platform`) is compiled
+    from exactly the staged sources (through ``cache``, if given) and the FMU zipped
+    atomically (:func:`zip_fmu`).
     """
     _check_model(model)
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
-    folder, suffix = platform
     with tempfile.TemporaryDirectory(prefix=f"{model}-") as tmp:
         root = Path(tmp)
         sources = stage(model, root / "sources")
         (root / "modelDescription.xml").write_text(description, encoding="utf-8")
-        compile_binary(sources, model, root / "binaries" / folder / f"{model}{suffix}", cc=cc,
-                       c_files=c_files, cache=cache)
+        for target in targets:
+            name = f"{model}{target.platform.suffix}"
+            compile_binary(sources, model, root / "binaries" / target.platform.folder(fmi) / name,
+                           cc=target.cc, flags=(*RELEASE_FLAGS, *target.compile_flags),
+                           c_files=c_files, cache=cache, link_flags=target.link_flags(name))
         return zip_fmu(root, out_dir / f"{model}.fmu")
 
 
@@ -345,18 +367,20 @@ def zip_fmu(root: str | os.PathLike, fmu: str | os.PathLike) -> Path:
 
 
 def build_native_fmus(out_dir: str | os.PathLike | None = None, *,
-                      cc: str | None = None, use_cache: bool = True) -> list[Path]:
+                      cc: str | None = None, use_cache: bool = True,
+                      targets: Sequence[Target] | None = None) -> list[Path]:
     """Build our native FMUs into ``<out_dir>/native/``; returns their paths
     (in the order of :func:`~vsa_embody.contract.model_names`).
 
     ``out_dir`` is the models folder (default :func:`vsa_embody.fmus.models_dir`),
     as for :func:`vsa_embody.fmubuild.python_fmus.build_python_fmus`; ``use_cache`` compiles
-    through its cache ``<out_dir>/.build-cache`` (:mod:`vsa_embody.fmubuild.cache`).
+    through its cache ``<out_dir>/.build-cache`` (:mod:`vsa_embody.fmubuild.cache`);
+    ``targets`` as for :func:`build_native_fmu`.
     """
     from ..fmus import models_dir
     root = models_dir(out_dir)
     return build_each(build_native_fmu, model_names("native", fmi=2), root / "native",
-                      cc=cc, cache=models_cache(root, use_cache))
+                      cc=cc, cache=models_cache(root, use_cache), targets=targets)
 
 
 def run_jobs(jobs: Sequence[Callable[[], Path]], workers: int | None = None) -> list[Path]:
@@ -382,8 +406,9 @@ def run_jobs(jobs: Sequence[Callable[[], Path]], workers: int | None = None) -> 
 
 
 def build_each(build: Callable[..., Path], models: Sequence[str], dest: Path, *,
-               cc: str | None = None, cache: CompileCache | None = None) -> list[Path]:
-    """``[build(model, dest, cc=cc, cache=cache) for model in models]`` by
-    :func:`run_jobs`, up to one model per core at a time."""
-    return run_jobs([functools.partial(build, model, dest, cc=cc, cache=cache)
+               cc: str | None = None, cache: CompileCache | None = None,
+               targets: Sequence[Target] | None = None) -> list[Path]:
+    """``[build(model, dest, cc=cc, cache=cache, targets=targets) for model in models]``
+    by :func:`run_jobs`, up to one model per core at a time."""
+    return run_jobs([functools.partial(build, model, dest, cc=cc, cache=cache, targets=targets)
                      for model in models])

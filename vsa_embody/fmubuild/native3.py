@@ -5,8 +5,9 @@ Each model is compiled against ``fmu_src/native/common/fmi3_glue.c`` instead of
 ``fmi2_glue.c`` (the model API of ``fmu.h`` is the same; see the glue's header comment),
 with the FMI 3.0 headers of the installed fmpy next to the FMI 2.0 ones that ``fmu.h``
 includes for the model's scalar types.  The FMU holds ``sources/`` (with a generated
-``buildDescription.xml``), ``binaries/<arch-os>/<id>.so`` and the FMI 3.0 model description
-of :func:`vsa_embody.fmubuild.generate.model_description_fmi3`.  They go to
+``buildDescription.xml``), ``binaries/<arch-os>/<id>.<suffix>`` for each platform built
+(:mod:`vsa_embody.fmubuild.platforms`) and the FMI 3.0 model description of
+:func:`vsa_embody.fmubuild.generate.model_description_fmi3`.  They go to
 ``<models>/native3/``.
 """
 
@@ -14,6 +15,7 @@ from __future__ import annotations
 
 import os
 import shutil
+from collections.abc import Sequence
 from pathlib import Path
 
 from ..contract import contract, model_names
@@ -25,10 +27,12 @@ from .native import (
     build_each,
     c_files2,
     fmi_headers_dir,
+    host_target,
     package_fmu,
     source_dir,
     stage_sources,
 )
+from .platforms import Target, host_platform
 
 #: FMI 3.0 headers copied from fmpy into every FMI 3 FMU's ``sources/``.
 FMI3_HEADERS: tuple[str, ...] = ("fmi3Functions.h", "fmi3FunctionTypes.h",
@@ -40,10 +44,10 @@ FOLDER = "native3"
 
 
 def platform_tuple() -> tuple[str, str]:
-    """(FMI 3.0 binaries folder, shared library suffix), e.g. ('x86_64-linux', '.so')."""
-    import fmpy
-
-    return fmpy.platform_tuple, fmpy.sharedLibraryExtension
+    """(FMI 3.0 binaries folder, shared library suffix) of this machine, e.g.
+    ('x86_64-linux', '.so')."""
+    p = host_platform()
+    return p.name, p.suffix
 
 
 def c_files3(model: str) -> tuple[str, ...]:
@@ -68,23 +72,28 @@ def stage_sources3(model: str, dest: str | os.PathLike) -> Path:
 
 
 def build_native3_fmu(model: str, out_dir: str | os.PathLike, *, cc: str | None = None,
-                      cache: CompileCache | None = None) -> Path:
-    """Build ``<out_dir>/<model>.fmu`` (FMI 3.0) with sources and this platform's binary
-    (compiled through ``cache``, if given)."""
+                      cache: CompileCache | None = None,
+                      targets: Sequence[Target] | None = None) -> Path:
+    """Build ``<out_dir>/<model>.fmu`` (FMI 3.0) with sources and a binary for each of
+    ``targets`` (default this machine's, compiled by ``cc``), compiled through ``cache``,
+    if given."""
     _check_model(model)
     if 3 not in contract(model).build.fmi:
         raise NativeBuildError(f"{model} has no FMI 3.0 build: its contract's [build] fmi is "
                                f"{list(contract(model).build.fmi)}")
     return package_fmu(model, out_dir, stage=stage_sources3,
                        description=model_description_fmi3(contract(model)),
-                       platform=platform_tuple(), c_files=c_files3(model), cc=cc, cache=cache)
+                       fmi=3, targets=targets or [host_target(cc)], c_files=c_files3(model),
+                       cache=cache)
 
 
 def build_native3_fmus(out_dir: str | os.PathLike | None = None, *,
-                       cc: str | None = None, use_cache: bool = True) -> list[Path]:
+                       cc: str | None = None, use_cache: bool = True,
+                       targets: Sequence[Target] | None = None) -> list[Path]:
     """Build the FMI 3.0 FMUs of the native models with FMI 3 into ``<out_dir>/native3/``
-    (through the cache ``<out_dir>/.build-cache`` if ``use_cache``)."""
+    (through the cache ``<out_dir>/.build-cache`` if ``use_cache``; ``targets`` as for
+    :func:`build_native3_fmu`)."""
     from ..fmus import models_dir
     root = models_dir(out_dir)
     return build_each(build_native3_fmu, model_names("native", fmi=3), root / FOLDER, cc=cc,
-                      cache=models_cache(root, use_cache))
+                      cache=models_cache(root, use_cache), targets=targets)
