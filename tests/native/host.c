@@ -1,12 +1,19 @@
 /*
  * host.c - a minimal FMI 2.0 co-simulation master in plain C, with no Python
- * in the process: it dlopen()s the native VsaActuator and EmbodimentController
- * binaries of two extracted FMUs and runs the paper's closed loop.
+ * in the process: it loads the native binaries of extracted FMUs (dlopen, or
+ * LoadLibrary on Windows) and runs the paper's closed loop.  It builds for
+ * every platform of the native FMUs and loads the binary of the platform it
+ * was compiled for (binaries/linux64, aarch64-linux, win64, darwin64, ...).
  *
  *   host ACTUATOR_DIR CONTROLLER_DIR [x3_0 [stop_time [step]]]
  *       Duffing closed loop (m = 1, phi = 3 + 2 x1 - x1^3, x1 = -2, x2 = 0,
  *       W = diag(1, 4)) from x3_0 (default -0.1167) with x4_0 on the manifold;
- *       zero-order hold of u over each step.  Prints J and the cost terms.
+ *       zero-order hold of u over each step.  Prints J and the cost terms (and
+ *       the plant's motor_work where it has one).  The actuator is any FMU with
+ *       the states and rates of VsaActuator (VsaActuator, PhysicalActuator).
+ *   host --alone FMU_DIR stop_time step NAME...
+ *       One FMU from its start values, inputs held at their starts, stepped to
+ *       stop_time; prints the Real variables NAME... at the end.
  *   host --bad-sequence ACTUATOR_DIR CONTROLLER_DIR
  *       Makes calls out of order and with invalid values; each must be
  *       refused with fmi2Error and a logged message (exit status 0 if so).
@@ -16,7 +23,11 @@
  * on the variable names of fmu_src/INTERFACE.md only.
  */
 #define _POSIX_C_SOURCE 200809L
+#ifdef _WIN32
+#include <windows.h>
+#else
 #include <dlfcn.h>
+#endif
 #include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
@@ -25,6 +36,40 @@
 #include <time.h>
 
 #include "fmi2Functions.h"
+
+/* The FMI 2.0 binaries folder and library suffix of the platform compiled for. */
+#if defined(_WIN32)
+#define PLATFORM "win64"
+#define SUFFIX ".dll"
+#elif defined(__APPLE__) && defined(__aarch64__)
+#define PLATFORM "aarch64-darwin"
+#define SUFFIX ".dylib"
+#elif defined(__APPLE__)
+#define PLATFORM "darwin64"
+#define SUFFIX ".dylib"
+#elif defined(__aarch64__)
+#define PLATFORM "aarch64-linux"
+#define SUFFIX ".so"
+#else
+#define PLATFORM "linux64"
+#define SUFFIX ".so"
+#endif
+
+#ifdef _WIN32
+static void *open_library(const char *path) { return (void *)LoadLibraryA(path); }
+static void *library_symbol(void *library, const char *name) {
+    union { FARPROC f; void *p; } u; /* the same pun as LOAD below, the other way */
+    u.f = GetProcAddress((HMODULE)library, name);
+    return u.p;
+}
+static void close_library(void *library) { FreeLibrary((HMODULE)library); }
+static const char *library_error(void) { return "LoadLibrary/GetProcAddress failed"; }
+#else
+static void *open_library(const char *path) { return dlopen(path, RTLD_NOW | RTLD_LOCAL); }
+static void *library_symbol(void *library, const char *name) { return dlsym(library, name); }
+static void close_library(void *library) { dlclose(library); }
+static const char *library_error(void) { return dlerror(); }
+#endif
 
 /* --- the FMI functions of one loaded binary ------------------------------ */
 
@@ -84,34 +129,60 @@ static char *read_text(const char *path) {
     return text;
 }
 
-/* Value reference of the variable called name, or exits. */
-static fmi2ValueReference value_reference(const Fmu *fmu, const char *name) {
+/* Whether the model description has a variable called name (then *vr is its value
+ * reference). */
+static int find_variable(const Fmu *fmu, const char *name, fmi2ValueReference *vr) {
     char pattern[160];
     const char *p, *end;
     snprintf(pattern, sizeof pattern, "name=\"%s\"", name);
     p = strstr(fmu->model_description, pattern);
     end = p ? strstr(p, "</ScalarVariable>") : NULL;
     p = p ? strstr(p, "valueReference=\"") : NULL;
-    if (!p || !end || p > end) {
+    if (!p || !end || p > end) return 0;
+    *vr = (fmi2ValueReference)strtoul(p + strlen("valueReference=\""), NULL, 10);
+    return 1;
+}
+
+/* Value reference of the variable called name, or exits. */
+static fmi2ValueReference value_reference(const Fmu *fmu, const char *name) {
+    fmi2ValueReference vr;
+    if (!find_variable(fmu, name, &vr)) {
         fprintf(stderr, "host: no variable %s in modelDescription.xml\n", name);
         exit(2);
     }
-    return (fmi2ValueReference)strtoul(p + strlen("valueReference=\""), NULL, 10);
+    return vr;
 }
 
 static void *symbol(void *library, const char *name) {
-    void *s = dlsym(library, name);
+    void *s = library_symbol(library, name);
     if (!s) {
-        fprintf(stderr, "host: missing symbol %s: %s\n", name, dlerror());
+        fprintf(stderr, "host: missing symbol %s: %s\n", name, library_error());
         exit(2);
     }
     return s;
 }
 
-static void load(Fmu *fmu, const char *dir, const char *identifier) {
-    char path[4096];
+/* The value of attribute "attribute" (the text after attribute=") of the model
+ * description, copied into out (size n), or exits. */
+static void attribute(const Fmu *fmu, const char *attribute, char *out, size_t n) {
+    char pattern[64];
     const char *g;
-    size_t n;
+    size_t len;
+    snprintf(pattern, sizeof pattern, "%s=\"", attribute);
+    g = strstr(fmu->model_description, pattern);
+    if (!g) {
+        fprintf(stderr, "host: no %s in modelDescription.xml\n", attribute);
+        exit(2);
+    }
+    g += strlen(pattern);
+    len = strcspn(g, "\"");
+    if (len >= n) len = n - 1;
+    memcpy(out, g, len);
+    out[len] = '\0';
+}
+
+static void load(Fmu *fmu, const char *dir) {
+    char path[4096], identifier[128];
     memset(fmu, 0, sizeof *fmu);
     snprintf(path, sizeof path, "%s/modelDescription.xml", dir);
     fmu->model_description = read_text(path);
@@ -119,19 +190,12 @@ static void load(Fmu *fmu, const char *dir, const char *identifier) {
         fprintf(stderr, "host: cannot read %s\n", path);
         exit(2);
     }
-    g = strstr(fmu->model_description, "guid=\"");
-    if (!g) {
-        fprintf(stderr, "host: no guid in %s\n", path);
-        exit(2);
-    }
-    g += strlen("guid=\"");
-    n = strcspn(g, "\"");
-    if (n >= sizeof fmu->guid) n = sizeof fmu->guid - 1;
-    memcpy(fmu->guid, g, n);
-    snprintf(path, sizeof path, "%s/binaries/linux64/%s.so", dir, identifier);
-    fmu->library = dlopen(path, RTLD_NOW | RTLD_LOCAL);
+    attribute(fmu, "guid", fmu->guid, sizeof fmu->guid);
+    attribute(fmu, "modelIdentifier", identifier, sizeof identifier);
+    snprintf(path, sizeof path, "%s/binaries/" PLATFORM "/%s" SUFFIX, dir, identifier);
+    fmu->library = open_library(path);
     if (!fmu->library) {
-        fprintf(stderr, "host: dlopen %s: %s\n", path, dlerror());
+        fprintf(stderr, "host: cannot load %s: %s\n", path, library_error());
         exit(2);
     }
     /* POSIX dlsym returns data pointers; the cast through a union is the
@@ -160,7 +224,7 @@ static void load(Fmu *fmu, const char *dir, const char *identifier) {
 }
 
 static void unload(Fmu *fmu) {
-    dlclose(fmu->library);
+    close_library(fmu->library);
     free(fmu->model_description);
 }
 
@@ -182,9 +246,13 @@ static void check(fmi2Status status, const char *what) {
 }
 
 static double now(void) {
+#ifdef _WIN32
+    return 1e-3 * (double)GetTickCount64();
+#else
     struct timespec ts;
     clock_gettime(CLOCK_MONOTONIC, &ts);
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+#endif
 }
 
 /* --- the closed loop ----------------------------------------------------- */
@@ -245,10 +313,37 @@ static int closed_loop(const Fmu *plant, const Fmu *ctrl, double x3_0, double st
     printf("x3_0 = %.17g\nx4_0 = %.17g\nsteps = %ld\nstep = %.17g\n", x3_0, x4_0, n, step);
     printf("J = %.17g\nI_eq = %.17g\nI_k = %.17g\nI_u = %.17g\n", J[0], J[1], J[2], J[3]);
     printf("wall_time = %.6f\n", now() - t0);
+    if (find_variable(plant, "motor_work", &start[0])) {
+        check(plant->get_real(a, start, 1, J), "get motor_work");
+        printf("motor_work = %.17g\n", J[0]);
+    }
     check(plant->terminate(a), "terminate");
     check(ctrl->terminate(c), "terminate");
     plant->free_instance(a);
     ctrl->free_instance(c);
+    return 0;
+}
+
+/* --- one FMU alone -------------------------------------------------------- */
+
+static int alone(const Fmu *fmu, double stop_time, double step, int n_names,
+                 char **names) {
+    fmi2Component c = instantiate(fmu, "alone");
+    long k, n = lround(stop_time / step);
+    int i;
+    check(fmu->setup_experiment(c, fmi2False, 0.0, 0.0, fmi2True, stop_time), "setup");
+    check(fmu->enter_initialization_mode(c), "enter init");
+    check(fmu->exit_initialization_mode(c), "exit init");
+    for (k = 0; k < n; k++) check(fmu->do_step(c, (double)k * step, step, fmi2True), "step");
+    printf("steps = %ld\n", n);
+    for (i = 0; i < n_names; i++) {
+        fmi2ValueReference vr = value_reference(fmu, names[i]);
+        double value;
+        check(fmu->get_real(c, &vr, 1, &value), "get");
+        printf("%s = %.17g\n", names[i], value);
+    }
+    check(fmu->terminate(c), "terminate");
+    fmu->free_instance(c);
     return 0;
 }
 
@@ -340,13 +435,23 @@ int main(int argc, char **argv) {
     Fmu plant, ctrl;
     int bad = argc > 1 && strcmp(argv[1], "--bad-sequence") == 0;
     int first = bad ? 2 : 1, status;
+    if (argc > 1 && strcmp(argv[1], "--alone") == 0) {
+        if (argc < 5) {
+            fprintf(stderr, "usage: %s --alone FMU_DIR stop_time step NAME...\n", argv[0]);
+            return 2;
+        }
+        load(&plant, argv[2]);
+        status = alone(&plant, atof(argv[3]), atof(argv[4]), argc - 5, argv + 5);
+        unload(&plant);
+        return status;
+    }
     if (argc < first + 2) {
         fprintf(stderr, "usage: %s [--bad-sequence] ACTUATOR_DIR CONTROLLER_DIR "
                 "[x3_0 [stop_time [step]]]\n", argv[0]);
         return 2;
     }
-    load(&plant, argv[first], "VsaActuator");
-    load(&ctrl, argv[first + 1], "EmbodimentController");
+    load(&plant, argv[first]);
+    load(&ctrl, argv[first + 1]);
     if (bad) {
         status = bad_sequence(&plant, &ctrl);
     } else {
