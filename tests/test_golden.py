@@ -14,12 +14,9 @@ from vsa_embody.fmubuild.golden import (
     golden_result,
     read_golden,
     stale_golden,
+    tolerance,
 )
 
-#: Relative agreement (|a - b| / (1 + |b|)) of an FMU with its golden file: the sampled
-#: models repeat the scheme of the golden run; EmbodiedActuator is checked against scipy.
-TOLERANCE = {"EmbodiedActuator": 1e-8}
-SAMPLED_TOLERANCE = 1e-9
 #: How much of the DefaultExperiment each kind replays (seconds; keeps the tests fast).
 REPLAY = {"native": 10.0, "native3": 10.0, "python": 2.0}
 
@@ -88,7 +85,7 @@ def test_fmu_matches_its_golden_file(models, kind, model):
     assert got.shape == want.shape and got.shape[0] > 10
     np.testing.assert_array_equal(got[:, 0].round(9), want[:, 0].round(9))
     err = np.abs(got - want) / (1 + np.abs(want))
-    assert err.max() <= TOLERANCE.get(model, SAMPLED_TOLERANCE), names[int(err.max(0).argmax())]
+    assert err.max() <= tolerance(model), names[int(err.max(0).argmax())]
 
 
 @pytest.mark.parametrize("model", model_names())

@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import sys
 
+from ..errors import ProblemError
 from .io import check_output_dir
 
 
@@ -24,6 +25,11 @@ def create_command_parser(sub) -> None:
                         "skipped), 'host', or FMI 3.0 tuples x86_64-linux, aarch64-linux, "
                         "x86_64-windows, x86_64-darwin, aarch64-darwin (see "
                         "docs/native-fmus.md)")
+    p.add_argument("--dist", metavar="DIR",
+                   help="also write the compatibility-information tree of the native FMUs "
+                        "(FMI cross-check layout: DIR/fmus/<2.0|3.0>/cs/<platform>/vsa-embody/"
+                        "<version>/<Model>/ with the FMU, <Model>_ref.csv, <Model>_in.csv, "
+                        "<Model>_ref.opt, ReadMe.md)")
     p.add_argument("--no-cache", dest="cache", action="store_false",
                    help="compile everything, neither reading nor writing the compile cache "
                         "DIR/.build-cache (see docs/native-fmus.md)")
@@ -40,6 +46,10 @@ def run(args: argparse.Namespace) -> int:
 
     if args.out is not None:
         check_output_dir(args.out, "--out")
+    if args.dist is not None:
+        check_output_dir(args.dist, "--dist")
+        if "native" not in args.kind:
+            raise ProblemError("--dist writes the native FMUs' tree: add native to --kind")
     targets = None
     if "native" in args.kind:
         from ..fmubuild.platforms import resolve
@@ -58,6 +68,10 @@ def run(args: argparse.Namespace) -> int:
     for paths in built.values():
         for path in paths:
             print(path)
+    if args.dist is not None:
+        from ..fmubuild.reference import write_dist
+        folders = write_dist(models_dir(args.out), args.dist)
+        log(f"wrote the cross-check tree of {len(folders)} FMU/platform pairs into {args.dist}")
     if args.out is None:
         log(f"(models folder {models_dir()})")
     return 0

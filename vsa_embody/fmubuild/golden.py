@@ -31,8 +31,23 @@ from ..errors import ProblemError
 
 #: Time between two rows of a golden file [s].
 OUTPUT_INTERVAL = 0.1
+#: Relative agreement |a - b| / (1 + |b|) of an FMU's run of its DefaultExperiment with its
+#: golden file, by the contract's ``[build] golden`` scheme: the sampled schemes repeat the
+#: FMU's own arithmetic; the one-block loop is checked against scipy.
+TOLERANCES = {"embodied": 1e-8}
+SAMPLED_TOLERANCE = 1e-9
+#: Schemes whose golden run leaves the inputs unset: the controller alone advances its own
+#: prediction of the plant from its start state, which no input file can stand for (an
+#: input set at every step, even to its start value, replaces that prediction).  The other
+#: schemes hold the inputs at their start values, as an input file of them does.
+INPUTS_UNSET = {"controller"}
 #: Version of the generator; bump it when the way a file is computed changes.
 GENERATOR_VERSION = 2
+
+
+def tolerance(model: str) -> float:
+    """The agreement an FMU of ``model`` reaches with its golden file (:data:`TOLERANCES`)."""
+    return TOLERANCES.get(contract(model).build.golden, SAMPLED_TOLERANCE)
 
 
 def golden_dir(root: str | Path | None = None) -> Path:

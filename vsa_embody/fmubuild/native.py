@@ -49,6 +49,7 @@ from .cache import (
 )
 from .generate import build_description, c_header, model_description
 from .platforms import Target, host_platform
+from .reference import stage_reference
 
 #: FMI 2.0 headers copied from fmpy into every FMU's ``sources/``.
 FMI_HEADERS: tuple[str, ...] = ("fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.h")
@@ -332,8 +333,9 @@ def package_fmu(model: str, out_dir: str | os.PathLike, *,
     ``modelDescription.xml`` and ``c_files`` the C files to compile; for each of
     ``targets`` the binary ``binaries/<folder>/<model><suffix>`` (the folder FMI ``fmi``
     names the platform by, :class:`vsa_embody.fmubuild.platforms.Platform`) is compiled
-    from exactly the staged sources (through ``cache``, if given) and the FMU zipped
-    atomically (:func:`zip_fmu`).
+    from exactly the staged sources (through ``cache``, if given), the model's reference
+    result packed as FMI-LS-REF (:func:`vsa_embody.fmubuild.reference.stage_reference`) and
+    the FMU zipped atomically (:func:`zip_fmu`).
     """
     _check_model(model)
     out_dir = Path(out_dir)
@@ -342,6 +344,7 @@ def package_fmu(model: str, out_dir: str | os.PathLike, *,
         root = Path(tmp)
         sources = stage(model, root / "sources")
         (root / "modelDescription.xml").write_text(description, encoding="utf-8")
+        stage_reference(model, root)
         for target in targets:
             name = f"{model}{target.platform.suffix}"
             compile_binary(sources, model, root / "binaries" / target.platform.folder(fmi) / name,

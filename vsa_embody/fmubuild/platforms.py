@@ -69,6 +69,26 @@ PLATFORMS: tuple[Platform, ...] = (
     Platform("aarch64-darwin", "aarch64-darwin", ".dylib"),
 )
 BY_NAME = {p.name: p for p in PLATFORMS}
+#: What the project's tests do with each platform's binaries (tests/native/
+#: test_cross_platforms.py; docs/native-fmus.md), for the ReadMe of the cross-check tree.
+TESTED = {
+    "x86_64-linux": "the whole test suite: every FMU against its reference result in fmpy, "
+                    "the C host (tests/native/host.c), sanitizers, FMI 3 through fmpy.",
+    "aarch64-linux": "the FMI 2 binaries of every native FMU run by the C host built with "
+                     "aarch64-linux-gnu-gcc under qemu-user; every number equals the x86_64 "
+                     "Linux one to 1e-12.  The FMI 3 binaries are built from the same "
+                     "sources and checked to be aarch64 ELF, not run.",
+    "x86_64-windows": "the FMI 2 binaries of every native FMU run by the C host built with "
+                      "mingw-w64 under wine; every number equals the x86_64 Linux one to "
+                      "1e-12.  The FMI 3 binaries are built from the same sources and "
+                      "checked to be x86_64 PE, not run.",
+    "x86_64-darwin": "not run (no macOS here); built by zig cc; the Mach-O header, the export "
+                     "of every function the FMI standard requires and the link to libSystem "
+                     "only are checked.",
+    "aarch64-darwin": "not run (no macOS here); built by zig cc; the Mach-O header, the "
+                      "export of every function the FMI standard requires and the link to "
+                      "libSystem only are checked.",
+}
 #: What ``--platform`` accepts besides the tuples: every platform with a toolchain, the host.
 ALL, HOST = "all", "host"
 
