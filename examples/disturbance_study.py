@@ -14,10 +14,13 @@ from __future__ import annotations
 import math
 import sys
 
-from vsa_embody import defaults as D
 from vsa_embody.app.disturbed import compare, figure, run_both, summary
 from vsa_embody.model.problem import Motion, Problem
 from vsa_embody.simulate.disturbance import Disturbance
+
+#: The study's initial equilibrium [m] (docs/disturbance.md: the paper's case from x3° = -0.1,
+#: a start near the optimum; the finding does not depend on it).
+X3_0 = -0.1
 
 #: Output interval [s]: 20 of the FMU's 1 ms communication steps.
 OUTPUT_INTERVAL = 0.02
@@ -37,7 +40,7 @@ def main(out: str = "docs/images/disturbance.png", horizon: str | float = 60.0) 
     runs = {}
     for lam in (0.0, 1.0):
         problem = Problem(Motion.duffing(), cost="reported", stabilisation=lam, horizon=horizon)
-        ref, fmu = run_both(problem, D.FMU_EQUILIBRIUM_START, d, n_out=n_out)
+        ref, fmu = run_both(problem, X3_0, d, n_out=n_out)
         s, diff = summary(ref, d), compare(ref, fmu)
         print(f"lambda = {lam:g}: E {s['energy_before']:.9g} -> {s['energy_after']:.9g}, "
               f"max|h| = {s['max_abs_h']:.3g}, h(T) = {s['h_end']:.3g}, mean u^T W u = "
@@ -46,7 +49,7 @@ def main(out: str = "docs/images/disturbance.png", horizon: str | float = 60.0) 
         runs[f"λ = {lam:g} (reference)"] = ref
         runs[f"λ = {lam:g} (FMU)"] = fmu
     undisturbed = Problem(Motion.duffing(), cost="reported", horizon=horizon)
-    base, _ = run_both(undisturbed, D.FMU_EQUILIBRIUM_START, Disturbance("step", 0.0, 0.0),
+    base, _ = run_both(undisturbed, X3_0, Disturbance("step", 0.0, 0.0),
                        n_out=n_out)
     print(f"undisturbed: mean u^T W u = {base.power.mean():.6g} J, J = {base.J:.9g}")
     runs["undisturbed"] = base

@@ -156,7 +156,7 @@ def test_one_edit_reaches_every_generated_file(tmp_path, monkeypatch, models, co
     assert text.count(old) == 1
     toml.write_text(text.replace(old, new), encoding="utf-8")
     monkeypatch.setenv("VSA_EMBODY_SOURCE", str(src))
-    assert main(["build-fmus", "--out", str(out)]) == 0
+    assert main(["build-fmus", "--out", str(out), "--platform", "host"]) == 0
     assert compiler_runs.compiled() == ["fmu_core.c"] * len(ALL_MODELS)
     assert len(compiler_runs.links()) == 2 * len(ALL_MODELS)  # FMI 2 and 3; not the engine
     assert "moving mass m of the load" in (src / "fmu_src" / "native" / "VsaActuator"

@@ -21,7 +21,7 @@ from vsa_embody.cosim.instance import FmuInstance
 from vsa_embody.model import equations as eq
 
 #: The FMUs' start stiffness: the manifold stiffness of the default case.
-X4_START = fmu_starts()["x4_0"]
+X3_START, X4_START = fmu_starts()["x3_0"], fmu_starts()["x4_0"]
 
 ROOT = Path(__file__).resolve().parents[1]
 DUFFING = eq.duffing_coefficients(1.0, -2.0, 3.0)
@@ -84,7 +84,7 @@ def test_plant_matches_the_analytic_oscillation(plant_fmu):
     for max_step in (1e-2, 1e-3):
         res = simulate_fmu(str(plant_fmu), stop_time=10.0, step_size=1e-2,
                            output_interval=1e-2, start_values={"max_step": max_step})
-        k, x3, x1_0 = X4_START, -0.1, -2.0
+        k, x3, x1_0 = X4_START, X3_START, -2.0
         exact = x3 + (x1_0 - x3) * [math.cos(math.sqrt(k) * t) for t in res["time"]][-1]
         errors[max_step] = abs(res["position"][-1] - exact)
         force = eq.spring_force(res["position"], res["equilibrium"], res["stiffness"])
@@ -118,7 +118,7 @@ def test_fmus_run_without_vsa_embody(models, tmp_path):
     assert math.isfinite(float(lines[0])) and float(lines[0]) > -2.0
     # inputs never set after the start: the controller predicts the plant from them, one
     # RK4 step per 1e-3 s step with the hold-compensated law held (docs/math.md)
-    x, hold = [-2.0, 0.5, -0.1, X4_START], 0.0
+    x, hold = [-2.0, 0.5, X3_START, X4_START], 0.0
     for _ in range(1000):
         u = eq.held_control(1.0, DUFFING, 1.0, 0.0, 4.0, 0.0, False, hold, *x)
         x, hold = list(eq.actuator_step(1.0, *x, *u, 1e-3, 1e-3)[:4]), 1e-3

@@ -280,13 +280,18 @@ def test_connections_the_master_cannot_realise_are_refused(ssp, tmp_path, capsys
 
 # --- parameters and the experiment ---------------------------------------------------------
 
-def test_bindings_win_over_the_fmus_starts_and_fill_in_from_them(ssp, tmp_path, plant_fmu):
+def test_bindings_win_over_the_fmus_starts_and_fill_in_from_them(ssp, tmp_path, models):
     from fmpy import read_model_description
-    starts = {v.name: v.start for v in read_model_description(str(plant_fmu)).modelVariables}
-    assert float(starts["equilibrium_start"]) != PAPER_X3_0
-    case = load_ssp(ssp)
+    native = models / "native"
+    starts = {v.name: v.start for v in
+              read_model_description(str(native / "VsaActuator.fmu")).modelVariables}
+    assert float(starts["equilibrium_start"]) == PAPER_X3_0  # the FMU starts at the case
+    other = PAPER_X3_0 + 0.02
+    moved = write_ssp(tmp_path / "moved.ssp", native / "VsaActuator.fmu",
+                      native / "EmbodimentController.fmu", "VsaActuator", x3_0=other)
+    case = load_ssp(moved)
     with case.folder:
-        assert case.x3_0 == PAPER_X3_0            # the binding, not the FMU's start
+        assert case.x3_0 == other                  # the binding, not the FMU's start
     # unbound everywhere: controller.lambda is the controller FMU's start
     unbound = edited(ssp, tmp_path / "unbound.ssp",
                      ssd=lambda t: re.sub(r'<ssv:Parameter name="lambda">.*?</ssv:Parameter>',

@@ -373,6 +373,11 @@ def _contract_at(path_text: str, model: str) -> ModelContract:
     return parse_contract(path)
 
 
+def clear_contract_cache() -> None:
+    """Forget the contracts read so far (after their start values changed on disk)."""
+    _contract_at.cache_clear()
+
+
 def contracts_json(contracts: tuple[ModelContract, ...]) -> str:
     """The packaged form of ``contracts``: JSON of the resolved fields, by model name."""
     models = {}
@@ -407,8 +412,10 @@ def _packaged(path_text: str) -> dict[str, ModelContract]:
 def fmu_starts() -> dict[str, float | bool]:
     """The values the contract's ``start = "=name"`` entries name.
 
-    The stiffness is computed on the manifold, x4° = m phi(x1°) / (x3° - x1°), from the
-    defaults (:mod:`vsa_embody.defaults`), never written as a literal.
+    x3° is the paper's line-search optimum (:func:`vsa_embody.defaults.fmu_equilibrium_start`,
+    computed by :mod:`vsa_embody.fmubuild.optimum`); the stiffness is computed on the
+    manifold, x4° = m phi(x1°) / (x3° - x1°), from the defaults (:mod:`vsa_embody.defaults`),
+    never written as a literal.
     """
     from . import defaults as D
     from .model import equations as eq
@@ -416,9 +423,10 @@ def fmu_starts() -> dict[str, float | bool]:
 
     c = list(eq.duffing_coefficients(D.ALPHA, D.BETA, D.GAMMA))
     c += [0.0] * (D.N_COEFFICIENTS - len(c))
-    x4_0 = eq.manifold_stiffness(D.MASS, c, D.X1_0, D.FMU_EQUILIBRIUM_START)
+    x3_0 = D.fmu_equilibrium_start()
+    x4_0 = eq.manifold_stiffness(D.MASS, c, D.X1_0, x3_0)
     starts: dict[str, float | bool] = {
-        "mass": D.MASS, "x1_0": D.X1_0, "x2_0": D.X2_0, "x3_0": D.FMU_EQUILIBRIUM_START,
+        "mass": D.MASS, "x1_0": D.X1_0, "x2_0": D.X2_0, "x3_0": x3_0,
         "x4_0": x4_0, "W11": D.METRIC[0], "W12": D.METRIC[1], "W22": D.METRIC[2],
         "max_step": D.MAX_STEP, "spring_exponent": D.SPRING_EXPONENT,
         "spring_constant": D.SPRING_CONSTANT, "motor_inertia": D.MOTOR_INERTIA,

@@ -10,6 +10,10 @@ entries name keys of :func:`vsa_embody.contract.fmu_starts`) are computed from t
 
 from __future__ import annotations
 
+import json
+from pathlib import Path
+
+from .errors import ProblemError
 from .settings import default
 
 #: The command's name, in its usage lines and one-line errors.
@@ -36,8 +40,23 @@ MAX_STEP = _("max_step")
 SERVO_BANDWIDTH = _("bandwidth")
 SERVO_DAMPING = _("damping")
 
-#: Initial equilibrium x3° the FMUs start from [m], near the optimum of the reported cost.
-FMU_EQUILIBRIUM_START = -0.1
+#: Where the paper's line-search optimum is stored (package data, written by
+#: :mod:`vsa_embody.fmubuild.optimum`, which also says what it is computed from).
+OPTIMUM_FILE = Path(__file__).with_name("optimum.json")
+
+
+def fmu_equilibrium_start() -> float:
+    """The initial equilibrium x3° [m] the FMUs and SSPs start from: the paper's
+    line-search optimum as stored in :data:`OPTIMUM_FILE`, read now."""
+    try:
+        return float(json.loads(OPTIMUM_FILE.read_text(encoding="utf-8"))["x3_0"])
+    except (OSError, ValueError, KeyError, TypeError) as exc:
+        raise ProblemError(f"the stored optimum {OPTIMUM_FILE} is unreadable ({exc}); "
+                           "vsa-embody build-fmus computes it") from None
+
+
+#: :func:`fmu_equilibrium_start` as this process first read it.
+FMU_EQUILIBRIUM_START = fmu_equilibrium_start()
 #: Physical plant: spring law exponent p, constant a [N/m^p], motor inertias [kg].
 SPRING_EXPONENT = 2.0
 SPRING_CONSTANT = 0.125

@@ -28,7 +28,7 @@ from vsa_embody.contract import contract, fmu_starts, model_names
 MODELS = model_names("python")
 
 #: The FMUs' start stiffness: the manifold stiffness of the default case.
-X4_START = fmu_starts()["x4_0"]
+X3_START, X4_START = fmu_starts()["x3_0"], fmu_starts()["x4_0"]
 
 
 @pytest.fixture
@@ -128,7 +128,7 @@ def test_outputs_in_initialization_mode_show_start_values(pair) -> None:
     c.fmu.setupExperiment(startTime=0.0)
     c.fmu.enterInitializationMode()
     h, = c.get("residual")
-    x1, x3, x4 = -2.0, -0.1, X4_START
+    x1, x3, x4 = -2.0, X3_START, X4_START
     assert h == pytest.approx(x4 * (x3 - x1) - (3 + 2 * x1 - x1 ** 3), abs=1e-12)
 
 
@@ -167,7 +167,7 @@ def test_reset_restarts_from_start_values(pair) -> None:
     # after reset the start values are the modelDescription ones again
     a.fmu.setupExperiment(startTime=0.0)
     a.fmu.enterInitializationMode()
-    assert a.get("equilibrium_start", "stiffness_start") == [-0.1, X4_START]
+    assert a.get("equilibrium_start", "stiffness_start") == [X3_START, X4_START]
     a.fmu.exitInitializationMode()
     for s in (a, c):
         s.fmu.reset()

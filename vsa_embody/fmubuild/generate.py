@@ -346,9 +346,12 @@ def generated_files(root: str | Path | None = None) -> dict[Path, str]:
 
 
 def stale_files(root: str | Path | None = None) -> list[Path]:
-    """Generated files whose content differs from what the contract gives."""
-    return [p for p, text in generated_files(root).items()
-            if not p.is_file() or p.read_text(encoding="utf-8") != text]
+    """Generated files whose content differs from what the contract gives, and the stored
+    optimum if it was computed from other inputs (:mod:`vsa_embody.fmubuild.optimum`)."""
+    from . import optimum
+    return ([optimum.optimum_path()] if optimum.stale() else []) + [
+        p for p, text in generated_files(root).items()
+        if not p.is_file() or p.read_text(encoding="utf-8") != text]
 
 
 def write_generated(root: str | Path | None = None) -> list[Path]:
@@ -360,7 +363,8 @@ def write_generated(root: str | Path | None = None) -> list[Path]:
     root = Path(root) if root is not None else source_root()
     if not all((root / doc).is_file() for doc in DOC_FILES):
         return []
-    written = []
+    from .optimum import write_optimum
+    written = [path for path in [write_optimum()] if path is not None]  # the starts first
     for path, text in generated_files(root).items():
         if path.is_file() and path.read_text(encoding="utf-8") == text:
             continue

@@ -2,8 +2,9 @@
 
 An ``.ssp`` is a zip holding ``SystemStructure.ssd`` (the two components, their connectors
 and the six connections plant -> controller -> plant), the two FMUs under ``resources/`` and
-a parameter set ``resources/paper.ssv`` for the paper's case (x3° = -0.14110, x4° on the
-manifold).  SSP 1.0 because fmpy 0.3.32 reads only that version; the parameters are a
+a parameter set ``resources/paper.ssv`` for the paper's case (x3° its line-search optimum,
+:mod:`vsa_embody.fmubuild.optimum`, x4° on the manifold; how each host applies it:
+:data:`HOST_NOTE`).  SSP 1.0 because fmpy 0.3.32 reads only that version; the parameters are a
 parameter set (bound by the SSD and shipped as a file) because fmpy's ``simulate_ssp``
 ignores inline bindings and takes a ``parameter_set`` argument instead::
 
@@ -25,6 +26,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from xml.etree.ElementTree import Element, SubElement, indent, register_namespace, tostring
 
+from .. import defaults as D
 from ..contract import contract as load_contract
 from ..contract import model_names
 from ..cosim.wiring import (
@@ -46,8 +48,18 @@ NS = {
 # the standard's prefixes (ssd:, ssc:, ssv:): ecos reads elements by their prefixed names
 for _prefix, _uri in NS.items():
     register_namespace(_prefix, _uri)
-#: The paper's line-search optimum (reported cost, variable stiffness).
-PAPER_X3_0 = -0.14110
+#: The paper's line-search optimum (reported cost, variable stiffness), as stored by
+#: :mod:`vsa_embody.fmubuild.optimum`: the FMUs' own start value too.
+PAPER_X3_0 = D.FMU_EQUILIBRIUM_START
+#: How each SSP host applies the parameter set, written into every SSD (its description)
+#: and parameter set, and into docs/fmus.md.
+HOST_NOTE = ("The paper's case: resources/paper.ssv, bound by the system (OMSimulator applies "
+             "it on import) and inline per component as the set named 'paper' (ecos applies "
+             "it only when named: EcosSimulation.init(parameter_set='paper')); fmpy's "
+             "simulate_ssp applies none unless given one: parameter_set=read_ssv(ssp, "
+             "resource='resources/paper.ssv').  A host that applies none runs the FMUs' "
+             "own start values and default experiment, which are the same case (the "
+             "line-search optimum x3_0).")
 #: Plant outputs wired to the controller inputs of the same name, and back (the master's).
 STATE, RATES = PLANT_OUTPUTS, PLANT_INPUTS
 PARAMETER_SET = "resources/paper.ssv"
@@ -56,7 +68,8 @@ FMU_TYPE = "application/x-fmu-sharedlibrary"
 
 def paper_problem() -> Problem:
     """The paper's Duffing case of Table 1 (variable stiffness, reported cost)."""
-    return Problem(Motion.duffing())
+    from .optimum import paper_problem as problem
+    return problem()
 
 
 def _q(prefix: str, tag: str) -> str:
@@ -79,7 +92,7 @@ def parameter_values(problem: Problem, x3_0: float) -> dict[str, float | bool]:
 
 def _parameter_set(parent: Element | None, values: dict[str, float | bool],
                    name: str) -> Element:
-    attrs = {"version": "1.0", "name": name}
+    attrs = {"version": "1.0", "name": name, "description": HOST_NOTE}
     root = (Element(_q("ssv", "ParameterSet"), attrs) if parent is None
             else SubElement(parent, _q("ssv", "ParameterSet"), attrs))
     params = SubElement(root, _q("ssv", "Parameters"))
@@ -117,7 +130,7 @@ def ssd_xml(plant: str, stop_time: float,
     """
     values = {} if values is None else values
     root = Element(_q("ssd", "SystemStructureDescription"),
-                   {"version": "1.0", "name": f"{plant}ClosedLoop"})
+                   {"version": "1.0", "name": f"{plant}ClosedLoop", "description": HOST_NOTE})
     system = SubElement(root, _q("ssd", "System"), {"name": "closed_loop"})
     bindings = SubElement(system, _q("ssd", "ParameterBindings"))    # before Elements
     SubElement(bindings, _q("ssd", "ParameterBinding"),

@@ -7,7 +7,7 @@
 #define EMBODIED_ACTUATOR_CONTRACT_H
 
 #define MODEL_IDENTIFIER_STRING "EmbodiedActuator"
-#define MODEL_GUID "{0471cf08-a016-5b63-aa2f-132601040850}"
+#define MODEL_GUID "{ec95d5ab-bc47-5288-b86a-1c5d9c44be58}"
 
 /* DefaultExperiment of modelDescription.xml. */
 #define DEFAULT_START_TIME 0.0
@@ -73,7 +73,7 @@ typedef enum {
 #define START_weight_control 0.0
 #define START_position_start -2.0
 #define START_velocity_start 0.0
-#define START_equilibrium_start -0.1
+#define START_equilibrium_start -0.14110075567617883
 #define START_stiffness_start 0.0
 #define START_max_step 0.0001
 #define START_disturbance_force 0.0

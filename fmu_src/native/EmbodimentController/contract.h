@@ -7,7 +7,7 @@
 #define EMBODIMENT_CONTROLLER_CONTRACT_H
 
 #define MODEL_IDENTIFIER_STRING "EmbodimentController"
-#define MODEL_GUID "{8c87aa25-f109-5a24-baa3-59d2d88b6c4e}"
+#define MODEL_GUID "{6e747f44-1c83-5684-97dc-d3551ac80420}"
 
 /* DefaultExperiment of modelDescription.xml. */
 #define DEFAULT_START_TIME 0.0
@@ -71,12 +71,12 @@ typedef enum {
 #define START_weight_equilibrium 1.0
 #define START_weight_stiffness 1.0
 #define START_weight_control 0.0
-#define START_equilibrium_start -0.1
-#define START_stiffness_start 3.68421052631579
+#define START_equilibrium_start -0.14110075567617883
+#define START_stiffness_start 3.7656693989061605
 #define START_position -2.0
 #define START_velocity 0.0
-#define START_equilibrium -0.1
-#define START_stiffness 3.68421052631579
+#define START_equilibrium -0.14110075567617883
+#define START_stiffness 3.7656693989061605
 #define START_hold_compensation 1
 #define START_position_start -2.0
 #define START_velocity_start 0.0

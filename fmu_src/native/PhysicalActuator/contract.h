@@ -7,7 +7,7 @@
 #define PHYSICAL_ACTUATOR_CONTRACT_H
 
 #define MODEL_IDENTIFIER_STRING "PhysicalActuator"
-#define MODEL_GUID "{4c57c6be-99e7-5098-b79d-73b055b01807}"
+#define MODEL_GUID "{98ab9858-5acb-557c-9041-61552781bf51}"
 
 /* DefaultExperiment of modelDescription.xml. */
 #define DEFAULT_START_TIME 0.0
@@ -55,8 +55,8 @@ typedef enum {
 #define START_mass 1.0
 #define START_position_start -2.0
 #define START_velocity_start 0.0
-#define START_equilibrium_start -0.1
-#define START_stiffness_start 3.68421052631579
+#define START_equilibrium_start -0.14110075567617883
+#define START_stiffness_start 3.7656693989061605
 #define START_max_step 0.001
 #define START_spring_exponent 2.0
 #define START_spring_constant 0.125

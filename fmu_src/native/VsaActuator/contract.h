@@ -7,7 +7,7 @@
 #define VSA_ACTUATOR_CONTRACT_H
 
 #define MODEL_IDENTIFIER_STRING "VsaActuator"
-#define MODEL_GUID "{5d43bb0a-fdd8-5f58-9a26-f9c413854163}"
+#define MODEL_GUID "{869d595a-fabe-5fcb-adaa-005bc342c12c}"
 
 /* DefaultExperiment of modelDescription.xml. */
 #define DEFAULT_START_TIME 0.0
@@ -37,8 +37,8 @@ typedef enum {
 #define START_mass 1.0
 #define START_position_start -2.0
 #define START_velocity_start 0.0
-#define START_equilibrium_start -0.1
-#define START_stiffness_start 3.68421052631579
+#define START_equilibrium_start -0.14110075567617883
+#define START_stiffness_start 3.7656693989061605
 #define START_max_step 0.001
 #define START_equilibrium_rate 0.0
 #define START_stiffness_rate 0.0
