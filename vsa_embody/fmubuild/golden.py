@@ -223,6 +223,15 @@ def stale_golden(root: str | Path | None = None) -> list[str]:
             or known.get(m) != golden_digest(m)]
 
 
+def golden_text(model: str, root: str | Path | None = None) -> str:
+    """The text of ``model``'s golden file: the stored one if it is current, else computed
+    now (a build from a tree whose golden files were not rewritten packs the right one)."""
+    path = golden_dir(root) / f"{model}_ref.csv"
+    if path.is_file() and _digests(root).get(model) == golden_digest(model):
+        return path.read_text(encoding="utf-8")
+    return to_csv(*golden_result(model))
+
+
 def write_golden(root: str | Path | None = None, force: bool = False) -> list[Path]:
     """Regenerate the stale golden files (all with ``force``), atomically; return them."""
     from ..atomic import write_text

@@ -35,7 +35,7 @@ import numpy as np
 
 from ..contract import ModelContract, contract
 from ..errors import ProblemError
-from .golden import INPUTS_UNSET, golden_dir, read_golden, to_csv, tolerance
+from .golden import INPUTS_UNSET, golden_text, to_csv, tolerance
 
 #: The layered standard's name and the version of it these files follow.
 LS_NAME = "org.fmi-standard.fmi-ls-ref"
@@ -105,17 +105,13 @@ def _documentation(c: ModelContract, has_inputs: bool) -> str:
 
 def stage_reference(model: str, root: str | os.PathLike) -> None:
     """Write ``model``'s reference files into the staged FMU folder ``root`` (its
-    ``extra/`` and ``documentation/``).  ProblemError if its golden file is missing (run
-    ``vsa-embody build-fmus``, which writes the stale ones first)."""
+    ``extra/`` and ``documentation/``): the golden result is the stored file where it is
+    current, else computed now (:func:`vsa_embody.fmubuild.golden.golden_text`)."""
     c = contract(model)
     root = Path(root)
-    golden = golden_dir() / reference_name(model)
-    if not golden.is_file():
-        raise ProblemError(f"{model}: no golden result {golden} to pack (vsa-embody "
-                           "build-fmus writes it)")
     folder = root / LS_FOLDER
     folder.mkdir(parents=True, exist_ok=True)
-    shutil.copyfile(golden, folder / reference_name(model))
+    (folder / reference_name(model)).write_text(golden_text(model), encoding="utf-8")
     table = input_table(c)
     if table is not None:
         (folder / input_name(model)).write_text(to_csv(*table), encoding="utf-8")
@@ -150,7 +146,7 @@ def reference_variables(c: ModelContract) -> list[str]:
 def thinned_reference(model: str) -> str:
     """The cross-check ``_ref.csv`` of ``model``: time and :func:`reference_variables`,
     every row of the golden result (ProblemError if it would reach :data:`MAX_CSV_BYTES`)."""
-    names, rows = read_golden(model)
+    names, rows = parse_csv(golden_text(model))
     keep = reference_variables(contract(model))
     index = [0, *(names.index(n) for n in keep)]
     text = to_csv(["time", *keep], rows[:, index])
