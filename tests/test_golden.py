@@ -16,6 +16,7 @@ from vsa_embody.fmubuild.golden import (
     stale_golden,
     tolerance,
 )
+from vsa_embody.fmubuild.reference import parse_csv, read_packed
 
 #: How much of the DefaultExperiment each kind replays (seconds; keeps the tests fast).
 REPLAY = {"native": 10.0, "native3": 10.0, "python": 2.0}
@@ -64,10 +65,11 @@ def test_generator_reproduces_the_stored_rows(model):
     np.testing.assert_allclose(fresh, stored[:len(fresh)], rtol=1e-9, atol=1e-12)
 
 
-def _replay(path, names, seconds):
+def _replay(path, names, seconds, stimulus=None):
     md = read_model_description(str(path))
     step = float(md.defaultExperiment.stepSize)
-    res = simulate_fmu(str(path), stop_time=seconds, output_interval=step, output=names[1:])
+    res = simulate_fmu(str(path), stop_time=seconds, output_interval=step, input=stimulus,
+                       output=names[1:])
     every = int(round(0.1 / step))
     return np.array([list(r) for r in res[::every]])
 
@@ -76,11 +78,24 @@ def _replay(path, names, seconds):
 @pytest.mark.parametrize("model", model_names())
 def test_fmu_matches_its_golden_file(models, kind, model):
     """Every FMU of the session's build (conftest: FMI 3 ones in native3/ too; skipped with
-    its reason where no compiler builds them)."""
+    its reason where no compiler builds them).  A native FMU replays the reference packed
+    inside it (FMI-LS-REF), with the packed inputs where it has them (fmpy interpolates
+    them linearly, as the cross-check rules say); tests/test_reference_in_fmu.py checks that
+    the packed files are the golden ones."""
     if kind == "python" and model not in model_names("python"):
         pytest.skip(f"{model} is built natively only")
-    names, golden = read_golden(model)
-    got = _replay(models / kind / f"{model}.fmu", names, REPLAY[kind])
+    fmu = models / kind / f"{model}.fmu"
+    stimulus = None
+    if kind == "python":
+        names, golden = read_golden(model)
+    else:
+        packed = read_packed(fmu)
+        names, golden = parse_csv(packed[f"{model}_ref.csv"])
+        if f"{model}_in.csv" in packed:
+            in_names, in_rows = parse_csv(packed[f"{model}_in.csv"])
+            stimulus = np.array([tuple(r) for r in in_rows],
+                                dtype=[(n, float) for n in in_names])
+    got = _replay(fmu, names, REPLAY[kind], stimulus)
     want = golden[:len(got)]
     assert got.shape == want.shape and got.shape[0] > 10
     np.testing.assert_array_equal(got[:, 0].round(9), want[:, 0].round(9))

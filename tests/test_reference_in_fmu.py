@@ -1,5 +1,6 @@
 """The reference result packed in every native FMU (FMI-LS-REF) and the cross-check tree
-(vsa_embody/fmubuild/reference.py)."""
+(vsa_embody/fmubuild/reference.py).  Each native FMU replays the reference packed inside it,
+with the packed inputs, in tests/test_golden.py."""
 
 from __future__ import annotations
 
@@ -7,9 +8,7 @@ import xml.etree.ElementTree as ET
 import zipfile
 from pathlib import Path
 
-import numpy as np
 import pytest
-from fmpy import read_model_description, simulate_fmu
 
 from vsa_embody.contract import contract, model_names
 from vsa_embody.fmubuild.golden import golden_dir, tolerance
@@ -25,8 +24,6 @@ from vsa_embody.fmubuild.reference import (
 
 NATIVE = [("native", m) for m in model_names("native", fmi=2)] + \
     [("native3", m) for m in model_names("native", fmi=3)]
-#: Seconds of the DefaultExperiment each replay runs (the whole file is 100 s).
-REPLAY_SECONDS = 2.0
 NS = "{http://fmi-standard.org/fmi-ls-manifest}"
 
 
@@ -55,32 +52,6 @@ def test_fmu_carries_its_reference_and_inputs(models: Path, kind: str, model: st
     with zipfile.ZipFile(fmu) as zf:
         assert "documentation/fmi-ls-ref.txt" in zf.namelist()
         assert all(f"{LS_FOLDER}/{s}" in zf.namelist() for s in related.values())
-
-
-@pytest.mark.parametrize(("kind", "model"), NATIVE)
-def test_fmu_replays_the_reference_packed_inside_it(models: Path, kind: str,
-                                                    model: str) -> None:
-    """fmpy runs the DefaultExperiment with the packed inputs (linear interpolation, as
-    the cross-check rules say) and gives the packed result."""
-    fmu = models / kind / f"{model}.fmu"
-    packed = read_packed(fmu)
-    related = _related(packed)
-    names, want = parse_csv(packed[related["result"]])
-    stimulus = None
-    if "testcase" in related:
-        in_names, in_rows = parse_csv(packed[related["testcase"]])
-        stimulus = np.array([tuple(r) for r in in_rows],
-                            dtype=[(n, float) for n in in_names])
-    step = float(read_model_description(str(fmu)).defaultExperiment.stepSize)
-    res = simulate_fmu(str(fmu), stop_time=REPLAY_SECONDS, output_interval=step,
-                       input=stimulus, output=names[1:])
-    every = int(round((want[1, 0] - want[0, 0]) / step))
-    got = np.array([list(r) for r in res[::every]])
-    want = want[:len(got)]
-    assert got.shape == want.shape and got.shape[0] > 10
-    np.testing.assert_allclose(got[:, 0], want[:, 0], atol=1e-9)
-    err = np.abs(got - want) / (1 + np.abs(want))
-    assert err.max() <= tolerance(model), names[int(err.max(0).argmax())]
 
 
 def test_dist_tree_follows_the_cross_check_layout(models: Path, tmp_path: Path) -> None:

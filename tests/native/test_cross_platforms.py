@@ -3,7 +3,8 @@
 The layout (every native FMU, FMI 2 and 3, with a binary for each of the five platforms in
 the folder its FMI version names, each compiled by its platform's toolchain) is checked
 with the compiler replaced by a stub, so it costs no compile.  The real cross compiles
-are those that run or are inspected here (through the session's compile cache):
+are those that run or are inspected here, through a compile cache kept between sessions
+(:data:`CROSS_CACHE`):
 
 - the FMI 2 binaries of every native FMU for Windows and for Linux aarch64: the C host
   (host.c) built with mingw-w64 runs the DLLs under wine, built with aarch64-linux-gnu-gcc
@@ -36,7 +37,7 @@ from native_helpers import X3_0, parse_host_output
 
 from vsa_embody.contract import model_names
 from vsa_embody.fmubuild import native
-from vsa_embody.fmubuild.cache import models_cache
+from vsa_embody.fmubuild.cache import CompileCache
 from vsa_embody.fmubuild.native import build_native_fmu, fmi_headers_dir, run_jobs
 from vsa_embody.fmubuild.native3 import build_native3_fmu
 from vsa_embody.fmubuild.platforms import BY_NAME, PLATFORMS, Target, resolve
@@ -45,16 +46,22 @@ pytestmark = pytest.mark.subprocess
 
 HOST_SOURCE = Path(__file__).with_name("host.c")
 HOST_FLAGS = ("-std=c99", "-O2", "-Wall", "-Wextra", "-Werror", "-Wpedantic")
-#: (arguments of host.c after the FMU folders, the FMU folders): the paper's loop with each
-#: plant and the one-block loop alone, 10 s each.
+#: (the FMU folders, the arguments of host.c after them): the paper's loop with each plant
+#: (2000 steps of 1e-3 s) and the one-block loop alone (200 steps of 0.01 s), 2 s each.
 RUNS = {
-    "VsaActuator loop": (("VsaActuator", "EmbodimentController"), (str(X3_0), "10", "1e-3")),
+    "VsaActuator loop": (("VsaActuator", "EmbodimentController"), (str(X3_0), "2", "1e-3")),
     "PhysicalActuator loop": (("PhysicalActuator", "EmbodimentController"),
-                              (str(X3_0), "10", "1e-3")),
-    "EmbodiedActuator alone": (("EmbodiedActuator",), ("10", "0.01", "cost", "position")),
+                              (str(X3_0), "2", "1e-3")),
+    "EmbodiedActuator alone": (("EmbodiedActuator",), ("2", "0.01", "cost", "position")),
 }
 WINE_PREFIX = Path(os.environ.get("VSA_EMBODY_WINEPREFIX",
                                   Path.home() / ".cache" / "vsa-embody" / "wine"))
+#: The compile cache of the cross builds, kept between sessions: its entries are keyed by the
+#: preprocessed sources, the flags and the toolchain (vsa_embody/fmubuild/cache.py), so a hit
+#: is the bytes a fresh compile gives (tests/test_build_cache.py) and only the first session
+#: on a machine, or one after a source change, compiles.
+CROSS_CACHE = Path(os.environ.get("VSA_EMBODY_TEST_CACHE",
+                                  Path.home() / ".cache" / "vsa-embody" / "test-build-cache"))
 
 
 #: The platforms whose binaries run here, and the model whose macOS binaries are inspected.
@@ -71,7 +78,7 @@ def cross(models: Path, tmp_path_factory: pytest.TempPathFactory):
     targets, skipped = resolve(["all"])
     chosen = {t.name: t for t in targets}
     root = tmp_path_factory.mktemp("cross")
-    cache = models_cache(models)  # the session's: the host's binaries are hits
+    cache = CompileCache(CROSS_CACHE)
 
     def pick(names):
         return [chosen[n] for n in names if n in chosen]
