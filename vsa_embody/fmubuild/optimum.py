@@ -48,7 +48,9 @@ def optimum_inputs() -> dict:
                         "metric": [float(w) for w in p.metric], "horizon": p.horizon,
                         "weights": [float(w) for w in p.weights],
                         "stabilisation": p.stabilisation,
-                        "fixed_stiffness": bool(p.fixed_stiffness)},
+                        "fixed_stiffness": bool(p.fixed_stiffness),
+                        # every field, so one added to Problem later makes the file stale
+                        "definition": repr(p)},
             "method": "linesearch",
             "settings": {k: default(k) for k in ("eps1", "delta", "max_iter")},
             "engine": ENGINE,

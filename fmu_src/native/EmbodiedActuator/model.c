@@ -12,6 +12,8 @@
  * the force added.  The cost integrals are states of the same integrator (as
  * in vsa_embody/simulate/reference.py).
  * The inputs disturbance_force and stabilisation are held over the step.
+ * Model Exchange: the seven states are the same, their derivatives the same
+ * vsa_closed_loop_rhs; a state with x4 <= 0 is discarded.
  *
  *   m x1'' = x4 (x3 - x1) + disturbance_force,  u = law(x; lambda)
  *
@@ -28,32 +30,16 @@
 
 static const char *const NAMES[N_VARIABLES] = VARIABLE_NAMES_INIT;
 
-void model_set_start_values(ModelData *d) {
-    int i;
-    law_parameters_start(d);
-    d->position_start = START_position_start;
-    d->velocity_start = START_velocity_start;
-    d->equilibrium_start = START_equilibrium_start;
-    d->stiffness_start = START_stiffness_start;
-    d->max_step = START_max_step;
-    d->disturbance_force = START_disturbance_force;
-    d->stabilisation = START_stabilisation;
-    for (i = 0; i < 7; i++) d->y[i] = 0.0;
-    d->x4_0 = 0.0;
-}
-
 /* The initial stiffness: given, or on the manifold when stiffness_start = 0. */
 static double initial_stiffness(const ModelData *d) {
     if (d->stiffness_start != 0.0) return d->stiffness_start;
     if (d->equilibrium_start == d->position_start) return NAN;
-    return vsa_manifold_stiffness(d->mass, d->c, N_COEFFICIENTS, d->position_start,
-                                  d->equilibrium_start);
+    return vsa_manifold_stiffness(d->mass, d->c, N_COEFFICIENTS, N_PHI_POWERS,
+                                  d->position_start, d->velocity_start, d->equilibrium_start);
 }
 
-/* Before the end of initialisation the state follows the start parameters. */
-static void sync_initial_state(FmuInstance *inst) {
-    ModelData *d = &inst->data;
-    if (!(inst->phase & (FmuInstantiated | FmuInitializationMode))) return;
+/* The state at the start time, from the start parameters. */
+static void initial_state(ModelData *d) {
     d->x4_0 = initial_stiffness(d);
     d->y[0] = d->position_start;
     d->y[1] = d->velocity_start;
@@ -62,17 +48,35 @@ static void sync_initial_state(FmuInstance *inst) {
     d->y[4] = d->y[5] = d->y[6] = 0.0;
 }
 
+void model_set_start_values(ModelData *d) {
+    law_parameters_start(d);
+    d->position_start = START_position_start;
+    d->velocity_start = START_velocity_start;
+    d->equilibrium_start = START_equilibrium_start;
+    d->stiffness_start = START_stiffness_start;
+    d->max_step = START_max_step;
+    d->disturbance_force = START_disturbance_force;
+    d->stabilisation = START_stabilisation;
+    initial_state(d);
+}
+
+/* Before the end of initialisation the state follows the start parameters. */
+static void sync_initial_state(FmuInstance *inst) {
+    if (!(inst->phase & (FmuInstantiated | FmuInitializationMode))) return;
+    initial_state(&inst->data);
+}
+
 static void law(const ModelData *d, const double *y, double u[2]) {
-    vsa_control_law(d->mass, d->c, N_COEFFICIENTS, d->W11, d->W12, d->W22, d->stabilisation, 0,
-                    y[0], y[1], y[2], y[3], u);
+    vsa_control_law(d->mass, d->c, N_COEFFICIENTS, N_PHI_POWERS, d->W11, d->W12, d->W22,
+                    d->stabilisation, 0, y[0], y[1], y[2], y[3], u);
 }
 
 /* Right-hand side of the seven states, the law evaluated at y (vsa_rk4_step's rhs, ctx
  * the ModelData). */
 static int rhs(const void *ctx, const double *y, double *dy) {
     const ModelData *d = (const ModelData *)ctx;
-    vsa_closed_loop_rhs(d->mass, d->c, N_COEFFICIENTS, d->W11, d->W12, d->W22, d->stabilisation,
-                        0, d->equilibrium_start, d->x4_0, d->disturbance_force, y, dy);
+    vsa_closed_loop_rhs(d->mass, d->c, N_COEFFICIENTS, N_PHI_POWERS, d->W11, d->W12, d->W22,
+                        d->stabilisation, 0, d->equilibrium_start, d->x4_0, d->disturbance_force, y, dy);
     return 0;
 }
 
@@ -88,12 +92,13 @@ fmi2Status model_exit_initialization_mode(FmuInstance *inst) {
                                "stiffness m phi(x1)/(x3 - x1) is undefined there",
                                d->position_start);
     }
-    manifold = vsa_manifold_stiffness(d->mass, d->c, N_COEFFICIENTS, d->position_start,
+    manifold = vsa_manifold_stiffness(d->mass, d->c, N_COEFFICIENTS, N_PHI_POWERS,
+                                      d->position_start, d->velocity_start,
                                       d->equilibrium_start);
     if (d->stiffness_start != 0.0
         && !(fabs(d->stiffness_start - manifold) <= MANIFOLD_RTOL * fabs(manifold))) {
         return fmu_model_error(inst, "stiffness_start = %.10g is off the manifold value "
-                               "m phi(x1°)/(x3° - x1°) = %.10g (set 0 to use it)",
+                               "m phi(x1°, x2°)/(x3° - x1°) = %.10g (set 0 to use it)",
                                d->stiffness_start, manifold);
     }
     if (!(d->x4_0 > 0.0)) {
@@ -134,6 +139,18 @@ fmi2Status model_do_step(FmuInstance *inst, double t, double h) {
     return fmi2OK;
 }
 
+double *model_state(ModelData *d, int k) { return &d->y[k]; }
+
+fmi2Status model_derivatives(FmuInstance *inst, double dx[N_STATES]) {
+    const ModelData *d = &inst->data;
+    if (!(d->y[3] > 0.0)) {
+        fmu_log(inst, fmi2Discard, FmuLogStatusWarning, "stiffness x4 = %g <= 0 at t = %.10g: "
+                "the closed loop is valid only while x4 > 0", d->y[3], inst->time);
+        return fmi2Discard;
+    }
+    return rhs(d, d->y, dx) == 0 ? fmi2OK : fmi2Discard;
+}
+
 static double output(const ModelData *d, ValueReference vr) {
     double u[2];
     const double *y = d->y;
@@ -145,7 +162,8 @@ static double output(const ModelData *d, ValueReference vr) {
             law(d, y, u);
             return vsa_control_norm2(d->W11, d->W12, d->W22, u[0], u[1]);
         case vr_residual:
-            return vsa_manifold_residual(d->mass, d->c, N_COEFFICIENTS, y[0], y[2], y[3]);
+            return vsa_manifold_residual(d->mass, d->c, N_COEFFICIENTS, N_PHI_POWERS, y[0], y[1],
+                                         y[2], y[3]);
         case vr_cost:
             return d->weights[0] * y[4] + d->weights[1] * y[5] + d->weights[2] * y[6];
         default: return y[vr - vr_position];  /* the states and integrals, in order */

@@ -22,6 +22,13 @@
  * master that sets every connector to 0) is replaced by the start values
  * (position_start, velocity_start, equilibrium_start, stiffness_start) with a
  * warning.
+ *
+ * Model Exchange: the states are the cost integrals, and their derivatives the cost
+ * integrands (vsa_cost_terms) at the inputs under the plain law there (no hold: u is
+ * evaluated wherever the host's integrator asks).  Together with a Model Exchange plant
+ * the host integrates the continuous closed loop with its own solver.  A degenerate input
+ * state after initialisation is discarded (fmi2Discard) and u reads 0 there; before it,
+ * the start values stand in as in co-simulation.
  */
 #include <math.h>
 #include <stddef.h>
@@ -58,9 +65,9 @@ void model_set_start_values(ModelData *d) {
 
 /* u of the configured law at the state xe, for holding over the next step. */
 static void control_at(const ModelData *d, const double xe[4], double u[2]) {
-    vsa_held_control(d->mass, d->c, N_COEFFICIENTS, d->W11, d->W12, d->W22, d->lambda,
-                     d->fixed_stiffness, d->hold_compensation ? d->last_step : 0.0, xe[0],
-                     xe[1], xe[2], xe[3], u);
+    vsa_held_control(d->mass, d->c, N_COEFFICIENTS, N_PHI_POWERS, d->W11, d->W12, d->W22,
+                     d->lambda, d->fixed_stiffness, d->hold_compensation ? d->last_step : 0.0,
+                     xe[0], xe[1], xe[2], xe[3], u);
 }
 
 /* Why the state xe admits no control (written into why), or 0 if it does, with the
@@ -138,8 +145,26 @@ fmi2Status model_exit_initialization_mode(FmuInstance *inst) {
                                d->position_start, inst->time);
     }
     d->fresh = 1;
-    d->started = 0;
+    /* Model Exchange takes no steps: after initialisation the inputs are the plant state */
+    d->started = inst->model_exchange;
     d->warned = 0;
+    return fmi2OK;
+}
+
+double *model_state(ModelData *d, int k) { return &d->integral[k]; }
+
+fmi2Status model_derivatives(FmuInstance *inst, double dx[N_STATES]) {
+    ModelData *d = &inst->data;
+    double xe[4], u[2];
+    char why[160];
+    current_state(inst, xe);
+    if (degenerate(d, xe, u, why, sizeof why)) {
+        fmu_log(inst, fmi2Discard, FmuLogStatusWarning, "input state at t = %.10g: %s",
+                inst->time, why);
+        return fmi2Discard;
+    }
+    vsa_cost_terms(d->W11, d->W12, d->W22, d->equilibrium_start, d->stiffness_start, xe[2],
+                   xe[3], u[0], u[1], dx);
     return fmi2OK;
 }
 
@@ -196,7 +221,8 @@ fmi2Status model_get_real(FmuInstance *inst, fmi2ValueReference vr, fmi2Real *va
         case vr_stiffness_rate: control(inst, u); *value = u[1]; return fmi2OK;
         case vr_residual:
             current_state(inst, xe);
-            *value = vsa_manifold_residual(d->mass, d->c, N_COEFFICIENTS, xe[0], xe[2], xe[3]);
+            *value = vsa_manifold_residual(d->mass, d->c, N_COEFFICIENTS, N_PHI_POWERS, xe[0],
+                                           xe[1], xe[2], xe[3]);
             if (!isfinite(*value)) *value = 0.0;
             return fmi2OK;
         case vr_cost:

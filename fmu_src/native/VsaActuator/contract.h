@@ -7,7 +7,7 @@
 #define VSA_ACTUATOR_CONTRACT_H
 
 #define MODEL_IDENTIFIER_STRING "VsaActuator"
-#define MODEL_GUID "{869d595a-fabe-5fcb-adaa-005bc342c12c}"
+#define MODEL_GUID "{527dbd38-5c7d-57b8-a0ec-52a80a84c491}"
 
 /* DefaultExperiment of modelDescription.xml. */
 #define DEFAULT_START_TIME 0.0
@@ -37,11 +37,19 @@ typedef enum {
 #define START_mass 1.0
 #define START_position_start -2.0
 #define START_velocity_start 0.0
-#define START_equilibrium_start -0.14110075567617883
-#define START_stiffness_start 3.7656693989061605
+#define START_equilibrium_start -0.1411007556761795
+#define START_stiffness_start 3.765669398906162
 #define START_max_step 0.001
 #define START_equilibrium_rate 0.0
 #define START_stiffness_rate 0.0
+
+/* Model Exchange: the continuous states in state-vector order, and
+ * the value references of their derivatives der(<state>):
+ * DERIVATIVE_VR0 + k for state k (after the contract's variables and
+ * FMI 3's time at N_VARIABLES). */
+#define N_STATES 4
+#define STATE_VR_INIT {vr_position, vr_velocity, vr_equilibrium, vr_stiffness}
+#define DERIVATIVE_VR0 14
 
 /* Variable names by value reference, as an array initialiser. */
 #define VARIABLE_NAMES_INIT {"mass", "position_start", "velocity_start", "equilibrium_start", "stiffness_start", "max_step", "equilibrium_rate", "stiffness_rate", "position", "velocity", "equilibrium", "stiffness", "force"}
