@@ -131,10 +131,11 @@ def test_me_instance_walks_the_fmi2_calling_sequence(models):
     assert status(fmu.enterContinuousTimeMode) == 0
     assert status(fmu.enterContinuousTimeMode) == 3  # only from event mode
     fmu.getContinuousStates(x, 4)
-    assert list(x) == [-2.0, 0.0, -0.1, STARTS["x4_0"]]
+    assert list(x) == [-2.0, 0.0, STARTS["x3_0"], STARTS["x4_0"]]
     fmu.setReal([vr["equilibrium_rate"]], [0.5])
     fmu.getDerivatives(dx, 4)
-    assert list(dx) == list(eq.actuator_rhs(1.0, -2.0, 0.0, -0.1, STARTS["x4_0"], 0.5, 0.0))
+    assert list(dx) == list(eq.actuator_rhs(1.0, -2.0, 0.0, STARTS["x3_0"], STARTS["x4_0"],
+                                            0.5, 0.0))
     der = [vr[f"der({n})"] for n in ("position", "velocity", "equilibrium", "stiffness")]
     assert fmu.getReal(der) == list(dx)
     fmu.getNominalsOfContinuousStates(x, 4)
@@ -216,7 +217,7 @@ def test_me_instance_walks_the_fmi3_calling_sequence(models):
     fmu.getContinuousStateDerivatives(dx, 7)
     states = contract("EmbodiedActuator").model_exchange.states
     assert fmu.getFloat64([vr[f"der({n})"] for n in states]) == list(dx)
-    assert dx[0] == 0.0 and dx[1] == pytest.approx(STARTS["x4_0"] * 1.9)
+    assert dx[0] == 0.0 and dx[1] == pytest.approx(STARTS["x4_0"] * (STARTS["x3_0"] + 2.0))
     assert fmu.completedIntegratorStep() == (False, False)
     fmu.setTime(1.0)
     assert fmu.getFloat64([vr["time"]]) == [1.0]
