@@ -7,7 +7,7 @@
 #define EMBODIED_ACTUATOR_CONTRACT_H
 
 #define MODEL_IDENTIFIER_STRING "EmbodiedActuator"
-#define MODEL_GUID "{3caf53e2-80b1-5334-9069-804120a68425}"
+#define MODEL_GUID "{0b7f0c75-a770-5097-8a35-d5597787b0d1}"
 
 /* DefaultExperiment of modelDescription.xml. */
 #define DEFAULT_START_TIME 0.0
@@ -131,7 +131,7 @@ typedef enum {
 #define START_weight_control 0.0
 #define START_position_start -2.0
 #define START_velocity_start 0.0
-#define START_equilibrium_start -0.1
+#define START_equilibrium_start -0.1411007556761795
 #define START_stiffness_start 0.0
 #define START_max_step 0.0001
 #define START_disturbance_force 0.0

@@ -7,7 +7,7 @@
 #define EMBODIMENT_CONTROLLER_CONTRACT_H
 
 #define MODEL_IDENTIFIER_STRING "EmbodimentController"
-#define MODEL_GUID "{8013952a-d2f3-5706-8764-2dfe2be75b65}"
+#define MODEL_GUID "{46ce8d9d-00f7-5406-b81d-06f44b5ebf44}"
 
 /* DefaultExperiment of modelDescription.xml. */
 #define DEFAULT_START_TIME 0.0
@@ -130,12 +130,12 @@ typedef enum {
 #define START_weight_equilibrium 1.0
 #define START_weight_stiffness 1.0
 #define START_weight_control 0.0
-#define START_equilibrium_start -0.1
-#define START_stiffness_start 3.68421052631579
+#define START_equilibrium_start -0.1411007556761795
+#define START_stiffness_start 3.765669398906162
 #define START_position -2.0
 #define START_velocity 0.0
-#define START_equilibrium -0.1
-#define START_stiffness 3.68421052631579
+#define START_equilibrium -0.1411007556761795
+#define START_stiffness 3.765669398906162
 #define START_hold_compensation 1
 #define START_position_start -2.0
 #define START_velocity_start 0.0

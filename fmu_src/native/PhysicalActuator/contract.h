@@ -7,7 +7,7 @@
 #define PHYSICAL_ACTUATOR_CONTRACT_H
 
 #define MODEL_IDENTIFIER_STRING "PhysicalActuator"
-#define MODEL_GUID "{885dd830-8845-5694-acb3-397fa030afd2}"
+#define MODEL_GUID "{b2692e66-b5e4-5ae4-bf56-d6b8b5c9e3db}"
 
 /* DefaultExperiment of modelDescription.xml. */
 #define DEFAULT_START_TIME 0.0
@@ -56,8 +56,8 @@ typedef enum {
 #define START_mass 1.0
 #define START_position_start -2.0
 #define START_velocity_start 0.0
-#define START_equilibrium_start -0.1
-#define START_stiffness_start 3.68421052631579
+#define START_equilibrium_start -0.1411007556761795
+#define START_stiffness_start 3.765669398906162
 #define START_max_step 0.001
 #define START_spring_exponent 2.0
 #define START_spring_constant 0.125

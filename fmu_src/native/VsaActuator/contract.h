@@ -7,7 +7,7 @@
 #define VSA_ACTUATOR_CONTRACT_H
 
 #define MODEL_IDENTIFIER_STRING "VsaActuator"
-#define MODEL_GUID "{bd122b63-a67c-55b8-aaf6-322f8a1ef993}"
+#define MODEL_GUID "{4a18cad5-aabd-52e0-9e82-6f9747f02b61}"
 
 /* DefaultExperiment of modelDescription.xml. */
 #define DEFAULT_START_TIME 0.0
@@ -37,8 +37,8 @@ typedef enum {
 #define START_mass 1.0
 #define START_position_start -2.0
 #define START_velocity_start 0.0
-#define START_equilibrium_start -0.1
-#define START_stiffness_start 3.68421052631579
+#define START_equilibrium_start -0.1411007556761795
+#define START_stiffness_start 3.765669398906162
 #define START_max_step 0.001
 #define START_equilibrium_rate 0.0
 #define START_stiffness_rate 0.0
