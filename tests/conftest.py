@@ -51,8 +51,8 @@ FIXTURE_MARKERS = {
     "plant_fmu": ("fmu", "native"),
     "controller_fmu": ("fmu", "native"),
     "physical_fmu": ("fmu", "native"),
-    "renamed_plant_fmu": ("fmu", "subprocess"),
-    "python_fmu_builder": ("fmu",),
+    "renamed_plant_fmu": ("fmu", "native", "subprocess"),
+    "python_fmu_builder": ("fmu", "native"),
     "compiler_runs": ("native",),
     "c_compiler": ("native",),
 }
@@ -202,7 +202,7 @@ def physical_fmu(models) -> Path:
 
 
 @pytest.fixture(scope="session")
-def renamed_plant_fmu(tmp_path_factory) -> Path:
+def renamed_plant_fmu(tmp_path_factory, c_compiler) -> Path:
     """A third-party-style plant FMU with other variable names (tests/fmus/)."""
     from vsa_embody.fmubuild.python_fmus import build_python_fmu
     out = tmp_path_factory.mktemp("renamed") / "RenamedActuator.fmu"
@@ -210,9 +210,9 @@ def renamed_plant_fmu(tmp_path_factory) -> Path:
 
 
 @pytest.fixture(scope="session")
-def python_fmu_builder():
+def python_fmu_builder(c_compiler):
     """:func:`vsa_embody.fmubuild.python_fmus.build_python_fmu`, for a test that builds its
-    own pythonfmu FMU (no compiler needed)."""
+    own pythonfmu FMU (its binary is compiled: skipped without a compiler)."""
     from vsa_embody.fmubuild.python_fmus import build_python_fmu
     return build_python_fmu
 

@@ -29,9 +29,10 @@ def build_models(out_dir: str | os.PathLike | None = None, kinds=KINDS, *,
     engine (the longest) first (:func:`vsa_embody.fmubuild.native.run_jobs`: at the first
     failure the queued jobs are cancelled and it is raised once the running ones end);
     ``use_cache`` compiles through ``<out_dir>/.build-cache`` (:mod:`vsa_embody.fmubuild.cache`).
-    The pythonfmu FMUs (0.1 s) are built before the pool starts, not beside it: their
-    builder swaps ``sys.path`` while it imports the scripts, and an import in a compile
-    thread then (scipy's, for the engine) fails to find the standard library.
+    The pythonfmu FMUs (0.1 s, their C binary through the same cache) are built before the
+    pool starts, not beside it: their builder swaps ``sys.path`` while it imports the
+    scripts, and an import in a compile thread then (scipy's, for the engine) fails to find
+    the standard library.
     """
     for kind in kinds:
         if kind not in KINDS:
@@ -50,7 +51,7 @@ def build_models(out_dir: str | os.PathLike | None = None, kinds=KINDS, *,
                  for m in model_names("native", fmi=3)]
     built: dict[str, list[Path]] = {}
     if "python" in kinds:
-        built["python"] = build_python_fmus(root)
+        built["python"] = build_python_fmus(root, use_cache=use_cache)
     if jobs:
         from .native import run_jobs
         for (kind, _job), path in zip(jobs, run_jobs([job for _kind, job in jobs]),

@@ -66,6 +66,9 @@ CONTRACT_HEADER = "contract.h"
 RELEASE_FLAGS: tuple[str, ...] = ("-std=c99", "-O2", "-Wall", "-Wextra", "-Wpedantic",
                                   "-Werror", "-fvisibility=hidden")
 
+#: Libraries every shared library links (after its objects).
+LIBS: tuple[str, ...] = ("-lm",)
+
 #: Flags of a build instrumented with AddressSanitizer and UBSan (tests).
 SANITIZER_FLAGS: tuple[str, ...] = ("-std=c99", "-O1", "-g", "-Wall", "-Wextra", "-Werror",
                                     "-fsanitize=address,undefined,float-cast-overflow",
@@ -178,13 +181,15 @@ def compiler() -> str:
 
 def shared_library_command(sources_dir: str | os.PathLike, c_files: Sequence[str],
                            output: str | os.PathLike, *, cc: str | None = None,
-                           flags: Sequence[str] = RELEASE_FLAGS) -> list[str]:
+                           flags: Sequence[str] = RELEASE_FLAGS,
+                           libs: Sequence[str] = LIBS) -> list[str]:
     """The compiler command line building the shared library ``output`` from the C files
-    ``c_files`` of ``sources_dir`` (an FMU's binary, the closed-loop engine)."""
+    ``c_files`` of ``sources_dir`` (an FMU's binary, the closed-loop engine), linked with
+    ``libs``."""
     sources_dir = Path(sources_dir)
     return [*shlex.split(cc or compiler()), "-shared", "-fPIC", *flags,
             f"-I{sources_dir}", *(str(sources_dir / name) for name in c_files), "-o",
-            str(output), "-lm"]
+            str(output), *libs]
 
 
 def _unit_options(sources_dir: str | os.PathLike, cc: str | None,
@@ -211,20 +216,22 @@ def preprocess_command(sources_dir: str | os.PathLike, c_file: str, *, cc: str |
 
 
 def link_command(objects: Sequence[str | os.PathLike], output: str | os.PathLike, *,
-                 cc: str | None = None, flags: Sequence[str] = RELEASE_FLAGS) -> list[str]:
+                 cc: str | None = None, flags: Sequence[str] = RELEASE_FLAGS,
+                 libs: Sequence[str] = LIBS) -> list[str]:
     """The command linking ``objects`` (in the order of the C files) into the shared
     library ``output``; with :func:`object_command` it gives the bytes
     :func:`shared_library_command` gives (the compiler driver does the same steps;
     tests/test_build_cache.py compares them)."""
     return [*shlex.split(cc or compiler()), "-shared", "-fPIC", *flags,
-            *(str(o) for o in objects), "-o", str(output), "-lm"]
+            *(str(o) for o in objects), "-o", str(output), *libs]
 
 
 def build_shared_library(sources_dir: str | os.PathLike, c_files: Sequence[str],
                          output: str | os.PathLike, what: str, *, cc: str | None = None,
-                         flags: Sequence[str] = RELEASE_FLAGS,
+                         flags: Sequence[str] = RELEASE_FLAGS, libs: Sequence[str] = LIBS,
                          cache: CompileCache | None = None) -> Path:
-    """Compile the shared library ``output`` from the C files ``c_files`` of ``sources_dir``.
+    """Compile the shared library ``output`` from the C files ``c_files`` of ``sources_dir``,
+    linked with ``libs``.
 
     Without ``cache`` (or with ``-g`` in ``flags``) this is one run of
     :func:`shared_library_command`.  With it, the library is taken from the cache if one of
@@ -238,19 +245,21 @@ def build_shared_library(sources_dir: str | os.PathLike, c_files: Sequence[str],
     sources_dir = Path(sources_dir)
     cc = cc or compiler()
     if cache is None or not cacheable(flags):
-        run_compiler(shared_library_command(sources_dir, c_files, output, cc=cc, flags=flags),
-                     what)
+        run_compiler(shared_library_command(sources_dir, c_files, output, cc=cc, flags=flags,
+                                            libs=libs), what)
         return output
     identity = compiler_identity(tuple(shlex.split(cc)))
     object_keys = []
     for name in c_files:
         text = preprocess(preprocess_command(sources_dir, name, cc=cc, flags=flags))
         if text is None:
-            return build_shared_library(sources_dir, c_files, output, what, cc=cc, flags=flags)
+            return build_shared_library(sources_dir, c_files, output, what, cc=cc, flags=flags,
+                                        libs=libs)
         shape = object_command(SOURCES_PLACEHOLDER, name, "<output>", cc=cc, flags=flags)
         object_keys.append(digest("object", identity, *shape, text))
     library_key = digest("library", identity,
-                         *link_command(object_keys, "<output>", cc=cc, flags=flags))
+                         *link_command(object_keys, "<output>", cc=cc, flags=flags,
+                                       libs=libs))
     if cache.fetch(library_key, output):
         return output
     with tempfile.TemporaryDirectory(prefix="vsa-objects-") as tmp:
@@ -263,7 +272,7 @@ def build_shared_library(sources_dir: str | os.PathLike, c_files: Sequence[str],
                                  what)
                     cache.store(key, obj)
             objects.append(obj)
-        run_compiler(link_command(objects, output, cc=cc, flags=flags), what)
+        run_compiler(link_command(objects, output, cc=cc, flags=flags, libs=libs), what)
     cache.store(library_key, output)
     return output
 

@@ -3,6 +3,12 @@
 Every model whose contract has kind ``python`` is built from the script its ``[build] python``
 names.  Each FMU packs its script, our FMI glue (``vsa_fmu_common.py``) and the package's
 stdlib-only equation modules, so it runs without vsa_embody installed.
+
+pythonfmu's export library dereferences the component of every ``fmi2*`` call before any
+check, so a NULL component crashes the host.  The FMU's binary for this platform is therefore
+``fmu_src/python/fmi2_forward.c``, compiled (through the compile cache, when given): it
+refuses a NULL component with ``fmi2Error`` and forwards every other call to pythonfmu's
+export library, shipped next to it as :data:`EXPORT_LIBRARY` (:func:`install_forwarder`).
 """
 
 from __future__ import annotations
@@ -11,19 +17,35 @@ import os
 import shutil
 import sys
 import tempfile
+import xml.etree.ElementTree as ET
+import zipfile
 from pathlib import Path
 
 from .._paths import PACKAGE_DIR, source_root
 from ..contract import build_fault, contract, model_names
 from ..errors import ProblemError
 from ..fmus import models_dir
+from .cache import CompileCache, models_cache
 from .generate import python_declarations
+from .native import (
+    FMI_HEADERS,
+    RELEASE_FLAGS,
+    build_shared_library,
+    fmi_headers_dir,
+    platform_folder,
+)
 
 #: Name of the packed declarations (as ``vsa_fmu_common.CONTRACT_FILE``).
 CONTRACT_FILE = "contract.json"
 
 #: Files packed into every pythonfmu FMU next to its script (imported from the resources).
 PYTHON_RESOURCES = ("vsa_fmu_common.py",)
+#: The C source of the FMUs' binary (in ``fmu_src/python``): the NULL guard and forwarder.
+FORWARD_SOURCE = "fmi2_forward.c"
+#: Name (without the platform's suffix) under which pythonfmu's export library is shipped
+#: next to the forwarder, in the FMU's ``binaries/<platform>/``.
+EXPORT_LIBRARY = "libpythonfmu-export"
+
 #: The package's stdlib-only equation modules, packed into every pythonfmu FMU too.
 EQUATION_MODULES = (PACKAGE_DIR / "model" / "equations.py",
                     PACKAGE_DIR / "designs" / "plant_equations.py")
@@ -68,7 +90,7 @@ def fmu_builder():
 
 
 def build_python_fmu(script: str | os.PathLike, fmu: str | os.PathLike,
-                     model: str | None = None) -> Path:
+                     model: str | None = None, *, cache: CompileCache | None = None) -> Path:
     """Build one pythonfmu FMU from ``script`` into the file ``fmu``.
 
     ``model`` names our model whose contract the script declares: its declarations and
@@ -81,7 +103,9 @@ def build_python_fmu(script: str | os.PathLike, fmu: str | os.PathLike,
     ``vsa_embody/designs/plant_equations.py`` as ``plant_equations.py``, so it runs
     without vsa_embody installed; it needs a host Python with pythonfmu's runtime ABI (see
     docs/fmus.md).  Capabilities: get/set and serialize FMU state, reset.  A script of your
-    own (a plant with other variable names, say) can use the same resources.
+    own (a plant with other variable names, say) can use the same resources.  The binary
+    for this platform is the forwarder of :func:`install_forwarder`, compiled through
+    ``cache`` if given (a C compiler is needed).
     """
     FmuBuilder = fmu_builder()  # noqa: N806  (the class)
     script, fmu = Path(script), Path(fmu)
@@ -104,6 +128,7 @@ def build_python_fmu(script: str | os.PathLike, fmu: str | os.PathLike,
         partial = work / fmu.name
         FmuBuilder.build_FMU(script, dest=partial, project_files=project_files,
                              canGetAndSetFMUstate=True, canSerializeFMUstate=True)
+        install_forwarder(partial, cache=cache)
         partial.replace(fmu)
     finally:
         shutil.rmtree(work, ignore_errors=True)
@@ -114,6 +139,62 @@ def build_python_fmu(script: str | os.PathLike, fmu: str | os.PathLike,
     return fmu
 
 
+def install_forwarder(fmu: str | os.PathLike, *, cache: CompileCache | None = None) -> None:
+    """Make :data:`FORWARD_SOURCE`, compiled, the binary of the pythonfmu FMU ``fmu`` for this
+    platform, and ship pythonfmu's export library next to it as :data:`EXPORT_LIBRARY`.
+
+    The archive is rewritten in place (the caller builds under a temporary name).  An FMU
+    with no binary for this platform (pythonfmu ships Linux and Windows ones) is left as it
+    is; the Windows binary is always pythonfmu's own.
+    """
+    fmu = Path(fmu)
+    folder, suffix = platform_folder()
+    with zipfile.ZipFile(fmu) as z:
+        identifier = _model_identifier(z.read("modelDescription.xml"))
+        binary = f"binaries/{folder}/{identifier}{suffix}"
+        infos = z.infolist()
+        if binary not in z.namelist():
+            return
+        entries = [(info, z.read(info)) for info in infos]
+    with tempfile.TemporaryDirectory(prefix="vsa-forwarder-") as tmp:
+        staged = Path(tmp)
+        shutil.copy2(python_sources() / FORWARD_SOURCE, staged / FORWARD_SOURCE)
+        for header in FMI_HEADERS:
+            shutil.copy2(fmi_headers_dir() / header, staged / header)
+        library = f"{EXPORT_LIBRARY}{suffix}"
+        forwarder = build_shared_library(
+            staged, [FORWARD_SOURCE], staged / f"forwarder{suffix}",
+            f"the forwarder of {fmu.name}",
+            flags=(*RELEASE_FLAGS, f'-DFORWARD_LIBRARY="{library}"'),
+            libs=("-ldl",), cache=cache).read_bytes()
+        partial = staged / fmu.name
+        with zipfile.ZipFile(partial, "w", zipfile.ZIP_DEFLATED) as out:
+            for info, data in entries:
+                if info.filename == binary:
+                    out.writestr(_renamed(info, f"binaries/{folder}/{library}"), data)
+                    out.writestr(_renamed(info, binary), forwarder)
+                else:
+                    out.writestr(info, data)
+        shutil.move(partial, fmu)
+
+
+def _renamed(info: zipfile.ZipInfo, name: str) -> zipfile.ZipInfo:
+    """A copy of the entry header ``info`` under ``name`` (date, mode and compression kept)."""
+    copy = zipfile.ZipInfo(name, date_time=info.date_time)
+    copy.compress_type = info.compress_type
+    copy.external_attr = info.external_attr
+    return copy
+
+
+def _model_identifier(description: bytes) -> str:
+    """The co-simulation ``modelIdentifier`` of an FMI 2.0 model description."""
+    node = ET.fromstring(description).find("CoSimulation")
+    if node is None or not node.get("modelIdentifier"):
+        raise ProblemError("the pythonfmu build wrote a model description without a "
+                           "CoSimulation modelIdentifier")
+    return node.get("modelIdentifier")
+
+
 def _forget(stems: set[str]) -> None:
     """Drop the modules named ``stems`` and our FMUs' private modules from ``sys.modules``."""
     for name in list(sys.modules):
@@ -121,14 +202,18 @@ def _forget(stems: set[str]) -> None:
             del sys.modules[name]
 
 
-def build_python_fmus(out_dir: str | os.PathLike | None = None) -> list[Path]:
+def build_python_fmus(out_dir: str | os.PathLike | None = None, *,
+                      use_cache: bool = True) -> list[Path]:
     """Build our pythonfmu FMUs into ``<out_dir>/python/`` and return their paths.
 
     ``out_dir`` is the models folder (default :func:`models_dir`); see
-    :func:`build_python_fmu` for what each FMU contains.
+    :func:`build_python_fmu` for what each FMU contains.  Their binary is compiled through
+    the models folder's cache ``<out_dir>/.build-cache`` if ``use_cache``.
     """
-    return [build_python_fmu(python_script(model), models_dir(out_dir) / "python"
-                             / f"{model}.fmu", model)
+    root = models_dir(out_dir)
+    cache = models_cache(root, use_cache)
+    return [build_python_fmu(python_script(model), root / "python" / f"{model}.fmu", model,
+                             cache=cache)
             for model in model_names("python")]
 
 
