@@ -249,6 +249,19 @@ def compiler_runs(monkeypatch) -> CompilerRuns:
 
 
 @pytest.fixture
+def in_process_fmus(monkeypatch) -> None:
+    """Every FMU runs in this process (``cosim.isolation`` = never), for a test of what a
+    run gives whose FMUs are not the models folder's (an SSP's, a plant of its own): in a
+    child every step is a pipe round trip, seconds over a 10 000-step run on a loaded
+    machine.  tests/test_isolated_plant.py tests the child process."""
+    import dataclasses
+
+    from vsa_embody import settings
+    entry = dataclasses.replace(settings.REGISTRY["cosim.isolation"], default="never")
+    monkeypatch.setitem(settings.REGISTRY, "cosim.isolation", entry)
+
+
+@pytest.fixture
 def duffing() -> Problem:
     """The paper's Duffing case (Table 1), reported cost."""
     return Problem(Motion.duffing(1.0, -2.0, 3.0), mass=1.0, x1_0=-2.0, x2_0=0.0,

@@ -15,20 +15,28 @@ BEHAVIOURS = {"segv": "HOSTILE_SEGV", "exit": "HOSTILE_EXIT", "abort": "HOSTILE_
 BINARY = "binaries/linux64/VsaActuator.so"
 
 
-def build_hostile_plant(behaviour: str, base_fmu: Path, out_dir: Path, cc: str) -> Path:
-    """``out_dir/hostile_<behaviour>.fmu`` from our VsaActuator FMU ``base_fmu``."""
+def build_hostile_plants(base_fmu: Path, out_dir: Path, cc: str) -> dict[str, Path]:
+    """{behaviour: ``out_dir/hostile_<behaviour>.fmu``} for every behaviour, from our
+    VsaActuator FMU ``base_fmu``; the shims compile side by side."""
     out_dir.mkdir(parents=True, exist_ok=True)
-    shim = out_dir / f"hostile_{behaviour}.so"
-    subprocess.run([cc, "-shared", "-fPIC", "-O1", f"-D{BEHAVIOURS[behaviour]}", "-o",
-                    str(shim), str(SOURCE), "-ldl"], check=True, capture_output=True,
-                   timeout=120)
-    target = out_dir / f"hostile_{behaviour}.fmu"
-    with zipfile.ZipFile(base_fmu) as src, zipfile.ZipFile(target, "w") as dst:
-        for item in src.infolist():
-            data = src.read(item)
-            if item.filename == BINARY:
-                dst.writestr("resources/real.so", data)
-                dst.writestr(BINARY, shim.read_bytes())
-            else:
-                dst.writestr(item, data)
-    return target
+    shims = {b: out_dir / f"hostile_{b}.so" for b in BEHAVIOURS}
+    compiles = {b: subprocess.Popen([cc, "-shared", "-fPIC", "-O0", f"-D{flag}", "-o",
+                                     str(shims[b]), str(SOURCE), "-ldl"],
+                                    stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
+                for b, flag in BEHAVIOURS.items()}
+    for b, proc in compiles.items():
+        out, _ = proc.communicate(timeout=120)
+        assert proc.returncode == 0, (b, out)
+    built = {}
+    with zipfile.ZipFile(base_fmu) as src:
+        entries = [(item, src.read(item)) for item in src.infolist()]
+    for b, shim in shims.items():
+        built[b] = out_dir / f"hostile_{b}.fmu"
+        with zipfile.ZipFile(built[b], "w") as dst:
+            for item, data in entries:
+                if item.filename == BINARY:
+                    dst.writestr("resources/real.so", data)
+                    dst.writestr(BINARY, shim.read_bytes())
+                else:
+                    dst.writestr(item, data)
+    return built

@@ -36,16 +36,39 @@ def test_a_case_that_was_an_internal_error_is_a_usage_error(args, needle, tmp_pa
     assert len(p.stderr.strip().splitlines()) == 1
 
 
+FULL = "vsa-embody: error: cannot write to stdout: No space left on device"
+
+
 @pytest.mark.subprocess
-@pytest.mark.parametrize("flag", ["--version", "--help"])
-def test_help_and_version_on_a_full_stdout_fail(flag):
+def test_the_version_on_a_full_stdout_fails():
+    """The whole process: its exit status and stderr after the interpreter's own flush."""
     if not os.path.exists("/dev/full"):
         pytest.skip("no /dev/full")
     with open("/dev/full", "w") as full:
-        p = subprocess.run([sys.executable, "-m", "vsa_embody", flag], stdout=full,
+        p = subprocess.run([sys.executable, "-m", "vsa_embody", "--version"], stdout=full,
                            stderr=subprocess.PIPE, text=True, timeout=60)
     assert p.returncode == 1
-    assert p.stderr.strip() == "vsa-embody: error: cannot write to stdout: No space left on device"
+    assert p.stderr.strip() == FULL
+
+
+def test_help_on_a_full_stdout_fails(monkeypatch, capsys):
+    """Help goes through the same writer as the version: main() in this process."""
+    if not os.path.exists("/dev/full"):
+        pytest.skip("no /dev/full")
+    from vsa_embody.app.cli import main
+    full = open("/dev/full", "w")  # noqa: SIM115  (closed below, its flush fails)
+    try:
+        monkeypatch.setattr(sys, "stdout", full)
+        with pytest.raises(SystemExit) as exc:
+            main(["simulate", "--help"])
+    finally:
+        monkeypatch.undo()
+        try:
+            full.close()
+        except OSError:
+            pass
+    assert exc.value.code == 1
+    assert capsys.readouterr().err.strip() == FULL
 
 
 def test_the_heartbeat_comes_on_a_crawling_run(monkeypatch, capsys):

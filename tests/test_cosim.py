@@ -168,7 +168,7 @@ RENAMED = {"m": "mass", "q0": "position_start", "dq0": "velocity_start",
            "dq": "velocity", "rbar": "equilibrium", "k": "stiffness"}
 
 
-def test_renamed_plant_runs_through_the_map(models, renamed_plant_fmu):
+def test_renamed_plant_runs_through_the_map(models, renamed_plant_fmu, in_process_fmus):
     problem = DUFFING.with_(horizon=5.0)
     ours = cosimulate(problem, X3_OPT, step=1e-3, models_dir=models, output_interval=1.0)
     theirs = cosimulate(problem, X3_OPT, step=1e-3, models_dir=models,
@@ -186,7 +186,7 @@ def test_map_from_the_cli_form(models, renamed_plant_fmu):
         parse_variable_map(["q"])
 
 
-def test_map_naming_a_missing_variable_fails_clearly(models, renamed_plant_fmu):
+def test_map_naming_a_missing_variable_fails_clearly(models, renamed_plant_fmu, in_process_fmus):
     bad = {**RENAMED, "x1": "position"}
     del bad["q"]
     with pytest.raises(ProblemError) as info:
@@ -195,7 +195,7 @@ def test_map_naming_a_missing_variable_fails_clearly(models, renamed_plant_fmu):
     assert "no variable 'x1'" in text and "q (output)" in text and "rbar_dot (input)" in text
 
 
-def test_unmapped_plant_variables_fail_clearly(models, renamed_plant_fmu):
+def test_unmapped_plant_variables_fail_clearly(models, renamed_plant_fmu, in_process_fmus):
     with pytest.raises(ProblemError) as info:
         CosimRunner(DUFFING, models_dir=models, plant=renamed_plant_fmu)
     assert "no variable for 'mass'" in str(info.value) and "--map" in str(info.value)
@@ -273,7 +273,7 @@ def test_cost_evaluator_fmu_engine(models):
     assert math.isinf(J[1])
 
 
-def test_optimizers_run_on_the_fmus(models, renamed_plant_fmu, built_default):
+def test_optimizers_run_on_the_fmus(models, renamed_plant_fmu, built_default, in_process_fmus):
     problem = DUFFING.with_(horizon=10.0)
     ref = linesearch(problem)
     fmu = linesearch(problem, engine="fmu", step=1e-3, models_dir=models)

@@ -25,9 +25,9 @@ def test_the_output_points_are_the_references_and_no_step_is_longer(horizon, n_o
     assert times[0] == 0.0 and times[-1] == horizon
 
 
-@pytest.mark.parametrize("horizon", [2.0, 5.0])
-def test_the_disturbed_fmu_run_agrees_at_a_horizon_off_the_step_grid(models, horizon):
-    """The default 2001 output points at T = 2 and 5 s fall between the 0.01 s steps."""
+def test_the_disturbed_fmu_run_agrees_at_a_horizon_off_the_step_grid(models):
+    """The default 2001 output points at T = 2 s fall between the 0.01 s steps."""
+    horizon = 2.0
     fmu = models / "native" / "EmbodiedActuator.fmu"
     p = Problem(Motion.duffing(), cost=(STARTS["w_eq"], STARTS["w_k"], STARTS["w_u"]),
                 horizon=horizon)

@@ -17,7 +17,7 @@ from pathlib import Path
 
 import pytest
 from cli_run import run_cli
-from hostile_plant import build_hostile_plant
+from hostile_plant import build_hostile_plants
 
 from vsa_embody import settings
 from vsa_embody.cosim.instance import FmuInstance
@@ -31,17 +31,14 @@ SHORT = ("simulate", "--engine", "fmu", "--horizon", "0.05")
 
 @pytest.fixture(scope="module")
 def hostile(models, c_compiler, tmp_path_factory):
-    """A builder of the hostile plant of one behaviour (compiled once per behaviour)."""
-    out = tmp_path_factory.mktemp("hostile")
-    built: dict[str, Path] = {}
+    """``hostile(behaviour)``: ``--models-dir M --plant P`` of the hostile plant of that
+    behaviour (every behaviour compiled at once, on first use)."""
+    built = build_hostile_plants(models / "native" / "VsaActuator.fmu",
+                                 tmp_path_factory.mktemp("hostile"), c_compiler)
 
-    def build(behaviour: str) -> tuple[str, ...]:
-        """``--models-dir M --plant P`` of the hostile plant of ``behaviour``."""
-        if behaviour not in built:
-            built[behaviour] = build_hostile_plant(behaviour, models / "native" /
-                                                   "VsaActuator.fmu", out, c_compiler)
+    def flags(behaviour: str) -> tuple[str, ...]:
         return "--models-dir", str(models), "--plant", str(built[behaviour])
-    return build
+    return flags
 
 
 @pytest.fixture()
@@ -53,19 +50,25 @@ def private_tmp(tmp_path, monkeypatch) -> Path:
     return folder
 
 
+#: limits.plant_call_seconds of the tests, so a never-answering plant ends quickly; the
+#: child's start and the plant's other calls answer well within it.
+SHORT_LIMIT = 0.5
+
+
 @pytest.fixture()
 def short_limit(monkeypatch) -> float:
-    """limits.plant_call_seconds of 1 s, so a never-answering plant ends quickly."""
-    entry = dataclasses.replace(settings.REGISTRY["limits.plant_call_seconds"], default=1.0)
+    """limits.plant_call_seconds of :data:`SHORT_LIMIT`."""
+    entry = dataclasses.replace(settings.REGISTRY["limits.plant_call_seconds"],
+                                default=SHORT_LIMIT)
     monkeypatch.setitem(settings.REGISTRY, "limits.plant_call_seconds", entry)
-    return 1.0
+    return SHORT_LIMIT
 
 
 @pytest.mark.parametrize(("behaviour", "needle"), [
     ("segv", "failed in fmi2DoStep at t = 0.005 s: killed by SIGSEGV"),
     ("exit", "failed in fmi2DoStep at t = 0.005 s: it exited with status 3"),
     ("abort", "failed in fmi2Instantiate before the first step: killed by SIGABRT"),
-    ("hang", "failed in fmi2DoStep at t = 0.005 s: no answer within 1 s"),
+    ("hang", f"failed in fmi2DoStep at t = 0.005 s: no answer within {SHORT_LIMIT:g} s"),
 ])
 def test_a_plant_that_dies_or_hangs_is_one_line_exit_1(hostile, behaviour, needle, tmp_path,
                                                        private_tmp, short_limit):
@@ -107,14 +110,17 @@ def test_sigint_ends_a_hanging_plant_within_a_second(hostile, tmp_path):
     SIGINT with exit 130 within a second and leaves neither the child nor the folder."""
     env_tmp = tmp_path / "tmp"
     env_tmp.mkdir()
-    proc = subprocess.Popen([sys.executable, "-m", "vsa_embody", *SHORT, *hostile("hang"),
-                             "--csv", str(tmp_path / "s.csv")],
+    # a given x3_0: the fmu run then starts without scipy (the desired motion's mean)
+    proc = subprocess.Popen([sys.executable, "-m", "vsa_embody", *SHORT, "--x3-0", "0.1",
+                             *hostile("hang"), "--csv", str(tmp_path / "s.csv")],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
                             env={**__import__("os").environ, "TMPDIR": str(env_tmp)})
     deadline = time.monotonic() + 60
-    while not any(env_tmp.iterdir()) and time.monotonic() < deadline and proc.poll() is None:
-        time.sleep(0.05)
-    time.sleep(1.0)  # the child is in its endless fmi2DoStep
+    # the plant writes resources/hanging as it enters its endless fmi2DoStep
+    while (not any(env_tmp.glob("*/resources/hanging")) and time.monotonic() < deadline
+           and proc.poll() is None):
+        time.sleep(0.02)
+    assert proc.poll() is None, proc.communicate()
     sent = time.monotonic()
     proc.send_signal(signal.SIGINT)
     out, err = proc.communicate(timeout=10)

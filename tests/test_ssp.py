@@ -139,8 +139,7 @@ def test_physical_plant_ssp_in_ecos_is_our_jacobi_master(models, ssps):
     assert J == pytest.approx(ours, rel=1e-12)
 
 
-@pytest.mark.subprocess  # the package's FMUs are not the default models': a child
-def test_simulate_ssp_through_our_master(ssps, reference, tmp_path, capsys):
+def test_simulate_ssp_through_our_master(ssps, reference, tmp_path, capsys, in_process_fmus):
     from vsa_embody.app.cli import main
 
     csv = tmp_path / "run.csv"

@@ -215,8 +215,8 @@ def _cross(text: str) -> str:
     return text.replace('endConnector="TMP"', 'endConnector="velocity"')
 
 
-@pytest.mark.subprocess  # the package's FMUs are not the default models': a child
-def test_cross_wired_position_and_velocity_do_not_give_the_real_J(ssp, tmp_path, capsys):
+def test_cross_wired_position_and_velocity_do_not_give_the_real_J(ssp, tmp_path, capsys,
+                                                                  in_process_fmus):
     rc, out, _ = run(capsys, *simulate_ssp(ssp, tmp_path))
     assert rc == 0
     real = float(out.split("J = ")[1].split()[0])
@@ -372,8 +372,7 @@ def test_the_empty_flags_are_usage_errors_without_ssp(capsys):
     refused(capsys, "simulate", "--scenario", " ", needle="--scenario is empty")
 
 
-@pytest.mark.subprocess  # the package's FMUs are not the default models': a child
-def test_simulate_ssp_n_out_sets_the_rows(ssp, tmp_path, capsys):
+def test_simulate_ssp_n_out_sets_the_rows(ssp, tmp_path, capsys, in_process_fmus):
     rc, _, err = run(capsys, *simulate_ssp(ssp, tmp_path, "--n-out", "11"))
     assert rc == 0, err
     assert len((tmp_path / "run.csv").read_text().splitlines()) == 1 + 11

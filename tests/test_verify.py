@@ -48,8 +48,8 @@ def test_verify_passes_on_our_fmus(models, tmp_path, capsys):
     assert suite.get("tests") == "4" and suite.get("failures") == "0"
 
 
-@pytest.mark.subprocess  # a third-party plant runs in a child process
-def test_verify_fails_on_a_broken_plant(models, broken_plant, tmp_path, capsys):
+def test_verify_fails_on_a_broken_plant(models, broken_plant, tmp_path, capsys,
+                                        in_process_fmus):
     junit = tmp_path / "verify.xml"
     code = main(["verify", *SHORT, "--models-dir", str(models), "--plant", str(broken_plant),
                  "--map", *MAP, "--junit", str(junit)])
@@ -62,7 +62,7 @@ def test_verify_fails_on_a_broken_plant(models, broken_plant, tmp_path, capsys):
 
 
 def test_verify_with_the_renamed_good_plant_passes(models, tmp_path, capsys,
-                                                   renamed_plant_fmu):
+                                                   renamed_plant_fmu, in_process_fmus):
     code = main(["verify", *SHORT[:4], "--steps", "1e-3", "--models-dir", str(models),
                  "--plant", str(renamed_plant_fmu), "--map", *MAP])
     assert code == 0, capsys.readouterr().out

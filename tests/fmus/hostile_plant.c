@@ -8,7 +8,8 @@
  *   -DHOSTILE_EXIT              exit(3) in fmi2DoStep from t >= HOSTILE_AT
  *   -DHOSTILE_ABORT             abort() in fmi2Instantiate
  *   -DHOSTILE_HANG              fmi2DoStep never returns from t >= HOSTILE_AT (SIGINT and
- *                               SIGTERM ignored)
+ *                               SIGTERM ignored); it writes the file "hanging" into its
+ *                               resources folder first, so a test knows it is in the call
  *   -DHOSTILE_FATAL             fmi2DoStep returns fmi2Fatal from t >= HOSTILE_AT, no message
  *   -DHOSTILE_CHATTY            every call prints to stdout and stderr and logs 1 kB
  */
@@ -28,6 +29,7 @@ typedef struct { logger_t logger; void *allocate, *release, *step_finished, *env
 
 static void *real;
 static const callbacks_t *cbs;
+static char resources_dir[4096];
 
 #define REAL(name, type) ((type)dlsym(real, #name))
 
@@ -52,6 +54,7 @@ void *fmi2Instantiate(const char *name, int type, const char *guid, const char *
     abort();
 #endif
     cbs = callbacks;
+    snprintf(resources_dir, sizeof resources_dir, "%s", dir);
     snprintf(path, sizeof path, "%s/real.so", dir);
     real = dlopen(path, RTLD_NOW | RTLD_LOCAL);
     if (!real) return NULL;
@@ -93,8 +96,12 @@ int fmi2DoStep(void *c, double t, double h, int new_step) {
         exit(3);
 #endif
 #ifdef HOSTILE_HANG
+        char marker[4200];
+        FILE *f;
         signal(SIGINT, SIG_IGN);
         signal(SIGTERM, SIG_IGN);
+        snprintf(marker, sizeof marker, "%s/hanging", resources_dir);
+        if ((f = fopen(marker, "w")) != NULL) fclose(f);
         for (;;) pause();
 #endif
 #ifdef HOSTILE_FATAL

@@ -253,9 +253,8 @@ def test_rk4_steps_agree_including_failures(lib) -> None:
 
 # --- the FMUs ------------------------------------------------------------------------------
 
-@pytest.mark.subprocess  # the plant is not the default models' copy: it runs in a child
 def test_native_and_python_physical_fmus_agree(native_fmus: dict[str, Path], models: Path,
-                                               capsys) -> None:
+                                               capsys, in_process_fmus) -> None:
     """Same co-simulation (the cubic design, 10 s at 1e-3 s, the native controller), the two
     plant FMUs: every recorded column within 1e-9 relative."""
     d = AntagonisticCubic()

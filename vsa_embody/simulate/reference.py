@@ -3,7 +3,9 @@
 The closed loop is integrated by :func:`scipy.integrate.solve_ivp` with the
 three cost terms of eq. 13 as extra states, so one run yields J for any
 weighting.  This is the yardstick every other engine (batched scans,
-co-simulated FMUs) is checked against.
+co-simulated FMUs) is checked against.  scipy is imported by the first run, not with the
+module, so a command that only needs the module's checks (``simulate --engine fmu``) starts
+without it.
 """
 
 from __future__ import annotations
@@ -15,7 +17,6 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.integrate import solve_ivp
 
 from .. import defaults as D
 from ..errors import InfeasibleError, ProblemError
@@ -192,6 +193,7 @@ def simulate(problem: Problem, x3_0: float, x4_0: float | None = None, *,
         try:
             rhs = _bounded(closed_loop_rhs(problem, x3_0, x4_0, null_input), int(max_rhs),
                            float(max_seconds), progress)
+            from scipy.integrate import solve_ivp
             sol = solve_ivp(rhs, (0.0, T),
                             [*y0, 0.0, 0.0, 0.0], method=method, rtol=rtol, atol=atol,
                             t_eval=t_eval, events=_stiffness_event, max_step=max_step)
@@ -245,6 +247,7 @@ def _desired_motion(c: tuple, x1_0: float, x2_0: float, horizon: float,
     def rhs(_t, y):
         return [y[1], eq.phi(c, y[0], y[1])]
 
+    from scipy.integrate import solve_ivp
     t = np.linspace(0.0, horizon, n_out)
     sol = solve_ivp(_bounded(rhs, max_rhs, max_seconds), (0.0, horizon), [x1_0, x2_0],
                     method="DOP853", rtol=rtol, atol=atol, t_eval=t)
@@ -271,6 +274,7 @@ def _desired_mean(c: tuple, x1_0: float, x2_0: float, horizon: float,
     def rhs(_t, y):
         return [y[1], eq.phi(c, y[0], y[1]), y[0]]
 
+    from scipy.integrate import solve_ivp
     sol = solve_ivp(_bounded(rhs, max_rhs, max_seconds), (0.0, horizon), [x1_0, x2_0, 0.0],
                     method="DOP853", rtol=rtol, atol=atol)
     if not sol.success:
