@@ -11,7 +11,8 @@ from pathlib import Path
 SOURCE = Path(__file__).parent / "fmus" / "hostile_plant.c"
 #: The behaviours, by the name the tests use: the compile flag of each.
 BEHAVIOURS = {"segv": "HOSTILE_SEGV", "exit": "HOSTILE_EXIT", "abort": "HOSTILE_ABORT",
-              "hang": "HOSTILE_HANG", "fatal": "HOSTILE_FATAL", "chatty": "HOSTILE_CHATTY"}
+              "hang": "HOSTILE_HANG", "fatal": "HOSTILE_FATAL", "chatty": "HOSTILE_CHATTY",
+              "setreal": "HOSTILE_SETREAL"}
 BINARY = "binaries/linux64/VsaActuator.so"
 
 

@@ -92,6 +92,15 @@ def test_fmi2fatal_is_named(hostile, tmp_path, private_tmp):
     assert list(private_tmp.iterdir()) == []
 
 
+def test_a_failing_queued_set_is_named_as_itself(hostile, tmp_path):
+    """The plant's fmi2SetReal travels with its next fmi2DoStep; its fmi2Error is reported
+    as fmi2SetReal's, not the step's."""
+    p = run_cli(*SHORT, *hostile("setreal"), "--csv", str(tmp_path / "s.csv"))
+    assert p.returncode == 1
+    assert "plant fmi2SetReal returned fmi2Error without a message" in p.stderr, p.stderr
+    assert len(p.stderr.strip().splitlines()) == 1
+
+
 def test_a_chatty_plant_stays_out_of_our_output(hostile, tmp_path, capfd):
     """The plant prints on every call and logs 1 kB: none of it reaches our stdout or
     stderr, and the log kept per call is bounded; the run is the plain VsaActuator's."""

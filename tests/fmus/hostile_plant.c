@@ -12,6 +12,8 @@
  *                               resources folder first, so a test knows it is in the call
  *   -DHOSTILE_FATAL             fmi2DoStep returns fmi2Fatal from t >= HOSTILE_AT, no message
  *   -DHOSTILE_CHATTY            every call prints to stdout and stderr and logs 1 kB
+ *   -DHOSTILE_SETREAL           fmi2SetReal returns fmi2Error, no message, once a step has
+ *                               reached t >= HOSTILE_AT
  */
 #include <dlfcn.h>
 #include <signal.h>
@@ -30,6 +32,7 @@ typedef struct { logger_t logger; void *allocate, *release, *step_finished, *env
 static void *real;
 static const callbacks_t *cbs;
 static char resources_dir[4096];
+static double now; /* the start of the last fmi2DoStep */
 
 #define REAL(name, type) ((type)dlsym(real, #name))
 
@@ -75,7 +78,15 @@ FORWARD0(fmi2Reset)
     int name(void *c, const unsigned *vr, size_t n, type *v) { \
         chat(c, #name); return REAL(name, int (*)(void *, const unsigned *, size_t, type *))(c, vr, n, v); }
 FORWARD_VALUES(fmi2GetReal, double)
+#ifdef HOSTILE_SETREAL
+int fmi2SetReal(void *c, const unsigned *vr, size_t n, const double *v) {
+    if (now >= HOSTILE_AT) return 3;
+    return REAL(fmi2SetReal, int (*)(void *, const unsigned *, size_t, const double *))(
+        c, vr, n, v);
+}
+#else
 FORWARD_VALUES(fmi2SetReal, double)
+#endif
 FORWARD_VALUES(fmi2SetInteger, int)
 FORWARD_VALUES(fmi2SetBoolean, int)
 
@@ -88,6 +99,7 @@ int fmi2SetupExperiment(void *c, int tol_defined, double tol, double start, int 
 
 int fmi2DoStep(void *c, double t, double h, int new_step) {
     chat(c, "fmi2DoStep");
+    now = t;
     if (t >= HOSTILE_AT) {
 #ifdef HOSTILE_SEGV
         *(volatile int *)0 = 1;

@@ -204,6 +204,11 @@ class FmuInstance:
         f.argtypes = None
         return f
 
+    def failed_call(self) -> str | None:
+        """The FMI call that failed in this FMU's last exchange if it was not the one whose
+        status reported it; None in process, where every call answers for itself."""
+        return None
+
     def vrs(self, names: Iterable[str]):
         """ctypes array of the value references of ``names``."""
         from fmpy.fmi2 import fmi2ValueReference

@@ -170,6 +170,7 @@ class IsolatedFmu(FmuInstance):
         self.call_seconds = float(get("limits.plant_call_seconds", call_seconds))
         self.time: float | None = None   # the last communication point the FMU reached
         self._queue: list = []     # fmi2SetReal calls sent with the next exchange
+        self._queued_failure: str | None = None  # a queued call that failed, last exchange
         self._cache: dict = {}     # values fetched after the last step, by value references
         self._wanted: dict = {}    # the value references read since the last step
         self.fmu = None
@@ -355,7 +356,8 @@ class IsolatedFmu(FmuInstance):
         fmi2SetReal is sent with the next call that needs an answer, and fmi2DoStep brings
         back the values of every fmi2GetReal made since the step before (fetched right
         after the step, before any input is set), which the next identical fmi2GetReal
-        returns.  A queued fmi2SetReal that fails is reported by that next call's status.
+        returns.  A queued fmi2SetReal that fails is reported by that next call's status,
+        and :meth:`failed_call` names it.
         """
         if name == "fmi2GetReal":
             def get_real(_component, vr, n, buffer) -> int:
@@ -392,13 +394,22 @@ class IsolatedFmu(FmuInstance):
 
     def exchange(self, calls: list, function: str) -> list:
         """:meth:`call` with the queued fmi2SetReal calls sent first: the results of
-        ``calls``, or one failing result if a queued call failed."""
+        ``calls``, or one failing result if a queued call failed (then
+        :meth:`failed_call` names it)."""
         queued, self._queue = self._queue, []
+        self._queued_failure = None
         if not queued:
             return self.call(calls, function)
         results = self.call(queued + calls, function)
         failed = [r for r in results[:len(queued)] if r[0] > 1]
+        if failed:
+            self._queued_failure = "fmi2SetReal"
         return failed if failed else results[len(queued):]
+
+    def failed_call(self) -> str | None:
+        """``"fmi2SetReal"`` if a queued fmi2SetReal failed in the last exchange (its status
+        came back as that of the call it travelled with), else None."""
+        return self._queued_failure
 
     def start(self, stop_time: float) -> None:
         self.time = 0.0

@@ -337,7 +337,8 @@ class CosimRunner:
             elif (status := p_step(pc, t_now, t_step, new_step)) > 1:
                 failed = "plant fmi2DoStep"
             if failed:
-                raise self._stepping_failure(failed, t, t + dt, marks, status)
+                raise self._stepping_failure(self._failed_call(failed), t, t + dt, marks,
+                                             status)
         t = T
         if (p_get(pc, p_out, n_state, state) > 1 or c_set(cc, c_in, n_state, state) > 1
                 or c_get(cc, c_u, n_u, u) > 1
@@ -396,6 +397,15 @@ class CosimRunner:
         """A pythonfmu FMU that caught our SIGINT logs it (it may not raise): raise it here."""
         if any(slave.interrupted() for slave in self._slaves):
             raise KeyboardInterrupt
+
+    def _failed_call(self, reported: str) -> str:
+        """The call that failed: ``reported`` (the call whose status said so), or an FMU's
+        queued fmi2SetReal that travelled with it (an FMU in a child process)."""
+        for slave in self._slaves:
+            queued = slave.failed_call()
+            if queued:
+                return f"{slave.label} {queued}"
+        return reported
 
     def _stepping_failure(self, call: str, t: float, t_end: float,
                           marks: list[int], status: int = 3) -> InfeasibleError:
