@@ -65,14 +65,18 @@ def run(args: argparse.Namespace) -> int:
     if args.plot and s.get("engine") == "fmu":
         raise ProblemError("--plot draws reference runs; plot the CSV of an fmu run instead")
     problem = problem_from_settings(s)
-    # scipy is imported once the settings are valid, so bad input fails at once
-    from ..simulate.reference import check_finite_columns, desired_mean, simulate
-    x3_0 = s["x3_0"] if s["x3_0"] is not None else desired_mean(problem)
+    disturbance = None
     if getattr(args, "disturbance", None):
+        from ..simulate.disturbance import Disturbance
         if args.progress:
             raise ProblemError("--progress shows the reference or fmu engine's run, not "
                                "--disturbance's pair of runs")
-        return _simulate_disturbed(args, s, problem, x3_0)
+        disturbance = Disturbance.parse(args.disturbance)  # before the desired motion's run
+    # scipy is imported once the settings are valid, so bad input fails at once
+    from ..simulate.reference import check_finite_columns, desired_mean, simulate
+    x3_0 = s["x3_0"] if s["x3_0"] is not None else desired_mean(problem)
+    if disturbance is not None:
+        return _simulate_disturbed(args, s, problem, x3_0, disturbance)
     opts = engine_options(s)
     if s.get("engine") == "fmu":
         from ..cosim.master import cosimulate
@@ -146,14 +150,14 @@ def _simulate_ssp(args: argparse.Namespace) -> int:
     return 0
 
 
-def _simulate_disturbed(args: argparse.Namespace, s: dict, problem, x3_0: float) -> int:
-    """simulate --disturbance: the reference and the EmbodiedActuator FMU, which must agree."""
-    from ..simulate.disturbance import Disturbance
+def _simulate_disturbed(args: argparse.Namespace, s: dict, problem, x3_0: float,
+                        d) -> int:
+    """simulate --disturbance: the reference and the EmbodiedActuator FMU, which must agree
+    (``d`` the parsed :class:`~vsa_embody.simulate.disturbance.Disturbance`)."""
     from .disturbed import AGREEMENT, compare, figure, run_both, summary
     if s.get("x4_0") is not None or s.get("engine") not in (None, "reference", "fmu"):
         raise ProblemError("--disturbance runs the reference and the EmbodiedActuator FMU "
                            "from the manifold stiffness; drop --x4-0 / --engine")
-    d = Disturbance.parse(args.disturbance)
     ref, fmu = run_both(problem, x3_0, d, s.get("models_dir"), n_out=s["n_out"])
     diff = compare(ref, fmu)
     write_csv(args.csv, {**ref.columns(), **{f"fmu_{k}": v for k, v in fmu.columns().items()
