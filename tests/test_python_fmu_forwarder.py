@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import json
 import re
+import shutil
 import subprocess
 import sys
 import textwrap
@@ -24,7 +25,8 @@ HERE = Path(__file__).parent
 FMI2_ERROR = 3
 
 #: The child: load the FMU's binary, call every function of ``names`` that takes a component
-#: with a NULL one, and fmi2DoStep / fmi2Reset with their exact signatures; print the statuses.
+#: with a NULL one, and fmi2DoStep / fmi2Reset with their exact signatures; then instantiate
+#: a copy of the binary that has no export library next to it; print what came back.
 CHILD = textwrap.dedent("""
     import ctypes, json, sys
     lib = ctypes.CDLL(sys.argv[1])
@@ -40,6 +42,15 @@ CHILD = textwrap.dedent("""
     out["fmi2DoStep"] = lib.fmi2DoStep(None, 0.0, 1e-3, 1)
     lib.fmi2Reset.argtypes = [ctypes.c_void_p]
     out["fmi2Reset"] = lib.fmi2Reset(None)
+    alone = ctypes.CDLL(sys.argv[4])
+    logger = ctypes.CFUNCTYPE(None, ctypes.c_void_p, ctypes.c_char_p, ctypes.c_int,
+                              ctypes.c_char_p, ctypes.c_char_p)
+    log = []
+    keep = logger(lambda _e, _n, status, _c, text: log.append([status, text.decode()]))
+    callbacks = (ctypes.c_void_p * 5)(ctypes.cast(keep, ctypes.c_void_p))
+    alone.fmi2Instantiate.restype = ctypes.c_void_p
+    out["alone"] = alone.fmi2Instantiate(b"x", 1, b"", b"file:///nowhere", callbacks, 0, 1)
+    out["log"] = log
     print(json.dumps(out))
 """)
 
@@ -72,9 +83,12 @@ def test_a_null_component_gives_fmi2error_not_a_signal(models, tmp_path):
         z.extractall(tmp_path, [f"binaries/{folder}/VsaActuator{suffix}",
                                 f"binaries/{folder}/{EXPORT_LIBRARY}{suffix}"])
     exported, takes_component = fmi2_functions()
-    child = subprocess.run([sys.executable, "-c", CHILD,
-                            str(tmp_path / "binaries" / folder / f"VsaActuator{suffix}"),
-                            json.dumps(exported), json.dumps(takes_component)],
+    binary = tmp_path / "binaries" / folder / f"VsaActuator{suffix}"
+    alone = tmp_path / "alone" / binary.name
+    alone.parent.mkdir()
+    shutil.copyfile(binary, alone)
+    child = subprocess.run([sys.executable, "-c", CHILD, str(binary), json.dumps(exported),
+                            json.dumps(takes_component), str(alone)],
                            capture_output=True, text=True, timeout=60)
     assert child.returncode == 0, (child.returncode, child.stderr)
     assert child.stderr == ""  # no logger: nothing is written anywhere
@@ -83,6 +97,11 @@ def test_a_null_component_gives_fmi2error_not_a_signal(models, tmp_path):
     assert out["fmi2DoStep"] == FMI2_ERROR and out["fmi2Reset"] == FMI2_ERROR
     statuses = {n: s for n, s in out["status"].items() if n != "fmi2FreeInstance"}
     assert len(statuses) == 40 and set(statuses.values()) == {FMI2_ERROR}, statuses
+    # the export library is looked for next to the binary, and its absence is logged
+    assert out["alone"] is None
+    [[status, text]] = out["log"]
+    assert status == FMI2_ERROR and "cannot load" in text, text
+    assert str(alone.parent / f"{EXPORT_LIBRARY}{suffix}") in text, text
 
 
 @pytest.mark.subprocess  # the cache's key preprocesses the source
