@@ -51,8 +51,8 @@ FIXTURE_MARKERS = {
     "plant_fmu": ("fmu", "native"),
     "controller_fmu": ("fmu", "native"),
     "physical_fmu": ("fmu", "native"),
-    "renamed_plant_fmu": ("fmu", "subprocess"),
-    "python_fmu_builder": ("fmu",),
+    "renamed_plant_fmu": ("fmu", "native", "subprocess"),
+    "python_fmu_builder": ("fmu", "native"),
     "compiler_runs": ("native",),
     "c_compiler": ("native",),
 }
@@ -202,7 +202,7 @@ def physical_fmu(models) -> Path:
 
 
 @pytest.fixture(scope="session")
-def renamed_plant_fmu(tmp_path_factory) -> Path:
+def renamed_plant_fmu(tmp_path_factory, c_compiler) -> Path:
     """A third-party-style plant FMU with other variable names (tests/fmus/)."""
     from vsa_embody.fmubuild.python_fmus import build_python_fmu
     out = tmp_path_factory.mktemp("renamed") / "RenamedActuator.fmu"
@@ -210,9 +210,9 @@ def renamed_plant_fmu(tmp_path_factory) -> Path:
 
 
 @pytest.fixture(scope="session")
-def python_fmu_builder():
+def python_fmu_builder(c_compiler):
     """:func:`vsa_embody.fmubuild.python_fmus.build_python_fmu`, for a test that builds its
-    own pythonfmu FMU (no compiler needed)."""
+    own pythonfmu FMU (its binary is compiled: skipped without a compiler)."""
     from vsa_embody.fmubuild.python_fmus import build_python_fmu
     return build_python_fmu
 
@@ -246,6 +246,19 @@ def compiler_runs(monkeypatch) -> CompilerRuns:
 
     monkeypatch.setattr(native, "run_compiler", recording)
     return runs
+
+
+@pytest.fixture
+def in_process_fmus(monkeypatch) -> None:
+    """Every FMU runs in this process (``cosim.isolation`` = never), for a test of what a
+    run gives whose FMUs are not the models folder's (an SSP's, a plant of its own): in a
+    child every step is a pipe round trip, seconds over a 10 000-step run on a loaded
+    machine.  tests/test_isolated_plant.py tests the child process."""
+    import dataclasses
+
+    from vsa_embody import settings
+    entry = dataclasses.replace(settings.REGISTRY["cosim.isolation"], default="never")
+    monkeypatch.setitem(settings.REGISTRY, "cosim.isolation", entry)
 
 
 @pytest.fixture

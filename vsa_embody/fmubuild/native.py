@@ -68,6 +68,9 @@ CONTRACT_HEADER = "contract.h"
 RELEASE_FLAGS: tuple[str, ...] = ("-std=c99", "-O2", "-Wall", "-Wextra", "-Wpedantic",
                                   "-Werror", "-fvisibility=hidden")
 
+#: Libraries every shared library links (after its objects).
+LIBS: tuple[str, ...] = ("-lm",)
+
 #: Flags of a build instrumented with AddressSanitizer and UBSan (tests).
 SANITIZER_FLAGS: tuple[str, ...] = ("-std=c99", "-O1", "-g", "-Wall", "-Wextra", "-Werror",
                                     "-fsanitize=address,undefined,float-cast-overflow",
@@ -181,14 +184,16 @@ def compiler() -> str:
 def shared_library_command(sources_dir: str | os.PathLike, c_files: Sequence[str],
                            output: str | os.PathLike, *, cc: str | None = None,
                            flags: Sequence[str] = RELEASE_FLAGS,
-                           link_flags: Sequence[str] = ()) -> list[str]:
+                           link_flags: Sequence[str] = (),
+                           libs: Sequence[str] = LIBS) -> list[str]:
     """The compiler command line building the shared library ``output`` from the C files
     ``c_files`` of ``sources_dir`` (an FMU's binary, the closed-loop engine); ``link_flags``
-    are the target's (:meth:`vsa_embody.fmubuild.platforms.Target.link_flags`)."""
+    are the target's (:meth:`vsa_embody.fmubuild.platforms.Target.link_flags`), ``libs``
+    the libraries it links."""
     sources_dir = Path(sources_dir)
     return [*shlex.split(cc or compiler()), "-shared", "-fPIC", *flags,
             f"-I{sources_dir}", *(str(sources_dir / name) for name in c_files), "-o",
-            str(output), *link_flags, "-lm"]
+            str(output), *link_flags, *libs]
 
 
 def _unit_options(sources_dir: str | os.PathLike, cc: str | None,
@@ -216,22 +221,22 @@ def preprocess_command(sources_dir: str | os.PathLike, c_file: str, *, cc: str |
 
 def link_command(objects: Sequence[str | os.PathLike], output: str | os.PathLike, *,
                  cc: str | None = None, flags: Sequence[str] = RELEASE_FLAGS,
-                 link_flags: Sequence[str] = ()) -> list[str]:
+                 link_flags: Sequence[str] = (), libs: Sequence[str] = LIBS) -> list[str]:
     """The command linking ``objects`` (in the order of the C files) into the shared
     library ``output``; with :func:`object_command` it gives the bytes
     :func:`shared_library_command` gives (the compiler driver does the same steps;
     tests/test_build_cache.py compares them)."""
     return [*shlex.split(cc or compiler()), "-shared", "-fPIC", *flags,
-            *(str(o) for o in objects), "-o", str(output), *link_flags, "-lm"]
+            *(str(o) for o in objects), "-o", str(output), *link_flags, *libs]
 
 
 def build_shared_library(sources_dir: str | os.PathLike, c_files: Sequence[str],
                          output: str | os.PathLike, what: str, *, cc: str | None = None,
-                         flags: Sequence[str] = RELEASE_FLAGS,
+                         flags: Sequence[str] = RELEASE_FLAGS, libs: Sequence[str] = LIBS,
                          cache: CompileCache | None = None,
                          link_flags: Sequence[str] = ()) -> Path:
     """Compile the shared library ``output`` from the C files ``c_files`` of ``sources_dir``
-    (``link_flags`` as for :func:`shared_library_command`).
+    (``link_flags`` and ``libs`` as for :func:`shared_library_command`).
 
     Without ``cache`` (or with ``-g`` in ``flags``) this is one run of
     :func:`shared_library_command`.  With it, the library is taken from the cache if one of
@@ -246,7 +251,7 @@ def build_shared_library(sources_dir: str | os.PathLike, c_files: Sequence[str],
     cc = cc or compiler()
     if cache is None or not cacheable(flags):
         run_compiler(shared_library_command(sources_dir, c_files, output, cc=cc, flags=flags,
-                                            link_flags=link_flags), what)
+                                            link_flags=link_flags, libs=libs), what)
         return output
     identity = compiler_identity(tuple(shlex.split(cc)))
     object_keys = []
@@ -254,12 +259,12 @@ def build_shared_library(sources_dir: str | os.PathLike, c_files: Sequence[str],
         text = preprocess(preprocess_command(sources_dir, name, cc=cc, flags=flags))
         if text is None:
             return build_shared_library(sources_dir, c_files, output, what, cc=cc, flags=flags,
-                                        link_flags=link_flags)
+                                        link_flags=link_flags, libs=libs)
         shape = object_command(SOURCES_PLACEHOLDER, name, "<output>", cc=cc, flags=flags)
         object_keys.append(digest("object", identity, *shape, text))
     library_key = digest("library", identity,
                          *link_command(object_keys, "<output>", cc=cc, flags=flags,
-                                       link_flags=link_flags))
+                                       link_flags=link_flags, libs=libs))
     if cache.fetch(library_key, output):
         return output
     with tempfile.TemporaryDirectory(prefix="vsa-objects-") as tmp:
@@ -272,8 +277,8 @@ def build_shared_library(sources_dir: str | os.PathLike, c_files: Sequence[str],
                                  what)
                     cache.store(key, obj)
             objects.append(obj)
-        run_compiler(link_command(objects, output, cc=cc, flags=flags, link_flags=link_flags),
-                     what)
+        run_compiler(link_command(objects, output, cc=cc, flags=flags, link_flags=link_flags,
+                                  libs=libs), what)
     cache.store(library_key, output)
     return output
 
