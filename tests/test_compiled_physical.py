@@ -49,6 +49,17 @@ def test_compiled_physical_loop_agrees_with_the_reference(built_default, name, b
         np.testing.assert_allclose(run.outputs[key], ref.outputs[key], rtol=1e-8, atol=1e-9)
 
 
+def test_velocity_dependent_motion_agrees(built_default):
+    """phi(x1, x2) (van der Pol): the law's velocity terms reach the compiled plant too."""
+    d = DESIGNS["quadratic"]
+    p = problem_for_design(Problem(Motion.vanderpol(mu=0.5, omega=1.0), mass=1.0, x1_0=2.0,
+                                   x2_0=0.0, horizon=0.3, cost="reported"), d)
+    ref = simulate_physical(p, d, 0.5, bandwidth=100.0, engine="reference", n_out=3, **TIGHT)
+    run = simulate_physical(p, d, 0.5, bandwidth=100.0, engine="compiled", n_out=3, **TIGHT)
+    assert run.J == pytest.approx(ref.J, rel=REL)
+    assert run.motor_work == pytest.approx(ref.motor_work, rel=REL)
+
+
 def test_batch_runs_mixed_cases_as_single_runs(built_default):
     q, c = DESIGNS["quadratic"], DESIGNS["cubic"]
     pq, pc = problem_for_design(_paper(0.3), q), problem_for_design(_paper(0.3), c)

@@ -15,7 +15,7 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from ..errors import ProblemError
+from ..errors import InfeasibleError, ProblemError
 from ..model.problem import Problem
 from ..problem1 import pointwise_bound, solve_problem1
 from ..problem1.motion import desired_motion_dense
@@ -113,7 +113,16 @@ def bound_study(problem: Problem, costs: Sequence[str] = ("reported", "eq13"), *
     """
     import multiprocessing
     import os
+
+    from ..search.motion import motion_mean
     costs = list(costs)
+    # bad input (a start the problem's scale cannot hold, a ProblemError) fails here, in
+    # one line, before any process starts: the line search's first start, the motion's mean
+    # (an infeasible one is the optimisers' to handle)
+    try:
+        problem.initial_state(motion_mean(problem))
+    except InfeasibleError:
+        pass
     n = min(len(costs), workers or os.cpu_count() or 1)
     if n <= 1 or "fork" not in multiprocessing.get_all_start_methods():
         return [_study_and_figure(problem, c, x4_min, log, figures) for c in costs]
