@@ -103,9 +103,11 @@ def python_zoh(x3_0: float, stop_time: float, step: float,
     """The scheme of INTERFACE.md in plain Python (:mod:`vsa_embody.simulate.sampled`).
 
     RK4 sub-steps with a hold-compensated u held, each step's cost exact along it; returns
-    (I_eq, I_k, I_u).  An independent twin of the native FMUs' arithmetic.
+    (I_eq, I_k, I_u).  An independent twin of the native FMUs' arithmetic.  The C host
+    announces no step to the controller (``hold_start`` stays 0), so neither does this.
     """
-    res = sampled_closed_loop(DUFFING, x3_0, step=step, stop_time=stop_time, max_step=max_step)
+    res = sampled_closed_loop(DUFFING, x3_0, step=step, stop_time=stop_time, max_step=max_step,
+                              hold_start=0.0)
     return res.cost_terms
 
 

@@ -347,11 +347,17 @@ static fmi2Status array_variables(FmuInstance *inst, const char *function,
         return fmu_usage_error(inst, "%s: %s has no variable of this type (value reference "
                                "%u)", function, MODEL_IDENTIFIER_STRING, vr[0]);
     }
-    for (i = 0; i < nvr; i++) {
-        size_t size = vr[i] < (fmi2ValueReference)N_VARIABLES ? FMI3_SIZE[vr[i]] : 1;
-        for (j = 0; j < size; j++) {
-            if (element(inst, vr[i] + (fmi2ValueReference)j, values, at++) != fmi2OK)
-                return fmi2Error;
+    /* all or nothing, as the scalar path below: a refused value restores the instance */
+    {
+        const ModelData before = inst->data;
+        for (i = 0; i < nvr; i++) {
+            size_t size = vr[i] < (fmi2ValueReference)N_VARIABLES ? FMI3_SIZE[vr[i]] : 1;
+            for (j = 0; j < size; j++) {
+                if (element(inst, vr[i] + (fmi2ValueReference)j, values, at++) != fmi2OK) {
+                    inst->data = before;
+                    return fmi2Error;
+                }
+            }
         }
     }
     return fmi2OK;
