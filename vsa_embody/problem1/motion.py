@@ -68,6 +68,11 @@ MEMO_SIZE = 8
 _MEMO: dict[tuple, tuple[object, float | None, bool]] = {}
 
 
+def _frozen(c) -> tuple:
+    """phi's coefficients (a flat sequence or a table of rows) as a hashable key."""
+    return tuple(_frozen(v) if isinstance(v, (list, tuple)) else float(v) for v in c)
+
+
 def desired_motion_dense(problem: Problem, *, rtol: float | None = None,
                          atol: float | None = None) -> DesiredMotion:
     """Integrate the desired motion once with dense output (and find its period);
@@ -80,7 +85,7 @@ def desired_motion_dense(problem: Problem, *, rtol: float | None = None,
     """
     rtol, atol = get("motion.rtol", rtol), get("motion.atol", atol)
     c = problem.motion.coefficients
-    key = (tuple(float(v) for v in c), float(problem.x1_0), float(problem.x2_0),
+    key = (_frozen(c), float(problem.x1_0), float(problem.x2_0),
            float(problem.horizon), float(rtol), float(atol))
     memo = _MEMO.get(key)
     if memo is not None:
@@ -100,7 +105,7 @@ def desired_motion_dense(problem: Problem, *, rtol: float | None = None,
     if len(_MEMO) >= MEMO_SIZE:
         del _MEMO[next(iter(_MEMO))]  # the oldest
     _MEMO[key] = (sol, period, periodic)
-    return DesiredMotion(problem, sol, period, periodic=periodic)
+    return DesiredMotion(problem, sol, period, periodic)
 
 
 def orbit_period(sol, horizon: float) -> float | None:

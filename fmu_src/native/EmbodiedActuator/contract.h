@@ -7,7 +7,7 @@
 #define EMBODIED_ACTUATOR_CONTRACT_H
 
 #define MODEL_IDENTIFIER_STRING "EmbodiedActuator"
-#define MODEL_GUID "{cbef4cd9-3229-5d6c-b5a4-9f0f423677ef}"
+#define MODEL_GUID "{3caf53e2-80b1-5334-9069-804120a68425}"
 
 /* DefaultExperiment of modelDescription.xml. */
 #define DEFAULT_START_TIME 0.0
@@ -190,6 +190,14 @@ typedef enum {
 #define START_v_b18 0.0
 #define START_v_b19 0.0
 #define START_v_b20 0.0
+
+/* Model Exchange: the continuous states in state-vector order, and
+ * the value references of their derivatives der(<state>):
+ * DERIVATIVE_VR0 + k for state k (after the contract's variables and
+ * FMI 3's time at N_VARIABLES). */
+#define N_STATES 7
+#define STATE_VR_INIT {vr_position, vr_velocity, vr_equilibrium, vr_stiffness, vr_cost_equilibrium, vr_cost_stiffness, vr_cost_control}
+#define DERIVATIVE_VR0 90
 
 /* Variable names by value reference, as an array initialiser. */
 #define VARIABLE_NAMES_INIT {"mass", "c0", "c1", "c2", "c3", "c4", "c5", "c6", "c7", "W11", "W12", "W22", "weight_equilibrium", "weight_stiffness", "weight_control", "position_start", "velocity_start", "equilibrium_start", "stiffness_start", "max_step", "disturbance_force", "stabilisation", "position", "velocity", "equilibrium", "stiffness", "force", "equilibrium_rate", "stiffness_rate", "control_power", "residual", "cost", "cost_equilibrium", "cost_stiffness", "cost_control", "c0_1", "c0_2", "c0_3", "c1_1", "c1_2", "c1_3", "c2_1", "c2_2", "c2_3", "c3_1", "c3_2", "c3_3", "v_period", "v_a0", "v_a1", "v_a2", "v_a3", "v_a4", "v_a5", "v_a6", "v_a7", "v_a8", "v_a9", "v_a10", "v_a11", "v_a12", "v_a13", "v_a14", "v_a15", "v_a16", "v_a17", "v_a18", "v_a19", "v_a20", "v_b1", "v_b2", "v_b3", "v_b4", "v_b5", "v_b6", "v_b7", "v_b8", "v_b9", "v_b10", "v_b11", "v_b12", "v_b13", "v_b14", "v_b15", "v_b16", "v_b17", "v_b18", "v_b19", "v_b20"}

@@ -15,6 +15,8 @@
  * carries the periodic null-space input v(t) of null_input_parameters.h (v = 0 by
  * default), evaluated at each stage's time: time is an eighth state of the sub-steps,
  * t' = 1, so the stages see t, t + dt/2, t + dt/2, t + dt.
+ * Model Exchange: the seven states are the same, their derivatives the same right-hand
+ * side at the instance's time; a state with x4 <= 0 is discarded.
  *
  *   m x1'' = x4 (x3 - x1) + disturbance_force,  u = law(x; lambda) + n(x) v(t)
  *
@@ -32,8 +34,25 @@
 
 static const char *const NAMES[N_VARIABLES] = VARIABLE_NAMES_INIT;
 
+/* The initial stiffness: given, or on the manifold when stiffness_start = 0. */
+static double initial_stiffness(const ModelData *d) {
+    if (d->stiffness_start != 0.0) return d->stiffness_start;
+    if (d->equilibrium_start == d->position_start) return NAN;
+    return vsa_manifold_stiffness(d->mass, d->c, N_COEFFICIENTS, N_PHI_POWERS,
+                                  d->position_start, d->velocity_start, d->equilibrium_start);
+}
+
+/* The state at the start time, from the start parameters. */
+static void initial_state(ModelData *d) {
+    d->x4_0 = initial_stiffness(d);
+    d->y[0] = d->position_start;
+    d->y[1] = d->velocity_start;
+    d->y[2] = d->equilibrium_start;
+    d->y[3] = d->x4_0;
+    d->y[4] = d->y[5] = d->y[6] = 0.0;
+}
+
 void model_set_start_values(ModelData *d) {
-    int i;
     law_parameters_start(d);
     null_input_start(d);
     d->position_start = START_position_start;
@@ -43,28 +62,13 @@ void model_set_start_values(ModelData *d) {
     d->max_step = START_max_step;
     d->disturbance_force = START_disturbance_force;
     d->stabilisation = START_stabilisation;
-    for (i = 0; i < 7; i++) d->y[i] = 0.0;
-    d->x4_0 = 0.0;
-}
-
-/* The initial stiffness: given, or on the manifold when stiffness_start = 0. */
-static double initial_stiffness(const ModelData *d) {
-    if (d->stiffness_start != 0.0) return d->stiffness_start;
-    if (d->equilibrium_start == d->position_start) return NAN;
-    return vsa_manifold_stiffness(d->mass, d->c, N_COEFFICIENTS, N_PHI_POWERS,
-                                  d->position_start, d->velocity_start, d->equilibrium_start);
+    initial_state(d);
 }
 
 /* Before the end of initialisation the state follows the start parameters. */
 static void sync_initial_state(FmuInstance *inst) {
-    ModelData *d = &inst->data;
     if (!(inst->phase & (FmuInstantiated | FmuInitializationMode))) return;
-    d->x4_0 = initial_stiffness(d);
-    d->y[0] = d->position_start;
-    d->y[1] = d->velocity_start;
-    d->y[2] = d->equilibrium_start;
-    d->y[3] = d->x4_0;
-    d->y[4] = d->y[5] = d->y[6] = 0.0;
+    initial_state(&inst->data);
 }
 
 /* The law at the state y and time t (with the null-space input v(t)). */
@@ -144,6 +148,24 @@ fmi2Status model_do_step(FmuInstance *inst, double t, double h) {
         }
     }
     for (j = 0; j < 7; j++) d->y[j] = y[j];
+    return fmi2OK;
+}
+
+double *model_state(ModelData *d, int k) { return &d->y[k]; }
+
+fmi2Status model_derivatives(FmuInstance *inst, double dx[N_STATES]) {
+    const ModelData *d = &inst->data;
+    double y[8], dy[8];
+    int j;
+    if (!(d->y[3] > 0.0)) {
+        fmu_log(inst, fmi2Discard, FmuLogStatusWarning, "stiffness x4 = %g <= 0 at t = %.10g: "
+                "the closed loop is valid only while x4 > 0", d->y[3], inst->time);
+        return fmi2Discard;
+    }
+    for (j = 0; j < 7; j++) y[j] = d->y[j];
+    y[7] = inst->time;  /* v(t) at the instance's time */
+    if (rhs(d, y, dy) != 0) return fmi2Discard;
+    for (j = 0; j < 7; j++) dx[j] = dy[j];
     return fmi2OK;
 }
 
