@@ -15,7 +15,9 @@
 #include "dop853_tableau.h"
 #include "vsa_equations.h"
 
+#ifndef NY_MAX  /* joints_loop.c includes this file with a larger state */
 #define NY_MAX 7                              /* largest state: x1..x4 and three integrals */
+#endif
 #define NY_LOOP 7                             /* the closed loop's state */
 #define N_STAGES DOP853_N_STAGES              /* 12 */
 #define N_STAGES_EXTENDED DOP853_N_STAGES_EXTENDED /* 16: + f_new + 3 dense-output stages */

@@ -24,12 +24,17 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from ..simulate.compiled import ENGINE_FOLDER, library_name
+from ..simulate.joints_compiled import joints_library_name
 from .cache import CompileCache, models_cache
 from .native import build_shared_library, shared_library_command, source_dir
 
 #: C sources and headers of the engine, in ``fmu_src/native``.
 ENGINE_SOURCES: tuple[str, ...] = ("closed_loop.c", "vsa_equations.c")
 ENGINE_HEADERS: tuple[str, ...] = ("closed_loop.h", "vsa_equations.h", "vsa_api.h")
+#: C sources and headers of the n-joint engine (``joints_loop.c`` includes ``closed_loop.c``
+#: for its integrator), compiled into its own library next to the one-joint engine.
+JOINTS_SOURCES: tuple[str, ...] = ("joints_loop.c", "joint_equations.c", "vsa_equations.c")
+JOINTS_HEADERS: tuple[str, ...] = ("joints_loop.h", "joint_equations.h")
 #: The generated tableau header.
 TABLEAU_HEADER = "dop853_tableau.h"
 
@@ -72,7 +77,7 @@ def stage_engine_sources(dest: str | os.PathLike) -> Path:
     dest = Path(dest)
     dest.mkdir(parents=True, exist_ok=True)
     root = source_dir()
-    for name in (*ENGINE_SOURCES, *ENGINE_HEADERS):
+    for name in (*ENGINE_SOURCES, *ENGINE_HEADERS, *JOINTS_SOURCES, *JOINTS_HEADERS):
         shutil.copy2(root / name, dest / name)
     (dest / TABLEAU_HEADER).write_text(dop853_tableau_header(), encoding="utf-8")
     return dest
@@ -88,7 +93,8 @@ def engine_compile_command(sources: str | os.PathLike, output: str | os.PathLike
 def build_engine(out_dir: str | os.PathLike | None = None, *, cc: str | None = None,
                  flags: Sequence[str] = ENGINE_FLAGS, use_cache: bool = True,
                  cache: CompileCache | None = None) -> Path:
-    """Build ``<out_dir>/engine/`` (library, ``sources/``, ``BUILD.txt``); returns the library.
+    """Build ``<out_dir>/engine/`` (library, the n-joint library, ``sources/``, ``BUILD.txt``);
+    returns the one-joint library.
 
     ``out_dir`` is the models folder (default :func:`vsa_embody.fmus.models_dir`);
     ``use_cache`` compiles through its cache ``<out_dir>/.build-cache``
@@ -108,12 +114,21 @@ def build_engine(out_dir: str | os.PathLike | None = None, *, cc: str | None = N
         build_shared_library(staged, ENGINE_SOURCES, partial, "the closed-loop engine", cc=cc,
                              flags=flags,
                              cache=cache if cache is not None else models_cache(root, use_cache))
+        joints = dest / joints_library_name()
+        joints_partial = Path(tmp) / joints.name
+        build_shared_library(staged, JOINTS_SOURCES, joints_partial, "the n-joint engine", cc=cc,
+                             flags=flags,
+                             cache=cache if cache is not None else models_cache(root, use_cache))
         if (dest / "sources").exists():
             shutil.rmtree(dest / "sources")
         shutil.copytree(staged, dest / "sources")
         build_txt = shlex.join(engine_compile_command(dest / "sources", library, cc=cc,
                                                       flags=flags))
-        (dest / "BUILD.txt").write_text(f"# rebuild the engine library:\n{build_txt}\n",
+        joints_txt = shlex.join(shared_library_command(dest / "sources", JOINTS_SOURCES, joints,
+                                                       cc=cc, flags=flags))
+        (dest / "BUILD.txt").write_text(f"# rebuild the engine library:\n{build_txt}\n"
+                                        f"# rebuild the n-joint engine library:\n{joints_txt}\n",
                                         encoding="utf-8")
+        os.replace(joints_partial, joints)
         os.replace(partial, library)
     return library
