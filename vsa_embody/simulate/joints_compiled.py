@@ -20,8 +20,15 @@ import numpy as np
 
 from ..errors import ProblemError
 from ..model.joints import JointsProblem
-from .compiled import (ENGINE_FOLDER, INFEASIBLE_START, MAX_COEFFICIENTS, OK, STATUS,
-                       CompiledEngineUnavailable, _tolerances)
+from .compiled import (
+    ENGINE_FOLDER,
+    INFEASIBLE_START,
+    MAX_COEFFICIENTS,
+    OK,
+    STATUS,
+    CompiledEngineUnavailable,
+    _tolerances,
+)
 
 #: File stem of the n-joint library; must match VSA_JOINTS_ABI_VERSION and VSA_JOINTS_MAX.
 JOINTS_LIBRARY_STEM = "libvsa_joints_loop"
