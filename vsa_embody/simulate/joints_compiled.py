@@ -194,6 +194,7 @@ def joints_batch(problem: JointsProblem, x3_0, *, rtol: float | None = None,
         size = ctypes.sizeof(_Result)
 
         def chunk(a: int, b: int) -> None:
+            a, b = int(a), int(b)
             lib.vsa_joints_closed_loop_batch(ctypes.byref(p), b - a, a3[a:].ctypes.data,
                                              a4[a:].ctypes.data,
                                              ctypes.addressof(res) + a * size)
