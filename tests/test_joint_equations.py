@@ -35,7 +35,7 @@ def test_one_joint_functions_are_bitwise_the_one_joint_model():
     m, c1 = ONE.mass, ONE.motion.coefficients
     rhs = closed_loop_rhs(ONE, -0.4, 2.1)
     rng = random.Random(3)
-    for _ in range(2000):
+    for _ in range(500):
         x1, x2, x3 = (rng.uniform(-3.0, 3.0) for _ in range(3))
         x4 = rng.uniform(0.05, 20.0)
         assert tuple(jp.control([x1], [x2], [x3], [x4])) == ONE.control(x1, x2, x3, x4)

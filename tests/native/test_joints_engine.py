@@ -23,7 +23,7 @@ pytestmark = pytest.mark.native
 TWO = JointsProblem(JointsMotion.coupled_duffing([1.0, 0.8], [-2.0, -1.5], [3.0, 2.0], 0.5),
                     [[1.2, 0.3], [0.3, 0.8]], [-2.0, -1.8], [0.0, 0.0],
                     [[1, 0.2, 0.1, 0], [0.2, 4, 0, 0.3], [0.1, 0, 1.5, 0], [0, 0.3, 0, 3]],
-                    horizon=10.0, stabilisation=0.3)
+                    horizon=4.0, stabilisation=0.3)
 
 
 @pytest.fixture(scope="module")

@@ -233,3 +233,54 @@ def separate_joints(problem: JointsProblem, *, engine: str | None = None,
     J = JointsCost(problem, engine, models=models)(x3)
     return SeparateEmbodiment(x3, J_alone, J, "ok" if math.isfinite(J) else
                               "the run from the joined start did not reach the horizon")
+
+
+@dataclass
+class Coordination:
+    """Coordinated (joint optimum) against separate (each joint alone) on one problem.
+
+    J and the motor work E_abs [J] of both starts; ``saving_J`` = J_separate - J_coordinated,
+    ``saving_work`` likewise; ``decoupled``: whether M, W and phi couple nothing.
+    """
+
+    coordinated: JointsOptimum
+    separate: SeparateEmbodiment
+    work_coordinated: float
+    work_separate: float
+    saving_J: float
+    saving_work: float
+    decoupled: bool
+
+    def to_dict(self) -> dict:
+        return asdict(self)
+
+
+def coordination(problem: JointsProblem, *, engine: str | None = None, models=None,
+                 n_out: int = 3001, **options) -> Coordination:
+    """:func:`optimize_joints` and :func:`separate_joints` on ``problem``, and the motor
+    work of both on the reference (:func:`vsa_embody.simulate.joints.motor_work`)."""
+    from ..simulate.joints import motor_work
+
+    opt = optimize_joints(problem, engine=engine, models=models, **options)
+    sep = separate_joints(problem, engine=engine, models=models)
+    e_opt = motor_work(simulate_joints(problem, opt.x3_0, n_out=n_out)).total
+    e_sep = (motor_work(simulate_joints(problem, sep.x3_0, n_out=n_out)).total
+             if math.isfinite(sep.J) else math.inf)
+    return Coordination(opt, sep, e_opt, e_sep, sep.J - opt.J, e_sep - e_opt,
+                        problem.is_decoupled())
+
+
+def format_coordination(c: Coordination) -> str:
+    """A text table of :func:`coordination`."""
+    rows = [("coordinated", c.coordinated.x3_0, c.coordinated.J, c.work_coordinated),
+            ("separate", c.separate.x3_0, c.separate.J, c.work_separate)]
+    out = [f"{'embodiment':<12} {'x3_0':<28} {'J':>12} {'E_abs [J]':>11}"]
+    for name, x3, J, E in rows:
+        out.append(f"{name:<12} {'[' + ', '.join(f'{v:.6f}' for v in x3) + ']':<28} "
+                   f"{J:12.6f} {E:11.4f}")
+    out.append(f"{'saving':<12} {'':<28} {c.saving_J:12.6f} {c.saving_work:11.4f}")
+    o = c.coordinated
+    out.append(f"(joint optimum: {o.agree} of {len(o.starts)} Nelder-Mead starts agree within "
+               f"{o.spread:.2g}; {o.grid_points}^{len(o.x3_0)} grid, {o.evaluations} runs, "
+               f"engine {o.engine})")
+    return "\n".join(out)

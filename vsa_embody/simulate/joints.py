@@ -157,3 +157,50 @@ def desired_joint_motion(problem: JointsProblem, t_eval, *, rtol: float = 1e-12,
     if not sol.success:
         raise InfeasibleError(f"desired motion could not be integrated: {sol.message}")
     return sol.y[:n], sol.y[n:]
+
+
+@dataclass
+class JointsMotorWork:
+    """Motor work of an n-joint run on a concrete design per joint [J].
+
+    ``per_joint[i]`` is E_abs of joint i, ∫ |tau_m . q'| dt over its two motors, with
+    tau_m = I_m q'' + dV/dq the torque a motor of inertia I_m gives to follow
+    q(t) = S^-1(x3_i(t), x4_i(t)) against its springs (q' = (dS/dq)^-1 u_i); ``total`` is
+    their sum.  ``designs`` names the design of each joint.
+    """
+
+    per_joint: list
+    total: float
+    designs: list
+
+
+def joint_designs(problem: JointsProblem) -> list:
+    """Per joint the antagonistic quadratic design whose pseudo mass matrix M~ (eq. 9) is
+    the joint's 2 x 2 block of W (:meth:`AntagonisticQuadratic.from_metric`)."""
+    from ..designs.antagonistic import AntagonisticQuadratic
+    W = problem.metric
+    return [AntagonisticQuadratic.from_metric(W[2 * i][2 * i], W[2 * i + 1][2 * i + 1],
+                                              W[2 * i][2 * i + 1]) for i in range(problem.n)]
+
+
+def motor_work(run: JointsResult, designs=None) -> JointsMotorWork:
+    """E_abs per joint along ``run`` (dense output advised: n_out of a few thousand), each
+    joint on its design (default :func:`joint_designs`), by the trapezoidal rule."""
+    from ..designs.coordinates import coordinates_for
+    designs = joint_designs(run.problem) if designs is None else list(designs)
+    if len(designs) != run.problem.n:
+        raise ProblemError(f"motor_work needs {run.problem.n} designs, got {len(designs)}")
+    per = []
+    for i, design in enumerate(designs):
+        coords = coordinates_for(design)
+        q = np.array([coords.inverse(a, k) for a, k in zip(run.x3[i], run.x4[i], strict=True)])
+        ui = run.u[2 * i:2 * i + 2].T
+        qdot = np.array([np.linalg.solve(np.array(coords.jacobian(qq)), uu)
+                         for qq, uu in zip(q, ui, strict=True)])
+        qddot = np.gradient(qdot, run.t, axis=0)
+        load = np.array([design.motor_load(qq, r) for qq, r in zip(q, run.x1[i], strict=True)])
+        inertia = np.array([design.parameters()["inertia_1"], design.parameters()["inertia_2"]])
+        power = np.sum((inertia * qddot + load) * qdot, axis=1)
+        p = np.abs(power)
+        per.append(float(np.sum(0.5 * (p[1:] + p[:-1]) * np.diff(run.t))))
+    return JointsMotorWork(per, float(sum(per)), [repr(d) for d in designs])
