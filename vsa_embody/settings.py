@@ -130,6 +130,7 @@ _ENG = "engine"
 _OPT = "optimizer"
 _RUN = "run"
 _TOL = "tolerances"
+_JOINTS = "joints"
 
 _REGISTRY: tuple[Setting, ...] = (
     # -- the problem: desired motion, actuator, initial state, metric, horizon, cost ------
@@ -224,6 +225,13 @@ _REGISTRY: tuple[Setting, ...] = (
     Setting("x4_min", 0.01, "float", "lower bound on the stiffness x4 in Problem 1", "N/m",
             low=0.0, group=_RUN, layered=False),
     # -- the engines' tolerances -------------------------------------------------------------
+    Setting("joints", None, "int", "n-joint scenario files: the number of joints n; then "
+            "alpha, beta, gamma, x1_0, x2_0 (and x3_0) take n values, metric is 2n x 2n",
+            low=1, high=8, group=_JOINTS, layered=False),
+    Setting("mass_matrix", None, "floats", "n-joint scenario files: the SPD mass matrix M, "
+            "n rows of n numbers", "kg", group=_JOINTS, layered=False),
+    Setting("coupling", 0.0, "float", "n-joint scenario files: coupled-duffing spring "
+            "kappa between neighbouring joints", group=_JOINTS, layered=False),
     Setting("reference.rtol", 1e-10, "float", "reference engine (scipy DOP853): relative "
             "tolerance", low=0.0, group=_TOL),
     Setting("reference.atol", 1e-12, "float", "reference engine: absolute tolerance",
@@ -313,7 +321,7 @@ REGISTRY: dict[str, Setting] = {s.name: s for s in _REGISTRY}
 #: The groups in the order docs/options.md lists them, with their titles.
 GROUPS = {"problem": "Problem (the paper's Duffing case, Table 1)",
           _ENG: "Engine", _OPT: "Optimiser", _RUN: "Run", _TOL: "Engine tolerances",
-          _L: "Limits"}
+          _L: "Limits", _JOINTS: "n joints (scenario files with `joints = n`)"}
 
 
 def setting(name: str) -> Setting:

@@ -48,6 +48,9 @@ def check_method_options(args: argparse.Namespace, method: object) -> None:
 
 def run(args: argparse.Namespace) -> int:
     check_output(args.out, "--out")
+    from .joints_scenario import is_joints_scenario, run_optimize
+    if is_joints_scenario(args.scenario):
+        return run_optimize(args, KEYS)
     s = settings_from_args(args, KEYS)
     check_method_options(args, s["method"])
     problem = problem_from_settings(s)

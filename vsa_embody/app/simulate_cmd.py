@@ -61,6 +61,11 @@ def run(args: argparse.Namespace) -> int:
     check_output(args.plot, "--plot")
     check_figure_format(args.plot)
     check_distinct({"--csv": args.csv, "--plot": args.plot})
+    from .joints_scenario import is_joints_scenario, run_simulate
+    if is_joints_scenario(args.scenario):
+        if args.plot or args.disturbance or args.progress:
+            raise ProblemError("--plot, --disturbance and --progress take one-joint scenarios")
+        return run_simulate(args, tuple(k for k in KEYS if k != "n_out"))
     s = settings_from_args(args, KEYS)
     if args.plot and s.get("engine") == "fmu":
         raise ProblemError("--plot draws reference runs; plot the CSV of an fmu run instead")
