@@ -157,6 +157,9 @@ def spec_from_dict(data: dict, where: str = "sweep spec",
     if not isinstance(motor_work, bool):
         raise ProblemError(f"motor_work in {where} must be true or false, got {motor_work!r}")
     base = check_settings(base_raw, where=f"[base] of {where}")
+    if any(base.get(k) is not None for k in ("joints", "mass_matrix", "coupling")):
+        raise ProblemError(f"[base] of {where} is an n-joint scenario (joints, mass_matrix or "
+                           f"coupling); sweeps run one-joint problems")
     if base.get("fixed_stiffness"):
         raise ProblemError(f"fixed_stiffness in [base] of {where}: every point is optimised "
                            f"with variable and with fixed stiffness; leave it out")
