@@ -35,6 +35,7 @@ build packs with the package (:data:`vsa_embody._paths.PACKAGED_CONTRACTS`, writ
 from __future__ import annotations
 
 import json
+import math
 import sys
 from dataclasses import dataclass
 from functools import cache
@@ -54,9 +55,14 @@ KINDS = ("native", "python")
 #: FMI versions a native build can have (the pythonfmu build is FMI 2.0).
 FMI_VERSIONS = (2, 3)
 
-_CAUSALITIES = ("parameter", "calculatedParameter", "input", "output", "local", "independent")
+_CAUSALITIES = ("parameter", "calculatedParameter", "input", "output", "local", "independent",
+                "structuralParameter")
 _VARIABILITIES = ("constant", "fixed", "tunable", "discrete", "continuous")
-_TYPES = ("Real", "Integer", "Boolean", "String")
+_TYPES = ("Real", "Integer", "Boolean", "String", "UInt64")
+#: Subfolder of the contract folder holding the models with FMI 3 array variables
+#: (:func:`array_model_names`): built by the same builders, their FMI 2 build with the
+#: arrays written out as scalars at the structural parameters' starts.
+ARRAY_FOLDER = "arrays"
 #: Fields a ``like`` variable takes from its target (and may restate, except :data:`_SAME`).
 _INHERITED = ("name", "causality", "variability", "type", "unit", "start", "description")
 #: Fields that are the quantity itself: a ``like`` variable may not state them otherwise.
@@ -77,6 +83,19 @@ class Variable:
     start: float | bool | None = None
     depends: tuple[str, ...] | None = None
     initial_depends: tuple[str, ...] | None = None
+    #: FMI 3 array dimensions: each the name of a structural parameter (its value is the
+    #: size) or a fixed size; None for a scalar.  ``start`` of an array is a list, row-major,
+    #: at the structural parameters' starts.
+    dimensions: tuple[str | int, ...] | None = None
+
+    def fields(self) -> dict:
+        """The stated fields (``dimensions`` only for an array): what digests and the
+        packaged contracts hold, so a scalar model's are those of a contract without arrays."""
+        return {k: v for k, v in self.__dict__.items() if k != "dimensions" or v is not None}
+
+    def shape(self, sizes: dict[str, int]) -> tuple[int, ...]:
+        """The array's shape for the structural parameters' values ``sizes`` (() = scalar)."""
+        return tuple(sizes[d] if isinstance(d, str) else int(d) for d in self.dimensions or ())
 
 
 @dataclass(frozen=True)
@@ -105,6 +124,8 @@ class BuildFacts:
     golden_sources: tuple[str, ...]
     #: File name of the closed-loop SSP with this model as the plant, if it is one.
     ssp: str | None = None
+    #: Further C files the native model compiles (relative to ``fmu_src/native``).
+    sources: tuple[str, ...] = ()
 
 
 def _strings(raw: dict, key: str, where: str, required: bool) -> tuple[str, ...] | None:
@@ -162,7 +183,8 @@ def _build(data: dict, path: Path) -> BuildFacts:
         python=_string(raw, "python", where, required=python),
         golden=_string(raw, "golden", where, required=True),
         golden_sources=_strings(raw, "golden_sources", where, required=True),
-        ssp=_string(raw, "ssp", where, required=False))
+        ssp=_string(raw, "ssp", where, required=False),
+        sources=_strings(raw, "sources", where, required=False) or ())
     for key, kind in (("equations", "native"), ("python", "python")):
         if getattr(facts, key) is not None and kind not in kinds:
             raise ProblemError(f"{where}: {key} is for kind {kind}, which kinds "
@@ -292,11 +314,15 @@ def parse_contract(path: str | Path) -> ModelContract:
             raise ProblemError(f"{where}: unknown keys {', '.join(sorted(unknown))}")
         raw = _like(raw, where, path, files)
         try:
-            v = Variable(**{**raw, "start": _resolve(raw.get("start"), where, starts),
+            start = raw.get("start")
+            v = Variable(**{**raw, "start": tuple(_resolve(e, where, starts) for e in start)
+                            if isinstance(start, list) else _resolve(start, where, starts),
                             "depends": None if raw.get("depends") is None
                             else tuple(raw["depends"]),
                             "initial_depends": None if raw.get("initial_depends") is None
-                            else tuple(raw["initial_depends"])})
+                            else tuple(raw["initial_depends"]),
+                            "dimensions": None if raw.get("dimensions") is None
+                            else tuple(raw["dimensions"])})
         except TypeError as exc:
             raise ProblemError(f"{where}: {exc}") from None
         if v.value_reference != i:
@@ -310,6 +336,7 @@ def parse_contract(path: str | Path) -> ModelContract:
                                f"{v.variability!r} or type {v.type!r} is not FMI's")
         seen.add(v.name)
         variables.append(v)
+    _check_dimensions(variables, path)
     for v in variables:
         for dep in (v.depends or ()) + (v.initial_depends or ()):
             if dep not in seen:
@@ -328,6 +355,40 @@ def parse_contract(path: str | Path) -> ModelContract:
             variables=tuple(variables), build=build, source=path)
     except KeyError as exc:
         raise ProblemError(f"contract {path}: missing {exc}") from None
+
+
+def _check_dimensions(variables: list[Variable], path: Path) -> None:
+    """Each dimension names a structural UInt64 parameter (or is a size >= 1), and each
+    array's start has as many entries as its shape at the parameters' starts."""
+    structural = {v.name: v for v in variables if v.causality == "structuralParameter"}
+    for v in structural.values():
+        if v.type != "UInt64" or not isinstance(v.start, int) or v.start < 1:
+            raise ProblemError(f"contract {path}: structural parameter {v.name} must be a "
+                               f"UInt64 with a start >= 1, got {v.type} {v.start!r}")
+    sizes = {name: v.start for name, v in structural.items()}
+    for v in variables:
+        for d in v.dimensions or ():
+            if not (d in sizes if isinstance(d, str) else type(d) is int and d >= 1):
+                raise ProblemError(f"contract {path}: {v.name} has dimension {d!r}: neither "
+                                   f"a structural parameter ({', '.join(sizes) or 'none'}) "
+                                   "nor a size >= 1")
+        if v.dimensions and v.start is not None:
+            count = math.prod(v.shape(sizes))
+            if not isinstance(v.start, tuple) or len(v.start) != count:
+                raise ProblemError(f"contract {path}: {v.name} needs a start of {count} "
+                                   f"entries (shape {v.shape(sizes)}), got {v.start!r}")
+
+
+def structural_sizes(c: ModelContract) -> dict[str, int]:
+    """{structural parameter: its start} of ``c``: the sizes of its FMI 2 build."""
+    return {v.name: int(v.start) for v in c.variables if v.causality == "structuralParameter"}
+
+
+def array_model_names() -> tuple[str, ...]:
+    """The models with array variables, sorted: the stems of
+    ``fmu_src/contract/arrays/*.toml`` (:data:`ARRAY_FOLDER`).  They are not among
+    :func:`model_names`, whose models every scalar test and tool runs."""
+    return tuple(sorted(p.stem for p in (contract_dir() / ARRAY_FOLDER).glob("*.toml")))
 
 
 def contract_dir() -> Path:
@@ -357,6 +418,8 @@ def contract(model: str) -> ModelContract:
     """The contract of ``model`` (read once per file): from ``fmu_src/contract/`` of the
     source checkout, or, where that has none (an installed wheel), from the packaged copy."""
     path = contract_dir() / f"{model}.toml"
+    if not path.is_file() and (contract_dir() / ARRAY_FOLDER / f"{model}.toml").is_file():
+        path = contract_dir() / ARRAY_FOLDER / f"{model}.toml"
     if not path.is_file() and PACKAGED_CONTRACTS.is_file():
         packaged = _packaged(str(PACKAGED_CONTRACTS))
         if model in packaged:
@@ -379,8 +442,9 @@ def contracts_json(contracts: tuple[ModelContract, ...]) -> str:
     for c in contracts:
         fields = {k: v for k, v in c.__dict__.items()
                   if k not in ("variables", "build", "source")}
-        models[c.name] = {**fields, "variables": [v.__dict__ for v in c.variables],
-                          "build": c.build.__dict__}
+        build = {k: v for k, v in c.build.__dict__.items() if k != "sources" or v}
+        models[c.name] = {**fields, "variables": [v.fields() for v in c.variables],
+                          "build": build}
     return json.dumps({"generated": "from fmu_src/contract/*.toml by `vsa-embody build-fmus`; "
                                     "do not edit", "models": models},
                       indent=1, ensure_ascii=False) + "\n"
@@ -424,6 +488,7 @@ def fmu_starts() -> dict[str, float | bool]:
         "spring_constant": D.SPRING_CONSTANT, "motor_inertia": D.MOTOR_INERTIA,
         "bandwidth": D.SERVO_BANDWIDTH, "damping": D.SERVO_DAMPING,
         "stop_time": D.HORIZON, "step": D.STEP,
+        "alpha": D.ALPHA, "beta": D.BETA, "gamma": D.GAMMA,
     }
     starts.update({f"c{i}": float(v) for i, v in enumerate(c)})
     w_eq, w_k, w_u = COST_PRESETS[D.COST]

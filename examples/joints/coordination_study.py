@@ -5,7 +5,8 @@ mass matrix M, the metric W and the motion phi couple the joints, and one where 
 (M diagonal, W block-diagonal, kappa = 0; there the saving must be zero).  For each: the
 joint optimum of x3° ∈ R^2 (batched scan and Nelder-Mead on the compiled engine), each joint
 embodied alone, their J and motor work, and the n-joint pointwise bound of Problem 1.
-Needs `vsa-embody build-fmus` (the compiled engine).  Run: python examples/joints/coordination_study.py
+Needs `vsa-embody build-fmus` (the compiled engine).
+Run: python examples/joints/coordination_study.py
 """
 
 from __future__ import annotations

@@ -10,7 +10,7 @@ from collections.abc import Callable
 from functools import partial
 from pathlib import Path
 
-from ..contract import model_names
+from ..contract import array_model_names, model_names
 from ..errors import ProblemError
 from ..fmus import KINDS, models_dir
 from .cache import models_cache
@@ -48,6 +48,11 @@ def build_models(out_dir: str | os.PathLike | None = None, kinds=KINDS, *,
                  for m in model_names("native", fmi=2)]
         jobs += [("native3", partial(build_native3_fmu, m, root / FOLDER, cache=cache))
                  for m in model_names("native", fmi=3)]
+        # the models with array variables (FMI 3 arrays, FMI 2 scalars): the same builders
+        jobs += [(kind, partial(build, m, root / folder, cache=cache))
+                 for m in array_model_names()
+                 for kind, build, folder in (("native", build_native_fmu, "native"),
+                                             ("native3", build_native3_fmu, FOLDER))]
     built: dict[str, list[Path]] = {}
     if "python" in kinds:
         built["python"] = build_python_fmus(root)

@@ -21,10 +21,12 @@ writes them (:func:`write_generated`) and a test fails when one is stale
 from __future__ import annotations
 
 import hashlib
+import itertools
 import json
 import re
 import uuid
 from collections.abc import Sequence
+from dataclasses import replace
 from pathlib import Path
 from xml.sax.saxutils import escape, quoteattr
 
@@ -34,6 +36,7 @@ from ..contract import (
     Variable,
     contracts_json,
     parse_contract,
+    structural_sizes,
 )
 from ..errors import ProblemError
 from ..fmus import KINDS  # each kind gets its own generationTool, capabilities, GUID
@@ -81,7 +84,7 @@ def contract_digest(c: ModelContract) -> str:
     """SHA-256 of everything the contract states (resolved starts included)."""
     payload = json.dumps({"model": [c.name, c.description, c.author, c.version, c.license],
                           "experiment": [c.start_time, c.stop_time, c.step_size],
-                          "variables": [v.__dict__ for v in c.variables]}, sort_keys=True)
+                          "variables": [v.fields() for v in c.variables]}, sort_keys=True)
     return hashlib.sha256(payload.encode("utf-8")).hexdigest()
 
 
@@ -124,14 +127,51 @@ _KIND_ATTRIBUTES = {
 def _attributes(v: Variable, with_unit: bool) -> tuple[str, str]:
     """The attributes of ``v`` as FMI 2.0 and 3.0 both write them: (name, valueReference,
     causality, variability, initial; unit if ``with_unit`` and start)."""
-    initial = {"parameter": ' initial="exact"', "output": ' initial="calculated"'}.get(
-        v.causality, "")
+    initial = {"parameter": ' initial="exact"', "output": ' initial="calculated"',
+               "structuralParameter": ' initial="exact"'}.get(v.causality, "")
     head = (f'name={quoteattr(v.name)} valueReference="{v.value_reference}" '
             f'causality="{v.causality}" variability="{v.variability}"{initial}')
     value = f" unit={quoteattr(v.unit)}" if v.unit and with_unit else ""
     if v.start is not None and v.causality != "output":
-        value += f' start="{_number(v.start)}"'
+        starts = v.start if isinstance(v.start, tuple) else (v.start,)
+        text = " ".join(str(int(e)) if v.type == "UInt64" else _number(e) for e in starts)
+        value += f' start="{text}"'
     return head, value
+
+
+#: Value references of the FMI 2 scalars of an array: element k (row-major) of the array
+#: with value reference v has v + k * ELEMENT_STRIDE (k = 0 is the array's own reference).
+ELEMENT_STRIDE = 1 << 16
+
+
+def scalar_variables(c: ModelContract) -> tuple[list[Variable], dict[str, list[str]]]:
+    """The variables of the FMI 2 build of ``c`` and {contract name: its scalars' names}.
+
+    A scalar is itself; an array is written out at the structural parameters' starts
+    (:func:`vsa_embody.contract.structural_sizes`) as ``name[i]`` / ``name[i,j,...]``
+    (1-based, as FMI's structured names write them; the description keeps the flat naming
+    convention, whose names are any strings), element k (row-major) with value reference
+    ``v + k * ELEMENT_STRIDE``; structural parameters are FMI 3 only and left out."""
+    sizes = structural_sizes(c)
+    out: list[Variable] = []
+    elements: dict[str, list[str]] = {}
+    for v in c.variables:
+        if v.causality == "structuralParameter":
+            elements[v.name] = []
+            continue
+        if not v.dimensions:
+            out.append(v)
+            elements[v.name] = [v.name]
+            continue
+        names = []
+        for k, idx in enumerate(itertools.product(*(range(d) for d in v.shape(sizes)))):
+            name = f"{v.name}[{','.join(str(i + 1) for i in idx)}]"
+            out.append(replace(v, name=name, dimensions=None,
+                               value_reference=v.value_reference + k * ELEMENT_STRIDE,
+                               start=None if v.start is None else v.start[k]))
+            names.append(name)
+        elements[v.name] = names
+    return out, elements
 
 
 def _variable_xml(v: Variable, index: int) -> str:
@@ -165,7 +205,8 @@ def model_description(c: ModelContract, kind: str,
     if kind not in _KIND_ATTRIBUTES:
         raise ProblemError(f"unknown FMU kind {kind!r}; choose one of {', '.join(KINDS)}")
     tool, cosim, categories = _KIND_ATTRIBUTES[kind]
-    index = {v.name: i + 1 for i, v in enumerate(c.variables)}
+    variables, elements = scalar_variables(c)
+    index = {v.name: i + 1 for i, v in enumerate(variables)}
     units = sorted({v.unit for v in c.variables if v.unit})
     lines = ['<?xml version="1.0" encoding="UTF-8"?>',
              f"<!-- {c.name}, {kind}: generated from fmu_src/contract/{c.name}.toml by "
@@ -189,18 +230,22 @@ def model_description(c: ModelContract, kind: str,
         lines += [f'      <File name="{escape(f)}"/>' for f in source_files]
         lines += ["    </SourceFiles>", "  </CoSimulation>"]
     lines += _units_categories_experiment(c, units, categories)
-    lines += [_variable_xml(v, i + 1) for i, v in enumerate(c.variables)]
+    lines += [_variable_xml(v, i + 1) for i, v in enumerate(variables)]
     lines += ["  </ModelVariables>", "", "  <ModelStructure>"]
-    outputs = [v for v in c.variables if v.causality == "output"]
+    outputs = [v for v in variables if v.causality == "output"]
+
+    def indices(names):
+        return " ".join(str(index[e]) for d in names for e in elements.get(d, [d]))
+
     if outputs:
         lines.append("    <Outputs>")
         for v in outputs:
-            deps = " ".join(str(index[d]) for d in (v.depends or ()))
+            deps = indices(v.depends or ())
             lines.append(f'      <Unknown index="{index[v.name]}" dependencies="{deps}"/>')
         lines += ["    </Outputs>", "    <InitialUnknowns>"]
         for v in outputs:
             deps = ("" if v.initial_depends is None else ' dependencies="'
-                    + " ".join(str(index[d]) for d in v.initial_depends) + '"')
+                    + indices(v.initial_depends) + '"')
             lines.append(f'      <Unknown index="{index[v.name]}"{deps}/>')
         lines.append("    </InitialUnknowns>")
     lines += ["  </ModelStructure>", "", "</fmiModelDescription>", ""]
@@ -237,7 +282,12 @@ def c_header(c: ModelContract) -> str:
     lines += ["} ValueReference;", "", f"#define N_VARIABLES {len(c.variables)}", "",
               "/* Start values. */"]
     for v in c.variables:
-        if v.start is not None:
+        if isinstance(v.start, tuple):  # an array at the structural parameters' starts
+            values = ", ".join(repr(float(e)) for e in v.start)
+            lines.append(f"#define START_{v.name}_INIT {{{values}}}")
+        elif v.type == "UInt64" and v.start is not None:
+            lines.append(f"#define START_{v.name} {int(v.start)}")
+        elif v.start is not None:
             value = ("1" if v.start else "0") if isinstance(v.start, bool) else repr(
                 float(v.start))
             lines.append(f"#define START_{v.name} {value}")
@@ -374,7 +424,8 @@ def write_generated(root: str | Path | None = None) -> list[Path]:
 # --- FMI 3.0 modelDescription.xml ------------------------------------------------------
 
 #: FMI 3 type element of each contract type.
-_FMI3_TYPES = {"Real": "Float64", "Boolean": "Boolean", "Integer": "Int32", "String": "String"}
+_FMI3_TYPES = {"Real": "Float64", "Boolean": "Boolean", "Integer": "Int32", "String": "String",
+               "UInt64": "UInt64"}
 
 _FMI3_COSIM = {"needsExecutionTool": "false", "canHandleVariableCommunicationStepSize": "true",
                "canBeInstantiatedOnlyOncePerProcess": "false", "canGetAndSetFMUState": "true",
@@ -384,9 +435,16 @@ _FMI3_COSIM = {"needsExecutionTool": "false", "canHandleVariableCommunicationSte
                "canReturnEarlyAfterIntermediateUpdate": "false"}
 
 
-def _variable_xml3(v: Variable) -> str:
+def _variable_xml3(v: Variable, vr: dict[str, int] | None = None) -> str:
+    """One FMI 3 variable; an array's ``<Dimension>`` elements name the structural
+    parameters by value reference (``vr``) or state a fixed size."""
     head, value = _attributes(v, with_unit=v.type == "Real")
-    return f"    <{_FMI3_TYPES[v.type]} {head}{value} description={quoteattr(v.description)}/>"
+    text = f"    <{_FMI3_TYPES[v.type]} {head}{value} description={quoteattr(v.description)}"
+    if not v.dimensions:
+        return text + "/>"
+    dims = "".join(f'<Dimension valueReference="{vr[d]}"/>' if isinstance(d, str)
+                   else f'<Dimension start="{d}"/>' for d in v.dimensions)
+    return f"{text}>{dims}</{_FMI3_TYPES[v.type]}>"
 
 
 def model_description_fmi3(c: ModelContract) -> str:
@@ -417,7 +475,7 @@ def model_description_fmi3(c: ModelContract) -> str:
              f'  <CoSimulation modelIdentifier="{c.name}"'
              + "".join(f'\n    {k}="{val}"' for k, val in _FMI3_COSIM.items()) + "/>"]
     lines += _units_categories_experiment(c, units, categories)
-    lines += [_variable_xml3(v) for v in c.variables]
+    lines += [_variable_xml3(v, vr) for v in c.variables]
     lines += [f'    <Float64 name="time" valueReference="{len(c.variables)}" '
               'causality="independent" variability="continuous" unit="s" '
               'description="simulation time (FMI 3 independent variable)"/>']

@@ -35,7 +35,7 @@ from concurrent.futures import FIRST_EXCEPTION, ThreadPoolExecutor, wait
 from pathlib import Path
 
 from .._paths import source_root
-from ..contract import build_fault, contract, model_names
+from ..contract import array_model_names, build_fault, contract, model_names
 from ..errors import VsaError
 from .cache import (
     SOURCES_PLACEHOLDER,
@@ -109,7 +109,7 @@ def platform_folder() -> tuple[str, str]:
 
 
 def _check_model(model: str) -> None:
-    native = model_names("native")
+    native = model_names("native") + array_model_names()
     if model not in native:
         raise NativeBuildError(f"unknown native model {model!r}; choose one of "
                                f"{', '.join(native)}")
@@ -125,6 +125,7 @@ def model_files(model: str) -> tuple[list[Path], list[Path]]:
     c = contract(model)
     names = {"model": model, "equations": c.build.equations}
     sources = [root / s.format(**names) for s in C_SOURCES]
+    sources[-1:-1] = [root / s for s in c.build.sources]  # before model.c
     headers = [root / h.format(**names) for h in C_HEADERS]
     extra = [root / h for h in c.build.headers]
     for ext in (".c", ".h"):

@@ -22,7 +22,7 @@
 /* --- where each function may be called ----------------------------------- */
 
 #define ANY_INSTANTIATED (FmuInstantiated | FmuInitializationMode | FmuStepComplete \
-                          | FmuTerminated | FmuError)
+                          | FmuTerminated | FmuError | FmuConfigurationMode)
 #define MASK_EnterInitializationMode FmuInstantiated
 #define MASK_ExitInitializationMode  FmuInitializationMode
 #define MASK_Terminate               FmuStepComplete
@@ -144,8 +144,66 @@ static fmi2Status set_boolean(FmuInstance *inst, fmi2ValueReference vr, void *va
                                          (void *)values, nValues, (element));     \
     }
 
+#ifdef MODEL_ARRAYS
+/* --- array variables (a model with MODEL_ARRAYS, see fmu.h) ---------------
+ * A value reference stands for model_elements(vr) values, handed to the model element by
+ * element; nValues must be their sum.  Configuration Mode (entered from Instantiated) is
+ * where the structural parameters are set; the model refuses every other set there. */
+#define MASK_GetArray (MASK_Get | FmuConfigurationMode)
+#define MASK_SetArray (MASK_Set | FmuConfigurationMode)
+
+static fmi2Status array_variables(FmuInstance *inst, const char *function, unsigned mask,
+                                  const fmi3ValueReference vr[], size_t nvr, void *values,
+                                  size_t n_values, FmuElement element) {
+    size_t i, k, at = 0, total = 0;
+    if (fmu_check_call(inst, mask, function) != fmi2OK) return fmi2Error;
+    if (nvr == 0) return fmi2OK;
+    FMU_REQUIRE(inst, vr, function, "value references must not be NULL");
+    FMU_REQUIRE(inst, values, function, "values must not be NULL");
+    for (i = 0; i < nvr; i++) total += model_elements(inst, vr[i]);
+    if (n_values != total) {
+        return fmu_usage_error(inst, "%s: nValues = %lu, the %lu value references hold %lu "
+                               "values", function, (unsigned long)n_values,
+                               (unsigned long)nvr, (unsigned long)total);
+    }
+    for (i = 0; i < nvr; i++)
+        for (k = 0; k < model_elements(inst, vr[i]); k++)
+            if (element(inst, vr[i] + (fmi2ValueReference)k * FMU_ELEMENT_STRIDE, values,
+                        at++) != fmi2OK)
+                return fmi2Error;
+    return fmi2OK;
+}
+
+static fmi2Status get_uint64(FmuInstance *inst, fmi2ValueReference vr, void *values,
+                             size_t i) {
+    uint64_t v;
+    if (model_get_uint64(inst, vr, &v) != fmi2OK) return fmi2Error;
+    ((fmi3UInt64 *)values)[i] = (fmi3UInt64)v;
+    return fmi2OK;
+}
+static fmi2Status set_uint64(FmuInstance *inst, fmi2ValueReference vr, void *values,
+                             size_t i) {
+    return model_set_uint64(inst, vr, (uint64_t)((const fmi3UInt64 *)values)[i]);
+}
+
+#define ARRAY_ACCESS(function, ctype, mask, element)                               \
+    fmi3Status function(fmi3Instance instance, const fmi3ValueReference valueReferences[], \
+                        size_t nValueReferences, ctype values[], size_t nValues) { \
+        return (fmi3Status)array_variables((FmuInstance *)instance, #function, (mask), \
+                                           valueReferences, nValueReferences,     \
+                                           (void *)values, nValues, (element));   \
+    }
+
+ARRAY_ACCESS(fmi3GetFloat64, fmi3Float64, MASK_GetArray, get_float64)
+ARRAY_ACCESS(fmi3SetFloat64, const fmi3Float64, MASK_SetArray, set_float64)
+ARRAY_ACCESS(fmi3GetUInt64, fmi3UInt64, MASK_GetArray, get_uint64)
+ARRAY_ACCESS(fmi3SetUInt64, const fmi3UInt64, MASK_SetArray, set_uint64)
+#else
 ACCESS(fmi3GetFloat64, fmi3Float64, MASK_Get, get_float64)
 ACCESS(fmi3SetFloat64, const fmi3Float64, MASK_Set, set_float64)
+ACCESS(fmi3GetUInt64, fmi3UInt64, MASK_Get, NULL)
+ACCESS(fmi3SetUInt64, const fmi3UInt64, MASK_Set, NULL)
+#endif
 ACCESS(fmi3GetBoolean, fmi3Boolean, MASK_Get, get_boolean)
 ACCESS(fmi3SetBoolean, const fmi3Boolean, MASK_Set, set_boolean)
 ACCESS(fmi3GetFloat32, fmi3Float32, MASK_Get, NULL)
@@ -156,7 +214,6 @@ ACCESS(fmi3GetUInt16, fmi3UInt16, MASK_Get, NULL)
 ACCESS(fmi3GetInt32, fmi3Int32, MASK_Get, NULL)
 ACCESS(fmi3GetUInt32, fmi3UInt32, MASK_Get, NULL)
 ACCESS(fmi3GetInt64, fmi3Int64, MASK_Get, NULL)
-ACCESS(fmi3GetUInt64, fmi3UInt64, MASK_Get, NULL)
 ACCESS(fmi3GetString, fmi3String, MASK_Get, NULL)
 ACCESS(fmi3SetFloat32, const fmi3Float32, MASK_Set, NULL)
 ACCESS(fmi3SetInt8, const fmi3Int8, MASK_Set, NULL)
@@ -166,7 +223,6 @@ ACCESS(fmi3SetUInt16, const fmi3UInt16, MASK_Set, NULL)
 ACCESS(fmi3SetInt32, const fmi3Int32, MASK_Set, NULL)
 ACCESS(fmi3SetUInt32, const fmi3UInt32, MASK_Set, NULL)
 ACCESS(fmi3SetInt64, const fmi3Int64, MASK_Set, NULL)
-ACCESS(fmi3SetUInt64, const fmi3UInt64, MASK_Set, NULL)
 ACCESS(fmi3SetString, const fmi3String, MASK_Set, NULL)
 
 /* --- FMU state ----------------------------------------------------------- */
@@ -308,12 +364,25 @@ fmi3Status fmi3GetAdjointDerivative(fmi3Instance instance, const fmi3ValueRefere
                                     fmi3Float64 sensitivity[], size_t nSensitivity) {
     REFUSE("fmi3GetAdjointDerivative", "not provided");
 }
+#ifdef MODEL_ARRAYS
+fmi3Status fmi3EnterConfigurationMode(fmi3Instance instance) {
+    BEGIN("fmi3EnterConfigurationMode", FmuInstantiated);
+    inst->phase = FmuConfigurationMode;
+    return fmi3OK;
+}
+fmi3Status fmi3ExitConfigurationMode(fmi3Instance instance) {
+    BEGIN("fmi3ExitConfigurationMode", FmuConfigurationMode);
+    inst->phase = FmuInstantiated;
+    return fmi3OK;
+}
+#else
 fmi3Status fmi3EnterConfigurationMode(fmi3Instance instance) {
     REFUSE("fmi3EnterConfigurationMode", "the model has no structural parameters");
 }
 fmi3Status fmi3ExitConfigurationMode(fmi3Instance instance) {
     REFUSE("fmi3ExitConfigurationMode", "the model has no structural parameters");
 }
+#endif
 fmi3Status fmi3GetIntervalDecimal(fmi3Instance instance,
                                   const fmi3ValueReference valueReferences[],
                                   size_t nValueReferences, fmi3Float64 intervals[],

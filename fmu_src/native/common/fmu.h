@@ -39,7 +39,8 @@ typedef enum {
     FmuStepFailed         = 1 << 4,
     FmuStepCanceled       = 1 << 5,
     FmuTerminated         = 1 << 6,
-    FmuError              = 1 << 7
+    FmuError              = 1 << 7,
+    FmuConfigurationMode  = 1 << 10  /* FMI 3: structural parameters settable */
 } FmuPhase;
 
 /* Log categories declared in every modelDescription.xml (same order). */
@@ -157,5 +158,27 @@ FMU_INTERNAL fmi2Status model_get_boolean(FmuInstance *inst, fmi2ValueReference 
                                           fmi2Boolean *value);
 FMU_INTERNAL fmi2Status model_set_boolean(FmuInstance *inst, fmi2ValueReference vr,
                                           fmi2Boolean value);
+
+/* --- what a model.c with FMI 3 array variables implements ------------------
+ * Its config.h defines MODEL_ARRAYS.  The FMI 3 glue then hands each element of an array
+ * to model_get_real / model_set_real: element k (row-major) of the array with value
+ * reference vr as vr + k * FMU_ELEMENT_STRIDE (k = 0 is vr itself).  The FMI 2 build of
+ * such a model names its scalars by these same references
+ * (vsa_embody.fmubuild.generate.ELEMENT_STRIDE), so one model.c serves both. */
+#ifdef MODEL_ARRAYS
+#include <stdint.h>
+
+#define FMU_ELEMENT_STRIDE 65536u
+
+/* Number of values of the variable vr at the current structural parameters: 1 for a
+ * scalar and for an unknown reference (whose get or set then reports it). */
+FMU_INTERNAL size_t model_elements(const FmuInstance *inst, fmi2ValueReference vr);
+/* Get/set a UInt64 (the structural parameters); set only in Instantiated or Configuration
+ * Mode. */
+FMU_INTERNAL fmi2Status model_get_uint64(FmuInstance *inst, fmi2ValueReference vr,
+                                         uint64_t *value);
+FMU_INTERNAL fmi2Status model_set_uint64(FmuInstance *inst, fmi2ValueReference vr,
+                                         uint64_t value);
+#endif
 
 #endif /* VSA_FMU_H */

@@ -68,6 +68,7 @@ static const char *phase_name(FmuPhase phase) {
         case FmuStepCanceled: return "step canceled";
         case FmuTerminated: return "terminated";
         case FmuError: return "error";
+        case FmuConfigurationMode: return "configuration mode";
     }
     return "unknown";
 }
