@@ -62,8 +62,12 @@ def _matrix(data: dict, key: str, n: int, where: str) -> list:
 
 def load_joints_scenario(path: str) -> dict:
     """The checked settings of an n-joint scenario file (per-joint values as lists)."""
-    where = f"scenario {Path(path).name}"
-    data = read_toml(path)
+    return joints_settings(read_toml(path), f"scenario {Path(path).name}")
+
+
+def joints_settings(data: dict, where: str) -> dict:
+    """The checked settings of an n-joint scenario given as a table (a file's, or a sweep
+    spec's [base]); errors name ``where``."""
     unknown = sorted(set(data) - set(KEYS))
     if unknown:
         raise ProblemError(f"unknown key {unknown[0]!r} in n-joint {where}; known keys: "

@@ -73,6 +73,9 @@ def evaluate_point(point: dict) -> dict:
     """The result row of one point (a dict with ``index``, ``key``, ``values``,
     ``settings``, ``motor_work``).  Never raises for infeasible or invalid input."""
     from ...search.methods import optimize
+    from . import joints
+    if joints.is_joints(point["settings"]):  # an n-joint scenario: its own stages
+        return joints.evaluate_point(point)
     t0, c0 = time.perf_counter(), time.process_time()
     row = empty_row(point)
     row["worker"] = f"{socket.gethostname()}:{os.getpid()}"

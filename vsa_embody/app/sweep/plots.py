@@ -26,6 +26,10 @@ PANELS = [("J", "optimal cost J", 1.0),
           ("saving", "saving vs fixed stiffness, 1 - J/J_fixed [%]", 100.0)]
 MOTOR_PANELS = [("E_abs_optimal", "motor work E_abs at the optimum [J]", 1.0),
                 ("E_abs_saving_fixed", "E_abs saving vs fixed stiffness [%]", 100.0)]
+#: Panels of an n-joint sweep (:mod:`.joints`).
+JOINT_PANELS = [("J", "J at the joint optimum", 1.0),
+                ("saving_coordination", "saving of coordination, 1 - J/J_separate [%]", 100.0)]
+JOINT_MOTOR_PANELS = [("E_abs_optimal", "motor work E_abs at the joint optimum [J]", 1.0)]
 _GREY = "0.85"
 
 
@@ -97,7 +101,10 @@ def _heat_map_name(ax_i, ax_j) -> str:
 
 def plot_sweep(spec: SweepSpec, table, folder: str | Path) -> list[Path]:
     """Write the plots of ``table`` (a :meth:`SweepStore.table`) into ``folder``."""
-    panels = PANELS + (MOTOR_PANELS if spec.motor_work else [])
+    if spec.base.get("joints") is not None:
+        panels = JOINT_PANELS + (JOINT_MOTOR_PANELS if spec.motor_work else [])
+    else:
+        panels = PANELS + (MOTOR_PANELS if spec.motor_work else [])
     grids = {c: _grid_values(spec, table, c) for c, _, _ in panels}
     folder = Path(folder)
     written = []

@@ -156,10 +156,9 @@ def spec_from_dict(data: dict, where: str = "sweep spec",
     motor_work = data.get("motor_work", False)
     if not isinstance(motor_work, bool):
         raise ProblemError(f"motor_work in {where} must be true or false, got {motor_work!r}")
+    if base_raw.get("joints") is not None:
+        return _joints_spec(data, base_raw, axes_raw, motor_work, where, default_out)
     base = check_settings(base_raw, where=f"[base] of {where}")
-    if any(base.get(k) is not None for k in ("joints", "mass_matrix", "coupling")):
-        raise ProblemError(f"[base] of {where} is an n-joint scenario (joints, mass_matrix or "
-                           f"coupling); sweeps run one-joint problems")
     if base.get("fixed_stiffness"):
         raise ProblemError(f"fixed_stiffness in [base] of {where}: every point is optimised "
                            f"with variable and with fixed stiffness; leave it out")
@@ -189,6 +188,30 @@ def spec_from_dict(data: dict, where: str = "sweep spec",
             raise ProblemError(f"{plant[0]} in [base] of {where} sets the physical plant's "
                                f"servo; set motor_work = true to run it")
     _check_axis_values(spec, where)
+    return spec
+
+
+def _joints_spec(data: dict, base_raw: dict, axes_raw: dict, motor_work: bool, where: str,
+                 default_out: str | os.PathLike) -> SweepSpec:
+    """The spec of an n-joint [base] (:mod:`.joints`): its own axes, the same limits."""
+    from . import joints
+    base = joints.base_settings(base_raw, where)
+    check_grid_size({name: _axis_size(name, value, where) for name, value in axes_raw.items()},
+                    where)
+    workers = _positive_int(data, "workers", where)
+    check_workers(workers, f"workers in {where}")
+    axes = []
+    for name, raw in axes_raw.items():
+        joints.check_axis_name(name, base, where)
+        values, log = _axis_values(name, raw, where)
+        if len(set(values)) != len(values):
+            raise ProblemError(f"axis {name!r} in {where} repeats a value: {list(values)}")
+        axes.append(Axis(name, values, log))
+    spec = SweepSpec(base=base, axes=axes, motor_work=motor_work,
+                     out=Path(_string(data, "out", where) or default_out), workers=workers,
+                     scheduler=_string(data, "scheduler", where),
+                     chunk=_positive_int(data, "chunk", where) or 1)
+    joints.check_values(spec, where)
     return spec
 
 
@@ -334,10 +357,12 @@ def point_key(settings: dict[str, object], motor_work: bool) -> str:
 
 
 def _grid(spec: SweepSpec) -> Iterator[Point]:
+    from . import joints
     names = [a.name for a in spec.axes]
+    settle = joints.point_settings if joints.is_joints(spec.base) else point_settings
     for index, combo in enumerate(itertools.product(*(a.values for a in spec.axes))):
         values = dict(zip(names, combo))
-        s = point_settings(spec.base, values)
+        s = settle(spec.base, values)
         yield Point(index, values, s, point_key(s, spec.motor_work))
 
 

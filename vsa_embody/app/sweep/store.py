@@ -220,22 +220,28 @@ class SweepStore:
 
     def table(self, spec: SweepSpec, rows: dict[str, dict] | None = None) -> pa.Table:
         """The grid's rows in grid order (pending points included) as an Arrow table."""
+        from . import joints
         rows = self.finished() if rows is None else rows
+        n_joints = joints.is_joints(spec.base)  # its own columns, x3° and x4° as lists
+        columns, blank = (joints.COLUMNS, joints.empty_row) if n_joints else (COLUMNS,
+                                                                              empty_row)
         records = []
         for p in spec.points():
-            base = empty_row({"index": p.index, "key": p.key, "values": p.values})
+            base = blank({"index": p.index, "key": p.key, "values": p.values})
             stored = rows.get(p.key)
             if stored is None:
                 base["status"] = "pending"
             else:
-                base.update({k: stored.get(k, base[k]) for k in COLUMNS})
-            records.append({k: (math.nan if v is None else v) for k, v in base.items()})
+                base.update({k: stored.get(k, base[k]) for k in columns})
+            records.append({k: (math.nan if v is None and k not in joints.LIST_COLUMNS
+                                else v) for k, v in base.items()})
         fields = [pa.field("index", pa.int64(), metadata={"description": "grid position"}),
                   pa.field("key", pa.string(), metadata={"description": "point hash"})]
         fields += [pa.field(a.name, pa.float64(), metadata={"description": "axis"})
                    for a in spec.axes]
-        for name, (unit, text) in COLUMNS.items():
-            kind = pa.string() if name in TEXT_COLUMNS else pa.float64()
+        for name, (unit, text) in columns.items():
+            kind = (pa.string() if name in TEXT_COLUMNS else pa.list_(pa.float64())
+                    if n_joints and name in joints.LIST_COLUMNS else pa.float64())
             fields.append(pa.field(name, kind, metadata={"unit": unit, "description": text}))
         schema = pa.schema(fields)
         return pa.Table.from_pylist(records, schema=schema)
@@ -249,8 +255,18 @@ class SweepStore:
         with atomic_path(parquet) as tmp:
             pq.write_table(table, tmp)
         with atomic_path(csv) as tmp:
-            pacsv.write_csv(table, tmp)
+            pacsv.write_csv(_csv_table(table), tmp)
         return parquet, csv, table
+
+
+def _csv_table(table: pa.Table) -> pa.Table:
+    """``table`` with each list column as JSON text (CSV has no lists)."""
+    for i, f in enumerate(table.schema):
+        if pa.types.is_list(f.type):
+            text = [None if v is None else json.dumps(v) for v in table.column(i).to_pylist()]
+            table = table.set_column(i, pa.field(f.name, pa.string(), metadata=f.metadata),
+                                     pa.array(text, pa.string()))
+    return table
 
 
 __all__ = ["FINAL", "LOCK_NAME", "SweepStore", "read_regular"]
