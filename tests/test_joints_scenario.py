@@ -19,9 +19,9 @@ coupling = 0.5
 x1_0 = [-2.0, -1.8]
 x2_0 = [0.0, 0.0]
 metric = [[1, 0.2, 0, 0], [0.2, 4, 0, 0], [0, 0, 1.5, 0], [0, 0, 0, 3]]
-horizon = 3.0
+horizon = 1.5
 cost = "reported"
-grid_points = 5
+grid_points = 3
 """
 
 

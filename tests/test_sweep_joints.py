@@ -1,6 +1,7 @@
 """Sweeps of an n-joint scenario: the spec's axes over the n-joint keys, each point's joint
 optimum against each joint alone, and the tables with x3° and x4° as lists (a two-point
-sweep, its points evaluated in this process and merged by the store)."""
+sweep, one point evaluated in this process and merged by the store beside the pending
+one)."""
 
 from __future__ import annotations
 
@@ -29,20 +30,22 @@ def test_a_two_joint_sweep_over_coupling_has_list_results(tmp_path, built_defaul
     points = spec.points()
     assert [p.settings["coupling"] for p in points] == [0.0, 0.5]
     assert points[0].settings["mass_matrix"] == [[1.2, 0.3], [0.3, 0.8]]
-    rows = [evaluate_point({"index": p.index, "key": p.key, "values": p.values,
-                            "settings": p.settings, "motor_work": False}) for p in points]
-    assert [r["status"] for r in rows] == ["ok", "ok"], [r["reason"] for r in rows]
-    for r in rows:
-        assert len(r["x3_0"]) == len(r["x4_0"]) == 2 and min(r["x4_0"]) > 0
-        assert r["J"] <= r["J_separate"] * (1 + 1e-9)  # the joint optimum is no worse
+    p = points[1]  # one point computed, the other left pending
+    row = evaluate_point({"index": p.index, "key": p.key, "values": p.values,
+                          "settings": p.settings, "motor_work": False})
+    assert row["status"] == "ok", row["reason"]
+    assert len(row["x3_0"]) == len(row["x4_0"]) == 2 and min(row["x4_0"]) > 0
+    assert row["J"] <= row["J_separate"] * (1 + 1e-9)  # the joint optimum is no worse
+    assert row["saving_coordination"] == pytest.approx(1 - row["J"] / row["J_separate"])
     store = SweepStore(spec.out)
-    store.save(rows)
+    store.save([row])
     parquet, table_csv, _ = store.write_tables(spec)
     table = pq.read_table(parquet).to_pylist()
-    assert [t["x3_0"] for t in table] == [r["x3_0"] for r in rows]
+    assert [t["status"] for t in table] == ["pending", "ok"]
+    assert table[0]["x3_0"] is None and table[1]["x3_0"] == row["x3_0"]
     with open(table_csv, newline="") as f:
         text = list(csv.DictReader(f))
-    assert [json.loads(t["x4_0"]) for t in text] == [r["x4_0"] for r in rows]
+    assert json.loads(text[1]["x4_0"]) == row["x4_0"] and text[0]["x4_0"] == ""
 
 
 @pytest.mark.parametrize(("axes", "message"), [

@@ -31,7 +31,7 @@ def lib(tmp_path_factory) -> ctypes.CDLL:
     """joint_equations.c with its functions visible, on the one-joint equations."""
     src = source_dir()
     lib_path = tmp_path_factory.mktemp("joints_twin") / "libjoint_equations.so"
-    cc(["-std=c99", "-O2", "-Wall", "-Wextra", "-Wpedantic", "-Werror", "-shared", "-fPIC",
+    cc(["-std=c99", "-O0", "-Wall", "-Wextra", "-Wpedantic", "-Werror", "-shared", "-fPIC",
         "-DVSA_API=", f"-I{src}", str(src / "joint_equations.c"), str(src / "vsa_equations.c"),
         "-o", str(lib_path), "-lm"])
     return ctypes.CDLL(str(lib_path))

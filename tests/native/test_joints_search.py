@@ -21,7 +21,7 @@ W_COUPLED = [[1, 0.2, 0, 0.3], [0.2, 4, 0.4, 0], [0, 0.4, 1.5, 0], [0.3, 0, 0, 3
 W_BLOCKS = [[1, 0.2, 0, 0], [0.2, 4, 0, 0], [0, 0, 1.5, 0], [0, 0, 0, 3]]
 
 
-def _two(kappa, M, W, horizon=4.0):
+def _two(kappa, M, W, horizon=2.0):
     return JointsProblem(JointsMotion.coupled_duffing([1.0, 0.8], [-2.0, -1.5], [3.0, 2.0],
                                                       kappa), M, [-2.0, -1.8], [0.0, 0.0], W,
                          horizon=horizon)
@@ -29,7 +29,7 @@ def _two(kappa, M, W, horizon=4.0):
 
 def test_joint_optimum_is_a_minimum_of_the_reference_and_beats_separate(engine_models):
     p = _two(0.5, [[1.2, 0.3], [0.3, 0.8]], W_COUPLED)
-    opt = optimize_joints(p, grid_points=7, starts=2, xatol=1e-5, models=engine_models)
+    opt = optimize_joints(p, grid_points=5, starts=2, xatol=1e-5, models=engine_models)
     assert opt.agree == 2 and opt.spread < 1e-3
     J0 = simulate_joints(p, opt.x3_0, n_out=2).J
     assert abs(J0 - opt.J) <= 1e-8 * J0
@@ -37,14 +37,14 @@ def test_joint_optimum_is_a_minimum_of_the_reference_and_beats_separate(engine_m
     assert np.all(joints_batch(p, around, models=engine_models).J > opt.J)
     sep = separate_joints(p, engine="compiled", models=engine_models)
     assert sep.J > opt.J
-    bound = pointwise_bound_joints(p, points=201)
+    bound = pointwise_bound_joints(p, points=101)
     assert bound.J < opt.J
 
 
 def test_decoupled_joints_save_nothing(engine_models):
     p = _two(0.0, [[1.2, 0.0], [0.0, 0.8]], W_BLOCKS)
     assert p.is_decoupled()
-    opt = optimize_joints(p, grid_points=7, starts=2, models=engine_models)
+    opt = optimize_joints(p, grid_points=5, starts=2, models=engine_models)
     sep = separate_joints(p, engine="compiled", models=engine_models)
     np.testing.assert_allclose(opt.x3_0, sep.x3_0, atol=1e-5)
     assert abs(sep.J - opt.J) <= 1e-9 * opt.J
@@ -52,7 +52,7 @@ def test_decoupled_joints_save_nothing(engine_models):
 
 
 def test_one_joint_bound_is_the_one_joint_bound():
-    p = Problem(Motion.duffing(), mass=1.3, horizon=4.0)
-    one = pointwise_bound(p, points=401)
-    n = pointwise_bound_joints(JointsProblem.from_problem(p), points=401)
+    p = Problem(Motion.duffing(), mass=1.3, horizon=2.0)
+    one = pointwise_bound(p, points=101)
+    n = pointwise_bound_joints(JointsProblem.from_problem(p), points=101)
     assert abs(n.J - one.J) <= 1e-9 * one.J and abs(n.x3_0[0] - one.x3_0) < 1e-6

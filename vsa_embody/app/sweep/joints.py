@@ -162,6 +162,8 @@ def evaluate_point(point: dict) -> dict:
                    agree=opt.agree)
         stage = "separate"
         sep = separate_joints(problem, engine=engine)
+        if not math.isfinite(sep.J):  # the joined start fails on the coupled problem
+            row["reason"] = f"separate: {sep.message}"
         row.update(x3_0_separate=sep.x3_0, J_separate=sep.J,
                    saving_coordination=1.0 - opt.J / sep.J if math.isfinite(sep.J)
                    else math.nan)
