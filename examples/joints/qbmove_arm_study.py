@@ -43,8 +43,12 @@ def _run(problem: JointsProblem, x3) -> str:
         run = simulate_joints(problem, x3, n_out=4001)
     except InfeasibleError as exc:
         return f"infeasible on the arm: {exc}"
-    work = motor_work(run, [QBMOVE] * problem.n)
     floor = ", ".join(f"{v:.4f}" for v in run.x4.min(axis=1))
+    try:
+        work = motor_work(run, [QBMOVE] * problem.n)
+    except InfeasibleError:  # the ideal run asks for less stiffness than the springs have
+        return (f"J = {run.J:.6f}; least stiffness {floor} N m/rad, below the qbmove's "
+                f"k_min {QBMOVE.min_stiffness:.4f}: no qbmove realises it (no motor work)")
     return (f"J = {run.J:.6f}, E_abs = {work.total:.4f} J (per joint "
             f"{', '.join(f'{v:.4f}' for v in work.per_joint)}), least stiffness {floor} "
             f"N m/rad (k_min {QBMOVE.min_stiffness:.4f})")
