@@ -19,7 +19,7 @@ coupling = 0.5
 x1_0 = [-2.0, -1.8]
 x2_0 = [0.0, 0.0]
 metric = [[1, 0.2, 0, 0], [0.2, 4, 0, 0], [0, 0, 1.5, 0], [0, 0, 0, 3]]
-horizon = 1.5
+horizon = 1.0
 cost = "reported"
 grid_points = 3
 """

@@ -32,6 +32,7 @@ from xml.sax.saxutils import escape, quoteattr
 
 from .._paths import PACKAGED_CONTRACTS, PROJECT_ROOT, source_root
 from ..contract import (
+    ARRAY_FOLDER,
     ModelContract,
     Variable,
     contracts_json,
@@ -334,11 +335,14 @@ def variables_table(c: ModelContract) -> str:
              "|---|---|---|---|---|---|---|"]
     for v in c.variables:
         start = None if v.causality == "output" else v.start
+        if isinstance(start, tuple):  # an array: its start at the structural parameters'
+            start = " ".join(f"{e:.10g}" for e in start)
+        elif start is not None and not isinstance(start, bool):
+            start = f"{start:.10g}"
+        shape = f" [{', '.join(str(d) for d in v.dimensions)}]" if v.dimensions else ""
         lines.append("| " + " | ".join([
-            f"`{v.name}`", v.causality, v.variability, v.type, _cell(v.unit),
-            _cell(None if start is None else (start if isinstance(start, bool)
-                                               else f"{start:.10g}")),
-            _cell(v.description)]) + " |")
+            f"`{v.name}`{shape}", v.causality, v.variability, v.type, _cell(v.unit),
+            _cell(start), _cell(v.description)]) + " |")
     return "\n".join(lines)
 
 
@@ -352,6 +356,12 @@ def model_summary(c: ModelContract) -> str:
     kinds += " only" if len(c.build.kinds) == 1 else ""
     fmi3 = ("; also FMI 3.0 co-simulation, native C (`models/native3/`)."
             if 3 in c.build.fmi else ".")
+    sizes = structural_sizes(c)
+    if sizes:  # FMI 3 arrays sized by structural parameters, FMI 2 scalars at their starts
+        at = ", ".join(f"{k} = {v}" for k, v in sizes.items())
+        fmi3 += (" FMI 3.0 arrays of the dimensions in brackets (structural parameters "
+                 f"{', '.join(f'`{k}`' for k in sizes)}); the FMI 2.0 build writes each "
+                 f"element as a scalar `name[i,j]` at {at}.")
     return (f"FMI 2.0 co-simulation, modelIdentifier `{c.name}`, {kinds}{fmi3} "
             "Capabilities: canGetAndSetFMUstate, canSerializeFMUstate, reset. "
             f"DefaultExperiment: startTime {c.start_time:g}, stopTime {c.stop_time:g}, "
@@ -382,10 +392,13 @@ def generated_files(root: str | Path | None = None) -> dict[Path, str]:
     root = Path(root) if root is not None else source_root()
     contracts = [parse_contract(path)
                  for path in sorted((root / "fmu_src" / "contract").glob("*.toml"))]
+    arrays = [parse_contract(path) for path in
+              sorted((root / "fmu_src" / "contract" / ARRAY_FOLDER).glob("*.toml"))]
     files: dict[Path, str] = {}
-    for c in contracts:
+    for c in (*contracts, *arrays):
         files[root / "fmu_src" / "native" / c.name / "contract.h"] = c_header(c)
-    blocks = {c.name: f"{model_summary(c)}\n\n{variables_table(c)}" for c in contracts}
+    blocks = {c.name: f"{model_summary(c)}\n\n{variables_table(c)}"
+              for c in (*contracts, *arrays)}
     for doc in DOC_FILES:
         path = root / doc
         files[path] = replace_blocks(path.read_text(encoding="utf-8"), blocks, str(path))
