@@ -40,11 +40,11 @@ def test_one_joint_functions_are_bitwise_the_one_joint_model():
         x4 = rng.uniform(0.05, 20.0)
         assert tuple(jp.control([x1], [x2], [x3], [x4])) == ONE.control(x1, x2, x3, x4)
         assert jeq.manifold_residual(M, c, K, [x1], [x3], [x4]) == [
-            eq.manifold_residual(m, c1, x1, x3, x4)]
+            eq.manifold_residual(m, c1, x1, x2, x3, x4)]
         assert jeq.drift_derivative(M, c, K, [x1], [x2], [x4]) == [
-            eq.drift_derivative(m, c1, x1, x2, x4)]
+            eq.drift_derivative(m, c1, x1, x2, x3, x4)]
         assert jeq.manifold_stiffness(M, c, K, [x1], [x3]) == [
-            eq.manifold_stiffness(m, c1, x1, x3)]
+            eq.manifold_stiffness(m, c1, x1, x2, x3)]
         y = [x1, x2, x3, x4, 0.0, 0.0, 0.0]
         assert jeq.closed_loop_rhs(M, c, K, Q, W, ONE.stabilisation, [-0.4], [2.1], y) == \
             rhs(0.0, np.array(y)).tolist()

@@ -50,7 +50,7 @@ void vsa_joints_metric_inverse(vsa_joints_model *m) {
 void vsa_joints_phi(const vsa_joints_model *m, const double *x1, double *out) {
     int i, j;
     for (i = 0; i < m->n; i++) {
-        double acc = vsa_phi(m->c[i], m->nc[i], x1[i]);
+        double acc = vsa_phi(m->c[i], m->nc[i], 1, x1[i], 0.0);
         for (j = 0; j < m->n; j++)
             if (m->K[i][j] != 0.0) acc = acc + m->K[i][j] * x1[j];
         out[i] = acc;
@@ -61,7 +61,7 @@ void vsa_joints_dphi(const vsa_joints_model *m, const double *x1, double *out) {
     int i, j;
     for (i = 0; i < m->n; i++)
         for (j = 0; j < m->n; j++) {
-            double d = (i == j) ? vsa_dphi(m->c[i], m->nc[i], x1[i]) : 0.0 * x1[j];
+            double d = (i == j) ? vsa_dphi(m->c[i], m->nc[i], 1, x1[i], 0.0) : 0.0 * x1[j];
             if (m->K[i][j] != 0.0) d = d + m->K[i][j];
             out[i * m->n + j] = d;
         }

@@ -96,7 +96,7 @@ def phi(c: Sequence[Sequence[float]], K: Sequence[Sequence[float]], x1: Sequence
     n = len(x1)
     out = []
     for i in range(n):
-        acc = eq.phi(c[i], x1[i])
+        acc = eq.phi(c[i], x1[i], 0.0)
         for j in range(n):
             if K[i][j] != 0.0:
                 acc = acc + K[i][j] * x1[j]
@@ -111,7 +111,7 @@ def dphi(c: Sequence[Sequence[float]], K: Sequence[Sequence[float]], x1: Sequenc
     for i in range(n):
         row = []
         for j in range(n):
-            d = eq.dphi(c[i], x1[i]) if i == j else 0.0 * x1[j]
+            d = eq.dphi(c[i], x1[i], 0.0) if i == j else 0.0 * x1[j]
             if K[i][j] != 0.0:
                 d = d + K[i][j]
             row.append(d)

@@ -78,7 +78,11 @@ class JointsMotion:
         n = len(self.coefficients)
         if not 1 <= n <= MAX_JOINTS:
             raise ProblemError(f"joints must be 1..{MAX_JOINTS}, got {n}")
-        coeffs = tuple(Motion.polynomial(c).coefficients for c in self.coefficients)
+        motions = [Motion.polynomial(c) for c in self.coefficients]
+        if any(m.velocity_dependent for m in motions):
+            raise ProblemError("an n-joint motion phi(x1) depends on the positions only; a "
+                               "velocity-dependent polynomial is a one-joint motion")
+        coeffs = tuple(m.coefficients for m in motions)
         K = [list(r) for r in self.coupling]
         if len(K) != n or any(len(r) != n for r in K):
             raise ProblemError(f"coupling must be {n} x {n}, got {self.coupling!r}")

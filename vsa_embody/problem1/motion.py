@@ -1,4 +1,4 @@
-"""The desired motion x1'' = phi(x1) as a dense, accurate function of time.
+"""The desired motion x1'' = phi(x1, x2) as a dense, accurate function of time.
 
 The reduced Problem 1 is posed on the known x1(t); every transcription point
 needs x1 and x2 = x1' there.  One DOP853 run at tight tolerance with dense
@@ -21,11 +21,18 @@ from ..settings import get
 
 @dataclass
 class DesiredMotion:
-    """x1(t), x2(t) of the desired motion on [0, horizon]; ``period`` [s] when periodic."""
+    """x1(t), x2(t) of the desired motion on [0, horizon].
+
+    ``period`` [s]: the time of the first return to (x1°, x2°) when the motion is periodic
+    from its start; for a phi(x1, x2) whose motion does not return (it approaches an
+    attracting limit cycle) the period of that orbit, measured at the end of the horizon,
+    with ``periodic`` False (None where neither exists).
+    """
 
     problem: Problem
     solution: object
     period: float | None
+    periodic: bool = True
 
     def __call__(self, t) -> tuple[np.ndarray, np.ndarray]:
         """(x1, x2) at times t [s] (array)."""
@@ -58,7 +65,12 @@ def _period(sol, problem: Problem) -> float | None:
 
 #: How many integrated motions :func:`desired_motion_dense` remembers.
 MEMO_SIZE = 8
-_MEMO: dict[tuple, tuple[object, float | None]] = {}
+_MEMO: dict[tuple, tuple[object, float | None, bool]] = {}
+
+
+def _frozen(c) -> tuple:
+    """phi's coefficients (a flat sequence or a table of rows) as a hashable key."""
+    return tuple(_frozen(v) if isinstance(v, (list, tuple)) else float(v) for v in c)
 
 
 def desired_motion_dense(problem: Problem, *, rtol: float | None = None,
@@ -73,21 +85,38 @@ def desired_motion_dense(problem: Problem, *, rtol: float | None = None,
     """
     rtol, atol = get("motion.rtol", rtol), get("motion.atol", atol)
     c = problem.motion.coefficients
-    key = (tuple(float(v) for v in c), float(problem.x1_0), float(problem.x2_0),
+    key = (_frozen(c), float(problem.x1_0), float(problem.x2_0),
            float(problem.horizon), float(rtol), float(atol))
     memo = _MEMO.get(key)
     if memo is not None:
         return DesiredMotion(problem, *memo)
 
     def rhs(_t, y):
-        return [y[1], eq.phi(c, y[0])]
+        return [y[1], eq.phi(c, y[0], y[1])]
 
     sol = solve_ivp(rhs, (0.0, problem.horizon), [problem.x1_0, problem.x2_0],
                     method="DOP853", rtol=rtol, atol=atol, dense_output=True)
     if not sol.success:
         raise InfeasibleError(f"desired motion could not be integrated: {sol.message}")
     period = _period(sol, problem)
+    periodic = True
+    if period is None and problem.motion.velocity_dependent:
+        period, periodic = orbit_period(sol, problem.horizon), False
     if len(_MEMO) >= MEMO_SIZE:
         del _MEMO[next(iter(_MEMO))]  # the oldest
-    _MEMO[key] = (sol, period)
-    return DesiredMotion(problem, sol, period)
+    _MEMO[key] = (sol, period, periodic)
+    return DesiredMotion(problem, sol, period, periodic)
+
+
+def orbit_period(sol, horizon: float) -> float | None:
+    """Period of the orbit a motion settles on: the time between its last two maxima of x1
+    (x2 from + to -, located on the dense output) in the horizon; None with fewer."""
+    t = np.linspace(0.0, horizon, 200001)
+    x2 = sol.sol(t)[1]
+    i = np.flatnonzero((x2[:-1] > 0.0) & (x2[1:] <= 0.0))
+    if i.size < 2:
+        return None
+    from scipy.optimize import brentq
+    tops = [brentq(lambda tau: float(sol.sol(tau)[1]), t[k], t[k + 1], xtol=1e-13)
+            for k in i[-2:]]
+    return float(tops[1] - tops[0])

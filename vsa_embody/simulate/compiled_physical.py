@@ -133,9 +133,10 @@ def unsupported_reason(problem: Problem, design: Design, *, coordinates="auto",
         return f"the compiled engine integrates by DOP853, not method={method!r}"
     if max_step != math.inf:
         return f"the compiled engine takes no max_step (got {max_step!r})"
-    if len(problem.motion.coefficients) > C.MAX_COEFFICIENTS:
+    n = sum(len(row) for row in problem.motion.table)
+    if n > C.MAX_COEFFICIENTS:
         return (f"the compiled engine takes at most {C.MAX_COEFFICIENTS} polynomial "
-                f"coefficients, got {len(problem.motion.coefficients)}")
+                f"coefficients, got {n}")
     return None
 
 

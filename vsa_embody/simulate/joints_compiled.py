@@ -23,19 +23,20 @@ from ..model.joints import JointsProblem
 from .compiled import (
     ENGINE_FOLDER,
     INFEASIBLE_START,
-    MAX_COEFFICIENTS,
     OK,
     STATUS,
     CompiledEngineUnavailable,
     _tolerances,
 )
 
-#: File stem of the n-joint library; must match VSA_JOINTS_ABI_VERSION and VSA_JOINTS_MAX.
+#: File stem of the n-joint library; must match VSA_JOINTS_ABI_VERSION, VSA_JOINTS_MAX and
+#: VSA_JOINTS_MAX_COEFFICIENTS of joint_equations.h / joints_loop.h.
 JOINTS_LIBRARY_STEM = "libvsa_joints_loop"
 JOINTS_ABI_VERSION = 1
 JOINTS_MAX = 8
+JOINTS_MAX_COEFFICIENTS = 16
 
-_J, _C = JOINTS_MAX, MAX_COEFFICIENTS
+_J, _C = JOINTS_MAX, JOINTS_MAX_COEFFICIENTS
 
 
 class _Model(ctypes.Structure):

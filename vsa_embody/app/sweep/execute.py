@@ -1,7 +1,8 @@
 """Running a sweep on Dask (``dask.distributed``), resumably, with a progress bar.
 
 :func:`run_sweep` skips the points already in the store, submits the rest as tasks
-(chunks of ``spec.chunk`` points, :func:`.evaluate.evaluate_chunk`) to a Dask
+(chunks of ``spec.chunk`` points, or :func:`.spec.auto_chunk`'s,
+:func:`.evaluate.evaluate_chunk`) to a Dask
 cluster — by default a ``LocalCluster`` with one single-threaded worker process per
 core of this machine, or the existing cluster at ``scheduler`` — and stores every
 task's rows the moment it completes.  The client is the only writer, so workers
@@ -35,7 +36,7 @@ from dataclasses import dataclass, field
 from ... import settings as S
 from ...errors import ProblemError, VsaError
 from .evaluate import evaluate_chunk
-from .spec import SweepSpec, check_grid_size, check_workers
+from .spec import SweepSpec, auto_chunk, check_grid_size, check_workers
 from .store import SweepStore
 
 
@@ -56,6 +57,7 @@ class SweepSummary:
             workers share their cores with other work).
         tables: the Parquet and CSV written; table: the same rows as an Arrow table
             (what the plots are drawn from); errors: messages of failed tasks.
+        dashboard: the address of the cluster's Dask dashboard ("" without one).
     """
 
     total: int
@@ -73,6 +75,7 @@ class SweepSummary:
     tables: tuple = ()
     table: object = field(default=None, repr=False)
     errors: list[str] = field(default_factory=list)
+    dashboard: str = ""
 
     @property
     def throughput(self) -> float:
@@ -180,11 +183,15 @@ def _run_coroutine(coroutine) -> None:
 
 
 def start_client(scheduler: str | None = None, workers: int | None = None,
-                 timeout: float | None = None, probe: bool = True):
+                 timeout: float | None = None, probe: bool = True, dashboard: bool = False,
+                 fork_server: bool = False):
     """A Dask client: on the cluster at ``scheduler`` (probed first unless ``probe`` is
     false, see :func:`probe_scheduler`; ``timeout`` [s], default
     ``limits.scheduler_timeout``), or on a new ``LocalCluster`` of ``workers``
-    single-threaded worker processes (default: this machine's cores)."""
+    single-threaded worker processes (default: this machine's cores), with Dask's web
+    dashboard on a free port when ``dashboard`` is true (it needs ``bokeh``, and starting
+    it costs about a second: the command line asks for it, tests and scripts need not).
+    ``fork_server``: fork the local workers from :func:`start_fork_server`'s server."""
     from dask.distributed import Client, LocalCluster
     if scheduler:
         if probe:
@@ -199,19 +206,54 @@ def start_client(scheduler: str | None = None, workers: int | None = None,
     # future (counted and reported in the summary), while the ERROR records of a cluster
     # shutting down after a Ctrl-C (a worker's heartbeat to the closed scheduler) are
     # tracebacks on the user's terminal that say nothing about the results.
-    cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
-                           dashboard_address=":0", silence_logs=logging.CRITICAL)
+    import dask
+    forked = fork_server and start_fork_server()
+    method = {"distributed.worker.multiprocessing-method": "forkserver"} if forked else {}
+    with dask.config.set(method):
+        cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
+                               dashboard_address=":0" if dashboard else None,
+                               silence_logs=logging.CRITICAL)
     return Client(cluster)
 
 
+#: What a local worker imports, once, in the fork server that forks the workers.
+WORKER_MODULES = ("distributed", "scipy.optimize", "vsa_embody.app.sweep.evaluate",
+                  "vsa_embody.search.lockstep", "vsa_embody.search.motion",
+                  "vsa_embody.simulate.compiled_physical", "vsa_embody.designs.registry")
+def start_fork_server() -> bool:
+    """Start the process that the local cluster's workers are forked from
+    (``multiprocessing``'s fork server, once per process), with :data:`WORKER_MODULES`
+    imported in it once; returns whether it runs (POSIX only).
+
+    Dask spawns each worker as a fresh interpreter that imports numpy, scipy, distributed
+    and this package on its own: seconds of CPU per worker, and as many again to tear it
+    down.  Forked from the server, the workers start with those imports done.  The server
+    keeps the environment it starts with (``$VSA_EMBODY_MODELS``, ...): the command line
+    uses it; a process that changes its environment later (a test suite) should not."""
+    import multiprocessing
+    if "forkserver" not in multiprocessing.get_all_start_methods():
+        return False
+    from multiprocessing import forkserver
+    multiprocessing.get_context("forkserver").set_forkserver_preload(list(WORKER_MODULES))
+    forkserver.ensure_running()
+    import distributed.utils as du
+    if hasattr(du, "_forkserver_preload_set"):
+        du._forkserver_preload_set = True  # distributed would replace the preload list
+    return True
+
+
 def run_sweep(spec: SweepSpec, *, scheduler: str | None = None, workers: int | None = None,
-              out=None, progress: bool = True,
+              out=None, progress: bool = True, dashboard: bool = False,
+              fork_server: bool = False,
               log: Callable[[str], None] | None = _log) -> SweepSummary:
     """Run (or continue) ``spec``'s sweep; store, merge and return a summary.
 
     ``scheduler``, ``workers`` and ``out`` override the spec's.  Every grid point is
     computed once: stored points are skipped, each remaining point is in exactly one
-    task, and a task's rows are stored once, when it completes.
+    task, and a task's rows are stored once, when it completes.  ``dashboard``: start a
+    local cluster with Dask's dashboard; its address (or that of an existing cluster's
+    dashboard) is logged at start and kept in the summary.  ``fork_server``: fork the local
+    cluster's workers from a preloaded server (:func:`start_fork_server`).
     """
     log = log or (lambda _m: None)
     store = SweepStore(out or spec.out)
@@ -219,11 +261,13 @@ def run_sweep(spec: SweepSpec, *, scheduler: str | None = None, workers: int | N
     workers = check_workers(workers or spec.workers)
     check_grid_size({a.name: len(a.values) for a in spec.axes})
     with store.lock():
-        return _run_locked(spec, store, scheduler, workers, progress, log)
+        return _run_locked(spec, store, scheduler, workers, progress, log, dashboard,
+                           fork_server)
 
 
 def _run_locked(spec: SweepSpec, store: SweepStore, scheduler, workers, progress: bool,
-                log: Callable[[str], None]) -> SweepSummary:
+                log: Callable[[str], None], dashboard: bool = False,
+                fork_server: bool = False) -> SweepSummary:
     points = spec.points()
     done = store.finished()
     todo = [p for p in points if p.key not in done]
@@ -234,7 +278,8 @@ def _run_locked(spec: SweepSpec, store: SweepStore, scheduler, workers, progress
         f"{', '.join(a.name for a in spec.axes)}), {summary.skipped} already finished in "
         f"{store.points_dir}, {len(todo)} to compute")
     if todo:
-        _compute(spec, todo, store, summary, scheduler, workers, progress, log)
+        _compute(spec, todo, store, summary, scheduler, workers, progress, log, dashboard,
+                 fork_server)
     rows = store.finished()
     parquet, csv, table = store.write_tables(spec, rows)
     summary.tables, summary.table = (parquet, csv), table
@@ -244,20 +289,28 @@ def _run_locked(spec: SweepSpec, store: SweepStore, scheduler, workers, progress
 
 
 def _compute(spec: SweepSpec, todo, store: SweepStore, summary: SweepSummary,
-             scheduler, workers, progress: bool, log) -> None:
+             scheduler, workers, progress: bool, log, dashboard: bool = False,
+             fork_server: bool = False) -> None:
     from dask.distributed import as_completed
-    chunks = [todo[i:i + spec.chunk] for i in range(0, len(todo), spec.chunk)]
-    payloads = [[{"index": p.index, "key": p.key, "values": p.values, "settings": p.settings,
-                  "motor_work": spec.motor_work} for p in chunk] for chunk in chunks]
     t0 = time.perf_counter()
-    client = start_client(scheduler, workers, probe=False)
+    client = start_client(scheduler, workers, probe=False, dashboard=dashboard,
+                          fork_server=fork_server)
     try:
         client.run(_warm_up)  # imports on every worker, so timing starts with work
         summary.startup_seconds = time.perf_counter() - t0
         summary.workers = len(client.scheduler_info().get("workers", {}))
         summary.scheduler = str(client.scheduler.address)
+        size = spec.chunk or auto_chunk(len(todo), summary.workers)
+        chunks = [todo[i:i + size] for i in range(0, len(todo), size)]
+        payloads = [[{"index": p.index, "key": p.key, "values": p.values,
+                      "settings": p.settings, "motor_work": spec.motor_work} for p in chunk]
+                    for chunk in chunks]
         log(f"sweep: {len(chunks)} tasks on {summary.workers} Dask workers at "
             f"{summary.scheduler} (started in {summary.startup_seconds:.1f} s)")
+        summary.dashboard = dashboard_link(client) if dashboard or scheduler else ""
+        if summary.dashboard:
+            log(f"sweep: Dask dashboard at {summary.dashboard} (progress, workers, load); "
+                f"redraw the plots meanwhile with --plot-only")
         bar = Progress(len(todo)) if progress else None
         t1 = time.perf_counter()
         futures = [client.submit(evaluate_chunk, payload, pure=False) for payload in payloads]
@@ -285,10 +338,27 @@ def _compute(spec: SweepSpec, todo, store: SweepStore, summary: SweepSummary,
         _close(client)
 
 
+def dashboard_link(client) -> str:
+    """The address of the cluster's Dask dashboard, or "" when it runs none."""
+    services = client.scheduler_info().get("services", {})
+    if "dashboard" not in services:
+        return ""
+    try:
+        return str(client.dashboard_link)
+    except Exception:  # a scheduler whose address Dask cannot format into a link
+        return ""
+
+
 def _warm_up() -> None:
-    """Import the optimisers and the physical plant on a worker."""
-    from ...search import methods  # noqa: F401
-    from .. import workflow  # noqa: F401
+    """Import what a point needs on a worker (the optimisers, scipy's Brent, the physical
+    plant) and load the compiled engine where it is built."""
+    import scipy.optimize  # noqa: F401  (minimize imports it on first use: ~0.5 s)
+
+    from ...designs import registry  # noqa: F401
+    from ...search import lockstep, motion  # noqa: F401
+    from ...simulate import compiled_physical, physical  # noqa: F401
+    from . import evaluate  # noqa: F401
+    compiled_physical.availability()
 
 
 def _close(client) -> None:
@@ -301,4 +371,5 @@ def _close(client) -> None:
         pass
 
 
-__all__ = ["Progress", "SweepSummary", "probe_scheduler", "run_sweep", "start_client"]
+__all__ = ["Progress", "SweepSummary", "WORKER_MODULES", "dashboard_link", "probe_scheduler",
+           "run_sweep", "start_client", "start_fork_server"]

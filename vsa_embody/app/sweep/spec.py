@@ -6,7 +6,7 @@ A spec is a TOML file::
     motor_work = true                      # also run the physical plant (E_abs, E_sum)
     workers = 2                            # local cluster size (default: this machine's cores)
     # scheduler = "tcp://host:8786"        # an existing Dask cluster instead
-    chunk = 1                              # grid points per Dask task
+    # chunk = 8                            # grid points per Dask task (default: auto)
 
     [base]                                 # scenario settings (keys of a scenario file)
     motion = "duffing"
@@ -23,9 +23,11 @@ An axis is a list of numbers or a table ``{ linspace = [start, stop, num] }``,
 (exponents of 10, as ``numpy.logspace``).  Its name is a numeric problem setting
 (:data:`PROBLEM_AXES`), a parameter of the base design, a physical-plant setting
 (``bandwidth``, ``damping``) or an entry of a list setting, ``coefficients.2`` or
-``metric.1``.  The grid is their Cartesian product, the first axis slowest.  Its point
-count, the product of the axes' lengths, is checked against ``limits.max_sweep_points``
-from the spec alone, before any axis's values are built, and ``workers`` against
+``metric.1``; ``coefficients.I.J`` is the entry c[I][J] of x1^I x2^J of phi's table
+(velocity-dependent motions, e.g. ``coefficients.0.1``, the mu of a Van der Pol motion).
+The grid is their Cartesian product, the first axis slowest.  Its point count, the
+product of the axes' lengths, is checked against ``limits.max_sweep_points`` from the
+spec alone, before any axis's values are built, and ``workers`` against
 ``limits.max_workers``.
 
 Each point has a key: a hash of every setting that determines its result, so a
@@ -98,7 +100,8 @@ class SweepSpec:
         base: the base settings (validated scenario keys, the sweep's defaults applied).
         axes: the grid axes in order.
         motor_work: whether every point also runs the physical plant.
-        out: output folder; workers / scheduler: where to run; chunk: points per task.
+        out: output folder; workers / scheduler: where to run; chunk: points per task
+            (None: :func:`auto_chunk`).
         source: the spec file (None for a spec built in code).
     """
 
@@ -108,7 +111,7 @@ class SweepSpec:
     out: Path = Path("results/sweep")
     workers: int | None = None
     scheduler: str | None = None
-    chunk: int = 1
+    chunk: int | None = None
     source: Path | None = None
     _points: list[Point] | None = field(default=None, repr=False, compare=False)
 
@@ -181,7 +184,7 @@ def spec_from_dict(data: dict, where: str = "sweep spec",
                      out=Path(_string(data, "out", where) or default_out),
                      workers=workers,
                      scheduler=_string(data, "scheduler", where),
-                     chunk=_positive_int(data, "chunk", where) or 1)
+                     chunk=_positive_int(data, "chunk", where))
     if not motor_work:
         plant = [k for k in PLANT_AXES if base.get(k) is not None]
         if plant:
@@ -231,6 +234,20 @@ def _positive_int(data: dict, key: str, where: str) -> int | None:
     return value
 
 
+#: Tasks per worker that :func:`auto_chunk` aims at, and its largest chunk.
+TASKS_PER_WORKER = 4
+MAX_AUTO_CHUNK = 32
+
+
+def auto_chunk(points: int, workers: int) -> int:
+    """Points per task when the spec sets no ``chunk``: about :data:`TASKS_PER_WORKER`
+    tasks per worker (a task's points share their compiled calls, and fewer tasks cost
+    the scheduler less), at most :data:`MAX_AUTO_CHUNK` points (a finished task is what
+    the store saves, the progress line counts and a lost worker loses)."""
+    per_task = math.ceil(points / (TASKS_PER_WORKER * max(workers, 1)))
+    return max(1, min(MAX_AUTO_CHUNK, per_task))
+
+
 def check_grid_size(sizes: dict[str, int], where: str = "sweep spec") -> int:
     """The point count of a grid whose axes have ``sizes`` values (by axis name); above
     ``limits.max_sweep_points`` a one-line ProblemError naming the count and the cap."""
@@ -264,15 +281,20 @@ def axis_names(base: dict[str, object], motor_work: bool) -> list[str]:
     if base.get("design") is not None:
         from ...designs.registry import design_parameters
         names += list(design_parameters(str(base["design"])))
-    return names + [f"{n}.INDEX" for n in LIST_AXES]
+    return names + [f"{n}.INDEX" for n in LIST_AXES] + [
+        f"{n}.I.J" for n in LIST_AXES if S.setting(n).nested]
 
 
 def _axis(name: str, raw, base: dict, motor_work: bool, where: str) -> Axis:
     list_name, _, index = name.partition(".")
     if list_name in LIST_AXES and index:
-        if not index.isdigit():
-            raise ProblemError(f"axis {name!r} in {where}: the index after '.' must be a "
-                               f"non-negative integer")
+        parts = index.split(".")
+        if not (all(p.isdigit() for p in parts)
+                and (len(parts) == 1 or (len(parts) == 2 and S.setting(list_name).nested))):
+            what = ("a non-negative integer I, or I.J for a table entry"
+                    if S.setting(list_name).nested else "a non-negative integer")
+            raise ProblemError(f"axis {name!r} in {where}: the index after '.' must be "
+                               f"{what}")
         if list_name == "metric" and base.get("design") is not None:
             raise ProblemError(f"axis {name!r} in {where}: the design sets the metric; vary "
                                f"its parameters instead")
@@ -334,10 +356,8 @@ def point_settings(base: dict[str, object], values: dict[str, float]) -> dict[st
         if list_name in LIST_AXES and index:
             current = lists.setdefault(list_name, list(base.get(list_name) or DEFAULTS[list_name]
                                                        or []))
-            i = int(index)
-            if i >= len(current):
-                current.extend([0.0] * (i + 1 - len(current)))
-            current[i] = v
+            i, _, j = index.partition(".")
+            _set_entry(current, int(i), int(j) if j else None, v)
         elif name in DEFAULTS:
             layer[name] = v
         else:  # a design parameter
@@ -347,6 +367,21 @@ def point_settings(base: dict[str, object], values: dict[str, float]) -> dict[st
     if "coefficients" in lists:
         layer["motion"] = "polynomial"
     return merge_settings(base, layer)
+
+
+def _set_entry(values: list, i: int, j: int | None, v: float) -> None:
+    """values[i] = v, or with ``j`` the table entry values[i][j] = v (a number entry is the
+    row [number]); missing entries are 0."""
+    if i >= len(values):
+        values.extend([0.0] * (i + 1 - len(values)))
+    if j is None and not isinstance(values[i], list):
+        values[i] = v
+        return
+    row = values[i] = list(values[i]) if isinstance(values[i], list) else [values[i]]
+    j = 0 if j is None else j
+    if j >= len(row):
+        row.extend([0.0] * (j + 1 - len(row)))
+    row[j] = v
 
 
 def point_key(settings: dict[str, object], motor_work: bool) -> str:
@@ -398,6 +433,7 @@ def plant_servo(s: dict[str, object]) -> dict[str, float]:
             "damping": check_finite("servo damping", damping, positive=True)}  # type: ignore[arg-type]
 
 
-__all__ = ["Axis", "DEFAULT_PLANT_DESIGN", "LIST_AXES", "PLANT_AXES", "PROBLEM_AXES", "Point",
-           "SweepSpec", "axis_names", "check_grid_size", "check_workers", "load_spec",
-           "plant_servo", "point_key", "point_settings", "spec_from_dict", "worker_settings"]
+__all__ = ["Axis", "DEFAULT_PLANT_DESIGN", "LIST_AXES", "MAX_AUTO_CHUNK", "PLANT_AXES",
+           "PROBLEM_AXES", "Point", "SweepSpec", "TASKS_PER_WORKER", "auto_chunk",
+           "axis_names", "check_grid_size", "check_workers", "load_spec", "plant_servo",
+           "point_key", "point_settings", "spec_from_dict", "worker_settings"]
