@@ -135,6 +135,9 @@ def test_bad_input_is_named():
         JointsProblem(mot, np.eye(2).tolist(), [-2, -2], [0, 0], np.eye(2).tolist())
     with pytest.raises(ProblemError, match="beta needs 2 entries"):
         JointsMotion.coupled_duffing([1.0, 1.0], [-2.0], [3.0, 3.0])
+    with pytest.raises(ProblemError, match="depends on the positions only"):
+        JointsMotion("polynomial", (((0.0, 1.0), (-1.0, 0.0)), (0.0, -1.0)),
+                     ((0.0, 0.0), (0.0, 0.0)))
     p = JointsProblem(mot, np.eye(2).tolist(), [-2, -2], [0, 0], W)
     with pytest.raises(InfeasibleError, match=r"x4_0\[1\]"):
         p.stiffness_on_manifold([-1.0, -3.0])
