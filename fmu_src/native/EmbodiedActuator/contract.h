@@ -7,7 +7,7 @@
 #define EMBODIED_ACTUATOR_CONTRACT_H
 
 #define MODEL_IDENTIFIER_STRING "EmbodiedActuator"
-#define MODEL_GUID "{1a4e3301-e34a-508f-89c2-fa63f3fa35a4}"
+#define MODEL_GUID "{3caf53e2-80b1-5334-9069-804120a68425}"
 
 /* DefaultExperiment of modelDescription.xml. */
 #define DEFAULT_START_TIME 0.0
@@ -62,10 +62,56 @@ typedef enum {
     vr_c2_3 = 43, /* parameter Real [s/m4]: coefficient of x1^2 x2^3 in phi(x1, x2) = sum c_ij x1^i x2^j (c2 is c2_0; velocity terms of a limit cycle) */
     vr_c3_1 = 44, /* parameter Real [1/(m3.s)]: coefficient of x1^3 x2^1 in phi(x1, x2) = sum c_ij x1^i x2^j (c3 is c3_0; velocity terms of a limit cycle) */
     vr_c3_2 = 45, /* parameter Real [1/m4]: coefficient of x1^3 x2^2 in phi(x1, x2) = sum c_ij x1^i x2^j (c3 is c3_0; velocity terms of a limit cycle) */
-    vr_c3_3 = 46 /* parameter Real [s/m5]: coefficient of x1^3 x2^3 in phi(x1, x2) = sum c_ij x1^i x2^j (c3 is c3_0; velocity terms of a limit cycle) */
+    vr_c3_3 = 46, /* parameter Real [s/m5]: coefficient of x1^3 x2^3 in phi(x1, x2) = sum c_ij x1^i x2^j (c3 is c3_0; velocity terms of a limit cycle) */
+    vr_v_period = 47, /* parameter Real [s]: period P of the null-space input v(theta), theta = 2 pi t / P; 0 = no input (v = 0, the paper's law) */
+    vr_v_a0 = 48, /* parameter Real: element 0 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_a1 = 49, /* parameter Real: element 1 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_a2 = 50, /* parameter Real: element 2 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_a3 = 51, /* parameter Real: element 3 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_a4 = 52, /* parameter Real: element 4 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_a5 = 53, /* parameter Real: element 5 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_a6 = 54, /* parameter Real: element 6 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_a7 = 55, /* parameter Real: element 7 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_a8 = 56, /* parameter Real: element 8 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_a9 = 57, /* parameter Real: element 9 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_a10 = 58, /* parameter Real: element 10 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_a11 = 59, /* parameter Real: element 11 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_a12 = 60, /* parameter Real: element 12 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_a13 = 61, /* parameter Real: element 13 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_a14 = 62, /* parameter Real: element 14 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_a15 = 63, /* parameter Real: element 15 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_a16 = 64, /* parameter Real: element 16 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_a17 = 65, /* parameter Real: element 17 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_a18 = 66, /* parameter Real: element 18 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_a19 = 67, /* parameter Real: element 19 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_a20 = 68, /* parameter Real: element 20 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_b1 = 69, /* parameter Real: element 21 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_b2 = 70, /* parameter Real: element 22 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_b3 = 71, /* parameter Real: element 23 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_b4 = 72, /* parameter Real: element 24 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_b5 = 73, /* parameter Real: element 25 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_b6 = 74, /* parameter Real: element 26 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_b7 = 75, /* parameter Real: element 27 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_b8 = 76, /* parameter Real: element 28 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_b9 = 77, /* parameter Real: element 29 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_b10 = 78, /* parameter Real: element 30 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_b11 = 79, /* parameter Real: element 31 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_b12 = 80, /* parameter Real: element 32 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_b13 = 81, /* parameter Real: element 33 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_b14 = 82, /* parameter Real: element 34 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_b15 = 83, /* parameter Real: element 35 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_b16 = 84, /* parameter Real: element 36 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_b17 = 85, /* parameter Real: element 37 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_b18 = 86, /* parameter Real: element 38 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_b19 = 87, /* parameter Real: element 39 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_b20 = 88 /* parameter Real: element 40 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
 } ValueReference;
 
-#define N_VARIABLES 47
+#define N_VARIABLES 89
+
+/* Arrays: the first element's value reference (the FMI 3 array's) and the size. */
+#define vr_v_coefficients vr_v_a0
+#define SIZE_v_coefficients 41
 
 /* Start values. */
 #define START_mass 1.0
@@ -102,6 +148,48 @@ typedef enum {
 #define START_c3_1 0.0
 #define START_c3_2 0.0
 #define START_c3_3 0.0
+#define START_v_period 0.0
+#define START_v_a0 0.0
+#define START_v_a1 0.0
+#define START_v_a2 0.0
+#define START_v_a3 0.0
+#define START_v_a4 0.0
+#define START_v_a5 0.0
+#define START_v_a6 0.0
+#define START_v_a7 0.0
+#define START_v_a8 0.0
+#define START_v_a9 0.0
+#define START_v_a10 0.0
+#define START_v_a11 0.0
+#define START_v_a12 0.0
+#define START_v_a13 0.0
+#define START_v_a14 0.0
+#define START_v_a15 0.0
+#define START_v_a16 0.0
+#define START_v_a17 0.0
+#define START_v_a18 0.0
+#define START_v_a19 0.0
+#define START_v_a20 0.0
+#define START_v_b1 0.0
+#define START_v_b2 0.0
+#define START_v_b3 0.0
+#define START_v_b4 0.0
+#define START_v_b5 0.0
+#define START_v_b6 0.0
+#define START_v_b7 0.0
+#define START_v_b8 0.0
+#define START_v_b9 0.0
+#define START_v_b10 0.0
+#define START_v_b11 0.0
+#define START_v_b12 0.0
+#define START_v_b13 0.0
+#define START_v_b14 0.0
+#define START_v_b15 0.0
+#define START_v_b16 0.0
+#define START_v_b17 0.0
+#define START_v_b18 0.0
+#define START_v_b19 0.0
+#define START_v_b20 0.0
 
 /* Model Exchange: the continuous states in state-vector order, and
  * the value references of their derivatives der(<state>):
@@ -109,13 +197,17 @@ typedef enum {
  * FMI 3's time at N_VARIABLES). */
 #define N_STATES 7
 #define STATE_VR_INIT {vr_position, vr_velocity, vr_equilibrium, vr_stiffness, vr_cost_equilibrium, vr_cost_stiffness, vr_cost_control}
-#define DERIVATIVE_VR0 48
+#define DERIVATIVE_VR0 90
 
 /* Variable names by value reference, as an array initialiser. */
-#define VARIABLE_NAMES_INIT {"mass", "c0", "c1", "c2", "c3", "c4", "c5", "c6", "c7", "W11", "W12", "W22", "weight_equilibrium", "weight_stiffness", "weight_control", "position_start", "velocity_start", "equilibrium_start", "stiffness_start", "max_step", "disturbance_force", "stabilisation", "position", "velocity", "equilibrium", "stiffness", "force", "equilibrium_rate", "stiffness_rate", "control_power", "residual", "cost", "cost_equilibrium", "cost_stiffness", "cost_control", "c0_1", "c0_2", "c0_3", "c1_1", "c1_2", "c1_3", "c2_1", "c2_2", "c2_3", "c3_1", "c3_2", "c3_3"}
+#define VARIABLE_NAMES_INIT {"mass", "c0", "c1", "c2", "c3", "c4", "c5", "c6", "c7", "W11", "W12", "W22", "weight_equilibrium", "weight_stiffness", "weight_control", "position_start", "velocity_start", "equilibrium_start", "stiffness_start", "max_step", "disturbance_force", "stabilisation", "position", "velocity", "equilibrium", "stiffness", "force", "equilibrium_rate", "stiffness_rate", "control_power", "residual", "cost", "cost_equilibrium", "cost_stiffness", "cost_control", "c0_1", "c0_2", "c0_3", "c1_1", "c1_2", "c1_3", "c2_1", "c2_2", "c2_3", "c3_1", "c3_2", "c3_3", "v_period", "v_a0", "v_a1", "v_a2", "v_a3", "v_a4", "v_a5", "v_a6", "v_a7", "v_a8", "v_a9", "v_a10", "v_a11", "v_a12", "v_a13", "v_a14", "v_a15", "v_a16", "v_a17", "v_a18", "v_a19", "v_a20", "v_b1", "v_b2", "v_b3", "v_b4", "v_b5", "v_b6", "v_b7", "v_b8", "v_b9", "v_b10", "v_b11", "v_b12", "v_b13", "v_b14", "v_b15", "v_b16", "v_b17", "v_b18", "v_b19", "v_b20"}
 /* 1 where the variable is an input (the master's value), by value reference. */
-#define VARIABLE_IS_INPUT_INIT {0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 1, 1, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0}
+#define VARIABLE_IS_INPUT_INIT {0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 1, 1, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0}
 /* 1 where the variable is a parameter, by value reference. */
-#define VARIABLE_IS_PARAMETER_INIT {1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1}
+#define VARIABLE_IS_PARAMETER_INIT {1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1}
+/* FMI 3: number of values of the variable with this value reference (1 a
+ * scalar, n an array of n elements, whose further elements are 0: they are
+ * FMI 2's scalars only), by value reference. */
+#define VARIABLE_FMI3_SIZE_INIT {1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 41, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0}
 
 #endif /* EMBODIED_ACTUATOR_CONTRACT_H */

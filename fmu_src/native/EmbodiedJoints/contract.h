@@ -7,7 +7,7 @@
 #define EMBODIED_JOINTS_CONTRACT_H
 
 #define MODEL_IDENTIFIER_STRING "EmbodiedJoints"
-#define MODEL_GUID "{7ef18059-4002-554a-880f-b7f35aa4ef34}"
+#define MODEL_GUID "{836ae7ba-f8db-5657-b102-6d39f07ae788}"
 
 /* DefaultExperiment of modelDescription.xml. */
 #define DEFAULT_START_TIME 0.0
@@ -70,5 +70,9 @@ typedef enum {
 #define VARIABLE_IS_INPUT_INIT {0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 1, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0}
 /* 1 where the variable is a parameter, by value reference. */
 #define VARIABLE_IS_PARAMETER_INIT {0, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0}
+/* FMI 3: number of values of the variable with this value reference (1 a
+ * scalar, n an array of n elements, whose further elements are 0: they are
+ * FMI 2's scalars only), by value reference. */
+#define VARIABLE_FMI3_SIZE_INIT {1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1}
 
 #endif /* EMBODIED_JOINTS_CONTRACT_H */

@@ -7,7 +7,7 @@
 #define EMBODIMENT_CONTROLLER_CONTRACT_H
 
 #define MODEL_IDENTIFIER_STRING "EmbodimentController"
-#define MODEL_GUID "{9d6ff50b-c879-597e-b709-b05c90667b0d}"
+#define MODEL_GUID "{8013952a-d2f3-5706-8764-2dfe2be75b65}"
 
 /* DefaultExperiment of modelDescription.xml. */
 #define DEFAULT_START_TIME 0.0
@@ -60,10 +60,57 @@ typedef enum {
     vr_c2_3 = 41, /* parameter Real [s/m4]: coefficient of x1^2 x2^3 in phi(x1, x2) = sum c_ij x1^i x2^j (c2 is c2_0; velocity terms of a limit cycle) */
     vr_c3_1 = 42, /* parameter Real [1/(m3.s)]: coefficient of x1^3 x2^1 in phi(x1, x2) = sum c_ij x1^i x2^j (c3 is c3_0; velocity terms of a limit cycle) */
     vr_c3_2 = 43, /* parameter Real [1/m4]: coefficient of x1^3 x2^2 in phi(x1, x2) = sum c_ij x1^i x2^j (c3 is c3_0; velocity terms of a limit cycle) */
-    vr_c3_3 = 44 /* parameter Real [s/m5]: coefficient of x1^3 x2^3 in phi(x1, x2) = sum c_ij x1^i x2^j (c3 is c3_0; velocity terms of a limit cycle) */
+    vr_c3_3 = 44, /* parameter Real [s/m5]: coefficient of x1^3 x2^3 in phi(x1, x2) = sum c_ij x1^i x2^j (c3 is c3_0; velocity terms of a limit cycle) */
+    vr_v_period = 45, /* parameter Real [s]: period P of the null-space input v(theta), theta = 2 pi t / P; 0 = no input (v = 0, the paper's law) */
+    vr_v_a0 = 46, /* parameter Real: element 0 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_a1 = 47, /* parameter Real: element 1 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_a2 = 48, /* parameter Real: element 2 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_a3 = 49, /* parameter Real: element 3 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_a4 = 50, /* parameter Real: element 4 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_a5 = 51, /* parameter Real: element 5 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_a6 = 52, /* parameter Real: element 6 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_a7 = 53, /* parameter Real: element 7 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_a8 = 54, /* parameter Real: element 8 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_a9 = 55, /* parameter Real: element 9 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_a10 = 56, /* parameter Real: element 10 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_a11 = 57, /* parameter Real: element 11 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_a12 = 58, /* parameter Real: element 12 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_a13 = 59, /* parameter Real: element 13 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_a14 = 60, /* parameter Real: element 14 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_a15 = 61, /* parameter Real: element 15 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_a16 = 62, /* parameter Real: element 16 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_a17 = 63, /* parameter Real: element 17 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_a18 = 64, /* parameter Real: element 18 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_a19 = 65, /* parameter Real: element 19 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_a20 = 66, /* parameter Real: element 20 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_b1 = 67, /* parameter Real: element 21 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_b2 = 68, /* parameter Real: element 22 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_b3 = 69, /* parameter Real: element 23 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_b4 = 70, /* parameter Real: element 24 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_b5 = 71, /* parameter Real: element 25 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_b6 = 72, /* parameter Real: element 26 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_b7 = 73, /* parameter Real: element 27 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_b8 = 74, /* parameter Real: element 28 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_b9 = 75, /* parameter Real: element 29 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_b10 = 76, /* parameter Real: element 30 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_b11 = 77, /* parameter Real: element 31 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_b12 = 78, /* parameter Real: element 32 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_b13 = 79, /* parameter Real: element 33 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_b14 = 80, /* parameter Real: element 34 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_b15 = 81, /* parameter Real: element 35 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_b16 = 82, /* parameter Real: element 36 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_b17 = 83, /* parameter Real: element 37 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_b18 = 84, /* parameter Real: element 38 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_b19 = 85, /* parameter Real: element 39 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_v_b20 = 86, /* parameter Real: element 40 of the FMI 3 array v_coefficients: Fourier coefficients a0, a1 ... a20, b1 ... b20 of the null-space input v = a0 + sum_k a_k cos(k theta) + b_k sin(k theta) [sqrt(J)], added to the law along the W-unit null direction n of A (u = u0 + n v, u^T W u = u0^T W u0 + v^2) */
+    vr_hold_start = 87 /* parameter Real [s]: with hold_compensation, the hold the law is compensated for at the first communication step (later steps use the step just taken); a master sets its step size here (0: the plain law u(x) at the first step, first order there) */
 } ValueReference;
 
-#define N_VARIABLES 45
+#define N_VARIABLES 88
+
+/* Arrays: the first element's value reference (the FMI 3 array's) and the size. */
+#define vr_v_coefficients vr_v_a0
+#define SIZE_v_coefficients 41
 
 /* Start values. */
 #define START_mass 1.0
@@ -104,6 +151,49 @@ typedef enum {
 #define START_c3_1 0.0
 #define START_c3_2 0.0
 #define START_c3_3 0.0
+#define START_v_period 0.0
+#define START_v_a0 0.0
+#define START_v_a1 0.0
+#define START_v_a2 0.0
+#define START_v_a3 0.0
+#define START_v_a4 0.0
+#define START_v_a5 0.0
+#define START_v_a6 0.0
+#define START_v_a7 0.0
+#define START_v_a8 0.0
+#define START_v_a9 0.0
+#define START_v_a10 0.0
+#define START_v_a11 0.0
+#define START_v_a12 0.0
+#define START_v_a13 0.0
+#define START_v_a14 0.0
+#define START_v_a15 0.0
+#define START_v_a16 0.0
+#define START_v_a17 0.0
+#define START_v_a18 0.0
+#define START_v_a19 0.0
+#define START_v_a20 0.0
+#define START_v_b1 0.0
+#define START_v_b2 0.0
+#define START_v_b3 0.0
+#define START_v_b4 0.0
+#define START_v_b5 0.0
+#define START_v_b6 0.0
+#define START_v_b7 0.0
+#define START_v_b8 0.0
+#define START_v_b9 0.0
+#define START_v_b10 0.0
+#define START_v_b11 0.0
+#define START_v_b12 0.0
+#define START_v_b13 0.0
+#define START_v_b14 0.0
+#define START_v_b15 0.0
+#define START_v_b16 0.0
+#define START_v_b17 0.0
+#define START_v_b18 0.0
+#define START_v_b19 0.0
+#define START_v_b20 0.0
+#define START_hold_start 0.0
 
 /* Model Exchange: the continuous states in state-vector order, and
  * the value references of their derivatives der(<state>):
@@ -111,13 +201,17 @@ typedef enum {
  * FMI 3's time at N_VARIABLES). */
 #define N_STATES 3
 #define STATE_VR_INIT {vr_cost_equilibrium, vr_cost_stiffness, vr_cost_control}
-#define DERIVATIVE_VR0 46
+#define DERIVATIVE_VR0 89
 
 /* Variable names by value reference, as an array initialiser. */
-#define VARIABLE_NAMES_INIT {"mass", "c0", "c1", "c2", "c3", "c4", "c5", "c6", "c7", "W11", "W12", "W22", "lambda", "fixed_stiffness", "weight_equilibrium", "weight_stiffness", "weight_control", "equilibrium_start", "stiffness_start", "position", "velocity", "equilibrium", "stiffness", "equilibrium_rate", "stiffness_rate", "residual", "cost", "cost_equilibrium", "cost_stiffness", "cost_control", "hold_compensation", "position_start", "velocity_start", "c0_1", "c0_2", "c0_3", "c1_1", "c1_2", "c1_3", "c2_1", "c2_2", "c2_3", "c3_1", "c3_2", "c3_3"}
+#define VARIABLE_NAMES_INIT {"mass", "c0", "c1", "c2", "c3", "c4", "c5", "c6", "c7", "W11", "W12", "W22", "lambda", "fixed_stiffness", "weight_equilibrium", "weight_stiffness", "weight_control", "equilibrium_start", "stiffness_start", "position", "velocity", "equilibrium", "stiffness", "equilibrium_rate", "stiffness_rate", "residual", "cost", "cost_equilibrium", "cost_stiffness", "cost_control", "hold_compensation", "position_start", "velocity_start", "c0_1", "c0_2", "c0_3", "c1_1", "c1_2", "c1_3", "c2_1", "c2_2", "c2_3", "c3_1", "c3_2", "c3_3", "v_period", "v_a0", "v_a1", "v_a2", "v_a3", "v_a4", "v_a5", "v_a6", "v_a7", "v_a8", "v_a9", "v_a10", "v_a11", "v_a12", "v_a13", "v_a14", "v_a15", "v_a16", "v_a17", "v_a18", "v_a19", "v_a20", "v_b1", "v_b2", "v_b3", "v_b4", "v_b5", "v_b6", "v_b7", "v_b8", "v_b9", "v_b10", "v_b11", "v_b12", "v_b13", "v_b14", "v_b15", "v_b16", "v_b17", "v_b18", "v_b19", "v_b20", "hold_start"}
 /* 1 where the variable is an input (the master's value), by value reference. */
-#define VARIABLE_IS_INPUT_INIT {0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 1, 1, 1, 1, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0}
+#define VARIABLE_IS_INPUT_INIT {0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 1, 1, 1, 1, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0}
 /* 1 where the variable is a parameter, by value reference. */
-#define VARIABLE_IS_PARAMETER_INIT {1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1}
+#define VARIABLE_IS_PARAMETER_INIT {1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1}
+/* FMI 3: number of values of the variable with this value reference (1 a
+ * scalar, n an array of n elements, whose further elements are 0: they are
+ * FMI 2's scalars only), by value reference. */
+#define VARIABLE_FMI3_SIZE_INIT {1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 41, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 1}
 
 #endif /* EMBODIMENT_CONTROLLER_CONTRACT_H */

@@ -11,6 +11,8 @@
  * the state of the latest step with the control held over it (one RK4 step of
  * eq. 10, vsa_actuator_step).  With hold_compensation (default) u is the law at
  * the estimate predicted half a communication step ahead (vsa_held_control).
+ * Before the first step the hold is hold_start (0 by default: the plain law there); a
+ * master that sets its communication step there makes the first step second order too.
  * fmi2DoStep(t, h) advances the cost integrals by their exact integrals over the step
  * along the prediction from the estimate with u held (vsa_held_cost_integrals: x3 and x4
  * are linear in time then), which makes J second order in h.
@@ -22,6 +24,10 @@
  * master that sets every connector to 0) is replaced by the start values
  * (position_start, velocity_start, equilibrium_start, stiffness_start) with a
  * warning.
+ *
+ * The law carries the periodic null-space input v(t) of null_input_parameters.h (v = 0
+ * by default): u = u0 + n v with v at the controller's time t, and with hold compensation
+ * the law at the mid-step prediction takes v(t + h/2) (vsa_held_control_with_null_input).
  *
  * Model Exchange: the states are the cost integrals, and their derivatives the cost
  * integrands (vsa_cost_terms) at the inputs under the plain law there (no hold: u is
@@ -36,6 +42,7 @@
 
 #include "fmu.h"
 #include "law_parameters.h"
+#include "null_input_parameters.h"
 #include "vsa_equations.h"
 
 static const char *const NAMES[N_VARIABLES] = VARIABLE_NAMES_INIT;
@@ -44,6 +51,7 @@ static const char *const STATE_NAMES[4] = {"position", "velocity", "equilibrium"
 void model_set_start_values(ModelData *d) {
     int i;
     law_parameters_start(d);
+    null_input_start(d);
     d->lambda = START_lambda;
     d->fixed_stiffness = START_fixed_stiffness;
     d->equilibrium_start = START_equilibrium_start;
@@ -60,20 +68,23 @@ void model_set_start_values(ModelData *d) {
     d->warned = 0;
     for (i = 0; i < 3; i++) d->integral[i] = 0.0;
     d->hold_compensation = START_hold_compensation;
+    d->hold_start = START_hold_start;
     d->last_step = 0.0;
 }
 
-/* u of the configured law at the state xe, for holding over the next step. */
-static void control_at(const ModelData *d, const double xe[4], double u[2]) {
-    vsa_held_control(d->mass, d->c, N_COEFFICIENTS, N_PHI_POWERS, d->W11, d->W12, d->W22,
-                     d->lambda, d->fixed_stiffness, d->hold_compensation ? d->last_step : 0.0,
-                     xe[0], xe[1], xe[2], xe[3], u);
+/* u of the configured law at the state xe and time t, for holding over the next step. */
+static void control_at(const ModelData *d, const double xe[4], double t, double u[2]) {
+    double hold = d->hold_compensation ? d->last_step : 0.0;
+    vsa_held_control_with_null_input(d->mass, d->c, N_COEFFICIENTS, N_PHI_POWERS, d->W11,
+                                     d->W12, d->W22, d->lambda, d->fixed_stiffness, hold, null_input_at(d, t),
+                                     null_input_at(d, t + 0.5 * hold), xe[0], xe[1], xe[2],
+                                     xe[3], u);
 }
 
 /* Why the state xe admits no control (written into why), or 0 if it does, with the
  * control u there (the law is evaluated once, for the check and the output alike). */
-static int degenerate(const ModelData *d, const double xe[4], double u[2], char *why,
-                      size_t n) {
+static int degenerate(const ModelData *d, const double xe[4], double t, double u[2],
+                      char *why, size_t n) {
     int i;
     for (i = 0; i < 4; i++) {
         if (!isfinite(xe[i])) {
@@ -91,7 +102,7 @@ static int degenerate(const ModelData *d, const double xe[4], double u[2], char 
                  "whatever its stiffness", xe[0]);
         return 1;
     }
-    control_at(d, xe, u);
+    control_at(d, xe, t, u);
     if (!(isfinite(u[0]) && isfinite(u[1]))) {
         snprintf(why, n, "A W^-1 A^T is singular at x = (%g, %g, %g, %g)", xe[0], xe[1],
                  xe[2], xe[3]);
@@ -111,7 +122,7 @@ static void current_state(FmuInstance *inst, double xe[4]) {
         return;
     }
     for (i = 0; i < 4; i++) xe[i] = d->x[i];
-    if (!d->started && degenerate(d, xe, u, why, sizeof why)) {
+    if (!d->started && degenerate(d, xe, inst->time, u, why, sizeof why)) {
         xe[0] = d->position_start;
         xe[1] = d->velocity_start;
         xe[2] = d->equilibrium_start;
@@ -130,12 +141,16 @@ static void control(FmuInstance *inst, double u[2]) {
     double xe[4];
     char why[160];
     current_state(inst, xe);
-    if (degenerate(&inst->data, xe, u, why, sizeof why)) u[0] = u[1] = 0.0;
+    if (degenerate(&inst->data, xe, inst->time, u, why, sizeof why)) u[0] = u[1] = 0.0;
 }
 
 fmi2Status model_exit_initialization_mode(FmuInstance *inst) {
     ModelData *d = &inst->data;
     if (law_parameters_check(inst) != fmi2OK) return fmi2Error;
+    if (null_input_check(inst, NAMES, d->fixed_stiffness) != fmi2OK) return fmi2Error;
+    if (!(d->hold_start >= 0.0) || !isfinite(d->hold_start))
+        return fmu_model_error(inst, "hold_start = %g must be a finite number >= 0 [s]",
+                               d->hold_start);
     if (!(d->stiffness_start > 0.0)) {
         return fmu_model_error(inst, "stiffness_start = %g must be > 0", d->stiffness_start);
     }
@@ -148,6 +163,7 @@ fmi2Status model_exit_initialization_mode(FmuInstance *inst) {
     /* Model Exchange takes no steps: after initialisation the inputs are the plant state */
     d->started = inst->model_exchange;
     d->warned = 0;
+    d->last_step = d->hold_start; /* the hold of the first step, as the master announced */
     return fmi2OK;
 }
 
@@ -158,7 +174,7 @@ fmi2Status model_derivatives(FmuInstance *inst, double dx[N_STATES]) {
     double xe[4], u[2];
     char why[160];
     current_state(inst, xe);
-    if (degenerate(d, xe, u, why, sizeof why)) {
+    if (degenerate(d, xe, inst->time, u, why, sizeof why)) {
         fmu_log(inst, fmi2Discard, FmuLogStatusWarning, "input state at t = %.10g: %s",
                 inst->time, why);
         return fmi2Discard;
@@ -174,7 +190,7 @@ fmi2Status model_do_step(FmuInstance *inst, double t, double h) {
     char why[160];
     int i;
     current_state(inst, xe);
-    if (degenerate(d, xe, u, why, sizeof why)) {
+    if (degenerate(d, xe, t, u, why, sizeof why)) {
         fmu_log(inst, fmi2Error, FmuLogStatusError, "%s state at t = %.10g: %s",
                 d->fresh ? "input" : "predicted", t, why);
         return fmi2Discard;
@@ -200,6 +216,7 @@ static double *own_parameter(ModelData *d, fmi2ValueReference vr) {
         case vr_stiffness_start: return &d->stiffness_start;
         case vr_position_start: return &d->position_start;
         case vr_velocity_start: return &d->velocity_start;
+        case vr_hold_start: return &d->hold_start;
         default: return NULL;
     }
 }
@@ -209,6 +226,7 @@ fmi2Status model_get_real(FmuInstance *inst, fmi2ValueReference vr, fmi2Real *va
     const double *slot = law_parameter(d, vr);
     double u[2], xe[4];
     if (!slot) slot = own_parameter(d, vr);
+    if (!slot) slot = null_input_parameter(d, vr);
     if (slot) {
         *value = *slot;
         return fmi2OK;
@@ -242,7 +260,10 @@ fmi2Status model_set_real(FmuInstance *inst, fmi2ValueReference vr, fmi2Real v) 
     double *slot = law_parameter(d, vr);
     if (slot) return fmu_set_parameter(inst, NAMES[vr], slot, v, law_is_weight(vr));
     slot = own_parameter(d, vr);
-    if (slot) return fmu_set_parameter(inst, NAMES[vr], slot, v, vr == vr_lambda);
+    if (slot)
+        return fmu_set_parameter(inst, NAMES[vr], slot, v, vr == vr_lambda || vr == vr_hold_start);
+    slot = null_input_parameter(d, vr);
+    if (slot) return fmu_set_parameter(inst, NAMES[vr], slot, v, vr == vr_v_period);
     switch ((ValueReference)vr) {
         case vr_position: case vr_velocity: case vr_equilibrium: case vr_stiffness:
             /* any value is accepted; a degenerate state is reported by fmi2DoStep */
