@@ -14,7 +14,9 @@
 
 #include "vsa_equations.h"
 
+#ifndef NY_MAX  /* joints_loop.c includes this file with a larger state */
 #define NY_MAX 7                              /* largest state: x1..x4 and three integrals */
+#endif
 #define NY_LOOP 7                             /* the closed loop's state */
 
 #include "dop853.h"

@@ -21,19 +21,23 @@ writes them (:func:`write_generated`) and a test fails when one is stale
 from __future__ import annotations
 
 import hashlib
+import itertools
 import json
 import re
 import uuid
 from collections.abc import Sequence
+from dataclasses import replace
 from pathlib import Path
 from xml.sax.saxutils import escape, quoteattr
 
 from .._paths import PACKAGED_CONTRACTS, PROJECT_ROOT, source_root
 from ..contract import (
+    ARRAY_FOLDER,
     ModelContract,
     Variable,
     contracts_json,
     parse_contract,
+    structural_sizes,
 )
 from ..errors import ProblemError
 from ..fmus import KINDS  # each kind gets its own generationTool, capabilities, GUID
@@ -81,7 +85,7 @@ def contract_digest(c: ModelContract) -> str:
     """SHA-256 of everything the contract states (resolved starts included)."""
     payload = json.dumps({"model": [c.name, c.description, c.author, c.version, c.license],
                           "experiment": [c.start_time, c.stop_time, c.step_size],
-                          "variables": [{k: x for k, x in v.__dict__.items()
+                          "variables": [{k: x for k, x in v.fields().items()
                                          if k != "derivative"} for v in c.variables],
                           **({} if c.model_exchange is None
                              else {"model_exchange": c.model_exchange.__dict__})},
@@ -128,14 +132,51 @@ _KIND_ATTRIBUTES = {
 def _attributes(v: Variable, with_unit: bool) -> tuple[str, str]:
     """The attributes of ``v`` as FMI 2.0 and 3.0 both write them: (name, valueReference,
     causality, variability, initial; unit if ``with_unit`` and start)."""
-    initial = {"parameter": ' initial="exact"', "output": ' initial="calculated"'}.get(
-        v.causality, "")
+    initial = {"parameter": ' initial="exact"', "output": ' initial="calculated"',
+               "structuralParameter": ' initial="exact"'}.get(v.causality, "")
     head = (f'name={quoteattr(v.name)} valueReference="{v.value_reference}" '
             f'causality="{v.causality}" variability="{v.variability}"{initial}')
     value = f" unit={quoteattr(v.unit)}" if v.unit and with_unit else ""
     if v.start is not None and v.causality != "output":
-        value += f' start="{_number(v.start)}"'
+        starts = v.start if isinstance(v.start, tuple) else (v.start,)
+        text = " ".join(str(int(e)) if v.type == "UInt64" else _number(e) for e in starts)
+        value += f' start="{text}"'
     return head, value
+
+
+#: Value references of the FMI 2 scalars of an array: element k (row-major) of the array
+#: with value reference v has v + k * ELEMENT_STRIDE (k = 0 is the array's own reference).
+ELEMENT_STRIDE = 1 << 16
+
+
+def scalar_variables(c: ModelContract) -> tuple[list[Variable], dict[str, list[str]]]:
+    """The variables of the FMI 2 build of ``c`` and {contract name: its scalars' names}.
+
+    A scalar is itself; an array is written out at the structural parameters' starts
+    (:func:`vsa_embody.contract.structural_sizes`) as ``name[i]`` / ``name[i,j,...]``
+    (1-based, as FMI's structured names write them; the description keeps the flat naming
+    convention, whose names are any strings), element k (row-major) with value reference
+    ``v + k * ELEMENT_STRIDE``; structural parameters are FMI 3 only and left out."""
+    sizes = structural_sizes(c)
+    out: list[Variable] = []
+    elements: dict[str, list[str]] = {}
+    for v in c.variables:
+        if v.causality == "structuralParameter":
+            elements[v.name] = []
+            continue
+        if not v.dimensions:
+            out.append(v)
+            elements[v.name] = [v.name]
+            continue
+        names = []
+        for k, idx in enumerate(itertools.product(*(range(d) for d in v.shape(sizes)))):
+            name = f"{v.name}[{','.join(str(i + 1) for i in idx)}]"
+            out.append(replace(v, name=name, dimensions=None,
+                               value_reference=v.value_reference + k * ELEMENT_STRIDE,
+                               start=None if v.start is None else v.start[k]))
+            names.append(name)
+        elements[v.name] = names
+    return out, elements
 
 
 def _variable_xml(v: Variable, index: int, state_index: int | None = None) -> str:
@@ -205,7 +246,8 @@ def model_description(c: ModelContract, kind: str,
         raise ProblemError(f"unknown FMU kind {kind!r}; choose one of {', '.join(KINDS)}")
     tool, cosim, categories = _KIND_ATTRIBUTES[kind]
     derivatives = c.derivatives() if has_model_exchange(c, kind) else ()
-    index = {v.name: i + 1 for i, v in enumerate(c.variables + derivatives)}
+    variables, elements = scalar_variables(c)
+    index = {v.name: i + 1 for i, v in enumerate((*variables, *derivatives))}
     units = sorted({v.unit for v in c.variables + derivatives if v.unit})
     lines = ['<?xml version="1.0" encoding="UTF-8"?>',
              f"<!-- {c.name}, {kind}: generated from fmu_src/contract/{c.name}.toml by "
@@ -225,15 +267,19 @@ def model_description(c: ModelContract, kind: str,
         lines += _interface_xml("ModelExchange", c, _FMI2_ME, source_files) + [""]
     lines += _interface_xml("CoSimulation", c, cosim, source_files)
     lines += _units_categories_experiment(c, units, categories)
-    lines += [_variable_xml(v, i + 1) for i, v in enumerate(c.variables)]
-    lines += [_variable_xml(v, len(c.variables) + k + 1, index[v.derivative])
+    lines += [_variable_xml(v, i + 1) for i, v in enumerate(variables)]
+    lines += [_variable_xml(v, len(variables) + k + 1, index[v.derivative])
               for k, v in enumerate(derivatives)]
     lines += ["  </ModelVariables>", "", "  <ModelStructure>"]
-    outputs = [v for v in c.variables if v.causality == "output"]
+    outputs = [v for v in variables if v.causality == "output"]
+
+    def indices(names):
+        return " ".join(str(index[e]) for d in names for e in elements.get(d, [d]))
+
     if outputs:
         lines.append("    <Outputs>")
         for v in outputs:
-            deps = _dependencies(v.depends or (), index)
+            deps = indices(v.depends or ())
             lines.append(f'      <Unknown index="{index[v.name]}" dependencies="{deps}"/>')
         lines.append("    </Outputs>")
     if derivatives:
@@ -246,7 +292,7 @@ def model_description(c: ModelContract, kind: str,
         lines.append("    <InitialUnknowns>")
         for v in outputs + list(derivatives):
             deps = ("" if v.initial_depends is None else ' dependencies="'
-                    + _dependencies(v.initial_depends, index) + '"')
+                    + indices(v.initial_depends) + '"')
             lines.append(f'      <Unknown index="{index[v.name]}"{deps}/>')
         lines.append("    </InitialUnknowns>")
     lines += ["  </ModelStructure>", "", "</fmiModelDescription>", ""]
@@ -291,7 +337,12 @@ def c_header(c: ModelContract) -> str:
         lines.append("")
     lines.append("/* Start values. */")
     for v in c.variables:
-        if v.start is not None:
+        if isinstance(v.start, tuple):  # an array at the structural parameters' starts
+            values = ", ".join(repr(float(e)) for e in v.start)
+            lines.append(f"#define START_{v.name}_INIT {{{values}}}")
+        elif v.type == "UInt64" and v.start is not None:
+            lines.append(f"#define START_{v.name} {int(v.start)}")
+        elif v.start is not None:
             value = ("1" if v.start else "0") if isinstance(v.start, bool) else repr(
                 float(v.start))
             lines.append(f"#define START_{v.name} {value}")
@@ -355,11 +406,14 @@ def variables_table(c: ModelContract) -> str:
              "|---|---|---|---|---|---|---|"]
     for v in c.variables + c.derivatives():
         start = None if v.causality == "output" else v.start
+        if isinstance(start, tuple):  # an array: its start at the structural parameters'
+            start = " ".join(f"{e:.10g}" for e in start)
+        elif start is not None and not isinstance(start, bool):
+            start = f"{start:.10g}"
+        shape = f" [{', '.join(str(d) for d in v.dimensions)}]" if v.dimensions else ""
         lines.append("| " + " | ".join([
-            f"`{v.name}`", v.causality, v.variability, v.type, _cell(v.unit),
-            _cell(None if start is None else (start if isinstance(start, bool)
-                                               else f"{start:.10g}")),
-            _cell(v.description)]) + " |")
+            f"`{v.name}`{shape}", v.causality, v.variability, v.type, _cell(v.unit),
+            _cell(start), _cell(v.description)]) + " |")
     return "\n".join(lines)
 
 
@@ -373,6 +427,12 @@ def model_summary(c: ModelContract) -> str:
     kinds += " only" if len(c.build.kinds) == 1 else ""
     fmi3 = ("; also FMI 3.0 co-simulation, native C (`models/native3/`)."
             if 3 in c.build.fmi else ".")
+    sizes = structural_sizes(c)
+    if sizes:  # FMI 3 arrays sized by structural parameters, FMI 2 scalars at their starts
+        at = ", ".join(f"{k} = {v}" for k, v in sizes.items())
+        fmi3 += (" FMI 3.0 arrays of the dimensions in brackets (structural parameters "
+                 f"{', '.join(f'`{k}`' for k in sizes)}); the FMI 2.0 build writes each "
+                 f"element as a scalar `name[i,j]` at {at}.")
     me = c.model_exchange
     if me is not None and "native" in c.build.kinds:
         fmi3 += (" The native FMUs also hold Model Exchange (FMI 2.0 and 3.0), states "
@@ -408,10 +468,13 @@ def generated_files(root: str | Path | None = None) -> dict[Path, str]:
     root = Path(root) if root is not None else source_root()
     contracts = [parse_contract(path)
                  for path in sorted((root / "fmu_src" / "contract").glob("*.toml"))]
+    arrays = [parse_contract(path) for path in
+              sorted((root / "fmu_src" / "contract" / ARRAY_FOLDER).glob("*.toml"))]
     files: dict[Path, str] = {}
-    for c in contracts:
+    for c in (*contracts, *arrays):
         files[root / "fmu_src" / "native" / c.name / "contract.h"] = c_header(c)
-    blocks = {c.name: f"{model_summary(c)}\n\n{variables_table(c)}" for c in contracts}
+    blocks = {c.name: f"{model_summary(c)}\n\n{variables_table(c)}"
+              for c in (*contracts, *arrays)}
     for doc in DOC_FILES:
         path = root / doc
         files[path] = replace_blocks(path.read_text(encoding="utf-8"), blocks, str(path))
@@ -454,7 +517,8 @@ def write_generated(root: str | Path | None = None) -> list[Path]:
 # --- FMI 3.0 modelDescription.xml ------------------------------------------------------
 
 #: FMI 3 type element of each contract type.
-_FMI3_TYPES = {"Real": "Float64", "Boolean": "Boolean", "Integer": "Int32", "String": "String"}
+_FMI3_TYPES = {"Real": "Float64", "Boolean": "Boolean", "Integer": "Int32", "String": "String",
+               "UInt64": "UInt64"}
 
 _FMI3_COSIM = {"needsExecutionTool": "false", "canHandleVariableCommunicationStepSize": "true",
                "canBeInstantiatedOnlyOncePerProcess": "false", "canGetAndSetFMUState": "true",
@@ -486,11 +550,20 @@ def fmi3_sizes(c: ModelContract) -> list[int]:
     return sizes
 
 
-def _variable_xml3(v: Variable, state_vr: int | None = None) -> str:
+def _variable_xml3(v: Variable, vr: dict[str, int] | None = None,
+                   state_vr: int | None = None) -> str:
+    """One FMI 3 variable; an array's ``<Dimension>`` elements name the structural
+    parameters by value reference (``vr``) or state a fixed size; a derivative names its
+    state's value reference (``state_vr``)."""
     head, value = _attributes(v, with_unit=v.type == "Real")
     if state_vr is not None:
         value += f' derivative="{state_vr}"'
-    return f"    <{_FMI3_TYPES[v.type]} {head}{value} description={quoteattr(v.description)}/>"
+    text = f"    <{_FMI3_TYPES[v.type]} {head}{value} description={quoteattr(v.description)}"
+    if not v.dimensions:
+        return text + "/>"
+    dims = "".join(f'<Dimension valueReference="{vr[d]}"/>' if isinstance(d, str)
+                   else f'<Dimension start="{d}"/>' for d in v.dimensions)
+    return f"{text}>{dims}</{_FMI3_TYPES[v.type]}>"
 
 
 def _array_xml3(elements: list[Variable]) -> str:
@@ -512,9 +585,10 @@ def _array_xml3(elements: list[Variable]) -> str:
 def _variables_xml3(c: ModelContract) -> list[str]:
     """The FMI 3 ModelVariables: scalars as they are, each array's elements as one."""
     lines: list[str] = []
+    vr = {v.name: v.value_reference for v in c.variables}  # the structural parameters'
     for i, (v, n) in enumerate(zip(c.variables, fmi3_sizes(c), strict=True)):
         if v.array is None:
-            lines.append(_variable_xml3(v))
+            lines.append(_variable_xml3(v, vr))
         elif n:
             lines.append(_array_xml3(list(c.variables[i:i + n])))
     return lines
@@ -556,7 +630,7 @@ def model_description_fmi3(c: ModelContract) -> str:
     lines += [f'    <Float64 name="time" valueReference="{len(c.variables)}" '
               'causality="independent" variability="continuous" unit="s" '
               'description="simulation time (FMI 3 independent variable)"/>']
-    lines += [_variable_xml3(v, vr[v.derivative]) for v in derivatives]
+    lines += [_variable_xml3(v, state_vr=vr[v.derivative]) for v in derivatives]
     lines += ["  </ModelVariables>", "", "  <ModelStructure>"]
     outputs = [v for v in c.variables if v.causality == "output"]
     for v in outputs:

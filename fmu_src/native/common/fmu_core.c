@@ -72,6 +72,7 @@ static const char *phase_name(FmuPhase phase) {
         case FmuError: return "error";
         case FmuEventMode: return "event mode";
         case FmuContinuousTimeMode: return "continuous-time mode";
+        case FmuConfigurationMode: return "configuration mode";
     }
     return "unknown";
 }

@@ -86,6 +86,9 @@ def evaluate_chunk(points: list[dict]) -> list[dict]:
     """The rows of a chunk of points (one Dask task), in order.  The wall and CPU time
     of the chunk is shared equally among its points (``seconds``, ``cpu_seconds``)."""
     from ...search.lockstep import Job, optimize_many
+    from . import joints
+    if points and joints.is_joints(points[0]["settings"]):  # an n-joint sweep: its stages
+        return [joints.evaluate_point(p) for p in points]
     t0, c0 = time.perf_counter(), time.process_time()
     worker = f"{socket.gethostname()}:{os.getpid()}"
     rows = [empty_row(p) for p in points]
