@@ -6,11 +6,11 @@ with the compiler replaced by a stub, so it costs no compile.  The real cross co
 are those that run or are inspected here, through a compile cache kept between sessions
 (:data:`CROSS_CACHE`):
 
-- the FMI 2 binaries of every native FMU for Windows and for Linux aarch64: the C host
-  (host.c) built with mingw-w64 runs the DLLs under wine, built with aarch64-linux-gnu-gcc
-  it runs the aarch64 libraries under qemu-user, and both give the numbers the x86_64
-  Linux host gives to 1e-12 (they give them to the last digit) in the three runs of
-  :data:`RUNS`;
+- the FMI 2 and FMI 3 binaries of every native FMU for Windows and for Linux aarch64:
+  the C hosts (host.c for FMI 2, host3.c for FMI 3) built with mingw-w64 run the DLLs
+  under wine, built with aarch64-linux-gnu-gcc they run the aarch64 libraries under
+  qemu-user, and both give the numbers the x86_64 Linux host gives to 1e-12 (they give
+  them to the last digit) in the three runs of :data:`RUNS`;
 - the macOS libraries of EmbodiedActuator (FMI 2 and FMI 3; the FMI layer and the
   link flags are the same for every model), which cannot run here: their Mach-O headers,
   their exports (every function the FMI standard requires) and the libraries they link
@@ -45,6 +45,8 @@ from vsa_embody.fmubuild.platforms import BY_NAME, PLATFORMS, Target, resolve
 pytestmark = pytest.mark.subprocess
 
 HOST_SOURCE = Path(__file__).with_name("host.c")
+#: The FMI 3 twin of host.c (the closed loop and --alone runs).
+HOST3_SOURCE = Path(__file__).with_name("host3.c")
 HOST_FLAGS = ("-std=c99", "-O2", "-Wall", "-Wextra", "-Werror", "-Wpedantic")
 #: (the FMU folders, the arguments of host.c after them): the paper's loop with each plant
 #: (2000 steps of 1e-3 s) and the one-block loop alone (200 steps of 0.01 s), 2 s each.
@@ -72,9 +74,9 @@ INSPECTED = "EmbodiedActuator"
 
 @pytest.fixture(scope="module")
 def cross(models: Path, tmp_path_factory: pytest.TempPathFactory):
-    """(root, {skipped platform: why}): the FMI 2 FMUs in root/native with the binaries of
-    :data:`RUN_PLATFORMS` (and :data:`MACOS` for :data:`INSPECTED`), and INSPECTED's FMI 3
-    FMU in root/native3 with MACOS, each where its toolchain is present."""
+    """(root, {skipped platform: why}): the FMI 2 FMUs in root/native and the FMI 3 FMUs in
+    root/native3 with the binaries of :data:`RUN_PLATFORMS` (and :data:`MACOS` for
+    :data:`INSPECTED`), each where its toolchain is present."""
     targets, skipped = resolve(["all"])
     chosen = {t.name: t for t in targets}
     root = tmp_path_factory.mktemp("cross")
@@ -83,12 +85,11 @@ def cross(models: Path, tmp_path_factory: pytest.TempPathFactory):
     def pick(names):
         return [chosen[n] for n in names if n in chosen]
 
-    jobs = [partial(build_native_fmu, m, root / "native", cache=cache,
+    jobs = [partial(build, m, root / folder, cache=cache,
                     targets=pick(RUN_PLATFORMS + (MACOS if m == INSPECTED else ())))
-            for m in model_names("native", fmi=2)]
-    if pick(MACOS):
-        jobs.append(partial(build_native3_fmu, INSPECTED, root / "native3", cache=cache,
-                            targets=pick(MACOS)))
+            for fmi, build, folder in ((2, build_native_fmu, "native"),
+                                       (3, build_native3_fmu, "native3"))
+            for m in model_names("native", fmi=fmi)]
     run_jobs(jobs)
     return root, skipped
 
@@ -184,9 +185,13 @@ def test_macos_binaries_export_the_standard_and_link_only_libsystem(cross, platf
             "_mh_dylib_header", "__dso_handle"}
 
 
-def _unzipped(cross, root: Path) -> dict[str, Path]:
+#: The FMU folder of the cross fixture and the C host source of each FMI version.
+HOSTS = {2: ("native", HOST_SOURCE), 3: ("native3", HOST3_SOURCE)}
+
+
+def _unzipped(cross, root: Path, fmi: int = 2) -> dict[str, Path]:
     dirs = {}
-    for fmu in (cross[0] / "native").glob("*.fmu"):
+    for fmu in (cross[0] / HOSTS[fmi][0]).glob("*.fmu"):
         dirs[fmu.stem] = root / fmu.stem
         with zipfile.ZipFile(fmu) as zf:
             zf.extractall(dirs[fmu.stem])
@@ -214,9 +219,12 @@ def _run(prefix: list[str], host: Path, dirs: dict[str, Path], env=None) -> dict
 
 @pytest.fixture(scope="module")
 def linux_results(cross, host: Path, tmp_path_factory) -> dict:
-    """What the x86_64 Linux host gives with the FMUs' linux64 binaries."""
-    dirs = _unzipped(cross, tmp_path_factory.mktemp("cross-linux"))
-    return _run([], host, dirs)
+    """{FMI version: what the x86_64 Linux host gives with the FMUs' x86_64 Linux
+    binaries}."""
+    root = tmp_path_factory.mktemp("cross-linux")
+    host3 = _compile("cc", root / "host3", "-ldl", fmi=3)
+    return {2: _run([], host, _unzipped(cross, root / "2")),
+            3: _run([], host3, _unzipped(cross, root / "3", fmi=3))}
 
 
 def _same(results: dict, reference: dict) -> None:
@@ -229,8 +237,8 @@ def _same(results: dict, reference: dict) -> None:
                 (run, key)
 
 
-def _compile(compiler: str, out: Path, *libs: str) -> Path:
-    proc = subprocess.run([compiler, *HOST_FLAGS, f"-I{fmi_headers_dir()}", str(HOST_SOURCE),
+def _compile(compiler: str, out: Path, *libs: str, fmi: int = 2) -> Path:
+    proc = subprocess.run([compiler, *HOST_FLAGS, f"-I{fmi_headers_dir()}", str(HOSTS[fmi][1]),
                            "-o", str(out), *libs, "-lm"], capture_output=True, text=True)
     assert proc.returncode == 0, proc.stdout + proc.stderr
     return out
@@ -241,24 +249,26 @@ def _wine() -> str | None:
         "/usr/lib/wine/wine64" if Path("/usr/lib/wine/wine64").is_file() else None)
 
 
-def test_windows_binaries_under_wine_give_the_linux_numbers(cross, linux_results,
+@pytest.mark.parametrize("fmi", [2, 3])
+def test_windows_binaries_under_wine_give_the_linux_numbers(cross, linux_results, fmi: int,
                                                             tmp_path: Path) -> None:
     _need(cross, "x86_64-windows")
     wine = _wine()
     if wine is None:
         pytest.skip("wine64 not installed (build_scripts/install_system_deps.sh)")
-    host = _compile("x86_64-w64-mingw32-gcc", tmp_path / "host.exe")
+    host = _compile("x86_64-w64-mingw32-gcc", tmp_path / "host.exe", fmi=fmi)
     env = dict(os.environ, WINEPREFIX=str(WINE_PREFIX), WINEDEBUG="-all")
     WINE_PREFIX.mkdir(parents=True, exist_ok=True)
-    _same(_run([wine], host, _unzipped(cross, tmp_path), env=env), linux_results)
+    _same(_run([wine], host, _unzipped(cross, tmp_path, fmi), env=env), linux_results[fmi])
 
 
-def test_aarch64_binaries_under_qemu_give_the_linux_numbers(cross, linux_results,
+@pytest.mark.parametrize("fmi", [2, 3])
+def test_aarch64_binaries_under_qemu_give_the_linux_numbers(cross, linux_results, fmi: int,
                                                             tmp_path: Path) -> None:
     _need(cross, "aarch64-linux")
     sysroot = Path("/usr/aarch64-linux-gnu")
     if shutil.which("qemu-aarch64") is None or not (sysroot / "lib").is_dir():
         pytest.skip("qemu-user or the aarch64 C library (libc6-dev-arm64-cross) missing")
-    host = _compile("aarch64-linux-gnu-gcc", tmp_path / "host", "-ldl")
-    _same(_run(["qemu-aarch64", "-L", str(sysroot)], host, _unzipped(cross, tmp_path)),
-          linux_results)
+    host = _compile("aarch64-linux-gnu-gcc", tmp_path / "host", "-ldl", fmi=fmi)
+    _same(_run(["qemu-aarch64", "-L", str(sysroot)], host, _unzipped(cross, tmp_path, fmi)),
+          linux_results[fmi])
