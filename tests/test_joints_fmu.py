@@ -4,6 +4,7 @@ fmpy against the scipy reference (vsa_embody.simulate.joints)."""
 
 from __future__ import annotations
 
+import numpy as np
 import pytest
 from fmpy import extract, read_model_description
 from fmpy.fmi1 import FMICallException
@@ -115,3 +116,20 @@ def test_fmi2_two_joint_fmu_agrees_with_the_reference(models):
     ref = _reference()
     assert got[0] == pytest.approx(ref.J, rel=1e-9)
     assert got[1:] == pytest.approx(list(ref.x1[:, -1]), rel=1e-9)
+
+
+def test_the_golden_file_is_the_reference_and_the_fmu_follows_it(models):
+    """The packed reference of the DefaultExperiment (two uncoupled joints): its generator
+    gives the stored rows, and the FMI 2 FMU's run follows them (first 0.5 s)."""
+    from fmpy import simulate_fmu
+
+    from vsa_embody.fmubuild.golden import golden_result, read_golden, tolerance
+    names, stored = read_golden("EmbodiedJoints")
+    fresh_names, fresh = golden_result("EmbodiedJoints", until=0.5)
+    assert names == fresh_names and names[1:3] == ["position[1]", "position[2]"]
+    np.testing.assert_allclose(fresh, stored[:len(fresh)], rtol=1e-9, atol=1e-12)
+    res = simulate_fmu(str(models / "native" / "EmbodiedJoints.fmu"), stop_time=0.5,
+                       output_interval=0.1, output=names[1:])
+    got = np.array([list(r) for r in res])[:, 1:]
+    err = np.abs(got - fresh[:, 1:]) / (1 + np.abs(fresh[:, 1:]))
+    assert got.shape == fresh[:, 1:].shape and err.max() <= tolerance("EmbodiedJoints")

@@ -10,7 +10,7 @@ from pathlib import Path
 
 import pytest
 
-from vsa_embody.contract import contract, model_names
+from vsa_embody.contract import array_model_names, contract, model_names
 from vsa_embody.fmubuild.golden import golden_dir, tolerance
 from vsa_embody.fmubuild.reference import (
     LS_FOLDER,
@@ -23,7 +23,8 @@ from vsa_embody.fmubuild.reference import (
 )
 
 NATIVE = [("native", m) for m in model_names("native", fmi=2)] + \
-    [("native3", m) for m in model_names("native", fmi=3)]
+    [("native3", m) for m in model_names("native", fmi=3)] + \
+    [(kind, m) for m in array_model_names() for kind in ("native", "native3")]
 NS = "{http://fmi-standard.org/fmi-ls-manifest}"
 
 

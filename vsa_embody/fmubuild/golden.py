@@ -26,7 +26,7 @@ import numpy as np
 
 from .. import defaults as D
 from .._paths import source_root
-from ..contract import ModelContract, build_fault, contract, model_names
+from ..contract import ModelContract, array_model_names, build_fault, contract, model_names
 from ..errors import ProblemError
 
 #: Time between two rows of a golden file [s].
@@ -34,7 +34,7 @@ OUTPUT_INTERVAL = 0.1
 #: Relative agreement |a - b| / (1 + |b|) of an FMU's run of its DefaultExperiment with its
 #: golden file, by the contract's ``[build] golden`` scheme: the sampled schemes repeat the
 #: FMU's own arithmetic; the one-block loop is checked against scipy.
-TOLERANCES = {"embodied": 1e-8}
+TOLERANCES = {"embodied": 1e-8, "joints": 1e-8}
 SAMPLED_TOLERANCE = 1e-9
 #: Schemes whose golden run leaves the inputs unset: the controller alone advances its own
 #: prediction of the plant from its start state, which no input file can stand for (an
@@ -155,11 +155,37 @@ def _embodied(c: ModelContract, until: float | None) -> np.ndarray:
                             terms.T @ np.asarray(problem.weights), *terms])
 
 
+def _joints(c: ModelContract, until: float | None) -> np.ndarray:
+    """EmbodiedJoints at its structural parameters' starts, by the n-joint scipy reference
+    (:func:`vsa_embody.simulate.joints.simulate_joints`); columns as its FMI 2 scalars."""
+    from ..model import joint_equations as jeq
+    from ..model.joints import JointsMotion, JointsProblem
+    from ..simulate.joints import simulate_joints
+    s = c.starts()
+    n = len(s["alpha"])
+    M = np.reshape(s["mass_matrix"], (n, n)).tolist()
+    W = np.reshape(s["metric"], (2 * n, 2 * n)).tolist()
+    stop = c.stop_time if until is None else min(until, c.stop_time)
+    problem = JointsProblem(JointsMotion.coupled_duffing(s["alpha"], s["beta"], s["gamma"],
+                                                         s["coupling"]),
+                            M, s["position_start"], s["velocity_start"], W, horizon=stop,
+                            cost=(s["weight_equilibrium"], s["weight_stiffness"],
+                                  s["weight_control"]),
+                            stabilisation=s["stabilisation"])
+    rows_n = int(round(stop / OUTPUT_INTERVAL)) + 1
+    r = simulate_joints(problem, s["equilibrium_start"], n_out=rows_n, rtol=1e-12,
+                        atol=1e-14)
+    power = jeq.control_norm2(W, list(r.u))
+    return np.column_stack([r.t, *r.x1, *r.x2, *r.x3, *r.x4, *r.u[0::2], *r.u[1::2], power,
+                            *r.h, r.cost_terms.T @ np.asarray(problem.weights),
+                            *r.cost_terms])
+
+
 #: The schemes a contract's ``[build] golden`` names: the actuator of eq. 10 and the
-#: controller alone (sampled, as the FMUs step), the physical plant, and the one-block loop
-#: (by the scipy reference).
+#: controller alone (sampled, as the FMUs step), the physical plant, the one-block loop
+#: (by the scipy reference) and the n-joint one (by the n-joint reference).
 MAKERS = {"actuator": _actuator, "controller": _controller, "physical": _physical,
-          "embodied": _embodied}
+          "embodied": _embodied, "joints": _joints}
 
 
 def golden_result(model: str, until: float | None = None) -> tuple[list[str], np.ndarray]:
@@ -169,6 +195,10 @@ def golden_result(model: str, until: float | None = None) -> tuple[list[str], np
     if maker is None:
         raise ProblemError(build_fault(c, "golden", f"{c.build.golden!r} is none of "
                                        f"{', '.join(MAKERS)}"))
+    if any(v.dimensions for v in c.variables):  # arrays: their FMI 2 scalars' names
+        from .generate import scalar_variables
+        return (["time", *(v.name for v in scalar_variables(c)[0] if v.causality == "output")],
+                maker(c, until))
     return ["time", *c.names("output")], maker(c, until)
 
 
@@ -218,7 +248,7 @@ def _digests(root: str | Path | None) -> dict[str, str]:
 def stale_golden(root: str | Path | None = None) -> list[str]:
     """Models whose golden file is missing or was made from other inputs."""
     known = _digests(root)
-    return [m for m in model_names()
+    return [m for m in (*model_names(), *array_model_names())
             if not (golden_dir(root) / f"{m}_ref.csv").is_file()
             or known.get(m) != golden_digest(m)]
 
@@ -240,7 +270,7 @@ def write_golden(root: str | Path | None = None, force: bool = False) -> list[Pa
         return []
     digests = _digests(root)
     written = []
-    for model in (model_names() if force else stale_golden(root)):
+    for model in ((*model_names(), *array_model_names()) if force else stale_golden(root)):
         names, rows = golden_result(model)
         written.append(write_text(golden_dir(root) / f"{model}_ref.csv", to_csv(names, rows)))
         digests[model] = golden_digest(model)

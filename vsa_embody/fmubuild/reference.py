@@ -137,8 +137,9 @@ def parse_csv(text: str) -> tuple[list[str], np.ndarray]:
 def reference_variables(c: ModelContract) -> list[str]:
     """The variables of the cross-check ``_ref.csv``: at most :data:`MAX_REF_VARIABLES`
     outputs, ``cost`` first where the model has it (the number the project is about),
-    then the others in the contract's order."""
-    outputs = list(c.names("output"))
+    then the others in the contract's order; of a model with arrays its scalar outputs, the
+    variables both of its FMI versions name alike."""
+    outputs = [v.name for v in c.variables if v.causality == "output" and not v.dimensions]
     ordered = (["cost"] if "cost" in outputs else []) + [n for n in outputs if n != "cost"]
     return ordered[:MAX_REF_VARIABLES]
 

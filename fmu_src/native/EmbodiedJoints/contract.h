@@ -7,7 +7,7 @@
 #define EMBODIED_JOINTS_CONTRACT_H
 
 #define MODEL_IDENTIFIER_STRING "EmbodiedJoints"
-#define MODEL_GUID "{836ae7ba-f8db-5657-b102-6d39f07ae788}"
+#define MODEL_GUID "{e969f8a2-28b2-51a6-a571-16014fd5ad0b}"
 
 /* DefaultExperiment of modelDescription.xml. */
 #define DEFAULT_START_TIME 0.0
@@ -60,7 +60,7 @@ typedef enum {
 #define START_weight_control 0.0
 #define START_position_start_INIT {-2.0, -2.0}
 #define START_velocity_start_INIT {0.0, 0.0}
-#define START_equilibrium_start_INIT {-0.1, -0.1}
+#define START_equilibrium_start_INIT {-0.1411007556761795, -0.1411007556761795}
 #define START_max_step 0.001
 #define START_stabilisation 0.0
 
