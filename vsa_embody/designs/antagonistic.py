@@ -49,13 +49,13 @@ from ..contract import fmu_starts
 from ..errors import InfeasibleError, ProblemError
 from ..model.problem import check_finite, check_metric
 from . import plant_equations as pe
-from .base import Design, Matrix, Vector
+from .base import AntagonisticPair, Matrix, Vector
 
 #: The operating point (r̄, k) of the FMU defaults: the paper's Duffing case near its optimum.
 DEFAULT_POINT: tuple[float, float] = (D.FMU_EQUILIBRIUM_START, float(fmu_starts()["x4_0"]))
 
 
-class AntagonisticPowerLaw(Design):
+class AntagonisticPowerLaw(AntagonisticPair):
     """Two antagonistic springs of force law f = a s^p between motors and output.
 
     Args:
@@ -84,19 +84,6 @@ class AntagonisticPowerLaw(Design):
         """exponent, spring_constant, inertia_1, inertia_2."""
         return {"exponent": self.exponent, "spring_constant": self.spring_constant,
                 "inertia_1": self.inertia[0], "inertia_2": self.inertia[1]}
-
-    # --- kinematics lambda(q, r) = (r - q1, q2 - r) --------------------------
-    def kinematics(self, q: Sequence[float], r: float) -> Vector:
-        """Spring elongations (s1, s2) = (r - q1, q2 - r)."""
-        return (r - q[0], q[1] - r)
-
-    def jacobian_q(self, q: Sequence[float], r: float) -> Matrix:
-        """A = dlambda/dq = [[-1, 0], [0, 1]]."""
-        return ((-1.0, 0.0), (0.0, 1.0))
-
-    def jacobian_r(self, q: Sequence[float], r: float) -> Vector:
-        """B = dlambda/dr = (1, -1)."""
-        return (1.0, -1.0)
 
     # --- energy: a/(p+1) s^(p+1) per elongated spring, 0 when slack ------------
     def energy(self, s: Sequence[float]) -> float:

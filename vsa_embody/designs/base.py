@@ -150,5 +150,23 @@ class Design(ABC):
         return f"{type(self).__name__}({params})"
 
 
+class AntagonisticPair(Design):
+    """A :class:`Design` with two motors and two springs between them and the output, each
+    spring stretched by the output's distance from its motor: lambda(q, r) = (r - q1,
+    q2 - r).  The designs differ only in their springs' energy."""
+
+    def kinematics(self, q: Sequence[float], r: float) -> Vector:
+        """Spring deflections (s1, s2) = (r - q1, q2 - r)."""
+        return (r - q[0], q[1] - r)
+
+    def jacobian_q(self, q: Sequence[float], r: float) -> Matrix:
+        """A = dlambda/dq = [[-1, 0], [0, 1]]."""
+        return ((-1.0, 0.0), (0.0, 1.0))
+
+    def jacobian_r(self, q: Sequence[float], r: float) -> Vector:
+        """B = dlambda/dr = (1, -1)."""
+        return (1.0, -1.0)
+
+
 def _dot(a: Sequence[float], b: Sequence[float]) -> float:
     return sum(x * y for x, y in zip(a, b, strict=True))

@@ -37,7 +37,7 @@ from collections.abc import Sequence
 from ..errors import InfeasibleError, ProblemError
 from ..model.problem import check_finite
 from . import plant_equations as pe
-from .base import Design, Matrix, Vector
+from .base import AntagonisticPair, Matrix, Vector
 
 #: a [1/rad] of tau = k sinh(a deflection) (NMMI/VIACTORS Gazebo plugin).
 SPRING_RATE = 8.9992
@@ -47,7 +47,7 @@ SPRING_CONSTANT = 0.0019
 MOTOR_INERTIA = 0.0233
 
 
-class QbMove(Design):
+class QbMove(AntagonisticPair):
     """The qbmove: two motors and two equal exponential springs f = k sinh(a s).
 
     Args:
@@ -90,19 +90,6 @@ class QbMove(Design):
 
     def _ka(self) -> tuple[int, float, float]:
         return self.law, self.spring_constant, self.spring_rate
-
-    # --- kinematics lambda(q, r) = (r - q1, q2 - r) ---------------------------------
-    def kinematics(self, q: Sequence[float], r: float) -> Vector:
-        """Spring deflections (s1, s2) = (r - q1, q2 - r) [rad]."""
-        return (r - q[0], q[1] - r)
-
-    def jacobian_q(self, q: Sequence[float], r: float) -> Matrix:
-        """A = dlambda/dq = [[-1, 0], [0, 1]]."""
-        return ((-1.0, 0.0), (0.0, 1.0))
-
-    def jacobian_r(self, q: Sequence[float], r: float) -> Vector:
-        """B = dlambda/dr = (1, -1)."""
-        return (1.0, -1.0)
 
     # --- energy H_s = (k/a) sum (cosh(a s_i) - 1) -------------------------------------
     def energy(self, s: Sequence[float]) -> float:
