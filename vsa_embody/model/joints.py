@@ -18,7 +18,7 @@ import numpy as np
 from .. import defaults as D
 from ..errors import InfeasibleError, ProblemError
 from . import joint_equations as jeq
-from .problem import Motion, Problem, check_finite, cost_weights
+from .problem import Motion, Problem, check_finite, check_horizon, check_stabilisation, cost_weights
 
 #: Most joints a problem may have (the compiled engine's VSA_JOINTS_MAX).
 MAX_JOINTS = 8
@@ -151,15 +151,8 @@ class JointsProblem:
         set_(self, "x1_0", _vector("x1_0", self.x1_0, n))
         set_(self, "x2_0", _vector("x2_0", self.x2_0, n))
         set_(self, "metric", _matrix("metric", self.metric, 2 * n))
-        set_(self, "horizon", check_finite("horizon T", self.horizon, positive=True))
-        if self.horizon > D.MAX_HORIZON:
-            raise ProblemError(f"horizon T = {self.horizon:g} s is above the limit "
-                               f"{D.MAX_HORIZON:g} s")
-        set_(self, "stabilisation",
-             check_finite("stabilisation lambda", self.stabilisation, nonnegative=True))
-        if self.stabilisation > D.MAX_STABILISATION:
-            raise ProblemError(f"stabilisation lambda = {self.stabilisation:g} 1/s is above "
-                               f"the limit {D.MAX_STABILISATION:g} 1/s (a stiff loop)")
+        set_(self, "horizon", check_horizon(self.horizon))
+        set_(self, "stabilisation", check_stabilisation(self.stabilisation))
         label, weights = cost_weights(self.cost)
         set_(self, "cost", label if label != "custom" else weights)
 

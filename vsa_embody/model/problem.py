@@ -97,6 +97,25 @@ def _coefficient_table(coefficients) -> tuple[float, ...] | tuple[tuple[float, .
                        for j in range(width)) for i, r in enumerate(rows))
 
 
+def check_horizon(horizon) -> float:
+    """The horizon T [s] as a float: finite, > 0 and within ``MAX_HORIZON``, or
+    ProblemError naming it."""
+    horizon = check_finite("horizon T", horizon, positive=True)
+    if horizon > D.MAX_HORIZON:
+        raise ProblemError(f"horizon T = {horizon:g} s is above the limit {D.MAX_HORIZON:g} s")
+    return horizon
+
+
+def check_stabilisation(stabilisation) -> float:
+    """The stabilisation lambda [1/s] as a float: finite, >= 0 and within
+    ``MAX_STABILISATION``, or ProblemError naming it."""
+    stabilisation = check_finite("stabilisation lambda", stabilisation, nonnegative=True)
+    if stabilisation > D.MAX_STABILISATION:
+        raise ProblemError(f"stabilisation lambda = {stabilisation:g} 1/s is above the limit "
+                           f"{D.MAX_STABILISATION:g} 1/s (a stiff loop)")
+    return stabilisation
+
+
 @dataclass(frozen=True)
 class Motion:
     """Desired motion x1'' = phi(x1, x2), phi a polynomial.
@@ -236,15 +255,8 @@ class Problem:
         set_(self, "mass", check_finite("mass m", self.mass, positive=True))
         set_(self, "x1_0", check_finite("x1_0", self.x1_0))
         set_(self, "x2_0", check_finite("x2_0", self.x2_0))
-        set_(self, "horizon", check_finite("horizon T", self.horizon, positive=True))
-        if self.horizon > D.MAX_HORIZON:
-            raise ProblemError(f"horizon T = {self.horizon:g} s is above the limit "
-                               f"{D.MAX_HORIZON:g} s")
-        set_(self, "stabilisation",
-             check_finite("stabilisation lambda", self.stabilisation, nonnegative=True))
-        if self.stabilisation > D.MAX_STABILISATION:
-            raise ProblemError(f"stabilisation lambda = {self.stabilisation:g} 1/s is above "
-                               f"the limit {D.MAX_STABILISATION:g} 1/s (a stiff loop)")
+        set_(self, "horizon", check_horizon(self.horizon))
+        set_(self, "stabilisation", check_stabilisation(self.stabilisation))
         metric = tuple(self.metric)
         if len(metric) == 2:  # diagonal given
             metric = (metric[0], 0.0, metric[1])
