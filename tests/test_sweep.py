@@ -166,13 +166,13 @@ def test_kill_and_resume_stores_every_point_exactly_once(tmp_path, built_default
                             stderr=subprocess.PIPE, text=True)
     points = out / "points"
     deadline = time.monotonic() + 60
-    while time.monotonic() < deadline and len(list(points.glob("*.json"))) < 2:
+    while time.monotonic() < deadline and len(SweepStore(out).files()) < 2:
         time.sleep(0.02)
     os.kill(proc.pid, signal.SIGINT)
     _, err = proc.communicate(timeout=60)
     assert proc.returncode == 130, err
     assert "interrupted" in err and "Traceback" not in err
-    stored_before = {json.loads(f.read_text())[0]["key"] for f in points.glob("*.json")}
+    stored_before = {json.loads(f.read_text())[0]["key"] for f in SweepStore(out).files()}
     assert 2 <= len(stored_before) < 10
     assert not [f for f in points.iterdir() if f.name.startswith(".")]  # no temporaries
     # the merged table after the interrupt: stored points ok, the rest pending
@@ -184,7 +184,7 @@ def test_kill_and_resume_stores_every_point_exactly_once(tmp_path, built_default
     res = run_sweep(spec, progress=False, log=None)
     assert res.skipped == len(stored_before) and res.computed == 10 - len(stored_before)
     assert res.counts == {"ok": 10}
-    keys = [row["key"] for f in points.glob("*.json") for row in json.loads(f.read_text())]
+    keys = [row["key"] for f in SweepStore(out).files() for row in json.loads(f.read_text())]
     assert sorted(keys) == sorted(p.key for p in spec.points())  # each exactly once
     table = pq.read_table(out / "results.parquet").to_pylist()
     assert [r["index"] for r in table] == list(range(10))
@@ -222,9 +222,8 @@ def test_a_killed_worker_loses_no_point(tmp_path, built_default):
         killed = []
 
         def kill_one_worker() -> None:
-            points = tmp_path / "out" / "points"
             deadline = time.monotonic() + 60
-            while time.monotonic() < deadline and not list(points.glob("*.json")):
+            while time.monotonic() < deadline and not SweepStore(tmp_path / "out").files():
                 time.sleep(0.02)
             with Client(cluster.scheduler_address) as c:
                 pid = next(iter(c.run(os.getpid).values()))
@@ -236,7 +235,7 @@ def test_a_killed_worker_loses_no_point(tmp_path, built_default):
         res = run_sweep(spec, scheduler=cluster.scheduler_address, progress=False, log=None)
         t.join()
     assert killed and res.failed == 0 and res.counts == {"ok": 6}
-    keys = [row["key"] for f in (tmp_path / "out" / "points").glob("*.json")
+    keys = [row["key"] for f in SweepStore(tmp_path / "out").files()
             for row in json.loads(f.read_text())]
     assert sorted(keys) == sorted(p.key for p in spec.points())
 

@@ -57,3 +57,16 @@ def test_plot_only_without_a_store_or_with_no_plots_is_one_line(tmp_path, capsys
     assert main(["sweep", str(spec_file), "--plot-only", "--no-plots"]) == 2
     assert "give one" in capsys.readouterr().err
     assert not os.path.exists(tmp_path / "none")
+
+
+def test_a_point_file_being_written_is_not_read(tmp_path):
+    """A live sweep writes each point file as a hidden temporary and renames it; a reader
+    beside it (``--plot-only``, a resume) reads the renamed files only, not half a file."""
+    from vsa_embody.app.sweep import SweepStore
+
+    store = SweepStore(tmp_path)
+    store.points_dir.mkdir(parents=True)
+    (store.points_dir / "abc.json").write_text('[{"key": "k1", "status": "ok"}]')
+    (store.points_dir / ".def.json.x1y2z3w4.json").write_text('[{"key": "k2", "sta')
+    assert [f.name for f in store.files()] == ["abc.json"]
+    assert list(store.finished()) == ["k1"]

@@ -100,7 +100,7 @@ class SweepStore:
         self._check_points_dir()
         if not self.points_dir.is_dir():
             return rows
-        for f in sorted(self.points_dir.glob("*.json")):  # temporaries start with '.'
+        for f in self.files():
             try:
                 chunk = json.loads(read_regular(f))  # a FIFO, a device: refused unopened
             except ProblemError:
@@ -116,6 +116,16 @@ class SweepStore:
                 if row.get("status") in FINAL:
                     rows.setdefault(row["key"], row)
         return rows
+
+    def files(self) -> list[Path]:
+        """The stored point files, sorted.
+
+        A file being written is a hidden temporary (``.<name>.<random>.json``) until
+        its rename; ``Path.glob`` matches hidden names too, so they are left out here
+        and a reader running beside a live sweep never sees half a file."""
+        if not self.points_dir.is_dir():
+            return []
+        return sorted(f for f in self.points_dir.glob("*.json") if not f.name.startswith("."))
 
     def _check_points_dir(self) -> None:
         try:
