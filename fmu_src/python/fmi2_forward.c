@@ -1,20 +1,36 @@
 /*
- * fmi2_forward.c - the binary of every vsa-embody pythonfmu FMU.
+ * fmi2_forward.c - the binary of every vsa-embody pythonfmu FMU, on every
+ * platform pythonfmu ships a library for (Linux, Windows, macOS).
  *
  * pythonfmu's export library dereferences the component of every fmi2* call
  * before anything checks it, so a NULL component crashes the host.  This
- * library is the FMU's binaries/<platform>/<modelIdentifier>.so instead: it
- * exports every function of fmi2Functions.h, answers a NULL component with
- * fmi2Error (nothing is logged then: there is no instance, so no logger) and
- * forwards every other call to pythonfmu's export library, which the FMU ships
- * next to it as FORWARD_LIBRARY (a compile-time definition).  That library is
- * opened when this one is loaded, from this library's own folder (dladdr), and
- * with RTLD_LOCAL, so two FMUs in one process keep their own copies; it is
- * closed when this one is unloaded.  A function the export library does not
- * provide (pythonfmu FMUs are co-simulation only) answers fmi2Error.
+ * library is the FMU's binaries/<platform>/<modelIdentifier>.<so|dll|dylib>
+ * instead: it exports every function of fmi2Functions.h, answers a NULL
+ * component with fmi2Error (nothing is logged then: there is no instance, so
+ * no logger) and forwards every other call to pythonfmu's export library,
+ * which the FMU ships next to it as FORWARD_LIBRARY (a compile-time
+ * definition).
+ *
+ * That library is opened on the first fmi2Instantiate (once per process, also
+ * when several threads instantiate at the same time), from this library's own
+ * folder (dladdr; GetModuleHandleEx on Windows), with RTLD_LOCAL on POSIX, so
+ * two FMUs in one process keep their own copies.  Opening it lazily keeps
+ * Python out of every call that does not need it: a NULL component is refused
+ * even where the export library cannot load (no matching Python), and the
+ * library is not opened from DllMain, where Windows forbids loading others.
+ * It is closed when this one is unloaded.  Why it could not be opened is
+ * logged by fmi2Instantiate, which then returns NULL.  A function the export
+ * library does not provide (pythonfmu FMUs are co-simulation only) answers
+ * fmi2Error.
  */
+#ifdef _WIN32
+#define WIN32_LEAN_AND_MEAN /* the loader functions only: half the compile time */
+#include <windows.h>
+#else
 #define _GNU_SOURCE
 #include <dlfcn.h>
+#include <pthread.h>
+#endif
 #include <stddef.h>
 #include <stdio.h>
 #include <string.h>
@@ -51,13 +67,68 @@ static struct {
 } target;
 #undef FIELD
 
-/* Longest path of the export library. */
+/* Longest path of the export library (characters). */
 #define PATH_SIZE 4096
 /* Why FORWARD_LIBRARY could not be opened (empty once it is). */
-static char load_error[PATH_SIZE + 64];
-/* An object of this library, whose address dladdr maps to the library's path. */
+static char load_error[3 * PATH_SIZE + 256];
+/* An object of this library, whose address maps to the library's path. */
 static const char anchor = 0;
 
+#ifdef _WIN32
+#define WIDEN_(text) L##text
+#define WIDEN(text) WIDEN_(text)
+
+/* The symbol `name` of the export library into the function pointer at `slot`. */
+static void resolve(void *slot, size_t size, const char *name) {
+    FARPROC symbol = GetProcAddress((HMODULE)target.library, name);
+    memcpy(slot, &symbol, size);
+}
+
+/* The path `wide` in UTF-8 into `out` (of `size` bytes). */
+static void utf8(const wchar_t *wide, char *out, int size) {
+    if (WideCharToMultiByte(CP_UTF8, 0, wide, -1, out, size, NULL, NULL) == 0)
+        snprintf(out, (size_t)size, "(a path not convertible to UTF-8)");
+}
+
+/* Open FORWARD_LIBRARY from this library's folder into target.library, or say why not. */
+static int open_library(void) {
+    wchar_t path[PATH_SIZE];
+    const wchar_t name[] = WIDEN(FORWARD_LIBRARY);
+    char shown[3 * PATH_SIZE], reason[256];
+    HMODULE self;
+    DWORD length, error;
+    size_t folder;
+    if (!GetModuleHandleExW(GET_MODULE_HANDLE_EX_FLAG_FROM_ADDRESS |
+                                GET_MODULE_HANDLE_EX_FLAG_UNCHANGED_REFCOUNT,
+                            (LPCWSTR)(const void *)&anchor, &self) ||
+        (length = GetModuleFileNameW(self, path, PATH_SIZE)) == 0 || length >= PATH_SIZE) {
+        snprintf(load_error, sizeof load_error, "cannot find the folder of the FMU's binary");
+        return 0;
+    }
+    for (folder = length; folder > 0 && path[folder - 1] != L'\\' && path[folder - 1] != L'/';)
+        folder--;
+    if (folder + sizeof name / sizeof name[0] > PATH_SIZE) {
+        snprintf(load_error, sizeof load_error, "the FMU's folder path is too long");
+        return 0;
+    }
+    memcpy(path + folder, name, sizeof name);
+    /* its dependencies (python3.dll) are searched from its own folder first */
+    target.library = (void *)LoadLibraryExW(path, NULL, LOAD_WITH_ALTERED_SEARCH_PATH);
+    if (target.library) return 1;
+    error = GetLastError();
+    if (!FormatMessageA(FORMAT_MESSAGE_FROM_SYSTEM | FORMAT_MESSAGE_IGNORE_INSERTS, NULL, error,
+                        0, reason, sizeof reason, NULL))
+        reason[0] = 0;
+    for (length = (DWORD)strlen(reason); length > 0 && (unsigned char)reason[length - 1] <= ' ';)
+        reason[--length] = 0;
+    utf8(path, shown, sizeof shown);
+    snprintf(load_error, sizeof load_error, "cannot load %s: %s (Windows error %lu)", shown,
+             reason, (unsigned long)error);
+    return 0;
+}
+
+static void close_library(void) { FreeLibrary((HMODULE)target.library); }
+#else
 /* The symbol `name` of the export library into the function pointer at `slot`
  * (ISO C has no cast from void * to a function pointer: the bytes are copied). */
 static void resolve(void *slot, size_t size, const char *name) {
@@ -65,40 +136,76 @@ static void resolve(void *slot, size_t size, const char *name) {
     memcpy(slot, &symbol, size);
 }
 
-__attribute__((constructor)) static void open_target(void) {
+/* Open FORWARD_LIBRARY from this library's folder into target.library, or say why not. */
+static int open_library(void) {
     Dl_info info;
     char path[PATH_SIZE];
     const char *slash;
     size_t folder;
     if (!dladdr(&anchor, &info) || !info.dli_fname) {
         snprintf(load_error, sizeof load_error, "cannot find the folder of the FMU's binary");
-        return;
+        return 0;
     }
     slash = strrchr(info.dli_fname, '/');
     folder = slash ? (size_t)(slash - info.dli_fname) + 1 : 0;
     if (folder + sizeof FORWARD_LIBRARY > sizeof path) {
         snprintf(load_error, sizeof load_error, "the FMU's folder path is too long");
-        return;
+        return 0;
     }
     memcpy(path, info.dli_fname, folder);
     memcpy(path + folder, FORWARD_LIBRARY, sizeof FORWARD_LIBRARY);
     target.library = dlopen(path, RTLD_NOW | RTLD_LOCAL);
-    if (!target.library) {
-        snprintf(load_error, sizeof load_error, "cannot load %s", dlerror());
-        return;
-    }
+    if (target.library) return 1;
+    snprintf(load_error, sizeof load_error, "cannot load %s", dlerror());
+    return 0;
+}
+
+static void close_library(void) { dlclose(target.library); }
+#endif
+
+/* Open the export library and resolve its functions (run once per process). */
+static void open_target(void) {
+    if (!open_library()) return;
     resolve(&target.fmi2Instantiate, sizeof target.fmi2Instantiate, "fmi2Instantiate");
 #define RESOLVE(name) resolve(&target.name, sizeof target.name, #name);
     COMPONENT_FUNCTIONS(RESOLVE)
 #undef RESOLVE
     if (!target.fmi2Instantiate)
-        snprintf(load_error, sizeof load_error, "%s has no fmi2Instantiate", path);
+        snprintf(load_error, sizeof load_error, "%s has no fmi2Instantiate", FORWARD_LIBRARY);
 }
 
-__attribute__((destructor)) static void close_target(void) {
-    if (target.library) dlclose(target.library);
+static void close_target(void) {
+    if (target.library) close_library();
     memset(&target, 0, sizeof target);
 }
+
+#ifdef _WIN32
+static INIT_ONCE opened = INIT_ONCE_STATIC_INIT;
+
+static BOOL CALLBACK open_once(PINIT_ONCE once, PVOID parameter, PVOID *context) {
+    (void)once, (void)parameter, (void)context;
+    open_target();
+    return TRUE;
+}
+
+static void open_target_once(void) { InitOnceExecuteOnce(&opened, open_once, NULL, NULL); }
+
+BOOL WINAPI DllMain(HINSTANCE instance, DWORD reason, LPVOID reserved);
+
+/* An unload by FreeLibrary (reserved NULL) closes the export library; at process exit
+ * (reserved not NULL) it is left to the system, as Windows asks. */
+BOOL WINAPI DllMain(HINSTANCE instance, DWORD reason, LPVOID reserved) {
+    (void)instance;
+    if (reason == DLL_PROCESS_DETACH && reserved == NULL) close_target();
+    return TRUE;
+}
+#else
+static pthread_once_t opened = PTHREAD_ONCE_INIT;
+
+static void open_target_once(void) { pthread_once(&opened, open_target); }
+
+__attribute__((destructor)) static void close_at_unload(void) { close_target(); }
+#endif
 
 const char *fmi2GetTypesPlatform(void) { return fmi2TypesPlatform; }
 
@@ -108,6 +215,7 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
                               fmi2String fmuResourceLocation,
                               const fmi2CallbackFunctions *functions, fmi2Boolean visible,
                               fmi2Boolean loggingOn) {
+    open_target_once();
     if (target.fmi2Instantiate && !load_error[0])
         return target.fmi2Instantiate(instanceName, fmuType, fmuGUID, fmuResourceLocation,
                                       functions, visible, loggingOn);

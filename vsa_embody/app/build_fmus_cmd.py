@@ -57,6 +57,11 @@ def run(args: argparse.Namespace) -> int:
         log("native binaries for: " + ", ".join(t.name for t in targets))
         for name, why in skipped.items():
             log(f"skipped platform {name}: {why}")
+    if "python" in args.kind:
+        from ..fmubuild.python_fmus import forwarder_gaps
+        for folder, why in forwarder_gaps().items():
+            log(f"pythonfmu binaries/{folder} stay pythonfmu's own, which crash on a NULL "
+                f"component: {why}")
     if args.generate:
         from ..fmubuild.golden import write_golden
         for path in write_generated():

@@ -33,6 +33,7 @@ import importlib.util
 import os
 import shlex
 import shutil
+import struct
 import sys
 from dataclasses import dataclass
 
@@ -132,6 +133,37 @@ def host_platform() -> Platform:
         raise ProblemError(f"this machine's platform {fmpy.platform_tuple} is none of "
                            f"{', '.join(BY_NAME)}")
     return found
+
+
+#: ELF e_machine, PE Machine and Mach-O cputype of each architecture.
+_ELF_MACHINES = {62: "x86_64", 183: "aarch64"}
+_PE_MACHINES = {0x8664: "x86_64", 0xAA64: "aarch64"}
+_MACHO_CPUS = {0x01000007: "x86_64", 0x0100000C: "aarch64"}
+
+
+def binary_platform(data: bytes) -> Platform | None:
+    """The platform of :data:`PLATFORMS` the shared library ``data`` (its bytes, or at
+    least its headers) is built for, read from its ELF, PE or 64-bit Mach-O header; None
+    for anything else (a 32-bit or universal library, another architecture).
+
+    A binaries folder does not say it: pythonfmu names its folder ``linux64``,
+    ``win64`` or ``darwin64`` whatever the machine it was built on."""
+    try:
+        if data[:4] == b"\x7fELF":
+            system, arch = "linux", _ELF_MACHINES.get(struct.unpack_from("<H", data, 18)[0])
+        elif data[:2] == b"MZ":
+            (pe,) = struct.unpack_from("<I", data, 0x3C)
+            if data[pe:pe + 4] != b"PE\0\0":
+                return None
+            system = "windows"
+            arch = _PE_MACHINES.get(struct.unpack_from("<H", data, pe + 4)[0])
+        elif data[:4] == b"\xcf\xfa\xed\xfe":  # MH_MAGIC_64, little-endian
+            system, arch = "darwin", _MACHO_CPUS.get(struct.unpack_from("<i", data, 4)[0])
+        else:
+            return None
+    except struct.error:  # cut short
+        return None
+    return BY_NAME.get(f"{arch}-{system}")
 
 
 def _zig(target: str) -> tuple[str | None, str]:

@@ -5,10 +5,11 @@ names.  Each FMU packs its script, our FMI glue (``vsa_fmu_common.py``) and the 
 stdlib-only equation modules, so it runs without vsa_embody installed.
 
 pythonfmu's export library dereferences the component of every ``fmi2*`` call before any
-check, so a NULL component crashes the host.  The FMU's binary for this platform is therefore
-``fmu_src/python/fmi2_forward.c``, compiled (through the compile cache, when given): it
-refuses a NULL component with ``fmi2Error`` and forwards every other call to pythonfmu's
-export library, shipped next to it as :data:`EXPORT_LIBRARY` (:func:`install_forwarder`).
+check, so a NULL component crashes the host.  The FMU's binary for each platform pythonfmu
+ships (Linux and Windows x86_64) is therefore ``fmu_src/python/fmi2_forward.c``, compiled by
+that platform's toolchain (through the compile cache, when given): it refuses a NULL
+component with ``fmi2Error`` and forwards every other call to pythonfmu's export library,
+shipped next to it as :data:`EXPORT_LIBRARY` (:func:`install_forwarder`).
 """
 
 from __future__ import annotations
@@ -27,13 +28,8 @@ from ..errors import ProblemError
 from ..fmus import models_dir
 from .cache import CompileCache, models_cache
 from .generate import python_declarations
-from .native import (
-    FMI_HEADERS,
-    RELEASE_FLAGS,
-    build_shared_library,
-    fmi_headers_dir,
-    platform_folder,
-)
+from .native import FMI_HEADERS, RELEASE_FLAGS, build_shared_library, fmi_headers_dir
+from .platforms import BY_NAME, Target, binary_platform, toolchain
 
 #: Name of the packed declarations (as ``vsa_fmu_common.CONTRACT_FILE``).
 CONTRACT_FILE = "contract.json"
@@ -104,8 +100,9 @@ def build_python_fmu(script: str | os.PathLike, fmu: str | os.PathLike,
     without vsa_embody installed; it needs a host Python with pythonfmu's runtime ABI (see
     docs/fmus.md).  Capabilities: get/set and serialize FMU state, reset.  A script of your
     own (a plant with other variable names, say) can use the same resources.  The binary
-    for this platform is the forwarder of :func:`install_forwarder`, compiled through
-    ``cache`` if given (a C compiler is needed).
+    of each platform is the forwarder of :func:`install_forwarder`, compiled through
+    ``cache`` if given (a C compiler is needed; a platform without its cross compiler keeps
+    pythonfmu's own binary, :func:`forwarder_gaps`).
     """
     FmuBuilder = fmu_builder()  # noqa: N806  (the class)
     script, fmu = Path(script), Path(fmu)
@@ -139,43 +136,93 @@ def build_python_fmu(script: str | os.PathLike, fmu: str | os.PathLike,
     return fmu
 
 
-def install_forwarder(fmu: str | os.PathLike, *, cache: CompileCache | None = None) -> None:
-    """Make :data:`FORWARD_SOURCE`, compiled, the binary of the pythonfmu FMU ``fmu`` for this
-    platform, and ship pythonfmu's export library next to it as :data:`EXPORT_LIBRARY`.
+def forwarder_target(library: bytes, host_cc: str | None = None) -> tuple[Target | None, str]:
+    """(the target that builds the forwarder standing in for pythonfmu's export library
+    ``library`` (its bytes), "") or (None, why that binary stays pythonfmu's own).
 
-    The archive is rewritten in place (the caller builds under a temporary name).  An FMU
-    with no binary for this platform (pythonfmu ships Linux and Windows ones) is left as it
-    is; the Windows binary is always pythonfmu's own.
+    The platform is read from the library's header (:func:`platforms.binary_platform`),
+    since pythonfmu's folder names do not say the architecture; its compiler is the one
+    :func:`platforms.toolchain` finds (the host's is ``host_cc`` or ``$CC``)."""
+    platform = binary_platform(library)
+    if platform is None:
+        return None, "its format or architecture is none of " + ", ".join(BY_NAME)
+    cc, why = toolchain(platform, host_cc)
+    if cc is None:
+        return None, why
+    return Target(platform, cc), ""
+
+
+def forwarder_gaps() -> dict[str, str]:
+    """{binaries folder: why its binary stays pythonfmu's own} for each library the installed
+    pythonfmu ships (and so packs into every FMU) that no forwarder can replace here; empty
+    when every platform pythonfmu ships gets the forwarder.  ``build-fmus`` reports these
+    beside the skipped platforms of the native FMUs."""
+    FmuBuilder = fmu_builder()  # noqa: N806  (the class)
+    shipped = Path(sys.modules[FmuBuilder.__module__].__file__).parent / "resources" / "binaries"
+    gaps = {}
+    for library in sorted(shipped.glob("*/*")):
+        if library.suffix in (".so", ".dll", ".dylib"):
+            _target, why = forwarder_target(library.read_bytes())
+            if why:
+                gaps[library.parent.name] = why
+    return gaps
+
+
+def install_forwarder(fmu: str | os.PathLike, *, cache: CompileCache | None = None
+                      ) -> dict[str, str]:
+    """Make :data:`FORWARD_SOURCE`, compiled for each platform, the binary of the pythonfmu
+    FMU ``fmu`` in each of its binaries folders, and ship pythonfmu's export library next to
+    it as :data:`EXPORT_LIBRARY`; return {folder: why its binary stays pythonfmu's own} for
+    those where no forwarder could be built (:func:`forwarder_target`).
+
+    pythonfmu's PyPI package ships Linux x86_64 (``linux64``) and Windows x86_64
+    (``win64``) libraries; a pythonfmu built from source on macOS adds ``darwin64``.  Each is
+    cross-built like the native FMUs' binaries (:mod:`vsa_embody.fmubuild.platforms`) and
+    through ``cache`` if given.  The archive is rewritten in place (the caller builds under
+    a temporary name).
     """
     fmu = Path(fmu)
-    folder, suffix = platform_folder()
     with zipfile.ZipFile(fmu) as z:
         identifier = _model_identifier(z.read("modelDescription.xml"))
-        binary = f"binaries/{folder}/{identifier}{suffix}"
-        infos = z.infolist()
-        if binary not in z.namelist():
-            return
-        entries = [(info, z.read(info)) for info in infos]
+        entries = [(info, z.read(info)) for info in z.infolist()]
+    replaced: dict[str, bytes] = {}
+    gaps: dict[str, str] = {}
     with tempfile.TemporaryDirectory(prefix="vsa-forwarder-") as tmp:
         staged = Path(tmp)
         shutil.copy2(python_sources() / FORWARD_SOURCE, staged / FORWARD_SOURCE)
         for header in FMI_HEADERS:
             shutil.copy2(fmi_headers_dir() / header, staged / header)
-        library = f"{EXPORT_LIBRARY}{suffix}"
-        forwarder = build_shared_library(
-            staged, [FORWARD_SOURCE], staged / f"forwarder{suffix}",
-            f"the forwarder of {fmu.name}",
-            flags=(*RELEASE_FLAGS, f'-DFORWARD_LIBRARY="{library}"'),
-            libs=("-ldl",), cache=cache).read_bytes()
+        for info, data in entries:
+            parts = info.filename.split("/")
+            if (len(parts) != 3 or parts[0] != "binaries"
+                    or Path(parts[2]).stem != identifier):
+                continue
+            target, why = forwarder_target(data)
+            if target is None:
+                gaps[parts[1]] = why
+                continue
+            suffix = target.platform.suffix
+            library = f"{EXPORT_LIBRARY}{suffix}"
+            replaced[info.filename] = build_shared_library(
+                staged, [FORWARD_SOURCE], staged / f"forwarder-{target.name}{suffix}",
+                f"the {target.name} forwarder of {fmu.name}", cc=target.cc,
+                flags=(*RELEASE_FLAGS, *target.compile_flags,
+                       f'-DFORWARD_LIBRARY="{library}"'),
+                libs=() if target.platform.system == "windows" else ("-ldl", "-lpthread"),
+                link_flags=target.link_flags(parts[2]), cache=cache).read_bytes()
+        if not replaced:
+            return gaps
         partial = staged / fmu.name
         with zipfile.ZipFile(partial, "w", zipfile.ZIP_DEFLATED) as out:
             for info, data in entries:
-                if info.filename == binary:
-                    out.writestr(_renamed(info, f"binaries/{folder}/{library}"), data)
-                    out.writestr(_renamed(info, binary), forwarder)
+                if info.filename in replaced:
+                    folder, suffix = info.filename.rpartition("/")[0], Path(info.filename).suffix
+                    out.writestr(_renamed(info, f"{folder}/{EXPORT_LIBRARY}{suffix}"), data)
+                    out.writestr(_renamed(info, info.filename), replaced[info.filename])
                 else:
                     out.writestr(info, data)
         shutil.move(partial, fmu)
+    return gaps
 
 
 def _renamed(info: zipfile.ZipInfo, name: str) -> zipfile.ZipInfo:
