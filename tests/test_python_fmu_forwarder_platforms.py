@@ -108,3 +108,15 @@ def test_windows_links_no_posix_library(tmp_path: Path, monkeypatch) -> None:
     with zipfile.ZipFile(fmu) as z:
         assert z.read("binaries/win64/M.dll") == b"dll"
         assert z.read(f"binaries/win64/{EXPORT_LIBRARY}.dll") == SHIPPED["binaries/win64/M.dll"]
+
+
+def test_build_fmus_reports_a_pythonfmu_binary_left_as_pythonfmu_built_it(monkeypatch):
+    """What pythonfmu's installed package ships (linux64, win64) without mingw-w64: the win64
+    library is the one gap, and that is what ``build-fmus`` lists."""
+    def toolchain(platform, host_cc=None):
+        if platform.system == "windows":
+            return None, "x86_64-w64-mingw32-gcc not found"
+        return "cc", ""
+
+    monkeypatch.setattr(python_fmus, "toolchain", toolchain)
+    assert python_fmus.forwarder_gaps() == {"win64": "x86_64-w64-mingw32-gcc not found"}
