@@ -12,19 +12,21 @@ SOURCE = Path(__file__).parent / "fmus" / "hostile_plant.c"
 #: The behaviours, by the name the tests use: the compile flag of each.
 BEHAVIOURS = {"segv": "HOSTILE_SEGV", "exit": "HOSTILE_EXIT", "abort": "HOSTILE_ABORT",
               "hang": "HOSTILE_HANG", "fatal": "HOSTILE_FATAL", "chatty": "HOSTILE_CHATTY",
-              "setreal": "HOSTILE_SETREAL"}
+              "setreal": "HOSTILE_SETREAL", "flood": "HOSTILE_FLOOD"}
 BINARY = "binaries/linux64/VsaActuator.so"
 
 
-def build_hostile_plants(base_fmu: Path, out_dir: Path, cc: str) -> dict[str, Path]:
-    """{behaviour: ``out_dir/hostile_<behaviour>.fmu``} for every behaviour, from our
-    VsaActuator FMU ``base_fmu``; the shims compile side by side."""
+def build_hostile_plants(base_fmu: Path, out_dir: Path, cc: str,
+                         behaviours: tuple[str, ...] | None = None) -> dict[str, Path]:
+    """{behaviour: ``out_dir/hostile_<behaviour>.fmu``} for each of ``behaviours`` (default
+    every one), from our VsaActuator FMU ``base_fmu``; the shims compile side by side."""
     out_dir.mkdir(parents=True, exist_ok=True)
-    shims = {b: out_dir / f"hostile_{b}.so" for b in BEHAVIOURS}
+    chosen = behaviours or tuple(BEHAVIOURS)
+    shims = {b: out_dir / f"hostile_{b}.so" for b in chosen}
     compiles = {b: subprocess.Popen([cc, "-shared", "-fPIC", "-O0", f"-D{flag}", "-o",
                                      str(shims[b]), str(SOURCE), "-ldl"],
                                     stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
-                for b, flag in BEHAVIOURS.items()}
+                for b, flag in BEHAVIOURS.items() if b in shims}
     for b, proc in compiles.items():
         out, _ = proc.communicate(timeout=120)
         assert proc.returncode == 0, (b, out)

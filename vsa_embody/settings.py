@@ -333,6 +333,12 @@ _REGISTRY: tuple[Setting, ...] = (
             "step eps1) from x1°, in units of max(1 m, |x1°|)", group=_L),
     Setting("limits.plant_call_seconds", 60.0, "float", "most wall seconds one FMI call of a "
             "third-party FMU (run in a child process) may take", "s", group=_L),
+    Setting("limits.fmu_log_messages", 1000, "int", "most log messages kept per FMU: the "
+            "first half and the most recent half, with one entry counting those dropped "
+            "between", low=2, group=_L),
+    Setting("limits.fmu_log_bytes", 1 << 20, "int", "most bytes of log text kept per FMU "
+            "(split as limits.fmu_log_messages; a longer message is cut to half of it)", "B",
+            low=1024, group=_L),
     Setting("limits.max_workers", 256, "int", "most worker processes of a sweep's local "
             "cluster", group=_L),
     Setting("limits.scheduler_timeout", 10.0, "float", "sweep: most wall seconds to connect "

@@ -14,6 +14,9 @@
  *   -DHOSTILE_CHATTY            every call prints to stdout and stderr and logs 1 kB
  *   -DHOSTILE_SETREAL           fmi2SetReal returns fmi2Error, no message, once a step has
  *                               reached t >= HOSTILE_AT
+ *   -DHOSTILE_FLOOD             every fmi2DoStep logs HOSTILE_FLOOD_MESSAGES messages of
+ *                               HOSTILE_FLOOD_BYTES bytes (1 MB per step by default), the
+ *                               k-th since instantiation starting "flood k "
  */
 #include <dlfcn.h>
 #include <signal.h>
@@ -24,6 +27,12 @@
 
 #ifndef HOSTILE_AT
 #define HOSTILE_AT 0.005
+#endif
+#ifndef HOSTILE_FLOOD_MESSAGES
+#define HOSTILE_FLOOD_MESSAGES 100
+#endif
+#ifndef HOSTILE_FLOOD_BYTES
+#define HOSTILE_FLOOD_BYTES 10240
 #endif
 
 typedef void (*logger_t)(void *, const char *, int, const char *, const char *, ...);
@@ -97,8 +106,23 @@ int fmi2SetupExperiment(void *c, int tol_defined, double tol, double start, int 
         c, tol_defined, tol, start, stop_defined, stop);
 }
 
+static void flood(void) {
+#ifdef HOSTILE_FLOOD
+    static char text[HOSTILE_FLOOD_BYTES + 1];
+    static unsigned long k;
+    int i, n;
+    for (i = 0; i < HOSTILE_FLOOD_MESSAGES; i++) {
+        n = snprintf(text, sizeof text, "flood %lu ", k++);
+        if (n < HOSTILE_FLOOD_BYTES) memset(text + n, 'x', HOSTILE_FLOOD_BYTES - n);
+        text[HOSTILE_FLOOD_BYTES] = 0;
+        if (cbs && cbs->logger) cbs->logger(cbs->env, "hostile", 0, "flood", text);
+    }
+#endif
+}
+
 int fmi2DoStep(void *c, double t, double h, int new_step) {
     chat(c, "fmi2DoStep");
+    flood();
     now = t;
     if (t >= HOSTILE_AT) {
 #ifdef HOSTILE_SEGV
@@ -127,3 +151,29 @@ void fmi2FreeInstance(void *c) {
     chat(c, "fmi2FreeInstance");
     REAL(fmi2FreeInstance, void (*)(void *))(c);
 }
+
+/* The rest of the FMI 2.0 co-simulation API, which the master never calls, refuses
+ * (fmi2Error), so that fmpy, which binds every function, loads the plant in process. */
+const char *fmi2GetTypesPlatform(void) { return "default"; }
+const char *fmi2GetVersion(void) { return "2.0"; }
+#define REFUSED(name) int name(void *c) { (void)c; return 3; }
+REFUSED(fmi2SetDebugLogging)
+REFUSED(fmi2GetInteger)
+REFUSED(fmi2GetBoolean)
+REFUSED(fmi2GetString)
+REFUSED(fmi2SetString)
+REFUSED(fmi2GetFMUstate)
+REFUSED(fmi2SetFMUstate)
+REFUSED(fmi2FreeFMUstate)
+REFUSED(fmi2SerializedFMUstateSize)
+REFUSED(fmi2SerializeFMUstate)
+REFUSED(fmi2DeSerializeFMUstate)
+REFUSED(fmi2GetDirectionalDerivative)
+REFUSED(fmi2SetRealInputDerivatives)
+REFUSED(fmi2GetRealOutputDerivatives)
+REFUSED(fmi2CancelStep)
+REFUSED(fmi2GetStatus)
+REFUSED(fmi2GetRealStatus)
+REFUSED(fmi2GetIntegerStatus)
+REFUSED(fmi2GetBooleanStatus)
+REFUSED(fmi2GetStringStatus)

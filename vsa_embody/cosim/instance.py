@@ -19,6 +19,7 @@ from pathlib import Path
 
 from ..errors import ProblemError
 from .archive import extract_fmu
+from .log import FmuLog
 
 #: How our pythonfmu glue logs a SIGINT it caught inside an FMI call.
 SIGINT_MESSAGE = "interrupted (SIGINT)"
@@ -79,7 +80,7 @@ class FmuInstance:
     """One extracted, instantiated FMI 2.0 co-simulation FMU that records its log.
 
     ``fmu`` is the :class:`fmpy.fmi2.FMU2Slave`; ``messages`` the (status, text) pairs the
-    FMU logged; ``variables`` its model variables by name.  ``close()`` frees the instance
+    FMU logged, bounded in count and bytes (:class:`.log.FmuLog`); ``variables`` its model variables by name.  ``close()`` frees the instance
     and deletes the extracted files.
     """
 
@@ -141,7 +142,7 @@ class FmuInstance:
                                f"{'' if md.coSimulation else ', without co-simulation'})")
         self.model_description = md
         self.variables = {v.name: v for v in md.modelVariables}
-        self.messages: list[tuple[int, str]] = []
+        self.messages = FmuLog()
         self.used = False        # an experiment was started: reset before the next one
         self.terminated = True
         self.fatal = False       # it returned fmi2Fatal: no further call (FMI 2.0, 2.1.3)

@@ -338,8 +338,9 @@ class IsolatedFmu(FmuInstance):
             out.append((status, values))
             if status > 1:
                 break
-        (n_log,) = struct.unpack_from("<I", body, at)
-        at += 4
+        n_dropped, dropped_bytes, n_log = struct.unpack_from("<IQI", body, at)
+        at += struct.calcsize("<IQI")
+        self.messages.note_dropped(n_dropped, dropped_bytes)
         for _ in range(n_log):
             status, size = struct.unpack_from("<iI", body, at)
             at += 8

@@ -10,13 +10,16 @@ Protocol, one exchange per request, in order:
 - request: ``u32`` length, then a pickle of a list of calls ``(name, args)`` (from the
   trusted parent);
 - response: ``u32`` length, then per call ``i32`` status, ``u32`` count and ``count``
-  doubles (the values of a get), then ``u32`` count of log messages and, for each,
-  ``i32`` status, ``u32`` length and UTF-8 text.  The parent decodes it with ``struct``
-  only, never with pickle, because a hostile FMU may write anything to this pipe.
+  doubles (the values of a get), then ``u32`` count and ``u64`` bytes of the log messages
+  dropped (logged during the request before those passed on), then ``u32`` count of log
+  messages and, for each, ``i32`` status, ``u32`` length and UTF-8 text.  The parent
+  decodes it with ``struct`` only, never with pickle, because a hostile FMU may write
+  anything to this pipe.
 
 A batch stops at the first call whose status is fmi2Discard or worse.  After ``free`` the
 process exits.  The FMU's log is kept to :data:`MAX_MESSAGES` messages of at most
-:data:`MAX_MESSAGE_BYTES` bytes per request, so a chatty FMU cannot fill the parent.
+:data:`MAX_MESSAGE_BYTES` bytes per request, so a chatty FMU cannot fill the pipe; the
+parent counts the dropped ones into its own bounded log (:mod:`vsa_embody.cosim.log`).
 """
 
 from __future__ import annotations
@@ -69,7 +72,8 @@ class Host:
         self.lib = None
         self.functions: dict[str, object] = {}
         self.component = None
-        self.log: list[tuple[int, bytes]] = []
+        self.log: list[tuple[int, bytes, int]] = []  # status, text cut, bytes logged
+        self.dropped = [0, 0]  # messages and bytes of this request not passed on
         libc = ctypes.CDLL(None)
         libc.calloc.restype = ctypes.c_void_p
         libc.calloc.argtypes = [ctypes.c_size_t, ctypes.c_size_t]
@@ -80,9 +84,16 @@ class Host:
                                      _STEP_FINISHED(0), None)
 
     def _logged(self, _env, _name, status, _category, message) -> None:
-        self.log.append((int(status), (message or b"")[:MAX_MESSAGE_BYTES]))
+        text = message or b""
+        self.log.append((int(status), text[:MAX_MESSAGE_BYTES], len(text)))
         if len(self.log) > 2 * MAX_MESSAGES:
-            del self.log[:-MAX_MESSAGES]
+            self._drop(len(self.log) - MAX_MESSAGES)
+
+    def _drop(self, n: int) -> None:
+        """Drop the ``n`` oldest messages of this request, counting them."""
+        self.dropped[0] += n
+        self.dropped[1] += sum(size for _s, _t, size in self.log[:n])
+        del self.log[:n]
 
     def fn(self, name: str):
         f = self.functions.get(name)
@@ -147,9 +158,12 @@ class Host:
             out.append(struct.pack(f"<iI{len(values)}d", status, len(values), *values))
             if status > 1:
                 break
-        log, self.log = self.log[-MAX_MESSAGES:], []
-        out.append(struct.pack("<I", len(log)))
-        for status, text in log:
+        if len(self.log) > MAX_MESSAGES:
+            self._drop(len(self.log) - MAX_MESSAGES)
+        log, self.log = self.log, []
+        out.append(struct.pack("<IQI", *self.dropped, len(log)))
+        self.dropped = [0, 0]
+        for status, text, _size in log:
             out.append(struct.pack("<iI", status, len(text)) + text)
         return b"".join(out)
 
