@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import dataclasses
 import re
-from ctypes import c_double, c_int
+from ctypes import c_double, c_int, c_void_p
 
 import pytest
 
@@ -95,7 +95,7 @@ def _flood(instance: FmuInstance) -> FmuLog:
         instance.start(1.0)
         instance.fmu.exitInitializationMode()
         step = instance.raw("fmi2DoStep")
-        component = getattr(instance.fmu, "component", None)
+        component = c_void_p(getattr(instance.fmu, "component", None))
         mark = len(instance.messages)
         for k in range(STEPS):
             assert step(component, c_double(k * 1e-3), c_double(1e-3), c_int(1)) == 0
@@ -123,11 +123,13 @@ def test_a_plant_logging_1_mb_per_step_keeps_the_log_in_budget(flood_fmu, small_
     total = STEPS * PER_STEP
     others = len(entries) - len(kept) - sum("dropped" in t for _s, t in entries)
     assert len(kept) + log.dropped[0] + others == len(log)
+    # the first messages (as far as the child passed them on) and the latest are kept
     numbers = _numbers(log)
-    # the first messages (as far as the child passed them on) and the very last are kept
     first = PER_STEP - MAX_MESSAGES if isolated else 0
-    assert numbers[0] == first and numbers == sorted(numbers) and numbers[-1] == total - 1
-    assert numbers[-5:] == list(range(total - 5, total))
+    split = next(i for i, n in enumerate(numbers) if n != first + i)
+    head, tail = numbers[:split], numbers[split:]
+    assert len(head) >= 3 and len(tail) >= 3, numbers
+    assert tail == list(range(total - len(tail), total)), numbers
     if not isolated:
         assert all(len(t) == MESSAGE_BYTES for t in kept)
         assert log.dropped == (total - len(kept), (total - len(kept)) * MESSAGE_BYTES)

@@ -51,12 +51,12 @@ class FmuLog:
 
     def clear(self) -> None:
         """Forget every message (indices start at 0 again)."""
-        self._head: list[tuple[int, str]] = []
+        # entries (index of the first message, status, text, bytes kept, dropped count,
+        # bytes logged); one with a dropped count stands for that many messages the child
+        # process dropped, of that many bytes as logged, and counts as one entry of no bytes
+        self._head: list[tuple[int, int, str, int, int, int]] = []
         self._head_used = 0
         self._head_open = True
-        # (index of the first message, status, text, bytes kept, dropped count, bytes
-        # logged): an entry with a dropped count stands for that many messages the child
-        # process dropped, of that many bytes logged
         self._tail: deque[tuple[int, int, str, int, int, int]] = deque()
         self._tail_used = 0
         self._count = 0
@@ -73,15 +73,7 @@ class FmuLog:
             text = text.encode("utf-8", "replace")[:keep].decode("utf-8", "ignore") + cut
             size = _size(text)
         index, self._count = self._count, self._count + 1
-        if (self._head_open and len(self._head) < self._head_count
-                and self._head_used + size <= self._head_bytes):
-            self._head.append((int(status), text))
-            self._head_used += size
-            return
-        self._head_open = False
-        self._tail.append((index, int(status), text, size, 0, logged))
-        self._tail_used += size
-        self._trim()
+        self._add((index, int(status), text, size, 0, logged))
 
     def note_dropped(self, count: int, size: int) -> None:
         """Record that ``count`` messages of ``size`` bytes were logged and dropped (by the
@@ -89,22 +81,28 @@ class FmuLog:
         if count <= 0:
             return
         index, self._count = self._count, self._count + count
-        self._head_open = False
-        if self._tail and self._tail[-1][4]:  # next to another such entry: one entry
-            first, _status, _text, _kept, before_count, before_size = self._tail.pop()
-            self._tail.append((first, DROPPED_STATUS, "", 0, before_count + count,
-                               before_size + size))
-        else:
-            self._tail.append((index, DROPPED_STATUS, "", 0, count, size))
-        self._trim()
+        self._add((index, DROPPED_STATUS, "", 0, count, size))
 
-    def _trim(self) -> None:
-        """Drop the oldest of the tail until it fits its budgets (a dropped entry counts
-        as one message and none of its bytes) and starts with a message; dropped bytes
-        are counted as logged."""
+    def _add(self, entry: tuple[int, int, str, int, int, int]) -> None:
+        kept, count = entry[3], entry[4]
+        last = self._tail[-1] if self._tail else self._head[-1] if self._head else None
+        if count and last is not None and last[4] and (self._tail or self._head_open):
+            # next to another such entry: one entry
+            merged = (last[0], DROPPED_STATUS, "", 0, last[4] + count, last[5] + entry[5])
+            (self._tail if self._tail else self._head)[-1] = merged
+            return
+        if (self._head_open and len(self._head) < self._head_count
+                and self._head_used + kept <= self._head_bytes):
+            self._head.append(entry)
+            self._head_used += kept
+            return
+        self._head_open = False
+        self._tail.append(entry)
+        self._tail_used += kept
+        # the oldest of the tail go until it fits its budgets and starts with a message
+        # (dropped messages next to the gap are the gap's)
         while self._tail and (len(self._tail) > self._tail_count
-                              or self._tail_used > self._tail_bytes
-                              or self._tail[0][4]):  # dropped next to the gap: the gap
+                              or self._tail_used > self._tail_bytes or self._tail[0][4]):
             _index, _status, _text, kept, count, logged = self._tail.popleft()
             self._gap[0] += max(count, 1)
             self._gap[1] += logged
@@ -115,9 +113,9 @@ class FmuLog:
     def dropped(self) -> tuple[int, int]:
         """(messages, bytes) logged and not kept, the child process's drops included."""
         count, size = self._gap
-        for _index, _status, _text, _kept, n, logged in self._tail:
-            if n:
-                count, size = count + n, size + logged
+        for entry in (*self._head, *self._tail):
+            if entry[4]:
+                count, size = count + entry[4], size + entry[5]
         return count, size
 
     def __len__(self) -> int:
@@ -126,17 +124,21 @@ class FmuLog:
     def since(self, mark: int) -> list[tuple[int, str]]:
         """The kept messages of index ``mark`` on, in order, with a dropped entry where
         messages of those indices were dropped."""
-        mark = max(0, mark)
-        out = self._head[mark:]
+        out: list[tuple[int, str]] = []
+
+        def take(entries) -> None:
+            for index, status, text, _kept, count, logged in entries:
+                if count:
+                    if index + count > mark:
+                        out.append(dropped_entry(count, logged))
+                elif index >= mark:
+                    out.append((status, text))
+
+        take(self._head)
         tail_start = self._tail[0][0] if self._tail else self._count
         if self._gap[0] and mark < tail_start:
             out.append(dropped_entry(*self._gap))
-        for index, status, text, _kept, count, logged in self._tail:
-            if count:
-                if index + count > mark:
-                    out.append(dropped_entry(count, logged))
-            elif index >= mark:
-                out.append((status, text))
+        take(self._tail)
         return out
 
     def __iter__(self) -> Iterator[tuple[int, str]]:
