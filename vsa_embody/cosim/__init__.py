@@ -1,6 +1,7 @@
 """Co-simulation of our FMUs (or a third-party plant) through fmpy.
 
 - :mod:`.instance`: one FMI 2.0 FMU, instantiated through fmpy, with its log and SIGINT.
+- :mod:`.log`: the FMU's log, bounded in count and bytes (the first and the latest kept).
 - :mod:`.wiring`: the name lists, the plant's variable map, start values from a problem.
 - :mod:`.master`: the fixed-step master loop and its result.
 

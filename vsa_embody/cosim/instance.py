@@ -80,8 +80,8 @@ class FmuInstance:
     """One extracted, instantiated FMI 2.0 co-simulation FMU that records its log.
 
     ``fmu`` is the :class:`fmpy.fmi2.FMU2Slave`; ``messages`` the (status, text) pairs the
-    FMU logged, bounded in count and bytes (:class:`.log.FmuLog`); ``variables`` its model variables by name.  ``close()`` frees the instance
-    and deletes the extracted files.
+    FMU logged, bounded in count and bytes (:class:`.log.FmuLog`); ``variables`` its model
+    variables by name.  ``close()`` frees the instance and deletes the extracted files.
     """
 
     def __init__(self, path: str | os.PathLike, label: str) -> None:
