@@ -24,8 +24,44 @@
  * fmi2Error.
  */
 #ifdef _WIN32
-#define WIN32_LEAN_AND_MEAN /* the loader functions only: half the compile time */
-#include <windows.h>
+/* The few kernel32 functions, types and constants used here, declared as the Windows SDK
+ * declares them (the same ABI): <windows.h> costs mingw-w64 about a second of CPU to
+ * parse, twenty times the rest of this file, and every pythonfmu FMU build compiles it. */
+#include <stdarg.h>
+#include <wchar.h>
+#define WINAPI __stdcall
+#define CALLBACK __stdcall
+#define WINBASEAPI __declspec(dllimport)
+typedef int BOOL;
+typedef unsigned long DWORD;
+typedef void *HMODULE, *HINSTANCE, *PVOID, *LPVOID;
+typedef const wchar_t *LPCWSTR;
+typedef long long(WINAPI *FARPROC)(void);
+typedef union { PVOID Ptr; } INIT_ONCE, *PINIT_ONCE;
+typedef BOOL(CALLBACK *PINIT_ONCE_FN)(PINIT_ONCE, PVOID, PVOID *);
+#define INIT_ONCE_STATIC_INIT {0}
+#define GET_MODULE_HANDLE_EX_FLAG_UNCHANGED_REFCOUNT 0x2
+#define GET_MODULE_HANDLE_EX_FLAG_FROM_ADDRESS 0x4
+#define LOAD_WITH_ALTERED_SEARCH_PATH 0x8
+#define FORMAT_MESSAGE_IGNORE_INSERTS 0x200
+#define FORMAT_MESSAGE_FROM_SYSTEM 0x1000
+#define CP_UTF8 65001
+#define DLL_PROCESS_DETACH 0
+#define TRUE 1
+WINBASEAPI BOOL WINAPI GetModuleHandleExW(DWORD flags, LPCWSTR name, HMODULE *module);
+WINBASEAPI DWORD WINAPI GetModuleFileNameW(HMODULE module, wchar_t *name, DWORD size);
+WINBASEAPI HMODULE WINAPI LoadLibraryExW(LPCWSTR name, void *file, DWORD flags);
+WINBASEAPI FARPROC WINAPI GetProcAddress(HMODULE module, const char *name);
+WINBASEAPI BOOL WINAPI FreeLibrary(HMODULE module);
+WINBASEAPI DWORD WINAPI GetLastError(void);
+WINBASEAPI DWORD WINAPI FormatMessageA(DWORD flags, const void *source, DWORD message,
+                                       DWORD language, char *buffer, DWORD size,
+                                       va_list *arguments);
+WINBASEAPI int WINAPI WideCharToMultiByte(unsigned code_page, DWORD flags, const wchar_t *wide,
+                                          int wide_length, char *out, int size,
+                                          const char *default_char, BOOL *used_default);
+WINBASEAPI BOOL WINAPI InitOnceExecuteOnce(PINIT_ONCE once, PINIT_ONCE_FN function,
+                                           PVOID parameter, LPVOID *context);
 #else
 #define _GNU_SOURCE
 #include <dlfcn.h>

@@ -5,10 +5,12 @@
  * with no Python in the process.  Built with mingw-w64 it runs the Windows
  * binary under wine; it builds for POSIX too (dlopen).
  *
- *   null_component_host BINARY ALONE_BINARY
+ *   null_component_host BINARY ALONE_BINARY [FORWARDING_BINARY]
  *
  * BINARY is binaries/<platform>/<modelIdentifier><suffix> next to pythonfmu's
- * export library; ALONE_BINARY a copy of it in a folder without that library.
+ * export library; ALONE_BINARY a copy of it in a folder without that library;
+ * FORWARDING_BINARY a copy next to fake_pythonfmu_export.c's library under the
+ * export library's name.
  * Prints one line per finding:
  *   missing NAME          BINARY does not export the function NAME
  *   status NAME S         NAME(NULL, ...) returned the fmi2Status S
@@ -16,6 +18,11 @@
  *   export-loaded 0|1     whether the export library is in the process now
  *   alone 0|1             whether ALONE_BINARY's fmi2Instantiate gave an instance
  *   log S TEXT            a message ALONE_BINARY logged, with its status
+ *   forwarded NAME S      what FORWARDING_BINARY's NAME answered for the instance of
+ *                         "fake" (fmi2Instantiate: 1 if it gave one; fmi2GetReal: S
+ *                         and the value)
+ *   unloaded-export 0|1   whether the export library is still in the process after
+ *                         FORWARDING_BINARY is unloaded (Windows only)
  */
 #define _POSIX_C_SOURCE 200809L
 #ifdef _WIN32
@@ -34,6 +41,7 @@
 #ifdef _WIN32
 #define SUFFIX ".dll"
 static void *open_library(const char *path) { return (void *)LoadLibraryA(path); }
+static void close_library(void *library) { FreeLibrary((HMODULE)library); }
 static void *symbol(void *library, const char *name) {
     union { FARPROC f; void *p; } u;
     u.f = GetProcAddress((HMODULE)library, name);
@@ -50,6 +58,7 @@ static int export_loaded(const char *binary) {
 #define SUFFIX ".so"
 #endif
 static void *open_library(const char *path) { return dlopen(path, RTLD_NOW | RTLD_LOCAL); }
+static void close_library(void *library) { dlclose(library); }
 static void *symbol(void *library, const char *name) { return dlsym(library, name); }
 static int export_loaded(const char *binary) {
     char path[4096];
@@ -81,6 +90,12 @@ static int load(void *library, const char *name, void *slot, size_t size) {
         name##TYPE *f;                                                          \
         if (load(library, #name, &f, sizeof f)) printf("status %s %d\n", #name, (int)f args); \
     } while (0)
+#define CALL2(name, args)                                                       \
+    do {                                                                        \
+        name##TYPE *f;                                                          \
+        if (load(library, #name, &f, sizeof f))                                 \
+            printf("forwarded %s %d\n", #name, (int)f args);                    \
+    } while (0)
 #define FIND(name)                                                              \
     do {                                                                        \
         name##TYPE *f;                                                          \
@@ -91,6 +106,41 @@ static void logger(fmi2ComponentEnvironment environment, fmi2String instance,
                    fmi2Status status, fmi2String category, fmi2String message, ...) {
     (void)environment, (void)instance, (void)category;
     printf("log %d %s\n", (int)status, message);
+}
+
+/* The calls of FORWARDING_BINARY with the instance of the fake export library. */
+static void forwarding(const char *path, const fmi2CallbackFunctions *callbacks) {
+    void *library = open_library(path);
+    fmi2Component c;
+    fmi2ValueReference vr[1] = {0};
+    fmi2Real value[1] = {0}, derivatives[1] = {0};
+    fmi2InstantiateTYPE *instantiate;
+    fmi2FreeInstanceTYPE *free_instance;
+    if (!library) {
+        fprintf(stderr, "cannot load %s\n", path);
+        return;
+    }
+    if (!load(library, "fmi2Instantiate", &instantiate, sizeof instantiate)) return;
+    c = instantiate("fake", fmi2CoSimulation, "", "file:///nowhere", callbacks, fmi2False,
+                    fmi2True);
+    printf("forwarded fmi2Instantiate %d\n", c != NULL);
+    if (!c) return;
+    CALL2(fmi2DoStep, (c, 0.5, 0.25, fmi2True));
+    CALL2(fmi2Reset, (c));
+    CALL2(fmi2GetDerivatives, (c, derivatives, 1));
+    {
+        fmi2GetRealTYPE *get;
+        if (load(library, "fmi2GetReal", &get, sizeof get)) {
+            int status = (int)get(c, vr, 1, value);
+            printf("forwarded fmi2GetReal %d %g\n", status, value[0]);
+        }
+    }
+    if (load(library, "fmi2FreeInstance", &free_instance, sizeof free_instance))
+        free_instance(c);
+    close_library(library);
+#ifdef _WIN32
+    printf("unloaded-export %d\n", export_loaded(path));
+#endif
 }
 
 int main(int argc, char **argv) {
@@ -108,8 +158,8 @@ int main(int argc, char **argv) {
     fmi2CallbackFunctions callbacks = {logger, NULL, NULL, NULL, NULL};
     fmi2FreeInstanceTYPE *free_instance;
     fmi2InstantiateTYPE *instantiate;
-    if (argc != 3) {
-        fprintf(stderr, "usage: %s BINARY ALONE_BINARY\n", argv[0]);
+    if (argc != 3 && argc != 4) {
+        fprintf(stderr, "usage: %s BINARY ALONE_BINARY [FORWARDING_BINARY]\n", argv[0]);
         return 2;
     }
     library = open_library(argv[1]);
@@ -173,6 +223,7 @@ int main(int argc, char **argv) {
     if (load(library, "fmi2Instantiate", &instantiate, sizeof instantiate))
         printf("alone %d\n", instantiate("x", fmi2CoSimulation, "", "file:///nowhere",
                                          &callbacks, fmi2False, fmi2True) != NULL);
+    if (argc == 4) forwarding(argv[3], &callbacks);
     fflush(stdout);
     return 0;
 }

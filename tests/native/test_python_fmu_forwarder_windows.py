@@ -6,8 +6,11 @@ In one wine process: every one of the 44 fmi2 functions is exported; the 41 that
 component answer a NULL one with fmi2Error (fmi2FreeInstance returns), each called through
 its exact type; pythonfmu's export library is still not loaded after them (it is opened on
 the first fmi2Instantiate, so these answers need no Python: the wine prefix has none, and
-pythonfmu's own DLL does not even load there); and a copy of the binary with no export
-library beside it logs why fmi2Instantiate cannot load it and returns NULL.
+pythonfmu's own DLL does not even load there); a copy of the binary with no export
+library beside it logs why fmi2Instantiate cannot load it and returns NULL; and a copy next
+to a stand-in export library (fake_pythonfmu_export.c) forwards an instance's calls with
+their arguments, answers fmi2Error for a function that library lacks, and unloads it when
+it is unloaded itself.
 
 Skipped where mingw-w64 or wine is missing (build_scripts/install_system_deps.sh installs
 both), or where the session's build kept pythonfmu's own win64 binary for want of mingw.
@@ -34,26 +37,27 @@ pytestmark = pytest.mark.subprocess
 
 MINGW = "x86_64-w64-mingw32-gcc"
 HOST_SOURCE = Path(__file__).with_name("null_component_host.c")
+FAKE_SOURCE = Path(__file__).with_name("fake_pythonfmu_export.c")
 FMI2_ERROR = 3
 #: The fmi2 functions that take a component (of the 44 the host looks up; the count is
 #: checked against the FMI headers in tests/test_python_fmu_forwarder.py).
 TAKES_COMPONENT = 41
 
 
-def _host_exe(folder: Path) -> Path:
-    """null_component_host.exe built by mingw-w64, through the cross builds' compile cache
+def _mingw(source: Path, out: Path, *flags: str) -> Path:
+    """``source`` built by mingw-w64 into ``out`` through the cross builds' compile cache
     (keyed by the toolchain, the flags, the source and the FMI headers it includes)."""
     headers = fmi_headers_dir()
-    cmd = [MINGW, *HOST_FLAGS, f"-I{headers}", str(HOST_SOURCE), "-o"]
-    key = digest("null-component-host", compiler_identity((MINGW,)), *HOST_FLAGS,
-                 HOST_SOURCE.read_bytes(), *((headers / h).read_bytes() for h in FMI_HEADERS))
-    exe = folder / "null_component_host.exe"
+    flags = (*HOST_FLAGS, *flags)
+    key = digest("mingw test program", compiler_identity((MINGW,)), *flags,
+                 source.read_bytes(), *((headers / h).read_bytes() for h in FMI_HEADERS))
     cache = CompileCache(CROSS_CACHE)
-    if not cache.fetch(key, exe):
-        proc = subprocess.run([*cmd, str(exe)], capture_output=True, text=True)
+    if not cache.fetch(key, out):
+        proc = subprocess.run([MINGW, *flags, f"-I{headers}", str(source), "-o", str(out)],
+                              capture_output=True, text=True)
         assert proc.returncode == 0, proc.stdout + proc.stderr
-        cache.store(key, exe)
-    return exe
+        cache.store(key, out)
+    return out
 
 
 def test_a_null_component_gives_fmi2error_under_wine(models: Path, tmp_path: Path) -> None:
@@ -67,16 +71,17 @@ def test_a_null_component_gives_fmi2error_under_wine(models: Path, tmp_path: Pat
         if export not in z.namelist():
             pytest.skip("the build kept pythonfmu's own win64 binary (no mingw-w64 then)")
         z.extractall(tmp_path, [binary, export])
-    alone = tmp_path / "alone" / "VsaActuator.dll"
-    alone.parent.mkdir()
-    shutil.copyfile(tmp_path / binary, alone)
-    exe = _host_exe(tmp_path)
+    for copy in ("alone", "forwarding"):
+        (tmp_path / copy).mkdir()
+        shutil.copyfile(tmp_path / binary, tmp_path / copy / "VsaActuator.dll")
+    _mingw(FAKE_SOURCE, tmp_path / "forwarding" / f"{EXPORT_LIBRARY}.dll", "-shared")
+    exe = _mingw(HOST_SOURCE, tmp_path / "null_component_host.exe")
     env = dict(os.environ, WINEPREFIX=str(WINE_PREFIX), WINEDEBUG="-all")
     WINE_PREFIX.mkdir(parents=True, exist_ok=True)
     # output to files, not pipes: the wineserver inherits them and outlives the run
     with tempfile.TemporaryFile("w+") as out, tempfile.TemporaryFile("w+") as err:
         proc = subprocess.run([wine, str(exe), binary.replace("/", "\\"),
-                               r"alone\VsaActuator.dll"],
+                               r"alone\VsaActuator.dll", r"forwarding\VsaActuator.dll"],
                               cwd=tmp_path, stdout=out, stderr=err, timeout=120, env=env)
         out.seek(0)
         err.seek(0)
@@ -94,3 +99,9 @@ def test_a_null_component_gives_fmi2error_under_wine(models: Path, tmp_path: Pat
     [log] = [line for line in lines if line.startswith("log ")]
     assert log.startswith(f"log {FMI2_ERROR} fmi2Instantiate: cannot load "), log
     assert rf"\alone\{EXPORT_LIBRARY}.dll: " in log, log
+    # with an export library beside it: an instance, its calls forwarded with their
+    # arguments, fmi2Error for a function the library lacks, the library unloaded with it
+    forwarded = dict(re.findall(r"^forwarded (\w+) (.+)$", stdout, re.MULTILINE))
+    assert forwarded == {"fmi2Instantiate": "1", "fmi2DoStep": "0", "fmi2Reset": "1",
+                         "fmi2GetDerivatives": str(FMI2_ERROR), "fmi2GetReal": "0 42"}
+    assert "unloaded-export 0" in lines
