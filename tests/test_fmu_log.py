@@ -69,6 +69,18 @@ def test_messages_a_child_dropped_are_counted_where_they_fell() -> None:
         log[2:4]
 
 
+def test_an_error_names_a_message_not_a_dropped_entry() -> None:
+    """The tail of an error message is the FMU's last message, never the dropped entry."""
+    instance = FmuInstance.__new__(FmuInstance)
+    instance.messages = FmuLog(4, 4096)
+    instance.messages.append((0, "started"))
+    instance.messages.note_dropped(40, 400)
+    assert instance.last_message(0) == ": started"
+    assert instance.last_message(1) == ""
+    instance.messages.append((3, "diverged"))
+    assert instance.last_message(1) == ": diverged"
+
+
 @pytest.fixture(scope="module")
 def flood_fmu(models, c_compiler, tmp_path_factory):
     """The hostile plant that logs 100 messages of 10 kB (1 MB) per fmi2DoStep."""

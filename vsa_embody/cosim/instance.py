@@ -19,7 +19,7 @@ from pathlib import Path
 
 from ..errors import ProblemError
 from .archive import extract_fmu
-from .log import FmuLog
+from .log import DroppedEntry, FmuLog
 
 #: How our pythonfmu glue logs a SIGINT it caught inside an FMI call.
 SIGINT_MESSAGE = "interrupted (SIGINT)"
@@ -155,8 +155,9 @@ class FmuInstance:
     def last_message(self, since: int) -> str:
         """``": <message>"`` of the last error (else the last message) logged since index
         ``since``, or ``""``: the tail of an error message naming what the FMU said."""
-        bad = [m for s, m in self.messages[since:] if s >= 2] or \
-              [m for _s, m in self.messages[since:]]
+        kept = self.messages[since:]
+        bad = ([m for s, m in kept if s >= 2]
+               or [e[1] for e in kept if not isinstance(e, DroppedEntry)])
         return f": {bad[-1]}" if bad else ""
 
     def errors_since(self, mark: int) -> list[str]:

@@ -25,9 +25,14 @@ from ..settings import get
 DROPPED_STATUS = 0
 
 
+class DroppedEntry(tuple):
+    """A (status, text) pair that stands for dropped messages, not a message of the FMU."""
+
+
 def dropped_entry(count: int, size: int) -> tuple[int, str]:
     """The (status, text) entry standing for ``count`` dropped messages of ``size`` bytes."""
-    return DROPPED_STATUS, f"… {count} message{'s' * (count != 1)} ({size} bytes) dropped"
+    return DroppedEntry((DROPPED_STATUS,
+                         f"… {count} message{'s' * (count != 1)} ({size} bytes) dropped"))
 
 
 def _size(text: str) -> int:
