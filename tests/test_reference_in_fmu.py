@@ -12,6 +12,7 @@ import pytest
 
 from vsa_embody.contract import array_model_names, contract, model_names
 from vsa_embody.fmubuild.golden import golden_dir, tolerance
+from vsa_embody.fmubuild.me_reference import has_model_exchange, solver_tolerance
 from vsa_embody.fmubuild.reference import (
     LS_FOLDER,
     MANIFEST,
@@ -32,7 +33,11 @@ def _related(packed: dict[str, str]) -> dict[str, str]:
     root = ET.fromstring(packed[MANIFEST])
     assert root.tag == "fmiReferences"
     assert root.get(f"{NS}fmi-ls-name") == "org.fmi-standard.fmi-ls-ref"
-    return {r.get("role"): r.get("source") for r in root.findall("Related")}
+    # the first of each role: a Model Exchange result follows the co-simulation one
+    related: dict[str, str] = {}
+    for r in root.findall("Related"):
+        related.setdefault(r.get("role"), r.get("source"))
+    return related
 
 
 @pytest.mark.parametrize(("kind", "model"), NATIVE)
@@ -59,15 +64,17 @@ def test_dist_tree_follows_the_cross_check_layout(models: Path, tmp_path: Path) 
     folders = write_dist(models, tmp_path / "dist")
     expected = sum(len({n.split("/")[1] for n in zipfile.ZipFile(fmu).namelist()
                         if n.startswith("binaries/") and n.count("/") == 2})
+                   * (1 + has_model_exchange(m))
                    for kind, m in NATIVE for fmu in [models / kind / f"{m}.fmu"])
     assert len(folders) == expected > 0
     for folder in folders:
         model = folder.name
         parts = folder.relative_to(tmp_path / "dist").parts
-        assert parts[0] == "fmus" and parts[1] in ("2.0", "3.0") and parts[2] == "cs"
+        assert parts[0] == "fmus" and parts[1] in ("2.0", "3.0") and parts[2] in ("cs", "me")
         assert parts[4:6] == ("vsa-embody", contract(model).version)
         c = contract(model)
-        has_inputs = model != "EmbodimentController"  # every other model has inputs
+        # every model has inputs; the controller's co-simulation reference leaves them unset
+        has_inputs = model != "EmbodimentController" or parts[2] == "me"
         assert sorted(p.name for p in folder.iterdir()) == sorted(
             [f"{model}.fmu", f"{model}_ref.csv", f"{model}_ref.opt", "ReadMe.md"]
             + ([f"{model}_in.csv"] if has_inputs else []))
@@ -80,7 +87,14 @@ def test_dist_tree_follows_the_cross_check_layout(models: Path, tmp_path: Path) 
         assert rows[0, 0] == c.start_time and rows[-1, 0] == pytest.approx(c.stop_time)
         opt = dict(line.split(", ") for line in
                    (folder / f"{model}_ref.opt").read_text().splitlines())
-        assert {k: float(v) for k, v in opt.items()} == {
-            "StartTime": c.start_time, "StopTime": c.stop_time, "StepSize": c.step_size,
-            "RelTol": tolerance(model)}
-        assert parts[3] in (folder / "ReadMe.md").read_text()
+        if parts[2] == "cs":
+            assert {k: float(v) for k, v in opt.items()} == {
+                "StartTime": c.start_time, "StopTime": c.stop_time, "StepSize": c.step_size,
+                "RelTol": tolerance(model)}
+        else:  # a variable-step solver's tolerance, rows every 0.1 s
+            assert {k: float(v) for k, v in opt.items()} == {
+                "StartTime": c.start_time, "StopTime": c.stop_time, "StepSize": 0.0,
+                "RelTol": solver_tolerance(model), "OutputIntervalLength": 0.1}
+        readme = (folder / "ReadMe.md").read_text()
+        assert parts[3] in readme
+        assert ("Model Exchange, " in readme) == (parts[2] == "me")

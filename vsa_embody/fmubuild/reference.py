@@ -12,6 +12,9 @@ and describes each in that folder's ``fmi-ls-manifest.xml`` with a ``<Related>``
   stop time).  EmbodimentController has none: its reference is its run with the inputs
   left unset, in which it advances its own prediction of the plant (an input file would
   replace that prediction; :data:`vsa_embody.fmubuild.golden.INPUTS_UNSET`);
+- ``<Model>_me_ref.csv``, role ``result``, where the co-simulation reference is not the
+  Model Exchange solution (EmbodimentController: :mod:`vsa_embody.fmubuild.me_reference`
+  says why the others' ``_ref.csv`` serves both interfaces);
 - ``documentation/fmi-ls-ref.txt``: what the files are and how to compare against them.
 
 **The compatibility-information tree** (:func:`write_dist`, ``vsa-embody build-fmus --dist
@@ -20,7 +23,10 @@ binary for, ``DIR/fmus/<FMI version>/cs/<platform>/vsa-embody/<version>/<Model>/
 ``<Model>.fmu``, ``<Model>_ref.csv`` (at most :data:`MAX_REF_VARIABLES` variables and
 under :data:`MAX_CSV_BYTES`), ``<Model>_in.csv`` for a model with inputs,
 ``<Model>_ref.opt`` (start, stop, step, relative tolerance of the comparison) and a
-``ReadMe.md`` (which says, for EmbodimentController, why it has no input file).
+``ReadMe.md`` (which says, for EmbodimentController, why it has no input file).  Every FMU
+with Model Exchange also has ``DIR/fmus/<FMI version>/me/<platform>/...`` with the same
+files, its reference the exact solution of the model and its ``_ref.opt`` the tolerance of
+a variable-step solver (:mod:`vsa_embody.fmubuild.me_reference`).
 """
 
 from __future__ import annotations
@@ -36,6 +42,17 @@ import numpy as np
 from ..contract import ModelContract, contract
 from ..errors import ProblemError
 from .golden import INPUTS_UNSET, golden_text, to_csv, tolerance
+from .me_reference import (
+    agreement,
+    has_model_exchange,
+    me_input_table,
+    me_options,
+    me_readme_lines,
+    me_reference_name,
+    me_result,
+    packs_own_reference,
+    solver_tolerance,
+)
 
 #: The layered standard's name and the version of it these files follow.
 LS_NAME = "org.fmi-standard.fmi-ls-ref"
@@ -73,8 +90,15 @@ def input_table(c: ModelContract) -> tuple[list[str], np.ndarray] | None:
 
 def manifest(model: str, has_inputs: bool) -> str:
     """The text of ``fmi-ls-manifest.xml`` of ``model``."""
+    both = " (co-simulation and Model Exchange)" if (
+        has_model_exchange(model) and not packs_own_reference(model)) else ""
     related = [("text/csv", reference_name(model), "result",
-                "Outputs of the default experiment (start values, inputs at their starts)")]
+                "Outputs of the default experiment (start values, inputs at their starts)"
+                + both)]
+    if packs_own_reference(model):
+        related.append(("text/csv", me_reference_name(model), "result",
+                        "Model Exchange: outputs of the default experiment, the exact "
+                        "solution with the inputs at their starts"))
     if has_inputs:
         related.append(("text/csv", input_name(model), "testcase",
                         f"Inputs of the default experiment, from which {reference_name(model)}"
@@ -100,7 +124,21 @@ def _documentation(c: ModelContract, has_inputs: bool) -> str:
             "vsa-embody's Python twin of the scheme the FMU implements (or, for the one-block "
             "loop EmbodiedActuator, by scipy's solve_ivp at rtol 1e-12).  An importer "
             "running the default experiment at that step should reproduce it to a relative "
-            f"difference |a - b| / (1 + |b|) of {tolerance(c.name):g}.\n")
+            f"difference |a - b| / (1 + |b|) of {tolerance(c.name):g}.\n"
+            + (_me_documentation(c) if has_model_exchange(c.name) else ""))
+
+
+def _me_documentation(c: ModelContract) -> str:
+    if packs_own_reference(c.name):
+        which = (f"{me_reference_name(c.name)} is the reference of the Model Exchange "
+                 "interface, with the inputs at their start values (or unset: in Model "
+                 "Exchange nothing else moves them)")
+    else:
+        which = (f"{reference_name(c.name)} is also the reference of the Model Exchange "
+                 "interface: it is the exact solution to within the tolerance above")
+    return (f"\nModel Exchange: {which}.  A variable-step solver at relative tolerance "
+            f"{solver_tolerance(c.name):g} should reproduce it to "
+            f"{agreement(c.name):g}.\n")
 
 
 def stage_reference(model: str, root: str | os.PathLike) -> None:
@@ -115,6 +153,9 @@ def stage_reference(model: str, root: str | os.PathLike) -> None:
     table = input_table(c)
     if table is not None:
         (folder / input_name(model)).write_text(to_csv(*table), encoding="utf-8")
+    if packs_own_reference(model):
+        (folder / me_reference_name(model)).write_text(to_csv(*me_result(model)),
+                                                       encoding="utf-8")
     (folder / MANIFEST).write_text(manifest(model, table is not None), encoding="utf-8")
     (root / DOCUMENTATION).parent.mkdir(parents=True, exist_ok=True)
     (root / DOCUMENTATION).write_text(_documentation(c, table is not None), encoding="utf-8")
@@ -144,10 +185,12 @@ def reference_variables(c: ModelContract) -> list[str]:
     return ordered[:MAX_REF_VARIABLES]
 
 
-def thinned_reference(model: str) -> str:
+def thinned_reference(model: str, interface: str = "cs") -> str:
     """The cross-check ``_ref.csv`` of ``model``: time and :func:`reference_variables`,
-    every row of the golden result (ProblemError if it would reach :data:`MAX_CSV_BYTES`)."""
-    names, rows = parse_csv(golden_text(model))
+    every row of the golden result (``interface`` "cs") or of the Model Exchange solution
+    ("me", :func:`vsa_embody.fmubuild.me_reference.me_result`); ProblemError if it would
+    reach :data:`MAX_CSV_BYTES`."""
+    names, rows = parse_csv(golden_text(model)) if interface == "cs" else me_result(model)
     keep = reference_variables(contract(model))
     index = [0, *(names.index(n) for n in keep)]
     text = to_csv(["time", *keep], rows[:, index])
@@ -164,7 +207,12 @@ def options(c: ModelContract) -> str:
             f"StepSize, {c.step_size!r}\nRelTol, {tolerance(c.name)!r}\n")
 
 
-def _readme(c: ModelContract, fmi: str, platform: str, tested: str, has_inputs: bool) -> str:
+#: The cross-check rules' names of the two interface types, and their words in a ReadMe.
+INTERFACES = {"cs": "co-simulation", "me": "Model Exchange"}
+
+
+def _readme(c: ModelContract, fmi: str, interface: str, platform: str, tested: str,
+            has_inputs: bool) -> str:
     inputs = (f"- `{input_name(c.name)}`: the inputs, held at their start values.\n"
               if has_inputs else "")
     if not has_inputs and c.names("input"):
@@ -172,23 +220,56 @@ def _readme(c: ModelContract, fmi: str, platform: str, tested: str, has_inputs: 
                   f"({', '.join(c.names('input'))}) left unset, in which the block advances "
                   "its own prediction of them from its start state; setting them, even to "
                   "their start values, replaces that prediction.\n")
-    return (f"# {c.name} (FMI {fmi}, co-simulation, {platform})\n\n{c.description}\n\n"
+    if interface == "cs":
+        opt = ("start, stop, communication step; RelTol is the relative agreement "
+               "|a - b| / (1 + |b|) an importer should reach.\n\n")
+    else:
+        opt = ("start, stop, StepSize 0 (a variable-step solver), RelTol the relative "
+               "tolerance to give that solver, OutputIntervalLength the time between two "
+               "rows.\n\n" + me_readme_lines(c) + "\n")
+    return (f"# {c.name} (FMI {fmi}, {INTERFACES[interface]}, {platform})\n\n"
+            f"{c.description}\n\n"
             f"Exported by vsa-embody {c.version}: a hand-written C FMU built from the sources it "
             "carries (`sources/`), with binaries for x86_64 and aarch64 Linux, x86_64 Windows "
             "and x86_64 and aarch64 macOS.\n\n"
-            f"- `{c.name}.fmu`: the FMU; it also carries its full reference result as "
-            f"FMI-LS-REF (`{LS_FOLDER}/`).\n"
+            f"- `{c.name}.fmu`: the FMU (co-simulation and Model Exchange where it has both); "
+            f"it also carries its full reference result as FMI-LS-REF (`{LS_FOLDER}/`).\n"
             f"- `{reference_name(c.name)}`: the result of the default experiment, "
             f"{', '.join(reference_variables(c))}.\n{inputs}"
-            f"- `{c.name}_ref.opt`: start, stop, communication step; RelTol is the relative "
-            "agreement |a - b| / (1 + |b|) an importer should reach.\n\n"
+            f"- `{c.name}_ref.opt`: {opt}"
             f"Tested on this platform: {tested}\n")
+
+
+def _interfaces(fmu: Path) -> tuple[set[str], list[str]]:
+    """(binary folders, interface types "cs"/"me") of the FMU ``fmu``."""
+    with zipfile.ZipFile(fmu) as zf:
+        folders = {n.split("/")[1] for n in zf.namelist()
+                   if n.startswith("binaries/") and n.count("/") == 2}
+        description = zf.read("modelDescription.xml").decode("utf-8")
+    kinds = [k for k, tag in (("cs", "<CoSimulation"), ("me", "<ModelExchange"))
+             if tag in description]
+    return folders, kinds
+
+
+def folder_files(c: ModelContract, interface: str) -> dict[str, str]:
+    """{file name: text} of a cross-check folder of ``c`` for ``interface`` ("cs", "me"),
+    all but the FMU and the ReadMe."""
+    if interface == "cs":
+        table, opt = input_table(c), options(c)
+    else:
+        table, opt = me_input_table(c), me_options(c)
+    files = {reference_name(c.name): thinned_reference(c.name, interface),
+             f"{c.name}_ref.opt": opt}
+    if table is not None:
+        files[input_name(c.name)] = to_csv(*table)
+    return files
 
 
 def write_dist(models: str | os.PathLike, dist: str | os.PathLike,
                tested: dict[str, str] | None = None) -> list[Path]:
     """Write the cross-check tree of the native FMUs of the models folder ``models``
-    (``native/`` FMI 2, ``native3/`` FMI 3) into ``dist``; returns the model folders.
+    (``native/`` FMI 2, ``native3/`` FMI 3) into ``dist``, a ``cs`` and, for an FMU with
+    Model Exchange, an ``me`` folder per platform; returns the model folders.
 
     ``tested`` maps a platform tuple to a sentence saying what was tested there (default
     :data:`vsa_embody.fmubuild.platforms.TESTED`)."""
@@ -199,23 +280,20 @@ def write_dist(models: str | os.PathLike, dist: str | os.PathLike,
     for fmi, version, sub in ((2, "2.0", "native"), (3, "3.0", "native3")):
         for fmu in sorted((models / sub).glob("*.fmu")):
             c = contract(fmu.stem)
-            with zipfile.ZipFile(fmu) as zf:
-                folders = {n.split("/")[1] for n in zf.namelist()
-                           if n.startswith("binaries/") and n.count("/") == 2}
-            table = input_table(c)
-            for p in PLATFORMS:
-                if p.folder(fmi) not in folders:
-                    continue
-                out = dist / "fmus" / version / "cs" / p.folder(fmi) / TOOL / c.version / c.name
-                out.mkdir(parents=True, exist_ok=True)
-                shutil.copyfile(fmu, out / fmu.name)
-                (out / reference_name(c.name)).write_text(thinned_reference(c.name),
-                                                          encoding="utf-8")
-                if table is not None:
-                    (out / input_name(c.name)).write_text(to_csv(*table), encoding="utf-8")
-                (out / f"{c.name}_ref.opt").write_text(options(c), encoding="utf-8")
-                (out / "ReadMe.md").write_text(
-                    _readme(c, version, p.folder(fmi), tested.get(p.name, "nothing"),
-                            table is not None), encoding="utf-8")
-                written.append(out)
+            folders, kinds = _interfaces(fmu)
+            for kind in kinds:
+                files = folder_files(c, kind)
+                for p in PLATFORMS:
+                    if p.folder(fmi) not in folders:
+                        continue
+                    out = (dist / "fmus" / version / kind / p.folder(fmi) / TOOL / c.version
+                           / c.name)
+                    out.mkdir(parents=True, exist_ok=True)
+                    shutil.copyfile(fmu, out / fmu.name)
+                    for name, text in files.items():
+                        (out / name).write_text(text, encoding="utf-8")
+                    (out / "ReadMe.md").write_text(
+                        _readme(c, version, kind, p.folder(fmi), tested.get(p.name, "nothing"),
+                                input_name(c.name) in files), encoding="utf-8")
+                    written.append(out)
     return written
