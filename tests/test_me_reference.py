@@ -8,7 +8,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from fmpy import simulate_fmu
+from fmpy import extract, read_model_description, simulate_fmu
+from fmpy.simulation import Input, instantiate_fmu
 from fmpy.util import read_csv, read_ref_opt_file
 
 from vsa_embody.contract import contract, model_names
@@ -16,6 +17,8 @@ from vsa_embody.fmubuild.golden import read_golden, to_csv, tolerance
 from vsa_embody.fmubuild.me_reference import (
     agreement,
     has_model_exchange,
+    me_input_name,
+    me_input_table,
     me_reference_name,
     me_result,
     packs_own_reference,
@@ -34,6 +37,24 @@ VERSION = {"VsaActuator": 3, "PhysicalActuator": 2, "EmbodiedActuator": 3,
            "EmbodimentController": 2}
 
 
+def interpolating_instance(fmu: str, signals: np.ndarray):
+    """A Model Exchange instance of ``fmu`` that sets the input file's values, interpolated
+    linearly as the cross-check rules ask, whenever the solver sets the time: fmpy's
+    simulate_fmu applies an input file only at output points (its CVode right-hand side
+    sets the time and the states, not the inputs), which holds each input over an output
+    interval."""
+    md = read_model_description(fmu)
+    instance = instantiate_fmu(extract(fmu), md, fmi_type="ModelExchange")
+    stimulus, set_time = Input(instance, md, signals), instance.setTime
+
+    def set_time_and_inputs(t: float) -> None:
+        set_time(t)
+        stimulus.apply(t)
+
+    instance.setTime = set_time_and_inputs
+    return instance
+
+
 def test_every_actuator_and_the_controller_have_model_exchange():
     assert sorted(ME_MODELS) == sorted(VERSION)
 
@@ -49,17 +70,34 @@ def test_me_folder_replays_through_cvode(models: Path, tmp_path: Path, model: st
     assert opt["StepSize"] == 0.0  # a variable-step solver
     ref = read_csv(str(tmp_path / f"{model}_ref.csv"))
     names = list(ref.dtype.names[1:])
-    stimulus = tmp_path / f"{model}_in.csv"
-    res = simulate_fmu(str(models / FOLDERS[VERSION[model]] / f"{model}.fmu"),
-                       fmi_type="ModelExchange", solver="CVode",
+    fmu = str(models / FOLDERS[VERSION[model]] / f"{model}.fmu")
+    signals = read_csv(str(tmp_path / f"{model}_in.csv"))
+    instance = interpolating_instance(fmu, signals)
+    res = simulate_fmu(fmu, fmi_type="ModelExchange", solver="CVode",
                        relative_tolerance=opt["RelTol"], start_time=opt["StartTime"],
                        stop_time=REPLAY, output_interval=opt["OutputIntervalLength"],
-                       input=read_csv(str(stimulus)), output=names)
+                       input=signals, output=names, fmu_instance=instance)
+    instance.freeInstance()
     head = ref[ref["time"] <= REPLAY + 1e-9]
     assert len(res) == len(head) > 10
     np.testing.assert_allclose(res["time"], head["time"], rtol=0, atol=1e-9)
     err = max(np.max(np.abs(res[n] - head[n]) / (1 + np.abs(head[n]))) for n in names)
     assert err <= agreement(model)
+
+
+def test_controller_me_inputs_are_the_closed_loop():
+    """The controller's Model Exchange inputs move (the plant state along the loop of its
+    law), so its reference integrates a cost; it is the cost of the interpolated state."""
+    c = contract("EmbodimentController")
+    names, x = me_input_table(c)
+    assert names[1:] == list(c.names("input")) and len(x) == 1001
+    assert x[0, 1:].tolist() == [float(v.start) for v in c.variables if v.causality == "input"]
+    assert np.ptp(x[:, 1]) > 3  # the position swings
+    out, rows = me_result("EmbodimentController")
+    J = rows[-1, out.index("cost")]
+    _, loop = read_golden("EmbodiedActuator")  # the closed loop of the same case
+    assert 0.9 < J / loop[-1, 1 + list(contract("EmbodiedActuator").names("output"))
+                           .index("cost")] < 1.0
 
 
 @pytest.mark.parametrize("model", ME_MODELS)
@@ -73,6 +111,8 @@ def test_packed_reference_serves_model_exchange(models: Path, model: str) -> Non
         packed = read_packed(models / folder / f"{model}.fmu")
         if packs_own_reference(model):
             assert packed[me_reference_name(model)] == to_csv(names, exact)
+            assert packed[me_input_name(model)] == to_csv(*me_input_table(contract(model)))
+            assert me_reference_name(model) in packed["fmi-ls-manifest.xml"]
         else:
             assert me_reference_name(model) not in packed
     _, golden = read_golden(model)

@@ -33,11 +33,9 @@ def _related(packed: dict[str, str]) -> dict[str, str]:
     root = ET.fromstring(packed[MANIFEST])
     assert root.tag == "fmiReferences"
     assert root.get(f"{NS}fmi-ls-name") == "org.fmi-standard.fmi-ls-ref"
-    # the first of each role: a Model Exchange result follows the co-simulation one
-    related: dict[str, str] = {}
-    for r in root.findall("Related"):
-        related.setdefault(r.get("role"), r.get("source"))
-    return related
+    # the co-simulation files; the Model Exchange ones (<Model>_me_*.csv): test_me_reference
+    return {r.get("role"): r.get("source") for r in root.findall("Related")
+            if "_me_" not in r.get("source")}
 
 
 @pytest.mark.parametrize(("kind", "model"), NATIVE)
@@ -57,7 +55,8 @@ def test_fmu_carries_its_reference_and_inputs(models: Path, kind: str, model: st
         assert (rows[:, 1:] == [float(v.start) for v in inputs]).all()
     with zipfile.ZipFile(fmu) as zf:
         assert "documentation/fmi-ls-ref.txt" in zf.namelist()
-        assert all(f"{LS_FOLDER}/{s}" in zf.namelist() for s in related.values())
+        sources = [r.get("source") for r in ET.fromstring(packed[MANIFEST]).iter("Related")]
+        assert all(f"{LS_FOLDER}/{s}" in zf.namelist() for s in sources)
 
 
 def test_dist_tree_follows_the_cross_check_layout(models: Path, tmp_path: Path) -> None:

@@ -233,11 +233,16 @@ def to_csv(names: list[str], rows: np.ndarray) -> str:
     return "\n".join(lines) + "\n"
 
 
+def parse_csv(text: str) -> tuple[list[str], np.ndarray]:
+    """(names, rows) of a CSV in the layout of :func:`to_csv`."""
+    lines = text.splitlines()
+    names = [n.strip('"') for n in lines[0].split(",")]
+    return names, np.array([[float(v) for v in line.split(",")] for line in lines[1:]])
+
+
 def read_golden(model: str, root: str | Path | None = None) -> tuple[list[str], np.ndarray]:
     """(column names, rows) of the stored ``<Model>_ref.csv``."""
-    text = (golden_dir(root) / f"{model}_ref.csv").read_text(encoding="utf-8").splitlines()
-    names = [n.strip('"') for n in text[0].split(",")]
-    return names, np.array([[float(v) for v in line.split(",")] for line in text[1:]])
+    return parse_csv((golden_dir(root) / f"{model}_ref.csv").read_text(encoding="utf-8"))
 
 
 def _digests(root: str | Path | None) -> dict[str, str]:

@@ -3,25 +3,29 @@
 A Model Exchange importer integrates the FMU's derivatives with its own solver, so what it
 should approach is the solution of the model's differential equations, not the result of
 the FMU's co-simulation scheme.  :func:`me_result` is that solution, every output every
-:data:`vsa_embody.fmubuild.golden.OUTPUT_INTERVAL` seconds, with the inputs held at their
-start values (:func:`me_input_table`):
+:data:`vsa_embody.fmubuild.golden.OUTPUT_INTERVAL` seconds, with the inputs of
+:func:`me_input_table` (the plants': held at their starts):
 
 - VsaActuator and PhysicalActuator: their Python equations (eq. 10,
   :func:`vsa_embody.designs.plant_equations.power_law_rhs` with the motor-work integrands)
   integrated by scipy's DOP853 at rtol :data:`RTOL`, atol :data:`ATOL`;
 - EmbodiedActuator: its golden result, which already is the scipy reference of the closed
   loop at rtol 1e-12 (:func:`vsa_embody.fmubuild.golden.golden_result`);
-- EmbodimentController: with its inputs (the plant state) held, the law's u is constant and
-  each cost integral grows by its integrand times t, which is the exact solution.  In Model
-  Exchange the controller advances no prediction of its own (that is its co-simulation
-  step), so leaving the inputs unset holds them at their starts too.
+- EmbodimentController: its inputs are the plant state along the closed loop of its own
+  law from its input starts (:func:`me_input_table`), linear between rows as the
+  cross-check rules interpolate an input file; its outputs are exact functions of them,
+  and the cost integrals are integrated by Gauss-Legendre quadrature on each interval,
+  where the integrand is smooth (exact to rounding: 8 and 16 nodes agree to 1e-14
+  relative).  Its J is that of the interpolated plant state (135.98), not the closed
+  loop's (141.30): the interpolation between rows 0.1 s apart is what makes the difference.
 
 **Inside the FMU** (FMI-LS-REF) the packed ``<Model>_ref.csv`` serves both interfaces where
 it is the exact solution to within the co-simulation tolerance: EmbodiedActuator's is the
 scipy reference itself, and the two plants' RK4 results with their inputs at 0 agree with the
 solution above to 1e-10 (tested).  EmbodimentController's co-simulation reference is its run
 advancing its own prediction of the plant, which Model Exchange does not do, so it also
-packs ``<Model>_me_ref.csv`` (:data:`OWN_PACKED_REFERENCE`).
+packs ``<Model>_me_ref.csv`` and its inputs ``<Model>_me_in.csv``
+(:data:`OWN_PACKED_REFERENCE`).
 
 **In the cross-check tree** each FMU with Model Exchange has its ``me`` folder:
 ``_ref.csv`` thinned from :func:`me_result`, ``_in.csv`` (:func:`me_input_table`),
@@ -38,7 +42,7 @@ from functools import cache
 import numpy as np
 
 from ..contract import ModelContract, contract
-from .golden import OUTPUT_INTERVAL, golden_text
+from .golden import OUTPUT_INTERVAL, golden_text, parse_csv
 
 #: The scipy integration of the exact solutions (DOP853).
 RTOL = 1e-12
@@ -46,7 +50,7 @@ ATOL = 1e-14
 #: Relative tolerance of an importer's variable-step solver (the ``_ref.opt`` RelTol) by
 #: the contract's ``[build] golden`` scheme, and the relative agreement |a - b| / (1 + |b|)
 #: with :func:`me_result` that fmpy's CVode (BDF, atol = RelTol x nominal) reaches at it over
-#: the whole DefaultExperiment, with a margin of at least 5 over what it reached
+#: the whole DefaultExperiment, with a margin of 7.9 or more over what it reached
 #: (docs/native-fmus.md, "The Model Exchange reference").  The closed loop EmbodiedActuator
 #: is neutrally stable (lambda = 0): a solver's phase error is never pulled back, so over
 #: 100 s it needs a tighter solver and a looser agreement than the open-loop plants.
@@ -56,6 +60,10 @@ AGREEMENTS = {"embodied": 1e-2}
 DEFAULT_AGREEMENT = 1e-4
 #: Schemes whose packed co-simulation reference is not the Model Exchange solution.
 OWN_PACKED_REFERENCE = {"controller"}
+#: Schemes whose Model Exchange inputs are the closed loop's plant state, not held starts.
+CLOSED_LOOP_INPUTS = {"controller"}
+#: Nodes of the Gauss-Legendre rule of the controller's cost integrals on each interval.
+GAUSS_POINTS = 8
 
 
 def has_model_exchange(model: str) -> bool:
@@ -74,20 +82,82 @@ def me_reference_name(model: str) -> str:
     return f"{model}_me_ref.csv"
 
 
+def me_input_name(model: str) -> str:
+    return f"{model}_me_in.csv"
+
+
 def packs_own_reference(model: str) -> bool:
     """Whether ``model``'s FMU packs a Model Exchange reference besides ``_ref.csv``."""
     return has_model_exchange(model) and contract(model).build.golden in OWN_PACKED_REFERENCE
 
 
+def _golden_rows(model: str) -> np.ndarray:
+    """The rows of ``model``'s golden result (the stored file where it is current)."""
+    return parse_csv(golden_text(model))[1]
+
+
+#: The one-block loop whose stored reference holds the plant state of the controller's case.
+LOOP_MODEL = "EmbodiedActuator"
+
+
+def _same_case(c: ModelContract) -> bool:
+    """Whether LOOP_MODEL's default experiment is the closed loop of ``c``'s law from its
+    input starts: the same law, weights and start state, no null-space input."""
+    s, loop = c.starts(), contract(LOOP_MODEL)
+    t = loop.starts()
+    shared = (t.keys() & s.keys()) - {"stiffness_start", "equilibrium_start",
+                                      "position_start", "velocity_start"}
+    x0 = _golden_rows(LOOP_MODEL)[0, 1:5]
+    return (loop.start_time == c.start_time and loop.stop_time == c.stop_time
+            and all(s[k] == t[k] for k in shared) and s["lambda"] == t["stabilisation"]
+            and not s["fixed_stiffness"]
+            and not any(s[k] for k in s if k.startswith("v_"))
+            and list(x0) == [s["position"], s["velocity"], s["equilibrium"], s["stiffness"]]
+            and (s["equilibrium_start"], s["stiffness_start"]) == (x0[2], x0[3]))
+
+
+@cache
+def _closed_loop(model: str) -> tuple[bytes, tuple[int, ...]]:
+    """[t, x1, x2, x3, x4] rows of the closed loop of ``model``'s law from its input starts,
+    every OUTPUT_INTERVAL seconds: the plant state of LOOP_MODEL's stored reference where it
+    is the same case (:func:`_same_case`; it is by default), else the scipy reference at
+    rtol 1e-12 (as LOOP_MODEL's is made)."""
+    from .. import defaults as D
+    from ..model.problem import Motion, Problem
+    from ..simulate.reference import simulate
+    c = contract(model)
+    if _same_case(c):
+        rows = np.ascontiguousarray(_golden_rows(LOOP_MODEL)[:, :5])
+        return rows.tobytes(), rows.shape
+    s = c.starts()
+    problem = Problem(Motion.polynomial([s[f"c{i}"] for i in range(D.N_COEFFICIENTS)]),
+                      mass=s["mass"], x1_0=s["position"], x2_0=s["velocity"],
+                      metric=(s["W11"], s["W12"], s["W22"]),
+                      horizon=c.stop_time - c.start_time,
+                      cost=(s["weight_equilibrium"], s["weight_stiffness"],
+                            s["weight_control"]),
+                      fixed_stiffness=bool(s["fixed_stiffness"]), stabilisation=s["lambda"])
+    r = simulate(problem, s["equilibrium"], s["stiffness"], n_out=len(_times(c)), rtol=1e-12,
+                 atol=1e-14)
+    rows = np.ascontiguousarray(np.column_stack([r.t + c.start_time, *r.x]))
+    return rows.tobytes(), rows.shape
+
+
 def me_input_table(c: ModelContract) -> tuple[list[str], np.ndarray] | None:
-    """(names, rows) of the inputs of the Model Exchange reference: each held at its start
-    (rows at the start and the stop time); None for a model without inputs."""
+    """(names, rows) of the inputs of the Model Exchange reference; None for a model without
+    inputs.  The plants' inputs are held at their starts (rows at the start and the stop
+    time); the controller's are the plant state along the closed loop of its own law from
+    those starts (:data:`CLOSED_LOOP_INPUTS`), every OUTPUT_INTERVAL seconds, which an
+    importer interpolates linearly between rows (the cross-check rules)."""
     inputs = [v for v in c.variables if v.causality == "input"]
     if not inputs:
         return None
+    names = ["time", *(v.name for v in inputs)]
+    if c.build.golden in CLOSED_LOOP_INPUTS:
+        data, shape = _closed_loop(c.name)
+        return names, np.frombuffer(data).reshape(shape).copy()
     values = [float(v.start) for v in inputs]
-    return (["time", *(v.name for v in inputs)],
-            np.array([[c.start_time, *values], [c.stop_time, *values]]))
+    return names, np.array([[c.start_time, *values], [c.stop_time, *values]])
 
 
 def _times(c: ModelContract) -> np.ndarray:
@@ -142,26 +212,42 @@ def _physical(c: ModelContract) -> np.ndarray:
 
 
 def _controller(c: ModelContract) -> np.ndarray:
+    """The controller fed the inputs of :func:`me_input_table`, linear between rows: u and
+    h at each row, the cost integrals by Gauss-Legendre quadrature of :data:`GAUSS_POINTS`
+    nodes on each interval (the integrand, the law at a state linear in t, is smooth
+    there: the quadrature is exact to rounding)."""
     from .. import defaults as D
     from ..model import equations as eq
     s = c.starts()
     coeffs = [s[f"c{i}"] for i in range(D.N_COEFFICIENTS)]
     w = (s["W11"], s["W12"], s["W22"])
-    x = (s["position"], s["velocity"], s["equilibrium"], s["stiffness"])
-    u = eq.control_law(s["mass"], coeffs, *w, s["lambda"], bool(s["fixed_stiffness"]), *x)
-    terms = np.array(eq.cost_terms(*w, s["equilibrium_start"], s["stiffness_start"], x[2],
-                                   x[3], *u))
     weights = np.array([s["weight_equilibrium"], s["weight_stiffness"], s["weight_control"]])
-    t = _times(c) - c.start_time
-    one = np.ones_like(t)
-    return np.column_stack([t + c.start_time, u[0] * one, u[1] * one,
-                            eq.manifold_residual(s["mass"], coeffs, *x) * one,
-                            (weights @ terms) * t, np.outer(t, terms)])
+    law = (s["mass"], coeffs, *w, s["lambda"], bool(s["fixed_stiffness"]))
+
+    def terms(x):
+        u = eq.control_law(*law, *x)
+        return eq.cost_terms(*w, s["equilibrium_start"], s["stiffness_start"], x[2], x[3], *u)
+
+    table = me_input_table(c)
+    assert table is not None
+    x = table[1]
+    nodes, node_weights = np.polynomial.legendre.leggauss(GAUSS_POINTS)
+    integrals, rows = np.zeros(3), []
+    for i in range(len(x)):
+        u = eq.control_law(*law, *x[i, 1:])
+        rows.append([x[i, 0], *u, eq.manifold_residual(s["mass"], coeffs, *x[i, 1:]),
+                     weights @ integrals, *integrals])
+        if i + 1 < len(x):
+            h = x[i + 1, 0] - x[i, 0]
+            for a, b in zip(nodes, node_weights, strict=True):
+                f = (1 - a) / 2
+                integrals = integrals + b * h / 2 * np.array(
+                    terms(f * x[i, 1:] + (1 - f) * x[i + 1, 1:]))
+    return np.array(rows)
 
 
 def _embodied(c: ModelContract) -> np.ndarray:
-    from .reference import parse_csv
-    return parse_csv(golden_text(c.name))[1]
+    return _golden_rows(c.name)
 
 
 MAKERS = {"actuator": _actuator, "physical": _physical, "controller": _controller,
@@ -201,10 +287,22 @@ HOW_MADE = {
     "embodied": "the closed loop (eq. 10 under the law of eq. 14, with the cost integrands) "
                 "integrated by scipy's DOP853 at rtol 1e-12, atol 1e-14: the reference "
                 "result packed in the FMU",
-    "controller": "the cost integrals with the inputs (the plant state) held at their "
-                  "starts, where the law's u is constant and each integral is its "
-                  "integrand times t (exact)",
+    "controller": "the outputs with the inputs of the input file (the plant state along "
+                  "the closed loop of the controller's law from its starts, the scipy "
+                  "reference at rtol 1e-12) interpolated linearly between its rows, the "
+                  f"cost integrals by {GAUSS_POINTS}-point Gauss-Legendre quadrature on "
+                  "each interval (exact to rounding: the integrand is smooth there); the "
+                  "cost therefore is that of the interpolated plant state, not the closed "
+                  "loop's J",
 }
+
+
+def me_input_description(c: ModelContract) -> str:
+    """What the ReadMe of a ``me`` folder says the input file holds."""
+    if c.build.golden in CLOSED_LOOP_INPUTS:
+        return ("the inputs: the plant state along the closed loop of the controller's law "
+                "from its starts, every 0.1 s; interpolate linearly between rows.")
+    return "the inputs, held at their start values."
 
 
 def me_readme_lines(c: ModelContract) -> str:

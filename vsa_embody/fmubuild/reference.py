@@ -41,10 +41,12 @@ import numpy as np
 
 from ..contract import ModelContract, contract
 from ..errors import ProblemError
-from .golden import INPUTS_UNSET, golden_text, to_csv, tolerance
+from .golden import INPUTS_UNSET, golden_text, parse_csv, to_csv, tolerance
 from .me_reference import (
     agreement,
     has_model_exchange,
+    me_input_description,
+    me_input_name,
     me_input_table,
     me_options,
     me_readme_lines,
@@ -98,7 +100,10 @@ def manifest(model: str, has_inputs: bool) -> str:
     if packs_own_reference(model):
         related.append(("text/csv", me_reference_name(model), "result",
                         "Model Exchange: outputs of the default experiment, the exact "
-                        "solution with the inputs at their starts"))
+                        f"solution with the inputs of {me_input_name(model)}"))
+        related.append(("text/csv", me_input_name(model), "testcase",
+                        "Model Exchange: inputs of the default experiment (linear between "
+                        f"rows), from which {me_reference_name(model)} results"))
     if has_inputs:
         related.append(("text/csv", input_name(model), "testcase",
                         f"Inputs of the default experiment, from which {reference_name(model)}"
@@ -131,8 +136,9 @@ def _documentation(c: ModelContract, has_inputs: bool) -> str:
 def _me_documentation(c: ModelContract) -> str:
     if packs_own_reference(c.name):
         which = (f"{me_reference_name(c.name)} is the reference of the Model Exchange "
-                 "interface, with the inputs at their start values (or unset: in Model "
-                 "Exchange nothing else moves them)")
+                 f"interface: the exact solution with the inputs of {me_input_name(c.name)} "
+                 "(the plant state along the closed loop, interpolated linearly between "
+                 "its rows)")
     else:
         which = (f"{reference_name(c.name)} is also the reference of the Model Exchange "
                  "interface: it is the exact solution to within the tolerance above")
@@ -156,6 +162,8 @@ def stage_reference(model: str, root: str | os.PathLike) -> None:
     if packs_own_reference(model):
         (folder / me_reference_name(model)).write_text(to_csv(*me_result(model)),
                                                        encoding="utf-8")
+        (folder / me_input_name(model)).write_text(to_csv(*me_input_table(c)),
+                                                   encoding="utf-8")
     (folder / MANIFEST).write_text(manifest(model, table is not None), encoding="utf-8")
     (root / DOCUMENTATION).parent.mkdir(parents=True, exist_ok=True)
     (root / DOCUMENTATION).write_text(_documentation(c, table is not None), encoding="utf-8")
@@ -166,13 +174,6 @@ def read_packed(fmu: str | os.PathLike) -> dict[str, str]:
     with zipfile.ZipFile(fmu) as zf:
         return {n[len(LS_FOLDER) + 1:]: zf.read(n).decode("utf-8") for n in zf.namelist()
                 if n.startswith(LS_FOLDER + "/") and not n.endswith("/")}
-
-
-def parse_csv(text: str) -> tuple[list[str], np.ndarray]:
-    """(names, rows) of a CSV in the layout of :func:`vsa_embody.fmubuild.golden.to_csv`."""
-    lines = text.splitlines()
-    names = [n.strip('"') for n in lines[0].split(",")]
-    return names, np.array([[float(v) for v in line.split(",")] for line in lines[1:]])
 
 
 def reference_variables(c: ModelContract) -> list[str]:
@@ -213,8 +214,9 @@ INTERFACES = {"cs": "co-simulation", "me": "Model Exchange"}
 
 def _readme(c: ModelContract, fmi: str, interface: str, platform: str, tested: str,
             has_inputs: bool) -> str:
-    inputs = (f"- `{input_name(c.name)}`: the inputs, held at their start values.\n"
-              if has_inputs else "")
+    held = "the inputs, held at their start values." if interface == "cs" else \
+        me_input_description(c)
+    inputs = f"- `{input_name(c.name)}`: {held}\n" if has_inputs else ""
     if not has_inputs and c.names("input"):
         inputs = ("- no input file: the reference is the run with the inputs "
                   f"({', '.join(c.names('input'))}) left unset, in which the block advances "
