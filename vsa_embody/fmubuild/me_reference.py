@@ -51,7 +51,7 @@ ATOL = 1e-14
 #: the contract's ``[build] golden`` scheme, and the relative agreement |a - b| / (1 + |b|)
 #: with :func:`me_result` that fmpy's CVode (BDF, atol = RelTol x nominal) reaches at it over
 #: the whole DefaultExperiment, with a margin of 7.9 or more over what it reached
-#: (docs/native-fmus.md, "The Model Exchange reference").  The closed loop EmbodiedActuator
+#: (docs/fmus.md, "The Model Exchange reference").  The closed loop EmbodiedActuator
 #: is neutrally stable (lambda = 0): a solver's phase error is never pulled back, so over
 #: 100 s it needs a tighter solver and a looser agreement than the open-loop plants.
 SOLVER_TOLERANCES = {"embodied": 1e-10}
