@@ -17,7 +17,8 @@ typedef struct {
     ode base;  /* first member: the integrator's view */
     vsa_joints_model model;
     double x3_0[VSA_JOINTS_MAX], x4_0[VSA_JOINTS_MAX];
-    int joint;                                 /* which stiffness reached zero */
+    double floor[VSA_JOINTS_MAX];              /* the stiffness floors */
+    int joint;                                 /* which stiffness reached its floor */
     double t_event, y_event[NY_MAX];
 } joints_ctx;
 
@@ -26,15 +27,17 @@ static void joints_rhs(ode *s, const double *y, double *dy) {
     vsa_joints_closed_loop_rhs(&ctx->model, ctx->x3_0, ctx->x4_0, y, dy);
 }
 
-/* Time in [t_old, t_old + h] where the dense component k crosses 0 (bisection to 4 eps). */
-static double component_root(dense_poly F, const double *y_old, double t_old, double h, int k) {
+/* Time in [t_old, t_old + h] where the dense component k crosses level (bisection to
+ * 4 eps). */
+static double component_root(dense_poly F, const double *y_old, double t_old, double h, int k,
+                             double level) {
     double a = 0.0, b = 1.0;
-    double ga = dense_value(F, y_old, a, k);
+    double ga = dense_value(F, y_old, a, k) - level;
     int it;
     for (it = 0; it < 200; it++) {
         double mid = 0.5 * (a + b), gm;
         if ((b - a) * fabs(h) <= 4.0 * DBL_EPSILON * fmax(fabs(t_old), fabs(h))) break;
-        gm = dense_value(F, y_old, mid, k);
+        gm = dense_value(F, y_old, mid, k) - level;
         if ((ga > 0.0) == (gm > 0.0)) {
             a = mid;
             ga = gm;
@@ -45,8 +48,8 @@ static double component_root(dense_poly F, const double *y_old, double t_old, do
     return t_old + b * h;
 }
 
-/* The reference's terminal events: some x4_i from >= 0 to <= 0 over the step; the
- * earliest root on the dense output ends the run. */
+/* The reference's terminal events: some x4_i from >= its floor to <= it over the step;
+ * the earliest root on the dense output ends the run. */
 static int joints_event(ode *s, void *data, double t_old, double t_new, double h,
                         const double *y_old, const double *y_new, stages K) {
     joints_ctx *ctx = (joints_ctx *)s;
@@ -56,10 +59,11 @@ static int joints_event(ode *s, void *data, double t_old, double t_new, double h
     (void)data;
     for (i = 0; i < n; i++) {
         k = 3 * n + i;
-        if (!(y_old[k] >= 0.0 && y_new[k] <= 0.0)) continue;
+        double level = ctx->floor[i];
+        if (!(y_old[k] >= level && y_new[k] <= level)) continue;
         if (!have) dense_coefficients(s, ny, joints_rhs, y_old, y_new, h, K, F);
-        if (!have || component_root(F, y_old, t_old, h, k) < best) {
-            best = component_root(F, y_old, t_old, h, k);
+        if (!have || component_root(F, y_old, t_old, h, k, level) < best) {
+            best = component_root(F, y_old, t_old, h, k, level);
             ctx->joint = i;
         }
         have = 1;
@@ -100,6 +104,7 @@ static int joints_problem_ok(const vsa_joints_problem *p) {
         if (m->nc[i] < 1 || m->nc[i] > VSA_JOINTS_MAX_COEFFICIENTS) return 0;
         if (!all_finite(m->c[i], m->nc[i]) || !all_finite(m->K[i], m->n)) return 0;
         if (!isfinite(p->x1_0[i]) || !isfinite(p->x2_0[i])) return 0;
+        if (!(p->stiffness_floor[i] >= 0.0) || !isfinite(p->stiffness_floor[i])) return 0;
     }
     if (!spd_ok(m->n, &m->M[0][0], VSA_JOINTS_MAX)) return 0;
     if (!spd_ok(2 * m->n, &m->W[0][0], 2 * VSA_JOINTS_MAX)) return 0;
@@ -152,6 +157,12 @@ static int joints_run(const vsa_joints_problem *p, joints_ctx *ctx, const double
         }
     ctx->base.nfev = 0;
     ctx->joint = -1;
+    for (i = 0; i < n; i++)
+        if (!(x4_0[i] > p->stiffness_floor[i])) { /* starts at or below its floor */
+            joints_finish(p, y, 0.0, VSA_LOOP_STIFFNESS_ZERO, out);
+            out->joint = i;
+            return out->status;
+        }
     status = dop853_solve(&ctx->base, 4 * n + 3, joints_rhs, y, p->horizon, p->rtol, p->atol,
                           p->max_steps, joints_event, NULL, &pr);
     if (status == VSA_LOOP_STIFFNESS_ZERO) {
@@ -180,6 +191,7 @@ long vsa_joints_closed_loop_batch(const vsa_joints_problem *p, long count, const
         return 0;
     }
     ctx.model = p->model;
+    for (r = 0; r < n; r++) ctx.floor[r] = p->stiffness_floor[r];
     vsa_joints_metric_inverse(&ctx.model);
     for (r = 0; r < count; r++)
         if (joints_run(p, &ctx, x3_0 + r * n, x4_0 + r * n, &out[r]) == VSA_LOOP_OK) ok++;

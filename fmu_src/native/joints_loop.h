@@ -6,7 +6,8 @@
  * The state is (x1[n], x2[n], x3[n], x4[n], I_eq, I_k, I_u), the right-hand side
  * vsa_joints_closed_loop_rhs (joint_equations.c); the integrator is the engine's DOP853
  * with solve_ivp's step control (closed_loop.c), so rtol and atol mean what they mean
- * there.  A run stops when any stiffness reaches 0, located on the dense output.
+ * there.  A run stops when any stiffness x4_i reaches its floor (0 unless
+ * stiffness_floor says otherwise, e.g. a qbmove's 2 k a), located on the dense output.
  */
 #ifndef VSA_JOINTS_LOOP_H
 #define VSA_JOINTS_LOOP_H
@@ -15,7 +16,7 @@
 #include "joint_equations.h"
 
 /* Version of the two structs below; the Python side checks it and their sizes. */
-#define VSA_JOINTS_ABI_VERSION 1
+#define VSA_JOINTS_ABI_VERSION 2
 
 typedef struct {
     vsa_joints_model model;        /* the engine fills in model.Q from model.W */
@@ -25,6 +26,7 @@ typedef struct {
     double horizon;                /* T [s], > 0 */
     double rtol, atol;             /* as in solve_ivp, > 0 */
     long max_steps;                /* cap on accepted steps, > 0 */
+    double stiffness_floor[VSA_JOINTS_MAX]; /* a run stops when x4_i reaches it, >= 0 */
 } vsa_joints_problem;
 
 typedef struct {
@@ -34,7 +36,7 @@ typedef struct {
     double t_end;                      /* horizon, or when the run stopped [s] */
     long nfev, nsteps, nrejected;
     int status;                        /* enum vsa_loop_status */
-    int joint;                         /* the joint whose stiffness reached 0, else -1 */
+    int joint;                         /* the joint whose stiffness reached its floor, else -1 */
 } vsa_joints_result;
 
 /* VSA_JOINTS_ABI_VERSION, and sizeof of the two structs. */

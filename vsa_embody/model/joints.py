@@ -258,3 +258,26 @@ class JointsProblem:
         offW = any(W[a][b] != 0.0 for a in range(2 * n) for b in range(2 * n) if a // 2 != b // 2)
         diagK = any(K[i][i] != 0.0 for i in range(n))
         return not (off or offW or diagK)
+
+
+def stiffness_floors(problem: JointsProblem, stiffness_floor) -> tuple[float, ...]:
+    """Per joint the stiffness at which a run stops: zeros for None, one number for every
+    joint, or n numbers (each finite and >= 0), else ProblemError naming the value."""
+    n = problem.n
+    if stiffness_floor is None:
+        return (0.0,) * n
+    values = ([stiffness_floor] * n if np.ndim(stiffness_floor) == 0
+              else list(stiffness_floor))
+    if len(values) != n:
+        raise ProblemError(f"stiffness_floor needs {n} values (one per joint), got "
+                           f"{stiffness_floor!r}")
+    out = []
+    for i, v in enumerate(values):
+        try:
+            v = float(v)
+        except (TypeError, ValueError):
+            raise ProblemError(f"stiffness_floor[{i}] must be a number, got {v!r}") from None
+        if not (math.isfinite(v) and v >= 0.0):
+            raise ProblemError(f"stiffness_floor[{i}] must be finite and >= 0, got {v!r}")
+        out.append(v)
+    return tuple(out)

@@ -21,15 +21,16 @@ from dataclasses import asdict, dataclass, field
 import numpy as np
 
 from ..errors import InfeasibleError, ProblemError
-from ..model.joints import JointsProblem
+from ..model.joints import JointsProblem, stiffness_floors
 from ..simulate.joints import desired_joint_motion, simulate_joints
 
 
 class JointsCost:
-    """J(x3°) for rows of candidates, by the compiled engine (or the reference), counted."""
+    """J(x3°) for rows of candidates, by the compiled engine (or the reference), counted;
+    +inf where a run does not reach the horizon or a stiffness reaches ``stiffness_floor``."""
 
     def __init__(self, problem: JointsProblem, engine: str | None = None, threads: int = 2,
-                 models=None) -> None:
+                 models=None, stiffness_floor=None) -> None:
         from ..simulate.joints_compiled import joints_available
         if engine is None:
             engine = "compiled" if joints_available(models) else "reference"
@@ -37,6 +38,7 @@ class JointsCost:
             raise ProblemError(f"unknown engine {engine!r} for n joints; choose compiled or "
                                f"reference")
         self.problem, self.engine, self.threads, self.models = problem, engine, threads, models
+        self.floors = stiffness_floors(problem, stiffness_floor)
         self.evaluations = 0
 
     def many(self, x3) -> np.ndarray:
@@ -44,11 +46,13 @@ class JointsCost:
         self.evaluations += x3.shape[0]
         if self.engine == "compiled":
             from ..simulate.joints_compiled import joints_batch
-            return joints_batch(self.problem, x3, threads=self.threads, models=self.models).J
+            return joints_batch(self.problem, x3, threads=self.threads, models=self.models,
+                                stiffness_floor=self.floors).J
         out = []
         for row in x3:
             try:
-                out.append(simulate_joints(self.problem, row, n_out=2).J)
+                out.append(simulate_joints(self.problem, row, n_out=2,
+                                           stiffness_floor=self.floors).J)
             except InfeasibleError:
                 out.append(math.inf)
         return np.array(out)
@@ -103,6 +107,21 @@ class JointsOptimum:
     def to_dict(self) -> dict:
         return asdict(self)
 
+    def basins(self) -> list[dict]:
+        """The distinct local minima the starts ended at, best first: per basin its
+        ``x3_0``, ``J`` and how many starts ended there (``starts``); two ends are one basin
+        when they are within ``tolerance`` or their J agree to 1e-9 relative."""
+        out: list[dict] = []
+        for r in sorted(self.starts, key=lambda r: r["J"]):
+            for b in out:
+                if (float(np.linalg.norm(np.subtract(r["x3_0"], b["x3_0"]))) <= self.tolerance
+                        or abs(r["J"] - b["J"]) <= 1e-9 * max(1.0, abs(b["J"]))):
+                    b["starts"] += 1
+                    break
+            else:
+                out.append({"x3_0": list(r["x3_0"]), "J": r["J"], "starts": 1})
+        return out
+
 
 def _grid_minima(J: np.ndarray) -> list[tuple[int, ...]]:
     """Indices of the grid's local minima (no neighbour, diagonals included, is lower)."""
@@ -147,10 +166,13 @@ def _starts(J: np.ndarray, count: int) -> list[tuple[int, ...]]:
 
 def optimize_joints(problem: JointsProblem, *, box=None, grid_points: int | None = None,
                     starts: int = 4, xatol: float = 1e-6, fatol: float = 1e-10,
-                    engine: str | None = None, threads: int = 2, models=None) -> JointsOptimum:
+                    engine: str | None = None, threads: int = 2, models=None,
+                    stiffness_floor=None) -> JointsOptimum:
     """The joint optimum of J over x3° ∈ R^n: a batched grid scan, then Nelder-Mead from
     ``starts`` grid points (:func:`_starts`; default grid: 41 points per axis for n = 2,
-    fewer for more joints, at most ~2000 candidates)."""
+    fewer for more joints, at most ~2000 candidates).  With ``stiffness_floor`` (one value
+    or one per joint) only runs whose stiffnesses stay above it count: the optimum a design
+    with a least stiffness (the qbmove's 2 k a) can realise."""
     from scipy.optimize import minimize
 
     n = problem.n
@@ -162,7 +184,7 @@ def optimize_joints(problem: JointsProblem, *, box=None, grid_points: int | None
     if int(grid_points) < 3:
         raise ProblemError(f"grid_points must be >= 3, got {grid_points}")
     g = int(grid_points)
-    ev = JointsCost(problem, engine, threads, models)
+    ev = JointsCost(problem, engine, threads, models, stiffness_floor)
     axes = [np.linspace(lo, hi, g) for lo, hi in box]
     mesh = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, n)
     J = ev.many(mesh).reshape((g,) * n)
@@ -212,11 +234,33 @@ class SeparateEmbodiment:
 
 
 def separate_joints(problem: JointsProblem, *, engine: str | None = None,
-                    models=None) -> SeparateEmbodiment:
+                    models=None, stiffness_floor=None) -> SeparateEmbodiment:
     """Each joint's own 1-D optimum (:func:`vsa_embody.search.methods.minimize` on
-    :meth:`JointsProblem.joint_alone`), then J of the joined x3° on the coupled problem."""
+    :meth:`JointsProblem.joint_alone`), then J of the joined x3° on the coupled problem.
+
+    With ``stiffness_floor`` each joint's optimum is the one whose run alone keeps its
+    stiffness above the joint's floor (:func:`optimize_joints` on the one-joint problem:
+    scan and Nelder-Mead), and the joined start counts only if the coupled run does too."""
     from ..search.engines import default_engine
     from ..search.methods import minimize
+
+    if stiffness_floor is not None:
+        floors = stiffness_floors(problem, stiffness_floor)
+        x3, J_alone = [], []
+        for i in range(problem.n):
+            alone = JointsProblem.from_problem(problem.joint_alone(i))
+            res = optimize_joints(alone, engine=engine, models=models,
+                                  stiffness_floor=[floors[i]])
+            x3.append(float(res.x3_0[0]))
+            J_alone.append(float(res.J))
+        try:
+            problem.stiffness_on_manifold(x3)
+        except InfeasibleError as exc:
+            return SeparateEmbodiment(x3, J_alone, math.inf, str(exc))
+        J = JointsCost(problem, engine, models=models, stiffness_floor=floors)(x3)
+        return SeparateEmbodiment(x3, J_alone, J, "ok" if math.isfinite(J) else
+                                  "the run from the joined start reaches a stiffness floor "
+                                  "or does not reach the horizon")
 
     one_engine = default_engine("reference", models) if engine is None else (
         "compiled" if engine == "compiled" else "reference")

@@ -18,7 +18,7 @@ from scipy.integrate import solve_ivp
 
 from ..errors import InfeasibleError, ProblemError
 from ..model import joint_equations as jeq
-from ..model.joints import JointsProblem
+from ..model.joints import JointsProblem, stiffness_floors
 from ..model.problem import check_finite
 from ..settings import get
 from .reference import _bounded, _caps
@@ -80,11 +80,11 @@ def closed_loop_rhs(problem: JointsProblem, x3_0, x4_0):
     return rhs
 
 
-def _stiffness_events(n: int):
+def _stiffness_events(n: int, floors):
     events = []
     for i in range(n):
-        def event(_t, y, k=3 * n + i):
-            return y[k]
+        def event(_t, y, k=3 * n + i, level=floors[i]):
+            return y[k] - level
         event.terminal = True
         event.direction = -1
         events.append(event)
@@ -93,12 +93,15 @@ def _stiffness_events(n: int):
 
 def simulate_joints(problem: JointsProblem, x3_0, *, rtol: float | None = None,
                     atol: float | None = None, n_out: int | None = None,
-                    max_rhs: int | None = None, max_seconds: float | None = None
-                    ) -> JointsResult:
+                    max_rhs: int | None = None, max_seconds: float | None = None,
+                    stiffness_floor=None) -> JointsResult:
     """Simulate the n-joint closed loop from x3° (x4° on the manifold) over the horizon.
 
     Raises :class:`InfeasibleError` for an infeasible start or when a stiffness reaches
-    zero (naming the joint and the time); bounded like the one-joint reference.
+    zero, or its ``stiffness_floor`` (one value or one per joint, e.g. a qbmove's least
+    stiffness 2 k a), naming the joint and the time; the crossing is located by solve_ivp's
+    event on the dense output, so a dip between output samples is caught too.  Bounded like
+    the one-joint reference.
     """
     rtol = check_finite("rtol", get("reference.rtol", rtol), positive=True)
     atol = check_finite("atol", get("reference.atol", atol), positive=True)
@@ -108,21 +111,28 @@ def simulate_joints(problem: JointsProblem, x3_0, *, rtol: float | None = None,
     n = problem.n
     y0 = problem.initial_state(x3_0)
     x3s, x4s = tuple(y0[2 * n:3 * n]), tuple(y0[3 * n:])
+    floors = stiffness_floors(problem, stiffness_floor)
+    for i, (k, level) in enumerate(zip(x4s, floors, strict=True)):
+        if not k > level:
+            raise InfeasibleError(f"x3_0 = {list(x3s)} starts joint {i} at stiffness {k:.6g}, "
+                                  f"not above its floor {level:.6g}", 0.0, k)
     T = problem.horizon
     with np.errstate(divide="raise", invalid="raise", over="raise", under="ignore"):
         try:
             rhs = _bounded(closed_loop_rhs(problem, x3s, x4s), int(max_rhs), float(max_seconds))
             sol = solve_ivp(rhs, (0.0, T), [*y0, 0.0, 0.0, 0.0], method="DOP853", rtol=rtol,
                             atol=atol, t_eval=np.linspace(0.0, T, int(n_out)),
-                            events=_stiffness_events(n))
+                            events=_stiffness_events(n, floors))
         except FloatingPointError as exc:
             raise InfeasibleError(f"closed loop from x3_0 = {list(x3s)} hit a singular "
                                   f"control ({exc})") from None
     if sol.status == 1:
         i = next(k for k, te in enumerate(sol.t_events) if len(te))
         te = float(sol.t_events[i][0])
-        raise InfeasibleError(f"stiffness x4[{i}] reached zero at t = {te:.6g} s from x3_0 = "
-                              f"{list(x3s)}, x4_0 = {[round(v, 6) for v in x4s]}", te, 0.0)
+        what = "zero" if floors[i] == 0.0 else f"its floor {floors[i]:.6g}"
+        raise InfeasibleError(f"stiffness x4[{i}] reached {what} at t = {te:.6g} s from "
+                              f"x3_0 = {list(x3s)}, x4_0 = {[round(v, 6) for v in x4s]}", te,
+                              floors[i])
     if not sol.success:
         raise InfeasibleError(f"integration failed from x3_0 = {list(x3s)}: {sol.message}")
     y = sol.y

@@ -19,12 +19,13 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import ProblemError
-from ..model.joints import JointsProblem
+from ..model.joints import JointsProblem, stiffness_floors
 from .compiled import (
     ENGINE_FOLDER,
     INFEASIBLE_START,
     OK,
     STATUS,
+    STIFFNESS_ZERO,
     CompiledEngineUnavailable,
     _tolerances,
 )
@@ -32,7 +33,7 @@ from .compiled import (
 #: File stem of the n-joint library; must match VSA_JOINTS_ABI_VERSION, VSA_JOINTS_MAX and
 #: VSA_JOINTS_MAX_COEFFICIENTS of joint_equations.h / joints_loop.h.
 JOINTS_LIBRARY_STEM = "libvsa_joints_loop"
-JOINTS_ABI_VERSION = 1
+JOINTS_ABI_VERSION = 2
 JOINTS_MAX = 8
 JOINTS_MAX_COEFFICIENTS = 16
 
@@ -50,7 +51,8 @@ class _Problem(ctypes.Structure):
     _fields_ = [("model", _Model), ("weights", ctypes.c_double * 3),
                 ("x1_0", ctypes.c_double * _J), ("x2_0", ctypes.c_double * _J),
                 ("horizon", ctypes.c_double), ("rtol", ctypes.c_double),
-                ("atol", ctypes.c_double), ("max_steps", ctypes.c_long)]
+                ("atol", ctypes.c_double), ("max_steps", ctypes.c_long),
+                ("stiffness_floor", ctypes.c_double * _J)]
 
 
 class _Result(ctypes.Structure):
@@ -99,7 +101,8 @@ def load_joints(models: str | os.PathLike | None = None) -> ctypes.CDLL:
     return lib
 
 
-def _problem(problem: JointsProblem, rtol: float, atol: float, max_steps: int) -> _Problem:
+def _problem(problem: JointsProblem, rtol: float, atol: float, max_steps: int,
+             floors: tuple[float, ...] | None = None) -> _Problem:
     p = _Problem()
     m = p.model
     n = problem.n
@@ -118,6 +121,7 @@ def _problem(problem: JointsProblem, rtol: float, atol: float, max_steps: int) -
     p.weights[:] = problem.weights
     p.x1_0[:n], p.x2_0[:n] = problem.x1_0, problem.x2_0
     p.horizon, p.rtol, p.atol, p.max_steps = problem.horizon, rtol, atol, max_steps
+    p.stiffness_floor[:n] = floors if floors is not None else (0.0,) * n
     return p
 
 
@@ -140,6 +144,7 @@ class JointsBatch:
     joint: np.ndarray
     t_end: np.ndarray
     nfev: np.ndarray
+    stiffness_floor: tuple = ()
 
     @property
     def feasible(self) -> np.ndarray:
@@ -151,6 +156,10 @@ class JointsBatch:
             return "reached the horizon"
         if s == INFEASIBLE_START:
             return f"x3_0 = {self.x3_0[r].tolist()} gives a stiffness x4_0 not > 0"
+        j = int(self.joint[r])
+        if s == STIFFNESS_ZERO and self.stiffness_floor and self.stiffness_floor[j] > 0.0:
+            return (f"stiffness reached its floor {self.stiffness_floor[j]:.6g} at t = "
+                    f"{self.t_end[r]:.6g} s (joint {j}) from x3_0 = {self.x3_0[r].tolist()}")
         return (f"{STATUS.get(s, f'status {s}')} at t = {self.t_end[r]:.6g} s "
                 f"(joint {int(self.joint[r])}) from x3_0 = {self.x3_0[r].tolist()}")
 
@@ -165,13 +174,18 @@ def manifold_stiffnesses(problem: JointsProblem, x3: np.ndarray) -> np.ndarray:
 
 def joints_batch(problem: JointsProblem, x3_0, *, rtol: float | None = None,
                  atol: float | None = None, max_steps: int | None = None, threads: int = 1,
-                 models: str | os.PathLike | None = None) -> JointsBatch:
+                 models: str | os.PathLike | None = None,
+                 stiffness_floor=None) -> JointsBatch:
     """Run each row of ``x3_0`` (count x n; x4° on the manifold) in the compiled engine.
 
-    Rows whose manifold stiffness is not > 0 get status -1 and are not integrated.
+    Rows whose manifold stiffness is not > 0 get status -1 and are not integrated.  A run
+    stops (status "stiffness reached zero", J = +inf) when a stiffness x4_i reaches
+    ``stiffness_floor`` (:func:`stiffness_floors`: default 0; a design's least stiffness,
+    e.g. the qbmove's 2 k a, restricts the runs to those the design can realise).
     Results do not depend on ``threads``.
     """
     rtol, atol, max_steps, threads = _tolerances(rtol, atol, max_steps, threads)
+    floors = stiffness_floors(problem, stiffness_floor)
     lib = load_joints(models)
     n = problem.n
     x3 = np.ascontiguousarray(np.atleast_2d(np.asarray(x3_0, dtype=float)))
@@ -186,7 +200,7 @@ def joints_batch(problem: JointsProblem, x3_0, *, rtol: float | None = None,
     ok = np.all(np.isfinite(x4) & (x4 > 0), axis=1)
     idx = np.flatnonzero(ok)
     out = (_Result * x3.shape[0])()
-    p = _problem(problem, rtol, atol, max_steps)
+    p = _problem(problem, rtol, atol, max_steps, floors)
     if idx.size:
         a3 = np.ascontiguousarray(x3[idx])
         a4 = np.ascontiguousarray(x4[idx])
@@ -218,7 +232,7 @@ def joints_batch(problem: JointsProblem, x3_0, *, rtol: float | None = None,
                        joint=np.array([o.joint if s != INFEASIBLE_START else -1
                                        for o, s in zip(out, status)]),
                        t_end=np.array([o.t_end for o in out]),
-                       nfev=np.array([o.nfev for o in out]))
+                       nfev=np.array([o.nfev for o in out]), stiffness_floor=floors)
 
 
 def joints_available(models: str | os.PathLike | None = None) -> bool:
