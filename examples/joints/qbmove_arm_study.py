@@ -18,7 +18,8 @@ repeated on an 81^2 scan), every basin the starts ended in, each joint embodied 
 for both starts the motor work E_abs on the qbmove per joint at two resolutions (4001
 samples at the reference's tolerances, 16001 samples at rtol 1e-12), with the range of
 stiffness, preset and motor angles the run asks of the qbmoves.  The last block shows why
-the quarter-amplitude arm (M = [[0.12, 0.03], [0.03, 0.06]]) is no qbmove case.
+the quarter-amplitude arm (M = [[0.12, 0.03], [0.03, 0.06]]) has no separate qbmove
+embodiment to compare with, and why its motor work does not converge near the floor.
 Needs `vsa-embody build-fmus` (the compiled engine).
 Run: python examples/joints/qbmove_arm_study.py
 """
