@@ -84,6 +84,16 @@ double vsa_dphi_dx2(const double *c, int n, int nv, double x1, double x2) {
     return acc;
 }
 
+void vsa_restore_coefficients(const double *c, int n, int nv, double kappa, double energy,
+                              double *out) {
+    int i;
+    for (i = 0; i < n * nv; i++) out[i] = c[i];
+    for (i = n * nv; i < (n + 1) * nv; i++) out[i] = 0.0;
+    for (i = 0; i < n; i++) out[(i + 1) * nv + 1] += kappa * c[i * nv] / (double)(i + 1);
+    out[1] += kappa * energy;
+    out[3] += -0.5 * kappa;
+}
+
 double vsa_spring_force(double x1, double x3, double x4) {
     return x4 * (x3 - x1);
 }

@@ -37,6 +37,15 @@ VSA_API double vsa_dphi(const double *c, int n, int nv, double x1, double x2);
 /* Partial derivative d phi / d x2 = sum j c[i nv + j] x1^i x2^(j-1) (0 for nv = 1). */
 VSA_API double vsa_dphi_dx2(const double *c, int n, int nv, double x1, double x2);
 
+/* The table of phi~ = phi(x1, x2) - kappa x2 (x2^2/2 - Phi(x1) - energy), Phi(x1) =
+ * sum_i c[i nv] x1^(i+1)/(i+1) the potential of phi's x2-independent part: the restore
+ * strategy's desired dynamics (energy shaping).  out has n + 1 rows of nv entries (nv >= 4:
+ * the term -kappa/2 x2^3 needs the column x2^3); c's entries, then
+ * out[(i+1) nv + 1] += kappa c[i nv]/(i+1) (i ascending), out[1] += kappa energy,
+ * out[3] += -kappa/2, as the Python twin. */
+VSA_API void vsa_restore_coefficients(const double *c, int n, int nv, double kappa,
+                                      double energy, double *out);
+
 /* --- actuator model, eq. 10 --- */
 
 /* Force of the spring on the load, tau = x4 (x3 - x1). */

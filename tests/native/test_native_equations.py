@@ -52,6 +52,7 @@ def lib(tmp_path_factory: pytest.TempPathFactory) -> ctypes.CDLL:
         "vsa_metric_inner": (D, [D] * 7),
         "vsa_null_direction": (None, [D] * 6 + [P]),
         "vsa_null_input": (D, [D] * 8),
+        "vsa_restore_coefficients": (None, [P, *NV, D, D, P]),
     }
     return load_c_twin("vsa_equations.c", tmp_path_factory.mktemp("twin"), signatures)
 
@@ -179,6 +180,28 @@ def test_coefficients_and_padding(lib: ctypes.CDLL) -> None:
         assert lib.vsa_phi(table, 8, 4, x1, 0.7) == eq.phi(duffing, x1, 0.7)
         assert lib.vsa_dphi(table, 8, 4, x1, 0.7) == eq.dphi(duffing, x1, 0.7)
         assert lib.vsa_dphi_dx2(table, 8, 4, x1, 0.7) == 0.0
+
+
+def test_restore_coefficients_agree(lib: ctypes.CDLL) -> None:
+    """The restore strategy's table phĩ (n + 1 rows, 4 or more powers of x2) is the same,
+    bit for bit, and phĩ's value is phi - kappa x2 (E - E_d) (E = x2²/2 - Φ(x1))."""
+    rng = np.random.default_rng(7)
+    for k in range(40):
+        rows, nv = int(rng.integers(1, 9)), int(rng.integers(4, 6))
+        c = tuple(tuple(float(v) for v in rng.normal(0, 1, nv)) for _ in range(rows))
+        kappa, energy = float(rng.uniform(0, 2)), float(rng.normal())
+        r = out((rows + 1) * nv)
+        lib.vsa_restore_coefficients(arr([v for row in c for v in row]), rows, nv, kappa,
+                                     energy, r)
+        table = eq.restore_coefficients(c, kappa, energy)
+        assert list(r) == [v for row in table for v in row]
+        x1, x2 = (float(v) for v in rng.normal(0, 1.5, 2))
+        potential = sum(row[0] * x1 ** (i + 1) / (i + 1) for i, row in enumerate(c))
+        shaped = eq.phi(c, x1, x2) - kappa * x2 * (0.5 * x2 * x2 - potential - energy)
+        assert abs(eq.phi(table, x1, x2) - shaped) <= 1e-12 * (1 + abs(shaped))
+    flat = eq.duffing_coefficients(1.0, -2.0, 3.0)   # a flat phi(x1): padded to 4 powers
+    assert eq.restore_coefficients(flat, 0.0, 5.0)[:4] == tuple(
+        (ci, 0.0, 0.0, 0.0) for ci in flat)
 
 
 #: Twins that are ``static inline`` in vsa_equations.h, so no library exports them: each is

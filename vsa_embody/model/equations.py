@@ -91,6 +91,32 @@ def dphi_dx2(c: Coefficients, x1, x2):
     return acc
 
 
+def restore_coefficients(c: Coefficients, kappa: float, energy: float):
+    """The table of phĩ = phi(x1, x2) - kappa x2 (x2**2/2 - Phi(x1) - energy): the restore
+    strategy's desired dynamics (energy shaping, docs/math.md "After a disturbance").
+
+    Phi(x1) = sum_i c[i][0] x1**(i+1)/(i+1) is the potential of phi's x2-independent part
+    (Phi' = phi(x1, 0)), E = x2**2/2 - Phi(x1) the energy per unit mass [J/kg] and
+    ``energy`` the desired level E_d.  On h̃ = 0 the load follows x1'' = phĩ, so
+    dE/dt = x2 (phi(x1, x2) - phi(x1, 0)) - kappa x2**2 (E - E_d); for phi(x1) the level
+    E = E_d is the same orbit and attracting.  phĩ is again a polynomial, one row (x1
+    power) longer and at least four columns (x2**0 ... x2**3) wide: row i column j is the
+    coefficient of x1**i x2**j, so h, L_f h and the law take it like any phi.  The terms
+    are added to c's in the order c[i+1][1] += kappa c[i][0]/(i+1) (i ascending), then
+    c[0][1] += kappa energy, c[0][3] += -kappa/2 (the C twin, vsa_restore_coefficients,
+    in the same order).
+    """
+    rows = [[float(ci)] if isinstance(ci, (int, float)) else [float(v) for v in ci]
+            for ci in c]
+    width = max(4, *(len(r) for r in rows))
+    table = [r + [0.0] * (width - len(r)) for r in rows] + [[0.0] * width]
+    for i in range(len(rows)):
+        table[i + 1][1] += kappa * rows[i][0] / (i + 1)
+    table[0][1] += kappa * energy
+    table[0][3] += -0.5 * kappa
+    return tuple(tuple(r) for r in table)
+
+
 # --- actuator model, eq. 10 -------------------------------------------------
 
 def spring_force(x1, x3, x4):

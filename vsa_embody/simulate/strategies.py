@@ -148,14 +148,10 @@ class Strategy:
 def restore_coefficients(c, kappa: float, E_d: float) -> tuple[tuple[float, ...], ...]:
     """The table c̃[i][j] of x1^i x2^j of phĩ = phi(x1) − κ x2 (x2²/2 − Φ(x1) − E_d),
     Φ(x1) = Σ c_i x1^(i+1)/(i+1): the restore strategy's desired dynamics, a polynomial in
-    (x1, x2) like a limit cycle's (columns x2^0 … x2^3, rows x1^0 … x1^len(c))."""
-    rows = [[0.0, 0.0, 0.0, 0.0] for _ in range(len(c) + 1)]
-    for i, ci in enumerate(c):
-        rows[i][0] = float(ci)
-        rows[i + 1][1] = kappa * float(ci) / (i + 1)
-    rows[0][1] += kappa * E_d
-    rows[0][3] = -0.5 * kappa
-    return tuple(tuple(r) for r in rows)
+    (x1, x2) like a limit cycle's (columns x2^0 … x2^3, rows x1^0 … x1^len(c));
+    :func:`vsa_embody.model.equations.restore_coefficients`, which the FMUs evaluate from
+    their ``restore_gain`` κ and ``restore_energy`` E_d."""
+    return eq.restore_coefficients(c, kappa, E_d)
 
 
 def make_strategy(name: str, problem: Problem, x3_0: float, *,
