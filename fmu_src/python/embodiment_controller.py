@@ -23,7 +23,9 @@ and >= 0 (:data:`NON_NEGATIVE`): a set that breaks the rule is logged, the store
 kept and the instance latches (the native twin answers fmi2Error; a pythonfmu 0.7 setter
 can only answer fmi2OK).  The law carries the periodic null-space input of the Problem 1
 controller, u = u0 + n v(t), v the Fourier series of ``v_period`` and the coefficients
-``v_a0`` ... ``v_b<K>`` (``equations.held_control_with_null_input``; all 0 by default: v = 0).
+``v_a0`` ... ``v_b<K>`` (``equations.held_control_with_null_input``; all 0 by default: v = 0),
+and the restore strategy's ``restore_gain`` and ``restore_energy`` (:attr:`_c`; gain 0 by
+default: phi itself).
 The C twin is fmu_src/native/EmbodimentController.
 """
 
@@ -41,7 +43,7 @@ _VELOCITY_NAMES = tuple(tuple(f"c{i}_{j}" for j in range(1, 4)) for i in range(4
 _STATE_NAMES = ("position", "velocity", "equilibrium", "stiffness")
 #: Parameters that must be finite and >= 0 (the native twin applies the same rule).
 NON_NEGATIVE = ("lambda", "weight_equilibrium", "weight_stiffness", "weight_control",
-                "v_period", "hold_start")
+                "v_period", "hold_start", "restore_gain")
 #: The control of a degenerate state.
 _NO_CONTROL = (0.0, 0.0)
 
@@ -239,16 +241,23 @@ class EmbodimentController(common.GuardedSlave):
 
     @property
     def _c(self):
-        """Coefficients of phi, trailing zeros dropped (Horner is exact either way): flat
-        (phi(x1)) while every velocity term is 0, else the table c[i][j] of x1^i x2^j."""
-        c = [self._values[name] for name in _COEFFICIENT_NAMES]
-        velocity = [[self._values[name] for name in row] for row in _VELOCITY_NAMES]
+        """Coefficients of the law's phi: with ``restore_gain`` not 0 the restore strategy's
+        energy-shaped phĩ (``equations.restore_coefficients`` of phi's, one row more), else
+        phi's own, trailing zeros dropped (Horner is exact either way): flat (phi(x1))
+        while every velocity term is 0, else the table c[i][j] of x1^i x2^j."""
+        v = self._values
+        c = [v[name] for name in _COEFFICIENT_NAMES]
+        velocity = [[v[name] for name in row] for row in _VELOCITY_NAMES]
         if any(value != 0.0 for row in velocity for value in row):
-            return tuple(tuple([ci] + (velocity[i] if i < len(velocity) else [0.0] * 3))
-                         for i, ci in enumerate(c))
-        while len(c) > 1 and c[-1] == 0.0:
-            c.pop()
-        return tuple(c)
+            table = tuple(tuple([ci] + (velocity[i] if i < len(velocity) else [0.0] * 3))
+                          for i, ci in enumerate(c))
+        else:
+            while len(c) > 1 and c[-1] == 0.0:
+                c.pop()
+            table = tuple(c)
+        if v["restore_gain"] != 0.0:
+            return self._eq.restore_coefficients(table, v["restore_gain"], v["restore_energy"])
+        return table
 
     def _residual(self):
         """h at the current state estimate (0 where it is not finite), cached with the law."""

@@ -22,24 +22,29 @@ from ..simulate.disturbance import Disturbance, DisturbedRun, disturbed_run
 from .wiring import controller_start_values
 
 
-def communication_points(horizon: float, step: float, n_out: int) -> tuple[np.ndarray,
-                                                                         np.ndarray]:
+def communication_points(horizon: float, step: float, n_out: int,
+                         switches=()) -> tuple[np.ndarray, np.ndarray]:
     """(times, recorded): the communication points of a disturbed FMU run and which of
     them are output points.
 
     The output points are the reference's, ``linspace(0, T, n_out)``; the multiples of
-    ``step`` below T are added so that no step is longer than ``step``.  A multiple within
-    1e-9 of an output point is that output point, so both runs share one grid at any
-    horizon.
+    ``step`` below T and the force's ``switches`` inside (0, T) are added so that no step
+    is longer than ``step`` and each switch starts a step.  An added time within 1e-9 of
+    an output point (or of another added time) is that point, so both runs share one grid
+    at any horizon.
     """
     out = np.linspace(0.0, horizon, n_out)
-    multiples = np.arange(math.ceil(horizon / step)) * step
     tol = 1e-9 * max(1.0, horizon)
-    nearest = np.minimum(np.abs(out[np.clip(np.searchsorted(out, multiples), 0, n_out - 1)]
-                                - multiples),
-                         np.abs(out[np.clip(np.searchsorted(out, multiples) - 1, 0, n_out - 1)]
-                                - multiples))
-    extra = multiples[nearest > tol]
+    inner = [float(t) for t in switches if tol < t < horizon - tol]
+    candidates = np.sort(np.concatenate([np.arange(math.ceil(horizon / step)) * step,
+                                         np.asarray(inner, float)]))
+    if candidates.size:
+        keep = np.concatenate([[True], np.diff(candidates) > tol])
+        candidates = candidates[keep]
+    at = np.searchsorted(out, candidates)
+    nearest = np.minimum(np.abs(out[np.clip(at, 0, n_out - 1)] - candidates),
+                         np.abs(out[np.clip(at - 1, 0, n_out - 1)] - candidates))
+    extra = candidates[nearest > tol]
     times = np.concatenate([out, extra])
     order = np.argsort(times, kind="stable")
     recorded = np.concatenate([np.ones(n_out, bool), np.zeros(extra.size, bool)])
@@ -47,13 +52,16 @@ def communication_points(horizon: float, step: float, n_out: int) -> tuple[np.nd
 
 
 def fmu_disturbed(problem: Problem, x3_0: float, disturbance: Disturbance, fmu: str | Path, *,
-                  step: float | None = None, n_out: int | None = None) -> DisturbedRun:
+                  step: float | None = None, n_out: int | None = None,
+                  restore: tuple[float, float] = (0.0, 0.0)) -> DisturbedRun:
     """The EmbodiedActuator FMU stepped by fmpy with F_d set at the start of each step.
 
-    ``step`` is the longest communication step; F_d's switching times should be multiples
-    of it (else the FMU sees the switch up to one step late).  The run records the
-    reference's output grid, ``n_out`` points from 0 to T (:func:`communication_points`),
+    ``step`` is the longest communication step; F_d's switching times are communication
+    points too (:func:`communication_points`), so the FMU sees each switch when it
+    happens.  The run records the reference's output grid, ``n_out`` points from 0 to T,
     whatever the horizon.  None: the registry's default (``disturbance.step``, ``n_out``).
+    ``restore`` = (``restore_gain``, ``restore_energy``): the restore strategy's κ and E_d
+    (``strategies.fmu_law``; (0, 0): the law of phi itself).
     """
     from fmpy import extract, read_model_description
     from fmpy.fmi2 import FMU2Slave
@@ -69,12 +77,14 @@ def fmu_disturbed(problem: Problem, x3_0: float, disturbance: Disturbance, fmu: 
     wanted = set(contract("EmbodiedActuator").names("parameter")) - {"stiffness_start",
                                                                      "max_step"}
     params = {k: v for k, v in controller_start_values(
-        problem, (problem.x1_0, problem.x2_0, x3_0, math.nan)).items() if k in wanted}
+        problem, (problem.x1_0, problem.x2_0, x3_0, math.nan), restore=restore).items()
+        if k in wanted}
     most = get("limits.max_cosim_steps")
     if problem.horizon / step > most:
         raise ProblemError(f"a disturbed run over T = {problem.horizon:g} s in steps of "
                            f"{step:g} s takes more than {most} communication steps")
-    points, recorded = communication_points(problem.horizon, step, int(n_out))
+    points, recorded = communication_points(problem.horizon, step, int(n_out),
+                                            disturbance.breakpoints(problem.horizon))
     out = ("position", "velocity", "equilibrium", "stiffness", "equilibrium_rate",
            "stiffness_rate", "cost")
     unzipped = extract(str(fmu))

@@ -164,12 +164,13 @@ def motion_from_parameters(value: Callable[[str], float]) -> Motion:
 
 
 def controller_start_values(problem: Problem, x0: tuple[float, ...], step: float = 0.0,
-                            ) -> dict[str, float]:
+                            restore: tuple[float, float] = (0.0, 0.0)) -> dict[str, float]:
     """The controller's parameters and inputs for a problem and initial state x0, in the
     contract's order; the periodic null-space input is off (``v_period`` and its
-    coefficients 0: the paper's law), and ``hold_start`` is the master's communication
+    coefficients 0: the paper's law), ``hold_start`` is the master's communication
     ``step`` (0: none announced), so that the first step's hold is compensated as the
-    later ones are."""
+    later ones are, and ``restore`` = (``restore_gain`` κ, ``restore_energy`` E_d) of the
+    restore strategy (κ = 0: the law of phi itself; ``strategies.fmu_law``)."""
     w = problem.weights
     values: dict[str, float] = {"mass": problem.mass}
     values.update(phi_parameters(problem.motion))
@@ -178,7 +179,8 @@ def controller_start_values(problem: Problem, x0: tuple[float, ...], step: float
     values["fixed_stiffness"] = problem.fixed_stiffness
     values.update(weight_equilibrium=w[0], weight_stiffness=w[1], weight_control=w[2],
                   equilibrium_start=x0[2], stiffness_start=x0[3], position_start=x0[0],
-                  velocity_start=x0[1], hold_start=float(step))
+                  velocity_start=x0[1], hold_start=float(step),
+                  restore_gain=float(restore[0]), restore_energy=float(restore[1]))
     values.update(zip(PLANT_OUTPUTS, x0, strict=True))
     values.update((n, 0.0) for n in CONTROLLER_PARAMETERS if n.startswith("v_"))
     return {name: values[name] for name in (*CONTROLLER_PARAMETERS, *PLANT_OUTPUTS)}

@@ -356,14 +356,38 @@ PHYSICAL_ENGINES = ("reference", "compiled")
 
 def law_problem(s: Strategy) -> Problem:
     """The problem whose paper's law (its phi, its lambda) is the strategy's law without v:
-    restore's phĩ at λ_r, the problem itself for the others (limitcycle's is its cycle at
-    its λ).  For paper, restore and limitcycle it is what the EmbodiedActuator and
-    EmbodimentController FMUs run: their c<i>, c<i>_<j> (``cosim.wiring.phi_parameters``
-    of its motion) and ``stabilisation`` / ``lambda``; reembody's tracking is not in them."""
+    restore's phĩ at λ_r (its table, :func:`restore_coefficients`), the problem itself for
+    the others (limitcycle's is its cycle at its λ); the compiled physical engine runs it.
+    The FMUs take restore as phi with a gain and an energy instead (:func:`fmu_law`)."""
     if s.law_coefficients is None:
         return s.problem
     return s.problem.with_(motion=Motion.polynomial(s.law_coefficients),
                            stabilisation=s.restore_lambda)
+
+
+#: Why the reembody strategy runs in the orchestrator and in no FMU (one line).
+REEMBODY_IN_ORCHESTRATOR = (
+    "strategy reembody runs in the orchestrator, not in an FMU: at the end of the pulse "
+    "the optimiser re-chooses x3, x4 from the state there (a search over whole runs) and "
+    "v tracks that embodiment's stiffness history, which no FMU parameter holds")
+
+
+def fmu_law(s: Strategy) -> tuple[Problem, tuple[float, float]]:
+    """(problem, (restore_gain, restore_energy)): what the EmbodiedActuator and
+    EmbodimentController FMUs run for the strategy: the problem's c<i>, c<i>_<j>
+    (``cosim.wiring.phi_parameters`` of its motion) and ``stabilisation`` / ``lambda``,
+    and the restore parameters, from which the FMUs build phĩ themselves
+    (``equations.restore_coefficients``), so restore runs for any phi whose own table
+    fits theirs (the Duffing's phĩ has an x1^4 x2 term, beyond their c<i>_<j>).
+
+    paper: the problem, (0, 0); restore: its phi at λ_r, (κ, E_d); limitcycle: its cycle
+    at its λ, (0, 0).  reembody: a ProblemError (:data:`REEMBODY_IN_ORCHESTRATOR`).
+    """
+    if s.name == "reembody":
+        raise ProblemError(REEMBODY_IN_ORCHESTRATOR)
+    if s.name == "restore":
+        return s.problem.with_(stabilisation=s.restore_lambda), (s.kappa, s.E_d)
+    return s.problem, (0.0, 0.0)
 
 
 def _physical_engine(engine: str | None, s: Strategy, design) -> bool:
@@ -435,7 +459,7 @@ def pulse_for(problem: Problem, x3_0: float, fraction: float, start: float,
     return Disturbance("pulse", float(f1), start, duration)
 
 
-__all__ = ["BAND", "STRATEGIES", "Strategy", "StrategyRun", "best_start",
-           "limit_cycle_embodiment", "make_strategy", "min_norm",
-           "orbit_action", "physical_strategy", "pulse_for", "reembody_start",
-           "law_problem", "restore_coefficients", "run_strategy", "settle_time"]
+__all__ = ["BAND", "REEMBODY_IN_ORCHESTRATOR", "STRATEGIES", "Strategy", "StrategyRun",
+           "best_start", "fmu_law", "law_problem", "limit_cycle_embodiment", "make_strategy",
+           "min_norm", "orbit_action", "physical_strategy", "pulse_for", "reembody_start",
+           "restore_coefficients", "run_strategy", "settle_time"]

@@ -75,7 +75,7 @@ void model_set_start_values(ModelData *d) {
 /* u of the configured law at the state xe and time t, for holding over the next step. */
 static void control_at(const ModelData *d, const double xe[4], double t, double u[2]) {
     double hold = d->hold_compensation ? d->last_step : 0.0;
-    vsa_held_control_with_null_input(d->mass, d->c, N_COEFFICIENTS, N_PHI_POWERS, d->W11,
+    vsa_held_control_with_null_input(d->mass, d->law_c, d->law_rows, N_PHI_POWERS, d->W11,
                                      d->W12, d->W22, d->lambda, d->fixed_stiffness, hold, null_input_at(d, t),
                                      null_input_at(d, t + 0.5 * hold), xe[0], xe[1], xe[2],
                                      xe[3], u);
@@ -239,8 +239,8 @@ fmi2Status model_get_real(FmuInstance *inst, fmi2ValueReference vr, fmi2Real *va
         case vr_stiffness_rate: control(inst, u); *value = u[1]; return fmi2OK;
         case vr_residual:
             current_state(inst, xe);
-            *value = vsa_manifold_residual(d->mass, d->c, N_COEFFICIENTS, N_PHI_POWERS, xe[0],
-                                           xe[1], xe[2], xe[3]);
+            *value = vsa_manifold_residual(d->mass, d->law_c, d->law_rows, N_PHI_POWERS,
+                                           xe[0], xe[1], xe[2], xe[3]);
             if (!isfinite(*value)) *value = 0.0;
             return fmi2OK;
         case vr_cost:
@@ -258,7 +258,12 @@ fmi2Status model_get_real(FmuInstance *inst, fmi2ValueReference vr, fmi2Real *va
 fmi2Status model_set_real(FmuInstance *inst, fmi2ValueReference vr, fmi2Real v) {
     ModelData *d = &inst->data;
     double *slot = law_parameter(d, vr);
-    if (slot) return fmu_set_parameter(inst, NAMES[vr], slot, v, law_is_weight(vr));
+    fmi2Status status;
+    if (slot) {
+        status = fmu_set_parameter(inst, NAMES[vr], slot, v, law_is_nonnegative(vr));
+        law_parameters_update(d);
+        return status;
+    }
     slot = own_parameter(d, vr);
     if (slot)
         return fmu_set_parameter(inst, NAMES[vr], slot, v, vr == vr_lambda || vr == vr_hold_start);

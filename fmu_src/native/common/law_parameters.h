@@ -5,10 +5,12 @@
  *
  * Included by their model.c after fmu.h.  The includer's ModelData has the
  * fields mass, c[N_COEFFICIENTS * N_PHI_POWERS] (phi's table, row i the powers of x2
- * times x1^i), W11, W12, W22 and weights[3], and its contract.h the value references
+ * times x1^i), restore_gain, restore_energy, law_c[(N_COEFFICIENTS + 1) * N_PHI_POWERS]
+ * and law_rows (the table the law runs, law_parameters_update), W11, W12, W22 and
+ * weights[3], and its contract.h the value references
  * vr_mass, vr_c0 ... vr_c7 (the x2^0 column), vr_c0_1 ... vr_c3_3 (c<i>_<j> of
  * x1^i x2^j, i-major, contiguous), vr_W11, vr_W12,
- * vr_W22, vr_weight_equilibrium, vr_weight_stiffness, vr_weight_control and
+ * vr_W22, vr_restore_gain, vr_restore_energy, vr_weight_equilibrium, vr_weight_stiffness, vr_weight_control and
  * their START_ values.  Only the bookkeeping is here: start values, get/set
  * by value reference and the checks at the end of initialisation; every
  * formula stays in vsa_equations.c.
@@ -17,6 +19,7 @@
 #define VSA_LAW_PARAMETERS_H
 
 #include "fmu.h"
+#include "vsa_equations.h"
 
 /* The velocity terms c<i>_<j>: x1^0 ... x1^3 times x2^1 ... x2^3. */
 #define VELOCITY_POWERS 3
@@ -25,6 +28,22 @@
 /* The table slot of velocity term k (0 = c0_1, 1 = c0_2, ..., 11 = c3_3). */
 static double *velocity_term(ModelData *d, int k) {
     return &d->c[(k / VELOCITY_POWERS) * N_PHI_POWERS + k % VELOCITY_POWERS + 1];
+}
+
+/* The table the law runs (law_c, law_rows) from the parameters: phi's own table while
+ * restore_gain = 0 (the law of phi, bit for bit), else the restore strategy's
+ * energy-shaped phi~ = phi - restore_gain x2 (x2^2/2 - Phi(x1) - restore_energy)
+ * (vsa_restore_coefficients, one row more).  Called whenever a law parameter is set. */
+static void law_parameters_update(ModelData *d) {
+    int i;
+    if (d->restore_gain == 0.0) {
+        for (i = 0; i < N_COEFFICIENTS * N_PHI_POWERS; i++) d->law_c[i] = d->c[i];
+        d->law_rows = N_COEFFICIENTS;
+        return;
+    }
+    vsa_restore_coefficients(d->c, N_COEFFICIENTS, N_PHI_POWERS, d->restore_gain,
+                             d->restore_energy, d->law_c);
+    d->law_rows = N_COEFFICIENTS + 1;
 }
 
 /* The start values of the law's parameters. */
@@ -45,6 +64,9 @@ static void law_parameters_start(ModelData *d) {
     d->weights[0] = START_weight_equilibrium;
     d->weights[1] = START_weight_stiffness;
     d->weights[2] = START_weight_control;
+    d->restore_gain = START_restore_gain;
+    d->restore_energy = START_restore_energy;
+    law_parameters_update(d);
 }
 
 /* The slot of the law parameter with value reference vr, or NULL if vr is none. */
@@ -56,6 +78,8 @@ static double *law_parameter(ModelData *d, fmi2ValueReference vr) {
         case vr_W11: return &d->W11;
         case vr_W12: return &d->W12;
         case vr_W22: return &d->W22;
+        case vr_restore_gain: return &d->restore_gain;
+        case vr_restore_energy: return &d->restore_energy;
         case vr_weight_equilibrium: return &d->weights[0];
         case vr_weight_stiffness: return &d->weights[1];
         case vr_weight_control: return &d->weights[2];
@@ -63,9 +87,11 @@ static double *law_parameter(ModelData *d, fmi2ValueReference vr) {
     }
 }
 
-/* 1 if vr is a cost weight: finite and >= 0 (a negative one would reward deviation). */
-static int law_is_weight(fmi2ValueReference vr) {
-    return vr == vr_weight_equilibrium || vr == vr_weight_stiffness || vr == vr_weight_control;
+/* 1 if vr is a cost weight or the restore gain: finite and >= 0 (a negative weight would
+ * reward deviation, a negative gain repel the motion from the desired energy). */
+static int law_is_nonnegative(fmi2ValueReference vr) {
+    return vr == vr_weight_equilibrium || vr == vr_weight_stiffness || vr == vr_weight_control
+           || vr == vr_restore_gain;
 }
 
 /* The law's checks at the end of initialisation: m > 0 and W positive definite. */
