@@ -194,12 +194,25 @@ def _simulate_disturbed(args: argparse.Namespace, s: dict, problem, x3_0: float,
 
 
 def _simulate_strategy(args: argparse.Namespace, s: dict, problem, x3_0: float) -> int:
-    """simulate --disturbance --strategy NAME: the ideal actuator under the strategy."""
+    """simulate --disturbance --strategy NAME: the ideal actuator under the strategy, and
+    the EmbodiedActuator FMU under the same law where the strategy runs in one (paper,
+    restore, limitcycle: ``strategies.fmu_law``), which must agree; reembody runs in the
+    orchestrator only (``--engine reference`` skips the FMU, ``--engine fmu`` requires it).
+    """
     from ..simulate.disturbance import Disturbance
-    from ..simulate.strategies import make_strategy, run_strategy, settle_time
-    if s.get("x4_0") is not None or s.get("engine") not in (None, "reference"):
-        raise ProblemError("--strategy runs the reference from the manifold stiffness; drop "
-                           "--x4-0 / --engine")
+    from ..simulate.strategies import (
+        REEMBODY_IN_ORCHESTRATOR,
+        make_strategy,
+        run_strategy,
+        settle_time,
+    )
+    engine = s.get("engine")
+    if s.get("x4_0") is not None or engine not in (None, "reference", "fmu"):
+        raise ProblemError("--strategy runs the reference and the EmbodiedActuator FMU from "
+                           "the manifold stiffness; drop --x4-0, and give --engine only as "
+                           "reference (no FMU) or fmu")
+    if args.strategy == "reembody" and engine == "fmu":
+        raise ProblemError(f"--engine fmu: {REEMBODY_IN_ORCHESTRATOR}; drop --engine fmu")
     if args.progress:
         raise ProblemError("--progress shows the reference or fmu engine's run, not "
                            "--strategy's")
@@ -215,9 +228,11 @@ def _simulate_strategy(args: argparse.Namespace, s: dict, problem, x3_0: float) 
     run = run_strategy(strategy, d, n_out=s["n_out"])
     quiet = make_strategy(args.strategy, problem, x3_0, **options)
     undisturbed = run_strategy(quiet, Disturbance("pulse", 0.0, d.start, d.duration), n_out=2)
-    write_csv(args.csv, {"time": run.t, "r": run.x[0], "v": run.x[1],
-                         "equilibrium": run.x[2], "stiffness": run.x[3],
-                         "energy": run.energy, "disturbance_force": d.force(run.t)})
+    columns = {"time": run.t, "r": run.x[0], "v": run.x[1], "equilibrium": run.x[2],
+               "stiffness": run.x[3], "energy": run.energy,
+               "disturbance_force": d.force(run.t)}
+    fmu_note, disagree = _strategy_fmu(strategy, run, d, s, engine, columns)
+    write_csv(args.csv, columns)
     settle = settle_time(run, d.end)
     chosen = ("" if run.new_start is None else
               f", re-embodied at {d.end:g} s on x3 = {run.new_start[0]:.6g}, "
@@ -227,5 +242,37 @@ def _simulate_strategy(args: argparse.Namespace, s: dict, problem, x3_0: float) 
           f"{run.E_d:.6g}); within 1 % "
           + ("never" if settle == float("inf") else f"{settle:.4g} s after the pulse")
           + f"; J ({problem.cost_label}) = {run.J:.9g} (undisturbed {undisturbed.J:.9g})"
-          f"{chosen}; wrote {args.csv}")
+          f"{chosen}; {fmu_note}; wrote {args.csv}")
+    if disagree is not None:
+        from .disturbed import AGREEMENT
+        print(f"error: the reference and the EmbodiedActuator FMU disagree by "
+              f"{disagree:.3g} > {AGREEMENT:g}", file=sys.stderr)
+        return 1
     return 0
+
+
+def _strategy_fmu(strategy, run, d, s: dict, engine: str | None,
+                  columns: dict) -> tuple[str, float | None]:
+    """The EmbodiedActuator FMU's run of a strategy's law next to the reference ``run``
+    (its columns added to ``columns`` as fmu_<name>): (what to say, the state difference
+    when it exceeds the agreement, else None).  reembody and ``--engine reference``:
+    no FMU run."""
+    import numpy as np
+
+    from ..simulate.strategies import fmu_law
+    if engine == "reference":
+        return "FMU not run (--engine reference)", None
+    if strategy.name == "reembody":
+        return "reference only (reembody runs in the orchestrator, not in an FMU)", None
+    from ..cosim.disturbance import fmu_disturbed
+    from .disturbed import AGREEMENT, embodied_fmu
+    problem, restore = fmu_law(strategy)
+    fmu = fmu_disturbed(problem, strategy.x3_0, d, embodied_fmu(s.get("models_dir")),
+                        n_out=s["n_out"], restore=restore)
+    if fmu.t.shape != run.t.shape or not np.allclose(fmu.t, run.t, rtol=0, atol=1e-9):
+        raise ProblemError("the reference and FMU runs have different output grids")
+    columns.update(fmu_r=fmu.x[0], fmu_v=fmu.x[1], fmu_equilibrium=fmu.x[2],
+                   fmu_stiffness=fmu.x[3])
+    diff = float(np.max(np.abs(fmu.x - run.x)))
+    return (f"EmbodiedActuator FMU: J off by {abs(fmu.J - run.J):.2g}, state by {diff:.2g}",
+            diff if diff > AGREEMENT else None)
