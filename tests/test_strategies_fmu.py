@@ -1,8 +1,10 @@
 """The strategies in the EmbodiedActuator FMU: restore and limitcycle are the paper's law for
 a polynomial phi(x1, x2) (``strategies.law_problem``), so the FMU with that table as its
 c<i>, c<i>_<j> and that stabilisation runs them, and agrees with the library's run under
-the same pulse.  restore on a motion whose Φ fits the FMUs' rows (phi quadratic in x1: phĩ
-has terms up to x1^3 x2; the Duffing's needs x1^4 x2, which the FMUs have no parameter for).
+the same pulse.  Here restore goes in as phĩ's table itself, on a motion whose phĩ fits the
+FMUs' c<i>_<j> (phi quadratic in x1: terms up to x1^3 x2; the Duffing's needs x1^4 x2, which
+no c<i>_<j> holds); the FMUs' own restore_gain and restore_energy, which run it on any phi,
+are tests/test_restore_fmu.py's.
 """
 
 from __future__ import annotations

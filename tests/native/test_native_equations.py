@@ -186,7 +186,7 @@ def test_restore_coefficients_agree(lib: ctypes.CDLL) -> None:
     """The restore strategy's table phĩ (n + 1 rows, 4 or more powers of x2) is the same,
     bit for bit, and phĩ's value is phi - kappa x2 (E - E_d) (E = x2²/2 - Φ(x1))."""
     rng = np.random.default_rng(7)
-    for k in range(40):
+    for _ in range(40):
         rows, nv = int(rng.integers(1, 9)), int(rng.integers(4, 6))
         c = tuple(tuple(float(v) for v in rng.normal(0, 1, nv)) for _ in range(rows))
         kappa, energy = float(rng.uniform(0, 2)), float(rng.normal())
