@@ -103,3 +103,23 @@ def test_zero_gain_is_the_law_of_phi_bit_for_bit(models, kind) -> None:
                            start_values={"restore_gain": 0.0, "restore_energy": 7.5})
     for n in out:
         np.testing.assert_array_equal(plain[n], ignored[n])
+
+
+def test_restore_of_a_velocity_dependent_phi_is_its_shaped_table(models) -> None:
+    """A Van der Pol phi with restore_gain, restore_energy runs as the FMU given phĩ's
+    table itself as c<i>, c<i>_<j> (it fits them: 4 rows), Φ from phi(x1, 0)."""
+    from vsa_embody.cosim.wiring import phi_parameters
+    from vsa_embody.model import equations as eq
+    vdp = eq.vanderpol_coefficients(0.8, 1.3)
+    kappa, E_d = 0.3, 2.5
+    shaped = phi_parameters(Motion.polynomial(eq.restore_coefficients(vdp, kappa, E_d)))
+    base = {"position_start": 2.0, "velocity_start": 0.5, "equilibrium_start": 0.5,
+            "stabilisation": 2.0}
+    fmu = str(models / "native" / "EmbodiedActuator.fmu")
+    runs = [simulate_fmu(fmu, stop_time=1.0, step_size=0.05, output=OUT, start_values={
+        **base, **values}) for values in (
+        {**phi_parameters(Motion.polynomial(vdp)), "restore_gain": kappa,
+         "restore_energy": E_d}, shaped)]
+    assert shaped["c2_1"] != vdp[2][1] and shaped["c0_3"] == -kappa / 2
+    for name in OUT:
+        np.testing.assert_allclose(runs[0][name], runs[1][name], rtol=1e-13, atol=1e-13)

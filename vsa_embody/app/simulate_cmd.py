@@ -5,6 +5,7 @@ the reference or the fmu engine, an SSP package (``--ssp``) or a disturbed pair 
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import sys
 
 from .. import settings as S
@@ -225,8 +226,8 @@ def _simulate_strategy(args: argparse.Namespace, s: dict, problem, x3_0: float) 
     options = {"restore_rate": S.get("restore_rate", args.restore_rate),
                "reembody_rate": S.get("reembody_rate", args.reembody_rate)}
     strategy = make_strategy(args.strategy, problem, x3_0, **options)
+    quiet = dataclasses.replace(strategy)   # reembody's run records its decision in its own
     run = run_strategy(strategy, d, n_out=s["n_out"])
-    quiet = make_strategy(args.strategy, problem, x3_0, **options)
     undisturbed = run_strategy(quiet, Disturbance("pulse", 0.0, d.start, d.duration), n_out=2)
     columns = {"time": run.t, "r": run.x[0], "v": run.x[1], "equilibrium": run.x[2],
                "stiffness": run.x[3], "energy": run.energy,
