@@ -22,6 +22,10 @@ docs/math.md, "After a disturbance"):
   from its own best v = 0 embodiment; the push is forgotten by the motion itself.  Its
   "energy" is the cycle's radial measure :func:`.matched_cycle.cycle_energy`.
 
+paper, restore and limitcycle also run inside the EmbodiedActuator and EmbodimentController
+FMUs (:func:`fmu_law`: restore as phi with ``restore_gain`` κ and ``restore_energy`` E_d);
+reembody's decision is the orchestrator's (:data:`REEMBODY_IN_ORCHESTRATOR`).
+
 :func:`run_strategy` integrates the ideal actuator (eq. 10) under a strategy and a force
 (scipy DOP853, one segment per piece of the force), :func:`physical_strategy` the physical
 plant of a design under the same law (the motor work), :func:`measure` states the time until
