@@ -36,9 +36,12 @@ static const char *const NAMES[N_VARIABLES] = VARIABLE_NAMES_INIT;
 
 /* The initial stiffness: given, or on the manifold when stiffness_start = 0. */
 static double initial_stiffness(const ModelData *d) {
+    double buf[LAW_TABLE_SIZE];
+    int rows;
+    const double *c = law_table(d, buf, &rows);
     if (d->stiffness_start != 0.0) return d->stiffness_start;
     if (d->equilibrium_start == d->position_start) return NAN;
-    return vsa_manifold_stiffness(d->mass, d->law_c, d->law_rows, N_PHI_POWERS,
+    return vsa_manifold_stiffness(d->mass, c, rows, N_PHI_POWERS,
                                   d->position_start, d->velocity_start, d->equilibrium_start);
 }
 
@@ -73,7 +76,10 @@ static void sync_initial_state(FmuInstance *inst) {
 
 /* The law at the state y and time t (with the null-space input v(t)). */
 static void law(const ModelData *d, const double *y, double t, double u[2]) {
-    vsa_control_with_null_input(d->mass, d->law_c, d->law_rows, N_PHI_POWERS, d->W11, d->W12,
+    double buf[LAW_TABLE_SIZE];
+    int rows;
+    const double *c = law_table(d, buf, &rows);
+    vsa_control_with_null_input(d->mass, c, rows, N_PHI_POWERS, d->W11, d->W12,
                                 d->W22, d->stabilisation, 0, null_input_at(d, t), y[0], y[1],
                                 y[2], y[3], u);
 }
@@ -82,7 +88,10 @@ static void law(const ModelData *d, const double *y, double t, double u[2]) {
  * y[7] (vsa_rk4_step's rhs, ctx the ModelData). */
 static int rhs(const void *ctx, const double *y, double *dy) {
     const ModelData *d = (const ModelData *)ctx;
-    vsa_closed_loop_rhs_with_null_input(d->mass, d->law_c, d->law_rows, N_PHI_POWERS, d->W11,
+    double buf[LAW_TABLE_SIZE];
+    int rows;
+    const double *c = law_table(d, buf, &rows);
+    vsa_closed_loop_rhs_with_null_input(d->mass, c, rows, N_PHI_POWERS, d->W11,
                                         d->W12, d->W22, d->stabilisation, 0,
                                         null_input_at(d, y[7]), d->equilibrium_start, d->x4_0,
                                         d->disturbance_force, y, dy);
@@ -92,7 +101,9 @@ static int rhs(const void *ctx, const double *y, double *dy) {
 
 fmi2Status model_exit_initialization_mode(FmuInstance *inst) {
     ModelData *d = &inst->data;
-    double manifold;
+    double manifold, buf[LAW_TABLE_SIZE];
+    const double *c;
+    int rows;
     sync_initial_state(inst);
     if (law_parameters_check(inst) != fmi2OK) return fmi2Error;
     if (null_input_check(inst, NAMES, 0) != fmi2OK) return fmi2Error;
@@ -103,7 +114,8 @@ fmi2Status model_exit_initialization_mode(FmuInstance *inst) {
                                "stiffness m phi(x1)/(x3 - x1) is undefined there",
                                d->position_start);
     }
-    manifold = vsa_manifold_stiffness(d->mass, d->law_c, d->law_rows, N_PHI_POWERS,
+    c = law_table(d, buf, &rows);
+    manifold = vsa_manifold_stiffness(d->mass, c, rows, N_PHI_POWERS,
                                       d->position_start, d->velocity_start,
                                       d->equilibrium_start);
     if (d->stiffness_start != 0.0
@@ -170,7 +182,9 @@ fmi2Status model_derivatives(FmuInstance *inst, double dx[N_STATES]) {
 }
 
 static double output(const ModelData *d, ValueReference vr, double t) {
-    double u[2];
+    double u[2], buf[LAW_TABLE_SIZE];
+    int rows;
+    const double *c;
     const double *y = d->y;
     switch (vr) {
         case vr_force: return vsa_spring_force(y[0], y[2], y[3]);
@@ -180,7 +194,8 @@ static double output(const ModelData *d, ValueReference vr, double t) {
             law(d, y, t, u);
             return vsa_control_norm2(d->W11, d->W12, d->W22, u[0], u[1]);
         case vr_residual:
-            return vsa_manifold_residual(d->mass, d->law_c, d->law_rows, N_PHI_POWERS, y[0],
+            c = law_table(d, buf, &rows);
+            return vsa_manifold_residual(d->mass, c, rows, N_PHI_POWERS, y[0],
                                          y[1], y[2], y[3]);
         case vr_cost:
             return d->weights[0] * y[4] + d->weights[1] * y[5] + d->weights[2] * y[6];
@@ -234,10 +249,7 @@ fmi2Status model_set_real(FmuInstance *inst, fmi2ValueReference vr, fmi2Real v) 
     if (slot) { /* a fixed parameter: the initial state follows it */
         status = fmu_set_parameter(inst, NAMES[vr], slot, v,
                                    law_is_nonnegative(vr) || vr == vr_v_period);
-        if (status == fmi2OK) {
-            law_parameters_update(d);
-            sync_initial_state(inst);
-        }
+        if (status == fmi2OK) sync_initial_state(inst);
         return status;
     }
     switch ((ValueReference)vr) { /* the held inputs */

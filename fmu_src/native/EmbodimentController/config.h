@@ -29,10 +29,6 @@ typedef struct {
     double c[N_COEFFICIENTS * N_PHI_POWERS]; /* phi = sum c[i N_PHI_POWERS + j] x1^i x2^j */
     double restore_gain;       /* kappa of the restore strategy [s/m2]; 0 = phi itself */
     double restore_energy;     /* its desired energy E_d [J/kg] */
-    /* the law's table: c, or with restore_gain != 0 the energy-shaped phi~ (one row more),
-     * law_rows rows of N_PHI_POWERS (law_parameters_update) */
-    double law_c[(N_COEFFICIENTS + 1) * N_PHI_POWERS];
-    int law_rows;
     double W11, W12, W22;        /* control metric W */
     double lambda;               /* stabilisation gain [1/s] */
     int fixed_stiffness;         /* comparison case u2 = 0 (fmi2Boolean) */

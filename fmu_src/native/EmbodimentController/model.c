@@ -74,8 +74,10 @@ void model_set_start_values(ModelData *d) {
 
 /* u of the configured law at the state xe and time t, for holding over the next step. */
 static void control_at(const ModelData *d, const double xe[4], double t, double u[2]) {
-    double hold = d->hold_compensation ? d->last_step : 0.0;
-    vsa_held_control_with_null_input(d->mass, d->law_c, d->law_rows, N_PHI_POWERS, d->W11,
+    double hold = d->hold_compensation ? d->last_step : 0.0, buf[LAW_TABLE_SIZE];
+    int rows;
+    const double *c = law_table(d, buf, &rows);
+    vsa_held_control_with_null_input(d->mass, c, rows, N_PHI_POWERS, d->W11,
                                      d->W12, d->W22, d->lambda, d->fixed_stiffness, hold, null_input_at(d, t),
                                      null_input_at(d, t + 0.5 * hold), xe[0], xe[1], xe[2],
                                      xe[3], u);
@@ -223,8 +225,9 @@ static double *own_parameter(ModelData *d, fmi2ValueReference vr) {
 
 fmi2Status model_get_real(FmuInstance *inst, fmi2ValueReference vr, fmi2Real *value) {
     ModelData *d = &inst->data;
-    const double *slot = law_parameter(d, vr);
-    double u[2], xe[4];
+    const double *slot = law_parameter(d, vr), *c;
+    double u[2], xe[4], buf[LAW_TABLE_SIZE];
+    int rows;
     if (!slot) slot = own_parameter(d, vr);
     if (!slot) slot = null_input_parameter(d, vr);
     if (slot) {
@@ -239,7 +242,8 @@ fmi2Status model_get_real(FmuInstance *inst, fmi2ValueReference vr, fmi2Real *va
         case vr_stiffness_rate: control(inst, u); *value = u[1]; return fmi2OK;
         case vr_residual:
             current_state(inst, xe);
-            *value = vsa_manifold_residual(d->mass, d->law_c, d->law_rows, N_PHI_POWERS,
+            c = law_table(d, buf, &rows);
+            *value = vsa_manifold_residual(d->mass, c, rows, N_PHI_POWERS,
                                            xe[0], xe[1], xe[2], xe[3]);
             if (!isfinite(*value)) *value = 0.0;
             return fmi2OK;
@@ -258,12 +262,7 @@ fmi2Status model_get_real(FmuInstance *inst, fmi2ValueReference vr, fmi2Real *va
 fmi2Status model_set_real(FmuInstance *inst, fmi2ValueReference vr, fmi2Real v) {
     ModelData *d = &inst->data;
     double *slot = law_parameter(d, vr);
-    fmi2Status status;
-    if (slot) {
-        status = fmu_set_parameter(inst, NAMES[vr], slot, v, law_is_nonnegative(vr));
-        law_parameters_update(d);
-        return status;
-    }
+    if (slot) return fmu_set_parameter(inst, NAMES[vr], slot, v, law_is_nonnegative(vr));
     slot = own_parameter(d, vr);
     if (slot)
         return fmu_set_parameter(inst, NAMES[vr], slot, v, vr == vr_lambda || vr == vr_hold_start);

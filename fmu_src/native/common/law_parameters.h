@@ -5,9 +5,8 @@
  *
  * Included by their model.c after fmu.h.  The includer's ModelData has the
  * fields mass, c[N_COEFFICIENTS * N_PHI_POWERS] (phi's table, row i the powers of x2
- * times x1^i), restore_gain, restore_energy, law_c[(N_COEFFICIENTS + 1) * N_PHI_POWERS]
- * and law_rows (the table the law runs, law_parameters_update), W11, W12, W22 and
- * weights[3], and its contract.h the value references
+ * times x1^i), restore_gain and restore_energy (the restore strategy's, law_table), W11,
+ * W12, W22 and weights[3], and its contract.h the value references
  * vr_mass, vr_c0 ... vr_c7 (the x2^0 column), vr_c0_1 ... vr_c3_3 (c<i>_<j> of
  * x1^i x2^j, i-major, contiguous), vr_W11, vr_W12,
  * vr_W22, vr_restore_gain, vr_restore_energy, vr_weight_equilibrium, vr_weight_stiffness, vr_weight_control and
@@ -30,20 +29,23 @@ static double *velocity_term(ModelData *d, int k) {
     return &d->c[(k / VELOCITY_POWERS) * N_PHI_POWERS + k % VELOCITY_POWERS + 1];
 }
 
-/* The table the law runs (law_c, law_rows) from the parameters: phi's own table while
- * restore_gain = 0 (the law of phi, bit for bit), else the restore strategy's
- * energy-shaped phi~ = phi - restore_gain x2 (x2^2/2 - Phi(x1) - restore_energy)
- * (vsa_restore_coefficients, one row more).  Called whenever a law parameter is set. */
-static void law_parameters_update(ModelData *d) {
-    int i;
+/* Doubles of a buffer for law_table: phi's rows and one more. */
+#define LAW_TABLE_SIZE ((N_COEFFICIENTS + 1) * N_PHI_POWERS)
+
+/* The table the law runs, with its number of rows in *rows: phi's own (d->c) while
+ * restore_gain = 0, the law of phi bit for bit; else the restore strategy's energy-shaped
+ * phi~ = phi - restore_gain x2 (x2^2/2 - Phi(x1) - restore_energy), one row more, built
+ * into buf (LAW_TABLE_SIZE doubles) by vsa_restore_coefficients.  Built at each use, so the
+ * FMU state holds no derived table that a restored state could contradict. */
+static const double *law_table(const ModelData *d, double *buf, int *rows) {
     if (d->restore_gain == 0.0) {
-        for (i = 0; i < N_COEFFICIENTS * N_PHI_POWERS; i++) d->law_c[i] = d->c[i];
-        d->law_rows = N_COEFFICIENTS;
-        return;
+        *rows = N_COEFFICIENTS;
+        return d->c;
     }
     vsa_restore_coefficients(d->c, N_COEFFICIENTS, N_PHI_POWERS, d->restore_gain,
-                             d->restore_energy, d->law_c);
-    d->law_rows = N_COEFFICIENTS + 1;
+                             d->restore_energy, buf);
+    *rows = N_COEFFICIENTS + 1;
+    return buf;
 }
 
 /* The start values of the law's parameters. */
@@ -66,7 +68,6 @@ static void law_parameters_start(ModelData *d) {
     d->weights[2] = START_weight_control;
     d->restore_gain = START_restore_gain;
     d->restore_energy = START_restore_energy;
-    law_parameters_update(d);
 }
 
 /* The slot of the law parameter with value reference vr, or NULL if vr is none. */
