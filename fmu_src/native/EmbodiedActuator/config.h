@@ -19,6 +19,8 @@ typedef struct {
     /* parameters */
     double mass;               /* m [kg] */
     double c[N_COEFFICIENTS * N_PHI_POWERS];  /* phi = sum c[i N_PHI_POWERS + j] x1^i x2^j */
+    double restore_gain;       /* kappa of the restore strategy [s/m2]; 0 = phi itself */
+    double restore_energy;     /* its desired energy E_d [J/kg] */
     double W11, W12, W22;      /* control metric W, SPD */
     double weights[3];         /* cost weights (eq, k, u) */
     double position_start;     /* x1° [m] */
