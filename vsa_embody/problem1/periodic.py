@@ -8,11 +8,11 @@ optimum's start (x3°*, x4°*) in two loops:
 
 - the reference simulator (:func:`vsa_embody.simulate.reference.simulate` with
   ``null_input``), continuous time;
-- a sampled loop exactly as a fixed-step co-simulation of the FMUs runs it
-  (zero-order hold at a communication step, the hold compensated by evaluating
-  the law at the predicted mid-step state, the plant by the FMUs' RK4
-  :func:`equations.actuator_step`, the cost by the left rectangle rule), since
-  the existing EmbodimentController FMU has no v input.
+- a sampled loop exactly as our master runs VsaActuator and EmbodimentController
+  (:func:`sampled_loop_with_v`: the control held over a communication step and
+  compensated by evaluating the law at the predicted mid-step state, the plant by the
+  FMUs' RK4 :func:`equations.actuator_step`, the cost by its exact integral along the
+  held control).
 
 :func:`periodic_coefficients` returns the series' coefficients, the numbers an
 FMU parameter ``v`` feedforward would take.
@@ -114,38 +114,62 @@ def periodic_coefficients(result: OptimalResult, harmonics: int = 20,
                          v_rms=float(np.sqrt(np.mean(v ** 2))))
 
 
-def sampled_loop_with_v(problem: Problem, x3_0: float, x4_0: float, v, *,
-                        step: float | None = None, max_step: float | None = None
-                        ) -> tuple[float, tuple[float, ...], float]:
-    """The fixed-step scheme of the FMUs with u = u0(x) + n(x) v(t): (J, terms, max |h|).
+PHASES = ("clock", "motion")
 
-    The law is evaluated at the state predicted half a step ahead (the FMUs'
-    hold compensation), v at the step's midpoint.  ``step``, ``max_step`` None: the
+
+def sampled_loop_with_v(problem: Problem, x3_0: float, x4_0: float, v, *,
+                        step: float | None = None, max_step: float | None = None,
+                        phase: str = "clock") -> tuple[float, tuple[float, ...], float]:
+    """The two-FMU loop's fixed-step scheme with u = u0(x) + n(x) v: (J, terms, max |h|).
+
+    Exactly what our master computes with VsaActuator and EmbodimentController
+    (Gauss-Seidel, the step announced as ``hold_start``): each step's control is the law
+    at the state predicted half a step ahead with v there
+    (:func:`equations.held_control_with_null_input`), held over the step; the plant is
+    :func:`equations.actuator_step`; the cost is its exact integral along the held
+    control (:func:`equations.held_cost_integrals`).  ``step``, ``max_step`` None: the
     registry's ``step`` and ``max_step``.
+
+    ``phase`` says at which time v is evaluated: ``"clock"`` at the controller's time t
+    (the FMUs); ``"motion"`` at the phase of the plant's motion, t - delta, where delta is
+    the lag of (x1, x2) behind the desired motion (integrated alongside from (x1°, x2°)
+    by RK4 sub-steps of at most ``max_step``), its projection on the orbit's tangent in
+    the metric (x1, x2 / omega), omega = 2 pi / P with P the ``period`` of ``v`` (1 s if
+    it has none).  In continuous time the two coincide
+    (the law keeps x1 on the desired motion); in the sampled loop the motion's period
+    is off by O(step^2), and a v(t) open loop in time then drifts out of phase with the
+    motion (docs/problem1.md, "The two-FMU loop").
     """
+    if phase not in PHASES:
+        raise ProblemError(f"unknown phase {phase!r}; choose clock or motion")
     step = check_finite("step", get("step", step), positive=True)
-    max_step = get("max_step", max_step)
+    max_step = check_finite("max_step", get("max_step", max_step), positive=True)
     T = problem.horizon
     n = max(1, round(T / step))
     m, c, w = problem.mass, problem.motion.coefficients, problem.metric
+    lam, fixed = problem.stabilisation, problem.fixed_stiffness
     x = list(problem.initial_state(x3_0, x4_0))
-    v_mid = np.asarray(v((np.arange(n) + 0.5) * step), dtype=float)
-    v_start = np.asarray(v(np.arange(n) * step), dtype=float)
+    desired = [x[0], x[1]]
+    period = getattr(v, "period", None)
+    omega2 = (2.0 * math.pi / period) ** 2 if period else 1.0
+    sub = max(1, eq.substep_count(step, max_step))
     integrals = [0.0, 0.0, 0.0]
     hmax = 0.0
-
-    def law(s, vv):
-        u1, u2 = eq.nominal_control(m, c, *w, problem.stabilisation, *s)
-        n1, n2 = eq.null_direction(*w, s[0], s[2], s[3])
-        return u1 + n1 * vv, u2 + n2 * vv
-
+    clock = np.arange(n) * step
+    v_clock = (np.asarray(v(clock), dtype=float), np.asarray(v(clock + 0.5 * step), dtype=float))
     for k in range(n):
-        ua = law(x, float(v_start[k]))
-        d = eq.actuator_rhs(m, *x, *ua)
-        mid = [xi + 0.5 * step * di for xi, di in zip(x, d)]
-        u = law(mid, float(v_mid[k]))
-        terms = eq.cost_terms(*w, x3_0, x4_0, x[2], x[3], *u)
-        integrals = [i + step * t for i, t in zip(integrals, terms)]
+        t = k * step
+        v_now, v_mid = float(v_clock[0][k]), float(v_clock[1][k])
+        if phase == "motion":
+            x1d, x2d = desired
+            ad = float(eq.phi(c, x1d, x2d))
+            lag = -((x[0] - x1d) * x2d + (x[1] - x2d) * ad / omega2) / (
+                x2d * x2d + ad * ad / omega2)
+            desired = _desired_step(c, x1d, x2d, step, sub)
+            v_now, v_mid = float(v(t - lag)), float(v(t + 0.5 * step - lag))
+        u = eq.held_control_with_null_input(m, c, *w, lam, fixed, step, v_now, v_mid, *x)
+        terms = eq.held_cost_integrals(*w, x3_0, x4_0, x[2], x[3], *u, step)
+        integrals = [i + d for i, d in zip(integrals, terms)]
         *x, _elapsed = eq.actuator_step(m, *x, *u, step, max_step)
         if not x[3] > 0.0:
             raise InfeasibleError(f"stiffness x4 reached zero at t = {(k + 1) * step:.6g} s "
@@ -153,6 +177,19 @@ def sampled_loop_with_v(problem: Problem, x3_0: float, x4_0: float, v, *,
         hmax = max(hmax, abs(eq.manifold_residual(m, c, *x)))
     J = sum(wt * i for wt, i in zip(problem.weights, integrals))
     return float(J), tuple(integrals), hmax
+
+
+def _desired_step(c, x1: float, x2: float, step: float, sub: int) -> list[float]:
+    """The desired motion x1'' = phi(x1, x2) advanced by ``sub`` RK4 sub-steps over ``step``."""
+    dt = step / sub
+    for _ in range(sub):
+        k1 = (x2, eq.phi(c, x1, x2))
+        k2 = (x2 + 0.5 * dt * k1[1], eq.phi(c, x1 + 0.5 * dt * k1[0], x2 + 0.5 * dt * k1[1]))
+        k3 = (x2 + 0.5 * dt * k2[1], eq.phi(c, x1 + 0.5 * dt * k2[0], x2 + 0.5 * dt * k2[1]))
+        k4 = (x2 + dt * k3[1], eq.phi(c, x1 + dt * k3[0], x2 + dt * k3[1]))
+        x1 += dt / 6.0 * (k1[0] + 2 * k2[0] + 2 * k3[0] + k4[0])
+        x2 += dt / 6.0 * (k1[1] + 2 * k2[1] + 2 * k3[1] + k4[1])
+    return [float(x1), float(x2)]
 
 
 @dataclass
