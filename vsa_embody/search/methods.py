@@ -133,6 +133,12 @@ def linesearch(problem: Problem, x3_init: float | None = None, *,
     J_k - J_{k+1} < delta, else move to the better neighbour and halve the step.
     The total travel is bounded by 2 eps1, which ``extra['travel']`` and
     ``extra['travel_bound']`` report.
+
+    Where the paper's first guess has no finite cost (the stiffness reaches zero from it,
+    as the mean of a velocity-dependent motion's transient often does) and ``x3_init`` is
+    not given, x3°,1 is the feasible set's minimum instead: the bracketing grid of
+    :func:`minimize` on :func:`default_bounds` (``grid_points``) refined by bounded Brent
+    (``xatol``), and the line search runs from there; ``extra['first_guess']`` says which.
     """
     eps1, max_iter = get("eps1", eps1), get("max_iter", max_iter)
     eps = check_finite("eps1", eps1, positive=True)
@@ -143,9 +149,22 @@ def linesearch(problem: Problem, x3_init: float | None = None, *,
     problem.check_start_scale("eps1", eps, distance=True)
     x = motion_mean(problem) if x3_init is None else check_finite("x3_init", x3_init)
     problem.check_start_scale("x3_init", x)
-    problem.stiffness_on_manifold(x)  # an infeasible start is an error, not a cost
+    if x3_init is not None:  # an infeasible start given is an error, not a cost
+        problem.stiffness_on_manifold(x)
+    first_guess = "motion mean" if x3_init is None else "given"
     with CostEvaluator(problem, engine, progress=progress, **engine_options) as ev:
         Jk = ev(x)
+        if not math.isfinite(Jk) and x3_init is None:
+            # the paper's first guess is infeasible (a velocity-dependent motion's mean
+            # often is): start from the best of the feasible set instead
+            mean, why = x, ev.last_error or f"the {engine} engine gave J = {Jk}"
+            x, Jk, _ = _feasible_minimum(problem, ev, *default_bounds(problem),
+                                         int(get("grid_points", None)),
+                                         check_finite("xatol", get("xatol", None),
+                                                      positive=True))
+            first_guess = (f"the feasible-set minimum x3_0 = {x:.6g} (bracketing grid and "
+                           f"Brent), since the motion mean x3_0 = {mean:.6g} has no finite "
+                           f"cost: {why}")
         if not math.isfinite(Jk):
             why = ev.last_error or f"the {engine} engine gave J = {Jk}"
             raise InfeasibleError(f"the initial guess x3_0 = {x} has no finite cost: {why}",
@@ -158,14 +177,44 @@ def linesearch(problem: Problem, x3_init: float | None = None, *,
                           "J_minus": Jm})
             if not Jk - J_next >= delta:  # also stops on inf - inf
                 return _result(problem, ev, x, Jk, "linesearch", k,
-                               f"J_k - J_k+1 = {Jk - J_next:.6g} < delta = {delta}",
+                               f"J_k - J_k+1 = {Jk - J_next:.6g} < delta = {delta}"
+                               + ("" if first_guess in ("motion mean", "given")
+                                  else f"; first guess: {first_guess}"),
                                travel=abs(x - x_start), travel_bound=2 * eps1,
-                               x3_init=x_start, steps=steps)
+                               x3_init=x_start, first_guess=first_guess, steps=steps)
             x, Jk, eps = x_next, J_next, eps / 2
         return _result(problem, ev, x, Jk, "linesearch", int(max_iter),
                        f"max_iter = {max_iter} reached", success=False,
                        travel=abs(x - x_start), travel_bound=2 * eps1,
-                       x3_init=x_start, steps=steps)
+                       x3_init=x_start, first_guess=first_guess, steps=steps)
+
+
+def _feasible_minimum(problem: Problem, ev: CostEvaluator, lo: float, hi: float,
+                      grid_points: int, xatol: float):
+    """The global minimum of J on [lo, hi]: a grid of ``grid_points`` brackets it among
+    the finite costs, bounded Brent refines it to ``xatol`` in the two cells around the
+    best grid point.  Returns (x3°, J, scipy's result with the bracket as ``bracket``)."""
+    from scipy.optimize import minimize_scalar  # here: importing it costs about 0.5 s
+
+    grid = np.linspace(lo, hi, grid_points)
+    J = ev.many(grid)
+    i = int(np.argmin(J))
+    if not math.isfinite(J[i]):
+        raise InfeasibleError(f"every candidate in [{lo}, {hi}] is infeasible")
+    a, b = grid[max(i - 1, 0)], grid[min(i + 1, grid.size - 1)]
+    finite_max = float(np.max(J[np.isfinite(J)]))
+
+    def objective(x: float) -> float:
+        v = ev(x)  # Brent cannot compare with inf reliably: cap it
+        return v if math.isfinite(v) else 10.0 * abs(finite_max) + 1.0
+
+    res = minimize_scalar(objective, bounds=(a, b), method="bounded",
+                          options={"xatol": xatol})
+    res.bracket = (float(a), float(b))
+    x_best, J_best = (float(res.x), ev(float(res.x)))
+    if J_best > J[i]:  # never return worse than the bracketing grid point
+        x_best, J_best = float(grid[i]), float(J[i])
+    return x_best, J_best, res
 
 
 def scan(problem: Problem, bounds: tuple[float, float] | None = None, *,
@@ -216,8 +265,6 @@ def minimize(problem: Problem, bounds: tuple[float, float] | None = None, *,
     (``scipy.optimize.minimize_scalar(method='bounded')``) refines within the
     two neighbouring grid cells to ``xatol``.
     """
-    from scipy.optimize import minimize_scalar  # here: importing it costs about 0.5 s
-
     engine = resolve_engine(engine, "reference", engine_options)
     lo, hi = _check_bounds(problem, bounds)
     xatol = check_finite("xatol", get("xatol", xatol), positive=True)
@@ -225,23 +272,8 @@ def minimize(problem: Problem, bounds: tuple[float, float] | None = None, *,
     if int(grid_points) < 3:
         raise ProblemError(f"grid_points must be >= 3, got {grid_points}")
     with CostEvaluator(problem, engine, progress=progress, **engine_options) as ev:
-        grid = np.linspace(lo, hi, int(grid_points))
-        J = ev.many(grid)
-        i = int(np.argmin(J))
-        if not math.isfinite(J[i]):
-            raise InfeasibleError(f"every candidate in [{lo}, {hi}] is infeasible")
-        a, b = grid[max(i - 1, 0)], grid[min(i + 1, grid.size - 1)]
-        finite_max = float(np.max(J[np.isfinite(J)]))
-
-        def objective(x: float) -> float:
-            v = ev(x)  # Brent cannot compare with inf reliably: cap it
-            return v if math.isfinite(v) else 10.0 * abs(finite_max) + 1.0
-
-        res = minimize_scalar(objective, bounds=(a, b), method="bounded",
-                              options={"xatol": xatol})
-        x_best, J_best = (float(res.x), ev(float(res.x)))
-        if J_best > J[i]:  # never return worse than the bracketing grid point
-            x_best, J_best = float(grid[i]), float(J[i])
+        x_best, J_best, res = _feasible_minimum(problem, ev, lo, hi, int(grid_points), xatol)
+        a, b = res.bracket
         return _result(problem, ev, x_best, J_best, "minimize", int(res.nit),
                        f"bounded Brent in [{a:.6g}, {b:.6g}]: {res.message}",
                        success=bool(res.success), bounds=[lo, hi], bracket=[a, b])
