@@ -1,9 +1,10 @@
 """The Python twin of the two-FMU loop with the periodic null-space input v.
 
 ``sampled_loop_with_v`` computes our master's scheme with VsaActuator and
-EmbodimentController: the same J to rounding under either ordering, so the loop's error
-against the reference replay is the scheme's, second order in the step under both
-orderings (the paper case over 100 s: benchmarks/bench_periodic_loop.py).
+EmbodimentController: the same J to rounding under either ordering, with v at the motion's
+phase (the controller's ``v_motion_phase``, default) or at the clock, so the loop's error
+against the reference replay is the scheme's, second order in the step (the paper case over
+100 s: benchmarks/bench_periodic_loop.py).
 """
 
 from __future__ import annotations
@@ -41,15 +42,19 @@ def case():
 @pytest.mark.native
 def test_twin_is_the_two_fmu_loop_and_second_order(models, case) -> None:
     p, periodic, x4_0, v_only = case
-    J_twin = sampled_loop_with_v(p, X3_0, x4_0, periodic, step=1e-2)[0]
-    for ordering in ("gauss-seidel", "jacobi"):
+    twin = {phase: sampled_loop_with_v(p, X3_0, x4_0, periodic, step=1e-2, phase=phase)[0]
+            for phase in ("motion", "clock")}
+    runs = (("gauss-seidel", True), ("jacobi", True), ("gauss-seidel", False))
+    for ordering, motion_phase in runs:
         J = cosimulate(p, X3_0, x4_0, step=1e-2, fmus="native", models_dir=models,
-                       controller_parameters=v_only, ordering=ordering).J
-        assert abs(J / J_twin - 1) <= 1e-9, ordering
+                       controller_parameters={**v_only, "v_motion_phase": motion_phase},
+                       ordering=ordering).J
+        assert abs(J / twin["motion" if motion_phase else "clock"] - 1) <= 1e-9, ordering
+    assert twin["motion"] != twin["clock"]
     # so the loop's error is the twin's: second order in the step
     J_ref = simulate(p, X3_0, x4_0, null_input=periodic).J
-    J_half = sampled_loop_with_v(p, X3_0, x4_0, periodic, step=5e-3)[0]
-    assert 3.5 < (J_twin / J_ref - 1) / (J_half / J_ref - 1) < 4.5
+    J_half = sampled_loop_with_v(p, X3_0, x4_0, periodic, step=5e-3, phase="motion")[0]
+    assert 3.5 < (twin["motion"] / J_ref - 1) / (J_half / J_ref - 1) < 4.5
 
 
 def test_v_at_the_motion_phase_matches_the_clock_on_a_short_horizon(case) -> None:

@@ -289,6 +289,37 @@ double vsa_fourier_series(double period, const double *coef, int k, double t) {
     return acc;
 }
 
+void vsa_desired_step(const double *c, int n, int nv, double step, long substeps,
+                      double xd[2]) {
+    double dt = step / (double)substeps, half = 0.5 * dt;
+    double x1 = xd[0], x2 = xd[1], a1, a2, a3, a4, p2, p3, p4;
+    long i;
+    for (i = 0; i < substeps; i++) {
+        a1 = vsa_phi(c, n, nv, x1, x2);
+        p2 = x2 + half * a1;
+        a2 = vsa_phi(c, n, nv, x1 + half * x2, p2);
+        p3 = x2 + half * a2;
+        a3 = vsa_phi(c, n, nv, x1 + half * p2, p3);
+        p4 = x2 + dt * a3;
+        a4 = vsa_phi(c, n, nv, x1 + dt * p3, p4);
+        x1 = x1 + dt / 6.0 * (x2 + 2.0 * p2 + 2.0 * p3 + p4);
+        x2 = x2 + dt / 6.0 * (a1 + 2.0 * a2 + 2.0 * a3 + a4);
+    }
+    xd[0] = x1;
+    xd[1] = x2;
+}
+
+double vsa_motion_lag(const double *c, int n, int nv, double period, double x1d, double x2d,
+                      double x1, double x2) {
+    double ad, omega2, norm2;
+    if (!(period > 0.0)) return 0.0;
+    ad = vsa_phi(c, n, nv, x1d, x2d);
+    omega2 = (2.0 * VSA_PI / period) * (2.0 * VSA_PI / period);
+    norm2 = x2d * x2d + ad * ad / omega2;
+    if (!(norm2 > 0.0)) return 0.0;
+    return -((x1 - x1d) * x2d + (x2 - x2d) * ad / omega2) / norm2;
+}
+
 void vsa_control_with_null_input(double m, const double *c, int n, int nv, double w11, double w12,
                                  double w22, double lam, int fixed_stiffness, double v,
                                  double x1, double x2, double x3, double x4, double u[2]) {

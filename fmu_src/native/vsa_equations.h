@@ -186,6 +186,16 @@ VSA_API double vsa_null_input(double w11, double w12, double w22, double x1, dou
  * coef = (a0, a1 ... aK, b1 ... bK) (2K + 1 numbers); cos(k theta), sin(k theta) by the
  * angle-addition recurrence from cos theta, sin theta.  0 when period is not > 0. */
 VSA_API double vsa_fourier_series(double period, const double *coef, int k, double t);
+/* The desired motion x1'' = phi(x1, x2) advanced over step by substeps RK4 sub-steps, in
+ * place in xd = (x1, x2) (equations.desired_step). */
+VSA_API void vsa_desired_step(const double *c, int n, int nv, double step, long substeps,
+                              double xd[2]);
+/* How far (x1, x2) lags behind the desired motion's state (x1d, x2d) [s]: the deviation
+ * projected on the orbit's tangent (x2d, phi) in the metric (x1, x2 / omega), omega =
+ * 2 pi / period, over the tangent's length; 0 at an equilibrium or for period <= 0
+ * (equations.motion_lag).  v at the motion's phase is v(t - lag). */
+VSA_API double vsa_motion_lag(const double *c, int n, int nv, double period, double x1d,
+                              double x2d, double x1, double x2);
 /* The law with a null-space input, u = vsa_control_law + n(x) v (n: vsa_null_direction);
  * with fixed_stiffness there is no null space and v is ignored; v = 0 is the law exactly. */
 VSA_API void vsa_control_with_null_input(double m, const double *c, int n, int nv, double w11,

@@ -24,6 +24,9 @@ kept and the instance latches (the native twin answers fmi2Error; a pythonfmu 0.
 can only answer fmi2OK).  The law carries the periodic null-space input of the Problem 1
 controller, u = u0 + n v(t), v the Fourier series of ``v_period`` and the coefficients
 ``v_a0`` ... ``v_b<K>`` (``equations.held_control_with_null_input``; all 0 by default: v = 0).
+With ``v_motion_phase`` (default) v is taken at the motion's phase t - lag, the lag of the
+estimate's (x1, x2) behind the desired motion integrated from the start values with each
+step (``equations.desired_step``, ``equations.motion_lag``).
 The C twin is fmu_src/native/EmbodimentController.
 """
 
@@ -44,6 +47,9 @@ NON_NEGATIVE = ("lambda", "weight_equilibrium", "weight_stiffness", "weight_cont
                 "v_period", "hold_start")
 #: The control of a degenerate state.
 _NO_CONTROL = (0.0, 0.0)
+#: The sub-steps of at most this many seconds in which the desired motion advances (the
+#: native twin's DESIRED_MAX_STEP).
+DESIRED_MAX_STEP = 1e-3
 
 
 class EmbodimentController(common.GuardedSlave):
@@ -85,6 +91,8 @@ class EmbodimentController(common.GuardedSlave):
         self._time = 0.0
         self._current = self._at = self._law_arguments = None
         self._v_on = False
+        #: the desired motion (x1, x2) at the controller's time (v_motion_phase)
+        self._desired = [0.0, 0.0]
         self.guard_variables(
             get_blocks={("equilibrium_rate", "stiffness_rate"): self._control},
             set_blocks={_STATE_NAMES: self._set_state_inputs})
@@ -193,6 +201,8 @@ class EmbodimentController(common.GuardedSlave):
         if self._v_on:
             period, coef, t, hold = (self._values["v_period"], self._v_coefficients,
                                      self._time, args[-1])
+            if self._values["v_motion_phase"]:  # v at the motion's phase t - lag
+                t -= self._eq.motion_lag(args[1], period, *self._desired, x[0], x[1])
             u = self._eq.held_control_with_null_input(
                 *args, self._eq.fourier_series(period, coef, t),
                 self._eq.fourier_series(period, coef, t + 0.5 * hold), *x)
@@ -304,6 +314,7 @@ class EmbodimentController(common.GuardedSlave):
         self._integrals = [0.0, 0.0, 0.0]
         self._last_step = float(v["hold_start"])  # the first step's hold, as announced
         self._fresh, self._started, self._warned = True, False, False
+        self._desired = [float(v["position_start"]), float(v["velocity_start"])]
         self._forget(arguments=True)
 
     def step(self, current_time, step_size):
@@ -330,6 +341,10 @@ class EmbodimentController(common.GuardedSlave):
         # the prediction to t + h: one RK4 step of eq. 10 with u held
         self._estimate = list(self._eq.actuator_step(m, *x, u1, u2, step_size,
                                                      step_size)[:4])
+        if v["v_motion_phase"]:
+            n = self._eq.substep_count(float(step_size), DESIRED_MAX_STEP)
+            self._desired = list(self._eq.desired_step(self._arguments()[1], *self._desired,
+                                                       float(step_size), max(n, 1)))
         self._fresh, self._started = False, True
         self._time = float(current_time) + float(step_size)
         self._forget(arguments=self._last_step != float(step_size))  # a new hold
@@ -339,7 +354,8 @@ class EmbodimentController(common.GuardedSlave):
     # -- FMU state -------------------------------------------------------------------
     def save_state(self):
         state = common.save_fields(super().save_state(), self, (
-            "_integrals", "_x", "_estimate", "_last_step", "_error", "_start_time"))
+            "_integrals", "_x", "_estimate", "_last_step", "_error", "_start_time",
+            "_desired"))
         state["_flags"] = [self._fresh, self._started, self._warned, self._time]
         return state
 
@@ -348,5 +364,6 @@ class EmbodimentController(common.GuardedSlave):
         self._integrals = list(self._integrals)
         self._x = list(self._x)
         self._estimate = list(self._estimate)
+        self._desired = list(self._desired)
         self._fresh, self._started, self._warned, self._time = self._flags
         self._forget(arguments=True)

@@ -1,8 +1,8 @@
 """The C twins of the periodic null-space input (vsa_equations.c) agree with equations.py.
 
-vsa_fourier_series, vsa_control_with_null_input, vsa_held_control_with_null_input and
-vsa_closed_loop_rhs_with_null_input against their Python twins on random states,
-polynomials, metrics and series, to 1e-14 relative.
+vsa_fourier_series, vsa_control_with_null_input, vsa_held_control_with_null_input,
+vsa_closed_loop_rhs_with_null_input, vsa_desired_step and vsa_motion_lag against their
+Python twins on random states, polynomials, metrics and series, to 1e-14 relative.
 """
 
 from __future__ import annotations
@@ -29,6 +29,8 @@ def lib(tmp_path_factory: pytest.TempPathFactory) -> ctypes.CDLL:
         "vsa_closed_loop_rhs_with_null_input": (None, [D, P, INT, INT] + [D] * 4 + [INT] + [D] * 4
                                                 + [P, P]),
         "vsa_closed_loop_rhs": (None, [D, P, INT, INT] + [D] * 4 + [INT] + [D] * 3 + [P, P]),
+        "vsa_desired_step": (None, [P, INT, INT, D, ctypes.c_long, P]),
+        "vsa_motion_lag": (D, [P, INT, INT] + [D] * 5),
     }
     return load_c_twin("vsa_equations.c", tmp_path_factory.mktemp("twin_v"), signatures)
 
@@ -90,3 +92,26 @@ def test_law_with_null_input_agrees(lib: ctypes.CDLL) -> None:
         lib.vsa_closed_loop_rhs_with_null_input(m, arr(flat), n, nv, *w, lam, 0, v, 0.1, 2.0, 0.3,
                                                 y, dv)
         assert agree(list(dv)[2:4], u, RTOL)
+
+
+def test_desired_step_and_motion_lag_agree(lib: ctypes.CDLL) -> None:
+    rng = np.random.default_rng(13)
+    for _ in range(100):
+        n, nv = int(rng.integers(1, 5)), int(rng.integers(1, 4))
+        table = rng.normal(0, 1, (n, nv))
+        c = tuple(tuple(float(v) for v in row) for row in table)
+        flat = arr([float(v) for v in table.ravel()])
+        x1d, x2d, x1, x2 = (float(v) for v in rng.normal(0, 1, 4))
+        step, sub = float(rng.uniform(1e-3, 0.1)), int(rng.integers(1, 12))
+        xd = out(2)
+        xd[0], xd[1] = x1d, x2d
+        lib.vsa_desired_step(flat, n, nv, step, sub, xd)
+        py = eq.desired_step(c, x1d, x2d, step, sub)
+        assert agree(xd[0], py[0], RTOL) and agree(xd[1], py[1], RTOL)
+        period = float(rng.uniform(0.5, 10))
+        assert agree(lib.vsa_motion_lag(flat, n, nv, period, x1d, x2d, x1, x2),
+                     eq.motion_lag(c, period, x1d, x2d, x1, x2), RTOL)
+    # on the orbit a step behind, the lag is that step (to first order)
+    c = eq.harmonic_coefficients(2.0)
+    late = eq.desired_step(c, 1.0, 0.0, 1e-4, 1)
+    assert abs(eq.motion_lag(c, np.pi, *late, 1.0, 0.0) - 1e-4) <= 1e-10

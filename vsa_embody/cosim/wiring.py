@@ -167,7 +167,7 @@ def controller_start_values(problem: Problem, x0: tuple[float, ...], step: float
                             ) -> dict[str, float]:
     """The controller's parameters and inputs for a problem and initial state x0, in the
     contract's order; the periodic null-space input is off (``v_period`` and its
-    coefficients 0: the paper's law), and ``hold_start`` is the master's communication
+    coefficients 0: the paper's law; ``v_motion_phase`` at its default, true), and ``hold_start`` is the master's communication
     ``step`` (0: none announced), so that the first step's hold is compensated as the
     later ones are."""
     w = problem.weights
@@ -181,4 +181,5 @@ def controller_start_values(problem: Problem, x0: tuple[float, ...], step: float
                   velocity_start=x0[1], hold_start=float(step))
     values.update(zip(PLANT_OUTPUTS, x0, strict=True))
     values.update((n, 0.0) for n in CONTROLLER_PARAMETERS if n.startswith("v_"))
+    values["v_motion_phase"] = True  # v, when given, at the motion's phase (the default)
     return {name: values[name] for name in (*CONTROLLER_PARAMETERS, *PLANT_OUTPUTS)}

@@ -370,6 +370,46 @@ def fourier_series(period: float, coefficients: Coefficients, t: float) -> float
     return acc
 
 
+def desired_step(c: Coefficients, x1: float, x2: float, step: float, substeps: int):
+    """The desired motion x1'' = phi(x1, x2) advanced over ``step`` by ``substeps`` RK4
+    sub-steps: (x1, x2) there."""
+    dt = step / substeps
+    half = 0.5 * dt
+    for _ in range(substeps):
+        a1 = phi(c, x1, x2)
+        p2 = x2 + half * a1
+        a2 = phi(c, x1 + half * x2, p2)
+        p3 = x2 + half * a2
+        a3 = phi(c, x1 + half * p2, p3)
+        p4 = x2 + dt * a3
+        a4 = phi(c, x1 + dt * p3, p4)
+        x1 = x1 + dt / 6.0 * (x2 + 2.0 * p2 + 2.0 * p3 + p4)
+        x2 = x2 + dt / 6.0 * (a1 + 2.0 * a2 + 2.0 * a3 + a4)
+    return x1, x2
+
+
+def motion_lag(c: Coefficients, period: float, x1d: float, x2d: float, x1, x2):
+    """How far (x1, x2) lags behind the desired motion's state (x1d, x2d) [s].
+
+    The deviation projected on the orbit's tangent (x2d, phi(x1d, x2d)) in the metric
+    (x1, x2 / omega), omega = 2 pi / ``period``, divided by the tangent's length: the time
+    shift delta with x(t) = x_d(t - delta) to first order.  v at the motion's phase is
+    v(t - delta).  0 where the tangent vanishes (at an equilibrium) or ``period`` is not
+    > 0.
+    """
+    import math
+
+    if not period > 0.0:
+        return 0.0
+    ad = phi(c, x1d, x2d)
+    omega = 2.0 * math.pi / period
+    omega2 = omega * omega
+    norm2 = x2d * x2d + ad * ad / omega2
+    if not norm2 > 0.0:
+        return 0.0
+    return -((x1 - x1d) * x2d + (x2 - x2d) * ad / omega2) / norm2
+
+
 def control_with_null_input(m: float, c: Coefficients, w11: float, w12: float, w22: float,
                             lam: float, fixed_stiffness: bool, v: float, x1, x2, x3, x4):
     """The law of eq. 14 with a null-space input: u = u0(x) + n(x) v.

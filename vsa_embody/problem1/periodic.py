@@ -150,8 +150,7 @@ def sampled_loop_with_v(problem: Problem, x3_0: float, x4_0: float, v, *,
     lam, fixed = problem.stabilisation, problem.fixed_stiffness
     x = list(problem.initial_state(x3_0, x4_0))
     desired = [x[0], x[1]]
-    period = getattr(v, "period", None)
-    omega2 = (2.0 * math.pi / period) ** 2 if period else 1.0
+    period = float(getattr(v, "period", 1.0) or 1.0)
     sub = max(1, eq.substep_count(step, max_step))
     integrals = [0.0, 0.0, 0.0]
     hmax = 0.0
@@ -161,11 +160,8 @@ def sampled_loop_with_v(problem: Problem, x3_0: float, x4_0: float, v, *,
         t = k * step
         v_now, v_mid = float(v_clock[0][k]), float(v_clock[1][k])
         if phase == "motion":
-            x1d, x2d = desired
-            ad = float(eq.phi(c, x1d, x2d))
-            lag = -((x[0] - x1d) * x2d + (x[1] - x2d) * ad / omega2) / (
-                x2d * x2d + ad * ad / omega2)
-            desired = _desired_step(c, x1d, x2d, step, sub)
+            lag = eq.motion_lag(c, period, *desired, x[0], x[1])
+            desired = eq.desired_step(c, *desired, step, sub)
             v_now, v_mid = float(v(t - lag)), float(v(t + 0.5 * step - lag))
         u = eq.held_control_with_null_input(m, c, *w, lam, fixed, step, v_now, v_mid, *x)
         terms = eq.held_cost_integrals(*w, x3_0, x4_0, x[2], x[3], *u, step)
@@ -177,19 +173,6 @@ def sampled_loop_with_v(problem: Problem, x3_0: float, x4_0: float, v, *,
         hmax = max(hmax, abs(eq.manifold_residual(m, c, *x)))
     J = sum(wt * i for wt, i in zip(problem.weights, integrals))
     return float(J), tuple(integrals), hmax
-
-
-def _desired_step(c, x1: float, x2: float, step: float, sub: int) -> list[float]:
-    """The desired motion x1'' = phi(x1, x2) advanced by ``sub`` RK4 sub-steps over ``step``."""
-    dt = step / sub
-    for _ in range(sub):
-        k1 = (x2, eq.phi(c, x1, x2))
-        k2 = (x2 + 0.5 * dt * k1[1], eq.phi(c, x1 + 0.5 * dt * k1[0], x2 + 0.5 * dt * k1[1]))
-        k3 = (x2 + 0.5 * dt * k2[1], eq.phi(c, x1 + 0.5 * dt * k2[0], x2 + 0.5 * dt * k2[1]))
-        k4 = (x2 + dt * k3[1], eq.phi(c, x1 + dt * k3[0], x2 + dt * k3[1]))
-        x1 += dt / 6.0 * (k1[0] + 2 * k2[0] + 2 * k3[0] + k4[0])
-        x2 += dt / 6.0 * (k1[1] + 2 * k2[1] + 2 * k3[1] + k4[1])
-    return [float(x1), float(x2)]
 
 
 @dataclass

@@ -53,6 +53,11 @@ typedef struct {
     int hold_compensation;
     double last_step;
     double hold_start;           /* the hold before the first step [s] (0: none) */
+    /* v at the motion's phase (fmi2Boolean), in effect (not in Model Exchange), and the
+     * desired motion (x1, x2) at the controller's time, integrated from the start values */
+    int v_motion_phase;
+    int phase_lock;
+    double desired[2];
 } ModelData;
 
 #endif /* EMBODIMENT_CONTROLLER_CONFIG_H */

@@ -28,6 +28,11 @@
  * The law carries the periodic null-space input v(t) of null_input_parameters.h (v = 0
  * by default): u = u0 + n v with v at the controller's time t, and with hold compensation
  * the law at the mid-step prediction takes v(t + h/2) (vsa_held_control_with_null_input).
+ * With v_motion_phase (default) t is the motion's phase, t - lag: the lag of the estimate's
+ * (x1, x2) behind the desired motion, which the controller integrates from (position_start,
+ * velocity_start) with each step (vsa_desired_step, vsa_motion_lag).  In continuous time
+ * the lag is 0; in a sampled loop the motion's period is off by O(h^2), and v at the clock
+ * would drift out of phase with it (docs/problem1.md, "The two-FMU loop").
  *
  * Model Exchange: the states are the cost integrals, and their derivatives the cost
  * integrands (vsa_cost_terms) at the inputs under the plain law there (no hold: u is
@@ -70,15 +75,27 @@ void model_set_start_values(ModelData *d) {
     d->hold_compensation = START_hold_compensation;
     d->hold_start = START_hold_start;
     d->last_step = 0.0;
+    d->v_motion_phase = START_v_motion_phase;
+    d->phase_lock = 0;
+    d->desired[0] = d->position_start;
+    d->desired[1] = d->velocity_start;
 }
 
-/* u of the configured law at the state xe and time t, for holding over the next step. */
+/* The sub-steps of at most this many seconds in which the desired motion advances. */
+#define DESIRED_MAX_STEP 1e-3
+
+/* u of the configured law at the state xe and time t, for holding over the next step;
+ * with phase_lock v is taken at the motion's phase t - lag (see the top). */
 static void control_at(const ModelData *d, const double xe[4], double t, double u[2]) {
     double hold = d->hold_compensation ? d->last_step : 0.0;
+    double lag = d->phase_lock ? vsa_motion_lag(d->c, N_COEFFICIENTS, N_PHI_POWERS, d->v_period,
+                                                d->desired[0], d->desired[1], xe[0], xe[1])
+                               : 0.0;
     vsa_held_control_with_null_input(d->mass, d->c, N_COEFFICIENTS, N_PHI_POWERS, d->W11,
-                                     d->W12, d->W22, d->lambda, d->fixed_stiffness, hold, null_input_at(d, t),
-                                     null_input_at(d, t + 0.5 * hold), xe[0], xe[1], xe[2],
-                                     xe[3], u);
+                                     d->W12, d->W22, d->lambda, d->fixed_stiffness, hold,
+                                     null_input_at(d, t - lag),
+                                     null_input_at(d, t + 0.5 * hold - lag), xe[0], xe[1],
+                                     xe[2], xe[3], u);
 }
 
 /* Why the state xe admits no control (written into why), or 0 if it does, with the
@@ -164,6 +181,9 @@ fmi2Status model_exit_initialization_mode(FmuInstance *inst) {
     d->started = inst->model_exchange;
     d->warned = 0;
     d->last_step = d->hold_start; /* the hold of the first step, as the master announced */
+    d->phase_lock = d->v_motion_phase && !inst->model_exchange;
+    d->desired[0] = d->position_start;
+    d->desired[1] = d->velocity_start;
     return fmi2OK;
 }
 
@@ -202,6 +222,10 @@ fmi2Status model_do_step(FmuInstance *inst, double t, double h) {
     /* the prediction to t + h: one RK4 step of eq. 10 with u held */
     vsa_actuator_step(d->mass, u[0], u[1], h, h, xe);
     for (i = 0; i < 4; i++) d->estimate[i] = xe[i];
+    if (d->phase_lock) {
+        long n = vsa_substep_count(h, DESIRED_MAX_STEP);
+        vsa_desired_step(d->c, N_COEFFICIENTS, N_PHI_POWERS, h, n > 0 ? n : 1, d->desired);
+    }
     d->fresh = 0;
     d->started = 1;
     d->last_step = h;
@@ -270,7 +294,7 @@ fmi2Status model_set_real(FmuInstance *inst, fmi2ValueReference vr, fmi2Real v) 
             d->x[vr - vr_position] = v;
             d->fresh = 1;
             return fmi2OK;
-        case vr_fixed_stiffness: case vr_hold_compensation:
+        case vr_fixed_stiffness: case vr_hold_compensation: case vr_v_motion_phase:
             return fmu_usage_error(inst, "fmi2SetReal: value reference %u is a Boolean", vr);
         case vr_equilibrium_rate: case vr_stiffness_rate: case vr_residual: case vr_cost:
         case vr_cost_equilibrium: case vr_cost_stiffness: case vr_cost_control:
@@ -283,12 +307,13 @@ fmi2Status model_set_real(FmuInstance *inst, fmi2ValueReference vr, fmi2Real v) 
 
 static const FmuBoolean BOOLEANS[] = {
     {vr_fixed_stiffness, "fixed_stiffness", offsetof(ModelData, fixed_stiffness)},
-    {vr_hold_compensation, "hold_compensation", offsetof(ModelData, hold_compensation)}};
+    {vr_hold_compensation, "hold_compensation", offsetof(ModelData, hold_compensation)},
+    {vr_v_motion_phase, "v_motion_phase", offsetof(ModelData, v_motion_phase)}};
 
 fmi2Status model_get_boolean(FmuInstance *inst, fmi2ValueReference vr, fmi2Boolean *value) {
-    return fmu_get_boolean(inst, BOOLEANS, 2, vr, value);
+    return fmu_get_boolean(inst, BOOLEANS, 3, vr, value);
 }
 
 fmi2Status model_set_boolean(FmuInstance *inst, fmi2ValueReference vr, fmi2Boolean value) {
-    return fmu_set_boolean(inst, BOOLEANS, 2, vr, value);
+    return fmu_set_boolean(inst, BOOLEANS, 3, vr, value);
 }
