@@ -3,10 +3,11 @@
 Solves Problem 1 (``reported``, 100 s), fits the periodic v(phase) with the FMUs' K
 harmonics and runs the loop VsaActuator + EmbodimentController through our master at
 communication steps 1e-2 / 2^i, under both orderings, against the reference replay's J
-(scipy DOP853 at rtol = atol = 1e-12).  Beside it: the Python twin of the scheme
-(``sampled_loop_with_v``, v at the clock as the FMUs evaluate it and at the phase of the
-plant's motion), the loop with v = 0 from the same start, and the observed order
-log2(e(2H) / e(H)).  Needs ``vsa-embody build-fmus``.
+(scipy DOP853 at rtol = atol = 1e-12), with v at the motion's phase (the controller's
+default) and at the clock (``v_motion_phase`` false).  Beside it: the Python twin of the
+scheme (``sampled_loop_with_v(phase="motion")``), the loop with v = 0 from the same start
+(against its own reference J), and the observed order log2(e(2H) / e(H)).  Needs
+``vsa-embody build-fmus``.
 
     python benchmarks/bench_periodic_loop.py [--horizon T] [--steps N] [--twin-steps N]
 """
@@ -50,27 +51,28 @@ def main() -> None:
     ref0 = simulate(p, x3, x4, rtol=1e-12, atol=1e-12, n_out=2)
     print(f"reference replay J = {ref.J:.6f} (v = 0 from the same start: {ref0.J:.6f}); "
           f"{time.perf_counter() - t0:.1f} s to here")
-    print("| step [s] | Gauss-Seidel | order | Jacobi | twin, v at the clock | "
-          "twin, v at the motion's phase | order | v = 0 loop | order |")
+    print("| step [s] | Gauss-Seidel | order | Jacobi | v at the clock "
+          "(`v_motion_phase` false) | order | twin | v = 0 loop | order |")
     print("|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
-    prev: dict[str, float | None] = {"gs": None, "mo": None, "v0": None}
+    prev: dict[str, float | None] = {"gs": None, "clock": None, "v0": None}
     for i in range(args.steps):
         h = 1e-2 / 2 ** i
         e = {}
-        for key, order in (("gs", "gauss-seidel"), ("ja", "jacobi")):
-            r = cosimulate(p, x3, x4, step=h, controller_parameters=v_only, ordering=order)
+        runs = (("gs", "gauss-seidel", True), ("ja", "jacobi", True),
+                ("clock", "gauss-seidel", False))
+        for key, order, motion_phase in runs:
+            r = cosimulate(p, x3, x4, step=h, ordering=order,
+                           controller_parameters={**v_only, "v_motion_phase": motion_phase})
             e[key] = r.J / ref.J - 1
         e["v0"] = cosimulate(p, x3, x4, step=h).J / ref0.J - 1
-        twin = motion = "–"
+        twin = "–"
         if i < args.twin_steps:
-            twin = f"{sampled_loop_with_v(p, x3, x4, periodic, step=h)[0] / ref.J - 1:+.2e}"
-            e["mo"] = sampled_loop_with_v(p, x3, x4, periodic, step=h,
-                                          phase="motion")[0] / ref.J - 1
-            motion = f"{e['mo']:+.2e}"
+            J = sampled_loop_with_v(p, x3, x4, periodic, step=h, phase="motion")[0]
+            twin = f"{J / ref.J - 1:+.2e}"
         print(f"| {h:.6g} | {e['gs']:+.2e} | {_order(prev['gs'], e['gs'])} | {e['ja']:+.2e} "
-              f"| {twin} | {motion} | {_order(prev['mo'], e['mo']) if 'mo' in e else ''} "
+              f"| {e['clock']:+.2e} | {_order(prev['clock'], e['clock'])} | {twin} "
               f"| {e['v0']:+.2e} | {_order(prev['v0'], e['v0'])} |", flush=True)
-        prev = {k: e.get(k) for k in prev}
+        prev = {k: e[k] for k in prev}
     print(f"wall time {time.perf_counter() - t0:.1f} s")
 
 

@@ -167,9 +167,9 @@ def controller_start_values(problem: Problem, x0: tuple[float, ...], step: float
                             ) -> dict[str, float]:
     """The controller's parameters and inputs for a problem and initial state x0, in the
     contract's order; the periodic null-space input is off (``v_period`` and its
-    coefficients 0: the paper's law; ``v_motion_phase`` at its default, true), and ``hold_start`` is the master's communication
-    ``step`` (0: none announced), so that the first step's hold is compensated as the
-    later ones are."""
+    coefficients 0: the paper's law; ``v_motion_phase`` at its default, true), and
+    ``hold_start`` is the master's communication ``step`` (0: none announced), so that the
+    first step's hold is compensated as the later ones are."""
     w = problem.weights
     values: dict[str, float] = {"mass": problem.mass}
     values.update(phi_parameters(problem.motion))
