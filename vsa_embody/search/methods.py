@@ -158,10 +158,16 @@ def linesearch(problem: Problem, x3_init: float | None = None, *,
             # the paper's first guess is infeasible (a velocity-dependent motion's mean
             # often is): start from the best of the feasible set instead
             mean, why = x, ev.last_error or f"the {engine} engine gave J = {Jk}"
-            x, Jk, _ = _feasible_minimum(problem, ev, *default_bounds(problem),
-                                         int(get("grid_points", None)),
-                                         check_finite("xatol", get("xatol", None),
-                                                      positive=True))
+            lo, hi = default_bounds(problem)
+            points = int(get("grid_points", None))
+            try:
+                x, Jk, _ = _feasible_minimum(problem, ev, lo, hi, points,
+                                             check_finite("xatol", get("xatol", None),
+                                                          positive=True))
+            except InfeasibleError:
+                raise InfeasibleError(f"the initial guess x3_0 = {mean} has no finite cost: "
+                                      f"{why}; nor has any of {points} candidates in "
+                                      f"[{lo:.6g}, {hi:.6g}]", 0.0, mean) from None
             first_guess = (f"the feasible-set minimum x3_0 = {x:.6g} (bracketing grid and "
                            f"Brent), since the motion mean x3_0 = {mean:.6g} has no finite "
                            f"cost: {why}")
