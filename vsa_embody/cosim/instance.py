@@ -19,6 +19,7 @@ from pathlib import Path
 
 from ..errors import ProblemError
 from .archive import extract_fmu
+from .log import DroppedEntry, FmuLog
 
 #: How our pythonfmu glue logs a SIGINT it caught inside an FMI call.
 SIGINT_MESSAGE = "interrupted (SIGINT)"
@@ -79,8 +80,8 @@ class FmuInstance:
     """One extracted, instantiated FMI 2.0 co-simulation FMU that records its log.
 
     ``fmu`` is the :class:`fmpy.fmi2.FMU2Slave`; ``messages`` the (status, text) pairs the
-    FMU logged; ``variables`` its model variables by name.  ``close()`` frees the instance
-    and deletes the extracted files.
+    FMU logged, bounded in count and bytes (:class:`.log.FmuLog`); ``variables`` its model
+    variables by name.  ``close()`` frees the instance and deletes the extracted files.
     """
 
     def __init__(self, path: str | os.PathLike, label: str) -> None:
@@ -141,7 +142,7 @@ class FmuInstance:
                                f"{'' if md.coSimulation else ', without co-simulation'})")
         self.model_description = md
         self.variables = {v.name: v for v in md.modelVariables}
-        self.messages: list[tuple[int, str]] = []
+        self.messages = FmuLog()
         self.used = False        # an experiment was started: reset before the next one
         self.terminated = True
         self.fatal = False       # it returned fmi2Fatal: no further call (FMI 2.0, 2.1.3)
@@ -154,8 +155,9 @@ class FmuInstance:
     def last_message(self, since: int) -> str:
         """``": <message>"`` of the last error (else the last message) logged since index
         ``since``, or ``""``: the tail of an error message naming what the FMU said."""
-        bad = [m for s, m in self.messages[since:] if s >= 2] or \
-              [m for _s, m in self.messages[since:]]
+        kept = self.messages[since:]
+        bad = ([m for s, m in kept if s >= 2]
+               or [e[1] for e in kept if not isinstance(e, DroppedEntry)])
         return f": {bad[-1]}" if bad else ""
 
     def errors_since(self, mark: int) -> list[str]:
