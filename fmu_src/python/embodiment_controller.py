@@ -26,6 +26,9 @@ controller, u = u0 + n v(t), v the Fourier series of ``v_period`` and the coeffi
 ``v_a0`` ... ``v_b<K>`` (``equations.held_control_with_null_input``; all 0 by default: v = 0),
 and the restore strategy's ``restore_gain`` and ``restore_energy`` (:attr:`_c`; gain 0 by
 default: phi itself).
+With ``v_motion_phase`` (default) v is taken at the motion's phase t - lag, the lag of the
+estimate's (x1, x2) behind the desired motion integrated from the start values with each
+step (``equations.desired_step``, ``equations.motion_lag``).
 The C twin is fmu_src/native/EmbodimentController.
 """
 
@@ -46,6 +49,9 @@ NON_NEGATIVE = ("lambda", "weight_equilibrium", "weight_stiffness", "weight_cont
                 "v_period", "hold_start", "restore_gain")
 #: The control of a degenerate state.
 _NO_CONTROL = (0.0, 0.0)
+#: The sub-steps of at most this many seconds in which the desired motion advances (the
+#: native twin's DESIRED_MAX_STEP).
+DESIRED_MAX_STEP = 1e-3
 
 
 class EmbodimentController(common.GuardedSlave):
@@ -85,8 +91,10 @@ class EmbodimentController(common.GuardedSlave):
         self._error = ""
         self._start_time = 0.0
         self._time = 0.0
-        self._current = self._at = self._law_arguments = None
+        self._current = self._at = self._law_arguments = self._phi_table = None
         self._v_on = False
+        #: the desired motion (x1, x2) at the controller's time (v_motion_phase)
+        self._desired = [0.0, 0.0]
         self.guard_variables(
             get_blocks={("equilibrium_rate", "stiffness_rate"): self._control},
             set_blocks={_STATE_NAMES: self._set_state_inputs})
@@ -150,6 +158,7 @@ class EmbodimentController(common.GuardedSlave):
         if self._law_arguments is None:
             v = self._values
             hold = self._last_step if v["hold_compensation"] else 0.0
+            self._phi_table = self._phi
             self._law_arguments = (v["mass"], self._c, v["W11"], v["W12"], v["W22"],
                                    v["lambda"], bool(v["fixed_stiffness"]), hold)
             self._v_on = self._v_active()
@@ -195,6 +204,8 @@ class EmbodimentController(common.GuardedSlave):
         if self._v_on:
             period, coef, t, hold = (self._values["v_period"], self._v_coefficients,
                                      self._time, args[-1])
+            if self._values["v_motion_phase"]:  # v at the motion's phase t - lag
+                t -= self._eq.motion_lag(self._phi_table, period, *self._desired, x[0], x[1])
             u = self._eq.held_control_with_null_input(
                 *args, self._eq.fourier_series(period, coef, t),
                 self._eq.fourier_series(period, coef, t + 0.5 * hold), *x)
@@ -243,8 +254,18 @@ class EmbodimentController(common.GuardedSlave):
     def _c(self):
         """Coefficients of the law's phi: with ``restore_gain`` not 0 the restore strategy's
         energy-shaped phĩ (``equations.restore_coefficients`` of phi's, one row more), else
-        phi's own, trailing zeros dropped (Horner is exact either way): flat (phi(x1))
-        while every velocity term is 0, else the table c[i][j] of x1^i x2^j."""
+        phi's own (:attr:`_phi`)."""
+        v = self._values
+        table = self._phi
+        if v["restore_gain"] != 0.0:
+            return self._eq.restore_coefficients(table, v["restore_gain"], v["restore_energy"])
+        return table
+
+    @property
+    def _phi(self):
+        """Coefficients of the desired motion's phi, trailing zeros dropped (Horner is exact
+        either way): flat (phi(x1)) while every velocity term is 0, else the table c[i][j]
+        of x1^i x2^j.  v's phase follows this motion, also under restore."""
         v = self._values
         c = [v[name] for name in _COEFFICIENT_NAMES]
         velocity = [[v[name] for name in row] for row in _VELOCITY_NAMES]
@@ -255,8 +276,6 @@ class EmbodimentController(common.GuardedSlave):
             while len(c) > 1 and c[-1] == 0.0:
                 c.pop()
             table = tuple(c)
-        if v["restore_gain"] != 0.0:
-            return self._eq.restore_coefficients(table, v["restore_gain"], v["restore_energy"])
         return table
 
     def _residual(self):
@@ -313,6 +332,7 @@ class EmbodimentController(common.GuardedSlave):
         self._integrals = [0.0, 0.0, 0.0]
         self._last_step = float(v["hold_start"])  # the first step's hold, as announced
         self._fresh, self._started, self._warned = True, False, False
+        self._desired = [float(v["position_start"]), float(v["velocity_start"])]
         self._forget(arguments=True)
 
     def step(self, current_time, step_size):
@@ -339,6 +359,11 @@ class EmbodimentController(common.GuardedSlave):
         # the prediction to t + h: one RK4 step of eq. 10 with u held
         self._estimate = list(self._eq.actuator_step(m, *x, u1, u2, step_size,
                                                      step_size)[:4])
+        if v["v_motion_phase"]:
+            n = self._eq.substep_count(float(step_size), DESIRED_MAX_STEP)
+            self._arguments()
+            self._desired = list(self._eq.desired_step(self._phi_table, *self._desired,
+                                                       float(step_size), max(n, 1)))
         self._fresh, self._started = False, True
         self._time = float(current_time) + float(step_size)
         self._forget(arguments=self._last_step != float(step_size))  # a new hold
@@ -348,7 +373,8 @@ class EmbodimentController(common.GuardedSlave):
     # -- FMU state -------------------------------------------------------------------
     def save_state(self):
         state = common.save_fields(super().save_state(), self, (
-            "_integrals", "_x", "_estimate", "_last_step", "_error", "_start_time"))
+            "_integrals", "_x", "_estimate", "_last_step", "_error", "_start_time",
+            "_desired"))
         state["_flags"] = [self._fresh, self._started, self._warned, self._time]
         return state
 
@@ -357,5 +383,6 @@ class EmbodimentController(common.GuardedSlave):
         self._integrals = list(self._integrals)
         self._x = list(self._x)
         self._estimate = list(self._estimate)
+        self._desired = list(self._desired)
         self._fresh, self._started, self._warned, self._time = self._flags
         self._forget(arguments=True)

@@ -167,10 +167,11 @@ def controller_start_values(problem: Problem, x0: tuple[float, ...], step: float
                             restore: tuple[float, float] = (0.0, 0.0)) -> dict[str, float]:
     """The controller's parameters and inputs for a problem and initial state x0, in the
     contract's order; the periodic null-space input is off (``v_period`` and its
-    coefficients 0: the paper's law), ``hold_start`` is the master's communication
-    ``step`` (0: none announced), so that the first step's hold is compensated as the
-    later ones are, and ``restore`` = (``restore_gain`` κ, ``restore_energy`` E_d) of the
-    restore strategy (κ = 0: the law of phi itself; ``strategies.fmu_law``)."""
+    coefficients 0: the paper's law; ``v_motion_phase`` at its default, true),
+    ``hold_start`` is the master's communication ``step`` (0: none announced), so that the
+    first step's hold is compensated as the later ones are, and ``restore`` = (``restore_gain``
+    κ, ``restore_energy`` E_d) of the restore strategy (κ = 0: the law of phi itself;
+    ``strategies.fmu_law``)."""
     w = problem.weights
     values: dict[str, float] = {"mass": problem.mass}
     values.update(phi_parameters(problem.motion))
@@ -183,4 +184,5 @@ def controller_start_values(problem: Problem, x0: tuple[float, ...], step: float
                   restore_gain=float(restore[0]), restore_energy=float(restore[1]))
     values.update(zip(PLANT_OUTPUTS, x0, strict=True))
     values.update((n, 0.0) for n in CONTROLLER_PARAMETERS if n.startswith("v_"))
+    values["v_motion_phase"] = True  # v, when given, at the motion's phase (the default)
     return {name: values[name] for name in (*CONTROLLER_PARAMETERS, *PLANT_OUTPUTS)}
