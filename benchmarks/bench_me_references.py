@@ -21,13 +21,16 @@ import time
 from pathlib import Path
 
 import numpy as np
-from fmpy import extract, read_model_description, simulate_fmu
-from fmpy.simulation import Input, instantiate_fmu
+from fmpy import simulate_fmu
 from fmpy.util import read_csv, read_ref_opt_file
 
 from vsa_embody.contract import contract, model_names
 from vsa_embody.fmubuild import build_fmus
-from vsa_embody.fmubuild.me_reference import agreement, has_model_exchange
+from vsa_embody.fmubuild.me_reference import (
+    agreement,
+    has_model_exchange,
+    interpolating_me_instance,
+)
 from vsa_embody.fmubuild.reference import folder_files
 
 
@@ -36,15 +39,7 @@ def replay(fmu: str, folder: Path, model: str, rtol: float | None = None):
     opt = read_ref_opt_file(str(folder / f"{model}_ref.opt"))
     ref = read_csv(str(folder / f"{model}_ref.csv"))
     signals = read_csv(str(folder / f"{model}_in.csv"))
-    md = read_model_description(fmu)
-    instance = instantiate_fmu(extract(fmu), md, fmi_type="ModelExchange")
-    stimulus, set_time = Input(instance, md, signals), instance.setTime
-
-    def set_time_and_inputs(t: float) -> None:
-        set_time(t)
-        stimulus.apply(t)
-
-    instance.setTime = set_time_and_inputs
+    instance = interpolating_me_instance(fmu, signals)
     res = simulate_fmu(fmu, fmi_type="ModelExchange", solver="CVode",
                        relative_tolerance=rtol or opt["RelTol"], start_time=opt["StartTime"],
                        stop_time=opt["StopTime"], output_interval=opt["OutputIntervalLength"],

@@ -8,8 +8,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from fmpy import extract, read_model_description, simulate_fmu
-from fmpy.simulation import Input, instantiate_fmu
+from fmpy import simulate_fmu
 from fmpy.util import read_csv, read_ref_opt_file
 
 from vsa_embody.contract import contract, model_names
@@ -17,6 +16,7 @@ from vsa_embody.fmubuild.golden import read_golden, to_csv, tolerance
 from vsa_embody.fmubuild.me_reference import (
     agreement,
     has_model_exchange,
+    interpolating_me_instance,
     me_input_name,
     me_input_table,
     me_reference_name,
@@ -37,24 +37,6 @@ VERSION = {"VsaActuator": 3, "PhysicalActuator": 2, "EmbodiedActuator": 3,
            "EmbodimentController": 2}
 
 
-def interpolating_instance(fmu: str, signals: np.ndarray):
-    """A Model Exchange instance of ``fmu`` that sets the input file's values, interpolated
-    linearly as the cross-check rules ask, whenever the solver sets the time: fmpy's
-    simulate_fmu applies an input file only at output points (its CVode right-hand side
-    sets the time and the states, not the inputs), which holds each input over an output
-    interval."""
-    md = read_model_description(fmu)
-    instance = instantiate_fmu(extract(fmu), md, fmi_type="ModelExchange")
-    stimulus, set_time = Input(instance, md, signals), instance.setTime
-
-    def set_time_and_inputs(t: float) -> None:
-        set_time(t)
-        stimulus.apply(t)
-
-    instance.setTime = set_time_and_inputs
-    return instance
-
-
 def test_every_actuator_and_the_controller_have_model_exchange():
     assert sorted(ME_MODELS) == sorted(VERSION)
 
@@ -72,7 +54,7 @@ def test_me_folder_replays_through_cvode(models: Path, tmp_path: Path, model: st
     names = list(ref.dtype.names[1:])
     fmu = str(models / FOLDERS[VERSION[model]] / f"{model}.fmu")
     signals = read_csv(str(tmp_path / f"{model}_in.csv"))
-    instance = interpolating_instance(fmu, signals)
+    instance = interpolating_me_instance(fmu, signals)
     res = simulate_fmu(fmu, fmi_type="ModelExchange", solver="CVode",
                        relative_tolerance=opt["RelTol"], start_time=opt["StartTime"],
                        stop_time=REPLAY, output_interval=opt["OutputIntervalLength"],

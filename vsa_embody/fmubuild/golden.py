@@ -108,17 +108,26 @@ def _controller(c: ModelContract, until: float | None) -> np.ndarray:
     return np.array(rows)
 
 
-def _physical(c: ModelContract, until: float | None) -> np.ndarray:
+def physical_start(c: ModelContract) -> tuple[tuple, float, float, list[float]]:
+    """(plant parameters, u1, u2, initial plant state) of the PhysicalActuator contract's
+    start values: what its golden run and its Model Exchange reference start from."""
     from ..designs import plant_equations as pe
     s = c.starts()
-    h, n, every = _grid(c, until)
     params = pe.power_law_parameters(s["mass"], s["spring_constant"], s["spring_exponent"],
                                      (s["motor1_inertia"], s["motor2_inertia"]),
                                      s["bandwidth"], s["damping"],
                                      bool(s["spring_feedforward"]))
     u1, u2 = s["equilibrium_rate"], s["stiffness_rate"]
-    y = pe.power_law_initial_state(params, s["position_start"], s["velocity_start"],
-                                   s["equilibrium_start"], s["stiffness_start"], u1, u2)
+    y0 = pe.power_law_initial_state(params, s["position_start"], s["velocity_start"],
+                                    s["equilibrium_start"], s["stiffness_start"], u1, u2)
+    return params, u1, u2, list(y0)
+
+
+def _physical(c: ModelContract, until: float | None) -> np.ndarray:
+    from ..designs import plant_equations as pe
+    s = c.starts()
+    h, n, every = _grid(c, until)
+    params, u1, u2, y = physical_start(c)
     work = (0.0, 0.0)
     rows = []
     for i in range(n + 1):

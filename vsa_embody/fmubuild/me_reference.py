@@ -42,7 +42,7 @@ from functools import cache
 import numpy as np
 
 from ..contract import ModelContract, contract
-from .golden import OUTPUT_INTERVAL, golden_text, parse_csv
+from .golden import OUTPUT_INTERVAL, golden_text, parse_csv, physical_start
 
 #: The scipy integration of the exact solutions (DOP853).
 RTOL = 1e-12
@@ -188,14 +188,7 @@ def _actuator(c: ModelContract) -> np.ndarray:
 
 def _physical(c: ModelContract) -> np.ndarray:
     from ..designs import plant_equations as pe
-    s = c.starts()
-    params = pe.power_law_parameters(s["mass"], s["spring_constant"], s["spring_exponent"],
-                                     (s["motor1_inertia"], s["motor2_inertia"]),
-                                     s["bandwidth"], s["damping"],
-                                     bool(s["spring_feedforward"]))
-    u1, u2 = s["equilibrium_rate"], s["stiffness_rate"]
-    y0 = pe.power_law_initial_state(params, s["position_start"], s["velocity_start"],
-                                    s["equilibrium_start"], s["stiffness_start"], u1, u2)
+    params, u1, u2, y0 = physical_start(c)
 
     def rhs(z):
         dy, tau = pe.power_law_rhs(params, z[:8], u1, u2)
@@ -313,3 +306,26 @@ def me_readme_lines(c: ModelContract) -> str:
             "StepSize 0 means a variable-step solver): fmpy's CVode (BDF, absolute "
             "tolerance RelTol x nominal) reproduces every variable to a relative difference "
             f"|a - b| / (1 + |b|) within {agreement(c.name):g} over the whole experiment.\n")
+
+
+def interpolating_me_instance(fmu: str, signals: np.ndarray):
+    """A Model Exchange instance of ``fmu`` (fmpy) that sets the input file's values,
+    interpolated linearly as the cross-check rules ask, whenever the solver sets the time.
+
+    fmpy's ``simulate_fmu`` applies an input file only at output points (its CVode
+    right-hand side sets the time and the states, not the inputs), which holds each input
+    over an output interval; pass this instance as its ``fmu_instance`` to replay a me
+    folder as the rules mean it."""
+    from fmpy import extract, read_model_description
+    from fmpy.simulation import Input, instantiate_fmu
+
+    md = read_model_description(fmu)
+    instance = instantiate_fmu(extract(fmu), md, fmi_type="ModelExchange")
+    stimulus, set_time = Input(instance, md, signals), instance.setTime
+
+    def set_time_and_inputs(t: float) -> None:
+        set_time(t)
+        stimulus.apply(t)
+
+    instance.setTime = set_time_and_inputs
+    return instance
