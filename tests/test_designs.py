@@ -342,9 +342,13 @@ def test_numeric_plant_path_agrees_with_the_closed_form(duffing10):
 
 
 @pytest.mark.slow
-def test_stiffer_servo_approaches_the_ideal_model(duffing10, capsys):
+def test_stiffer_servo_approaches_the_ideal_model(duffing10, capsys, built_default):
+    """The physical runs are the compiled engine's: it integrates the same plant by the same
+    DOP853 step control and agrees with the scipy run to 1e-9 at these bandwidths
+    (tests/test_compiled_physical.py); the scipy run at 300 rad/s takes about ten times as
+    long."""
     d = AntagonisticQuadratic()
-    rows = gain_sweep(duffing10, d, X3_NEAR_OPT, (30.0, 100.0, 300.0))
+    rows = gain_sweep(duffing10, d, X3_NEAR_OPT, (30.0, 100.0, 300.0), engine="compiled")
     dev = [r["deviation_ideal"] for r in rows]
     assert all(b < 0.5 * a for a, b in zip(dev, dev[1:])), dev
     for key in ("equilibrium_error", "stiffness_error", "max_residual"):
