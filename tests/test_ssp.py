@@ -3,7 +3,8 @@
 fmpy's ``simulate_ssp`` and ecos (``ecospy``) are Jacobi masters: they step every FMU and
 exchange values afterwards; fmpy also sets every connector to 0 before the first step.  The
 paper run (x3° = -0.14110, 100 s) must give the reference J within 1e-5 at 1e-3 s and 2e-3
-at 1e-2 s.  ecos's ``step_until(T)`` stops one step short, so the steps are counted.
+at 1e-2 s (fmpy's 1e-3 s run: its first 20 s, see :data:`FMPY_HORIZON`).
+ecos's ``step_until(T)`` stops one step short, so the steps are counted.
 """
 
 from __future__ import annotations
@@ -55,15 +56,24 @@ def test_ssp_content_validates_against_fmpys_schema(ssps):
             == PAPER_X3_0
 
 
+#: fmpy's master steps in Python: the 1e-3 s run covers the paper run's first 20 s (2 s
+#: instead of 20 s of the suite), where the relative error of J at that step has settled to
+#: the paper run's (6.3e-6 at 20 s, 6.8e-6 at 100 s; 1.1e-5 at 10 s, while J is still small).
+FMPY_HORIZON = {1e-2: T, 1e-3: 20.0}
+
+
 @pytest.mark.parametrize("step", [1e-2, 1e-3])
 def test_fmpy_simulate_ssp_reproduces_the_reference(ssps, reference, step):
     from fmpy.ssp.simulation import simulate_ssp
     from fmpy.ssp.ssd import read_ssv
 
+    stop = FMPY_HORIZON[step]
+    if stop != T:
+        reference = simulate(paper_problem().with_(horizon=stop), PAPER_X3_0).J
     path = str(ssps["VsaActuator"])
     ssv = read_ssv(path, resource=PARAMETER_SET)
-    result = simulate_ssp(path, stop_time=T, step_size=step, parameter_set=ssv)
-    assert result["time"][-1] + step == pytest.approx(T)   # the last row is after that step
+    result = simulate_ssp(path, stop_time=stop, step_size=step, parameter_set=ssv)
+    assert result["time"][-1] + step == pytest.approx(stop)   # the last row is after that step
     J = result["controller.cost"][-1]
     assert abs(J - reference) / reference < BOUND[step], f"J = {J}"
 
