@@ -33,6 +33,17 @@ from vsa_embody.fmus import MODELS_ENV
 from vsa_embody.model.problem import Motion, Problem
 
 HERE = Path(__file__).parent
+#: The compile cache the session's models build starts from and adds to, kept between
+#: sessions as the cross builds' is (tests/native/test_cross_platforms.py): an entry is keyed
+#: by the preprocessed sources, the flags and the toolchain (vsa_embody/fmubuild/cache.py) and
+#: read only if its payload matches its hash, so a hit is the bytes a fresh compile gives
+#: (tests/test_build_cache.py), and only a session after a change of the C sources compiles.
+SESSION_CACHE = Path(os.environ.get("VSA_EMBODY_TEST_CACHE",
+                                    Path.home() / ".cache" / "vsa-embody" / "test-build-cache")
+                     ) / "models"
+#: Past this size the kept cache is dropped and grows again from one build (~2 MB): nothing
+#: in a compile cache is evicted, and every edit of a C source adds entries.
+SESSION_CACHE_LIMIT = 64 << 20
 
 # A launcher without job control (``cmd &`` in a script, nohup) starts pytest with SIGINT
 # ignored, and every child process inherits that: the tests that interrupt a child CLI run
@@ -123,17 +134,16 @@ def unbuilt_models_folder(tmp_path_factory) -> Path:
 def _shared_models(tmp_path_factory, worker: str | None) -> Path:
     """This session's models folder, built once even when pytest-xdist runs several workers:
     every FMU of both kinds (native also as FMI 3) and the engine, by ``build_models`` as
-    `vsa-embody build-fmus` builds them, its compile cache starting empty.
+    `vsa-embody build-fmus` builds them, its compile cache seeded from :data:`SESSION_CACHE`.
 
     Without xdist the build goes into the session's own temporary folder.  With xdist, every
     worker's temporary folder has the same parent: the first worker to take the lock there
     builds into a folder named by xdist's id of this run (so a build left by an earlier run,
     as under a fixed ``--basetemp``, is never reused), the others wait and reuse it.  A marker
     file says the build finished, so a failed build is never mistaken for a finished one."""
-    from vsa_embody.fmubuild import build_models
     if worker is None:
         root = tmp_path_factory.mktemp("models")
-        build_models(root)
+        _build_models_seeded(root)
         return root
     shared = tmp_path_factory.getbasetemp().parent
     run = os.environ.get("PYTEST_XDIST_TESTRUNUID", "run")
@@ -143,9 +153,49 @@ def _shared_models(tmp_path_factory, worker: str | None) -> Path:
         if not done.exists():
             shutil.rmtree(root, ignore_errors=True)
             root.mkdir()
-            build_models(root)
+            _build_models_seeded(root)
             done.touch()
     return root
+
+
+def _cache_entries(folder: Path) -> list[Path]:
+    """The entries of a compile cache folder (not the temporaries of a store under way)."""
+    return [p for p in folder.iterdir() if not p.name.startswith(".")] if folder.is_dir() else []
+
+
+def _copy_entry(src: Path, folder: Path) -> None:
+    """Copy one cache entry into ``folder`` under a temporary name, then rename it (another
+    session may be reading the folder; a damaged entry is a miss, never a wrong binary)."""
+    partial = folder / f".{src.name}.{os.getpid()}.partial"
+    try:
+        shutil.copyfile(src, partial)
+        partial.replace(folder / src.name)
+    finally:
+        partial.unlink(missing_ok=True)
+
+
+def _build_models_seeded(root: Path) -> None:
+    """``build_models(root)`` with ``root``'s compile cache seeded from
+    :data:`SESSION_CACHE`, and its new entries added there afterwards."""
+    from vsa_embody.fmubuild import build_models
+    from vsa_embody.fmubuild.cache import CACHE_FOLDER
+    kept = _cache_entries(SESSION_CACHE)
+    if sum(p.stat().st_size for p in kept) > SESSION_CACHE_LIMIT:
+        shutil.rmtree(SESSION_CACHE, ignore_errors=True)
+        kept = []
+    cache = root / CACHE_FOLDER
+    cache.mkdir(parents=True, exist_ok=True)
+    for entry in kept:
+        _copy_entry(entry, cache)
+    build_models(root)
+    try:
+        SESSION_CACHE.mkdir(parents=True, exist_ok=True)
+        names = {p.name for p in kept}
+        for entry in _cache_entries(cache):
+            if entry.name not in names:
+                _copy_entry(entry, SESSION_CACHE)
+    except OSError:   # a read-only home: the next session compiles again
+        pass
 
 
 @pytest.fixture(scope="session")
