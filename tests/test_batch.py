@@ -7,20 +7,24 @@ import pytest
 
 from vsa_embody.model.problem import COST_PRESETS, Motion, Problem
 from vsa_embody.simulate.batch import batch_costs
+from vsa_embody.simulate.compiled import compiled_run
 from vsa_embody.simulate.reference import simulate
 
 
 @pytest.mark.slow
 @pytest.mark.parametrize("fixed", [False, True])
-def test_batched_and_per_point_costs_agree(duffing, fixed):
+def test_batched_and_per_point_costs_agree(duffing, fixed, engine_models):
+    """The per-point yardstick is the compiled engine's run at the reference's default
+    tolerances (rtol 1e-10, the same DOP853 in C): at these points it gives the scipy
+    reference's J to 2e-12 (measured; 1e-9 on this case in tests/test_compiled_engine.py),
+    far below the 1e-4 asserted, in milliseconds where a scipy run of the 100 s takes
+    about a second."""
     p = duffing.with_(fixed_stiffness=fixed)
     xs = np.linspace(-1.9, 3.0, 41)
     b = batch_costs(p, xs)
     assert b.feasible.all()
     for i in range(0, 41, 8):
-        # the yardstick at rtol 1e-8: within 1.1e-7 of the default 1e-10 runs at these points
-        # (measured), three orders below the 1e-4 asserted
-        r = simulate(p, xs[i], n_out=2, rtol=1e-8, atol=1e-10)
+        r = compiled_run(p, xs[i], models=engine_models).raise_for_status()
         assert b.J[i] == pytest.approx(r.J, rel=1e-4)
         assert b.cost(COST_PRESETS["eq13"])[i] == pytest.approx(
             r.cost(COST_PRESETS["eq13"]), rel=1e-4)
