@@ -159,9 +159,12 @@ def test_cosimulation_reproduces_the_scipy_reference(kind, physical_fmus, models
     assert devs[1e-3] < 0.6 * devs[2e-3]  # first order in the step: the hold's error
 
 
-def test_cubic_design_reproduces_its_reference(kind, physical_fmus, models):
+def test_cubic_design_reproduces_its_reference(physical_fmus, models):
     """p = 3: the FMU's closed-form S against the reference with the same S (and the numeric
-    S the design library uses by default, which agrees to ~1e-10)."""
+    S the design library uses by default, which agrees to ~1e-10).  The native FMU: the
+    pythonfmu one steps plant_equations bit for bit on a cubic design, and the native one
+    to 1e-12 (test_steps_are_the_plant_equations), so this holds for both."""
+    kind = "native"
     d = AntagonisticCubic()
     prob = problem_for_design(Problem(Motion.duffing(), horizon=T), d)
     ref = simulate_physical(prob, d, X3, coordinates=d.closed_form_coordinates(), n_out=2001,
@@ -176,8 +179,12 @@ def test_cubic_design_reproduces_its_reference(kind, physical_fmus, models):
     assert np.max(np.abs(force - lin)) > 1e-3  # the cubic's force is not linear in r
 
 
-def test_stiffer_servo_approaches_the_ideal_plant(kind, physical_fmus, models, duffing,
-                                                  capsys):
+def test_stiffer_servo_approaches_the_ideal_plant(physical_fmus, models, duffing, capsys):
+    """The native FMU: the pythonfmu one steps plant_equations bit for bit and the native
+    one to 1e-12 (test_steps_are_the_plant_equations; the servo gains are parameters of those
+    equations), and the pythonfmu one's co-simulation is checked against the reference in
+    test_cosimulation_reproduces_the_scipy_reference."""
+    kind = "native"
     ideal = cosimulate(duffing, X3, step=1e-3, models_dir=models)  # VsaActuator
     devs = []
     for w in (30.0, 100.0, 300.0):
