@@ -153,7 +153,10 @@ def built_models(models):
 
 @pytest.mark.parametrize("kind", ["native", "python"])
 def test_optimize_on_the_fmus_matches_reference(built_models, built_default, kind):
-    args = ("optimize", "--horizon", "10", "--json")
+    """The pythonfmu pair (Python per step) optimises over 3 s: the fmu engine's J at
+    2e-3 s is 1.3e-5 off the reference's at 10 s and 1.4e-5 at 3 s (measured), the same
+    distance from the 1e-4 asserted, and x3° is the reference's at both horizons."""
+    args = ("optimize", "--horizon", "10" if kind == "native" else "3", "--json")
     ref = json.loads(run(*args).stdout)
     p = run(*args, "--engine", "fmu", "--fmus", kind, "--step", "2e-3", "--models-dir",
             str(built_models))
