@@ -51,7 +51,8 @@ def private_tmp(tmp_path, monkeypatch) -> Path:
 
 
 #: limits.plant_call_seconds of the tests, so a never-answering plant ends quickly; the
-#: child's start and the plant's other calls answer well within it.
+#: plant's other calls answer well within it (the limit counts from the FMU's first call:
+#: the child's interpreter start, half a second at load 10, is outside it).
 SHORT_LIMIT = 0.5
 
 

@@ -40,6 +40,9 @@ from .instance import FmuInstance, sigint_pending
 HOST = Path(__file__).with_name("plant_host.py")
 #: How often a wait for the child looks at a pending SIGINT [s].
 _POLL = 0.05
+#: How long the child may take to start and announce itself (an interpreter start, ours,
+#: not the plant's: the per-call limit counts from the FMU's first call).
+START_SECONDS = 60.0
 #: Largest response accepted from the child (a bound: the biggest expected is kilobytes).
 MAX_RESPONSE = 16 << 20
 #: What a wait for the child ended with, other than a response.
@@ -216,6 +219,18 @@ class IsolatedFmu(FmuInstance):
             os.close(requests_r)
             os.close(responses_w)
         self._fds = (requests_w, responses_r)
+        try:
+            body = self._receive(START_SECONDS)   # the child's announcement (plant_host.py)
+        except ValueError:
+            body = None
+        if body is _INTERRUPTED:
+            self._kill()
+            raise KeyboardInterrupt
+        if body != b"":
+            self._kill()
+            why = (f"no answer within {START_SECONDS:g} s" if body is _TIMED_OUT
+                   else "it exited" if body is _ENDED else "it answered garbled data")
+            raise self._failure("the start of its child process", why)
 
     def _kill(self) -> int | None:
         """End the child and its process group at once; its exit status."""

@@ -5,7 +5,9 @@ descriptors), by :class:`vsa_embody.cosim.isolated.IsolatedFmu`; it imports the 
 library only (ctypes), so it starts in a few milliseconds.  Its stdout and stderr are the
 parent's choice (``/dev/null``): what the FMU prints never reaches the master's output.
 
-Protocol, one exchange per request, in order:
+Protocol: first the child announces that it runs, with an empty response (``u32`` 0),
+so that the per-call limit starts with the FMU's first call, not with the interpreter's
+start (tenths of a second on a loaded machine); then one exchange per request, in order:
 
 - request: ``u32`` length, then a pickle of a list of calls ``(name, args)`` (from the
   trusted parent);
@@ -157,6 +159,7 @@ class Host:
 def main(argv: list[str]) -> int:
     requests, responses = int(argv[1]), int(argv[2])
     host = Host()
+    _write_all(responses, struct.pack("<I", 0))   # running: see the protocol above
     while True:
         try:
             (size,) = struct.unpack("<I", _read_exact(requests, 4))
