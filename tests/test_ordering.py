@@ -46,17 +46,18 @@ def test_native_within_the_bounds(models, references, step, fixed, ordering):
     assert abs(err) < BOUND[step], f"relative error {err:+.2e}"
 
 
-@pytest.mark.parametrize("ordering", ORDERINGS)
 @pytest.mark.parametrize("fixed", [False, True])
-def test_python_within_the_bound_at_the_coarse_step(models, references, fixed, ordering):
-    """pythonfmu FMUs at 1e-2 s (the slow kind; the fine step is checked once below)."""
-    err = _relative_error(models, "python", fixed, 1e-2, ordering, references)
+def test_python_within_the_bound_at_the_coarse_step(models, references, fixed):
+    """pythonfmu FMUs at 1e-2 s under Gauss-Seidel (the slow kind; the fine step is checked
+    once below)."""
+    err = _relative_error(models, "python", fixed, 1e-2, "gauss-seidel", references)
     assert abs(err) < BOUND[1e-2], f"relative error {err:+.2e}"
 
 
-# The pythonfmu pair at 1e-3 s under Jacobi (more than 5 % off without the prediction) is
-# not run over the whole 100 s here: it is exactly sampled.py's Jacobi scheme (next test,
-# 1e-3 s), whose 100 s error the native FMUs, exact to the same scheme, bound above.
+# The pythonfmu pair under Jacobi (more than 5 % off without the prediction) is not run over
+# the whole 100 s here, at either step: it is exactly sampled.py's Jacobi scheme (next test,
+# 1e-3 and 1e-2 s, both stiffness modes), whose 100 s error the native FMUs, exact to the
+# same scheme, bound above (test_native_within_the_bounds).
 
 
 @pytest.mark.parametrize("fmus", ["native", "python"])
