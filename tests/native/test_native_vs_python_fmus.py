@@ -30,7 +30,10 @@ def test_native_and_python_fmus_agree(models: Path, native_fmus: dict[str, Path]
         results = []
         for a, c in (native, python):
             initialize_pair(a, c)
-            results.append(run_pair(a, c, 0.0, 10000, 1e-3))  # 10 s
+            # 2 s: the whole 100 s loop agrees to 1e-10 in J and the final state
+            # (tests/test_cosim.py::test_python_fmus_compute_the_native_100_s_loop); here
+            # every row of the trajectory, at 1e-3 s
+            results.append(run_pair(a, c, 0.0, 2000, 1e-3))
         for row_native, row_python in zip(*results, strict=True):
             assert row_python == pytest.approx(row_native, rel=1e-9, abs=1e-12)
     finally:
