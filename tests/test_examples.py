@@ -20,14 +20,15 @@ EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 
 #: Each script's arguments ({out} is the scratch folder) and what its output must hold.
 ARGS = {
-    "design_workflow.py": (["--quick", "--horizon", "2", "--bandwidth", "100"],
+    "design_workflow.py": (["--quick", "--horizon", "1", "--bandwidth", "100"],
                            "optimal vs first guess"),
     "disturbance_study.py": (["{out}/disturbance.png", "25"], "wrote "),
     "embodied_fmpy.py": (["{out}/embodied_fmpy.png"], "wrote "),
     "strategy_study.py": (["{out}/strategies.png", "--quick", "--horizon", "12"], "wrote "),
 }
 #: The scripts that take several seconds even so (design_workflow: two designs' physical
-#: plants; disturbance_study: four 25 s runs, two through the FMU).
+#: plants, the cubic's through its numeric coordinates, 1 s of each: every step of the script
+#: runs whatever the horizon; disturbance_study: four 25 s runs, two through the FMU).
 SLOW = {"design_workflow.py", "disturbance_study.py", "strategy_study.py"}
 
 
