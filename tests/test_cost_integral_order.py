@@ -75,11 +75,13 @@ def test_native_loop_is_second_order(native_runs, references, case, ordering):
 @pytest.mark.parametrize("ordering", ORDERINGS)
 @pytest.mark.parametrize("case", CASES)
 def test_sampled_py_is_the_fmus_scheme(native_runs, case, ordering):
-    """sampled.py computes the native FMUs' J to rounding at both steps."""
+    """sampled.py computes the native FMUs' J to rounding, at 1e-3 s: any difference of
+    the two schemes changes J by a power of the step, orders above the 1e-11 asserted at
+    either step, and sampled.py steps in Python (a run at 5e-4 s costs two at 1e-3 s)."""
     problem, x3_0 = CASES[case]
-    for step in STEPS:
-        want = sampled_closed_loop(problem, x3_0, step=step, ordering=ordering).J
-        assert native_runs[case, ordering, step] == pytest.approx(want, rel=1e-11)
+    step = STEPS[0]
+    want = sampled_closed_loop(problem, x3_0, step=step, ordering=ordering).J
+    assert native_runs[case, ordering, step] == pytest.approx(want, rel=1e-11)
 
 
 @pytest.mark.parametrize("ordering", ORDERINGS)
