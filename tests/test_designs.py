@@ -318,9 +318,13 @@ def duffing10() -> Problem:
 X3_NEAR_OPT = -0.1167  # near the paper's optimum; the sweep needs no exact optimum
 
 
-def test_quadratic_run_force_is_linear_in_r_at_every_instant(duffing10):
+def test_quadratic_run_force_is_linear_in_r_at_every_instant(duffing10, built_default):
+    """The run is the compiled engine's (its states; the outputs are computed from them by
+    the same PhysicalPlant as the scipy run's, which agrees to 1e-8:
+    tests/test_compiled_physical.py)."""
     d = AntagonisticQuadratic()
-    res = simulate_physical(duffing10, d, X3_NEAR_OPT, bandwidth=100.0, n_out=401)
+    res = simulate_physical(duffing10, d, X3_NEAR_OPT, bandwidth=100.0, n_out=401,
+                            engine="compiled")
     o = res.outputs
     lin = o["stiffness"] * (o["equilibrium"] - o["position"])
     assert np.allclose(o["force"], lin, rtol=1e-12, atol=1e-12 * np.abs(lin).max())
