@@ -86,6 +86,7 @@ def test_duffing_cost_converges_to_the_reference(models):
     assert errors[4e-3] > errors[2e-3] > errors[1e-3]
     assert errors[1e-3] < 0.01
     plain = cosimulate(DUFFING, X3_OPT, step=1e-3, models_dir=models, fmus="native",
+                       output_interval=DUFFING.horizon,   # J only: no 100 000 rows
                        controller_parameters={"hold_compensation": False})
     assert abs(plain.J - ref) / ref > 100 * errors[1e-3]
 
