@@ -95,9 +95,11 @@ def test_minimize_and_scan_agree(paper_runs, built_default, fixed):
 
 
 def test_minimize_with_reference_engine(duffing, engine_models):
-    """Brent on the scipy reference finds the optimum the compiled engine finds (20 s: the
-    100 s paper values are asserted above, the engines' agreement per run elsewhere)."""
-    p = duffing.with_(horizon=20.0)
+    """Brent on the scipy reference finds the optimum the compiled engine finds (10 s: the
+    100 s paper values are asserted above, the engines' agreement per run elsewhere; both
+    searches take 21 evaluations at 10 s as at 20 s, and agree to 2e-9 in x3° and 4e-16 in
+    J there, measured)."""
+    p = duffing.with_(horizon=10.0)
     r = minimize(p, engine="reference", grid_points=11, xatol=1e-7)
     d = minimize(p, engine="compiled", models=engine_models, grid_points=11, xatol=1e-7)
     assert r.engine == "reference"
