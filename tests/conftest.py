@@ -42,8 +42,9 @@ SESSION_CACHE = Path(os.environ.get("VSA_EMBODY_TEST_CACHE",
                                     Path.home() / ".cache" / "vsa-embody" / "test-build-cache")
                      ) / "models"
 #: Past this size the kept cache is dropped and grows again from one build (~2 MB): nothing
-#: in a compile cache is evicted, and every edit of a C source adds entries.
-SESSION_CACHE_LIMIT = 64 << 20
+#: in a compile cache is evicted, every edit of a C source adds entries, and the session
+#: copies the whole of it (so does tests/test_build_cache.py, twice).
+SESSION_CACHE_LIMIT = 16 << 20
 
 # A launcher without job control (``cmd &`` in a script, nohup) starts pytest with SIGINT
 # ignored, and every child process inherits that: the tests that interrupt a child CLI run
