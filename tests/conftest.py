@@ -24,13 +24,22 @@ import os
 import shutil
 import signal
 import subprocess
+import sys
 from pathlib import Path
 
-import fmpy  # noqa: F401  (see below)
-import pytest
+# The session caches the bytecode of the package and of the test modules (``__pycache__``,
+# ignored by git) even where $PYTHONDONTWRITEBYTECODE is set: otherwise each of the two
+# workers compiles every test module and the package from source at collection (8 s of CPU
+# each, 2.5 s with the cache, measured) and so does every child process the tests start
+# (a CLI run, a Dask worker, an example script) for the package.
+sys.dont_write_bytecode = False
+os.environ.pop("PYTHONDONTWRITEBYTECODE", None)
 
-from vsa_embody.fmus import MODELS_ENV
-from vsa_embody.model.problem import Motion, Problem
+import fmpy  # noqa: E402, F401  (see below)
+import pytest  # noqa: E402
+
+from vsa_embody.fmus import MODELS_ENV  # noqa: E402
+from vsa_embody.model.problem import Motion, Problem  # noqa: E402
 
 HERE = Path(__file__).parent
 #: The compile cache the session's models build starts from and adds to, kept between
