@@ -318,9 +318,13 @@ def duffing10() -> Problem:
 X3_NEAR_OPT = -0.1167  # near the paper's optimum; the sweep needs no exact optimum
 
 
-def test_quadratic_run_force_is_linear_in_r_at_every_instant(duffing10):
+def test_quadratic_run_force_is_linear_in_r_at_every_instant(duffing10, built_default):
+    """The run is the compiled engine's (its states; the outputs are computed from them by
+    the same PhysicalPlant as the scipy run's, which agrees to 1e-8:
+    tests/test_compiled_physical.py)."""
     d = AntagonisticQuadratic()
-    res = simulate_physical(duffing10, d, X3_NEAR_OPT, bandwidth=100.0, n_out=401)
+    res = simulate_physical(duffing10, d, X3_NEAR_OPT, bandwidth=100.0, n_out=401,
+                            engine="compiled")
     o = res.outputs
     lin = o["stiffness"] * (o["equilibrium"] - o["position"])
     assert np.allclose(o["force"], lin, rtol=1e-12, atol=1e-12 * np.abs(lin).max())
@@ -342,9 +346,13 @@ def test_numeric_plant_path_agrees_with_the_closed_form(duffing10):
 
 
 @pytest.mark.slow
-def test_stiffer_servo_approaches_the_ideal_model(duffing10, capsys):
+def test_stiffer_servo_approaches_the_ideal_model(duffing10, capsys, built_default):
+    """The physical runs are the compiled engine's: it integrates the same plant by the same
+    DOP853 step control and agrees with the scipy run to 1e-9 at these bandwidths
+    (tests/test_compiled_physical.py); the scipy run at 300 rad/s takes about ten times as
+    long."""
     d = AntagonisticQuadratic()
-    rows = gain_sweep(duffing10, d, X3_NEAR_OPT, (30.0, 100.0, 300.0))
+    rows = gain_sweep(duffing10, d, X3_NEAR_OPT, (30.0, 100.0, 300.0), engine="compiled")
     dev = [r["deviation_ideal"] for r in rows]
     assert all(b < 0.5 * a for a, b in zip(dev, dev[1:])), dev
     for key in ("equilibrium_error", "stiffness_error", "max_residual"):
