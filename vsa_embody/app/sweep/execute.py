@@ -265,6 +265,19 @@ def run_sweep(spec: SweepSpec, *, scheduler: str | None = None, workers: int | N
                            fork_server)
 
 
+def _say_engine(spec: SweepSpec, log: Callable[[str], None]) -> None:
+    """Say so when a spec that names no engine will run on scipy: the workers would fall
+    back to the reference engine (about 100 times slower per point) where the compiled one
+    is not built, and their own warning never reaches the user's terminal."""
+    if spec.base.get("engine") is not None:
+        return
+    from ...simulate.compiled import availability
+    ok, why = availability()
+    if not ok:
+        log(f"sweep: {why}; the points run on the reference engine (scipy), about 100 times "
+            f"slower per point")
+
+
 def _run_locked(spec: SweepSpec, store: SweepStore, scheduler, workers, progress: bool,
                 log: Callable[[str], None], dashboard: bool = False,
                 fork_server: bool = False) -> SweepSummary:
@@ -278,6 +291,8 @@ def _run_locked(spec: SweepSpec, store: SweepStore, scheduler, workers, progress
         f"{', '.join(a.name for a in spec.axes)}), {summary.skipped} already finished in "
         f"{store.points_dir}, {len(todo)} to compute")
     if todo:
+        if scheduler is None:  # local workers: they see the models folder this process does
+            _say_engine(spec, log)
         _compute(spec, todo, store, summary, scheduler, workers, progress, log, dashboard,
                  fork_server)
     rows = store.finished()
