@@ -20,6 +20,7 @@ import ctypes
 import math
 import os
 import sys
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -280,23 +281,30 @@ def _tolerances(rtol, atol, max_steps, threads) -> tuple[float, float, int, int]
     return rtol, atol, int(max_steps), int(threads)
 
 
+def run_in_chunks(count: int, threads: int, chunk: Callable[[int, int], None]) -> None:
+    """Call ``chunk(a, b)`` over the candidates [0, ``count``) (``count`` >= 1), split into
+    at most ``threads`` contiguous chunks run in parallel threads: ctypes releases the GIL
+    during a C call, and the compiled engines keep no shared state, so every batched engine
+    (the ideal loop, the physical loop, n joints) parallelises the same way."""
+    bounds = np.linspace(0, count, min(threads, count) + 1).astype(int)
+    if len(bounds) == 2:
+        chunk(0, count)
+        return
+    from concurrent.futures import ThreadPoolExecutor
+    with ThreadPoolExecutor(max_workers=len(bounds) - 1) as pool:
+        for f in [pool.submit(chunk, int(a), int(b)) for a, b in zip(bounds[:-1], bounds[1:])]:
+            f.result()
+
+
 def _run_c(lib, p: _LoopProblem, x3: np.ndarray, x4: np.ndarray, threads: int) -> np.ndarray:
-    """vsa_closed_loop_batch over (x3, x4), split into ``threads`` contiguous chunks run
-    in parallel (ctypes releases the GIL during the call; the C engine has no shared state)."""
+    """vsa_closed_loop_batch over (x3, x4) in :func:`run_in_chunks`."""
     out = np.zeros(x3.size, dtype=RESULT_DTYPE)
-    bounds = np.linspace(0, x3.size, min(threads, x3.size) + 1).astype(int)
 
     def chunk(a: int, b: int) -> None:
         lib.vsa_closed_loop_batch(ctypes.byref(p), b - a, x3[a:].ctypes.data,
                                   x4[a:].ctypes.data, out[a:].ctypes.data)
 
-    if len(bounds) == 2:
-        chunk(0, x3.size)
-        return out
-    from concurrent.futures import ThreadPoolExecutor
-    with ThreadPoolExecutor(max_workers=len(bounds) - 1) as pool:
-        for f in [pool.submit(chunk, a, b) for a, b in zip(bounds[:-1], bounds[1:])]:
-            f.result()
+    run_in_chunks(x3.size, threads, chunk)
     return out
 
 

@@ -336,19 +336,12 @@ def compiled_physical_batch(problems: Problem | Sequence[Problem],
         res = np.zeros(idx.size, dtype=RESULT_DTYPE)
         size = ctypes.sizeof(_PhysicalProblem)
         base = ctypes.addressof(sub)
-        bounds = np.linspace(0, idx.size, min(threads, idx.size) + 1).astype(int)
 
         def chunk(a: int, b: int) -> None:
-            lib.vsa_physical_loop_batch(int(b - a), base + int(a) * size, xs3[a:].ctypes.data,
+            lib.vsa_physical_loop_batch(b - a, base + a * size, xs3[a:].ctypes.data,
                                         xs4[a:].ctypes.data, res[a:].ctypes.data)
 
-        if len(bounds) == 2:
-            chunk(0, idx.size)
-        else:
-            from concurrent.futures import ThreadPoolExecutor
-            with ThreadPoolExecutor(max_workers=len(bounds) - 1) as pool:
-                for f in [pool.submit(chunk, a, b) for a, b in zip(bounds[:-1], bounds[1:])]:
-                    f.result()
+        C.run_in_chunks(idx.size, threads, chunk)
         out[idx] = res
     out["status"][~start_ok] = C.INFEASIBLE_START
     status = out["status"].astype(int)

@@ -28,6 +28,7 @@ from .compiled import (
     STIFFNESS_ZERO,
     CompiledEngineUnavailable,
     _tolerances,
+    run_in_chunks,
 )
 
 #: File stem of the n-joint library; must match VSA_JOINTS_ABI_VERSION, VSA_JOINTS_MAX and
@@ -205,22 +206,14 @@ def joints_batch(problem: JointsProblem, x3_0, *, rtol: float | None = None,
         a3 = np.ascontiguousarray(x3[idx])
         a4 = np.ascontiguousarray(x4[idx])
         res = (_Result * idx.size)()
-        bounds = np.linspace(0, idx.size, min(threads, idx.size) + 1).astype(int)
         size = ctypes.sizeof(_Result)
 
         def chunk(a: int, b: int) -> None:
-            a, b = int(a), int(b)
             lib.vsa_joints_closed_loop_batch(ctypes.byref(p), b - a, a3[a:].ctypes.data,
                                              a4[a:].ctypes.data,
                                              ctypes.addressof(res) + a * size)
 
-        if len(bounds) == 2:
-            chunk(0, idx.size)
-        else:
-            from concurrent.futures import ThreadPoolExecutor
-            with ThreadPoolExecutor(max_workers=len(bounds) - 1) as pool:
-                for f in [pool.submit(chunk, a, b) for a, b in zip(bounds[:-1], bounds[1:])]:
-                    f.result()
+        run_in_chunks(idx.size, threads, chunk)
         for k, r in enumerate(idx):
             out[r] = res[k]
     status = np.array([o.status for o in out], dtype=int)
