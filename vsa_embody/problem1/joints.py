@@ -17,13 +17,11 @@ from dataclasses import dataclass
 
 import numpy as np
 from scipy.integrate import simpson
-from scipy.optimize import minimize_scalar
 
-from ..errors import InfeasibleError, ProblemError
+from ..errors import ProblemError
 from ..model.joints import JointsProblem
-from ..model.problem import check_finite
-from ..settings import default, get
-from .pointwise import pointwise_minimiser
+from ..settings import get
+from .pointwise import bound_settings, grid_then_brent, pointwise_minimiser
 
 
 @dataclass
@@ -59,13 +57,9 @@ def pointwise_bound_joints(problem: JointsProblem, *, x4_min: float | None = Non
         raise ProblemError(f"the pointwise bound needs control weight 0, got {w_u}")
     if w_k <= 0.0:
         raise ProblemError(f"the pointwise bound needs a stiffness weight > 0, got {w_k}")
-    x4_min = check_finite("x4_min", get("x4_min", x4_min), positive=True)
-    grid_points, xatol = get("grid_points", grid_points), get("problem1.xatol", xatol)
-    if points is None:
-        points = max(default("n_out"), 2 * math.ceil(50 * problem.horizon) + 1)
-    if int(points) < 5 or int(points) % 2 == 0:
-        raise ProblemError(f"points must be odd and >= 5, got {points}")
-    t = np.linspace(0.0, problem.horizon, int(points))
+    x4_min, points, grid_points, xatol = bound_settings(problem.horizon, x4_min, points,
+                                                        grid_points, xatol)
+    t = np.linspace(0.0, problem.horizon, points)
     x1, _ = desired_joint_motion(problem, t, rtol=get("motion.rtol"), atol=get("motion.atol"))
     b = np.array(problem.mass_matrix) @ np.array(problem.motion.phi(list(x1)))
     box = default_box(problem) if box is None else box
@@ -84,15 +78,8 @@ def pointwise_bound_joints(problem: JointsProblem, *, x4_min: float | None = Non
             return float(simpson(g, x=t[::stride]))
 
         lo, hi = box[i]
-        grid = np.linspace(lo, hi, int(grid_points))
-        J = np.array([J_i(x) for x in grid])
-        k = int(np.argmin(J))
-        if not math.isfinite(J[k]):
-            raise InfeasibleError(f"no x3_0[{i}] in [{lo}, {hi}] gives x4_0[{i}] >= x4_min")
-        a, c = grid[max(k - 1, 0)], grid[min(k + 1, grid.size - 1)]
-        res = minimize_scalar(lambda x: min(J_i(x), 1e300), bounds=(a, c), method="bounded",
-                              options={"xatol": xatol})
-        x3 = float(res.x) if J_i(float(res.x)) <= J[k] else float(grid[k])
+        x3 = grid_then_brent(J_i, lo, hi, grid_points, xatol,
+                             f"no x3_0[{i}] in [{lo}, {hi}] gives x4_0[{i}] >= x4_min")
         share = J_i(x3)
         x3s.append(x3)
         x4s.append(b0 / (x3 - x10))

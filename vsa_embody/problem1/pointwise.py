@@ -119,6 +119,37 @@ def _default_x3_bounds(problem: Problem) -> tuple[float, float]:
     return default_bounds(problem)
 
 
+def bound_settings(horizon: float, x4_min, points, grid_points, xatol
+                   ) -> tuple[float, int, int, float]:
+    """(x4_min, points, grid_points, xatol) of a pointwise bound, None: the registry's
+    ``x4_min``, ``grid_points``, ``problem1.xatol`` and 100 time points per second (at
+    least ``n_out``); ``points`` must be odd (Simpson's rule) and >= 5."""
+    x4_min = check_finite("x4_min", get("x4_min", x4_min), positive=True)
+    grid_points, xatol = get("grid_points", grid_points), get("problem1.xatol", xatol)
+    if points is None:
+        points = max(default("n_out"), 2 * math.ceil(50 * horizon) + 1)
+    if int(points) < 5 or int(points) % 2 == 0:
+        raise ProblemError(f"points must be odd and >= 5, got {points}")
+    return x4_min, int(points), int(grid_points), xatol
+
+
+def grid_then_brent(f, lo: float, hi: float, grid_points: int, xatol: float,
+                    infeasible: str) -> float:
+    """The x3° in [lo, hi] that minimises ``f``: the best of ``grid_points`` equally spaced
+    points, refined by bounded Brent between its two neighbours (infinite costs capped at
+    1e300) and kept only where it does not do worse.  Raises InfeasibleError(``infeasible``)
+    when ``f`` is infinite on the whole grid."""
+    grid = np.linspace(lo, hi, int(grid_points))
+    J = np.array([f(x) for x in grid])
+    i = int(np.argmin(J))
+    if not math.isfinite(J[i]):
+        raise InfeasibleError(infeasible)
+    a, b = grid[max(i - 1, 0)], grid[min(i + 1, grid.size - 1)]
+    res = minimize_scalar(lambda x: min(f(x), 1e300), bounds=(a, b), method="bounded",
+                          options={"xatol": xatol})
+    return float(res.x) if f(float(res.x)) <= J[i] else float(grid[i])
+
+
 def pointwise_bound(problem: Problem, *, x4_min: float | None = None,
                     points: int | None = None, grid_points: int | None = None,
                     xatol: float | None = None,
@@ -141,24 +172,13 @@ def pointwise_bound(problem: Problem, *, x4_min: float | None = None,
         raise ProblemError(f"the pointwise bound needs a stiffness weight > 0, got {w_k}")
     if problem.fixed_stiffness:
         raise ProblemError("Problem 1 with fixed stiffness has no null-space freedom")
-    x4_min = check_finite("x4_min", get("x4_min", x4_min), positive=True)
-    grid_points, xatol = get("grid_points", grid_points), get("problem1.xatol", xatol)
-    if points is None:
-        points = max(default("n_out"), 2 * math.ceil(50 * problem.horizon) + 1)
-    if int(points) < 5 or int(points) % 2 == 0:
-        raise ProblemError(f"points must be odd and >= 5, got {points}")
+    x4_min, points, grid_points, xatol = bound_settings(problem.horizon, x4_min, points,
+                                                        grid_points, xatol)
     motion = motion or desired_motion_dense(problem)
-    ev = _BoundEvaluator(problem, motion, int(points), x4_min)
+    ev = _BoundEvaluator(problem, motion, points, x4_min)
     lo, hi = bounds if bounds is not None else _default_x3_bounds(problem)
-    grid = np.linspace(lo, hi, int(grid_points))
-    J = np.array([ev(x) for x in grid])
-    i = int(np.argmin(J))
-    if not math.isfinite(J[i]):
-        raise InfeasibleError(f"no x3_0 in [{lo}, {hi}] gives x4_0 >= x4_min = {x4_min}")
-    a, b = grid[max(i - 1, 0)], grid[min(i + 1, grid.size - 1)]
-    res = minimize_scalar(lambda x: min(ev(x), 1e300), bounds=(a, b), method="bounded",
-                          options={"xatol": xatol})
-    x3_0 = float(res.x) if ev(float(res.x)) <= J[i] else float(grid[i])
+    x3_0 = grid_then_brent(ev, lo, hi, grid_points, xatol,
+                           f"no x3_0 in [{lo}, {hi}] gives x4_0 >= x4_min = {x4_min}")
     x4_0, x4, g = ev.profile(x3_0)
     J_best = float(simpson(g, x=ev.t))
     _, _, g_half = ev.profile(x3_0, stride=2)
