@@ -23,11 +23,6 @@
  * on the variable names of fmu_src/INTERFACE.md only.
  */
 #define _POSIX_C_SOURCE 200809L
-#ifdef _WIN32
-#include <windows.h>
-#else
-#include <dlfcn.h>
-#endif
 #include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
@@ -36,6 +31,9 @@
 #include <time.h>
 
 #include "fmi2Functions.h"
+
+#define HOST_NAME "host"
+#include "host_common.h"
 
 /* The FMI 2.0 binaries folder and library suffix of the platform compiled for. */
 #if defined(_WIN32)
@@ -53,22 +51,6 @@
 #else
 #define PLATFORM "linux64"
 #define SUFFIX ".so"
-#endif
-
-#ifdef _WIN32
-static void *open_library(const char *path) { return (void *)LoadLibraryA(path); }
-static void *library_symbol(void *library, const char *name) {
-    union { FARPROC f; void *p; } u; /* the same pun as LOAD below, the other way */
-    u.f = GetProcAddress((HMODULE)library, name);
-    return u.p;
-}
-static void close_library(void *library) { FreeLibrary((HMODULE)library); }
-static const char *library_error(void) { return "LoadLibrary/GetProcAddress failed"; }
-#else
-static void *open_library(const char *path) { return dlopen(path, RTLD_NOW | RTLD_LOCAL); }
-static void *library_symbol(void *library, const char *name) { return dlsym(library, name); }
-static void close_library(void *library) { dlclose(library); }
-static const char *library_error(void) { return dlerror(); }
 #endif
 
 /* --- the FMI functions of one loaded binary ------------------------------ */
@@ -112,23 +94,6 @@ static void logger(fmi2ComponentEnvironment env, fmi2String instance, fmi2Status
 
 static const fmi2CallbackFunctions CALLBACKS = {logger, calloc, free, NULL, NULL};
 
-static char *read_text(const char *path) {
-    FILE *f = fopen(path, "rb");
-    char *text;
-    long n;
-    if (!f) return NULL;
-    fseek(f, 0, SEEK_END);
-    n = ftell(f);
-    fseek(f, 0, SEEK_SET);
-    text = (char *)calloc((size_t)n + 1, 1);
-    if (text && fread(text, 1, (size_t)n, f) != (size_t)n) {
-        free(text);
-        text = NULL;
-    }
-    fclose(f);
-    return text;
-}
-
 /* Whether the model description has a variable called name (then *vr is its value
  * reference). */
 static int find_variable(const Fmu *fmu, const char *name, fmi2ValueReference *vr) {
@@ -153,34 +118,6 @@ static fmi2ValueReference value_reference(const Fmu *fmu, const char *name) {
     return vr;
 }
 
-static void *symbol(void *library, const char *name) {
-    void *s = library_symbol(library, name);
-    if (!s) {
-        fprintf(stderr, "host: missing symbol %s: %s\n", name, library_error());
-        exit(2);
-    }
-    return s;
-}
-
-/* The value of attribute "attribute" (the text after attribute=") of the model
- * description, copied into out (size n), or exits. */
-static void attribute(const Fmu *fmu, const char *attribute, char *out, size_t n) {
-    char pattern[64];
-    const char *g;
-    size_t len;
-    snprintf(pattern, sizeof pattern, "%s=\"", attribute);
-    g = strstr(fmu->model_description, pattern);
-    if (!g) {
-        fprintf(stderr, "host: no %s in modelDescription.xml\n", attribute);
-        exit(2);
-    }
-    g += strlen(pattern);
-    len = strcspn(g, "\"");
-    if (len >= n) len = n - 1;
-    memcpy(out, g, len);
-    out[len] = '\0';
-}
-
 static void load(Fmu *fmu, const char *dir) {
     char path[4096], identifier[128];
     memset(fmu, 0, sizeof *fmu);
@@ -190,8 +127,8 @@ static void load(Fmu *fmu, const char *dir) {
         fprintf(stderr, "host: cannot read %s\n", path);
         exit(2);
     }
-    attribute(fmu, "guid", fmu->guid, sizeof fmu->guid);
-    attribute(fmu, "modelIdentifier", identifier, sizeof identifier);
+    attribute(fmu->model_description, "guid", fmu->guid, sizeof fmu->guid);
+    attribute(fmu->model_description, "modelIdentifier", identifier, sizeof identifier);
     snprintf(path, sizeof path, "%s/binaries/" PLATFORM "/%s" SUFFIX, dir, identifier);
     fmu->library = open_library(path);
     if (!fmu->library) {

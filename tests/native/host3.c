@@ -17,17 +17,15 @@
  * modelDescription.xml by a string search, as host.c does.
  */
 #define _POSIX_C_SOURCE 200809L
-#ifdef _WIN32
-#include <windows.h>
-#else
-#include <dlfcn.h>
-#endif
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "fmi3Functions.h"
+
+#define HOST_NAME "host3"
+#include "host_common.h"
 
 /* The FMI 3.0 binaries folder and library suffix of the platform compiled for. */
 #if defined(_WIN32)
@@ -45,22 +43,6 @@
 #else
 #define PLATFORM "x86_64-linux"
 #define SUFFIX ".so"
-#endif
-
-#ifdef _WIN32
-static void *open_library(const char *path) { return (void *)LoadLibraryA(path); }
-static void *library_symbol(void *library, const char *name) {
-    union { FARPROC f; void *p; } u;
-    u.f = GetProcAddress((HMODULE)library, name);
-    return u.p;
-}
-static void close_library(void *library) { FreeLibrary((HMODULE)library); }
-static const char *library_error(void) { return "LoadLibrary/GetProcAddress failed"; }
-#else
-static void *open_library(const char *path) { return dlopen(path, RTLD_NOW | RTLD_LOCAL); }
-static void *library_symbol(void *library, const char *name) { return dlsym(library, name); }
-static void close_library(void *library) { dlclose(library); }
-static const char *library_error(void) { return dlerror(); }
 #endif
 
 typedef struct {
@@ -84,23 +66,6 @@ static void logger(fmi3InstanceEnvironment env, fmi3Status status, fmi3String ca
            message ? message : "");
 }
 
-static char *read_text(const char *path) {
-    FILE *f = fopen(path, "rb");
-    char *text;
-    long n;
-    if (!f) return NULL;
-    fseek(f, 0, SEEK_END);
-    n = ftell(f);
-    fseek(f, 0, SEEK_SET);
-    text = (char *)calloc((size_t)n + 1, 1);
-    if (text && fread(text, 1, (size_t)n, f) != (size_t)n) {
-        free(text);
-        text = NULL;
-    }
-    fclose(f);
-    return text;
-}
-
 /* Value reference of the variable called name (in the same element), or exits. */
 static fmi3ValueReference value_reference(const Fmu *fmu, const char *name) {
     char pattern[160];
@@ -116,32 +81,6 @@ static fmi3ValueReference value_reference(const Fmu *fmu, const char *name) {
     return (fmi3ValueReference)strtoul(p + strlen("valueReference=\""), NULL, 10);
 }
 
-static void attribute(const Fmu *fmu, const char *attribute, char *out, size_t n) {
-    char pattern[64];
-    const char *g;
-    size_t len;
-    snprintf(pattern, sizeof pattern, "%s=\"", attribute);
-    g = strstr(fmu->model_description, pattern);
-    if (!g) {
-        fprintf(stderr, "host3: no %s in modelDescription.xml\n", attribute);
-        exit(2);
-    }
-    g += strlen(pattern);
-    len = strcspn(g, "\"");
-    if (len >= n) len = n - 1;
-    memcpy(out, g, len);
-    out[len] = '\0';
-}
-
-static void *symbol(void *library, const char *name) {
-    void *s = library_symbol(library, name);
-    if (!s) {
-        fprintf(stderr, "host3: missing symbol %s: %s\n", name, library_error());
-        exit(2);
-    }
-    return s;
-}
-
 static void load(Fmu *fmu, const char *dir) {
     char path[4096], identifier[128];
     memset(fmu, 0, sizeof *fmu);
@@ -151,8 +90,8 @@ static void load(Fmu *fmu, const char *dir) {
         fprintf(stderr, "host3: cannot read %s\n", path);
         exit(2);
     }
-    attribute(fmu, "instantiationToken", fmu->token, sizeof fmu->token);
-    attribute(fmu, "modelIdentifier", identifier, sizeof identifier);
+    attribute(fmu->model_description, "instantiationToken", fmu->token, sizeof fmu->token);
+    attribute(fmu->model_description, "modelIdentifier", identifier, sizeof identifier);
     snprintf(path, sizeof path, "%s/binaries/" PLATFORM "/%s" SUFFIX, dir, identifier);
     fmu->library = open_library(path);
     if (!fmu->library) {
