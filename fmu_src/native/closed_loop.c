@@ -21,25 +21,6 @@
 
 #include "dop853.h"
 
-/* Time in [t_old, t_old + h] where the dense x4 crosses 0 (bisection to 4 eps). */
-static double stiffness_root(dense_poly F, const double *y_old, double t_old, double h) {
-    double a = 0.0, b = 1.0;
-    double ga = dense_value(F, y_old, a, 3);
-    int it;
-    for (it = 0; it < 200; it++) {
-        double mid = 0.5 * (a + b), gm;
-        if ((b - a) * fabs(h) <= 4.0 * DBL_EPSILON * fmax(fabs(t_old), fabs(h))) break;
-        gm = dense_value(F, y_old, mid, 3);
-        if ((ga > 0.0) == (gm > 0.0)) {
-            a = mid;
-            ga = gm;
-        } else {
-            b = mid;
-        }
-    }
-    return t_old + b * h;
-}
-
 int vsa_loop_problem_ok(const vsa_loop_problem *p) {
     int i;
     if (!(p->mass > 0.0) || !isfinite(p->mass)) return 0;
@@ -89,7 +70,7 @@ static int stiffness_event(ode *s, void *data, double t_old, double t_new, doubl
     (void)t_new;
     if (!(y_old[3] >= 0.0 && y_new[3] <= 0.0)) return VSA_LOOP_OK;
     dense_coefficients(s, NY_LOOP, loop_rhs, y_old, y_new, h, K, F);
-    ctx->t_event = stiffness_root(F, y_old, t_old, h);
+    ctx->t_event = dense_crossing(F, y_old, t_old, h, 3, 0.0);  /* x4 reaches 0 */
     x = (ctx->t_event - t_old) / h;
     for (i = 0; i < NY_LOOP; i++) ctx->y_event[i] = dense_value(F, y_old, x, i);
     return VSA_LOOP_STIFFNESS_ZERO;

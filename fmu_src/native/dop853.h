@@ -172,6 +172,28 @@ static double dense_value(dense_poly F, const double *y_old, double x, int i) {
     return v + y_old[i];
 }
 
+/* Time in [t_old, t_old + h] where the dense component k crosses level, by bisection to
+ * 4 eps (the component is >= level at t_old and <= level at t_old + h): where a stiffness
+ * reaches zero or its floor in the engines' event functions. */
+static inline double dense_crossing(dense_poly F, const double *y_old, double t_old,
+                                    double h, int k, double level) {
+    double a = 0.0, b = 1.0;
+    double ga = dense_value(F, y_old, a, k) - level;
+    int it;
+    for (it = 0; it < 200; it++) {
+        double mid = 0.5 * (a + b), gm;
+        if ((b - a) * fabs(h) <= 4.0 * DBL_EPSILON * fmax(fabs(t_old), fabs(h))) break;
+        gm = dense_value(F, y_old, mid, k) - level;
+        if ((ga > 0.0) == (gm > 0.0)) {
+            a = mid;
+            ga = gm;
+        } else {
+            b = mid;
+        }
+    }
+    return t_old + b * h;
+}
+
 static int all_finite(const double *v, int n) {
     int i;
     for (i = 0; i < n; i++)

@@ -27,27 +27,6 @@ static void joints_rhs(ode *s, const double *y, double *dy) {
     vsa_joints_closed_loop_rhs(&ctx->model, ctx->x3_0, ctx->x4_0, y, dy);
 }
 
-/* Time in [t_old, t_old + h] where the dense component k crosses level (bisection to
- * 4 eps). */
-static double component_root(dense_poly F, const double *y_old, double t_old, double h, int k,
-                             double level) {
-    double a = 0.0, b = 1.0;
-    double ga = dense_value(F, y_old, a, k) - level;
-    int it;
-    for (it = 0; it < 200; it++) {
-        double mid = 0.5 * (a + b), gm;
-        if ((b - a) * fabs(h) <= 4.0 * DBL_EPSILON * fmax(fabs(t_old), fabs(h))) break;
-        gm = dense_value(F, y_old, mid, k) - level;
-        if ((ga > 0.0) == (gm > 0.0)) {
-            a = mid;
-            ga = gm;
-        } else {
-            b = mid;
-        }
-    }
-    return t_old + b * h;
-}
-
 /* The reference's terminal events: some x4_i from >= its floor to <= it over the step;
  * the earliest root on the dense output ends the run. */
 static int joints_event(ode *s, void *data, double t_old, double t_new, double h,
@@ -62,8 +41,9 @@ static int joints_event(ode *s, void *data, double t_old, double t_new, double h
         double level = ctx->floor[i];
         if (!(y_old[k] >= level && y_new[k] <= level)) continue;
         if (!have) dense_coefficients(s, ny, joints_rhs, y_old, y_new, h, K, F);
-        if (!have || component_root(F, y_old, t_old, h, k, level) < best) {
-            best = component_root(F, y_old, t_old, h, k, level);
+        x = dense_crossing(F, y_old, t_old, h, k, level);
+        if (!have || x < best) {
+            best = x;
             ctx->joint = i;
         }
         have = 1;
