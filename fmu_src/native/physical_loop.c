@@ -90,6 +90,27 @@ static int plant_ok(const vsa_physical_problem *p) {
     return 1;
 }
 
+/* Fill out from a finished integration: the plant state, motor work, cost terms and J of
+ * z, the integrator's counts, and the status (a step that became too small after the
+ * plant left its domain is the stiffness reaching zero); returns the status. */
+static int finish(const vsa_loop_problem *lp, const ode *base, const ode_progress *pr,
+                  const double *z, int status, vsa_physical_result *out) {
+    int i;
+    if (status == VSA_LOOP_STEP_TOO_SMALL && base->domain_seen)
+        status = VSA_LOOP_STIFFNESS_ZERO;
+    for (i = 0; i < VSA_PLANT_N_STATES; i++) out->y[i] = z[i];
+    out->motor_work[0] = z[8];
+    out->motor_work[1] = z[9];
+    for (i = 0; i < 3; i++) out->cost_terms[i] = z[10 + i];
+    out->J = lp->weights[0] * z[10] + lp->weights[1] * z[11] + lp->weights[2] * z[12];
+    out->t_end = pr->t;
+    out->nfev = base->nfev;
+    out->nsteps = pr->nsteps;
+    out->nrejected = pr->nrejected;
+    out->status = status;
+    return status;
+}
+
 int vsa_physical_abi(long *problem_size, long *result_size) {
     *problem_size = (long)sizeof(vsa_physical_problem);
     *result_size = (long)sizeof(vsa_physical_result);
@@ -132,20 +153,8 @@ int vsa_physical_loop(const vsa_physical_problem *p, double x3_0, double x4_0, l
     ctx.samples = samples;
     status = dop853_solve(&ctx.base, NZ, physical_rhs, z, lp->horizon, lp->rtol, lp->atol,
                           lp->max_steps, n_eval > 0 ? sample_step : NULL, NULL, &pr);
-    if (status == VSA_LOOP_STEP_TOO_SMALL && ctx.base.domain_seen)
-        status = VSA_LOOP_STIFFNESS_ZERO;
-    for (i = 0; i < VSA_PLANT_N_STATES; i++) out->y[i] = z[i];
-    out->motor_work[0] = z[8];
-    out->motor_work[1] = z[9];
-    for (i = 0; i < 3; i++) out->cost_terms[i] = z[10 + i];
-    out->J = lp->weights[0] * z[10] + lp->weights[1] * z[11] + lp->weights[2] * z[12];
-    out->t_end = pr.t;
-    out->nfev = ctx.base.nfev;
-    out->nsteps = pr.nsteps;
-    out->nrejected = pr.nrejected;
     out->n_samples = ctx.next;
-    out->status = status;
-    return status;
+    return finish(lp, &ctx.base, &pr, z, status, out);
 }
 
 long vsa_physical_loop_batch(long n, const vsa_physical_problem *p, const double *x3_0,
@@ -209,7 +218,7 @@ int vsa_physical_piece(const vsa_physical_problem *p, double x3_ref, double x4_r
     const vsa_loop_problem *lp = &p->loop;
     piece_ctx ctx;
     ode_progress pr;
-    int i, status;
+    int status;
 
     memset(out, 0, sizeof *out);
     out->status = VSA_LOOP_BAD_INPUT;
@@ -228,17 +237,5 @@ int vsa_physical_piece(const vsa_physical_problem *p, double x3_ref, double x4_r
         ? dop853_solve(&ctx.run.base, NZ + 1, piece_rhs, z, duration, lp->rtol, lp->atol,
                        lp->max_steps, NULL, NULL, &pr)
         : VSA_LOOP_OK;
-    if (status == VSA_LOOP_STEP_TOO_SMALL && ctx.run.base.domain_seen)
-        status = VSA_LOOP_STIFFNESS_ZERO;
-    for (i = 0; i < VSA_PLANT_N_STATES; i++) out->y[i] = z[i];
-    out->motor_work[0] = z[8];
-    out->motor_work[1] = z[9];
-    for (i = 0; i < 3; i++) out->cost_terms[i] = z[10 + i];
-    out->J = lp->weights[0] * z[10] + lp->weights[1] * z[11] + lp->weights[2] * z[12];
-    out->t_end = pr.t;
-    out->nfev = ctx.run.base.nfev;
-    out->nsteps = pr.nsteps;
-    out->nrejected = pr.nrejected;
-    out->status = status;
-    return status;
+    return finish(lp, &ctx.run.base, &pr, z, status, out);
 }
