@@ -37,23 +37,12 @@ os.environ.pop("PYTHONDONTWRITEBYTECODE", None)
 
 import fmpy  # noqa: E402, F401  (see below)
 import pytest  # noqa: E402
+from kept_cache import build_models_seeded  # noqa: E402
 
 from vsa_embody.fmus import MODELS_ENV  # noqa: E402
 from vsa_embody.model.problem import Motion, Problem  # noqa: E402
 
 HERE = Path(__file__).parent
-#: The compile cache the session's models build starts from and adds to, kept between
-#: sessions as the cross builds' is (tests/native/test_cross_platforms.py): an entry is keyed
-#: by the preprocessed sources, the flags and the toolchain (vsa_embody/fmubuild/cache.py) and
-#: read only if its payload matches its hash, so a hit is the bytes a fresh compile gives
-#: (tests/test_build_cache.py), and only a session after a change of the C sources compiles.
-SESSION_CACHE = Path(os.environ.get("VSA_EMBODY_TEST_CACHE",
-                                    Path.home() / ".cache" / "vsa-embody" / "test-build-cache")
-                     ) / "models"
-#: Past this size the kept cache is dropped and grows again from one build (~2 MB): nothing
-#: in a compile cache is evicted, every edit of a C source adds entries, and the session
-#: copies the whole of it (so does tests/test_build_cache.py, twice).
-SESSION_CACHE_LIMIT = 16 << 20
 
 # A launcher without job control (``cmd &`` in a script, nohup) starts pytest with SIGINT
 # ignored, and every child process inherits that: the tests that interrupt a child CLI run
@@ -144,7 +133,8 @@ def unbuilt_models_folder(tmp_path_factory) -> Path:
 def _shared_models(tmp_path_factory, worker: str | None) -> Path:
     """This session's models folder, built once even when pytest-xdist runs several workers:
     every FMU of both kinds (native also as FMI 3) and the engine, by ``build_models`` as
-    `vsa-embody build-fmus` builds them, its compile cache seeded from :data:`SESSION_CACHE`.
+    `vsa-embody build-fmus` builds them, its compile cache seeded from the one the sessions
+    keep (tests/kept_cache.py).
 
     Without xdist the build goes into the session's own temporary folder.  With xdist, every
     worker's temporary folder has the same parent: the first worker to take the lock there
@@ -153,7 +143,7 @@ def _shared_models(tmp_path_factory, worker: str | None) -> Path:
     file says the build finished, so a failed build is never mistaken for a finished one."""
     if worker is None:
         root = tmp_path_factory.mktemp("models")
-        _build_models_seeded(root)
+        build_models_seeded(root)
         return root
     shared = tmp_path_factory.getbasetemp().parent
     run = os.environ.get("PYTEST_XDIST_TESTRUNUID", "run")
@@ -163,49 +153,9 @@ def _shared_models(tmp_path_factory, worker: str | None) -> Path:
         if not done.exists():
             shutil.rmtree(root, ignore_errors=True)
             root.mkdir()
-            _build_models_seeded(root)
+            build_models_seeded(root)
             done.touch()
     return root
-
-
-def _cache_entries(folder: Path) -> list[Path]:
-    """The entries of a compile cache folder (not the temporaries of a store under way)."""
-    return [p for p in folder.iterdir() if not p.name.startswith(".")] if folder.is_dir() else []
-
-
-def _copy_entry(src: Path, folder: Path) -> None:
-    """Copy one cache entry into ``folder`` under a temporary name, then rename it (another
-    session may be reading the folder; a damaged entry is a miss, never a wrong binary)."""
-    partial = folder / f".{src.name}.{os.getpid()}.partial"
-    try:
-        shutil.copyfile(src, partial)
-        partial.replace(folder / src.name)
-    finally:
-        partial.unlink(missing_ok=True)
-
-
-def _build_models_seeded(root: Path) -> None:
-    """``build_models(root)`` with ``root``'s compile cache seeded from
-    :data:`SESSION_CACHE`, and its new entries added there afterwards."""
-    from vsa_embody.fmubuild import build_models
-    from vsa_embody.fmubuild.cache import CACHE_FOLDER
-    kept = _cache_entries(SESSION_CACHE)
-    if sum(p.stat().st_size for p in kept) > SESSION_CACHE_LIMIT:
-        shutil.rmtree(SESSION_CACHE, ignore_errors=True)
-        kept = []
-    cache = root / CACHE_FOLDER
-    cache.mkdir(parents=True, exist_ok=True)
-    for entry in kept:
-        _copy_entry(entry, cache)
-    build_models(root)
-    try:
-        SESSION_CACHE.mkdir(parents=True, exist_ok=True)
-        names = {p.name for p in kept}
-        for entry in _cache_entries(cache):
-            if entry.name not in names:
-                _copy_entry(entry, SESSION_CACHE)
-    except OSError:   # a read-only home: the next session compiles again
-        pass
 
 
 @pytest.fixture(scope="session")

@@ -132,3 +132,26 @@ def test_the_first_failing_job_cancels_the_queued_ones():
         run_jobs([fail, *(functools.partial(job, i) for i in range(5))], workers=1)
     assert started == []
     assert run_jobs([functools.partial(job, i) for i in range(5)], workers=2) == list(range(5))
+
+
+def test_prune_drops_the_least_recently_used_entries(tmp_path):
+    """A hit refreshes an entry's modification time, and prune deletes the oldest first
+    until the rest fit; the temporaries of a store under way and folders are not entries."""
+    import os
+
+    cache = CompileCache(tmp_path / "cache")
+    src = tmp_path / "obj.o"
+    for age, key in enumerate(("new", "mid", "old")):
+        src.write_bytes(key.encode() * 100)
+        cache.store(key, src)
+        os.utime(cache.path(key), (1e9 - age * 100, 1e9 - age * 100))
+    (cache.folder / ".partial-of-a-store").write_bytes(b"x" * 10_000)
+    (cache.folder / "subfolder").mkdir()
+    assert cache.fetch("old", tmp_path / "out.o")          # used now: the newest
+    assert sorted(p.name for p in cache.entries()) == ["mid", "new", "old"]
+    size = cache.path("new").stat().st_size
+    assert cache.prune(3 * size) == []
+    assert [p.name for p in cache.prune(2 * size)] == ["mid"]
+    assert [p.name for p in cache.prune(0)] == ["new", "old"]
+    assert (cache.folder / ".partial-of-a-store").exists()
+    assert CompileCache(tmp_path / "absent").prune(0) == []

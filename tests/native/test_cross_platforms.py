@@ -3,14 +3,15 @@
 The layout (every native FMU, FMI 2 and 3, with a binary for each of the five platforms in
 the folder its FMI version names, each compiled by its platform's toolchain) is checked
 with the compiler replaced by a stub, so it costs no compile.  The real cross compiles
-are those that run or are inspected here, through a compile cache kept between sessions
-(:data:`CROSS_CACHE`):
+are those that run or are inspected here, through the compile cache the sessions keep
+(tests/kept_cache.py):
 
 - the FMI 2 and FMI 3 binaries of every native FMU for Windows and for Linux aarch64:
   the C hosts (host.c for FMI 2, host3.c for FMI 3) built with mingw-w64 run the DLLs
   under wine, built with aarch64-linux-gnu-gcc they run the aarch64 libraries under
   qemu-user, and both give the numbers the x86_64 Linux host gives to 1e-12 (they give
-  them to the last digit) in the three runs of :data:`RUNS`;
+  them to the last digit) in the three runs of :data:`RUNS`, with the session's FMUs (the
+  x86_64 Linux build `vsa-embody build-fmus` makes);
 - the macOS libraries of EmbodiedActuator (FMI 2 and FMI 3; the FMI layer and the
   link flags are the same for every model), which cannot run here: their Mach-O headers,
   their exports (every function the FMI standard requires) and the libraries they link
@@ -33,6 +34,7 @@ from pathlib import Path
 import pytest
 from binary_formats import MH_DYLIB, machine, macho_dylib, required_functions
 from fmpy import read_model_description
+from kept_cache import KEPT_CACHE
 from native_helpers import X3_0, parse_host_output
 
 from vsa_embody.contract import model_names
@@ -58,16 +60,11 @@ RUNS = {
 }
 WINE_PREFIX = Path(os.environ.get("VSA_EMBODY_WINEPREFIX",
                                   Path.home() / ".cache" / "vsa-embody" / "wine"))
-#: The compile cache of the cross builds, kept between sessions: its entries are keyed by the
-#: preprocessed sources, the flags and the toolchain (vsa_embody/fmubuild/cache.py), so a hit
-#: is the bytes a fresh compile gives (tests/test_build_cache.py) and only the first session
-#: on a machine, or one after a source change, compiles.
-CROSS_CACHE = Path(os.environ.get("VSA_EMBODY_TEST_CACHE",
-                                  Path.home() / ".cache" / "vsa-embody" / "test-build-cache"))
 
 
-#: The platforms whose binaries run here, and the model whose macOS binaries are inspected.
-RUN_PLATFORMS = ("x86_64-linux", "x86_64-windows", "aarch64-linux")
+#: The other platforms whose binaries run here, and the model whose macOS binaries are
+#: inspected.
+RUN_PLATFORMS = ("x86_64-windows", "aarch64-linux")
 MACOS = ("x86_64-darwin", "aarch64-darwin")
 INSPECTED = "EmbodiedActuator"
 
@@ -80,7 +77,7 @@ def cross(models: Path, tmp_path_factory: pytest.TempPathFactory):
     targets, skipped = resolve(["all"])
     chosen = {t.name: t for t in targets}
     root = tmp_path_factory.mktemp("cross")
-    cache = CompileCache(CROSS_CACHE)
+    cache = CompileCache(KEPT_CACHE)   # merged and pruned by the session's build
 
     def pick(names):
         return [chosen[n] for n in names if n in chosen]
@@ -156,8 +153,8 @@ def test_each_binary_is_built_for_its_platform(cross, tmp_path: Path) -> None:
             lib = tmp_path / f"{fmi}-{fmu.stem}" / "binaries" / folder / name
             assert machine(lib) == (formats[p.system], p.arch), lib
             checked += 1
-    assert checked >= len(model_names("native", fmi=2)) * (1 + len(RUN_PLATFORMS)
-                                                           - len(cross[1]) - 1)
+    assert checked >= len(model_names("native", fmi=2)) * (len(RUN_PLATFORMS)
+                                                           - len(cross[1]))
 
 
 @pytest.mark.parametrize("platform", ["x86_64-darwin", "aarch64-darwin"])
@@ -189,12 +186,13 @@ def test_macos_binaries_export_the_standard_and_link_only_libsystem(cross, platf
 HOSTS = {2: ("native", HOST_SOURCE), 3: ("native3", HOST3_SOURCE)}
 
 
-def _unzipped(cross, root: Path, fmi: int = 2) -> dict[str, Path]:
+def _unzipped(models: Path, root: Path, fmi: int = 2) -> dict[str, Path]:
+    """{model: folder} of the FMUs :data:`RUNS` takes from ``models``, extracted."""
     dirs = {}
-    for fmu in (cross[0] / HOSTS[fmi][0]).glob("*.fmu"):
-        dirs[fmu.stem] = root / fmu.stem
-        with zipfile.ZipFile(fmu) as zf:
-            zf.extractall(dirs[fmu.stem])
+    for model in {m for fmus, _args in RUNS.values() for m in fmus}:
+        dirs[model] = root / model
+        with zipfile.ZipFile(models / HOSTS[fmi][0] / f"{model}.fmu") as zf:
+            zf.extractall(dirs[model])
     return dirs
 
 
@@ -218,13 +216,12 @@ def _run(prefix: list[str], host: Path, dirs: dict[str, Path], env=None) -> dict
 
 
 @pytest.fixture(scope="module")
-def linux_results(cross, host: Path, tmp_path_factory) -> dict:
-    """{FMI version: what the x86_64 Linux host gives with the FMUs' x86_64 Linux
-    binaries}."""
+def linux_results(models: Path, host: Path, tmp_path_factory) -> dict:
+    """{FMI version: what the x86_64 Linux host gives with the session's FMUs}."""
     root = tmp_path_factory.mktemp("cross-linux")
     host3 = _compile("cc", root / "host3", "-ldl", fmi=3)
-    return {2: _run([], host, _unzipped(cross, root / "2")),
-            3: _run([], host3, _unzipped(cross, root / "3", fmi=3))}
+    return {2: _run([], host, _unzipped(models, root / "2")),
+            3: _run([], host3, _unzipped(models, root / "3", fmi=3))}
 
 
 def _same(results: dict, reference: dict) -> None:
@@ -259,7 +256,7 @@ def test_windows_binaries_under_wine_give_the_linux_numbers(cross, linux_results
     host = _compile("x86_64-w64-mingw32-gcc", tmp_path / "host.exe", fmi=fmi)
     env = dict(os.environ, WINEPREFIX=str(WINE_PREFIX), WINEDEBUG="-all")
     WINE_PREFIX.mkdir(parents=True, exist_ok=True)
-    _same(_run([wine], host, _unzipped(cross, tmp_path, fmi), env=env), linux_results[fmi])
+    _same(_run([wine], host, _unzipped(cross[0], tmp_path, fmi), env=env), linux_results[fmi])
 
 
 @pytest.mark.parametrize("fmi", [2, 3])
@@ -270,5 +267,5 @@ def test_aarch64_binaries_under_qemu_give_the_linux_numbers(cross, linux_results
     if shutil.which("qemu-aarch64") is None or not (sysroot / "lib").is_dir():
         pytest.skip("qemu-user or the aarch64 C library (libc6-dev-arm64-cross) missing")
     host = _compile("aarch64-linux-gnu-gcc", tmp_path / "host", "-ldl", fmi=fmi)
-    _same(_run(["qemu-aarch64", "-L", str(sysroot)], host, _unzipped(cross, tmp_path, fmi)),
+    _same(_run(["qemu-aarch64", "-L", str(sysroot)], host, _unzipped(cross[0], tmp_path, fmi)),
           linux_results[fmi])

@@ -27,7 +27,8 @@ import zipfile
 from pathlib import Path
 
 import pytest
-from test_cross_platforms import CROSS_CACHE, HOST_FLAGS, WINE_PREFIX, _wine
+from kept_cache import KEPT_CACHE
+from test_cross_platforms import HOST_FLAGS, WINE_PREFIX, _wine
 
 from vsa_embody.fmubuild.cache import CompileCache, compiler_identity, digest
 from vsa_embody.fmubuild.native import FMI_HEADERS, fmi_headers_dir
@@ -51,7 +52,7 @@ def _mingw(source: Path, out: Path, *flags: str) -> Path:
     flags = (*HOST_FLAGS, *flags)
     key = digest("mingw test program", compiler_identity((MINGW,)), *flags,
                  source.read_bytes(), *((headers / h).read_bytes() for h in FMI_HEADERS))
-    cache = CompileCache(CROSS_CACHE)
+    cache = CompileCache(KEPT_CACHE)
     if not cache.fetch(key, out):
         proc = subprocess.run([MINGW, *flags, f"-I{headers}", str(source), "-o", str(out)],
                               capture_output=True, text=True)

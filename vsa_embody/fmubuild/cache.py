@@ -18,8 +18,10 @@ An entry is one file, ``<folder>/<key>``: a header line with the SHA-256 and fil
 payload, then the payload.  It is written under a unique temporary name and renamed, so two
 builds into one folder (threads or processes) never see half an entry; a missing entry, or
 one whose payload does not match its header, is a miss and is compiled and written again.
-Nothing is ever evicted: delete the folder to reclaim it (``make clean`` does for the
-project's ``models/``).
+A build never evicts anything: delete the folder to reclaim it (``make clean`` does for the
+project's ``models/``).  A hit refreshes the entry's modification time, so the oldest entries
+are the least recently used, and :meth:`CompileCache.prune` deletes those first (the test
+suite keeps its cache between sessions that way).
 
 Builds with debug information (a ``-g`` flag) bypass the cache: DWARF records the staging
 folder's path, so no two fresh compiles agree and a stored binary could not be the one a
@@ -131,7 +133,50 @@ class CompileCache:
         dest = Path(dest)
         dest.write_bytes(payload)
         os.chmod(dest, mode)
+        self.touch(key)
         return True
+
+    def touch(self, *keys: str) -> None:
+        """Mark the entries ``keys`` used now (their modification time, which :meth:`prune`
+        goes by); a missing entry or a read-only cache is left as it is."""
+        for key in keys:
+            try:
+                os.utime(self.path(key))
+            except OSError:
+                pass
+
+    def entries(self) -> list[Path]:
+        """The stored entries: the regular files, not the temporaries of a store under way."""
+        try:
+            return [p for p in self.folder.iterdir()
+                    if not p.name.startswith(".") and p.is_file()]
+        except OSError:
+            return []
+
+    def prune(self, max_bytes: int) -> list[Path]:
+        """Delete the least recently used entries (the oldest modification times: a hit
+        refreshes an entry's) until the rest take at most ``max_bytes``; returns the deleted
+        paths.  An entry another build deletes meanwhile is skipped, and one it is reading
+        stays readable until closed, so pruning beside a build is safe (a pruned entry is a
+        miss for the next build)."""
+        sized = []
+        for path in self.entries():
+            try:
+                info = path.stat()
+            except OSError:
+                continue
+            sized.append((info.st_mtime, path.name, info.st_size, path))
+        total, deleted = sum(size for _t, _n, size, _p in sized), []
+        for _mtime, _name, size, path in sorted(sized):
+            if total <= max_bytes:
+                break
+            try:
+                path.unlink()
+            except OSError:
+                continue
+            total -= size
+            deleted.append(path)
+        return deleted
 
     def store(self, key: str, src: str | os.PathLike) -> None:
         """Store the file ``src`` as the entry ``key``, atomically (temporary name, rename)."""

@@ -267,6 +267,7 @@ def build_shared_library(sources_dir: str | os.PathLike, c_files: Sequence[str],
                          *link_command(object_keys, "<output>", cc=cc, flags=flags,
                                        link_flags=link_flags, libs=libs))
     if cache.fetch(library_key, output):
+        cache.touch(*object_keys)   # used too: a partial rebuild of this library needs them
         return output
     with tempfile.TemporaryDirectory(prefix="vsa-objects-") as tmp:
         objects = []
