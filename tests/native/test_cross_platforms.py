@@ -37,7 +37,7 @@ from fmpy import read_model_description
 from kept_cache import KEPT_CACHE
 from native_helpers import X3_0, parse_host_output
 
-from vsa_embody.contract import model_names
+from vsa_embody.contract import array_model_names, model_names
 from vsa_embody.fmubuild import native
 from vsa_embody.fmubuild.cache import CompileCache
 from vsa_embody.fmubuild.native import build_native_fmu, fmi_headers_dir, run_jobs
@@ -51,12 +51,14 @@ HOST_SOURCE = Path(__file__).with_name("host.c")
 HOST3_SOURCE = Path(__file__).with_name("host3.c")
 HOST_FLAGS = ("-std=c99", "-O2", "-Wall", "-Wextra", "-Werror", "-Wpedantic")
 #: (the FMU folders, the arguments of host.c after them): the paper's loop with each plant
-#: (2000 steps of 1e-3 s) and the one-block loop alone (200 steps of 0.01 s), 2 s each.
+#: (2000 steps of 1e-3 s) and the one-block loops alone (200 steps of 0.01 s; EmbodiedJoints
+#: at its default two joints), 2 s each.
 RUNS = {
     "VsaActuator loop": (("VsaActuator", "EmbodimentController"), (str(X3_0), "2", "1e-3")),
     "PhysicalActuator loop": (("PhysicalActuator", "EmbodimentController"),
                               (str(X3_0), "2", "1e-3")),
     "EmbodiedActuator alone": (("EmbodiedActuator",), ("2", "0.01", "cost", "position")),
+    "EmbodiedJoints alone": (("EmbodiedJoints",), ("2", "0.01", "cost", "control_power")),
 }
 WINE_PREFIX = Path(os.environ.get("VSA_EMBODY_WINEPREFIX",
                                   Path.home() / ".cache" / "vsa-embody" / "wine"))
@@ -67,6 +69,11 @@ WINE_PREFIX = Path(os.environ.get("VSA_EMBODY_WINEPREFIX",
 RUN_PLATFORMS = ("x86_64-windows", "aarch64-linux")
 MACOS = ("x86_64-darwin", "aarch64-darwin")
 INSPECTED = "EmbodiedActuator"
+
+
+def _native(fmi: int) -> tuple[str, ...]:
+    """Every native FMU of FMI version ``fmi``, the models with array variables too."""
+    return (*model_names("native", fmi=fmi), *array_model_names())
 
 
 @pytest.fixture(scope="module")
@@ -86,7 +93,7 @@ def cross(models: Path, tmp_path_factory: pytest.TempPathFactory):
                     targets=pick(RUN_PLATFORMS + (MACOS if m == INSPECTED else ())))
             for fmi, build, folder in ((2, build_native_fmu, "native"),
                                        (3, build_native3_fmu, "native3"))
-            for m in model_names("native", fmi=fmi)]
+            for m in _native(fmi)]
     run_jobs(jobs)
     return root, skipped
 
@@ -122,8 +129,8 @@ def test_every_native_fmu_carries_every_platform(tmp_path: Path, monkeypatch) ->
 
     monkeypatch.setattr(native, "run_compiler", stub)
     targets = [Target(p, f"cc-for-{p.name}") for p in PLATFORMS]
-    for fmi, build, models in ((2, build_native_fmu, model_names("native", fmi=2)),
-                               (3, build_native3_fmu, model_names("native", fmi=3))):
+    for fmi, build, models in ((2, build_native_fmu, _native(2)),
+                               (3, build_native3_fmu, _native(3))):
         for model in models:
             fmu = build(model, tmp_path / str(fmi), targets=targets)
             assert _binaries(fmu) == {p.folder(fmi): f"{model}{p.suffix}"
@@ -141,6 +148,31 @@ def test_every_native_fmu_carries_every_platform(tmp_path: Path, monkeypatch) ->
                                                 "aarch64-darwin"]
 
 
+def test_build_models_gives_every_native_fmu_the_targets(tmp_path: Path, monkeypatch) -> None:
+    """`vsa-embody build-fmus` (``build_models``) hands its targets to the build of every
+    native FMU, FMI 2 and 3, the models with array variables too (the builds recorded, not
+    run; the engine is built for this machine only)."""
+    from vsa_embody.fmubuild import build_models, native3
+    from vsa_embody.fmubuild import engine as engine_module
+
+    targets = [Target(p, f"cc-for-{p.name}") for p in PLATFORMS]
+    calls: list[tuple[int, str, object]] = []
+
+    def recorder(fmi):
+        def build(model, out_dir, cache=None, targets=None):
+            calls.append((fmi, model, targets))
+            return Path(out_dir) / f"{model}.fmu"
+        return build
+
+    monkeypatch.setattr(native, "build_native_fmu", recorder(2))
+    monkeypatch.setattr(native3, "build_native3_fmu", recorder(3))
+    monkeypatch.setattr(engine_module, "build_engine", lambda root, **_kw: Path(root))
+    build_models(tmp_path, kinds=("native",), targets=targets)
+    assert sorted((fmi, m) for fmi, m, _t in calls) == sorted(
+        (fmi, m) for fmi in (2, 3) for m in _native(fmi))
+    assert all(t is targets for _fmi, _m, t in calls), calls
+
+
 def test_each_binary_is_built_for_its_platform(cross, tmp_path: Path) -> None:
     formats = {"linux": "elf", "windows": "pe", "darwin": "mach-o"}
     checked = 0
@@ -153,7 +185,7 @@ def test_each_binary_is_built_for_its_platform(cross, tmp_path: Path) -> None:
             lib = tmp_path / f"{fmi}-{fmu.stem}" / "binaries" / folder / name
             assert machine(lib) == (formats[p.system], p.arch), lib
             checked += 1
-    assert checked >= len(model_names("native", fmi=2)) * (len(RUN_PLATFORMS)
+    assert checked >= len(_native(2)) * (len(RUN_PLATFORMS)
                                                            - len(cross[1]))
 
 

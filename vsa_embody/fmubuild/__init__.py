@@ -56,7 +56,7 @@ def build_models(out_dir: str | os.PathLike | None = None, kinds=KINDS, *,
                                      targets=targets))
                  for m in model_names("native", fmi=3)]
         # the models with array variables (FMI 3 arrays, FMI 2 scalars): the same builders
-        jobs += [(kind, partial(build, m, root / folder, cache=cache))
+        jobs += [(kind, partial(build, m, root / folder, cache=cache, targets=targets))
                  for m in array_model_names()
                  for kind, build, folder in (("native", build_native_fmu, "native"),
                                              ("native3", build_native3_fmu, FOLDER))]

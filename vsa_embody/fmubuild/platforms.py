@@ -75,14 +75,12 @@ BY_NAME = {p.name: p for p in PLATFORMS}
 TESTED = {
     "x86_64-linux": "the whole test suite: every FMU against its reference result in fmpy, "
                     "the C host (tests/native/host.c), sanitizers, FMI 3 through fmpy.",
-    "aarch64-linux": "the FMI 2 binaries of every native FMU run by the C host built with "
-                     "aarch64-linux-gnu-gcc under qemu-user; every number equals the x86_64 "
-                     "Linux one to 1e-12.  The FMI 3 binaries are built from the same "
-                     "sources and checked to be aarch64 ELF, not run.",
-    "x86_64-windows": "the FMI 2 binaries of every native FMU run by the C host built with "
-                      "mingw-w64 under wine; every number equals the x86_64 Linux one to "
-                      "1e-12.  The FMI 3 binaries are built from the same sources and "
-                      "checked to be x86_64 PE, not run.",
+    "aarch64-linux": "the FMI 2 and FMI 3 binaries of every native FMU run by the C hosts "
+                     "(tests/native/host.c, host3.c) built with aarch64-linux-gnu-gcc under "
+                     "qemu-user; every number equals the x86_64 Linux one to 1e-12.",
+    "x86_64-windows": "the FMI 2 and FMI 3 binaries of every native FMU run by the C hosts "
+                      "(tests/native/host.c, host3.c) built with mingw-w64 under wine; every "
+                      "number equals the x86_64 Linux one to 1e-12.",
     "x86_64-darwin": "not run (no macOS here); built by zig cc; the Mach-O header, the export "
                      "of every function the FMI standard requires and the link to libSystem "
                      "only are checked.",
