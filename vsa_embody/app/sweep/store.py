@@ -98,8 +98,6 @@ class SweepStore:
         """Rows of every stored point by key (files that fail to parse are reported)."""
         rows: dict[str, dict] = {}
         self._check_points_dir()
-        if not self.points_dir.is_dir():
-            return rows
         for f in self.files():
             try:
                 chunk = json.loads(read_regular(f))  # a FIFO, a device: refused unopened
@@ -235,6 +233,7 @@ class SweepStore:
         n_joints = joints.is_joints(spec.base)  # its own columns, x3° and x4° as lists
         columns, blank = (joints.COLUMNS, joints.empty_row) if n_joints else (COLUMNS,
                                                                               empty_row)
+        lists = joints.LIST_COLUMNS if n_joints else ()   # kept None: a null list
         records = []
         for p in spec.points():
             base = blank({"index": p.index, "key": p.key, "values": p.values})
@@ -243,8 +242,8 @@ class SweepStore:
                 base["status"] = "pending"
             else:
                 base.update({k: stored.get(k, base[k]) for k in columns})
-            records.append({k: (math.nan if v is None and k not in joints.LIST_COLUMNS
-                                else v) for k, v in base.items()})
+            records.append({k: (math.nan if v is None and k not in lists else v)
+                            for k, v in base.items()})
         fields = [pa.field("index", pa.int64(), metadata={"description": "grid position"}),
                   pa.field("key", pa.string(), metadata={"description": "point hash"})]
         fields += [pa.field(a.name, pa.float64(), metadata={"description": "axis"})
