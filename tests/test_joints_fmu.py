@@ -133,3 +133,18 @@ def test_the_golden_file_is_the_reference_and_the_fmu_follows_it(models):
     got = np.array([list(r) for r in res])[:, 1:]
     err = np.abs(got - fresh[:, 1:]) / (1 + np.abs(fresh[:, 1:]))
     assert got.shape == fresh[:, 1:].shape and err.max() <= tolerance("EmbodiedJoints")
+
+
+def test_fmi3_a_refused_set_leaves_every_array_as_it_was(models):
+    """A set whose last variable is refused (an output) changes nothing, the array set
+    before it in the same call included, as for the scalar FMUs."""
+    log: list[str] = []
+    f, vr = _slave3(models, log)
+    f.enterInitializationMode(startTime=0.0)
+    before = f.getFloat64([vr["alpha"], vr["coupling"]], 3)
+    with pytest.raises(FMICallException):
+        f.setFloat64([vr["alpha"], vr["coupling"], vr["position"]], [9.0, 9.0, 9.0, 0.0, 0.0])
+    assert f.getFloat64([vr["alpha"], vr["coupling"]], 3) == before
+    assert 9.0 not in before
+    f.setFloat64([vr["alpha"]], [9.0, 8.0])
+    assert f.getFloat64([vr["alpha"]], 2) == [9.0, 8.0]

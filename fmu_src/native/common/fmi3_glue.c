@@ -183,33 +183,11 @@ static fmi2Status set_boolean(FmuInstance *inst, fmi2ValueReference vr, void *va
 
 #ifdef MODEL_ARRAYS
 /* --- array variables (a model with MODEL_ARRAYS, see fmu.h) ---------------
- * A value reference stands for model_elements(vr) values, handed to the model element by
- * element; nValues must be their sum.  Configuration Mode (entered from Instantiated) is
- * where the structural parameters are set; the model refuses every other set there. */
+ * fmu_variables hands the model each element of an array (fmu_core.c).  Configuration Mode
+ * (entered from Instantiated) is where the structural parameters are set; the model refuses
+ * every other set there. */
 #define MASK_GetArray (MASK_Get | FmuConfigurationMode)
 #define MASK_SetArray (MASK_Set | FmuConfigurationMode)
-
-static fmi2Status array_variables(FmuInstance *inst, const char *function, unsigned mask,
-                                  const fmi3ValueReference vr[], size_t nvr, void *values,
-                                  size_t n_values, FmuElement element) {
-    size_t i, k, at = 0, total = 0;
-    if (fmu_check_call(inst, mask, function) != fmi2OK) return fmi2Error;
-    if (nvr == 0) return fmi2OK;
-    FMU_REQUIRE(inst, vr, function, "value references must not be NULL");
-    FMU_REQUIRE(inst, values, function, "values must not be NULL");
-    for (i = 0; i < nvr; i++) total += model_elements(inst, vr[i]);
-    if (n_values != total) {
-        return fmu_usage_error(inst, "%s: nValues = %lu, the %lu value references hold %lu "
-                               "values", function, (unsigned long)n_values,
-                               (unsigned long)nvr, (unsigned long)total);
-    }
-    for (i = 0; i < nvr; i++)
-        for (k = 0; k < model_elements(inst, vr[i]); k++)
-            if (element(inst, vr[i] + (fmi2ValueReference)k * FMU_ELEMENT_STRIDE, values,
-                        at++) != fmi2OK)
-                return fmi2Error;
-    return fmi2OK;
-}
 
 static fmi2Status get_uint64(FmuInstance *inst, fmi2ValueReference vr, void *values,
                              size_t i) {
@@ -223,18 +201,10 @@ static fmi2Status set_uint64(FmuInstance *inst, fmi2ValueReference vr, void *val
     return model_set_uint64(inst, vr, (uint64_t)((const fmi3UInt64 *)values)[i]);
 }
 
-#define ARRAY_ACCESS(function, ctype, mask, element)                               \
-    fmi3Status function(fmi3Instance instance, const fmi3ValueReference valueReferences[], \
-                        size_t nValueReferences, ctype values[], size_t nValues) { \
-        return (fmi3Status)array_variables((FmuInstance *)instance, #function, (mask), \
-                                           valueReferences, nValueReferences,     \
-                                           (void *)values, nValues, (element));   \
-    }
-
-ARRAY_ACCESS(fmi3GetFloat64, fmi3Float64, MASK_GetArray, get_float64)
-ARRAY_ACCESS(fmi3SetFloat64, const fmi3Float64, MASK_SetArray, set_float64)
-ARRAY_ACCESS(fmi3GetUInt64, fmi3UInt64, MASK_GetArray, get_uint64)
-ARRAY_ACCESS(fmi3SetUInt64, const fmi3UInt64, MASK_SetArray, set_uint64)
+ACCESS(fmi3GetFloat64, fmi3Float64, MASK_GetArray, get_float64)
+ACCESS(fmi3SetFloat64, const fmi3Float64, MASK_SetArray, set_float64)
+ACCESS(fmi3GetUInt64, fmi3UInt64, MASK_GetArray, get_uint64)
+ACCESS(fmi3SetUInt64, const fmi3UInt64, MASK_SetArray, set_uint64)
 #else
 ACCESS(fmi3GetFloat64, fmi3Float64, MASK_Get, get_float64)
 ACCESS(fmi3SetFloat64, const fmi3Float64, MASK_Set, set_float64)

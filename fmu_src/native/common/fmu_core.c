@@ -55,8 +55,11 @@ enum { PROBE_PARAMETERS = 1, PROBE_OTHERS = 2, PROBE_ALL = 3 };
 static int non_finite_real(FmuInstance *inst, int which, fmi2ValueReference *bad_vr,
                            double *bad_value);
 static const char *const VARIABLE_NAMES[N_VARIABLES] = VARIABLE_NAMES_INIT;
-/* FMI 3: values per value reference (1 scalar, n an array, 0 an array's further element). */
+#ifndef MODEL_ARRAYS
+/* FMI 3: values per value reference (1 scalar, n an array, 0 an array's further element);
+ * a model with FMI 3 arrays says it itself (model_elements). */
 static const unsigned short FMI3_SIZE[N_VARIABLES] = VARIABLE_FMI3_SIZE_INIT;
+#endif
 
 /* --- logging ------------------------------------------------------------- */
 
@@ -325,15 +328,25 @@ fmi2Status fmu_exit_initialization(FmuInstance *inst) {
 
 /* --- get / set by value reference ---------------------------------------- */
 
-/* fmu_variables under FMI 3: a value reference names FMI3_SIZE of its values (an array's
- * elements are the model's scalars of the following value references); one outside the
- * model (the glue's "time") names one. */
+/* fmu_variables under FMI 3: a value reference names the values of its variable, each
+ * handed to the model as a scalar of its own value reference.  A model with FMI 3 arrays
+ * (MODEL_ARRAYS, fmu.h) says how many at its structural parameters (model_elements), and
+ * element k of vr is vr + k * FMU_ELEMENT_STRIDE; for the others an array's elements are
+ * the scalars of the value references after it (FMI3_SIZE), and one outside the model
+ * (the glue's "time") names one value. */
+#ifdef MODEL_ARRAYS
+#define VALUES_OF(inst, v) model_elements((inst), (v))
+#define ELEMENT_OF(v, j) ((v) + (fmi2ValueReference)(j) * FMU_ELEMENT_STRIDE)
+#else
+#define VALUES_OF(inst, v) ((v) < (fmi2ValueReference)N_VARIABLES ? FMI3_SIZE[(v)] : 1)
+#define ELEMENT_OF(v, j) ((v) + (fmi2ValueReference)(j))
+#endif
 static fmi2Status array_variables(FmuInstance *inst, const char *function,
                                   const fmi2ValueReference vr[], size_t nvr, void *values,
                                   size_t n_values, FmuElement element) {
     size_t i, j, need = 0, at = 0;
     for (i = 0; i < nvr; i++) {
-        size_t size = vr[i] < (fmi2ValueReference)N_VARIABLES ? FMI3_SIZE[vr[i]] : 1;
+        size_t size = VALUES_OF(inst, vr[i]);
         if (size == 0) {
             return fmu_usage_error(inst, "%s: value reference %u (%s) is an element of an "
                                    "array, not a variable of FMI 3; use the array's value "
@@ -342,9 +355,9 @@ static fmi2Status array_variables(FmuInstance *inst, const char *function,
         need += size;
     }
     if (n_values != need) {
-        return fmu_usage_error(inst, "%s: nValues = %lu, expected %lu (the sizes of the %lu "
-                               "variables)", function, (unsigned long)n_values,
-                               (unsigned long)need, (unsigned long)nvr);
+        return fmu_usage_error(inst, "%s: nValues = %lu, the %lu value references hold %lu "
+                               "values", function, (unsigned long)n_values,
+                               (unsigned long)nvr, (unsigned long)need);
     }
     if (!element) {
         return fmu_usage_error(inst, "%s: %s has no variable of this type (value reference "
@@ -354,9 +367,9 @@ static fmi2Status array_variables(FmuInstance *inst, const char *function,
     {
         const ModelData before = inst->data;
         for (i = 0; i < nvr; i++) {
-            size_t size = vr[i] < (fmi2ValueReference)N_VARIABLES ? FMI3_SIZE[vr[i]] : 1;
+            size_t size = VALUES_OF(inst, vr[i]);
             for (j = 0; j < size; j++) {
-                if (element(inst, vr[i] + (fmi2ValueReference)j, values, at++) != fmi2OK) {
+                if (element(inst, ELEMENT_OF(vr[i], j), values, at++) != fmi2OK) {
                     inst->data = before;
                     return fmi2Error;
                 }
