@@ -114,7 +114,8 @@ def refuse_flags(args: argparse.Namespace, keys, allowed=()) -> None:
                            f"scenario ({args.scenario}); set it in the file")
 
 
-def _engine(s: dict) -> str | None:
+def joints_engine(s: dict) -> str | None:
+    """The settings' engine, refused unless it runs n joints (compiled, reference)."""
     engine = s.get("engine")
     if engine not in (None, "compiled", "reference"):
         raise ProblemError(f"engine {engine!r} does not run n joints; choose compiled or "
@@ -127,8 +128,8 @@ def optimize_result(s: dict) -> dict:
     from ..search.joints import optimize_joints
     problem = joints_problem(s)
     t0 = time.perf_counter()
-    opt = optimize_joints(problem, grid_points=s.get("grid_points") if "grid_points" in s
-                          else None, xatol=s.get("xatol", 1e-6), engine=_engine(s))
+    opt = optimize_joints(problem, grid_points=s.get("grid_points"),
+                          xatol=s.get("xatol", 1e-6), engine=joints_engine(s))
     return {"joints": problem.n, "x3_0": opt.x3_0, "x4_0": opt.x4_0, "J": opt.J,
             "method": "scan+nelder-mead", "engine": opt.engine, "cost": problem.cost_label,
             "weights": list(problem.weights), "box": opt.box, "grid_points": opt.grid_points,

@@ -32,7 +32,7 @@ from .native import (
     source_dir,
     stage_sources,
 )
-from .platforms import Target, host_platform
+from .platforms import Target
 
 #: FMI 3.0 headers copied from fmpy into every FMI 3 FMU's ``sources/``.
 FMI3_HEADERS: tuple[str, ...] = ("fmi3Functions.h", "fmi3FunctionTypes.h",
@@ -41,13 +41,6 @@ FMI3_HEADERS: tuple[str, ...] = ("fmi3Functions.h", "fmi3FunctionTypes.h",
 GLUE3 = "fmi3_glue.c"
 #: Folder of the FMI 3 FMUs inside the models folder.
 FOLDER = "native3"
-
-
-def platform_tuple() -> tuple[str, str]:
-    """(FMI 3.0 binaries folder, shared library suffix) of this machine, e.g.
-    ('x86_64-linux', '.so')."""
-    p = host_platform()
-    return p.name, p.suffix
 
 
 def c_files3(model: str) -> tuple[str, ...]:

@@ -236,8 +236,3 @@ def resolve(names: list[str] | tuple[str, ...] | None = None, host_cc: str | Non
         raise ProblemError("no platform has a toolchain: "
                            + "; ".join(f"{k}: {v}" for k, v in skipped.items()))
     return targets, skipped
-
-
-def host_target(host_cc: str | None = None) -> Target:
-    """The host platform with its compiler (ProblemError if there is none)."""
-    return resolve([HOST], host_cc)[0][0]

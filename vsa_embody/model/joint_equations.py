@@ -230,10 +230,3 @@ def null_basis(x1, x3, x4) -> Matrix:
         N[2 * i][i] = x1[i] - x3[i]
         N[2 * i + 1][i] = x4[i] + 0.0 * x1[i]
     return N
-
-
-def manifold_equilibrium(M, c, K, x1, x4) -> Vector:
-    """x3_i = x1_i + (M phi(x1))_i / x4_i: the equilibria on the manifold for stiffnesses x4."""
-    n = len(x1)
-    p = phi(c, K, x1)
-    return [x1[i] + _sum(M[i][j] * p[j] for j in range(n)) / x4[i] for i in range(n)]

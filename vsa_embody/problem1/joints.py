@@ -64,8 +64,9 @@ def pointwise_bound_joints(problem: JointsProblem, *, x4_min: float | None = Non
     b = np.array(problem.mass_matrix) @ np.array(problem.motion.phi(list(x1)))
     box = default_box(problem) if box is None else box
     x3s, x4s, shares, err = [], [], [], 0.0
+    b0s = problem.manifold_load()
     for i in range(problem.n):
-        b0, x10 = problem.manifold_load()[i], problem.x1_0[i]
+        b0, x10 = b0s[i], problem.x1_0[i]
 
         def J_i(x3_0, stride=1, i=i, b0=b0, x10=x10):
             if x3_0 == x10:

@@ -138,9 +138,7 @@ def simulate_joints(problem: JointsProblem, x3_0, *, rtol: float | None = None,
     y = sol.y
     x1, x2, x3, x4 = (y[k * n:(k + 1) * n] for k in range(4))
     L = [list(a) for a in (x1, x2, x3, x4)]
-    u = np.array(jeq.nominal_control(problem.mass_matrix, problem.motion.coefficients,
-                                     problem.motion.coupling, problem.metric_inverse,
-                                     problem.stabilisation, *L))
+    u = np.array(problem.control(*L))
     h = np.array(jeq.manifold_residual(problem.mass_matrix, problem.motion.coefficients,
                                        problem.motion.coupling, L[0], L[2], L[3]))
     terms = y[4 * n:4 * n + 3]

@@ -19,7 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import ProblemError
-from ..model.joints import JointsProblem, stiffness_floors
+from ..model.joints import MAX_JOINTS, JointsProblem, stiffness_floors
 from .compiled import (
     ENGINE_FOLDER,
     INFEASIBLE_START,
@@ -31,14 +31,14 @@ from .compiled import (
     run_in_chunks,
 )
 
-#: File stem of the n-joint library; must match VSA_JOINTS_ABI_VERSION, VSA_JOINTS_MAX and
-#: VSA_JOINTS_MAX_COEFFICIENTS of joint_equations.h / joints_loop.h.
+#: File stem of the n-joint library; with MAX_JOINTS these must match
+#: VSA_JOINTS_ABI_VERSION, VSA_JOINTS_MAX and VSA_JOINTS_MAX_COEFFICIENTS of
+#: joint_equations.h / joints_loop.h.
 JOINTS_LIBRARY_STEM = "libvsa_joints_loop"
 JOINTS_ABI_VERSION = 2
-JOINTS_MAX = 8
 JOINTS_MAX_COEFFICIENTS = 16
 
-_J, _C = JOINTS_MAX, JOINTS_MAX_COEFFICIENTS
+_J, _C = MAX_JOINTS, JOINTS_MAX_COEFFICIENTS
 
 
 class _Model(ctypes.Structure):
@@ -163,14 +163,6 @@ class JointsBatch:
                     f"{self.t_end[r]:.6g} s (joint {j}) from x3_0 = {self.x3_0[r].tolist()}")
         return (f"{STATUS.get(s, f'status {s}')} at t = {self.t_end[r]:.6g} s "
                 f"(joint {int(self.joint[r])}) from x3_0 = {self.x3_0[r].tolist()}")
-
-
-def manifold_stiffnesses(problem: JointsProblem, x3: np.ndarray) -> np.ndarray:
-    """x4° rows for candidate rows x3 (NaN where x3_i = x1_i)."""
-    b = np.asarray(problem.manifold_load())
-    x1 = np.asarray(problem.x1_0)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        return np.where(x3 != x1, b / (x3 - x1), np.nan)
 
 
 def joints_batch(problem: JointsProblem, x3_0, *, rtol: float | None = None,

@@ -37,7 +37,7 @@ import socket
 import time
 
 from ...errors import InfeasibleError, ProblemError
-from ..joints_scenario import PER_JOINT, joints_problem, joints_settings
+from ..joints_scenario import PER_JOINT, joints_engine, joints_problem, joints_settings
 
 #: Scalar n-joint settings an axis may vary.
 SCALAR_AXES = ("coupling", "horizon", "stabilisation")
@@ -136,14 +136,6 @@ def empty_row(point: dict) -> dict:
     return row
 
 
-def _engine(s: dict) -> str | None:
-    engine = s.get("engine")
-    if engine not in (None, "compiled", "reference"):
-        raise ProblemError(f"engine {engine!r} does not run n joints; choose compiled or "
-                           "reference")
-    return engine
-
-
 def evaluate_point(point: dict) -> dict:
     """The result row of one n-joint point; never raises for infeasible or invalid input."""
     from ...search.joints import optimize_joints, separate_joints
@@ -154,7 +146,7 @@ def evaluate_point(point: dict) -> dict:
     stage = "settings"
     try:
         problem = joints_problem(s)
-        engine = _engine(s)
+        engine = joints_engine(s)
         stage = "joint optimum"
         opt = optimize_joints(problem, grid_points=s.get("grid_points"),
                               xatol=s.get("xatol") or 1e-6, engine=engine)
