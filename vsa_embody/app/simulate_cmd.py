@@ -90,7 +90,7 @@ def run(args: argparse.Namespace) -> int:
     from ..simulate.reference import check_finite_columns, desired_mean, simulate
     x3_0 = s["x3_0"] if s["x3_0"] is not None else desired_mean(problem)
     if disturbance is not None and args.strategy is not None:
-        return _simulate_strategy(args, s, problem, x3_0)
+        return _simulate_strategy(args, s, problem, x3_0, disturbance)
     if disturbance is not None:
         return _simulate_disturbed(args, s, problem, x3_0, disturbance)
     opts = engine_options(s)
@@ -194,11 +194,12 @@ def _simulate_disturbed(args: argparse.Namespace, s: dict, problem, x3_0: float,
     return 0
 
 
-def _simulate_strategy(args: argparse.Namespace, s: dict, problem, x3_0: float) -> int:
-    """simulate --disturbance --strategy NAME: the ideal actuator under the strategy, and
-    the EmbodiedActuator FMU under the same law where the strategy runs in one (paper,
-    restore, limitcycle: ``strategies.fmu_law``), which must agree; reembody runs in the
-    orchestrator only (``--engine reference`` skips the FMU, ``--engine fmu`` requires it).
+def _simulate_strategy(args: argparse.Namespace, s: dict, problem, x3_0: float, d) -> int:
+    """simulate --disturbance --strategy NAME (``d`` the parsed disturbance): the ideal
+    actuator under the strategy, and the EmbodiedActuator FMU under the same law where the
+    strategy runs in one (paper, restore, limitcycle: ``strategies.fmu_law``), which must
+    agree; reembody runs in the orchestrator only (``--engine reference`` skips the FMU,
+    ``--engine fmu`` requires it).
     """
     from ..simulate.disturbance import Disturbance
     from ..simulate.strategies import (
@@ -220,7 +221,6 @@ def _simulate_strategy(args: argparse.Namespace, s: dict, problem, x3_0: float) 
     if args.plot:
         raise ProblemError("--strategy writes the CSV; the figure of every strategy is "
                            "examples/strategy_study.py's")
-    d = Disturbance.parse(args.disturbance)
     if d.kind != "pulse":
         raise ProblemError(f"--strategy answers a pulse (the force passes); got a {d.kind}")
     options = {"restore_rate": S.get("restore_rate", args.restore_rate),

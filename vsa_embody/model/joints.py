@@ -18,7 +18,15 @@ import numpy as np
 from .. import defaults as D
 from ..errors import InfeasibleError, ProblemError
 from . import joint_equations as jeq
-from .problem import Motion, Problem, check_finite, check_horizon, check_stabilisation, cost_weights
+from .problem import (
+    CostReading,
+    Motion,
+    Problem,
+    check_finite,
+    check_horizon,
+    check_stabilisation,
+    cost_weights,
+)
 
 #: Most joints a problem may have (the compiled engine's VSA_JOINTS_MAX).
 MAX_JOINTS = 8
@@ -121,7 +129,7 @@ class JointsMotion:
 
 
 @dataclass(frozen=True)
-class JointsProblem:
+class JointsProblem(CostReading):
     """Problem 1 for n joints (docs/math.md, "n joints").
 
     Attributes:
@@ -160,14 +168,6 @@ class JointsProblem:
     @property
     def n(self) -> int:
         return self.motion.n
-
-    @property
-    def weights(self) -> tuple[float, float, float]:
-        return cost_weights(self.cost)[1]
-
-    @property
-    def cost_label(self) -> str:
-        return cost_weights(self.cost)[0]
 
     @property
     def metric_inverse(self):

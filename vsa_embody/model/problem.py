@@ -222,8 +222,25 @@ def cost_weights(cost: str | Sequence[float]) -> tuple[str, tuple[float, float, 
     return "custom", w  # type: ignore[return-value]
 
 
+class CostReading:
+    """The cost reading of a problem's ``cost`` field (a preset name or three weights),
+    for :class:`Problem` and the n-joint problem alike."""
+
+    cost: str | tuple[float, float, float]
+
+    @property
+    def weights(self) -> tuple[float, float, float]:
+        """Weights of the (equilibrium, stiffness, control) cost terms."""
+        return cost_weights(self.cost)[1]
+
+    @property
+    def cost_label(self) -> str:
+        """Name of the cost reading: a preset name or 'custom'."""
+        return cost_weights(self.cost)[0]
+
+
 @dataclass(frozen=True)
-class Problem:
+class Problem(CostReading):
     """One instance of Problem 1 (paper Section 3) with the choices of Section 6.
 
     Attributes:
@@ -273,16 +290,6 @@ class Problem:
         set_(self, "fixed_stiffness", bool(self.fixed_stiffness))
 
     # -- derived quantities ---------------------------------------------------
-    @property
-    def weights(self) -> tuple[float, float, float]:
-        """Weights of the (equilibrium, stiffness, control) cost terms."""
-        return cost_weights(self.cost)[1]
-
-    @property
-    def cost_label(self) -> str:
-        """Name of the cost reading: a preset name or 'custom'."""
-        return cost_weights(self.cost)[0]
-
     def with_(self, **changes) -> Problem:
         """A copy with some fields changed (validated again)."""
         return replace(self, **changes)

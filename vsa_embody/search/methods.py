@@ -161,9 +161,9 @@ def linesearch(problem: Problem, x3_init: float | None = None, *,
             lo, hi = default_bounds(problem)
             points = int(get("grid_points", None))
             try:
-                x, Jk, _ = _feasible_minimum(problem, ev, lo, hi, points,
-                                             check_finite("xatol", get("xatol", None),
-                                                          positive=True))
+                x, Jk, _, _ = _feasible_minimum(ev, lo, hi, points,
+                                                check_finite("xatol", get("xatol", None),
+                                                             positive=True))
             except InfeasibleError:
                 raise InfeasibleError(f"the initial guess x3_0 = {mean} has no finite cost: "
                                       f"{why}; nor has any of {points} candidates in "
@@ -195,11 +195,11 @@ def linesearch(problem: Problem, x3_init: float | None = None, *,
                        x3_init=x_start, first_guess=first_guess, steps=steps)
 
 
-def _feasible_minimum(problem: Problem, ev: CostEvaluator, lo: float, hi: float,
-                      grid_points: int, xatol: float):
+def _feasible_minimum(ev: CostEvaluator, lo: float, hi: float, grid_points: int,
+                      xatol: float):
     """The global minimum of J on [lo, hi]: a grid of ``grid_points`` brackets it among
     the finite costs, bounded Brent refines it to ``xatol`` in the two cells around the
-    best grid point.  Returns (x3°, J, scipy's result with the bracket as ``bracket``)."""
+    best grid point.  Returns (x3°, J, scipy's result, the bracket (a, b))."""
     from scipy.optimize import minimize_scalar  # here: importing it costs about 0.5 s
 
     grid = np.linspace(lo, hi, grid_points)
@@ -216,11 +216,10 @@ def _feasible_minimum(problem: Problem, ev: CostEvaluator, lo: float, hi: float,
 
     res = minimize_scalar(objective, bounds=(a, b), method="bounded",
                           options={"xatol": xatol})
-    res.bracket = (float(a), float(b))
     x_best, J_best = (float(res.x), ev(float(res.x)))
     if J_best > J[i]:  # never return worse than the bracketing grid point
         x_best, J_best = float(grid[i]), float(J[i])
-    return x_best, J_best, res
+    return x_best, J_best, res, (float(a), float(b))
 
 
 def scan(problem: Problem, bounds: tuple[float, float] | None = None, *,
@@ -278,8 +277,7 @@ def minimize(problem: Problem, bounds: tuple[float, float] | None = None, *,
     if int(grid_points) < 3:
         raise ProblemError(f"grid_points must be >= 3, got {grid_points}")
     with CostEvaluator(problem, engine, progress=progress, **engine_options) as ev:
-        x_best, J_best, res = _feasible_minimum(problem, ev, lo, hi, int(grid_points), xatol)
-        a, b = res.bracket
+        x_best, J_best, res, (a, b) = _feasible_minimum(ev, lo, hi, int(grid_points), xatol)
         return _result(problem, ev, x_best, J_best, "minimize", int(res.nit),
                        f"bounded Brent in [{a:.6g}, {b:.6g}]: {res.message}",
                        success=bool(res.success), bounds=[lo, hi], bracket=[a, b])
