@@ -299,24 +299,28 @@ double vsa_fourier_series(double period, const double *coef, int k, double t) {
     return acc;
 }
 
+/* The desired motion x1'' = phi(x1, x2) (vsa_rk4_step's context: the coefficient table). */
+typedef struct {
+    const double *c;
+    int n, nv;
+} DesiredMotion;
+
+static int desired_rhs(const void *ctx, const double *x, double *dx) {
+    const DesiredMotion *motion = (const DesiredMotion *)ctx;
+    dx[0] = x[1];
+    dx[1] = vsa_phi(motion->c, motion->n, motion->nv, x[0], x[1]);
+    return 0;
+}
+
 void vsa_desired_step(const double *c, int n, int nv, double step, long substeps,
                       double xd[2]) {
-    double dt = step / (double)substeps, half = 0.5 * dt;
-    double x1 = xd[0], x2 = xd[1], a1, a2, a3, a4, p2, p3, p4;
+    DesiredMotion motion;
+    double work[5 * 2], dt = step / (double)substeps;
     long i;
-    for (i = 0; i < substeps; i++) {
-        a1 = vsa_phi(c, n, nv, x1, x2);
-        p2 = x2 + half * a1;
-        a2 = vsa_phi(c, n, nv, x1 + half * x2, p2);
-        p3 = x2 + half * a2;
-        a3 = vsa_phi(c, n, nv, x1 + half * p2, p3);
-        p4 = x2 + dt * a3;
-        a4 = vsa_phi(c, n, nv, x1 + dt * p3, p4);
-        x1 = x1 + dt / 6.0 * (x2 + 2.0 * p2 + 2.0 * p3 + p4);
-        x2 = x2 + dt / 6.0 * (a1 + 2.0 * a2 + 2.0 * a3 + a4);
-    }
-    xd[0] = x1;
-    xd[1] = x2;
+    motion.c = c;
+    motion.n = n;
+    motion.nv = nv;
+    for (i = 0; i < substeps; i++) (void)vsa_rk4_step(2, xd, dt, desired_rhs, &motion, work, xd);
 }
 
 double vsa_motion_lag(const double *c, int n, int nv, double period, double x1d, double x2d,

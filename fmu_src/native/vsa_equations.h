@@ -84,7 +84,7 @@ typedef int (*VsaRhs)(const void *ctx, const double *y, double *dy);
  *   k1 = f(y), k2 = f(y + 0.5 dt k1), k3 = f(y + 0.5 dt k2), k4 = f(y + dt k3),
  *   out = y + dt / 6 (k1 + 2 k2 + 2 k3 + k4),
  * each element in exactly this order of operations, the plants' one integrator (VsaActuator,
- * PhysicalActuator, EmbodiedActuator).  Returns 0, or the first nonzero status of rhs with
+ * PhysicalActuator, EmbodiedActuator) and the controller's for its desired motion.  Returns 0, or the first nonzero status of rhs with
  * out untouched.  Inline, as vsa_substep_count, so that vsa_physical.c uses it too and the
  * compiler can inline rhs into the stages. */
 static inline int vsa_rk4_step(int n, const double *y, double dt, VsaRhs rhs, const void *ctx,
