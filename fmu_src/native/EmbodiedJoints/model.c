@@ -222,20 +222,17 @@ static double *parameter(ModelData *d, fmi2ValueReference vr, unsigned k) {
     }
 }
 
-/* Output element k of vr at the current state. */
+/* Output element k of vr at the current state (the law's derived part refreshed only for
+ * the outputs that evaluate it). */
 static double output(ModelData *d, fmi2ValueReference vr, unsigned k) {
     const int n = d->law.n;
     double u[2 * VSA_JOINTS_MAX], h[VSA_JOINTS_MAX];
     const double *y = d->y;
-    refresh_law(d);
     switch (vr) {
         case vr_position: return y[k];
         case vr_velocity: return y[n + k];
         case vr_equilibrium: return y[2 * n + k];
         case vr_stiffness: return y[3 * n + k];
-        case vr_residual:
-            vsa_joints_manifold_residual(&d->law, y, y + 2 * n, y + 3 * n, h);
-            return h[k];
         case vr_cost:
             return d->weights[0] * y[4 * n] + d->weights[1] * y[4 * n + 1]
                    + d->weights[2] * y[4 * n + 2];
@@ -243,6 +240,11 @@ static double output(ModelData *d, fmi2ValueReference vr, unsigned k) {
         case vr_cost_stiffness: return y[4 * n + 1];
         case vr_cost_control: return y[4 * n + 2];
         default: break;
+    }
+    refresh_law(d);
+    if (vr == vr_residual) {
+        vsa_joints_manifold_residual(&d->law, y, y + 2 * n, y + 3 * n, h);
+        return h[k];
     }
     vsa_joints_nominal_control(&d->law, y, y + n, y + 2 * n, y + 3 * n, u);
     if (vr == vr_equilibrium_rate) return u[2 * k];
