@@ -1,14 +1,15 @@
 """Read what the tests check of a shared library built for another platform, in plain Python.
 
-- :func:`machine`: the architecture an ELF, PE or Mach-O file is built for;
+The platform a binary is built for is :func:`vsa_embody.fmubuild.platforms.binary_platform`'s.
+
 - :func:`macho_dylib`: a 64-bit Mach-O library's file type, the libraries it links
   (``LC_LOAD_DYLIB`` and its weak, re-export, lazy and upward kinds) and the symbols it
   exports (external, defined in a section, not private: what ``dlsym`` finds);
 - :func:`required_functions`: the functions the FMI standard requires of a binary, read
   from the standard's headers.
 
-Only the fields these checks need are read (the layouts of ``<mach-o/loader.h>``,
-``<mach-o/nlist.h>``, the ELF and PE/COFF headers).
+Only the fields these checks need are read (the layouts of ``<mach-o/loader.h>`` and
+``<mach-o/nlist.h>``).
 """
 
 from __future__ import annotations
@@ -18,10 +19,7 @@ import struct
 from dataclasses import dataclass
 from pathlib import Path
 
-#: ELF e_machine, PE Machine and Mach-O cputype of each architecture.
-ELF_MACHINES = {62: "x86_64", 183: "aarch64"}
-PE_MACHINES = {0x8664: "x86_64", 0xAA64: "aarch64"}
-MACHO_CPUS = {0x01000007: "x86_64", 0x0100000C: "aarch64"}
+from vsa_embody.fmubuild.platforms import MACHO_CPUS
 
 MH_MAGIC_64 = 0xFEEDFACF
 MH_DYLIB = 6
@@ -30,25 +28,6 @@ LC_SYMTAB = 0x2
 #: LC_LOAD_UPWARD_DYLIB: every way a library links another.
 LINKING_COMMANDS = {0xC, 0x80000018, 0x8000001F, 0x20, 0x80000023}
 N_STAB, N_PEXT, N_TYPE, N_EXT, N_SECT = 0xE0, 0x10, 0x0E, 0x01, 0x0E
-
-
-def machine(path: Path) -> tuple[str, str]:
-    """(format, architecture) of the binary ``path``: ("elf" | "pe" | "mach-o", "x86_64" |
-    "aarch64" | "unknown <number>")."""
-    data = path.read_bytes()
-    if data[:4] == b"\x7fELF":
-        (e_machine,) = struct.unpack_from("<H", data, 18)
-        return "elf", ELF_MACHINES.get(e_machine, f"unknown {e_machine}")
-    if data[:2] == b"MZ":
-        (pe,) = struct.unpack_from("<I", data, 0x3C)
-        assert data[pe:pe + 4] == b"PE\0\0", f"{path}: no PE signature"
-        (m,) = struct.unpack_from("<H", data, pe + 4)
-        return "pe", PE_MACHINES.get(m, f"unknown {m:#x}")
-    (magic,) = struct.unpack_from("<I", data, 0)
-    if magic == MH_MAGIC_64:
-        (cpu,) = struct.unpack_from("<i", data, 4)
-        return "mach-o", MACHO_CPUS.get(cpu, f"unknown {cpu:#x}")
-    raise AssertionError(f"{path}: neither ELF, PE nor 64-bit Mach-O (magic {data[:4]!r})")
 
 
 @dataclass(frozen=True)

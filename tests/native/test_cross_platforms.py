@@ -32,7 +32,7 @@ from functools import partial
 from pathlib import Path
 
 import pytest
-from binary_formats import MH_DYLIB, machine, macho_dylib, required_functions
+from binary_formats import MH_DYLIB, macho_dylib, required_functions
 from fmpy import read_model_description
 from kept_cache import KEPT_CACHE
 from native_helpers import X3_0, parse_host_output
@@ -42,7 +42,7 @@ from vsa_embody.fmubuild import native
 from vsa_embody.fmubuild.cache import CompileCache
 from vsa_embody.fmubuild.native import build_native_fmu, fmi_headers_dir, run_jobs
 from vsa_embody.fmubuild.native3 import build_native3_fmu
-from vsa_embody.fmubuild.platforms import BY_NAME, PLATFORMS, Target, resolve
+from vsa_embody.fmubuild.platforms import BY_NAME, PLATFORMS, Target, binary_platform, resolve
 
 pytestmark = pytest.mark.subprocess
 
@@ -174,7 +174,6 @@ def test_build_models_gives_every_native_fmu_the_targets(tmp_path: Path, monkeyp
 
 
 def test_each_binary_is_built_for_its_platform(cross, tmp_path: Path) -> None:
-    formats = {"linux": "elf", "windows": "pe", "darwin": "mach-o"}
     checked = 0
     for fmi, fmu in _fmus(cross):
         with zipfile.ZipFile(fmu) as zf:
@@ -183,7 +182,7 @@ def test_each_binary_is_built_for_its_platform(cross, tmp_path: Path) -> None:
         for folder, name in _binaries(fmu).items():
             p = next(p for p in PLATFORMS if p.folder(fmi) == folder)
             lib = tmp_path / f"{fmi}-{fmu.stem}" / "binaries" / folder / name
-            assert machine(lib) == (formats[p.system], p.arch), lib
+            assert binary_platform(lib.read_bytes()) == p, lib
             checked += 1
     assert checked >= len(_native(2)) * (len(RUN_PLATFORMS)
                                                            - len(cross[1]))

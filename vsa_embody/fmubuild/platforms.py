@@ -133,10 +133,11 @@ def host_platform() -> Platform:
     return found
 
 
-#: ELF e_machine, PE Machine and Mach-O cputype of each architecture.
+#: ELF e_machine, PE Machine and Mach-O cputype of each architecture (the Mach-O one also
+#: read by the tests' load-command reader, tests/native/binary_formats.py).
 _ELF_MACHINES = {62: "x86_64", 183: "aarch64"}
 _PE_MACHINES = {0x8664: "x86_64", 0xAA64: "aarch64"}
-_MACHO_CPUS = {0x01000007: "x86_64", 0x0100000C: "aarch64"}
+MACHO_CPUS = {0x01000007: "x86_64", 0x0100000C: "aarch64"}
 
 
 def binary_platform(data: bytes) -> Platform | None:
@@ -156,7 +157,7 @@ def binary_platform(data: bytes) -> Platform | None:
             system = "windows"
             arch = _PE_MACHINES.get(struct.unpack_from("<H", data, pe + 4)[0])
         elif data[:4] == b"\xcf\xfa\xed\xfe":  # MH_MAGIC_64, little-endian
-            system, arch = "darwin", _MACHO_CPUS.get(struct.unpack_from("<i", data, 4)[0])
+            system, arch = "darwin", MACHO_CPUS.get(struct.unpack_from("<i", data, 4)[0])
         else:
             return None
     except struct.error:  # cut short
