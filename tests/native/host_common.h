@@ -1,5 +1,6 @@
 /*
- * host_common.h - what the C test hosts host.c (FMI 2) and host3.c (FMI 3) share:
+ * host_common.h - what the C test hosts host.c (FMI 2), host3.c (FMI 3) and
+ * null_component_host.c share:
  * loading a shared library (dlopen, or LoadLibrary on Windows), reading a text
  * file, and finding an attribute in a modelDescription.xml by a string search
  * (enough for these well-formed files).  Every failure prints one line, prefixed

@@ -27,26 +27,17 @@
 #define _POSIX_C_SOURCE 200809L
 #ifdef _WIN32
 #define WIN32_LEAN_AND_MEAN
-#include <windows.h>
-#else
-#include <dlfcn.h>
 #endif
 #include <stdarg.h>
-#include <stdio.h>
-#include <string.h>
 
 #include "fmi2Functions.h"
+
+#define HOST_NAME "null_component_host"
+#include "host_common.h" /* open_library, close_library, library_symbol */
 
 #define EXPORT_LIBRARY "libpythonfmu-export"
 #ifdef _WIN32
 #define SUFFIX ".dll"
-static void *open_library(const char *path) { return (void *)LoadLibraryA(path); }
-static void close_library(void *library) { FreeLibrary((HMODULE)library); }
-static void *symbol(void *library, const char *name) {
-    union { FARPROC f; void *p; } u;
-    u.f = GetProcAddress((HMODULE)library, name);
-    return u.p;
-}
 static int export_loaded(const char *binary) {
     (void)binary;
     return GetModuleHandleA(EXPORT_LIBRARY SUFFIX) != NULL;
@@ -57,9 +48,6 @@ static int export_loaded(const char *binary) {
 #else
 #define SUFFIX ".so"
 #endif
-static void *open_library(const char *path) { return dlopen(path, RTLD_NOW | RTLD_LOCAL); }
-static void close_library(void *library) { dlclose(library); }
-static void *symbol(void *library, const char *name) { return dlsym(library, name); }
 static int export_loaded(const char *binary) {
     char path[4096];
     const char *slash = strrchr(binary, '/');
@@ -76,7 +64,7 @@ static int export_loaded(const char *binary) {
 
 /* The function `name` of `library` into the function pointer at `slot` (1 if found). */
 static int load(void *library, const char *name, void *slot, size_t size) {
-    void *p = symbol(library, name);
+    void *p = library_symbol(library, name);
     if (!p) {
         printf("missing %s\n", name);
         return 0;

@@ -47,11 +47,13 @@ TAKES_COMPONENT = 41
 
 def _mingw(source: Path, out: Path, *flags: str) -> Path:
     """``source`` built by mingw-w64 into ``out`` through the cross builds' compile cache
-    (keyed by the toolchain, the flags, the source and the FMI headers it includes)."""
+    (keyed by the toolchain, the flags, the source, the headers beside it and the FMI
+    headers it includes)."""
     headers = fmi_headers_dir()
     flags = (*HOST_FLAGS, *flags)
     key = digest("mingw test program", compiler_identity((MINGW,)), *flags,
-                 source.read_bytes(), *((headers / h).read_bytes() for h in FMI_HEADERS))
+                 source.read_bytes(), *(h.read_bytes() for h in sorted(source.parent.glob("*.h"))),
+                 *((headers / h).read_bytes() for h in FMI_HEADERS))
     cache = CompileCache(KEPT_CACHE)
     if not cache.fetch(key, out):
         proc = subprocess.run([MINGW, *flags, f"-I{headers}", str(source), "-o", str(out)],
