@@ -59,3 +59,21 @@ def test_an_unconfigured_run_shows_the_readme_case() -> None:
     names, rows = read_golden("EmbodiedActuator")
     stored = json.loads(optimum.optimum_path().read_text(encoding="utf-8"))
     assert rows[-1, names.index("cost")] == pytest.approx(stored["J"], rel=1e-8)
+
+
+def test_an_ssp_written_after_the_optimum_moved_starts_at_the_new_one(tmp_path, monkeypatch,
+                                                                      plant_fmu,
+                                                                      controller_fmu) -> None:
+    """build-fmus computes the optimum, then writes the SSPs in the same process: their
+    parameter set takes the stored value as it is then, as the FMUs' start values do."""
+    import zipfile
+
+    from vsa_embody.fmubuild.ssp import PARAMETER_SET, write_ssp
+    moved = tmp_path / "optimum.json"
+    stored = json.loads(D.OPTIMUM_FILE.read_text(encoding="utf-8"))
+    moved.write_text(json.dumps({**stored, "x3_0": stored["x3_0"] + 0.01}), encoding="utf-8")
+    monkeypatch.setattr(D, "OPTIMUM_FILE", moved)
+    ssp = write_ssp(tmp_path / "moved.ssp", plant_fmu, controller_fmu, "VsaActuator")
+    with zipfile.ZipFile(ssp) as z:
+        ssv = z.read(PARAMETER_SET).decode()
+    assert repr(stored["x3_0"] + 0.01) in ssv and repr(stored["x3_0"]) not in ssv

@@ -169,9 +169,12 @@ def ssd_xml(plant: str, stop_time: float,
 
 
 def write_ssp(target: str | os.PathLike, plant_fmu: Path, controller_fmu: Path, plant: str,
-              problem: Problem | None = None, x3_0: float = PAPER_X3_0) -> Path:
-    """Write one .ssp (atomically: a temporary file renamed into place)."""
+              problem: Problem | None = None, x3_0: float | None = None) -> Path:
+    """Write one .ssp (atomically: a temporary file renamed into place).  ``x3_0`` defaults
+    to the stored optimum as it is now, which a build that has just computed it has moved
+    since this process started (the FMUs' start value, read the same way)."""
     problem = paper_problem() if problem is None else problem
+    x3_0 = D.fmu_equilibrium_start() if x3_0 is None else x3_0
     target = Path(target)
     target.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(dir=target.parent, suffix=".ssp.tmp")
