@@ -538,9 +538,11 @@ def contract_dir() -> Path:
     return source_root() / "fmu_src" / "contract"
 
 
-def model_names(kind: str | None = None, fmi: int | None = None) -> tuple[str, ...]:
+def model_names(kind: str | None = None, fmi: int | None = None, *,
+                arrays: bool = False) -> tuple[str, ...]:
     """The models, sorted: the stems of ``fmu_src/contract/*.toml`` or, where that folder is
-    absent (an installed wheel), the packaged contracts' names.  ``kind`` and ``fmi`` keep
+    absent (an installed wheel), the packaged contracts' names; with ``arrays`` the models
+    with array variables (:func:`array_model_names`) after them.  ``kind`` and ``fmi`` keep
     those built as that kind (:data:`KINDS`) and with that FMI version."""
     folder = contract_dir()
     if folder.is_dir():
@@ -549,6 +551,8 @@ def model_names(kind: str | None = None, fmi: int | None = None) -> tuple[str, .
         names = sorted(_packaged(str(PACKAGED_CONTRACTS)))
     else:
         names = []
+    if arrays:
+        names += array_model_names()
     if kind is None and fmi is None:
         return tuple(names)
     return tuple(m for m in names

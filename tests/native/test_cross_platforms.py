@@ -37,7 +37,7 @@ from fmpy import read_model_description
 from kept_cache import KEPT_CACHE
 from native_helpers import X3_0, parse_host_output
 
-from vsa_embody.contract import array_model_names, model_names
+from vsa_embody.contract import model_names
 from vsa_embody.fmubuild import native
 from vsa_embody.fmubuild.cache import CompileCache
 from vsa_embody.fmubuild.native import build_native_fmu, fmi_headers_dir, run_jobs
@@ -73,7 +73,7 @@ INSPECTED = "EmbodiedActuator"
 
 def _native(fmi: int) -> tuple[str, ...]:
     """Every native FMU of FMI version ``fmi``, the models with array variables too."""
-    return (*model_names("native", fmi=fmi), *array_model_names())
+    return model_names("native", fmi=fmi, arrays=True)
 
 
 @pytest.fixture(scope="module")

@@ -10,7 +10,7 @@ from collections.abc import Callable, Sequence
 from functools import partial
 from pathlib import Path
 
-from ..contract import array_model_names, model_names
+from ..contract import model_names
 from ..errors import ProblemError
 from ..fmus import KINDS, models_dir
 from .cache import models_cache
@@ -49,17 +49,13 @@ def build_models(out_dir: str | os.PathLike | None = None, kinds=KINDS, *,
         from .native3 import FOLDER, build_native3_fmu
         cache = models_cache(root, use_cache)
         jobs.append(("engine", partial(build_engine, root, use_cache=use_cache, cache=cache)))
+        # with the models with array variables (FMI 3 arrays, FMI 2 scalars) last
         jobs += [("native", partial(build_native_fmu, m, root / "native", cache=cache,
                                     targets=targets))
-                 for m in model_names("native", fmi=2)]
+                 for m in model_names("native", fmi=2, arrays=True)]
         jobs += [("native3", partial(build_native3_fmu, m, root / FOLDER, cache=cache,
                                      targets=targets))
-                 for m in model_names("native", fmi=3)]
-        # the models with array variables (FMI 3 arrays, FMI 2 scalars): the same builders
-        jobs += [(kind, partial(build, m, root / folder, cache=cache, targets=targets))
-                 for m in array_model_names()
-                 for kind, build, folder in (("native", build_native_fmu, "native"),
-                                             ("native3", build_native3_fmu, FOLDER))]
+                 for m in model_names("native", fmi=3, arrays=True)]
     built: dict[str, list[Path]] = {}
     if "python" in kinds:
         built["python"] = build_python_fmus(root, use_cache=use_cache)

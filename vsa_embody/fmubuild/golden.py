@@ -26,7 +26,7 @@ import numpy as np
 
 from .. import defaults as D
 from .._paths import source_root
-from ..contract import ModelContract, array_model_names, build_fault, contract, model_names
+from ..contract import ModelContract, build_fault, contract, model_names
 from ..errors import ProblemError
 
 #: Time between two rows of a golden file [s].
@@ -262,7 +262,7 @@ def _digests(root: str | Path | None) -> dict[str, str]:
 def stale_golden(root: str | Path | None = None) -> list[str]:
     """Models whose golden file is missing or was made from other inputs."""
     known = _digests(root)
-    return [m for m in (*model_names(), *array_model_names())
+    return [m for m in model_names(arrays=True)
             if not (golden_dir(root) / f"{m}_ref.csv").is_file()
             or known.get(m) != golden_digest(m)]
 
@@ -284,7 +284,7 @@ def write_golden(root: str | Path | None = None, force: bool = False) -> list[Pa
         return []
     digests = _digests(root)
     written = []
-    for model in ((*model_names(), *array_model_names()) if force else stale_golden(root)):
+    for model in (model_names(arrays=True) if force else stale_golden(root)):
         names, rows = golden_result(model)
         written.append(write_text(golden_dir(root) / f"{model}_ref.csv", to_csv(names, rows)))
         digests[model] = golden_digest(model)

@@ -35,7 +35,7 @@ from concurrent.futures import FIRST_EXCEPTION, ThreadPoolExecutor, wait
 from pathlib import Path
 
 from .._paths import source_root
-from ..contract import array_model_names, build_fault, contract, model_names
+from ..contract import build_fault, contract, model_names
 from ..errors import VsaError
 from .cache import (
     SOURCES_PLACEHOLDER,
@@ -114,7 +114,7 @@ def platform_folder() -> tuple[str, str]:
 
 
 def _check_model(model: str) -> None:
-    native = model_names("native") + array_model_names()
+    native = model_names("native", arrays=True)
     if model not in native:
         raise NativeBuildError(f"unknown native model {model!r}; choose one of "
                                f"{', '.join(native)}")
