@@ -175,10 +175,7 @@ def spec_from_dict(data: dict, where: str = "sweep spec",
             raise ProblemError(f"motor_work in {where} needs a design (the physical plant's "
                                f"springs and motors), not a metric")
         base["design"] = DEFAULT_PLANT_DESIGN
-    check_grid_size({name: _axis_size(name, value, where) for name, value in axes_raw.items()},
-                    where)
-    workers = _positive_int(data, "workers", where)
-    check_workers(workers, f"workers in {where}")
+    workers = _capped_workers(data, axes_raw, where)
     axes = [_axis(name, value, base, motor_work, where) for name, value in axes_raw.items()]
     spec = SweepSpec(base=base, axes=axes, motor_work=motor_work,
                      out=Path(_string(data, "out", where) or default_out),
@@ -199,23 +196,27 @@ def _joints_spec(data: dict, base_raw: dict, axes_raw: dict, motor_work: bool, w
     """The spec of an n-joint [base] (:mod:`.joints`): its own axes, the same limits."""
     from . import joints
     base = joints.base_settings(base_raw, where)
-    check_grid_size({name: _axis_size(name, value, where) for name, value in axes_raw.items()},
-                    where)
-    workers = _positive_int(data, "workers", where)
-    check_workers(workers, f"workers in {where}")
+    workers = _capped_workers(data, axes_raw, where)
     axes = []
     for name, raw in axes_raw.items():
         joints.check_axis_name(name, base, where)
-        values, log = _axis_values(name, raw, where)
-        if len(set(values)) != len(values):
-            raise ProblemError(f"axis {name!r} in {where} repeats a value: {list(values)}")
-        axes.append(Axis(name, values, log))
+        axes.append(_axis_of_values(name, raw, where))
     spec = SweepSpec(base=base, axes=axes, motor_work=motor_work,
                      out=Path(_string(data, "out", where) or default_out), workers=workers,
                      scheduler=_string(data, "scheduler", where),
                      chunk=_positive_int(data, "chunk", where) or 1)
     joints.check_values(spec, where)
     return spec
+
+
+def _capped_workers(data: dict, axes_raw: dict, where: str) -> int | None:
+    """The spec's ``workers``, with it and the grid's point count (read from the axes'
+    specs, before any is built) checked against their caps."""
+    check_grid_size({name: _axis_size(name, value, where) for name, value in axes_raw.items()},
+                    where)
+    workers = _positive_int(data, "workers", where)
+    check_workers(workers, f"workers in {where}")
+    return workers
 
 
 def _string(data: dict, key: str, where: str) -> str | None:
@@ -302,6 +303,11 @@ def _axis(name: str, raw, base: dict, motor_work: bool, where: str) -> Axis:
         hint = "" if motor_work or name not in PLANT_AXES else " (set motor_work = true)"
         raise ProblemError(f"unknown axis {name!r} in {where}{hint}; axes: "
                            f"{', '.join(axis_names(base, motor_work))}")
+    return _axis_of_values(name, raw, where)
+
+
+def _axis_of_values(name: str, raw, where: str) -> Axis:
+    """The axis ``name`` with the values its spec ``raw`` gives, none repeated."""
     values, log = _axis_values(name, raw, where)
     if len(set(values)) != len(values):
         raise ProblemError(f"axis {name!r} in {where} repeats a value: {list(values)}")
