@@ -81,17 +81,11 @@ def stage_engine_sources(dest: str | os.PathLike) -> Path:
     dest = Path(dest)
     dest.mkdir(parents=True, exist_ok=True)
     root = source_dir()
-    for name in (*ENGINE_SOURCES, *ENGINE_HEADERS, *JOINTS_SOURCES, *JOINTS_HEADERS):
+    for name in dict.fromkeys((*ENGINE_SOURCES, *ENGINE_HEADERS, *JOINTS_SOURCES,
+                               *JOINTS_HEADERS)):
         shutil.copy2(root / name, dest / name)
     (dest / TABLEAU_HEADER).write_text(dop853_tableau_header(), encoding="utf-8")
     return dest
-
-
-def engine_compile_command(sources: str | os.PathLike, output: str | os.PathLike, *,
-                           cc: str | None = None,
-                           flags: Sequence[str] = ENGINE_FLAGS) -> list[str]:
-    """The compiler command building the engine library ``output`` from staged ``sources``."""
-    return shared_library_command(sources, ENGINE_SOURCES, output, cc=cc, flags=flags)
 
 
 def build_engine(out_dir: str | os.PathLike | None = None, *, cc: str | None = None,
@@ -111,28 +105,25 @@ def build_engine(out_dir: str | os.PathLike | None = None, *, cc: str | None = N
     root = models_dir(out_dir)
     dest = root / ENGINE_FOLDER
     dest.mkdir(parents=True, exist_ok=True)
-    library = dest / library_name()
+    library, joints = dest / library_name(), dest / joints_library_name()
+    #: (the library, its sources, what it is, the comment of its line in BUILD.txt)
+    libraries = ((library, ENGINE_SOURCES, "the closed-loop engine", "the engine library"),
+                 (joints, JOINTS_SOURCES, "the n-joint engine", "the n-joint engine library"))
+    cache = cache if cache is not None else models_cache(root, use_cache)
     with tempfile.TemporaryDirectory(prefix="vsa-engine-", dir=dest) as tmp:
         staged = stage_engine_sources(Path(tmp) / "sources")
-        partial = Path(tmp) / library.name
-        build_shared_library(staged, ENGINE_SOURCES, partial, "the closed-loop engine", cc=cc,
-                             flags=flags,
-                             cache=cache if cache is not None else models_cache(root, use_cache))
-        joints = dest / joints_library_name()
-        joints_partial = Path(tmp) / joints.name
-        build_shared_library(staged, JOINTS_SOURCES, joints_partial, "the n-joint engine", cc=cc,
-                             flags=flags,
-                             cache=cache if cache is not None else models_cache(root, use_cache))
+        for target, sources, what, _comment in libraries:
+            build_shared_library(staged, sources, Path(tmp) / target.name, what, cc=cc,
+                                 flags=flags, cache=cache)
         if (dest / "sources").exists():
             shutil.rmtree(dest / "sources")
         shutil.copytree(staged, dest / "sources")
-        build_txt = shlex.join(engine_compile_command(dest / "sources", library, cc=cc,
-                                                      flags=flags))
-        joints_txt = shlex.join(shared_library_command(dest / "sources", JOINTS_SOURCES, joints,
-                                                       cc=cc, flags=flags))
-        (dest / "BUILD.txt").write_text(f"# rebuild the engine library:\n{build_txt}\n"
-                                        f"# rebuild the n-joint engine library:\n{joints_txt}\n",
-                                        encoding="utf-8")
-        os.replace(joints_partial, joints)
-        os.replace(partial, library)
+        lines = []
+        for target, sources, _what, comment in libraries:
+            command = shared_library_command(dest / "sources", sources, target, cc=cc,
+                                             flags=flags)
+            lines += [f"# rebuild {comment}:", shlex.join(command)]
+        (dest / "BUILD.txt").write_text("\n".join(lines) + "\n", encoding="utf-8")
+        for target in (joints, library):
+            os.replace(Path(tmp) / target.name, target)
     return library
