@@ -123,6 +123,26 @@ def physical_start(c: ModelContract) -> tuple[tuple, float, float, list[float]]:
     return params, u1, u2, list(y0)
 
 
+def physical_row(params, t: float, y, work, u1: float, u2: float) -> list[float]:
+    """PhysicalActuator's golden row at time t: the plant state y (8 values), its motor
+    work and the outputs they give, in the order of the golden file's columns."""
+    from ..designs import plant_equations as pe
+    rb, k, force, tau1, tau2, power = pe.power_law_outputs(params, y, u1, u2)
+    return [t, y[0], y[1], rb, k, force, y[2], y[3], y[4], y[5], tau1, tau2, power, work[0],
+            work[1], y[6], y[7]]
+
+
+def held_inputs(c: ModelContract) -> tuple[list[str], np.ndarray] | None:
+    """(names, rows) of the model's inputs held at their starts (rows at the start and the
+    stop time); None for a model without inputs."""
+    inputs = [v for v in c.variables if v.causality == "input"]
+    if not inputs:
+        return None
+    values = [float(v.start) for v in inputs]
+    return (["time", *(v.name for v in inputs)],
+            np.array([[c.start_time, *values], [c.stop_time, *values]]))
+
+
 def _physical(c: ModelContract, until: float | None) -> np.ndarray:
     from ..designs import plant_equations as pe
     s = c.starts()
@@ -132,9 +152,7 @@ def _physical(c: ModelContract, until: float | None) -> np.ndarray:
     rows = []
     for i in range(n + 1):
         if i % every == 0:
-            rb, k, force, tau1, tau2, power = pe.power_law_outputs(params, y, u1, u2)
-            rows.append([c.start_time + i * h, y[0], y[1], rb, k, force, y[2], y[3], y[4],
-                         y[5], tau1, tau2, power, work[0], work[1], y[6], y[7]])
+            rows.append(physical_row(params, c.start_time + i * h, y, work, u1, u2))
         if i < n:
             y, work, _, status = pe.power_law_step(params, y, work, u1, u2, h, s["max_step"])
             if status != pe.OK:

@@ -42,7 +42,14 @@ from functools import cache
 import numpy as np
 
 from ..contract import ModelContract, contract
-from .golden import OUTPUT_INTERVAL, golden_text, parse_csv, physical_start
+from .golden import (
+    OUTPUT_INTERVAL,
+    golden_text,
+    held_inputs,
+    parse_csv,
+    physical_row,
+    physical_start,
+)
 
 #: The scipy integration of the exact solutions (DOP853).
 RTOL = 1e-12
@@ -149,15 +156,11 @@ def me_input_table(c: ModelContract) -> tuple[list[str], np.ndarray] | None:
     time); the controller's are the plant state along the closed loop of its own law from
     those starts (:data:`CLOSED_LOOP_INPUTS`), every OUTPUT_INTERVAL seconds, which an
     importer interpolates linearly between rows (the cross-check rules)."""
-    inputs = [v for v in c.variables if v.causality == "input"]
-    if not inputs:
-        return None
-    names = ["time", *(v.name for v in inputs)]
-    if c.build.golden in CLOSED_LOOP_INPUTS:
-        data, shape = _closed_loop(c.name)
-        return names, np.frombuffer(data).reshape(shape).copy()
-    values = [float(v.start) for v in inputs]
-    return names, np.array([[c.start_time, *values], [c.stop_time, *values]])
+    held = held_inputs(c)
+    if held is None or c.build.golden not in CLOSED_LOOP_INPUTS:
+        return held
+    data, shape = _closed_loop(c.name)
+    return held[0], np.frombuffer(data).reshape(shape).copy()
 
 
 def _times(c: ModelContract) -> np.ndarray:
@@ -196,12 +199,8 @@ def _physical(c: ModelContract) -> np.ndarray:
 
     t = _times(c)
     z = _solve(rhs, [*y0, 0.0, 0.0], t)
-    rows = []
-    for ti, y in zip(t, z, strict=True):
-        rb, k, force, tau1, tau2, power = pe.power_law_outputs(params, y[:8], u1, u2)
-        rows.append([ti, y[0], y[1], rb, k, force, y[2], y[3], y[4], y[5], tau1, tau2, power,
-                     y[8], y[9], y[6], y[7]])
-    return np.array(rows)
+    return np.array([physical_row(params, ti, y[:8], (y[8], y[9]), u1, u2)
+                     for ti, y in zip(t, z, strict=True)])
 
 
 def _controller(c: ModelContract) -> np.ndarray:

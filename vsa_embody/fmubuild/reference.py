@@ -41,7 +41,7 @@ import numpy as np
 
 from ..contract import ModelContract, contract
 from ..errors import ProblemError
-from .golden import INPUTS_UNSET, golden_text, parse_csv, to_csv, tolerance
+from .golden import INPUTS_UNSET, golden_text, held_inputs, parse_csv, to_csv, tolerance
 from .me_reference import (
     agreement,
     has_model_exchange,
@@ -82,12 +82,7 @@ def input_table(c: ModelContract) -> tuple[list[str], np.ndarray] | None:
     """(names, rows) of the inputs the golden result holds (their starts, at the start and
     the stop time); None for a model without inputs or whose golden run leaves them unset
     (:data:`vsa_embody.fmubuild.golden.INPUTS_UNSET`: EmbodimentController)."""
-    inputs = [v for v in c.variables if v.causality == "input"]
-    if not inputs or c.build.golden in INPUTS_UNSET:
-        return None
-    values = [float(v.start) for v in inputs]
-    return (["time", *(v.name for v in inputs)],
-            np.array([[c.start_time, *values], [c.stop_time, *values]]))
+    return None if c.build.golden in INPUTS_UNSET else held_inputs(c)
 
 
 def manifest(model: str, has_inputs: bool) -> str:
