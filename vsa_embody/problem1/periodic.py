@@ -154,15 +154,18 @@ def sampled_loop_with_v(problem: Problem, x3_0: float, x4_0: float, v, *,
     sub = max(1, eq.substep_count(step, max_step))
     integrals = [0.0, 0.0, 0.0]
     hmax = 0.0
-    clock = np.arange(n) * step
-    v_clock = (np.asarray(v(clock), dtype=float), np.asarray(v(clock + 0.5 * step), dtype=float))
+    if phase == "clock":   # v at every step's start and middle, in one call each
+        clock = np.arange(n) * step
+        v_clock = (np.asarray(v(clock), dtype=float),
+                   np.asarray(v(clock + 0.5 * step), dtype=float))
     for k in range(n):
         t = k * step
-        v_now, v_mid = float(v_clock[0][k]), float(v_clock[1][k])
         if phase == "motion":
             lag = eq.motion_lag(c, period, *desired, x[0], x[1])
             desired = eq.desired_step(c, *desired, step, sub)
             v_now, v_mid = float(v(t - lag)), float(v(t + 0.5 * step - lag))
+        else:
+            v_now, v_mid = float(v_clock[0][k]), float(v_clock[1][k])
         u = eq.held_control_with_null_input(m, c, *w, lam, fixed, step, v_now, v_mid, *x)
         terms = eq.held_cost_integrals(*w, x3_0, x4_0, x[2], x[3], *u, step)
         integrals = [i + d for i, d in zip(integrals, terms)]
