@@ -244,39 +244,33 @@ def separate_joints(problem: JointsProblem, *, engine: str | None = None,
     from ..search.engines import default_engine
     from ..search.methods import minimize
 
+    x3, J_alone = [], []
     if stiffness_floor is not None:
         floors = stiffness_floors(problem, stiffness_floor)
-        x3, J_alone = [], []
         for i in range(problem.n):
             alone = JointsProblem.from_problem(problem.joint_alone(i))
             res = optimize_joints(alone, engine=engine, models=models,
                                   stiffness_floor=[floors[i]])
             x3.append(float(res.x3_0[0]))
             J_alone.append(float(res.J))
-        try:
-            problem.stiffness_on_manifold(x3)
-        except InfeasibleError as exc:
-            return SeparateEmbodiment(x3, J_alone, math.inf, str(exc))
-        J = JointsCost(problem, engine, models=models, stiffness_floor=floors)(x3)
-        return SeparateEmbodiment(x3, J_alone, J, "ok" if math.isfinite(J) else
-                                  "the run from the joined start reaches a stiffness floor "
-                                  "or does not reach the horizon")
-
-    one_engine = default_engine("reference", models) if engine is None else (
-        "compiled" if engine == "compiled" else "reference")
-    x3, J_alone = [], []
-    for i in range(problem.n):
+        why = ("the run from the joined start reaches a stiffness floor or does not reach "
+               "the horizon")
+    else:
+        floors = None
+        one_engine = default_engine("reference", models) if engine is None else (
+            "compiled" if engine == "compiled" else "reference")
         opts = {"models": models} if one_engine == "compiled" and models is not None else {}
-        res = minimize(problem.joint_alone(i), engine=one_engine, **opts)
-        x3.append(float(res.x3_0))
-        J_alone.append(float(res.J))
+        for i in range(problem.n):
+            res = minimize(problem.joint_alone(i), engine=one_engine, **opts)
+            x3.append(float(res.x3_0))
+            J_alone.append(float(res.J))
+        why = "the run from the joined start did not reach the horizon"
     try:
         problem.stiffness_on_manifold(x3)
     except InfeasibleError as exc:
         return SeparateEmbodiment(x3, J_alone, math.inf, str(exc))
-    J = JointsCost(problem, engine, models=models)(x3)
-    return SeparateEmbodiment(x3, J_alone, J, "ok" if math.isfinite(J) else
-                              "the run from the joined start did not reach the horizon")
+    J = JointsCost(problem, engine, models=models, stiffness_floor=floors)(x3)
+    return SeparateEmbodiment(x3, J_alone, J, "ok" if math.isfinite(J) else why)
 
 
 @dataclass
