@@ -359,7 +359,7 @@ class EmbodimentController(common.GuardedSlave):
         # the prediction to t + h: one RK4 step of eq. 10 with u held
         self._estimate = list(self._eq.actuator_step(m, *x, u1, u2, step_size,
                                                      step_size)[:4])
-        if v["v_motion_phase"]:
+        if v["v_motion_phase"] and self._v_active():  # only v's phase follows it
             n = self._eq.substep_count(float(step_size), DESIRED_MAX_STEP)
             self._arguments()
             self._desired = list(self._eq.desired_step(self._phi_table, *self._desired,

@@ -184,7 +184,8 @@ fmi2Status model_exit_initialization_mode(FmuInstance *inst) {
     d->started = inst->model_exchange;
     d->warned = 0;
     d->last_step = d->hold_start; /* the hold of the first step, as the master announced */
-    d->phase_lock = d->v_motion_phase && !inst->model_exchange;
+    /* the desired motion only serves v's phase: none to follow while v = 0 */
+    d->phase_lock = d->v_motion_phase && !inst->model_exchange && null_input_active(d) >= 0;
     d->desired[0] = d->position_start;
     d->desired[1] = d->velocity_start;
     return fmi2OK;
