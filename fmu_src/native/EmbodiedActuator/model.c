@@ -38,9 +38,10 @@ static const char *const NAMES[N_VARIABLES] = VARIABLE_NAMES_INIT;
 static double initial_stiffness(const ModelData *d) {
     double buf[LAW_TABLE_SIZE];
     int rows;
-    const double *c = law_table(d, buf, &rows);
+    const double *c;
     if (d->stiffness_start != 0.0) return d->stiffness_start;
     if (d->equilibrium_start == d->position_start) return NAN;
+    c = law_table(d, buf, &rows);
     return vsa_manifold_stiffness(d->mass, c, rows, N_PHI_POWERS,
                                   d->position_start, d->velocity_start, d->equilibrium_start);
 }
@@ -84,14 +85,26 @@ static void law(const ModelData *d, const double *y, double t, double u[2]) {
                                 y[2], y[3], u);
 }
 
-/* Right-hand side of the seven states and time y[7], the law evaluated at y and v at
- * y[7] (vsa_rk4_step's rhs, ctx the ModelData). */
-static int rhs(const void *ctx, const double *y, double *dy) {
-    const ModelData *d = (const ModelData *)ctx;
-    double buf[LAW_TABLE_SIZE];
+/* The instance and the table its law runs (law_table), built once for a step's or a
+ * derivative's right-hand sides. */
+typedef struct {
+    const ModelData *d;
+    const double *c;
     int rows;
-    const double *c = law_table(d, buf, &rows);
-    vsa_closed_loop_rhs_with_null_input(d->mass, c, rows, N_PHI_POWERS, d->W11,
+    double buf[LAW_TABLE_SIZE];
+} Loop;
+
+static void loop_of(const ModelData *d, Loop *loop) {
+    loop->d = d;
+    loop->c = law_table(d, loop->buf, &loop->rows);
+}
+
+/* Right-hand side of the seven states and time y[7], the law evaluated at y and v at
+ * y[7] (vsa_rk4_step's rhs, ctx a Loop). */
+static int rhs(const void *ctx, const double *y, double *dy) {
+    const Loop *loop = (const Loop *)ctx;
+    const ModelData *d = loop->d;
+    vsa_closed_loop_rhs_with_null_input(d->mass, loop->c, loop->rows, N_PHI_POWERS, d->W11,
                                         d->W12, d->W22, d->stabilisation, 0,
                                         null_input_at(d, y[7]), d->equilibrium_start, d->x4_0,
                                         d->disturbance_force, y, dy);
@@ -136,6 +149,7 @@ fmi2Status model_do_step(FmuInstance *inst, double t, double h) {
     double y[8], work[5 * 8], dt;
     long i, n = vsa_substep_count(h, d->max_step);
     int j;
+    Loop loop;
     if (fmu_check_finite(inst, "disturbance_force", d->disturbance_force) != fmi2OK
         || fmu_check_finite(inst, "stabilisation", d->stabilisation) != fmi2OK)
         return fmi2Error;
@@ -147,10 +161,11 @@ fmi2Status model_do_step(FmuInstance *inst, double t, double h) {
         return fmu_substep_refusal(inst, t, h, d->max_step, VSA_MAX_SUBSTEPS);
     }
     dt = h / (double)n;
+    loop_of(d, &loop);
     for (j = 0; j < 7; j++) y[j] = d->y[j];
     for (i = 0; i < n; i++) {
         y[7] = t + (double)i * dt;
-        (void)vsa_rk4_step(8, y, dt, rhs, d, work, y);
+        (void)vsa_rk4_step(8, y, dt, rhs, &loop, work, y);
         if (!(y[3] > 0.0) || !isfinite(y[0]) || !isfinite(y[1]) || !isfinite(y[2])
             || !isfinite(y[6])) {
             for (j = 0; j < 7; j++) d->y[j] = y[j];
@@ -169,6 +184,7 @@ fmi2Status model_derivatives(FmuInstance *inst, double dx[N_STATES]) {
     const ModelData *d = &inst->data;
     double y[8], dy[8];
     int j;
+    Loop loop;
     if (!(d->y[3] > 0.0)) {
         fmu_log(inst, fmi2Discard, FmuLogStatusWarning, "stiffness x4 = %g <= 0 at t = %.10g: "
                 "the closed loop is valid only while x4 > 0", d->y[3], inst->time);
@@ -176,7 +192,8 @@ fmi2Status model_derivatives(FmuInstance *inst, double dx[N_STATES]) {
     }
     for (j = 0; j < 7; j++) y[j] = d->y[j];
     y[7] = inst->time;  /* v(t) at the instance's time */
-    if (rhs(d, y, dy) != 0) return fmi2Discard;
+    loop_of(d, &loop);
+    if (rhs(&loop, y, dy) != 0) return fmi2Discard;
     for (j = 0; j < 7; j++) dx[j] = dy[j];
     return fmi2OK;
 }
