@@ -106,9 +106,9 @@ def joints_problem(s: dict):
                          stabilisation=s["stabilisation"])
 
 
-def refuse_flags(args: argparse.Namespace, keys, allowed=()) -> None:
+def refuse_flags(args: argparse.Namespace, keys) -> None:
     """A problem flag beside an n-joint scenario is an error (the file holds the problem)."""
-    given = sorted(k for k in keys if k not in allowed and getattr(args, k, None) is not None)
+    given = sorted(k for k in keys if getattr(args, k, None) is not None)
     if given:
         raise ProblemError(f"--{given[0].replace('_', '-')} is not taken with an n-joint "
                            f"scenario ({args.scenario}); set it in the file")
@@ -161,7 +161,7 @@ def run_simulate(args: argparse.Namespace, keys) -> int:
     the file's x3_0 (else the joint optimum)."""
     from ..simulate.joints import simulate_joints
     from .io import write_csv
-    refuse_flags(args, keys, allowed=("n_out",))
+    refuse_flags(args, keys)   # keys leaves out n_out, which the run takes
     s = load_joints_scenario(args.scenario)
     problem = joints_problem(s)
     x3_0 = s["x3_0"] if s.get("x3_0") is not None else optimize_result(s)["x3_0"]
